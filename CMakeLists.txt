@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(mdfbake VERSION 0.1.0 DESCRIPTION "Bakes scratched and brushed metal materials" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MDF_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MDF_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(MDF_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(MdfDependencies)
+
+# Warnings on everywhere; no fast-math anywhere (the stable forms of MATH.md rely on
+# IEEE semantics: log1p, exact zero tests, no reassociation).
+add_library(mdf_warnings INTERFACE)
+target_compile_options(mdf_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion -fno-fast-math)
+if(MDF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(libmdf)
+add_subdirectory(libscratch)
+add_subdirectory(librender)
+add_subdirectory(cli)
+
+if(MDF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MDF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+install(FILES man/mdfbake.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

@@ -1,0 +1,164 @@
+#include "common.h"
+
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <sstream>
+#include <thread>
+
+#include "mdf/metals.h"
+
+namespace cli {
+
+void addCommonOptions(CLI::App& cmd, CommonOptions& o, unsigned which,
+                      const std::string& outputHelp) {
+  if (which & kOutput) cmd.add_option("-o,--output", o.output, outputHelp);
+  if (which & kThreads)
+    cmd.add_option("--threads", o.threads, "worker threads (default: all cores)")
+        ->check(CLI::Range(1, 1024));
+  if (which & kQuiet) cmd.add_flag("--quiet", o.quiet, "no progress or notes on standard error");
+  if (which & kJson)
+    cmd.add_flag("--json", o.json, "print a machine-readable result (JSON) on standard output");
+  if (which & kSeed)
+    cmd.add_option("--seed", o.seed, "seed of the random numbers (same seed, same output)");
+}
+
+CLI::Validator finiteRange(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        double v;
+        std::istringstream in(s);
+        if (!(in >> v) || !in.eof()) return "not a number: " + s;
+        if (!std::isfinite(v) || v < lo || v > hi)
+          return fmt::format("{} is outside the allowed range [{}, {}]", s, lo, hi);
+        return {};
+      },
+      fmt::format("FLOAT in [{}, {}]", lo, hi));
+}
+
+void addMaterialOptions(CLI::App& cmd, MaterialOptions& m, bool withFresnel) {
+  cmd.add_option("--ex", m.ex, "Ashikhmin-Shirley exponent along the tangent (brushing) direction")
+      ->check(finiteRange(0, 1e8))
+      ->capture_default_str();
+  cmd.add_option("--ey", m.ey, "Ashikhmin-Shirley exponent along the bitangent")
+      ->check(finiteRange(0, 1e8))
+      ->capture_default_str();
+  std::string names;
+  for (mdf::Variant v : mdf::kAllVariants) names += std::string(names.empty() ? "" : "|") + std::string(mdf::variantName(v));
+  cmd.add_option("--variant", m.variant, "MDF variant: " + names)
+      ->check(CLI::IsMember(std::vector<std::string>{"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"}))
+      ->capture_default_str();
+  if (withFresnel) {
+    std::vector<std::string> metals;
+    for (const auto& p : mdf::kMetalPresets) metals.emplace_back(p.name);
+    auto* metal = cmd.add_option("--metal", m.metal, "metal preset for F0 (Schlick's Fresnel)")
+                      ->check(CLI::IsMember(metals))
+                      ->capture_default_str();
+    cmd.add_option("--f0", m.f0, "F0 as linear RGB 'r,g,b' or one value in [0, 1]")->excludes(metal);
+  }
+}
+
+mdf::Variant MaterialOptions::parsedVariant() const {
+  const auto v = mdf::parseVariant(variant);
+  if (!v) throw UsageError("--variant " + variant + ": unknown variant");
+  return *v;
+}
+
+mdf::Vec3<double> MaterialOptions::parsedF0() const {
+  if (f0.empty()) {
+    const auto m = mdf::findMetal(metal);
+    if (!m) throw UsageError("--metal " + metal + ": unknown metal");
+    return {m->f0[0], m->f0[1], m->f0[2]};
+  }
+  std::vector<double> c;
+  std::stringstream ss(f0);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != '\0' || !std::isfinite(v) || v < 0 || v > 1)
+      throw UsageError("--f0 " + f0 + ": each component must be a number in [0, 1]");
+    c.push_back(v);
+  }
+  if (c.size() == 1) return {c[0], c[0], c[0]};
+  if (c.size() == 3) return {c[0], c[1], c[2]};
+  throw UsageError("--f0 " + f0 + ": give one value or three ('r,g,b')");
+}
+
+struct ThreadLimit::Impl {
+  std::optional<tbb::global_control> control;
+};
+
+ThreadLimit::ThreadLimit(int threads) : impl_(new Impl) {
+  if (threads > 0)
+    impl_->control.emplace(tbb::global_control::max_allowed_parallelism, size_t(threads));
+}
+ThreadLimit::~ThreadLimit() { delete impl_; }
+
+namespace {
+std::atomic<bool> gInterrupted{false};
+extern "C" void onSigint(int) { gInterrupted.store(true); }
+}  // namespace
+
+bool interrupted() { return gInterrupted.load(); }
+void installInterruptHandler() { std::signal(SIGINT, onSigint); }
+
+Progress::Progress(std::string label, bool quiet)
+    : label_(std::move(label)),
+      enabled_(!quiet && ::isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()) {}
+
+Progress::~Progress() { finish(); }
+
+bool Progress::update(double fraction) {
+  if (interrupted()) return false;
+  if (!enabled_) return true;
+  const int percent = int(fraction * 100);
+  std::lock_guard lock(mutex_);
+  if (percent == lastPercent_) return true;
+  lastPercent_ = percent;
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  const double left = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
+  const int width = 30, filled = int(fraction * width);
+  std::fprintf(stderr, "\r%s [%s%s] %3d%% %5.1f s left", label_.c_str(),
+               std::string(size_t(filled), '#').c_str(), std::string(size_t(width - filled), ' ').c_str(),
+               percent, left);
+  std::fflush(stderr);
+  return true;
+}
+
+void Progress::finish() {
+  std::lock_guard lock(mutex_);
+  if (enabled_ && lastPercent_ >= 0) std::fprintf(stderr, "\r\033[K");
+  lastPercent_ = -1;
+  enabled_ = false;
+}
+
+std::string formatNumber(double v) { return fmt::format("{}", v); }
+std::string formatNumber(float v) { return fmt::format("{}", v); }
+
+void checkMemory(const std::string& what, double bytes) {
+  const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+  if (bytes > 0.5 * physical)
+    throw UsageError(fmt::format("{}: needs about {:.1f} GiB, more than half of this machine's {:.1f} GiB",
+                                 what, bytes / (1 << 30), physical / (1 << 30)));
+}
+
+}  // namespace cli
+
+#include "render/atomic_file.h"
+
+namespace cli {
+void checkOutputPath(const std::string& option, const std::filesystem::path& path) {
+  try {
+    render::checkWritable(path);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(option + " " + e.what());
+  }
+}
+}  // namespace cli

@@ -1,0 +1,119 @@
+// What every subcommand shares: the option names, the material options, errors and
+// their exit statuses, the progress bar and number formatting.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "mdf/brdf.h"
+
+namespace cli {
+
+// Exit statuses, documented in man/mdfbake.1 (EXIT STATUS).
+enum ExitStatus : int {
+  kExitOk = 0,
+  kExitFailure = 1,     // runtime failure: a file could not be written, a GL error, ...
+  kExitUsage = 2,       // bad usage or bad input; nothing was written
+  kExitInterrupted = 130,
+};
+
+// Bad usage or input: reported as "mdfbake <cmd>: <message>", exit status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Options that keep one name in every subcommand.
+struct CommonOptions {
+  std::filesystem::path output;
+  int threads = 0;  // 0: all cores
+  bool quiet = false;
+  bool json = false;
+  uint64_t seed = 1;
+};
+
+enum CommonFlags : unsigned {
+  kOutput = 1u << 0,
+  kThreads = 1u << 1,
+  kQuiet = 1u << 2,
+  kJson = 1u << 3,
+  kSeed = 1u << 4,
+};
+void addCommonOptions(CLI::App& cmd, CommonOptions& o, unsigned which,
+                      const std::string& outputHelp);
+
+// The material: lobe exponents, MDF variant, F0 from a metal preset or given.
+struct MaterialOptions {
+  double ex = 200, ey = 10;  // Kang 2010, figure 2 (b)
+  std::string variant = "mdf";
+  std::string metal = "aluminium";
+  std::string f0;  // "r,g,b" or one value; overrides --metal
+
+  mdf::Variant parsedVariant() const;
+  mdf::Vec3<double> parsedF0() const;
+  template <class T>
+  mdf::Material<T> material() const {
+    const mdf::Vec3<double> f = parsedF0();
+    return {parsedVariant(), {T(ex), T(ey)}, mdf::Vec3<T>(T(f.x), T(f.y), T(f.z))};
+  }
+};
+void addMaterialOptions(CLI::App& cmd, MaterialOptions& m, bool withFresnel);
+
+// Validators that reject NaN (CLI::Range lets NaN through).
+CLI::Validator finiteRange(double lo, double hi);
+
+// Applies --threads for the rest of the process (TBB's global limit).
+class ThreadLimit {
+ public:
+  explicit ThreadLimit(int threads);
+  ~ThreadLimit();
+  ThreadLimit(const ThreadLimit&) = delete;
+  ThreadLimit& operator=(const ThreadLimit&) = delete;
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
+
+// Set by SIGINT; long work polls it through Progress::update and stops.
+bool interrupted();
+void installInterruptHandler();
+
+// A progress bar on standard error, drawn only when it is a terminal and not --quiet.
+// update() is thread-safe and returns false once Ctrl-C was pressed (cancel).
+class Progress {
+ public:
+  Progress(std::string label, bool quiet);
+  ~Progress();
+  bool update(double fraction);
+  void finish();
+
+ private:
+  std::string label_;
+  bool enabled_;
+  std::chrono::steady_clock::time_point start_;
+  std::mutex mutex_;
+  int lastPercent_ = -1;
+};
+
+// Shortest text that reads back to the same float / double.
+std::string formatNumber(double v);
+std::string formatNumber(float v);
+
+// Estimated bytes of a job against the memory of this machine: throws UsageError naming
+// the option and the figure when it cannot fit.
+void checkMemory(const std::string& what, double bytes);
+
+}  // namespace cli
+
+namespace cli {
+// render::checkWritable as a usage error naming the option (exit status 2).
+void checkOutputPath(const std::string& option, const std::filesystem::path& path);
+}  // namespace cli

@@ -1,0 +1,124 @@
+// The six ways of shading a perturbed normal ñ (MATH.md section 3), behind one function
+// that the CLI, the LUT baker and the reference renderer share.
+//
+//   aniso         D(h), the normal map ignored (Kang 2010 "Aniso", eq. 1)
+//   nmap          N·(h·ñ)^(e_x cos²φ_h + e_y sin²φ_h), φ_h in the base frame (eq. 2)
+//   frame         D(h') with h' = h in the frame (t', b', ñ) (offline renderers)
+//   mdf           D(T⁻¹(h; Δ)), the paper's deformation (eq. 5)
+//   mdf-jacobian  D pushed forward through T: a density again (MATH.md section 5)
+//   mobius        D pushed forward through the Möbius warp (MATH.md section 6)
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <optional>
+#include <string_view>
+
+#include "mdf/aniso.h"
+#include "mdf/warp.h"
+
+namespace mdf {
+
+enum class Variant { Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius };
+
+inline constexpr std::array<Variant, 6> kAllVariants = {
+    Variant::Aniso, Variant::Nmap,        Variant::Frame,
+    Variant::Mdf,   Variant::MdfJacobian, Variant::Mobius};
+
+// The names used on the command line, in scene files, EXR headers and GLSL.
+constexpr std::string_view variantName(Variant v) {
+  switch (v) {
+    case Variant::Aniso: return "aniso";
+    case Variant::Nmap: return "nmap";
+    case Variant::Frame: return "frame";
+    case Variant::Mdf: return "mdf";
+    case Variant::MdfJacobian: return "mdf-jacobian";
+    case Variant::Mobius: return "mobius";
+  }
+  return "?";
+}
+
+constexpr std::optional<Variant> parseVariant(std::string_view name) {
+  for (Variant v : kAllVariants)
+    if (variantName(v) == name) return v;
+  return std::nullopt;
+}
+
+// True for the variants that integrate to 1 over solid angle and have an exact sampler
+// (sampling.h). nmap and mdf are not densities.
+constexpr bool isDensity(Variant v) {
+  return v == Variant::Aniso || v == Variant::Frame || v == Variant::MdfJacobian ||
+         v == Variant::Mobius;
+}
+
+// The orthonormal frame (t', b', ñ) of the `frame` variant: t' is the tangent x made
+// orthogonal to ñ (Gram–Schmidt), b' = ñ × t'. |x - (x·ñ)ñ|² = 1 - ñx² is written
+// ñy² + ñz² so that it keeps its digits when ñ leans towards x.
+template <class T>
+struct ShadingFrame {
+  Vec3<T> t, b, n;
+
+  static ShadingFrame fromTilt(const Tilt<T>& tilt) {
+    const Vec3<T> n = tilt.normal();
+    const T len = std::sqrt(n.y * n.y + tilt.c);
+    const Vec3<T> t = Vec3<T>(n.y * n.y + tilt.c, -n.x * n.y, -n.x * n.z) / len;
+    const Vec3<T> b = glm::cross(n, t);
+    return {t, b, n};
+  }
+  Vec3<T> toLocal(Vec3<T> v) const {
+    return Vec3<T>(glm::dot(v, t), glm::dot(v, b), glm::dot(v, n));
+  }
+  Vec3<T> toBase(Vec3<T> v) const { return v.x * t + v.y * b + v.z * n; }
+};
+
+// The MDF of variant `v` for the lobe, the tilt and a unit half vector h in the base
+// tangent frame. 0 outside the variant's support: h.z < 0 for aniso, mdf, mdf-jacobian
+// and mobius (functions on the base disk); h·ñ <= 0 for nmap and frame (lobes about ñ).
+// Never NaN for finite inputs that respect the invariants of Lobe and Tilt.
+template <class T>
+T deformedMdf(Variant v, Lobe<T> lobe, const Tilt<T>& tilt, Vec3<T> h) {
+  switch (v) {
+    case Variant::Aniso: return anisoMdf(lobe, h);
+    case Variant::Nmap: {
+      const T hn = glm::dot(h, tilt.normal());
+      if (hn <= T(0)) return T(0);
+      const T u = h.x * h.x + h.y * h.y;
+      // Exponent e_x cos²φ + e_y sin²φ; at the pole φ is undefined: take the mean.
+      const T e = u > T(0) ? (lobe.ex * h.x * h.x + lobe.ey * h.y * h.y) / u
+                           : T(0.5) * (lobe.ex + lobe.ey);
+      if (e == T(0)) return std::exp(logNormalization(lobe));
+      return std::exp(logNormalization(lobe) + e * std::log(hn));
+    }
+    case Variant::Frame: {
+      const Vec3<T> hl = ShadingFrame<T>::fromTilt(tilt).toLocal(h);
+      return anisoMdf(lobe, hl);
+    }
+    case Variant::Mdf: {
+      if (h.z < T(0)) return T(0);
+      const RadialPreimage<T> pre = inverseRadialWarp(Vec2<T>(h.x, h.y), tilt);
+      const T pz = std::sqrt((T(1) - pre.t) * (T(1) + pre.t));
+      return std::exp(logAnisoMdf(lobe, pre.p.x, pre.p.y, pz));
+    }
+    case Variant::MdfJacobian: {
+      if (h.z < T(0)) return T(0);
+      const Vec2<T> q(h.x, h.y);
+      const RadialPreimage<T> pre = inverseRadialWarp(q, tilt);
+      const T pz = std::sqrt((T(1) - pre.t) * (T(1) + pre.t));
+      return std::exp(logAnisoMdf(lobe, pre.p.x, pre.p.y, pz)) * radialJacobianFactor(q, pre);
+    }
+    case Variant::Mobius: {
+      if (h.z < T(0)) return T(0);
+      const MobiusPreimage<T> pre = inverseMobiusWarpWithJacobian(Vec2<T>(h.x, h.y), tilt);
+      return std::exp(logAnisoMdf(lobe, pre.p.x, pre.p.y, pre.pz)) * pre.factor;
+    }
+  }
+  return T(0);
+}
+
+// The same at the disk point q (h = the unit vector over q): what the LUT tabulates.
+template <class T>
+T deformedMdf(Variant v, Lobe<T> lobe, const Tilt<T>& tilt, Vec2<T> q) {
+  return deformedMdf(v, lobe, tilt, diskToHemisphere(q));
+}
+
+}  // namespace mdf

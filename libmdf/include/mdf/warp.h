@@ -1,0 +1,137 @@
+// Disk warps that move the peak of the MDF to the perturbed normal.
+//
+// - The radial warp T of Kang 2010, eq. 3 and eq. 4 (MATH.md section 4), and the
+//   Jacobian of its push-forward (MATH.md section 5, "mdf-jacobian").
+// - The Möbius disk automorphism (MATH.md section 6, "mobius").
+//
+// All points are disk points of unit vectors in the base tangent frame.
+#pragma once
+
+#include <cmath>
+
+#include "mdf/disk.h"
+#include "mdf/vec.h"
+
+namespace mdf {
+
+// The tilt of a perturbed normal ñ: its disk point Δ = (ñ.x, ñ.y) and c = ñ.z² = 1 - |Δ|².
+// c is kept apart because 1 - dot(Δ, Δ) loses every digit as |Δ| → 1 (MATH.md section 1).
+// Invariant: |Δ| < 1, c > 0.
+template <class T>
+struct Tilt {
+  Vec2<T> delta{T(0), T(0)};
+  T c = T(1);
+
+  // From a unit normal with n.z > 0 (tangent space).
+  static Tilt fromNormal(Vec3<T> n) { return Tilt{Vec2<T>(n.x, n.y), n.z * n.z}; }
+  // From a disk point |Δ| < 1; c = (1 - |Δ|)(1 + |Δ|).
+  static Tilt fromDelta(Vec2<T> d) {
+    const T r = std::hypot(d.x, d.y);
+    return Tilt{d, (T(1) - r) * (T(1) + r)};
+  }
+  Vec3<T> normal() const { return Vec3<T>(delta.x, delta.y, std::sqrt(c)); }
+};
+
+// T(p; Δ) = p + (1 - |p|)·Δ (eq. 3 with |RC| = 1): 0 goes to Δ, the circle stays put,
+// each radius [0, R] maps linearly onto the segment [Δ, R].
+template <class T>
+Vec2<T> radialWarp(Vec2<T> p, const Tilt<T>& tilt) {
+  return p + (T(1) - std::hypot(p.x, p.y)) * tilt.delta;
+}
+
+// The result of T⁻¹ with what the Jacobian needs, computed once.
+template <class T>
+struct RadialPreimage {
+  Vec2<T> p;  // T⁻¹(q)
+  T t;        // |p|, exact from the construction (not recomputed from p)
+  T det;      // det J_T(p) = 1 - p̂·Δ, in a form without cancellation
+};
+
+// T⁻¹(q; Δ) by eq. 4 in the form without normalising d (MATH.md section 4):
+// v = q - Δ, β = Δ·v, ℓ = v·v, ρ = sqrt(β² + cℓ);
+// t = (β + ρ)/c for β > 0, ℓ/(ρ - β) otherwise (the root that never subtracts two
+// nearly equal numbers); T⁻¹(q) = q - (1 - t)·Δ.
+// det J_T = 1 - R'·Δ with R' = Δ + v/t on the circle; |R' - Δ|² = 1 - 2R'·Δ + |Δ|² gives
+// det = (ℓ/t² + c)/2, which stays accurate as |Δ| → 1 where 1 - R'·Δ cancels.
+// At q = Δ (p = 0) the Jacobian depends on the direction; det = 1 (its value across
+// Δ, and the mean over directions of 1 - p̂·Δ) is returned.
+template <class T>
+RadialPreimage<T> inverseRadialWarp(Vec2<T> q, const Tilt<T>& tilt) {
+  const Vec2<T> v = q - tilt.delta;
+  const T ell = v.x * v.x + v.y * v.y;
+  if (ell == T(0)) return {Vec2<T>(0, 0), T(0), T(1)};
+  const T beta = tilt.delta.x * v.x + tilt.delta.y * v.y;
+  const T rho = std::sqrt(beta * beta + tilt.c * ell);
+  T t = beta > T(0) ? (beta + rho) / tilt.c : ell / (rho - beta);
+  if (t > T(1)) t = T(1);  // q on the rim by rounding: stay on the circle
+  const Vec2<T> p = q - (T(1) - t) * tilt.delta;
+  const T det = T(0.5) * (ell / (t * t) + tilt.c);
+  return {p, t, det};
+}
+
+// Jacobian factor of the push-forward of D through T (MATH.md section 5):
+// D_J(q) = D(p) · J with J = (q.z / p.z) / det J_T(p). As q → rim, q.z/p.z → sqrt(det),
+// the limit used when p.z rounds to 0.
+template <class T>
+T radialJacobianFactor(Vec2<T> q, const RadialPreimage<T>& pre) {
+  const T pz = std::sqrt((T(1) - pre.t) * (T(1) + pre.t));
+  if (pz == T(0)) return T(1) / std::sqrt(pre.det);
+  return diskZ(q) / (pz * pre.det);
+}
+
+namespace detail {
+// Complex product and quotient on Vec2 (x = real part, y = imaginary part).
+template <class T>
+Vec2<T> cmul(Vec2<T> a, Vec2<T> b) {
+  return Vec2<T>(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
+}
+template <class T>
+Vec2<T> cdiv(Vec2<T> a, Vec2<T> b) {
+  const T n = b.x * b.x + b.y * b.y;
+  return Vec2<T>((a.x * b.x + a.y * b.y) / n, (a.y * b.x - a.x * b.y) / n);
+}
+template <class T>
+Vec2<T> conj(Vec2<T> a) {
+  return Vec2<T>(a.x, -a.y);
+}
+}  // namespace detail
+
+// M(z) = (z + a)/(1 + ā z), a = Δ: 0 goes to Δ, the circle to itself, smooth and conformal.
+template <class T>
+Vec2<T> mobiusWarp(Vec2<T> z, const Tilt<T>& tilt) {
+  using namespace detail;
+  const Vec2<T> a = tilt.delta;
+  return cdiv(z + a, Vec2<T>(1, 0) + cmul(conj(a), z));
+}
+
+// M⁻¹(w) = (w - a)/(1 - ā w).
+template <class T>
+Vec2<T> inverseMobiusWarp(Vec2<T> w, const Tilt<T>& tilt) {
+  using namespace detail;
+  const Vec2<T> a = tilt.delta;
+  return cdiv(w - a, Vec2<T>(1, 0) - cmul(conj(a), w));
+}
+
+// The preimage under M with the density factor of MATH.md section 6,
+// D_M(q) = D(p) · (q.z/p.z) · |dM⁻¹/dq|². With k = |1 - ā q| and the identity
+// 1 - |M⁻¹(q)|² = c (1 - |q|²) / k², q.z/p.z = k/sqrt(c) and |dM⁻¹/dq|² = c²/k⁴, so the
+// factor is c^(3/2)/k³: no 0/0 at the rim.
+template <class T>
+struct MobiusPreimage {
+  Vec2<T> p;  // M⁻¹(q)
+  T pz;       // z of the unit vector over p, from the identity above
+  T factor;   // (q.z/p.z)·|dM⁻¹/dq|²
+};
+
+template <class T>
+MobiusPreimage<T> inverseMobiusWarpWithJacobian(Vec2<T> q, const Tilt<T>& tilt) {
+  using namespace detail;
+  const Vec2<T> a = tilt.delta;
+  const Vec2<T> den = Vec2<T>(1, 0) - cmul(conj(a), q);
+  const T k = std::hypot(den.x, den.y);
+  const Vec2<T> p = cdiv(q - a, den);
+  const T sc = std::sqrt(tilt.c);
+  return {p, sc * diskZ(q) / k, sc * tilt.c / (k * k * k)};
+}
+
+}  // namespace mdf

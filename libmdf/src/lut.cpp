@@ -1,0 +1,113 @@
+#include "mdf/lut.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "mdf/disk.h"
+
+namespace mdf {
+
+namespace {
+
+// Centre of cell k of n, mapped to [-1, 1]; `flip` for rows (row 0 at the top = +1).
+double cellCentre(int k, int n, bool flip) {
+  const double s = 2.0 * (k + 0.5) / n - 1.0;
+  return flip ? -s : s;
+}
+
+}  // namespace
+
+Vec2<double> lutDelta(const LutLayout& layout, int i, int j) {
+  return concentric(cellCentre(i, layout.deltaRes, false), cellCentre(j, layout.deltaRes, true));
+}
+
+Vec2<double> lutPoint(const LutLayout& layout, int a, int b) {
+  return concentric(cellCentre(a, layout.hRes, false), cellCentre(b, layout.hRes, true));
+}
+
+LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLayout& layout,
+                  const TabulateOptions& options) {
+  const int M = layout.deltaRes, N = layout.hRes;
+  LutImage out{layout, content, LutLayout::channels(content), {}};
+  out.pixels.resize(size_t(layout.texels()) * out.channels);
+
+  // The N² disk points and their unit vectors are shared by every tile.
+  std::vector<Vec2<double>> points(size_t(N) * N);
+  for (int b = 0; b < N; ++b)
+    for (int a = 0; a < N; ++a) points[size_t(b) * N + a] = lutPoint(layout, a, b);
+
+  std::atomic<int64_t> tilesDone{0};
+  std::atomic<bool> cancelled{false};
+  const int64_t tiles = int64_t(M) * M;
+  const int64_t side = layout.side();
+
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, tiles), [&](const tbb::blocked_range<int64_t>& r) {
+    for (int64_t tile = r.begin(); tile != r.end(); ++tile) {
+      if (cancelled.load(std::memory_order_relaxed)) return;
+      const int i = int(tile % M), j = int(tile / M);
+      const Tilt<double> tilt = Tilt<double>::fromDelta(lutDelta(layout, i, j));
+      for (int b = 0; b < N; ++b) {
+        float* row = out.pixels.data() + size_t(((int64_t(j) * N + b) * side + int64_t(i) * N) * out.channels);
+        for (int a = 0; a < N; ++a) {
+          const Vec2<double> q = points[size_t(b) * N + a];
+          if (content == LutContent::Mdf) {
+            row[a] = float(deformedMdf(v, lobe, tilt, q));
+          } else {
+            const RadialPreimage<double> pre = inverseRadialWarp(q, tilt);
+            row[3 * a + 0] = float(pre.p.x);
+            row[3 * a + 1] = float(pre.p.y);
+            row[3 * a + 2] = float(radialJacobianFactor(q, pre));
+          }
+        }
+      }
+      const int64_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (options.progress && !options.progress(double(done) / double(tiles)))
+        cancelled.store(true, std::memory_order_relaxed);
+    }
+  });
+  if (cancelled.load()) out.pixels.clear();
+  return out;
+}
+
+namespace {
+
+// Bilinear lookup inside tile (i, j) at continuous texel coordinates (fx, fy), texel
+// centres at k + 0.5, clamped to the tile's centres as a shader's half-texel inset does.
+float tileBilinear(const LutImage& lut, int i, int j, double fx, double fy, int channel) {
+  const int N = lut.layout.hRes;
+  const double x = std::clamp(fx - 0.5, 0.0, double(N - 1));
+  const double y = std::clamp(fy - 0.5, 0.0, double(N - 1));
+  const int x0 = std::min(int(x), N - 1), y0 = std::min(int(y), N - 1);
+  const int x1 = std::min(x0 + 1, N - 1), y1 = std::min(y0 + 1, N - 1);
+  const double wx = x - x0, wy = y - y0;
+  const int64_t ox = int64_t(i) * N, oy = int64_t(j) * N;
+  const double v00 = lut.at(ox + x0, oy + y0, channel), v10 = lut.at(ox + x1, oy + y0, channel);
+  const double v01 = lut.at(ox + x0, oy + y1, channel), v11 = lut.at(ox + x1, oy + y1, channel);
+  return float((v00 * (1 - wx) + v10 * wx) * (1 - wy) + (v01 * (1 - wx) + v11 * wx) * wy);
+}
+
+}  // namespace
+
+float lookupLut(const LutImage& lut, Vec2<double> q, Vec2<double> delta, int channel) {
+  const int M = lut.layout.deltaRes, N = lut.layout.hRes;
+  // Continuous coordinates: square [-1, 1]² → [0, res], rows flipped (row 0 at the top).
+  const Vec2<double> sq = inverseConcentric(q);
+  const double fx = (sq.x + 1) * 0.5 * N, fy = (1 - sq.y) * 0.5 * N;
+  const Vec2<double> sd = inverseConcentric(delta);
+  const double dx = std::clamp((sd.x + 1) * 0.5 * M - 0.5, 0.0, double(M - 1));
+  const double dy = std::clamp((1 - sd.y) * 0.5 * M - 0.5, 0.0, double(M - 1));
+  const int i0 = std::min(int(dx), M - 1), j0 = std::min(int(dy), M - 1);
+  const int i1 = std::min(i0 + 1, M - 1), j1 = std::min(j0 + 1, M - 1);
+  const double wx = dx - i0, wy = dy - j0;
+  const double a = tileBilinear(lut, i0, j0, fx, fy, channel);
+  const double b = tileBilinear(lut, i1, j0, fx, fy, channel);
+  const double c = tileBilinear(lut, i0, j1, fx, fy, channel);
+  const double d = tileBilinear(lut, i1, j1, fx, fy, channel);
+  return float((a * (1 - wx) + b * wx) * (1 - wy) + (c * (1 - wx) + d * wx) * wy);
+}
+
+}  // namespace mdf

@@ -1,0 +1,1 @@
+# libscratch: pit and scratch fields (MATH.md section 7). Filled by its own issue.

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages mdfbake needs. Idempotent: quiet when all is there.
+set -euo pipefail
+
+packages=(
+  cmake g++ pkg-config ninja-build
+  libopenimageio-dev openimageio-tools libopenexr-dev
+  libembree-dev libcgal-dev libeigen3-dev
+  libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri libgbm-dev
+  libcli11-dev libtomlplusplus-dev libglm-dev libfmt-dev libtbb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  fonts-dejavu-core
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "setup: installing ${missing[*]}" >&2
+sudo=""
+[ "$(id -u)" -ne 0 ] && sudo="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq >/dev/null
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,16 @@
+include(GoogleTest)
+
+# mdf_add_test(NAME SOURCES a.cpp b.cpp LIBS mdf::mdf ...): one GoogleTest program,
+# its tests discovered by CTest.
+function(mdf_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS} mdf_warnings)
+  target_compile_definitions(${name} PRIVATE MDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             MDFBAKE_EXE="$<TARGET_FILE:mdfbake>")
+  add_dependencies(${name} mdfbake)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(mdf)  # libmdf
+add_subdirectory(cli)  # the mdfbake program, end to end
