@@ -44,3 +44,42 @@ foreach(target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
     endif()
   endif()
 endforeach()
+
+# The GL preview (librender/src/gl_*.cpp): OpenGL 4.5 core through OSMesa and/or EGL.
+# Each backend is optional so that a Mesa without OSMesa (Mesa >= 25.1 removed it) builds
+# with EGL alone; at least one is required. GL entry points are loaded at run time
+# through the backend's GetProcAddress, so neither libGL nor libOpenGL is linked: only
+# the headers (GL/glcorearb.h) are needed.
+option(MDF_WITH_OSMESA "Build the OSMesa backend of mdfbake preview" ON)
+option(MDF_WITH_EGL "Build the EGL backend of mdfbake preview (surfaceless Mesa or a device)" ON)
+if(NOT MDF_WITH_OSMESA AND NOT MDF_WITH_EGL)
+  message(FATAL_ERROR "mdfbake: MDF_WITH_OSMESA and MDF_WITH_EGL are both OFF; "
+                      "mdfbake preview needs at least one GL backend")
+endif()
+find_path(MDF_GLCOREARB_INCLUDE_DIR GL/glcorearb.h)
+if(NOT MDF_GLCOREARB_INCLUDE_DIR)
+  message(FATAL_ERROR "mdfbake: GL/glcorearb.h not found. It comes with the Debian package "
+                      "'libgl-dev': ${MDF_SETUP_HINT} libgl-dev)")
+endif()
+if(MDF_WITH_OSMESA)
+  find_path(MDF_OSMESA_INCLUDE_DIR GL/osmesa.h)
+  find_library(MDF_OSMESA_LIBRARY NAMES OSMesa OSMesa16 OSMesa32)
+  if(NOT MDF_OSMESA_INCLUDE_DIR OR NOT MDF_OSMESA_LIBRARY)
+    message(FATAL_ERROR
+      "mdfbake: dependency 'OSMesa' not found. It comes with the Debian package "
+      "'libosmesa6-dev': ${MDF_SETUP_HINT} libosmesa6-dev). A Mesa without OSMesa "
+      "(25.1 or later): configure with -DMDF_WITH_OSMESA=OFF to build with EGL alone.")
+  endif()
+  add_library(mdf_osmesa INTERFACE)
+  target_include_directories(mdf_osmesa INTERFACE ${MDF_OSMESA_INCLUDE_DIR})
+  target_link_libraries(mdf_osmesa INTERFACE ${MDF_OSMESA_LIBRARY})
+endif()
+if(MDF_WITH_EGL)
+  find_package(OpenGL QUIET COMPONENTS EGL)
+  if(NOT TARGET OpenGL::EGL)
+    message(FATAL_ERROR
+      "mdfbake: dependency 'EGL' not found. It comes with the Debian packages "
+      "'libegl-dev' and 'libegl-mesa0': ${MDF_SETUP_HINT} libegl-dev libegl-mesa0). "
+      "Without EGL: configure with -DMDF_WITH_EGL=OFF to build with OSMesa alone.")
+  endif()
+endif()

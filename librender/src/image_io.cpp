@@ -35,6 +35,9 @@ void writeImage(const std::filesystem::path& path, const FloatImage& image,
     OIIO::ImageSpec spec(image.width, image.height, image.channels, toTypeDesc(options.type));
     if (!image.channelNames.empty()) spec.channelnames = image.channelNames;
     spec.attribute("compression", options.compression);
+    // OpenImageIO stamps the current time (EXR capDate, TIFF DateTime) unless the spec
+    // has one; an empty one keeps outputs byte-identical from run to run.
+    spec.attribute("DateTime", "");
     for (const auto& [key, value] : image.attributes) spec.attribute(key, value);
     if (!out->open(tmp.string(), spec))
       throw std::runtime_error(path.string() + ": " + out->geterror());

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds mdfbake (Release) and runs the main job on the
+# built-in default scene, writing into out/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+cmake --preset release >/dev/null
+cmake --build --preset release
+exe=build/release/cli/mdfbake
+mkdir -p out
+# Until `mdfbake bake` exists, the main job is the default LUT bake.
+"$exe" lut -o out/lut.exr

@@ -1,0 +1,196 @@
+// Fragment stage of the per-pixel techniques (MATH.md section 3): the Ashikhmin-Shirley
+// specular BRDF (mdf::specularBrdf, brdf.h) with the MDF of the technique, summed over
+// the lights, plus the environment map when the scene has one.
+//
+// From the assembler: MDF_VARIANT, MDF_NUM_LIGHTS, and optionally MDF_HAS_NORMAL_MAP,
+// MDF_HAS_ENVIRONMENT (with MDF_ENV_SAMPLES), MDF_HAS_LUT (lut.glsl is then included,
+// MDF_LUT_WARP for content warp), MDF_DEBUG_OUTPUTS (the tests' extra attachments).
+
+in vec3 vPosition;
+in vec3 vNormal;
+in vec3 vTangent;
+in vec2 vUv;
+
+layout(location = 0) out vec4 outColor;
+#ifdef MDF_DEBUG_OUTPUTS
+layout(location = 1) out vec4 outNormal;  // ñ in the material frame, D of the first light
+layout(location = 2) out vec4 outLight;   // l of the first light in the material frame
+layout(location = 3) out vec4 outView;    // v in the material frame
+#endif
+
+uniform vec3 uCameraPosition;
+uniform vec3 uF0;
+uniform vec2 uBrushing;  // (cos θ, sin θ): the brushing direction in texture space
+
+#if MDF_NUM_LIGHTS > 0
+uniform vec4 uLightPosition[MDF_NUM_LIGHTS];  // w = 0: direction towards the light; 1: point
+uniform vec3 uLightRadiance[MDF_NUM_LIGHTS];  // irradiance at normal incidence (point: at 1)
+#endif
+
+#ifdef MDF_HAS_NORMAL_MAP
+uniform sampler2D uNormalMap;  // RGB = (n + 1)/2, tangent space of the texture
+uniform vec2 uTiling;
+uniform float uGreenSign;      // +1: OpenGL convention (y to +v); -1: DirectX
+#endif
+
+#ifdef MDF_HAS_ENVIRONMENT
+uniform sampler2D uEnvironment;  // lat-long, row 0 = straight up
+uniform float uEnvIntensity;
+uniform float uEnvTexelSolidAngle;  // 4π / (width · height)
+#endif
+
+// The MDF the technique shades with.
+float shadingMdf(Tilt tilt, vec3 h) {
+#if defined(MDF_HAS_LUT) && !defined(MDF_LUT_WARP)
+  // content mdf: the table holds D̃(q; Δ) of MDF_VARIANT.
+  if (h.z < 0.0) return 0.0;
+  return lookupLut(h.xy, tilt.delta);
+#elif defined(MDF_HAS_LUT)
+  // content warp: T^-1(q; Δ) and the Jacobian factor; D evaluated at the preimage.
+  if (h.z < 0.0) return 0.0;
+  vec3 w = lookupLut(h.xy, tilt.delta);
+  float d = exp(logAnisoMdf(w.x, w.y, diskZ(w.xy)));
+  return MDF_VARIANT == MDF_VARIANT_MDF_JACOBIAN ? d * w.z : d;
+#else
+  return deformedMdf(MDF_VARIANT, tilt, h);
+#endif
+}
+
+// mdf::specularBrdf (brdf.h); d receives the MDF value (0 where the BRDF is 0).
+vec3 specularBrdf(Tilt tilt, vec3 l, vec3 v, out float d) {
+  d = 0.0;
+  vec3 n = tiltNormal(tilt);
+  float nl = dot(n, l);
+  float nv = dot(n, v);
+  if (!(nl > 0.0) || !(nv > 0.0)) return vec3(0.0);
+  vec3 sum = l + v;
+  float len = length(sum);
+  if (!(len > 0.0)) return vec3(0.0);
+  vec3 h = sum / len;
+  float hk = dot(h, l);
+  if (!(hk > 0.0)) return vec3(0.0);
+  d = shadingMdf(tilt, h);
+  return schlickFresnel(uF0, hk) * (d / (4.0 * hk * max(nl, nv)));
+}
+
+#ifdef MDF_HAS_ENVIRONMENT
+// The sampler whose pdf is closest to the shading MDF: the variant itself when it is a
+// density (mdf::isDensity), else frame for nmap and mdf-jacobian for mdf.
+const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP  ? MDF_VARIANT_FRAME
+                            : MDF_VARIANT == MDF_VARIANT_MDF ? MDF_VARIANT_MDF_JACOBIAN
+                                                             : MDF_VARIANT;
+
+#ifdef MDF_HAS_LUT
+const bool kExactWeight = false;  // the table's MDF is close to, not equal to, the sampler's
+#else
+const bool kExactWeight = kSamplerVariant == MDF_VARIANT;  // D / pdf = 1
+#endif
+
+// mdf::sampleMdf (sampling.h) for kSamplerVariant.
+vec3 sampleHalfVector(Tilt tilt, vec2 u) {
+  vec3 h0 = sampleAnisoMdf(u);
+  if (kSamplerVariant == MDF_VARIANT_FRAME) return normalize(frameToBase(shadingFrameFromTilt(tilt), h0));
+  if (kSamplerVariant == MDF_VARIANT_MDF_JACOBIAN) {
+    vec2 q = radialWarp(h0.xy, tilt);
+    return vec3(q, diskZ(q));
+  }
+  if (kSamplerVariant == MDF_VARIANT_MOBIUS) {
+    vec2 q = mobiusWarp(h0.xy, tilt);
+    return vec3(q, diskZ(q));
+  }
+  return h0;
+}
+
+vec3 environment(vec3 dir, float lod) {
+  vec2 uv = vec2(0.5 + atan(dir.x, -dir.z) / (2.0 * kPi), acos(clamp(dir.y, -1.0, 1.0)) / kPi);
+  return textureLod(uEnvironment, uv, lod).rgb;
+}
+
+// ∫ f_s L cos dl by importance sampling the half vector: with pdf_l = pdf_h / (4 v·h)
+// the estimator is L · F · (ñ·l)/max(ñ·l, ñ·v) · D/pdf_h. Filtered importance sampling:
+// the mip level matches the solid angle of one sample.
+vec3 environmentLighting(Tilt tilt, vec3 v, vec3 tm, vec3 bm, vec3 nm) {
+  vec3 n = tiltNormal(tilt);
+  float nv = dot(n, v);
+  if (!(nv > 0.0)) return vec3(0.0);
+  // Cranley-Patterson rotation per pixel (deterministic: a hash of the pixel).
+  vec2 shift = fract(sin(vec2(dot(gl_FragCoord.xy, vec2(12.9898, 78.233)),
+                              dot(gl_FragCoord.xy, vec2(39.3468, 11.135)))) * 43758.5453);
+  vec3 sum = vec3(0.0);
+  for (int k = 0; k < MDF_ENV_SAMPLES; ++k) {
+    vec2 u = fract(vec2((float(k) + 0.5) / float(MDF_ENV_SAMPLES),
+                        float(bitfieldReverse(uint(k))) * 2.3283064365386963e-10) + shift);
+    u.y = min(u.y, 0.99999);
+    vec3 h = sampleHalfVector(tilt, u);
+    float vh = dot(v, h);
+    if (!(vh > 0.0)) continue;
+    vec3 l = 2.0 * vh * h - v;
+    float nl = dot(n, l);
+    if (!(nl > 0.0)) continue;
+    float pdf = deformedMdf(kSamplerVariant, tilt, h);
+    if (!(pdf > 0.0)) continue;
+    float weight = kExactWeight ? 1.0 : shadingMdf(tilt, h) / pdf;
+    float lod = max(0.5 * log2((4.0 * vh / (float(MDF_ENV_SAMPLES) * pdf)) / uEnvTexelSolidAngle) + 1.0, 0.0);
+    vec3 world = l.x * tm + l.y * bm + l.z * nm;
+    sum += environment(world, lod) * schlickFresnel(uF0, vh) * (nl / max(nl, nv) * weight);
+  }
+  return sum * (uEnvIntensity / float(MDF_ENV_SAMPLES));
+}
+#endif
+
+void main() {
+  // The tangent frame of the surface (t along dP/du), turned by the brushing angle into
+  // the material frame (tm = the e_x direction).
+  vec3 n = normalize(vNormal);
+  vec3 t = normalize(vTangent - dot(vTangent, n) * n);
+  vec3 b = cross(n, t);
+  vec3 tm = uBrushing.x * t + uBrushing.y * b;
+  vec3 bm = -uBrushing.y * t + uBrushing.x * b;
+
+  vec3 nt = vec3(0.0, 0.0, 1.0);
+#ifdef MDF_HAS_NORMAL_MAP
+  vec3 m = texture(uNormalMap, vUv * uTiling).rgb * 2.0 - 1.0;
+  m.y *= uGreenSign;
+  m.z = max(m.z, 1e-3);  // a normal at or below the surface (8-bit rounding): keep c > 0
+  m = normalize(m);
+  nt = vec3(uBrushing.x * m.x + uBrushing.y * m.y, -uBrushing.y * m.x + uBrushing.x * m.y, m.z);
+#endif
+  Tilt tilt = tiltFromNormal(nt);
+
+  vec3 V = normalize(uCameraPosition - vPosition);
+  vec3 v = vec3(dot(V, tm), dot(V, bm), dot(V, n));
+  vec3 color = vec3(0.0);
+#ifdef MDF_DEBUG_OUTPUTS
+  outNormal = vec4(nt, 0.0);
+  outLight = vec4(0.0);
+  outView = vec4(v, 0.0);
+#endif
+#if MDF_NUM_LIGHTS > 0
+  for (int k = 0; k < MDF_NUM_LIGHTS; ++k) {
+    vec3 L = uLightPosition[k].xyz;
+    vec3 radiance = uLightRadiance[k];
+    if (uLightPosition[k].w != 0.0) {
+      L -= vPosition;
+      radiance /= dot(L, L);
+    }
+    L = normalize(L);
+    vec3 l = vec3(dot(L, tm), dot(L, bm), dot(L, n));
+    float d;
+    vec3 f = specularBrdf(tilt, l, v, d);
+    color += f * radiance * max(dot(nt, l), 0.0);
+#ifdef MDF_DEBUG_OUTPUTS
+    if (k == 0) {
+      outNormal.w = d;
+      outLight = vec4(l, 1.0);
+      outColor = vec4(f, 1.0);
+    }
+#endif
+  }
+#endif
+#ifdef MDF_HAS_ENVIRONMENT
+  color += environmentLighting(tilt, v, tm, bm, n);
+#endif
+#ifndef MDF_DEBUG_OUTPUTS
+  outColor = vec4(color, 1.0);
+#endif
+}

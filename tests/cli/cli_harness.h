@@ -1,0 +1,58 @@
+// Runs the built mdfbake as a user would and captures what it prints.
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace testing_cli {
+
+struct Result {
+  int status = -1;  // exit status
+  std::string out, err;
+};
+
+inline std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs `mdfbake <args>` through the shell (args are shell words), feeding `input` on stdin.
+inline Result run(const std::string& args, const std::string& input = "") {
+  static int counter = 0;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("mdfbake-cli-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto in = dir / ("in" + std::to_string(counter));
+  const auto out = dir / ("out" + std::to_string(counter));
+  const auto err = dir / ("err" + std::to_string(counter));
+  ++counter;
+  std::ofstream(in) << input;
+  const std::string cmd = std::string(MDFBAKE_EXE) + " " + args + " <" + in.string() + " >" +
+                          out.string() + " 2>" + err.string();
+  const int raw = std::system(cmd.c_str());
+  Result r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = readFile(out);
+  r.err = readFile(err);
+  return r;
+}
+
+// A fresh empty directory for one test.
+inline std::filesystem::path scratchDir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("mdfbake-test-" + std::to_string(::getpid()) + "-" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+}  // namespace testing_cli
