@@ -10,3 +10,21 @@ target_link_libraries(bench_lut PRIVATE mdf::mdf benchmark::benchmark TBB::tbb m
 # is built from. Not built by default: cmake --build <dir> --target proto_math
 add_executable(proto_math EXCLUDE_FROM_ALL proto_math.cpp)
 target_link_libraries(proto_math PRIVATE benchmark::benchmark mdf_warnings)
+
+# PROTOTYPE (not built by default): rewritten copies of the variants
+# (proto_variants.h) timed against libmdf in the same run, and their accuracy against
+# libmdf in long double (proto_mdf --accuracy). See docs/benchmarks.md.
+add_executable(proto_mdf EXCLUDE_FROM_ALL proto_mdf.cpp)
+target_link_libraries(proto_mdf PRIVATE mdf::mdf benchmark::benchmark mdf_warnings)
+
+# PROTOTYPE (not built by default): tabulate() with the proposed changes, timed against
+# libmdf's in the same run; proto_lut --check compares the tables.
+add_executable(proto_lut EXCLUDE_FROM_ALL proto_lut.cpp)
+target_link_libraries(proto_lut PRIVATE mdf::mdf benchmark::benchmark TBB::tbb mdf_warnings)
+
+# The Embree reference renderer: ray rate against bare intersection, 512² at 64 spp, the
+# memory of a 4096² height grid. Results: docs/benchmarks.md, section "reference".
+if(MDF_WITH_EMBREE)
+  add_executable(bench_reference bench_reference.cpp)
+  target_link_libraries(bench_reference PRIVATE mdf::render_embree benchmark::benchmark TBB::tbb mdf_warnings)
+endif()

@@ -27,10 +27,12 @@ struct EvalInputs {
   std::vector<mdf::Vec3<T>> h;         // unit, upper hemisphere, base tangent frame
   std::vector<mdf::Vec2<T>> q;         // (h.x, h.y): the disk entry point the LUT uses
   std::vector<mdf::Tilt<T>> tilt;      // |Δ| <= kMaxTilt, uniform over that disk
+  std::vector<mdf::Vec3<T>> l, v;      // light and view, uniform over the upper
+                                       // hemisphere (for the full BRDF)
 };
 
-// h uniform over the solid angle of the upper hemisphere; Δ uniform over the disk of
-// radius kMaxTilt. Generated in double and rounded, so float and double see the same
+// h (and l, v) uniform over the solid angle of the upper hemisphere; Δ uniform over the
+// disk of radius kMaxTilt. Generated in double and rounded, so float and double see the same
 // points (to rounding).
 template <class T>
 EvalInputs<T> makeEvalInputs(uint64_t seed = 20240601) {
@@ -50,6 +52,14 @@ EvalInputs<T> makeEvalInputs(uint64_t seed = 20240601) {
     in.h.emplace_back(T(h.x), T(h.y), T(h.z));
     in.q.emplace_back(T(h.x), T(h.y));
     in.tilt.push_back(mdf::Tilt<T>::fromDelta(mdf::Vec2<T>(T(d.x), T(d.y))));
+  }
+  for (auto* dirs : {&in.l, &in.v}) {
+    dirs->reserve(kInputCount);
+    for (size_t k = 0; k < kInputCount; ++k) {
+      const double z = uni(rng), phi = twoPi * uni(rng);
+      const double s = std::sqrt((1 - z) * (1 + z));
+      dirs->emplace_back(T(s * std::cos(phi)), T(s * std::sin(phi)), T(z));
+    }
   }
   return in;
 }

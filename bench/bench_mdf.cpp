@@ -19,6 +19,10 @@
 //   eval_disk/<T>/<variant>      the disk-point overload deformedMdf(v, lobe, tilt, q),
 //                                which tabulate() calls (adds diskToHemisphere(q))
 //   eval/<T>/loop                the same loop with no evaluation: the harness overhead
+//   brdf/<T>/<variant>           the whole specular BRDF specularBrdf() (brdf.h) for
+//                                random l and v: the cost of shading, which the
+//                                "per pixel" ratios of MATH.md section 4 compare; l or v
+//                                below ñ's horizon return 0 early, as they do in use
 //
 // scripts/bench.sh runs this and prints the ratios against nmap.
 #include <benchmark/benchmark.h>
@@ -26,6 +30,7 @@
 #include <string>
 
 #include "bench_inputs.h"
+#include "mdf/brdf.h"
 #include "mdf/variants.h"
 
 namespace {
@@ -108,6 +113,22 @@ void evalDisk(benchmark::State& state, Variant v) {
   state.SetItemsProcessed(state.iterations());
 }
 
+template <class T, Variant V>
+void brdf(benchmark::State& state) {
+  const auto& in = inputs<T>();
+  mdf::Material<T> m;
+  m.variant = V;
+  m.f0 = mdf::Vec3<T>(T(0.913), T(0.922), T(0.924));  // aluminium
+  size_t k = 0;
+  for (auto _ : state) {
+    m.lobe = opaqueLobe<T>();
+    const mdf::Vec3<T> f = mdf::specularBrdf(m, in.tilt[k], in.l[k], in.v[k]);
+    benchmark::DoNotOptimize(f);
+    k = (k + 1) & (kInputCount - 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 // The harness alone: the loads and the sink of one evaluation, no mathematics.
 template <class T>
 void evalLoop(benchmark::State& state) {
@@ -127,6 +148,7 @@ void registerFixed() {
                            std::string(mdf::variantName(V));
   benchmark::RegisterBenchmark(name.c_str(), evalFixed<T, V>);
   benchmark::RegisterBenchmark(("eval_hoisted" + name.substr(4)).c_str(), evalHoisted<T, V>);
+  benchmark::RegisterBenchmark(("brdf" + name.substr(4)).c_str(), brdf<T, V>);
 }
 
 template <class T>

@@ -2,4 +2,18 @@
 add_executable(mdfbake main.cpp common.cpp cmd_eval.cpp cmd_lut.cpp)
 target_compile_definitions(mdfbake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mdfbake PRIVATE mdf::mdf mdf::render CLI11::CLI11 fmt::fmt TBB::tbb mdf_warnings)
+# mdfbake pits: libscratch, and CGAL's periodic Lloyd relaxation for blue-noise placement.
+target_sources(mdfbake PRIVATE cmd_pits.cpp)
+target_link_libraries(mdfbake PRIVATE mdf::scratch mdf::render_cgal)
+# mdfbake preview: the GL preview (librender's render_gl) and the scene model (scene.h),
+# whose pits come from libscratch.
+target_sources(mdfbake PRIVATE cmd_preview.cpp scene.cpp)
+target_link_libraries(mdfbake PRIVATE mdf::render_gl mdf::scratch tomlplusplus::tomlplusplus)
+# mdfbake reference: the Embree ground truth (librender's render_embree) on libscratch's pits.
+# Without Embree the subcommand stays and says how to get it.
+target_sources(mdfbake PRIVATE cmd_reference.cpp)
+if(MDF_WITH_EMBREE)
+  target_compile_definitions(mdfbake PRIVATE MDF_HAVE_EMBREE)
+  target_link_libraries(mdfbake PRIVATE mdf::render_embree mdf::scratch)
+endif()
 install(TARGETS mdfbake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

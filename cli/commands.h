@@ -15,5 +15,8 @@ struct Command {
 
 Command registerEval(CLI::App& root);
 Command registerLut(CLI::App& root);
+Command registerReference(CLI::App& root);
+Command registerPits(CLI::App& root);
+Command registerPreview(CLI::App& root);
 
 }  // namespace cli

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
 
-  std::vector<cli::Command> commands = {cli::registerEval(app), cli::registerLut(app)};
+  std::vector<cli::Command> commands = {cli::registerEval(app), cli::registerLut(app), cli::registerPits(app),
+                                        cli::registerPreview(app), cli::registerReference(app)};
 
   try {
     app.parse(argc, argv);

@@ -20,6 +20,7 @@ mdf_require(CLI11 libcli11-dev)
 mdf_require(tomlplusplus libtomlplusplus-dev)
 mdf_require(OpenEXR libopenexr-dev)
 mdf_require(OpenImageIO libopenimageio-dev)
+mdf_require(CGAL libcgal-dev)  # header-only; periodic Lloyd relaxation (librender)
 if(MDF_BUILD_TESTS)
   mdf_require(GTest libgtest-dev)
 endif()
@@ -82,4 +83,11 @@ if(MDF_WITH_EGL)
       "'libegl-dev' and 'libegl-mesa0': ${MDF_SETUP_HINT} libegl-dev libegl-mesa0). "
       "Without EGL: configure with -DMDF_WITH_EGL=OFF to build with OSMesa alone.")
   endif()
+endif()
+
+# The reference renderer (librender/src/ray_scene_embree.cpp, the one file that calls
+# Embree): Embree 3 (Embree 4 renamed its API; porting touches that file only).
+option(MDF_WITH_EMBREE "Build the Embree reference renderer (mdfbake reference)" ON)
+if(MDF_WITH_EMBREE)
+  mdf_require(embree libembree-dev 3)
 endif()

@@ -161,6 +161,7 @@ void main() {
   vec3 v = vec3(dot(V, tm), dot(V, bm), dot(V, n));
   vec3 color = vec3(0.0);
 #ifdef MDF_DEBUG_OUTPUTS
+  outColor = vec4(0.0, 0.0, 0.0, 1.0);
   outNormal = vec4(nt, 0.0);
   outLight = vec4(0.0);
   outView = vec4(v, 0.0);

@@ -14,3 +14,11 @@ endfunction()
 
 add_subdirectory(mdf)  # libmdf
 add_subdirectory(cli)  # the mdfbake program, end to end
+add_subdirectory(render)  # the GL preview: contexts, GLSL against libmdf, goldens
+
+# The configure step names the Debian package of a missing dependency.
+add_test(NAME Build.MissingDependencyNamesThePackage
+         COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/missing-dependency -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/build/missing_dependency.cmake)
+add_subdirectory(reference)  # the Embree reference renderer

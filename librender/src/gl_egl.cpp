@@ -120,7 +120,7 @@ std::unique_ptr<GlContext> createEglContext() {
         reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(eglGetProcAddress("eglQueryDeviceStringEXT"));
     EGLint n = 0;
     if (queryDevices && queryDevices(0, nullptr, &n) && n > 0) {
-      std::vector<EGLDeviceEXT> devices(size_t(n));
+      std::vector<EGLDeviceEXT> devices(static_cast<size_t>(n));
       queryDevices(n, devices.data(), &n);
       for (EGLint k = 0; k < n; ++k) {
         const char* dext = queryDeviceString ? queryDeviceString(devices[size_t(k)], EGL_EXTENSIONS) : nullptr;

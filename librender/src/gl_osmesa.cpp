@@ -1,12 +1,19 @@
 // The OSMesa backend of gl_context.h: OSMesaCreateContextAttribs asking for a 4.5 core
 // profile, made current on a small client-memory buffer that is never drawn into (the
 // preview renders into its own framebuffer objects).
+#include "render/gl_context.h"  // GL/glcorearb.h first: see below
+
+// GL/osmesa.h includes the legacy GL/gl.h, which defines GL_VERSION_1_1 and would hide
+// glcorearb.h's 1.1 typedefs (PFNGLBINDTEXTUREPROC, ...) from gl_api.h in this file.
+// glcorearb.h already declares every type osmesa.h uses, so gl.h is skipped.
+#define __gl_h_
+#ifndef GLAPIENTRY
+#define GLAPIENTRY APIENTRY
+#endif
 #include <GL/osmesa.h>
 #include <fmt/format.h>
 
 #include <vector>
-
-#include "render/gl_context.h"
 
 namespace render {
 

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The preview benchmark of docs/benchmarks.md ("preview"): Kang 2010's figure 14 on
+# llvmpipe. Renders bench/preview_bench.toml (a pitted brushed plane covering the
+# frame) at 1024² with every technique, all measured in one run (round-robin rounds,
+# median per technique, CPU clock around glFinish), once per GL backend, and prints the
+# tables with the ratios the issue asks about (mdf / nmap, mdf-jacobian / nmap,
+# mobius / nmap).
+#
+#   bench/bench_preview.sh [BUILD_DIR] [FRAMES]     (defaults: build/release, 70)
+# Environment: LP_NUM_THREADS (llvmpipe's threads; unset: one per core).
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+build="${1:-$here/../build/release}"
+frames="${2:-70}"
+exe="$build/cli/mdfbake"
+[ -x "$exe" ] || { echo "bench_preview: $exe not found; build the mdfbake target first" >&2; exit 2; }
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
+
+for gl in osmesa egl; do
+  json="$("$exe" preview "$here/preview_bench.toml" --gl "$gl" --size 1024 --frames "$frames" \
+            --warmup 5 --json -o "$out/sheet_$gl.png")"
+  python3 - "$gl" "$json" <<'PY'
+import json, sys
+gl, doc = sys.argv[1], json.loads(sys.argv[2])
+rows = {r["technique"]: r for r in doc["timing"]}
+print(f"\n{gl}: {doc['gl']}, {doc['size']}x{doc['size']}, {doc['frames']} frames per technique")
+names = list(rows)
+print("| Tech | " + " | ".join(names) + " |")
+print("|---" * (len(names) + 1) + "|")
+print("| Cost | " + " | ".join(f"{rows[n]['cost']:.3f}" for n in names) + " |")
+print("| FPS | " + " | ".join(f"{rows[n]['fps']:.1f}" for n in names) + " |")
+print("| ms/frame | " + " | ".join(f"{rows[n]['msPerFrame']:.2f}" for n in names) + " |")
+nm = rows["nmap"]["msPerFrame"]
+for n, limit in (("mdf", 1.05), ("mdf-jacobian", 1.10), ("mobius", 1.10)):
+    r = rows[n]["msPerFrame"] / nm
+    print(f"{n} / nmap = {r:.3f} (target <= {limit}: {'met' if r <= limit else 'NOT met'})")
+PY
+done

@@ -1,0 +1,171 @@
+// The reference renderer: a ray-traced ground truth of the real micro-geometry (the
+// height field of the pits, not its normal map), against which the preview's techniques
+// are measured (issue 5).
+//
+// What it computes, per pixel, is the mean over the pixel's footprint of the radiance
+// reflected once by the surface:
+//   - at each hit, the undeformed Ashikhmin–Shirley BRDF (Ashikhmin & Shirley 2000;
+//     mdf::specularBrdf with Variant::Frame) in the local frame (t', b', ñ): ñ the
+//     ANALYTIC normal of the height field at the hit (not the interpolated mesh normal),
+//     t' the brushing tangent +x made orthogonal to ñ;
+//   - direct light from directional and point lights, with shadow rays (pits shadow
+//     themselves);
+//   - the environment map by importance sampling of the BRDF with libmdf's exact sampler
+//     (mdf::sampleMdf, Variant::Frame): h ~ D, l = reflect(v, h), weight
+//     f·(ñ·l)/pdf_l with pdf_l = pdf_h / (4 h·v), a visibility ray towards l.
+// No interreflection: light that reaches the hit after another bounce is not counted
+// (the preview does not count it either).
+//
+// Frames and units. World = the surface's tangent frame: +x the tangent t (brushing, e_x
+// of the lobe), +y the bitangent b, +z the macro normal n, lengths in world units. The
+// surface is the plane z = 0 with the height field carved into it; the field's tile
+// (u, v) ∈ [0, 1)² (libscratch's tile units, OpenGL: v up) maps to the world square
+// x ∈ [x0, x0 + tileSize), y ∈ [y0, y0 + tileSize), repeated tilesX × tilesY times, the
+// whole centred on the origin. Heights are tile units times tileSize.
+//
+// Samples and determinism. Each pixel draws spp samples on its footprint, stratified
+// (an n×n jittered grid when spp = n², else Latin-hypercube strata); the light and
+// environment dimensions are independent uniforms. Every random number of pixel k comes
+// from a SplitMix64 stream seeded by (seed, k) alone, and each pixel is computed by one
+// thread in a fixed order: the image is bitwise the same whatever the thread count.
+//
+// Variance. The variance image holds, per pixel and channel, the variance of the pixel
+// mean: s²/N with s² the unbiased sample variance of the N = spp sample values (0 when
+// spp = 1). Stratification makes it an overestimate (conservative for z-tests).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "mdf/brdf.h"
+#include "render/image_io.h"
+#include "render/ray_scene.h"
+
+namespace render {
+
+using Vec3d = mdf::Vec3<double>;
+
+// The height field of one periodic tile, in tile units (libscratch's conventions).
+// Both functions take any real (u, v) (period 1) and are called from several threads.
+struct SurfaceField {
+  // H(u, v) <= 0 where carved. Empty: the flat plane.
+  std::function<double(double u, double v)> height;
+  // The analytic unit normal at (u, v), tangent space (x along +u, y along +v, z out of
+  // the surface), z >= 0. Empty: (0, 0, 1).
+  std::function<Vec3d(double u, double v)> normal;
+  // The smallest feature, tile units (the smallest pit radius across): sets the
+  // tessellation (tessellationCells). 0 for a flat field.
+  double smallestFeature = 0;
+};
+
+// The tessellation rule: at least 8 vertices across the smallest radius, i.e. a vertex
+// spacing of at most r/8, so ceil(8/r) cells across the tile (1 for a flat field), at
+// most 32768.
+int tessellationCells(double smallestFeature);
+
+struct PlaneSurface {
+  SurfaceField field;
+  double tileSize = 1;  // world units per tile
+  int tilesX = 1, tilesY = 1;
+  int cellsPerTile = 0;  // grid cells across one tile; 0: tessellationCells(field.smallestFeature)
+
+  double originX() const { return -0.5 * tileSize * tilesX; }
+  double originY() const { return -0.5 * tileSize * tilesY; }
+  int cells() const;  // cellsPerTile, or the rule when 0
+};
+
+// Samples the field on the grid of PlaneSurface::cells() per tile and builds the ray
+// scene (one Embree grid over all tiles). Throws std::invalid_argument for a surface out
+// of range.
+std::unique_ptr<RayScene> buildPlaneScene(const PlaneSurface& surface);
+
+struct Camera {
+  enum class Projection { Orthographic, Pinhole };
+  Projection projection = Projection::Orthographic;
+  Vec3d position{0, 0, 1};
+  Vec3d target{0, 0, 0};
+  Vec3d up{0, 1, 0};         // need not be orthogonal to the view direction
+  double fovY = 40;          // Pinhole: vertical field of view, degrees
+  double orthoHeight = 1;    // Orthographic: world height of the image
+};
+
+// A light at infinity: `direction` points from the surface towards the light (need not be
+// unit); `irradiance` is the linear-RGB irradiance on a surface facing the light.
+struct DirectionalLight {
+  Vec3d direction{0, 0, 1};
+  Vec3d irradiance{1, 1, 1};
+};
+
+// An isotropic point light: radiant intensity in linear RGB; irradiance I·cos/d².
+struct PointLight {
+  Vec3d position{0, 0, 1};
+  Vec3d intensity{1, 1, 1};
+};
+
+// A lat-long environment in the preview's convention (shaders/preview.frag,
+// environment()) with the preview's world "up" (its +y) being our +z: for a direction d,
+// u = 0.5 + atan2(d.x, d.y)/(2π), v = acos(d.z)/π, row 0 straight up (+z), filtered
+// bilinearly, wrapping in u. The image is linear RGB (at least 3 channels; the first 3
+// are used).
+struct Environment {
+  FloatImage image;
+  double intensity = 1;
+};
+
+// The environment's radiance towards the unit direction d (intensity applied).
+Vec3d environmentRadiance(const Environment& env, Vec3d d);
+
+struct ReferenceScene {
+  PlaneSurface surface;
+  mdf::Lobe<double> lobe{200, 10};
+  Vec3d f0{0.913, 0.922, 0.924};  // aluminium (mdf/metals.h)
+  Camera camera;
+  std::vector<DirectionalLight> directionalLights;
+  std::vector<PointLight> pointLights;
+  std::optional<Environment> environment;
+  // Camera rays that miss the surface see the environment (when there is one) or black.
+  bool environmentVisible = true;
+};
+
+struct ReferenceSettings {
+  int width = 256, height = 256;  // pixels, 1 to 32768
+  int spp = 16;                   // samples per pixel, at least 1
+  uint64_t seed = 1;
+  bool shadows = true;            // false: no shadow or visibility rays (for tests)
+  int tileSize = 16;              // pixels a side of a work unit
+  // Called from worker threads with the share done in [0, 1]; returning false cancels.
+  std::function<bool(double)> progress;
+};
+
+struct ReferenceStats {
+  double seconds = 0;  // the render, the BVH build excluded
+  uint64_t cameraRays = 0, shadowRays = 0, environmentRays = 0;
+  uint64_t rays() const { return cameraRays + shadowRays + environmentRays; }
+};
+
+struct ReferenceImage {
+  FloatImage radiance;  // RGB, linear, row 0 at the top
+  FloatImage variance;  // RGB: the variance of each pixel's mean (see above)
+  ReferenceStats stats;
+  bool cancelled = false;  // then the images are incomplete
+};
+
+// Throws std::invalid_argument for settings or a scene out of range (the message names
+// the field). `rays` must have been built from scene.surface (buildPlaneScene).
+ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays,
+                               const ReferenceSettings& settings);
+
+// The radiance one camera ray carries (the per-sample estimator of renderReference, for
+// one camera ray and the uniforms u of the environment sample): exposed so that tests and
+// tools can probe single paths. Adds the rays it traced to `stats` when not null.
+Vec3d traceReferenceRay(const ReferenceScene& scene, const RayScene& rays, const Ray& cameraRay,
+                        bool shadows, double u0, double u1, ReferenceStats* stats = nullptr);
+
+// The camera ray through the image point (x, y) in pixels (x right, y down, (0, 0) the
+// top-left corner of the image) of a width × height image.
+Ray cameraRay(const Camera& camera, int width, int height, double x, double y);
+
+}  // namespace render

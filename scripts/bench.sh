@@ -1,0 +1,115 @@
+#!/usr/bin/env bash
+# Builds the Release benchmarks and runs them; prints the ratios of issue 2's
+# "Performance" targets (docs/benchmarks.md explains the numbers).
+#
+#   scripts/bench.sh [--quick] [--proto] [build-dir]
+#
+#   build-dir  default build/bench (configured Release, tests off)
+#   --quick    one repetition, short runs: a smoke test, not numbers to report
+#   --proto    also build and run the prototypes (bench/proto_*.cpp)
+#
+# Environment: REPS (default 5), MIN_TIME (seconds per repetition of one benchmark,
+# default 0.3), JOBS (build parallelism, default 2). Raw results are kept as CSV in
+# <build-dir>/bench-results/. Timings on a shared machine are disturbed by whatever
+# else runs: the load average is printed before and after; repeat when it is high.
+set -euo pipefail
+
+cd "$(dirname "$0")/.."
+quick=0
+proto=0
+build=build/bench
+for arg in "$@"; do
+  case "$arg" in
+    --quick) quick=1 ;;
+    --proto) proto=1 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -*) echo "bench.sh: unknown option $arg" >&2; exit 2 ;;
+    *) build=$arg ;;
+  esac
+done
+reps=${REPS:-5}
+min_time=${MIN_TIME:-0.3}
+if [ "$quick" = 1 ]; then reps=1; min_time=0.05; fi
+
+targets=(bench_mdf bench_lut)
+[ "$proto" = 1 ] && targets+=(proto_math proto_mdf proto_lut)
+
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMDF_BUILD_TESTS=OFF >/dev/null
+cmake --build "$build" -j"${JOBS:-2}" --target "${targets[@]}"
+
+out="$build/bench-results"
+mkdir -p "$out"
+echo "machine: $(nproc) CPUs, $(lscpu | sed -n 's/^Model name: *//p' | head -1); $(date -u +%F)"
+echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
+
+# run NAME [extra flags...]: CSV of the repetitions' aggregates into $out/NAME.csv
+run() {
+  local name=$1
+  shift
+  local flags=(--benchmark_format=csv --benchmark_min_time="$min_time")
+  if [ "$reps" -gt 1 ]; then
+    flags+=(--benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
+            --benchmark_enable_random_interleaving=true)
+  fi
+  "$build/bench/$name" "${flags[@]}" "$@" >"$out/$name.csv" 2>"$out/$name.log"
+}
+
+# table CSV: name, real and CPU time of the medians (or of the single run), unit
+table() {
+  awk -F, -v reps="$reps" '
+    NR == 1 { next }
+    { gsub(/"/, "", $1) }
+    reps > 1 && $1 !~ /_median$/ { next }
+    { n = $1; sub(/_median$/, "", n); printf "  %-52s %10.2f %10.2f %s\n", n, $3, $4, $5 }' "$1"
+}
+
+# ratios CSV FAMILY: CPU-time ratio of each variant to nmap within FAMILY/<type>/
+ratios() {
+  awk -F, -v reps="$reps" -v fam="$2" '
+    NR == 1 { next }
+    { gsub(/"/, "", $1) }
+    reps > 1 && $1 !~ /_median$/ { next }
+    { n = $1; sub(/_median$/, "", n); split(n, p, "/");
+      if (p[1] == fam) { t[p[2] "/" p[3]] = $4; types[p[2]] = 1 } }
+    END {
+      for (ty in types) {
+        base = t[ty "/nmap"]
+        if (base == "") continue
+        printf "  %-6s %-9s", fam, ty
+        split("aniso frame mdf mdf-jacobian mobius", vs, " ")
+        for (k = 1; k <= 5; ++k)
+          if (t[ty "/" vs[k]] != "") printf "  %s/nmap %.2f", vs[k], t[ty "/" vs[k]] / base
+        printf "\n"
+      }
+    }' "$1"
+}
+
+echo
+echo "== bench_mdf: ns per evaluation (median of $reps; real, CPU)"
+run bench_mdf
+table "$out/bench_mdf.csv"
+echo
+echo "== ratios to nmap (CPU time; targets: mdf <= 1.3, mdf-jacobian and mobius <= 1.5)"
+for fam in eval eval_dispatch eval_disk eval_hoisted brdf; do ratios "$out/bench_mdf.csv" "$fam"; done
+
+echo
+echo "== bench_lut: bake of 64^4 entries in ms (target <= 500 ms with 2 threads), lookup in ns"
+run bench_lut
+table "$out/bench_lut.csv"
+
+if [ "$proto" = 1 ]; then
+  echo
+  echo "== PROTOTYPES (bench/proto_*: not libmdf)"
+  run proto_math
+  table "$out/proto_math.csv"
+  run proto_mdf
+  table "$out/proto_mdf.csv"
+  for fam in cur proto; do ratios "$out/proto_mdf.csv" "$fam"; done
+  "$build/bench/proto_mdf" --accuracy
+  run proto_lut
+  table "$out/proto_lut.csv"
+  "$build/bench/proto_lut" --check
+fi
+
+echo
+echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"

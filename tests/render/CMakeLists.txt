@@ -1,0 +1,10 @@
+# The GL preview (librender's render_gl, mdfbake preview). Each test makes its own
+# context; CTest runs each in its own process, so OSMesa and EGL never share one.
+# Mesa's llvmpipe keeps some allocations for the life of the process: lsan.supp names
+# them for the AddressSanitizer build (LSAN_OPTIONS=suppressions=...).
+mdf_add_test(render_gl_test
+  SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp
+  LIBS mdf::render_gl mdf::render mdf::mdf fmt::fmt)
+mdf_add_test(render_preview_cli_test
+  SOURCES test_preview_cli.cpp
+  LIBS mdf::render fmt::fmt)

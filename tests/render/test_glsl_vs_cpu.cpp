@@ -1,0 +1,181 @@
+// CPU against GLSL (issue 4, "Tests"): each technique renders a small sphere with a bump
+// normal map; the debug attachments give, per pixel, the ñ, l and v the shader used (in
+// the material frame); libmdf in float shades the same pixel, and the two must agree to
+// 1e-3 relative, away from silhouettes, on every compiled-in backend. Plus the Δ = 0
+// identity: without a normal map every variant reduces to eq. 1.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <tuple>
+
+#include "gl_test_support.h"
+#include "mdf/brdf.h"
+#include "mdf/lut.h"
+
+namespace {
+
+using render::GlBackend;
+using render::Technique;
+
+constexpr int kSize = 96;
+constexpr double kTolerance = 1e-3;
+
+// The shading of libmdf for one pixel: D and f_s (brdf.h) for technique t.
+struct CpuShade {
+  float d = 0;
+  mdf::Vec3<float> f{0};
+};
+
+CpuShade cpuShade(Technique t, const render::PreviewSetup& s, const mdf::LutImage* lutMdf,
+                  const mdf::LutImage* lutWarp, mdf::Vec3<float> n, mdf::Vec3<float> l, mdf::Vec3<float> v) {
+  const auto tilt = mdf::Tilt<float>::fromNormal(n);
+  const mdf::Lobe<float> lobe{s.ex, s.ey};
+  const mdf::Vec3<float> f0(s.f0.x, s.f0.y, s.f0.z);
+  CpuShade out;
+  if (t != Technique::LutMdf && t != Technique::LutWarp) {
+    const mdf::Material<float> m{*render::techniqueVariant(t, s.lutVariant), lobe, f0};
+    out.f = mdf::specularBrdf(m, tilt, l, v);
+    const mdf::Vec3<float> h = glm::normalize(l + v);
+    out.d = glm::dot(tilt.normal(), l) > 0 && glm::dot(tilt.normal(), v) > 0 ? mdf::deformedMdf(m.variant, lobe, tilt, h) : 0.0f;
+    return out;
+  }
+  // specularBrdf with D from the table, as lookupLut interpolates it.
+  const mdf::Vec3<float> nn = tilt.normal();
+  const float nl = glm::dot(nn, l), nv = glm::dot(nn, v);
+  if (!(nl > 0) || !(nv > 0)) return out;
+  const mdf::Vec3<float> h = glm::normalize(l + v);
+  const float hk = glm::dot(h, l);
+  if (!(hk > 0) || h.z < 0) return out;
+  const mdf::Vec2<double> q(h.x, h.y), delta(tilt.delta.x, tilt.delta.y);
+  if (t == Technique::LutMdf) {
+    out.d = mdf::lookupLut(*lutMdf, q, delta);
+  } else {
+    const mdf::Vec2<float> p(mdf::lookupLut(*lutWarp, q, delta, 0), mdf::lookupLut(*lutWarp, q, delta, 1));
+    out.d = std::exp(mdf::logAnisoMdf(lobe, p.x, p.y, mdf::diskZ(p)));
+    if (s.lutVariant == mdf::Variant::MdfJacobian) out.d *= mdf::lookupLut(*lutWarp, q, delta, 2);
+  }
+  out.f = mdf::schlickFresnel(f0, hk) * (out.d / (4 * hk * std::max(nl, nv)));
+  return out;
+}
+
+class GlslVsCpu : public ::testing::TestWithParam<std::tuple<GlBackend, Technique>> {};
+
+TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
+  const auto [backend, technique] = GetParam();
+  MDF_GL_CONTEXT_OR_SKIP(ctx, backend);
+
+  const render::FloatImage nmap = testgl::bumpNormalMap(64);
+  render::PreviewSetup s = testgl::sphereSetup(kSize);
+  s.normalMap = &nmap;
+  s.tiling = {3, 2};
+  s.debugOutputs = true;
+  s.lutVariant = technique == Technique::LutWarp ? mdf::Variant::MdfJacobian : mdf::Variant::Mdf;
+  mdf::LutImage lutMdf, lutWarp;
+  if (technique == Technique::LutMdf) {
+    lutMdf = mdf::tabulate(mdf::LutContent::Mdf, s.lutVariant, {double(s.ex), double(s.ey)}, {12, 32});
+    s.lutMdf = &lutMdf;
+  }
+  if (technique == Technique::LutWarp) {
+    lutWarp = mdf::tabulate(mdf::LutContent::Warp, s.lutVariant, {}, {12, 32});
+    s.lutWarp = &lutWarp;
+  }
+  render::PreviewRenderer r(*ctx, s);
+  r.render(technique);
+  const render::FloatImage color = r.readColor();
+  const auto dbg = r.readDebug();
+
+  // Pass 1: the CPU values and their peaks; pass 2: the errors.
+  const size_t pixels = size_t(kSize) * kSize;
+  std::vector<CpuShade> cpu(pixels);
+  std::vector<char> use(pixels, 0);
+  double peakD = 0, peakF = 0;
+  for (size_t p = 0; p < pixels; ++p) {
+    const float* n = &dbg.normal.pixels[p * 4];
+    const float* l = &dbg.light.pixels[p * 4];
+    const float* v = &dbg.view.pixels[p * 4];
+    if (l[3] != 1.0f) continue;  // background
+    const mdf::Vec3<float> nn(n[0], n[1], n[2]), ll(l[0], l[1], l[2]), vv(v[0], v[1], v[2]);
+    // Silhouettes and horizons: the geometric normal nearly perpendicular to v, or ñ·l,
+    // ñ·v so close to 0 that GPU and CPU may disagree on the cut.
+    if (vv.z < 0.1f || std::abs(glm::dot(nn, ll)) < 1e-3f || std::abs(glm::dot(nn, vv)) < 1e-3f) continue;
+    use[p] = 1;
+    cpu[p] = cpuShade(technique, s, s.lutMdf, s.lutWarp, nn, ll, vv);
+    peakD = std::max(peakD, double(cpu[p].d));
+    peakF = std::max({peakF, double(cpu[p].f.x), double(cpu[p].f.y), double(cpu[p].f.z)});
+  }
+  ASSERT_GT(peakD, 0) << "nothing lit: the test scene is wrong";
+  testgl::ErrorStats statD, statF;
+  for (size_t p = 0; p < pixels; ++p) {
+    if (!use[p]) continue;
+    statD.add(dbg.normal.pixels[p * 4 + 3], cpu[p].d, 1e-3 * peakD, peakD);
+    for (int c = 0; c < 3; ++c) statF.add(color.pixels[p * 3 + c], cpu[p].f[c], 1e-3 * peakF, peakF);
+  }
+  std::printf("[glsl-vs-cpu] backend=%s technique=%s D: max rel %.3g over %ld px (small: %.3g of peak); "
+              "f_s: max rel %.3g over %ld values\n",
+              std::string(render::glBackendName(backend)).c_str(), std::string(render::techniqueName(technique)).c_str(),
+              statD.maxRel, statD.compared, statD.maxAbsSmall, statF.maxRel, statF.compared);
+  EXPECT_TRUE(statD.finite && statF.finite) << "a NaN or inf in the GPU output";
+  EXPECT_GT(statD.compared, 500) << "too few pixels to compare";
+  EXPECT_LE(statD.maxRel, kTolerance);
+  EXPECT_LE(statF.maxRel, kTolerance);
+  EXPECT_LE(statD.maxAbsSmall, kTolerance);
+}
+
+std::string paramName(const ::testing::TestParamInfo<std::tuple<GlBackend, Technique>>& info) {
+  std::string name = fmt::format("{}_{}", render::glBackendName(std::get<0>(info.param)),
+                                 render::techniqueName(std::get<1>(info.param)));
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllTechniques, GlslVsCpu,
+    ::testing::Combine(::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
+                       ::testing::Values(Technique::Aniso, Technique::Nmap, Technique::Frame, Technique::Mdf,
+                                         Technique::MdfJacobian, Technique::Mobius, Technique::LutMdf,
+                                         Technique::LutWarp)),
+    paramName);
+
+// Without a normal map Δ = 0 and every variant is eq. 1: the six renders agree (to float
+// rounding: the variants reach D by different arithmetic).
+class DeltaZeroIdentity : public ::testing::TestWithParam<GlBackend> {};
+
+TEST_P(DeltaZeroIdentity, AllVariantsRenderTheSameImage) {
+  MDF_GL_CONTEXT_OR_SKIP(ctx, GetParam());
+  render::PreviewSetup s = testgl::sphereSetup(kSize);
+  s.ex = 200;
+  s.ey = 10;
+  render::PreviewRenderer r(*ctx, s);
+  r.render(Technique::Aniso);
+  const render::FloatImage ref = r.readColor();
+  double peak = 0;
+  for (float x : ref.pixels) peak = std::max(peak, double(x));
+  ASSERT_GT(peak, 0);
+  for (Technique t : {Technique::Nmap, Technique::Frame, Technique::Mdf, Technique::MdfJacobian, Technique::Mobius}) {
+    r.render(t);
+    const render::FloatImage img = r.readColor();
+    double maxRel = 0;
+    long compared = 0;
+    for (size_t k = 0; k < ref.pixels.size(); ++k) {
+      const double a = ref.pixels[k], b = img.pixels[k];
+      if (a >= 1e-3 * peak) {
+        maxRel = std::max(maxRel, std::abs(a - b) / a);
+        ++compared;
+      } else {
+        maxRel = std::max(maxRel, std::abs(a - b) / peak);
+      }
+    }
+    std::printf("[delta-zero] backend=%s %s vs aniso: max rel %.3g over %ld values\n",
+                std::string(render::glBackendName(GetParam())).c_str(), std::string(render::techniqueName(t)).c_str(),
+                maxRel, compared);
+    EXPECT_GT(compared, 300);
+    EXPECT_LE(maxRel, 1e-4) << render::techniqueName(t);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, DeltaZeroIdentity, ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
+                         [](const auto& p) { return std::string(render::glBackendName(p.param)); });
+
+}  // namespace
