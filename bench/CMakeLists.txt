@@ -22,9 +22,19 @@ target_link_libraries(proto_mdf PRIVATE mdf::mdf benchmark::benchmark mdf_warnin
 add_executable(proto_lut EXCLUDE_FROM_ALL proto_lut.cpp)
 target_link_libraries(proto_lut PRIVATE mdf::mdf benchmark::benchmark TBB::tbb mdf_warnings)
 
+# DIAGNOSTIC (not built by default): a fixed sweep of evaluations for callgrind's
+# instruction counts, which a loaded machine does not disturb.
+add_executable(proto_count EXCLUDE_FROM_ALL proto_count.cpp)
+target_link_libraries(proto_count PRIVATE mdf::mdf benchmark::benchmark mdf_warnings)
+
 # The Embree reference renderer: ray rate against bare intersection, 512² at 64 spp, the
 # memory of a 4096² height grid. Results: docs/benchmarks.md, section "reference".
 if(MDF_WITH_EMBREE)
   add_executable(bench_reference bench_reference.cpp)
   target_link_libraries(bench_reference PRIVATE mdf::render_embree benchmark::benchmark TBB::tbb mdf_warnings)
 endif()
+
+# Pit maps (libscratch): the field at 1024² to 4096², 1 000 to 1 000 000 pits, and the
+# placement (random, blue noise through CGAL). Results: docs/benchmarks.md, section "pits".
+add_executable(bench_pits bench_pits.cpp)
+target_link_libraries(bench_pits PRIVATE mdf::scratch mdf::render_cgal benchmark::benchmark TBB::tbb mdf_warnings)

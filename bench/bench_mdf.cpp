@@ -9,20 +9,26 @@
 // through benchmark::DoNotOptimize so nothing is folded or dropped.
 //
 // Families:
-//   eval/<T>/<variant>           the variant fixed at compile time (the switch folds),
-//                                the lobe opaque at each call: the cost of one call
-//   eval_hoisted/<T>/<variant>   the same with the lobe a loop constant, so that the
-//                                compiler may hoist lobe-only work (logNormalization)
-//   eval_dispatch/<T>/<variant>  the variant read at run time, as tabulate() and the CLI
-//                                call it (one well-predicted indirect branch more);
-//                                lobe opaque
-//   eval_disk/<T>/<variant>      the disk-point overload deformedMdf(v, lobe, tilt, q),
-//                                which tabulate() calls (adds diskToHemisphere(q))
-//   eval/<T>/loop                the same loop with no evaluation: the harness overhead
-//   brdf/<T>/<variant>           the whole specular BRDF specularBrdf() (brdf.h) for
-//                                random l and v: the cost of shading, which the
-//                                "per pixel" ratios of MATH.md section 4 compare; l or v
-//                                below ñ's horizon return 0 early, as they do in use
+//   eval/<T>/<variant>         the reference measure: one call of the out-of-line
+//                              mdf::deformedMdf<T> through an opaque function pointer,
+//                              the variant and the lobe run-time arguments. Nothing can
+//                              be inlined into the loop or hoisted out of it, so the
+//                              number does not move with GCC's inlining choices for
+//                              this file (it did, by up to 2.5x, when the loop called
+//                              deformedMdf directly: docs/benchmarks.md)
+//   eval_disk/<T>/<variant>    the same for the disk-point overload
+//                              deformedMdf(v, lobe, tilt, q) that tabulate() calls
+//                              (adds diskToHemisphere(q): a hypot and a sqrt)
+//   eval_inline/<T>/<variant>  deformedMdf called directly with the variant a
+//                              compile-time constant and the lobe opaque at each call:
+//                              what an inlining caller may get (unstable, see above)
+//   eval_hoisted/<T>/<variant> the same with the lobe a loop constant, so that the
+//                              compiler may hoist lobe-only work (logNormalization)
+//   eval/<T>/loop              the harness alone: loads and sink, no evaluation
+//   brdf/<T>/<variant>         the whole specularBrdf<T> (brdf.h) through a function
+//                              pointer, for random l and v: the cost of shading, which
+//                              the "per pixel" ratios of MATH.md section 4 compare;
+//                              l or v below ñ's horizon return 0 early, as in use
 //
 // scripts/bench.sh runs this and prints the ratios against nmap.
 #include <benchmark/benchmark.h>
@@ -49,9 +55,46 @@ const char* typeName() {
   return sizeof(T) == sizeof(float) ? "float" : "double";
 }
 
+template <class T>
+using EvalFn = T (*)(Variant, mdf::Lobe<T>, const mdf::Tilt<T>&, mdf::Vec3<T>);
+template <class T>
+using EvalDiskFn = T (*)(Variant, mdf::Lobe<T>, const mdf::Tilt<T>&, mdf::Vec2<T>);
+template <class T>
+using BrdfFn = mdf::Vec3<T> (*)(const mdf::Material<T>&, const mdf::Tilt<T>&, mdf::Vec3<T>,
+                                mdf::Vec3<T>);
+
+template <class T>
+void evalCall(benchmark::State& state, Variant v) {
+  const auto& in = inputs<T>();
+  EvalFn<T> fn = &mdf::deformedMdf<T>;
+  benchmark::DoNotOptimize(fn);  // opaque: an indirect call, never inlined
+  const mdf::Lobe<T> lobe = mdfbench::kBenchLobe<T>;
+  size_t k = 0;
+  for (auto _ : state) {
+    const T d = fn(v, lobe, in.tilt[k], in.h[k]);
+    benchmark::DoNotOptimize(d);
+    k = (k + 1) & (kInputCount - 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+template <class T>
+void evalDisk(benchmark::State& state, Variant v) {
+  const auto& in = inputs<T>();
+  EvalDiskFn<T> fn = &mdf::deformedMdf<T>;
+  benchmark::DoNotOptimize(fn);
+  const mdf::Lobe<T> lobe = mdfbench::kBenchLobe<T>;
+  size_t k = 0;
+  for (auto _ : state) {
+    const T d = fn(v, lobe, in.tilt[k], in.q[k]);
+    benchmark::DoNotOptimize(d);
+    k = (k + 1) & (kInputCount - 1);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 // The lobe as an opaque value at every call: the compiler may not hoist the work that
-// depends on the lobe alone (logNormalization) out of the loop. This is the cost of one
-// call of the API, what a renderer with a lobe per pixel or per material pays.
+// depends on the lobe alone (logNormalization) out of the loop.
 template <class T>
 mdf::Lobe<T> opaqueLobe() {
   mdf::Lobe<T> lobe = mdfbench::kBenchLobe<T>;
@@ -60,7 +103,7 @@ mdf::Lobe<T> opaqueLobe() {
 }
 
 template <class T, Variant V>
-void evalFixed(benchmark::State& state) {
+void evalInline(benchmark::State& state) {
   const auto& in = inputs<T>();
   size_t k = 0;
   for (auto _ : state) {
@@ -71,9 +114,6 @@ void evalFixed(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
-// The lobe a loop constant: the compiler is free to hoist what depends on the lobe only
-// (it does, for some variants: compare with eval/). A lower bound, and a measure of
-// what precomputing the normalisation would save.
 template <class T, Variant V>
 void evalHoisted(benchmark::State& state) {
   const auto& in = inputs<T>();
@@ -88,41 +128,17 @@ void evalHoisted(benchmark::State& state) {
 }
 
 template <class T>
-void evalDispatch(benchmark::State& state, Variant v) {
+void brdf(benchmark::State& state, Variant v) {
   const auto& in = inputs<T>();
-  benchmark::DoNotOptimize(v);  // opaque to the optimiser: a run-time variant
-  size_t k = 0;
-  for (auto _ : state) {
-    const T d = mdf::deformedMdf(v, opaqueLobe<T>(), in.tilt[k], in.h[k]);
-    benchmark::DoNotOptimize(d);
-    k = (k + 1) & (kInputCount - 1);
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-
-template <class T>
-void evalDisk(benchmark::State& state, Variant v) {
-  const auto& in = inputs<T>();
-  benchmark::DoNotOptimize(v);
-  size_t k = 0;
-  for (auto _ : state) {
-    const T d = mdf::deformedMdf(v, opaqueLobe<T>(), in.tilt[k], in.q[k]);
-    benchmark::DoNotOptimize(d);
-    k = (k + 1) & (kInputCount - 1);
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-
-template <class T, Variant V>
-void brdf(benchmark::State& state) {
-  const auto& in = inputs<T>();
+  BrdfFn<T> fn = &mdf::specularBrdf<T>;
+  benchmark::DoNotOptimize(fn);
   mdf::Material<T> m;
-  m.variant = V;
+  m.variant = v;
+  m.lobe = mdfbench::kBenchLobe<T>;
   m.f0 = mdf::Vec3<T>(T(0.913), T(0.922), T(0.924));  // aluminium
   size_t k = 0;
   for (auto _ : state) {
-    m.lobe = opaqueLobe<T>();
-    const mdf::Vec3<T> f = mdf::specularBrdf(m, in.tilt[k], in.l[k], in.v[k]);
+    const mdf::Vec3<T> f = fn(m, in.tilt[k], in.l[k], in.v[k]);
     benchmark::DoNotOptimize(f);
     k = (k + 1) & (kInputCount - 1);
   }
@@ -142,30 +158,39 @@ void evalLoop(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+std::string benchName(const char* family, const char* type, Variant v) {
+  std::string name = family;
+  name += '/';
+  name += type;
+  name += '/';
+  name += mdf::variantName(v);
+  return name;
+}
+
 template <class T, Variant V>
-void registerFixed() {
-  const std::string name = std::string("eval/") + typeName<T>() + "/" +
-                           std::string(mdf::variantName(V));
-  benchmark::RegisterBenchmark(name.c_str(), evalFixed<T, V>);
-  benchmark::RegisterBenchmark(("eval_hoisted" + name.substr(4)).c_str(), evalHoisted<T, V>);
-  benchmark::RegisterBenchmark(("brdf" + name.substr(4)).c_str(), brdf<T, V>);
+void registerInline() {
+  benchmark::RegisterBenchmark(benchName("eval_inline", typeName<T>(), V).c_str(),
+                               evalInline<T, V>);
+  benchmark::RegisterBenchmark(benchName("eval_hoisted", typeName<T>(), V).c_str(),
+                               evalHoisted<T, V>);
 }
 
 template <class T>
 void registerType() {
-  registerFixed<T, Variant::Aniso>();
-  registerFixed<T, Variant::Nmap>();
-  registerFixed<T, Variant::Frame>();
-  registerFixed<T, Variant::Mdf>();
-  registerFixed<T, Variant::MdfJacobian>();
-  registerFixed<T, Variant::Mobius>();
-  benchmark::RegisterBenchmark((std::string("eval/") + typeName<T>() + "/loop").c_str(),
-                               evalLoop<T>);
-  for (Variant v : mdf::kAllVariants) {
-    const std::string suffix = std::string(typeName<T>()) + "/" + std::string(mdf::variantName(v));
-    benchmark::RegisterBenchmark(("eval_dispatch/" + suffix).c_str(), evalDispatch<T>, v);
-    benchmark::RegisterBenchmark(("eval_disk/" + suffix).c_str(), evalDisk<T>, v);
-  }
+  const char* tn = typeName<T>();
+  for (Variant v : mdf::kAllVariants)
+    benchmark::RegisterBenchmark(benchName("eval", tn, v).c_str(), evalCall<T>, v);
+  benchmark::RegisterBenchmark((std::string("eval/") + tn + "/loop").c_str(), evalLoop<T>);
+  for (Variant v : mdf::kAllVariants)
+    benchmark::RegisterBenchmark(benchName("eval_disk", tn, v).c_str(), evalDisk<T>, v);
+  for (Variant v : mdf::kAllVariants)
+    benchmark::RegisterBenchmark(benchName("brdf", tn, v).c_str(), brdf<T>, v);
+  registerInline<T, Variant::Aniso>();
+  registerInline<T, Variant::Nmap>();
+  registerInline<T, Variant::Frame>();
+  registerInline<T, Variant::Mdf>();
+  registerInline<T, Variant::MdfJacobian>();
+  registerInline<T, Variant::Mobius>();
 }
 
 }  // namespace

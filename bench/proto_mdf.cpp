@@ -6,6 +6,7 @@
 //                                 proto/<T>/<variant> proto_variants.h, lobe terms opaque
 //                                 step0/ step1/ step2/: proto with R1-R3 off, R1 on,
 //                                 R1+R2 on (proto/ = all on): the gain step by step
+//                                 curbrdf/ protobrdf/: the whole specular BRDF on each
 //   proto_mdf --accuracy          max relative error of both against long double, on the
 //                                 benchmark inputs and on the stiff cases of MATH.md
 //                                 section 8; counts of NaN/Inf
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "bench_inputs.h"
+#include "mdf/brdf.h"
 #include "mdf/variants.h"
 #include "proto_variants.h"
 
@@ -50,51 +52,127 @@ const char* typeName() {
   return sizeof(T) == sizeof(float) ? "float" : "double";
 }
 
-template <class T, Variant V>
-void cur(benchmark::State& state) {
+// Both through opaque function pointers to the out-of-line functions (bench_mdf's
+// eval/ method): nothing inlined into the loop, nothing hoisted, the variant and the
+// lobe (or lobe terms) run-time arguments.
+template <class T>
+using CurFn = T (*)(Variant, mdf::Lobe<T>, const mdf::Tilt<T>&, mdf::Vec3<T>);
+template <class T>
+using ProtoFn = T (*)(Variant, const proto::LobeTerms<T>&, const proto::Tilt<T>&, mdf::Vec3<T>);
+
+template <class T>
+void cur(benchmark::State& state, Variant v) {
   const auto& in = inputs<T>().base;
+  CurFn<T> fn = &mdf::deformedMdf<T>;
+  benchmark::DoNotOptimize(fn);
+  const mdf::Lobe<T> lobe = mdfbench::kBenchLobe<T>;
   size_t k = 0;
   for (auto _ : state) {
-    mdf::Lobe<T> lobe = mdfbench::kBenchLobe<T>;
-    benchmark::DoNotOptimize(lobe);
-    const T d = mdf::deformedMdf(V, lobe, in.tilt[k], in.h[k]);
+    const T d = fn(v, lobe, in.tilt[k], in.h[k]);
     benchmark::DoNotOptimize(d);
     k = (k + 1) & (kInputCount - 1);
   }
 }
 
-template <class T, Variant V, unsigned F = proto::kAll>
-void prot(benchmark::State& state) {
+template <class T, unsigned F = proto::kAll>
+void prot(benchmark::State& state, Variant v) {
   const auto& in = inputs<T>();
+  ProtoFn<T> fn = &proto::deformed<F, T>;
+  benchmark::DoNotOptimize(fn);
   const proto::LobeTerms<T> terms = proto::LobeTerms<T>::from(mdfbench::kBenchLobe<T>);
   size_t k = 0;
   for (auto _ : state) {
-    proto::LobeTerms<T> lobe = terms;
-    benchmark::DoNotOptimize(lobe);  // loaded at each call, as from a material
-    const T d = proto::deformed<F>(V, lobe, in.tilt[k], in.base.h[k]);
+    const T d = fn(v, terms, in.tilt[k], in.base.h[k]);
     benchmark::DoNotOptimize(d);
     k = (k + 1) & (kInputCount - 1);
   }
 }
 
-template <class T, Variant V>
-void registerPair() {
-  const std::string suffix = std::string(typeName<T>()) + "/" + std::string(mdf::variantName(V));
-  benchmark::RegisterBenchmark(("cur/" + suffix).c_str(), cur<T, V>);
-  benchmark::RegisterBenchmark(("proto/" + suffix).c_str(), prot<T, V>);
-  // Step by step (structural changes R5-R7 only, then + R1, + R2, + R3 = proto/).
-  benchmark::RegisterBenchmark(("step0/" + suffix).c_str(), prot<T, V, 0>);
-  benchmark::RegisterBenchmark(("step1/" + suffix).c_str(), prot<T, V, proto::kR1>);
-  benchmark::RegisterBenchmark(("step2/" + suffix).c_str(), prot<T, V, proto::kR1 | proto::kR2>);
+// The whole specular BRDF: libmdf's specularBrdf, and the same function written on the
+// prototype's variants (the normal from the tilt's stored ñ.z, R7; everything else as
+// brdf.h).
+template <class T>
+struct ProtoMaterial {
+  Variant variant;
+  proto::LobeTerms<T> lobe;
+  mdf::Vec3<T> f0;
+};
+
+template <class T>
+mdf::Vec3<T> protoBrdf(const ProtoMaterial<T>& m, const proto::Tilt<T>& tilt, mdf::Vec3<T> l,
+                       mdf::Vec3<T> v) {
+  const mdf::Vec3<T> n(tilt.delta.x, tilt.delta.y, tilt.nz);
+  const T nl = glm::dot(n, l);
+  const T nv = glm::dot(n, v);
+  if (!(nl > T(0)) || !(nv > T(0))) return mdf::Vec3<T>(0);
+  const mdf::Vec3<T> sum = l + v;
+  const T len = glm::length(sum);
+  if (!(len > T(0))) return mdf::Vec3<T>(0);
+  const mdf::Vec3<T> h = sum / len;
+  const T hk = glm::dot(h, l);
+  if (!(hk > T(0))) return mdf::Vec3<T>(0);
+  const T d = proto::deformed(m.variant, m.lobe, tilt, h);
+  return mdf::schlickFresnel(m.f0, hk) * (d / (T(4) * hk * std::max(nl, nv)));
+}
+
+template <class T>
+using CurBrdfFn = mdf::Vec3<T> (*)(const mdf::Material<T>&, const mdf::Tilt<T>&, mdf::Vec3<T>,
+                                   mdf::Vec3<T>);
+template <class T>
+using ProtoBrdfFn = mdf::Vec3<T> (*)(const ProtoMaterial<T>&, const proto::Tilt<T>&,
+                                     mdf::Vec3<T>, mdf::Vec3<T>);
+
+template <class T>
+void curBrdf(benchmark::State& state, Variant v) {
+  const auto& in = inputs<T>().base;
+  CurBrdfFn<T> fn = &mdf::specularBrdf<T>;
+  benchmark::DoNotOptimize(fn);
+  const mdf::Material<T> m{v, mdfbench::kBenchLobe<T>, {T(0.913), T(0.922), T(0.924)}};
+  size_t k = 0;
+  for (auto _ : state) {
+    const mdf::Vec3<T> f = fn(m, in.tilt[k], in.l[k], in.v[k]);
+    benchmark::DoNotOptimize(f);
+    k = (k + 1) & (kInputCount - 1);
+  }
+}
+
+template <class T>
+void protBrdf(benchmark::State& state, Variant v) {
+  const auto& in = inputs<T>();
+  ProtoBrdfFn<T> fn = &protoBrdf<T>;
+  benchmark::DoNotOptimize(fn);
+  const ProtoMaterial<T> m{v, proto::LobeTerms<T>::from(mdfbench::kBenchLobe<T>),
+                           {T(0.913), T(0.922), T(0.924)}};
+  size_t k = 0;
+  for (auto _ : state) {
+    const mdf::Vec3<T> f = fn(m, in.tilt[k], in.base.l[k], in.base.v[k]);
+    benchmark::DoNotOptimize(f);
+    k = (k + 1) & (kInputCount - 1);
+  }
 }
 
 template <class T>
 void registerType() {
-  registerPair<T, Variant::Aniso>();
-  registerPair<T, Variant::Nmap>();
-  registerPair<T, Variant::Mdf>();
-  registerPair<T, Variant::MdfJacobian>();
-  registerPair<T, Variant::Mobius>();
+  for (Variant v : kProtoVariants) {
+    std::string suffix = typeName<T>();
+    suffix += '/';
+    suffix += mdf::variantName(v);
+    auto reg = [&](const char* family, auto fn) {
+      std::string name = family;
+      name += '/';
+      name += suffix;
+      benchmark::RegisterBenchmark(name.c_str(), fn, v);
+    };
+    reg("cur", cur<T>);
+    reg("proto", prot<T>);
+    // Step by step: the structural changes (R5-R7) only, then + R1, + R1 + R2; proto/
+    // has R1 + R2 + R3.
+    reg("step0", prot<T, 0>);
+    reg("step1", prot<T, proto::kR1>);
+    reg("step2", prot<T, proto::kR1 | proto::kR2>);
+    reg("curbrdf", curBrdf<T>);
+    reg("protobrdf", protBrdf<T>);
+  }
 }
 
 // ---- accuracy ---------------------------------------------------------------------

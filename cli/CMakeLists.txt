@@ -12,8 +12,20 @@ target_link_libraries(mdfbake PRIVATE mdf::render_gl mdf::scratch tomlplusplus::
 # mdfbake reference: the Embree ground truth (librender's render_embree) on libscratch's pits.
 # Without Embree the subcommand stays and says how to get it.
 target_sources(mdfbake PRIVATE cmd_reference.cpp)
+# mdfbake report: the reference against the preview's techniques (cli/report/, callable as
+# cli::runReport from other subcommands). Needs Embree as reference does.
+target_sources(mdfbake PRIVATE cmd_report.cpp)
+target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(MDF_WITH_EMBREE)
   target_compile_definitions(mdfbake PRIVATE MDF_HAVE_EMBREE)
   target_link_libraries(mdfbake PRIVATE mdf::render_embree mdf::scratch)
+  target_sources(mdfbake PRIVATE report/scene_reference.cpp report/report.cpp report/stability.cpp report/plot.cpp)
 endif()
+# mdfbake bake: the incremental engine (bake/plan.h) over the other subcommands; state
+# files in TOML (toml++), content hashes with XXH3 (libxxhash).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+target_sources(mdfbake PRIVATE cmd_bake.cpp bake/plan.cpp)
+target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mdfbake PRIVATE PkgConfig::XXHASH)
 install(TARGETS mdfbake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -39,6 +39,7 @@ struct PreviewOptions {
   // Scene overrides (applied when given).
   std::optional<double> ex, ey, brushing, exposure, envIntensity;
   std::string metal, f0, shape, normalMap, normalConvention, tiling, env, lutVariant, lutRes;
+  std::string lutMdfFile, lutWarpFile;
 };
 
 using render::Technique;
@@ -126,6 +127,8 @@ void applyOverrides(const PreviewOptions& o, Scene& s) {
     s.lutDeltaRes = m;
     s.lutHRes = n;
   }
+  if (!o.lutMdfFile.empty()) s.lutMdfFile = o.lutMdfFile;
+  if (!o.lutWarpFile.empty()) s.lutWarpFile = o.lutWarpFile;
 }
 
 render::PreviewSetup makeSetup(const Scene& s, const SceneAssets& assets) {
@@ -411,6 +414,9 @@ Command registerPreview(CLI::App& root) {
   cmd->add_option("--lut-variant", o->lutVariant, "lut.variant: the variant the lut techniques tabulate")
       ->check(CLI::IsMember(variants));
   cmd->add_option("--lut-res", o->lutRes, "lut.delta_res x lut.h_res of the tables baked in place, MxN");
+  cmd->add_option("--lut-mdf-file", o->lutMdfFile, "lut.mdf_file: the lut-mdf table (from mdfbake lut) instead of baking it");
+  cmd->add_option("--lut-warp-file", o->lutWarpFile,
+                  "lut.warp_file: the lut-warp table (mdfbake lut --content warp) instead of baking it");
   return {cmd, [o] { return runPreview(*o); }};
 }
 

@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace cli {
 
@@ -13,9 +15,16 @@ struct Command {
   std::function<int()> run;  // returns the exit status
 };
 
+// Every subcommand registered on `app` (main.cpp), and the whole command line run in
+// this process: args[0] is the program name. `mdfbake bake` runs its stages this way.
+std::vector<Command> registerAll(CLI::App& app);
+int runCommandLine(const std::vector<std::string>& args);
+
+Command registerBake(CLI::App& root);
 Command registerEval(CLI::App& root);
 Command registerLut(CLI::App& root);
 Command registerReference(CLI::App& root);
+Command registerReport(CLI::App& root);
 Command registerPits(CLI::App& root);
 Command registerPreview(CLI::App& root);
 

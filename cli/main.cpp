@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "commands.h"
@@ -13,7 +14,15 @@
 #define MDFBAKE_VERSION "unknown"
 #endif
 
-int main(int argc, char** argv) {
+namespace cli {
+
+std::vector<Command> registerAll(CLI::App& app) {
+  return {cli::registerEval(app), cli::registerLut(app), cli::registerPits(app),
+                                        cli::registerPreview(app), cli::registerReference(app),
+          cli::registerReport(app), cli::registerBake(app)};
+}
+
+int runCommandLine(const std::vector<std::string>& args) {
   CLI::App app{"mdfbake: bakes scratched and brushed metal materials for real-time rendering\n"
                "(Kang 2010: Ashikhmin-Shirley MDF deformed by normal-map perturbation)",
                "mdfbake"};
@@ -21,28 +30,33 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
 
-  std::vector<cli::Command> commands = {cli::registerEval(app), cli::registerLut(app), cli::registerPits(app),
-                                        cli::registerPreview(app), cli::registerReference(app)};
+  std::vector<Command> commands = registerAll(app);
 
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   try {
-    app.parse(argc, argv);
+    app.parse(int(argv.size()), argv.data());
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
-    return code == 0 ? cli::kExitOk : cli::kExitUsage;
+    return code == 0 ? kExitOk : kExitUsage;
   }
 
-  for (cli::Command& c : commands) {
+  for (Command& c : commands) {
     if (!c.app->parsed()) continue;
     try {
-      cli::installInterruptHandler();
+      installInterruptHandler();
       return c.run();
-    } catch (const cli::UsageError& e) {
+    } catch (const UsageError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
-      return cli::kExitUsage;
+      return kExitUsage;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
-      return cli::kExitFailure;
+      return kExitFailure;
     }
   }
-  return cli::kExitUsage;
+  return kExitUsage;
 }
+
+}  // namespace cli
+
+int main(int argc, char** argv) { return cli::runCommandLine(std::vector<std::string>(argv, argv + argc)); }

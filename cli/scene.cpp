@@ -314,6 +314,24 @@ Scene parseScene(std::string_view text, const std::string& sourceName, const std
     r.path("warp_file", s.lutWarpFile, baseDir);
     r.finish();
   }
+  if (const toml::table* t = top.subtable("outputs")) {
+    TableReader r(*t, "outputs", sourceName);
+    SceneOutputs o;
+    const std::pair<const char*, std::string*> keys[] = {
+        {"dir", &o.dir},         {"normal_map", &o.normalMap}, {"height_map", &o.heightMap},
+        {"ids", &o.ids},         {"moments", &o.moments},      {"lut", &o.lut},
+        {"lut_warp", &o.lutWarp}, {"preview", &o.preview},     {"cost_table", &o.costTable},
+        {"reference", &o.reference}, {"report", &o.report}};
+    for (const auto& [key, target] : keys) {
+      if (const toml::node* n = t->get(key)) {
+        r.string(key, *target);
+        if (target->empty()) r.fail(n, fmt::format("outputs.{}: an empty path", key));
+        o.lines[key] = int(n->source().begin.line);
+      }
+    }
+    r.finish();
+    s.outputs = o;
+  }
   top.finish();
   for (const std::string& t : s.techniques) {
     static const std::set<std::string> known = {"gouraud", "aniso",  "nmap",    "frame",   "mdf",
@@ -591,7 +609,9 @@ render::FloatImage studioEnvironment(int width) {
   return img;
 }
 
-render::FloatImage pitNormalMap(const ScenePits& p) {
+}  // namespace
+
+std::vector<scratch::Pit> scenePits(const ScenePits& p) {
   scratch::PitDistribution d;
   d.radius = {p.radiusLo, p.radiusHi, false};
   d.depth = scratch::Range::fixed(p.depth);
@@ -609,6 +629,13 @@ render::FloatImage pitNormalMap(const ScenePits& p) {
   } catch (const std::invalid_argument& e) {
     throw SceneError(std::string("normal_map.pits: ") + e.what());
   }
+  return pits;
+}
+
+namespace {
+
+render::FloatImage pitNormalMap(const ScenePits& p) {
+  std::vector<scratch::Pit> pits = scenePits(p);
   scratch::RasterOptions ro;
   ro.width = ro.height = p.resolution;
   ro.samples = p.samples;

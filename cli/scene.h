@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -17,6 +18,7 @@
 #include "mdf/lut.h"
 #include "mdf/vec.h"
 #include "render/image_io.h"
+#include "scratch/pits.h"
 
 namespace cli {
 
@@ -48,6 +50,17 @@ struct ScenePits {
 struct SceneVariation {
   std::string label;
   double ex = 0, ey = 0;
+};
+
+// [outputs]: what `mdfbake bake` writes (the other subcommands ignore it). Paths are
+// as written in the file (relative to `dir`); `lines` holds each key's line for errors.
+struct SceneOutputs {
+  std::string dir = "out";  // relative to the scene file
+  std::string normalMap, heightMap, ids, moments;  // mdfbake pits
+  std::string lut, lutWarp;                        // mdfbake lut (content mdf, warp)
+  std::string preview, costTable;                  // mdfbake preview
+  std::string reference, report;                   // mdfbake reference, report
+  std::map<std::string, int> lines;                // key -> line in the scene file
 };
 
 struct Scene {
@@ -99,6 +112,9 @@ struct Scene {
   int lutDeltaRes = 16, lutHRes = 64;
   std::filesystem::path lutMdfFile, lutWarpFile;
 
+  // [outputs]: empty when the scene has no such table.
+  std::optional<SceneOutputs> outputs;
+
   bool hasNormalMap() const { return !normalMapFile.empty() || pits.has_value(); }
   bool hasEnvironment() const { return !environmentFile.empty() || !environmentProcedural.empty(); }
 };
@@ -123,6 +139,10 @@ struct SceneAssets {
 // Reads or generates the normal map and the environment. Throws SceneError for a file
 // that cannot be read or has the wrong shape, naming the scene key.
 SceneAssets loadSceneAssets(const Scene& scene);
+
+// The pits of [normal_map.pits] as libscratch generates them (the very pits the normal
+// map is rasterised from; the reference traces them). Throws SceneError.
+std::vector<scratch::Pit> scenePits(const ScenePits& pits);
 
 // The lut techniques' tables for the exponents (ex, ey): read from the scene's files when
 // given (checked against layout v1 and the content), else baked with mdf::tabulate.

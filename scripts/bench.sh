@@ -32,7 +32,7 @@ min_time=${MIN_TIME:-0.3}
 if [ "$quick" = 1 ]; then reps=1; min_time=0.05; fi
 
 targets=(bench_mdf bench_lut)
-[ "$proto" = 1 ] && targets+=(proto_math proto_mdf proto_lut)
+[ "$proto" = 1 ] && targets+=(proto_math proto_mdf proto_lut proto_count)
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMDF_BUILD_TESTS=OFF >/dev/null
 cmake --build "$build" -j"${JOBS:-2}" --target "${targets[@]}"
@@ -54,13 +54,14 @@ run() {
   "$build/bench/$name" "${flags[@]}" "$@" >"$out/$name.csv" 2>"$out/$name.log"
 }
 
-# table CSV: name, real and CPU time of the medians (or of the single run), unit
+# table CSV: name, real and CPU time of the medians (or of the single run), unit; sorted
 table() {
   awk -F, -v reps="$reps" '
     NR == 1 { next }
     { gsub(/"/, "", $1) }
     reps > 1 && $1 !~ /_median$/ { next }
-    { n = $1; sub(/_median$/, "", n); printf "  %-52s %10.2f %10.2f %s\n", n, $3, $4, $5 }' "$1"
+    { n = $1; sub(/_median$/, "", n); printf "  %-52s %10.2f %10.2f %s\n", n, $3, $4, $5 }' "$1" |
+    sort
 }
 
 # ratios CSV FAMILY: CPU-time ratio of each variant to nmap within FAMILY/<type>/
@@ -90,7 +91,7 @@ run bench_mdf
 table "$out/bench_mdf.csv"
 echo
 echo "== ratios to nmap (CPU time; targets: mdf <= 1.3, mdf-jacobian and mobius <= 1.5)"
-for fam in eval eval_dispatch eval_disk eval_hoisted brdf; do ratios "$out/bench_mdf.csv" "$fam"; done
+for fam in eval eval_disk eval_inline eval_hoisted brdf; do ratios "$out/bench_mdf.csv" "$fam"; done
 
 echo
 echo "== bench_lut: bake of 64^4 entries in ms (target <= 500 ms with 2 threads), lookup in ns"
@@ -104,11 +105,23 @@ if [ "$proto" = 1 ]; then
   table "$out/proto_math.csv"
   run proto_mdf
   table "$out/proto_mdf.csv"
-  for fam in cur proto; do ratios "$out/proto_mdf.csv" "$fam"; done
+  for fam in cur step0 step1 step2 proto curbrdf protobrdf; do ratios "$out/proto_mdf.csv" "$fam"; done
   "$build/bench/proto_mdf" --accuracy
-  run proto_lut
+  reps=$(( reps < 3 ? reps : 3 )) run proto_lut  # 32 bakes: 3 repetitions at most
   table "$out/proto_lut.csv"
   "$build/bench/proto_lut" --check
+  if command -v valgrind >/dev/null; then
+    echo
+    echo "== instructions per evaluation (callgrind; does not depend on the load)"
+    valgrind --tool=callgrind --callgrind-out-file="$out/proto_count.callgrind" \
+      "$build/bench/proto_count" >/dev/null 2>&1
+    # Impl 0 = libmdf, 1 = prototype; Variant 0..5 = aniso nmap frame mdf mdf-jacobian mobius
+    callgrind_annotate --inclusive=yes "$out/proto_count.callgrind" 2>/dev/null |
+      sed -nE 's/^ *([0-9,]+) .*sweep<(float|double), \(\(anonymous namespace\)::Impl\)([01]), \(mdf::Variant\)([0-5])>.*/\1 \2 \3 \4/p' |
+      awk 'BEGIN { split("aniso nmap frame mdf mdf-jacobian mobius", v, " ") }
+           { gsub(",", "", $1); printf "  %-7s %-7s %-13s %6.0f\n", ($3 ? "proto" : "libmdf"), $2, v[$4 + 1], $1 / 4096 }' |
+      sort
+  fi
 fi
 
 echo

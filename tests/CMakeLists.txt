@@ -14,6 +14,7 @@ endfunction()
 
 add_subdirectory(mdf)  # libmdf
 add_subdirectory(cli)  # the mdfbake program, end to end
+add_subdirectory(scratch)  # libscratch, the Lloyd adapter and mdfbake pits
 add_subdirectory(render)  # the GL preview: contexts, GLSL against libmdf, goldens
 
 # The configure step names the Debian package of a missing dependency.
@@ -22,3 +23,4 @@ add_test(NAME Build.MissingDependencyNamesThePackage
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/missing-dependency -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/build/missing_dependency.cmake)
 add_subdirectory(reference)  # the Embree reference renderer
+add_subdirectory(report)  # mdfbake report

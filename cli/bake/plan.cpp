@@ -2,6 +2,7 @@
 
 #include <xxhash.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <set>
@@ -106,12 +107,13 @@ Decision Plan::decideOne(const Stage& s, const std::string& key, bool force) con
   const auto it = state_.find(s.id);
   if (it == state_.end()) return {true, "not baked before"};
   if (it->second.key != key) return {true, "its parameters or inputs changed"};
-  for (const auto& o : s.outputs) {
+  for (const auto& o : s.outputs)
+    if (!it->second.outputs.count(o.string())) return {true, o.filename().string() + " was not written before"};
+  for (const auto& [path, hash] : it->second.outputs) {
     std::error_code ec;
+    const fs::path o(path);
     if (!fs::exists(o, ec)) return {true, o.filename().string() + " is missing"};
-    const auto h = it->second.outputs.find(o.string());
-    if (h == it->second.outputs.end() || h->second != hashFile(o))
-      return {true, o.filename().string() + " was changed since the last bake"};
+    if (hashFile(o) != hash) return {true, o.filename().string() + " was changed since the last bake"};
   }
   return {false, "unchanged since the last bake"};
 }
@@ -119,7 +121,6 @@ Decision Plan::decideOne(const Stage& s, const std::string& key, bool force) con
 std::vector<std::pair<const Stage*, Decision>> Plan::decide(bool force) const {
   std::vector<std::pair<const Stage*, Decision>> out;
   std::map<std::string, std::string> keys;
-  std::set<std::string> rerun;
   for (const Stage* s : order()) {
     keys[s->id] = keyOf(*s, keys);
     Decision d = decideOne(*s, keys[s->id], force);
@@ -152,10 +153,11 @@ std::vector<StageReport> Plan::execute(bool force, const std::function<bool()>& 
         r.decision = decideOne(*s, keys[s->id], force);
         if (r.decision.run) {
           const auto t0 = std::chrono::steady_clock::now();
-          s->run();
+          std::vector<fs::path> written = s->run();
           r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          written.insert(written.end(), s->outputs.begin(), s->outputs.end());
           Recorded rec{keys[s->id], {}};
-          for (const auto& o : s->outputs) rec.outputs[o.string()] = hashFile(o);
+          for (const auto& o : written) rec.outputs[o.string()] = hashFile(o);
           state_[s->id] = rec;
           saveState();
         }
@@ -171,13 +173,11 @@ std::vector<StageReport> Plan::execute(bool force, const std::function<bool()>& 
   return reports;
 }
 
-std::map<fs::path, std::string> Plan::outputHashes() const {
-  std::map<fs::path, std::string> out;
+std::map<fs::path, std::pair<std::string, std::string>> Plan::recordedOutputs() const {
+  std::map<fs::path, std::pair<std::string, std::string>> out;
   for (const Stage& s : stages_)
-    for (const auto& o : s.outputs) {
-      std::error_code ec;
-      if (fs::exists(o, ec)) out[o] = hashFile(o);
-    }
+    if (const auto it = state_.find(s.id); it != state_.end())
+      for (const auto& [path, hash] : it->second.outputs) out[fs::path(path)] = {s.id, hash};
   return out;
 }
 

@@ -26,9 +26,11 @@ struct Stage {
   std::string id;      // unique in the plan: "pits", "lut", "preview", ...
   std::string params;  // canonical text of every parameter that affects the outputs
   std::vector<fs::path> inputs;   // files read (absolute); outputs of other stages allowed
-  std::vector<fs::path> outputs;  // files written (absolute)
-  // Writes the outputs (atomically). Throws on failure.
-  std::function<void()> run;
+  std::vector<fs::path> outputs;  // files written (absolute), known before running
+  // Writes the outputs (atomically); returns the further files it wrote, whose names
+  // are only known once it ran (e.g. the per-technique images of a preview). Throws on
+  // failure.
+  std::function<std::vector<fs::path>()> run;
 };
 
 struct Decision {
@@ -68,7 +70,8 @@ class Plan {
 
   // Every output with its content hash (after execute), and every input file read that
   // no stage of the plan produces (for depfiles).
-  std::map<fs::path, std::string> outputHashes() const;
+  // Every output recorded for the plan's stages: path -> (stage id, hash).
+  std::map<fs::path, std::pair<std::string, std::string>> recordedOutputs() const;
   std::vector<fs::path> externalInputs() const;
   const std::vector<Stage>& stages() const { return stages_; }
 

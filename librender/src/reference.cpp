@@ -47,6 +47,16 @@ struct Context {
   double epsilon;  // offset of secondary ray origins along the geometric normal
   bool shadows;
   std::vector<Vec3d> lightDirections;  // directional lights, unit
+  double brushCos = 1, brushSin = 0;   // the brushing angle
+
+  // World (surface frame) to the material frame, whose +x is the lobe's e_x direction:
+  // the preview's tm = cos θ t + sin θ b, bm = -sin θ t + cos θ b.
+  Vec3d toMaterial(Vec3d a) const {
+    return Vec3d(brushCos * a.x + brushSin * a.y, -brushSin * a.x + brushCos * a.y, a.z);
+  }
+  Vec3d fromMaterial(Vec3d a) const {
+    return Vec3d(brushCos * a.x - brushSin * a.y, brushSin * a.x + brushCos * a.y, a.z);
+  }
 
   Context(const ReferenceScene& s, const RayScene& r, bool withShadows)
       : scene(&s), rays(&r), material{mdf::Variant::Frame, s.lobe, s.f0}, shadows(withShadows) {
@@ -56,6 +66,9 @@ struct Context {
     // Far above float rounding of the coordinates (about 6e-8 of the extent), far below
     // a cell (so that a ray leaving a pit wall does not skip the opposite wall).
     epsilon = std::max(std::min(1e-5 * extent, 0.05 * spacing), 1e-6 * extent);
+    if (!std::isfinite(s.brushing)) throw std::invalid_argument("brushing: not finite");
+    brushCos = std::cos(s.brushing);
+    brushSin = std::sin(s.brushing);
     for (const DirectionalLight& l : s.directionalLights) {
       const double len = glm::length(l.direction);
       if (!(len > 0) || !std::isfinite(len)) throw std::invalid_argument("directional light: direction is zero or not finite");
@@ -102,6 +115,7 @@ Vec3d trace(const Context& c, const Ray& camera, double u0, double u1, Reference
   const Vec3d dir(camera.dir[0], camera.dir[1], camera.dir[2]);
   const Vec3d v = -glm::normalize(dir);
   if (!hit.hit) {
+    if (s.background) return *s.background;
     if (s.environment && s.environmentVisible) return environmentRadiance(*s.environment, -v);
     return Vec3d(0);
   }
@@ -113,11 +127,13 @@ Vec3d trace(const Context& c, const Ray& camera, double u0, double u1, Reference
   const Vec3d origin = p + c.epsilon * ng;
 
   const Vec3d n = c.normalAt(p.x, p.y);
-  const mdf::Tilt<double> tilt{mdf::Vec2<double>(n.x, n.y), n.z * n.z};
+  // The BRDF is evaluated in the material frame (brushing); cosines are frame-free.
+  const Vec3d nm = c.toMaterial(n), vm = c.toMaterial(v);
+  const mdf::Tilt<double> tilt{mdf::Vec2<double>(nm.x, nm.y), n.z * n.z};
   Vec3d sum(0);
 
   auto direct = [&](Vec3d l, Vec3d e, double tFar, Vec3d toLight) {
-    const Vec3d f = mdf::specularBrdf(c.material, tilt, l, v);
+    const Vec3d f = mdf::specularBrdf(c.material, tilt, c.toMaterial(l), vm);
     if (!(f.x > 0 || f.y > 0 || f.z > 0)) return;
     if (c.shadows) {
       ++stats.shadowRays;
@@ -139,7 +155,7 @@ Vec3d trace(const Context& c, const Ray& camera, double u0, double u1, Reference
   if (s.environment) {
     const auto sample = mdf::sampleMdf(mdf::Variant::Frame, s.lobe, tilt, mdf::Vec2<double>(u0, u1));
     if (sample && sample->pdf > 0) {
-      const Vec3d h = sample->h;
+      const Vec3d h = c.fromMaterial(sample->h);
       const double hv = glm::dot(h, v);
       if (hv > 0) {
         const Vec3d l = 2 * hv * h - v;
@@ -197,12 +213,16 @@ int PlaneSurface::cells() const {
 std::unique_ptr<RayScene> buildPlaneScene(const PlaneSurface& surface) {
   if (!(surface.tileSize > 0) || !std::isfinite(surface.tileSize))
     throw std::invalid_argument("surface: tileSize must be finite and > 0");
-  if (surface.tilesX < 1 || surface.tilesY < 1) throw std::invalid_argument("surface: at least one tile each way");
   const int cells = surface.cells();
   if (cells > kMaxCellsPerTile)
     throw std::invalid_argument("surface: " + std::to_string(cells) + " cells per tile; at most " +
                                 std::to_string(kMaxCellsPerTile));
-  const int64_t vx = int64_t(cells) * surface.tilesX + 1, vy = int64_t(cells) * surface.tilesY + 1;
+  if (!(surface.tilesX * cells >= 1) || !(surface.tilesY * cells >= 1) || !std::isfinite(surface.tilesX) ||
+      !std::isfinite(surface.tilesY) || surface.tilesX > 1e6 || surface.tilesY > 1e6)
+    throw std::invalid_argument("surface: tilesX and tilesY must be finite and cover at least one cell each way");
+  // A fractional count ends at the next vertex (1e-9: 1.5 tiles of 64 cells is 96 cells, not 97).
+  const int64_t vx = int64_t(std::ceil(cells * surface.tilesX - 1e-9)) + 1;
+  const int64_t vy = int64_t(std::ceil(cells * surface.tilesY - 1e-9)) + 1;
   if (vx > (1 << 20) || vy > (1 << 20))
     throw std::invalid_argument("surface: " + std::to_string(vx) + " x " + std::to_string(vy) +
                                 " vertices; at most 2^20 a side");
@@ -229,9 +249,10 @@ Vec3d environmentRadiance(const Environment& env, Vec3d d) {
   const FloatImage& im = env.image;
   const double len = glm::length(d);
   if (!(len > 0)) return Vec3d(0);
-  d /= len;
-  const double u = 0.5 + std::atan2(d.x, d.y) / (2 * mdf::kPi<double>);
-  const double v = std::acos(std::clamp(d.z, -1.0, 1.0)) / mdf::kPi<double>;
+  // shaders/preview.frag, environment(): in the environment's frame, +y up.
+  const Vec3d w = env.toEnvironment * (d / len);
+  const double u = 0.5 + std::atan2(w.x, -w.z) / (2 * mdf::kPi<double>);
+  const double v = std::acos(std::clamp(w.y, -1.0, 1.0)) / mdf::kPi<double>;
   const double fx = u * im.width - 0.5, fy = v * im.height - 0.5;
   const double x0f = std::floor(fx), y0f = std::floor(fy);
   const double ax = fx - x0f, ay = fy - y0f;
@@ -300,7 +321,7 @@ ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays
   const int tiles = tilesX * tilesY;
   std::atomic<int> done{0};
   std::atomic<bool> cancel{false};
-  std::atomic<uint64_t> cameraRays{0}, shadowRays{0}, envRays{0};
+  std::atomic<uint64_t> cameraRays{0}, shadowRays{0}, envRays{0}, nonFinite{0};
 
   const auto t0 = std::chrono::steady_clock::now();
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
@@ -331,7 +352,10 @@ ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays
             }
             const double u0 = rng.uniform(), u1 = rng.uniform();
             Vec3d L = trace(c, cameraRay(scene.camera, W, H, x + jx, y + jy), u0, u1, local);
-            if (!(std::isfinite(L.x) && std::isfinite(L.y) && std::isfinite(L.z))) L = Vec3d(0);
+            if (!(std::isfinite(L.x) && std::isfinite(L.y) && std::isfinite(L.z))) {
+              L = Vec3d(0);
+              ++local.nonFiniteSamples;
+            }
             // Welford's update: stable for the variance of many samples.
             const Vec3d delta = L - mean;
             mean += delta / double(s + 1);
@@ -349,11 +373,13 @@ ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays
     cameraRays += local.cameraRays;
     shadowRays += local.shadowRays;
     envRays += local.environmentRays;
+    nonFinite += local.nonFiniteSamples;
   });
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.stats.cameraRays = cameraRays;
   out.stats.shadowRays = shadowRays;
   out.stats.environmentRays = envRays;
+  out.stats.nonFiniteSamples = nonFinite;
   out.cancelled = cancel.load();
   out.radiance.channelNames = {"R", "G", "B"};
   out.variance.channelNames = {"R", "G", "B"};

@@ -46,27 +46,39 @@ struct Entry {
 // A pit's copy in a tile's local sub-sample coordinates (x right, y down, in
 // sub-samples, origin at the tile's first sub-sample).
 struct TilePit {
-  float cx, cy;                  // centre
+  float cx, cy;                  // centre, rounded to float
+  float cxLo, cyLo;              // what the rounding lost: x - cx - cxLo keeps the digits
   float a11, a12, a21, a22;      // q = A · (x - cx, y - cy)
   float k;                       // (d r / maxDepth)²: H² in the depth test
   float g11, g12, g21, g22;      // G = Γ · q (MATH.md: normal = normalize(-G, z))
   float dr;                      // d·r: H = -d r z
-  double qa, qb, qc, det;        // |q|² = qa dx² + 2 qb dx dy + qc dy², det = qa qc - qb²
-  int row0, row1;                // the rows of the tile it may touch
+  int row0, row1;                // the rows of the tile it touches (row0 > row1: none)
+  size_t span0;                  // its first row's span in Buffers::spans
+};
+
+// Columns [c0, c1] of one row (c0 > c1: none).
+struct Span {
+  int32_t c0, c1;
 };
 
 struct Buffers {
-  std::vector<float> xs, ys, best, nx, ny, nz, h, sx, sy;
+  std::vector<float> best, nx, ny, nz, h, sx, sy;
   std::vector<int32_t> who;
   std::vector<TilePit> pits;
+  std::vector<Span> spans;
+  std::vector<double> chordL, chordR;
+  // Column sums of one texel row's sub-sample rows.
+  std::vector<float> accNx, accNy, accNz, accH, accCarved, accSx, accSy, accSxx, accSyy, accSxy;
   std::vector<std::pair<uint32_t, int>> votes;
-  void resize(size_t n, bool moments) {
-    for (auto* v : {&xs, &ys, &best, &nx, &ny, &nz, &h}) v->resize(n);
+  void resize(size_t side, bool moments) {
+    for (auto* v : {&best, &nx, &ny, &nz, &h}) v->resize(side * side);
     if (moments) {
-      sx.resize(n);
-      sy.resize(n);
+      sx.resize(side * side);
+      sy.resize(side * side);
     }
-    who.resize(n);
+    who.resize(side * side);
+    for (auto* v : {&accNx, &accNy, &accNz, &accH, &accCarved, &accSx, &accSy, &accSxx, &accSyy, &accSxy})
+      v->resize(side);
   }
 };
 
@@ -77,32 +89,43 @@ struct Geometry {
   int64_t samplesX, samplesY;  // sub-samples across the whole map
 };
 
-// Columns [c0, c1] of row `row` (local y in [row, row + 1)) that the ellipse may touch:
-// the exact extent of the ellipse over the strip, padded a little (the float test in
-// the passes is the authority; this range only has to contain what it accepts).
-bool rowSpan(const TilePit& p, int row, int width, int& c0, int& c1) {
-  const double yExt = std::sqrt(p.qa / p.det), xExt = std::sqrt(p.qc / p.det);
-  const double y0 = std::max(double(row) - p.cy, -yExt), y1 = std::min(double(row) + 1 - p.cy, yExt);
-  if (y0 > y1) return false;
-  auto halfChord = [&](double dy) { return std::sqrt(std::max(0.0, p.qa - p.det * dy * dy)); };
-  // Right end (-b y + sqrt(a - det y²))/a is concave in y: its maximum is x_ext at
-  // y = -b x_ext / c when that lies in the strip; the left end mirrors it.
-  const double yRight = -p.qb * xExt / p.qc, yLeft = -yRight;
-  double right, left;
-  if (yRight >= y0 && yRight <= y1)
-    right = xExt;
-  else
-    right = std::max((-p.qb * y0 + halfChord(y0)) / p.qa, (-p.qb * y1 + halfChord(y1)) / p.qa);
-  if (yLeft >= y0 && yLeft <= y1)
-    left = -xExt;
-  else
-    left = std::min((-p.qb * y0 - halfChord(y0)) / p.qa, (-p.qb * y1 - halfChord(y1)) / p.qa);
+// The rows and, per row (local y in [row, row + 1)), the columns that the ellipse
+// |q|² = qa dx² + 2 qb dx dy + qc dy² < 1 around (cx, cy) may touch: its exact extent over
+// each strip, padded a little (the float test in the passes is the authority; the spans
+// only have to contain what it accepts). Appends to b.spans and sets p.row0, p.row1,
+// p.span0.
+void computeSpans(TilePit& p, double cx, double cy, double qa, double qb, double qc, int rows,
+                  int cols, Buffers& b) {
   constexpr double kPad = 0.01;
-  const double lo = std::floor(double(p.cx) + left - kPad), hi = std::floor(double(p.cx) + right + kPad);
-  if (hi < 0 || lo > double(width - 1)) return false;
-  c0 = int(std::max(lo, 0.0));
-  c1 = int(std::min(hi, double(width - 1)));
-  return c0 <= c1;
+  const double det = qa * qc - qb * qb;
+  const double yExt = std::sqrt(qa / det), xExt = std::sqrt(qc / det);
+  p.row0 = int(std::max(0.0, std::floor(cy - yExt - kPad)));
+  p.row1 = int(std::min(double(rows - 1), std::floor(cy + yExt + kPad)));
+  p.span0 = b.spans.size();
+  if (p.row0 > p.row1) return;
+  // The chord's ends at each strip boundary y (clamped to the ellipse's rows):
+  // (-qb dy ∓ sqrt(qa - det dy²)) / qa.
+  const int nb = p.row1 - p.row0 + 2;
+  b.chordL.resize(size_t(nb));
+  b.chordR.resize(size_t(nb));
+  for (int i = 0; i < nb; ++i) {
+    const double dy = std::clamp(double(p.row0 + i) - cy, -yExt, yExt);
+    const double half = std::sqrt(std::max(0.0, qa - det * dy * dy));
+    b.chordL[size_t(i)] = (-qb * dy - half) / qa;
+    b.chordR[size_t(i)] = (-qb * dy + half) / qa;
+  }
+  // The right end is concave in y, the left convex: over a strip their extremes are at
+  // the boundaries unless the ellipse's rightmost (leftmost) point lies inside it.
+  const double yRight = -qb * xExt / qc, yLeft = -yRight;
+  for (int r = p.row0; r <= p.row1; ++r) {
+    const size_t i = size_t(r - p.row0);
+    const double y0 = double(r) - cy, y1 = y0 + 1;
+    const double right = (yRight >= y0 && yRight <= y1) ? xExt : std::max(b.chordR[i], b.chordR[i + 1]);
+    const double left = (yLeft >= y0 && yLeft <= y1) ? -xExt : std::min(b.chordL[i], b.chordL[i + 1]);
+    const double lo = std::max(std::floor(cx + left - kPad), 0.0);
+    const double hi = std::min(std::floor(cx + right + kPad), double(cols - 1));
+    b.spans.push_back(lo <= hi ? Span{int32_t(lo), int32_t(hi)} : Span{1, 0});
+  }
 }
 
 // The passes over one row of a tile, columns [c0, c1]. Separate functions with restrict
@@ -110,9 +133,11 @@ bool rowSpan(const TilePit& p, int row, int width, int& c0, int& c1) {
 // loop, with local restrict pointers, it does not.
 void depthRow(const TilePit& p, int32_t id, int c0, int c1, const float* __restrict xs,
               const float* __restrict ys, float* __restrict best, int32_t* __restrict who) {
-  const float cx = p.cx, cy = p.cy, a11 = p.a11, a12 = p.a12, a21 = p.a21, a22 = p.a22, k = p.k;
+  const float cx = p.cx, cy = p.cy, cxLo = p.cxLo, cyLo = p.cyLo;
+  const float a11 = p.a11, a12 = p.a12, a21 = p.a21, a22 = p.a22, k = p.k;
   for (int c = c0; c <= c1; ++c) {
-    const float dx = xs[c] - cx, dy = ys[c] - cy;
+    // (x - cx) rounds to half an ulp of the difference, then the centre's lost digits.
+    const float dx = (xs[c] - cx) - cxLo, dy = (ys[c] - cy) - cyLo;
     const float qx = a11 * dx + a12 * dy, qy = a21 * dx + a22 * dy;
     const float t = 1.0f - qx * qx - qy * qy;
     const float v = k * t;
@@ -125,10 +150,11 @@ void depthRow(const TilePit& p, int32_t id, int c0, int c1, const float* __restr
 void shadeRow(const TilePit& p, int32_t id, int c0, int c1, const int32_t* __restrict who,
               const float* __restrict xs, const float* __restrict ys, float* __restrict nx,
               float* __restrict ny, float* __restrict nz, float* __restrict hh) {
-  const float cx = p.cx, cy = p.cy, a11 = p.a11, a12 = p.a12, a21 = p.a21, a22 = p.a22;
+  const float cx = p.cx, cy = p.cy, cxLo = p.cxLo, cyLo = p.cyLo;
+  const float a11 = p.a11, a12 = p.a12, a21 = p.a21, a22 = p.a22;
   const float g11 = p.g11, g12 = p.g12, g21 = p.g21, g22 = p.g22, dr = p.dr;
   for (int c = c0; c <= c1; ++c) {
-    const float dx = xs[c] - cx, dy = ys[c] - cy;
+    const float dx = (xs[c] - cx) - cxLo, dy = (ys[c] - cy) - cyLo;
     const float qx = a11 * dx + a12 * dy, qy = a21 * dx + a22 * dy;
     const float t = 1.0f - qx * qx - qy * qy;
     const float z = std::sqrt(t > 0.0f ? t : 0.0f);
@@ -150,10 +176,11 @@ void shadeRow(const TilePit& p, int32_t id, int c0, int c1, const int32_t* __res
 void slopeRow(const TilePit& p, int32_t id, float maxSlope, int c0, int c1,
               const int32_t* __restrict who, const float* __restrict xs, const float* __restrict ys,
               float* __restrict sx, float* __restrict sy) {
-  const float cx = p.cx, cy = p.cy, a11 = p.a11, a12 = p.a12, a21 = p.a21, a22 = p.a22;
+  const float cx = p.cx, cy = p.cy, cxLo = p.cxLo, cyLo = p.cyLo;
+  const float a11 = p.a11, a12 = p.a12, a21 = p.a21, a22 = p.a22;
   const float g11 = p.g11, g12 = p.g12, g21 = p.g21, g22 = p.g22;
   for (int c = c0; c <= c1; ++c) {
-    const float dx = xs[c] - cx, dy = ys[c] - cy;
+    const float dx = (xs[c] - cx) - cxLo, dy = (ys[c] - cy) - cyLo;
     const float qx = a11 * dx + a12 * dy, qy = a21 * dx + a22 * dy;
     const float t = 1.0f - qx * qx - qy * qy;
     const float z = std::sqrt(t > 0.0f ? t : 0.0f);
@@ -170,7 +197,12 @@ void slopeRow(const TilePit& p, int32_t id, float maxSlope, int c0, int c1,
 
 class Rasterizer {
  public:
-  Rasterizer(const PitField& field, const RasterOptions& o) : field_(field), o_(o) {
+  Rasterizer(const PitField& field, const RasterOptions& o)
+      : field_(field), o_(o), buffers_([this] {
+          Buffers b;
+          b.resize(size_t(stride_), o_.wantMoments);
+          return b;
+        }) {
     g_.width = o.width;
     g_.height = o.height;
     g_.n = o.samples;
@@ -181,36 +213,40 @@ class Rasterizer {
     g_.samplesY = int64_t(o.height) * o.samples;
     const double md = field.maxDepth();
     invMaxDepth_ = md > 0 ? 1 / md : 1;
+    stride_ = g_.tileTexels * g_.n;
+    jitter();
+    bin();
   }
 
-  RasterMaps run() {
+  int bandRows() const { return g_.tileTexels; }
+
+  // Texel rows [row0, row1) (row0 a multiple of bandRows(), row1 too or the height).
+  RasterMaps rows(int row0, int row1) {
+    if (row0 < 0 || row1 > g_.height || row0 >= row1 || row0 % g_.tileTexels != 0 ||
+        (row1 % g_.tileTexels != 0 && row1 != g_.height))
+      throw std::invalid_argument("rasterize: a band must start and end on a tile row");
     RasterMaps maps;
     maps.width = o_.width;
-    maps.rows = o_.height;
-    const size_t texels = size_t(o_.width) * size_t(o_.height);
+    maps.rows = row1 - row0;
+    const size_t texels = size_t(o_.width) * size_t(maps.rows);
     maps.normal.assign(texels * 3, 0.0f);
     if (o_.wantHeight) maps.height.assign(texels, 0.0f);
     if (o_.wantIds) maps.ids.assign(texels, 0u);
     if (o_.wantCoverage) maps.coverage.assign(texels, 0.0f);
     if (o_.wantMoments) maps.moments.assign(texels * 5, 0.0f);
-    bin();
 
-    const size_t tiles = size_t(g_.tilesX) * size_t(g_.tilesY);
-    const size_t side = size_t(g_.tileTexels) * size_t(g_.n);
-    tbb::enumerable_thread_specific<Buffers> buffers([&] {
-      Buffers b;
-      b.resize(side * side, o_.wantMoments);
-      return b;
-    });
-    std::atomic<size_t> done{0};
+    const size_t total = size_t(g_.tilesX) * size_t(g_.tilesY);
+    const size_t t0 = size_t(row0 / g_.tileTexels) * size_t(g_.tilesX);
+    const size_t t1 = size_t((row1 + g_.tileTexels - 1) / g_.tileTexels) * size_t(g_.tilesX);
     std::atomic<bool> cancel{false};
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, tiles), [&](const tbb::blocked_range<size_t>& r) {
-      Buffers& b = buffers.local();
+    tbb::parallel_for(tbb::blocked_range<size_t>(t0, t1), [&](const tbb::blocked_range<size_t>& r) {
+      Buffers& b = buffers_.local();
       for (size_t t = r.begin(); t != r.end(); ++t) {
         if (cancel.load(std::memory_order_relaxed)) return;
-        tile(int(t % size_t(g_.tilesX)), int(t / size_t(g_.tilesX)), tileStart_[t], tileStart_[t + 1], b, maps);
-        const size_t d = done.fetch_add(1) + 1;
-        if (o_.progress && !o_.progress(double(d) / double(tiles))) cancel = true;
+        tile(int(t % size_t(g_.tilesX)), int(t / size_t(g_.tilesX)), row0, tileStart_[t], tileStart_[t + 1], b,
+             maps);
+        const size_t d = done_.fetch_add(1) + 1;
+        if (o_.progress && !o_.progress(double(d) / double(total))) cancel = true;
       }
     });
     if (cancel) {
@@ -221,13 +257,39 @@ class Rasterizer {
   }
 
  private:
+  // The sub-sample positions inside a tile, shared by every tile: stratum corner plus a
+  // jitter from a hash of (seed, texel in the tile, stratum), 16-bit fractions (exact in
+  // float). The jitter repeats from tile to tile (every 64 sub-samples), which a regular
+  // grid, repeating every sub-sample, does far more.
+  void jitter() {
+    const int n = g_.n, tt = g_.tileTexels;
+    xs_.resize(size_t(stride_) * size_t(stride_));
+    ys_.resize(xs_.size());
+    for (int j = 0; j < tt; ++j)
+      for (int i = 0; i < tt; ++i) {
+        uint64_t state = mix64(o_.seed ^ mix64((uint64_t(uint32_t(j)) << 32) | uint32_t(i)));
+        for (int bb = 0; bb < n; ++bb)
+          for (int a = 0; a < n; ++a) {
+            const size_t k = size_t((j * n + bb) * stride_ + i * n + a);
+            float fx = 0.5f, fy = 0.5f;
+            if (!o_.centred) {
+              state = state * 6364136223846793005ull + 1442695040888963407ull;  // Knuth's MMIX LCG
+              fx = (float(state >> 48) + 0.5f) * 0x1.0p-16f;
+              fy = (float((state >> 32) & 0xffff) + 0.5f) * 0x1.0p-16f;
+            }
+            xs_[k] = float(i * n + a) + fx;
+            ys_[k] = float(j * n + bb) + fy;
+          }
+      }
+  }
+
   // Every periodic copy of every pit whose bounding box meets the map, listed in the
   // tiles its box meets, in increasing pit order (the depth test keeps the first of
   // equals: the lower index wins ties).
   void bin() {
     const auto& shapes = field_.shapes();
-    const int64_t tileSamples = int64_t(g_.tileTexels) * g_.n;
-    std::vector<uint32_t> counts(size_t(g_.tilesX) * size_t(g_.tilesY) + 1, 0);
+    const int64_t tileSamples = stride_;
+    std::vector<size_t> counts(size_t(g_.tilesX) * size_t(g_.tilesY) + 1, 0);
     auto forEach = [&](auto&& visit) {
       for (size_t i = 0; i < shapes.size(); ++i) {
         const PitShape& s = shapes[i];
@@ -259,13 +321,17 @@ class Rasterizer {
     forEach([&](size_t t, const Entry& e) { entries_[fill[t]++] = e; });
   }
 
-  TilePit prepare(const Entry& e, int64_t sx0, int64_t sy0, int rows) const {
+  void prepare(const Entry& e, int64_t sx0, int64_t sy0, int rows, int cols, Buffers& b) const {
     const PitShape& s = field_.shapes()[e.pit];
     const double wn = double(g_.samplesX), hn = double(g_.samplesY);
     TilePit p;
     // Centre in local sub-sample coordinates: x = u·W·N - sx0, y = (1 - v)·H·N - sy0.
-    p.cx = float((s.centre.x + e.kx) * wn - double(sx0));
-    p.cy = float((1 - (s.centre.y + e.ky)) * hn - double(sy0));
+    const double cx = (s.centre.x + e.kx) * wn - double(sx0);
+    const double cy = (1 - (s.centre.y + e.ky)) * hn - double(sy0);
+    p.cx = float(cx);
+    p.cy = float(cy);
+    p.cxLo = float(cx - double(p.cx));
+    p.cyLo = float(cy - double(p.cy));
     // w = ((x - cx)/(W N), -(y - cy)/(H N)); q = diag(1/(s r), 1/r) Rot(-θ) w.
     const double a11 = s.cosA * s.invLong / wn, a12 = -s.sinA * s.invLong / hn;
     const double a21 = -s.sinA * s.invCross / wn, a22 = -s.cosA * s.invCross / hn;
@@ -273,10 +339,6 @@ class Rasterizer {
     p.a12 = float(a12);
     p.a21 = float(a21);
     p.a22 = float(a22);
-    p.qa = a11 * a11 + a21 * a21;
-    p.qb = a11 * a12 + a21 * a22;
-    p.qc = a12 * a12 + a22 * a22;
-    p.det = (a11 * a22 - a12 * a21) * (a11 * a22 - a12 * a21);
     const double dr = s.depth * s.radius;
     p.k = float((dr * invMaxDepth_) * (dr * invMaxDepth_));
     p.dr = float(dr);
@@ -285,37 +347,21 @@ class Rasterizer {
     p.g12 = float(-s.depth * s.sinA);
     p.g21 = float(s.depth * s.sinA / s.stretch);
     p.g22 = float(s.depth * s.cosA);
-    const double yExt = std::sqrt(p.qa / p.det);
-    p.row0 = int(std::max(0.0, std::floor(double(p.cy) - yExt - 0.01)));
-    p.row1 = int(std::min(double(rows - 1), std::floor(double(p.cy) + yExt + 0.01)));
-    return p;
+    computeSpans(p, double(p.cx), double(p.cy), a11 * a11 + a21 * a21, a11 * a12 + a21 * a22,
+                 a12 * a12 + a22 * a22, rows, cols, b);
+    b.pits.push_back(p);
   }
 
-  void tile(int tx, int ty, size_t e0, size_t e1, Buffers& b, RasterMaps& maps) const {
-    const int n = g_.n, tt = g_.tileTexels;
+  // Tile (tx, ty) into `maps`, whose first row is texel row `row0` of the map.
+  void tile(int tx, int ty, int row0, size_t e0, size_t e1, Buffers& b, RasterMaps& maps) const {
+    const int n = g_.n, tt = g_.tileTexels, stride = stride_;
     const int i0 = tx * tt, j0 = ty * tt;
     const int tw = std::min(tt, g_.width - i0), th = std::min(tt, g_.height - j0);
     const int cols = tw * n, rows = th * n;
-    const int stride = tt * n;
     const int64_t sx0 = int64_t(i0) * n, sy0 = int64_t(j0) * n;
+    const float* xs = xs_.data();
+    const float* ys = ys_.data();
 
-    // Sub-sample positions: stratum corner plus jitter (16-bit fractions, exact in float).
-    for (int j = 0; j < th; ++j)
-      for (int i = 0; i < tw; ++i) {
-        uint64_t state = mix64(o_.seed ^ mix64((uint64_t(uint32_t(j0 + j)) << 32) | uint32_t(i0 + i)));
-        for (int bb = 0; bb < n; ++bb)
-          for (int a = 0; a < n; ++a) {
-            const size_t k = size_t((j * n + bb) * stride + i * n + a);
-            float fx = 0.5f, fy = 0.5f;
-            if (!o_.centred) {
-              state = state * 6364136223846793005ull + 1442695040888963407ull;  // Knuth's MMIX LCG
-              fx = (float(state >> 48) + 0.5f) * 0x1.0p-16f;
-              fy = (float((state >> 32) & 0xffff) + 0.5f) * 0x1.0p-16f;
-            }
-            b.xs[k] = float(i * n + a) + fx;
-            b.ys[k] = float(j * n + bb) + fy;
-          }
-      }
     for (int y = 0; y < rows; ++y) {
       const size_t k0 = size_t(y * stride), k1 = k0 + size_t(cols);
       std::fill(b.best.begin() + k0, b.best.begin() + k1, -1.0f);
@@ -331,18 +377,18 @@ class Rasterizer {
     }
 
     b.pits.clear();
-    for (size_t e = e0; e < e1; ++e) b.pits.push_back(prepare(entries_[e], sx0, sy0, rows));
+    b.spans.clear();
+    for (size_t e = e0; e < e1; ++e) prepare(entries_[e], sx0, sy0, rows, cols, b);
 
     // Depth pass: keep the deepest pit per sub-sample (H² largest; strict: ties keep the
     // earlier, lower-index pit).
     for (size_t e = 0; e < b.pits.size(); ++e) {
       const TilePit& p = b.pits[e];
       for (int y = p.row0; y <= p.row1; ++y) {
-        int c0, c1;
-        if (!rowSpan(p, y, cols, c0, c1)) continue;
+        const Span sp = b.spans[p.span0 + size_t(y - p.row0)];
+        if (sp.c0 > sp.c1) continue;
         const size_t off = size_t(y * stride);
-        depthRow(p, int32_t(e), c0, c1, b.xs.data() + off, b.ys.data() + off, b.best.data() + off,
-                 b.who.data() + off);
+        depthRow(p, int32_t(e), sp.c0, sp.c1, xs + off, ys + off, b.best.data() + off, b.who.data() + off);
       }
     }
 
@@ -350,90 +396,156 @@ class Rasterizer {
     for (size_t e = 0; e < b.pits.size(); ++e) {
       const TilePit& p = b.pits[e];
       for (int y = p.row0; y <= p.row1; ++y) {
-        int c0, c1;
-        if (!rowSpan(p, y, cols, c0, c1)) continue;
+        const Span sp = b.spans[p.span0 + size_t(y - p.row0)];
+        if (sp.c0 > sp.c1) continue;
         const size_t off = size_t(y * stride);
-        shadeRow(p, int32_t(e), c0, c1, b.who.data() + off, b.xs.data() + off, b.ys.data() + off,
-                 b.nx.data() + off, b.ny.data() + off, b.nz.data() + off, b.h.data() + off);
+        shadeRow(p, int32_t(e), sp.c0, sp.c1, b.who.data() + off, xs + off, ys + off, b.nx.data() + off,
+                 b.ny.data() + off, b.nz.data() + off, b.h.data() + off);
         if (o_.wantMoments)
-          slopeRow(p, int32_t(e), float(o_.maxSlope), c0, c1, b.who.data() + off, b.xs.data() + off,
-                   b.ys.data() + off, b.sx.data() + off, b.sy.data() + off);
+          slopeRow(p, int32_t(e), float(o_.maxSlope), sp.c0, sp.c1, b.who.data() + off, xs + off, ys + off,
+                   b.sx.data() + off, b.sy.data() + off);
       }
     }
 
-    // Texel averages, sub-samples in a fixed order.
-    const double inv = 1.0 / double(n * n);
-    for (int j = 0; j < th; ++j)
+    // Texel averages: first the n sub-sample rows of a texel row summed column by
+    // column, then n columns per texel; floats, in a fixed order.
+    const float inv = 1.0f / float(n * n);
+    for (int j = 0; j < th; ++j) {
+      sumRows(b, j * n, n, cols, stride);
       for (int i = 0; i < tw; ++i) {
-        double sn[3] = {0, 0, 0}, sh = 0, sm[5] = {0, 0, 0, 0, 0};
-        int carved = 0;
-        b.votes.clear();
-        for (int bb = 0; bb < n; ++bb) {
-          const size_t k0 = size_t((j * n + bb) * stride + i * n);
-          for (int a = 0; a < n; ++a) {
-            const size_t k = k0 + size_t(a);
-            sn[0] += b.nx[k];
-            sn[1] += b.ny[k];
-            sn[2] += b.nz[k];
-            sh += b.h[k];
-            if (o_.wantMoments) {
-              const double x = b.sx[k], y = b.sy[k];
-              sm[0] += x;
-              sm[1] += y;
-              sm[2] += x * x;
-              sm[3] += y * y;
-              sm[4] += x * y;
-            }
-            if (b.who[k] >= 0) {
-              ++carved;
-              if (o_.wantIds) {
-                const uint32_t pit = entries_[e0 + size_t(b.who[k])].pit;
-                auto it = std::find_if(b.votes.begin(), b.votes.end(), [&](const auto& v) { return v.first == pit; });
-                if (it == b.votes.end())
-                  b.votes.emplace_back(pit, 1);
-                else
-                  ++it->second;
-              }
-            }
-          }
-        }
-        const size_t t = size_t(j0 + j) * size_t(g_.width) + size_t(i0 + i);
+        const size_t c0 = size_t(i * n);
+        auto texelSum = [&](const std::vector<float>& acc) {
+          float s = 0;
+          for (int a = 0; a < n; ++a) s += acc[c0 + size_t(a)];
+          return s;
+        };
+        const size_t t = size_t(j0 + j - row0) * size_t(g_.width) + size_t(i0 + i);
+        const float carved = texelSum(b.accCarved);
         if (carved == 0) {  // exactly flat: no rounding of sums of (0, 0, 1)
           maps.normal[3 * t + 2] = 1.0f;
           continue;
         }
-        for (int c = 0; c < 3; ++c) maps.normal[3 * t + size_t(c)] = float(sn[c] * inv);
-        if (o_.wantHeight) maps.height[t] = float(sh * inv);
-        if (o_.wantCoverage) maps.coverage[t] = float(double(carved) * inv);
-        if (o_.wantMoments)
-          for (int c = 0; c < 5; ++c) maps.moments[5 * t + size_t(c)] = float(sm[c] * inv);
-        if (o_.wantIds) {
-          std::pair<uint32_t, int> best{0, 0};
-          for (const auto& v : b.votes)
-            if (v.second > best.second || (v.second == best.second && v.first < best.first)) best = v;
-          maps.ids[t] = best.first + 1;
+        maps.normal[3 * t] = texelSum(b.accNx) * inv;
+        maps.normal[3 * t + 1] = texelSum(b.accNy) * inv;
+        maps.normal[3 * t + 2] = texelSum(b.accNz) * inv;
+        if (o_.wantHeight) maps.height[t] = texelSum(b.accH) * inv;
+        if (o_.wantCoverage) maps.coverage[t] = carved * inv;
+        if (o_.wantMoments) {
+          float* m = maps.moments.data() + 5 * t;
+          m[0] = texelSum(b.accSx) * inv;
+          m[1] = texelSum(b.accSy) * inv;
+          m[2] = texelSum(b.accSxx) * inv;
+          m[3] = texelSum(b.accSyy) * inv;
+          m[4] = texelSum(b.accSxy) * inv;
+        }
+        if (o_.wantIds) maps.ids[t] = vote(b, e0, j * n, int(c0), n, stride) + 1;
+      }
+    }
+  }
+
+  // Column sums over the sub-sample rows [y0, y0 + n) of the tile.
+  void sumRows(Buffers& b, int y0, int n, int cols, int stride) const {
+    const size_t w = size_t(cols);
+    auto sum = [&](std::vector<float>& acc, const std::vector<float>& src) {
+      float* __restrict a = acc.data();
+      const float* s0 = src.data() + size_t(y0 * stride);
+      std::copy(s0, s0 + w, a);
+      for (int r = 1; r < n; ++r) {
+        const float* __restrict s = src.data() + size_t((y0 + r) * stride);
+        for (size_t c = 0; c < w; ++c) a[c] += s[c];
+      }
+    };
+    sum(b.accNx, b.nx);
+    sum(b.accNy, b.ny);
+    sum(b.accNz, b.nz);
+    if (o_.wantHeight) sum(b.accH, b.h);
+    {
+      float* __restrict a = b.accCarved.data();
+      std::fill(a, a + w, 0.0f);
+      for (int r = 0; r < n; ++r) {
+        const int32_t* __restrict who = b.who.data() + size_t((y0 + r) * stride);
+        for (size_t c = 0; c < w; ++c) a[c] += who[c] >= 0 ? 1.0f : 0.0f;
+      }
+    }
+    if (o_.wantMoments) {
+      sum(b.accSx, b.sx);
+      sum(b.accSy, b.sy);
+      float* __restrict xx = b.accSxx.data();
+      float* __restrict yy = b.accSyy.data();
+      float* __restrict xy = b.accSxy.data();
+      std::fill(xx, xx + w, 0.0f);
+      std::fill(yy, yy + w, 0.0f);
+      std::fill(xy, xy + w, 0.0f);
+      for (int r = 0; r < n; ++r) {
+        const float* __restrict sx = b.sx.data() + size_t((y0 + r) * stride);
+        const float* __restrict sy = b.sy.data() + size_t((y0 + r) * stride);
+        for (size_t c = 0; c < w; ++c) {
+          xx[c] += sx[c] * sx[c];
+          yy[c] += sy[c] * sy[c];
+          xy[c] += sx[c] * sy[c];
         }
       }
+    }
+  }
+
+  // The pit that wins most of a texel's carved sub-samples (ties: the lower index).
+  uint32_t vote(Buffers& b, size_t e0, int y0, int c0, int n, int stride) const {
+    b.votes.clear();
+    for (int r = 0; r < n; ++r)
+      for (int a = 0; a < n; ++a) {
+        const int32_t w = b.who[size_t((y0 + r) * stride + c0 + a)];
+        if (w < 0) continue;
+        const uint32_t pit = entries_[e0 + size_t(w)].pit;
+        auto it = std::find_if(b.votes.begin(), b.votes.end(), [&](const auto& v) { return v.first == pit; });
+        if (it == b.votes.end())
+          b.votes.emplace_back(pit, 1);
+        else
+          ++it->second;
+      }
+    std::pair<uint32_t, int> best{0, 0};
+    for (const auto& v : b.votes)
+      if (v.second > best.second || (v.second == best.second && v.first < best.first)) best = v;
+    return best.first;
   }
 
   const PitField& field_;
-  const RasterOptions& o_;
+  const RasterOptions o_;
   Geometry g_{};
+  int stride_ = 64;
+  tbb::enumerable_thread_specific<Buffers> buffers_;
+  std::atomic<size_t> done_{0};
   double invMaxDepth_ = 1;
+  std::vector<float> xs_, ys_;
   std::vector<size_t> tileStart_;
   std::vector<Entry> entries_;
 };
 
-}  // namespace
-
-RasterMaps rasterize(const PitField& field, const RasterOptions& options) {
+void checkOptions(const PitField& field, const RasterOptions& options) {
   if (options.width < 1 || options.height < 1 || options.width > 65536 || options.height > 65536)
     throw std::invalid_argument("rasterize: the size must be in [1, 65536] a side");
   if (options.samples < 1 || options.samples > 16)
     throw std::invalid_argument("rasterize: samples must be in [1, 16] a side");
   if (!(options.maxSlope > 0)) throw std::invalid_argument("rasterize: maxSlope must be > 0");
   if (field.size() > size_t(UINT32_MAX)) throw std::invalid_argument("rasterize: too many pits");
-  return Rasterizer(field, options).run();
+}
+
+}  // namespace
+
+struct BandRasterizer::Impl : Rasterizer {
+  using Rasterizer::Rasterizer;
+};
+
+BandRasterizer::BandRasterizer(const PitField& field, const RasterOptions& options) {
+  checkOptions(field, options);
+  impl_ = std::make_unique<Impl>(field, options);
+}
+BandRasterizer::~BandRasterizer() = default;
+int BandRasterizer::bandRows() const { return impl_->bandRows(); }
+RasterMaps BandRasterizer::rows(int row0, int row1) { return impl_->rows(row0, row1); }
+
+RasterMaps rasterize(const PitField& field, const RasterOptions& options) {
+  BandRasterizer r(field, options);
+  return r.rows(0, options.height);
 }
 
 }  // namespace scratch

@@ -25,7 +25,7 @@ namespace mdftest {
 using mdf::Vec2;
 using mdf::Vec3;
 
-inline constexpr double kPi = mdf::kPi<double>;
+inline constexpr double kTwoPi = 2 * mdf::kPi<double>;
 
 // ---------------------------------------------------------------------------------------
 // One-dimensional global adaptive Gauss–Kronrod quadrature.
@@ -36,7 +36,7 @@ struct QuadResult {
   int evaluations = 0;
 };
 
-namespace detail {
+namespace quad {
 
 // QUADPACK's 15-point Kronrod rule (nodes xgk[0..7], xgk[7] = 0) and the 7-point Gauss
 // rule on the odd Kronrod nodes.
@@ -72,7 +72,7 @@ Interval gk15(const F& f, double a, double b) {
   return {a, b, kronrod * h, std::abs(kronrod - gauss) * h};
 }
 
-}  // namespace detail
+}  // namespace quad
 
 // ∫ f over [breaks.front(), breaks.back()], starting from the panels between consecutive
 // breakpoints, bisecting the panel with the largest error estimate until the summed
@@ -80,11 +80,11 @@ Interval gk15(const F& f, double a, double b) {
 template <class F>
 QuadResult integrateAdaptive(const F& f, const std::vector<double>& breaks, double absTol,
                              double relTol, int maxIntervals = 2000) {
-  std::priority_queue<detail::Interval> heap;
+  std::priority_queue<quad::Interval> heap;
   QuadResult r;
   for (size_t k = 0; k + 1 < breaks.size(); ++k) {
     if (!(breaks[k + 1] > breaks[k])) continue;
-    const detail::Interval iv = detail::gk15(f, breaks[k], breaks[k + 1]);
+    const quad::Interval iv = quad::gk15(f, breaks[k], breaks[k + 1]);
     r.evaluations += 15;
     r.value += iv.value;
     r.error += iv.error;
@@ -92,11 +92,11 @@ QuadResult integrateAdaptive(const F& f, const std::vector<double>& breaks, doub
   }
   while (!heap.empty() && r.error > std::max(absTol, relTol * std::abs(r.value)) &&
          int(heap.size()) < maxIntervals) {
-    const detail::Interval worst = heap.top();
+    const quad::Interval worst = heap.top();
     heap.pop();
     const double mid = 0.5 * (worst.a + worst.b);
-    const detail::Interval left = detail::gk15(f, worst.a, mid);
-    const detail::Interval right = detail::gk15(f, mid, worst.b);
+    const quad::Interval left = quad::gk15(f, worst.a, mid);
+    const quad::Interval right = quad::gk15(f, mid, worst.b);
     r.evaluations += 30;
     r.value += left.value + right.value - worst.value;
     r.error += left.error + right.error - worst.error;
@@ -154,7 +154,7 @@ struct Basis {
   }
   double phi(Vec3<double> v) const {
     const double p = std::atan2(glm::dot(v, e2), glm::dot(v, e1));
-    return p < 0 ? p + 2 * kPi : p;
+    return p < 0 ? p + kTwoPi : p;
   }
   // The largest θ at azimuth φ for which dir(θ, φ) stays on the positive side of the
   // plane with unit normal n (n·m > 0): n·dir = cosθ (n·m) + sinθ a(φ) = 0.
@@ -177,7 +177,24 @@ struct DiskQuadOptions {
   int radialPanels = 24;    // geometric panels in τ, ratio 1/2: the first ends at 2^-23
   int anglePanels = 64;
   int maxIntervals = 4000;
+  // A point where the integrand is not smooth (nmap at the base pole, where φ_h is
+  // undefined), in polar coordinates about the centre: breakpoints cluster towards it
+  // on both coordinates. Ignored when kinkRho <= 0.
+  double kinkRho = 0, kinkPsi = 0;
 };
+
+// Breakpoints that cluster geometrically on both sides of x0 (within [lo, hi]), added
+// to `b`, which is then sorted.
+inline void addCluster(std::vector<double>& b, double x0, double width, double lo, double hi,
+                       int n = 24) {
+  for (int k = 0; k < n; ++k) {
+    const double w = width * std::pow(0.5, k);
+    for (double x : {x0 - w, x0 + w})
+      if (x > lo && x < hi) b.push_back(x);
+  }
+  if (x0 > lo && x0 < hi) b.push_back(x0);
+  std::sort(b.begin(), b.end());
+}
 
 struct QuadEstimate {
   double value = 0;
@@ -216,15 +233,23 @@ QuadEstimate integrateDisk(const F& f, Vec2<double> centre, double c,
       const double value = f(toDirection(q, std::sqrt(zz)));
       return value == 0 ? 0.0 : value * 2 * rho * std::sqrt(s) / std::sqrt(rho - s2);
     };
-    const QuadResult r = integrateAdaptive(g, geometricBreaks(1.0, 0.5, o.radialPanels), 1e-300,
-                                           o.innerRel, o.maxIntervals);
+    std::vector<double> breaks = geometricBreaks(1.0, 0.5, o.radialPanels);
+    if (o.kinkRho > 0 && o.kinkRho < s) {
+      const double tauKink = 1 - std::sqrt(1 - o.kinkRho / s);  // ρ = s τ (2 - τ)
+      addCluster(breaks, tauKink, 0.25 * tauKink, 0.0, 1.0);
+    }
+    const QuadResult r = integrateAdaptive(g, breaks, 1e-300, o.innerRel, o.maxIntervals);
     evals += r.evaluations;
     innerErr = std::max(innerErr, r.error);
     return r.value;
   };
-  const QuadResult r = integrateAdaptive(ray, uniformBreaks(0, 2 * kPi, o.anglePanels),
-                                         o.absTol, o.relTol, o.maxIntervals);
-  return {r.value, r.error + 2 * kPi * innerErr, evals};
+  std::vector<double> angles = uniformBreaks(0, kTwoPi, o.anglePanels);
+  if (o.kinkRho > 0) {
+    const double psi = std::fmod(o.kinkPsi + 2 * kTwoPi, kTwoPi);
+    addCluster(angles, psi, mdf::kPi<double> / o.anglePanels, 0.0, kTwoPi);
+  }
+  const QuadResult r = integrateAdaptive(ray, angles, o.absTol, o.relTol, o.maxIntervals);
+  return {r.value, r.error + kTwoPi * innerErr, evals};
 }
 
 // Over the base hemisphere (h.z >= 0), about the disk point centre.

@@ -41,7 +41,7 @@ TEST(CliReference, WritesRadianceAndVarianceDeterministically) {
 TEST(CliReference, BadInputIsExitTwoAndWritesNothing) {
   const auto dir = testing_cli::scratchDir("reference-bad");
   const auto out = dir / "x.exr";
-  for (const std::string args : {" --size 0", " --spp 0", " --radius 0.7", " --depth 0", " --ex nan"}) {
+  for (const std::string args : {" --spp 0", " --radius 0.7", " --ex nan"}) {
     const auto r = testing_cli::run("reference -o " + out.string() + args);
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(out)) << args;

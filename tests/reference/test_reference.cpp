@@ -242,6 +242,7 @@ TEST(ReferenceShadows, GrazingLightDarkensPitInteriors) {
   st.shadows = false;
   const render::ReferenceImage off = render::renderReference(p.scene, *p.rays, st);
   EXPECT_EQ(off.stats.shadowRays, 0u);
+  EXPECT_EQ(on.stats.nonFiniteSamples, 0u);  // hemisphere rims: horizontal normals, no NaN
   double pitOn = 0, pitOff = 0;
   int darkened = 0, pitPixels = 0, flatPixels = 0;
   for (int y = 0; y < 64; ++y)
@@ -353,6 +354,7 @@ TEST(ReferenceDeterminism, BitwiseEqualAcrossThreadCounts) {
   EXPECT_NE(0, std::memcmp(one.radiance.pixels.data(), other.radiance.pixels.data(),
                            one.radiance.pixels.size() * sizeof(float)));
   EXPECT_EQ(one.stats.rays(), two.stats.rays());
+  EXPECT_EQ(one.stats.nonFiniteSamples, 0u);
   double sum = 0;
   for (float p : one.radiance.pixels) {
     ASSERT_TRUE(std::isfinite(p));

@@ -1,10 +1,14 @@
 # The GL preview (librender's render_gl, mdfbake preview). Each test makes its own
 # context; CTest runs each in its own process, so OSMesa and EGL never share one.
 # Mesa's llvmpipe keeps some allocations for the life of the process: lsan.supp names
-# them for the AddressSanitizer build (LSAN_OPTIONS=suppressions=...).
+# them for the AddressSanitizer build: lsan_options.cpp points the leak checker of these
+# programs at it, and test_preview_cli.cpp passes it to the mdfbake it runs.
 mdf_add_test(render_gl_test
-  SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp
+  SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp lsan_options.cpp
   LIBS mdf::render_gl mdf::render mdf::mdf fmt::fmt)
 mdf_add_test(render_preview_cli_test
-  SOURCES test_preview_cli.cpp
+  SOURCES test_preview_cli.cpp lsan_options.cpp
   LIBS mdf::render fmt::fmt)
+foreach(t render_gl_test render_preview_cli_test)
+  target_compile_definitions(${t} PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+endforeach()

@@ -33,7 +33,9 @@ struct CliRun {
 };
 
 CliRun run(const std::string& args) {
-  const std::string cmd = fmt::format("\"{}\" {} 2>&1", MDFBAKE_EXE, args);
+  // The leak checker of an ASan build of mdfbake gets Mesa's suppressions (tests/lsan.supp).
+  const std::string cmd =
+      fmt::format("LSAN_OPTIONS=suppressions={} \"{}\" {} 2>&1", MDF_LSAN_SUPPRESSIONS, MDFBAKE_EXE, args);
   CliRun r{0, ""};
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return {-1, "popen failed"};

@@ -94,22 +94,46 @@ template <class T>
 Vec2<T> conj(Vec2<T> a) {
   return Vec2<T>(a.x, -a.y);
 }
+
+// The denominators of M and M⁻¹ from their numerators u = z + a and v = w - a:
+//   1 + ā z = (c + a·u) + i (a × u),   1 - ā w = (c - a·v) - i (a × v),
+// with a × u = a.x u.y - a.y u.x. Written as 1 ± a·z they cancel catastrophically where
+// |a| → 1 and z → ∓â (in float, 1 - ā w rounds to 0 on the rim at |Δ| = 1 - 1e-7 and
+// M⁻¹ returns ±inf); in this form the real part is >= (1 - |a|) and is computed from
+// c = 1 - |a|², which Tilt keeps to full precision.
+template <class T>
+Vec2<T> mobiusDenominator(Vec2<T> u, const Tilt<T>& tilt) {
+  const Vec2<T> a = tilt.delta;
+  return Vec2<T>(tilt.c + (a.x * u.x + a.y * u.y), a.x * u.y - a.y * u.x);
+}
+template <class T>
+Vec2<T> inverseMobiusDenominator(Vec2<T> v, const Tilt<T>& tilt) {
+  const Vec2<T> a = tilt.delta;
+  return Vec2<T>(tilt.c - (a.x * v.x + a.y * v.y), -(a.x * v.y - a.y * v.x));
+}
+// Both maps take the closed disk onto itself, but rounding can land a result a few ulps
+// outside it where |Δ| → 1, and M has its pole just outside the circle at -1/ā: feeding
+// such a point back (M(M⁻¹(w)) in float at |Δ| = 1 - 1e-7) returned 1.7e7. Results are
+// therefore put back on the circle.
+template <class T>
+Vec2<T> clampToDisk(Vec2<T> p) {
+  const T r2 = p.x * p.x + p.y * p.y;
+  return r2 > T(1) ? p / std::sqrt(r2) : p;
+}
 }  // namespace detail
 
 // M(z) = (z + a)/(1 + ā z), a = Δ: 0 goes to Δ, the circle to itself, smooth and conformal.
 template <class T>
 Vec2<T> mobiusWarp(Vec2<T> z, const Tilt<T>& tilt) {
-  using namespace detail;
-  const Vec2<T> a = tilt.delta;
-  return cdiv(z + a, Vec2<T>(1, 0) + cmul(conj(a), z));
+  const Vec2<T> u = z + tilt.delta;
+  return detail::clampToDisk(detail::cdiv(u, detail::mobiusDenominator(u, tilt)));
 }
 
 // M⁻¹(w) = (w - a)/(1 - ā w).
 template <class T>
 Vec2<T> inverseMobiusWarp(Vec2<T> w, const Tilt<T>& tilt) {
-  using namespace detail;
-  const Vec2<T> a = tilt.delta;
-  return cdiv(w - a, Vec2<T>(1, 0) - cmul(conj(a), w));
+  const Vec2<T> v = w - tilt.delta;
+  return detail::clampToDisk(detail::cdiv(v, detail::inverseMobiusDenominator(v, tilt)));
 }
 
 // The preimage under M with the density factor of MATH.md section 6,
@@ -125,11 +149,10 @@ struct MobiusPreimage {
 
 template <class T>
 MobiusPreimage<T> inverseMobiusWarpWithJacobian(Vec2<T> q, const Tilt<T>& tilt) {
-  using namespace detail;
-  const Vec2<T> a = tilt.delta;
-  const Vec2<T> den = Vec2<T>(1, 0) - cmul(conj(a), q);
+  const Vec2<T> v = q - tilt.delta;
+  const Vec2<T> den = detail::inverseMobiusDenominator(v, tilt);
   const T k = std::hypot(den.x, den.y);
-  const Vec2<T> p = cdiv(q - a, den);
+  const Vec2<T> p = detail::cdiv(v, den);
   const T sc = std::sqrt(tilt.c);
   return {p, sc * diskZ(q) / k, sc * tilt.c / (k * k * k)};
 }

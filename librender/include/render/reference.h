@@ -20,8 +20,10 @@
 // of the lobe), +y the bitangent b, +z the macro normal n, lengths in world units. The
 // surface is the plane z = 0 with the height field carved into it; the field's tile
 // (u, v) ∈ [0, 1)² (libscratch's tile units, OpenGL: v up) maps to the world square
-// x ∈ [x0, x0 + tileSize), y ∈ [y0, y0 + tileSize), repeated tilesX × tilesY times, the
-// whole centred on the origin. Heights are tile units times tileSize.
+// x ∈ [x0, x0 + tileSize), y ∈ [y0, y0 + tileSize), repeated tilesX × tilesY times (not
+// necessarily whole numbers: 1.5 tiles is the preview's tiling 1.5), the whole centred on
+// the origin. Heights are tile units times tileSize. When a scene gives a brushing angle,
+// the e_x direction of the lobe is +x turned by it about +z (the preview's convention).
 //
 // Samples and determinism. Each pixel draws spp samples on its footprint, stratified
 // (an n×n jittered grid when spp = n², else Latin-hypercube strata); the light and
@@ -39,6 +41,8 @@
 #include <memory>
 #include <optional>
 #include <vector>
+
+#include <glm/mat3x3.hpp>
 
 #include "mdf/brdf.h"
 #include "render/image_io.h"
@@ -69,7 +73,9 @@ int tessellationCells(double smallestFeature);
 struct PlaneSurface {
   SurfaceField field;
   double tileSize = 1;  // world units per tile
-  int tilesX = 1, tilesY = 1;
+  // Tiles across the plane, each way; fractional counts end the grid at the next vertex
+  // (at most one cell beyond tileSize · tiles). At least 1/cells each way.
+  double tilesX = 1, tilesY = 1;
   int cellsPerTile = 0;  // grid cells across one tile; 0: tessellationCells(field.smallestFeature)
 
   double originX() const { return -0.5 * tileSize * tilesX; }
@@ -106,13 +112,19 @@ struct PointLight {
 };
 
 // A lat-long environment in the preview's convention (shaders/preview.frag,
-// environment()) with the preview's world "up" (its +y) being our +z: for a direction d,
-// u = 0.5 + atan2(d.x, d.y)/(2π), v = acos(d.z)/π, row 0 straight up (+z), filtered
-// bilinearly, wrapping in u. The image is linear RGB (at least 3 channels; the first 3
-// are used).
+// environment()): a direction d of our frame is first taken to the environment's frame,
+// w = toEnvironment · d (the preview's world frame, +y up), then
+// u = 0.5 + atan2(w.x, -w.z)/(2π), v = acos(w.y)/π, row 0 straight up (+y), filtered
+// bilinearly, wrapping in u. The default toEnvironment, w = (d.x, d.z, -d.y), is the
+// preview's plane laid flat (geometry.rotation = [-90, 0, 0]): our +z is its up, and the
+// lookup reads u = 0.5 + atan2(d.x, d.y)/(2π), v = acos(d.z)/π. A scene with another
+// rotation passes its model rotation (surface frame to world). The image is linear RGB
+// (at least 3 channels; the first 3 are used).
 struct Environment {
   FloatImage image;
   double intensity = 1;
+  // Column-major (glm): columns are the images of our +x, +y, +z. Must be a rotation.
+  glm::dmat3 toEnvironment{glm::dvec3(1, 0, 0), glm::dvec3(0, 0, -1), glm::dvec3(0, 1, 0)};
 };
 
 // The environment's radiance towards the unit direction d (intensity applied).
@@ -126,8 +138,14 @@ struct ReferenceScene {
   std::vector<DirectionalLight> directionalLights;
   std::vector<PointLight> pointLights;
   std::optional<Environment> environment;
-  // Camera rays that miss the surface see the environment (when there is one) or black.
+  // Camera rays that miss the surface see `background` when set (the preview's clear
+  // colour), else the environment (when there is one and environmentVisible) or black.
   bool environmentVisible = true;
+  std::optional<Vec3d> background;
+  // The brushing angle, radians: the lobe's e_x direction is +x turned counter-clockwise
+  // by it about +z (the preview's material.brushing). Rotates the lobe only: the field
+  // and its normals stay where they are.
+  double brushing = 0;
 };
 
 struct ReferenceSettings {
@@ -143,6 +161,9 @@ struct ReferenceSettings {
 struct ReferenceStats {
   double seconds = 0;  // the render, the BVH build excluded
   uint64_t cameraRays = 0, shadowRays = 0, environmentRays = 0;
+  // Samples whose estimate was not finite, counted as 0 (none is expected: a non-zero
+  // count is a bug to report, and the CLI prints it).
+  uint64_t nonFiniteSamples = 0;
   uint64_t rays() const { return cameraRays + shadowRays + environmentRays; }
 };
 

@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "scratch/pits.h"
@@ -65,5 +66,28 @@ struct RasterMaps {
 
 // Throws std::invalid_argument for a size outside [1, 65536] or samples outside [1, 16].
 RasterMaps rasterize(const PitField& field, const RasterOptions& options);
+
+// The same maps a band of rows at a time, so that a writer can encode one band while the
+// next is computed (and a large map needs no full-size buffers). The pits are binned
+// once, at construction; `field` must outlive the rasterizer. Concatenating the bands
+// gives rasterize()'s maps bit for bit. Not thread-safe: one rows() call at a time.
+class BandRasterizer {
+ public:
+  BandRasterizer(const PitField& field, const RasterOptions& options);  // throws as rasterize()
+  ~BandRasterizer();
+  BandRasterizer(const BandRasterizer&) = delete;
+  BandRasterizer& operator=(const BandRasterizer&) = delete;
+
+  // Bands start at multiples of this many texel rows (the tile height).
+  int bandRows() const;
+  // Texel rows [row0, row1): maps of width × (row1 - row0), row 0 = map row row0. row0
+  // and row1 are multiples of bandRows() (row1 may be the height). progress (options)
+  // reports the share of the whole map done so far.
+  RasterMaps rows(int row0, int row1);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace scratch

@@ -1,0 +1,191 @@
+#include "report/scene_reference.h"
+
+#include <fmt/format.h>
+#include <glm/glm.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "render/reference_pits.h"
+
+namespace cli {
+
+namespace {
+
+glm::dmat3 rotationAbout(int axis, double degrees) {
+  const double a = degrees * M_PI / 180, c = std::cos(a), s = std::sin(a);
+  glm::dmat3 m(1.0);
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  // Column-major: m[col][row]. Counter-clockwise about `axis` (glm::rotate's sense).
+  m[i][i] = c;
+  m[i][j] = s;
+  m[j][i] = -s;
+  m[j][j] = c;
+  return m;
+}
+
+std::string vec(const mdf::Vec3<double>& v) {
+  return fmt::format("{},{},{}", formatNumber(v.x), formatNumber(v.y), formatNumber(v.z));
+}
+
+}  // namespace
+
+glm::dmat3 sceneRotation(const Scene& s) {
+  return rotationAbout(2, s.rotationDeg.z) * rotationAbout(1, s.rotationDeg.y) * rotationAbout(0, s.rotationDeg.x);
+}
+
+Scene referenceBuiltinScene(const std::string& name) {
+  Scene s = builtinScene(name);
+  if (s.shape == "plane") return s;
+  const Scene fig10 = builtinScene("fig10");
+  s.shape = "plane";
+  s.planeSize = fig10.planeSize;
+  s.rotationDeg = fig10.rotationDeg;
+  s.cameraPosition = fig10.cameraPosition;
+  s.cameraTarget = fig10.cameraTarget;
+  s.cameraUp = fig10.cameraUp;
+  s.fovDeg = fig10.fovDeg;
+  s.tilingU = s.tilingV = 1;
+  if (!s.variations.empty()) {
+    s.ex = s.variations[0].ex;
+    s.ey = s.variations[0].ey;
+    s.variations.clear();
+  }
+  s.title += " (plane version for the reference)";
+  return s;
+}
+
+TracedScene referenceScene(const Scene& s, const SceneAssets& assets, const ReferenceSceneOptions& options) {
+  if (s.shape != "plane")
+    throw UsageError(fmt::format("{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
+                                 "\"plane\"; the built-in scenes have plane versions)",
+                                 s.name, s.shape));
+  if (!s.normalMapFile.empty())
+    throw UsageError(fmt::format("{}: normal_map.file: the reference traces the analytic field of "
+                                 "[normal_map.pits], not a normal map; give the pits instead",
+                                 s.name));
+  if (s.tilingU != s.tilingV)
+    throw UsageError(fmt::format("{}: normal_map.tiling = [{}, {}]: the reference needs the same tiling in u and v "
+                                 "(a stretched field has other normals than its map)",
+                                 s.name, s.tilingU, s.tilingV));
+  if (!s.variations.empty() && (s.variations.size() > 1 || s.variations[0].ex != s.ex || s.variations[0].ey != s.ey))
+    throw UsageError(fmt::format("{}: [[variation]]: the reference renders one material; remove the variations",
+                                 s.name));
+  TracedScene out;
+  render::ReferenceScene& r = out.scene;
+  const glm::dmat3 m = sceneRotation(s), mt = glm::transpose(m);
+
+  r.surface.tileSize = s.planeSize / s.tilingU;
+  r.surface.tilesX = r.surface.tilesY = s.tilingU;
+  r.surface.cellsPerTile = options.cellsPerTile;
+  if (s.pits) {
+    out.pits = std::make_shared<const scratch::PitField>(scenePits(*s.pits));
+    r.surface.field = render::pitSurface(out.pits);
+  }
+  r.lobe = {s.ex, s.ey};
+  r.f0 = sceneF0(s);
+  r.brushing = s.brushingDeg * M_PI / 180;
+
+  r.camera.projection = render::Camera::Projection::Pinhole;
+  r.camera.position = mt * s.cameraPosition;
+  r.camera.target = mt * s.cameraTarget;
+  r.camera.up = mt * s.cameraUp;
+  r.camera.fovY = s.fovDeg;
+
+  for (const SceneLight& l : s.lights) {
+    if (l.point) r.pointLights.push_back({mt * l.position, l.color * l.intensity});
+    else r.directionalLights.push_back({mt * l.direction, l.color * l.intensity});
+  }
+  if (assets.environment) {
+    render::Environment env;
+    env.image = *assets.environment;
+    env.intensity = s.environmentIntensity;
+    env.toEnvironment = m;
+    r.environment = std::move(env);
+  }
+  // The preview clears to the background colour; it never shows the environment behind.
+  r.background = s.background;
+  return out;
+}
+
+Scene loadReferenceScene(const std::string& file, const std::string& name) {
+  if (!file.empty() && !name.empty())
+    throw UsageError(fmt::format("give a scene file ({}) or --scene {}, not both", file, name));
+  return file.empty() ? referenceBuiltinScene(name.empty() ? "default" : name) : loadScene(file);
+}
+
+ReferenceRun runReferenceRender(const TracedScene& traced, const render::ReferenceSettings& settings) {
+  ReferenceRun run;
+  run.cells = traced.scene.surface.cells();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto rays = render::buildPlaneScene(traced.scene.surface);
+  run.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run.embreeBytes = rays->memoryBytes();
+  run.image = render::renderReference(traced.scene, *rays, settings);
+  return run;
+}
+
+std::map<std::string, std::string> referenceAttributes(const Scene& s, const TracedScene& traced,
+                                                       const ReferenceRun& run, int spp, uint64_t seed,
+                                                       bool shadows, const std::string& key) {
+  const mdf::Vec3<double> f0 = traced.scene.f0;
+  std::map<std::string, std::string> a = {
+      {"mdfbake:command", "reference"},
+      {"mdfbake:renderer", render::RayScene::backendName()},
+      {"mdfbake:scene", s.name},
+      {"mdfbake:spp", std::to_string(spp)},
+      {"mdfbake:seed", std::to_string(seed)},
+      {"mdfbake:ex", formatNumber(s.ex)},
+      {"mdfbake:ey", formatNumber(s.ey)},
+      {"mdfbake:f0", vec(f0)},
+      {"mdfbake:pits", std::to_string(traced.pits ? traced.pits->pits().size() : 0)},
+      {"mdfbake:cells", std::to_string(run.cells)},
+      {"mdfbake:shadows", shadows ? "on" : "off"},
+      {"mdfbake:seconds", formatNumber(run.image.stats.seconds)},
+      {"mdfbake:buildSeconds", formatNumber(run.buildSeconds)},
+      {"mdfbake:version", MDFBAKE_VERSION},
+  };
+  if (!key.empty()) a["mdfbake:key"] = key;
+  return a;
+}
+
+std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, int cellsPerTile) {
+  std::string k = fmt::format("v1;version={};size={};spp={};seed={};cells={};", MDFBAKE_VERSION, size, spp, seed,
+                              cellsPerTile);
+  k += fmt::format("shape={};plane={};rotation={};camera={}/{}/{}/{};background={};", s.shape,
+                   formatNumber(s.planeSize), vec(s.rotationDeg), vec(s.cameraPosition), vec(s.cameraTarget),
+                   vec(s.cameraUp), formatNumber(s.fovDeg), vec(s.background));
+  for (const SceneLight& l : s.lights)
+    k += fmt::format("light={},{},{},{};", l.point ? "point" : "dir", vec(l.point ? l.position : l.direction),
+                     vec(l.color), formatNumber(l.intensity));
+  k += fmt::format("ex={};ey={};f0={};brushing={};tiling={},{};", formatNumber(s.ex), formatNumber(s.ey),
+                   vec(sceneF0(s)), formatNumber(s.brushingDeg), formatNumber(s.tilingU), formatNumber(s.tilingV));
+  if (s.pits) {
+    const ScenePits& p = *s.pits;
+    k += fmt::format("pits={},{},{},{},{},{},{},{},{},{};", p.count, formatNumber(p.radiusLo),
+                     formatNumber(p.radiusHi), formatNumber(p.depth), formatNumber(p.stretchLo),
+                     formatNumber(p.stretchHi), p.brushed ? 1 : 0, formatNumber(p.angleDeg),
+                     formatNumber(p.jitterDeg), p.seed);
+  }
+  if (!s.environmentFile.empty()) {
+    std::error_code ec;
+    const auto t = std::filesystem::last_write_time(s.environmentFile, ec);
+    k += fmt::format("env={},{},{};", s.environmentFile.string(), ec ? 0 : t.time_since_epoch().count(),
+                     formatNumber(s.environmentIntensity));
+  } else if (!s.environmentProcedural.empty()) {
+    k += fmt::format("env={},{};", s.environmentProcedural, formatNumber(s.environmentIntensity));
+  }
+  return k;
+}
+
+std::string hashHex(const std::string& text) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+}  // namespace cli

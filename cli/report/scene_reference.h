@@ -1,0 +1,77 @@
+// A preview scene (scene.h) as the reference renderer's scene (render/reference.h), on
+// the same camera: what `mdfbake reference` and `mdfbake report` trace.
+//
+// Frames. The preview draws the plane in its local xy plane (u along +x, v along +y,
+// facing +z), turned by the model rotation M (geometry.rotation: x, then y, then z) into
+// its world frame, where the camera, the lights and the environment live. The reference
+// works in the plane's local frame (its +z the macro normal), so everything the preview
+// gives in world coordinates is brought back by Mᵀ, and the environment lookup takes
+// directions forward by M (Environment::toEnvironment).
+//
+// Only plane scenes are traced (the "plane first"); a sphere or torus is refused.
+#pragma once
+
+#include <glm/mat3x3.hpp>
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "render/reference.h"
+#include "scene.h"
+
+namespace cli {
+
+// The model rotation of the preview (cmd_preview.cpp, makeSetup): Rz · Ry · Rx.
+glm::dmat3 sceneRotation(const Scene& scene);
+
+// The built-in scenes as `reference` and `report` use them: fig10 and fig13 are planes
+// already and are used as they are; a built-in whose figure shows a sphere (default,
+// fig5, fig11, fig12) gets a plane version: the plane, camera and rotation of fig10, the
+// same material, lights, environment and pits, one repeat of the pit tile each way
+// (tiling 1; the sphere repeats it 2 × 1 around its larger surface). fig3 has no pits and
+// three variations; its plane version uses the first variation's exponents.
+Scene referenceBuiltinScene(const std::string& name);
+
+// Options of the tessellation: 0 cells is the rule of reference.h.
+struct ReferenceSceneOptions {
+  int cellsPerTile = 0;
+};
+
+struct TracedScene {
+  render::ReferenceScene scene;
+  std::shared_ptr<const scratch::PitField> pits;  // null: no pits
+};
+
+// Throws UsageError naming the scene key when the scene cannot be traced: a shape other
+// than plane, a normal-map file without pits (the reference traces the pits' analytic
+// field, not a map), unequal tiling in u and v (the field would be stretched).
+TracedScene referenceScene(const Scene& scene, const SceneAssets& assets, const ReferenceSceneOptions& options);
+
+// The scene of `reference` and `report`: the file when given, else the built-in `name`
+// (default: "default") by referenceBuiltinScene. Throws SceneError / UsageError.
+Scene loadReferenceScene(const std::string& file, const std::string& name);
+
+// One reference render of a traced scene: the BVH built, the image rendered.
+struct ReferenceRun {
+  render::ReferenceImage image;
+  int cells = 0;            // grid cells across one tile
+  size_t embreeBytes = 0;
+  double buildSeconds = 0;  // sampling the field and building the BVH
+};
+ReferenceRun runReferenceRender(const TracedScene& traced, const render::ReferenceSettings& settings);
+
+// The image attributes that describe a reference render (command, renderer, spp, seed,
+// material, cells, shadows, version, and mdfbake:key when `key` is not empty).
+std::map<std::string, std::string> referenceAttributes(const Scene& scene, const TracedScene& traced,
+                                                       const ReferenceRun& run, int spp, uint64_t seed,
+                                                       bool shadows, const std::string& key);
+
+// A canonical text of every input the reference image depends on (scene, size, spp,
+// seed, tessellation, version): the key of the report's cache.
+std::string referenceCacheKey(const Scene& scene, int size, int spp, uint64_t seed, int cellsPerTile);
+
+// FNV-1a, 64 bits, as 16 hex digits.
+std::string hashHex(const std::string& text);
+
+}  // namespace cli

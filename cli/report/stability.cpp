@@ -1,0 +1,172 @@
+#include "report/stability.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "mdf/brdf.h"
+#include "mdf/variants.h"
+#include "mdf/warp.h"
+
+namespace cli {
+
+namespace {
+
+struct Case {
+  float ex, ey;
+  float dx, dy, nz;  // Δ and ñ.z (c = ñ.z²), float
+  float qx, qy;
+};
+
+const double kExponents[] = {0, 1, 10, 100, 1e3, 1e4, 1e6};
+const double kRadii[] = {0, 1e-7, 0.3, 0.7, 0.99, 1 - 1e-4, 1 - 1e-7};
+const double kAngles[] = {0, 0.7, M_PI / 2, 2.5};
+
+// The disk points of one Δ: at Δ, beside it, on and next to the rim, a grid.
+std::vector<std::pair<float, float>> diskPoints(float dx, float dy) {
+  std::vector<std::pair<float, float>> q;
+  q.push_back({dx, dy});
+  for (double e : {1e-7, 1e-4, 1e-2}) {
+    q.push_back({float(dx + e), dy});
+    q.push_back({dx, float(dy - e)});
+  }
+  for (int k = 0; k < 8; ++k) {
+    const double a = 2 * M_PI * k / 8 + 0.1;
+    for (double r : {1.0, 1 - 1e-7, 1 - 1e-4, 0.999}) {
+      const float x = float(r * std::cos(a)), y = float(r * std::sin(a));
+      if (double(x) * x + double(y) * y <= 1) q.push_back({x, y});
+    }
+  }
+  for (int i = -3; i <= 3; ++i)
+    for (int j = -3; j <= 3; ++j) {
+      const float x = float(i / 3.5), y = float(j / 3.5);
+      if (double(x) * x + double(y) * y <= 1) q.push_back({x, y});
+    }
+  return q;
+}
+
+template <class T>
+T evaluate(mdf::Variant v, const Case& c) {
+  const mdf::Lobe<T> lobe{T(c.ex), T(c.ey)};
+  const mdf::Tilt<T> tilt{mdf::Vec2<T>(T(c.dx), T(c.dy)), T(c.nz) * T(c.nz)};
+  return mdf::deformedMdf(v, lobe, tilt, mdf::Vec2<T>(T(c.qx), T(c.qy)));
+}
+
+std::string describe(const Case& c) {
+  return fmt::format("e=({:g},{:g}) |Δ|={:.9g} q=({:.9g},{:.9g})", c.ex, c.ey, std::hypot(double(c.dx), double(c.dy)),
+                     c.qx, c.qy);
+}
+
+template <class T>
+void roundTrips(const Case& c, bool mobius, double& fi, double& iof, uint64_t& nonFinite) {
+  const mdf::Tilt<T> tilt{mdf::Vec2<T>(T(c.dx), T(c.dy)), T(c.nz) * T(c.nz)};
+  const mdf::Vec2<T> q(T(c.qx), T(c.qy));
+  mdf::Vec2<T> a, b;
+  if (mobius) {
+    a = mdf::mobiusWarp(mdf::inverseMobiusWarp(q, tilt), tilt);
+    b = mdf::inverseMobiusWarp(mdf::mobiusWarp(q, tilt), tilt);
+  } else {
+    a = mdf::radialWarp(mdf::inverseRadialWarp(q, tilt).p, tilt);
+    b = mdf::inverseRadialWarp(mdf::radialWarp(q, tilt), tilt).p;
+  }
+  const double ea = std::hypot(double(a.x) - c.qx, double(a.y) - c.qy);
+  const double eb = std::hypot(double(b.x) - c.qx, double(b.y) - c.qy);
+  if (!std::isfinite(ea) || !std::isfinite(eb)) {
+    ++nonFinite;
+    return;
+  }
+  fi = std::max(fi, ea);
+  iof = std::max(iof, eb);
+}
+
+}  // namespace
+
+StabilityReport runStabilitySweep() {
+  const auto t0 = std::chrono::steady_clock::now();
+  StabilityReport out;
+  std::vector<Case> cases;
+  for (double ex : kExponents)
+    for (double ey : kExponents)
+      for (double r : kRadii)
+        for (double a : kAngles) {
+          if (r == 0 && a != 0) continue;
+          const float dx = float(r * std::cos(a)), dy = float(r * std::sin(a));
+          // ñ.z from the exact radius in double (the normal map stores ñ, not c).
+          const float nz = float(std::sqrt((1 - r) * (1 + r)));
+          if (!(nz > 0)) continue;
+          for (auto [qx, qy] : diskPoints(dx, dy)) cases.push_back({float(ex), float(ey), dx, dy, nz, qx, qy});
+        }
+  for (mdf::Variant v : mdf::kAllVariants) {
+    VariantStability s;
+    s.variant = std::string(mdf::variantName(v));
+    for (const Case& c : cases) {
+      ++s.cases;
+      const double d = evaluate<double>(v, c);
+      const float f = evaluate<float>(v, c);
+      if (!std::isfinite(d)) ++s.nonFiniteDouble;
+      if (!std::isfinite(f)) ++s.nonFiniteFloat;
+      if (!std::isfinite(d) || !std::isfinite(f)) continue;
+      if (d > 1e-30 && d < 1e30) {
+        if (f == 0) {
+          ++s.floatUnderflow;
+          continue;
+        }
+        const double rel = std::abs(double(f) - d) / d;
+        if (rel > s.worstRelative) {
+          s.worstRelative = rel;
+          s.worstCase = describe(c);
+        }
+      }
+    }
+    out.variants.push_back(s);
+  }
+  for (bool mobius : {false, true}) {
+    WarpStability w;
+    w.warp = mobius ? "mobius M" : "radial T";
+    double worst = -1;
+    for (const Case& c : cases) {
+      if (c.ex != 0 || c.ey != 0) continue;  // the warps do not depend on the lobe
+      ++w.cases;
+      double fi = 0, iof = 0;
+      roundTrips<double>(c, mobius, w.forwardOfInverseDouble, w.inverseOfForwardDouble, w.nonFinite);
+      roundTrips<float>(c, mobius, fi, iof, w.nonFinite);
+      w.forwardOfInverseFloat = std::max(w.forwardOfInverseFloat, fi);
+      w.inverseOfForwardFloat = std::max(w.inverseOfForwardFloat, iof);
+      if (iof > worst) {
+        worst = iof;
+        w.worstCase = describe(c);
+      }
+    }
+    out.warps.push_back(w);
+  }
+  // The BRDF with l or v at and below the horizon: 0, never NaN.
+  for (const Case& c : cases) {
+    if (c.qx != c.dx || c.qy != c.dy) continue;  // one q per (lobe, Δ)
+    for (mdf::Variant v : mdf::kAllVariants) {
+      const mdf::Material<double> m{v, {c.ex, c.ey}, {0.9, 0.9, 0.9}};
+      const mdf::Tilt<double> tilt{mdf::Vec2<double>(c.dx, c.dy), double(c.nz) * c.nz};
+      for (double lz : {-0.5, -1e-9, 0.0, 1e-9, 0.3})
+        for (double vz : {-0.2, 0.0, 1e-7, 0.8}) {
+          const mdf::Vec3<double> l = glm::normalize(mdf::Vec3<double>(0.6, 0.2, lz));
+          const mdf::Vec3<double> vv = glm::normalize(mdf::Vec3<double>(-0.5, 0.1, vz));
+          const mdf::Vec3<double> f = mdf::specularBrdf(m, tilt, l, vv);
+          ++out.brdfCases;
+          if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z)) ++out.brdfNonFinite;
+          const mdf::Vec3<double> n = tilt.normal();
+          const bool below = glm::dot(n, l) <= 0 || glm::dot(n, vv) <= 0;
+          if (below && (f.x != 0 || f.y != 0 || f.z != 0)) ++out.brdfBelowHorizonNonZero;
+        }
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.description = fmt::format(
+      "{} cases per variant: exponents e_x, e_y in {{0, 1, 10, 100, 1e3, 1e4, 1e6}} (all pairs: ratios up to 1e6), "
+      "|Δ| in {{0, 1e-7, 0.3, 0.7, 0.99, 1-1e-4, 1-1e-7}} at 4 angles, q at Δ, 1e-7/1e-4/1e-2 beside it, on the rim "
+      "and 1e-7/1e-4/1e-3 inside it at 8 angles, and a 7×7 grid of the disk. Inputs rounded to float first, the same "
+      "values given to both precisions.",
+      cases.size());
+  return out;
+}
+
+}  // namespace cli

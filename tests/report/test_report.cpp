@@ -1,0 +1,186 @@
+// mdfbake report end to end: its numbers recomputed here from the EXRs it wrote (an
+// independent implementation of the measures documented in cli/report/report.h), the
+// reference cache used on a second run, and bad input refused with exit status 2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../cli/cli_harness.h"
+#include "render/image_io.h"
+
+namespace {
+
+// A small plane with a few large pits: 100 grid cells a tile, 32² pixels, 4 spp.
+constexpr const char* kScene = R"toml(title = "report test"
+[geometry]
+shape = "plane"
+size = 2.0
+rotation = [-55, 0, 0]
+[camera]
+position = [0, 0, 2.6]
+fov = 40
+[material]
+ex = 200
+ey = 10
+[[light]]
+direction = [0.0, 0.55, 0.8]
+intensity = 3.0
+[normal_map]
+tiling = 1
+[normal_map.pits]
+count = 12
+radius = 0.08
+depth = 0.7
+resolution = 64
+seed = 4
+)toml";
+
+const std::string kArgs = " --size 32 --spp 4 --techniques aniso,mdf,lut-mdf --lut-resolutions 4x16 "
+                          "--supersample 2 --frames 2 --quiet --json";
+
+std::vector<std::map<std::string, std::string>> readCsv(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head;
+  {
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) head.push_back(f);
+  }
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string f;
+    std::map<std::string, std::string> row;
+    for (size_t k = 0; k < head.size() && std::getline(ss, f, ','); ++k) row[head[k]] = f;
+    if (f.empty() && head.back() != "" && row.size() < head.size()) row[head.back()] = "";
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+double lum(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+double tone(double x) {
+  x = std::max(x, 0.0);
+  x = x / (1 + x);
+  return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
+}
+
+struct Measures {
+  double rel, max, highlight, psnr;
+};
+
+Measures measure(const render::FloatImage& a, const render::FloatImage& r) {
+  const size_t n = size_t(r.width) * r.height;
+  double peakLum = 0, peak = 0;
+  for (size_t k = 0; k < n; ++k) {
+    peakLum = std::max(peakLum, lum(&r.pixels[k * 3]));
+    for (int c = 0; c < 3; ++c) peak = std::max(peak, double(r.pixels[k * 3 + c]));
+  }
+  double se = 0, sr = 0, hse = 0, hsr = 0, mx = 0, tse = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const bool hi = lum(&r.pixels[k * 3]) > 0.1 * peakLum;
+    for (int c = 0; c < 3; ++c) {
+      const double x = a.pixels[k * a.channels + c], y = r.pixels[k * 3 + c];
+      se += (x - y) * (x - y);
+      sr += y * y;
+      if (hi) hse += (x - y) * (x - y), hsr += y * y;
+      mx = std::max(mx, std::abs(x - y));
+      tse += std::pow(tone(x) - tone(y), 2);  // exposure 1 in the scene
+    }
+  }
+  return {std::sqrt(se / sr), mx / peak, std::sqrt(hse / hsr), 10 * std::log10(double(3 * n) / tse)};
+}
+
+std::string jsonField(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return "";
+  auto start = at + key.size() + 3;
+  if (json[start] == '"') return json.substr(start + 1, json.find('"', start + 1) - start - 1);
+  return json.substr(start, json.find_first_of(",}", start) - start);
+}
+
+TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
+  const auto dir = testing_cli::scratchDir("report");
+  const auto scene = dir / "scene.toml";
+  std::ofstream(scene) << kScene;
+  const auto out = dir / "out";
+  const auto r1 = testing_cli::run("report " + scene.string() + " -o " + out.string() + kArgs);
+  ASSERT_EQ(r1.status, 0) << r1.err;
+  EXPECT_EQ(jsonField(r1.out, "referenceCached"), "false") << r1.out;
+  for (const char* f : {"report.md", "report.csv", "report.json", "plot.png", "contact_sheet.png"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+
+  const std::string json = testing_cli::readFile(out / "report.json");
+  const std::string refName = jsonField(json, "file");
+  ASSERT_FALSE(refName.empty()) << json;
+  const render::FloatImage ref = render::readImage(out / refName);
+  ASSERT_EQ(ref.width, 32);
+
+  const auto rows = readCsv(out / "report.csv");
+  // gouraud (always), aniso, mdf, lut-mdf 4x16, each at 1 spp and 2x2.
+  ASSERT_EQ(rows.size(), 8u);
+  bool sawLut = false;
+  for (const auto& row : rows) {
+    const render::FloatImage img = render::readImage(out / row.at("image"));
+    const Measures m = measure(img, ref);
+    const std::string id = row.at("id");
+    EXPECT_NEAR(std::stod(row.at("rel_rmse")), m.rel, 1e-5 * m.rel + 1e-9) << id;
+    EXPECT_NEAR(std::stod(row.at("max_error")), m.max, 1e-5 * m.max + 1e-9) << id;
+    EXPECT_NEAR(std::stod(row.at("highlight_rel_rmse")), m.highlight, 1e-5 * m.highlight + 1e-9) << id;
+    EXPECT_NEAR(std::stod(row.at("psnr_db")), m.psnr, 1e-4) << id;
+    EXPECT_GT(std::stod(row.at("frame_ms")), 0) << id;
+    if (row.at("technique") == "lut-mdf") {
+      sawLut = true;
+      EXPECT_EQ(row.at("lut"), "4x16");
+      EXPECT_GT(std::stod(row.at("bake_ms")), 0);
+    }
+  }
+  EXPECT_TRUE(sawLut);
+  // The stability sweep covers every variant. (Its NaN counts are not asserted to be 0
+  // here yet: nmap and mobius give NaN at the rim, a libmdf bug reported to its owner.)
+  for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"})
+    EXPECT_NE(json.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"), std::string::npos) << v;
+
+  // Second run: the reference is read from the cache, not rendered again.
+  const auto mtime = std::filesystem::last_write_time(out / refName);
+  const auto r2 = testing_cli::run("report " + scene.string() + " -o " + out.string() + kArgs);
+  ASSERT_EQ(r2.status, 0) << r2.err;
+  EXPECT_EQ(jsonField(r2.out, "referenceCached"), "true") << r2.out;
+  EXPECT_EQ(std::filesystem::last_write_time(out / refName), mtime);
+  EXPECT_NE(testing_cli::readFile(out / "report.md").find("cached"), std::string::npos);
+
+  // Another spp is another reference: not the cached one.
+  const auto r3 = testing_cli::run("report " + scene.string() + " -o " + out.string() +
+                                   " --size 32 --spp 1 --techniques aniso --supersample 1 --frames 1 --quiet "
+                                   "--json --no-convergence --no-stability");
+  ASSERT_EQ(r3.status, 0) << r3.err;
+  EXPECT_EQ(jsonField(r3.out, "referenceCached"), "false") << r3.out;
+}
+
+TEST(CliReport, BadInputIsExitTwo) {
+  const auto dir = testing_cli::scratchDir("report-bad");
+  const auto sphere = dir / "sphere.toml";
+  std::ofstream(sphere) << "[geometry]\nshape = \"sphere\"\n";
+  const auto out = (dir / "out").string();
+  const std::vector<std::string> cases = {" --size 2", " --lut-resolutions 3y4", " --techniques mdf,bogus",
+                                          " --spp 0", " " + sphere.string(), " " + (dir / "missing.toml").string(),
+                                          ""};
+  for (const std::string& args : cases) {
+    const std::string cmd = args.empty() ? "report --size 16 --quiet" : "report -o " + out + args + " --quiet";
+    const auto r = testing_cli::run(cmd);
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_FALSE(r.err.empty()) << args;
+  }
+  const auto r = testing_cli::run("report -o " + out + " " + sphere.string());
+  EXPECT_NE(r.err.find("plane"), std::string::npos) << r.err;
+}
+
+}  // namespace
