@@ -158,10 +158,12 @@ template <unsigned F = kAll, class T>
 T mobius(const LobeTerms<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
   if (h.z < T(0)) return T(0);
   const T ax = tilt.delta.x, ay = tilt.delta.y;
-  // den = 1 - ā q, p = (q - a)·conj(den)/|den|²  (R6)
-  const T dx = T(1) - (ax * h.x + ay * h.y), dy = ay * h.x - ax * h.y;
-  const T invN = T(1) / (dx * dx + dy * dy);
+  // den = 1 - ā q, p = (q - a)·conj(den)/|den|²  (R6). With v = q - a the real part of
+  // den is c - a·v (libmdf's mobiusDenominator since 347fe09: 1 - a·q cancels where
+  // |a| → 1), the imaginary part a.y q.x - a.x q.y.
   const T nx = h.x - ax, ny = h.y - ay;
+  const T dx = tilt.c - (ax * nx + ay * ny), dy = ay * h.x - ax * h.y;
+  const T invN = T(1) / (dx * dx + dy * dy);
   const T px = (nx * dx + ny * dy) * invN, py = (ny * dx - nx * dy) * invN;
   const T s2 = tilt.c * invN;  // p.z / q.z = sqrt(c)/k
   const T s = std::sqrt(s2);

@@ -369,6 +369,11 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
                               r.ok ? "true" : "false", jsonString(r.error.empty() ? r.decision.why : r.error), r.seconds);
   }
 
+  if (interrupted()) {
+    std::fprintf(stderr, "mdfbake bake: %s: interrupted; the outputs of the stages that did not finish are as before\n",
+                 job.source.c_str());
+    return kExitInterrupted;
+  }
   // The manifest: every output with its hash and the stage that wrote it.
   std::string files;
   for (const auto& [path, hash] : plan.recordedOutputs())
@@ -387,7 +392,6 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
   if (o.common.json)
     std::cout << fmt::format("{{\"scene\":{},\"ok\":{},\"manifest\":{},\"stages\":[{}]}}\n", jsonString(job.source),
                              ok ? "true" : "false", jsonString(manifest.string()), stagesJson);
-  if (interrupted()) return kExitInterrupted;
   return ok ? kExitOk : kExitFailure;
 }
 
@@ -436,7 +440,7 @@ int bakeMany(const BakeOptions& o) {
       if (interrupted() && next < o.scenes.size()) next = o.scenes.size();
     }
   }
-  if (failed && !o.common.quiet)
+  if (failed)
     std::fprintf(stderr, "mdfbake bake: %d of %zu scenes failed\n", failed, o.scenes.size());
   return worst;
 }

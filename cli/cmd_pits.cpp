@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "common.h"
 #include "render/image_io.h"
+#include "render/image_stream.h"
 #include "render/periodic_lloyd.h"
 #include "scratch/generate.h"
 #include "scratch/raster.h"
@@ -195,7 +196,8 @@ struct Job {
 };
 
 std::string rangeText(const scratch::Range& r) {
-  return r.isFixed() ? formatNumber(r.lo) : formatNumber(r.lo) + ":" + formatNumber(r.hi);
+  const auto text = [](double v) { return formatNumber(v == 0 ? 0.0 : v); };  // no "-0"
+  return r.isFixed() ? text(r.lo) : text(r.lo) + ":" + text(r.hi);
 }
 
 Job makeJob(PitsOptions o) {
@@ -320,8 +322,6 @@ Job makeJob(PitsOptions o) {
                                        out.path.string(), g.count, most,
                                        out.format == Format::Exr ? "" : " (use .exr: up to 16777216)"));
       }
-  const double texels = double(job.width) * double(job.height);
-  checkMemory(fmt::format("--size {}x{}", job.width, job.height), texels * 4.0 * (3 + 1 + 1 + 1 + 5) * 2);
   return job;
 }
 
@@ -343,71 +343,91 @@ std::string recipe(const PitsOptions& o, const Job& job) {
   return s;
 }
 
-render::FloatImage encode(const Output& out, const scratch::RasterMaps& maps, const Job& job,
-                          double maxDepth, std::map<std::string, std::string> attributes) {
-  render::FloatImage image;
-  image.width = maps.width;
-  image.height = maps.rows;
-  const size_t texels = size_t(maps.width) * size_t(maps.rows);
+// The header of one output: channels, and what its values mean (mdfbake:encoding).
+render::ImageHeader headerFor(const Output& out, const Job& job, double maxDepth,
+                              std::map<std::string, std::string> attributes) {
+  render::ImageHeader h;
+  h.width = job.width;
+  h.height = job.height;
   const bool integer = out.format != Format::Exr;
-  const float flipY = job.directx ? -1.0f : 1.0f;
   if (out.map == "normal") {
-    image.channels = 3;
-    image.pixels.resize(texels * 3);
-    for (size_t t = 0; t < texels; ++t) {
-      image.pixels[3 * t] = 0.5f * (maps.normal[3 * t] + 1);
-      image.pixels[3 * t + 1] = 0.5f * (flipY * maps.normal[3 * t + 1] + 1);
-      image.pixels[3 * t + 2] = 0.5f * (maps.normal[3 * t + 2] + 1);
-    }
+    h.channels = 3;
     attributes["mdfbake:encoding"] =
         std::string("RGB = (n + 1) / 2, n the mean of the sub-samples' unit normals (length kept), tangent "
                     "space, ") +
         (job.directx ? "DirectX (green down: G = (1 - n.y) / 2)" : "OpenGL (green up)");
   } else if (out.map == "height") {
-    image.channels = 1;
-    image.channelNames = {"Y"};
-    image.pixels.resize(texels);
+    h.channels = 1;
+    h.channelNames = {"Y"};
     const double scale = maxDepth > 0 ? maxDepth : 1;
-    for (size_t t = 0; t < texels; ++t)
-      image.pixels[t] = integer ? float(1 + maps.height[t] / scale) : maps.height[t];
     attributes["mdfbake:heightScale"] = formatNumber(scale);
     attributes["mdfbake:encoding"] =
         integer ? fmt::format("Y = 1 + H / {} (H in tile units, <= 0; 1 is the uncarved surface)",
                               formatNumber(scale))
                 : "Y = H in tile units (<= 0; 0 is the uncarved surface)";
   } else if (out.map == "mask") {
-    image.channels = 1;
-    image.channelNames = {"Y"};
-    image.pixels = maps.coverage;
+    h.channels = 1;
+    h.channelNames = {"Y"};
     attributes["mdfbake:encoding"] = "Y = share of the texel's sub-samples that a pit carves";
   } else if (out.map == "ids") {
-    image.channels = 1;
-    image.channelNames = {integer ? "Y" : "id"};
-    image.pixels.resize(texels);
-    const double scale = !integer ? 1.0 : out.type == render::PixelType::UInt8 ? 255.0 : 65535.0;
-    for (size_t t = 0; t < texels; ++t) image.pixels[t] = float(double(maps.ids[t]) / scale);
+    h.channels = 1;
+    h.channelNames = {integer ? "Y" : "id"};
     attributes["mdfbake:encoding"] =
         integer ? fmt::format("pit index + 1 = value * {} (0: no pit); the pit that carves most of the "
                               "texel's sub-samples",
-                              formatNumber(scale))
+                              out.type == render::PixelType::UInt8 ? 255 : 65535)
                 : "pit index + 1 (0: no pit); the pit that carves most of the texel's sub-samples";
   } else {  // moments
-    image.channels = 5;
-    image.channelNames = {"slope.x", "slope.y", "slope.xx", "slope.yy", "slope.xy"};
-    image.pixels = maps.moments;
-    if (job.directx)
-      for (size_t t = 0; t < texels; ++t) {
-        image.pixels[5 * t + 1] = -image.pixels[5 * t + 1];
-        image.pixels[5 * t + 4] = -image.pixels[5 * t + 4];
-      }
+    h.channels = 5;
+    h.channelNames = {"slope.x", "slope.y", "slope.xx", "slope.yy", "slope.xy"};
     attributes["mdfbake:encoding"] = fmt::format(
         "E[sx], E[sy], E[sx^2], E[sy^2], E[sx sy] of the slope s = (n.x / n.z, n.y / n.z) = -grad H over "
         "the texel's sub-samples, |s| limited to {} ({} convention)",
         formatNumber(scratch::kDefaultMaxSlope), job.directx ? "DirectX: y down" : "OpenGL: y up");
   }
   attributes["mdfbake:map"] = out.map;
-  image.attributes = std::move(attributes);
-  return image;
+  h.attributes = std::move(attributes);
+  return h;
+}
+
+// One band of rows of one output, in the file's encoding.
+std::vector<float> bandPixels(const Output& out, const scratch::RasterMaps& maps, const Job& job,
+                              double maxDepth) {
+  const size_t texels = size_t(maps.width) * size_t(maps.rows);
+  const bool integer = out.format != Format::Exr;
+  std::vector<float> p;
+  if (out.map == "normal") {
+    p.resize(texels * 3);
+    const float flipY = job.directx ? -1.0f : 1.0f;
+    for (size_t t = 0; t < texels; ++t) {
+      p[3 * t] = 0.5f * (maps.normal[3 * t] + 1);
+      p[3 * t + 1] = 0.5f * (flipY * maps.normal[3 * t + 1] + 1);
+      p[3 * t + 2] = 0.5f * (maps.normal[3 * t + 2] + 1);
+    }
+  } else if (out.map == "height") {
+    p.resize(texels);
+    const double scale = maxDepth > 0 ? maxDepth : 1;
+    for (size_t t = 0; t < texels; ++t) p[t] = integer ? float(1 + maps.height[t] / scale) : maps.height[t];
+  } else if (out.map == "mask") {
+    p = maps.coverage;
+  } else if (out.map == "ids") {
+    p.resize(texels);
+    const double scale = !integer ? 1.0 : out.type == render::PixelType::UInt8 ? 255.0 : 65535.0;
+    for (size_t t = 0; t < texels; ++t) p[t] = float(double(maps.ids[t]) / scale);
+  } else {  // moments
+    p = maps.moments;
+    if (job.directx)
+      for (size_t t = 0; t < texels; ++t) {
+        p[5 * t + 1] = -p[5 * t + 1];
+        p[5 * t + 4] = -p[5 * t + 4];
+      }
+  }
+  return p;
+}
+
+int interruptedNothingWritten() {
+  std::fprintf(stderr, "mdfbake pits: interrupted; nothing written\n");
+  return kExitInterrupted;
 }
 
 int runPits(const PitsOptions& o) {
@@ -423,8 +443,7 @@ int runPits(const PitsOptions& o) {
     pits = scratch::generatePits(job.dist, gen, &report);
   } catch (const scratch::Cancelled&) {
     placing.finish();
-    std::fprintf(stderr, "mdfbake pits: interrupted; nothing written\n");
-    return kExitInterrupted;
+    return interruptedNothingWritten();
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
@@ -455,17 +474,10 @@ int runPits(const PitsOptions& o) {
   }
   Progress drawing(fmt::format("pits {}x{}", job.width, job.height), o.common.quiet);
   ro.progress = [&](double f) { return drawing.update(f); };
-  const scratch::RasterMaps maps = scratch::rasterize(field, ro);
-  drawing.finish();
-  if (maps.cancelled || interrupted()) {
-    std::fprintf(stderr, "mdfbake pits: interrupted; nothing written\n");
-    return kExitInterrupted;
-  }
-  const auto t2 = std::chrono::steady_clock::now();
 
   // Every generation parameter, in every file (TIFF keeps only ImageDescription: the
-  // recipe there reproduces the file).
-  std::map<std::string, std::string> attributes = {
+  // recipe there rebuilds the file).
+  const std::map<std::string, std::string> attributes = {
       {"ImageDescription", recipe(o, job)},
       {"mdfbake:command", "pits"},
       {"mdfbake:version", MDFBAKE_VERSION},
@@ -489,10 +501,32 @@ int runPits(const PitsOptions& o) {
       {"mdfbake:seed", std::to_string(o.common.seed)},
       {"mdfbake:units", "tile units (the tile is the unit square of u, v); angles in degrees from +u"},
   };
-  for (const Output& out : job.outputs) {
-    const render::FloatImage image = encode(out, maps, job, field.maxDepth(), attributes);
-    render::writeImage(out.path, image, {out.type, "zip"});
+
+  // Bands of rows: each computed while the writers' threads encode the previous one. A
+  // band of at least 128 rows keeps several EXR chunks (16 rows) per write, which
+  // OpenEXR compresses in parallel.
+  scratch::BandRasterizer raster(field, ro);
+  std::vector<std::unique_ptr<render::ImageRowWriter>> writers;
+  for (const Output& out : job.outputs)
+    writers.push_back(std::make_unique<render::ImageRowWriter>(
+        out.path, headerFor(out, job, field.maxDepth(), attributes), render::WriteOptions{out.type, "zip"}));
+  const int band = raster.bandRows() * std::max(1, (128 + raster.bandRows() - 1) / raster.bandRows());
+  double rasterSeconds = 0;
+  for (int y = 0; y < job.height; y += band) {
+    const int y1 = std::min(job.height, y + band);
+    const auto b0 = std::chrono::steady_clock::now();
+    const scratch::RasterMaps maps = raster.rows(y, y1);
+    rasterSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
+    if (maps.cancelled || interrupted()) {
+      drawing.finish();
+      writers.clear();  // removes the temporaries
+      return interruptedNothingWritten();
+    }
+    for (size_t k = 0; k < job.outputs.size(); ++k)
+      writers[k]->write(y, y1 - y, bandPixels(job.outputs[k], maps, job, field.maxDepth()));
   }
+  for (auto& w : writers) w->finish();
+  drawing.finish();
   const auto t3 = std::chrono::steady_clock::now();
   const auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
 
@@ -504,15 +538,17 @@ int runPits(const PitsOptions& o) {
     std::cout << fmt::format(
         "{{\"command\":\"pits\",\"width\":{},\"height\":{},\"pits\":{},\"coverage\":{},\"samples\":{},"
         "\"seed\":{},\"convention\":\"{}\",\"outputs\":[{}],\"placeSeconds\":{:.6f},\"rasterSeconds\":{:.6f},"
-        "\"writeSeconds\":{:.6f}}}\n",
+        "\"totalSeconds\":{:.6f}}}\n",
         job.width, job.height, field.size(), formatNumber(report.coverage), job.samples, o.common.seed,
-        o.convention, files, seconds(t0, t1), seconds(t1, t2), seconds(t2, t3));
+        o.convention, files, seconds(t0, t1), rasterSeconds, seconds(t0, t3));
   } else if (!o.common.quiet) {
     for (const Output& out : job.outputs)
       std::fprintf(stderr, "mdfbake pits: wrote %s (%s, %dx%d, %s)\n", out.path.c_str(), out.map.c_str(), job.width,
                    job.height, typeName(out.type).c_str());
-    std::fprintf(stderr, "mdfbake pits: %zu pits, %.1f%% of the tile carved; %.3f s to place, %.3f s to draw, %.3f s to write\n",
-                 field.size(), 100 * report.coverage, seconds(t0, t1), seconds(t1, t2), seconds(t2, t3));
+    std::fprintf(stderr,
+                 "mdfbake pits: %zu pits, %.1f%% of the tile carved; %.3f s to place, %.3f s to draw (the "
+                 "encoding overlaps it), %.3f s in all\n",
+                 field.size(), 100 * report.coverage, seconds(t0, t1), rasterSeconds, seconds(t0, t3));
   }
   return kExitOk;
 }

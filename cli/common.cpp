@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "mdf/metals.h"
+#include "render/atomic_file.h"
 
 namespace cli {
 
@@ -105,7 +106,10 @@ extern "C" void onSigint(int) { gInterrupted.store(true); }
 }  // namespace
 
 bool interrupted() { return gInterrupted.load(); }
-void installInterruptHandler() { std::signal(SIGINT, onSigint); }
+void installInterruptHandler() {
+  std::signal(SIGINT, onSigint);
+  render::setInterruptCheck(&interrupted);
+}
 
 Progress::Progress(std::string label, bool quiet)
     : label_(std::move(label)),

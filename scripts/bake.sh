@@ -7,6 +7,5 @@ scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release
 exe=build/release/cli/mdfbake
-mkdir -p out
-# Until `mdfbake bake` exists, the main job is the default LUT bake.
-"$exe" lut -o out/lut.exr
+# The built-in default scene: normal map, LUT, contact sheet and cost table into out/.
+"$exe" bake

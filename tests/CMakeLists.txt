@@ -24,3 +24,4 @@ add_test(NAME Build.MissingDependencyNamesThePackage
                  ${CMAKE_CURRENT_SOURCE_DIR}/build/missing_dependency.cmake)
 add_subdirectory(reference)  # the Embree reference renderer
 add_subdirectory(report)  # mdfbake report
+add_subdirectory(bake)  # mdfbake bake

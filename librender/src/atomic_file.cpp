@@ -13,6 +13,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+std::atomic<bool (*)()> gInterruptCheck{nullptr};
+
 fs::path temporaryBeside(const fs::path& path) {
   static std::atomic<unsigned> counter{0};
   fs::path tmp = path;
@@ -28,6 +30,8 @@ void writeAtomically(const fs::path& path, const std::function<void(const fs::pa
   if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
   try {
     write(tmp);
+    if (auto check = gInterruptCheck.load(); check && check())
+      throw std::runtime_error(path.string() + ": interrupted; the previous file is kept");
     fs::rename(tmp, path);
   } catch (...) {
     std::error_code ignored;
@@ -35,6 +39,8 @@ void writeAtomically(const fs::path& path, const std::function<void(const fs::pa
     throw;
   }
 }
+
+void setInterruptCheck(bool (*check)()) { gInterruptCheck.store(check); }
 
 void writeTextAtomically(const fs::path& path, const std::string& text) {
   writeAtomically(path, [&](const fs::path& tmp) {

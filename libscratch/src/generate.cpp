@@ -175,7 +175,8 @@ std::vector<Pit> generatePits(const PitDistribution& d, const GenerateOptions& o
       relaxInPlace(pits, o.relax);
       rep.relaxRounds = 1;
     }
-    rep.coverage = measureCoverage(pits, o.coverageGrid);
+    // Only reported here: a coarser grid is plenty (and ten times cheaper at 4096²).
+    rep.coverage = measureCoverage(pits, std::min(o.coverageGrid, 1024));
   } else {
     const double c = *o.coverage;
     if (!(c > 0 && c <= 1))

@@ -157,18 +157,17 @@ void shadeRow(const TilePit& p, int32_t id, int c0, int c1, const int32_t* __res
     const float dx = (xs[c] - cx) - cxLo, dy = (ys[c] - cy) - cyLo;
     const float qx = a11 * dx + a12 * dy, qy = a21 * dx + a22 * dy;
     const float t = 1.0f - qx * qx - qy * qy;
-    const float z = std::sqrt(t > 0.0f ? t : 0.0f);
+    const float zz = t > 0.0f ? t : 0.0f;  // z², used as is (GCC 12 vectorises z*z badly)
+    const float z = std::sqrt(zz);
     const float gx = g11 * qx + g12 * qy, gy = g21 * qx + g22 * qy;
-    // Scaled first by the sum of the magnitudes (between 1 and 3 times the largest
-    // component): no underflow for a tiny depth ratio. A sum, not a max: GCC 12 does not
-    // vectorise chains of selects.
-    const float inv = 1.0f / (std::abs(gx) + std::abs(gy) + z + 1e-30f);
-    const float ux = gx * inv, uy = gy * inv, uz = z * inv;
-    const float l = 1.0f / std::sqrt(ux * ux + uy * uy + uz * uz);
+    // normalize(-G, z). The 1e-37 (lost in any sum above 1e-30) only guards the sum of
+    // squares underflowing, which needs a depth ratio below 1e-19 and a sub-sample on the
+    // rim: the normal is then short but finite.
+    const float l = 1.0f / std::sqrt(gx * gx + gy * gy + zz + 1e-37f);
     const uint32_t mine = uint32_t(-int32_t(who[c] == id));
-    nx[c] = select(mine, -ux * l, nx[c]);
-    ny[c] = select(mine, -uy * l, ny[c]);
-    nz[c] = select(mine, uz * l, nz[c]);
+    nx[c] = select(mine, -gx * l, nx[c]);
+    ny[c] = select(mine, -gy * l, ny[c]);
+    nz[c] = select(mine, z * l, nz[c]);
     hh[c] = select(mine, -dr * z, hh[c]);
   }
 }
@@ -183,12 +182,13 @@ void slopeRow(const TilePit& p, int32_t id, float maxSlope, int c0, int c1,
     const float dx = (xs[c] - cx) - cxLo, dy = (ys[c] - cy) - cyLo;
     const float qx = a11 * dx + a12 * dy, qy = a21 * dx + a22 * dy;
     const float t = 1.0f - qx * qx - qy * qy;
-    const float z = std::sqrt(t > 0.0f ? t : 0.0f);
+    // z² = max(t, 0) as a bitwise select: with `?:` GCC 12 sinks the sqrt below into
+    // branches and gives up vectorising.
+    const float zz = select(uint32_t(-int32_t(t > 0.0f)), t, 0.0f);
     const float gx = g11 * qx + g12 * qy, gy = g21 * qx + g22 * qy;
-    const float g = std::sqrt(gx * gx + gy * gy);
-    // -G/z, limited to length maxSlope (the rim's slope is infinite).
-    const uint32_t clamp = uint32_t(-int32_t(g > maxSlope * z));
-    const float scale = select(clamp, maxSlope / (g + 1e-30f), 1.0f / (z + 1e-30f));
+    // -G/z, limited to length maxSlope (the rim's slope is infinite): the scale is
+    // min(1/z, maxSlope/|G|).
+    const float scale = std::min(1.0f / std::sqrt(zz + 1e-37f), maxSlope / std::sqrt(gx * gx + gy * gy + 1e-37f));
     const uint32_t mine = uint32_t(-int32_t(who[c] == id));
     sx[c] = select(mine, -gx * scale, sx[c]);
     sy[c] = select(mine, -gy * scale, sy[c]);

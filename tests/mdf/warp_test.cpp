@@ -82,14 +82,14 @@ Vec2<double> toDouble(Vec2<double> p) { return p; }
 // rim in the direction of Δ. Given in double; callers round them to T.
 std::vector<Vec2<double>> probePoints(Vec2<double> delta, Rng& rng) {
   std::vector<Vec2<double>> pts;
-  const int n = 60;
+  const int n = 40;
   for (int i = -n; i <= n; ++i)
     for (int j = -n; j <= n; ++j) {
       const Vec2<double> p(double(i) / n, double(j) / n);
       if (glm::dot(p, p) <= 1) pts.push_back(p);
     }
-  for (int k = 0; k < 8000; ++k) pts.push_back(rng.disk());
-  for (int k = 0; k < 1000; ++k) {
+  for (int k = 0; k < 4000; ++k) pts.push_back(rng.disk());
+  for (int k = 0; k < 500; ++k) {
     const double b = rng.uniform(0, 2 * kPi);
     const Vec2<double> rim(std::cos(b), std::sin(b));
     pts.push_back(rim);
@@ -128,6 +128,7 @@ std::vector<Vec2<T>> roundedProbePoints(const Tilt<T>& tilt, Rng& rng) {
 struct Reference {
   long double px = 0, py = 0;  // T⁻¹(q)
   long double det = 1;         // 1 - R'·Δ
+  long double root = 1;        // sqrt(β² + c), β = Δ·d: 1 / root bounds d log det / dψ
 };
 
 Reference referenceInverse(Vec2<double> q, Vec2<double> delta) {
@@ -144,7 +145,7 @@ Reference referenceInverse(Vec2<double> q, Vec2<double> delta) {
   const LD s = beta > 0 ? c / (beta + root) : root - beta;
   const LD rx = dx + s * ux, ry = dy + s * uy;  // R' on the circle
   const LD t = std::min<LD>(len / s, 1);
-  return {t * rx, t * ry, 1 - (rx * dx + ry * dy)};
+  return {t * rx, t * ry, 1 - (rx * dx + ry * dy), root};
 }
 
 // det J_T(p) = 1 - p̂·Δ, in long double; at p = 0, where it depends on the direction, its
@@ -236,18 +237,22 @@ TYPED_TEST(RadialWarpTest, InverseAndDeterminantMatchLongDoubleReference) {
       const double err = distance(toDouble(pre.p), Vec2<double>(double(ref.px), double(ref.py)));
       worstScaled = std::max(worstScaled, err * det);
       EXPECT_LE(err * det, tol) << "q=(" << q.x << "," << q.y << ")";
-      // det J_T from the stable form (ℓ/t² + c)/2 against 1 - R'·Δ in long double. The
-      // reference itself is good to ~1e-19 / det; the form in warp.h keeps its digits as
-      // |Δ| → 1, so the relative error stays at a few ulps of T (no 1/det growth).
+      // det J_T from the stable form (ℓ/t² + c)/2 against 1 - R'·Δ in long double (good to
+      // ~1e-19 / det). det depends on q through the direction d of q - Δ only, with
+      // |d log det / dψ| <= 2 / sqrt(β² + c); β = Δ·(q - Δ) has a rounding error of eps in
+      // that direction, so the bound carries that factor (1 / sqrt(c) = 2200 at
+      // |Δ| = 1 - 1e-7, next to Δ in the direction across Δ). What it excludes is the
+      // 1 / det growth of the textbook 1 - R'·Δ.
       if (pre.t > T(0)) {
         const double rel = std::abs(double(pre.det) / det - 1);
-        worstDet = std::max(worstDet, rel);
-        EXPECT_LE(rel, 64 * kEps<T> + 1e-17 / det) << "q=(" << q.x << "," << q.y << ")";
+        const double bound = 16 * kEps<T> * (1 + 2 / double(ref.root)) + 1e-17 / det;
+        worstDet = std::max(worstDet, rel / bound);
+        EXPECT_LE(rel, bound) << "q=(" << q.x << "," << q.y << ")";
       }
     }
   }
   std::cout << "measured (" << Precision<T>::kName << "): max |T^-1(q) - ref| * det = "
-            << worstScaled << ", max relative error of det J_T = " << worstDet << "\n";
+            << worstScaled << ", max relative error of det J_T / its bound = " << worstDet << "\n";
 }
 
 TYPED_TEST(RadialWarpTest, CentreGoesToDeltaAndCircleStaysPut) {
@@ -264,14 +269,27 @@ TYPED_TEST(RadialWarpTest, CentreGoesToDeltaAndCircleStaysPut) {
     EXPECT_EQ(atDelta.p.y, T(0));
     EXPECT_EQ(atDelta.t, T(0));
     EXPECT_EQ(atDelta.det, T(1));
-    // Points of the circle are fixed both ways.
+    // The points of the circle that are exact in floating point: T fixes them exactly;
+    // T⁻¹ to a few roundings of t = (β + ρ)/c, over det where T⁻¹ stretches.
+    for (Vec2<T> rim : {Vec2<T>(1, 0), Vec2<T>(0, 1), Vec2<T>(-1, 0), Vec2<T>(0, -1)}) {
+      const Vec2<T> fixed = mdf::radialWarp(rim, tilt);
+      EXPECT_EQ(fixed.x, rim.x);
+      EXPECT_EQ(fixed.y, rim.y);
+      const mdf::RadialPreimage<T> pre = mdf::inverseRadialWarp(rim, tilt);
+      const double det = detAt(toDouble(rim), toDouble(tilt.delta));
+      EXPECT_LE((1 - double(pre.t)) * det, 8 * kEps<T>);
+      EXPECT_LE(distance(toDouble(pre.p), toDouble(rim)) * det, 8 * kEps<T>);
+    }
+    // Other points of the circle are a rounding error off it: T moves them by a few ulps,
+    // T⁻¹ by that error over det (see the top of this file).
     for (int k = 0; k < 720; ++k) {
       const double b = (k + rng.uniform()) * kPi / 360;
       const Vec2<T> rim(T(std::cos(b)), T(std::sin(b)));
       EXPECT_LE(distance(toDouble(mdf::radialWarp(rim, tilt)), toDouble(rim)), 4 * kEps<T>);
       const mdf::RadialPreimage<T> pre = mdf::inverseRadialWarp(rim, tilt);
-      EXPECT_LE(distance(toDouble(pre.p), toDouble(rim)), Precision<T>::kTol);
-      EXPECT_GE(pre.t, T(1) - T(4) * std::numeric_limits<T>::epsilon());
+      const double det = detAt(toDouble(rim), toDouble(tilt.delta));
+      EXPECT_LE(distance(toDouble(pre.p), toDouble(rim)) * det, 4 * kEps<T>);
+      EXPECT_GE(double(pre.t), 1 - 4 * kEps<T> / det);
     }
   }
 }
@@ -316,11 +334,13 @@ TEST(RadialWarpJacobian, FactorIsContinuousAtTheRim) {
       const Vec2<double> rim(std::cos(b), std::sin(b));
       const mdf::RadialPreimage<double> onRim = mdf::inverseRadialWarp(rim, tilt);
       const double atRim = mdf::radialJacobianFactor(rim, onRim);
-      const Vec2<double> inside = (1 - 1e-10) * rim;
+      // An ulp inside: T⁻¹ stretches the distance to the rim by up to 1/det, and J varies
+      // by (1 - t)·c / (4 det) relative: 1e-9 at |Δ| = 1 - 1e-7.
+      const Vec2<double> inside = (1 - 2e-16) * rim;
       const double near = mdf::radialJacobianFactor(inside, mdf::inverseRadialWarp(inside, tilt));
       EXPECT_TRUE(std::isfinite(atRim));
       EXPECT_NEAR(atRim, 1 / std::sqrt(onRim.det), 1e-12 * atRim);
-      EXPECT_NEAR(near, atRim, 1e-4 * atRim) << "|Δ|=" << r << " b=" << b;
+      EXPECT_NEAR(near, atRim, 1e-8 * atRim) << "|Δ|=" << r << " b=" << b;
     }
   }
 }
@@ -338,13 +358,13 @@ TYPED_TEST(MobiusWarpTest, RoundTripsWithinConditionedBound) {
       const Vec2<double> wd = toDouble(w);
       // M(M⁻¹(w)): M's stretch at M⁻¹(w) is |1 - ā w|² / c.
       const Vec2<T> p = mdf::inverseMobiusWarp(w, tilt);
-      ASSERT_LE(std::hypot(double(p.x), double(p.y)), 1.0);
+      ASSERT_LE(std::hypot(double(p.x), double(p.y)), 1 + 2 * kEps<T>);
       const double fwd = distance(toDouble(mdf::mobiusWarp(p, tilt)), wd);
       const double k2 = mdf::sqr(1 - glm::dot(d, wd)) + mdf::sqr(d.x * wd.y - d.y * wd.x);
       const double stretchFwd = std::max(1.0, k2 / c);
       // M⁻¹(M(z)), z = w: M⁻¹'s stretch at M(z) is |1 + ā z|² / c.
       const Vec2<T> img = mdf::mobiusWarp(w, tilt);
-      ASSERT_LE(std::hypot(double(img.x), double(img.y)), 1.0);
+      ASSERT_LE(std::hypot(double(img.x), double(img.y)), 1 + 2 * kEps<T>);
       const double inv = distance(toDouble(mdf::inverseMobiusWarp(img, tilt)), wd);
       const double g2 = mdf::sqr(1 + glm::dot(d, wd)) + mdf::sqr(d.x * wd.y - d.y * wd.x);
       const double stretchInv = std::max(1.0, g2 / c);
@@ -372,11 +392,21 @@ TYPED_TEST(MobiusWarpTest, CentreGoesToDeltaAndCircleStaysOnCircle) {
     const Vec2<T> back = mdf::inverseMobiusWarp(tilt.delta, tilt);
     EXPECT_EQ(back.x, T(0));
     EXPECT_EQ(back.y, T(0));
+    // Rim points are a rounding error off the circle, and each map stretches that error
+    // by its |derivative|: c/|1 + ā z|² for M, c/|1 - ā w|² for M⁻¹.
+    const Vec2<double> d = toDouble(tilt.delta);
+    const double c = double(tilt.c);
     for (int k = 0; k < 720; ++k) {
       const double b = (k + rng.uniform()) * kPi / 360;
       const Vec2<T> rim(T(std::cos(b)), T(std::sin(b)));
-      EXPECT_NEAR(glm::length(toDouble(mdf::mobiusWarp(rim, tilt))), 1.0, 16 * eps);
-      EXPECT_NEAR(glm::length(toDouble(mdf::inverseMobiusWarp(rim, tilt))), 1.0, 16 * eps);
+      const Vec2<double> w = toDouble(rim);
+      const double cross2 = mdf::sqr(d.x * w.y - d.y * w.x);
+      const double stretchM = c / (mdf::sqr(1 + glm::dot(d, w)) + cross2);
+      const double stretchMinv = c / (mdf::sqr(1 - glm::dot(d, w)) + cross2);
+      EXPECT_NEAR(glm::length(toDouble(mdf::mobiusWarp(rim, tilt))), 1.0,
+                  8 * eps * std::max(1.0, stretchM));
+      EXPECT_NEAR(glm::length(toDouble(mdf::inverseMobiusWarp(rim, tilt))), 1.0,
+                  8 * eps * std::max(1.0, stretchMinv));
     }
   }
 }

@@ -135,11 +135,15 @@ TEST(Pits, HemisphereRimGivesAFiniteUnitNearlyHorizontalNormal) {
         const double g = depth * std::hypot(q.x / s, q.y), z = std::sqrt((1 - len) * (1 + len));
         const double delta = std::hypot(f.normal.x, f.normal.y);
         EXPECT_NEAR(delta, g / std::sqrt(g * g + z * z), 1e-12) << s << " " << depth << " " << k;
-        if (depth == 1 && s == 1) EXPECT_NEAR(delta, t, 1e-12) << k;  // the sphere: |Δ| = |q|
+        if (depth == 1 && s == 1) {
+          EXPECT_NEAR(delta, t, 1e-12) << k;  // the sphere: |Δ| = |q|
+        }
         EXPECT_GE(delta, last);  // rising towards the rim
         last = delta;
       }
-      if (depth >= 0.2) EXPECT_GT(last, 0.999999) << s << " " << depth;
+      if (depth >= 0.2) {
+        EXPECT_GT(last, 0.999999) << s << " " << depth;
+      }
     }
   }
 }

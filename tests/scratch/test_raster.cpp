@@ -60,7 +60,9 @@ void expectValid(const RasterMaps& m) {
     ASSERT_TRUE(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)) << t;
     ASSERT_LE(x * x + y * y + z * z, 1 + 1e-5) << t;
     ASSERT_GE(z, 0) << t;
-    if (!m.height.empty()) ASSERT_TRUE(std::isfinite(m.height[t]) && m.height[t] <= 0) << t;
+    if (!m.height.empty()) {
+      ASSERT_TRUE(std::isfinite(m.height[t]) && m.height[t] <= 0) << t;
+    }
     for (size_t c = 0; c < (m.moments.empty() ? 0 : 5); ++c) {
       ASSERT_TRUE(std::isfinite(m.moments[5 * t + c]));
     }
@@ -261,6 +263,26 @@ TEST(Raster, IdenticalWhateverTheThreadCount) {
   EXPECT_TRUE(one.ids == two.ids);
   EXPECT_TRUE(one.coverage == two.coverage);
   EXPECT_TRUE(one.moments == two.moments);
+}
+
+TEST(Raster, BandsConcatenateToTheWholeMap) {
+  const PitField field = mixedField(9, 2000, 0.002, 0.03);
+  const RasterOptions o = options(250, 4, false);
+  const RasterMaps whole = scratch::rasterize(field, o);
+  scratch::BandRasterizer bands(field, o);
+  ASSERT_EQ(bands.bandRows(), 16);
+  std::vector<float> normal, moments;
+  std::vector<uint32_t> ids;
+  for (int y = 0; y < 250; y += 3 * bands.bandRows()) {
+    const RasterMaps b = bands.rows(y, std::min(250, y + 3 * bands.bandRows()));
+    normal.insert(normal.end(), b.normal.begin(), b.normal.end());
+    moments.insert(moments.end(), b.moments.begin(), b.moments.end());
+    ids.insert(ids.end(), b.ids.begin(), b.ids.end());
+  }
+  EXPECT_TRUE(normal == whole.normal);
+  EXPECT_TRUE(moments == whole.moments);
+  EXPECT_TRUE(ids == whole.ids);
+  EXPECT_THROW(bands.rows(5, 16), std::invalid_argument);  // not on a tile row
 }
 
 // Mean |Δn| between columns c and c + 1 of a (possibly tiled) normal map.

@@ -24,10 +24,24 @@ struct Tilt {
 
   // From a unit normal with n.z > 0 (tangent space).
   static Tilt fromNormal(Vec3<T> n) { return Tilt{Vec2<T>(n.x, n.y), n.z * n.z}; }
-  // From a disk point |Δ| < 1; c = (1 - |Δ|)(1 + |Δ|).
+  // From a disk point |Δ| < 1; c = 1 - |Δ|² to the last bits of T. (1 - r)(1 + r) with
+  // r = |Δ| rounded loses eps / (1 - r) of c (6e-4 in float at |Δ| = 1 - 1e-4), and the
+  // warps rely on c = 1 - |Δ|². Here the squares are split exactly, x² = hx + lx (fma),
+  // and the two subtractions keep their rounding errors (Knuth's TwoSum), so c is
+  // 1 - |Δ|² rounded once more, whatever the size of c.
   static Tilt fromDelta(Vec2<T> d) {
-    const T r = std::hypot(d.x, d.y);
-    return Tilt{d, (T(1) - r) * (T(1) + r)};
+    const T hx = d.x * d.x, lx = std::fma(d.x, d.x, -hx);
+    const T hy = d.y * d.y, ly = std::fma(d.y, d.y, -hy);
+    auto twoDiff = [](T a, T b, T& err) {  // a - b = s + err exactly
+      const T s = a - b;
+      const T bb = s - a;
+      err = (a - (s - bb)) - (b + bb);
+      return s;
+    };
+    T e1, e2;
+    const T s1 = twoDiff(T(1), hx, e1);
+    const T s2 = twoDiff(s1, hy, e2);
+    return Tilt{d, s2 + ((e1 + e2) - (lx + ly))};
   }
   Vec3<T> normal() const { return Vec3<T>(delta.x, delta.y, std::sqrt(c)); }
 };
@@ -42,9 +56,10 @@ Vec2<T> radialWarp(Vec2<T> p, const Tilt<T>& tilt) {
 // The result of T⁻¹ with what the Jacobian needs, computed once.
 template <class T>
 struct RadialPreimage {
-  Vec2<T> p;  // T⁻¹(q)
-  T t;        // |p|, exact from the construction (not recomputed from p)
-  T det;      // det J_T(p) = 1 - p̂·Δ, in a form without cancellation
+  Vec2<T> p;     // T⁻¹(q)
+  T t;           // |p|, exact from the construction (not recomputed from p)
+  T det;         // det J_T(p) = 1 - p̂·Δ, in a form without cancellation
+  T c = T(1);    // c = 1 - |Δ|² of the tilt, for radialJacobianFactor()
 };
 
 // T⁻¹(q; Δ) by eq. 4 in the form without normalising d (MATH.md section 4):
@@ -63,20 +78,27 @@ RadialPreimage<T> inverseRadialWarp(Vec2<T> q, const Tilt<T>& tilt) {
   const T beta = tilt.delta.x * v.x + tilt.delta.y * v.y;
   const T rho = std::sqrt(beta * beta + tilt.c * ell);
   T t = beta > T(0) ? (beta + rho) / tilt.c : ell / (rho - beta);
+  // det before t is clamped: R' = Δ + v/t is on the circle only for the unclamped t. (A q
+  // a rounding error outside the disk otherwise got det = (ℓ + c)/2, off by 1e-4 in
+  // float next to the rim in the direction of Δ, where det is small.)
+  const T det = T(0.5) * (ell / (t * t) + tilt.c);
   if (t > T(1)) t = T(1);  // q on the rim by rounding: stay on the circle
   const Vec2<T> p = q - (T(1) - t) * tilt.delta;
-  const T det = T(0.5) * (ell / (t * t) + tilt.c);
-  return {p, t, det};
+  return {p, t, det, tilt.c};
 }
 
 // Jacobian factor of the push-forward of D through T (MATH.md section 5):
-// D_J(q) = D(p) · J with J = (q.z / p.z) / det J_T(p). As q → rim, q.z/p.z → sqrt(det),
-// the limit used when p.z rounds to 0.
+// D_J(q) = D(p) · J with J = (q.z / p.z) / det J_T(p). With t = |p|, q = T(p) and
+// R'·Δ = 1 - det:
+//   1 - |q|² = (1 - t)(2t·det + (1 - t)c),   1 - |p|² = (1 - t)(1 + t),
+// so (q.z/p.z)² = (2t·det + (1 - t)c)/(1 + t), a sum of terms >= 0 that tends to det at
+// the rim (J → 1/sqrt(det)) and to c at q = Δ. Taking q.z and p.z apart instead gave 0/0
+// near the rim, and J = 0 on it where rounding left t just under 1 and |q| at 1.
+// q is not needed any more; the parameter stays for the callers.
 template <class T>
-T radialJacobianFactor(Vec2<T> q, const RadialPreimage<T>& pre) {
-  const T pz = std::sqrt((T(1) - pre.t) * (T(1) + pre.t));
-  if (pz == T(0)) return T(1) / std::sqrt(pre.det);
-  return diskZ(q) / (pz * pre.det);
+T radialJacobianFactor([[maybe_unused]] Vec2<T> q, const RadialPreimage<T>& pre) {
+  const T ratio2 = (T(2) * pre.t * pre.det + (T(1) - pre.t) * pre.c) / (T(1) + pre.t);
+  return std::sqrt(ratio2) / pre.det;
 }
 
 namespace detail {

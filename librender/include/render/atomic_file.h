@@ -16,6 +16,11 @@ namespace render {
 void writeAtomically(const std::filesystem::path& path,
                      const std::function<void(const std::filesystem::path&)>& write);
 
+// A process-wide check consulted after the temporary is written and before the rename:
+// when it returns true (e.g. Ctrl-C was pressed), the temporary is removed and
+// writeAtomically throws, leaving `path` as it was. The CLI installs it; nullptr: none.
+void setInterruptCheck(bool (*check)());
+
 // Writes text to `path` atomically.
 void writeTextAtomically(const std::filesystem::path& path, const std::string& text);
 

@@ -106,7 +106,7 @@ struct Cancelled : std::runtime_error {
 
 struct GenerateReport {
   uint64_t count = 0;
-  double coverage = 0;   // measured on the CoverageGrid
+  double coverage = 0;   // measured on the CoverageGrid (by count: on at most 1024²)
   int relaxRounds = 0;   // relaxations run (BlueNoise with a coverage: one per trial count)
 };
 

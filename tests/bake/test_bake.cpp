@@ -1,0 +1,258 @@
+// mdfbake bake end to end: only the stages a scene asks for, incremental reruns,
+// malformed scenes, interruption, depfile and manifest.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <xxhash.h>
+
+#include <chrono>
+#include <regex>
+#include <thread>
+
+#include "../cli/cli_harness.h"
+
+namespace fs = std::filesystem;
+using testing_cli::readFile;
+using testing_cli::run;
+
+namespace {
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+int count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+const char* kLutScene = R"(title = "one LUT"
+[material]
+ex = 100
+ey = 10
+[lut]
+variant = "mdf"
+delta_res = 4
+h_res = 8
+[outputs]
+dir = "out"
+lut = "lut.exr"
+)";
+
+TEST(Bake, OneOutputRunsOneStageThenNothing) {
+  const auto dir = testing_cli::scratchDir("bake-one");
+  write(dir / "s.toml", kLutScene);
+  const auto plan = run("bake --dry-run " + (dir / "s.toml").string());
+  ASSERT_EQ(plan.status, 0) << plan.err;
+  EXPECT_EQ(count(plan.out, "would run"), 1) << plan.out;
+  EXPECT_NE(plan.out.find("lut would run (not baked before)"), std::string::npos) << plan.out;
+  EXPECT_FALSE(fs::exists(dir / "out"));  // a dry run writes nothing
+
+  const auto first = run("bake " + (dir / "s.toml").string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  std::set<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir / "out")) files.insert(e.path().filename().string());
+  EXPECT_EQ(files, (std::set<std::string>{"lut.exr", "manifest.json", ".mdfbake-state.toml"}));
+
+  const auto second = run("bake " + (dir / "s.toml").string());
+  ASSERT_EQ(second.status, 0) << second.err;
+  EXPECT_NE(second.err.find("lut skipped (unchanged since the last bake)"), std::string::npos) << second.err;
+  EXPECT_EQ(count(second.err, " ran "), 0) << second.err;
+
+  const auto forced = run("bake --force " + (dir / "s.toml").string());
+  EXPECT_NE(forced.err.find("lut ran (--force"), std::string::npos) << forced.err;
+}
+
+TEST(Bake, AChangedParameterRerunsExactlyTheStagesDownstream) {
+  const auto dir = testing_cli::scratchDir("bake-downstream");
+  const std::string scene = R"(
+[material]
+ex = 50
+ey = 5
+[normal_map.pits]
+count = 40
+radius = 0.05
+resolution = 64
+samples = 1
+seed = 3
+[lut]
+delta_res = 2
+h_res = 8
+[outputs]
+normal_map = "normal.png"
+height_map = "height.exr"
+lut = "lut.exr"
+lut_warp = "warp.exr"
+)";
+  write(dir / "s.toml", scene);
+  ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
+  const std::string lutBefore = readFile(dir / "out/lut.exr");
+  const std::string warpBefore = readFile(dir / "out/warp.exr");
+  // The pits change: pits reruns, both LUTs are skipped.
+  write(dir / "s.toml", std::regex_replace(scene, std::regex("count = 40"), "count = 41"));
+  auto r = run("bake --dry-run " + (dir / "s.toml").string());
+  EXPECT_NE(r.out.find("pits would run (its parameters or inputs changed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lut would skip"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("lut-warp would skip"), std::string::npos) << r.out;
+  ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
+  EXPECT_EQ(readFile(dir / "out/lut.exr"), lutBefore);
+  // The material changes: the mdf table reruns; the warp table, which does not depend
+  // on the material, and the pits do not.
+  write(dir / "s.toml", std::regex_replace(std::regex_replace(scene, std::regex("count = 40"), "count = 41"),
+                                           std::regex("ex = 50"), "ex = 60"));
+  r = run("bake " + (dir / "s.toml").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("lut ran"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("pits skipped"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lut-warp skipped"), std::string::npos) << r.err;
+  EXPECT_NE(readFile(dir / "out/lut.exr"), lutBefore);
+  EXPECT_EQ(readFile(dir / "out/warp.exr"), warpBefore);
+  // An output edited by hand is rebuilt.
+  write(dir / "out/warp.exr", "not an exr");
+  r = run("bake " + (dir / "s.toml").string());
+  EXPECT_NE(r.err.find("lut-warp ran (warp.exr was changed since the last bake"), std::string::npos) << r.err;
+  EXPECT_EQ(readFile(dir / "out/warp.exr"), warpBefore);
+}
+
+TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
+  const auto dir = testing_cli::scratchDir("bake-malformed");
+  struct Case {
+    std::string text, expect;
+  };
+  const std::vector<Case> cases = {
+      {"[outputs]\nlut = \"a.exr\"\nlutt = \"b.exr\"\n", "s.toml:3: unknown key 'outputs.lutt'"},
+      {"[outputs]\nlut = 3\n", "s.toml:2: outputs.lut: expected a string"},
+      {"[material]\nex = \"high\"\n[outputs]\nlut = \"a.exr\"\n", "s.toml:2: material.ex: expected a number"},
+      {"[outputs]\nlut = \"../escape.exr\"\n", "s.toml:2: outputs.lut = \"../escape.exr\" is outside the output directory"},
+      {"[outputs]\nnormal_map = \"n.png\"\n", "s.toml:2: outputs.normal_map: the scene has no [normal_map.pits]"},
+      {"[normal_map]\nfile = \"missing.png\"\n[outputs]\npreview = \"p.png\"\n", "missing.png does not exist"},
+      {"[normal_map]\nfile = \"out/p.png\"\n[outputs]\npreview = \"p.png\"\n", "the outputs form a cycle: preview -> preview"},
+      {"[outputs]\nlut = \"a.exr\"\nlut_warp = \"a.exr\"\n", "is written by both 'lut' and 'lut-warp'"},
+      {"title = \"no outputs\"\n", "has no [outputs] table"},
+      {"[outputs\nlut = \"a.exr\"\n", "s.toml:1:"},
+  };
+  for (const Case& c : cases) {
+    write(dir / "s.toml", c.text);
+    const auto r = run("bake " + (dir / "s.toml").string());
+    EXPECT_EQ(r.status, 2) << c.text << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.text << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out")) << c.text;
+    EXPECT_FALSE(fs::exists(dir / "escape.exr"));
+  }
+  EXPECT_EQ(run("bake " + (dir / "absent.toml").string()).status, 2);
+  EXPECT_EQ(run("bake --allow-outside --dry-run " + (dir / "s.toml").string()).status, 2);
+}
+
+// Starts `mdfbake bake` and stops it with `sig` once a temporary output file appears.
+int interruptDuringWrite(const fs::path& scene, const fs::path& out, int sig) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(MDFBAKE_EXE, MDFBAKE_EXE, "bake", "--quiet", "--threads=1", scene.c_str(), nullptr);
+    ::_exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  bool seen = false;
+  while (!seen && std::chrono::steady_clock::now() < deadline) {
+    for (const auto& e : fs::directory_iterator(out))
+      if (e.path().filename().string().find(".tmp") != std::string::npos) seen = true;
+    if (!seen) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    int status;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return -1;  // finished before we could stop it
+  }
+  ::kill(pid, sig);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST(Bake, InterruptedBakeLeavesTheEarlierOutputsByteIdentical) {
+  for (int sig : {SIGKILL, SIGINT}) {
+    const auto dir = testing_cli::scratchDir(std::string("bake-interrupt-") + std::to_string(sig));
+    write(dir / "s.toml", kLutScene);
+    ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
+    const std::string before = readFile(dir / "out/lut.exr");
+    const std::string manifest = readFile(dir / "out/manifest.json");
+    // A large table: 48 x 128 = 6144² floats, 144 MiB, written for a while.
+    write(dir / "s.toml", std::regex_replace(std::regex_replace(kLutScene, std::regex("delta_res = 4"), "delta_res = 48"),
+                                             std::regex("h_res = 8"), "h_res = 128"));
+    const int status = interruptDuringWrite(dir / "s.toml", dir / "out", sig);
+    ASSERT_NE(status, -1) << "the bake finished before it could be interrupted";
+    EXPECT_NE(status, 0);
+    EXPECT_EQ(readFile(dir / "out/lut.exr"), before) << "signal " << sig;
+    EXPECT_EQ(readFile(dir / "out/manifest.json"), manifest);
+    if (sig == SIGINT) {
+      for (const auto& e : fs::directory_iterator(dir / "out"))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    }
+    // The next bake clears a killed writer's temporary and bakes the new table.
+    write(dir / "s.toml", kLutScene);
+    ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
+    for (const auto& e : fs::directory_iterator(dir / "out"))
+      EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+}
+
+std::string xxh3(const fs::path& p) {
+  const std::string bytes = readFile(p);
+  const XXH128_hash_t h = XXH3_128bits(bytes.data(), bytes.size());
+  char buf[33];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", (unsigned long long)h.high64, (unsigned long long)h.low64);
+  return buf;
+}
+
+TEST(Bake, DepfileAndManifestForASceneWithANormalMapFile) {
+  const auto dir = testing_cli::scratchDir("bake-depfile");
+  ASSERT_EQ(run("pits --quiet --size 32 --count 10 --radius 0.08 -o '" + (dir / "my nm.png").string() + "'").status, 0);
+  write(dir / "s.toml", R"(
+[render]
+size = 32
+techniques = ["mdf"]
+[geometry]
+shape = "plane"
+[normal_map]
+file = "my nm.png"
+[outputs]
+dir = "build"
+preview = "sheet.png"
+)");
+  const auto r = run("bake --quiet --depfile " + (dir / "s.d").string() + " " + (dir / "s.toml").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string dep = readFile(dir / "s.d");
+  const std::string manifestPath = (dir / "build/manifest.json").string();
+  EXPECT_EQ(dep.rfind(manifestPath + ":", 0), 0u) << dep;
+  EXPECT_NE(dep.find((dir / "s.toml").string()), std::string::npos) << dep;
+  EXPECT_NE(dep.find((dir / "my\\ nm.png").string()), std::string::npos) << dep;  // escaped space
+  const std::string manifest = readFile(manifestPath);
+  const std::regex entry("\\{\"path\":\"([^\"]+)\",\"stage\":\"([^\"]+)\",\"xxh3_128\":\"([0-9a-f]{32})\"\\}");
+  int entries = 0;
+  bool sheet = false;
+  for (auto it = std::sregex_iterator(manifest.begin(), manifest.end(), entry); it != std::sregex_iterator(); ++it) {
+    ++entries;
+    const fs::path p = dir / "build" / (*it)[1].str();
+    ASSERT_TRUE(fs::exists(p)) << p;
+    EXPECT_EQ(xxh3(p), (*it)[3].str()) << p;
+    EXPECT_EQ((*it)[2].str(), "preview");
+    sheet = sheet || (*it)[1].str() == "sheet.png";
+  }
+  EXPECT_TRUE(sheet) << manifest;
+  EXPECT_EQ(entries, 3) << manifest;  // the sheet and the technique's EXR and PNG
+  // Changing the input file reruns the preview.
+  ASSERT_EQ(run("pits --quiet --size 32 --count 11 --radius 0.08 -o '" + (dir / "my nm.png").string() + "'").status, 0);
+  const auto again = run("bake --dry-run " + (dir / "s.toml").string());
+  EXPECT_NE(again.out.find("preview would run (its parameters or inputs changed)"), std::string::npos) << again.out;
+}
+
+TEST(Bake, SeveralScenesInParallelOneFailing) {
+  const auto dir = testing_cli::scratchDir("bake-jobs");
+  write(dir / "a.toml", kLutScene);
+  write(dir / "b.toml", std::regex_replace(kLutScene, std::regex("\"out\""), "\"out-b\""));
+  write(dir / "bad.toml", "[outputs]\nlut = 1\n");
+  const auto r = run("bake --quiet --jobs 2 " + (dir / "a.toml").string() + " " + (dir / "bad.toml").string() + " " +
+                     (dir / "b.toml").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("bad.toml:2: outputs.lut: expected a string"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("1 of 3 scenes failed"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "out/lut.exr"));
+  EXPECT_TRUE(fs::exists(dir / "out-b/lut.exr"));
+}
+
+}  // namespace
