@@ -7,7 +7,7 @@
 //     P1      the N² unit vectors h (not only the disk points) computed once per bake,
 //             and the Vec3 overload of deformedMdf called (no diskToHemisphere, i.e. no
 //             hypot + sqrt, per entry)
-//     P2      P1 + the variants of proto_variants.h (R1-R3, R5-R7), lobe terms once
+//     P2      P1 + the variants of proto_variants.h (R1-R3, R5-R7, R9), lobe terms once
 //     P3      P2 + the pixel buffer neither zero-filled nor touched by the calling
 //             thread: 2 MiB aligned, madvise(MADV_HUGEPAGE), first touched by the
 //             workers that write it

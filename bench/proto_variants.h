@@ -19,7 +19,9 @@
 //  R6  the Möbius factor c^(3/2)/k³ and p.z from one division and one sqrt
 //      (invN = 1/|1 - ā q|², s = sqrt(c·invN): w = s²·q.z², factor = s³);
 //  R7  the tilt carries ñ.z = sqrt(c) (Tilt::fromNormal has it for free), so nmap
-//      does not take a sqrt per call.
+//      does not take a sqrt per call;
+//  R9  T⁻¹ returns p, t and ℓ only: the Jacobian's det (a division) is computed by
+//      mdf-jacobian alone, not by every caller of inverseRadialWarp.
 #pragma once
 
 #include <cmath>

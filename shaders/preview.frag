@@ -149,7 +149,10 @@ void main() {
 
   vec3 nt = vec3(0.0, 0.0, 1.0);
 #ifdef MDF_HAS_NORMAL_MAP
-  vec3 m = texture(uNormalMap, vUv * uTiling).rgb * 2.0 - 1.0;
+  // Image row 0 is texel row 0 (t = 0) but holds the top of the texture, v = 1
+  // (MATH.md section 1): t = 1 - v, which REPEAT makes -v for any tiling.
+  vec2 st = vUv * uTiling;
+  vec3 m = texture(uNormalMap, vec2(st.x, -st.y)).rgb * 2.0 - 1.0;
   m.y *= uGreenSign;
   m.z = max(m.z, 1e-3);  // a normal at or below the surface (8-bit rounding): keep c > 0
   m = normalize(m);

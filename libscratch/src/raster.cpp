@@ -67,6 +67,7 @@ struct Buffers {
   std::vector<TilePit> pits;
   std::vector<Span> spans;
   std::vector<double> chordL, chordR;
+  std::vector<int> activeLo, activeHi;  // per texel row of the tile: sub-sample columns
   // Column sums of one texel row's sub-sample rows.
   std::vector<float> accNx, accNy, accNz, accH, accCarved, accSx, accSy, accSxx, accSyy, accSxy;
   std::vector<std::pair<uint32_t, int>> votes;
@@ -362,23 +363,38 @@ class Rasterizer {
     const float* xs = xs_.data();
     const float* ys = ys_.data();
 
-    for (int y = 0; y < rows; ++y) {
-      const size_t k0 = size_t(y * stride), k1 = k0 + size_t(cols);
-      std::fill(b.best.begin() + k0, b.best.begin() + k1, -1.0f);
-      std::fill(b.who.begin() + k0, b.who.begin() + k1, -1);
-      std::fill(b.nx.begin() + k0, b.nx.begin() + k1, 0.0f);
-      std::fill(b.ny.begin() + k0, b.ny.begin() + k1, 0.0f);
-      std::fill(b.nz.begin() + k0, b.nz.begin() + k1, 1.0f);
-      std::fill(b.h.begin() + k0, b.h.begin() + k1, 0.0f);
-      if (o_.wantMoments) {
-        std::fill(b.sx.begin() + k0, b.sx.begin() + k1, 0.0f);
-        std::fill(b.sy.begin() + k0, b.sy.begin() + k1, 0.0f);
-      }
-    }
-
     b.pits.clear();
     b.spans.clear();
     for (size_t e = e0; e < e1; ++e) prepare(entries_[e], sx0, sy0, rows, cols, b);
+
+    // The columns any pit may touch, per texel row, widened to whole texels: only there
+    // are buffers initialised and texels averaged; the rest is flat.
+    b.activeLo.assign(size_t(th), cols);
+    b.activeHi.assign(size_t(th), -1);
+    for (const TilePit& p : b.pits)
+      for (int y = p.row0; y <= p.row1; ++y) {
+        const Span sp = b.spans[p.span0 + size_t(y - p.row0)];
+        if (sp.c0 > sp.c1) continue;
+        const size_t j = size_t(y / n);
+        b.activeLo[j] = std::min(b.activeLo[j], sp.c0 / n * n);
+        b.activeHi[j] = std::max(b.activeHi[j], sp.c1 / n * n + n - 1);
+      }
+    for (int j = 0; j < th; ++j) {
+      if (b.activeLo[size_t(j)] > b.activeHi[size_t(j)]) continue;
+      for (int y = j * n; y < (j + 1) * n; ++y) {
+        const size_t k0 = size_t(y * stride + b.activeLo[size_t(j)]), k1 = size_t(y * stride + b.activeHi[size_t(j)] + 1);
+        std::fill(b.best.data() + k0, b.best.data() + k1, -1.0f);
+        std::fill(b.who.data() + k0, b.who.data() + k1, -1);
+        std::fill(b.nx.data() + k0, b.nx.data() + k1, 0.0f);
+        std::fill(b.ny.data() + k0, b.ny.data() + k1, 0.0f);
+        std::fill(b.nz.data() + k0, b.nz.data() + k1, 1.0f);
+        std::fill(b.h.data() + k0, b.h.data() + k1, 0.0f);
+        if (o_.wantMoments) {
+          std::fill(b.sx.data() + k0, b.sx.data() + k1, 0.0f);
+          std::fill(b.sy.data() + k0, b.sy.data() + k1, 0.0f);
+        }
+      }
+    }
 
     // Depth pass: keep the deepest pit per sub-sample (H² largest; strict: ties keep the
     // earlier, lower-index pit).
@@ -411,8 +427,13 @@ class Rasterizer {
     // column, then n columns per texel; floats, in a fixed order.
     const float inv = 1.0f / float(n * n);
     for (int j = 0; j < th; ++j) {
-      sumRows(b, j * n, n, cols, stride);
+      const int lo = b.activeLo[size_t(j)], hi = b.activeHi[size_t(j)];
+      if (lo <= hi) sumRows(b, j * n, n, lo, hi, stride);
       for (int i = 0; i < tw; ++i) {
+        if (i * n < lo || i * n > hi) {  // no pit near: flat
+          maps.normal[3 * (size_t(j0 + j - row0) * size_t(g_.width) + size_t(i0 + i)) + 2] = 1.0f;
+          continue;
+        }
         const size_t c0 = size_t(i * n);
         auto texelSum = [&](const std::vector<float>& acc) {
           float s = 0;
@@ -443,15 +464,15 @@ class Rasterizer {
     }
   }
 
-  // Column sums over the sub-sample rows [y0, y0 + n) of the tile.
-  void sumRows(Buffers& b, int y0, int n, int cols, int stride) const {
-    const size_t w = size_t(cols);
+  // Column sums over the sub-sample rows [y0, y0 + n) of the tile, columns [lo, hi].
+  void sumRows(Buffers& b, int y0, int n, int lo, int hi, int stride) const {
+    const size_t w = size_t(hi - lo + 1);
     auto sum = [&](std::vector<float>& acc, const std::vector<float>& src) {
-      float* __restrict a = acc.data();
-      const float* s0 = src.data() + size_t(y0 * stride);
+      float* __restrict a = acc.data() + lo;
+      const float* s0 = src.data() + size_t(y0 * stride + lo);
       std::copy(s0, s0 + w, a);
       for (int r = 1; r < n; ++r) {
-        const float* __restrict s = src.data() + size_t((y0 + r) * stride);
+        const float* __restrict s = src.data() + size_t((y0 + r) * stride + lo);
         for (size_t c = 0; c < w; ++c) a[c] += s[c];
       }
     };
@@ -460,25 +481,25 @@ class Rasterizer {
     sum(b.accNz, b.nz);
     if (o_.wantHeight) sum(b.accH, b.h);
     {
-      float* __restrict a = b.accCarved.data();
+      float* __restrict a = b.accCarved.data() + lo;
       std::fill(a, a + w, 0.0f);
       for (int r = 0; r < n; ++r) {
-        const int32_t* __restrict who = b.who.data() + size_t((y0 + r) * stride);
+        const int32_t* __restrict who = b.who.data() + size_t((y0 + r) * stride + lo);
         for (size_t c = 0; c < w; ++c) a[c] += who[c] >= 0 ? 1.0f : 0.0f;
       }
     }
     if (o_.wantMoments) {
       sum(b.accSx, b.sx);
       sum(b.accSy, b.sy);
-      float* __restrict xx = b.accSxx.data();
-      float* __restrict yy = b.accSyy.data();
-      float* __restrict xy = b.accSxy.data();
+      float* __restrict xx = b.accSxx.data() + lo;
+      float* __restrict yy = b.accSyy.data() + lo;
+      float* __restrict xy = b.accSxy.data() + lo;
       std::fill(xx, xx + w, 0.0f);
       std::fill(yy, yy + w, 0.0f);
       std::fill(xy, xy + w, 0.0f);
       for (int r = 0; r < n; ++r) {
-        const float* __restrict sx = b.sx.data() + size_t((y0 + r) * stride);
-        const float* __restrict sy = b.sy.data() + size_t((y0 + r) * stride);
+        const float* __restrict sx = b.sx.data() + size_t((y0 + r) * stride + lo);
+        const float* __restrict sy = b.sy.data() + size_t((y0 + r) * stride + lo);
         for (size_t c = 0; c < w; ++c) {
           xx[c] += sx[c] * sx[c];
           yy[c] += sy[c] * sy[c];

@@ -186,7 +186,7 @@ struct DiskQuadOptions {
 // Breakpoints that cluster geometrically on both sides of x0 (within [lo, hi]), added
 // to `b`, which is then sorted.
 inline void addCluster(std::vector<double>& b, double x0, double width, double lo, double hi,
-                       int n = 24) {
+                       int n = 12) {
   for (int k = 0; k < n; ++k) {
     const double w = width * std::pow(0.5, k);
     for (double x : {x0 - w, x0 + w})
