@@ -8,11 +8,14 @@
 //
 // Families (wall-clock time, UseRealTime; items = texels):
 //   field/<side>/<pits>/threads:<n>   rasterize() of the normal map alone (what the
-//                                     performance target times), on a task_arena of n
+//                                     performance target times), on a task_arena of n;
+//                                     more pits of the same sizes carve more: 100 000
+//                                     cover the tile about 10 times over
 //   field+height/4096/10000/threads:2 normal and height maps (what -o and --height cost)
 //   field+all/4096/10000/threads:2    every map: normal, height, ids, mask, moments
 //   fixedcover/4096/<pits>/threads:2  as field, with the radii scaled by 1/sqrt(pits/10000)
-//                                     so that the carved share stays about 60%
+//                                     so that the carved share stays about 60% (1 000 000
+//                                     pits: radii 0.4 to 3.3 texels)
 //   place/random/<pits>               drawing the pits (and measuring their coverage)
 //   place/blue-noise/<pits>           the same plus 8 Lloyd iterations (CGAL)
 //   place/coverage/0.6                pits added one by one until 60% is carved
@@ -106,7 +109,6 @@ BENCHMARK_CAPTURE(field, normal, false, false, false)
     ->Args({4096, 10000, 2})
     ->Args({4096, 1000, 2})
     ->Args({4096, 100000, 2})
-    ->Args({4096, 1000000, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(field, height, true, false, false)
@@ -126,6 +128,7 @@ BENCHMARK_CAPTURE(field, fixedcover, false, false, true)
     ->ArgNames({"side", "pits", "threads"})
     ->Args({4096, 1000, 2})
     ->Args({4096, 100000, 2})
+    ->Args({4096, 1000000, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(place, random, scratch::Placement::Random)

@@ -253,10 +253,41 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
               }});
   }
 
-  if (!o.reference.empty() || !o.report.empty()) {
-    const char* key = o.reference.empty() ? "report" : "reference";
-    throw SceneError(fmt::format("{}:{}: outputs.{}: not available in this build of mdfbake bake yet", job.source,
-                                 line(key), key));
+  // reference: the Embree ground truth of the scene's real micro-geometry (plane scenes).
+  if (!o.reference.empty()) {
+    const fs::path ref = out("reference", o.reference);
+    if (ref.extension() != ".exr")
+      throw SceneError(fmt::format("{}:{}: outputs.reference = \"{}\": the reference is an .exr", job.source,
+                                   line("reference"), o.reference));
+    fs::path variance = ref;
+    variance.replace_extension(".variance.exr");
+    std::vector<std::string> args = {"reference"};
+    for (const auto& a : sceneArgs(job)) args.push_back(a);
+    args.insert(args.end(), {"--quiet", "-o", ref.string(), "--variance", variance.string()});
+    std::vector<fs::path> inputs;
+    if (!s.environmentFile.empty()) inputs.push_back(s.environmentFile);
+    plan.add({"reference", joinArgs(args) + "\n" + canonicalScene(job, false, true), inputs, {ref, variance}, [args] {
+                runStage("reference", args);
+                return std::vector<fs::path>{};
+              }});
+  }
+
+  // report: every technique against the reference, into its own directory.
+  if (!o.report.empty()) {
+    const fs::path dir = out("report", o.report);
+    std::vector<std::string> args = {"report"};
+    for (const auto& a : sceneArgs(job)) args.push_back(a);
+    args.insert(args.end(), {"--quiet", "-o", dir.string()});
+    std::vector<fs::path> inputs;
+    if (!s.environmentFile.empty()) inputs.push_back(s.environmentFile);
+    plan.add({"report", joinArgs(args) + "\n" + canonicalScene(job, false, false), inputs, {dir / "report.md"},
+              [args, dir] {
+                runStage("report", args);
+                std::vector<fs::path> written;  // every file the report wrote, its cache included
+                for (const auto& e : fs::recursive_directory_iterator(dir))
+                  if (e.is_regular_file()) written.push_back(e.path());
+                return written;
+              }});
   }
 }
 

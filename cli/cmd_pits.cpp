@@ -576,7 +576,7 @@ Command registerPits(CLI::App& root) {
                 ->capture_default_str();
   g.coverage = cmd->add_option("--coverage", o->coverage,
                                "instead of --count: add pits until this fraction of the tile is carved, in (0, 1]")
-                   ->check(finiteRange(-1e300, 1e300))
+                   ->check(finiteRange(0, 1))
                    ->excludes(g.count);
   g.radius = cmd->add_option("--radius", o->radius,
                              "pit radius across, tile units (0.01 = 1% of the tile): R or a range A:B")

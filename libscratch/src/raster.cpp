@@ -91,14 +91,13 @@ struct Geometry {
 };
 
 // The rows and, per row (local y in [row, row + 1)), the columns that the ellipse
-// |q|² = qa dx² + 2 qb dx dy + qc dy² < 1 around (cx, cy) may touch: its exact extent over
-// each strip, padded a little (the float test in the passes is the authority; the spans
-// only have to contain what it accepts). Appends to b.spans and sets p.row0, p.row1,
-// p.span0.
-void computeSpans(TilePit& p, double cx, double cy, double qa, double qb, double qc, int rows,
-                  int cols, Buffers& b) {
+// |q|² = qa dx² + 2 qb dx dy + qc dy² < 1 (det = qa qc - qb²) around (cx, cy) may touch:
+// its exact extent over each strip, padded a little (the float test in the passes is the
+// authority; the spans only have to contain what it accepts). Appends to b.spans and
+// sets p.row0, p.row1, p.span0.
+void computeSpans(TilePit& p, double cx, double cy, double qa, double qb, double qc, double det,
+                  int rows, int cols, Buffers& b) {
   constexpr double kPad = 0.01;
-  const double det = qa * qc - qb * qb;
   const double yExt = std::sqrt(qa / det), xExt = std::sqrt(qc / det);
   p.row0 = int(std::max(0.0, std::floor(cy - yExt - kPad)));
   p.row1 = int(std::min(double(rows - 1), std::floor(cy + yExt + kPad)));
@@ -348,8 +347,11 @@ class Rasterizer {
     p.g12 = float(-s.depth * s.sinA);
     p.g21 = float(s.depth * s.sinA / s.stretch);
     p.g22 = float(s.depth * s.cosA);
+    // det = qa qc - qb², computed as the squared determinant of A: no cancellation for
+    // long thin ellipses (qa qc - qb² loses about 2 log10(stretch) digits).
+    const double detA = a11 * a22 - a12 * a21;
     computeSpans(p, double(p.cx), double(p.cy), a11 * a11 + a21 * a21, a11 * a12 + a21 * a22,
-                 a12 * a12 + a22 * a22, rows, cols, b);
+                 a12 * a12 + a22 * a22, detA * detA, rows, cols, b);
     b.pits.push_back(p);
   }
 

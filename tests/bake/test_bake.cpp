@@ -256,3 +256,47 @@ TEST(Bake, SeveralScenesInParallelOneFailing) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Bake, EveryDocumentedFigureSceneMakesAPlan) {
+  int scenes = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(MDF_SOURCE_DIR) / "docs/scenes")) {
+    if (e.path().extension() != ".toml") continue;
+    ++scenes;
+    const auto r = run("bake --dry-run " + e.path().string());
+    EXPECT_EQ(r.status, 0) << e.path() << ": " << r.err;
+    EXPECT_NE(r.out.find("preview would run"), std::string::npos) << e.path() << ": " << r.out;
+  }
+  EXPECT_EQ(scenes, 6);  // figures 3, 5, 10, 11, 12, 13
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Bake, ReferenceStageWritesRadianceAndVarianceOnce) {
+  const auto dir = testing_cli::scratchDir("bake-reference");
+  write(dir / "s.toml", R"(
+[render]
+size = 16
+[geometry]
+shape = "plane"
+rotation = [-60, 0, 0]
+[normal_map.pits]
+count = 6
+radius = 0.1
+resolution = 32
+[outputs]
+reference = "ref.exr"
+)");
+  const auto first = run("bake " + (dir / "s.toml").string());
+  ASSERT_EQ(first.status, 0) << first.err;
+  EXPECT_TRUE(fs::exists(dir / "out/ref.exr"));
+  EXPECT_TRUE(fs::exists(dir / "out/ref.variance.exr"));
+  EXPECT_EQ(count(first.err, " ran "), 1) << first.err;  // no pits, lut or preview stage
+  const auto second = run("bake " + (dir / "s.toml").string());
+  EXPECT_NE(second.err.find("reference skipped"), std::string::npos) << second.err;
+}
+
+}  // namespace

@@ -1,1 +1,274 @@
-// placeholder
+// The Ashikhmin–Shirley specular BRDF of brdf.h (MATH.md section 2) for every variant:
+// reciprocity, the white furnace, and the horizon.
+//
+// White furnace: with F0 = 1 (F ≡ 1), W(v) = ∫ f_s(l, v) (ñ·l) dω_l. Changing variables
+// to the half vector (l = 2 (v·h) h - v, dω_l = 4 (v·h) dω_h) gives
+//   W(v) = ∫ D(h) · (ñ·l) / max(ñ·l, ñ·v) dω_h over the h with v·h > 0 and ñ·l > 0,
+// so W <= ∫ D dω: at most 1 for the densities, at most the MDF integral for mdf and nmap.
+// W is computed both ways, directly over l and over h from the BRDF, and the two must
+// agree: that checks the 1/(4 (h·k)) of the BRDF, which the bound alone would not.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "mdf/brdf.h"
+#include "mdf/metals.h"
+#include "test_support.h"
+
+namespace {
+
+using mdf::Lobe;
+using mdf::Material;
+using mdf::Tilt;
+using mdf::Variant;
+using mdf::Vec2;
+using mdf::Vec3;
+
+constexpr double kPi = mdf::kPi<double>;
+
+Tilt<double> tiltAt(double r, double degrees) {
+  const double a = degrees * kPi / 180;
+  return Tilt<double>::fromDelta(Vec2<double>(r * std::cos(a), r * std::sin(a)));
+}
+
+// A direction at polar angle θ (degrees) from ñ, azimuth φ in a basis about ñ.
+Vec3<double> aboutNormal(const Tilt<double>& tilt, double thetaDeg, double phiDeg) {
+  return mdftest::Basis(tilt.normal()).dir(thetaDeg * kPi / 180, phiDeg * kPi / 180);
+}
+
+mdftest::DiskQuadOptions furnaceOptions() {
+  mdftest::DiskQuadOptions o;
+  o.absTol = o.relTol = 1e-8;
+  o.innerRel = 1e-9;
+  o.anglePanels = 32;
+  o.radialPanels = 24;
+  return o;
+}
+
+// ∫ g(h) dω_h over the domain of variant v's MDF, as in integral_test.cpp (nmap with the
+// base pole, where its exponent jumps, marked for the quadrature).
+template <class F>
+double integrateOverMdfDomain(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, const F& g) {
+  auto o = furnaceOptions();
+  switch (v) {
+    case Variant::Aniso:
+      return mdftest::integrateBaseHemisphere(g, {0, 0}, 1.0, o).value;
+    case Variant::Nmap:
+      if (lobe.ex != lobe.ey) {
+        const mdftest::Basis basis(tilt.normal());
+        const double px = basis.e1.z, py = basis.e2.z;  // the pole (0, 0, 1) in that basis
+        o.kinkRho = std::hypot(px, py);
+        o.kinkPsi = std::atan2(py, px);
+      }
+      return mdftest::integrateHemisphereAbout(g, tilt.normal(), o).value;
+    case Variant::Frame:
+      return mdftest::integrateHemisphereAbout(g, tilt.normal(), o).value;
+    default:
+      return mdftest::integrateBaseHemisphere(g, tilt.delta, tilt.c, o).value;
+  }
+}
+
+struct Furnace {
+  double viaHalfVector = 0;  // ∫ f (ñ·l) 4 (v·h) dω_h, f from specularBrdf
+  double direct = -1;  // ∫ f (ñ·l) dω_l, when the mirror direction is well above ñ's horizon
+  double mdfIntegral = 0;  // ∫ D dω_h over the same domain
+};
+
+Furnace whiteFurnace(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, Vec3<double> view,
+                     bool direct) {
+  const Material<double> m{v, lobe, Vec3<double>(1)};
+  const Vec3<double> n = tilt.normal();
+  Furnace out;
+  out.viaHalfVector = integrateOverMdfDomain(v, lobe, tilt, [&](Vec3<double> h) {
+    const double vh = glm::dot(view, h);
+    if (!(vh > 0)) return 0.0;
+    const Vec3<double> l = 2 * vh * h - view;
+    return mdf::specularBrdf(m, tilt, l, view).x * glm::dot(n, l) * 4 * vh;
+  });
+  // 1 for the densities (integral_test.cpp checks it to 1e-6).
+  out.mdfIntegral =
+      mdf::isDensity(v) ? 1.0 : integrateOverMdfDomain(v, lobe, tilt, [&](Vec3<double> h) {
+        return mdf::deformedMdf(v, lobe, tilt, h);
+      });
+  if (direct) {
+    // Over ñ's hemisphere of l, in polar coordinates about the mirror direction of the
+    // lobe's axis (where the BRDF lobe peaks).
+    const Vec3<double> axis = v == Variant::Aniso ? Vec3<double>(0, 0, 1) : n;
+    const Vec3<double> mirror = 2 * glm::dot(view, axis) * axis - view;
+    const mdftest::Basis basis(n);
+    const Vec2<double> centre(glm::dot(mirror, basis.e1), glm::dot(mirror, basis.e2));
+    const double c = mdf::sqr(glm::dot(mirror, n));
+    out.direct =
+        mdftest::integrateDisk(
+            [&](Vec3<double> l) { return mdf::specularBrdf(m, tilt, l, view).x * glm::dot(n, l); },
+            centre, c,
+            [&](Vec2<double> q, double z) { return q.x * basis.e1 + q.y * basis.e2 + z * basis.m; },
+            furnaceOptions())
+            .value;
+  }
+  return out;
+}
+
+std::string describe(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, double thetaV) {
+  std::ostringstream s;
+  s << mdf::variantName(v) << " ex=" << lobe.ex << " ey=" << lobe.ey << " Δ=(" << tilt.delta.x
+    << "," << tilt.delta.y << ") θv=" << thetaV;
+  return s.str();
+}
+
+const std::vector<Lobe<double>> kFurnaceLobes = {{10, 10}, {100, 20}, {1e4, 10}};
+const std::vector<std::pair<double, double>> kFurnaceTilts = {{0, 0}, {0.5, 30}, {0.8, 120}};
+const std::vector<double> kViewAngles = {0, 45, 80};
+
+class WhiteFurnace : public ::testing::TestWithParam<Variant> {};
+
+TEST_P(WhiteFurnace, StaysBelowTheMdfIntegral) {
+  const Variant v = GetParam();
+  double worst = 0;
+  for (const Lobe<double>& lobe : kFurnaceLobes)
+    for (auto [r, deg] : kFurnaceTilts)
+      for (double thetaV : kViewAngles) {
+        const Tilt<double> tilt = tiltAt(r, deg);
+        const Vec3<double> view = aboutNormal(tilt, thetaV, 30);
+        // The direct integral where the mirror direction of the lobe axis is well above
+        // ñ's horizon (aniso's axis is the base pole, not ñ) and the lobe not too narrow
+        // for a quadrature about a point that is not its exact peak.
+        const bool direct = lobe.ex <= 100 && (v != Variant::Aniso || r == 0) && thetaV < 80;
+        const Furnace f = whiteFurnace(v, lobe, tilt, view, direct);
+        const std::string what = describe(v, lobe, tilt, thetaV);
+        std::cout << std::setprecision(7) << "furnace " << what << ": W = " << f.viaHalfVector
+                  << " (direct " << f.direct << "), ∫D = " << f.mdfIntegral
+                  << ", W/∫D = " << f.viaHalfVector / f.mdfIntegral << "\n";
+        // The exact inequality W <= ∫ D dω, with the quadrature's 1e-6 as the margin.
+        EXPECT_LE(f.viaHalfVector, f.mdfIntegral * (1 + 1e-6)) << what;
+        if (mdf::isDensity(v)) {
+          EXPECT_LE(f.viaHalfVector, 1.01) << what;
+        }
+        // Not vacuous. At Δ = 0 every variant is the base lobe, and at normal incidence
+        // W = ∫ D(h) (2 (h·ñ)² - 1) dω over 2 (h·ñ)² > 1, which for the isotropic lobe is
+        // (e + 1) [2 (1 - a^(e+3)) / (e + 3) - (1 - a^(e+1)) / (e + 1)], a = 1/√2.
+        if (r == 0 && thetaV == 0 && lobe.ex == lobe.ey) {
+          const double e = lobe.ex, a = std::sqrt(0.5);
+          const double closed = (e + 1) * (2 * (1 - std::pow(a, e + 3)) / (e + 3) -
+                                           (1 - std::pow(a, e + 1)) / (e + 1));
+          EXPECT_NEAR(f.viaHalfVector, closed, 1e-7) << what;
+        }
+        // Elsewhere at least a tenth of the lobe reflects above ñ's horizon (the least
+        // measured: 0.18 of ∫D, nmap at θv = 80°), except aniso on a tilt, whose lobe stays
+        // at the pole while the cosines follow ñ.
+        if (v != Variant::Aniso || r == 0) {
+          EXPECT_GE(f.viaHalfVector, 0.1 * f.mdfIntegral) << what;
+        }
+        if (direct) {
+          EXPECT_NEAR(f.direct, f.viaHalfVector, 1e-6) << what;
+        }
+        worst = std::max(worst, f.viaHalfVector / (mdf::isDensity(v) ? 1.0 : f.mdfIntegral));
+      }
+  std::cout << "measured: largest furnace value (over ∫D for mdf, nmap) for " << mdf::variantName(v)
+            << " = " << worst << "\n";
+  RecordProperty("largest_furnace_ratio", std::to_string(worst));
+}
+
+INSTANTIATE_TEST_SUITE_P(AllVariants, WhiteFurnace, ::testing::ValuesIn(mdf::kAllVariants),
+                         [](const ::testing::TestParamInfo<Variant>& p) {
+                           std::string n(mdf::variantName(p.param));
+                           for (char& ch : n)
+                             if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+template <class T>
+class BrdfTest : public ::testing::Test {};
+using Precisions = ::testing::Types<float, double>;
+TYPED_TEST_SUITE(BrdfTest, Precisions);
+
+// f(l, v) = f(v, l) for every variant and metal, over random pairs of directions of ñ's
+// hemisphere including grazing ones. Exact in real arithmetic; the two evaluations differ
+// only in the rounding of h·l against h·v.
+TYPED_TEST(BrdfTest, IsReciprocal) {
+  using T = TypeParam;
+  // The rounding of h·l against h·v is divided by h·k, small at grazing pairs: 1.3e-5
+  // measured in float, 1e-13 in double.
+  const double tol = std::is_same_v<T, float> ? 1e-4 : 1e-12;
+  mdftest::Rng rng(21);
+  double worst = 0;
+  for (Variant v : mdf::kAllVariants)
+    for (auto [r, deg] : {std::pair{0.0, 0.0}, std::pair{0.6, 200.0}, std::pair{0.95, 45.0}}) {
+      const Tilt<double> td = tiltAt(r, deg);
+      const Tilt<T> tilt = Tilt<T>::fromDelta(mdftest::toPrecision<T>(td.delta));
+      const mdftest::Basis basis(td.normal());
+      for (const mdf::MetalPreset& metal : mdf::kMetalPresets) {
+        const Material<T> m{
+            v, {T(50), T(8)}, Vec3<T>(T(metal.f0[0]), T(metal.f0[1]), T(metal.f0[2]))};
+        for (int k = 0; k < 300; ++k) {
+          // θ up to 89.9°, and a few within 1e-4 rad of ñ's horizon.
+          const double t1 = k % 10 == 0 ? kPi / 2 - 1e-4 : rng.uniform(0, 1.569);
+          const double t2 = rng.uniform(0, 1.569);
+          const Vec3<double> a = basis.dir(t1, rng.uniform(0, 2 * kPi));
+          const Vec3<double> b = basis.dir(t2, rng.uniform(0, 2 * kPi));
+          const Vec3<T> l = mdftest::toPrecision<T>(a), w = mdftest::toPrecision<T>(b);
+          const Vec3<T> f1 = mdf::specularBrdf(m, tilt, l, w);
+          const Vec3<T> f2 = mdf::specularBrdf(m, tilt, w, l);
+          for (int ch = 0; ch < 3; ++ch) {
+            ASSERT_TRUE(std::isfinite(double(f1[ch])));
+            const double scale = std::max(double(f1[ch]), double(f2[ch]));
+            const double rel = scale > 0 ? std::abs(double(f1[ch]) - double(f2[ch])) / scale : 0;
+            worst = std::max(worst, rel);
+            EXPECT_LE(rel, tol) << mdf::variantName(v) << " " << metal.name;
+          }
+        }
+      }
+    }
+  std::cout << "measured: worst relative |f(l,v) - f(v,l)| = " << worst << "\n";
+}
+
+// l or v at or below ñ's horizon, or l = -v: the BRDF is 0, not NaN.
+TYPED_TEST(BrdfTest, IsZeroBelowTheHorizon) {
+  using T = TypeParam;
+  for (Variant v : mdf::kAllVariants)
+    for (auto [r, deg] : {std::pair{0.0, 0.0}, std::pair{0.7, 100.0}, std::pair{1 - 1e-7, 10.0}}) {
+      const Tilt<double> td = tiltAt(r, deg);
+      const Tilt<T> tilt = Tilt<T>::fromDelta(mdftest::toPrecision<T>(td.delta));
+      const mdftest::Basis basis(td.normal());
+      const Material<T> m{v, {T(100), T(10)}, Vec3<T>(1)};
+      auto toT = [](Vec3<double> a) { return mdftest::toPrecision<T>(a); };
+      const Vec3<T> up = toT(basis.dir(0.3, 1.0));
+      for (double theta : {kPi / 2 + 1e-6, 2.0, kPi}) {
+        const Vec3<T> below = toT(basis.dir(theta, 2.5));
+        EXPECT_EQ(mdf::specularBrdf(m, tilt, below, up), Vec3<T>(0)) << mdf::variantName(v);
+        EXPECT_EQ(mdf::specularBrdf(m, tilt, up, below), Vec3<T>(0)) << mdf::variantName(v);
+      }
+      EXPECT_EQ(mdf::specularBrdf(m, tilt, up, -up), Vec3<T>(0));
+      // Exactly on ñ's horizon (n·l = 0 up to rounding) and exactly grazing both ways.
+      const Vec3<T> grazing = toT(basis.dir(kPi / 2, 0.0));
+      const Vec3<T> f = mdf::specularBrdf(m, tilt, grazing, toT(basis.dir(kPi / 2, kPi)));
+      for (int ch = 0; ch < 3; ++ch) EXPECT_TRUE(std::isfinite(double(f[ch])));
+    }
+}
+
+// Schlick with F0 = 1 is exactly 1 (the furnace relies on it); F is between F0 and 1 and
+// rises to 1 at grazing incidence.
+TEST(SchlickFresnel, IsOneForWhiteAndInterpolatesForMetals) {
+  for (double c : {0.0, 1e-9, 0.3, 0.99, 1.0})
+    EXPECT_EQ(mdf::schlickFresnel(Vec3<double>(1), c), Vec3<double>(1));
+  for (const mdf::MetalPreset& metal : mdf::kMetalPresets) {
+    const Vec3<double> f0(metal.f0[0], metal.f0[1], metal.f0[2]);
+    EXPECT_EQ(mdf::schlickFresnel(f0, 1.0), f0);
+    const Vec3<double> grazing = mdf::schlickFresnel(f0, 0.0);
+    for (int ch = 0; ch < 3; ++ch) {
+      EXPECT_DOUBLE_EQ(grazing[ch], 1.0);
+      const double mid = mdf::schlickFresnel(f0, 0.5)[ch];
+      EXPECT_GE(mid, f0[ch]);
+      EXPECT_LE(mid, 1.0);
+      EXPECT_NEAR(mid, f0[ch] + (1 - f0[ch]) / 32, 1e-15);
+    }
+  }
+}
+
+}  // namespace

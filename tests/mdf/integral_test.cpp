@@ -55,8 +55,10 @@ mdftest::QuadEstimate integrateVariant(Variant v, Lobe<double> lobe, const Tilt<
                                        mdftest::DiskQuadOptions o = standardOptions()) {
   auto f = [&](Vec3<double> h) { return mdf::deformedMdf(v, lobe, tilt, h); };
   switch (v) {
-    case Variant::Aniso: return mdftest::integrateBaseHemisphere(f, Vec2<double>(0, 0), 1.0, o);
-    case Variant::Frame: return mdftest::integrateHemisphereAbout(f, tilt.normal(), o);
+    case Variant::Aniso:
+      return mdftest::integrateBaseHemisphere(f, Vec2<double>(0, 0), 1.0, o);
+    case Variant::Frame:
+      return mdftest::integrateHemisphereAbout(f, tilt.normal(), o);
     case Variant::Nmap: {
       if (lobe.ex == lobe.ey) return mdftest::integrateHemisphereAbout(f, tilt.normal(), o);
       const mdftest::Basis basis(tilt.normal());
@@ -68,7 +70,8 @@ mdftest::QuadEstimate integrateVariant(Variant v, Lobe<double> lobe, const Tilt<
     }
     case Variant::Mdf:
     case Variant::MdfJacobian:
-    case Variant::Mobius: return mdftest::integrateBaseHemisphere(f, tilt.delta, tilt.c, o);
+    case Variant::Mobius:
+      return mdftest::integrateBaseHemisphere(f, tilt.delta, tilt.c, o);
   }
   return {};
 }
@@ -111,11 +114,11 @@ TEST(Quadrature, ReproducesClosedFormIntegrals) {
 // --- The densities: ∫ D̃ dω = 1. ------------------------------------------------------------
 
 // Lobes from the uniform one to very narrow and anisotropic ones (MATH.md section 8).
-const std::vector<Lobe<double>> kDensityLobes = {
-    {0, 0}, {10, 10}, {200, 10}, {1e4, 10}, {10, 1e4}, {1e4, 1e4}};
+const std::vector<Lobe<double>> kDensityLobes = {{0, 0},    {10, 10},  {200, 10},
+                                                 {1e4, 10}, {10, 1e4}, {1e4, 1e4}};
 // Tilts up to |Δ| = 0.95 in several directions.
-const std::vector<std::pair<double, double>> kDensityTilts = {
-    {0, 0}, {0.3, 0}, {0.5, 30}, {0.8, 90}, {0.95, 0}, {0.95, 225}};
+const std::vector<std::pair<double, double>> kDensityTilts = {{0, 0},    {0.3, 0},  {0.5, 30},
+                                                              {0.8, 90}, {0.95, 0}, {0.95, 225}};
 
 class DensityIntegral : public ::testing::TestWithParam<Variant> {};
 
@@ -135,8 +138,7 @@ TEST_P(DensityIntegral, IsOneWithin1e3) {
                 << q.value << "\n";
       if (v == Variant::Aniso) break;  // aniso does not depend on the tilt
     }
-  std::cout << "measured: worst |∫ D dω - 1| for " << mdf::variantName(v) << " = " << worst
-            << "\n";
+  std::cout << "measured: worst |∫ D dω - 1| for " << mdf::variantName(v) << " = " << worst << "\n";
   RecordProperty("worst_deviation", std::to_string(worst));
 }
 
@@ -190,8 +192,8 @@ TEST(DensityIntegral, QuadratureIsConverged) {
 // 2.9%, 8.7%, 30.0%), not for the whole range. Both are asserted below.
 
 struct MdfGrowth {
-  double r;         // |Δ|
-  double lo, hi;    // the range of ∫ - 1 for e_x, e_y in [10, 200]
+  double r;             // |Δ|
+  double lo, hi;        // the range of ∫ - 1 for e_x, e_y in [10, 200]
   double docLo, docHi;  // MATH.md's figure, for isotropic e in [20, 50]
 };
 const std::vector<MdfGrowth> kMdfGrowth = {

@@ -7,8 +7,7 @@
 // and cos θ enters through w = 1 - exp(-k (1 - cos θ)) with k of the order of the
 // exponents: a monotone change of the cos θ axis that spreads a lobe of exponent 1e2
 // over all the bins instead of the first one (w covers the whole sphere). The bins are
-// uniform in w and φ; the integral over each is taken in (cos θ, φ) with a 6 × 6 Gauss
-// rule, dω = d cos θ dφ.
+// uniform in w and φ; the integral over each is taken in (cos θ, φ), dω = d cos θ dφ.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -36,13 +35,12 @@ constexpr int kSamples = 1000000;
 constexpr double kAlpha = 0.01;
 constexpr int kThetaBins = 40, kPhiBins = 80;
 
-// 6-point Gauss–Legendre on [-1, 1].
+// 6-point Gauss–Legendre on [-1, 1] (across a bin in φ).
 constexpr std::array<double, 6> kGlX = {-0.9324695142031521, -0.6612093864662645,
                                         -0.2386191860831969, 0.2386191860831969,
                                         0.6612093864662645,  0.9324695142031521};
-constexpr std::array<double, 6> kGlW = {0.1713244923791704, 0.3607615730481386,
-                                        0.4679139345726910, 0.4679139345726910,
-                                        0.3607615730481386, 0.1713244923791704};
+constexpr std::array<double, 6> kGlW = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
+                                        0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
 
 struct SamplerCase {
   Variant variant;
@@ -89,37 +87,39 @@ struct Binning {
   }
 };
 
-// N · ∫ over each bin of the density (double precision). The bins far out in w span a
-// wide range of cos θ (the last one reaches cos θ = -1), where the lobe of the larger
-// exponent still decays: those are cut into pieces of at most 2 / (e_max + 1) in cos θ.
+// N · ∫ over each bin of the density (double precision): 6-point Gauss in φ, adaptive
+// Gauss–Kronrod in cos θ. The bins far out in w span a wide range of cos θ (the last one
+// reaches cos θ = -1) over which the lobe may still decay steeply from the top edge, so
+// that range starts with panels that shrink geometrically towards the top edge, down to
+// 1/8 of the lobe scale max(k, e_max) in 1 - cos θ.
 template <class Density>
-std::vector<double> expectedCounts(const Binning& bins, Lobe<double> lobe,
-                                   const Density& density) {
-  const double eMax = std::max(lobe.ex, lobe.ey) + 1;
+std::vector<double> expectedCounts(const Binning& bins, Lobe<double> lobe, const Density& density) {
+  const double scale = std::max(bins.k, std::max(lobe.ex, lobe.ey) + 1);
   std::vector<double> expected(kThetaBins * kPhiBins, 0.0);
   for (int i = 0; i < kThetaBins; ++i) {
     const double muTop = bins.cosThetaAt(bins.wMax * i / kThetaBins);
     const double muBottom = bins.cosThetaAt(bins.wMax * (i + 1) / kThetaBins);
-    const int pieces = std::clamp(int(std::ceil((muTop - muBottom) * eMax / 2)), 1, 64);
+    const double width = muTop - muBottom;
+    const int panels =
+        std::clamp(int(std::ceil(std::log(8 * width * scale) / std::log(4.0))), 1, 14);
+    const std::vector<double> breaks = mdftest::geometricBreaks(width, 0.25, panels);
     for (int j = 0; j < kPhiBins; ++j) {
       const double phi0 = 2 * kPi * j / kPhiBins, phi1 = 2 * kPi * (j + 1) / kPhiBins;
-      double sum = 0;
-      for (int piece = 0; piece < pieces; ++piece) {
-        const double mu0 = muTop + (muBottom - muTop) * piece / pieces;
-        const double mu1 = muTop + (muBottom - muTop) * (piece + 1) / pieces;
-        for (size_t a = 0; a < kGlX.size(); ++a) {
-          const double mu = 0.5 * (mu0 + mu1) + 0.5 * (mu0 - mu1) * kGlX[a];
-          const double sinTheta = std::sqrt(std::max(0.0, 1 - mu * mu));
-          for (size_t b = 0; b < kGlX.size(); ++b) {
-            const double phi = 0.5 * (phi0 + phi1) + 0.5 * (phi1 - phi0) * kGlX[b];
-            const Vec3<double> h =
-                mu * bins.basis.m +
-                sinTheta * (std::cos(phi) * bins.basis.e1 + std::sin(phi) * bins.basis.e2);
-            sum += kGlW[a] * kGlW[b] * density(h) * 0.25 * (mu0 - mu1) * (phi1 - phi0);
-          }
+      // g(d) = ∫ D dφ over the bin at cos θ = muTop - d.
+      auto g = [&](double d) {
+        const double mu = muTop - d;
+        const double sinTheta = std::sqrt(std::max(0.0, 1 - mu * mu));
+        double sum = 0;
+        for (size_t b = 0; b < kGlX.size(); ++b) {
+          const double phi = 0.5 * (phi0 + phi1) + 0.5 * (phi1 - phi0) * kGlX[b];
+          const Vec3<double> h = mu * bins.basis.m + sinTheta * (std::cos(phi) * bins.basis.e1 +
+                                                                 std::sin(phi) * bins.basis.e2);
+          sum += kGlW[b] * density(h);
         }
-      }
-      expected[i * kPhiBins + j] = kSamples * sum;
+        return sum * 0.5 * (phi1 - phi0);
+      };
+      expected[i * kPhiBins + j] =
+          kSamples * mdftest::integrateAdaptive(g, breaks, 1e-12, 1e-8).value;
     }
   }
   return expected;
@@ -131,7 +131,7 @@ template <class T>
 std::vector<double> observedCounts(const SamplerCase& c, const Binning& bins) {
   std::vector<double> observed(kThetaBins * kPhiBins, 0.0);
   const Tilt<double> td = c.tilt();
-  const Tilt<T> tilt = Tilt<T>::fromDelta(Vec2<T>(T(td.delta.x), T(td.delta.y)));
+  const Tilt<T> tilt = Tilt<T>::fromDelta(mdftest::toPrecision<T>(td.delta));
   const Lobe<T> lobe{T(c.lobe.ex), T(c.lobe.ey)};
   mdftest::Rng rng(0x5eed0001);
   int bad = 0;
@@ -142,7 +142,7 @@ std::vector<double> observedCounts(const SamplerCase& c, const Binning& bins) {
       ADD_FAILURE() << "no sampler for " << mdf::variantName(c.variant);
       return observed;
     }
-    const Vec3<double> h(sample->h.x, sample->h.y, sample->h.z);
+    const Vec3<double> h = mdftest::toDouble(sample->h);
     const double pdf = double(sample->pdf);
     if (!(std::abs(glm::length(h) - 1) < 1e-5) || !std::isfinite(pdf) || !(pdf > 0)) {
       if (++bad <= 5)
@@ -165,9 +165,8 @@ TEST_P(SamplerChiSquare, MatchesDensity) {
   const SamplerCase c = GetParam();
   const Tilt<double> tilt = c.tilt();
   const Binning bins(lobeAxis(c), c.lobe, c.kScale);
-  const std::vector<double> expected = expectedCounts(bins, c.lobe, [&](Vec3<double> h) {
-    return mdf::deformedMdf(c.variant, c.lobe, tilt, h);
-  });
+  const std::vector<double> expected = expectedCounts(
+      bins, c.lobe, [&](Vec3<double> h) { return mdf::deformedMdf(c.variant, c.lobe, tilt, h); });
   double total = 0;
   for (double e : expected) total += e;
   // The density integrates to 1 and the bins cover the sphere: the expected counts must
@@ -234,8 +233,8 @@ TEST(SamplerChiSquareControl, RejectsAMismatchedDensity) {
 
 // The p-value function against values known in closed form or from tables.
 TEST(ChiSquarePValue, MatchesKnownValues) {
-  EXPECT_NEAR(mdftest::chiSquarePValue(6.634896601021214, 1), 0.01, 1e-9);   // table
-  EXPECT_NEAR(mdftest::chiSquarePValue(3.841458820694124, 1), 0.05, 1e-9);   // table
+  EXPECT_NEAR(mdftest::chiSquarePValue(6.634896601021214, 1), 0.01, 1e-9);  // table
+  EXPECT_NEAR(mdftest::chiSquarePValue(3.841458820694124, 1), 0.05, 1e-9);  // table
   for (double x : {0.1, 1.0, 5.0, 30.0})
     EXPECT_NEAR(mdftest::chiSquarePValue(x, 2), std::exp(-x / 2), 1e-12);  // dof 2: e^(-x/2)
   // Large dof (the regime of the tests above); reference values from mpmath's gammainc.

@@ -164,6 +164,29 @@ struct Basis {
   }
 };
 
+// Rounding test inputs to float (or keeping them in double), through calls the optimiser
+// may not inline. GCC 12.2 at -O2 and -O3 (the SLP vectorizer) drops the rounding of
+// double → float → double on glm vectors built in a loop: Vec3<float>(float(x), ...)
+// followed by Vec3<double>(hf.x, ...) kept every double digit, so the "float" inputs of
+// a float-against-double comparison were not floats (clang 14 and GCC at -O1 are right;
+// -fno-tree-vectorize or -frounding-math avoid it). A call boundary forces the rounding.
+template <class T>
+[[gnu::noinline]] Vec2<T> toPrecision(Vec2<double> v) {
+  return Vec2<T>(T(v.x), T(v.y));
+}
+template <class T>
+[[gnu::noinline]] Vec3<T> toPrecision(Vec3<double> v) {
+  return Vec3<T>(T(v.x), T(v.y), T(v.z));
+}
+template <class T>
+[[gnu::noinline]] Vec2<double> toDouble(Vec2<T> v) {
+  return Vec2<double>(double(v.x), double(v.y));
+}
+template <class T>
+[[gnu::noinline]] Vec3<double> toDouble(Vec3<T> v) {
+  return Vec3<double>(double(v.x), double(v.y), double(v.z));
+}
+
 // Unit vector over the disk point p, z from (1 - r)(1 + r) (independent of disk.h).
 inline Vec3<double> overDisk(Vec2<double> p) {
   const double r = std::hypot(p.x, p.y);
@@ -171,7 +194,7 @@ inline Vec3<double> overDisk(Vec2<double> p) {
 }
 
 struct DiskQuadOptions {
-  double absTol = 1e-9;    // of the outer (ψ) integral
+  double absTol = 1e-9;  // of the outer (ψ) integral
   double relTol = 1e-9;
   double innerRel = 1e-10;  // of each radial integral, relative to its value
   int radialPanels = 24;    // geometric panels in τ, ratio 1/2: the first ends at 2^-23
@@ -256,8 +279,8 @@ QuadEstimate integrateDisk(const F& f, Vec2<double> centre, double c,
 template <class F>
 QuadEstimate integrateBaseHemisphere(const F& f, Vec2<double> centre, double c,
                                      const DiskQuadOptions& o = {}) {
-  return integrateDisk(f, centre, c,
-                       [](Vec2<double> q, double z) { return Vec3<double>(q.x, q.y, z); }, o);
+  return integrateDisk(
+      f, centre, c, [](Vec2<double> q, double z) { return Vec3<double>(q.x, q.y, z); }, o);
 }
 
 // Over the hemisphere about the unit vector n (h·n >= 0), about n itself.
@@ -307,7 +330,9 @@ inline double upperIncompleteGammaQ(double a, double x) {
 }
 
 // P(χ²_dof >= x).
-inline double chiSquarePValue(double x, int dof) { return upperIncompleteGammaQ(0.5 * dof, 0.5 * x); }
+inline double chiSquarePValue(double x, int dof) {
+  return upperIncompleteGammaQ(0.5 * dof, 0.5 * x);
+}
 
 struct ChiSquareResult {
   double statistic = 0;
@@ -317,8 +342,7 @@ struct ChiSquareResult {
 };
 
 inline ChiSquareResult chiSquareTest(const std::vector<double>& observed,
-                                     const std::vector<double>& expected,
-                                     double minExpected = 5) {
+                                     const std::vector<double>& expected, double minExpected = 5) {
   std::vector<size_t> order(observed.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(),

@@ -58,7 +58,7 @@ constexpr double kEps = std::numeric_limits<T>::epsilon();
 // disk by an ulp where rounding put it on or over the circle (|Δ| = 1 - 1e-7 in float).
 template <class T>
 Tilt<T> makeTilt(double r, double angle) {
-  Vec2<T> d(T(r * std::cos(angle)), T(r * std::sin(angle)));
+  Vec2<T> d = mdftest::toPrecision<T>(Vec2<double>(r * std::cos(angle), r * std::sin(angle)));
   while (std::hypot(d.x, d.y) >= T(1)) d *= T(1) - std::numeric_limits<T>::epsilon();
   return Tilt<T>::fromDelta(d);
 }
@@ -74,8 +74,7 @@ std::vector<std::pair<double, double>> stiffTiltParams() {
   return out;
 }
 
-Vec2<double> toDouble(Vec2<float> p) { return Vec2<double>(p.x, p.y); }
-Vec2<double> toDouble(Vec2<double> p) { return p; }
+using mdftest::toDouble;
 
 // Disk points for one tilt: a dense grid, uniform random points, the rim (on it and
 // just inside), q = Δ and points just beside it, and the compressed region next to the
@@ -113,13 +112,26 @@ std::vector<Vec2<double>> probePoints(Vec2<double> delta, Rng& rng) {
 
 // The points of probePoints rounded to T, those that rounding put outside the disk
 // dropped.
+// Also the neighbours of Δ one ulp away in T, and Δ + ε·(cos b, sin b) computed in T for ε
+// down to the underflow threshold (where q - Δ is representable: on an axis of Δ = 0, or
+// across a component of Δ that is itself tiny).
 template <class T>
 std::vector<Vec2<T>> roundedProbePoints(const Tilt<T>& tilt, Rng& rng) {
   std::vector<Vec2<T>> out;
   for (Vec2<double> p : probePoints(toDouble(tilt.delta), rng)) {
-    const Vec2<T> q(T(p.x), T(p.y));
+    const Vec2<T> q = mdftest::toPrecision<T>(p);
     if (std::hypot(q.x, q.y) <= T(1)) out.push_back(q);
   }
+  const T inf = std::numeric_limits<T>::infinity();
+  auto step = [&](T x, int s) { return s == 0 ? x : std::nextafter(x, T(s) * inf); };
+  for (int sx : {-1, 0, 1})
+    for (int sy : {-1, 0, 1}) out.emplace_back(step(tilt.delta.x, sx), step(tilt.delta.y, sy));
+  for (double e : {1e-12, 1e-20, 1e-30, 1e-37, 1e-100, 1e-200, 1e-300})
+    for (double b : {0.0, 0.7, kPi / 2, 3.0}) {
+      const Vec2<T> q =
+          tilt.delta + mdftest::toPrecision<T>(Vec2<double>(e * std::cos(b), e * std::sin(b)));
+      if (std::hypot(q.x, q.y) <= T(1)) out.push_back(q);
+    }
   return out;
 }
 
@@ -157,7 +169,9 @@ double detAt(Vec2<double> p, Vec2<double> delta) {
   return double(1 - (LD(p.x) * delta.x + LD(p.y) * delta.y) / r);
 }
 
-double distance(Vec2<double> a, Vec2<double> b) { return glm::length(a - b); }
+double distance(Vec2<double> a, Vec2<double> b) {
+  return glm::length(a - b);
+}
 
 template <class T>
 class RadialWarpTest : public ::testing::Test {};
@@ -194,8 +208,8 @@ TYPED_TEST(RadialWarpTest, ForwardAfterInverseIsIdentityEverywhere) {
   }
   EXPECT_LE(worstOutside, 4 * kEps<T>);  // T⁻¹ maps the disk into the disk
   std::cout << "measured (" << Precision<T>::kName << ", " << count
-            << " points): max |T(T^-1(q)) - q| = " << worst << ", max |T^-1(q)| - 1 = "
-            << worstOutside << "\n";
+            << " points): max |T(T^-1(q)) - q| = " << worst
+            << ", max |T^-1(q)| - 1 = " << worstOutside << "\n";
   ::testing::Test::RecordProperty("max_forward_after_inverse", std::to_string(worst));
 }
 
@@ -213,13 +227,12 @@ TYPED_TEST(RadialWarpTest, InverseAfterForwardWithinConditionedBound) {
       const double det = detAt(toDouble(p), delta);
       worst = std::max(worst, err);
       worstScaled = std::max(worstScaled, err * det);
-      EXPECT_LE(err * det, tol) << "p=(" << p.x << "," << p.y << ") Δ=(" << tilt.delta.x
-                                << "," << tilt.delta.y << ") det=" << det;
+      EXPECT_LE(err * det, tol) << "p=(" << p.x << "," << p.y << ") Δ=(" << tilt.delta.x << ","
+                                << tilt.delta.y << ") det=" << det;
     }
   }
-  std::cout << "measured (" << Precision<T>::kName
-            << "): max |T^-1(T(p)) - p| = " << worst << ", max of it times det = " << worstScaled
-            << "\n";
+  std::cout << "measured (" << Precision<T>::kName << "): max |T^-1(T(p)) - p| = " << worst
+            << ", max of it times det = " << worstScaled << "\n";
 }
 
 TYPED_TEST(RadialWarpTest, InverseAndDeterminantMatchLongDoubleReference) {
@@ -251,8 +264,9 @@ TYPED_TEST(RadialWarpTest, InverseAndDeterminantMatchLongDoubleReference) {
       }
     }
   }
-  std::cout << "measured (" << Precision<T>::kName << "): max |T^-1(q) - ref| * det = "
-            << worstScaled << ", max relative error of det J_T / its bound = " << worstDet << "\n";
+  std::cout << "measured (" << Precision<T>::kName
+            << "): max |T^-1(q) - ref| * det = " << worstScaled
+            << ", max relative error of det J_T / its bound = " << worstDet << "\n";
 }
 
 TYPED_TEST(RadialWarpTest, CentreGoesToDeltaAndCircleStaysPut) {
@@ -284,7 +298,7 @@ TYPED_TEST(RadialWarpTest, CentreGoesToDeltaAndCircleStaysPut) {
     // T⁻¹ by that error over det (see the top of this file).
     for (int k = 0; k < 720; ++k) {
       const double b = (k + rng.uniform()) * kPi / 360;
-      const Vec2<T> rim(T(std::cos(b)), T(std::sin(b)));
+      const Vec2<T> rim = mdftest::toPrecision<T>(Vec2<double>(std::cos(b), std::sin(b)));
       EXPECT_LE(distance(toDouble(mdf::radialWarp(rim, tilt)), toDouble(rim)), 4 * kEps<T>);
       const mdf::RadialPreimage<T> pre = mdf::inverseRadialWarp(rim, tilt);
       const double det = detAt(toDouble(rim), toDouble(tilt.delta));
@@ -312,8 +326,7 @@ TEST(RadialWarpJacobian, MatchesFiniteDifferences) {
       const mdf::RadialPreimage<double> pre = mdf::inverseRadialWarp(q, tilt);
       const double relDet = std::abs(pre.det / detFd - 1);
       // D_J = D(p) · (q.z / p.z) / det: the factor that keeps ∫ D dω (dω = dq / z).
-      const double factorFd =
-          mdftest::overDisk(q).z / (mdftest::overDisk(p).z * detFd);
+      const double factorFd = mdftest::overDisk(q).z / (mdftest::overDisk(p).z * detFd);
       const double relFactor = std::abs(mdf::radialJacobianFactor(q, pre) / factorFd - 1);
       worstDet = std::max(worstDet, relDet);
       worstFactor = std::max(worstFactor, relFactor);
@@ -324,6 +337,37 @@ TEST(RadialWarpJacobian, MatchesFiniteDifferences) {
   }
   std::cout << "measured: det J_T vs finite differences " << worstDet << ", factor " << worstFactor
             << "\n";
+}
+
+// At q = Δ (p = 0), q.z / p.z = ñ.z and det = 1 by convention: J = sqrt(c). Just beside
+// Δ, J = sqrt(c)/det(direction), for q - Δ down to the underflow threshold of T (where ℓ,
+// t² and β² flush to 0 and det came out as inf, D_J as NaN, before warp.h switched to the
+// normalised form there).
+TYPED_TEST(RadialWarpTest, JacobianAtAndBesideDelta) {
+  using T = TypeParam;
+  for (auto [r, a] : stiffTiltParams()) {
+    const Tilt<T> tilt = makeTilt<T>(r, a);
+    const mdf::RadialPreimage<T> atDelta = mdf::inverseRadialWarp(tilt.delta, tilt);
+    EXPECT_NEAR(double(mdf::radialJacobianFactor(tilt.delta, atDelta)), std::sqrt(double(tilt.c)),
+                4 * kEps<T> * std::sqrt(double(tilt.c)));
+    for (double e : {1e-6, 1e-12, 1e-20, 1e-30, 1e-37, 1e-100, 1e-200, 1e-300})
+      for (double b : {0.0, 1.0, 2.0, 4.0}) {
+        const Vec2<T> offset =
+            mdftest::toPrecision<T>(Vec2<double>(e * std::cos(b), e * std::sin(b)));
+        const Vec2<T> q = tilt.delta + offset;  // equal to Δ where Δ's ulp swallows it
+        if (q == tilt.delta || std::hypot(q.x, q.y) > T(1)) continue;
+        const mdf::RadialPreimage<T> pre = mdf::inverseRadialWarp(q, tilt);
+        const Reference ref = referenceInverse(toDouble(q), toDouble(tilt.delta));
+        const double j = double(mdf::radialJacobianFactor(q, pre));
+        ASSERT_TRUE(std::isfinite(double(pre.det)) && std::isfinite(j)) << "ε=" << e;
+        // As in InverseAndDeterminantMatchLongDoubleReference (the reference's own error is
+        // ~1e-19 / det).
+        const double bound = 16 * kEps<T> * (1 + 2 / double(ref.root)) + 1e-17 / double(ref.det);
+        EXPECT_NEAR(double(pre.det), double(ref.det), bound * double(ref.det)) << "ε=" << e;
+        EXPECT_LE(distance(toDouble(mdf::radialWarp(pre.p, tilt)), toDouble(q)),
+                  Precision<T>::kTol);
+      }
+  }
 }
 
 // At the rim q.z/p.z → sqrt(det): the factor tends to 1/sqrt(det) and is continuous there.
@@ -398,7 +442,7 @@ TYPED_TEST(MobiusWarpTest, CentreGoesToDeltaAndCircleStaysOnCircle) {
     const double c = double(tilt.c);
     for (int k = 0; k < 720; ++k) {
       const double b = (k + rng.uniform()) * kPi / 360;
-      const Vec2<T> rim(T(std::cos(b)), T(std::sin(b)));
+      const Vec2<T> rim = mdftest::toPrecision<T>(Vec2<double>(std::cos(b), std::sin(b)));
       const Vec2<double> w = toDouble(rim);
       const double cross2 = mdf::sqr(d.x * w.y - d.y * w.x);
       const double stretchM = c / (mdf::sqr(1 + glm::dot(d, w)) + cross2);
@@ -422,8 +466,10 @@ TEST(MobiusWarpJacobian, MatchesFiniteDifferences) {
       const Vec2<double> q = rng.disk(0.995);
       const double h = 1e-6;
       auto Minv = [&](Vec2<double> x) { return mdf::inverseMobiusWarp(x, tilt); };
-      const Vec2<double> dx = (Minv(q + Vec2<double>(h, 0)) - Minv(q - Vec2<double>(h, 0))) / (2 * h);
-      const Vec2<double> dy = (Minv(q + Vec2<double>(0, h)) - Minv(q - Vec2<double>(0, h))) / (2 * h);
+      const Vec2<double> dx =
+          (Minv(q + Vec2<double>(h, 0)) - Minv(q - Vec2<double>(h, 0))) / (2 * h);
+      const Vec2<double> dy =
+          (Minv(q + Vec2<double>(0, h)) - Minv(q - Vec2<double>(0, h))) / (2 * h);
       const double detFd = dx.x * dy.y - dx.y * dy.x;
       const mdf::MobiusPreimage<double> pre = mdf::inverseMobiusWarpWithJacobian(q, tilt);
       const Vec2<double> p = Minv(q);

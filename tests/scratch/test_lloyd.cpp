@@ -26,6 +26,8 @@ TEST(Lloyd, SpreadsPointsEvenly) {
   EXPECT_NEAR(before, 0.465, 0.03);
   render::relaxPeriodicLloyd(p, 8);
   const double after = render::normalisedNearestNeighbourDistance(p);
+  RecordProperty("nn_before", std::to_string(before));
+  RecordProperty("nn_after", std::to_string(after));
   EXPECT_GT(after, 0.8);
   EXPECT_LT(after, 1.0);
   for (const auto& x : p) {

@@ -36,7 +36,7 @@ TEST(PitsCli, InvalidInputsExit2WithAMessageAndNoFile) {
       {"--radius 0", "--radius 0"},
       {"--radius 0.01:0", "reversed"},
       {"--stretch 0.5", "--stretch 0.5"},
-      {"--coverage 1.5", "--coverage 1.5"},
+      {"--coverage 1.5", "1.5 is outside the allowed range [0, 1]"},
       {"--coverage 0", "--coverage 0"},
       {"--convention foo", "--convention"},
       {"--radius 0.3 --stretch 2", "half a tile (radius * stretch = 0.3 * 2 = 0.6; must be < 0.5)"},

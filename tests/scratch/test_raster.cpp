@@ -315,8 +315,11 @@ TEST(Raster, NoSeamAcrossTheTileEdge) {
   for (int j = 0; j < side; ++j)
     for (int i = 0; i < side; ++i)
       for (int k = 0; k < 3; ++k) t[3 * size_t(i * side + j) + size_t(k)] = m.normal[3 * size_t(j * side + i) + size_t(k)];
-  EXPECT_LT(seamScore(m.normal, side, side), 3);
-  EXPECT_LT(seamScore(t, side, side), 3);
+  const double zu = seamScore(m.normal, side, side), zv = seamScore(t, side, side);
+  RecordProperty("seam_z_u", std::to_string(zu));
+  RecordProperty("seam_z_v", std::to_string(zv));
+  EXPECT_LT(zu, 3);
+  EXPECT_LT(zv, 3);
   // The statistic sees a seam when there is one: the same map cut in the middle.
   std::vector<float> cut(m.normal.size());
   for (int j = 0; j < side; ++j)
@@ -328,7 +331,9 @@ TEST(Raster, NoSeamAcrossTheTileEdge) {
     for (int i = 0; i < side; ++i)
       for (int k = 0; k < 3; ++k)
         shifted[3 * size_t(j * side + i) + size_t(k)] = cut[3 * size_t(j * side + (i + side / 2) % side) + size_t(k)];
-  EXPECT_GT(seamScore(shifted, side, side), 3);
+  const double zcut = seamScore(shifted, side, side);
+  RecordProperty("seam_z_control", std::to_string(zcut));
+  EXPECT_GT(zcut, 3);
 }
 
 TEST(Raster, ExtremeInputsGiveValidMaps) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "mdf/disk.h"
 #include "mdf/vec.h"
@@ -56,10 +57,10 @@ Vec2<T> radialWarp(Vec2<T> p, const Tilt<T>& tilt) {
 // The result of T⁻¹ with what the Jacobian needs, computed once.
 template <class T>
 struct RadialPreimage {
-  Vec2<T> p;     // T⁻¹(q)
-  T t;           // |p|, exact from the construction (not recomputed from p)
-  T det;         // det J_T(p) = 1 - p̂·Δ, in a form without cancellation
-  T c = T(1);    // c = 1 - |Δ|² of the tilt, for radialJacobianFactor()
+  Vec2<T> p;   // T⁻¹(q)
+  T t;         // |p|, exact from the construction (not recomputed from p)
+  T det;       // det J_T(p) = 1 - p̂·Δ, in a form without cancellation
+  T c = T(1);  // c = 1 - |Δ|² of the tilt, for radialJacobianFactor()
 };
 
 // T⁻¹(q; Δ) by eq. 4 in the form without normalising d (MATH.md section 4):
@@ -70,18 +71,34 @@ struct RadialPreimage {
 // det = (ℓ/t² + c)/2, which stays accurate as |Δ| → 1 where 1 - R'·Δ cancels.
 // At q = Δ (p = 0) the Jacobian depends on the direction; det = 1 (its value across
 // Δ, and the mean over directions of 1 - p̂·Δ) is returned.
+// Where ℓ nears the underflow threshold (q within ~1e-12 of Δ in float, 1e-138 in double)
+// β², cℓ and t² lose their digits or flush to 0 (det = ℓ/0 = inf, then NaN in D_J): there
+// the normalised form of MATH.md section 4 is used, which depends on the direction of v
+// only: s = c/(β̂ + sqrt(β̂² + c)) or sqrt(β̂² + c) - β̂ with β̂ = Δ·v/|v|, t = |v|/s.
 template <class T>
 RadialPreimage<T> inverseRadialWarp(Vec2<T> q, const Tilt<T>& tilt) {
   const Vec2<T> v = q - tilt.delta;
   const T ell = v.x * v.x + v.y * v.y;
-  if (ell == T(0)) return {Vec2<T>(0, 0), T(0), T(1)};
-  const T beta = tilt.delta.x * v.x + tilt.delta.y * v.y;
-  const T rho = std::sqrt(beta * beta + tilt.c * ell);
-  T t = beta > T(0) ? (beta + rho) / tilt.c : ell / (rho - beta);
-  // det before t is clamped: R' = Δ + v/t is on the circle only for the unclamped t. (A q
-  // a rounding error outside the disk otherwise got det = (ℓ + c)/2, off by 1e-4 in
-  // float next to the rim in the direction of Δ, where det is small.)
-  const T det = T(0.5) * (ell / (t * t) + tilt.c);
+  if (v.x == T(0) && v.y == T(0)) return {Vec2<T>(0, 0), T(0), T(1), tilt.c};
+  constexpr T kTiny = std::numeric_limits<T>::min() /
+                      (std::numeric_limits<T>::epsilon() * std::numeric_limits<T>::epsilon());
+  T t, det;
+  if (ell < kTiny) {
+    const T len = std::hypot(v.x, v.y);
+    const T b = (tilt.delta.x * (v.x / len) + tilt.delta.y * (v.y / len));
+    const T root = std::sqrt(b * b + tilt.c);
+    const T dist = b > T(0) ? tilt.c / (b + root) : root - b;  // Δ to the circle along v
+    t = len / dist;
+    det = T(0.5) * (dist * dist + tilt.c);
+  } else {
+    const T beta = tilt.delta.x * v.x + tilt.delta.y * v.y;
+    const T rho = std::sqrt(beta * beta + tilt.c * ell);
+    t = beta > T(0) ? (beta + rho) / tilt.c : ell / (rho - beta);
+    // det before t is clamped: R' = Δ + v/t is on the circle only for the unclamped t. (A
+    // q a rounding error outside the disk otherwise got det = (ℓ + c)/2, off by 1e-4 in
+    // float next to the rim in the direction of Δ, where det is small.)
+    det = T(0.5) * (ell / (t * t) + tilt.c);
+  }
   if (t > T(1)) t = T(1);  // q on the rim by rounding: stay on the circle
   const Vec2<T> p = q - (T(1) - t) * tilt.delta;
   return {p, t, det, tilt.c};
