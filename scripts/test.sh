@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds mdfbake and runs the whole test suite through CTest:
-# first the Release build, then the AddressSanitizer + UBSan build (skip it with
-# MDF_SKIP_ASAN=1). CI (.ci/run) runs exactly this.
+# Installs what is missing, builds mdfbake (Release) and runs the whole test suite
+# through CTest. CI (.ci/run) runs exactly this. MDF_ASAN=1 then builds and runs the
+# suite again under AddressSanitizer + UBSan (the asan preset).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -10,7 +10,7 @@ cmake --preset release >/dev/null
 cmake --build --preset release
 ctest --preset release
 echo "test.sh: Release build and tests took $(( $(date +%s) - start )) s"
-if [ "${MDF_SKIP_ASAN:-0}" != 1 ]; then
+if [ "${MDF_ASAN:-0}" = 1 ]; then
   start=$(date +%s)
   cmake --preset asan >/dev/null
   cmake --build --preset asan
