@@ -134,6 +134,9 @@ TEST_P(WhiteFurnace, StaysBelowTheMdfIntegral) {
   for (const Lobe<double>& lobe : kFurnaceLobes)
     for (auto [r, deg] : kFurnaceTilts)
       for (double thetaV : kViewAngles) {
+        // At Δ = 0 every variant is the base lobe: aniso covers it, the others repeat only
+        // the case with a closed form (below).
+        if (r == 0 && v != Variant::Aniso && !(thetaV == 0 && lobe.ex == lobe.ey)) continue;
         const Tilt<double> tilt = tiltAt(r, deg);
         const Vec3<double> view = aboutNormal(tilt, thetaV, 30);
         // The direct integral where the mirror direction of the lobe axis is well above

@@ -14,11 +14,18 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <ostream>
 #include <queue>
 #include <random>
 #include <vector>
 
+#include "mdf/variants.h"
 #include "mdf/vec.h"
+
+namespace mdf {
+// How GoogleTest, and so CTest, names a test parameter of type Variant (found by ADL).
+inline void PrintTo(Variant v, std::ostream* os) { *os << variantName(v); }
+}  // namespace mdf
 
 namespace mdftest {
 

@@ -12,12 +12,15 @@
 // checked with the stretch of their second step as the factor.
 //
 // Bounds (tol): 1e-12 in double, 1e-5 in float. What the code achieves is printed by each
-// test ("measured: ..."); at the time of writing, on x86-64 with GCC 12:
-//   T(T⁻¹(q)) - q                     double 8.3e-16   float 4.7e-7   (absolute)
-//   (T⁻¹(T(p)) - p) · det             double 8.7e-16   float 4.3e-7   (unscaled: 1.6e-9, 0.75)
-//   (T⁻¹(q) - reference) · det        double ~1e-15    float ~4e-7
-//   (M(M⁻¹(w)) - w) / stretch         double 7.9e-16   float 9.6e-7   (unscaled: 7.7e-9, 2)
-//   (M⁻¹(M(z)) - z) / stretch         double 7.5e-16   float 9.6e-7
+// test ("measured: ..."); at the time of writing, on x86-64 with GCC 12, over ~5e5 points
+// (54 tilts up to |Δ| = 1 - 1e-7, each with a grid, random points, the rim, Δ and its
+// neighbours down to the underflow threshold, and the compressed region):
+//   T(T⁻¹(q)) - q                     double 7.9e-16   float 4.2e-7   (absolute)
+//   (T⁻¹(T(p)) - p) · det             double 8.3e-16   float 4.3e-7   (unscaled: 1.5e-9, 0.76)
+//   (T⁻¹(q) - reference) · det        double 8.4e-16   float 4.1e-7
+//   det J_T against the reference     within 0.09 of its bound (see that test)
+//   (M(M⁻¹(w)) - w) / stretch         double 5.7e-16   float 5.0e-7   (unscaled: 6.0e-9, 1.9)
+//   (M⁻¹(M(z)) - z) / stretch         double 5.7e-16   float 5.0e-7   (unscaled: 6.2e-9, 1.9)
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -128,8 +128,8 @@ TEST(Generate, FullCoverageCarvesEveryCell) {
 
 TEST(Generate, CoverageByBlueNoiseLandsWithinHalfAPercent) {
   PitDistribution d;
-  d.radius = {0.01, 0.02, false};
-  for (const double c : {0.2, 0.6, 0.9}) {
+  d.radius = {0.02, 0.04, false};  // a few hundred pits: CGAL is slow under the sanitizers
+  for (const double c : {0.3, 0.85}) {
     GenerateOptions o;
     o.coverage = c;
     o.coverageGrid = 512;

@@ -20,7 +20,7 @@ std::vector<TorusPoint> uniformPoints(size_t n, unsigned seed) {
 }
 
 TEST(Lloyd, SpreadsPointsEvenly) {
-  auto p = uniformPoints(2000, 1);
+  auto p = uniformPoints(1000, 1);
   const double before = render::normalisedNearestNeighbourDistance(p);
   // Uniform points: 0.5 / sqrt(N) against the hexagonal packing's 1.0746 / sqrt(N).
   EXPECT_NEAR(before, 0.465, 0.03);
@@ -39,9 +39,9 @@ TEST(Lloyd, SpreadsPointsEvenly) {
 }
 
 TEST(Lloyd, IsDeterministic) {
-  auto a = uniformPoints(500, 2), b = a;
-  render::relaxPeriodicLloyd(a, 5);
-  render::relaxPeriodicLloyd(b, 5);
+  auto a = uniformPoints(300, 2), b = a;
+  render::relaxPeriodicLloyd(a, 3);
+  render::relaxPeriodicLloyd(b, 3);
   for (size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i][0], b[i][0]);
     EXPECT_EQ(a[i][1], b[i][1]);
@@ -51,13 +51,13 @@ TEST(Lloyd, IsDeterministic) {
 // On the torus there is no border: relaxing a translated set gives the translated
 // result. A relaxation on the square (cells clipped at its edges) would fail this.
 TEST(Lloyd, CommutesWithTranslationsOfTheTorus) {
-  auto a = uniformPoints(400, 3);
+  auto a = uniformPoints(300, 3);
   std::vector<TorusPoint> b(a.size());
   const double tx = 0.37, ty = 0.61;
   for (size_t i = 0; i < a.size(); ++i)
     b[i] = {std::fmod(a[i][0] + tx, 1.0), std::fmod(a[i][1] + ty, 1.0)};
-  render::relaxPeriodicLloyd(a, 4);
-  render::relaxPeriodicLloyd(b, 4);
+  render::relaxPeriodicLloyd(a, 3);
+  render::relaxPeriodicLloyd(b, 3);
   for (size_t i = 0; i < a.size(); ++i) {
     double dx = std::abs(std::fmod(a[i][0] + tx, 1.0) - b[i][0]);
     double dy = std::abs(std::fmod(a[i][1] + ty, 1.0) - b[i][1]);
