@@ -21,25 +21,19 @@ namespace mdf {
 
 enum class Variant { Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius };
 
-inline constexpr std::array<Variant, 6> kAllVariants = {Variant::Aniso,       Variant::Nmap,
-                                                        Variant::Frame,       Variant::Mdf,
-                                                        Variant::MdfJacobian, Variant::Mobius};
+inline constexpr std::array<Variant, 6> kAllVariants = {
+    Variant::Aniso, Variant::Nmap,        Variant::Frame,
+    Variant::Mdf,   Variant::MdfJacobian, Variant::Mobius};
 
 // The names used on the command line, in scene files, EXR headers and GLSL.
 constexpr std::string_view variantName(Variant v) {
   switch (v) {
-    case Variant::Aniso:
-      return "aniso";
-    case Variant::Nmap:
-      return "nmap";
-    case Variant::Frame:
-      return "frame";
-    case Variant::Mdf:
-      return "mdf";
-    case Variant::MdfJacobian:
-      return "mdf-jacobian";
-    case Variant::Mobius:
-      return "mobius";
+    case Variant::Aniso: return "aniso";
+    case Variant::Nmap: return "nmap";
+    case Variant::Frame: return "frame";
+    case Variant::Mdf: return "mdf";
+    case Variant::MdfJacobian: return "mdf-jacobian";
+    case Variant::Mobius: return "mobius";
   }
   return "?";
 }
@@ -84,16 +78,15 @@ struct ShadingFrame {
 template <class T>
 T deformedMdf(Variant v, Lobe<T> lobe, const Tilt<T>& tilt, Vec3<T> h) {
   switch (v) {
-    case Variant::Aniso:
-      return anisoMdf(lobe, h);
+    case Variant::Aniso: return anisoMdf(lobe, h);
     case Variant::Nmap: {
       const Vec3<T> n = tilt.normal();
       const T hn = glm::dot(h, n);
       if (hn <= T(0)) return T(0);
       const T u = h.x * h.x + h.y * h.y;
       // Exponent e_x cos²φ + e_y sin²φ; at the pole φ is undefined: take the mean.
-      const T e =
-          u > T(0) ? (lobe.ex * h.x * h.x + lobe.ey * h.y * h.y) / u : T(0.5) * (lobe.ex + lobe.ey);
+      const T e = u > T(0) ? (lobe.ex * h.x * h.x + lobe.ey * h.y * h.y) / u
+                           : T(0.5) * (lobe.ex + lobe.ey);
       if (e == T(0)) return std::exp(logNormalization(lobe));
       // log(h·ñ) as ½ log1p(-sin²θ), sin²θ = |h × ñ|², about ñ (the stable form of MATH.md
       // section 2 for this lobe): log(h·ñ) rounds 1 - h·ñ ≈ 1/e to eps, 6% of D in float
