@@ -10,7 +10,6 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -32,8 +31,16 @@ constexpr double kPi = 3.141592653589793238462643383279502884;
 constexpr uint64_t kMaxCount = 10'000'000;
 constexpr int kMaxSide = 32768;
 
-// The paper's maps (see docs/benchmarks.md and man/mdfbake.1 for how they were chosen).
-// Each value is used unless the command line gives the option.
+// The paper's maps. The stored text of the paper has the captions but not the images, so
+// these follow its words (section 2.4): the scratch maps of figure 4 (a) are built from
+// one operation, a concave hemispherical pit moved, resized, made shallower and
+// stretched; stretched in random directions it gives random scratches (figure 9 (c)),
+// in one direction brushed metal (figure 9 (d)). Figure 4 has three maps: round pits
+// (the "round bumps" of figure 10), random scratches and brushed scratches, fine and
+// dense, since they texture whole surfaces (figures 4 (b), 10 to 13). Figure 9 shows the
+// idea on a few large hemispheres, so its presets are few and coarse. The brushing
+// direction is u, the tangent, along which the MDF's e_x runs (MATH.md section 1).
+// Each value is used unless the command line gives the option (man/mdfbake.1).
 struct Preset {
   const char* name;
   const char* what;
@@ -262,8 +269,10 @@ Job makeJob(PitsOptions o) {
   job.radiusText = rangeText(d.radius);
   job.depthText = rangeText(d.depth);
   job.stretchText = rangeText(d.stretch);
-  job.angleText = rangeText(angleDeg);
-  job.jitterText = rangeText(jitterDeg);
+  // Random orientation draws the angle: no angle or jitter to record.
+  const bool brushed = d.orientation == scratch::Orientation::Brushed;
+  job.angleText = brushed ? rangeText(angleDeg) : "";
+  job.jitterText = brushed ? rangeText(jitterDeg) : "";
 
   // The count.
   auto& g = job.gen;

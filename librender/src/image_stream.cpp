@@ -3,6 +3,7 @@
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -55,7 +56,8 @@ struct ImageRowWriter::Impl {
   std::deque<Band> queue;
   bool closing = false, aborting = false, finished = false;
   std::exception_ptr error;
-  int nextRow = 0;  // rows queued so far
+  int nextRow = 0;      // rows queued so far
+  int encodedRows = 0;  // rows the encoder has written (its thread only, until joined)
   std::thread encoder;
 
   void encode() {
@@ -76,6 +78,7 @@ struct ImageRowWriter::Impl {
         changed.notify_all();
         return;
       }
+      encodedRows += band.rows;
     }
   }
 
@@ -113,8 +116,21 @@ ImageRowWriter::ImageRowWriter(const fs::path& path, const ImageHeader& header, 
 
 ImageRowWriter::~ImageRowWriter() {
   if (!impl_ || impl_->finished) return;
-  impl_->stop(true);
-  impl_->out->close();
+  Impl& m = *impl_;
+  m.stop(true);
+  // libpng prints "No IDATs written into file" when a PNG is closed before zlib has
+  // emitted any data (it does at 8 KiB of output). Feed it 64 KiB of incompressible
+  // rows, or the rest of the image if that is less; the file is removed below anyway.
+  if (!m.error) {
+    const size_t rowFloats = size_t(m.header.width) * size_t(m.header.channels);
+    const int rows = int(std::min<size_t>(size_t(m.header.height - m.encodedRows), 65536 / rowFloats + 1));
+    std::vector<float> noise(rowFloats);
+    uint32_t state = 12345;
+    for (float& v : noise) v = float((state = state * 1664525u + 1013904223u) >> 8) * 0x1.0p-24f;
+    for (int r = 0; r < rows; ++r)
+      if (!m.out->write_scanline(m.encodedRows + r, 0, OIIO::TypeDesc::FLOAT, noise.data())) break;
+  }
+  m.out->close();
   std::error_code ignored;
   fs::remove(impl_->tmp, ignored);
 }

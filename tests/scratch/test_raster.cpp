@@ -6,7 +6,9 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
+#include <string>
 
 #include "scratch/generate.h"
 #include "scratch/raster.h"
@@ -26,6 +28,12 @@ Pit pit(double x, double y, double r, double d = 1, double angle = 0, double s =
   p.angle = angle;
   p.stretch = s;
   return p;
+}
+
+std::string sci(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
 }
 
 RasterOptions options(int side, int samples, bool centred = true) {
@@ -99,9 +107,11 @@ TEST(Raster, HemisphereTexelsMatchTheClosedForm) {
                           std::abs(m.normal[3 * t + 2] - sz * k)});
         EXPECT_NEAR(m.height[t], sh * k, 2e-7);
       }
-    // Float evaluation: a few 1e-7 of a unit normal, more only within ~1e-6 of the rim
-    // (where z = sqrt(1 - |q|²) amplifies the rounding of |q|²).
-    EXPECT_LT(worst, 2e-4) << n;
+    // Float evaluation: about 1e-7 of a unit normal (3e-8 and 9e-8 measured); more only
+    // within ~1e-6 of the rim, where z = sqrt(1 - |q|²) amplifies the rounding of |q|²,
+    // which this grid of sub-samples does not come near.
+    RecordProperty("worst_normal_error_n" + std::to_string(n), sci(worst));
+    EXPECT_LT(worst, 1e-6) << n;
   }
 }
 
@@ -162,9 +172,10 @@ TEST(Raster, HeightAndNormalAgree) {
       ++checked;
     }
   EXPECT_GT(checked, 100000);
-  // Stated tolerance: 2e-3 (central differences over one texel, h²·H''' near |q| = 0.9,
-  // plus float heights differenced over 1e-3).
-  EXPECT_LT(worst, 2e-3);
+  RecordProperty("worst_fd_error", sci(worst));
+  // Stated tolerance: 5e-4 (central differences over one texel, h²·H''' near |q| = 0.9,
+  // plus float heights differenced over 1e-3; 5.4e-5 measured).
+  EXPECT_LT(worst, 5e-4);
 }
 
 TEST(Raster, MapsAgreeAtEveryTexel) {

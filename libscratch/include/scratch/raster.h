@@ -4,9 +4,10 @@
 //
 // Texel (i, j) (column i, row j, row 0 at the top) covers u in [i/W, (i+1)/W) and
 // v in [1 - (j+1)/H, 1 - j/H]. It is split into N×N strata; sub-sample (a, b) lies at
-// ((a + ξ)/N, (b + η)/N) inside the texel, ξ, η = 0.5 with `centred` or drawn from a
-// hash of (seed, i, j, a, b) otherwise (so a texel's samples depend on nothing else:
-// not the tiling, not the thread count).
+// ((a + ξ)/N, (b + η)/N) inside the texel (b counted downwards), ξ, η = 0.5 with
+// `centred`, otherwise drawn from a hash of the seed, of (i, j) modulo the tile size
+// (64 / N texels, so the jitter pattern repeats every 64 sub-samples, which a regular
+// grid does every one) and of (a, b): never from the thread count or the band.
 //
 // Cost: pits are binned into tiles of about 64×64 sub-samples; a tile visits only the
 // pits whose footprint (row by row, not just its bounding box) meets it. The work is
@@ -14,9 +15,10 @@
 // Tiles run in parallel (TBB); every texel is computed by one thread in a fixed order,
 // so the maps are bitwise identical whatever the thread count.
 //
-// Precision: the depth test and the normals are evaluated in float on coordinates
-// local to the tile (errors about 1e-6 of a pit's radius in q, larger only within
-// about 1e-7 of a rim, where the normal is horizontal anyway); sums are in double.
+// Precision: the depth test and the normals are evaluated in float on coordinates local
+// to the tile, the pit centre kept as a float pair (about 1e-7 relative error in q and
+// in the normal; near a rim, where z = sqrt(1 - |q|²), the height and normal errors grow
+// as 1e-7 / z). Texel averages are float sums in a fixed order.
 #pragma once
 
 #include <cstdint>
