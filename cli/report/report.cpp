@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 
+#include "preview_setup.h"
 #include "render/atomic_file.h"
 #include "render/contact_sheet.h"
 #include "render/gl_context.h"
@@ -34,35 +35,10 @@ double seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The preview's setup of a scene: mirrors cmd_preview.cpp's makeSetup (the plane only;
-// the report refuses other shapes before it gets here).
+// The preview's setup of a scene (the same function as `mdfbake preview`'s) at width².
 render::PreviewSetup previewSetup(const Scene& s, const SceneAssets& assets, int width) {
-  render::PreviewSetup p;
+  render::PreviewSetup p = makePreviewSetup(s, assets);
   p.width = p.height = width;
-  p.mesh = render::makePlane(float(s.planeSize), std::max(1, s.segments / 8));
-  glm::mat4 m(1.0f);
-  m = glm::rotate(m, glm::radians(float(s.rotationDeg.z)), glm::vec3(0, 0, 1));
-  m = glm::rotate(m, glm::radians(float(s.rotationDeg.y)), glm::vec3(0, 1, 0));
-  m = glm::rotate(m, glm::radians(float(s.rotationDeg.x)), glm::vec3(1, 0, 0));
-  p.model = m;
-  p.cameraPosition = glm::vec3(s.cameraPosition);
-  p.cameraTarget = glm::vec3(s.cameraTarget);
-  p.cameraUp = glm::vec3(s.cameraUp);
-  p.fovYDegrees = float(s.fovDeg);
-  p.background = glm::vec3(s.background);
-  for (const SceneLight& l : s.lights)
-    p.lights.push_back({l.point, glm::vec3(l.point ? l.position : l.direction), glm::vec3(l.color * l.intensity)});
-  p.ex = float(s.ex);
-  p.ey = float(s.ey);
-  p.f0 = glm::vec3(sceneF0(s));
-  p.brushing = float(s.brushingDeg * M_PI / 180);
-  if (assets.normalMap) p.normalMap = &*assets.normalMap;
-  p.tiling = {float(s.tilingU), float(s.tilingV)};
-  p.normalMapDirectX = s.normalMapDirectX;
-  if (assets.environment) p.environment = &*assets.environment;
-  p.environmentIntensity = float(s.environmentIntensity);
-  p.environmentSamples = s.environmentSamples;
-  p.lutVariant = *mdf::parseVariant(s.lutVariant);
   return p;
 }
 
@@ -86,16 +62,20 @@ FloatImage boxDown(const FloatImage& in, int n) {
   return out;
 }
 
-double luminance(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+double luminance(const float* p) {
+  return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
 
 // Heat map of |I - R| (luminance) in units of `scale`, through the inferno colour map.
-FloatImage heatMap(const FloatImage& image, const FloatImage& reference, double scale, bool sqrtOfImage = false) {
+FloatImage heatMap(const FloatImage& image, const FloatImage& reference, double scale,
+                   bool sqrtOfImage = false) {
   const int W = reference.width, H = reference.height;
   std::vector<float> v(size_t(W) * H);
   for (size_t k = 0; k < v.size(); ++k) {
-    const double e = sqrtOfImage ? std::sqrt(std::max(luminance(&image.pixels[k * image.channels]), 0.0))
-                                 : std::abs(luminance(&image.pixels[k * image.channels]) -
-                                            luminance(&reference.pixels[k * reference.channels]));
+    const double e = sqrtOfImage
+                         ? std::sqrt(std::max(luminance(&image.pixels[k * image.channels]), 0.0))
+                         : std::abs(luminance(&image.pixels[k * image.channels]) -
+                                    luminance(&reference.pixels[k * reference.channels]));
     v[k] = float(std::clamp(e / scale, 0.0, 1.0));
   }
   OIIO::ImageBuf buf(OIIO::ImageSpec(W, H, 1, OIIO::TypeDesc::FLOAT));
@@ -130,7 +110,9 @@ std::string jsonString(const std::string& s) {
   return o + "\"";
 }
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null"; }
+std::string num(double v) {
+  return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null";
+}
 
 void writeText(const std::filesystem::path& path, const std::string& text) {
   render::writeTextAtomically(path, text);
@@ -138,7 +120,8 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
 
 }  // namespace
 
-ImageError compareToReference(const FloatImage& image, const FloatImage& reference, float exposure) {
+ImageError compareToReference(const FloatImage& image, const FloatImage& reference,
+                              float exposure) {
   if (image.width != reference.width || image.height != reference.height || image.channels < 3 ||
       reference.channels < 3)
     throw std::invalid_argument("compareToReference: images of different sizes");
@@ -146,9 +129,11 @@ ImageError compareToReference(const FloatImage& image, const FloatImage& referen
   double maxLum = 0, maxR = 0;
   for (size_t k = 0; k < n; ++k) {
     maxLum = std::max(maxLum, luminance(&reference.pixels[k * reference.channels]));
-    for (int c = 0; c < 3; ++c) maxR = std::max(maxR, double(reference.pixels[k * reference.channels + c]));
+    for (int c = 0; c < 3; ++c)
+      maxR = std::max(maxR, double(reference.pixels[k * reference.channels + c]));
   }
-  const FloatImage ti = render::toneMapToSrgb(image, exposure), tr = render::toneMapToSrgb(reference, exposure);
+  const FloatImage ti = render::toneMapToSrgb(image, exposure),
+                   tr = render::toneMapToSrgb(reference, exposure);
   double se = 0, sr = 0, hse = 0, hsr = 0, maxE = 0, tse = 0;
   for (size_t k = 0; k < n; ++k) {
     const float* a = &image.pixels[k * image.channels];
@@ -178,21 +163,24 @@ ImageError compareToReference(const FloatImage& image, const FloatImage& referen
 
 ReportResult runReport(const ReportRequest& rq) {
   const Scene& scene = rq.scene;
-  if (rq.size < 8 || rq.size > 4096) throw UsageError(fmt::format("--size {}: must be 8 to 4096", rq.size));
+  if (rq.size < 8 || rq.size > 4096)
+    throw UsageError(fmt::format("--size {}: must be 8 to 4096", rq.size));
   if (rq.spp < 1) throw UsageError(fmt::format("--spp {}: at least 1", rq.spp));
   if (rq.supersample < 1 || rq.supersample > 8 || rq.size * rq.supersample > 8192)
-    throw UsageError(fmt::format("--supersample {}: 1 to 8, and size x supersample at most 8192", rq.supersample));
+    throw UsageError(fmt::format("--supersample {}: 1 to 8, and size x supersample at most 8192",
+                                 rq.supersample));
   if (rq.frames < 1) throw UsageError(fmt::format("--frames {}: at least 1", rq.frames));
   if (rq.outputDir.empty()) throw UsageError("-o: give the report's directory");
   const auto backend = render::parseGlBackend(rq.gl);
   if (!backend) throw UsageError("--gl " + rq.gl + ": one of osmesa, egl, auto");
   for (const mdf::LutLayout& l : rq.lutResolutions)
     if (l.deltaRes < 1 || l.deltaRes > 512 || l.hRes < 2 || l.hRes > 1024)
-      throw UsageError(fmt::format("--lut-resolutions {}x{}: need 1 <= M <= 512 and 2 <= N <= 1024", l.deltaRes,
-                                   l.hRes));
+      throw UsageError(fmt::format("--lut-resolutions {}x{}: need 1 <= M <= 512 and 2 <= N <= 1024",
+                                   l.deltaRes, l.hRes));
   const auto lutVariant = mdf::parseVariant(scene.lutVariant);
   std::vector<Technique> techniques = rq.techniques;
-  if (techniques.empty()) techniques.assign(render::kAllTechniques.begin(), render::kAllTechniques.end());
+  if (techniques.empty())
+    techniques.assign(render::kAllTechniques.begin(), render::kAllTechniques.end());
   const bool wantLutWarp = std::count(techniques.begin(), techniques.end(), Technique::LutWarp) > 0;
   if (wantLutWarp && *lutVariant != mdf::Variant::Mdf && *lutVariant != mdf::Variant::MdfJacobian)
     throw UsageError("lut-warp shades mdf or mdf-jacobian: set lut.variant to one of them");
@@ -204,7 +192,9 @@ ReportResult runReport(const ReportRequest& rq) {
                   double(rq.size) * rq.size * rq.supersample * rq.supersample * 16 * 4);
   std::error_code ec;
   std::filesystem::create_directories(rq.outputDir / "images", ec);
-  if (ec) throw UsageError(fmt::format("-o {}: cannot create the directory: {}", rq.outputDir.string(), ec.message()));
+  if (ec)
+    throw UsageError(
+        fmt::format("-o {}: cannot create the directory: {}", rq.outputDir.string(), ec.message()));
   checkOutputPath("-o", rq.outputDir / "report.md");
 
   ReportResult res;
@@ -223,8 +213,8 @@ ReportResult runReport(const ReportRequest& rq) {
         FloatImage a = render::readImage(f.path), v = render::readImage(f.variancePath);
         const auto it = a.attributes.find("mdfbake:key");
         const auto iv = v.attributes.find("mdfbake:key");
-        if (it != a.attributes.end() && it->second == key && iv != v.attributes.end() && iv->second == key &&
-            a.width == rq.size && a.height == rq.size && v.width == rq.size) {
+        if (it != a.attributes.end() && it->second == key && iv != v.attributes.end() &&
+            iv->second == key && a.width == rq.size && a.height == rq.size && v.width == rq.size) {
           f.radiance = std::move(a);
           f.variance = std::move(v);
           f.cached = true;
@@ -254,8 +244,8 @@ ReportResult runReport(const ReportRequest& rq) {
     progress.finish();
     if (run.image.cancelled || interrupted()) throw std::runtime_error("interrupted");
     if (run.image.stats.nonFiniteSamples > 0 && !rq.quiet)
-      std::fprintf(stderr, "%s: warning: %llu reference samples were not finite (a bug)\n", note.c_str(),
-                   static_cast<unsigned long long>(run.image.stats.nonFiniteSamples));
+      std::fprintf(stderr, "%s: warning: %llu reference samples were not finite (a bug)\n",
+                   note.c_str(), static_cast<unsigned long long>(run.image.stats.nonFiniteSamples));
     const auto attrs = referenceAttributes(scene, traced, run, spp, seed, true, key);
     run.image.radiance.attributes = attrs;
     run.image.variance.attributes = attrs;
@@ -300,8 +290,8 @@ ReportResult runReport(const ReportRequest& rq) {
     techniques.insert(techniques.begin(), Technique::Gouraud);
 
   std::vector<FloatImage> images;  // per row, at the output size
-  auto renderRows = [&](const render::PreviewSetup& base, const std::vector<Technique>& list, const std::string& lut,
-                        double bakeSeconds) {
+  auto renderRows = [&](const render::PreviewSetup& base, const std::vector<Technique>& list,
+                        const std::string& lut, double bakeSeconds) {
     for (int n : {1, rq.supersample}) {
       render::PreviewSetup setup = base;
       setup.width = setup.height = rq.size * n;
@@ -316,7 +306,8 @@ ReportResult runReport(const ReportRequest& rq) {
         row.technique = std::string(render::techniqueName(t));
         row.lut = lut;
         row.samples = n * n;
-        row.id = row.technique + (lut.empty() ? "" : "_" + lut) + (n == 1 ? "_1spp" : fmt::format("_ss{}", n));
+        row.id = row.technique + (lut.empty() ? "" : "_" + lut) +
+                 (n == 1 ? "_1spp" : fmt::format("_ss{}", n));
         row.frameSeconds = frame;
         row.bakeSeconds = bakeSeconds;
         FloatImage img = boxDown(full, n);
@@ -354,8 +345,9 @@ ReportResult runReport(const ReportRequest& rq) {
       s.lutDeltaRes = layout.deltaRes;
       s.lutHRes = layout.hRes;
       const auto t0 = std::chrono::steady_clock::now();
-      const mdf::LutImage lut = t == Technique::LutMdf ? sceneLut(s, mdf::LutContent::Mdf, s.ex, s.ey)
-                                                       : sceneLut(s, mdf::LutContent::Warp, 0, 0);
+      const mdf::LutImage lut = t == Technique::LutMdf
+                                    ? sceneLut(s, mdf::LutContent::Mdf, s.ex, s.ey)
+                                    : sceneLut(s, mdf::LutContent::Warp, 0, 0);
       const double bake = seconds(t0);
       render::PreviewSetup setup = previewSetup(s, assets, rq.size);
       (t == Technique::LutMdf ? setup.lutMdf : setup.lutWarp) = &lut;
@@ -393,55 +385,67 @@ ReportResult runReport(const ReportRequest& rq) {
   res.csv = rq.outputDir / "report.csv";
   {
     std::string csv =
-        "id,technique,lut,samples,frame_ms,bake_ms,rel_rmse,max_error,highlight_rel_rmse,psnr_db,image\n";
+        "id,technique,lut,samples,frame_ms,bake_ms,rel_rmse,max_error,highlight_rel_rmse,psnr_db,"
+        "image\n";
     for (const ReportRow& r : res.rows)
-      csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{}\n", r.id, r.technique, r.lut,
-                         r.samples, 1e3 * r.frameSeconds, 1e3 * r.bakeSeconds, r.relRmse, r.maxError,
-                         r.highlightRelRmse, r.psnrDb, std::filesystem::relative(r.image, rq.outputDir).string());
+      csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{}\n", r.id,
+                         r.technique, r.lut, r.samples, 1e3 * r.frameSeconds, 1e3 * r.bakeSeconds,
+                         r.relRmse, r.maxError, r.highlightRelRmse, r.psnrDb,
+                         std::filesystem::relative(r.image, rq.outputDir).string());
     writeText(res.csv, csv);
   }
   res.json = rq.outputDir / "report.json";
   {
     std::string j = fmt::format(
-        "{{\"command\":\"report\",\"scene\":{},\"size\":{},\"spp\":{},\"seed\":{},\"gl\":{},\"reference\":{{\"file\":{},"
-        "\"variance\":{},\"cached\":{},\"seconds\":{},\"noiseRelRmse\":{},\"cells\":{}}},\"rows\":[",
-        jsonString(scene.name), rq.size, rq.spp, rq.seed, jsonString(res.gl), jsonString(ref.path.filename().string()),
-        jsonString(ref.variancePath.filename().string()), ref.cached ? "true" : "false", num(ref.seconds),
-        num(res.referenceNoise), traced.scene.surface.cells());
+        "{{\"command\":\"report\",\"scene\":{},\"size\":{},\"spp\":{},\"seed\":{},\"gl\":{},"
+        "\"reference\":{{\"file\":{},"
+        "\"variance\":{},\"cached\":{},\"seconds\":{},\"noiseRelRmse\":{},\"cells\":{}}},\"rows\":"
+        "[",
+        jsonString(scene.name), rq.size, rq.spp, rq.seed, jsonString(res.gl),
+        jsonString(ref.path.filename().string()), jsonString(ref.variancePath.filename().string()),
+        ref.cached ? "true" : "false", num(ref.seconds), num(res.referenceNoise),
+        traced.scene.surface.cells());
     for (size_t k = 0; k < res.rows.size(); ++k) {
       const ReportRow& r = res.rows[k];
       j += fmt::format(
-          "{}{{\"id\":{},\"technique\":{},\"lut\":{},\"samples\":{},\"frameMs\":{},\"bakeMs\":{},\"relRmse\":{},"
+          "{}{{\"id\":{},\"technique\":{},\"lut\":{},\"samples\":{},\"frameMs\":{},\"bakeMs\":{},"
+          "\"relRmse\":{},"
           "\"maxError\":{},\"highlightRelRmse\":{},\"psnrDb\":{},\"costVsGouraud\":{}}}",
           k ? "," : "", jsonString(r.id), jsonString(r.technique), jsonString(r.lut), r.samples,
           num(1e3 * r.frameSeconds), num(1e3 * r.bakeSeconds), num(r.relRmse), num(r.maxError),
-          num(r.highlightRelRmse), num(r.psnrDb), num(gouraud > 0 ? r.frameSeconds / gouraud : NAN));
+          num(r.highlightRelRmse), num(r.psnrDb),
+          num(gouraud > 0 ? r.frameSeconds / gouraud : NAN));
     }
     j += "],\"convergence\":[";
     for (size_t k = 0; k < res.convergence.size(); ++k)
       j += fmt::format("{}{{\"spp\":{},\"seconds\":{},\"relRmse\":{},\"cached\":{}}}", k ? "," : "",
-                       res.convergence[k].spp, num(res.convergence[k].seconds), num(res.convergence[k].relRmse),
+                       res.convergence[k].spp, num(res.convergence[k].seconds),
+                       num(res.convergence[k].relRmse),
                        res.convergence[k].cached ? "true" : "false");
     j += "]";
     if (stab) {
       j += ",\"stability\":{\"variants\":[";
       for (size_t k = 0; k < stab->variants.size(); ++k) {
         const VariantStability& v = stab->variants[k];
-        j += fmt::format("{}{{\"variant\":{},\"cases\":{},\"nonFiniteFloat\":{},\"nonFiniteDouble\":{},"
-                         "\"worstFloatVsDouble\":{},\"worstCase\":{},\"floatUnderflow\":{}}}",
-                         k ? "," : "", jsonString(v.variant), v.cases, v.nonFiniteFloat, v.nonFiniteDouble,
-                         num(v.worstRelative), jsonString(v.worstCase), v.floatUnderflow);
+        j += fmt::format(
+            "{}{{\"variant\":{},\"cases\":{},\"nonFiniteFloat\":{},\"nonFiniteDouble\":{},"
+            "\"worstFloatVsDouble\":{},\"worstCase\":{},\"floatUnderflow\":{}}}",
+            k ? "," : "", jsonString(v.variant), v.cases, v.nonFiniteFloat, v.nonFiniteDouble,
+            num(v.worstRelative), jsonString(v.worstCase), v.floatUnderflow);
       }
       j += "],\"warps\":[";
       for (size_t k = 0; k < stab->warps.size(); ++k) {
         const WarpStability& w = stab->warps[k];
-        j += fmt::format("{}{{\"warp\":{},\"cases\":{},\"nonFinite\":{},\"forwardOfInverseDouble\":{},"
-                         "\"inverseOfForwardDouble\":{},\"forwardOfInverseFloat\":{},\"inverseOfForwardFloat\":{}}}",
-                         k ? "," : "", jsonString(w.warp), w.cases, w.nonFinite, num(w.forwardOfInverseDouble),
-                         num(w.inverseOfForwardDouble), num(w.forwardOfInverseFloat), num(w.inverseOfForwardFloat));
+        j += fmt::format(
+            "{}{{\"warp\":{},\"cases\":{},\"nonFinite\":{},\"forwardOfInverseDouble\":{},"
+            "\"inverseOfForwardDouble\":{},\"forwardOfInverseFloat\":{},\"inverseOfForwardFloat\":{"
+            "}}}",
+            k ? "," : "", jsonString(w.warp), w.cases, w.nonFinite, num(w.forwardOfInverseDouble),
+            num(w.inverseOfForwardDouble), num(w.forwardOfInverseFloat),
+            num(w.inverseOfForwardFloat));
       }
-      j += fmt::format("],\"brdfCases\":{},\"brdfNonFinite\":{},\"brdfBelowHorizonNonZero\":{}}}", stab->brdfCases,
-                       stab->brdfNonFinite, stab->brdfBelowHorizonNonZero);
+      j += fmt::format("],\"brdfCases\":{},\"brdfNonFinite\":{},\"brdfBelowHorizonNonZero\":{}}}",
+                       stab->brdfCases, stab->brdfNonFinite, stab->brdfBelowHorizonNonZero);
     }
     j += "}\n";
     writeText(res.json, j);
@@ -453,15 +457,18 @@ ReportResult runReport(const ReportRequest& rq) {
   for (const ReportRow& r : res.rows) points.push_back({r.id, r.frameSeconds * 1e3, r.relRmse});
   std::string warning;
   const auto font = render::defaultFontPath();
-  writeErrorTimePlot(res.plot, points, fmt::format("{}: relative RMSE against the reference, {}x{}", scene.name,
-                                                   rq.size, rq.size),
-                     "frame time, ms (llvmpipe or GPU as in report.md)", "rel. RMSE", font, &warning);
-  if (!warning.empty() && !rq.quiet) std::fprintf(stderr, "%s: %s\n", note.c_str(), warning.c_str());
+  writeErrorTimePlot(
+      res.plot, points,
+      fmt::format("{}: relative RMSE against the reference, {}x{}", scene.name, rq.size, rq.size),
+      "frame time, ms (llvmpipe or GPU as in report.md)", "rel. RMSE", font, &warning);
+  if (!warning.empty() && !rq.quiet)
+    std::fprintf(stderr, "%s: %s\n", note.c_str(), warning.c_str());
 
   // Contact sheet: the reference and its noise, then each row and its error heat map.
   {
     double maxLum = 0;
-    for (size_t k = 0; k < size_t(rq.size) * rq.size; ++k) maxLum = std::max(maxLum, luminance(&ref.radiance.pixels[k * 3]));
+    for (size_t k = 0; k < size_t(rq.size) * rq.size; ++k)
+      maxLum = std::max(maxLum, luminance(&ref.radiance.pixels[k * 3]));
     const double scale = std::max(0.1 * maxLum, 1e-12);
     std::vector<FloatImage> display;
     std::vector<std::string> labels;
@@ -480,7 +487,9 @@ ReportResult runReport(const ReportRequest& rq) {
     std::string w;
     const FloatImage sheet = render::makeContactSheet(
         cells, 4,
-        fmt::format("{}: heat maps |L - L_ref| (luminance), full scale = 10% of the reference's peak", scene.name),
+        fmt::format(
+            "{}: heat maps |L - L_ref| (luminance), full scale = 10% of the reference's peak",
+            scene.name),
         font, &w);
     res.contactSheet = rq.outputDir / "contact_sheet.png";
     render::writeImage(res.contactSheet, sheet, {render::PixelType::UInt8, "zip"});
@@ -491,57 +500,81 @@ ReportResult runReport(const ReportRequest& rq) {
   {
     std::string md = fmt::format("# mdfbake report: {}\n\n{}\n\n", scene.name, scene.title);
     md += fmt::format(
-        "- image {}x{}; reference {} spp, seed {}, {} grid cells a tile ({}), {}: `{}` ({})\n- preview: {}; frame "
-        "times: the mean of {} frames by the CPU clock around glFinish, at the size drawn (supersampled "
-        "rows draw {}x{})\n- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): {:.4g}\n\n",
-        rq.size, rq.size, rq.spp, rq.seed, traced.scene.surface.cells(), render::RayScene::backendName(),
-        ref.cached ? "cached" : "rendered", ref.path.filename().string(),
-        ref.cached ? "cached" : fmt::format("{:.2f} s", ref.seconds), res.gl, rq.frames, rq.size * rq.supersample,
-        rq.size * rq.supersample, res.referenceNoise);
-    md += "## Error against the reference\n\n"
-          "| row | technique | LUT | spp | frame ms | bake ms | rel. RMSE | max error | highlight rel. RMSE | PSNR dB |\n"
-          "|---|---|---|---|---|---|---|---|---|---|\n";
+        "- image {}x{}; reference {} spp, seed {}, {} grid cells a tile ({}), {}: `{}` ({})\n- "
+        "preview: {}; frame "
+        "times: the mean of {} frames by the CPU clock around glFinish, at the size drawn "
+        "(supersampled "
+        "rows draw {}x{})\n- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): "
+        "{:.4g}\n\n",
+        rq.size, rq.size, rq.spp, rq.seed, traced.scene.surface.cells(),
+        render::RayScene::backendName(), ref.cached ? "cached" : "rendered",
+        ref.path.filename().string(), ref.cached ? "cached" : fmt::format("{:.2f} s", ref.seconds),
+        res.gl, rq.frames, rq.size * rq.supersample, rq.size * rq.supersample, res.referenceNoise);
+    md +=
+        "## Error against the reference\n\n"
+        "| row | technique | LUT | spp | frame ms | bake ms | rel. RMSE | max error | highlight "
+        "rel. RMSE | PSNR dB |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const ReportRow& r : res.rows)
-      md += fmt::format("| {} | {} | {} | {} | {:.3f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} |\n", r.id,
-                        r.technique, r.lut.empty() ? "" : r.lut, r.samples, 1e3 * r.frameSeconds,
-                        r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "", r.relRmse,
-                        r.maxError, r.highlightRelRmse, r.psnrDb);
-    md += "\nrel. RMSE = sqrt(Σ(I−R)²)/sqrt(Σ R²) over pixels and channels; max error = max|I−R| / max R; highlight: "
-          "pixels whose reference luminance exceeds 10% of its peak; PSNR of the tone-mapped images (Reinhard, sRGB, "
-          "the scene's exposure). `ssN` rows: N×N samples a pixel, box-filtered. The images are in `images/`.\n\n";
-    md += "## Cost (Kang 2010, figure 14), 1 sample per pixel\n\n| technique | ms/frame | cost vs Gouraud | FPS |\n"
-          "|---|---|---|---|\n";
+      md += fmt::format("| {} | {} | {} | {} | {:.3f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} |\n",
+                        r.id, r.technique, r.lut.empty() ? "" : r.lut, r.samples,
+                        1e3 * r.frameSeconds,
+                        r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "",
+                        r.relRmse, r.maxError, r.highlightRelRmse, r.psnrDb);
+    md +=
+        "\nrel. RMSE = sqrt(Σ(I−R)²)/sqrt(Σ R²) over pixels and channels; max error = max|I−R| / "
+        "max R; highlight: "
+        "pixels whose reference luminance exceeds 10% of its peak; PSNR of the tone-mapped images "
+        "(Reinhard, sRGB, "
+        "the scene's exposure). `ssN` rows: N×N samples a pixel, box-filtered. The images are in "
+        "`images/`.\n\n";
+    md +=
+        "## Cost (Kang 2010, figure 14), 1 sample per pixel\n\n| technique | ms/frame | cost vs "
+        "Gouraud | FPS |\n"
+        "|---|---|---|---|\n";
     for (const ReportRow& r : res.rows)
       if (r.samples == 1)
-        md += fmt::format("| {}{} | {:.3f} | {:.3f} | {:.1f} |\n", r.technique, r.lut.empty() ? "" : " " + r.lut,
-                          1e3 * r.frameSeconds, gouraud > 0 ? r.frameSeconds / gouraud : NAN, 1 / r.frameSeconds);
+        md += fmt::format("| {}{} | {:.3f} | {:.3f} | {:.1f} |\n", r.technique,
+                          r.lut.empty() ? "" : " " + r.lut, 1e3 * r.frameSeconds,
+                          gouraud > 0 ? r.frameSeconds / gouraud : NAN, 1 / r.frameSeconds);
     if (!res.convergence.empty()) {
-      md += "\n## The reference's convergence\n\nAgainst the final reference (whose own noise, above, is a floor). "
-            "Lower counts use other seeds.\n\n| spp | seconds | rel. RMSE |\n|---|---|---|\n";
+      md +=
+          "\n## The reference's convergence\n\nAgainst the final reference (whose own noise, "
+          "above, is a floor). "
+          "Lower counts use other seeds.\n\n| spp | seconds | rel. RMSE |\n|---|---|---|\n";
       for (const ConvergenceRow& c : res.convergence)
         md += fmt::format("| {} | {:.2f}{} | {} |\n", c.spp, c.seconds, c.cached ? " (cached)" : "",
                           c.spp == rq.spp ? "—" : fmt::format("{:.4f}", c.relRmse));
     }
     if (stab) {
-      md += fmt::format("\n## Stability (MATH.md section 8), CPU float and double\n\n{}\n\n"
-                        "| variant | cases | NaN/Inf float | NaN/Inf double | worst float vs double (rel.) | at | "
-                        "float underflows |\n|---|---|---|---|---|---|---|\n",
-                        stab->description);
+      md += fmt::format(
+          "\n## Stability (MATH.md section 8), CPU float and double\n\n{}\n\n"
+          "| variant | cases | NaN/Inf float | NaN/Inf double | worst float vs double (rel.) | at "
+          "| "
+          "float underflows |\n|---|---|---|---|---|---|---|\n",
+          stab->description);
       for (const VariantStability& v : stab->variants)
-        md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {} |\n", v.variant, v.cases, v.nonFiniteFloat,
-                          v.nonFiniteDouble, v.worstRelative, v.worstCase, v.floatUnderflow);
-      md += "\n| warp | cases | NaN/Inf | T(T⁻¹(q)) double | T⁻¹(T(p)) double | T(T⁻¹(q)) float | T⁻¹(T(p)) float "
-            "|\n|---|---|---|---|---|---|---|\n";
+        md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {} |\n", v.variant, v.cases,
+                          v.nonFiniteFloat, v.nonFiniteDouble, v.worstRelative, v.worstCase,
+                          v.floatUnderflow);
+      md +=
+          "\n| warp | cases | NaN/Inf | T(T⁻¹(q)) double | T⁻¹(T(p)) double | T(T⁻¹(q)) float | "
+          "T⁻¹(T(p)) float "
+          "|\n|---|---|---|---|---|---|---|\n";
       for (const WarpStability& w : stab->warps)
-        md += fmt::format("| {} | {} | {} | {:.3g} | {:.3g} | {:.3g} | {:.3g} |\n", w.warp, w.cases, w.nonFinite,
-                          w.forwardOfInverseDouble, w.inverseOfForwardDouble, w.forwardOfInverseFloat,
-                          w.inverseOfForwardFloat);
-      md += fmt::format("\nBRDF with l or v at or below the horizon: {} cases, {} NaN/Inf, {} non-zero below the "
-                        "horizon. GLSL is not swept here (tests/render hold the shaders to libmdf).\n",
-                        stab->brdfCases, stab->brdfNonFinite, stab->brdfBelowHorizonNonZero);
+        md += fmt::format("| {} | {} | {} | {:.3g} | {:.3g} | {:.3g} | {:.3g} |\n", w.warp, w.cases,
+                          w.nonFinite, w.forwardOfInverseDouble, w.inverseOfForwardDouble,
+                          w.forwardOfInverseFloat, w.inverseOfForwardFloat);
+      md += fmt::format(
+          "\nBRDF with l or v at or below the horizon: {} cases, {} NaN/Inf, {} non-zero below the "
+          "horizon. GLSL is not swept here (tests/render hold the shaders to libmdf).\n",
+          stab->brdfCases, stab->brdfNonFinite, stab->brdfBelowHorizonNonZero);
     }
-    md += "\n## Files\n\n`report.csv`, `report.json`, `plot.png` (rel. RMSE against frame time, log axes, Pareto "
-          "front in red), `contact_sheet.png` (each row and its error heat map), `images/`, the reference EXRs.\n";
+    md +=
+        "\n## Files\n\n`report.csv`, `report.json`, `plot.png` (rel. RMSE against frame time, log "
+        "axes, Pareto "
+        "front in red), `contact_sheet.png` (each row and its error heat map), `images/`, the "
+        "reference EXRs.\n";
     writeText(res.markdown, md);
   }
   return res;

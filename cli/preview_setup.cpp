@@ -1,0 +1,48 @@
+// The preview's setup of a scene (preview_setup.h).
+#include "preview_setup.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace cli {
+
+render::PreviewSetup makePreviewSetup(const Scene& s, const SceneAssets& assets) {
+  render::PreviewSetup p;
+  p.width = p.height = s.size;
+  const int seg = s.segments;
+  if (s.shape == "plane")
+    p.mesh = render::makePlane(float(s.planeSize), std::max(1, seg / 8));
+  else if (s.shape == "torus")
+    p.mesh = render::makeTorus(float(s.radius), float(s.minorRadius), seg);
+  else
+    p.mesh = render::makeSphere(float(s.radius), seg);
+  glm::mat4 m(1.0f);
+  m = glm::rotate(m, glm::radians(float(s.rotationDeg.z)), glm::vec3(0, 0, 1));
+  m = glm::rotate(m, glm::radians(float(s.rotationDeg.y)), glm::vec3(0, 1, 0));
+  m = glm::rotate(m, glm::radians(float(s.rotationDeg.x)), glm::vec3(1, 0, 0));
+  p.model = m;
+  p.cameraPosition = glm::vec3(s.cameraPosition);
+  p.cameraTarget = glm::vec3(s.cameraTarget);
+  p.cameraUp = glm::vec3(s.cameraUp);
+  p.fovYDegrees = float(s.fovDeg);
+  p.background = glm::vec3(s.background);
+  for (const SceneLight& l : s.lights)
+    p.lights.push_back(
+        {l.point, glm::vec3(l.point ? l.position : l.direction), glm::vec3(l.color * l.intensity)});
+  p.ex = float(s.ex);
+  p.ey = float(s.ey);
+  p.f0 = glm::vec3(sceneF0(s));
+  p.brushing = float(s.brushingDeg * M_PI / 180);
+  if (assets.normalMap) p.normalMap = &*assets.normalMap;
+  p.tiling = {float(s.tilingU), float(s.tilingV)};
+  p.normalMapDirectX = s.normalMapDirectX;
+  if (assets.environment) p.environment = &*assets.environment;
+  p.environmentIntensity = float(s.environmentIntensity);
+  p.environmentSamples = s.environmentSamples;
+  p.lutVariant = *mdf::parseVariant(s.lutVariant);
+  return p;
+}
+
+}  // namespace cli

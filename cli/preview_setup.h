@@ -1,0 +1,18 @@
+// A scene (scene.h) as the GL preview's setup (render/preview_renderer.h): what
+// `mdfbake preview` draws, and what `mdfbake report` measures against the reference on
+// the same camera. One function, so that the two cannot drift apart.
+#pragma once
+
+#include "render/preview_renderer.h"
+#include "scene.h"
+
+namespace cli {
+
+// The preview's setup of `scene` at scene.size × scene.size pixels: the mesh of
+// geometry.shape (plane: geometry.segments / 8 quads a side), the model rotation
+// Rz · Ry · Rx of geometry.rotation (degrees), the camera, the lights (colour ×
+// intensity), the material, and the assets' normal map and environment. The setup points
+// into `assets` (normal map, environment), which must outlive it.
+render::PreviewSetup makePreviewSetup(const Scene& scene, const SceneAssets& assets);
+
+}  // namespace cli
