@@ -20,15 +20,15 @@ inline constexpr double kMaxTilt = 0.9;
 
 // The lobe of the brushed-metal cases the issue names (e_x = 200, e_y = 10).
 template <class T>
-constexpr mdf::Lobe<T> kBenchLobe{T(200), T(10)};
+inline const mdf::Lobe<T> kBenchLobe{T(200), T(10)};
 
 template <class T>
 struct EvalInputs {
-  std::vector<mdf::Vec3<T>> h;         // unit, upper hemisphere, base tangent frame
-  std::vector<mdf::Vec2<T>> q;         // (h.x, h.y): the disk entry point the LUT uses
-  std::vector<mdf::Tilt<T>> tilt;      // |Δ| <= kMaxTilt, uniform over that disk
-  std::vector<mdf::Vec3<T>> l, v;      // light and view, uniform over the upper
-                                       // hemisphere (for the full BRDF)
+  std::vector<mdf::Vec3<T>> h;     // unit, upper hemisphere, base tangent frame
+  std::vector<mdf::Vec2<T>> q;     // (h.x, h.y): the disk entry point the LUT uses
+  std::vector<mdf::Tilt<T>> tilt;  // |Δ| <= kMaxTilt, uniform over that disk
+  std::vector<mdf::Vec3<T>> l, v;  // light and view, uniform over the upper
+                                   // hemisphere (for the full BRDF)
 };
 
 // h (and l, v) uniform over the solid angle of the upper hemisphere; Δ uniform over the

@@ -56,9 +56,9 @@ const char* typeName() {
 }
 
 template <class T>
-using EvalFn = T (*)(Variant, mdf::Lobe<T>, const mdf::Tilt<T>&, mdf::Vec3<T>);
+using EvalFn = T (*)(Variant, const mdf::Lobe<T>&, const mdf::Tilt<T>&, mdf::Vec3<T>);
 template <class T>
-using EvalDiskFn = T (*)(Variant, mdf::Lobe<T>, const mdf::Tilt<T>&, mdf::Vec2<T>);
+using EvalDiskFn = T (*)(Variant, const mdf::Lobe<T>&, const mdf::Tilt<T>&, mdf::Vec2<T>);
 template <class T>
 using BrdfFn = mdf::Vec3<T> (*)(const mdf::Material<T>&, const mdf::Tilt<T>&, mdf::Vec3<T>,
                                 mdf::Vec3<T>);

@@ -3,15 +3,40 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "mdf/disk.h"
 
 namespace mdf {
 
 namespace {
+
+// Sizes `pixels` to n zeroed floats. A 64 MiB table is 16 384 pages of 4 KiB, and in
+// this VM every first touch of a page costs about 11 µs: the zero-fill that resize()
+// does on the calling thread took 0.19 s of a 0.94 s bake (docs/benchmarks.md, "LUT
+// bake"). On Linux the capacity is reserved first and marked for transparent huge pages
+// (a hint, no I/O, and nothing but the speed depends on it), so the same fill faults
+// 2 MiB at a time. Elsewhere, or where THP is off, it is a plain resize().
+void resizeZeroed(std::vector<float>& pixels, size_t n) {
+  pixels.clear();
+  pixels.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr uintptr_t kHuge = uintptr_t(2) << 20, kPage = 4096;
+  const uintptr_t begin = reinterpret_cast<uintptr_t>(pixels.data());
+  const uintptr_t end = begin + n * sizeof(float);
+  const uintptr_t first = (begin + kPage - 1) & ~(kPage - 1);
+  if (n * sizeof(float) >= 2 * kHuge && end > first)
+    madvise(reinterpret_cast<void*>(first), end - first, MADV_HUGEPAGE);  // a hint: errors ignored
+#endif
+  pixels.resize(n);
+}
 
 // Centre of cell k of n, mapped to [-1, 1]; `flip` for rows (row 0 at the top = +1).
 double cellCentre(int k, int n, bool flip) {
@@ -33,42 +58,51 @@ LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLay
                   const TabulateOptions& options) {
   const int M = layout.deltaRes, N = layout.hRes;
   LutImage out{layout, content, LutLayout::channels(content), {}};
-  out.pixels.resize(size_t(layout.texels()) * out.channels);
+  resizeZeroed(out.pixels, size_t(layout.texels()) * out.channels);
 
-  // The N² disk points and their unit vectors are shared by every tile.
+  // The N² disk points and their unit vectors are shared by every tile (the Vec3
+  // overload of deformedMdf is called: the disk-point one redoes diskToHemisphere, a
+  // hypot and a square root, per entry).
   std::vector<Vec2<double>> points(size_t(N) * N);
+  std::vector<Vec3<double>> dirs(size_t(N) * N);
   for (int b = 0; b < N; ++b)
-    for (int a = 0; a < N; ++a) points[size_t(b) * N + a] = lutPoint(layout, a, b);
+    for (int a = 0; a < N; ++a) {
+      points[size_t(b) * N + a] = lutPoint(layout, a, b);
+      dirs[size_t(b) * N + a] = diskToHemisphere(points[size_t(b) * N + a]);
+    }
 
   std::atomic<int64_t> tilesDone{0};
   std::atomic<bool> cancelled{false};
   const int64_t tiles = int64_t(M) * M;
   const int64_t side = layout.side();
 
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, tiles), [&](const tbb::blocked_range<int64_t>& r) {
-    for (int64_t tile = r.begin(); tile != r.end(); ++tile) {
-      if (cancelled.load(std::memory_order_relaxed)) return;
-      const int i = int(tile % M), j = int(tile / M);
-      const Tilt<double> tilt = Tilt<double>::fromDelta(lutDelta(layout, i, j));
-      for (int b = 0; b < N; ++b) {
-        float* row = out.pixels.data() + size_t(((int64_t(j) * N + b) * side + int64_t(i) * N) * out.channels);
-        for (int a = 0; a < N; ++a) {
-          const Vec2<double> q = points[size_t(b) * N + a];
-          if (content == LutContent::Mdf) {
-            row[a] = float(deformedMdf(v, lobe, tilt, q));
-          } else {
-            const RadialPreimage<double> pre = inverseRadialWarp(q, tilt);
-            row[3 * a + 0] = float(pre.p.x);
-            row[3 * a + 1] = float(pre.p.y);
-            row[3 * a + 2] = float(radialJacobianFactor(q, pre));
+  tbb::parallel_for(
+      tbb::blocked_range<int64_t>(0, tiles), [&](const tbb::blocked_range<int64_t>& r) {
+        for (int64_t tile = r.begin(); tile != r.end(); ++tile) {
+          if (cancelled.load(std::memory_order_relaxed)) return;
+          const int i = int(tile % M), j = int(tile / M);
+          const Tilt<double> tilt = Tilt<double>::fromDelta(lutDelta(layout, i, j));
+          for (int b = 0; b < N; ++b) {
+            float* row = out.pixels.data() +
+                         size_t(((int64_t(j) * N + b) * side + int64_t(i) * N) * out.channels);
+            if (content == LutContent::Mdf) {
+              const Vec3<double>* h = dirs.data() + size_t(b) * N;
+              for (int a = 0; a < N; ++a) row[a] = float(deformedMdf(v, lobe, tilt, h[a]));
+            } else {
+              const Vec2<double>* q = points.data() + size_t(b) * N;
+              for (int a = 0; a < N; ++a) {
+                const RadialPreimage<double> pre = inverseRadialWarp(q[a], tilt);
+                row[3 * a + 0] = float(pre.p.x);
+                row[3 * a + 1] = float(pre.p.y);
+                row[3 * a + 2] = float(radialJacobianFactor(q[a], pre));
+              }
+            }
           }
+          const int64_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
+          if (options.progress && !options.progress(double(done) / double(tiles)))
+            cancelled.store(true, std::memory_order_relaxed);
         }
-      }
-      const int64_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
-      if (options.progress && !options.progress(double(done) / double(tiles)))
-        cancelled.store(true, std::memory_order_relaxed);
-    }
-  });
+      });
   if (cancelled.load()) out.pixels.clear();
   return out;
 }

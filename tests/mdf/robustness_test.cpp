@@ -58,7 +58,7 @@ const std::vector<std::pair<double, double>> kStiffLobes = {
 std::vector<Vec2<double>> stiffDeltas() {
   std::vector<Vec2<double>> out{Vec2<double>(0, 0)};
   for (double r : {1e-7, 0.3, 0.8, 0.95, 0.99, 1 - 1e-4, 1 - 1e-6, 1 - 1e-7})
-    for (double a : {0.0, 0.3, kPi / 2, 2.0, kPi, 4.4, -kPi / 4})
+    for (double a : {0.0, 0.3, 0.7, kPi / 2, 2.0, 2.5, kPi, 4.4, -kPi / 4})
       out.emplace_back(r * std::cos(a), r * std::sin(a));
   return out;
 }
@@ -68,6 +68,37 @@ Tilt<T> toTilt(Vec2<double> d) {
   Vec2<T> dt = mdftest::toPrecision<T>(d);
   while (std::hypot(dt.x, dt.y) >= T(1)) dt *= T(1) - std::numeric_limits<T>::epsilon();
   return Tilt<T>::fromDelta(dt);
+}
+
+// The tilt as a normal map delivers it: ñ stored in T, Δ = (ñ.x, ñ.y) and c = ñ.z²
+// (MATH.md section 1), with ñ.z rounded from the exact sqrt((1 - r)(1 + r)). c is then
+// 1 - |Δ|² only to the rounding of the stored components, which at |Δ| → 1 is a large
+// part of c (the stability sweep of `mdfbake report` builds its tilts this way; mobius
+// returned inf for 29 of its float points before the cap on p.z in warp.h).
+template <class T>
+Tilt<T> toStoredNormalTilt(Vec2<double> d) {
+  const Vec2<T> dt = mdftest::toPrecision<T>(d);
+  const double r = std::hypot(d.x, d.y);
+  const T nz = mdftest::toPrecision<T>(Vec2<double>(std::sqrt((1 - r) * (1 + r)), 0)).x;
+  return Tilt<T>{dt, nz * nz};
+}
+
+// Both constructions of every stiff tilt, in T.
+template <class T>
+std::vector<Tilt<T>> stiffTilts() {
+  std::vector<Tilt<T>> out;
+  for (Vec2<double> d : stiffDeltas()) {
+    out.push_back(toTilt<T>(d));
+    out.push_back(toStoredNormalTilt<T>(d));
+  }
+  return out;
+}
+
+// The same tilt in double, from the very same T values: Tilt<double>{Δ, c} keeps their
+// (in)consistency, so float against double measures the arithmetic only.
+template <class T>
+Tilt<double> inDouble(const Tilt<T>& t) {
+  return Tilt<double>{mdftest::toDouble(t.delta), double(t.c)};
 }
 
 template <class T>
@@ -87,6 +118,9 @@ std::vector<Vec3<double>> stiffHalfVectors(const Tilt<double>& tilt, mdftest::Rn
       const Vec2<double> q = d + e * Vec2<double>(std::cos(b), std::sin(b));
       if (glm::dot(q, q) < 1) out.push_back(mdftest::overDisk(q));
     }
+  for (double e : {1e-7, 1e-4, 1e-2})  // beside Δ along the axes (`mdfbake report`'s sweep)
+    for (Vec2<double> q : {d + Vec2<double>(e, 0), d - Vec2<double>(0, e)})
+      if (glm::dot(q, q) < 1) out.push_back(mdftest::overDisk(q));
   const double r = glm::length(d);
   const Vec2<double> u = r > 0 ? d / r : Vec2<double>(1, 0);
   for (double b : {0.0, 1e-3, kPi / 2, 2.0, kPi}) {
@@ -110,6 +144,23 @@ std::vector<Vec3<double>> stiffHalfVectors(const Tilt<double>& tilt, mdftest::Rn
   return out;
 }
 
+// Disk points on the rim as T rounds them: (cos a, sin a) in T, and the same one ulp
+// outward in each component, so that |q| rounds to 1 or a little above it (the unit
+// vector over q then has z = 0 and |h| > 1 by an ulp). Returned in double, exactly.
+template <class T>
+std::vector<Vec2<double>> rimPoints() {
+  std::vector<Vec2<double>> out;
+  for (int k = 0; k < 24; ++k) {
+    const double a = 2 * kPi * k / 24 + 0.05;
+    const Vec2<T> q = mdftest::toPrecision<T>(Vec2<double>(std::cos(a), std::sin(a)));
+    out.push_back(mdftest::toDouble(q));
+    const T inf = std::numeric_limits<T>::infinity();
+    out.push_back(mdftest::toDouble(Vec2<T>(std::nextafter(q.x, std::copysign(inf, q.x)),
+                                            std::nextafter(q.y, std::copysign(inf, q.y)))));
+  }
+  return out;
+}
+
 template <class T>
 class Robustness : public ::testing::Test {};
 using Precisions = ::testing::Types<float, double>;
@@ -119,10 +170,11 @@ TYPED_TEST(Robustness, NoVariantReturnsNanOrInf) {
   using T = TypeParam;
   mdftest::Rng rng(31);
   size_t count = 0;
-  for (Vec2<double> d : stiffDeltas()) {
-    const Tilt<T> tilt = toTilt<T>(d);
-    const Tilt<double> td = toTilt<double>(mdftest::toDouble(tilt.delta));
-    const std::vector<Vec3<double>> hs = stiffHalfVectors(td, rng);
+  for (const Tilt<T>& tilt : stiffTilts<T>()) {
+    const Tilt<double> td = inDouble(tilt);
+    const Vec2<double> d = td.delta;
+    std::vector<Vec3<double>> hs = stiffHalfVectors(td, rng);
+    for (Vec2<double> q : rimPoints<T>()) hs.emplace_back(q.x, q.y, 0.0);
     for (auto [ex, ey] : kStiffLobes) {
       const Lobe<T> lobe{T(ex), T(ey)};
       for (Variant v : mdf::kAllVariants)
@@ -147,11 +199,9 @@ TYPED_TEST(Robustness, NoVariantReturnsNanOrInf) {
 
 TYPED_TEST(Robustness, BrdfIsFiniteAndZeroBelowTheHorizon) {
   using T = TypeParam;
-  mdftest::Rng rng(32);
-  for (Vec2<double> d : stiffDeltas()) {
-    const Tilt<T> tilt = toTilt<T>(d);
-    const Tilt<double> td = toTilt<double>(mdftest::toDouble(tilt.delta));
-    const mdftest::Basis aboutN(td.normal());
+  for (const Tilt<T>& tilt : stiffTilts<T>()) {
+    const Tilt<double> td = inDouble(tilt);
+    const mdftest::Basis aboutN(glm::normalize(td.normal()));
     // Directions about ñ: normal, oblique, grazing (1e-7 above the horizon), on it, below.
     std::vector<Vec3<double>> dirs;
     for (double theta : {0.0, 1.0, kPi / 2 - 1e-7, kPi / 2, kPi / 2 + 1e-7, 2.5})
@@ -165,7 +215,7 @@ TYPED_TEST(Robustness, BrdfIsFiniteAndZeroBelowTheHorizon) {
             for (int ch = 0; ch < 3; ++ch)
               ASSERT_TRUE(std::isfinite(double(f[ch])) && f[ch] >= T(0))
                   << mdf::variantName(v) << " ex=" << ex << " ey=" << ey;
-            const bool below = glm::dot(l, td.normal()) < -1e-6 || glm::dot(w, td.normal()) < -1e-6;
+            const bool below = glm::dot(l, aboutN.m) < -1e-6 || glm::dot(w, aboutN.m) < -1e-6;
             if (below) {
               EXPECT_EQ(f, Vec3<T>(0)) << mdf::variantName(v);
             }
@@ -178,8 +228,7 @@ TYPED_TEST(Robustness, SamplersStayFiniteAndUnit) {
   using T = TypeParam;
   const T one = T(1) - std::numeric_limits<T>::epsilon() / 2;  // the largest u below 1
   const std::vector<T> us = {T(0), T(1e-30), T(0.125), T(0.25), T(0.5), T(0.75), one};
-  for (Vec2<double> d : stiffDeltas()) {
-    const Tilt<T> tilt = toTilt<T>(d);
+  for (const Tilt<T>& tilt : stiffTilts<T>()) {
     for (auto [ex, ey] : kStiffLobes)
       for (Variant v : {Variant::Aniso, Variant::Frame, Variant::MdfJacobian, Variant::Mobius})
         for (T u1 : us)
@@ -197,6 +246,86 @@ TYPED_TEST(Robustness, SamplersStayFiniteAndUnit) {
   }
   EXPECT_FALSE(mdf::sampleMdf(Variant::Nmap, Lobe<T>{}, Tilt<T>{}, Vec2<T>(0, 0)).has_value());
   EXPECT_FALSE(mdf::sampleMdf(Variant::Mdf, Lobe<T>{}, Tilt<T>{}, Vec2<T>(0, 0)).has_value());
+}
+
+// A horizontal normal (the rim of a hemispherical pit, MATH.md section 7) is a real input.
+// Tilt::fromNormal((±1, 0, 0)) gave c = 0, and with it a NaN frame (ShadingFrame divides
+// by sqrt(ñ.y² + c)) and divisions by c in the warps. It must give a tilt that respects
+// the invariants (|Δ| < 1, c > 0, nz = sqrt(c)), no further than section 8's most extreme
+// tilt |Δ| = 1 - 1e-7 from the normal, and every variant, the BRDF and the samplers must
+// stay finite with it.
+TYPED_TEST(Robustness, HorizontalNormalsGiveAValidTilt) {
+  using T = TypeParam;
+  std::vector<Vec3<double>> normals = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
+  for (double a : {0.3, 2.0, 4.4}) {
+    normals.emplace_back(std::cos(a), std::sin(a), 0);
+    normals.emplace_back(std::cos(a), std::sin(a), 1e-30);  // horizontal after rounding
+    normals.emplace_back(std::cos(a), std::sin(a), -1e-8);  // below it by rounding
+    normals.emplace_back(std::cos(a) * std::sqrt(1 - 1e-8), std::sin(a) * std::sqrt(1 - 1e-8),
+                         1e-4);  // steeper than section 8
+  }
+  const double cMin = 1 - mdf::sqr(1 - 1e-7);
+  for (Vec3<double> nd : normals) {
+    const Vec3<T> n = toT<T>(nd);
+    const Tilt<T> tilt = Tilt<T>::fromNormal(n);
+    const double r = std::hypot(double(tilt.delta.x), double(tilt.delta.y));
+    SCOPED_TRACE(::testing::Message() << "n=(" << nd.x << "," << nd.y << "," << nd.z << ")");
+    ASSERT_GT(tilt.c, T(0));
+    ASSERT_LT(r, 1.0);
+    EXPECT_NEAR(double(tilt.c), 1 - r * r, 4 * std::numeric_limits<T>::epsilon());
+    EXPECT_NEAR(double(tilt.normal().z), std::sqrt(double(tilt.c)),
+                2 * std::numeric_limits<T>::epsilon());
+    // At most section 8's extreme tilt, in the normal's own azimuth.
+    EXPECT_GE(double(tilt.c), 0.5 * cMin);
+    EXPECT_LE(double(tilt.c), 2 * cMin + 4 * std::numeric_limits<T>::epsilon());
+    EXPECT_NEAR(std::atan2(double(tilt.delta.y), double(tilt.delta.x)), std::atan2(nd.y, nd.x),
+                1e-6);
+    const mdf::ShadingFrame<T> f = mdf::ShadingFrame<T>::fromTilt(tilt);
+    for (const Vec3<T>& e : {f.t, f.b, f.n})
+      EXPECT_NEAR(glm::length(mdftest::toDouble(e)), 1.0, 8 * std::numeric_limits<T>::epsilon());
+    EXPECT_NEAR(double(glm::dot(f.t, f.n)), 0.0, 8 * std::numeric_limits<T>::epsilon());
+    mdftest::Rng rng(34);
+    for (auto [ex, ey] : kStiffLobes) {
+      const Lobe<T> lobe{T(ex), T(ey)};
+      for (Variant v : mdf::kAllVariants) {
+        for (Vec3<double> hd : stiffHalfVectors(inDouble(tilt), rng)) {
+          const T value = mdf::deformedMdf(v, lobe, tilt, toT<T>(hd));
+          ASSERT_TRUE(std::isfinite(double(value)) && value >= T(0))
+              << mdf::variantName(v) << " ex=" << ex << " ey=" << ey << " h=(" << hd.x << ","
+              << hd.y << "," << hd.z << "): " << value;
+        }
+        const Material<T> m{v, lobe, Vec3<T>(T(0.9))};
+        const Vec3<T> f0 =
+            mdf::specularBrdf(m, tilt, toT<T>(glm::normalize(Vec3<double>(0.3, 0.1, 1))),
+                              toT<T>(glm::normalize(Vec3<double>(-0.2, 0.4, 1))));
+        ASSERT_TRUE(std::isfinite(double(f0.x)) && std::isfinite(double(f0.y)) &&
+                    std::isfinite(double(f0.z)))
+            << mdf::variantName(v);
+        if (mdf::isDensity(v)) {
+          const auto s = mdf::sampleMdf(v, lobe, tilt, Vec2<T>(T(0.3), T(0.7)));
+          ASSERT_TRUE(s && std::isfinite(double(s->pdf)) &&
+                      std::isfinite(double(glm::length(mdftest::toDouble(s->h)))))
+              << mdf::variantName(v);
+        }
+      }
+    }
+  }
+}
+
+// A Tilt made by hand with c = 0 and ñ = (±1, 0, 0) (aggregate initialisation bypasses
+// fromNormal): the frame is still orthonormal, not NaN.
+TYPED_TEST(Robustness, ShadingFrameOfAnExactlyHorizontalNormalIsOrthonormal) {
+  using T = TypeParam;
+  for (T sx : {T(1), T(-1)}) {
+    const Tilt<T> tilt{Vec2<T>(sx, T(0)), T(0)};
+    const mdf::ShadingFrame<T> f = mdf::ShadingFrame<T>::fromTilt(tilt);
+    EXPECT_EQ(f.n, Vec3<T>(sx, 0, 0));
+    EXPECT_NEAR(double(glm::length(f.t)), 1.0, 1e-6);
+    EXPECT_NEAR(double(glm::length(f.b)), 1.0, 1e-6);
+    EXPECT_NEAR(double(glm::dot(f.t, f.n)), 0.0, 1e-6);
+    EXPECT_NEAR(double(glm::dot(f.b, f.n)), 0.0, 1e-6);
+    EXPECT_NEAR(double(glm::dot(f.t, f.b)), 0.0, 1e-6);
+  }
 }
 
 // The condition number κ of the header comment, from the double evaluation.
@@ -252,11 +381,11 @@ TEST(FloatAgainstDouble, WithinTheConditionedBound) {
   for (Variant v : mdf::kAllVariants) {
     double worst = 0, worstWellConditioned = 0, worstRatio = 0;
     size_t compared = 0;
-    for (Vec2<double> d : stiffDeltas()) {
-      const Tilt<float> tf = toTilt<float>(d);
+    for (const Tilt<float>& tf : stiffTilts<float>()) {
       // The double path gets the very same (float) inputs, so what is measured is the
       // arithmetic of the float path, not the rounding of its inputs.
-      const Tilt<double> td = Tilt<double>::fromDelta(mdftest::toDouble(tf.delta));
+      const Tilt<double> td = inDouble(tf);
+      const Vec2<double> d = td.delta;
       for (auto [ex, ey] : kStiffLobes) {
         const Lobe<double> lobe{ex, ey};
         const Lobe<float> lobeF{float(ex), float(ey)};

@@ -21,19 +21,25 @@ namespace mdf {
 
 enum class Variant { Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius };
 
-inline constexpr std::array<Variant, 6> kAllVariants = {
-    Variant::Aniso, Variant::Nmap,        Variant::Frame,
-    Variant::Mdf,   Variant::MdfJacobian, Variant::Mobius};
+inline constexpr std::array<Variant, 6> kAllVariants = {Variant::Aniso,       Variant::Nmap,
+                                                        Variant::Frame,       Variant::Mdf,
+                                                        Variant::MdfJacobian, Variant::Mobius};
 
 // The names used on the command line, in scene files, EXR headers and GLSL.
 constexpr std::string_view variantName(Variant v) {
   switch (v) {
-    case Variant::Aniso: return "aniso";
-    case Variant::Nmap: return "nmap";
-    case Variant::Frame: return "frame";
-    case Variant::Mdf: return "mdf";
-    case Variant::MdfJacobian: return "mdf-jacobian";
-    case Variant::Mobius: return "mobius";
+    case Variant::Aniso:
+      return "aniso";
+    case Variant::Nmap:
+      return "nmap";
+    case Variant::Frame:
+      return "frame";
+    case Variant::Mdf:
+      return "mdf";
+    case Variant::MdfJacobian:
+      return "mdf-jacobian";
+    case Variant::Mobius:
+      return "mobius";
   }
   return "?";
 }
@@ -53,15 +59,19 @@ constexpr bool isDensity(Variant v) {
 
 // The orthonormal frame (t', b', ñ) of the `frame` variant: t' is the tangent x made
 // orthogonal to ñ (Gram–Schmidt), b' = ñ × t'. |x - (x·ñ)ñ|² = 1 - ñx² is written
-// ñy² + ñz² so that it keeps its digits when ñ leans towards x.
+// ñy² + ñz² so that it keeps its digits when ñ leans towards x. For ñ = (±1, 0, 0)
+// exactly (a Tilt built with c = 0, which Tilt::fromNormal no longer gives) x has no part
+// orthogonal to ñ; t' is then the limit of the frames of ñ → (±1, 0, 0) in the xz plane,
+// (0, 0, ∓1), so that the frame stays orthonormal instead of NaN.
 template <class T>
 struct ShadingFrame {
   Vec3<T> t, b, n;
 
   static ShadingFrame fromTilt(const Tilt<T>& tilt) {
     const Vec3<T> n = tilt.normal();
-    const T len = std::sqrt(n.y * n.y + tilt.c);
-    const Vec3<T> t = Vec3<T>(n.y * n.y + tilt.c, -n.x * n.y, -n.x * n.z) / len;
+    const T len2 = n.y * n.y + tilt.c;
+    const Vec3<T> t = len2 > T(0) ? Vec3<T>(len2, -n.x * n.y, -n.x * n.z) / std::sqrt(len2)
+                                  : Vec3<T>(T(0), T(0), n.x > T(0) ? T(-1) : T(1));
     const Vec3<T> b = glm::cross(n, t);
     return {t, b, n};
   }
@@ -71,57 +81,82 @@ struct ShadingFrame {
   Vec3<T> toBase(Vec3<T> v) const { return v.x * t + v.y * b + v.z * n; }
 };
 
+namespace detail {
+
+// N·(h·ñ)^(e_x cos²φ_h + e_y sin²φ_h) (eq. 2).
+template <class T>
+T nmapMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
+  const T hn = h.x * tilt.delta.x + h.y * tilt.delta.y + h.z * tilt.nz;
+  if (hn <= T(0)) return T(0);
+  const T u = h.x * h.x + h.y * h.y;
+  // Exponent e_x cos²φ + e_y sin²φ; at the pole φ is undefined: take the mean.
+  const T e =
+      u > T(0) ? (lobe.ex * h.x * h.x + lobe.ey * h.y * h.y) / u : T(0.5) * (lobe.ex + lobe.ey);
+  if (e == T(0)) return std::exp(lobe.logNorm);
+  // log(h·ñ) as ½ log1p(-sin²θ), sin²θ = |h × ñ|², about ñ (the stable form of MATH.md
+  // section 2 for this lobe): log(h·ñ) rounds 1 - h·ñ ≈ 1/e to eps, 6% of D in float
+  // at e = 1e6, while the cross product keeps sin²θ to relative precision (and an error
+  // in |h| only scales it). log1p in Kahan's form (aniso.h): with w = 1 - sin²θ,
+  // ½ log1p(-sin²θ) = sin²θ · L where L = -½ log(w)/(w - 1). Towards ñ's horizon
+  // (and should |h × ñ| reach 1, for an h a rounding error off the unit sphere) it is
+  // cos θ that carries the digits.
+  const Vec3<T> n = tilt.normal();
+  const Vec3<T> s = glm::cross(h, n);
+  const T sin2 = glm::dot(s, s);
+  const T w = T(1) - sin2;
+  const T logCos = hn > T(0.5) && w > T(0) ? sin2 * logZOverUFromW(w) : std::log(hn);
+  return expOrZero(lobe.logNorm + e * logCos);
+}
+
+// D(T⁻¹(h; Δ)) (eq. 5); p.z² = (1 - t)(1 + t) goes straight into L (no square root).
+template <class T>
+T radialMdf(const Lobe<T>& lobe, const RadialPreimageCore<T>& pre) {
+  const T w = (T(1) - pre.t) * (T(1) + pre.t);
+  return expOrZero(logAnisoMdfFromW(lobe, pre.p.x, pre.p.y, w));
+}
+
+// D(M⁻¹(h; Δ))·(q.z/p.z)·|dM⁻¹/dq|² (MATH.md section 6), h.z >= 0.
+template <class T>
+T mobiusMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
+  const MobiusPreimage<T> pre = inverseMobiusWarpWithJacobian(Vec2<T>(h.x, h.y), h.z, tilt);
+  const T w = pre.pz * pre.pz;
+  // L from w (one log) where p.z² keeps its digits; towards the rim log(p.z)/|p|², where
+  // w = p.z² could underflow for h at a grazing angle while D is not yet 0 (e < 1).
+  const T logD = w >= T(0.5) ? logAnisoMdfFromW(lobe, pre.p.x, pre.p.y, w)
+                             : logAnisoMdf(lobe, pre.p.x, pre.p.y, pre.pz);
+  return expOrZero(logD) * pre.factor;
+}
+
+}  // namespace detail
+
 // The MDF of variant `v` for the lobe, the tilt and a unit half vector h in the base
 // tangent frame. 0 outside the variant's support: h.z < 0 for aniso, mdf, mdf-jacobian
 // and mobius (functions on the base disk); h·ñ <= 0 for nmap and frame (lobes about ñ).
-// Never NaN for finite inputs that respect the invariants of Lobe and Tilt.
+// Never NaN or Inf for finite inputs that respect the invariants of Lobe and Tilt, h
+// unit to rounding (tests/mdf/robustness_test.cpp).
 template <class T>
-T deformedMdf(Variant v, Lobe<T> lobe, const Tilt<T>& tilt, Vec3<T> h) {
+T deformedMdf(Variant v, const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
   switch (v) {
-    case Variant::Aniso: return anisoMdf(lobe, h);
-    case Variant::Nmap: {
-      const Vec3<T> n = tilt.normal();
-      const T hn = glm::dot(h, n);
-      if (hn <= T(0)) return T(0);
-      const T u = h.x * h.x + h.y * h.y;
-      // Exponent e_x cos²φ + e_y sin²φ; at the pole φ is undefined: take the mean.
-      const T e = u > T(0) ? (lobe.ex * h.x * h.x + lobe.ey * h.y * h.y) / u
-                           : T(0.5) * (lobe.ex + lobe.ey);
-      if (e == T(0)) return std::exp(logNormalization(lobe));
-      // log(h·ñ) as ½ log1p(-sin²θ), sin²θ = |h × ñ|², about ñ (the stable form of MATH.md
-      // section 2 for this lobe): log(h·ñ) rounds 1 - h·ñ ≈ 1/e to eps, 6% of D in float
-      // at e = 1e6, while the cross product keeps sin²θ to relative precision (and an error
-      // in |h| only scales it). Towards ñ's horizon it is cos θ that carries the digits.
-      T logCos;
-      if (hn > T(0.5)) {
-        const Vec3<T> s = glm::cross(h, n);
-        logCos = T(0.5) * std::log1p(-glm::dot(s, s));
-      } else {
-        logCos = std::log(hn);
-      }
-      return std::exp(logNormalization(lobe) + e * logCos);
-    }
+    case Variant::Aniso:
+      return anisoMdf(lobe, h);
+    case Variant::Nmap:
+      return detail::nmapMdf(lobe, tilt, h);
     case Variant::Frame: {
       const Vec3<T> hl = ShadingFrame<T>::fromTilt(tilt).toLocal(h);
       return anisoMdf(lobe, hl);
     }
     case Variant::Mdf: {
       if (h.z < T(0)) return T(0);
-      const RadialPreimage<T> pre = inverseRadialWarp(Vec2<T>(h.x, h.y), tilt);
-      const T pz = std::sqrt((T(1) - pre.t) * (T(1) + pre.t));
-      return std::exp(logAnisoMdf(lobe, pre.p.x, pre.p.y, pz));
+      return detail::radialMdf(lobe, radialPreimage(Vec2<T>(h.x, h.y), tilt));
     }
     case Variant::MdfJacobian: {
       if (h.z < T(0)) return T(0);
-      const Vec2<T> q(h.x, h.y);
-      const RadialPreimage<T> pre = inverseRadialWarp(q, tilt);
-      const T pz = std::sqrt((T(1) - pre.t) * (T(1) + pre.t));
-      return std::exp(logAnisoMdf(lobe, pre.p.x, pre.p.y, pz)) * radialJacobianFactor(q, pre);
+      const RadialPreimageCore<T> pre = radialPreimage(Vec2<T>(h.x, h.y), tilt);
+      return detail::radialMdf(lobe, pre) * radialJacobianFactor(pre, tilt);
     }
     case Variant::Mobius: {
       if (h.z < T(0)) return T(0);
-      const MobiusPreimage<T> pre = inverseMobiusWarpWithJacobian(Vec2<T>(h.x, h.y), tilt);
-      return std::exp(logAnisoMdf(lobe, pre.p.x, pre.p.y, pre.pz)) * pre.factor;
+      return detail::mobiusMdf(lobe, tilt, h);
     }
   }
   return T(0);
@@ -129,7 +164,7 @@ T deformedMdf(Variant v, Lobe<T> lobe, const Tilt<T>& tilt, Vec3<T> h) {
 
 // The same at the disk point q (h = the unit vector over q): what the LUT tabulates.
 template <class T>
-T deformedMdf(Variant v, Lobe<T> lobe, const Tilt<T>& tilt, Vec2<T> q) {
+T deformedMdf(Variant v, const Lobe<T>& lobe, const Tilt<T>& tilt, Vec2<T> q) {
   return deformedMdf(v, lobe, tilt, diskToHemisphere(q));
 }
 
