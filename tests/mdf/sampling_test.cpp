@@ -67,7 +67,9 @@ struct SamplerCase {
 };
 
 // How GoogleTest (and so CTest) names a case.
-void PrintTo(const SamplerCase& c, std::ostream* os) { *os << c.name(); }
+void PrintTo(const SamplerCase& c, std::ostream* os) {
+  *os << c.name();
+}
 
 // The binning: w = 1 - exp(-k (1 - cos θ)) in kThetaBins, φ in kPhiBins, about `axis`.
 struct Binning {
@@ -200,7 +202,13 @@ INSTANTIATE_TEST_SUITE_P(
                       SamplerCase{Variant::MdfJacobian, {100, 5}, 0.9, 60, true},
                       SamplerCase{Variant::Mobius, {20, 20}, 0.5, 30, false},
                       SamplerCase{Variant::Mobius, {100, 5}, 0.9, 60, false},
-                      // mobius at e = 1000, |Δ| = 0.95 fails this test (p < 0.01): open in issue 2.
+                      // The Möbius warp narrows this lobe to an effective exponent of
+                      // ~e/c² ≈ 1e5 (c = 1 - |Δ|² ≈ 0.1). It failed (p < 0.01) while the
+                      // expected counts came from a fixed 6×6 Gauss rule on pieces of
+                      // 2/(e_max + 1) in cos θ, far too coarse for that lobe: they summed to
+                      // 0.9937 of the samples. Sampler and density were right; with the
+                      // adaptive per-bin quadrature (and the sum checked to 1e-5) p = 0.31.
+                      SamplerCase{Variant::Mobius, {1000, 50}, 0.95, 0, false, 30},
                       SamplerCase{Variant::Mobius, {100, 5}, 0.9, 60, true}),
     [](const ::testing::TestParamInfo<SamplerCase>& p) { return p.param.name(); });
 
