@@ -328,6 +328,23 @@ TYPED_TEST(Robustness, ShadingFrameOfAnExactlyHorizontalNormalIsOrthonormal) {
   }
 }
 
+// expOrZero skips exp where its result rounds to 0 (glibc's errno path): it must return
+// exactly what std::exp returns, on both sides of the threshold and across it.
+TYPED_TEST(Robustness, ExpGuardChangesNoValue) {
+  using T = TypeParam;
+  const T lo = sizeof(T) == sizeof(float) ? T(-106) : T(-748);
+  size_t nonzero = 0, zero = 0;
+  for (T x = lo; x < lo + T(6); x = std::nextafter(x, T(0)) + T(1e-3)) {
+    const T want = std::exp(x), got = mdf::expOrZero(x);
+    ASSERT_EQ(got, want) << "x=" << x;
+    (want > 0 ? nonzero : zero) += 1;
+  }
+  EXPECT_GT(nonzero, 100u);  // the range straddles the threshold
+  EXPECT_GT(zero, 100u);
+  EXPECT_EQ(mdf::expOrZero(-std::numeric_limits<T>::infinity()), T(0));
+  EXPECT_EQ(mdf::expOrZero(T(0)), T(1));
+}
+
 // The condition number κ of the header comment, from the double evaluation.
 double conditionNumber(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, Vec3<double> h,
                        double value) {

@@ -373,6 +373,33 @@ TYPED_TEST(RadialWarpTest, JacobianAtAndBesideDelta) {
   }
 }
 
+// The factor mdf-jacobian evaluates, radialJacobianFactor(RadialPreimageCore, tilt) (one
+// square root, one division, from t and ℓ), against the form through det J_T over every
+// probe point of every stiff tilt: the same number to rounding. Both are sums of terms
+// >= 0 whose rounding errors are a few ulps each; they differ only in the clamp of t at
+// the rim (the first uses the unclamped t throughout), which is itself a rounding.
+TYPED_TEST(RadialWarpTest, OneDivisionJacobianFactorMatchesTheDeterminantForm) {
+  using T = TypeParam;
+  Rng rng(7);
+  double worst = 0;
+  size_t count = 0;
+  for (auto [r, a] : stiffTiltParams()) {
+    const Tilt<T> tilt = makeTilt<T>(r, a);
+    for (Vec2<T> q : roundedProbePoints(tilt, rng)) {
+      const double viaDet = double(mdf::radialJacobianFactor(q, mdf::inverseRadialWarp(q, tilt)));
+      const double fast = double(mdf::radialJacobianFactor(mdf::radialPreimage(q, tilt), tilt));
+      ASSERT_TRUE(std::isfinite(fast) && fast > 0) << "q=(" << q.x << "," << q.y << ")";
+      const double rel = std::abs(fast / viaDet - 1);
+      worst = std::max(worst, rel);
+      ++count;
+      EXPECT_LE(rel, 16 * kEps<T>) << "|Δ|=" << r << " q=(" << q.x << "," << q.y << ")";
+    }
+  }
+  std::cout << "measured (" << Precision<T>::kName << ", " << count
+            << " points): one-division factor vs det form, worst relative difference " << worst
+            << "\n";
+}
+
 // At the rim q.z/p.z → sqrt(det): the factor tends to 1/sqrt(det) and is continuous there.
 TEST(RadialWarpJacobian, FactorIsContinuousAtTheRim) {
   for (double r : {0.3, 0.9, 1 - 1e-7}) {

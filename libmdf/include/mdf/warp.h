@@ -171,16 +171,20 @@ T radialJacobianFactor([[maybe_unused]] Vec2<T> q, const RadialPreimage<T>& pre)
 // mdf-jacobian variant evaluates. With det = (S + c)/2, S = s² = ℓ/t², the factor above is
 // J = 2 sqrt((tS + c)(1 + t)) / ((1 + t)(S + c)); multiplied through by t² (S t² = ℓ):
 //   J = 2t · sqrt(t (ℓ + c t)(1 + t)) / ((1 + t)(ℓ + c t²)),
-// sums of terms >= 0 only, as above: no cancellation at the rim or next to Δ. t is the
-// unclamped tRaw (see inverseRadialWarp). Where ℓ < kTinyEll the first form, with s² from
-// the normalised T⁻¹; at q = Δ, J = sqrt(c).
+// sums of terms >= 0 only, as above: no cancellation at the rim or next to Δ. Where
+// ℓ < kTinyEll, or t > 1 (q outside the disk by rounding), the first form, with s² from the
+// normalised T⁻¹ or the unclamped t and q.z/p.z at the clamped t; at q = Δ, J = sqrt(c).
 template <class T>
 T radialJacobianFactor(const RadialPreimageCore<T>& pre, const Tilt<T>& tilt) {
   const T c = tilt.c, t = pre.tRaw, onePlusT = T(1) + t;
   if (pre.atDelta()) return tilt.nz;
-  if (pre.ell < detail::kTinyEll<T>) {
-    const T s2 = pre.dist2;
-    return T(2) * std::sqrt((t * s2 + c) * onePlusT) / (onePlusT * (s2 + c));
+  if (pre.ell < detail::kTinyEll<T> || t > T(1)) {
+    // q a rounding error outside the disk (t > 1, by up to eps/c relative where c is
+    // small): q.z/p.z is taken at the clamped t = 1, as in the det form, and only s² from
+    // the unclamped one (R' on the circle). Rare: one more division there.
+    const T s2 = pre.ell < detail::kTinyEll<T> ? pre.dist2 : pre.ell / (t * t);
+    const T tc = pre.t, onePlusTc = T(1) + tc;
+    return T(2) * std::sqrt((tc * s2 + c) * onePlusTc) / (onePlusTc * (s2 + c));
   }
   return T(2) * t * std::sqrt(t * (pre.ell + c * t) * onePlusT) /
          (onePlusT * (pre.ell + c * t * t));
