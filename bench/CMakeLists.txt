@@ -11,18 +11,12 @@ target_link_libraries(bench_lut PRIVATE mdf::mdf benchmark::benchmark TBB::tbb m
 add_executable(proto_math EXCLUDE_FROM_ALL proto_math.cpp)
 target_link_libraries(proto_math PRIVATE benchmark::benchmark mdf_warnings)
 
-# PROTOTYPE (not built by default): rewritten copies of the variants
-# (proto_variants.h) timed against libmdf in the same run, and their accuracy against
-# libmdf in long double (proto_mdf --accuracy). See docs/benchmarks.md.
-add_executable(proto_mdf EXCLUDE_FROM_ALL proto_mdf.cpp)
-target_link_libraries(proto_mdf PRIVATE mdf::mdf benchmark::benchmark mdf_warnings)
-
-# PROTOTYPE (not built by default): tabulate() with the proposed changes, timed against
-# libmdf's in the same run; proto_lut --check compares the tables.
+# PROTOTYPE (not built by default): lookupLut with the proposed change L1, timed against
+# libmdf's in the same run; proto_lut --check compares the two. See docs/benchmarks.md.
 add_executable(proto_lut EXCLUDE_FROM_ALL proto_lut.cpp)
 target_link_libraries(proto_lut PRIVATE mdf::mdf benchmark::benchmark TBB::tbb mdf_warnings)
 
-# DIAGNOSTIC (not built by default): a fixed sweep of evaluations for callgrind's
+# DIAGNOSTIC (not built by default): a fixed sweep of libmdf evaluations for callgrind's
 # instruction counts, which a loaded machine does not disturb.
 add_executable(proto_count EXCLUDE_FROM_ALL proto_count.cpp)
 target_link_libraries(proto_count PRIVATE mdf::mdf benchmark::benchmark mdf_warnings)

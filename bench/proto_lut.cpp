@@ -1,131 +1,31 @@
-// PROTOTYPE: a copy of libmdf's tabulate() (libmdf/src/lut.cpp) with the changes
-// proposed in docs/benchmarks.md, timed against the real one in the same run, and its
-// table compared with the real one's.
+// PROTOTYPE: lookupLut (libmdf/src/lut.cpp) with the change L1 proposed in
+// docs/benchmarks.md, timed against the real one in the same run, and its results compared
+// with the real one's. (The tabulate() prototypes P1-P3 that this file held are in
+// libmdf's tabulate() now.)
 //
-//   protobake/<step>/<variant>/threads:<n>   64⁴ entries (M = N = 64), wall-clock
-//     libmdf  mdf::tabulate as it is
-//     P1      the N² unit vectors h (not only the disk points) computed once per bake,
-//             and the Vec3 overload of deformedMdf called (no diskToHemisphere, i.e. no
-//             hypot + sqrt, per entry)
-//     P2      P1 + the variants of proto_variants.h (R1-R3, R5-R7, R9), lobe terms once
-//     P3      P2 + the pixel buffer neither zero-filled nor touched by the calling
-//             thread: 2 MiB aligned, madvise(MADV_HUGEPAGE), first touched by the
-//             workers that write it
 //   protolookup/<impl>/<M>x<N>   lookupLut at random (q, Δ), ns per lookup
 //     libmdf  mdf::lookupLut as it is
 //     L1      inverseConcentric with sqrt(x² + y²) in place of std::hypot (the points
 //             are in the unit disk: no overflow to guard against), and the texel
 //             coordinates and weights inside a tile computed once instead of once per
 //             each of the four tiles
-//   proto_lut --check   max |proto - libmdf| / libmdf over the table (P2 = P3 values),
-//                       and the largest difference of L1 against lookupLut
+//   proto_lut --check   the largest difference of L1 against lookupLut
 #include <benchmark/benchmark.h>
-
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-
 #include "bench_inputs.h"
 #include "mdf/lut.h"
-#include "proto_variants.h"
 
 namespace {
 
 using mdf::LutContent;
 using mdf::Variant;
-
-constexpr mdf::LutLayout kLayout{64, 64};
-
-enum class Step { P1, P2, P3 };
-
-// A float buffer that is not value-initialised; with `huge`, 2 MiB aligned and marked
-// for transparent huge pages (Linux; THP is in "madvise" mode on this machine).
-struct Buffer {
-  float* data = nullptr;
-  size_t size = 0;
-  Buffer(size_t n, bool huge) : size(n) {
-    const size_t bytes = n * sizeof(float);
-    if (huge) {
-      const size_t align = size_t(2) << 20;
-      data = static_cast<float*>(std::aligned_alloc(align, (bytes + align - 1) / align * align));
-      madvise(data, bytes, MADV_HUGEPAGE);
-    } else {
-      data = static_cast<float*>(std::malloc(bytes));
-    }
-  }
-  ~Buffer() { std::free(data); }
-  Buffer(const Buffer&) = delete;
-  Buffer& operator=(const Buffer&) = delete;
-};
-
-// The body of tabulate() for content Mdf, with the steps above. Writes into `out`
-// (side² floats).
-void protoTabulate(Step step, Variant v, mdf::Lobe<double> lobe, float* out) {
-  const int M = kLayout.deltaRes, N = kLayout.hRes;
-  const int64_t side = kLayout.side();
-  std::vector<mdf::Vec3<double>> h(size_t(N) * N);
-  for (int b = 0; b < N; ++b)
-    for (int a = 0; a < N; ++a)
-      h[size_t(b) * N + a] = mdf::diskToHemisphere(mdf::lutPoint(kLayout, a, b));
-  const proto::LobeTerms<double> terms = proto::LobeTerms<double>::from(lobe);
-  tbb::parallel_for(tbb::blocked_range<int64_t>(0, int64_t(M) * M), [&](const auto& r) {
-    for (int64_t tile = r.begin(); tile != r.end(); ++tile) {
-      const int i = int(tile % M), j = int(tile / M);
-      const mdf::Tilt<double> tilt = mdf::Tilt<double>::fromDelta(mdf::lutDelta(kLayout, i, j));
-      const proto::Tilt<double> ptilt = proto::Tilt<double>::from(tilt);
-      for (int b = 0; b < N; ++b) {
-        float* row = out + ((int64_t(j) * N + b) * side + int64_t(i) * N);
-        const mdf::Vec3<double>* hr = h.data() + size_t(b) * N;
-        if (step == Step::P1) {
-          for (int a = 0; a < N; ++a) row[a] = float(mdf::deformedMdf(v, lobe, tilt, hr[a]));
-        } else {
-          for (int a = 0; a < N; ++a) row[a] = float(proto::deformed(v, terms, ptilt, hr[a]));
-        }
-      }
-    }
-  });
-}
-
-void bakeLibmdf(benchmark::State& state, Variant v, int threads) {
-  tbb::task_arena arena(threads);
-  for (auto _ : state) {
-    mdf::LutImage lut;
-    arena.execute([&] {
-      lut = mdf::tabulate(LutContent::Mdf, v, mdfbench::kBenchLobe<double>, kLayout);
-    });
-    benchmark::DoNotOptimize(lut.pixels.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetItemsProcessed(state.iterations() * kLayout.texels());
-}
-
-void bakeProto(benchmark::State& state, Step step, Variant v, int threads) {
-  tbb::task_arena arena(threads);
-  for (auto _ : state) {
-    if (step == Step::P3) {
-      Buffer buf(size_t(kLayout.texels()), true);
-      arena.execute([&] { protoTabulate(step, v, mdfbench::kBenchLobe<double>, buf.data); });
-      benchmark::DoNotOptimize(buf.data);
-    } else {
-      std::vector<float> pixels(size_t(kLayout.texels()));  // zero-filled, as tabulate
-      arena.execute([&] { protoTabulate(step, v, mdfbench::kBenchLobe<double>, pixels.data()); });
-      benchmark::DoNotOptimize(pixels.data());
-    }
-    benchmark::ClobberMemory();
-  }
-  state.SetItemsProcessed(state.iterations() * kLayout.texels());
-}
 
 // ---- lookup ----------------------------------------------------------------------
 
@@ -199,8 +99,8 @@ void lookup(benchmark::State& state, bool proto, mdf::LutLayout layout) {
   const std::vector<LookupPoint> pts = lookupPoints();
   size_t k = 0;
   for (auto _ : state) {
-    const float d = proto ? lookupL1(lut, pts[k].q, pts[k].delta)
-                          : mdf::lookupLut(lut, pts[k].q, pts[k].delta);
+    const float d =
+        proto ? lookupL1(lut, pts[k].q, pts[k].delta) : mdf::lookupLut(lut, pts[k].q, pts[k].delta);
     benchmark::DoNotOptimize(d);
     k = (k + 1) & (mdfbench::kInputCount - 1);
   }
@@ -217,25 +117,6 @@ int check() {
     std::printf("lookup L1 %dx%d: max rel difference to lookupLut %.3g\n", layout.deltaRes,
                 layout.hRes, maxRel);
   }
-  for (Variant v : {Variant::Nmap, Variant::Mdf, Variant::MdfJacobian, Variant::Mobius}) {
-    const mdf::LutImage ref =
-        mdf::tabulate(LutContent::Mdf, v, mdfbench::kBenchLobe<double>, kLayout);
-    for (Step step : {Step::P1, Step::P2}) {
-      std::vector<float> mine(size_t(kLayout.texels()));
-      protoTabulate(step, v, mdfbench::kBenchLobe<double>, mine.data());
-      double maxRel = 0;
-      size_t differ = 0;
-      for (size_t k = 0; k < mine.size(); ++k) {
-        const double a = ref.pixels[k], b = mine[k];
-        if (a != b) ++differ;
-        if (a > 1e-30) maxRel = std::max(maxRel, std::abs(a - b) / a);
-        else if (b > 1e-30) maxRel = std::max(maxRel, 1.0);
-      }
-      std::printf("%-13s %s: %zu of %zu entries differ from libmdf's table, max rel %.3g\n",
-                  std::string(mdf::variantName(v)).c_str(), step == Step::P1 ? "P1" : "P2",
-                  differ, mine.size(), maxRel);
-    }
-  }
   return 0;
 }
 
@@ -244,28 +125,6 @@ int check() {
 int main(int argc, char** argv) {
   for (int k = 1; k < argc; ++k)
     if (std::strcmp(argv[k], "--check") == 0) return check();
-  for (Variant v : {Variant::Nmap, Variant::Mdf, Variant::MdfJacobian, Variant::Mobius}) {
-    for (int threads : {1, 2}) {
-      // Built with += only: GCC 12 warns falsely (-Wrestrict) on "literal" + string&&.
-      std::string tail = "/";
-      tail += mdf::variantName(v);
-      tail += "/threads:";
-      tail += std::to_string(threads);
-      auto reg = [&](const char* step, auto fn, auto... args) {
-        std::string name = "protobake/";
-        name += step;
-        name += tail;
-        benchmark::RegisterBenchmark(name.c_str(), fn, args...)
-            ->Unit(benchmark::kMillisecond)
-            ->UseRealTime()
-            ->MeasureProcessCPUTime();
-      };
-      reg("libmdf", bakeLibmdf, v, threads);
-      reg("P1", bakeProto, Step::P1, v, threads);
-      reg("P2", bakeProto, Step::P2, v, threads);
-      reg("P3", bakeProto, Step::P3, v, threads);
-    }
-  }
   for (mdf::LutLayout layout : {mdf::LutLayout{64, 64}, mdf::LutLayout{16, 32}}) {
     for (bool proto : {false, true}) {
       std::string name = "protolookup/";
