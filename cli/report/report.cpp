@@ -429,9 +429,11 @@ ReportResult runReport(const ReportRequest& rq) {
         const VariantStability& v = stab->variants[k];
         j += fmt::format(
             "{}{{\"variant\":{},\"cases\":{},\"nonFiniteFloat\":{},\"nonFiniteDouble\":{},"
-            "\"worstFloatVsDouble\":{},\"worstCase\":{},\"floatUnderflow\":{}}}",
+            "\"worstFloatVsDouble\":{},\"worstCase\":{},\"worstFloatVsDoubleRim\":{},"
+            "\"worstCaseRim\":{},\"worstUlps\":{},\"belowFloor\":{},\"floatUnderflow\":{}}}",
             k ? "," : "", jsonString(v.variant), v.cases, v.nonFiniteFloat, v.nonFiniteDouble,
-            num(v.worstRelative), jsonString(v.worstCase), v.floatUnderflow);
+            num(v.worstRelative), jsonString(v.worstCase), num(v.worstRelativeRim),
+            jsonString(v.worstCaseRim), num(v.worstUlps), v.belowFloor, v.floatUnderflow);
       }
       j += "],\"warps\":[";
       for (size_t k = 0; k < stab->warps.size(); ++k) {
@@ -549,14 +551,15 @@ ReportResult runReport(const ReportRequest& rq) {
     if (stab) {
       md += fmt::format(
           "\n## Stability (MATH.md section 8), CPU float and double\n\n{}\n\n"
-          "| variant | cases | NaN/Inf float | NaN/Inf double | worst float vs double (rel.) | at "
-          "| "
-          "float underflows |\n|---|---|---|---|---|---|---|\n",
+          "| variant | cases | NaN/Inf float | NaN/Inf double | worst float vs double (floored) "
+          "| at | on the rim | at | worst ulps | under the floor | float underflows |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|\n",
           stab->description);
       for (const VariantStability& v : stab->variants)
-        md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {} |\n", v.variant, v.cases,
-                          v.nonFiniteFloat, v.nonFiniteDouble, v.worstRelative, v.worstCase,
-                          v.floatUnderflow);
+        md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {:.3g} | {} | {:.3g} | {} | {} |\n",
+                          v.variant, v.cases, v.nonFiniteFloat, v.nonFiniteDouble, v.worstRelative,
+                          v.worstCase, v.worstRelativeRim, v.worstCaseRim, v.worstUlps,
+                          v.belowFloor, v.floatUnderflow);
       md +=
           "\n| warp | cases | NaN/Inf | T(T⁻¹(q)) double | T⁻¹(T(p)) double | T(T⁻¹(q)) float | "
           "T⁻¹(T(p)) float "

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 
@@ -14,6 +16,7 @@ namespace cli {
 namespace {
 
 struct Case {
+  size_t group;  // cases of one (lobe, Δ) share a group: the peak is taken over it
   float ex, ey;
   float dx, dy, nz;  // Δ and ñ.z (c = ñ.z²), float
   float qx, qy;
@@ -54,8 +57,8 @@ T evaluate(mdf::Variant v, const Case& c) {
 }
 
 std::string describe(const Case& c) {
-  return fmt::format("e=({:g},{:g}) |Δ|={:.9g} q=({:.9g},{:.9g})", c.ex, c.ey, std::hypot(double(c.dx), double(c.dy)),
-                     c.qx, c.qy);
+  return fmt::format("e=({:g},{:g}) |Δ|={:.9g} q=({:.9g},{:.9g})", c.ex, c.ey,
+                     std::hypot(double(c.dx), double(c.dy)), c.qx, c.qy);
 }
 
 template <class T>
@@ -82,10 +85,23 @@ void roundTrips(const Case& c, bool mobius, double& fi, double& iof, uint64_t& n
 
 }  // namespace
 
+double flooredRelativeError(double f, double d, double peak) {
+  return std::abs(f - d) / std::max(std::abs(d), kStabilityFloor * peak);
+}
+
+double ulpsOfFloat(double f, double d) {
+  const double a = std::abs(d);
+  // The spacing of floats around d: 2^(exponent - 23), at least the subnormal spacing.
+  const double spacing =
+      a >= double(FLT_MIN) ? std::ldexp(1.0, std::ilogb(a) - 23) : double(FLT_TRUE_MIN);
+  return std::abs(f - d) / spacing;
+}
+
 StabilityReport runStabilitySweep() {
   const auto t0 = std::chrono::steady_clock::now();
   StabilityReport out;
   std::vector<Case> cases;
+  size_t groups = 0;
   for (double ex : kExponents)
     for (double ey : kExponents)
       for (double r : kRadii)
@@ -95,28 +111,47 @@ StabilityReport runStabilitySweep() {
           // ñ.z from the exact radius in double (the normal map stores ñ, not c).
           const float nz = float(std::sqrt((1 - r) * (1 + r)));
           if (!(nz > 0)) continue;
-          for (auto [qx, qy] : diskPoints(dx, dy)) cases.push_back({float(ex), float(ey), dx, dy, nz, qx, qy});
+          for (auto [qx, qy] : diskPoints(dx, dy))
+            cases.push_back({groups, float(ex), float(ey), dx, dy, nz, qx, qy});
+          ++groups;
         }
   for (mdf::Variant v : mdf::kAllVariants) {
     VariantStability s;
     s.variant = std::string(mdf::variantName(v));
-    for (const Case& c : cases) {
+    std::vector<double> values(cases.size());
+    std::vector<double> peak(groups, 0.0);
+    for (size_t k = 0; k < cases.size(); ++k) {
+      values[k] = evaluate<double>(v, cases[k]);
+      if (std::isfinite(values[k]))
+        peak[cases[k].group] = std::max(peak[cases[k].group], values[k]);
+    }
+    for (size_t k = 0; k < cases.size(); ++k) {
+      const Case& c = cases[k];
       ++s.cases;
-      const double d = evaluate<double>(v, c);
+      const double d = values[k];
       const float f = evaluate<float>(v, c);
       if (!std::isfinite(d)) ++s.nonFiniteDouble;
       if (!std::isfinite(f)) ++s.nonFiniteFloat;
-      if (!std::isfinite(d) || !std::isfinite(f)) continue;
-      if (d > 1e-30 && d < 1e30) {
-        if (f == 0) {
-          ++s.floatUnderflow;
-          continue;
+      if (!std::isfinite(d) || !std::isfinite(f) || !(peak[c.group] > 0)) continue;
+      const double floor = kStabilityFloor * peak[c.group];
+      if (std::abs(d) < floor) ++s.belowFloor;
+      const double rel = flooredRelativeError(f, d, peak[c.group]);
+      // The rim: h.z of q (in double, from the float q) under kRimZ.
+      const double qz2 = 1 - (double(c.qx) * c.qx + double(c.qy) * c.qy);
+      if (qz2 < kRimZ * kRimZ) {
+        if (rel > s.worstRelativeRim) {
+          s.worstRelativeRim = rel;
+          s.worstCaseRim = describe(c) + fmt::format(" D={:.3g} peak={:.3g}", d, peak[c.group]);
         }
-        const double rel = std::abs(double(f) - d) / d;
-        if (rel > s.worstRelative) {
-          s.worstRelative = rel;
-          s.worstCase = describe(c);
-        }
+        continue;
+      }
+      if (std::abs(d) >= floor) {
+        if (f == 0) ++s.floatUnderflow;
+        s.worstUlps = std::max(s.worstUlps, ulpsOfFloat(f, d));
+      }
+      if (rel > s.worstRelative) {
+        s.worstRelative = rel;
+        s.worstCase = describe(c) + fmt::format(" D={:.3g} peak={:.3g}", d, peak[c.group]);
       }
     }
     out.variants.push_back(s);
@@ -129,7 +164,8 @@ StabilityReport runStabilitySweep() {
       if (c.ex != 0 || c.ey != 0) continue;  // the warps do not depend on the lobe
       ++w.cases;
       double fi = 0, iof = 0;
-      roundTrips<double>(c, mobius, w.forwardOfInverseDouble, w.inverseOfForwardDouble, w.nonFinite);
+      roundTrips<double>(c, mobius, w.forwardOfInverseDouble, w.inverseOfForwardDouble,
+                         w.nonFinite);
       roundTrips<float>(c, mobius, fi, iof, w.nonFinite);
       w.forwardOfInverseFloat = std::max(w.forwardOfInverseFloat, fi);
       w.inverseOfForwardFloat = std::max(w.inverseOfForwardFloat, iof);
@@ -152,7 +188,8 @@ StabilityReport runStabilitySweep() {
           const mdf::Vec3<double> vv = glm::normalize(mdf::Vec3<double>(-0.5, 0.1, vz));
           const mdf::Vec3<double> f = mdf::specularBrdf(m, tilt, l, vv);
           ++out.brdfCases;
-          if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z)) ++out.brdfNonFinite;
+          if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z))
+            ++out.brdfNonFinite;
           const mdf::Vec3<double> n = tilt.normal();
           const bool below = glm::dot(n, l) <= 0 || glm::dot(n, vv) <= 0;
           if (below && (f.x != 0 || f.y != 0 || f.z != 0)) ++out.brdfBelowHorizonNonZero;
@@ -161,11 +198,22 @@ StabilityReport runStabilitySweep() {
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.description = fmt::format(
-      "{} cases per variant: exponents e_x, e_y in {{0, 1, 10, 100, 1e3, 1e4, 1e6}} (all pairs: ratios up to 1e6), "
-      "|Δ| in {{0, 1e-7, 0.3, 0.7, 0.99, 1-1e-4, 1-1e-7}} at 4 angles, q at Δ, 1e-7/1e-4/1e-2 beside it, on the rim "
-      "and 1e-7/1e-4/1e-3 inside it at 8 angles, and a 7×7 grid of the disk. Inputs rounded to float first, the same "
-      "values given to both precisions.",
-      cases.size());
+      "{} cases per variant: exponents e_x, e_y in {{0, 1, 10, 100, 1e3, 1e4, 1e6}} (all pairs: "
+      "ratios up to 1e6), "
+      "|Δ| in {{0, 1e-7, 0.3, 0.7, 0.99, 1-1e-4, 1-1e-7}} at 4 angles, q at Δ, 1e-7/1e-4/1e-2 "
+      "beside it, on the rim "
+      "and 1e-7/1e-4/1e-3 inside it at 8 angles, and a 7×7 grid of the disk. Inputs rounded to "
+      "float first, the same "
+      "values given to both precisions. Float against double: |f − d| / max(d, {:g} · peak), peak "
+      "the largest "
+      "double value of the variant for the same lobe and Δ (over these disk points, which include "
+      "q = Δ and q = 0); "
+      "the rim (h.z of q under {:g}), where float is ill conditioned whatever its form (rounding "
+      "|q|² moves h.z "
+      "by up to 3.5e-4), in its own column; ulps: |f − d| in units of float's spacing at d, off "
+      "the rim, d above "
+      "the floor.",
+      cases.size(), kStabilityFloor, kRimZ);
   return out;
 }
 

@@ -4,6 +4,14 @@
 // Inputs are made float first and the same values are given to both precisions, so
 // that "float against double" measures the arithmetic, not the rounding of the inputs
 // (at e = 1e6 that rounding alone moves D by 1e-3).
+//
+// Float against double is measured relative to the value with a floor tied to the lobe's
+// peak: |f - d| / max(d, kStabilityFloor · peak), peak = the largest double value of the
+// variant over the disk points of the same lobe and Δ (they include q = Δ and q = 0,
+// where every variant peaks). A plain |f - d| / d is dominated by values near 1e-30 in
+// the tails of sharp lobes, where float's exp() has no digits left and where no pixel
+// can see the difference next to the peak; below the floor the error is absolute, in
+// units of the floor.
 #pragma once
 
 #include <cstdint>
@@ -16,12 +24,37 @@ struct VariantStability {
   std::string variant;
   uint64_t cases = 0;
   uint64_t nonFiniteFloat = 0, nonFiniteDouble = 0;  // NaN or Inf results (must be 0)
-  // Worst |f - d| / d over the cases where double's value d is a normal float
-  // (1e-30 < d < 1e30; below, float underflows by design) and the case that gave it.
+  // Worst flooredRelativeError over the cases where both are finite and q is off the rim
+  // (h.z of q at least kRimZ), and the case that gave it (float's zero for a d above the
+  // floor counts, as an error of 1).
   double worstRelative = 0;
   std::string worstCase;
-  uint64_t floatUnderflow = 0;  // d > 1e-30 but float returned 0
+  // The same over the rim cases (h.z of q under kRimZ). There the float evaluation is ill
+  // conditioned whatever its form: rounding |q|² (6e-8) moves h.z = sqrt(1 - |q|²) by up
+  // to 3.5e-4 near h.z = 0, and D ∝ h.z^e by a factor of (1 + 3.5e-4/h.z)^e.
+  double worstRelativeRim = 0;
+  std::string worstCaseRim;
+  // Worst |f - d| in units of float's spacing at d (ulpsOfFloat), off the rim, d >= the
+  // floor.
+  double worstUlps = 0;
+  uint64_t belowFloor = 0;      // cases whose d is under the floor (absolute error there)
+  uint64_t floatUnderflow = 0;  // d >= the floor but float returned 0
 };
+
+// The floor of the float-against-double measure, as a fraction of the lobe's peak: a
+// value a millionth of the peak is below one 8-bit step of any exposure that shows the
+// peak unclipped (1/255 ≈ 4e-3, even after a 100× highlight compression).
+inline constexpr double kStabilityFloor = 1e-6;
+
+// The rim of the disk for the sweep: h.z < kRimZ (h within 0.57° of the horizon).
+inline constexpr double kRimZ = 1e-2;
+
+// |f - d| / max(|d|, kStabilityFloor · peak); peak > 0.
+double flooredRelativeError(double f, double d, double peak);
+
+// |f - d| in units of the spacing of floats at d (2^(e - 23) for d in [2^e, 2^(e+1)),
+// the subnormal spacing below FLT_MIN): 0.5 is a correctly rounded float of d.
+double ulpsOfFloat(double f, double d);
 
 struct WarpStability {
   std::string warp;  // "radial T" or "mobius M"
