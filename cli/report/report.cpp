@@ -202,10 +202,14 @@ ReportResult runReport(const ReportRequest& rq) {
 
   // --- the reference, cached by its key -----------------------------------------------
   std::unique_ptr<render::RayScene> rays;  // built once, when a render is needed
-  auto obtainReference = [&](int spp, uint64_t seed) {
+  // shadingOnly: the analytic normals of the pits on the flat plane, no shadow rays (see
+  // report.h): what a perfect normal map would give.
+  std::unique_ptr<render::RayScene> flatRays;
+  auto obtainReference = [&](int spp, uint64_t seed, bool shadingOnly = false) {
     ReferenceFiles f;
-    const std::string key = referenceCacheKey(scene, rq.size, spp, seed, rq.cellsPerTile);
-    const std::string stem = "reference-" + hashHex(key);
+    const std::string key = referenceCacheKey(scene, rq.size, spp, seed, rq.cellsPerTile) +
+                            (shadingOnly ? "shading-only;" : "");
+    const std::string stem = (shadingOnly ? "reference-shading-" : "reference-") + hashHex(key);
     f.path = rq.outputDir / (stem + ".exr");
     f.variancePath = rq.outputDir / (stem + ".variance.exr");
     if (std::filesystem::exists(f.path) && std::filesystem::exists(f.variancePath)) {
@@ -234,19 +238,31 @@ ReportResult runReport(const ReportRequest& rq) {
     st.progress = [&](double x) { return progress.update(x); };
     ReferenceRun run;
     run.cells = traced.scene.surface.cells();
-    if (!rays) {
+    render::ReferenceScene flat;
+    if (shadingOnly) {
+      flat = traced.scene;
+      flat.surface.field.height = nullptr;  // the plane z = 0; the normals stay
+      flat.surface.cellsPerTile = 1;
+      st.shadows = false;
+      run.cells = 1;
+    }
+    std::unique_ptr<render::RayScene>& built = shadingOnly ? flatRays : rays;
+    if (!built) {
       const auto t0 = std::chrono::steady_clock::now();
-      rays = render::buildPlaneScene(traced.scene.surface);
+      built = render::buildPlaneScene(shadingOnly ? flat.surface : traced.scene.surface);
       run.buildSeconds = seconds(t0);
     }
-    run.embreeBytes = rays->memoryBytes();
-    run.image = render::renderReference(traced.scene, *rays, st);
+    run.embreeBytes = built->memoryBytes();
+    run.image = render::renderReference(shadingOnly ? flat : traced.scene, *built, st);
     progress.finish();
     if (run.image.cancelled || interrupted()) throw std::runtime_error("interrupted");
     if (run.image.stats.nonFiniteSamples > 0 && !rq.quiet)
       std::fprintf(stderr, "%s: warning: %llu reference samples were not finite (a bug)\n",
                    note.c_str(), static_cast<unsigned long long>(run.image.stats.nonFiniteSamples));
-    const auto attrs = referenceAttributes(scene, traced, run, spp, seed, true, key);
+    auto attrs = referenceAttributes(scene, traced, run, spp, seed, !shadingOnly, key);
+    if (shadingOnly)
+      attrs["mdfbake:content"] =
+          "shading only: the pits' analytic normals on the flat plane, no shadow rays";
     run.image.radiance.attributes = attrs;
     run.image.variance.attributes = attrs;
     run.image.variance.attributes["mdfbake:content"] = "variance of the pixel mean";
@@ -274,6 +290,14 @@ ReportResult runReport(const ReportRequest& rq) {
     res.referenceNoise = sr > 0 ? std::sqrt(sv / sr) : 0;
   }
   const float exposure = float(scene.exposure);
+  // The shading-only reference, with the main one's spp and seed (so that its noise is
+  // alike), and how far the real geometry moves the image from it.
+  std::optional<ReferenceFiles> shadingRef;
+  if (traced.pits) {
+    shadingRef = obtainReference(rq.spp, rq.seed, true);
+    res.referenceShadingOnly = shadingRef->path;
+    res.geometryRelRmse = compareToReference(shadingRef->radiance, ref.radiance, exposure).relRmse;
+  }
 
   // --- the preview's techniques ---------------------------------------------------------
   std::unique_ptr<render::GlContext> context;
@@ -324,6 +348,9 @@ ReportResult runReport(const ReportRequest& rq) {
         row.maxError = e.maxError;
         row.highlightRelRmse = e.highlightRelRmse;
         row.psnrDb = e.psnrDb;
+        row.shadingRelRmse = shadingRef
+                                 ? compareToReference(img, shadingRef->radiance, exposure).relRmse
+                                 : e.relRmse;
         res.rows.push_back(row);
         images.push_back(std::move(img));
       }
@@ -386,11 +413,11 @@ ReportResult runReport(const ReportRequest& rq) {
   {
     std::string csv =
         "id,technique,lut,samples,frame_ms,bake_ms,rel_rmse,max_error,highlight_rel_rmse,psnr_db,"
-        "image\n";
+        "shading_rel_rmse,image\n";
     for (const ReportRow& r : res.rows)
-      csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{}\n", r.id,
+      csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{}\n", r.id,
                          r.technique, r.lut, r.samples, 1e3 * r.frameSeconds, 1e3 * r.bakeSeconds,
-                         r.relRmse, r.maxError, r.highlightRelRmse, r.psnrDb,
+                         r.relRmse, r.maxError, r.highlightRelRmse, r.psnrDb, r.shadingRelRmse,
                          std::filesystem::relative(r.image, rq.outputDir).string());
     writeText(res.csv, csv);
   }
@@ -399,21 +426,24 @@ ReportResult runReport(const ReportRequest& rq) {
     std::string j = fmt::format(
         "{{\"command\":\"report\",\"scene\":{},\"size\":{},\"spp\":{},\"seed\":{},\"gl\":{},"
         "\"reference\":{{\"file\":{},"
-        "\"variance\":{},\"cached\":{},\"seconds\":{},\"noiseRelRmse\":{},\"cells\":{}}},\"rows\":"
-        "[",
+        "\"variance\":{},\"cached\":{},\"seconds\":{},\"noiseRelRmse\":{},\"cells\":{},"
+        "\"shadingOnlyFile\":{},\"geometryRelRmse\":{}}},\"rows\":[",
         jsonString(scene.name), rq.size, rq.spp, rq.seed, jsonString(res.gl),
         jsonString(ref.path.filename().string()), jsonString(ref.variancePath.filename().string()),
         ref.cached ? "true" : "false", num(ref.seconds), num(res.referenceNoise),
-        traced.scene.surface.cells());
+        traced.scene.surface.cells(),
+        shadingRef ? jsonString(shadingRef->path.filename().string()) : "null",
+        shadingRef ? num(res.geometryRelRmse) : "null");
     for (size_t k = 0; k < res.rows.size(); ++k) {
       const ReportRow& r = res.rows[k];
       j += fmt::format(
           "{}{{\"id\":{},\"technique\":{},\"lut\":{},\"samples\":{},\"frameMs\":{},\"bakeMs\":{},"
           "\"relRmse\":{},"
-          "\"maxError\":{},\"highlightRelRmse\":{},\"psnrDb\":{},\"costVsGouraud\":{}}}",
+          "\"maxError\":{},\"highlightRelRmse\":{},\"psnrDb\":{},\"shadingRelRmse\":{},"
+          "\"costVsGouraud\":{}}}",
           k ? "," : "", jsonString(r.id), jsonString(r.technique), jsonString(r.lut), r.samples,
           num(1e3 * r.frameSeconds), num(1e3 * r.bakeSeconds), num(r.relRmse), num(r.maxError),
-          num(r.highlightRelRmse), num(r.psnrDb),
+          num(r.highlightRelRmse), num(r.psnrDb), num(r.shadingRelRmse),
           num(gouraud > 0 ? r.frameSeconds / gouraud : NAN));
     }
     j += "],\"convergence\":[";
@@ -515,14 +545,14 @@ ReportResult runReport(const ReportRequest& rq) {
     md +=
         "## Error against the reference\n\n"
         "| row | technique | LUT | spp | frame ms | bake ms | rel. RMSE | max error | highlight "
-        "rel. RMSE | PSNR dB |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+        "rel. RMSE | PSNR dB | rel. RMSE, shading only |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const ReportRow& r : res.rows)
-      md += fmt::format("| {} | {} | {} | {} | {:.3f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} |\n",
-                        r.id, r.technique, r.lut.empty() ? "" : r.lut, r.samples,
-                        1e3 * r.frameSeconds,
-                        r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "",
-                        r.relRmse, r.maxError, r.highlightRelRmse, r.psnrDb);
+      md += fmt::format(
+          "| {} | {} | {} | {} | {:.3f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} |\n",
+          r.id, r.technique, r.lut.empty() ? "" : r.lut, r.samples, 1e3 * r.frameSeconds,
+          r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "", r.relRmse,
+          r.maxError, r.highlightRelRmse, r.psnrDb, r.shadingRelRmse);
     md +=
         "\nrel. RMSE = sqrt(Σ(I−R)²)/sqrt(Σ R²) over pixels and channels; max error = max|I−R| / "
         "max R; highlight: "
@@ -530,6 +560,18 @@ ReportResult runReport(const ReportRequest& rq) {
         "(Reinhard, sRGB, "
         "the scene's exposure). `ssN` rows: N×N samples a pixel, box-filtered. The images are in "
         "`images/`.\n\n";
+    if (shadingRef)
+      md += fmt::format(
+          "**Shading only**: rel. RMSE against `{}`, the same scene traced on the flat plane (no "
+          "pits carved, no shadow rays) and shaded with the pits' analytic normals, i.e. what an "
+          "exact, unfiltered normal map gives: the error of the shading model and its filtering "
+          "alone. The real geometry moves the reference {:.4f} (rel. RMSE) from it: parallax (a "
+          "pit "
+          "wall seen at an angle covers other pixels than its footprint, the near wall hides), "
+          "masking and shadows, which no per-pixel normal-map technique models. Where that "
+          "number is large (deep pits a few pixels or more across, an oblique view), the first "
+          "rel. RMSE column measures the geometry more than the technique.\n\n",
+          shadingRef->path.filename().string(), res.geometryRelRmse);
     md +=
         "## Cost (Kang 2010, figure 14), 1 sample per pixel\n\n| technique | ms/frame | cost vs "
         "Gouraud | FPS |\n"

@@ -41,8 +41,9 @@ resolution = 64
 seed = 4
 )toml";
 
-const std::string kArgs = " --size 32 --spp 4 --techniques aniso,mdf,lut-mdf --lut-resolutions 4x16 "
-                          "--supersample 2 --frames 2 --quiet --json";
+const std::string kArgs =
+    " --size 32 --spp 4 --techniques aniso,mdf,lut-mdf --lut-resolutions 4x16 "
+    "--supersample 2 --frames 2 --quiet --json";
 
 std::vector<std::map<std::string, std::string>> readCsv(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -66,7 +67,9 @@ std::vector<std::map<std::string, std::string>> readCsv(const std::filesystem::p
   return rows;
 }
 
-double lum(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+double lum(const float* p) {
+  return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
 double tone(double x) {
   x = std::max(x, 0.0);
   x = x / (1 + x);
@@ -96,7 +99,8 @@ Measures measure(const render::FloatImage& a, const render::FloatImage& r) {
       tse += std::pow(tone(x) - tone(y), 2);  // exposure 1 in the scene
     }
   }
-  return {std::sqrt(se / sr), mx / peak, std::sqrt(hse / hsr), 10 * std::log10(double(3 * n) / tse)};
+  return {std::sqrt(se / sr), mx / peak, std::sqrt(hse / hsr),
+          10 * std::log10(double(3 * n) / tse)};
 }
 
 std::string jsonField(const std::string& json, const std::string& key) {
@@ -124,6 +128,11 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   const render::FloatImage ref = render::readImage(out / refName);
   ASSERT_EQ(ref.width, 32);
 
+  const std::string shadingName = jsonField(json, "shadingOnlyFile");
+  ASSERT_FALSE(shadingName.empty()) << json;
+  const render::FloatImage shadingRef = render::readImage(out / shadingName);
+  EXPECT_NEAR(std::stod(jsonField(json, "geometryRelRmse")), measure(shadingRef, ref).rel, 1e-5);
+
   const auto rows = readCsv(out / "report.csv");
   // gouraud (always), aniso, mdf, lut-mdf 4x16, each at 1 spp and 2x2.
   ASSERT_EQ(rows.size(), 8u);
@@ -134,8 +143,11 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
     const std::string id = row.at("id");
     EXPECT_NEAR(std::stod(row.at("rel_rmse")), m.rel, 1e-5 * m.rel + 1e-9) << id;
     EXPECT_NEAR(std::stod(row.at("max_error")), m.max, 1e-5 * m.max + 1e-9) << id;
-    EXPECT_NEAR(std::stod(row.at("highlight_rel_rmse")), m.highlight, 1e-5 * m.highlight + 1e-9) << id;
+    EXPECT_NEAR(std::stod(row.at("highlight_rel_rmse")), m.highlight, 1e-5 * m.highlight + 1e-9)
+        << id;
     EXPECT_NEAR(std::stod(row.at("psnr_db")), m.psnr, 1e-4) << id;
+    const double shading = measure(img, shadingRef).rel;
+    EXPECT_NEAR(std::stod(row.at("shading_rel_rmse")), shading, 1e-5 * shading + 1e-9) << id;
     EXPECT_GT(std::stod(row.at("frame_ms")), 0) << id;
     if (row.at("technique") == "lut-mdf") {
       sawLut = true;
@@ -147,7 +159,8 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   // The stability sweep covers every variant. (Its NaN counts are not asserted to be 0
   // here yet: nmap and mobius give NaN at the rim, a libmdf bug reported to its owner.)
   for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"})
-    EXPECT_NE(json.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"), std::string::npos) << v;
+    EXPECT_NE(json.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"), std::string::npos)
+        << v;
 
   // Second run: the reference is read from the cache, not rendered again.
   const auto mtime = std::filesystem::last_write_time(out / refName);
@@ -158,11 +171,108 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   EXPECT_NE(testing_cli::readFile(out / "report.md").find("cached"), std::string::npos);
 
   // Another spp is another reference: not the cached one.
-  const auto r3 = testing_cli::run("report " + scene.string() + " -o " + out.string() +
-                                   " --size 32 --spp 1 --techniques aniso --supersample 1 --frames 1 --quiet "
-                                   "--json --no-convergence --no-stability");
+  const auto r3 =
+      testing_cli::run("report " + scene.string() + " -o " + out.string() +
+                       " --size 32 --spp 1 --techniques aniso --supersample 1 --frames 1 --quiet "
+                       "--json --no-convergence --no-stability");
   ASSERT_EQ(r3.status, 0) << r3.err;
   EXPECT_EQ(jsonField(r3.out, "referenceCached"), "false") << r3.out;
+}
+
+// The scene of the accuracy tests: kScene's plane, camera and light with `pits` (TOML of a
+// [normal_map] table, or empty for none).
+std::string accuracyScene(const std::string& pits) {
+  return R"toml(title = "report accuracy"
+[geometry]
+shape = "plane"
+size = 2.0
+rotation = [-55, 0, 0]
+[camera]
+position = [0, 0, 2.6]
+fov = 40
+[material]
+ex = 200
+ey = 10
+[[light]]
+direction = [0.0, 0.55, 0.8]
+intensity = 3.0
+)toml" + pits;
+}
+
+const char* kPits = R"toml([normal_map]
+tiling = 1
+[normal_map.pits]
+count = 12
+radius = 0.08
+resolution = 256
+seed = 4
+depth = )toml";
+
+struct Accuracy {
+  std::map<std::string, double> rel, shading;  // by row id
+  std::string geometry;                        // geometryRelRmse as written ("null": no pits)
+};
+
+Accuracy reportAccuracy(const std::string& name, const std::string& sceneText) {
+  const auto dir = testing_cli::scratchDir(name);
+  std::ofstream(dir / "scene.toml") << sceneText;
+  const auto r =
+      testing_cli::run("report " + (dir / "scene.toml").string() + " -o " + (dir / "out").string() +
+                       " --size 48 --spp 16 --techniques aniso,nmap,frame,mdf,mdf-jacobian,mobius "
+                       "--supersample 4 --frames 1 --no-convergence --no-stability --quiet --json");
+  Accuracy a;
+  EXPECT_EQ(r.status, 0) << r.err;
+  for (const auto& row : readCsv(dir / "out" / "report.csv")) {
+    a.rel[row.at("id")] = std::stod(row.at("rel_rmse"));
+    a.shading[row.at("id")] = std::stod(row.at("shading_rel_rmse"));
+  }
+  a.geometry = jsonField(testing_cli::readFile(dir / "out" / "report.json"), "geometryRelRmse");
+  return a;
+}
+
+const char* kPitTechniques[] = {"frame", "mdf", "mdf-jacobian", "mobius"};
+
+// The conventions shared by the reference (height field) and the preview (normal map):
+// orientation, v direction, tangent, tiling, camera, lights, exposure. Each bound below
+// fails by far when one of them differs (the preview's v flip of commit c1abb11 put every
+// technique at rel. RMSE ~1). Measured values (2026-12-13) in the comments; 48², 16 spp.
+TEST(CliReport, FlatPlaneEveryTechniqueMatchesTheReference) {
+  const Accuracy a = reportAccuracy("report-flat", accuracyScene(""));
+  EXPECT_EQ(a.geometry, "null");
+  for (const char* t : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"}) {
+    // Without a normal map every variant is the reference's BRDF; what is left is the
+    // reference's noise and, at 1 spp, the aliased edge of the plane (0.0096 and 0.074).
+    EXPECT_LT(a.rel.at(std::string(t) + "_ss4"), 0.03) << t;
+    EXPECT_LT(a.rel.at(std::string(t) + "_1spp"), 0.15) << t;
+  }
+}
+
+TEST(CliReport, ShallowPitsTechniquesThatModelThemBeatAniso) {
+  // Depth ratio 0.05: parallax and shadows are small (the geometry moves the reference
+  // 0.045 from its shading-only version), so the full reference judges the shading.
+  const Accuracy a = reportAccuracy("report-shallow", accuracyScene(std::string(kPits) + "0.05\n"));
+  ASSERT_NE(a.geometry, "null");
+  EXPECT_LT(std::stod(a.geometry), 0.1);
+  // frame is the reference's own BRDF on the normal map: 0.074.
+  EXPECT_LT(a.rel.at("frame_ss4"), 0.15);
+  // Every technique that models the pits well ahead of aniso (0.263): frame 0.074, mdf
+  // 0.123, mdf-jacobian 0.114, mobius 0.108; nmap (the paper's N-Map lobe) 0.217.
+  for (const char* t : kPitTechniques)
+    EXPECT_LT(a.rel.at(std::string(t) + "_ss4"), 0.6 * a.rel.at("aniso_ss4")) << t;
+  EXPECT_LT(a.rel.at("nmap_ss4"), a.rel.at("aniso_ss4"));
+}
+
+TEST(CliReport, DeepPitsGeometryIsToldApartFromShading) {
+  // Depth ratio 0.7, pits 4 pixels across, 55° from the normal: the real geometry moves
+  // the reference 0.70 from its shading-only version, and every technique is near aniso
+  // against the full reference; against the shading-only one the pit techniques lead.
+  const Accuracy a = reportAccuracy("report-deep", accuracyScene(std::string(kPits) + "0.7\n"));
+  ASSERT_NE(a.geometry, "null");
+  EXPECT_GT(std::stod(a.geometry), 0.3);
+  // frame 0.141, mdf 0.274, mdf-jacobian 0.277, mobius 0.210; aniso 0.582.
+  EXPECT_LT(a.shading.at("frame_ss4"), 0.25);
+  for (const char* t : kPitTechniques)
+    EXPECT_LT(a.shading.at(std::string(t) + "_ss4"), 0.6 * a.shading.at("aniso_ss4")) << t;
 }
 
 TEST(CliReport, BadInputIsExitTwo) {
@@ -170,11 +280,13 @@ TEST(CliReport, BadInputIsExitTwo) {
   const auto sphere = dir / "sphere.toml";
   std::ofstream(sphere) << "[geometry]\nshape = \"sphere\"\n";
   const auto out = (dir / "out").string();
-  const std::vector<std::string> cases = {" --size 2", " --lut-resolutions 3y4", " --techniques mdf,bogus",
-                                          " --spp 0", " " + sphere.string(), " " + (dir / "missing.toml").string(),
-                                          ""};
+  const std::vector<std::string> cases = {
+      " --size 2", " --lut-resolutions 3y4", " --techniques mdf,bogus",
+      " --spp 0",  " " + sphere.string(),    " " + (dir / "missing.toml").string(),
+      ""};
   for (const std::string& args : cases) {
-    const std::string cmd = args.empty() ? "report --size 16 --quiet" : "report -o " + out + args + " --quiet";
+    const std::string cmd =
+        args.empty() ? "report --size 16 --quiet" : "report -o " + out + args + " --quiet";
     const auto r = testing_cli::run(cmd);
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;
     EXPECT_FALSE(r.err.empty()) << args;
