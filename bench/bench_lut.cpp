@@ -6,12 +6,17 @@
 //   bake/<content>/<variant>/threads:<n>  tabulate() of M = N = 64 on a tbb::task_arena
 //                                         of n threads; wall-clock time (UseRealTime),
 //                                         items = table entries
-//   bake/alloc                            only the 64 MiB zero-filled pixel vector that
-//                                         tabulate() allocates: its share of a bake
+//   bake/alloc                            only the 64 MiB zero-filled pixel vector as
+//                                         tabulate() allocates it: its share of a bake
+//   bake/alloc_plain                      the same by a plain resize(), as it was
 //   lookup/<M>x<N>                        lookupLut() at random (q, Δ), ns per lookup;
 //                                         64x64 is the 64 MiB table (DRAM-bound), 16x32
 //                                         a 1 MiB one (cache-resident)
 #include <benchmark/benchmark.h>
+
+#include <sys/mman.h>
+
+#include <cstdint>
 
 #include <random>
 #include <string>
@@ -41,10 +46,21 @@ void bake(benchmark::State& state, LutContent content, Variant v, int threads) {
   state.SetItemsProcessed(state.iterations() * kBakeLayout.texels());
 }
 
-void bakeAlloc(benchmark::State& state) {
+// The table's allocation as tabulate() does it (libmdf/src/lut.cpp, resizeZeroed): the
+// capacity reserved and marked for transparent huge pages before the zero-fill, so that
+// the 16 384 first-touch page faults of 4 KiB become 32 of 2 MiB. bake/alloc_plain is the
+// plain resize() it replaced.
+void bakeAlloc(benchmark::State& state, bool huge) {
+  const size_t n = size_t(kBakeLayout.texels());
   for (auto _ : state) {
     std::vector<float> pixels;
-    pixels.resize(size_t(kBakeLayout.texels()));
+    if (huge) {
+      pixels.reserve(n);
+      const uintptr_t begin = reinterpret_cast<uintptr_t>(pixels.data());
+      const uintptr_t first = (begin + 4095) & ~uintptr_t(4095);
+      madvise(reinterpret_cast<void*>(first), begin + n * sizeof(float) - first, MADV_HUGEPAGE);
+    }
+    pixels.resize(n);
     benchmark::DoNotOptimize(pixels.data());
     benchmark::ClobberMemory();
   }
@@ -111,7 +127,8 @@ int main(int argc, char** argv) {
           ->MeasureProcessCPUTime();
     }
   }
-  benchmark::RegisterBenchmark("bake/alloc", bakeAlloc)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("bake/alloc", bakeAlloc, true)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("bake/alloc_plain", bakeAlloc, false)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("lookup/64x64", lookup, mdf::LutLayout{64, 64});
   benchmark::RegisterBenchmark("lookup/16x32", lookup, mdf::LutLayout{16, 32});
   benchmark::Initialize(&argc, argv);
