@@ -17,18 +17,68 @@ const float kPi = 3.14159265358979323846;
 uniform vec2 uLobe;       // (e_x, e_y): mdf::Lobe
 uniform float uLogNorm;   // mdf::logNormalization(lobe), in float on the CPU (log1p)
 
-// mdf::Tilt (warp.h): Δ = (ñ.x, ñ.y) and c = ñ.z² = 1 - |Δ|², kept apart because
-// 1 - dot(Δ, Δ) loses every digit as |Δ| -> 1.
+// mdf::Tilt (warp.h): Δ = (ñ.x, ñ.y), c = ñ.z² = 1 - |Δ|², kept apart because
+// 1 - dot(Δ, Δ) loses every digit as |Δ| -> 1, and nz = ñ.z.
 struct Tilt {
   vec2 delta;
   float c;
+  float nz;
 };
 
-// mdf::Tilt::fromNormal
-Tilt tiltFromNormal(vec3 n) { return Tilt(n.xy, n.z * n.z); }
+// mdf::Tilt::kMinC: c of |Δ| = 1 - 1e-7, the most extreme tilt of MATH.md section 8.
+const float kMinC = 2e-7 - 1e-14;
+
+// a·a = hi + lo exactly (Dekker's product with Veltkamp's split: GLSL's fma may be
+// evaluated unfused). `precise` keeps the compiler from reassociating.
+void twoSquare(float a, out float hi, out float lo) {
+  precise float p = a * 4097.0;
+  precise float ah = p - (p - a);
+  precise float al = a - ah;
+  precise float h = a * a;
+  precise float l = ((ah * ah - h) + 2.0 * ah * al) + al * al;
+  hi = h;
+  lo = l;
+}
+
+// a - b = s + err exactly (Knuth's TwoSum).
+float twoDiff(float a, float b, out float err) {
+  precise float s = a - b;
+  precise float bb = s - a;
+  precise float e = (a - (s - bb)) - (b + bb);
+  err = e;
+  return s;
+}
+
+// mdf::Tilt::fromDelta: c = 1 - |Δ|² to the last bits, whatever its size.
+Tilt tiltFromDelta(vec2 d) {
+  float hx, lx, hy, ly, e1, e2;
+  twoSquare(d.x, hx, lx);
+  twoSquare(d.y, hy, ly);
+  precise float s1 = twoDiff(1.0, hx, e1);
+  precise float s2 = twoDiff(s1, hy, e2);
+  precise float c = s2 + ((e1 + e2) - (lx + ly));
+  return Tilt(d, c, sqrt(c));
+}
+
+// mdf::Tilt::fromNormal: a normal with ñ.z² < kMinC (horizontal, or below the horizon
+// by rounding) is raised to c = kMinC in its own azimuth, with c = 1 - |Δ|² for the
+// rounded Δ (the warps rely on it: c = kMinC as it stands is 30% off 1 - |Δ|² there).
+// No azimuth: the flat tilt. Never taken for the preview's maps (ñ.z >= 1e-3).
+Tilt tiltFromNormal(vec3 n) {
+  if (n.z > 0.0 && n.z * n.z >= kMinC) return Tilt(n.xy, n.z * n.z, n.z);
+  float r = length(n.xy);
+  if (!(r > 0.0)) return Tilt(vec2(0.0), 1.0, 1.0);
+  vec2 d = n.xy * (sqrt(1.0 - kMinC) / r);
+  Tilt t = tiltFromDelta(d);
+  for (int k = 0; k < 8 && !(t.c >= 0.5 * kMinC); ++k) {  // rounding put |Δ| too close to 1
+    d *= 1.0 - 1.1920929e-7;
+    t = tiltFromDelta(d);
+  }
+  return t;
+}
 
 // mdf::Tilt::normal
-vec3 tiltNormal(Tilt tilt) { return vec3(tilt.delta, sqrt(tilt.c)); }
+vec3 tiltNormal(Tilt tilt) { return vec3(tilt.delta, tilt.nz); }
 
 // mdf::diskZ (disk.h): sqrt((1 - r)(1 + r)), 0 outside the disk.
 float diskZ(vec2 p) {
@@ -42,11 +92,22 @@ float diskZ(vec2 p) {
 // relative at the switch), and log(z)/u above it, where z = sqrt(1 - u) is far enough
 // from 1 that log keeps its digits (MATH.md section 2; the switch is tested).
 const float kSeriesSwitch = 0.1;
+float logZOverUSeries(float u) {
+  return -(1.0 / 2.0 + u * (1.0 / 4.0 + u * (1.0 / 6.0 + u * (1.0 / 8.0 +
+           u * (1.0 / 10.0 + u * (1.0 / 12.0 + u * (1.0 / 14.0)))))));
+}
 float logZOverU(float u, float z) {
-  if (u < kSeriesSwitch)
-    return -(1.0 / 2.0 + u * (1.0 / 4.0 + u * (1.0 / 6.0 + u * (1.0 / 8.0 +
-             u * (1.0 / 10.0 + u * (1.0 / 12.0 + u * (1.0 / 14.0)))))));
+  if (u < kSeriesSwitch) return logZOverUSeries(u);
   return log(z) / u;
+}
+
+// mdf::logZOverUFromW (aniso.h): L from w = z² = 1 - u alone, for callers that have w
+// and not z. u = 1 - w is exact for w in [1/2, 1], so the series gets a consistent u;
+// above the switch ½ log(w)/u. w = 0 (the rim) gives -inf.
+float logZOverUFromW(float w) {
+  float u = 1.0 - w;
+  if (u < kSeriesSwitch) return logZOverUSeries(u);
+  return 0.5 * log(w) / u;
 }
 
 // mdf::logAnisoMdf (aniso.h): log D at the disk point (x, y) of height z. -inf (here the
@@ -59,6 +120,14 @@ float logAnisoMdf(float x, float y, float z) {
   return uLogNorm + weight * logZOverU(u, z);
 }
 
+// mdf::logAnisoMdfFromW (aniso.h): log D at the disk point (x, y) whose unit vector has
+// z² = w (no square root).
+float logAnisoMdfFromW(float x, float y, float w) {
+  float weight = uLobe.x * x * x + uLobe.y * y * y;
+  if (weight == 0.0) return uLogNorm;
+  return uLogNorm + weight * logZOverUFromW(w);
+}
+
 // mdf::anisoMdf(lobe, Vec3) (aniso.h): D(h), 0 below the horizon.
 float anisoMdf(vec3 h) {
   if (h.z < 0.0) return 0.0;
@@ -68,33 +137,72 @@ float anisoMdf(vec3 h) {
 // mdf::radialWarp (warp.h): T(p; Δ) = p + (1 - |p|) Δ (eq. 3).
 vec2 radialWarp(vec2 p, Tilt tilt) { return p + (1.0 - length(p)) * tilt.delta; }
 
-// mdf::RadialPreimage (warp.h)
-struct RadialPreimage {
-  vec2 p;     // T^-1(q)
-  float t;    // |p|
-  float det;  // det J_T(p)
+// mdf::RadialPreimageCore (warp.h): T^-1 reduced to what the variants need.
+struct RadialPreimageCore {
+  vec2 p;       // T^-1(q)
+  float t;      // |p| = |v|/s, clamped to <= 1
+  float tRaw;   // the same before the clamp: R' = Δ + v/tRaw is on the circle
+  float ell;    // ℓ = |v|², v = q - Δ
+  float dist2;  // s², only where ℓ < kTinyEll
 };
 
-// mdf::inverseRadialWarp (warp.h): eq. 4 without normalising d (MATH.md section 4):
-// one square root, one division, and the root that never subtracts nearly equal numbers.
-RadialPreimage inverseRadialWarp(vec2 q, Tilt tilt) {
+// mdf::RadialPreimageCore::atDelta: q = Δ, p = 0.
+bool atDelta(RadialPreimageCore pre) { return pre.ell == 0.0 && pre.dist2 == 0.0; }
+
+// mdf::detail::kTinyEll<float> (warp.h), FLT_MIN/eps²: below this ℓ (q within ~1e-12 of
+// Δ, which float holds only where |Δ| < 1e-5) β², cℓ and t² lose their digits or flush
+// to 0 in the unnormalised form.
+const float kTinyEll = 1.17549435e-38 / (1.1920929e-7 * 1.1920929e-7);
+
+// mdf::radialPreimage (warp.h): T^-1 by eq. 4 without normalising d (MATH.md section 4):
+// v = q - Δ, β = Δ·v, ℓ = v·v, ρ = sqrt(β² + cℓ); t = (β + ρ)/c for β > 0, ℓ/(ρ - β)
+// otherwise (never subtracting nearly equal numbers); T^-1(q) = q - (1 - t)Δ. Next to Δ
+// (ℓ < kTinyEll) the normalised form, which depends on the direction of v only (|v| is
+// taken without squaring it into underflow).
+RadialPreimageCore radialPreimage(vec2 q, Tilt tilt) {
   vec2 v = q - tilt.delta;
   float ell = dot(v, v);
-  if (ell == 0.0) return RadialPreimage(vec2(0.0), 0.0, 1.0);
-  float beta = dot(tilt.delta, v);
-  float rho = sqrt(beta * beta + tilt.c * ell);
-  float t = beta > 0.0 ? (beta + rho) / tilt.c : ell / (rho - beta);
+  if (v.x == 0.0 && v.y == 0.0) return RadialPreimageCore(vec2(0.0), 0.0, 0.0, 0.0, 0.0);
+  float t, dist2 = 0.0;
+  if (ell < kTinyEll) {
+    float scale = max(abs(v.x), abs(v.y));
+    vec2 d = v / scale;
+    float dl = length(d);
+    d /= dl;
+    float b = dot(tilt.delta, d);
+    float root = sqrt(b * b + tilt.c);
+    float dist = b > 0.0 ? tilt.c / (b + root) : root - b;  // Δ to the circle along v
+    t = scale * dl / dist;
+    dist2 = dist * dist;
+  } else {
+    float beta = dot(tilt.delta, v);
+    float rho = sqrt(beta * beta + tilt.c * ell);
+    t = beta > 0.0 ? (beta + rho) / tilt.c : ell / (rho - beta);
+  }
+  float tRaw = t;
   t = min(t, 1.0);  // q on the rim by rounding: stay on the circle
-  vec2 p = q - (1.0 - t) * tilt.delta;
-  float det = 0.5 * (ell / (t * t) + tilt.c);
-  return RadialPreimage(p, t, det);
+  return RadialPreimageCore(q - (1.0 - t) * tilt.delta, t, tRaw, ell, dist2);
 }
 
-// mdf::radialJacobianFactor (warp.h): (q.z / p.z) / det J_T(p), with the rim limit.
-float radialJacobianFactor(vec2 q, RadialPreimage pre) {
-  float pz = sqrt((1.0 - pre.t) * (1.0 + pre.t));
-  if (pz == 0.0) return 1.0 / sqrt(pre.det);
-  return diskZ(q) / (pz * pre.det);
+// mdf::radialJacobianFactor(RadialPreimageCore, Tilt) (warp.h): (q.z/p.z)/det J_T with
+// one square root and one division, J = 2t sqrt(t (ℓ + ct)(1 + t)) / ((1 + t)(ℓ + ct²)):
+// sums of terms >= 0, no cancellation at the rim or next to Δ. Next to Δ (ℓ < kTinyEll)
+// or for q a rounding error outside the disk (t > 1): the det form with s² and q.z/p.z
+// at the clamped t. At q = Δ, J = sqrt(c).
+float radialJacobianFactor(RadialPreimageCore pre, Tilt tilt) {
+  float c = tilt.c, t = pre.tRaw, onePlusT = 1.0 + t;
+  if (atDelta(pre)) return tilt.nz;
+  if (pre.ell < kTinyEll || t > 1.0) {
+    float s2 = pre.ell < kTinyEll ? pre.dist2 : pre.ell / (t * t);
+    float tc = pre.t, onePlusTc = 1.0 + tc;
+    return 2.0 * sqrt((tc * s2 + c) * onePlusTc) / (onePlusTc * (s2 + c));
+  }
+  return 2.0 * t * sqrt(t * (pre.ell + c * t) * onePlusT) / (onePlusT * (pre.ell + c * t * t));
+}
+
+// mdf::detail::radialMdf (variants.h): D(T^-1(h; Δ)) (eq. 5), p.z² = (1 - t)(1 + t).
+float radialMdf(RadialPreimageCore pre) {
+  return exp(logAnisoMdfFromW(pre.p.x, pre.p.y, (1.0 - pre.t) * (1.0 + pre.t)));
 }
 
 // mdf::detail::cmul, cdiv, conj (warp.h): complex numbers as vec2.
@@ -105,27 +213,60 @@ vec2 cdiv(vec2 a, vec2 b) {
 }
 vec2 cconj(vec2 a) { return vec2(a.x, -a.y); }
 
+// mdf::detail::mobiusDenominator, inverseMobiusDenominator (warp.h): 1 + conj(a) z and
+// 1 - conj(a) w from the numerators u = z + a, v = w - a, as (c + a·u) + i (a × u) and
+// (c - a·v) - i (a × v): written 1 ± a·z they cancel where |a| -> 1 and z -> -+a^.
+vec2 mobiusDenominator(vec2 u, Tilt tilt) {
+  vec2 a = tilt.delta;
+  return vec2(tilt.c + dot(a, u), a.x * u.y - a.y * u.x);
+}
+vec2 inverseMobiusDenominator(vec2 v, Tilt tilt) {
+  vec2 a = tilt.delta;
+  return vec2(tilt.c - dot(a, v), -(a.x * v.y - a.y * v.x));
+}
+
+// mdf::detail::clampToDisk (warp.h): a result a few ulps outside the disk back on the circle.
+vec2 clampToDisk(vec2 p) {
+  float r2 = dot(p, p);
+  return r2 > 1.0 ? p * inversesqrt(r2) : p;
+}
+
 // mdf::mobiusWarp (warp.h): M(z) = (z + a)/(1 + conj(a) z).
 vec2 mobiusWarp(vec2 z, Tilt tilt) {
-  vec2 a = tilt.delta;
-  return cdiv(z + a, vec2(1.0, 0.0) + cmul(cconj(a), z));
+  vec2 u = z + tilt.delta;
+  return clampToDisk(cdiv(u, mobiusDenominator(u, tilt)));
 }
 
 // mdf::MobiusPreimage (warp.h)
 struct MobiusPreimage {
   vec2 p;
-  float pz;
-  float factor;  // (q.z/p.z) |dM^-1/dq|^2 = c^(3/2) / k^3
+  float pz;      // z over p, from 1 - |M^-1(q)|² = c (1 - |q|²)/k², at most 1
+  float factor;  // (q.z/p.z) |dM^-1/dq|² = (c/k²)^(3/2)
 };
 
-// mdf::inverseMobiusWarpWithJacobian (warp.h)
-MobiusPreimage inverseMobiusWarpWithJacobian(vec2 q, Tilt tilt) {
-  vec2 a = tilt.delta;
-  vec2 den = vec2(1.0, 0.0) - cmul(cconj(a), q);
-  float k = length(den);
-  vec2 p = cdiv(q - a, den);
-  float sc = sqrt(tilt.c);
-  return MobiusPreimage(p, sc * diskZ(q) / k, sc * tilt.c / (k * k * k));
+// mdf::inverseMobiusWarpWithJacobian(q, qz, tilt) (warp.h): one division, one square root;
+// qz is the caller's h.z (it knows it to more digits than sqrt(1 - |q|²) near the rim);
+// p.z capped at 1, which a c that is 1 - |Δ|² only to the rounding of a float normal can
+// exceed next to Δ (log p.z > 0 made D = inf for a narrow lobe).
+MobiusPreimage inverseMobiusWarpWithJacobian(vec2 q, float qz, Tilt tilt) {
+  vec2 v = q - tilt.delta;
+  vec2 den = inverseMobiusDenominator(v, tilt);
+  float invK2 = 1.0 / dot(den, den);
+  vec2 p = vec2(v.x * den.x + v.y * den.y, v.y * den.x - v.x * den.y) * invK2;
+  float s2 = tilt.c * invK2;  // (p.z/q.z)²
+  float sq = sqrt(s2);
+  return MobiusPreimage(p, min(sq * qz, 1.0), s2 * sq);
+}
+
+// mdf::detail::mobiusMdf (variants.h): D(M^-1(h; Δ)) (q.z/p.z) |dM^-1/dq|², h.z >= 0.
+float mobiusMdf(Tilt tilt, vec3 h) {
+  MobiusPreimage pre = inverseMobiusWarpWithJacobian(h.xy, h.z, tilt);
+  // L from w (p.z is what carries the digits: next to Δ at |Δ| -> 1, |p| from the
+  // division is far less accurate); towards the rim log(p.z)/|p|², where w could
+  // underflow for h at a grazing angle while D is not yet 0 (e < 1).
+  float w = pre.pz * pre.pz;
+  float logD = w >= 0.5 ? logAnisoMdfFromW(pre.p.x, pre.p.y, w) : logAnisoMdf(pre.p.x, pre.p.y, pre.pz);
+  return exp(logD) * pre.factor;
 }
 
 // mdf::ShadingFrame (variants.h): (t', b', ñ), t' = x made orthogonal to ñ.
@@ -134,10 +275,12 @@ struct ShadingFrame {
 };
 
 // mdf::ShadingFrame::fromTilt
+// (ñ = (±1, 0, 0) exactly, c = 0, which tiltFromNormal does not give: t' = (0, 0, -+1).)
 ShadingFrame shadingFrameFromTilt(Tilt tilt) {
   vec3 n = tiltNormal(tilt);
-  float len = sqrt(n.y * n.y + tilt.c);
-  vec3 t = vec3(n.y * n.y + tilt.c, -n.x * n.y, -n.x * n.z) / len;
+  float len2 = n.y * n.y + tilt.c;
+  vec3 t = len2 > 0.0 ? vec3(len2, -n.x * n.y, -n.x * n.z) * inversesqrt(len2)
+                      : vec3(0.0, 0.0, n.x > 0.0 ? -1.0 : 1.0);
   return ShadingFrame(t, cross(n, t), n);
 }
 
@@ -145,35 +288,37 @@ ShadingFrame shadingFrameFromTilt(Tilt tilt) {
 vec3 frameToLocal(ShadingFrame f, vec3 v) { return vec3(dot(v, f.t), dot(v, f.b), dot(v, f.n)); }
 vec3 frameToBase(ShadingFrame f, vec3 v) { return v.x * f.t + v.y * f.b + v.z * f.n; }
 
+// mdf::detail::nmapMdf (variants.h): N (h·ñ)^(e_x cos²φ_h + e_y sin²φ_h) (eq. 2).
+// log(h·ñ) as ½ log1p(-sin²θ), sin²θ = |h × ñ|², as libmdf takes it: log(hn) rounds
+// 1 - h·ñ ≈ 1/e to eps (2e-3 of D at e = 1e4, measured), while the cross product keeps
+// sin²θ to relative precision. libmdf's ½ log1p(-u) is u·L(u) (Kahan's form); here
+// u·logZOverU(u, cos θ), whose series below the switch needs no log1p. Towards ñ's
+// horizon cos θ carries the digits.
+float nmapMdf(Tilt tilt, vec3 h) {
+  float hn = dot(h, tiltNormal(tilt));
+  if (hn <= 0.0) return 0.0;
+  float u = h.x * h.x + h.y * h.y;
+  float e = u > 0.0 ? (uLobe.x * h.x * h.x + uLobe.y * h.y * h.y) / u : 0.5 * (uLobe.x + uLobe.y);
+  if (e == 0.0) return exp(uLogNorm);
+  vec3 s = cross(h, tiltNormal(tilt));
+  float sin2 = dot(s, s);
+  float logCos = hn > 0.5 && sin2 < 1.0 ? sin2 * logZOverU(sin2, hn) : log(hn);
+  return exp(uLogNorm + e * logCos);
+}
+
 // mdf::deformedMdf(Variant, Lobe, Tilt, Vec3) (variants.h). `variant` is a compile-time
 // constant at every call, so only its case is compiled.
 float deformedMdf(int variant, Tilt tilt, vec3 h) {
   if (variant == MDF_VARIANT_ANISO) return anisoMdf(h);
-  if (variant == MDF_VARIANT_NMAP) {
-    float hn = dot(h, tiltNormal(tilt));
-    if (hn <= 0.0) return 0.0;
-    float u = h.x * h.x + h.y * h.y;
-    float e = u > 0.0 ? (uLobe.x * h.x * h.x + uLobe.y * h.y * h.y) / u : 0.5 * (uLobe.x + uLobe.y);
-    if (e == 0.0) return exp(uLogNorm);
-    return exp(uLogNorm + e * log(hn));
-  }
+  if (variant == MDF_VARIANT_NMAP) return nmapMdf(tilt, h);
   if (variant == MDF_VARIANT_FRAME) return anisoMdf(frameToLocal(shadingFrameFromTilt(tilt), h));
-  if (variant == MDF_VARIANT_MDF) {
-    if (h.z < 0.0) return 0.0;
-    RadialPreimage pre = inverseRadialWarp(h.xy, tilt);
-    float pz = sqrt((1.0 - pre.t) * (1.0 + pre.t));
-    return exp(logAnisoMdf(pre.p.x, pre.p.y, pz));
-  }
-  if (variant == MDF_VARIANT_MDF_JACOBIAN) {
-    if (h.z < 0.0) return 0.0;
-    RadialPreimage pre = inverseRadialWarp(h.xy, tilt);
-    float pz = sqrt((1.0 - pre.t) * (1.0 + pre.t));
-    return exp(logAnisoMdf(pre.p.x, pre.p.y, pz)) * radialJacobianFactor(h.xy, pre);
-  }
-  // MDF_VARIANT_MOBIUS
   if (h.z < 0.0) return 0.0;
-  MobiusPreimage pre = inverseMobiusWarpWithJacobian(h.xy, tilt);
-  return exp(logAnisoMdf(pre.p.x, pre.p.y, pre.pz)) * pre.factor;
+  if (variant == MDF_VARIANT_MDF) return radialMdf(radialPreimage(h.xy, tilt));
+  if (variant == MDF_VARIANT_MDF_JACOBIAN) {
+    RadialPreimageCore pre = radialPreimage(h.xy, tilt);
+    return radialMdf(pre) * radialJacobianFactor(pre, tilt);
+  }
+  return mobiusMdf(tilt, h);  // MDF_VARIANT_MOBIUS
 }
 
 // mdf::schlickFresnel (brdf.h)
