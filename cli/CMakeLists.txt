@@ -19,7 +19,8 @@ target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(MDF_WITH_EMBREE)
   target_compile_definitions(mdfbake PRIVATE MDF_HAVE_EMBREE)
   target_link_libraries(mdfbake PRIVATE mdf::render_embree mdf::scratch)
-  target_sources(mdfbake PRIVATE report/scene_reference.cpp report/report.cpp report/stability.cpp report/plot.cpp)
+  target_sources(mdfbake PRIVATE report/scene_reference.cpp report/report.cpp report/stability.cpp report/plot.cpp
+                                 report/glsl_sweep.cpp)
 endif()
 # mdfbake bake: the incremental engine (bake/plan.h) over the other subcommands; state
 # files in TOML (toml++), content hashes with XXH3 (libxxhash).

@@ -20,6 +20,7 @@
 #include "render/gl_context.h"
 #include "render/image_io.h"
 #include "render/reference.h"
+#include "report/glsl_sweep.h"
 #include "report/plot.h"
 #include "report/scene_reference.h"
 #include "report/stability.h"
@@ -401,7 +402,12 @@ ReportResult runReport(const ReportRequest& rq) {
 
   // --- stability ----------------------------------------------------------------------------
   std::optional<StabilityReport> stab;
-  if (rq.stability) stab = runStabilitySweep();
+  std::optional<GlslStabilityReport> glslStab;
+  if (rq.stability) {
+    stab = runStabilitySweep();
+    context->makeCurrent();
+    glslStab = runGlslStabilitySweep(*context);
+  }
 
   // --- outputs --------------------------------------------------------------------------------
   const double gouraud = [&] {
@@ -476,7 +482,22 @@ ReportResult runReport(const ReportRequest& rq) {
             num(w.inverseOfForwardDouble), num(w.forwardOfInverseFloat),
             num(w.inverseOfForwardFloat));
       }
-      j += fmt::format("],\"brdfCases\":{},\"brdfNonFinite\":{},\"brdfBelowHorizonNonZero\":{}}}",
+      j += "]";
+      if (glslStab) {
+        j += fmt::format(",\"glsl\":{{\"gl\":{},\"variants\":[", jsonString(glslStab->gl));
+        for (size_t k = 0; k < glslStab->variants.size(); ++k) {
+          const GlslVariantStability& v = glslStab->variants[k];
+          j += fmt::format(
+              "{}{{\"variant\":{},\"cases\":{},\"nonFinite\":{},\"negative\":{},"
+              "\"worstVsDouble\":{},\"worstCase\":{},\"worstVsDoubleRim\":{},\"worstCaseRim\":{},"
+              "\"worstCpuFloatVsDouble\":{}}}",
+              k ? "," : "", jsonString(v.variant), v.cases, v.nonFinite, v.negative,
+              num(v.worstVsDouble), jsonString(v.worstCase), num(v.worstVsDoubleRim),
+              jsonString(v.worstCaseRim), num(v.worstCpuFloatVsDouble));
+        }
+        j += "]}";
+      }
+      j += fmt::format(",\"brdfCases\":{},\"brdfNonFinite\":{},\"brdfBelowHorizonNonZero\":{}}}",
                        stab->brdfCases, stab->brdfNonFinite, stab->brdfBelowHorizonNonZero);
     }
     j += "}\n";
@@ -612,8 +633,21 @@ ReportResult runReport(const ReportRequest& rq) {
                           w.forwardOfInverseFloat, w.inverseOfForwardFloat);
       md += fmt::format(
           "\nBRDF with l or v at or below the horizon: {} cases, {} NaN/Inf, {} non-zero below the "
-          "horizon. GLSL is not swept here (tests/render hold the shaders to libmdf).\n",
+          "horizon.\n",
           stab->brdfCases, stab->brdfNonFinite, stab->brdfBelowHorizonNonZero);
+      if (glslStab) {
+        md += fmt::format(
+            "\n## Stability in GLSL, through the preview's shader code\n\n{}\n\n"
+            "| variant | cases | NaN/Inf | D < 0 | worst GLSL vs double (floored) | at | on the "
+            "rim | "
+            "at | libmdf float vs double, same inputs |\n|---|---|---|---|---|---|---|---|---|\n",
+            glslStab->description);
+        for (const GlslVariantStability& v : glslStab->variants)
+          md +=
+              fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {:.3g} | {} | {:.3g} |\n", v.variant,
+                          v.cases, v.nonFinite, v.negative, v.worstVsDouble, v.worstCase,
+                          v.worstVsDoubleRim, v.worstCaseRim, v.worstCpuFloatVsDouble);
+      }
     }
     md +=
         "\n## Files\n\n`report.csv`, `report.json`, `plot.png` (rel. RMSE against frame time, log "

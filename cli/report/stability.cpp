@@ -15,12 +15,7 @@ namespace cli {
 
 namespace {
 
-struct Case {
-  size_t group;  // cases of one (lobe, Δ) share a group: the peak is taken over it
-  float ex, ey;
-  float dx, dy, nz;  // Δ and ñ.z (c = ñ.z²), float
-  float qx, qy;
-};
+using Case = SweepCase;
 
 const double kExponents[] = {0, 1, 10, 100, 1e3, 1e4, 1e6};
 const double kRadii[] = {0, 1e-7, 0.3, 0.7, 0.99, 1 - 1e-4, 1 - 1e-7};
@@ -85,6 +80,29 @@ void roundTrips(const Case& c, bool mobius, double& fi, double& iof, uint64_t& n
 
 }  // namespace
 
+std::vector<SweepCase> stabilitySweepCases() {
+  std::vector<SweepCase> cases;
+  size_t groups = 0;
+  for (double ex : kExponents)
+    for (double ey : kExponents)
+      for (double r : kRadii)
+        for (double a : kAngles) {
+          if (r == 0 && a != 0) continue;
+          const float dx = float(r * std::cos(a)), dy = float(r * std::sin(a));
+          // ñ.z from the exact radius in double (the normal map stores ñ, not c).
+          const float nz = float(std::sqrt((1 - r) * (1 + r)));
+          if (!(nz > 0)) continue;
+          for (auto [qx, qy] : diskPoints(dx, dy))
+            cases.push_back({groups, float(ex), float(ey), dx, dy, nz, qx, qy});
+          ++groups;
+        }
+  return cases;
+}
+
+std::string describeSweepCase(const SweepCase& c) {
+  return describe(c);
+}
+
 double flooredRelativeError(double f, double d, double peak) {
   return std::abs(f - d) / std::max(std::abs(d), kStabilityFloor * peak);
 }
@@ -100,21 +118,8 @@ double ulpsOfFloat(double f, double d) {
 StabilityReport runStabilitySweep() {
   const auto t0 = std::chrono::steady_clock::now();
   StabilityReport out;
-  std::vector<Case> cases;
-  size_t groups = 0;
-  for (double ex : kExponents)
-    for (double ey : kExponents)
-      for (double r : kRadii)
-        for (double a : kAngles) {
-          if (r == 0 && a != 0) continue;
-          const float dx = float(r * std::cos(a)), dy = float(r * std::sin(a));
-          // ñ.z from the exact radius in double (the normal map stores ñ, not c).
-          const float nz = float(std::sqrt((1 - r) * (1 + r)));
-          if (!(nz > 0)) continue;
-          for (auto [qx, qy] : diskPoints(dx, dy))
-            cases.push_back({groups, float(ex), float(ey), dx, dy, nz, qx, qy});
-          ++groups;
-        }
+  const std::vector<Case> cases = stabilitySweepCases();
+  const size_t groups = cases.empty() ? 0 : cases.back().group + 1;
   for (mdf::Variant v : mdf::kAllVariants) {
     VariantStability s;
     s.variant = std::string(mdf::variantName(v));

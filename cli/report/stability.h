@@ -49,6 +49,20 @@ inline constexpr double kStabilityFloor = 1e-6;
 // The rim of the disk for the sweep: h.z < kRimZ (h within 0.57° of the horizon).
 inline constexpr double kRimZ = 1e-2;
 
+// One case of the sweep: a lobe, a tilt and a disk point, all in float (given as they are
+// to both precisions, and to the GLSL sweep).
+struct SweepCase {
+  size_t group;  // cases of one (lobe, Δ) share a group, numbered from 0 in order
+  float ex, ey;
+  float dx, dy, nz;  // Δ and ñ.z (c = ñ.z²)
+  float qx, qy;
+};
+
+// The cases of runStabilitySweep, grouped: the lobes are the outer loops (e_x, then e_y),
+// and every lobe has the same (Δ, q) points in the same order.
+std::vector<SweepCase> stabilitySweepCases();
+std::string describeSweepCase(const SweepCase& c);  // "e=(..) |Δ|=.. q=(..)"
+
 // |f - d| / max(|d|, kStabilityFloor · peak); peak > 0.
 double flooredRelativeError(double f, double d, double peak);
 

@@ -161,6 +161,21 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"})
     EXPECT_NE(json.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"), std::string::npos)
         << v;
+  // The GLSL sweep (report/glsl_sweep.h): every variant through mdf.glsl, no NaN/Inf or
+  // negative D, and off the rim within 1e-2 of libmdf double, floored at 1e-6 of the peak
+  // (measured on llvmpipe: 2.1e-3 mdf, 1.8e-3 mdf-jacobian, 1.4e-4 frame, under 2e-5 the
+  // others).
+  const auto glsl = json.find("\"glsl\":{");
+  ASSERT_NE(glsl, std::string::npos) << json;
+  for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"}) {
+    const auto at = json.find(std::string("{\"variant\":\"") + v + "\"", glsl);
+    ASSERT_NE(at, std::string::npos) << v;
+    const std::string obj = json.substr(at, json.find('}', at) - at + 1);
+    EXPECT_GT(std::stoll(jsonField(obj, "cases")), 50000) << obj;
+    EXPECT_EQ(jsonField(obj, "nonFinite"), "0") << obj;
+    EXPECT_EQ(jsonField(obj, "negative"), "0") << obj;
+    EXPECT_LT(std::stod(jsonField(obj, "worstVsDouble")), 1e-2) << obj;
+  }
 
   // Second run: the reference is read from the cache, not rendered again.
   const auto mtime = std::filesystem::last_write_time(out / refName);
