@@ -31,8 +31,9 @@ std::vector<size_t> paretoFront(const std::vector<PlotPoint>& points) {
 }
 
 void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<PlotPoint>& points,
-                        const std::string& title, const std::string& xLabel, const std::string& yLabel,
-                        const std::filesystem::path& fontPath, std::string* warning) {
+                        const std::string& title, const std::string& xLabel,
+                        const std::string& yLabel, const std::filesystem::path& fontPath,
+                        std::string* warning) {
   const int W = 1100, H = 760, left = 110, right = 330, top = 60, bottom = 90;
   OIIO::ImageBuf img(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::FLOAT));
   const float bg[3] = {1, 1, 1}, axis[3] = {0.1f, 0.1f, 0.1f}, grid[3] = {0.85f, 0.85f, 0.85f},
@@ -52,20 +53,26 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
   x0 = std::floor(x0), x1 = std::max(std::ceil(x1), x0 + 1);
   y0 = std::floor(y0), y1 = std::max(std::ceil(y1), y0 + 1);
   const int pw = W - left - right, ph = H - top - bottom;
-  auto px = [&](double s) { return left + int(std::lround((std::log10(s) - x0) / (x1 - x0) * pw)); };
-  auto py = [&](double e) { return top + ph - int(std::lround((std::log10(e) - y0) / (y1 - y0) * ph)); };
+  auto px = [&](double s) {
+    return left + int(std::lround((std::log10(s) - x0) / (x1 - x0) * pw));
+  };
+  auto py = [&](double e) {
+    return top + ph - int(std::lround((std::log10(e) - y0) / (y1 - y0) * ph));
+  };
   bool textOk = true;
   const std::string font = fontPath.string();
   auto text = [&](int x, int y, const std::string& s, int size, const float* c,
                   OIIO::ImageBufAlgo::TextAlignX ax = OIIO::ImageBufAlgo::TextAlignX::Left) {
     if (!textOk || font.empty()) return;
-    textOk = OIIO::ImageBufAlgo::render_text(img, x, y, s, size, font, OIIO::cspan<float>(c, 3), ax);
+    textOk =
+        OIIO::ImageBufAlgo::render_text(img, x, y, s, size, font, OIIO::cspan<float>(c, 3), ax);
   };
   // Decades: grid lines and labels.
   for (int d = int(x0); d <= int(x1); ++d) {
     const int x = px(std::pow(10.0, d));
     OIIO::ImageBufAlgo::render_line(img, x, top, x, top + ph, OIIO::cspan<float>(grid, 3));
-    text(x, top + ph + 24, fmt::format("1e{}", d), 16, axis, OIIO::ImageBufAlgo::TextAlignX::Center);
+    text(x, top + ph + 24, fmt::format("1e{}", d), 16, axis,
+         OIIO::ImageBufAlgo::TextAlignX::Center);
   }
   for (int d = int(y0); d <= int(y1); ++d) {
     const int y = py(std::pow(10.0, d));
@@ -87,15 +94,19 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
     const size_t k = valid[n];
     const int x = px(points[k].seconds), y = py(points[k].error);
     const bool onFront = std::find(pf.begin(), pf.end(), k) != pf.end();
-    OIIO::ImageBufAlgo::render_box(img, x - 3, y - 3, x + 3, y + 3, OIIO::cspan<float>(dot, 3), true);
-    if (onFront) OIIO::ImageBufAlgo::render_box(img, x - 7, y - 7, x + 7, y + 7, OIIO::cspan<float>(front, 3));
+    OIIO::ImageBufAlgo::render_box(img, x - 3, y - 3, x + 3, y + 3, OIIO::cspan<float>(dot, 3),
+                                   true);
+    if (onFront)
+      OIIO::ImageBufAlgo::render_box(img, x - 7, y - 7, x + 7, y + 7, OIIO::cspan<float>(front, 3));
     text(x + 6, y - 6, std::to_string(n + 1), 13, axis);
-    text(left + pw + 20, legendY, fmt::format("{:>2} {}{}", n + 1, points[k].label, onFront ? "  *" : ""), 14,
+    text(left + pw + 20, legendY,
+         fmt::format("{:>2} {}{}", n + 1, points[k].label, onFront ? "  *" : ""), 14,
          onFront ? front : axis);
     legendY += 19;
   }
   text(left + pw + 20, legendY + 10, "* / red: Pareto front", 14, front);
-  if (!textOk && warning) *warning = "the plot was drawn without text: the font " + font + " did not load";
+  if (!textOk && warning)
+    *warning = "the plot was drawn without text: the font " + font + " did not load";
   render::FloatImage out;
   out.width = W;
   out.height = H;

@@ -22,7 +22,8 @@ std::vector<size_t> paretoFront(const std::vector<PlotPoint>& points);
 // when the font loads (`warning` then says why not). Throws std::runtime_error on a
 // write failure.
 void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<PlotPoint>& points,
-                        const std::string& title, const std::string& xLabel, const std::string& yLabel,
-                        const std::filesystem::path& fontPath, std::string* warning);
+                        const std::string& title, const std::string& xLabel,
+                        const std::string& yLabel, const std::filesystem::path& fontPath,
+                        std::string* warning);
 
 }  // namespace cli

@@ -32,7 +32,8 @@ std::string vec(const mdf::Vec3<double>& v) {
 }  // namespace
 
 glm::dmat3 sceneRotation(const Scene& s) {
-  return rotationAbout(2, s.rotationDeg.z) * rotationAbout(1, s.rotationDeg.y) * rotationAbout(0, s.rotationDeg.x);
+  return rotationAbout(2, s.rotationDeg.z) * rotationAbout(1, s.rotationDeg.y) *
+         rotationAbout(0, s.rotationDeg.x);
 }
 
 Scene referenceBuiltinScene(const std::string& name) {
@@ -56,22 +57,27 @@ Scene referenceBuiltinScene(const std::string& name) {
   return s;
 }
 
-TracedScene referenceScene(const Scene& s, const SceneAssets& assets, const ReferenceSceneOptions& options) {
+TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
+                           const ReferenceSceneOptions& options) {
   if (s.shape != "plane")
-    throw UsageError(fmt::format("{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
-                                 "\"plane\"; the built-in scenes have plane versions)",
-                                 s.name, s.shape));
+    throw UsageError(fmt::format(
+        "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
+        "\"plane\"; the built-in scenes have plane versions)",
+        s.name, s.shape));
   if (!s.normalMapFile.empty())
-    throw UsageError(fmt::format("{}: normal_map.file: the reference traces the analytic field of "
-                                 "[normal_map.pits], not a normal map; give the pits instead",
-                                 s.name));
+    throw UsageError(
+        fmt::format("{}: normal_map.file: the reference traces the analytic field of "
+                    "[normal_map.pits], not a normal map; give the pits instead",
+                    s.name));
   if (s.tilingU != s.tilingV)
-    throw UsageError(fmt::format("{}: normal_map.tiling = [{}, {}]: the reference needs the same tiling in u and v "
-                                 "(a stretched field has other normals than its map)",
-                                 s.name, s.tilingU, s.tilingV));
-  if (!s.variations.empty() && (s.variations.size() > 1 || s.variations[0].ex != s.ex || s.variations[0].ey != s.ey))
-    throw UsageError(fmt::format("{}: [[variation]]: the reference renders one material; remove the variations",
-                                 s.name));
+    throw UsageError(fmt::format(
+        "{}: normal_map.tiling = [{}, {}]: the reference needs the same tiling in u and v "
+        "(a stretched field has other normals than its map)",
+        s.name, s.tilingU, s.tilingV));
+  if (!s.variations.empty() &&
+      (s.variations.size() > 1 || s.variations[0].ex != s.ex || s.variations[0].ey != s.ey))
+    throw UsageError(fmt::format(
+        "{}: [[variation]]: the reference renders one material; remove the variations", s.name));
   TracedScene out;
   render::ReferenceScene& r = out.scene;
   const glm::dmat3 m = sceneRotation(s), mt = glm::transpose(m);
@@ -94,8 +100,10 @@ TracedScene referenceScene(const Scene& s, const SceneAssets& assets, const Refe
   r.camera.fovY = s.fovDeg;
 
   for (const SceneLight& l : s.lights) {
-    if (l.point) r.pointLights.push_back({mt * l.position, l.color * l.intensity});
-    else r.directionalLights.push_back({mt * l.direction, l.color * l.intensity});
+    if (l.point)
+      r.pointLights.push_back({mt * l.position, l.color * l.intensity});
+    else
+      r.directionalLights.push_back({mt * l.direction, l.color * l.intensity});
   }
   if (assets.environment) {
     render::Environment env;
@@ -115,7 +123,8 @@ Scene loadReferenceScene(const std::string& file, const std::string& name) {
   return file.empty() ? referenceBuiltinScene(name.empty() ? "default" : name) : loadScene(file);
 }
 
-ReferenceRun runReferenceRender(const TracedScene& traced, const render::ReferenceSettings& settings) {
+ReferenceRun runReferenceRender(const TracedScene& traced,
+                                const render::ReferenceSettings& settings) {
   ReferenceRun run;
   run.cells = traced.scene.surface.cells();
   const auto t0 = std::chrono::steady_clock::now();
@@ -127,8 +136,9 @@ ReferenceRun runReferenceRender(const TracedScene& traced, const render::Referen
 }
 
 std::map<std::string, std::string> referenceAttributes(const Scene& s, const TracedScene& traced,
-                                                       const ReferenceRun& run, int spp, uint64_t seed,
-                                                       bool shadows, const std::string& key) {
+                                                       const ReferenceRun& run, int spp,
+                                                       uint64_t seed, bool shadows,
+                                                       const std::string& key) {
   const mdf::Vec3<double> f0 = traced.scene.f0;
   std::map<std::string, std::string> a = {
       {"mdfbake:command", "reference"},
@@ -151,16 +161,18 @@ std::map<std::string, std::string> referenceAttributes(const Scene& s, const Tra
 }
 
 std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, int cellsPerTile) {
-  std::string k = fmt::format("v1;version={};size={};spp={};seed={};cells={};", MDFBAKE_VERSION, size, spp, seed,
-                              cellsPerTile);
+  std::string k = fmt::format("v1;version={};size={};spp={};seed={};cells={};", MDFBAKE_VERSION,
+                              size, spp, seed, cellsPerTile);
   k += fmt::format("shape={};plane={};rotation={};camera={}/{}/{}/{};background={};", s.shape,
-                   formatNumber(s.planeSize), vec(s.rotationDeg), vec(s.cameraPosition), vec(s.cameraTarget),
-                   vec(s.cameraUp), formatNumber(s.fovDeg), vec(s.background));
+                   formatNumber(s.planeSize), vec(s.rotationDeg), vec(s.cameraPosition),
+                   vec(s.cameraTarget), vec(s.cameraUp), formatNumber(s.fovDeg), vec(s.background));
   for (const SceneLight& l : s.lights)
-    k += fmt::format("light={},{},{},{};", l.point ? "point" : "dir", vec(l.point ? l.position : l.direction),
-                     vec(l.color), formatNumber(l.intensity));
-  k += fmt::format("ex={};ey={};f0={};brushing={};tiling={},{};", formatNumber(s.ex), formatNumber(s.ey),
-                   vec(sceneF0(s)), formatNumber(s.brushingDeg), formatNumber(s.tilingU), formatNumber(s.tilingV));
+    k += fmt::format("light={},{},{},{};", l.point ? "point" : "dir",
+                     vec(l.point ? l.position : l.direction), vec(l.color),
+                     formatNumber(l.intensity));
+  k += fmt::format("ex={};ey={};f0={};brushing={};tiling={},{};", formatNumber(s.ex),
+                   formatNumber(s.ey), vec(sceneF0(s)), formatNumber(s.brushingDeg),
+                   formatNumber(s.tilingU), formatNumber(s.tilingV));
   if (s.pits) {
     const ScenePits& p = *s.pits;
     k += fmt::format("pits={},{},{},{},{},{},{},{},{},{};", p.count, formatNumber(p.radiusLo),
@@ -171,8 +183,8 @@ std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, 
   if (!s.environmentFile.empty()) {
     std::error_code ec;
     const auto t = std::filesystem::last_write_time(s.environmentFile, ec);
-    k += fmt::format("env={},{},{};", s.environmentFile.string(), ec ? 0 : t.time_since_epoch().count(),
-                     formatNumber(s.environmentIntensity));
+    k += fmt::format("env={},{},{};", s.environmentFile.string(),
+                     ec ? 0 : t.time_since_epoch().count(), formatNumber(s.environmentIntensity));
   } else if (!s.environmentProcedural.empty()) {
     k += fmt::format("env={},{};", s.environmentProcedural, formatNumber(s.environmentIntensity));
   }

@@ -46,7 +46,8 @@ struct TracedScene {
 // Throws UsageError naming the scene key when the scene cannot be traced: a shape other
 // than plane, a normal-map file without pits (the reference traces the pits' analytic
 // field, not a map), unequal tiling in u and v (the field would be stretched).
-TracedScene referenceScene(const Scene& scene, const SceneAssets& assets, const ReferenceSceneOptions& options);
+TracedScene referenceScene(const Scene& scene, const SceneAssets& assets,
+                           const ReferenceSceneOptions& options);
 
 // The scene of `reference` and `report`: the file when given, else the built-in `name`
 // (default: "default") by referenceBuiltinScene. Throws SceneError / UsageError.
@@ -55,21 +56,25 @@ Scene loadReferenceScene(const std::string& file, const std::string& name);
 // One reference render of a traced scene: the BVH built, the image rendered.
 struct ReferenceRun {
   render::ReferenceImage image;
-  int cells = 0;            // grid cells across one tile
+  int cells = 0;  // grid cells across one tile
   size_t embreeBytes = 0;
   double buildSeconds = 0;  // sampling the field and building the BVH
 };
-ReferenceRun runReferenceRender(const TracedScene& traced, const render::ReferenceSettings& settings);
+ReferenceRun runReferenceRender(const TracedScene& traced,
+                                const render::ReferenceSettings& settings);
 
 // The image attributes that describe a reference render (command, renderer, spp, seed,
 // material, cells, shadows, version, and mdfbake:key when `key` is not empty).
-std::map<std::string, std::string> referenceAttributes(const Scene& scene, const TracedScene& traced,
-                                                       const ReferenceRun& run, int spp, uint64_t seed,
-                                                       bool shadows, const std::string& key);
+std::map<std::string, std::string> referenceAttributes(const Scene& scene,
+                                                       const TracedScene& traced,
+                                                       const ReferenceRun& run, int spp,
+                                                       uint64_t seed, bool shadows,
+                                                       const std::string& key);
 
 // A canonical text of every input the reference image depends on (scene, size, spp,
 // seed, tessellation, version): the key of the report's cache.
-std::string referenceCacheKey(const Scene& scene, int size, int spp, uint64_t seed, int cellsPerTile);
+std::string referenceCacheKey(const Scene& scene, int size, int spp, uint64_t seed,
+                              int cellsPerTile);
 
 // FNV-1a, 64 bits, as 16 hex digits.
 std::string hashHex(const std::string& text);

@@ -156,8 +156,7 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
     }
   }
   EXPECT_TRUE(sawLut);
-  // The stability sweep covers every variant. (Its NaN counts are not asserted to be 0
-  // here yet: nmap and mobius give NaN at the rim, a libmdf bug reported to its owner.)
+  // The stability sweep covers every variant (its numbers are asserted by test_stability).
   for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"})
     EXPECT_NE(json.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"), std::string::npos)
         << v;
