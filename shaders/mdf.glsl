@@ -137,67 +137,58 @@ float anisoMdf(vec3 h) {
 // mdf::radialWarp (warp.h): T(p; Δ) = p + (1 - |p|) Δ (eq. 3).
 vec2 radialWarp(vec2 p, Tilt tilt) { return p + (1.0 - length(p)) * tilt.delta; }
 
+// Branches: on llvmpipe (and on a GPU, for a warp that diverges) a branch whose condition
+// differs between the pixels of a SIMD group runs both sides, so the warps below take
+// the rare cases of libmdf (q next to Δ, q outside the disk by rounding) with selects
+// and one formula valid in both, at the cost of a few multiplications, not with a second
+// path of square roots and divisions.
+
 // mdf::RadialPreimageCore (warp.h): T^-1 reduced to what the variants need.
 struct RadialPreimageCore {
-  vec2 p;       // T^-1(q)
-  float t;      // |p| = |v|/s, clamped to <= 1
-  float tRaw;   // the same before the clamp: R' = Δ + v/tRaw is on the circle
-  float ell;    // ℓ = |v|², v = q - Δ
-  float dist2;  // s², only where ℓ < kTinyEll
+  vec2 p;      // T^-1(q)
+  float t;     // |p| = |v|/s, clamped to <= 1
+  float tRaw;  // the same before the clamp: R' = Δ + v/tRaw is on the circle
+  float s2;    // s² = ℓ/tRaw², s the distance from Δ to the circle along v
 };
 
-// mdf::RadialPreimageCore::atDelta: q = Δ, p = 0.
-bool atDelta(RadialPreimageCore pre) { return pre.ell == 0.0 && pre.dist2 == 0.0; }
-
-// mdf::detail::kTinyEll<float> (warp.h), FLT_MIN/eps²: below this ℓ (q within ~1e-12 of
-// Δ, which float holds only where |Δ| < 1e-5) β², cℓ and t² lose their digits or flush
-// to 0 in the unnormalised form.
+// mdf::detail::kTinyEll<float> (warp.h), FLT_MIN/eps²: below this ℓ = |q - Δ|² (q within
+// ~1e-12 of Δ, which float holds only where |Δ| < 1e-5) β², cℓ and t² lose their digits
+// or flush to 0 in the unnormalised form.
 const float kTinyEll = 1.17549435e-38 / (1.1920929e-7 * 1.1920929e-7);
 
 // mdf::radialPreimage (warp.h): T^-1 by eq. 4 without normalising d (MATH.md section 4):
 // v = q - Δ, β = Δ·v, ℓ = v·v, ρ = sqrt(β² + cℓ); t = (β + ρ)/c for β > 0, ℓ/(ρ - β)
-// otherwise (never subtracting nearly equal numbers); T^-1(q) = q - (1 - t)Δ. Next to Δ
-// (ℓ < kTinyEll) the normalised form, which depends on the direction of v only (|v| is
-// taken without squaring it into underflow).
+// otherwise (the root that never subtracts nearly equal numbers; one division, its
+// operands selected); T^-1(q) = q - (1 - t)Δ. Where ℓ < kTinyEll libmdf takes the
+// normalised form; t is homogeneous of degree 1 in v and s² = ℓ/t² of degree 0, so here
+// v is scaled by 2^64 instead (exact) and t scaled back: the same values, no second path.
 RadialPreimageCore radialPreimage(vec2 q, Tilt tilt) {
   vec2 v = q - tilt.delta;
+  float scale = dot(v, v) < kTinyEll ? 18446744073709551616.0 : 1.0;  // 2^64
+  v *= scale;
   float ell = dot(v, v);
-  if (v.x == 0.0 && v.y == 0.0) return RadialPreimageCore(vec2(0.0), 0.0, 0.0, 0.0, 0.0);
-  float t, dist2 = 0.0;
-  if (ell < kTinyEll) {
-    float scale = max(abs(v.x), abs(v.y));
-    vec2 d = v / scale;
-    float dl = length(d);
-    d /= dl;
-    float b = dot(tilt.delta, d);
-    float root = sqrt(b * b + tilt.c);
-    float dist = b > 0.0 ? tilt.c / (b + root) : root - b;  // Δ to the circle along v
-    t = scale * dl / dist;
-    dist2 = dist * dist;
-  } else {
-    float beta = dot(tilt.delta, v);
-    float rho = sqrt(beta * beta + tilt.c * ell);
-    t = beta > 0.0 ? (beta + rho) / tilt.c : ell / (rho - beta);
-  }
-  float tRaw = t;
-  t = min(t, 1.0);  // q on the rim by rounding: stay on the circle
-  return RadialPreimageCore(q - (1.0 - t) * tilt.delta, t, tRaw, ell, dist2);
+  float beta = dot(tilt.delta, v);
+  float rho = sqrt(beta * beta + tilt.c * ell);
+  bool ahead = beta > 0.0;
+  float tScaled = (ahead ? beta + rho : ell) / (ahead ? tilt.c : rho - beta);
+  float s2 = ell / (tScaled * tScaled);
+  bool atDelta = v.x == 0.0 && v.y == 0.0;
+  float tRaw = atDelta ? 0.0 : tScaled / scale;
+  float t = min(tRaw, 1.0);  // q on the rim by rounding: stay on the circle
+  // At q = Δ the direction of v, and with it s, is undefined: libmdf's det = 1 there (its
+  // value across Δ) is s² = 2 - c.
+  return RadialPreimageCore(q - (1.0 - t) * tilt.delta, t, tRaw, atDelta ? 2.0 - tilt.c : s2);
 }
 
-// mdf::radialJacobianFactor(RadialPreimageCore, Tilt) (warp.h): (q.z/p.z)/det J_T with
-// one square root and one division, J = 2t sqrt(t (ℓ + ct)(1 + t)) / ((1 + t)(ℓ + ct²)):
-// sums of terms >= 0, no cancellation at the rim or next to Δ. Next to Δ (ℓ < kTinyEll)
-// or for q a rounding error outside the disk (t > 1): the det form with s² and q.z/p.z
-// at the clamped t. At q = Δ, J = sqrt(c).
+// mdf::radialJacobianFactor (warp.h): (q.z/p.z)/det J_T with det = (s² + c)/2 and
+// (q.z/p.z)² = (2t·det + (1 - t)c)/(1 + t) at the clamped t (libmdf's form for its rare
+// cases, taken here everywhere: its one-division form would be a second path, see
+// above): J = 2 sqrt((t s² + c)(1 + t)) / ((1 + t)(s² + c)), sums of terms >= 0, no
+// cancellation at the rim or next to Δ. At q = Δ (t = 0, s² = 2 - c) it is sqrt(c), as
+// in libmdf.
 float radialJacobianFactor(RadialPreimageCore pre, Tilt tilt) {
-  float c = tilt.c, t = pre.tRaw, onePlusT = 1.0 + t;
-  if (atDelta(pre)) return tilt.nz;
-  if (pre.ell < kTinyEll || t > 1.0) {
-    float s2 = pre.ell < kTinyEll ? pre.dist2 : pre.ell / (t * t);
-    float tc = pre.t, onePlusTc = 1.0 + tc;
-    return 2.0 * sqrt((tc * s2 + c) * onePlusTc) / (onePlusTc * (s2 + c));
-  }
-  return 2.0 * t * sqrt(t * (pre.ell + c * t) * onePlusT) / (onePlusT * (pre.ell + c * t * t));
+  float onePlusT = 1.0 + pre.t, sc = pre.s2 + tilt.c;
+  return 2.0 * sqrt((pre.t * pre.s2 + tilt.c) * onePlusT) / (onePlusT * sc);
 }
 
 // mdf::detail::radialMdf (variants.h): D(T^-1(h; Δ)) (eq. 5), p.z² = (1 - t)(1 + t).
@@ -264,8 +255,15 @@ float mobiusMdf(Tilt tilt, vec3 h) {
   // L from w (p.z is what carries the digits: next to Δ at |Δ| -> 1, |p| from the
   // division is far less accurate); towards the rim log(p.z)/|p|², where w could
   // underflow for h at a grazing angle while D is not yet 0 (e < 1).
+  // One log for both sides (see "Branches" above): ½ log(w)/(1 - w) or log(p.z)/|p|²,
+  // the series where 1 - w is below the switch.
   float w = pre.pz * pre.pz;
-  float logD = w >= 0.5 ? logAnisoMdfFromW(pre.p.x, pre.p.y, w) : logAnisoMdf(pre.p.x, pre.p.y, pre.pz);
+  float weight = uLobe.x * pre.p.x * pre.p.x + uLobe.y * pre.p.y * pre.p.y;
+  float uw = 1.0 - w;
+  bool fromW = w >= 0.5;
+  float L = fromW && uw < kSeriesSwitch ? logZOverUSeries(uw)
+                                        : log(fromW ? w : pre.pz) / (fromW ? 2.0 * uw : dot(pre.p, pre.p));
+  float logD = weight == 0.0 ? uLogNorm : (!fromW && pre.pz <= 0.0 ? -3.0e38 : uLogNorm + weight * L);
   return exp(logD) * pre.factor;
 }
 

@@ -32,10 +32,11 @@ struct CliRun {
   std::string output;  // stdout and stderr together
 };
 
-CliRun run(const std::string& args) {
+// `env`: extra VAR=value assignments for the program's environment.
+CliRun run(const std::string& args, const std::string& env = "") {
   // The leak checker of an ASan build of mdfbake gets Mesa's suppressions (tests/lsan.supp).
-  const std::string cmd =
-      fmt::format("LSAN_OPTIONS=suppressions={} \"{}\" {} 2>&1", MDF_LSAN_SUPPRESSIONS, MDFBAKE_EXE, args);
+  const std::string cmd = fmt::format("LSAN_OPTIONS=suppressions={} {} \"{}\" {} 2>&1",
+                                      MDF_LSAN_SUPPRESSIONS, env, MDFBAKE_EXE, args);
   CliRun r{0, ""};
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) return {-1, "popen failed"};
@@ -48,7 +49,8 @@ CliRun run(const std::string& args) {
 }
 
 fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / fmt::format("mdfbake_preview_test_{}_{}", name, ::getpid());
+  const fs::path d =
+      fs::temp_directory_path() / fmt::format("mdfbake_preview_test_{}_{}", name, ::getpid());
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -73,21 +75,24 @@ void compareWithGolden(const fs::path& image, const std::string& goldenName) {
   for (size_t p = 0; p < pixels; ++p) {
     double d = 0;
     for (int c = 0; c < a.channels; ++c)
-      d = std::max(d, double(std::abs(a.pixels[p * a.channels + c] - b.pixels[p * b.channels + c])));
+      d = std::max(d,
+                   double(std::abs(a.pixels[p * a.channels + c] - b.pixels[p * b.channels + c])));
     worst = std::max(worst, d);
     failing += d > kFailThreshold;
   }
   const double share = double(failing) / double(pixels);
-  std::printf("[golden] %s: %.3f%% of pixels differ by more than %.2f, worst %.3f\n", goldenName.c_str(),
-              100 * share, kFailThreshold, worst);
+  std::printf("[golden] %s: %.3f%% of pixels differ by more than %.2f, worst %.3f\n",
+              goldenName.c_str(), 100 * share, kFailThreshold, worst);
   EXPECT_LE(share, kFailShare) << goldenName;
   EXPECT_LE(worst, kHardFail) << goldenName;
 }
 
 TEST(PreviewGolden, DefaultScene) {
   const fs::path dir = tempDir("golden_default");
-  const CliRun r = run(fmt::format("preview --scene default --size 128 --frames 0 --quiet "
-                                "--techniques aniso,nmap,mdf,mdf-jacobian,mobius -o {}", (dir / "sheet.png").string()));
+  const CliRun r =
+      run(fmt::format("preview --scene default --size 128 --frames 0 --quiet "
+                      "--techniques aniso,nmap,mdf,mdf-jacobian,mobius -o {}",
+                      (dir / "sheet.png").string()));
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* t : {"aniso", "nmap", "mdf", "mdf-jacobian", "mobius"})
     compareWithGolden(dir / fmt::format("sheet_{}.png", t), fmt::format("default_{}.png", t));
@@ -98,7 +103,8 @@ TEST(PreviewGolden, DefaultScene) {
 
 TEST(PreviewGolden, Figure10) {
   const fs::path dir = tempDir("golden_fig10");
-  const CliRun r = run(fmt::format("preview --scene fig10 --size 128 --frames 0 --quiet -o {}", (dir / "sheet.png").string()));
+  const CliRun r = run(fmt::format("preview --scene fig10 --size 128 --frames 0 --quiet -o {}",
+                                   (dir / "sheet.png").string()));
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* t : {"nmap", "mdf"})
     compareWithGolden(dir / fmt::format("sheet_{}.png", t), fmt::format("fig10_{}.png", t));
@@ -111,9 +117,11 @@ TEST(PreviewCli, UnknownSceneKeyIsAnErrorWithItsLine) {
     std::ofstream f(dir / "bad.toml");
     f << "[material]\nex = 100\ncolour = \"red\"\n";
   }
-  const CliRun r = run(fmt::format("preview {} --frames 0 -o {}", (dir / "bad.toml").string(), (dir / "s.png").string()));
+  const CliRun r = run(fmt::format("preview {} --frames 0 -o {}", (dir / "bad.toml").string(),
+                                   (dir / "s.png").string()));
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("bad.toml:3: unknown key 'material.colour'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.toml:3: unknown key 'material.colour'"), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "s.png"));
   fs::remove_all(dir);
 }
@@ -124,9 +132,11 @@ TEST(PreviewCli, OutOfRangeAndUnknownTechniqueAreUsageErrors) {
     std::ofstream f(dir / "range.toml");
     f << "[geometry]\nshape = \"cube\"\n";
   }
-  CliRun r = run(fmt::format("preview {} --frames 0 -o {}", (dir / "range.toml").string(), (dir / "s.png").string()));
+  CliRun r = run(fmt::format("preview {} --frames 0 -o {}", (dir / "range.toml").string(),
+                             (dir / "s.png").string()));
   EXPECT_EQ(r.status, 2) << r.output;
-  EXPECT_NE(r.output.find("range.toml:2: geometry.shape = \"cube\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("range.toml:2: geometry.shape = \"cube\""), std::string::npos)
+      << r.output;
   r = run(fmt::format("preview --techniques mdf,phong --frames 0 -o {}", (dir / "s.png").string()));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("unknown technique 'phong'"), std::string::npos) << r.output;
@@ -135,8 +145,9 @@ TEST(PreviewCli, OutOfRangeAndUnknownTechniqueAreUsageErrors) {
 
 TEST(PreviewCli, JsonHasTheCostTableWithGouraudAsOne) {
   const fs::path dir = tempDir("json");
-  const CliRun r = run(fmt::format("preview --scene fig3 --size 32 --frames 4 --warmup 1 --json --techniques aniso -o {}",
-                                (dir / "s.png").string()));
+  const CliRun r = run(fmt::format(
+      "preview --scene fig3 --size 32 --frames 4 --warmup 1 --json --techniques aniso -o {}",
+      (dir / "s.png").string()));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("\"command\":\"preview\""), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("{\"technique\":\"gouraud\""), std::string::npos) << r.output;
@@ -145,14 +156,44 @@ TEST(PreviewCli, JsonHasTheCostTableWithGouraudAsOne) {
   fs::remove_all(dir);
 }
 
+// No context: the message names the backend, why it failed and what to try, and the exit
+// status is 1 (a runtime failure). EGL is starved of its vendor library (glvnd then
+// offers no platform), OSMesa of OpenGL 4.5 (Mesa's version override).
+TEST(PreviewCli, NoContextNamesTheBackendWhyAndWhatToTry) {
+  const fs::path dir = tempDir("nocontext");
+  const std::string out = (dir / "s.png").string();
+  const std::string noEgl = "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json";
+  const std::string noOsmesa = "MESA_GL_VERSION_OVERRIDE=3.3";
+  CliRun r = run(fmt::format("preview --gl egl --size 16 --frames 0 -o {}", out), noEgl);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("egl: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("try --gl osmesa"), std::string::npos) << r.output;
+  r = run(fmt::format("preview --gl osmesa --size 16 --frames 0 -o {}", out), noOsmesa);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("osmesa: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("4.5 core"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("try --gl egl"), std::string::npos) << r.output;
+  r = run(fmt::format("preview --gl auto --size 16 --frames 0 -o {}", out), noEgl + " " + noOsmesa);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("egl: "), std::string::npos)
+      << "auto reports both failures: " << r.output;
+  EXPECT_NE(r.output.find("osmesa: "), std::string::npos)
+      << "auto reports both failures: " << r.output;
+  EXPECT_FALSE(fs::exists(dir / "s.png"));
+  fs::remove_all(dir);
+}
+
 // default and fig10 render in the golden tests, fig3 in the --json one.
 TEST(PreviewCli, EveryOtherBuiltInSceneRenders) {
   const fs::path dir = tempDir("builtins");
   for (const char* s : {"fig5", "fig11", "fig12", "fig13"}) {
-    const CliRun r = run(fmt::format("preview --scene {} --size 24 --frames 0 --quiet --techniques mdf -o {}", s,
-                                  (dir / fmt::format("{}.png", s)).string()));
+    const CliRun r =
+        run(fmt::format("preview --scene {} --size 24 --frames 0 --quiet --techniques mdf -o {}", s,
+                        (dir / fmt::format("{}.png", s)).string()));
     EXPECT_EQ(r.status, 0) << s << ": " << r.output;
-    EXPECT_TRUE(fs::exists(dir / fmt::format("{}_mdf.exr", s)) || fs::exists(dir / fmt::format("{}_mdf_a.exr", s))) << s;
+    EXPECT_TRUE(fs::exists(dir / fmt::format("{}_mdf.exr", s)) ||
+                fs::exists(dir / fmt::format("{}_mdf_a.exr", s)))
+        << s;
   }
   fs::remove_all(dir);
 }
