@@ -111,6 +111,16 @@ std::string jsonString(const std::string& s) {
   return o + "\"";
 }
 
+// Text for a markdown table cell: '|' escaped (the cases name |Δ|).
+std::string mdCell(const std::string& text) {
+  std::string o;
+  for (char c : text) {
+    if (c == '|') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
 std::string num(double v) {
   return std::isfinite(v) ? fmt::format("{:.6g}", v) : "null";
 }
@@ -621,8 +631,8 @@ ReportResult runReport(const ReportRequest& rq) {
       for (const VariantStability& v : stab->variants)
         md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {:.3g} | {} | {:.3g} | {} | {} |\n",
                           v.variant, v.cases, v.nonFiniteFloat, v.nonFiniteDouble, v.worstRelative,
-                          v.worstCase, v.worstRelativeRim, v.worstCaseRim, v.worstUlps,
-                          v.belowFloor, v.floatUnderflow);
+                          mdCell(v.worstCase), v.worstRelativeRim, mdCell(v.worstCaseRim),
+                          v.worstUlps, v.belowFloor, v.floatUnderflow);
       md +=
           "\n| warp | cases | NaN/Inf | T(T⁻¹(q)) double | T⁻¹(T(p)) double | T(T⁻¹(q)) float | "
           "T⁻¹(T(p)) float "
@@ -645,8 +655,8 @@ ReportResult runReport(const ReportRequest& rq) {
         for (const GlslVariantStability& v : glslStab->variants)
           md +=
               fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {:.3g} | {} | {:.3g} |\n", v.variant,
-                          v.cases, v.nonFinite, v.negative, v.worstVsDouble, v.worstCase,
-                          v.worstVsDoubleRim, v.worstCaseRim, v.worstCpuFloatVsDouble);
+                          v.cases, v.nonFinite, v.negative, v.worstVsDouble, mdCell(v.worstCase),
+                          v.worstVsDoubleRim, mdCell(v.worstCaseRim), v.worstCpuFloatVsDouble);
       }
     }
     md +=
