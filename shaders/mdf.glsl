@@ -164,8 +164,8 @@ const float kTinyEll = 1.17549435e-38 / (1.1920929e-7 * 1.1920929e-7);
 // v is scaled by 2^64 instead (exact) and t scaled back: the same values, no second path.
 RadialPreimageCore radialPreimage(vec2 q, Tilt tilt) {
   vec2 v = q - tilt.delta;
-  float scale = dot(v, v) < kTinyEll ? 18446744073709551616.0 : 1.0;  // 2^64
-  v *= scale;
+  bool tiny = dot(v, v) < kTinyEll;
+  v *= tiny ? 18446744073709551616.0 : 1.0;  // 2^64
   float ell = dot(v, v);
   float beta = dot(tilt.delta, v);
   float rho = sqrt(beta * beta + tilt.c * ell);
@@ -173,7 +173,7 @@ RadialPreimageCore radialPreimage(vec2 q, Tilt tilt) {
   float tScaled = (ahead ? beta + rho : ell) / (ahead ? tilt.c : rho - beta);
   float s2 = ell / (tScaled * tScaled);
   bool atDelta = v.x == 0.0 && v.y == 0.0;
-  float tRaw = atDelta ? 0.0 : tScaled / scale;
+  float tRaw = atDelta ? 0.0 : tScaled * (tiny ? 5.42101086242752217e-20 : 1.0);  // 2^-64
   float t = min(tRaw, 1.0);  // q on the rim by rounding: stay on the circle
   // At q = Δ the direction of v, and with it s, is undefined: libmdf's det = 1 there (its
   // value across Δ) is s² = 2 - c.
