@@ -248,8 +248,10 @@ const char* kPitTechniques[] = {"frame", "mdf", "mdf-jacobian", "mobius"};
 
 // The conventions shared by the reference (height field) and the preview (normal map):
 // orientation, v direction, tangent, tiling, camera, lights, exposure. Each bound below
-// fails by far when one of them differs (the preview's v flip of commit c1abb11 put every
-// technique at rel. RMSE ~1). Measured values (2026-12-13) in the comments; 48², 16 spp.
+// fails by far when one of them differs: with the field flipped in v against the map (the
+// preview's bug before commit c1abb11), frame_ss4 was 0.33 in the shallow test (bound 0.15)
+// and 0.80 in the deep one (bound 0.25). Measured values (2026-12-13) in the comments; 48²,
+// 16 spp.
 TEST(CliReport, FlatPlaneEveryTechniqueMatchesTheReference) {
   const Accuracy a = reportAccuracy("report-flat", accuracyScene(""));
   EXPECT_EQ(a.geometry, "null");
