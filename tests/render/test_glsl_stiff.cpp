@@ -34,10 +34,14 @@ namespace {
 using mdf::Variant;
 using render::GlBackend;
 
-// D relative to libmdf double, where double's D is at least kFloor. The inputs reach
-// exponents 1e4 with |log D - log N| up to ~80 (D/D_max down to 1e-35), where a relative
-// error ε of the float arithmetic in the exponent becomes 80ε in D.
+// D relative to libmdf double. The inputs reach exponents 1e4 with |log D - log N| up
+// to ~80 (D/D_max down to 1e-35), where a relative error ε of the float arithmetic in the
+// exponent becomes 80ε in D. Measured worst, well conditioned: 1.9e-4 (nmap at e = 1e4,
+// |Δ| = 1 - 1e-7); the GLSL before it mirrored libmdf's stable forms gave 1.6e-3 (nmap),
+// 2 (mdf-jacobian at the rim) and 4e48 (mobius at |Δ| = 1 - 1e-7).
 constexpr double kRelTolerance = 5e-4;
+// The input noise: D_double over input changes of up to kUlps ulps, counted kNoiseFactor
+// times; kAbsFloor for D that underflows in float.
 constexpr double kUlps = 4;
 constexpr double kNoiseFactor = 2;
 constexpr double kAbsFloor = 1e-30;
