@@ -32,7 +32,7 @@ min_time=${MIN_TIME:-0.3}
 if [ "$quick" = 1 ]; then reps=1; min_time=0.05; fi
 
 targets=(bench_mdf bench_lut)
-[ "$proto" = 1 ] && targets+=(proto_math proto_mdf proto_lut proto_count)
+[ "$proto" = 1 ] && targets+=(proto_math proto_lut proto_count)
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMDF_BUILD_TESTS=OFF >/dev/null
 cmake --build "$build" -j"${JOBS:-2}" --target "${targets[@]}"
@@ -103,10 +103,6 @@ if [ "$proto" = 1 ]; then
   echo "== PROTOTYPES (bench/proto_*: not libmdf)"
   run proto_math
   table "$out/proto_math.csv"
-  run proto_mdf
-  table "$out/proto_mdf.csv"
-  for fam in cur step0 step1 step2 proto curbrdf protobrdf; do ratios "$out/proto_mdf.csv" "$fam"; done
-  "$build/bench/proto_mdf" --accuracy
   reps=$(( reps < 3 ? reps : 3 )) run proto_lut  # 32 bakes: 3 repetitions at most
   table "$out/proto_lut.csv"
   "$build/bench/proto_lut" --check

@@ -641,6 +641,11 @@ ReportResult runReport(const ReportRequest& rq) {
         md += fmt::format("| {} | {} | {} | {:.3g} | {:.3g} | {:.3g} | {:.3g} |\n", w.warp, w.cases,
                           w.nonFinite, w.forwardOfInverseDouble, w.inverseOfForwardDouble,
                           w.forwardOfInverseFloat, w.inverseOfForwardFloat);
+      md +=
+          "\nRound trips over the sweep's disk points (inside the disk), tilts with c = 1 - |Δ|². "
+          "Near the rim the warps contract by 1 - |Δ| (1e-7 at the stiffest tilt), so a round "
+          "trip through that side is conditioned as eps / (1 - |Δ|): about 1e-9 in double, and "
+          "of order 1 in float, which cannot hold 1 - |Δ| = 1e-7 to better than 6e-8.\n";
       md += fmt::format(
           "\nBRDF with l or v at or below the horizon: {} cases, {} NaN/Inf, {} non-zero below the "
           "horizon.\n",

@@ -58,7 +58,13 @@ std::string describe(const Case& c) {
 
 template <class T>
 void roundTrips(const Case& c, bool mobius, double& fi, double& iof, uint64_t& nonFinite) {
-  const mdf::Tilt<T> tilt{mdf::Vec2<T>(T(c.dx), T(c.dy)), T(c.nz) * T(c.nz)};
+  // The warps are inverse to each other for c = 1 - |Δ|² (warp.h): fromDelta gives that c.
+  // The c of a stored ñ.z (c.nz²) is off by up to 40% at |Δ| = 1 - 1e-7 (the float Δ's own
+  // rounding), which measured the difference between two tilts, not the round trip.
+  const mdf::Tilt<T> tilt = mdf::Tilt<T>::fromDelta(mdf::Vec2<T>(T(c.dx), T(c.dy)));
+  // The points beside Δ that fall outside the disk (Δ + 1e-2 at |Δ| near 1) are inputs to
+  // the variants' guards, not to the warps, which map the disk onto itself (and clamp).
+  if (double(c.qx) * c.qx + double(c.qy) * c.qy > 1) return;
   const mdf::Vec2<T> q(T(c.qx), T(c.qy));
   mdf::Vec2<T> a, b;
   if (mobius) {

@@ -60,6 +60,13 @@ TEST(StabilitySweep, EveryVariantFiniteAndFloatCloseToDouble) {
     std::printf("%s: fwd(inv) double %.3g, inv(fwd) double %.3g, float %.3g %.3g\n", w.warp.c_str(),
                 w.forwardOfInverseDouble, w.inverseOfForwardDouble, w.forwardOfInverseFloat,
                 w.inverseOfForwardFloat);
+    // The round trips over the disk points of the sweep, |Δ| up to 1 - 1e-7: the warps
+    // contract by up to 1 - |Δ| = 1e-7 near the rim, so a round trip through the contracted
+    // side is conditioned as eps / 1e-7 (2e-9 in double, 1e-1 in float: float holds Δ to only
+    // 6e-8 of 1 there). Bounds a few times the conditioning; the clamp of points outside the
+    // disk (0.01 for q = Δ + 1e-2) and a c inconsistent with Δ (2.0 for Möbius) both fail.
+    EXPECT_LT(w.forwardOfInverseDouble, 1e-8);
+    EXPECT_LT(w.inverseOfForwardDouble, 1e-8);
   }
   EXPECT_EQ(r.brdfNonFinite, 0u);
   EXPECT_EQ(r.brdfBelowHorizonNonZero, 0u);
