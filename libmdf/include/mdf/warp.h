@@ -105,27 +105,35 @@ inline constexpr T kTinyEll = std::numeric_limits<T>::min() / (std::numeric_limi
 // Where ℓ < kTinyEll the normalised form of MATH.md section 4 is used, which depends on
 // the direction of v only: s = c/(β̂ + sqrt(β̂² + c)) or sqrt(β̂² + c) - β̂ with
 // β̂ = Δ·v/|v|, t = |v|/s.
+namespace detail {
+// The normalised form of T⁻¹ where ℓ < kTinyEll (q within a few ulps of Δ): out of line
+// and marked cold, so that its hypot and three divisions stay out of the hot path.
 template <class T>
-RadialPreimageCore<T> radialPreimage(Vec2<T> q, const Tilt<T>& tilt) {
+[[gnu::noinline, gnu::cold]] RadialPreimageCore<T> radialPreimageTiny(Vec2<T> q, Vec2<T> v, T ell,
+                                                                      const Tilt<T>& tilt) {
+  if (v.x == T(0) && v.y == T(0)) return {Vec2<T>(0, 0), T(0), T(0), T(0), T(0)};
+  const T len = std::hypot(v.x, v.y);
+  const T b = (tilt.delta.x * (v.x / len) + tilt.delta.y * (v.y / len));
+  const T root = std::sqrt(b * b + tilt.c);
+  const T dist = b > T(0) ? tilt.c / (b + root) : root - b;  // Δ to the circle along v
+  const T tRaw = len / dist;
+  const T t = tRaw > T(1) ? T(1) : tRaw;
+  return {q - (T(1) - t) * tilt.delta, t, tRaw, ell, dist * dist};
+}
+}  // namespace detail
+
+template <class T>
+[[gnu::always_inline]] inline RadialPreimageCore<T> radialPreimage(Vec2<T> q, const Tilt<T>& tilt) {
   const Vec2<T> v = q - tilt.delta;
   const T ell = v.x * v.x + v.y * v.y;
-  if (v.x == T(0) && v.y == T(0)) return {Vec2<T>(0, 0), T(0), T(0), T(0), T(0)};
-  T t, dist2 = T(0);
-  if (ell < detail::kTinyEll<T>) {
-    const T len = std::hypot(v.x, v.y);
-    const T b = (tilt.delta.x * (v.x / len) + tilt.delta.y * (v.y / len));
-    const T root = std::sqrt(b * b + tilt.c);
-    const T dist = b > T(0) ? tilt.c / (b + root) : root - b;  // Δ to the circle along v
-    t = len / dist;
-    dist2 = dist * dist;
-  } else {
-    const T beta = tilt.delta.x * v.x + tilt.delta.y * v.y;
-    const T rho = std::sqrt(beta * beta + tilt.c * ell);
-    t = beta > T(0) ? (beta + rho) / tilt.c : ell / (rho - beta);
-  }
-  const T tRaw = t;
-  if (t > T(1)) t = T(1);  // q on the rim by rounding: stay on the circle
-  return {q - (T(1) - t) * tilt.delta, t, tRaw, ell, dist2};
+  // ℓ = 0 with v != 0 only by underflow, so v = 0 is among the tiny cases.
+  if (ell < detail::kTinyEll<T>) [[unlikely]]
+    return detail::radialPreimageTiny(q, v, ell, tilt);
+  const T beta = tilt.delta.x * v.x + tilt.delta.y * v.y;
+  const T rho = std::sqrt(beta * beta + tilt.c * ell);
+  const T tRaw = beta > T(0) ? (beta + rho) / tilt.c : ell / (rho - beta);
+  const T t = tRaw > T(1) ? T(1) : tRaw;  // q on the rim by rounding: stay on the circle
+  return {q - (T(1) - t) * tilt.delta, t, tRaw, ell, T(0)};
 }
 
 // The result of T⁻¹ with what the Jacobian needs, computed once.
