@@ -182,18 +182,30 @@ T radialJacobianFactor([[maybe_unused]] Vec2<T> q, const RadialPreimage<T>& pre)
 // sums of terms >= 0 only, as above: no cancellation at the rim or next to Δ. Where
 // ℓ < kTinyEll, or t > 1 (q outside the disk by rounding), the first form, with s² from the
 // normalised T⁻¹ or the unclamped t and q.z/p.z at the clamped t; at q = Δ, J = sqrt(c).
+namespace detail {
+// The rare cases of radialJacobianFactor() below, out of line and cold.
 template <class T>
-T radialJacobianFactor(const RadialPreimageCore<T>& pre, const Tilt<T>& tilt) {
-  const T c = tilt.c, t = pre.tRaw, onePlusT = T(1) + t;
+[[gnu::noinline, gnu::cold]] T radialJacobianFactorRare(const RadialPreimageCore<T>& pre,
+                                                        const Tilt<T>& tilt) {
   if (pre.atDelta()) return tilt.nz;
-  if (pre.ell < detail::kTinyEll<T> || t > T(1)) {
-    // q a rounding error outside the disk (t > 1, by up to eps/c relative where c is
-    // small): q.z/p.z is taken at the clamped t = 1, as in the det form, and only s² from
-    // the unclamped one (R' on the circle). Rare: one more division there.
-    const T s2 = pre.ell < detail::kTinyEll<T> ? pre.dist2 : pre.ell / (t * t);
-    const T tc = pre.t, onePlusTc = T(1) + tc;
-    return T(2) * std::sqrt((tc * s2 + c) * onePlusTc) / (onePlusTc * (s2 + c));
-  }
+  // q a rounding error outside the disk (t > 1, by up to eps/c relative where c is
+  // small): q.z/p.z is taken at the clamped t = 1, as in the det form, and only s² from
+  // the unclamped one (R' on the circle). Rare: one more division there.
+  const T c = tilt.c, t = pre.tRaw;
+  const T s2 = pre.ell < kTinyEll<T> ? pre.dist2 : pre.ell / (t * t);
+  const T tc = pre.t, onePlusTc = T(1) + tc;
+  return T(2) * std::sqrt((tc * s2 + c) * onePlusTc) / (onePlusTc * (s2 + c));
+}
+}  // namespace detail
+
+template <class T>
+[[gnu::always_inline]] inline T radialJacobianFactor(const RadialPreimageCore<T>& pre,
+                                                     const Tilt<T>& tilt) {
+  const T c = tilt.c, t = pre.tRaw;
+  // q = Δ has ℓ = 0, so it is among the rare cases.
+  if (pre.ell < detail::kTinyEll<T> || t > T(1)) [[unlikely]]
+    return detail::radialJacobianFactorRare(pre, tilt);
+  const T onePlusT = T(1) + t;
   return T(2) * t * std::sqrt(t * (pre.ell + c * t) * onePlusT) /
          (onePlusT * (pre.ell + c * t * t));
 }
