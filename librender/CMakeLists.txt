@@ -20,7 +20,7 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake
   DEPENDS ${MDF_SHADER_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake
   COMMENT "Embedding the GLSL of shaders/" VERBATIM)
-add_library(render_gl src/gl_context.cpp src/gl_program.cpp src/mesh.cpp src/preview_renderer.cpp
+add_library(render_gl src/gl_context.cpp src/gl_program.cpp src/glsl_points.cpp src/mesh.cpp src/preview_renderer.cpp
                       src/contact_sheet.cpp ${MDF_SHADERS_CPP})
 add_library(mdf::render_gl ALIAS render_gl)
 target_include_directories(render_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

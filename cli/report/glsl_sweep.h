@@ -3,9 +3,8 @@
 // shader at the sweep's points, one texel a point, one draw per lobe, and compared with
 // libmdf in double and in float on the same float inputs.
 //
-// Written for the report while no point evaluator exists in librender (the GL tests of
-// tests/render have their own); it uses only librender's context, program assembly and
-// embedded shader sources.
+// The evaluation is librender's GlslPointEvaluator (render/glsl_points.h), which the GLSL
+// tests of tests/render use too.
 #pragma once
 
 #include <cstdint>

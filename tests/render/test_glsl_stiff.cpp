@@ -26,8 +26,7 @@
 
 #include "gl_test_support.h"
 #include "mdf/variants.h"
-#include "render/gl_program.h"
-#include "render/shader_sources.h"
+#include "render/glsl_points.h"
 
 namespace {
 
@@ -161,112 +160,6 @@ std::vector<Point> pointsFor(Variant v) {
   return pts;
 }
 
-constexpr int kWidth = 64;
-
-const char* kVertex = R"(
-// A triangle that covers the viewport.
-void main() {
-  vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
-  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
-}
-)";
-
-const char* kFragment = R"(
-// One point per texel: R = deformedMdf, G = logZOverU(u, z), B = logAnisoMdf, at h.
-uniform sampler2D uH;
-uniform sampler2D uN;
-layout(location = 0) out vec4 outValue;
-void main() {
-  ivec2 texel = ivec2(gl_FragCoord.xy);
-  vec3 h = texelFetch(uH, texel, 0).xyz;
-  vec3 n = texelFetch(uN, texel, 0).xyz;
-  float u = h.x * h.x + h.y * h.y;
-  outValue = vec4(deformedMdf(MDF_VARIANT, tiltFromNormal(n), h), logZOverU(u, h.z),
-                  logAnisoMdf(h.x, h.y, h.z), 1.0);
-}
-)";
-
-// The GLSL values (R, G, B per point) of variant v for the points, one draw per lobe.
-class PointEvaluator {
- public:
-  PointEvaluator(const render::GlApi& gl, const std::vector<Point>& pts)
-      : gl_(gl), count_(int(pts.size())) {
-    height_ = (count_ + kWidth - 1) / kWidth;
-    std::vector<float> h(size_t(kWidth) * height_ * 4, 0.0f), n(h.size(), 0.0f);
-    for (int k = 0; k < count_; ++k) {
-      for (int c = 0; c < 3; ++c) {
-        h[size_t(k) * 4 + c] = pts[k].h[c];
-        n[size_t(k) * 4 + c] = pts[k].n[c];
-      }
-    }
-    for (size_t k = size_t(count_); k < size_t(kWidth) * height_; ++k)
-      n[k * 4 + 2] = h[k * 4 + 2] = 1;
-    gl.GenTextures(3, tex_);
-    upload(tex_[0], h.data());
-    upload(tex_[1], n.data());
-    upload(tex_[2], nullptr);
-    gl.GenFramebuffers(1, &fbo_);
-    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_[2], 0);
-    if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-      throw std::runtime_error("the RGBA32F framebuffer is incomplete");
-    gl.GenVertexArrays(1, &vao_);
-  }
-  ~PointEvaluator() {
-    gl_.DeleteVertexArrays(1, &vao_);
-    gl_.DeleteFramebuffers(1, &fbo_);
-    gl_.DeleteTextures(3, tex_);
-    for (GLuint p : programs_) gl_.DeleteProgram(p);
-  }
-
-  std::vector<float> evaluate(Variant v, Lobe lobe) {
-    const std::string defs = fmt::format("#define MDF_VARIANT {}\n", int(v));
-    const GLuint prog = render::buildProgram(
-        gl_, fmt::format("stiff points, {}", mdf::variantName(v)), {{"stiff.vert", kVertex}},
-        {{"<defines>", defs},
-         {"mdf.glsl", std::string(render::shaderSource("mdf.glsl"))},
-         {"stiff.frag", kFragment}});
-    programs_.push_back(prog);
-    gl_.UseProgram(prog);
-    gl_.Uniform2f(gl_.GetUniformLocation(prog, "uLobe"), lobe.ex, lobe.ey);
-    gl_.Uniform1f(gl_.GetUniformLocation(prog, "uLogNorm"),
-                  mdf::logNormalization(mdf::Lobe<float>{lobe.ex, lobe.ey}));
-    gl_.Uniform1i(gl_.GetUniformLocation(prog, "uH"), 0);
-    gl_.Uniform1i(gl_.GetUniformLocation(prog, "uN"), 1);
-    gl_.ActiveTexture(GL_TEXTURE0);
-    gl_.BindTexture(GL_TEXTURE_2D, tex_[0]);
-    gl_.ActiveTexture(GL_TEXTURE1);
-    gl_.BindTexture(GL_TEXTURE_2D, tex_[1]);
-    gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
-    const GLenum buf = GL_COLOR_ATTACHMENT0;
-    gl_.DrawBuffers(1, &buf);
-    gl_.Viewport(0, 0, kWidth, height_);
-    gl_.Disable(GL_DEPTH_TEST);
-    gl_.BindVertexArray(vao_);
-    gl_.DrawArrays(GL_TRIANGLES, 0, 3);
-    std::vector<float> out(size_t(kWidth) * height_ * 4);
-    gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
-    gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
-    gl_.ReadPixels(0, 0, kWidth, height_, GL_RGBA, GL_FLOAT, out.data());
-    if (const GLenum e = gl_.GetError(); e != GL_NO_ERROR)
-      throw std::runtime_error(fmt::format("GL error 0x{:x}", e));
-    return out;
-  }
-
- private:
-  void upload(GLuint t, const float* data) {
-    gl_.BindTexture(GL_TEXTURE_2D, t);
-    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, kWidth, height_, 0, GL_RGBA, GL_FLOAT, data);
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  }
-
-  const render::GlApi& gl_;
-  int count_, height_ = 0;
-  GLuint tex_[3] = {}, fbo_ = 0, vao_ = 0;
-  std::vector<GLuint> programs_;
-};
-
 // How far D_double moves over input changes of up to kUlps ulps (deterministic signs).
 double inputNoise(Variant v, const mdf::Lobe<double>& lobe, mdf::Vec3<float> h, mdf::Vec3<float> n,
                   double d64) {
@@ -300,13 +193,15 @@ TEST_P(GlslStiff, FiniteAndCloseToDoubleOnStiffInputs) {
   const auto [backend, variant] = GetParam();
   MDF_GL_CONTEXT_OR_SKIP(ctx, backend);
   const std::vector<Point> pts = pointsFor(variant);
-  PointEvaluator eval(ctx->gl(), pts);
+  std::vector<mdf::Vec3<float>> hs, ns;
+  for (const Point& p : pts) hs.push_back(p.h), ns.push_back(p.n);
+  render::GlslPointEvaluator eval(ctx->gl(), hs, ns);
 
   Worst relWell, relCpuWell, bound, series, logD;
   long wellConditioned = 0, total = 0, nonFinite = 0, switchBelow = 0, switchAbove = 0;
   std::string firstNonFinite;
   for (const Lobe& lobe : lobes()) {
-    const std::vector<float> out = eval.evaluate(variant, lobe);
+    const std::vector<float> out = eval.evaluate(variant, lobe.ex, lobe.ey);
     const mdf::Lobe<float> lf{lobe.ex, lobe.ey};
     const mdf::Lobe<double> ld{lobe.ex, lobe.ey};
     for (size_t k = 0; k < pts.size(); ++k) {
