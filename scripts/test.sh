@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds mdfbake (Release) and runs the whole test suite
-# through CTest. CI (.ci/run) runs exactly this. MDF_ASAN=1 then builds and runs the
-# suite again under AddressSanitizer + UBSan (the asan preset).
+# through CTest, then builds and runs it again under AddressSanitizer + UBSan (the asan
+# preset). CI (.ci/run) runs exactly this. On a clean clone on the 2-core CI machine:
+# Release 327 s, ASan+UBSan 982 s (2026-12-13). MDF_ASAN=0 skips the sanitizer pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -10,7 +11,7 @@ cmake --preset release >/dev/null
 cmake --build --preset release
 ctest --preset release
 echo "test.sh: Release build and tests took $(( $(date +%s) - start )) s"
-if [ "${MDF_ASAN:-0}" = 1 ]; then
+if [ "${MDF_ASAN:-1}" = 1 ]; then
   start=$(date +%s)
   cmake --preset asan >/dev/null
   cmake --build --preset asan
