@@ -74,19 +74,25 @@ std::string joinArgs(const std::vector<std::string>& args) {
 
 // A number as the shortest text that reads back to it (parameters hash the same
 // whatever the formatting of the scene file).
-std::string num(double v) { return formatNumber(v); }
+std::string num(double v) {
+  return formatNumber(v);
+}
 
-std::string rangeArg(double lo, double hi) { return lo == hi ? num(lo) : num(lo) + ":" + num(hi); }
+std::string rangeArg(double lo, double hi) {
+  return lo == hi ? num(lo) : num(lo) + ":" + num(hi);
+}
 
-fs::path resolveOutput(const SceneJob& job, const std::string& key, const std::string& rel, bool allowOutside) {
+fs::path resolveOutput(const SceneJob& job, const std::string& key, const std::string& rel,
+                       bool allowOutside) {
   const fs::path p = (job.dir / rel).lexically_normal();
   const auto line = job.outputs.lines.count(key) ? job.outputs.lines.at(key) : 0;
   if (!allowOutside) {
     const fs::path r = p.lexically_relative(job.dir);
     if (r.empty() || *r.begin() == "..")
-      throw SceneError(fmt::format("{}:{}: outputs.{} = \"{}\" is outside the output directory {} "
-                                   "(--allow-outside permits it)",
-                                   job.source, line, key, rel, job.dir.string()));
+      throw SceneError(
+          fmt::format("{}:{}: outputs.{} = \"{}\" is outside the output directory {} "
+                      "(--allow-outside permits it)",
+                      job.source, line, key, rel, job.dir.string()));
   }
   return p;
 }
@@ -126,7 +132,8 @@ std::string runStage(const std::string& stage, const std::vector<std::string>& a
   std::cout.rdbuf(old);
   if (status == kExitInterrupted || interrupted()) throw std::runtime_error("interrupted");
   if (status != kExitOk)
-    throw std::runtime_error(fmt::format("stage {} failed (exit status {}): mdfbake {}", stage, status, joinArgs(args)));
+    throw std::runtime_error(
+        fmt::format("stage {} failed (exit status {}): mdfbake {}", stage, status, joinArgs(args)));
   return captured.str();
 }
 
@@ -139,32 +146,48 @@ std::vector<std::string> sceneArgs(const SceneJob& job) {
 void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
   const SceneOutputs& o = job.outputs;
   const Scene& s = job.scene;
-  auto out = [&](const char* key, const std::string& rel) { return resolveOutput(job, key, rel, allowOutside); };
+  auto out = [&](const char* key, const std::string& rel) {
+    return resolveOutput(job, key, rel, allowOutside);
+  };
   auto line = [&](const char* key) { return o.lines.count(key) ? o.lines.at(key) : 0; };
 
   // pits: the normal map (and height, ids, moments) from [normal_map.pits].
   fs::path normalMap;
   if (!o.normalMap.empty() || !o.heightMap.empty() || !o.ids.empty() || !o.moments.empty()) {
-    const char* key = !o.normalMap.empty() ? "normal_map" : !o.heightMap.empty() ? "height_map" : !o.ids.empty() ? "ids" : "moments";
+    const char* key = !o.normalMap.empty()   ? "normal_map"
+                      : !o.heightMap.empty() ? "height_map"
+                      : !o.ids.empty()       ? "ids"
+                                             : "moments";
     if (!s.pits)
-      throw SceneError(fmt::format("{}:{}: outputs.{}: the scene has no [normal_map.pits] table to generate it from",
-                                   job.source, line(key), key));
+      throw SceneError(fmt::format(
+          "{}:{}: outputs.{}: the scene has no [normal_map.pits] table to generate it from",
+          job.source, line(key), key));
     if (o.normalMap.empty())
-      throw SceneError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well", job.source, line(key), key));
+      throw SceneError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well", job.source,
+                                   line(key), key));
     const ScenePits& p = *s.pits;
     normalMap = out("normal_map", o.normalMap);
-    std::vector<std::string> args = {"pits", "--quiet", "--size=" + std::to_string(p.resolution),
-                                     "--count=" + std::to_string(p.count), "--radius=" + rangeArg(p.radiusLo, p.radiusHi),
-                                     "--depth=" + num(p.depth), "--stretch=" + rangeArg(p.stretchLo, p.stretchHi),
-                                     "--radius-dist=uniform",  // as the scene's in-place pits
-                                     std::string("--orientation=") + (p.brushed ? "brushed" : "random"),
-                                     "--seed=" + std::to_string(p.seed), "--samples=" + std::to_string(p.samples),
-                                     std::string("--convention=") + (s.normalMapDirectX ? "directx" : "opengl"),
-                                     "-o", normalMap.string()};
-    if (p.brushed) args.insert(args.end(), {"--angle=" + num(p.angleDeg), "--jitter=" + num(p.jitterDeg)});
+    std::vector<std::string> args = {
+        "pits",
+        "--quiet",
+        "--size=" + std::to_string(p.resolution),
+        "--count=" + std::to_string(p.count),
+        "--radius=" + rangeArg(p.radiusLo, p.radiusHi),
+        "--depth=" + num(p.depth),
+        "--stretch=" + rangeArg(p.stretchLo, p.stretchHi),
+        "--radius-dist=uniform",  // as the scene's in-place pits
+        std::string("--orientation=") + (p.brushed ? "brushed" : "random"),
+        "--seed=" + std::to_string(p.seed),
+        "--samples=" + std::to_string(p.samples),
+        std::string("--convention=") + (s.normalMapDirectX ? "directx" : "opengl"),
+        "-o",
+        normalMap.string()};
+    if (p.brushed)
+      args.insert(args.end(), {"--angle=" + num(p.angleDeg), "--jitter=" + num(p.jitterDeg)});
     std::vector<fs::path> outputs = {normalMap};
-    for (auto [k, rel, flag] : {std::tuple{"height_map", &o.heightMap, "--height"}, std::tuple{"ids", &o.ids, "--ids"},
-                                std::tuple{"moments", &o.moments, "--moments"}})
+    for (auto [k, rel, flag] :
+         {std::tuple{"height_map", &o.heightMap, "--height"}, std::tuple{"ids", &o.ids, "--ids"},
+          std::tuple{"moments", &o.moments, "--moments"}})
       if (!rel->empty()) {
         outputs.push_back(out(k, *rel));
         args.push_back(flag);
@@ -180,9 +203,15 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
   fs::path lutMdf, lutWarp;
   if (!o.lut.empty()) {
     lutMdf = out("lut", o.lut);
-    const std::vector<std::string> args = {"lut", "--quiet", "--variant=" + s.lutVariant, "--ex=" + num(s.ex),
-                                           "--ey=" + num(s.ey), "--delta-res=" + std::to_string(s.lutDeltaRes),
-                                           "--h-res=" + std::to_string(s.lutHRes), "-o", lutMdf.string()};
+    const std::vector<std::string> args = {"lut",
+                                           "--quiet",
+                                           "--variant=" + s.lutVariant,
+                                           "--ex=" + num(s.ex),
+                                           "--ey=" + num(s.ey),
+                                           "--delta-res=" + std::to_string(s.lutDeltaRes),
+                                           "--h-res=" + std::to_string(s.lutHRes),
+                                           "-o",
+                                           lutMdf.string()};
     plan.add({"lut", joinArgs(args), {}, {lutMdf}, [args] {
                 runStage("lut", args);
                 return std::vector<fs::path>{};
@@ -190,9 +219,13 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
   }
   if (!o.lutWarp.empty()) {
     lutWarp = out("lut_warp", o.lutWarp);
-    const std::vector<std::string> args = {"lut", "--quiet", "--content=warp",
+    const std::vector<std::string> args = {"lut",
+                                           "--quiet",
+                                           "--content=warp",
                                            "--delta-res=" + std::to_string(s.lutDeltaRes),
-                                           "--h-res=" + std::to_string(s.lutHRes), "-o", lutWarp.string()};
+                                           "--h-res=" + std::to_string(s.lutHRes),
+                                           "-o",
+                                           lutWarp.string()};
     plan.add({"lut-warp", joinArgs(args), {}, {lutWarp}, [args] {
                 runStage("lut-warp", args);
                 return std::vector<fs::path>{};
@@ -202,8 +235,9 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
   // preview: the contact sheet, the per-technique images beside it, the cost table.
   if (!o.preview.empty() || !o.costTable.empty()) {
     if (o.preview.empty())
-      throw SceneError(fmt::format("{}:{}: outputs.cost_table comes with the preview: give outputs.preview too",
-                                   job.source, line("cost_table")));
+      throw SceneError(
+          fmt::format("{}:{}: outputs.cost_table comes with the preview: give outputs.preview too",
+                      job.source, line("cost_table")));
     const fs::path sheet = out("preview", o.preview);
     std::vector<std::string> args = {"preview"};
     for (const auto& a : sceneArgs(job)) args.push_back(a);
@@ -240,13 +274,15 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
     // [lut] matters to the preview only when it bakes a table in place from it.
     const bool lutInPlace = (usesLutMdf && lutMdf.empty() && s.lutMdfFile.empty()) ||
                             (usesLutWarp && lutWarp.empty() && s.lutWarpFile.empty());
-    const std::string params = joinArgs(args) + "\n" + canonicalScene(job, pitsFromStage, !lutInPlace);
+    const std::string params =
+        joinArgs(args) + "\n" + canonicalScene(job, pitsFromStage, !lutInPlace);
     plan.add({"preview", params, inputs, outputs, [args, cost] {
                 const std::string json = runStage("preview", args);
                 std::vector<fs::path> written;
                 // The per-technique images the preview lists in its JSON.
                 const std::regex file("\"(exr|png)\":\"([^\"]+)\"");
-                for (auto it = std::sregex_iterator(json.begin(), json.end(), file); it != std::sregex_iterator(); ++it)
+                for (auto it = std::sregex_iterator(json.begin(), json.end(), file);
+                     it != std::sregex_iterator(); ++it)
                   written.emplace_back((*it)[2].str());
                 if (!cost.empty()) render::writeTextAtomically(cost, json);
                 return written;
@@ -257,8 +293,8 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
   if (!o.reference.empty()) {
     const fs::path ref = out("reference", o.reference);
     if (ref.extension() != ".exr")
-      throw SceneError(fmt::format("{}:{}: outputs.reference = \"{}\": the reference is an .exr", job.source,
-                                   line("reference"), o.reference));
+      throw SceneError(fmt::format("{}:{}: outputs.reference = \"{}\": the reference is an .exr",
+                                   job.source, line("reference"), o.reference));
     fs::path variance = ref;
     variance.replace_extension(".variance.exr");
     std::vector<std::string> args = {"reference"};
@@ -266,7 +302,11 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
     args.insert(args.end(), {"--quiet", "-o", ref.string(), "--variance", variance.string()});
     std::vector<fs::path> inputs;
     if (!s.environmentFile.empty()) inputs.push_back(s.environmentFile);
-    plan.add({"reference", joinArgs(args) + "\n" + canonicalScene(job, false, true), inputs, {ref, variance}, [args] {
+    plan.add({"reference",
+              joinArgs(args) + "\n" + canonicalScene(job, false, true),
+              inputs,
+              {ref, variance},
+              [args] {
                 runStage("reference", args);
                 return std::vector<fs::path>{};
               }});
@@ -280,7 +320,10 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
     args.insert(args.end(), {"--quiet", "-o", dir.string()});
     std::vector<fs::path> inputs;
     if (!s.environmentFile.empty()) inputs.push_back(s.environmentFile);
-    plan.add({"report", joinArgs(args) + "\n" + canonicalScene(job, false, false), inputs, {dir / "report.md"},
+    plan.add({"report",
+              joinArgs(args) + "\n" + canonicalScene(job, false, false),
+              inputs,
+              {dir / "report.md"},
               [args, dir] {
                 runStage("report", args);
                 std::vector<fs::path> written;  // every file the report wrote, its cache included
@@ -338,7 +381,8 @@ SceneJob loadJob(const std::string& source, const std::string& outDir) {
   job.file = fs::absolute(source);
   job.scene = loadScene(job.file);
   if (!job.scene.outputs)
-    throw SceneError(source + ": the scene has no [outputs] table: nothing to bake (see `man mdfbake`, bake)");
+    throw SceneError(
+        source + ": the scene has no [outputs] table: nothing to bake (see `man mdfbake`, bake)");
   job.outputs = *job.scene.outputs;
   job.dir = outDir.empty() ? (job.file.parent_path() / job.outputs.dir).lexically_normal()
                            : fs::absolute(outDir).lexically_normal();
@@ -364,44 +408,52 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     std::string json;
     for (const auto& [stage, d] : plan.decide(o.force)) {
       std::string outs;
-      for (const auto& p : stage->outputs) outs += (outs.empty() ? "" : ", ") + p.lexically_relative(job.dir).string();
+      for (const auto& p : stage->outputs)
+        outs += (outs.empty() ? "" : ", ") + p.lexically_relative(job.dir).string();
       if (o.common.json)
-        json += fmt::format("{}{{\"stage\":{},\"run\":{},\"why\":{}}}", json.empty() ? "" : ",", jsonString(stage->id),
-                            d.run ? "true" : "false", jsonString(d.why));
+        json += fmt::format("{}{{\"stage\":{},\"run\":{},\"why\":{}}}", json.empty() ? "" : ",",
+                            jsonString(stage->id), d.run ? "true" : "false", jsonString(d.why));
       else
-        std::cout << fmt::format("{}: {} {} ({}) -> {}\n", job.source, stage->id, d.run ? "would run" : "would skip",
-                                 d.why, outs);
+        std::cout << fmt::format("{}: {} {} ({}) -> {}\n", job.source, stage->id,
+                                 d.run ? "would run" : "would skip", d.why, outs);
     }
-    if (o.common.json) std::cout << fmt::format("{{\"scene\":{},\"plan\":[{}]}}\n", jsonString(job.source), json);
+    if (o.common.json)
+      std::cout << fmt::format("{{\"scene\":{},\"plan\":[{}]}}\n", jsonString(job.source), json);
     return kExitOk;
   }
 
   removeStaleTemporaries(job.dir);
-  const auto reports = plan.execute(o.force, [] { return interrupted(); }, [&](const bake::StageReport& r) {
-    if (o.common.quiet || o.common.json) return;
-    if (!r.ok)
-      std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", job.source.c_str(), r.id.c_str(),
-                   (r.error.empty() ? r.decision.why : r.error).c_str());
-    else if (r.decision.run)
-      std::fprintf(stderr, "mdfbake bake: %s: %s ran (%s, %.2f s)\n", job.source.c_str(), r.id.c_str(),
-                   r.decision.why.c_str(), r.seconds);
-    else
-      std::fprintf(stderr, "mdfbake bake: %s: %s skipped (%s)\n", job.source.c_str(), r.id.c_str(), r.decision.why.c_str());
-  });
+  const auto reports = plan.execute(
+      o.force, [] { return interrupted(); },
+      [&](const bake::StageReport& r) {
+        if (o.common.quiet || o.common.json) return;
+        if (!r.ok)
+          std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", job.source.c_str(),
+                       r.id.c_str(), (r.error.empty() ? r.decision.why : r.error).c_str());
+        else if (r.decision.run)
+          std::fprintf(stderr, "mdfbake bake: %s: %s ran (%s, %.2f s)\n", job.source.c_str(),
+                       r.id.c_str(), r.decision.why.c_str(), r.seconds);
+        else
+          std::fprintf(stderr, "mdfbake bake: %s: %s skipped (%s)\n", job.source.c_str(),
+                       r.id.c_str(), r.decision.why.c_str());
+      });
   bool ok = true;
   std::string stagesJson;
   for (const auto& r : reports) {
     ok = ok && r.ok;
     if (!r.ok && (o.common.quiet || o.common.json))
-      std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", job.source.c_str(), r.id.c_str(),
-                   (r.error.empty() ? r.decision.why : r.error).c_str());
-    stagesJson += fmt::format("{}{{\"stage\":{},\"ran\":{},\"ok\":{},\"why\":{},\"seconds\":{:.3f}}}",
-                              stagesJson.empty() ? "" : ",", jsonString(r.id), r.decision.run ? "true" : "false",
-                              r.ok ? "true" : "false", jsonString(r.error.empty() ? r.decision.why : r.error), r.seconds);
+      std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", job.source.c_str(),
+                   r.id.c_str(), (r.error.empty() ? r.decision.why : r.error).c_str());
+    stagesJson += fmt::format(
+        "{}{{\"stage\":{},\"ran\":{},\"ok\":{},\"why\":{},\"seconds\":{:.3f}}}",
+        stagesJson.empty() ? "" : ",", jsonString(r.id), r.decision.run ? "true" : "false",
+        r.ok ? "true" : "false", jsonString(r.error.empty() ? r.decision.why : r.error), r.seconds);
   }
 
   if (interrupted()) {
-    std::fprintf(stderr, "mdfbake bake: %s: interrupted; the outputs of the stages that did not finish are as before\n",
+    std::fprintf(stderr,
+                 "mdfbake bake: %s: interrupted; the outputs of the stages that did not finish are "
+                 "as before\n",
                  job.source.c_str());
     return kExitInterrupted;
   }
@@ -409,7 +461,8 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
   std::string files;
   for (const auto& [path, hash] : plan.recordedOutputs())
     files += fmt::format("{}{{\"path\":{},\"stage\":{},\"xxh3_128\":{}}}", files.empty() ? "" : ",",
-                         jsonString(path.lexically_relative(job.dir).string()), jsonString(hash.first), jsonString(hash.second));
+                         jsonString(path.lexically_relative(job.dir).string()),
+                         jsonString(hash.first), jsonString(hash.second));
   const std::string manifestText =
       fmt::format("{{\"scene\":{},\"outputDir\":{},\"outputs\":[{}]}}\n", jsonString(job.source),
                   jsonString(job.dir.string()), files);
@@ -421,8 +474,9 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     render::writeTextAtomically(o.depfile, dep + "\n");
   }
   if (o.common.json)
-    std::cout << fmt::format("{{\"scene\":{},\"ok\":{},\"manifest\":{},\"stages\":[{}]}}\n", jsonString(job.source),
-                             ok ? "true" : "false", jsonString(manifest.string()), stagesJson);
+    std::cout << fmt::format("{{\"scene\":{},\"ok\":{},\"manifest\":{},\"stages\":[{}]}}\n",
+                             jsonString(job.source), ok ? "true" : "false",
+                             jsonString(manifest.string()), stagesJson);
   return ok ? kExitOk : kExitFailure;
 }
 
@@ -449,7 +503,8 @@ int bakeMany(const BakeOptions& o) {
       ++failed;
       worst = std::max(worst, code == kExitUsage ? kExitUsage : code);
       if (!WIFEXITED(status))
-        std::fprintf(stderr, "mdfbake bake: %s: the bake was killed by signal %d\n", children[pid].c_str(), WTERMSIG(status));
+        std::fprintf(stderr, "mdfbake bake: %s: the bake was killed by signal %d\n",
+                     children[pid].c_str(), WTERMSIG(status));
     }
   };
   while (next < o.scenes.size() || running > 0) {
@@ -478,8 +533,10 @@ int bakeMany(const BakeOptions& o) {
 
 int runBake(const BakeOptions& o) {
   if (o.scenes.size() > 1) {
-    if (!o.depfile.empty()) throw UsageError("--depfile: give one scene per bake to write a depfile");
-    if (!o.outDir.empty()) throw UsageError("--out-dir: give one scene per bake to redirect its outputs");
+    if (!o.depfile.empty())
+      throw UsageError("--depfile: give one scene per bake to write a depfile");
+    if (!o.outDir.empty())
+      throw UsageError("--out-dir: give one scene per bake to redirect its outputs");
     return bakeMany(o);
   }
   ThreadLimit limit(o.common.threads);
@@ -490,21 +547,25 @@ int runBake(const BakeOptions& o) {
 
 Command registerBake(CLI::App& root) {
   auto o = std::make_shared<BakeOptions>();
-  CLI::App* cmd = root.add_subcommand(
-      "bake",
-      "The main job: bake what each scene file's [outputs] table asks for (normal maps, LUTs, previews, cost "
-      "table), running only the stages whose parameters or inputs changed. With no file: the built-in default "
-      "scene into out/.");
+  CLI::App* cmd = root.add_subcommand("bake",
+                                      "The main job: bake what each scene file's [outputs] table "
+                                      "asks for (normal maps, LUTs, previews, cost "
+                                      "table), running only the stages whose parameters or inputs "
+                                      "changed. With no file: the built-in default "
+                                      "scene into out/.");
   cmd->add_option("scenes", o->scenes, "scene files (TOML) with an [outputs] table");
   addCommonOptions(*cmd, o->common, kThreads | kQuiet | kJson, "");
   cmd->add_flag("--force", o->force, "run every stage, changed or not");
-  cmd->add_flag("--dry-run", o->dryRun, "print the plan, and why each stage would run or be skipped; write nothing");
-  cmd->add_option("--depfile", o->depfile, "write a Make/Ninja depfile of the inputs read (one scene only)");
+  cmd->add_flag("--dry-run", o->dryRun,
+                "print the plan, and why each stage would run or be skipped; write nothing");
+  cmd->add_option("--depfile", o->depfile,
+                  "write a Make/Ninja depfile of the inputs read (one scene only)");
   cmd->add_flag("--allow-outside", o->allowOutside, "let outputs leave the output directory");
   cmd->add_option("--jobs", o->jobs, "scenes baked in parallel (one process each)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  cmd->add_option("--out-dir", o->outDir, "write into this directory instead of [outputs] dir (one scene only)");
+  cmd->add_option("--out-dir", o->outDir,
+                  "write into this directory instead of [outputs] dir (one scene only)");
   return {cmd, [o] { return runBake(*o); }};
 }
 

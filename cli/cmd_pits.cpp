@@ -114,7 +114,8 @@ scratch::Range parseRange(const std::string& option, const std::string& text) {
   if (colon == std::string::npos) return scratch::Range::fixed(parseNumber(option, text, text));
   const double lo = parseNumber(option, text, text.substr(0, colon));
   const double hi = parseNumber(option, text, text.substr(colon + 1));
-  if (lo > hi) throw UsageError(fmt::format("{} {}: the range is reversed (give lo:hi)", option, text));
+  if (lo > hi)
+    throw UsageError(fmt::format("{} {}: the range is reversed (give lo:hi)", option, text));
   return {lo, hi, false};
 }
 
@@ -129,7 +130,8 @@ std::pair<int, int> parseSize(const std::string& text) {
     h = w;
   }
   if (w < 1 || h < 1 || w > kMaxSide || h > kMaxSide)
-    throw UsageError(fmt::format("--size {}: give N or WxH, 1 to {} pixels a side", text, kMaxSide));
+    throw UsageError(
+        fmt::format("--size {}: give N or WxH, 1 to {} pixels a side", text, kMaxSide));
   return {w, h};
 }
 
@@ -144,7 +146,8 @@ int parseSamples(const std::string& text) {
     b = a;
   }
   if (a < 1 || a > 16 || a != b)
-    throw UsageError(fmt::format("--samples {}: give N or NxN (N×N sub-samples a texel), N in [1, 16]", text));
+    throw UsageError(
+        fmt::format("--samples {}: give N or NxN (N×N sub-samples a texel), N in [1, 16]", text));
   return a;
 }
 
@@ -156,8 +159,9 @@ Format formatOf(const std::string& option, const std::filesystem::path& path) {
   if (ext == ".png") return Format::Png;
   if (ext == ".tif" || ext == ".tiff") return Format::Tiff;
   if (ext == ".exr") return Format::Exr;
-  throw UsageError(fmt::format("{} {}: write .png (8 or 16 bit), .tif (8 or 16 bit) or .exr (half or float)",
-                               option, path.string()));
+  throw UsageError(
+      fmt::format("{} {}: write .png (8 or 16 bit), .tif (8 or 16 bit) or .exr (half or float)",
+                  option, path.string()));
 }
 
 std::string jsonString(const std::string& s) {
@@ -185,10 +189,14 @@ struct Output {
 
 std::string typeName(render::PixelType t) {
   switch (t) {
-    case render::PixelType::UInt8: return "uint8";
-    case render::PixelType::UInt16: return "uint16";
-    case render::PixelType::Half: return "half";
-    case render::PixelType::Float: return "float";
+    case render::PixelType::UInt8:
+      return "uint8";
+    case render::PixelType::UInt16:
+      return "uint16";
+    case render::PixelType::Half:
+      return "half";
+    case render::PixelType::Float:
+      return "float";
   }
   return "float";
 }
@@ -235,9 +243,11 @@ Job makeJob(PitsOptions o) {
   d.depth = parseRange("--depth", o.depth);
   d.stretch = parseRange("--stretch", o.stretch);
   if (!(d.radius.lo > 0))
-    throw UsageError(fmt::format("--radius {}: a radius must be > 0 (tile units: 0.01 is 1% of the tile)", o.radius));
+    throw UsageError(fmt::format(
+        "--radius {}: a radius must be > 0 (tile units: 0.01 is 1% of the tile)", o.radius));
   if (!(d.depth.lo > 0 && d.depth.hi <= 1))
-    throw UsageError(fmt::format("--depth {}: the depth ratio must be in (0, 1] (1 is a hemisphere)", o.depth));
+    throw UsageError(
+        fmt::format("--depth {}: the depth ratio must be in (0, 1] (1 is a hemisphere)", o.depth));
   if (!(d.stretch.lo >= 1))
     throw UsageError(fmt::format("--stretch {}: must be >= 1 (1 is a round pit)", o.stretch));
   if (!(d.radius.hi * d.stretch.hi < scratch::kMaxFootprint))
@@ -252,11 +262,13 @@ Job makeJob(PitsOptions o) {
   if (angled && o.given.orientation->count() && o.orientation == "random")
     throw UsageError("--angle and --jitter need --orientation brushed (random draws the angle)");
   if (angled && !o.given.orientation->count()) o.orientation = "brushed";
-  d.orientation = o.orientation == "brushed" ? scratch::Orientation::Brushed : scratch::Orientation::Random;
+  d.orientation =
+      o.orientation == "brushed" ? scratch::Orientation::Brushed : scratch::Orientation::Random;
   const scratch::Range angleDeg = parseRange("--angle", o.angle);
   scratch::Range jitterDeg = parseRange("--jitter", o.jitter);
   if (jitterDeg.isFixed()) {
-    if (jitterDeg.lo < 0) throw UsageError("--jitter " + o.jitter + ": a single jitter is a half-width, >= 0");
+    if (jitterDeg.lo < 0)
+      throw UsageError("--jitter " + o.jitter + ": a single jitter is a half-width, >= 0");
     jitterDeg = {-jitterDeg.lo, jitterDeg.lo, false};
   }
   d.angle = {angleDeg.lo * kPi / 180, angleDeg.hi * kPi / 180, false};
@@ -278,12 +290,14 @@ Job makeJob(PitsOptions o) {
   auto& g = job.gen;
   if (o.given.coverage->count()) {
     if (!(o.coverage > 0 && o.coverage <= 1))
-      throw UsageError(fmt::format("--coverage {}: a fraction of the tile, in (0, 1]", formatNumber(o.coverage)));
+      throw UsageError(fmt::format("--coverage {}: a fraction of the tile, in (0, 1]",
+                                   formatNumber(o.coverage)));
     g.coverage = o.coverage;
   }
   g.count = o.count;
   g.seed = o.common.seed;
-  g.placement = o.placement == "blue-noise" ? scratch::Placement::BlueNoise : scratch::Placement::Random;
+  g.placement =
+      o.placement == "blue-noise" ? scratch::Placement::BlueNoise : scratch::Placement::Random;
   g.coverageGrid = std::min(std::max(job.width, job.height), 4096);
   g.maxCount = kMaxCount;
   const int iterations = o.relaxIterations;
@@ -296,21 +310,24 @@ Job makeJob(PitsOptions o) {
   };
 
   // The files.
-  const auto add = [&](const std::string& map, const std::string& option, const std::filesystem::path& path) {
+  const auto add = [&](const std::string& map, const std::string& option,
+                       const std::filesystem::path& path) {
     if (path.empty()) return;
     Output out{map, option, path, formatOf(option, path), render::PixelType::Float};
     if (out.format == Format::Exr)
-      out.type = (o.exrType == "float" || map == "ids") ? render::PixelType::Float : render::PixelType::Half;
+      out.type = (o.exrType == "float" || map == "ids") ? render::PixelType::Float
+                                                        : render::PixelType::Half;
     else
       out.type = o.bits == 8 ? render::PixelType::UInt8 : render::PixelType::UInt16;
     if (map == "moments" && out.format != Format::Exr)
-      throw UsageError(fmt::format("{} {}: the slope moments (5 channels) are written as .exr", option,
-                                   path.string()));
+      throw UsageError(fmt::format("{} {}: the slope moments (5 channels) are written as .exr",
+                                   option, path.string()));
     checkOutputPath(option, path);
     for (const Output& other : job.outputs)
       if (std::filesystem::absolute(other.path).lexically_normal() ==
           std::filesystem::absolute(path).lexically_normal())
-        throw UsageError(fmt::format("{} and {} name the same file {}", other.option, option, path.string()));
+        throw UsageError(
+            fmt::format("{} and {} name the same file {}", other.option, option, path.string()));
     job.outputs.push_back(out);
   };
   add("normal", "-o", o.common.output);
@@ -319,17 +336,19 @@ Job makeJob(PitsOptions o) {
   add("mask", "--mask", o.mask);
   add("moments", "--moments", o.moments);
   if (job.outputs.empty())
-    throw UsageError("nothing to write: give -o (the normal map) and/or --height, --ids, --mask, --moments");
+    throw UsageError(
+        "nothing to write: give -o (the normal map) and/or --height, --ids, --mask, --moments");
   // An id map holds the count exactly or is refused (checked again once the count is known).
   if (!g.coverage)
     for (const Output& out : job.outputs)
       if (out.map == "ids") {
-        const uint64_t most = out.format == Format::Exr ? (1u << 24)
-                              : out.type == render::PixelType::UInt8 ? 255u : 65535u;
+        const uint64_t most = out.format == Format::Exr              ? (1u << 24)
+                              : out.type == render::PixelType::UInt8 ? 255u
+                                                                     : 65535u;
         if (g.count > most)
-          throw UsageError(fmt::format("--ids {}: {} pits do not fit: this format holds ids up to {}{}",
-                                       out.path.string(), g.count, most,
-                                       out.format == Format::Exr ? "" : " (use .exr: up to 16777216)"));
+          throw UsageError(fmt::format(
+              "--ids {}: {} pits do not fit: this format holds ids up to {}{}", out.path.string(),
+              g.count, most, out.format == Format::Exr ? "" : " (use .exr: up to 16777216)"));
       }
   return job;
 }
@@ -340,15 +359,16 @@ std::string recipe(const PitsOptions& o, const Job& job) {
     s += " --coverage " + formatNumber(*job.gen.coverage);
   else
     s += fmt::format(" --count {}", job.gen.count);
-  s += fmt::format(" --radius {} --radius-dist {} --depth {} --stretch {} --orientation {}", job.radiusText,
-                   job.dist.radius.logUniform ? "log-uniform" : "uniform", job.depthText, job.stretchText,
+  s += fmt::format(" --radius {} --radius-dist {} --depth {} --stretch {} --orientation {}",
+                   job.radiusText, job.dist.radius.logUniform ? "log-uniform" : "uniform",
+                   job.depthText, job.stretchText,
                    job.dist.orientation == scratch::Orientation::Brushed ? "brushed" : "random");
   if (job.dist.orientation == scratch::Orientation::Brushed)
     s += fmt::format(" --angle={} --jitter={}", job.angleText, job.jitterText);
   s += fmt::format(" --placement {}", o.placement);
   if (o.placement == "blue-noise") s += fmt::format(" --relax-iterations {}", o.relaxIterations);
-  s += fmt::format(" --samples {}{} --convention {} --seed {}", job.samples, o.centred ? " --centred-samples" : "",
-                   o.convention, o.common.seed);
+  s += fmt::format(" --samples {}{} --convention {} --seed {}", job.samples,
+                   o.centred ? " --centred-samples" : "", o.convention, o.common.seed);
   return s;
 }
 
@@ -362,8 +382,9 @@ render::ImageHeader headerFor(const Output& out, const Job& job, double maxDepth
   if (out.map == "normal") {
     h.channels = 3;
     attributes["mdfbake:encoding"] =
-        std::string("RGB = (n + 1) / 2, n the mean of the sub-samples' unit normals (length kept), tangent "
-                    "space, ") +
+        std::string(
+            "RGB = (n + 1) / 2, n the mean of the sub-samples' unit normals (length kept), tangent "
+            "space, ") +
         (job.directx ? "DirectX (green down: G = (1 - n.y) / 2)" : "OpenGL (green up)");
   } else if (out.map == "height") {
     h.channels = 1;
@@ -382,15 +403,17 @@ render::ImageHeader headerFor(const Output& out, const Job& job, double maxDepth
     h.channels = 1;
     h.channelNames = {integer ? "Y" : "id"};
     attributes["mdfbake:encoding"] =
-        integer ? fmt::format("pit index + 1 = value * {} (0: no pit); the pit that carves most of the "
-                              "texel's sub-samples",
-                              out.type == render::PixelType::UInt8 ? 255 : 65535)
+        integer ? fmt::format(
+                      "pit index + 1 = value * {} (0: no pit); the pit that carves most of the "
+                      "texel's sub-samples",
+                      out.type == render::PixelType::UInt8 ? 255 : 65535)
                 : "pit index + 1 (0: no pit); the pit that carves most of the texel's sub-samples";
   } else {  // moments
     h.channels = 5;
     h.channelNames = {"slope.x", "slope.y", "slope.xx", "slope.yy", "slope.xy"};
     attributes["mdfbake:encoding"] = fmt::format(
-        "E[sx], E[sy], E[sx^2], E[sy^2], E[sx sy] of the slope s = (n.x / n.z, n.y / n.z) = -grad H over "
+        "E[sx], E[sy], E[sx^2], E[sy^2], E[sx sy] of the slope s = (n.x / n.z, n.y / n.z) = -grad "
+        "H over "
         "the texel's sub-samples, |s| limited to {} ({} convention)",
         formatNumber(scratch::kDefaultMaxSlope), job.directx ? "DirectX: y down" : "OpenGL: y up");
   }
@@ -416,7 +439,8 @@ std::vector<float> bandPixels(const Output& out, const scratch::RasterMaps& maps
   } else if (out.map == "height") {
     p.resize(texels);
     const double scale = maxDepth > 0 ? maxDepth : 1;
-    for (size_t t = 0; t < texels; ++t) p[t] = integer ? float(1 + maps.height[t] / scale) : maps.height[t];
+    for (size_t t = 0; t < texels; ++t)
+      p[t] = integer ? float(1 + maps.height[t] / scale) : maps.height[t];
   } else if (out.map == "mask") {
     p = maps.coverage;
   } else if (out.map == "ids") {
@@ -459,11 +483,13 @@ int runPits(const PitsOptions& o) {
   placing.finish();
   for (const Output& out : job.outputs)
     if (out.map == "ids") {
-      const uint64_t most = out.format == Format::Exr ? (1u << 24)
-                            : out.type == render::PixelType::UInt8 ? 255u : 65535u;
+      const uint64_t most = out.format == Format::Exr              ? (1u << 24)
+                            : out.type == render::PixelType::UInt8 ? 255u
+                                                                   : 65535u;
       if (pits.size() > most)
-        throw UsageError(fmt::format("--ids {}: the {} pits do not fit: this format holds ids up to {}",
-                                     out.path.string(), pits.size(), most));
+        throw UsageError(
+            fmt::format("--ids {}: the {} pits do not fit: this format holds ids up to {}",
+                        out.path.string(), pits.size(), most));
     }
   const scratch::PitField field(std::move(pits));
   const auto t1 = std::chrono::steady_clock::now();
@@ -499,7 +525,8 @@ int runPits(const PitsOptions& o) {
       {"mdfbake:radiusDist", job.dist.radius.logUniform ? "log-uniform" : "uniform"},
       {"mdfbake:depth", job.depthText},
       {"mdfbake:stretch", job.stretchText},
-      {"mdfbake:orientation", job.dist.orientation == scratch::Orientation::Brushed ? "brushed" : "random"},
+      {"mdfbake:orientation",
+       job.dist.orientation == scratch::Orientation::Brushed ? "brushed" : "random"},
       {"mdfbake:angle", job.angleText},
       {"mdfbake:jitter", job.jitterText},
       {"mdfbake:placement", o.placement},
@@ -508,7 +535,8 @@ int runPits(const PitsOptions& o) {
       {"mdfbake:samplePattern", o.centred ? "centred" : "jittered"},
       {"mdfbake:convention", o.convention},
       {"mdfbake:seed", std::to_string(o.common.seed)},
-      {"mdfbake:units", "tile units (the tile is the unit square of u, v); angles in degrees from +u"},
+      {"mdfbake:units",
+       "tile units (the tile is the unit square of u, v); angles in degrees from +u"},
   };
 
   // Bands of rows: each computed while the writers' threads encode the previous one. A
@@ -518,8 +546,10 @@ int runPits(const PitsOptions& o) {
   std::vector<std::unique_ptr<render::ImageRowWriter>> writers;
   for (const Output& out : job.outputs)
     writers.push_back(std::make_unique<render::ImageRowWriter>(
-        out.path, headerFor(out, job, field.maxDepth(), attributes), render::WriteOptions{out.type, "zip"}));
-  const int band = raster.bandRows() * std::max(1, (128 + raster.bandRows() - 1) / raster.bandRows());
+        out.path, headerFor(out, job, field.maxDepth(), attributes),
+        render::WriteOptions{out.type, "zip"}));
+  const int band =
+      raster.bandRows() * std::max(1, (128 + raster.bandRows() - 1) / raster.bandRows());
   double rasterSeconds = 0;
   for (int y = 0; y < job.height; y += band) {
     const int y1 = std::min(job.height, y + band);
@@ -542,22 +572,26 @@ int runPits(const PitsOptions& o) {
   if (o.common.json) {
     std::string files;
     for (const Output& out : job.outputs)
-      files += fmt::format("{}{{\"map\":\"{}\",\"path\":{},\"type\":\"{}\"}}", files.empty() ? "" : ",", out.map,
-                           jsonString(out.path.string()), typeName(out.type));
+      files +=
+          fmt::format("{}{{\"map\":\"{}\",\"path\":{},\"type\":\"{}\"}}", files.empty() ? "" : ",",
+                      out.map, jsonString(out.path.string()), typeName(out.type));
     std::cout << fmt::format(
-        "{{\"command\":\"pits\",\"width\":{},\"height\":{},\"pits\":{},\"coverage\":{},\"samples\":{},"
-        "\"seed\":{},\"convention\":\"{}\",\"outputs\":[{}],\"placeSeconds\":{:.6f},\"rasterSeconds\":{:.6f},"
+        "{{\"command\":\"pits\",\"width\":{},\"height\":{},\"pits\":{},\"coverage\":{},\"samples\":"
+        "{},"
+        "\"seed\":{},\"convention\":\"{}\",\"outputs\":[{}],\"placeSeconds\":{:.6f},"
+        "\"rasterSeconds\":{:.6f},"
         "\"totalSeconds\":{:.6f}}}\n",
-        job.width, job.height, field.size(), formatNumber(report.coverage), job.samples, o.common.seed,
-        o.convention, files, seconds(t0, t1), rasterSeconds, seconds(t0, t3));
+        job.width, job.height, field.size(), formatNumber(report.coverage), job.samples,
+        o.common.seed, o.convention, files, seconds(t0, t1), rasterSeconds, seconds(t0, t3));
   } else if (!o.common.quiet) {
     for (const Output& out : job.outputs)
-      std::fprintf(stderr, "mdfbake pits: wrote %s (%s, %dx%d, %s)\n", out.path.c_str(), out.map.c_str(), job.width,
-                   job.height, typeName(out.type).c_str());
-    std::fprintf(stderr,
-                 "mdfbake pits: %zu pits, %.1f%% of the tile carved; %.3f s to place, %.3f s to draw (the "
-                 "encoding overlaps it), %.3f s in all\n",
-                 field.size(), 100 * report.coverage, seconds(t0, t1), rasterSeconds, seconds(t0, t3));
+      std::fprintf(stderr, "mdfbake pits: wrote %s (%s, %dx%d, %s)\n", out.path.c_str(),
+                   out.map.c_str(), job.width, job.height, typeName(out.type).c_str());
+    std::fprintf(
+        stderr,
+        "mdfbake pits: %zu pits, %.1f%% of the tile carved; %.3f s to place, %.3f s to draw (the "
+        "encoding overlaps it), %.3f s in all\n",
+        field.size(), 100 * report.coverage, seconds(t0, t1), rasterSeconds, seconds(t0, t3));
   }
   return kExitOk;
 }
@@ -568,7 +602,8 @@ Command registerPits(CLI::App& root) {
   auto o = std::make_shared<PitsOptions>();
   CLI::App* cmd = root.add_subcommand(
       "pits",
-      "Carve pits and scratches into a seamless tile (Kang 2010, section 2.4) and write its normal map, "
+      "Carve pits and scratches into a seamless tile (Kang 2010, section 2.4) and write its normal "
+      "map, "
       "and optionally its height, pit ids, coverage mask and LEAN slope moments.");
   addCommonOptions(*cmd, o->common, kOutput | kThreads | kQuiet | kJson | kSeed,
                    "the normal map to write (.png, .tif or .exr)");
@@ -576,49 +611,59 @@ Command registerPits(CLI::App& root) {
   for (const Preset& p : kPresets) presets += fmt::format("\n  {}: {}", p.name, p.what);
   std::vector<std::string> presetNames;
   for (const Preset& p : kPresets) presetNames.emplace_back(p.name);
-  cmd->add_option("--preset", o->preset, "a map of the paper; explicit options override it:" + presets)
+  cmd->add_option("--preset", o->preset,
+                  "a map of the paper; explicit options override it:" + presets)
       ->check(CLI::IsMember(presetNames));
   auto& g = o->given;
   g.size = cmd->add_option("--size", o->size, "pixels: N (square) or WxH")->capture_default_str();
   g.count = cmd->add_option("--count", o->count, "number of pits")
                 ->check(CLI::Range(uint64_t(0), kMaxCount))
                 ->capture_default_str();
-  g.coverage = cmd->add_option("--coverage", o->coverage,
-                               "instead of --count: add pits until this fraction of the tile is carved, in (0, 1]")
-                   ->check(finiteRange(0, 1))
-                   ->excludes(g.count);
-  g.radius = cmd->add_option("--radius", o->radius,
-                             "pit radius across, tile units (0.01 = 1% of the tile): R or a range A:B")
-                 ->capture_default_str();
+  g.coverage =
+      cmd->add_option(
+             "--coverage", o->coverage,
+             "instead of --count: add pits until this fraction of the tile is carved, in (0, 1]")
+          ->check(finiteRange(0, 1))
+          ->excludes(g.count);
+  g.radius =
+      cmd->add_option("--radius", o->radius,
+                      "pit radius across, tile units (0.01 = 1% of the tile): R or a range A:B")
+          ->capture_default_str();
   g.radiusDist = cmd->add_option("--radius-dist", o->radiusDist, "how a --radius range is drawn")
                      ->check(CLI::IsMember({"uniform", "log-uniform"}))
                      ->capture_default_str();
   g.depth = cmd->add_option("--depth", o->depth, "depth ratio in (0, 1], 1 = hemisphere: D or A:B")
                 ->capture_default_str();
-  g.stretch = cmd->add_option("--stretch", o->stretch, "length / width of the footprint, >= 1 (large: a scratch): S or A:B")
+  g.stretch = cmd->add_option("--stretch", o->stretch,
+                              "length / width of the footprint, >= 1 (large: a scratch): S or A:B")
                   ->capture_default_str();
   g.orientation = cmd->add_option("--orientation", o->orientation,
                                   "random (angle uniform) or brushed (--angle plus --jitter)")
                       ->check(CLI::IsMember({"random", "brushed"}))
                       ->capture_default_str();
-  g.angle = cmd->add_option("--angle", o->angle,
-                            "brushed: direction of the long axis, degrees from +u (the tangent): A or A:B "
-                            "(write --angle=-10:10 for a negative start)")
+  g.angle = cmd->add_option(
+                   "--angle", o->angle,
+                   "brushed: direction of the long axis, degrees from +u (the tangent): A or A:B "
+                   "(write --angle=-10:10 for a negative start)")
                 ->capture_default_str();
   g.jitter = cmd->add_option("--jitter", o->jitter,
                              "brushed: added to the angle, degrees: J (uniform in [-J, J]) or A:B")
                  ->capture_default_str();
-  cmd->add_option("--placement", o->placement,
-                  "random (uniform centres) or blue-noise (Lloyd-relaxed on the torus: evenly spread)")
+  cmd->add_option(
+         "--placement", o->placement,
+         "random (uniform centres) or blue-noise (Lloyd-relaxed on the torus: evenly spread)")
       ->check(CLI::IsMember({"random", "blue-noise"}))
       ->capture_default_str();
   cmd->add_option("--relax-iterations", o->relaxIterations, "blue-noise: Lloyd iterations")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->add_option("--samples", o->samples, "N (or NxN): N×N stratified sub-samples a texel, N in [1, 16]")
+  cmd->add_option("--samples", o->samples,
+                  "N (or NxN): N×N stratified sub-samples a texel, N in [1, 16]")
       ->capture_default_str();
-  cmd->add_flag("--centred-samples", o->centred, "sub-samples at the centres of their strata (no jitter)");
-  cmd->add_option("--convention", o->convention, "normal-map green: opengl (up, +v) or directx (down)")
+  cmd->add_flag("--centred-samples", o->centred,
+                "sub-samples at the centres of their strata (no jitter)");
+  cmd->add_option("--convention", o->convention,
+                  "normal-map green: opengl (up, +v) or directx (down)")
       ->check(CLI::IsMember({"opengl", "directx"}))
       ->capture_default_str();
   cmd->add_option("--height", o->height, "also write the height map (.png, .tif or .exr)");
@@ -628,7 +673,8 @@ Command registerPits(CLI::App& root) {
   cmd->add_option("--bits", o->bits, ".png and .tif: bits a channel")
       ->check(CLI::IsMember({8, 16}))
       ->capture_default_str();
-  cmd->add_option("--exr-type", o->exrType, ".exr: half or float (lossless zip either way; ids always float)")
+  cmd->add_option("--exr-type", o->exrType,
+                  ".exr: half or float (lossless zip either way; ids always float)")
       ->check(CLI::IsMember({"half", "float"}))
       ->capture_default_str();
   return {cmd, [o] {

@@ -64,8 +64,10 @@ std::vector<Technique> parseTechniques(const std::string& list, const Scene& sce
     const auto t = render::parseTechnique(n);
     if (!t) {
       std::string known;
-      for (Technique k : render::kAllTechniques) known += (known.empty() ? "" : ",") + std::string(render::techniqueName(k));
-      throw UsageError(fmt::format("--techniques {}: unknown technique '{}' (known: {}, or all)", list, n, known));
+      for (Technique k : render::kAllTechniques)
+        known += (known.empty() ? "" : ",") + std::string(render::techniqueName(k));
+      throw UsageError(fmt::format("--techniques {}: unknown technique '{}' (known: {}, or all)",
+                                   list, n, known));
     }
     if (std::find(out.begin(), out.end(), *t) == out.end()) out.push_back(*t);
   }
@@ -107,15 +109,18 @@ void applyOverrides(const PreviewOptions& o, Scene& s) {
     v = u;
     if (in >> comma && (comma != ',' || !(in >> v)))
       throw UsageError("--tiling " + o.tiling + ": give U or U,V (positive numbers)");
-    if (!(u > 0 && v > 0 && u <= 1e4 && v <= 1e4)) throw UsageError("--tiling " + o.tiling + ": must be in (0, 1e4]");
+    if (!(u > 0 && v > 0 && u <= 1e4 && v <= 1e4))
+      throw UsageError("--tiling " + o.tiling + ": must be in (0, 1e4]");
     s.tilingU = u;
     s.tilingV = v;
   }
   if (!o.env.empty()) {
     s.environmentFile.clear();
     s.environmentProcedural.clear();
-    if (o.env == "studio") s.environmentProcedural = "studio";
-    else if (o.env != "none") s.environmentFile = o.env;
+    if (o.env == "studio")
+      s.environmentProcedural = "studio";
+    else if (o.env != "none")
+      s.environmentFile = o.env;
   }
   if (o.envIntensity) s.environmentIntensity = *o.envIntensity;
   if (!o.lutVariant.empty()) s.lutVariant = o.lutVariant;
@@ -124,7 +129,8 @@ void applyOverrides(const PreviewOptions& o, Scene& s) {
     char x = 0;
     std::istringstream in(o.lutRes);
     if (!(in >> m >> x >> n) || x != 'x' || m < 1 || m > 512 || n < 2 || n > 1024)
-      throw UsageError("--lut-res " + o.lutRes + ": give MxN with 1 <= M <= 512 and 2 <= N <= 1024");
+      throw UsageError("--lut-res " + o.lutRes +
+                       ": give MxN with 1 <= M <= 512 and 2 <= N <= 1024");
     s.lutDeltaRes = m;
     s.lutHRes = n;
   }
@@ -144,8 +150,8 @@ struct TimingRow {
 
 // Round-robin over the techniques so that drift of the machine (other jobs, clocks)
 // spreads over all of them; the median of the rounds per technique.
-std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Technique>& techniques, int frames,
-                               int warmup, bool quiet) {
+std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Technique>& techniques,
+                               int frames, int warmup, bool quiet) {
   const int rounds = std::clamp(frames / 10, 1, 7);
   const int perRound = std::max(1, frames / rounds);
   for (Technique t : techniques) {
@@ -157,7 +163,8 @@ std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Tec
   for (int round = 0; round < rounds; ++round) {
     for (size_t k = 0; k < techniques.size(); ++k) {
       samples[k].push_back(r.secondsPerFrame(techniques[k], perRound));
-      if (!progress.update(double(round * techniques.size() + k + 1) / double(rounds * techniques.size())))
+      if (!progress.update(double(round * techniques.size() + k + 1) /
+                           double(rounds * techniques.size())))
         throw std::runtime_error("interrupted");
     }
   }
@@ -185,7 +192,8 @@ std::string jsonEscape(const std::string& s) {
 
 int runPreview(const PreviewOptions& o) {
   if (!o.sceneFile.empty() && !o.sceneName.empty())
-    throw UsageError(fmt::format("give a scene file ({}) or --scene {}, not both", o.sceneFile, o.sceneName));
+    throw UsageError(
+        fmt::format("give a scene file ({}) or --scene {}, not both", o.sceneFile, o.sceneName));
   if (o.printScene) {
     std::cout << builtinSceneText(o.sceneName.empty() ? "default" : o.sceneName);
     return kExitOk;
@@ -199,7 +207,8 @@ int runPreview(const PreviewOptions& o) {
   const std::filesystem::path sheetPath = o.common.output.empty() ? "preview.png" : o.common.output;
   const std::string ext = sheetPath.extension().string();
   if (ext != ".png" && ext != ".exr" && ext != ".jpg" && ext != ".tif")
-    throw UsageError("-o " + sheetPath.string() + ": the contact sheet is written as .png, .exr, .jpg or .tif");
+    throw UsageError("-o " + sheetPath.string() +
+                     ": the contact sheet is written as .png, .exr, .jpg or .tif");
   checkOutputPath("-o", sheetPath);
   checkMemory(fmt::format("--size {}", scene.size), double(scene.size) * scene.size * 4 * 4 * 6.0);
 
@@ -217,7 +226,8 @@ int runPreview(const PreviewOptions& o) {
   }
   if (wantLutWarp) {
     if (setup.lutVariant != mdf::Variant::Mdf && setup.lutVariant != mdf::Variant::MdfJacobian)
-      throw UsageError("lut-warp shades mdf or mdf-jacobian: set lut.variant (or --lut-variant) to one of them");
+      throw UsageError(
+          "lut-warp shades mdf or mdf-jacobian: set lut.variant (or --lut-variant) to one of them");
     lutWarp = sceneLut(scene, mdf::LutContent::Warp, 0, 0);
     setup.lutWarp = &lutWarp;
   }
@@ -230,7 +240,8 @@ int runPreview(const PreviewOptions& o) {
   }
   render::PreviewRenderer renderer(*context, setup);
   for (Technique t : techniques) renderer.prepare(t);
-  if (!o.common.quiet && !o.common.json) std::fprintf(stderr, "mdfbake preview: %s\n", context->description().c_str());
+  if (!o.common.quiet && !o.common.json)
+    std::fprintf(stderr, "mdfbake preview: %s\n", context->description().c_str());
 
   // Images.
   struct Output {
@@ -259,7 +270,8 @@ int runPreview(const PreviewOptions& o) {
                            {"mdfbake:ey", formatNumber(v.ey)},
                            {"mdfbake:gl", context->description()},
                            {"mdfbake:version", MDFBAKE_VERSION}};
-      Output out{t, v.label, besideOutput(sheetPath, suffix, ".exr"), besideOutput(sheetPath, suffix, ".png")};
+      Output out{t, v.label, besideOutput(sheetPath, suffix, ".exr"),
+                 besideOutput(sheetPath, suffix, ".png")};
       render::writeImage(out.exr, linear);
       render::FloatImage srgb = render::toneMapToSrgb(linear, float(scene.exposure));
       render::writeImage(out.png, srgb, {render::PixelType::UInt8, "zip"});
@@ -272,11 +284,15 @@ int runPreview(const PreviewOptions& o) {
   std::vector<render::ContactSheetCell> cells;
   for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
   std::string warning;
-  render::FloatImage sheet = render::makeContactSheet(cells, int(techniques.size() == 1 ? variations.size() : techniques.size()),
-                                                      scene.title, render::defaultFontPath(), &warning);
-  if (!warning.empty() && !o.common.quiet) std::fprintf(stderr, "mdfbake preview: %s\n", warning.c_str());
-  render::writeImage(sheetPath, sheet, {ext == ".exr" ? render::PixelType::Float : render::PixelType::UInt8, "zip"});
-  const double imageSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  render::FloatImage sheet = render::makeContactSheet(
+      cells, int(techniques.size() == 1 ? variations.size() : techniques.size()), scene.title,
+      render::defaultFontPath(), &warning);
+  if (!warning.empty() && !o.common.quiet)
+    std::fprintf(stderr, "mdfbake preview: %s\n", warning.c_str());
+  render::writeImage(sheetPath, sheet,
+                     {ext == ".exr" ? render::PixelType::Float : render::PixelType::UInt8, "zip"});
+  const double imageSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // Timing: Gouraud is always measured, as the baseline of the cost.
   std::vector<TimingRow> timing;
@@ -292,19 +308,23 @@ int runPreview(const PreviewOptions& o) {
 
   if (o.common.json) {
     std::string s = fmt::format(
-        "{{\"command\":\"preview\",\"scene\":\"{}\",\"gl\":\"{}\",\"size\":{},\"frames\":{},\"contactSheet\":\"{}\","
+        "{{\"command\":\"preview\",\"scene\":\"{}\",\"gl\":\"{}\",\"size\":{},\"frames\":{},"
+        "\"contactSheet\":\"{}\","
         "\"imageSeconds\":{:.3f},\"images\":[",
         jsonEscape(scene.name), jsonEscape(context->description()), scene.size, o.frames,
         jsonEscape(sheetPath.string()), imageSeconds);
     for (size_t k = 0; k < outputs.size(); ++k)
-      s += fmt::format("{}{{\"technique\":\"{}\",\"variation\":\"{}\",\"exr\":\"{}\",\"png\":\"{}\"}}", k ? "," : "",
-                       render::techniqueName(outputs[k].technique), jsonEscape(outputs[k].variation),
-                       jsonEscape(outputs[k].exr.string()), jsonEscape(outputs[k].png.string()));
+      s += fmt::format(
+          "{}{{\"technique\":\"{}\",\"variation\":\"{}\",\"exr\":\"{}\",\"png\":\"{}\"}}",
+          k ? "," : "", render::techniqueName(outputs[k].technique),
+          jsonEscape(outputs[k].variation), jsonEscape(outputs[k].exr.string()),
+          jsonEscape(outputs[k].png.string()));
     s += "],\"timing\":[";
     for (size_t k = 0; k < timing.size(); ++k)
-      s += fmt::format("{}{{\"technique\":\"{}\",\"msPerFrame\":{:.4f},\"fps\":{:.2f},\"cost\":{:.4f}}}", k ? "," : "",
-                       render::techniqueName(timing[k].technique), 1e3 * timing[k].seconds, 1 / timing[k].seconds,
-                       timing[k].seconds / gouraud);
+      s += fmt::format(
+          "{}{{\"technique\":\"{}\",\"msPerFrame\":{:.4f},\"fps\":{:.2f},\"cost\":{:.4f}}}",
+          k ? "," : "", render::techniqueName(timing[k].technique), 1e3 * timing[k].seconds,
+          1 / timing[k].seconds, timing[k].seconds / gouraud);
     std::cout << s << "]}\n";
     return kExitOk;
   }
@@ -321,8 +341,9 @@ int runPreview(const PreviewOptions& o) {
       fps += fmt::format("{:>{}.1f}", 1 / r.seconds, w);
       ms += fmt::format("{:>{}.3f}", 1e3 * r.seconds, w);
     }
-    std::cout << fmt::format("Cost relative to Gouraud at {}x{}, {} frames each after {} of warm-up ({}):\n",
-                             scene.size, scene.size, o.frames, o.warmup, context->description());
+    std::cout << fmt::format(
+        "Cost relative to Gouraud at {}x{}, {} frames each after {} of warm-up ({}):\n", scene.size,
+        scene.size, o.frames, o.warmup, context->description());
     std::cout << head << "\n" << cost << "\n" << fps << "\n" << ms << "\n";
   }
   return kExitOk;
@@ -334,57 +355,75 @@ Command registerPreview(CLI::App& root) {
   auto o = std::make_shared<PreviewOptions>();
   CLI::App* cmd = root.add_subcommand(
       "preview",
-      "Render a scene headless with OpenGL 4.5 core (OSMesa or EGL) by each technique: per-technique EXR and "
+      "Render a scene headless with OpenGL 4.5 core (OSMesa or EGL) by each technique: "
+      "per-technique EXR and "
       "PNG, a labelled contact sheet and the cost table of Kang 2010, figure 14.");
-  addCommonOptions(*cmd, o->common, kOutput | kQuiet | kJson,
-                   "the contact sheet (.png, .exr, .jpg, .tif; default preview.png); the per-technique "
-                   "images are written beside it as <stem>_<technique>.exr and .png");
+  addCommonOptions(
+      *cmd, o->common, kOutput | kQuiet | kJson,
+      "the contact sheet (.png, .exr, .jpg, .tif; default preview.png); the per-technique "
+      "images are written beside it as <stem>_<technique>.exr and .png");
   cmd->add_option("scene_file", o->sceneFile, "a scene file (TOML); see the man page for its keys");
   std::string names;
   for (const auto& n : builtinSceneNames()) names += (names.empty() ? "" : "|") + n;
   cmd->add_option("--scene", o->sceneName, "a built-in scene: " + names + " (default: default)")
       ->check(CLI::IsMember(builtinSceneNames()));
-  cmd->add_flag("--print-scene", o->printScene, "print the built-in scene's TOML (the default one, or --scene) and exit");
+  cmd->add_flag("--print-scene", o->printScene,
+                "print the built-in scene's TOML (the default one, or --scene) and exit");
   cmd->add_option("--gl", o->gl, "the GL backend: osmesa, egl or auto (EGL first, then OSMesa)")
       ->check(CLI::IsMember({"auto", "osmesa", "egl"}))
       ->capture_default_str();
-  cmd->add_option("--size", o->size, "image side in pixels (default: the scene's)")->check(CLI::Range(8, 8192));
-  cmd->add_option("--techniques", o->techniques,
-                  "comma list of gouraud,aniso,nmap,frame,mdf,mdf-jacobian,mobius,lut-mdf,lut-warp, or all "
-                  "(default: the scene's list, else all)");
+  cmd->add_option("--size", o->size, "image side in pixels (default: the scene's)")
+      ->check(CLI::Range(8, 8192));
+  cmd->add_option(
+      "--techniques", o->techniques,
+      "comma list of gouraud,aniso,nmap,frame,mdf,mdf-jacobian,mobius,lut-mdf,lut-warp, or all "
+      "(default: the scene's list, else all)");
   cmd->add_option("--frames", o->frames, "frames timed per technique (0: no timing)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd->add_option("--warmup", o->warmup, "untimed frames per technique before timing")
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
-  auto number = [&](const char* name, std::optional<double>& target, const char* help, double lo, double hi) {
-    cmd->add_option_function<double>(name, [&target](double v) { target = v; }, help)->check(finiteRange(lo, hi));
+  auto number = [&](const char* name, std::optional<double>& target, const char* help, double lo,
+                    double hi) {
+    cmd->add_option_function<double>(
+           name, [&target](double v) { target = v; }, help)
+        ->check(finiteRange(lo, hi));
   };
   number("--ex", o->ex, "material.ex: exponent along the brushing direction", 0, 1e8);
   number("--ey", o->ey, "material.ey: exponent across it", 0, 1e8);
-  number("--brushing", o->brushing, "material.brushing: angle of the brushing direction from +u, degrees", -360, 360);
-  number("--exposure", o->exposure, "render.exposure: factor applied before tone mapping the PNGs", 0, 1e6);
+  number("--brushing", o->brushing,
+         "material.brushing: angle of the brushing direction from +u, degrees", -360, 360);
+  number("--exposure", o->exposure, "render.exposure: factor applied before tone mapping the PNGs",
+         0, 1e6);
   number("--env-intensity", o->envIntensity, "environment.intensity", 0, 1e6);
   std::vector<std::string> metals;
   for (const auto& p : mdf::kMetalPresets) metals.emplace_back(p.name);
-  cmd->add_option("--metal", o->metal, "material.metal: metal preset for F0")->check(CLI::IsMember(metals));
+  cmd->add_option("--metal", o->metal, "material.metal: metal preset for F0")
+      ->check(CLI::IsMember(metals));
   cmd->add_option("--f0", o->f0, "material.f0: linear RGB 'r,g,b' or one value in [0, 1]");
   cmd->add_option("--shape", o->shape, "geometry.shape: plane, sphere or torus")
       ->check(CLI::IsMember({"plane", "sphere", "torus"}));
-  cmd->add_option("--normal-map", o->normalMap, "normal_map.file: RGB = (n + 1)/2 tangent space (from mdfbake pits), or none");
-  cmd->add_option("--normal-convention", o->normalConvention, "normal_map.convention: opengl (green = +v) or directx")
+  cmd->add_option("--normal-map", o->normalMap,
+                  "normal_map.file: RGB = (n + 1)/2 tangent space (from mdfbake pits), or none");
+  cmd->add_option("--normal-convention", o->normalConvention,
+                  "normal_map.convention: opengl (green = +v) or directx")
       ->check(CLI::IsMember({"opengl", "directx"}));
   cmd->add_option("--tiling", o->tiling, "normal_map.tiling: repeats of the normal map, U or U,V");
-  cmd->add_option("--env", o->env, "environment.file: a lat-long EXR/HDR, studio (procedural) or none");
+  cmd->add_option("--env", o->env,
+                  "environment.file: a lat-long EXR/HDR, studio (procedural) or none");
   std::vector<std::string> variants;
   for (mdf::Variant v : mdf::kAllVariants) variants.emplace_back(mdf::variantName(v));
-  cmd->add_option("--lut-variant", o->lutVariant, "lut.variant: the variant the lut techniques tabulate")
+  cmd->add_option("--lut-variant", o->lutVariant,
+                  "lut.variant: the variant the lut techniques tabulate")
       ->check(CLI::IsMember(variants));
-  cmd->add_option("--lut-res", o->lutRes, "lut.delta_res x lut.h_res of the tables baked in place, MxN");
-  cmd->add_option("--lut-mdf-file", o->lutMdfFile, "lut.mdf_file: the lut-mdf table (from mdfbake lut) instead of baking it");
-  cmd->add_option("--lut-warp-file", o->lutWarpFile,
-                  "lut.warp_file: the lut-warp table (mdfbake lut --content warp) instead of baking it");
+  cmd->add_option("--lut-res", o->lutRes,
+                  "lut.delta_res x lut.h_res of the tables baked in place, MxN");
+  cmd->add_option("--lut-mdf-file", o->lutMdfFile,
+                  "lut.mdf_file: the lut-mdf table (from mdfbake lut) instead of baking it");
+  cmd->add_option(
+      "--lut-warp-file", o->lutWarpFile,
+      "lut.warp_file: the lut-warp table (mdfbake lut --content warp) instead of baking it");
   return {cmd, [o] { return runPreview(*o); }};
 }
 

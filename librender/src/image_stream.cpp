@@ -22,10 +22,14 @@ namespace {
 
 OIIO::TypeDesc toTypeDesc(PixelType t) {
   switch (t) {
-    case PixelType::Float: return OIIO::TypeDesc::FLOAT;
-    case PixelType::Half: return OIIO::TypeDesc::HALF;
-    case PixelType::UInt8: return OIIO::TypeDesc::UINT8;
-    case PixelType::UInt16: return OIIO::TypeDesc::UINT16;
+    case PixelType::Float:
+      return OIIO::TypeDesc::FLOAT;
+    case PixelType::Half:
+      return OIIO::TypeDesc::HALF;
+    case PixelType::UInt8:
+      return OIIO::TypeDesc::UINT8;
+    case PixelType::UInt16:
+      return OIIO::TypeDesc::UINT16;
   }
   return OIIO::TypeDesc::FLOAT;
 }
@@ -71,7 +75,8 @@ struct ImageRowWriter::Impl {
         queue.pop_front();
       }
       changed.notify_all();  // room in the queue
-      if (!out->write_scanlines(band.y, band.y + band.rows, 0, OIIO::TypeDesc::FLOAT, band.pixels.data())) {
+      if (!out->write_scanlines(band.y, band.y + band.rows, 0, OIIO::TypeDesc::FLOAT,
+                                band.pixels.data())) {
         std::lock_guard lock(mutex);
         error = std::make_exception_ptr(std::runtime_error(path.string() + ": " + out->geterror()));
         aborting = true;
@@ -92,7 +97,8 @@ struct ImageRowWriter::Impl {
   }
 };
 
-ImageRowWriter::ImageRowWriter(const fs::path& path, const ImageHeader& header, const WriteOptions& options)
+ImageRowWriter::ImageRowWriter(const fs::path& path, const ImageHeader& header,
+                               const WriteOptions& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.path = path;
@@ -123,7 +129,8 @@ ImageRowWriter::~ImageRowWriter() {
   // rows, or the rest of the image if that is less; the file is removed below anyway.
   if (!m.error) {
     const size_t rowFloats = size_t(m.header.width) * size_t(m.header.channels);
-    const int rows = int(std::min<size_t>(size_t(m.header.height - m.encodedRows), 65536 / rowFloats + 1));
+    const int rows =
+        int(std::min<size_t>(size_t(m.header.height - m.encodedRows), 65536 / rowFloats + 1));
     std::vector<float> noise(rowFloats);
     uint32_t state = 12345;
     for (float& v : noise) v = float((state = state * 1664525u + 1013904223u) >> 8) * 0x1.0p-24f;

@@ -33,7 +33,8 @@ uint64_t mix64(uint64_t z) {
 // mask ? a : b with mask all ones or all zeros, bitwise: GCC 12 turns several `?:` on
 // one condition into a branch, which stops it vectorising the loop; this it vectorises.
 inline float select(uint32_t mask, float a, float b) {
-  return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & mask) | (std::bit_cast<uint32_t>(b) & ~mask));
+  return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & mask) |
+                              (std::bit_cast<uint32_t>(b) & ~mask));
 }
 
 constexpr int kTileSamples = 64;  // sub-samples per tile side (about)
@@ -46,14 +47,14 @@ struct Entry {
 // A pit's copy in a tile's local sub-sample coordinates (x right, y down, in
 // sub-samples, origin at the tile's first sub-sample).
 struct TilePit {
-  float cx, cy;                  // centre, rounded to float
-  float cxLo, cyLo;              // what the rounding lost: x - cx - cxLo keeps the digits
-  float a11, a12, a21, a22;      // q = A · (x - cx, y - cy)
-  float k;                       // (d r / maxDepth)²: H² in the depth test
-  float g11, g12, g21, g22;      // G = Γ · q (MATH.md: normal = normalize(-G, z))
-  float dr;                      // d·r: H = -d r z
-  int row0, row1;                // the rows of the tile it touches (row0 > row1: none)
-  size_t span0;                  // its first row's span in Buffers::spans
+  float cx, cy;              // centre, rounded to float
+  float cxLo, cyLo;          // what the rounding lost: x - cx - cxLo keeps the digits
+  float a11, a12, a21, a22;  // q = A · (x - cx, y - cy)
+  float k;                   // (d r / maxDepth)²: H² in the depth test
+  float g11, g12, g21, g22;  // G = Γ · q (MATH.md: normal = normalize(-G, z))
+  float dr;                  // d·r: H = -d r z
+  int row0, row1;            // the rows of the tile it touches (row0 > row1: none)
+  size_t span0;              // its first row's span in Buffers::spans
 };
 
 // Columns [c0, c1] of one row (c0 > c1: none).
@@ -78,14 +79,15 @@ struct Buffers {
       sy.resize(side * side);
     }
     who.resize(side * side);
-    for (auto* v : {&accNx, &accNy, &accNz, &accH, &accCarved, &accSx, &accSy, &accSxx, &accSyy, &accSxy})
+    for (auto* v :
+         {&accNx, &accNy, &accNz, &accH, &accCarved, &accSx, &accSy, &accSxx, &accSyy, &accSxy})
       v->resize(side);
   }
 };
 
 struct Geometry {
-  int width, height, n;      // texels, sub-samples per texel side
-  int tileTexels;            // texels per tile side
+  int width, height, n;  // texels, sub-samples per texel side
+  int tileTexels;        // texels per tile side
   int tilesX, tilesY;
   int64_t samplesX, samplesY;  // sub-samples across the whole map
 };
@@ -120,8 +122,10 @@ void computeSpans(TilePit& p, double cx, double cy, double qa, double qb, double
   for (int r = p.row0; r <= p.row1; ++r) {
     const size_t i = size_t(r - p.row0);
     const double y0 = double(r) - cy, y1 = y0 + 1;
-    const double right = (yRight >= y0 && yRight <= y1) ? xExt : std::max(b.chordR[i], b.chordR[i + 1]);
-    const double left = (yLeft >= y0 && yLeft <= y1) ? -xExt : std::min(b.chordL[i], b.chordL[i + 1]);
+    const double right =
+        (yRight >= y0 && yRight <= y1) ? xExt : std::max(b.chordR[i], b.chordR[i + 1]);
+    const double left =
+        (yLeft >= y0 && yLeft <= y1) ? -xExt : std::min(b.chordL[i], b.chordL[i + 1]);
     const double lo = std::max(std::floor(cx + left - kPad), 0.0);
     const double hi = std::min(std::floor(cx + right + kPad), double(cols - 1));
     b.spans.push_back(lo <= hi ? Span{int32_t(lo), int32_t(hi)} : Span{1, 0});
@@ -188,7 +192,8 @@ void slopeRow(const TilePit& p, int32_t id, float maxSlope, int c0, int c1,
     const float gx = g11 * qx + g12 * qy, gy = g21 * qx + g22 * qy;
     // -G/z, limited to length maxSlope (the rim's slope is infinite): the scale is
     // min(1/z, maxSlope/|G|).
-    const float scale = std::min(1.0f / std::sqrt(zz + 1e-37f), maxSlope / std::sqrt(gx * gx + gy * gy + 1e-37f));
+    const float scale =
+        std::min(1.0f / std::sqrt(zz + 1e-37f), maxSlope / std::sqrt(gx * gx + gy * gy + 1e-37f));
     const uint32_t mine = uint32_t(-int32_t(who[c] == id));
     sx[c] = select(mine, -gx * scale, sx[c]);
     sy[c] = select(mine, -gy * scale, sy[c]);
@@ -243,8 +248,8 @@ class Rasterizer {
       Buffers& b = buffers_.local();
       for (size_t t = r.begin(); t != r.end(); ++t) {
         if (cancel.load(std::memory_order_relaxed)) return;
-        tile(int(t % size_t(g_.tilesX)), int(t / size_t(g_.tilesX)), row0, tileStart_[t], tileStart_[t + 1], b,
-             maps);
+        tile(int(t % size_t(g_.tilesX)), int(t / size_t(g_.tilesX)), row0, tileStart_[t],
+             tileStart_[t + 1], b, maps);
         const size_t d = done_.fetch_add(1) + 1;
         if (o_.progress && !o_.progress(double(d) / double(total))) cancel = true;
       }
@@ -293,7 +298,8 @@ class Rasterizer {
     auto forEach = [&](auto&& visit) {
       for (size_t i = 0; i < shapes.size(); ++i) {
         const PitShape& s = shapes[i];
-        const double ex = s.halfExtent.x * double(g_.samplesX), ey = s.halfExtent.y * double(g_.samplesY);
+        const double ex = s.halfExtent.x * double(g_.samplesX),
+                     ey = s.halfExtent.y * double(g_.samplesY);
         for (int ky = -1; ky <= 1; ++ky) {
           const double cy = (1 - (s.centre.y + ky)) * double(g_.samplesY);
           const double r0 = std::floor(cy - ey), r1 = std::floor(cy + ey);
@@ -308,7 +314,8 @@ class Rasterizer {
             const int tx1 = int(int64_t(std::min(c1, double(g_.samplesX - 1))) / tileSamples);
             for (int ty = ty0; ty <= ty1; ++ty)
               for (int tx = tx0; tx <= tx1; ++tx)
-                visit(size_t(ty) * size_t(g_.tilesX) + size_t(tx), Entry{uint32_t(i), int8_t(kx), int8_t(ky)});
+                visit(size_t(ty) * size_t(g_.tilesX) + size_t(tx),
+                      Entry{uint32_t(i), int8_t(kx), int8_t(ky)});
           }
         }
       }
@@ -384,7 +391,8 @@ class Rasterizer {
     for (int j = 0; j < th; ++j) {
       if (b.activeLo[size_t(j)] > b.activeHi[size_t(j)]) continue;
       for (int y = j * n; y < (j + 1) * n; ++y) {
-        const size_t k0 = size_t(y * stride + b.activeLo[size_t(j)]), k1 = size_t(y * stride + b.activeHi[size_t(j)] + 1);
+        const size_t k0 = size_t(y * stride + b.activeLo[size_t(j)]),
+                     k1 = size_t(y * stride + b.activeHi[size_t(j)] + 1);
         std::fill(b.best.data() + k0, b.best.data() + k1, -1.0f);
         std::fill(b.who.data() + k0, b.who.data() + k1, -1);
         std::fill(b.nx.data() + k0, b.nx.data() + k1, 0.0f);
@@ -406,7 +414,8 @@ class Rasterizer {
         const Span sp = b.spans[p.span0 + size_t(y - p.row0)];
         if (sp.c0 > sp.c1) continue;
         const size_t off = size_t(y * stride);
-        depthRow(p, int32_t(e), sp.c0, sp.c1, xs + off, ys + off, b.best.data() + off, b.who.data() + off);
+        depthRow(p, int32_t(e), sp.c0, sp.c1, xs + off, ys + off, b.best.data() + off,
+                 b.who.data() + off);
       }
     }
 
@@ -417,11 +426,11 @@ class Rasterizer {
         const Span sp = b.spans[p.span0 + size_t(y - p.row0)];
         if (sp.c0 > sp.c1) continue;
         const size_t off = size_t(y * stride);
-        shadeRow(p, int32_t(e), sp.c0, sp.c1, b.who.data() + off, xs + off, ys + off, b.nx.data() + off,
-                 b.ny.data() + off, b.nz.data() + off, b.h.data() + off);
+        shadeRow(p, int32_t(e), sp.c0, sp.c1, b.who.data() + off, xs + off, ys + off,
+                 b.nx.data() + off, b.ny.data() + off, b.nz.data() + off, b.h.data() + off);
         if (o_.wantMoments)
-          slopeRow(p, int32_t(e), float(o_.maxSlope), sp.c0, sp.c1, b.who.data() + off, xs + off, ys + off,
-                   b.sx.data() + off, b.sy.data() + off);
+          slopeRow(p, int32_t(e), float(o_.maxSlope), sp.c0, sp.c1, b.who.data() + off, xs + off,
+                   ys + off, b.sx.data() + off, b.sy.data() + off);
       }
     }
 
@@ -519,7 +528,8 @@ class Rasterizer {
         const int32_t w = b.who[size_t((y0 + r) * stride + c0 + a)];
         if (w < 0) continue;
         const uint32_t pit = entries_[e0 + size_t(w)].pit;
-        auto it = std::find_if(b.votes.begin(), b.votes.end(), [&](const auto& v) { return v.first == pit; });
+        auto it = std::find_if(b.votes.begin(), b.votes.end(),
+                               [&](const auto& v) { return v.first == pit; });
         if (it == b.votes.end())
           b.votes.emplace_back(pit, 1);
         else
@@ -563,8 +573,12 @@ BandRasterizer::BandRasterizer(const PitField& field, const RasterOptions& optio
   impl_ = std::make_unique<Impl>(field, options);
 }
 BandRasterizer::~BandRasterizer() = default;
-int BandRasterizer::bandRows() const { return impl_->bandRows(); }
-RasterMaps BandRasterizer::rows(int row0, int row1) { return impl_->rows(row0, row1); }
+int BandRasterizer::bandRows() const {
+  return impl_->bandRows();
+}
+RasterMaps BandRasterizer::rows(int row0, int row1) {
+  return impl_->rows(row0, row1);
+}
 
 RasterMaps rasterize(const PitField& field, const RasterOptions& options) {
   BandRasterizer r(field, options);

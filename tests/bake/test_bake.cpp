@@ -17,7 +17,9 @@ using testing_cli::run;
 
 namespace {
 
-void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
 
 int count(const std::string& text, const std::string& what) {
   int n = 0;
@@ -50,12 +52,14 @@ TEST(Bake, OneOutputRunsOneStageThenNothing) {
   const auto first = run("bake " + (dir / "s.toml").string());
   ASSERT_EQ(first.status, 0) << first.err;
   std::set<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir / "out")) files.insert(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(dir / "out"))
+    files.insert(e.path().filename().string());
   EXPECT_EQ(files, (std::set<std::string>{"lut.exr", "manifest.json", ".mdfbake-state.toml"}));
 
   const auto second = run("bake " + (dir / "s.toml").string());
   ASSERT_EQ(second.status, 0) << second.err;
-  EXPECT_NE(second.err.find("lut skipped (unchanged since the last bake)"), std::string::npos) << second.err;
+  EXPECT_NE(second.err.find("lut skipped (unchanged since the last bake)"), std::string::npos)
+      << second.err;
   EXPECT_EQ(count(second.err, " ran "), 0) << second.err;
 
   const auto forced = run("bake --force " + (dir / "s.toml").string());
@@ -90,15 +94,17 @@ lut_warp = "warp.exr"
   // The pits change: pits reruns, both LUTs are skipped.
   write(dir / "s.toml", std::regex_replace(scene, std::regex("count = 40"), "count = 41"));
   auto r = run("bake --dry-run " + (dir / "s.toml").string());
-  EXPECT_NE(r.out.find("pits would run (its parameters or inputs changed)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pits would run (its parameters or inputs changed)"), std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("lut would skip"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lut-warp would skip"), std::string::npos) << r.out;
   ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
   EXPECT_EQ(readFile(dir / "out/lut.exr"), lutBefore);
   // The material changes: the mdf table reruns; the warp table, which does not depend
   // on the material, and the pits do not.
-  write(dir / "s.toml", std::regex_replace(std::regex_replace(scene, std::regex("count = 40"), "count = 41"),
-                                           std::regex("ex = 50"), "ex = 60"));
+  write(dir / "s.toml",
+        std::regex_replace(std::regex_replace(scene, std::regex("count = 40"), "count = 41"),
+                           std::regex("ex = 50"), "ex = 60"));
   r = run("bake " + (dir / "s.toml").string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("lut ran"), std::string::npos) << r.err;
@@ -109,7 +115,8 @@ lut_warp = "warp.exr"
   // An output edited by hand is rebuilt.
   write(dir / "out/warp.exr", "not an exr");
   r = run("bake " + (dir / "s.toml").string());
-  EXPECT_NE(r.err.find("lut-warp ran (warp.exr was changed since the last bake"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("lut-warp ran (warp.exr was changed since the last bake"), std::string::npos)
+      << r.err;
   EXPECT_EQ(readFile(dir / "out/warp.exr"), warpBefore);
 }
 
@@ -121,12 +128,18 @@ TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
   const std::vector<Case> cases = {
       {"[outputs]\nlut = \"a.exr\"\nlutt = \"b.exr\"\n", "s.toml:3: unknown key 'outputs.lutt'"},
       {"[outputs]\nlut = 3\n", "s.toml:2: outputs.lut: expected a string"},
-      {"[material]\nex = \"high\"\n[outputs]\nlut = \"a.exr\"\n", "s.toml:2: material.ex: expected a number"},
-      {"[outputs]\nlut = \"../escape.exr\"\n", "s.toml:2: outputs.lut = \"../escape.exr\" is outside the output directory"},
-      {"[outputs]\nnormal_map = \"n.png\"\n", "s.toml:2: outputs.normal_map: the scene has no [normal_map.pits]"},
-      {"[normal_map]\nfile = \"missing.png\"\n[outputs]\npreview = \"p.png\"\n", "missing.png does not exist"},
-      {"[normal_map]\nfile = \"out/p.png\"\n[outputs]\npreview = \"p.png\"\n", "the outputs form a cycle: preview -> preview"},
-      {"[outputs]\nlut = \"a.exr\"\nlut_warp = \"a.exr\"\n", "is written by both 'lut' and 'lut-warp'"},
+      {"[material]\nex = \"high\"\n[outputs]\nlut = \"a.exr\"\n",
+       "s.toml:2: material.ex: expected a number"},
+      {"[outputs]\nlut = \"../escape.exr\"\n",
+       "s.toml:2: outputs.lut = \"../escape.exr\" is outside the output directory"},
+      {"[outputs]\nnormal_map = \"n.png\"\n",
+       "s.toml:2: outputs.normal_map: the scene has no [normal_map.pits]"},
+      {"[normal_map]\nfile = \"missing.png\"\n[outputs]\npreview = \"p.png\"\n",
+       "missing.png does not exist"},
+      {"[normal_map]\nfile = \"out/p.png\"\n[outputs]\npreview = \"p.png\"\n",
+       "the outputs form a cycle: preview -> preview"},
+      {"[outputs]\nlut = \"a.exr\"\nlut_warp = \"a.exr\"\n",
+       "is written by both 'lut' and 'lut-warp'"},
       {"title = \"no outputs\"\n", "has no [outputs] table"},
       {"[outputs\nlut = \"a.exr\"\n", "s.toml:1:"},
   };
@@ -172,8 +185,10 @@ TEST(Bake, InterruptedBakeLeavesTheEarlierOutputsByteIdentical) {
     const std::string before = readFile(dir / "out/lut.exr");
     const std::string manifest = readFile(dir / "out/manifest.json");
     // A large table: 48 x 128 = 6144² floats, 144 MiB, written for a while.
-    write(dir / "s.toml", std::regex_replace(std::regex_replace(kLutScene, std::regex("delta_res = 4"), "delta_res = 48"),
-                                             std::regex("h_res = 8"), "h_res = 128"));
+    write(dir / "s.toml",
+          std::regex_replace(
+              std::regex_replace(kLutScene, std::regex("delta_res = 4"), "delta_res = 48"),
+              std::regex("h_res = 8"), "h_res = 128"));
     const int status = interruptDuringWrite(dir / "s.toml", dir / "out", sig);
     ASSERT_NE(status, -1) << "the bake finished before it could be interrupted";
     EXPECT_NE(status, 0);
@@ -195,13 +210,17 @@ std::string xxh3(const fs::path& p) {
   const std::string bytes = readFile(p);
   const XXH128_hash_t h = XXH3_128bits(bytes.data(), bytes.size());
   char buf[33];
-  std::snprintf(buf, sizeof buf, "%016llx%016llx", (unsigned long long)h.high64, (unsigned long long)h.low64);
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", (unsigned long long)h.high64,
+                (unsigned long long)h.low64);
   return buf;
 }
 
 TEST(Bake, DepfileAndManifestForASceneWithANormalMapFile) {
   const auto dir = testing_cli::scratchDir("bake-depfile");
-  ASSERT_EQ(run("pits --quiet --size 32 --count 10 --radius 0.08 -o '" + (dir / "my nm.png").string() + "'").status, 0);
+  ASSERT_EQ(run("pits --quiet --size 32 --count 10 --radius 0.08 -o '" +
+                (dir / "my nm.png").string() + "'")
+                .status,
+            0);
   write(dir / "s.toml", R"(
 [render]
 size = 32
@@ -214,7 +233,8 @@ file = "my nm.png"
 dir = "build"
 preview = "sheet.png"
 )");
-  const auto r = run("bake --quiet --depfile " + (dir / "s.d").string() + " " + (dir / "s.toml").string());
+  const auto r =
+      run("bake --quiet --depfile " + (dir / "s.d").string() + " " + (dir / "s.toml").string());
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string dep = readFile(dir / "s.d");
   const std::string manifestPath = (dir / "build/manifest.json").string();
@@ -222,10 +242,12 @@ preview = "sheet.png"
   EXPECT_NE(dep.find((dir / "s.toml").string()), std::string::npos) << dep;
   EXPECT_NE(dep.find((dir / "my\\ nm.png").string()), std::string::npos) << dep;  // escaped space
   const std::string manifest = readFile(manifestPath);
-  const std::regex entry("\\{\"path\":\"([^\"]+)\",\"stage\":\"([^\"]+)\",\"xxh3_128\":\"([0-9a-f]{32})\"\\}");
+  const std::regex entry(
+      "\\{\"path\":\"([^\"]+)\",\"stage\":\"([^\"]+)\",\"xxh3_128\":\"([0-9a-f]{32})\"\\}");
   int entries = 0;
   bool sheet = false;
-  for (auto it = std::sregex_iterator(manifest.begin(), manifest.end(), entry); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(manifest.begin(), manifest.end(), entry);
+       it != std::sregex_iterator(); ++it) {
     ++entries;
     const fs::path p = dir / "build" / (*it)[1].str();
     ASSERT_TRUE(fs::exists(p)) << p;
@@ -236,9 +258,14 @@ preview = "sheet.png"
   EXPECT_TRUE(sheet) << manifest;
   EXPECT_EQ(entries, 3) << manifest;  // the sheet and the technique's EXR and PNG
   // Changing the input file reruns the preview.
-  ASSERT_EQ(run("pits --quiet --size 32 --count 11 --radius 0.08 -o '" + (dir / "my nm.png").string() + "'").status, 0);
+  ASSERT_EQ(run("pits --quiet --size 32 --count 11 --radius 0.08 -o '" +
+                (dir / "my nm.png").string() + "'")
+                .status,
+            0);
   const auto again = run("bake --dry-run " + (dir / "s.toml").string());
-  EXPECT_NE(again.out.find("preview would run (its parameters or inputs changed)"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("preview would run (its parameters or inputs changed)"),
+            std::string::npos)
+      << again.out;
 }
 
 TEST(Bake, SeveralScenesInParallelOneFailing) {
@@ -246,8 +273,8 @@ TEST(Bake, SeveralScenesInParallelOneFailing) {
   write(dir / "a.toml", kLutScene);
   write(dir / "b.toml", std::regex_replace(kLutScene, std::regex("\"out\""), "\"out-b\""));
   write(dir / "bad.toml", "[outputs]\nlut = 1\n");
-  const auto r = run("bake --quiet --jobs 2 " + (dir / "a.toml").string() + " " + (dir / "bad.toml").string() + " " +
-                     (dir / "b.toml").string());
+  const auto r = run("bake --quiet --jobs 2 " + (dir / "a.toml").string() + " " +
+                     (dir / "bad.toml").string() + " " + (dir / "b.toml").string());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("bad.toml:2: outputs.lut: expected a string"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("1 of 3 scenes failed"), std::string::npos) << r.err;

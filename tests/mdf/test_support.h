@@ -24,7 +24,9 @@
 
 namespace mdf {
 // How GoogleTest, and so CTest, names a test parameter of type Variant (found by ADL).
-inline void PrintTo(Variant v, std::ostream* os) { *os << variantName(v); }
+inline void PrintTo(Variant v, std::ostream* os) {
+  *os << variantName(v);
+}
 }  // namespace mdf
 
 namespace mdftest {

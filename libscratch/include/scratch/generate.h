@@ -91,7 +91,7 @@ struct GenerateOptions {
   uint64_t count = 500;
   std::optional<double> coverage;  // in (0, 1]
   Placement placement = Placement::Random;
-  Relaxation relax;                // required for BlueNoise
+  Relaxation relax;  // required for BlueNoise
   uint64_t seed = 1;
   int coverageGrid = 1024;         // G of the CoverageGrid
   uint64_t maxCount = 10'000'000;  // a coverage that needs more pits is refused
@@ -106,8 +106,8 @@ struct Cancelled : std::runtime_error {
 
 struct GenerateReport {
   uint64_t count = 0;
-  double coverage = 0;   // measured on the CoverageGrid (by count: on at most 1024²)
-  int relaxRounds = 0;   // relaxations run (BlueNoise with a coverage: one per trial count)
+  double coverage = 0;  // measured on the CoverageGrid (by count: on at most 1024²)
+  int relaxRounds = 0;  // relaxations run (BlueNoise with a coverage: one per trial count)
 };
 
 // The pit set. By count: pits 0..count-1 of the stream, then relaxed (BlueNoise).
