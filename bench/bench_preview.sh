@@ -2,7 +2,8 @@
 # The preview benchmark of docs/benchmarks.md ("preview"): Kang 2010's figure 14 on
 # llvmpipe. Renders bench/preview_bench.toml (a pitted brushed plane covering the
 # frame) at 1024² with every technique, all measured in one run (round-robin rounds,
-# median per technique, CPU clock around glFinish), once per GL backend, and prints the
+# median per technique, CPU clock around glFinish; the ratios are medians of the
+# ratios within each round), once per GL backend, and prints the
 # tables with the ratios the issue asks about (mdf / nmap, mdf-jacobian / nmap,
 # mobius / nmap).
 #
@@ -31,9 +32,14 @@ print("|---" * (len(names) + 1) + "|")
 print("| Cost | " + " | ".join(f"{rows[n]['cost']:.3f}" for n in names) + " |")
 print("| FPS | " + " | ".join(f"{rows[n]['fps']:.1f}" for n in names) + " |")
 print("| ms/frame | " + " | ".join(f"{rows[n]['msPerFrame']:.2f}" for n in names) + " |")
-nm = rows["nmap"]["msPerFrame"]
+# The ratio within each round (the techniques of a round are timed seconds apart), then
+# the median over the rounds: a slow phase of the machine falls on both sides of it.
+def paired(a, b):
+    r = sorted(x / y for x, y in zip(rows[a]["roundsMs"], rows[b]["roundsMs"]))
+    n = len(r)
+    return r[n // 2] if n % 2 else 0.5 * (r[n // 2 - 1] + r[n // 2])
 for n, limit in (("mdf", 1.05), ("mdf-jacobian", 1.10), ("mobius", 1.10)):
-    r = rows[n]["msPerFrame"] / nm
+    r = paired(n, "nmap")
     print(f"{n} / nmap = {r:.3f} (target <= {limit}: {'met' if r <= limit else 'NOT met'})")
 PY
 done

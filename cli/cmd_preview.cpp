@@ -145,14 +145,21 @@ std::filesystem::path besideOutput(const std::filesystem::path& sheet, const std
 
 struct TimingRow {
   Technique technique;
-  double seconds;  // per frame, median of the rounds
+  double seconds;              // per frame, median of the rounds
+  double cost = 0;             // median over the rounds of the time relative to Gouraud's
+  std::vector<double> rounds;  // seconds per frame in each round, in round order
 };
 
-// Round-robin over the techniques so that drift of the machine (other jobs, clocks)
-// spreads over all of them; the median of the rounds per technique.
+// Round-robin over the techniques in short rounds (two frames each where the frame count
+// allows), so that drift of the machine (other jobs, clocks; on a shared machine it comes
+// in phases of a few seconds) falls on every technique alike; per technique the median of
+// its rounds, and its cost as the median of its ratio to the baseline (the first
+// technique) within each round, which a slow phase changes far less than either time.
+// Long rounds (10 frames, at most 7) let one phase decide a technique's median: mdf /
+// nmap at 1024² came out between 1.04 and 1.36 in runs a minute apart.
 std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Technique>& techniques,
                                int frames, int warmup, bool quiet) {
-  const int rounds = std::clamp(frames / 10, 1, 7);
+  const int rounds = std::clamp(frames / 2, 1, 64);
   const int perRound = std::max(1, frames / rounds);
   for (Technique t : techniques) {
     for (int k = 0; k < warmup; ++k) r.render(t);
@@ -169,10 +176,17 @@ std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Tec
     }
   }
   progress.finish();
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
   std::vector<TimingRow> out;
   for (size_t k = 0; k < techniques.size(); ++k) {
-    std::sort(samples[k].begin(), samples[k].end());
-    out.push_back({techniques[k], samples[k][samples[k].size() / 2]});
+    std::vector<double> ratio;
+    for (int round = 0; round < rounds; ++round)
+      ratio.push_back(samples[k][size_t(round)] / samples[0][size_t(round)]);
+    out.push_back({techniques[k], median(samples[k]), median(ratio), samples[k]});
   }
   return out;
 }
@@ -304,7 +318,6 @@ int runPreview(const PreviewOptions& o) {
     for (Technique t : timed) renderer.prepare(t);
     timing = measure(renderer, timed, o.frames, o.warmup, o.common.quiet || o.common.json);
   }
-  const double gouraud = timing.empty() ? 0 : timing.front().seconds;
 
   if (o.common.json) {
     std::string s = fmt::format(
@@ -320,11 +333,16 @@ int runPreview(const PreviewOptions& o) {
           jsonEscape(outputs[k].variation), jsonEscape(outputs[k].exr.string()),
           jsonEscape(outputs[k].png.string()));
     s += "],\"timing\":[";
-    for (size_t k = 0; k < timing.size(); ++k)
+    for (size_t k = 0; k < timing.size(); ++k) {
+      std::string rounds;
+      for (size_t j = 0; j < timing[k].rounds.size(); ++j)
+        rounds += fmt::format("{}{:.4f}", j ? "," : "", 1e3 * timing[k].rounds[j]);
       s += fmt::format(
-          "{}{{\"technique\":\"{}\",\"msPerFrame\":{:.4f},\"fps\":{:.2f},\"cost\":{:.4f}}}",
+          "{}{{\"technique\":\"{}\",\"msPerFrame\":{:.4f},\"fps\":{:.2f},\"cost\":{:.4f},"
+          "\"roundsMs\":[{}]}}",
           k ? "," : "", render::techniqueName(timing[k].technique), 1e3 * timing[k].seconds,
-          1 / timing[k].seconds, timing[k].seconds / gouraud);
+          1 / timing[k].seconds, timing[k].cost, rounds);
+    }
     std::cout << s << "]}\n";
     return kExitOk;
   }
@@ -337,7 +355,7 @@ int runPreview(const PreviewOptions& o) {
     for (const TimingRow& r : timing) {
       const int w = std::max<int>(9, int(render::techniqueName(r.technique).size()) + 2);
       head += fmt::format("{:>{}}", render::techniqueName(r.technique), w);
-      cost += fmt::format("{:>{}.3f}", r.seconds / gouraud, w);
+      cost += fmt::format("{:>{}.3f}", r.cost, w);
       fps += fmt::format("{:>{}.1f}", 1 / r.seconds, w);
       ms += fmt::format("{:>{}.3f}", 1e3 * r.seconds, w);
     }

@@ -143,41 +143,56 @@ vec2 radialWarp(vec2 p, Tilt tilt) { return p + (1.0 - length(p)) * tilt.delta; 
 // and one formula valid in both, at the cost of a few multiplications, not with a second
 // path of square roots and divisions.
 
-// mdf::RadialPreimageCore (warp.h): T^-1 reduced to what the variants need.
+// mdf::RadialPreimageCore (warp.h): T^-1 reduced to what the variants need, with R'.
 struct RadialPreimageCore {
   vec2 p;      // T^-1(q)
   float t;     // |p| = |v|/s, clamped to <= 1
-  float tRaw;  // the same before the clamp: R' = Δ + v/tRaw is on the circle
+  float tRaw;  // the same before the clamp
   float s2;    // s² = ℓ/tRaw², s the distance from Δ to the circle along v
+  vec2 rim;    // R' = Δ + v/tRaw, on the circle: the direction of p (libmdf: p/t)
 };
 
-// mdf::detail::kTinyEll<float> (warp.h), FLT_MIN/eps²: below this ℓ = |q - Δ|² (q within
-// ~1e-12 of Δ, which float holds only where |Δ| < 1e-5) β², cℓ and t² lose their digits
-// or flush to 0 in the unnormalised form.
-const float kTinyEll = 1.17549435e-38 / (1.1920929e-7 * 1.1920929e-7);
+// Where ℓ = |q - Δ|² is below this (q within 1e-10 of Δ, which float holds only where
+// |Δ| < 1e-3) v is scaled up first: by 2^64, or by 2^100 where ℓ underflows to 0 (|v| <
+// 1.1e-19), so that the scaled |v| lies in [1.5e-8, 2e9]. libmdf's kTinyEll (FLT_MIN/eps²,
+// 8.3e-25) is where β², cℓ and t² lose their digits; this form also multiplies ℓ by the
+// divisor (|v|³), which must stay in float's range, hence the higher threshold and the
+// second scale.
+const float kTinyEll = 1e-20;
 
 // mdf::radialPreimage (warp.h): T^-1 by eq. 4 without normalising d (MATH.md section 4):
 // v = q - Δ, β = Δ·v, ℓ = v·v, ρ = sqrt(β² + cℓ); t = (β + ρ)/c for β > 0, ℓ/(ρ - β)
-// otherwise (the root that never subtracts nearly equal numbers; one division, its
-// operands selected); T^-1(q) = q - (1 - t)Δ. Where ℓ < kTinyEll libmdf takes the
-// normalised form; t is homogeneous of degree 1 in v and s² = ℓ/t² of degree 0, so here
-// v is scaled by 2^64 instead (exact) and t scaled back: the same values, no second path.
-RadialPreimageCore radialPreimage(vec2 q, Tilt tilt) {
+// otherwise (the root that never subtracts nearly equal numbers); T^-1(q) = q - (1 - t)Δ.
+// t = a/b with a, b selected, and 1/t = b/a, both from one reciprocal r = 1/(ab):
+// t = a·(a r), 1/t = b·(b r), which gives R' = Δ + v/t and s² = ℓ/t² without a second
+// division. At q = Δ (ab = 0) r is 1/FLT_MIN, which gives t = 0 and 1/t = 0, not NaN.
+// Where ℓ < kTinyEll libmdf takes the normalised form. With nextToDelta (a constant at
+// each call) v is scaled instead (exact; t is homogeneous of degree 1 in v, s² and R' of
+// degree 0) and t scaled back: the same values, no second path; mdf-jacobian needs this,
+// its factor depends on s² however close q is to Δ. Without it t is taken as 0 there,
+// which is what mdf needs: D(T^-1(q)) = N·exp(-O(e t²)) with t < 1e-10/s, N to 1e-14
+// relative for exponents up to 1e6, and R' then only needs to be finite.
+RadialPreimageCore radialPreimage(vec2 q, Tilt tilt, bool nextToDelta) {
   vec2 v = q - tilt.delta;
-  bool tiny = dot(v, v) < kTinyEll;
-  v *= tiny ? 18446744073709551616.0 : 1.0;  // 2^64
-  float ell = dot(v, v);
+  float ell0 = dot(v, v);
+  bool under = ell0 < 1.17549435e-38, tiny = ell0 < kTinyEll;
+  if (nextToDelta) v *= under ? 1.2676506002282294e30 : tiny ? 18446744073709551616.0 : 1.0;  // 2^100, 2^64
+  float ell = nextToDelta ? dot(v, v) : ell0;
   float beta = dot(tilt.delta, v);
   float rho = sqrt(beta * beta + tilt.c * ell);
   bool ahead = beta > 0.0;
-  float tScaled = (ahead ? beta + rho : ell) / (ahead ? tilt.c : rho - beta);
-  float s2 = ell / (tScaled * tScaled);
-  bool atDelta = v.x == 0.0 && v.y == 0.0;
-  float tRaw = atDelta ? 0.0 : tScaled * (tiny ? 5.42101086242752217e-20 : 1.0);  // 2^-64
+  float a = ahead ? beta + rho : ell;
+  float b = ahead ? tilt.c : rho - beta;
+  float r = 1.0 / max(a * b, 1.17549435e-38);
+  float tScaled = a * (a * r);
+  float invT = b * (b * r);  // 1/tScaled
+  float tRaw = nextToDelta ? tScaled * (under ? 7.888609052210118e-31 : tiny ? 5.42101086242752217e-20 : 1.0)
+                           : (tiny ? 0.0 : tScaled);
   float t = min(tRaw, 1.0);  // q on the rim by rounding: stay on the circle
   // At q = Δ the direction of v, and with it s, is undefined: libmdf's det = 1 there (its
   // value across Δ) is s² = 2 - c.
-  return RadialPreimageCore(q - (1.0 - t) * tilt.delta, t, tRaw, atDelta ? 2.0 - tilt.c : s2);
+  float s2 = ell == 0.0 ? 2.0 - tilt.c : ell * invT * invT;
+  return RadialPreimageCore(q - (1.0 - t) * tilt.delta, t, tRaw, s2, tilt.delta + v * invT);
 }
 
 // mdf::radialJacobianFactor (warp.h): (q.z/p.z)/det J_T with det = (s² + c)/2 and
@@ -191,9 +206,17 @@ float radialJacobianFactor(RadialPreimageCore pre, Tilt tilt) {
   return 2.0 * sqrt((pre.t * pre.s2 + tilt.c) * onePlusT) / (onePlusT * sc);
 }
 
-// mdf::detail::radialMdf (variants.h): D(T^-1(h; Δ)) (eq. 5), p.z² = (1 - t)(1 + t).
+// mdf::detail::radialMdf (variants.h): D(T^-1(h; Δ)) (eq. 5) as log N + e·log p.z, the
+// exponent e = e_x R'x² + e_y R'y² taken at R' (p's direction: libmdf's weight/t²),
+// p.z² = (1 - t)(1 + t), and log p.z = t²·L(t²) by the series below the switch, ½ log(w)
+// above it: no division (libmdf divides by 1 - w). log(0) at the rim is held at the most
+// negative float, so that e = 0 (a lobe of exponent 0) gives D = N there, not NaN.
 float radialMdf(RadialPreimageCore pre) {
-  return exp(logAnisoMdfFromW(pre.p.x, pre.p.y, (1.0 - pre.t) * (1.0 + pre.t)));
+  float w = (1.0 - pre.t) * (1.0 + pre.t);
+  float u = pre.t * pre.t;
+  float e = uLobe.x * pre.rim.x * pre.rim.x + uLobe.y * pre.rim.y * pre.rim.y;
+  float logZ = u < kSeriesSwitch ? u * logZOverUSeries(u) : max(0.5 * log(w), -3.0e38);
+  return exp(uLogNorm + e * logZ);
 }
 
 // mdf::detail::cmul, cdiv, conj (warp.h): complex numbers as vec2.
@@ -311,9 +334,9 @@ float deformedMdf(int variant, Tilt tilt, vec3 h) {
   if (variant == MDF_VARIANT_NMAP) return nmapMdf(tilt, h);
   if (variant == MDF_VARIANT_FRAME) return anisoMdf(frameToLocal(shadingFrameFromTilt(tilt), h));
   if (h.z < 0.0) return 0.0;
-  if (variant == MDF_VARIANT_MDF) return radialMdf(radialPreimage(h.xy, tilt));
+  if (variant == MDF_VARIANT_MDF) return radialMdf(radialPreimage(h.xy, tilt, false));
   if (variant == MDF_VARIANT_MDF_JACOBIAN) {
-    RadialPreimageCore pre = radialPreimage(h.xy, tilt);
+    RadialPreimageCore pre = radialPreimage(h.xy, tilt, true);
     return radialMdf(pre) * radialJacobianFactor(pre, tilt);
   }
   return mobiusMdf(tilt, h);  // MDF_VARIANT_MOBIUS

@@ -54,42 +54,66 @@ T expOrZero(T x) {
   return x < kZeroBelow ? T(0) : std::exp(x);
 }
 
-// L(u) = log(z)/u = 0.5·log1p(-u)/u from w = z² = 1 - u alone (MATH.md section 2), as
-// -0.5·log(w)/(w - 1): Kahan's form of log1p. w - 1 is exact for w in [1/2, 1], so the
-// quotient is taken at a consistent pair and keeps full relative precision up to the
-// pole (L(0) = -1/2, returned for w = 1); one log, no log1p. w = 0 (the rim) gives -inf.
-// Precondition: w in [0, 1] and not a result that underflowed (callers pass
-// (1 - t)(1 + t) with t <= 1, which is >= eps/2 or exactly 0).
+// log(1 - u) for u in [0, 1] from u and w, the caller's 1 - u: rounded once (1 - u), or
+// more accurately (a product such as (1 - t)(1 + t), a height squared). It is
+// log(w) + ((1 - w) - u) (MATH.md section 2): the second term is the rounding error of w
+// measured against u, exact where w >= 1/2 (1 - w is exact there by Sterbenz's lemma,
+// and within a factor 2 of u), so the result keeps its relative precision up to the pole,
+// where log(1 - u) ≈ -u and log(w) alone has lost every digit; where w < 1/2 it is a few
+// ulps against |log w| > 0.69, harmless if w is accurate. One log, no log1p and no
+// division: Kahan's form log(w)·u/(1 - w), which this replaces, had its division on the
+// dependent chain after the log. w = 0 (the rim) gives -inf.
+template <class T>
+T logOneMinus(T u, T w) {
+  return std::log(w) + ((T(1) - w) - u);
+}
+
+// L(u) = log(z)/u for the disk point with u = x² + y² and z = sqrt(1 - u) (z given by
+// the caller, who often knows it to more digits than 1 - u does): ½ log(1 - u)/u by
+// logOneMinus() where u is small or moderate (L(0) = -1/2), log(z)/u towards the rim
+// where z carries the digits. The definition of L that the GLSL series is tested against;
+// the evaluations below take e = weight/u and log z apart (a division off the chain).
+template <class T>
+T logZOverU(T u, T z) {
+  if (u == T(0)) return T(-0.5);
+  if (u < T(0.5)) return T(0.5) * logOneMinus(u, T(1) - u) / u;
+  return std::log(z) / u;
+}
+
+// log D at the disk point (x, y) whose unit vector has height z (z = h.z >= 0), as
+// log N + e·log z with the exponent e = (e_x x² + e_y y²)/u, u = x² + y²: the division
+// runs beside the log, not after it. log z is ½ logOneMinus(u, 1 - u) where u < 1/2,
+// log(z) towards the rim. Returns -inf where D is 0 (the horizon with a positive
+// exponent). The squares are taken once, so that weight = 0 wherever u is (underflow).
+template <class T>
+T logAnisoMdf(const Lobe<T>& lobe, T x, T y, T z) {
+  const T x2 = x * x, y2 = y * y;
+  const T weight = lobe.ex * x2 + lobe.ey * y2;  // (e_x cos²φ + e_y sin²φ)·u
+  if (weight == T(0)) return lobe.logNorm;       // exponent 0: h.z^0 = 1, even at z = 0
+  if (z <= T(0)) return -INFINITY;
+  const T u = x2 + y2;
+  const T e = weight / u;
+  const T logZ = u < T(0.5) ? T(0.5) * logOneMinus(u, T(1) - u) : std::log(z);
+  return lobe.logNorm + e * logZ;
+}
+
+// L(u) = log(z)/u = ½ log(w)/(1 - w) from w = z² = 1 - u alone, in Kahan's form
+// -½ log(w)/(w - 1): w - 1 is exact for w in [1/2, 1], so the quotient is taken at a
+// consistent pair and keeps full relative precision up to the pole (L(0) = -1/2,
+// returned for w = 1). w = 0 (the rim) gives -inf. Precondition: w in [0, 1] and not a
+// result that underflowed (callers pass (1 - t)(1 + t) with t <= 1, which is >= eps/2 or
+// exactly 0).
 template <class T>
 T logZOverUFromW(T w) {
   if (w == T(1)) return T(-0.5);
   return T(-0.5) * std::log(w) / (w - T(1));
 }
 
-// L(u) = log(z) / u for the disk point with u = x² + y² and z = sqrt(1 - u) (z given by
-// the caller, who often knows it to more digits than 1 - u does): Kahan's log1p form
-// above with w = 1 - u where u is small or moderate (no pole: L(0) = -1/2), log(z)/u
-// towards the rim where z carries the digits.
-template <class T>
-T logZOverU(T u, T z) {
-  if (u < T(0.5)) return logZOverUFromW(T(1) - u);
-  return std::log(z) / u;
-}
-
-// log D at the disk point (x, y) whose unit vector has height z (z = h.z >= 0).
-// Returns -inf where D is 0 (the horizon with a positive exponent).
-template <class T>
-T logAnisoMdf(const Lobe<T>& lobe, T x, T y, T z) {
-  const T weight = lobe.ex * x * x + lobe.ey * y * y;  // (e_x cos²φ + e_y sin²φ)·u
-  if (weight == T(0)) return lobe.logNorm;             // exponent 0: h.z^0 = 1, even at z = 0
-  if (z <= T(0)) return -INFINITY;
-  const T u = x * x + y * y;
-  return lobe.logNorm + weight * logZOverU(u, z);
-}
-
 // log D at the disk point (x, y) whose unit vector has z² = w, with w taken as it comes
-// (no square root): for callers that have w and not z, under the precondition of
-// logZOverUFromW(). The same value as logAnisoMdf() to rounding.
+// (no square root), for the warps, under the precondition of logZOverUFromW(): the
+// weight e_x x² + e_y y² times L(1 - w). The same value as logAnisoMdf() to rounding.
+// (The form of logAnisoMdf(), e = weight/u beside the log and logOneMinus(t², w), was
+// measured slower here: 15.9 against 14.3 ns per float mdf evaluation, docs/benchmarks.md.)
 template <class T>
 T logAnisoMdfFromW(const Lobe<T>& lobe, T x, T y, T w) {
   const T weight = lobe.ex * x * x + lobe.ey * y * y;

@@ -93,18 +93,17 @@ T nmapMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
   const T e =
       u > T(0) ? (lobe.ex * h.x * h.x + lobe.ey * h.y * h.y) / u : T(0.5) * (lobe.ex + lobe.ey);
   if (e == T(0)) return std::exp(lobe.logNorm);
-  // log(h·ñ) as ½ log1p(-sin²θ), sin²θ = |h × ñ|², about ñ (the stable form of MATH.md
+  // log(h·ñ) as ½ log(1 - sin²θ), sin²θ = |h × ñ|², about ñ (the stable form of MATH.md
   // section 2 for this lobe): log(h·ñ) rounds 1 - h·ñ ≈ 1/e to eps, 6% of D in float
   // at e = 1e6, while the cross product keeps sin²θ to relative precision (and an error
-  // in |h| only scales it). log1p in Kahan's form (aniso.h): with w = 1 - sin²θ,
-  // ½ log1p(-sin²θ) = sin²θ · L where L = -½ log(w)/(w - 1). Towards ñ's horizon
-  // (and should |h × ñ| reach 1, for an h a rounding error off the unit sphere) it is
-  // cos θ that carries the digits.
+  // in |h| only scales it); logOneMinus() (aniso.h) keeps it through the log. Towards
+  // ñ's horizon (and should |h × ñ| reach 1, for an h a rounding error off the unit
+  // sphere) it is cos θ that carries the digits.
   const Vec3<T> n = tilt.normal();
   const Vec3<T> s = glm::cross(h, n);
   const T sin2 = glm::dot(s, s);
   const T w = T(1) - sin2;
-  const T logCos = hn > T(0.5) && w > T(0) ? sin2 * logZOverUFromW(w) : std::log(hn);
+  const T logCos = hn > T(0.5) && w > T(0) ? T(0.5) * logOneMinus(sin2, w) : std::log(hn);
   return expOrZero(lobe.logNorm + e * logCos);
 }
 
