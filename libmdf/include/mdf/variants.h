@@ -108,22 +108,36 @@ T nmapMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
 }
 
 // D(T⁻¹(h; Δ)) (eq. 5); p.z² = (1 - t)(1 + t) goes straight into L (no square root).
+// (The form of mobiusMdf() below, log N + e·½ logOneMinus(t², w) with e from R' = p/t,
+// was measured slower here in float: 16.5–19.0 against 14.9 ns, docs/benchmarks.md.)
 template <class T>
 T radialMdf(const Lobe<T>& lobe, const RadialPreimageCore<T>& pre) {
   const T w = (T(1) - pre.t) * (T(1) + pre.t);
   return expOrZero(logAnisoMdfFromW(lobe, pre.p.x, pre.p.y, w));
 }
 
-// D(M⁻¹(h; Δ))·(q.z/p.z)·|dM⁻¹/dq|² (MATH.md section 6), h.z >= 0.
+// D(M⁻¹(h; Δ))·(q.z/p.z)·|dM⁻¹/dq|² (MATH.md section 6), h.z >= 0, as log N + e·log p.z
+// with e the exponent along p. Where w = p.z² >= 1/2, log p.z = u·L(1 - w) with u = |p|²
+// (Kahan's consistent pair, as logZOverUFromW(): the digits of a small u are in p, and
+// where p and p.z disagree, as they do for an h a rounding error off the unit sphere at
+// |Δ| → 1, the mixture stays between them); towards the rim log(p.z), where w could
+// underflow for h at a grazing angle while D is not yet 0 (e < 1). One log.
 template <class T>
 T mobiusMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
   const MobiusPreimage<T> pre = inverseMobiusWarpWithJacobian(Vec2<T>(h.x, h.y), h.z, tilt);
+  const T x2 = pre.p.x * pre.p.x, y2 = pre.p.y * pre.p.y, u = x2 + y2;
+  // e tested, not the weight: the test makes the compiler divide before the log (it sank
+  // the division past the call otherwise, onto the chain). NaN (0/0) at p = 0: D = N.
+  const T e = (lobe.ex * x2 + lobe.ey * y2) / u;
+  if (!(e > T(0))) return std::exp(lobe.logNorm) * pre.factor;
   const T w = pre.pz * pre.pz;
-  // L from w (one log) where p.z² keeps its digits; towards the rim log(p.z)/|p|², where
-  // w = p.z² could underflow for h at a grazing angle while D is not yet 0 (e < 1).
-  const T logD = w >= T(0.5) ? logAnisoMdfFromW(lobe, pre.p.x, pre.p.y, w)
-                             : logAnisoMdf(lobe, pre.p.x, pre.p.y, pre.pz);
-  return expOrZero(logD) * pre.factor;
+  const T uw = T(1) - w;  // exact for w >= 1/2
+  T logZ;
+  if (w >= T(0.5))
+    logZ = uw > T(0) ? (T(0.5) * u / uw) * std::log(w) : T(-0.5) * u;
+  else
+    logZ = std::log(pre.pz);
+  return expOrZero(lobe.logNorm + e * logZ) * pre.factor;
 }
 
 }  // namespace detail
