@@ -7,12 +7,12 @@
 # tables with the ratios the issue asks about (mdf / nmap, mdf-jacobian / nmap,
 # mobius / nmap).
 #
-#   bench/bench_preview.sh [BUILD_DIR] [FRAMES]     (defaults: build/release, 70)
+#   bench/bench_preview.sh [BUILD_DIR] [FRAMES]     (defaults: build/release, 120)
 # Environment: LP_NUM_THREADS (llvmpipe's threads; unset: one per core).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 build="${1:-$here/../build/release}"
-frames="${2:-70}"
+frames="${2:-120}"
 exe="$build/cli/mdfbake"
 [ -x "$exe" ] || { echo "bench_preview: $exe not found; build the mdfbake target first" >&2; exit 2; }
 out="$(mktemp -d)"
@@ -38,8 +38,13 @@ def paired(a, b):
     r = sorted(x / y for x, y in zip(rows[a]["roundsMs"], rows[b]["roundsMs"]))
     n = len(r)
     return r[n // 2] if n % 2 else 0.5 * (r[n // 2 - 1] + r[n // 2])
+# Beside it the ratio of the fastest rounds: what each technique costs when nothing
+# slows it (interference on a shared machine only ever adds time).
+def fastest(a, b):
+    return min(rows[a]["roundsMs"]) / min(rows[b]["roundsMs"])
 for n, limit in (("mdf", 1.05), ("mdf-jacobian", 1.10), ("mobius", 1.10)):
     r = paired(n, "nmap")
+    print(f"{n} / nmap, fastest rounds = {fastest(n, 'nmap'):.3f}")
     print(f"{n} / nmap = {r:.3f} (target <= {limit}: {'met' if r <= limit else 'NOT met'})")
 PY
 done

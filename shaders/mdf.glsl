@@ -312,7 +312,7 @@ vec3 frameToBase(ShadingFrame f, vec3 v) { return v.x * f.t + v.y * f.b + v.z * 
 // mdf::detail::nmapMdf (variants.h): N (h·ñ)^(e_x cos²φ_h + e_y sin²φ_h) (eq. 2).
 // log(h·ñ) as ½ log1p(-sin²θ), sin²θ = |h × ñ|², as libmdf takes it: log(hn) rounds
 // 1 - h·ñ ≈ 1/e to eps (2e-3 of D at e = 1e4, measured), while the cross product keeps
-// sin²θ to relative precision. libmdf's ½ log1p(-u) is u·L(u) (Kahan's form); here
+// sin²θ to relative precision. libmdf's ½ log1p(-u) is ½ logOneMinus(u, 1 - u); here
 // u·logZOverU(u, cos θ), whose series below the switch needs no log1p. Towards ñ's
 // horizon cos θ carries the digits.
 float nmapMdf(Tilt tilt, vec3 h) {

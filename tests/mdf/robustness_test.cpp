@@ -448,4 +448,27 @@ TEST(FloatAgainstDouble, WithinTheConditionedBound) {
   }
 }
 
+// logOneMinus(u, w) (aniso.h) keeps the relative precision of log(1 - u) from the pole to
+// the rim for w = 1 - u rounded (what aniso and nmap pass): within 4 ulps of a long double
+// reference at 2000 points per decade of u from 1e-30 (1e-300 in double) to 1 - 1e-6.
+// log(w) alone, the form it corrects, is off by up to eps/u relative near the pole:
+// checked to fail, so the test can tell them apart.
+TYPED_TEST(Robustness, LogOneMinusKeepsRelativePrecision) {
+  using T = TypeParam;
+  const T eps = std::numeric_limits<T>::epsilon();
+  const int minDecade = sizeof(T) == sizeof(float) ? -30 : -300;
+  double worst = 0, worstPlainLog = 0;
+  for (int k = minDecade * 2000; k < 0; ++k) {
+    const T u = T(std::pow(10.0L, (long double)k / 2000));
+    if (!(u < T(1) - T(1e-6))) continue;
+    const long double ref = std::log1p(-(long double)u);
+    worst = std::max(worst, double(std::abs(mdf::logOneMinus(u, T(1) - u) / ref - 1)));
+    worstPlainLog = std::max(worstPlainLog, double(std::abs(std::log(T(1) - u) / ref - 1)));
+  }
+  std::cout << "logOneMinus, worst relative error / eps " << worst / eps << "; log(1 - u) alone "
+            << worstPlainLog / eps << "\n";
+  EXPECT_LE(worst, 4 * eps);
+  EXPECT_GT(worstPlainLog, 1e3 * eps);
+}
+
 }  // namespace

@@ -54,15 +54,16 @@ T expOrZero(T x) {
   return x < kZeroBelow ? T(0) : std::exp(x);
 }
 
-// log(1 - u) for u in [0, 1] from u and w, the caller's 1 - u: rounded once (1 - u), or
-// more accurately (a product such as (1 - t)(1 + t), a height squared). It is
-// log(w) + ((1 - w) - u) (MATH.md section 2): the second term is the rounding error of w
-// measured against u, exact where w >= 1/2 (1 - w is exact there by Sterbenz's lemma,
-// and within a factor 2 of u), so the result keeps its relative precision up to the pole,
-// where log(1 - u) ≈ -u and log(w) alone has lost every digit; where w < 1/2 it is a few
-// ulps against |log w| > 0.69, harmless if w is accurate. One log, no log1p and no
-// division: Kahan's form log(w)·u/(1 - w), which this replaces, had its division on the
-// dependent chain after the log. w = 0 (the rim) gives -inf.
+// log(1 - u) for u in [0, 1) from u and w = 1 - u rounded once. It is
+// log(w) + ((1 - w) - u): the second term is the rounding error of w measured against u,
+// exact where w >= 1/2 (1 - w is exact there by Sterbenz's lemma, and within a factor 2
+// of u), so the result keeps its relative precision up to the pole, where log(1 - u) ≈ -u
+// and log(w) alone has lost every digit (tests/mdf/robustness_test.cpp: within 1.3 ulps
+// of log1p from u = 1e-30, 1e-300 in double). One log, no log1p and no division: Kahan's
+// form log(w)·u/(1 - w), which this replaces for aniso and nmap, had its division on the
+// dependent chain after the log. Not for a w rounded otherwise: with w = (1 - t)(1 + t)
+// and t < eps/2, 1 - w is eps/2 while u = t² is far smaller, and the sum cancels to 0
+// (the warps keep Kahan's form, whose L is flat there). w = 0 (the rim) gives -inf.
 template <class T>
 T logOneMinus(T u, T w) {
   return std::log(w) + ((T(1) - w) - u);
