@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <string>
 
 #include "render/image_io.h"
@@ -153,6 +154,24 @@ TEST(PreviewCli, JsonHasTheCostTableWithGouraudAsOne) {
   EXPECT_NE(r.output.find("{\"technique\":\"gouraud\""), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"cost\":1.0000"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir / "s_aniso_c.png"));  // three variations of figure 3
+  // --frames 4: two rounds of two frames. Each row carries its rounds; ms per frame is
+  // their median and the cost the median of the per-round ratios to Gouraud (for two
+  // rounds, the means), not the ratio of the medians.
+  auto rowOf = [&](const std::string& technique) {
+    const std::regex re("\\{\"technique\":\"" + technique +
+                        "\",\"msPerFrame\":([0-9.]+),\"fps\":[0-9.]+,\"cost\":([0-9.]+),"
+                        "\"roundsMs\":\\[([0-9.]+),([0-9.]+)\\]\\}");
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(r.output, m, re)) << technique << ": " << r.output;
+    std::array<double, 4> v{};
+    for (size_t k = 0; k < 4 && m.size() == 5; ++k) v[k] = std::stod(m[k + 1].str());
+    return v;  // msPerFrame, cost, round 1, round 2
+  };
+  const auto g = rowOf("gouraud"), a = rowOf("aniso");
+  EXPECT_NEAR(a[0], 0.5 * (a[2] + a[3]), 2e-4);
+  const double cost = 0.5 * (a[2] / g[2] + a[3] / g[3]);
+  EXPECT_NEAR(a[1], cost, 0.01 * cost);  // the printed rounds have 4 decimals of ms
+  EXPECT_DOUBLE_EQ(g[1], 1.0);
   fs::remove_all(dir);
 }
 
