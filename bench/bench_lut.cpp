@@ -14,10 +14,6 @@
 //                                         a 1 MiB one (cache-resident)
 #include <benchmark/benchmark.h>
 
-#include <sys/mman.h>
-
-#include <cstdint>
-
 #include <random>
 #include <string>
 #include <vector>
@@ -46,7 +42,7 @@ void bake(benchmark::State& state, LutContent content, Variant v, int threads) {
   state.SetItemsProcessed(state.iterations() * kBakeLayout.texels());
 }
 
-// The table's allocation as tabulate() does it (libmdf/src/lut.cpp, resizeZeroed): the
+// The table's allocation as tabulate() does it (mdf::detail::resizeZeroed): the
 // capacity reserved and marked for transparent huge pages before the zero-fill, so that
 // the 16 384 first-touch page faults of 4 KiB become 32 of 2 MiB. bake/alloc_plain is the
 // plain resize() it replaced.
@@ -54,13 +50,10 @@ void bakeAlloc(benchmark::State& state, bool huge) {
   const size_t n = size_t(kBakeLayout.texels());
   for (auto _ : state) {
     std::vector<float> pixels;
-    if (huge) {
-      pixels.reserve(n);
-      const uintptr_t begin = reinterpret_cast<uintptr_t>(pixels.data());
-      const uintptr_t first = (begin + 4095) & ~uintptr_t(4095);
-      madvise(reinterpret_cast<void*>(first), begin + n * sizeof(float) - first, MADV_HUGEPAGE);
-    }
-    pixels.resize(n);
+    if (huge)
+      mdf::detail::resizeZeroed(pixels, n);
+    else
+      pixels.resize(n);
     benchmark::DoNotOptimize(pixels.data());
     benchmark::ClobberMemory();
   }

@@ -359,15 +359,6 @@ std::string makeEscape(const fs::path& p) {
   return s;
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 SceneJob loadJob(const std::string& source, const std::string& outDir) {
   SceneJob job;
   if (source.empty()) {

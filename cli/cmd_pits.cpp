@@ -164,19 +164,6 @@ Format formatOf(const std::string& option, const std::filesystem::path& path) {
                   option, path.string()));
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      out += std::string("\\") + c;
-    else if (static_cast<unsigned char>(c) < 0x20)
-      out += fmt::format("\\u{:04x}", int(static_cast<unsigned char>(c)));
-    else
-      out += c;
-  }
-  return out + "\"";
-}
-
 // --- the job ----------------------------------------------------------------------------
 
 struct Output {
@@ -576,11 +563,9 @@ int runPits(const PitsOptions& o) {
           fmt::format("{}{{\"map\":\"{}\",\"path\":{},\"type\":\"{}\"}}", files.empty() ? "" : ",",
                       out.map, jsonString(out.path.string()), typeName(out.type));
     std::cout << fmt::format(
-        "{{\"command\":\"pits\",\"width\":{},\"height\":{},\"pits\":{},\"coverage\":{},\"samples\":"
-        "{},"
-        "\"seed\":{},\"convention\":\"{}\",\"outputs\":[{}],\"placeSeconds\":{:.6f},"
-        "\"rasterSeconds\":{:.6f},"
-        "\"totalSeconds\":{:.6f}}}\n",
+        "{{\"command\":\"pits\",\"width\":{},\"height\":{},\"pits\":{},\"coverage\":{},"
+        "\"samples\":{},\"seed\":{},\"convention\":\"{}\",\"outputs\":[{}],"
+        "\"placeSeconds\":{:.6f},\"rasterSeconds\":{:.6f},\"totalSeconds\":{:.6f}}}\n",
         job.width, job.height, field.size(), formatNumber(report.coverage), job.samples,
         o.common.seed, o.convention, files, seconds(t0, t1), rasterSeconds, seconds(t0, t3));
   } else if (!o.common.quiet) {

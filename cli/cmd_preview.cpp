@@ -191,19 +191,6 @@ std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Tec
   return out;
 }
 
-std::string jsonEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') {
-      o += "\\n";
-      continue;
-    }
-    o += c;
-  }
-  return o;
-}
-
 int runPreview(const PreviewOptions& o) {
   if (!o.sceneFile.empty() && !o.sceneName.empty())
     throw UsageError(
@@ -321,17 +308,15 @@ int runPreview(const PreviewOptions& o) {
 
   if (o.common.json) {
     std::string s = fmt::format(
-        "{{\"command\":\"preview\",\"scene\":\"{}\",\"gl\":\"{}\",\"size\":{},\"frames\":{},"
-        "\"contactSheet\":\"{}\","
-        "\"imageSeconds\":{:.3f},\"images\":[",
-        jsonEscape(scene.name), jsonEscape(context->description()), scene.size, o.frames,
-        jsonEscape(sheetPath.string()), imageSeconds);
+        "{{\"command\":\"preview\",\"scene\":{},\"gl\":{},\"size\":{},\"frames\":{},"
+        "\"contactSheet\":{},\"imageSeconds\":{:.3f},\"images\":[",
+        jsonString(scene.name), jsonString(context->description()), scene.size, o.frames,
+        jsonString(sheetPath.string()), imageSeconds);
     for (size_t k = 0; k < outputs.size(); ++k)
-      s += fmt::format(
-          "{}{{\"technique\":\"{}\",\"variation\":\"{}\",\"exr\":\"{}\",\"png\":\"{}\"}}",
-          k ? "," : "", render::techniqueName(outputs[k].technique),
-          jsonEscape(outputs[k].variation), jsonEscape(outputs[k].exr.string()),
-          jsonEscape(outputs[k].png.string()));
+      s += fmt::format("{}{{\"technique\":\"{}\",\"variation\":{},\"exr\":{},\"png\":{}}}",
+                       k ? "," : "", render::techniqueName(outputs[k].technique),
+                       jsonString(outputs[k].variation), jsonString(outputs[k].exr.string()),
+                       jsonString(outputs[k].png.string()));
     s += "],\"timing\":[";
     for (size_t k = 0; k < timing.size(); ++k) {
       std::string rounds;

@@ -95,8 +95,8 @@ int runReportCommand(const ReportOptions& o) {
   const ReportResult res = runReport(rq);
   if (o.common.json) {
     std::cout << fmt::format(
-        "{{\"command\":\"report\",\"referenceCached\":{},\"markdown\":\"{}\",\"rows\":{}}}\n",
-        res.referenceCached ? "true" : "false", res.markdown.string(), res.rows.size());
+        "{{\"command\":\"report\",\"referenceCached\":{},\"markdown\":{},\"rows\":{}}}\n",
+        res.referenceCached ? "true" : "false", jsonString(res.markdown.string()), res.rows.size());
   } else if (!o.common.quiet) {
     std::fprintf(stderr, "mdfbake report: reference %s; wrote %s, %s, %s, %s, %s (%zu rows)\n",
                  res.referenceCached ? "cached" : "rendered", res.markdown.c_str(), res.csv.c_str(),

@@ -20,8 +20,8 @@ namespace cli {
 // Exit statuses, documented in man/mdfbake.1 (EXIT STATUS).
 enum ExitStatus : int {
   kExitOk = 0,
-  kExitFailure = 1,     // runtime failure: a file could not be written, a GL error, ...
-  kExitUsage = 2,       // bad usage or bad input; nothing was written
+  kExitFailure = 1,  // runtime failure: a file could not be written, a GL error, ...
+  kExitUsage = 2,    // bad usage or bad input; nothing was written
   kExitInterrupted = 130,
 };
 
@@ -102,6 +102,10 @@ class Progress {
   std::mutex mutex_;
   int lastPercent_ = -1;
 };
+
+// A JSON string literal of s, quotes included: '"' and '\\' escaped, control characters
+// as \\u00XX. The one used by every --json output.
+std::string jsonString(const std::string& s);
 
 // Shortest text that reads back to the same float / double.
 std::string formatNumber(double v);

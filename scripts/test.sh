@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds mdfbake (Release) and runs the whole test suite
 # through CTest, then builds and runs it again under AddressSanitizer + UBSan (the asan
-# preset). CI (.ci/run) runs exactly this. On a clean clone on a 2-core machine like CI's:
-# Release 327 s, ASan+UBSan 982 s (2026-12-13). MDF_ASAN=0 skips the sanitizer pass.
+# preset). CI (.ci/run) runs exactly this; how long it takes is in README.md.
+# MDF_ASAN=0 skips the sanitizer pass.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh

@@ -101,15 +101,6 @@ float logZOverU(float u, float z) {
   return log(z) / u;
 }
 
-// mdf::logZOverUFromW (aniso.h): L from w = z² = 1 - u alone, for callers that have w
-// and not z. u = 1 - w is exact for w in [1/2, 1], so the series gets a consistent u;
-// above the switch ½ log(w)/u. w = 0 (the rim) gives -inf.
-float logZOverUFromW(float w) {
-  float u = 1.0 - w;
-  if (u < kSeriesSwitch) return logZOverUSeries(u);
-  return 0.5 * log(w) / u;
-}
-
 // mdf::logAnisoMdf (aniso.h): log D at the disk point (x, y) of height z. -inf (here the
 // most negative float, whose exp is 0) where D is 0.
 float logAnisoMdf(float x, float y, float z) {
@@ -118,14 +109,6 @@ float logAnisoMdf(float x, float y, float z) {
   if (z <= 0.0) return -3.0e38;
   float u = x * x + y * y;
   return uLogNorm + weight * logZOverU(u, z);
-}
-
-// mdf::logAnisoMdfFromW (aniso.h): log D at the disk point (x, y) whose unit vector has
-// z² = w (no square root).
-float logAnisoMdfFromW(float x, float y, float w) {
-  float weight = uLobe.x * x * x + uLobe.y * y * y;
-  if (weight == 0.0) return uLogNorm;
-  return uLogNorm + weight * logZOverUFromW(w);
 }
 
 // mdf::anisoMdf(lobe, Vec3) (aniso.h): D(h), 0 below the horizon.
@@ -143,13 +126,12 @@ vec2 radialWarp(vec2 p, Tilt tilt) { return p + (1.0 - length(p)) * tilt.delta; 
 // and one formula valid in both, at the cost of a few multiplications, not with a second
 // path of square roots and divisions.
 
-// mdf::RadialPreimageCore (warp.h): T^-1 reduced to what the variants need, with R'.
+// mdf::RadialPreimageCore (warp.h): T^-1 reduced to what the two radial variants read.
+// p = T^-1(q) = t R' itself is not needed: mdf takes its direction R' and its length t.
 struct RadialPreimageCore {
-  vec2 p;      // T^-1(q)
-  float t;     // |p| = |v|/s, clamped to <= 1
-  float tRaw;  // the same before the clamp
-  float s2;    // s² = ℓ/tRaw², s the distance from Δ to the circle along v
-  vec2 rim;    // R' = Δ + v/tRaw, on the circle: the direction of p (libmdf: p/t)
+  float t;   // |p| = |v|/s, clamped to <= 1
+  float s2;  // s² = ℓ/t², s the distance from Δ to the circle along v (t before the clamp)
+  vec2 rim;  // R' = Δ + v/t (t before the clamp), on the circle: the direction of p
 };
 
 // Where ℓ = |q - Δ|² is below this (q within 1e-10 of Δ, which float holds only where
@@ -162,7 +144,7 @@ const float kTinyEll = 1e-20;
 
 // mdf::radialPreimage (warp.h): T^-1 by eq. 4 without normalising d (MATH.md section 4):
 // v = q - Δ, β = Δ·v, ℓ = v·v, ρ = sqrt(β² + cℓ); t = (β + ρ)/c for β > 0, ℓ/(ρ - β)
-// otherwise (the root that never subtracts nearly equal numbers); T^-1(q) = q - (1 - t)Δ.
+// otherwise (the root that never subtracts nearly equal numbers); T^-1(q) = t R'.
 // t = a/b with a, b selected, and 1/t = b/a, both from one reciprocal r = 1/(ab):
 // t = a·(a r), 1/t = b·(b r), which gives R' = Δ + v/t and s² = ℓ/t² without a second
 // division. At q = Δ (ab = 0) r is 1/FLT_MIN, which gives t = 0 and 1/t = 0, not NaN.
@@ -192,7 +174,7 @@ RadialPreimageCore radialPreimage(vec2 q, Tilt tilt, bool nextToDelta) {
   // At q = Δ the direction of v, and with it s, is undefined: libmdf's det = 1 there (its
   // value across Δ) is s² = 2 - c.
   float s2 = ell == 0.0 ? 2.0 - tilt.c : ell * invT * invT;
-  return RadialPreimageCore(q - (1.0 - t) * tilt.delta, t, tRaw, s2, tilt.delta + v * invT);
+  return RadialPreimageCore(t, s2, tilt.delta + v * invT);
 }
 
 // mdf::radialJacobianFactor (warp.h): (q.z/p.z)/det J_T with det = (s² + c)/2 and

@@ -30,8 +30,7 @@ GlslStabilityReport runGlslStabilitySweep(render::GlContext& context) {
   std::vector<mdf::Vec3<float>> hf(perLobe), nf(perLobe);
   for (size_t k = 0; k < perLobe; ++k) {
     const SweepCase& c = cases[k];
-    const double qx = c.qx, qy = c.qy;
-    hf[k] = mdf::Vec3<float>(c.qx, c.qy, float(std::sqrt(std::max(0.0, (1 - qx * qx) - qy * qy))));
+    hf[k] = mdf::Vec3<float>(c.qx, c.qy, float(mdf::diskZ(mdf::Vec2<double>(c.qx, c.qy))));
     nf[k] = mdf::Vec3<float>(c.dx, c.dy, c.nz);
   }
   render::GlslPointEvaluator points(gl, hf, nf);
@@ -69,14 +68,16 @@ GlslStabilityReport runGlslStabilitySweep(render::GlContext& context) {
         if (!std::isfinite(d[k]) || !(peak[k] > 0)) continue;
         const double rel = flooredRelativeError(g, d[k], peak[k]);
         const double qz2 = 1 - (double(c.qx) * c.qx + double(c.qy) * c.qy);
-        const std::string where = [&] {
+        // The case's text only for a new worst (formatting it for every case was most of
+        // the loop's time).
+        auto where = [&] {
           return describeSweepCase(c) + fmt::format(" D={:.3g} peak={:.3g}", d[k], peak[k]);
-        }();
+        };
         if (qz2 < kRimZ * kRimZ) {
-          if (rel > s.worstVsDoubleRim) s.worstVsDoubleRim = rel, s.worstCaseRim = where;
+          if (rel > s.worstVsDoubleRim) s.worstVsDoubleRim = rel, s.worstCaseRim = where();
           continue;
         }
-        if (rel > s.worstVsDouble) s.worstVsDouble = rel, s.worstCase = where;
+        if (rel > s.worstVsDouble) s.worstVsDouble = rel, s.worstCase = where();
         const float f = mdf::deformedMdf(v, lf, mdf::Tilt<float>::fromNormal(nf[k]), hf[k]);
         if (std::isfinite(f))
           s.worstCpuFloatVsDouble =
@@ -87,12 +88,10 @@ GlslStabilityReport runGlslStabilitySweep(render::GlContext& context) {
   }
   out.description = fmt::format(
       "The same {} cases per variant through shaders/mdf.glsl's deformedMdf (the function "
-      "preview.frag shades "
-      "with) in a fragment shader, one texel a point, on {}: h the unit vector over q, ñ = (Δ, "
-      "ñ.z), the tilt "
-      "tiltFromNormal(ñ) (libmdf: Tilt::fromNormal), against libmdf double on the same float "
-      "inputs with the "
-      "floored measure above; libmdf float on these inputs for comparison.",
+      "preview.frag shades with) in a fragment shader, one texel a point, on {}: h the unit "
+      "vector over q, ñ = (Δ, ñ.z), the tilt tiltFromNormal(ñ) (libmdf: Tilt::fromNormal), "
+      "against libmdf double on the same float inputs with the floored measure above; libmdf "
+      "float on these inputs for comparison.",
       perLobe * lobes, out.gl);
   return out;
 }

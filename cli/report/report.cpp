@@ -1,5 +1,6 @@
 // mdfbake report (report.h): the reference against the preview's techniques.
 #include "report/report.h"
+#include "common.h"
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -97,19 +98,6 @@ struct ReferenceFiles {
   double seconds = 0;
   bool cached = false;
 };
-
-std::string jsonString(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') {
-      o += "\\n";
-      continue;
-    }
-    o += c;
-  }
-  return o + "\"";
-}
 
 // Text for a markdown table cell: '|' escaped (the cases name |Δ|).
 std::string mdCell(const std::string& text) {
@@ -486,8 +474,8 @@ ReportResult runReport(const ReportRequest& rq) {
         const WarpStability& w = stab->warps[k];
         j += fmt::format(
             "{}{{\"warp\":{},\"cases\":{},\"nonFinite\":{},\"forwardOfInverseDouble\":{},"
-            "\"inverseOfForwardDouble\":{},\"forwardOfInverseFloat\":{},\"inverseOfForwardFloat\":{"
-            "}}}",
+            "\"inverseOfForwardDouble\":{},\"forwardOfInverseFloat\":{},"
+            "\"inverseOfForwardFloat\":{}}}",
             k ? "," : "", jsonString(w.warp), w.cases, w.nonFinite, num(w.forwardOfInverseDouble),
             num(w.inverseOfForwardDouble), num(w.forwardOfInverseFloat),
             num(w.inverseOfForwardFloat));

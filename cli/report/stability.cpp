@@ -62,9 +62,6 @@ void roundTrips(const Case& c, bool mobius, double& fi, double& iof, uint64_t& n
   // The c of a stored ñ.z (c.nz²) is off by up to 40% at |Δ| = 1 - 1e-7 (the float Δ's own
   // rounding), which measured the difference between two tilts, not the round trip.
   const mdf::Tilt<T> tilt = mdf::Tilt<T>::fromDelta(mdf::Vec2<T>(T(c.dx), T(c.dy)));
-  // The points beside Δ that fall outside the disk (Δ + 1e-2 at |Δ| near 1) are inputs to
-  // the variants' guards, not to the warps, which map the disk onto itself (and clamp).
-  if (double(c.qx) * c.qx + double(c.qy) * c.qy > 1) return;
   const mdf::Vec2<T> q(T(c.qx), T(c.qy));
   mdf::Vec2<T> a, b;
   if (mobius) {
@@ -173,6 +170,10 @@ StabilityReport runStabilitySweep() {
     double worst = -1;
     for (const Case& c : cases) {
       if (c.ex != 0 || c.ey != 0) continue;  // the warps do not depend on the lobe
+      // The points beside Δ that fall outside the disk (Δ + 1e-2 at |Δ| near 1) are inputs
+      // to the variants' guards, not to the warps, which map the disk onto itself (and
+      // clamp): not counted either.
+      if (double(c.qx) * c.qx + double(c.qy) * c.qy > 1) continue;
       ++w.cases;
       double fi = 0, iof = 0;
       roundTrips<double>(c, mobius, w.forwardOfInverseDouble, w.inverseOfForwardDouble,

@@ -16,7 +16,7 @@
 
 namespace mdf {
 
-namespace {
+namespace detail {
 
 // Sizes `pixels` to n zeroed floats. A 64 MiB table is 16 384 pages of 4 KiB, and in
 // this VM every first touch of a page costs about 11 µs: the zero-fill that resize()
@@ -38,6 +38,10 @@ void resizeZeroed(std::vector<float>& pixels, size_t n) {
   pixels.resize(n);
 }
 
+}  // namespace detail
+
+namespace {
+
 // Centre of cell k of n, mapped to [-1, 1]; `flip` for rows (row 0 at the top = +1).
 double cellCentre(int k, int n, bool flip) {
   const double s = 2.0 * (k + 0.5) / n - 1.0;
@@ -58,7 +62,7 @@ LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLay
                   const TabulateOptions& options) {
   const int M = layout.deltaRes, N = layout.hRes;
   LutImage out{layout, content, LutLayout::channels(content), {}};
-  resizeZeroed(out.pixels, size_t(layout.texels()) * out.channels);
+  detail::resizeZeroed(out.pixels, size_t(layout.texels()) * out.channels);
 
   // The N² disk points and their unit vectors are shared by every tile (the Vec3
   // overload of deformedMdf is called: the disk-point one redoes diskToHemisphere, a

@@ -4,6 +4,8 @@
 // told apart from both.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <string>
 #include <vector>
 

@@ -156,9 +156,16 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
     }
   }
   EXPECT_TRUE(sawLut);
-  // The stability sweep covers every variant (its numbers are asserted by test_stability).
+  // The stability sweep covers every variant (its numbers are asserted by test_stability),
+  // looked for in its own array: the GLSL sweep's entries below have the same prefix.
+  const auto cpuFrom = json.find("\"stability\":{\"variants\":[");
+  const auto cpuTo = json.find("],\"warps\":[", cpuFrom);
+  ASSERT_NE(cpuFrom, std::string::npos) << json;
+  ASSERT_NE(cpuTo, std::string::npos) << json;
+  const std::string cpuSweep = json.substr(cpuFrom, cpuTo - cpuFrom);
   for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"})
-    EXPECT_NE(json.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"), std::string::npos)
+    EXPECT_NE(cpuSweep.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"),
+              std::string::npos)
         << v;
   // The GLSL sweep (report/glsl_sweep.h): every variant through mdf.glsl, no NaN/Inf or
   // negative D, and off the rim within 1e-2 of libmdf double, floored at 1e-6 of the peak

@@ -69,23 +69,26 @@ T logOneMinus(T u, T w) {
   return std::log(w) + ((T(1) - w) - u);
 }
 
-// L(u) = log(z)/u for the disk point with u = x² + y² and z = sqrt(1 - u) (z given by
-// the caller, who often knows it to more digits than 1 - u does): ½ log(1 - u)/u by
-// logOneMinus() where u is small or moderate (L(0) = -1/2), log(z)/u towards the rim
-// where z carries the digits. The definition of L that the GLSL series is tested against;
-// the evaluations below take e = weight/u and log z apart (a division off the chain).
+// log z for the disk point with u = x² + y² and z = sqrt(1 - u) (z given by the caller,
+// who often knows it to more digits than 1 - u does): ½ logOneMinus(u, 1 - u) where u is
+// small or moderate, log(z) towards the rim where z carries the digits.
+template <class T>
+T logDiskZ(T u, T z) {
+  return u < T(0.5) ? T(0.5) * logOneMinus(u, T(1) - u) : std::log(z);
+}
+
+// L(u) = log(z)/u (L(0) = -1/2): the definition of L that the GLSL series is tested
+// against. The evaluations take e = weight/u and log z apart instead (a division beside
+// the log rather than after it).
 template <class T>
 T logZOverU(T u, T z) {
-  if (u == T(0)) return T(-0.5);
-  if (u < T(0.5)) return T(0.5) * logOneMinus(u, T(1) - u) / u;
-  return std::log(z) / u;
+  return u == T(0) ? T(-0.5) : logDiskZ(u, z) / u;
 }
 
 // log D at the disk point (x, y) whose unit vector has height z (z = h.z >= 0), as
-// log N + e·log z with the exponent e = (e_x x² + e_y y²)/u, u = x² + y²: the division
-// runs beside the log, not after it. log z is ½ logOneMinus(u, 1 - u) where u < 1/2,
-// log(z) towards the rim. Returns -inf where D is 0 (the horizon with a positive
-// exponent). The squares are taken once, so that weight = 0 wherever u is (underflow).
+// log N + e·log z with the exponent e = (e_x x² + e_y y²)/u, u = x² + y², and log z by
+// logDiskZ(). Returns -inf where D is 0 (the horizon with a positive exponent). The
+// squares are taken once, so that weight = 0 wherever u is (underflow).
 template <class T>
 T logAnisoMdf(const Lobe<T>& lobe, T x, T y, T z) {
   const T x2 = x * x, y2 = y * y;
@@ -93,9 +96,7 @@ T logAnisoMdf(const Lobe<T>& lobe, T x, T y, T z) {
   if (weight == T(0)) return lobe.logNorm;       // exponent 0: h.z^0 = 1, even at z = 0
   if (z <= T(0)) return -INFINITY;
   const T u = x2 + y2;
-  const T e = weight / u;
-  const T logZ = u < T(0.5) ? T(0.5) * logOneMinus(u, T(1) - u) : std::log(z);
-  return lobe.logNorm + e * logZ;
+  return lobe.logNorm + (weight / u) * logDiskZ(u, z);
 }
 
 // L(u) = log(z)/u = ½ log(w)/(1 - w) from w = z² = 1 - u alone, in Kahan's form
@@ -104,10 +105,12 @@ T logAnisoMdf(const Lobe<T>& lobe, T x, T y, T z) {
 // returned for w = 1). w = 0 (the rim) gives -inf. Precondition: w in [0, 1] and not a
 // result that underflowed (callers pass (1 - t)(1 + t) with t <= 1, which is >= eps/2 or
 // exactly 0).
+// The factor -½/(w - 1) is taken apart from the log, so that the division need not
+// wait for it.
 template <class T>
 T logZOverUFromW(T w) {
   if (w == T(1)) return T(-0.5);
-  return T(-0.5) * std::log(w) / (w - T(1));
+  return (T(-0.5) / (w - T(1))) * std::log(w);
 }
 
 // log D at the disk point (x, y) whose unit vector has z² = w, with w taken as it comes

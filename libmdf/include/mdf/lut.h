@@ -59,6 +59,13 @@ struct TabulateOptions {
   std::function<bool(double)> progress;
 };
 
+namespace detail {
+// Sizes `pixels` to n zeroed floats the way tabulate() allocates its table (src/lut.cpp:
+// the capacity marked for transparent huge pages on Linux before the zero-fill). Declared
+// here for bench/bench_lut.cpp, which times it.
+void resizeZeroed(std::vector<float>& pixels, size_t n);
+}  // namespace detail
+
 // Tabulates variant v (content Mdf) or the warp (content Warp; v and lobe are then
 // ignored) in double precision, stored as float. Runs on the calling TBB arena; the
 // result does not depend on the number of threads. Preconditions (the caller checks

@@ -118,7 +118,7 @@ T radialMdf(const Lobe<T>& lobe, const RadialPreimageCore<T>& pre) {
 
 // D(M⁻¹(h; Δ))·(q.z/p.z)·|dM⁻¹/dq|² (MATH.md section 6), h.z >= 0, as log N + e·log p.z
 // with e the exponent along p. Where w = p.z² >= 1/2, log p.z = u·L(1 - w) with u = |p|²
-// (Kahan's consistent pair, as logZOverUFromW(): the digits of a small u are in p, and
+// (logZOverUFromW(), Kahan's consistent pair: the digits of a small u are in p, and
 // where p and p.z disagree, as they do for an h a rounding error off the unit sphere at
 // |Δ| → 1, the mixture stays between them); towards the rim log(p.z), where w could
 // underflow for h at a grazing angle while D is not yet 0 (e < 1). One log.
@@ -131,12 +131,7 @@ T mobiusMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
   const T e = (lobe.ex * x2 + lobe.ey * y2) / u;
   if (!(e > T(0))) return std::exp(lobe.logNorm) * pre.factor;
   const T w = pre.pz * pre.pz;
-  const T uw = T(1) - w;  // exact for w >= 1/2
-  T logZ;
-  if (w >= T(0.5))
-    logZ = uw > T(0) ? (T(0.5) * u / uw) * std::log(w) : T(-0.5) * u;
-  else
-    logZ = std::log(pre.pz);
+  const T logZ = w >= T(0.5) ? u * logZOverUFromW(w) : std::log(pre.pz);
   return expOrZero(lobe.logNorm + e * logZ) * pre.factor;
 }
 
