@@ -25,6 +25,11 @@
 //   eval_hoisted/<T>/<variant> the same with the lobe a loop constant, so that the
 //                              compiler may hoist lobe-only work (logNormalization)
 //   eval/<T>/loop              the harness alone: loads and sink, no evaluation
+//   batch/<T>/<variant>        deformedMdfBatch (batch.h) over all the inputs at once,
+//                              each point with its own tilt: ns per point of the vector
+//                              kernel (AVX2; the scalar loop where the CPU has none)
+//   batch_shared/<T>/<variant> the same with one tilt for all the points, as a LUT
+//                              bake calls it (one tilt per row of a tile)
 //   brdf/<T>/<variant>         the whole specularBrdf<T> (brdf.h) through a function
 //                              pointer, for random l and v: the cost of shading, which
 //                              the "per pixel" ratios of MATH.md section 4 compare;
@@ -33,9 +38,12 @@
 // scripts/bench.sh runs this and prints the ratios against nmap.
 #include <benchmark/benchmark.h>
 
+#include <span>
 #include <string>
+#include <vector>
 
 #include "bench_inputs.h"
+#include "mdf/batch.h"
 #include "mdf/brdf.h"
 #include "mdf/variants.h"
 
@@ -158,6 +166,25 @@ void evalLoop(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+template <class T>
+void batchCall(benchmark::State& state, Variant v, bool sharedTilt) {
+  const auto& in = inputs<T>();
+  const mdf::Lobe<T> lobe = mdfbench::kBenchLobe<T>;
+  std::vector<T> out(kInputCount);
+  const std::span<const mdf::Tilt<T>> tilts =
+      sharedTilt ? std::span<const mdf::Tilt<T>>(in.tilt.data(), 1)
+                 : std::span<const mdf::Tilt<T>>(in.tilt);
+  for (auto _ : state) {
+    mdf::deformedMdfBatch(v, lobe, tilts, in.h, out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * int64_t(kInputCount));
+  state.counters["ns_per_eval"] = benchmark::Counter(
+      double(state.iterations()) * double(kInputCount),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 std::string benchName(const char* family, const char* type, Variant v) {
   std::string name = family;
   name += '/';
@@ -181,6 +208,10 @@ void registerType() {
   for (Variant v : mdf::kAllVariants)
     benchmark::RegisterBenchmark(benchName("eval", tn, v).c_str(), evalCall<T>, v);
   benchmark::RegisterBenchmark((std::string("eval/") + tn + "/loop").c_str(), evalLoop<T>);
+  for (Variant v : mdf::kAllVariants)
+    benchmark::RegisterBenchmark(benchName("batch", tn, v).c_str(), batchCall<T>, v, false);
+  for (Variant v : mdf::kAllVariants)
+    benchmark::RegisterBenchmark(benchName("batch_shared", tn, v).c_str(), batchCall<T>, v, true);
   for (Variant v : mdf::kAllVariants)
     benchmark::RegisterBenchmark(benchName("eval_disk", tn, v).c_str(), evalDisk<T>, v);
   for (Variant v : mdf::kAllVariants)

@@ -86,12 +86,12 @@ ratios() {
 }
 
 echo
-echo "== bench_mdf: ns per evaluation (median of $reps; real, CPU)"
+echo "== bench_mdf: ns per evaluation, per batch of 4096 for batch/ and batch_shared/ (median of $reps; real, CPU)"
 run bench_mdf
 table "$out/bench_mdf.csv"
 echo
 echo "== ratios to nmap (CPU time; targets: mdf <= 1.3, mdf-jacobian and mobius <= 1.5)"
-for fam in eval eval_disk eval_inline eval_hoisted brdf; do ratios "$out/bench_mdf.csv" "$fam"; done
+for fam in eval batch batch_shared eval_disk eval_inline eval_hoisted brdf; do ratios "$out/bench_mdf.csv" "$fam"; done
 
 echo
 echo "== bench_lut: bake of 64^4 entries in ms (target <= 500 ms with 2 threads), lookup in ns"

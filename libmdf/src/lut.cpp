@@ -12,6 +12,7 @@
 #include <sys/mman.h>
 #endif
 
+#include "mdf/batch.h"
 #include "mdf/disk.h"
 
 namespace mdf {
@@ -64,9 +65,8 @@ LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLay
   LutImage out{layout, content, LutLayout::channels(content), {}};
   detail::resizeZeroed(out.pixels, size_t(layout.texels()) * out.channels);
 
-  // The N² disk points and their unit vectors are shared by every tile (the Vec3
-  // overload of deformedMdf is called: the disk-point one redoes diskToHemisphere, a
-  // hypot and a square root, per entry).
+  // The N² disk points and their unit vectors are shared by every tile. A row of a tile
+  // is one call of deformedMdfBatch (batch.h) on the unit vectors, with the tile's tilt.
   std::vector<Vec2<double>> points(size_t(N) * N);
   std::vector<Vec3<double>> dirs(size_t(N) * N);
   for (int b = 0; b < N; ++b)
@@ -82,6 +82,7 @@ LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLay
 
   tbb::parallel_for(
       tbb::blocked_range<int64_t>(0, tiles), [&](const tbb::blocked_range<int64_t>& r) {
+        std::vector<double> values(content == LutContent::Mdf ? N : 0);  // one row
         for (int64_t tile = r.begin(); tile != r.end(); ++tile) {
           if (cancelled.load(std::memory_order_relaxed)) return;
           const int i = int(tile % M), j = int(tile / M);
@@ -90,8 +91,9 @@ LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLay
             float* row = out.pixels.data() +
                          size_t(((int64_t(j) * N + b) * side + int64_t(i) * N) * out.channels);
             if (content == LutContent::Mdf) {
-              const Vec3<double>* h = dirs.data() + size_t(b) * N;
-              for (int a = 0; a < N; ++a) row[a] = float(deformedMdf(v, lobe, tilt, h[a]));
+              deformedMdfBatch(v, lobe, {&tilt, 1}, {dirs.data() + size_t(b) * N, size_t(N)},
+                               values);
+              for (int a = 0; a < N; ++a) row[a] = float(values[a]);
             } else {
               const Vec2<double>* q = points.data() + size_t(b) * N;
               for (int a = 0; a < N; ++a) {

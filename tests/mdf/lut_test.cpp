@@ -12,6 +12,7 @@
 
 #include <tbb/task_arena.h>
 
+#include "mdf/batch.h"
 #include "mdf/disk.h"
 #include "mdf/lut.h"
 #include "test_support.h"
@@ -23,6 +24,7 @@ using mdf::LutImage;
 using mdf::LutLayout;
 using mdf::Variant;
 using mdf::Vec2;
+using mdf::Vec3;
 
 constexpr double kPi = mdf::kPi<double>;
 
@@ -118,8 +120,10 @@ TEST(LutLayout, NodesFollowLayoutV1) {
   EXPECT_EQ(layout.texels(), 35 * 35);
 }
 
-// Every texel of a tabulated table is the variant evaluated in double at its node, then
-// rounded to float; column X = i·N + a, row Y = j·N + b.
+// Every texel of a tabulated table is the variant evaluated in double at its node by
+// deformedMdfBatch (batch.h; robustness_test.cpp holds it to deformedMdf), then rounded
+// to float; column X = i·N + a, row Y = j·N + b. A point's batch value does not depend
+// on the batch, so the node is evaluated alone here.
 TEST(LutTabulate, StoresTheVariantAtEveryNode) {
   const LutLayout layout{4, 6};
   const mdf::Lobe<double> lobe{300, 40};
@@ -132,8 +136,10 @@ TEST(LutTabulate, StoresTheVariantAtEveryNode) {
         const mdf::Tilt<double> tilt = mdf::Tilt<double>::fromDelta(mdf::lutDelta(layout, i, j));
         for (int b = 0; b < 6; ++b)
           for (int a = 0; a < 6; ++a) {
-            const float expected =
-                float(mdf::deformedMdf(v, lobe, tilt, mdf::lutPoint(layout, a, b)));
+            const Vec3<double> h = mdf::diskToHemisphere(mdf::lutPoint(layout, a, b));
+            double value = 0;
+            mdf::deformedMdfBatch(v, lobe, {&tilt, 1}, {&h, 1}, {&value, 1});
+            const float expected = float(value);
             ASSERT_EQ(lut.at(i * 6 + a, j * 6 + b), expected)
                 << mdf::variantName(v) << " tile (" << i << "," << j << ") texel (" << a << "," << b
                 << ")";

@@ -30,9 +30,12 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "mdf/batch.h"
 #include "mdf/brdf.h"
 #include "mdf/sampling.h"
 #include "test_support.h"
@@ -343,6 +346,74 @@ TYPED_TEST(Robustness, ExpGuardChangesNoValue) {
   EXPECT_GT(zero, 100u);
   EXPECT_EQ(mdf::expOrZero(-std::numeric_limits<T>::infinity()), T(0));
   EXPECT_EQ(mdf::expOrZero(T(0)), T(1));
+}
+
+// deformedMdfBatch (batch.h) against deformedMdf over every stiff case. The kernel's
+// arithmetic is the scalar code's operation for operation, so the two differ by their
+// log and exp only (SLEEF's, within 1 ulp, against libm's): by about 2 ulps of e·L in
+// X = log N + e·L, then 2 ulps in the exp. The bound is
+//   |batch - scalar| <= 4 eps (2 + |log N| + |log(D/N)|) D + min_T,
+// min_T (the smallest normal number) for a result that is subnormal on one side and 0 on
+// the other at expOrZero's threshold. Also checked, bit for bit: a batch with one tilt for
+// all equals the batch with that tilt repeated, and a point evaluated alone equals its
+// value in the batch (so a table baked in batches does not depend on the thread count).
+TYPED_TEST(Robustness, BatchAgreesWithTheScalarPath) {
+  using T = TypeParam;
+  constexpr double eps = std::numeric_limits<T>::epsilon();
+  const double minT = std::numeric_limits<T>::min();
+  mdftest::Rng rng(32);
+  double worstRatio = 0;
+  size_t count = 0;
+  for (const Tilt<T>& tilt : stiffTilts<T>()) {
+    std::vector<Vec3<T>> hs;
+    for (Vec3<double> hd : stiffHalfVectors(inDouble(tilt), rng)) hs.push_back(toT<T>(hd));
+    for (Vec2<double> q : rimPoints<T>()) hs.push_back(toT<T>(Vec3<double>(q.x, q.y, 0.0)));
+    const std::vector<Tilt<T>> repeated(hs.size(), tilt);
+    std::vector<T> shared(hs.size()), each(hs.size());
+    for (auto [ex, ey] : kStiffLobes) {
+      const Lobe<T> lobe{T(ex), T(ey)};
+      const double logN = std::abs(double(lobe.logNorm));
+      for (Variant v : mdf::kAllVariants) {
+        mdf::deformedMdfBatch(v, lobe, {&tilt, 1}, hs, shared);
+        mdf::deformedMdfBatch(v, lobe, repeated, hs, each);
+        for (size_t k = 0; k < hs.size(); ++k) {
+          const double s = mdf::deformedMdf(v, lobe, tilt, hs[k]), b = shared[k];
+          ASSERT_EQ(shared[k], each[k]) << mdf::variantName(v) << " point " << k;
+          const double logRatio = s > 0 ? std::abs(std::log(s) - double(lobe.logNorm)) : 0;
+          const double allowed = 4 * eps * (2 + logN + logRatio) * s + minT;
+          ASSERT_LE(std::abs(b - s), allowed)
+              << mdf::variantName(v) << " ex=" << ex << " ey=" << ey << " Δ=(" << tilt.delta.x
+              << "," << tilt.delta.y << ") h=(" << hs[k].x << "," << hs[k].y << "," << hs[k].z
+              << "): batch " << b << ", scalar " << s;
+          if (s > minT)
+            worstRatio = std::max(worstRatio, std::abs(b - s) / (eps * (2 + logN + logRatio) * s));
+          if (k % 7 == 0) {
+            T alone = 0;
+            mdf::deformedMdfBatch(v, lobe, {&tilt, 1}, {&hs[k], 1}, {&alone, 1});
+            ASSERT_EQ(alone, shared[k]) << mdf::variantName(v) << " point " << k << " alone";
+          }
+          ++count;
+        }
+      }
+    }
+  }
+  std::cout << "[ batch ] vector kernel: " << (mdf::batchIsVectorized() ? "yes" : "no") << "; "
+            << count << " points; worst |batch - scalar| / (eps (2 + |log N| + |log(D/N)|) D) = "
+            << worstRatio << " (bound 4)\n";
+  EXPECT_GT(count, 100000u);
+}
+
+TEST(Batch, RefusesMismatchedSizes) {
+  const std::vector<Vec3<float>> h(5, Vec3<float>(0, 0, 1));
+  const std::vector<Tilt<float>> tilts(3);
+  std::vector<float> out(5), shortOut(4);
+  EXPECT_THROW(mdf::deformedMdfBatch(Variant::Mdf, Lobe<float>{10, 10}, tilts, h, out),
+               std::invalid_argument);
+  EXPECT_THROW(
+      mdf::deformedMdfBatch(Variant::Mdf, Lobe<float>{10, 10}, {tilts.data(), 1}, h, shortOut),
+      std::invalid_argument);
+  EXPECT_NO_THROW(mdf::deformedMdfBatch(Variant::Mdf, Lobe<float>{10, 10}, {tilts.data(), 1},
+                                        std::span<const Vec3<float>>(), std::span<float>()));
 }
 
 // The condition number κ of the header comment, from the double evaluation.

@@ -49,9 +49,12 @@ T logNormalization(const Lobe<T>& lobe) {
 // narrow lobe in float. (A branch-free select, exp of the clamped argument, was slower:
 // the skipped exp saves more than the mispredicted branch costs.)
 template <class T>
+inline constexpr T kExpZeroBelow =
+    sizeof(T) == sizeof(float) ? T(-103.972084f) : T(-745.1332191019412);
+
+template <class T>
 T expOrZero(T x) {
-  constexpr T kZeroBelow = sizeof(T) == sizeof(float) ? T(-103.972084f) : T(-745.1332191019412);
-  return x < kZeroBelow ? T(0) : std::exp(x);
+  return x < kExpZeroBelow<T> ? T(0) : std::exp(x);
 }
 
 // log(1 - u) for u in [0, 1) from u and w = 1 - u rounded once. It is
