@@ -26,8 +26,10 @@
 //                              compiler may hoist lobe-only work (logNormalization)
 //   eval/<T>/loop              the harness alone: loads and sink, no evaluation
 //   batch/<T>/<variant>        deformedMdfBatch (batch.h) over all the inputs at once,
-//                              each point with its own tilt: ns per point of the vector
-//                              kernel (AVX2; the scalar loop where the CPU has none)
+//                              each point with its own tilt: one iteration is the batch
+//                              of kInputCount = 4096 points (divide the time by 4096 for
+//                              ns per evaluation); the vector kernel (AVX2), or the
+//                              scalar loop where the CPU has none
 //   batch_shared/<T>/<variant> the same with one tilt for all the points, as a LUT
 //                              bake calls it (one tilt per row of a tile)
 //   brdf/<T>/<variant>         the whole specularBrdf<T> (brdf.h) through a function
@@ -179,10 +181,9 @@ void batchCall(benchmark::State& state, Variant v, bool sharedTilt) {
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
+  // No per-evaluation counter: the CSV reporter wants the same counters in every run.
+  // The time is per batch of kInputCount; items_per_second counts evaluations.
   state.SetItemsProcessed(state.iterations() * int64_t(kInputCount));
-  state.counters["ns_per_eval"] = benchmark::Counter(
-      double(state.iterations()) * double(kInputCount),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 std::string benchName(const char* family, const char* type, Variant v) {

@@ -8,8 +8,8 @@
 #   --quick    one repetition, short runs: a smoke test, not numbers to report
 #   --proto    also build and run the prototypes (bench/proto_*.cpp)
 #
-# Environment: REPS (default 5), MIN_TIME (seconds per repetition of one benchmark,
-# default 0.3), JOBS (build parallelism, default 2). Raw results are kept as CSV in
+# Environment: REPS (default 9), MIN_TIME (seconds per repetition of one benchmark,
+# default 0.1), JOBS (build parallelism, default 2). Raw results are kept as CSV in
 # <build-dir>/bench-results/. Timings on a shared machine are disturbed by whatever
 # else runs: the load average is printed before and after; repeat when it is high.
 set -euo pipefail
@@ -27,8 +27,8 @@ for arg in "$@"; do
     *) build=$arg ;;
   esac
 done
-reps=${REPS:-5}
-min_time=${MIN_TIME:-0.3}
+reps=${REPS:-9}
+min_time=${MIN_TIME:-0.1}
 if [ "$quick" = 1 ]; then reps=1; min_time=0.05; fi
 
 targets=(bench_mdf bench_lut)
@@ -42,36 +42,40 @@ mkdir -p "$out"
 echo "machine: $(nproc) CPUs, $(lscpu | sed -n 's/^Model name: *//p' | head -1); $(date -u +%F)"
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 
-# run NAME [extra flags...]: CSV of the repetitions' aggregates into $out/NAME.csv
+# run NAME [extra flags...]: CSV of every repetition (interleaved) into $out/NAME.csv
 run() {
   local name=$1
   shift
   local flags=(--benchmark_format=csv --benchmark_min_time="$min_time")
   if [ "$reps" -gt 1 ]; then
-    flags+=(--benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true
-            --benchmark_enable_random_interleaving=true)
+    flags+=(--benchmark_repetitions="$reps" --benchmark_enable_random_interleaving=true)
   fi
   "$build/bench/$name" "${flags[@]}" "$@" >"$out/$name.csv" 2>"$out/$name.log"
 }
 
-# table CSV: name, real and CPU time of the medians (or of the single run), unit; sorted
-table() {
-  awk -F, -v reps="$reps" '
+# The fastest repetition of each benchmark, not the median: this VM's speed moves in
+# phases of seconds by up to 1.7x, interference only adds time, and a median of 5 still
+# caught a slow phase often enough to move a ratio by 0.3 (docs/benchmarks.md).
+# min_rows CSV: "name real cpu unit" per benchmark, the aggregate rows dropped
+min_rows() {
+  awk -F, '
     NR == 1 { next }
     { gsub(/"/, "", $1) }
-    reps > 1 && $1 !~ /_median$/ { next }
-    { n = $1; sub(/_median$/, "", n); printf "  %-52s %10.2f %10.2f %s\n", n, $3, $4, $5 }' "$1" |
-    sort
+    $1 ~ /_(mean|median|stddev|cv)$/ { next }
+    !($1 in cpu) || $4 < cpu[$1] { real[$1] = $3; cpu[$1] = $4; unit[$1] = $5 }
+    END { for (n in cpu) print n, real[n], cpu[n], unit[n] }' "$1"
+}
+
+# table CSV: name, real and CPU time of the fastest repetition, unit; sorted
+table() {
+  min_rows "$1" | awk '{ printf "  %-52s %10.2f %10.2f %s\n", $1, $2, $3, $4 }' | sort
 }
 
 # ratios CSV FAMILY: CPU-time ratio of each variant to nmap within FAMILY/<type>/
 ratios() {
-  awk -F, -v reps="$reps" -v fam="$2" '
-    NR == 1 { next }
-    { gsub(/"/, "", $1) }
-    reps > 1 && $1 !~ /_median$/ { next }
-    { n = $1; sub(/_median$/, "", n); split(n, p, "/");
-      if (p[1] == fam) { t[p[2] "/" p[3]] = $4; types[p[2]] = 1 } }
+  min_rows "$1" | awk -v fam="$2" '
+    { split($1, p, "/");
+      if (p[1] == fam) { t[p[2] "/" p[3]] = $3; types[p[2]] = 1 } }
     END {
       for (ty in types) {
         base = t[ty "/nmap"]
@@ -82,11 +86,11 @@ ratios() {
           if (t[ty "/" vs[k]] != "") printf "  %s/nmap %.2f", vs[k], t[ty "/" vs[k]] / base
         printf "\n"
       }
-    }' "$1"
+    }'
 }
 
 echo
-echo "== bench_mdf: ns per evaluation, per batch of 4096 for batch/ and batch_shared/ (median of $reps; real, CPU)"
+echo "== bench_mdf: ns per evaluation, per batch of 4096 for batch/ and batch_shared/ (fastest of $reps; real, CPU)"
 run bench_mdf
 table "$out/bench_mdf.csv"
 echo
