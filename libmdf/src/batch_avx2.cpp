@@ -9,94 +9,56 @@
 // code sends out of line (q within a few ulps of Δ, a t past the rim for mdf-jacobian's
 // factor, frame's horizontal normal) are flagged and left to the scalar path.
 //
-// It includes no libmdf header (batch_kernel.h says why). GCC's vector extensions, not
-// intrinsics, carry the arithmetic; intrinsics only for sqrt and the movemask.
+// It includes no libmdf header (batch_kernel.h says why). GCC's vector extensions carry
+// the arithmetic and the selects; intrinsics only the square root, the gathers and the
+// movemask.
 #include <immintrin.h>
 #include <sleef.h>
 
 #include <algorithm>
-#include <type_traits>
+#include <cstdint>
 
 #include "batch_kernel.h"
 
 namespace mdf::detail {
 namespace {
 
-// One step of the kernel is kParts AVX2 registers wide (GCC splits the wider vector
-// type into independent register operations): the latency chain of one register, the
-// division, the log and the exp in series, left the core idle with a single one.
-inline constexpr int kParts = 1;
-
-// The AVX2 operations of one register, for T.
+// The operations of one AVX2 register of T, as a GCC vector V (lanes) and its mask M.
+// (Steps of 2 or 4 registers, for more independent work, were slower: GCC 12 lowered the
+// wider vectors through spills and 128-bit moves, docs/benchmarks.md.)
 template <class T>
-struct Native;
+struct Simd;
 template <>
-struct Native<float> {
-  using R = __m256;
+struct Simd<float> {
+  typedef float V __attribute__((vector_size(32)));
+  typedef int32_t M __attribute__((vector_size(32)));
   static constexpr int kLanes = 8;
-  static R log(R x) { return Sleef_logf8_u10avx2(x); }
-  static R exp(R x) { return Sleef_expf8_u10avx2(x); }
-  static R sqrt(R x) { return _mm256_sqrt_ps(x); }
-  static int bits(R m) { return _mm256_movemask_ps(m); }
+  static V log(V x) { return V(Sleef_logf8_u10avx2(__m256(x))); }
+  static V exp(V x) { return V(Sleef_expf8_u10avx2(__m256(x))); }
+  static V sqrt(V x) { return V(_mm256_sqrt_ps(__m256(x))); }
+  static uint64_t bits(M m) { return uint64_t(_mm256_movemask_ps(__m256(m))); }  // lane k: bit k
   // x[0], x[stride], ..., x[7·stride] (the masked form: the plain one's undefined source
   // trips -Wmaybe-uninitialized in GCC 12's header).
-  static R gather(const float* x, int stride) {
+  static V gather(const float* x, int stride) {
     const __m256i idx =
         _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(stride));
     const __m256 all = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
-    return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), x, idx, all, 4);
+    return V(_mm256_mask_i32gather_ps(_mm256_setzero_ps(), x, idx, all, 4));
   }
 };
 template <>
-struct Native<double> {
-  using R = __m256d;
+struct Simd<double> {
+  typedef double V __attribute__((vector_size(32)));
+  typedef int64_t M __attribute__((vector_size(32)));
   static constexpr int kLanes = 4;
-  static R log(R x) { return Sleef_logd4_u10avx2(x); }
-  static R exp(R x) { return Sleef_expd4_u10avx2(x); }
-  static R sqrt(R x) { return _mm256_sqrt_pd(x); }
-  static int bits(R m) { return _mm256_movemask_pd(m); }
-  static R gather(const double* x, int stride) {
+  static V log(V x) { return V(Sleef_logd4_u10avx2(__m256d(x))); }
+  static V exp(V x) { return V(Sleef_expd4_u10avx2(__m256d(x))); }
+  static V sqrt(V x) { return V(_mm256_sqrt_pd(__m256d(x))); }
+  static uint64_t bits(M m) { return uint64_t(_mm256_movemask_pd(__m256d(m))); }
+  static V gather(const double* x, int stride) {
     const __m128i idx = _mm_mullo_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(stride));
     const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-    return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), x, idx, all, 8);
-  }
-};
-
-template <class T>
-struct Simd {
-  using N = Native<T>;
-  using R = typename N::R;
-  using I = std::conditional_t<sizeof(T) == 4, int32_t, int64_t>;
-  typedef T V __attribute__((vector_size(32 * kParts)));
-  typedef I M __attribute__((vector_size(32 * kParts)));
-  static constexpr int kLanes = N::kLanes * kParts;
-
-  // f applied to each register of x.
-  template <class F>
-  static V each(V x, F f) {
-    R r[kParts];
-    __builtin_memcpy(r, &x, sizeof x);
-    for (R& part : r) part = f(part);
-    __builtin_memcpy(&x, r, sizeof x);
-    return x;
-  }
-  static V log(V x) { return each(x, N::log); }
-  static V exp(V x) { return each(x, N::exp); }
-  static V sqrt(V x) { return each(x, N::sqrt); }
-  // One bit per lane, lane k in bit k.
-  static uint64_t bits(M m) {
-    R r[kParts];
-    __builtin_memcpy(r, &m, sizeof m);
-    uint64_t b = 0;
-    for (int i = 0; i < kParts; ++i) b |= uint64_t(N::bits(r[i])) << (i * N::kLanes);
-    return b;
-  }
-  static V gather(const T* x, int stride) {
-    R r[kParts];
-    for (int i = 0; i < kParts; ++i) r[i] = N::gather(x + i * N::kLanes * stride, stride);
-    V v;
-    __builtin_memcpy(&v, r, sizeof v);
-    return v;
+    return V(_mm256_mask_i32gather_pd(_mm256_setzero_pd(), x, idx, all, 8));
   }
 };
 
@@ -156,47 +118,39 @@ struct Kernel {
   // (else a log of a negative number, of 0 or of a NaN).
   V logArg(M use, V x) const { return sel(use, x, one); }
 
-  // anisoMdf(lobe, h) for h = (x, y, z): logAnisoMdf with logDiskZ, 0 for z < 0.
-  struct AnisoSt {
-    V e, u, w, z, weight;
-    M small;
-  };
-  V anisoPre(V x, V y, V z, AnisoSt& st) const {
-    const V x2 = x * x, y2 = y * y;
-    st.weight = a.ex * x2 + a.ey * y2;
-    st.u = x2 + y2;
-    st.e = st.weight / st.u;
-    st.small = st.u < half;
-    st.w = one - st.u;
-    st.z = z;
-    return logArg(st.small | (z > zero), sel(st.small, st.w, z));
-  }
-  V anisoMid(const AnisoSt& st, V lg) const {
-    const V logZ = sel(st.small, half * (lg + ((one - st.w) - st.u)), lg);
-    return a.logNorm + st.e * logZ;
-  }
-  V anisoPost(const AnisoSt& st, V d) const {
-    return sel(st.z < zero, zero,
-               sel(st.weight == zero, a.norm + zero, sel(st.z <= zero, zero, d)));
-  }
-
+  // anisoMdf(lobe, h): logAnisoMdf with logDiskZ, 0 for h.z < 0.
   struct Aniso {
-    using St = AnisoSt;
+    struct St {
+      V e, u, w, z, weight;
+      M small;
+    };
+    [[gnu::always_inline]] static V preAt(const Kernel& k, V x, V y, V z, St& st) {
+      const V x2 = x * x, y2 = y * y;
+      st.weight = k.a.ex * x2 + k.a.ey * y2;
+      st.u = x2 + y2;
+      st.e = st.weight / st.u;
+      st.small = st.u < k.half;
+      st.w = k.one - st.u;
+      st.z = z;
+      return k.logArg(st.small | (z > k.zero), sel(st.small, st.w, z));
+    }
     [[gnu::always_inline]] static V pre(const Kernel& k, const Lanes<T>& l, St& st, M&) {
-      return k.anisoPre(l.hx, l.hy, l.hz, st);
+      return preAt(k, l.hx, l.hy, l.hz, st);
     }
     [[gnu::always_inline]] static V mid(const Kernel& k, const St& st, V lg) {
-      return k.anisoMid(st, lg);
+      const V logZ = sel(st.small, k.half * (lg + ((k.one - st.w) - st.u)), lg);
+      return k.a.logNorm + st.e * logZ;
     }
     [[gnu::always_inline]] static V post(const Kernel& k, const St& st, V d) {
-      return k.anisoPost(st, d);
+      return sel(st.z < k.zero, k.zero,
+                 sel(st.weight == k.zero, k.a.norm + k.zero, sel(st.z <= k.zero, k.zero, d)));
     }
   };
 
   // aniso in the frame (t', b', ñ) of ShadingFrame::fromTilt; len2 = 0 is rare.
-  struct Frame {
-    using St = AnisoSt;
-    [[gnu::always_inline]] static V pre(const Kernel& k, const Lanes<T>& l, St& st, M& rare) {
+  struct Frame : Aniso {
+    [[gnu::always_inline]] static V pre(const Kernel& k, const Lanes<T>& l, typename Aniso::St& st,
+                                        M& rare) {
       const V len2 = l.dy * l.dy + l.c;
       rare |= ~(len2 > k.zero);
       const V root = S::sqrt(len2);
@@ -205,13 +159,7 @@ struct Kernel {
       const V x = l.hx * tx + l.hy * ty + l.hz * tz;
       const V y = l.hx * bx + l.hy * by + l.hz * bz;
       const V z = l.hx * l.dx + l.hy * l.dy + l.hz * l.nz;
-      return k.anisoPre(x, y, z, st);
-    }
-    [[gnu::always_inline]] static V mid(const Kernel& k, const St& st, V lg) {
-      return k.anisoMid(st, lg);
-    }
-    [[gnu::always_inline]] static V post(const Kernel& k, const St& st, V d) {
-      return k.anisoPost(st, d);
+      return Aniso::preAt(k, x, y, z, st);
     }
   };
 
