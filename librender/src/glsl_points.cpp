@@ -58,8 +58,13 @@ GlslPointEvaluator::GlslPointEvaluator(const GlApi& gl, const std::vector<mdf::V
   gl.GenFramebuffers(1, &fbo_);
   gl.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
   gl.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_[2], 0);
-  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+  if (gl.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    // No destructor runs for a constructor that throws: free what was made here.
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    gl.DeleteFramebuffers(1, &fbo_);
+    gl.DeleteTextures(3, tex_);
     throw std::runtime_error("GLSL point evaluator: the RGBA32F framebuffer is incomplete");
+  }
   gl.GenVertexArrays(1, &vao_);
 }
 
