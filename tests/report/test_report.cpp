@@ -16,9 +16,10 @@
 
 namespace {
 
-// A small plane with a few large pits: 100 grid cells a tile, 32² pixels, 4 spp.
-constexpr const char* kScene = R"toml(title = "report test"
-[geometry]
+// The plane, camera, material and light of every scene of these tests, with `normalMap`
+// after them (TOML of a [normal_map] table, or empty for none).
+std::string sceneText(const std::string& title, const std::string& normalMap) {
+  return "title = \"" + title + "\"\n" + R"toml([geometry]
 shape = "plane"
 size = 2.0
 rotation = [-55, 0, 0]
@@ -31,7 +32,11 @@ ey = 10
 [[light]]
 direction = [0.0, 0.55, 0.8]
 intensity = 3.0
-[normal_map]
+)toml" + normalMap;
+}
+
+// A small plane with a few large pits: 100 grid cells a tile, 32² pixels, 4 spp.
+const std::string kScene = sceneText("report test", R"toml([normal_map]
 tiling = 1
 [normal_map.pits]
 count = 12
@@ -39,7 +44,7 @@ radius = 0.08
 depth = 0.7
 resolution = 64
 seed = 4
-)toml";
+)toml");
 
 const std::string kArgs =
     " --size 32 --spp 4 --techniques aniso,mdf,lut-mdf --lut-resolutions 4x16 "
@@ -203,21 +208,7 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
 // The scene of the accuracy tests: kScene's plane, camera and light with `pits` (TOML of a
 // [normal_map] table, or empty for none).
 std::string accuracyScene(const std::string& pits) {
-  return R"toml(title = "report accuracy"
-[geometry]
-shape = "plane"
-size = 2.0
-rotation = [-55, 0, 0]
-[camera]
-position = [0, 0, 2.6]
-fov = 40
-[material]
-ex = 200
-ey = 10
-[[light]]
-direction = [0.0, 0.55, 0.8]
-intensity = 3.0
-)toml" + pits;
+  return sceneText("report accuracy", pits);
 }
 
 const char* kPits = R"toml([normal_map]
