@@ -173,9 +173,9 @@ void batchCall(benchmark::State& state, Variant v, bool sharedTilt) {
   const auto& in = inputs<T>();
   const mdf::Lobe<T> lobe = mdfbench::kBenchLobe<T>;
   std::vector<T> out(kInputCount);
-  const std::span<const mdf::Tilt<T>> tilts =
-      sharedTilt ? std::span<const mdf::Tilt<T>>(in.tilt.data(), 1)
-                 : std::span<const mdf::Tilt<T>>(in.tilt);
+  const std::span<const mdf::Tilt<T>> tilts = sharedTilt
+                                                  ? std::span<const mdf::Tilt<T>>(in.tilt.data(), 1)
+                                                  : std::span<const mdf::Tilt<T>>(in.tilt);
   for (auto _ : state) {
     mdf::deformedMdfBatch(v, lobe, tilts, in.h, out);
     benchmark::DoNotOptimize(out.data());

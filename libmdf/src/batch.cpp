@@ -13,13 +13,13 @@ namespace mdf {
 
 namespace {
 
-// The kernel reads Vec3<T> and Tilt<T> as arrays of T.
-static_assert(sizeof(Vec3<float>) == 3 * sizeof(float) &&
-              sizeof(Vec3<double>) == 3 * sizeof(double));
-static_assert(sizeof(Tilt<float>) == 4 * sizeof(float) &&
-              sizeof(Tilt<double>) == 4 * sizeof(double));
-static_assert(offsetof(Tilt<double>, c) == 2 * sizeof(double) &&
-              offsetof(Tilt<double>, nz) == 3 * sizeof(double));
+// The kernel reads Vec3<T> as 3 T and Tilt<T> as 4 T: Δ.x, Δ.y, c, nz.
+template <class T>
+constexpr bool kLayoutAsKernelReadsIt = sizeof(Vec3<T>) == 3 * sizeof(T) &&
+                                        sizeof(Tilt<T>) == 4 * sizeof(T) &&
+                                        offsetof(Tilt<T>, c) == 2 * sizeof(T) &&
+                                        offsetof(Tilt<T>, nz) == 3 * sizeof(T);
+static_assert(kLayoutAsKernelReadsIt<float> && kLayoutAsKernelReadsIt<double>);
 
 // The kernel works in chunks of this many points, with its rare-lane flags on the stack.
 constexpr size_t kChunk = detail::kBatchChunk;
@@ -29,8 +29,7 @@ void batch(Variant v, const Lobe<T>& lobe, std::span<const Tilt<T>> tilts,
            std::span<const Vec3<T>> h, std::span<T> out) {
   if (out.size() != h.size() || (tilts.size() != 1 && tilts.size() != h.size()))
     throw std::invalid_argument(
-        "deformedMdfBatch: out must have h.size() entries and tilts 1 or "
-        "h.size()");
+        "deformedMdfBatch: out must have h.size() entries, tilts 1 or h.size()");
   const size_t n = h.size();
   const bool shared = tilts.size() == 1;
   auto tiltAt = [&](size_t k) -> const Tilt<T>& { return tilts[shared ? 0 : k]; };
@@ -39,21 +38,20 @@ void batch(Variant v, const Lobe<T>& lobe, std::span<const Tilt<T>> tilts,
     return;
   }
   std::array<uint8_t, kChunk> rare;
+  detail::BatchKernelArgs<T> args{};
+  args.variant = static_cast<int>(v);
+  args.ex = lobe.ex, args.ey = lobe.ey, args.logNorm = lobe.logNorm;
+  args.norm = std::exp(lobe.logNorm);
+  args.zeroBelow = kExpZeroBelow<T>;
+  args.tinyEll = detail::kTinyEll<T>;
+  args.tiltStride = shared ? 0 : 4;
+  args.rare = rare.data();
   for (size_t first = 0; first < n; first += kChunk) {
     const size_t count = std::min(kChunk, n - first);
-    const detail::BatchKernelArgs<T> args{static_cast<int>(v),
-                                          lobe.ex,
-                                          lobe.ey,
-                                          lobe.logNorm,
-                                          std::exp(lobe.logNorm),
-                                          kExpZeroBelow<T>,
-                                          detail::kTinyEll<T>,
-                                          &h[first].x,
-                                          &tiltAt(first).delta.x,
-                                          shared ? size_t(0) : size_t(4),
-                                          out.data() + first,
-                                          rare.data(),
-                                          count};
+    args.h = &h[first].x;
+    args.tilt = &tiltAt(first).delta.x;
+    args.out = out.data() + first;
+    args.n = count;
     if (!detail::batchKernelAvx2(args)) continue;
     for (size_t k = 0; k < count; ++k)
       if (rare[k]) out[first + k] = deformedMdf(v, lobe, tiltAt(first + k), h[first + k]);

@@ -283,8 +283,9 @@ struct Kernel {
     }
     for (size_t k = 0; k < steps; ++k) val[k] = S::log(val[k]);
     for (size_t k = 0; k < steps; ++k) val[k] = P::mid(*this, st[k], val[k]);
-    // expOrZero: the lanes that give 0 take exp(0) instead, since SLEEF's exp of a large
-    // negative x goes through subnormals (a microcode assist each on many cores).
+    // expOrZero: the lanes that give 0 take exp(0) instead of a large negative argument
+    // (measured with logArg's harmless log arguments: 10.8 -> 9.1 ns per float nmap point,
+    // in the kernel's first, one-pass form).
     for (size_t k = 0; k < steps; ++k) {
       const M under = val[k] < a.zeroBelow;
       val[k] = sel(under, zero, S::exp(sel(under, zero, val[k])));

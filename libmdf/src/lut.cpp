@@ -80,35 +80,34 @@ LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLay
   const int64_t tiles = int64_t(M) * M;
   const int64_t side = layout.side();
 
-  tbb::parallel_for(
-      tbb::blocked_range<int64_t>(0, tiles), [&](const tbb::blocked_range<int64_t>& r) {
-        std::vector<double> values(content == LutContent::Mdf ? N : 0);  // one row
-        for (int64_t tile = r.begin(); tile != r.end(); ++tile) {
-          if (cancelled.load(std::memory_order_relaxed)) return;
-          const int i = int(tile % M), j = int(tile / M);
-          const Tilt<double> tilt = Tilt<double>::fromDelta(lutDelta(layout, i, j));
-          for (int b = 0; b < N; ++b) {
-            float* row = out.pixels.data() +
-                         size_t(((int64_t(j) * N + b) * side + int64_t(i) * N) * out.channels);
-            if (content == LutContent::Mdf) {
-              deformedMdfBatch(v, lobe, {&tilt, 1}, {dirs.data() + size_t(b) * N, size_t(N)},
-                               values);
-              for (int a = 0; a < N; ++a) row[a] = float(values[a]);
-            } else {
-              const Vec2<double>* q = points.data() + size_t(b) * N;
-              for (int a = 0; a < N; ++a) {
-                const RadialPreimage<double> pre = inverseRadialWarp(q[a], tilt);
-                row[3 * a + 0] = float(pre.p.x);
-                row[3 * a + 1] = float(pre.p.y);
-                row[3 * a + 2] = float(radialJacobianFactor(q[a], pre));
-              }
-            }
+  auto bakeTiles = [&](const tbb::blocked_range<int64_t>& r) {
+    std::vector<double> values(content == LutContent::Mdf ? N : 0);  // one row
+    for (int64_t tile = r.begin(); tile != r.end(); ++tile) {
+      if (cancelled.load(std::memory_order_relaxed)) return;
+      const int i = int(tile % M), j = int(tile / M);
+      const Tilt<double> tilt = Tilt<double>::fromDelta(lutDelta(layout, i, j));
+      for (int b = 0; b < N; ++b) {
+        float* row = out.pixels.data() +
+                     size_t(((int64_t(j) * N + b) * side + int64_t(i) * N) * out.channels);
+        if (content == LutContent::Mdf) {
+          deformedMdfBatch(v, lobe, {&tilt, 1}, {dirs.data() + size_t(b) * N, size_t(N)}, values);
+          for (int a = 0; a < N; ++a) row[a] = float(values[a]);
+        } else {
+          const Vec2<double>* q = points.data() + size_t(b) * N;
+          for (int a = 0; a < N; ++a) {
+            const RadialPreimage<double> pre = inverseRadialWarp(q[a], tilt);
+            row[3 * a + 0] = float(pre.p.x);
+            row[3 * a + 1] = float(pre.p.y);
+            row[3 * a + 2] = float(radialJacobianFactor(q[a], pre));
           }
-          const int64_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
-          if (options.progress && !options.progress(double(done) / double(tiles)))
-            cancelled.store(true, std::memory_order_relaxed);
         }
-      });
+      }
+      const int64_t done = tilesDone.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (options.progress && !options.progress(double(done) / double(tiles)))
+        cancelled.store(true, std::memory_order_relaxed);
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, tiles), bakeTiles);
   if (cancelled.load()) out.pixels.clear();
   return out;
 }

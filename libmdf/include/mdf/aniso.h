@@ -43,15 +43,16 @@ T logNormalization(const Lobe<T>& lobe) {
   return lobe.logNorm;
 }
 
-// exp(x), with 0 returned without calling exp where the result rounds to 0 anyway
-// (x below log of half the smallest subnormal): glibc's exp and expf report that
-// underflow through errno on a slow path, taken by 20–40% of the evaluations of a
-// narrow lobe in float. (A branch-free select, exp of the clamped argument, was slower:
-// the skipped exp saves more than the mispredicted branch costs.)
+// Below this x, exp(x) rounds to 0 in T (the log of half the smallest subnormal).
 template <class T>
-inline constexpr T kExpZeroBelow =
-    sizeof(T) == sizeof(float) ? T(-103.972084f) : T(-745.1332191019412);
+inline constexpr T kExpZeroBelow = sizeof(T) == sizeof(float) ? T(-103.972084f)
+                                                              : T(-745.1332191019412);
 
+// exp(x), with 0 returned without calling exp where the result rounds to 0 anyway
+// (x < kExpZeroBelow): glibc's exp and expf report that underflow through errno on a slow
+// path, taken by 20–40% of the evaluations of a narrow lobe in float. (A branch-free
+// select, exp of the clamped argument, was slower: the skipped exp saves more than the
+// mispredicted branch costs.)
 template <class T>
 T expOrZero(T x) {
   return x < kExpZeroBelow<T> ? T(0) : std::exp(x);

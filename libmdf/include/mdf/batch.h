@@ -5,9 +5,10 @@
 //
 // The result is deformedMdf()'s to the rounding of the log and the exp: every other
 // operation is the scalar code's, in its order, without fused multiply-adds
-// (tests/mdf/batch_test.cpp states and checks the bound). A point's value depends on
-// that point alone, never on n or on its place in the batch, so a table baked in
-// batches is the same whatever the thread count.
+// (tests/mdf/robustness_test.cpp, BatchAgreesWithTheScalarPath, states and checks the
+// bound). A point's value depends on that point alone, never on n or on its place in
+// the batch, so a table baked in batches is the same whatever the thread count. It does
+// differ in the last bits between a CPU with AVX2 and one without.
 #pragma once
 
 #include <span>

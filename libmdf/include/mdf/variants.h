@@ -108,8 +108,10 @@ T nmapMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
 }
 
 // D(T⁻¹(h; Δ)) (eq. 5); p.z² = (1 - t)(1 + t) goes straight into L (no square root).
-// (The form of mobiusMdf() below, log N + e·½ logOneMinus(t², w) with e from R' = p/t,
-// was measured slower here in float: 16.5–19.0 against 14.9 ns, docs/benchmarks.md.)
+// (Two other forms were measured slower in float, docs/benchmarks.md: the exponent
+// divided before the log with ½ logOneMinus(t², w), as mobiusMdf() below takes it, 15.9
+// against 14.3 ns; the exponent along R' = Δ + v/t, the shader's form, 16.5–19.0 against
+// 15.0 ns.)
 template <class T>
 T radialMdf(const Lobe<T>& lobe, const RadialPreimageCore<T>& pre) {
   const T w = (T(1) - pre.t) * (T(1) + pre.t);
