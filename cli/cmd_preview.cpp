@@ -64,8 +64,10 @@ std::vector<Technique> parseTechniques(const std::string& list, const Scene& sce
     const auto t = render::parseTechnique(n);
     if (!t) {
       std::string known;
-      for (Technique k : render::kAllTechniques)
-        known += (known.empty() ? "" : ",") + std::string(render::techniqueName(k));
+      for (Technique k : render::kAllTechniques) {
+        if (!known.empty()) known += ',';
+        known += render::techniqueName(k);  // appended: "literal" + string warns (-Wrestrict)
+      }
       throw UsageError(fmt::format("--techniques {}: unknown technique '{}' (known: {}, or all)",
                                    list, n, known));
     }

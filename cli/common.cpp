@@ -48,10 +48,15 @@ void addMaterialOptions(CLI::App& cmd, MaterialOptions& m, bool withFresnel) {
   cmd.add_option("--ey", m.ey, "Ashikhmin-Shirley exponent along the bitangent")
       ->check(finiteRange(0, 1e8))
       ->capture_default_str();
+  std::vector<std::string> variants;
   std::string names;
-  for (mdf::Variant v : mdf::kAllVariants) names += std::string(names.empty() ? "" : "|") + std::string(mdf::variantName(v));
+  for (mdf::Variant v : mdf::kAllVariants) {
+    variants.emplace_back(mdf::variantName(v));
+    if (!names.empty()) names += '|';
+    names += variants.back();
+  }
   cmd.add_option("--variant", m.variant, "MDF variant: " + names)
-      ->check(CLI::IsMember(std::vector<std::string>{"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"}))
+      ->check(CLI::IsMember(variants))
       ->capture_default_str();
   if (withFresnel) {
     std::vector<std::string> metals;
@@ -59,7 +64,8 @@ void addMaterialOptions(CLI::App& cmd, MaterialOptions& m, bool withFresnel) {
     auto* metal = cmd.add_option("--metal", m.metal, "metal preset for F0 (Schlick's Fresnel)")
                       ->check(CLI::IsMember(metals))
                       ->capture_default_str();
-    cmd.add_option("--f0", m.f0, "F0 as linear RGB 'r,g,b' or one value in [0, 1]")->excludes(metal);
+    cmd.add_option("--f0", m.f0, "F0 as linear RGB 'r,g,b' or one value in [0, 1]")
+        ->excludes(metal);
   }
 }
 
@@ -98,14 +104,20 @@ ThreadLimit::ThreadLimit(int threads) : impl_(new Impl) {
   if (threads > 0)
     impl_->control.emplace(tbb::global_control::max_allowed_parallelism, size_t(threads));
 }
-ThreadLimit::~ThreadLimit() { delete impl_; }
+ThreadLimit::~ThreadLimit() {
+  delete impl_;
+}
 
 namespace {
 std::atomic<bool> gInterrupted{false};
-extern "C" void onSigint(int) { gInterrupted.store(true); }
+extern "C" void onSigint(int) {
+  gInterrupted.store(true);
+}
 }  // namespace
 
-bool interrupted() { return gInterrupted.load(); }
+bool interrupted() {
+  return gInterrupted.load();
+}
 void installInterruptHandler() {
   std::signal(SIGINT, onSigint);
   render::setInterruptCheck(&interrupted);
@@ -116,7 +128,9 @@ Progress::Progress(std::string label, bool quiet)
       enabled_(!quiet && ::isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()) {}
 
-Progress::~Progress() { finish(); }
+Progress::~Progress() {
+  finish();
+}
 
 bool Progress::update(double fraction) {
   if (interrupted()) return false;
@@ -130,8 +144,8 @@ bool Progress::update(double fraction) {
   const double left = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
   const int width = 30, filled = int(fraction * width);
   std::fprintf(stderr, "\r%s [%s%s] %3d%% %5.1f s left", label_.c_str(),
-               std::string(size_t(filled), '#').c_str(), std::string(size_t(width - filled), ' ').c_str(),
-               percent, left);
+               std::string(size_t(filled), '#').c_str(),
+               std::string(size_t(width - filled), ' ').c_str(), percent, left);
   std::fflush(stderr);
   return true;
 }
@@ -156,14 +170,19 @@ std::string jsonString(const std::string& s) {
   return out + "\"";
 }
 
-std::string formatNumber(double v) { return fmt::format("{}", v); }
-std::string formatNumber(float v) { return fmt::format("{}", v); }
+std::string formatNumber(double v) {
+  return fmt::format("{}", v);
+}
+std::string formatNumber(float v) {
+  return fmt::format("{}", v);
+}
 
 void checkMemory(const std::string& what, double bytes) {
   const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
   if (bytes > 0.5 * physical)
-    throw UsageError(fmt::format("{}: needs about {:.1f} GiB, more than half of this machine's {:.1f} GiB",
-                                 what, bytes / (1 << 30), physical / (1 << 30)));
+    throw UsageError(
+        fmt::format("{}: needs about {:.1f} GiB, more than half of this machine's {:.1f} GiB", what,
+                    bytes / (1 << 30), physical / (1 << 30)));
 }
 
 }  // namespace cli
