@@ -30,6 +30,8 @@ endif()
 add_subdirectory(libmdf)
 add_subdirectory(libscratch)
 add_subdirectory(librender)
+add_subdirectory(libscene)
+add_subdirectory(libbake)
 add_subdirectory(cli)
 
 if(MDF_BUILD_TESTS)

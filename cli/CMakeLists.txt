@@ -7,8 +7,8 @@ target_sources(mdfbake PRIVATE cmd_pits.cpp)
 target_link_libraries(mdfbake PRIVATE mdf::scratch mdf::render_cgal)
 # mdfbake preview: the GL preview (librender's render_gl) and the scene model (scene.h),
 # whose pits come from libscratch.
-target_sources(mdfbake PRIVATE cmd_preview.cpp preview_setup.cpp scene.cpp)
-target_link_libraries(mdfbake PRIVATE mdf::render_gl mdf::scratch tomlplusplus::tomlplusplus)
+target_sources(mdfbake PRIVATE cmd_preview.cpp preview_setup.cpp)
+target_link_libraries(mdfbake PRIVATE mdf::render_gl mdf::scratch mdf::scene tomlplusplus::tomlplusplus)
 # mdfbake reference: the Embree ground truth (librender's render_embree) on libscratch's pits.
 # Without Embree the subcommand stays and says how to get it.
 target_sources(mdfbake PRIVATE cmd_reference.cpp)

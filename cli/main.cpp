@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "common.h"
+#include "scene/scene.h"
 
 #ifndef MDFBAKE_VERSION
 #define MDFBAKE_VERSION "unknown"
@@ -47,6 +48,12 @@ int runCommandLine(const std::vector<std::string>& args) {
       installInterruptHandler();
       return c.run();
     } catch (const UsageError& e) {
+      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
+      return kExitUsage;
+    } catch (const scene::SceneError& e) {
+      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
+      return kExitUsage;
+    } catch (const scene::ParamError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
     } catch (const std::exception& e) {

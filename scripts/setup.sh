@@ -8,7 +8,7 @@ packages=(
   libembree-dev libcgal-dev libeigen3-dev
   libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri libgbm-dev
   libcli11-dev libtomlplusplus-dev libglm-dev libfmt-dev libtbb-dev
-  libxxhash-dev libsleef-dev
+  libxxhash-dev libsleef-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   fonts-dejavu-core
 )

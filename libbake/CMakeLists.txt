@@ -1,0 +1,9 @@
+# libbake: the bake engine. One typed function per stage (bake/stage.h: pits, lut,
+# preview, reference, report), the plan that decides which stages run (bake/plan.h,
+# through a file-system interface so that it is tested in process with fakes) and the
+# engine that turns a scene's [outputs] into a plan (bake/engine.h).
+add_library(bake src/stage.cpp)
+add_library(mdf::bake ALIAS bake)
+target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::mdf nlohmann_json::nlohmann_json
+                           PRIVATE fmt::fmt mdf_warnings)

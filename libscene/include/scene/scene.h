@@ -1,0 +1,161 @@
+// The scene model of every stage and of mdfbake bake: a TOML file or a built-in scene
+// (the files of docs/scenes, embedded at build time), and the assets it needs (normal
+// map, environment map, LUTs) made ready in memory. Every setting of a scene file is
+// documented in man/mdfbake.1 (SCENE FILES).
+//
+// Scene files are strict: an unknown key, a value of the wrong type or out of range is a
+// SceneError "file:line: key: what is allowed" (the CLI exits with status 2).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "scene/params.h"
+#include "mdf/lut.h"
+#include "mdf/vec.h"
+#include "render/image_io.h"
+#include "scratch/pits.h"
+
+namespace scene {
+
+// Bad scene input: a key, a value, a file the scene names.
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct SceneLight {
+  bool point = false;
+  mdf::Vec3<double> direction{-0.5, 0.6, 0.8};  // directional: towards the light, world space
+  mdf::Vec3<double> position{0, 2, 2};          // point
+  mdf::Vec3<double> color{1, 1, 1};
+  double intensity = 3;  // directional: irradiance; point: intensity (irradiance at distance 1)
+};
+
+// Pits generated in place by libscratch (scratch/generate.h): ranges are [lo, hi].
+struct ScenePits {
+  uint64_t count = 300;
+  double radiusLo = 0.02, radiusHi = 0.02;  // tile units
+  double depth = 0.8;                       // (0, 1]; 1: hemispheres
+  double stretchLo = 1, stretchHi = 1;      // >= 1; long: scratches
+  bool brushed = false;                     // θ = angle + jitter; else θ uniform
+  double angleDeg = 0, jitterDeg = 0;
+  uint64_t seed = 1;
+  int resolution = 512;  // texels per side of the map
+  int samples = 2;       // sub-samples per texel side
+};
+
+struct SceneVariation {
+  std::string label;
+  double ex = 0, ey = 0;
+};
+
+// [outputs]: what `mdfbake bake` writes (the other subcommands ignore it). Paths are
+// as written in the file (relative to `dir`); `lines` holds each key's line for errors.
+struct SceneOutputs {
+  std::string dir = "out";  // relative to the scene file
+  std::string normalMap, heightMap, ids, moments;  // mdfbake pits
+  std::string lut, lutWarp;                        // mdfbake lut (content mdf, warp)
+  std::string preview, costTable;                  // mdfbake preview
+  std::string reference, report;                   // mdfbake reference, report
+  std::map<std::string, int> lines;                // key -> line in the scene file
+};
+
+struct Scene {
+  std::string name;   // built-in name or the file's path
+  std::string title;  // above the contact sheet
+
+  // [render]
+  int size = 512;
+  double exposure = 1;
+  mdf::Vec3<double> background{0.02, 0.02, 0.025};
+  std::vector<std::string> techniques;  // empty: all
+
+  // [geometry]
+  std::string shape = "sphere";  // plane | sphere | torus
+  double radius = 1, minorRadius = 0.4, planeSize = 2;
+  int segments = 96;
+  mdf::Vec3<double> rotationDeg{0, 0, 0};  // applied x, then y, then z
+
+  // [camera]
+  mdf::Vec3<double> cameraPosition{0, 0, 3.6}, cameraTarget{0, 0, 0}, cameraUp{0, 1, 0};
+  double fovDeg = 35;
+
+  // [[light]]
+  std::vector<SceneLight> lights;
+
+  // [environment]: a lat-long EXR/HDR file, or a procedural one ("studio")
+  std::filesystem::path environmentFile;
+  std::string environmentProcedural;
+  double environmentIntensity = 1;
+  int environmentSamples = 16;
+
+  // [material]
+  double ex = 200, ey = 10;  // Kang 2010, figure 2 (b)
+  std::string metal = "aluminium";
+  std::optional<mdf::Vec3<double>> f0;
+  double brushingDeg = 0;
+
+  // [[variation]]: the same scene with other exponents (figure 3); empty: the material
+  std::vector<SceneVariation> variations;
+
+  // [normal_map]: a file (from mdfbake pits) or [normal_map.pits]
+  std::filesystem::path normalMapFile;
+  bool normalMapDirectX = false;
+  double tilingU = 1, tilingV = 1;
+  std::optional<ScenePits> pits;
+
+  // [lut]: the tables of the lut-mdf and lut-warp techniques, baked in place or read
+  std::string lutVariant = "mdf";  // mdf | mdf-jacobian (lut-warp); any variant (lut-mdf)
+  int lutDeltaRes = 16, lutHRes = 64;
+  std::filesystem::path lutMdfFile, lutWarpFile;
+
+  // [outputs]: empty when the scene has no such table.
+  std::optional<SceneOutputs> outputs;
+
+  // The stages' own tables ([preview], [reference], [report]), read by each stage with its
+  // ParamTable; absent tables are not here.
+  std::map<std::string, RawTable> stageTables;
+
+  bool hasNormalMap() const { return !normalMapFile.empty() || pits.has_value(); }
+  bool hasEnvironment() const { return !environmentFile.empty() || !environmentProcedural.empty(); }
+};
+
+// Parses a scene. `sourceName` prefixes errors ("scene.toml:12: ..."); relative paths are
+// resolved against baseDir. Throws SceneError.
+Scene parseScene(std::string_view text, const std::string& sourceName, const std::filesystem::path& baseDir);
+Scene loadScene(const std::filesystem::path& path);
+
+// The built-in scenes: default (a brushed metal sphere with pits), fig3, fig5, fig10,
+// fig11, fig12, fig13 (Kang 2010's figures). Their TOML text doubles as an example.
+const std::vector<std::string>& builtinSceneNames();
+std::string_view builtinSceneText(std::string_view name);  // throws SceneError
+Scene builtinScene(std::string_view name);
+
+// The in-memory inputs of a scene.
+struct SceneAssets {
+  std::optional<render::FloatImage> normalMap;    // RGB = (n + 1)/2
+  std::optional<render::FloatImage> environment;  // lat-long RGB
+};
+
+// Reads or generates the normal map and the environment. Throws SceneError for a file
+// that cannot be read or has the wrong shape, naming the scene key.
+SceneAssets loadSceneAssets(const Scene& scene);
+
+// The pits of [normal_map.pits] as libscratch generates them (the very pits the normal
+// map is rasterised from; the reference traces them). Throws SceneError.
+std::vector<scratch::Pit> scenePits(const ScenePits& pits);
+
+// The lut techniques' tables for the exponents (ex, ey): read from the scene's files when
+// given (checked against layout v1 and the content), else baked with mdf::tabulate.
+mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, double ey);
+
+// F0 of the scene's material: f0 when given, else the metal preset.
+mdf::Vec3<double> sceneF0(const Scene& scene);
+
+}  // namespace scene

@@ -1,0 +1,579 @@
+#include "scene/scene.h"
+
+#include "embedded_scenes.h"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "mdf/metals.h"
+#include "mdf/variants.h"
+#include "scratch/generate.h"
+#include "scratch/raster.h"
+
+namespace scene {
+
+namespace {
+
+// Reads one TOML table, remembering the keys it was asked for: finish() reports the
+// others as unknown, with their line.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string path, const std::string& source)
+      : table_(table), path_(std::move(path)), source_(source) {}
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& message) const {
+    const auto line = node ? node->source().begin.line : table_.source().begin.line;
+    throw SceneError(fmt::format("{}:{}: {}", source_, line, message));
+  }
+  std::string where(std::string_view key) const {
+    return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
+  }
+
+  const toml::node* node(std::string_view key) {
+    used_.insert(std::string(key));
+    return table_.get(key);
+  }
+
+  void number(std::string_view key, double& out, double lo, double hi) {
+    const toml::node* n = node(key);
+    if (!n) return;
+    const auto v = n->value<double>();
+    if (!v || !(n->is_integer() || n->is_floating_point())) fail(n, fmt::format("{}: expected a number", where(key)));
+    if (!std::isfinite(*v) || *v < lo || *v > hi)
+      fail(n, fmt::format("{} = {}: must be in [{}, {}]", where(key), *v, lo, hi));
+    out = *v;
+  }
+  template <class Int>
+  void integer(std::string_view key, Int& out, int64_t lo, int64_t hi) {
+    const toml::node* n = node(key);
+    if (!n) return;
+    const auto v = n->value<int64_t>();
+    if (!n->is_integer() || !v) fail(n, fmt::format("{}: expected an integer", where(key)));
+    if (*v < lo || *v > hi) fail(n, fmt::format("{} = {}: must be in [{}, {}]", where(key), *v, lo, hi));
+    out = Int(*v);
+  }
+  void boolean(std::string_view key, bool& out) {
+    const toml::node* n = node(key);
+    if (!n) return;
+    if (!n->is_boolean()) fail(n, fmt::format("{}: expected true or false", where(key)));
+    out = *n->value<bool>();
+  }
+  void string(std::string_view key, std::string& out, const std::vector<std::string>& allowed = {}) {
+    const toml::node* n = node(key);
+    if (!n) return;
+    if (!n->is_string()) fail(n, fmt::format("{}: expected a string", where(key)));
+    const std::string v = *n->value<std::string>();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(n, fmt::format("{} = \"{}\": must be one of {}", where(key), v, list));
+    }
+    out = v;
+  }
+  void path(std::string_view key, std::filesystem::path& out, const std::filesystem::path& base) {
+    std::string s;
+    string(key, s);
+    if (s.empty()) return;
+    std::filesystem::path p(s);
+    out = p.is_absolute() ? p : base / p;
+  }
+  void vec3(std::string_view key, mdf::Vec3<double>& out, double lo, double hi) {
+    const toml::node* n = node(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (!a || a->size() != 3) fail(n, fmt::format("{}: expected an array of 3 numbers", where(key)));
+    for (size_t k = 0; k < 3; ++k) {
+      const auto v = (*a)[k].value<double>();
+      if (!v || !std::isfinite(*v) || *v < lo || *v > hi)
+        fail(n, fmt::format("{}: each component must be a number in [{}, {}]", where(key), lo, hi));
+      out[int(k)] = *v;
+    }
+  }
+  std::vector<std::string> strings(std::string_view key, bool& given) {
+    std::vector<std::string> out;
+    const toml::node* n = node(key);
+    given = n != nullptr;
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) fail(n, fmt::format("{}: expected an array of strings", where(key)));
+    for (const toml::node& e : *a) {
+      if (!e.is_string()) fail(n, fmt::format("{}: expected an array of strings", where(key)));
+      out.push_back(*e.value<std::string>());
+    }
+    return out;
+  }
+  const toml::table* subtable(std::string_view key) {
+    const toml::node* n = node(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail(n, fmt::format("{}: expected a table [{}]", where(key), where(key)));
+    return n->as_table();
+  }
+  const toml::array* tableArray(std::string_view key) {
+    const toml::node* n = node(key);
+    if (!n) return nullptr;
+    if (!n->is_array_of_tables()) fail(n, fmt::format("{}: expected [[{}]] tables", where(key), where(key)));
+    return n->as_array();
+  }
+  void finish() const {
+    for (const auto& [key, value] : table_) {
+      const std::string k(key.str());
+      if (used_.count(k)) continue;
+      std::string known;
+      for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
+      throw SceneError(fmt::format("{}:{}: unknown key '{}'{} (known keys: {})", source_, key.source().begin.line,
+                                   where(k), path_.empty() ? "" : " in [" + path_ + "]", known));
+    }
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  const toml::table& table_;
+  std::string path_;
+  const std::string& source_;
+  std::set<std::string> used_;
+};
+
+std::vector<std::string> variantNames() {
+  std::vector<std::string> out;
+  for (mdf::Variant v : mdf::kAllVariants) out.emplace_back(mdf::variantName(v));
+  return out;
+}
+
+std::vector<std::string> metalNames() {
+  std::vector<std::string> out;
+  for (const auto& m : mdf::kMetalPresets) out.emplace_back(m.name);
+  return out;
+}
+
+void readPits(TableReader& r, ScenePits& p) {
+  r.integer("count", p.count, 1, 5'000'000);
+  double radius = -1;
+  r.number("radius", radius, 1e-5, 0.49);
+  if (radius > 0) p.radiusLo = p.radiusHi = radius;
+  r.number("radius_min", p.radiusLo, 1e-5, 0.49);
+  r.number("radius_max", p.radiusHi, 1e-5, 0.49);
+  r.number("depth", p.depth, 1e-6, 1);
+  double stretch = -1;
+  r.number("stretch", stretch, 1, 1e4);
+  if (stretch > 0) p.stretchLo = p.stretchHi = stretch;
+  r.number("stretch_min", p.stretchLo, 1, 1e4);
+  r.number("stretch_max", p.stretchHi, 1, 1e4);
+  std::string orientation = p.brushed ? "brushed" : "random";
+  r.string("orientation", orientation, {"random", "brushed"});
+  p.brushed = orientation == "brushed";
+  r.number("angle", p.angleDeg, -360, 360);
+  r.number("jitter", p.jitterDeg, 0, 180);
+  r.integer("seed", p.seed, 0, INT64_MAX);
+  r.integer("resolution", p.resolution, 8, 8192);
+  r.integer("samples", p.samples, 1, 16);
+  r.finish();
+  if (p.radiusLo > p.radiusHi) r.fail(nullptr, "normal_map.pits: radius_min > radius_max");
+  if (p.stretchLo > p.stretchHi) r.fail(nullptr, "normal_map.pits: stretch_min > stretch_max");
+  if (p.radiusHi * p.stretchHi >= 0.5)
+    r.fail(nullptr, fmt::format("normal_map.pits: a pit must fit in half a tile (radius {} x stretch {} >= 0.5)",
+                                p.radiusHi, p.stretchHi));
+}
+
+// A stage's table as plain values (scene/params.h): arrays become comma-joined text,
+// as a list or range is written on the command line.
+RawTable rawTable(const toml::table& t, const std::string& path, const std::string& source) {
+  RawTable raw{path, int(t.source().begin.line), {}};
+  const auto scalar = [&](const toml::node& n, const std::string& key) -> Scalar {
+    if (n.is_boolean()) return *n.value<bool>();
+    if (n.is_integer()) return *n.value<int64_t>();
+    if (n.is_floating_point()) return *n.value<double>();
+    if (n.is_string()) return *n.value<std::string>();
+    throw SceneError(fmt::format("{}:{}: {}.{}: expected a number, a string, true or false, or an array of them",
+                                 source, n.source().begin.line, path, key));
+  };
+  for (const auto& [k, node] : t) {
+    const std::string key(k.str());
+    Scalar v;
+    if (const toml::array* a = node.as_array()) {
+      std::string joined;
+      for (const toml::node& e : *a) {
+        const Scalar one = scalar(e, key);
+        if (std::holds_alternative<bool>(one))
+          throw SceneError(fmt::format("{}:{}: {}.{}: an array of numbers or strings", source,
+                                       node.source().begin.line, path, key));
+        joined += (joined.empty() ? "" : ",") + detail::toText(one);
+      }
+      v = joined;
+    } else {
+      v = scalar(node, key);
+    }
+    raw.entries.push_back({key, v, int(node.source().begin.line)});
+  }
+  return raw;
+}
+
+}  // namespace
+
+Scene parseScene(std::string_view text, const std::string& sourceName, const std::filesystem::path& baseDir) {
+  toml::table root;
+  try {
+    root = toml::parse(text, sourceName);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(fmt::format("{}:{}: {}", sourceName, e.source().begin.line, e.description()));
+  }
+  Scene s;
+  s.name = sourceName;
+  TableReader top(root, "", sourceName);
+  top.string("title", s.title);
+
+  if (const toml::table* t = top.subtable("render")) {
+    TableReader r(*t, "render", sourceName);
+    r.integer("size", s.size, 8, 8192);
+    r.number("exposure", s.exposure, 0, 1e6);
+    r.vec3("background", s.background, 0, 1e6);
+    bool given = false;
+    s.techniques = r.strings("techniques", given);
+    r.finish();
+  }
+  if (const toml::table* t = top.subtable("geometry")) {
+    TableReader r(*t, "geometry", sourceName);
+    r.string("shape", s.shape, {"plane", "sphere", "torus"});
+    r.number("radius", s.radius, 1e-3, 1e3);
+    r.number("minor_radius", s.minorRadius, 1e-3, 1e3);
+    r.number("size", s.planeSize, 1e-3, 1e3);
+    r.integer("segments", s.segments, 3, 2048);
+    r.vec3("rotation", s.rotationDeg, -360, 360);
+    r.finish();
+  }
+  if (const toml::table* t = top.subtable("camera")) {
+    TableReader r(*t, "camera", sourceName);
+    r.vec3("position", s.cameraPosition, -1e4, 1e4);
+    r.vec3("target", s.cameraTarget, -1e4, 1e4);
+    r.vec3("up", s.cameraUp, -1, 1);
+    r.number("fov", s.fovDeg, 1, 170);
+    r.finish();
+  }
+  if (const toml::array* lights = top.tableArray("light")) {
+    for (const toml::node& n : *lights) {
+      TableReader r(*n.as_table(), "light", sourceName);
+      SceneLight l;
+      std::string type = "directional";
+      r.string("type", type, {"directional", "point"});
+      l.point = type == "point";
+      r.vec3("direction", l.direction, -1e4, 1e4);
+      r.vec3("position", l.position, -1e4, 1e4);
+      r.vec3("color", l.color, 0, 1e6);
+      r.number("intensity", l.intensity, 0, 1e9);
+      r.finish();
+      if (!l.point && glm::length(l.direction) == 0) r.fail(&n, "light.direction: must not be zero");
+      s.lights.push_back(l);
+    }
+    if (s.lights.size() > 8) top.fail(lights, fmt::format("{} lights: at most 8", s.lights.size()));
+  }
+  if (const toml::table* t = top.subtable("environment")) {
+    TableReader r(*t, "environment", sourceName);
+    r.path("file", s.environmentFile, baseDir);
+    r.string("procedural", s.environmentProcedural, {"studio"});
+    r.number("intensity", s.environmentIntensity, 0, 1e6);
+    r.integer("samples", s.environmentSamples, 1, 256);
+    r.finish();
+    if (!s.environmentFile.empty() && !s.environmentProcedural.empty())
+      r.fail(t, "environment: give file or procedural, not both");
+    if (s.environmentFile.empty() && s.environmentProcedural.empty())
+      r.fail(t, "environment: give file (a lat-long EXR/HDR) or procedural = \"studio\"");
+  }
+  if (const toml::table* t = top.subtable("material")) {
+    TableReader r(*t, "material", sourceName);
+    r.number("ex", s.ex, 0, 1e8);
+    r.number("ey", s.ey, 0, 1e8);
+    r.string("metal", s.metal, metalNames());
+    if (t->get("f0")) {
+      mdf::Vec3<double> f0;
+      r.vec3("f0", f0, 0, 1);
+      s.f0 = f0;
+    }
+    r.number("brushing", s.brushingDeg, -360, 360);
+    r.finish();
+  }
+  if (const toml::array* vars = top.tableArray("variation")) {
+    for (const toml::node& n : *vars) {
+      TableReader r(*n.as_table(), "variation", sourceName);
+      SceneVariation v{"", s.ex, s.ey};
+      r.string("label", v.label);
+      r.number("ex", v.ex, 0, 1e8);
+      r.number("ey", v.ey, 0, 1e8);
+      r.finish();
+      if (v.label.empty()) v.label = fmt::format("e_x = {}, e_y = {}", v.ex, v.ey);
+      s.variations.push_back(v);
+    }
+  }
+  if (const toml::table* t = top.subtable("normal_map")) {
+    TableReader r(*t, "normal_map", sourceName);
+    r.path("file", s.normalMapFile, baseDir);
+    std::string convention = "opengl";
+    r.string("convention", convention, {"opengl", "directx"});
+    s.normalMapDirectX = convention == "directx";
+    double tiling = -1;
+    if (const toml::node* n = t->get("tiling"); n && n->is_array()) {
+      mdf::Vec3<double> tmp{1, 1, 0};
+      const toml::array& a = *n->as_array();
+      if (a.size() != 2 || !a[0].value<double>() || !a[1].value<double>())
+        r.fail(n, "normal_map.tiling: expected a number or an array of 2 numbers");
+      tmp.x = *a[0].value<double>();
+      tmp.y = *a[1].value<double>();
+      r.node("tiling");
+      if (!(tmp.x > 0 && tmp.y > 0 && tmp.x <= 1e4 && tmp.y <= 1e4)) r.fail(n, "normal_map.tiling: must be in (0, 1e4]");
+      s.tilingU = tmp.x;
+      s.tilingV = tmp.y;
+    } else {
+      r.number("tiling", tiling, 1e-4, 1e4);
+      if (tiling > 0) s.tilingU = s.tilingV = tiling;
+    }
+    if (const toml::table* p = r.subtable("pits")) {
+      TableReader pr(*p, "normal_map.pits", sourceName);
+      ScenePits pits;
+      readPits(pr, pits);
+      s.pits = pits;
+    }
+    r.finish();
+    if (!s.normalMapFile.empty() && s.pits) r.fail(t, "normal_map: give file or [normal_map.pits], not both");
+    if (s.normalMapFile.empty() && !s.pits) r.fail(t, "normal_map: give file or a [normal_map.pits] table");
+  }
+  if (const toml::table* t = top.subtable("lut")) {
+    TableReader r(*t, "lut", sourceName);
+    r.string("variant", s.lutVariant, variantNames());
+    r.integer("delta_res", s.lutDeltaRes, 1, 512);
+    r.integer("h_res", s.lutHRes, 2, 1024);
+    r.path("mdf_file", s.lutMdfFile, baseDir);
+    r.path("warp_file", s.lutWarpFile, baseDir);
+    r.finish();
+  }
+  if (const toml::table* t = top.subtable("outputs")) {
+    TableReader r(*t, "outputs", sourceName);
+    SceneOutputs o;
+    const std::pair<const char*, std::string*> keys[] = {
+        {"dir", &o.dir},         {"normal_map", &o.normalMap}, {"height_map", &o.heightMap},
+        {"ids", &o.ids},         {"moments", &o.moments},      {"lut", &o.lut},
+        {"lut_warp", &o.lutWarp}, {"preview", &o.preview},     {"cost_table", &o.costTable},
+        {"reference", &o.reference}, {"report", &o.report}};
+    for (const auto& [key, target] : keys) {
+      if (const toml::node* n = r.node(key)) {
+        r.string(key, *target);
+        if (target->empty()) r.fail(n, fmt::format("outputs.{}: an empty path", key));
+        o.lines[key] = int(n->source().begin.line);
+      }
+    }
+    r.finish();
+    s.outputs = o;
+  }
+  for (const char* stage : {"preview", "reference", "report"})
+    if (const toml::table* t = top.subtable(stage)) s.stageTables[stage] = rawTable(*t, stage, sourceName);
+  top.finish();
+  for (const std::string& t : s.techniques) {
+    static const std::set<std::string> known = {"gouraud", "aniso",  "nmap",    "frame",   "mdf",
+                                                "mdf-jacobian", "mobius", "lut-mdf", "lut-warp"};
+    if (!known.count(t)) top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
+  }
+  return s;
+}
+
+Scene loadScene(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(fmt::format("{}: cannot read the scene file", path.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseScene(ss.str(), path.string(), path.parent_path());
+}
+
+// --- built-in scenes -------------------------------------------------------------------
+
+namespace {
+
+}  // namespace
+
+const std::vector<std::string>& builtinSceneNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const EmbeddedScene& e : embeddedScenes()) out.emplace_back(e.name);
+    return out;
+  }();
+  return names;
+}
+
+std::string_view builtinSceneText(std::string_view name) {
+  const EmbeddedScene* found = nullptr;
+  for (const EmbeddedScene& e : embeddedScenes())
+    if (e.name == name) found = &e;
+  if (!found) {
+    std::string list;
+    for (const auto& n : builtinSceneNames()) list += (list.empty() ? "" : ", ") + n;
+    throw SceneError(fmt::format("--scene {}: no such built-in scene (one of {})", name, list));
+  }
+  return found->text;
+}
+
+Scene builtinScene(std::string_view name) {
+  Scene s = parseScene(builtinSceneText(name), fmt::format("<built-in {}>", name), ".");
+  s.name = std::string(name);
+  return s;
+}
+
+// --- assets ----------------------------------------------------------------------------
+
+namespace {
+
+// A studio-like lat-long environment: a dark floor, a graded sky, two soft boxes and a
+// bright strip on the horizon. Row 0 is straight up (the layout the shader expects).
+render::FloatImage studioEnvironment(int width) {
+  const int height = width / 2;
+  render::FloatImage img;
+  img.width = width;
+  img.height = height;
+  img.channels = 3;
+  img.pixels.resize(size_t(width) * height * 3);
+  auto box = [](double x, double lo, double hi, double soft) {
+    const double a = std::clamp((x - lo) / soft, 0.0, 1.0), b = std::clamp((hi - x) / soft, 0.0, 1.0);
+    return std::min(a, b);
+  };
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const double u = (x + 0.5) / width, v = (y + 0.5) / height;  // v = θ/π from the zenith
+      double r = 0.15 + 0.25 * (1 - v), g = 0.17 + 0.27 * (1 - v), b = 0.22 + 0.35 * (1 - v);
+      if (v > 0.5) r = g = b = 0.05 + 0.04 * std::sin(40 * u) * std::sin(40 * v);
+      const double box1 = box(u, 0.20, 0.32, 0.01) * box(v, 0.18, 0.38, 0.01) * 12;
+      const double box2 = box(u, 0.62, 0.70, 0.01) * box(v, 0.28, 0.45, 0.01) * 6;
+      const double strip = box(v, 0.47, 0.5, 0.005) * 3;
+      const double add = box1 + box2 + strip;
+      float* p = &img.pixels[(size_t(y) * width + x) * 3];
+      p[0] = float(r + add);
+      p[1] = float(g + add);
+      p[2] = float(b + add * 0.95);
+    }
+  return img;
+}
+
+}  // namespace
+
+std::vector<scratch::Pit> scenePits(const ScenePits& p) {
+  scratch::PitDistribution d;
+  d.radius = {p.radiusLo, p.radiusHi, false};
+  d.depth = scratch::Range::fixed(p.depth);
+  d.stretch = {p.stretchLo, p.stretchHi, false};
+  d.orientation = p.brushed ? scratch::Orientation::Brushed : scratch::Orientation::Random;
+  d.angle = scratch::Range::fixed(p.angleDeg * M_PI / 180);
+  d.jitter = {-p.jitterDeg * M_PI / 180, p.jitterDeg * M_PI / 180, false};
+  scratch::GenerateOptions o;
+  o.count = p.count;
+  o.seed = p.seed;
+  std::vector<scratch::Pit> pits;
+  try {
+    scratch::validateDistribution(d);
+    pits = scratch::generatePits(d, o);
+  } catch (const std::invalid_argument& e) {
+    throw SceneError(std::string("normal_map.pits: ") + e.what());
+  }
+  return pits;
+}
+
+namespace {
+
+render::FloatImage pitNormalMap(const ScenePits& p) {
+  std::vector<scratch::Pit> pits = scenePits(p);
+  scratch::RasterOptions ro;
+  ro.width = ro.height = p.resolution;
+  ro.samples = p.samples;
+  ro.seed = p.seed;
+  ro.wantHeight = false;
+  const scratch::RasterMaps maps = scratch::rasterize(scratch::PitField(std::move(pits)), ro);
+  render::FloatImage img;
+  img.width = maps.width;
+  img.height = int(maps.normal.size() / 3 / size_t(std::max(maps.width, 1)));  // rows
+  img.channels = 3;
+  img.pixels.resize(maps.normal.size());
+  for (size_t k = 0; k < maps.normal.size(); k += 3) {
+    // The mean of the sub-sample normals, renormalised for the shader's (n + 1)/2.
+    const double x = maps.normal[k], y = maps.normal[k + 1], z = maps.normal[k + 2];
+    const double len = std::sqrt(x * x + y * y + z * z);
+    const double n[3] = {len > 0 ? x / len : 0, len > 0 ? y / len : 0, len > 0 ? z / len : 1};
+    for (int c = 0; c < 3; ++c) img.pixels[k + size_t(c)] = float((n[c] + 1) / 2);
+  }
+  return img;
+}
+
+}  // namespace
+
+SceneAssets loadSceneAssets(const Scene& scene) {
+  SceneAssets a;
+  if (!scene.normalMapFile.empty()) {
+    try {
+      a.normalMap = render::readImage(scene.normalMapFile);
+    } catch (const std::exception& e) {
+      throw SceneError(fmt::format("normal_map.file {}: {}", scene.normalMapFile.string(), e.what()));
+    }
+    if (a.normalMap->channels < 3)
+      throw SceneError(fmt::format("normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2",
+                                   scene.normalMapFile.string(), a.normalMap->channels));
+  } else if (scene.pits) {
+    a.normalMap = pitNormalMap(*scene.pits);
+  }
+  if (!scene.environmentFile.empty()) {
+    try {
+      a.environment = render::readImage(scene.environmentFile);
+    } catch (const std::exception& e) {
+      throw SceneError(fmt::format("environment.file {}: {}", scene.environmentFile.string(), e.what()));
+    }
+    if (a.environment->width != 2 * a.environment->height)
+      throw SceneError(fmt::format("environment.file {}: {}x{} is not a lat-long map (width = 2 x height)",
+                                   scene.environmentFile.string(), a.environment->width, a.environment->height));
+  } else if (scene.environmentProcedural == "studio") {
+    a.environment = studioEnvironment(512);
+  }
+  return a;
+}
+
+mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, double ey) {
+  const auto variant = mdf::parseVariant(scene.lutVariant);
+  if (!variant) throw SceneError("lut.variant " + scene.lutVariant + ": unknown variant");
+  const std::filesystem::path& file = content == mdf::LutContent::Mdf ? scene.lutMdfFile : scene.lutWarpFile;
+  const char* key = content == mdf::LutContent::Mdf ? "lut.mdf_file" : "lut.warp_file";
+  if (file.empty()) {
+    const bool base = content == mdf::LutContent::Mdf && *variant == mdf::Variant::Aniso;
+    return mdf::tabulate(content, *variant, {ex, ey}, {base ? 1 : scene.lutDeltaRes, scene.lutHRes});
+  }
+  render::FloatImage img;
+  try {
+    img = render::readImage(file);
+  } catch (const std::exception& e) {
+    throw SceneError(fmt::format("{} {}: {}", key, file.string(), e.what()));
+  }
+  auto attr = [&](const char* name) {
+    const auto it = img.attributes.find(name);
+    return it == img.attributes.end() ? std::string() : it->second;
+  };
+  if (attr("mdfbake:layout") != "v1" || attr("mdfbake:content") != mdf::lutContentName(content))
+    throw SceneError(fmt::format("{} {}: not a table of `mdfbake lut --content {}` (layout v1)", key, file.string(),
+                                 mdf::lutContentName(content)));
+  mdf::LutImage lut;
+  lut.content = content;
+  lut.channels = mdf::LutLayout::channels(content);
+  try {
+    lut.layout = {std::stoi(attr("mdfbake:deltaRes")), std::stoi(attr("mdfbake:hRes"))};
+  } catch (const std::exception&) {
+    throw SceneError(fmt::format("{} {}: no mdfbake:deltaRes / mdfbake:hRes", key, file.string()));
+  }
+  if (img.width != lut.layout.side() || img.height != lut.layout.side() || img.channels != lut.channels)
+    throw SceneError(fmt::format("{} {}: {}x{}x{} does not match its layout", key, file.string(), img.width,
+                                 img.height, img.channels));
+  lut.pixels = std::move(img.pixels);
+  return lut;
+}
+
+mdf::Vec3<double> sceneF0(const Scene& scene) {
+  if (scene.f0) return *scene.f0;
+  const auto m = mdf::findMetal(scene.metal);
+  if (!m) throw SceneError("material.metal " + scene.metal + ": unknown metal");
+  return {m->f0[0], m->f0[1], m->f0[2]};
+}
+
+}  // namespace scene
