@@ -1,7 +1,7 @@
 # The mdfbake program: subcommands on top of libmdf, libscratch and librender.
 add_executable(mdfbake main.cpp common.cpp cmd_eval.cpp cmd_lut.cpp)
 target_compile_definitions(mdfbake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(mdfbake PRIVATE mdf::mdf mdf::render CLI11::CLI11 fmt::fmt TBB::tbb mdf_warnings)
+target_link_libraries(mdfbake PRIVATE mdf::mdf mdf::render mdf::bake CLI11::CLI11 fmt::fmt TBB::tbb mdf_warnings)
 # mdfbake pits: libscratch, and CGAL's periodic Lloyd relaxation for blue-noise placement.
 target_sources(mdfbake PRIVATE cmd_pits.cpp)
 target_link_libraries(mdfbake PRIVATE mdf::scratch mdf::render_cgal)

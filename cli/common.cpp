@@ -124,9 +124,27 @@ void installInterruptHandler() {
 }
 
 Progress::Progress(std::string label, bool quiet)
-    : label_(std::move(label)),
+    : base_(label),
+      label_(std::move(label)),
+      quiet_(quiet),
       enabled_(!quiet && ::isatty(STDERR_FILENO)),
       start_(std::chrono::steady_clock::now()) {}
+
+void Progress::step(std::string_view name) {
+  finish();
+  std::lock_guard lock(mutex_);
+  label_ = base_.empty() ? std::string(name) : base_ + ": " + std::string(name);
+  enabled_ = !quiet_ && ::isatty(STDERR_FILENO);
+  start_ = std::chrono::steady_clock::now();
+}
+
+void Progress::note(std::string_view message) {
+  if (quiet_) return;
+  std::lock_guard lock(mutex_);
+  if (enabled_ && lastPercent_ >= 0) std::fprintf(stderr, "\r\033[K");
+  lastPercent_ = -1;
+  std::fprintf(stderr, "%.*s\n", int(message.size()), message.data());
+}
 
 Progress::~Progress() {
   finish();

@@ -12,7 +12,9 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
+#include "bake/stage.h"
 #include "mdf/brdf.h"
 
 namespace cli {
@@ -86,18 +88,22 @@ class ThreadLimit {
 bool interrupted();
 void installInterruptHandler();
 
-// A progress bar on standard error, drawn only when it is a terminal and not --quiet.
-// update() is thread-safe and returns false once Ctrl-C was pressed (cancel).
-class Progress {
+// A progress bar with its ETA on standard error, drawn only when it is a terminal and not
+// --quiet: what the stages report into (bake/stage.h). update() is thread-safe and
+// returns false once Ctrl-C was pressed (cancel); step() ends the bar and starts the
+// next one under "label: step"; note() prints a line unless quiet.
+class Progress final : public bake::Progress {
  public:
   Progress(std::string label, bool quiet);
-  ~Progress();
-  bool update(double fraction);
+  ~Progress() override;
+  void step(std::string_view name) override;
+  bool update(double fraction) override;
+  void note(std::string_view message) override;
   void finish();
 
  private:
-  std::string label_;
-  bool enabled_;
+  std::string base_, label_;
+  bool quiet_, enabled_;
   std::chrono::steady_clock::time_point start_;
   std::mutex mutex_;
   int lastPercent_ = -1;
