@@ -1,31 +1,27 @@
-// mdfbake bake: the main job. Reads scene files whose [outputs] table names what to
-// write and runs exactly the stages those outputs need, in dependency order (pits before
-// preview and reference, LUT before a lut preview, renders before the report), each
-// only when its parameters or inputs changed since the last bake (bake/plan.h).
-//
-// Each stage is one of the other subcommands, run in this process with the arguments
-// the scene translates to: the same validation, the same atomic writes, and nothing
-// initialised that the stage does not use (no GL context without a preview, no Embree
-// scene without a reference, no CGAL without blue-noise placement).
+// mdfbake bake: the main job, a thin shell over the bake engine (bake/engine.h): options,
+// a progress line per stage, the result as text or JSON. Several scenes bake in child
+// processes (--jobs at a time), so that one scene's failure or crash leaves the others
+// running; the children die and are interrupted with their parent.
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
-#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <iostream>
+#include <map>
 #include <memory>
-#include <regex>
-#include <sstream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
-#include "bake/plan.h"
+#include "bake/engine.h"
 #include "commands.h"
 #include "common.h"
-#include "render/atomic_file.h"
-#include "scene.h"
 
 extern char** environ;
 
@@ -35,500 +31,259 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr const char* kParentEnv = "MDFBAKE_BAKE_PARENT";
+
 struct BakeOptions {
   CommonOptions common;
   std::vector<std::string> scenes;
   bool force = false;
   bool dryRun = false;
-  std::string depfile;
+  bool progress = false;  // stage lines on a pipe too
+  std::string depfile, depfileTarget;
   bool allowOutside = false;
   int jobs = 1;
   std::string outDir;  // overrides [outputs] dir
 };
 
-// The built-in default job: the default scene's normal map, LUT, contact sheet and cost
-// table into out/ (relative to the working directory).
-SceneOutputs defaultOutputs() {
-  SceneOutputs o;
-  o.dir = "out";
-  o.normalMap = "normal.png";
-  o.lut = "lut.exr";
-  o.preview = "preview.png";
-  o.costTable = "cost.json";
-  return o;
+std::string dump(const nlohmann::json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
-struct SceneJob {
-  std::string source;  // the scene file, or "built-in default"
-  fs::path file;       // empty for the built-in scene
-  Scene scene;
-  SceneOutputs outputs;
-  fs::path dir;  // the output directory, absolute
-};
-
-std::string joinArgs(const std::vector<std::string>& args) {
-  std::string s;
-  for (const auto& a : args) s += (s.empty() ? "" : " ") + a;
-  return s;
-}
-
-// A number as the shortest text that reads back to it (parameters hash the same
-// whatever the formatting of the scene file).
-std::string num(double v) {
-  return formatNumber(v);
-}
-
-std::string rangeArg(double lo, double hi) {
-  return lo == hi ? num(lo) : num(lo) + ":" + num(hi);
-}
-
-fs::path resolveOutput(const SceneJob& job, const std::string& key, const std::string& rel,
-                       bool allowOutside) {
-  const fs::path p = (job.dir / rel).lexically_normal();
-  const auto line = job.outputs.lines.count(key) ? job.outputs.lines.at(key) : 0;
-  if (!allowOutside) {
-    const fs::path r = p.lexically_relative(job.dir);
-    if (r.empty() || *r.begin() == "..")
-      throw SceneError(
-          fmt::format("{}:{}: outputs.{} = \"{}\" is outside the output directory {} "
-                      "(--allow-outside permits it)",
-                      job.source, line, key, rel, job.dir.string()));
-  }
-  return p;
-}
-
-// The scene text a render stage depends on: the whole scene without [outputs], and
-// without the tables whose effect reaches the stage through another stage's outputs.
-std::string canonicalScene(const SceneJob& job, bool dropPits, bool dropLut) {
-  toml::table t;
-  if (job.file.empty()) {
-    t = toml::parse(builtinSceneText("default"));
-  } else {
-    t = toml::parse_file(job.file.string());
-  }
-  t.erase("outputs");
-  if (dropLut) t.erase("lut");
-  if (dropPits)
-    if (toml::table* nm = t["normal_map"].as_table()) nm->erase("pits");
-  std::ostringstream ss;
-  ss << t;
-  return ss.str();
-}
-
-// Runs a subcommand in this process; its standard output is returned, what it prints
-// on standard error goes through. Throws on a non-zero status.
-std::string runStage(const std::string& stage, const std::vector<std::string>& args) {
-  std::vector<std::string> argv = {"mdfbake"};
-  argv.insert(argv.end(), args.begin(), args.end());
-  std::ostringstream captured;
-  std::streambuf* old = std::cout.rdbuf(captured.rdbuf());
-  int status;
-  try {
-    status = runCommandLine(argv);
-  } catch (...) {
-    std::cout.rdbuf(old);
-    throw;
-  }
-  std::cout.rdbuf(old);
-  if (status == kExitInterrupted || interrupted()) throw std::runtime_error("interrupted");
-  if (status != kExitOk)
-    throw std::runtime_error(
-        fmt::format("stage {} failed (exit status {}): mdfbake {}", stage, status, joinArgs(args)));
-  return captured.str();
-}
-
-std::vector<std::string> sceneArgs(const SceneJob& job) {
-  if (job.file.empty()) return {"--scene", "default"};
-  return {job.file.string()};
-}
-
-// Translates the scene into the plan's stages.
-void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
-  const SceneOutputs& o = job.outputs;
-  const Scene& s = job.scene;
-  auto out = [&](const char* key, const std::string& rel) {
-    return resolveOutput(job, key, rel, allowOutside);
-  };
-  auto line = [&](const char* key) { return o.lines.count(key) ? o.lines.at(key) : 0; };
-
-  // pits: the normal map (and height, ids, moments) from [normal_map.pits].
-  fs::path normalMap;
-  if (!o.normalMap.empty() || !o.heightMap.empty() || !o.ids.empty() || !o.moments.empty()) {
-    const char* key = !o.normalMap.empty()   ? "normal_map"
-                      : !o.heightMap.empty() ? "height_map"
-                      : !o.ids.empty()       ? "ids"
-                                             : "moments";
-    if (!s.pits)
-      throw SceneError(fmt::format(
-          "{}:{}: outputs.{}: the scene has no [normal_map.pits] table to generate it from",
-          job.source, line(key), key));
-    if (o.normalMap.empty())
-      throw SceneError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well", job.source,
-                                   line(key), key));
-    const ScenePits& p = *s.pits;
-    normalMap = out("normal_map", o.normalMap);
-    std::vector<std::string> args = {
-        "pits",
-        "--quiet",
-        "--size=" + std::to_string(p.resolution),
-        "--count=" + std::to_string(p.count),
-        "--radius=" + rangeArg(p.radiusLo, p.radiusHi),
-        "--depth=" + num(p.depth),
-        "--stretch=" + rangeArg(p.stretchLo, p.stretchHi),
-        "--radius-dist=uniform",  // as the scene's in-place pits
-        std::string("--orientation=") + (p.brushed ? "brushed" : "random"),
-        "--seed=" + std::to_string(p.seed),
-        "--samples=" + std::to_string(p.samples),
-        std::string("--convention=") + (s.normalMapDirectX ? "directx" : "opengl"),
-        "-o",
-        normalMap.string()};
-    if (p.brushed)
-      args.insert(args.end(), {"--angle=" + num(p.angleDeg), "--jitter=" + num(p.jitterDeg)});
-    std::vector<fs::path> outputs = {normalMap};
-    for (auto [k, rel, flag] :
-         {std::tuple{"height_map", &o.heightMap, "--height"}, std::tuple{"ids", &o.ids, "--ids"},
-          std::tuple{"moments", &o.moments, "--moments"}})
-      if (!rel->empty()) {
-        outputs.push_back(out(k, *rel));
-        args.push_back(flag);
-        args.push_back(outputs.back().string());
-      }
-    plan.add({"pits", joinArgs(args), {}, outputs, [args] {
-                runStage("pits", args);
-                return std::vector<fs::path>{};
-              }});
-  }
-
-  // lut: the tables of the material, content mdf and warp.
-  fs::path lutMdf, lutWarp;
-  if (!o.lut.empty()) {
-    lutMdf = out("lut", o.lut);
-    const std::vector<std::string> args = {"lut",
-                                           "--quiet",
-                                           "--variant=" + s.lutVariant,
-                                           "--ex=" + num(s.ex),
-                                           "--ey=" + num(s.ey),
-                                           "--delta-res=" + std::to_string(s.lutDeltaRes),
-                                           "--h-res=" + std::to_string(s.lutHRes),
-                                           "-o",
-                                           lutMdf.string()};
-    plan.add({"lut", joinArgs(args), {}, {lutMdf}, [args] {
-                runStage("lut", args);
-                return std::vector<fs::path>{};
-              }});
-  }
-  if (!o.lutWarp.empty()) {
-    lutWarp = out("lut_warp", o.lutWarp);
-    const std::vector<std::string> args = {"lut",
-                                           "--quiet",
-                                           "--content=warp",
-                                           "--delta-res=" + std::to_string(s.lutDeltaRes),
-                                           "--h-res=" + std::to_string(s.lutHRes),
-                                           "-o",
-                                           lutWarp.string()};
-    plan.add({"lut-warp", joinArgs(args), {}, {lutWarp}, [args] {
-                runStage("lut-warp", args);
-                return std::vector<fs::path>{};
-              }});
-  }
-
-  // preview: the contact sheet, the per-technique images beside it, the cost table.
-  if (!o.preview.empty() || !o.costTable.empty()) {
-    if (o.preview.empty())
-      throw SceneError(
-          fmt::format("{}:{}: outputs.cost_table comes with the preview: give outputs.preview too",
-                      job.source, line("cost_table")));
-    const fs::path sheet = out("preview", o.preview);
-    std::vector<std::string> args = {"preview"};
-    for (const auto& a : sceneArgs(job)) args.push_back(a);
-    args.insert(args.end(), {"--quiet", "--json", "-o", sheet.string()});
-    std::vector<fs::path> inputs;
-    const bool pitsFromStage = !normalMap.empty() && s.pits;
-    if (pitsFromStage) {
-      args.insert(args.end(), {"--normal-map", normalMap.string()});
-      inputs.push_back(normalMap);
-    } else if (!s.normalMapFile.empty()) {
-      inputs.push_back(s.normalMapFile);
-    }
-    const auto& t = s.techniques;
-    const bool all = t.empty();
-    const bool usesLutMdf = all || std::count(t.begin(), t.end(), "lut-mdf");
-    const bool usesLutWarp = all || std::count(t.begin(), t.end(), "lut-warp");
-    if (usesLutMdf && !lutMdf.empty()) {
-      args.insert(args.end(), {"--lut-mdf-file", lutMdf.string()});
-      inputs.push_back(lutMdf);
-    } else if (usesLutMdf && !s.lutMdfFile.empty()) {
-      inputs.push_back(s.lutMdfFile);
-    }
-    if (usesLutWarp && !lutWarp.empty()) {
-      args.insert(args.end(), {"--lut-warp-file", lutWarp.string()});
-      inputs.push_back(lutWarp);
-    } else if (usesLutWarp && !s.lutWarpFile.empty()) {
-      inputs.push_back(s.lutWarpFile);
-    }
-    if (!s.environmentFile.empty()) inputs.push_back(s.environmentFile);
-    const fs::path cost = o.costTable.empty() ? fs::path() : out("cost_table", o.costTable);
-    if (cost.empty()) args.push_back("--frames=0");
-    std::vector<fs::path> outputs = {sheet};
-    if (!cost.empty()) outputs.push_back(cost);
-    // [lut] matters to the preview only when it bakes a table in place from it.
-    const bool lutInPlace = (usesLutMdf && lutMdf.empty() && s.lutMdfFile.empty()) ||
-                            (usesLutWarp && lutWarp.empty() && s.lutWarpFile.empty());
-    const std::string params =
-        joinArgs(args) + "\n" + canonicalScene(job, pitsFromStage, !lutInPlace);
-    plan.add({"preview", params, inputs, outputs, [args, cost] {
-                const std::string json = runStage("preview", args);
-                std::vector<fs::path> written;
-                // The per-technique images the preview lists in its JSON.
-                const std::regex file("\"(exr|png)\":\"([^\"]+)\"");
-                for (auto it = std::sregex_iterator(json.begin(), json.end(), file);
-                     it != std::sregex_iterator(); ++it)
-                  written.emplace_back((*it)[2].str());
-                if (!cost.empty()) render::writeTextAtomically(cost, json);
-                return written;
-              }});
-  }
-
-  // reference: the Embree ground truth of the scene's real micro-geometry (plane scenes).
-  if (!o.reference.empty()) {
-    const fs::path ref = out("reference", o.reference);
-    if (ref.extension() != ".exr")
-      throw SceneError(fmt::format("{}:{}: outputs.reference = \"{}\": the reference is an .exr",
-                                   job.source, line("reference"), o.reference));
-    fs::path variance = ref;
-    variance.replace_extension(".variance.exr");
-    std::vector<std::string> args = {"reference"};
-    for (const auto& a : sceneArgs(job)) args.push_back(a);
-    args.insert(args.end(), {"--quiet", "-o", ref.string(), "--variance", variance.string()});
-    std::vector<fs::path> inputs;
-    if (!s.environmentFile.empty()) inputs.push_back(s.environmentFile);
-    plan.add({"reference",
-              joinArgs(args) + "\n" + canonicalScene(job, false, true),
-              inputs,
-              {ref, variance},
-              [args] {
-                runStage("reference", args);
-                return std::vector<fs::path>{};
-              }});
-  }
-
-  // report: every technique against the reference, into its own directory.
-  if (!o.report.empty()) {
-    const fs::path dir = out("report", o.report);
-    std::vector<std::string> args = {"report"};
-    for (const auto& a : sceneArgs(job)) args.push_back(a);
-    args.insert(args.end(), {"--quiet", "-o", dir.string()});
-    std::vector<fs::path> inputs;
-    if (!s.environmentFile.empty()) inputs.push_back(s.environmentFile);
-    plan.add({"report",
-              joinArgs(args) + "\n" + canonicalScene(job, false, false),
-              inputs,
-              {dir / "report.md"},
-              [args, dir] {
-                runStage("report", args);
-                std::vector<fs::path> written;  // every file the report wrote, its cache included
-                for (const auto& e : fs::recursive_directory_iterator(dir))
-                  if (e.is_regular_file()) written.push_back(e.path());
-                return written;
-              }});
-  }
-}
-
-// Removes the temporaries of writers that were killed (SIGKILL leaves them): hidden files
-// named .<stem>.tmp<pid>-<n><ext> whose process is gone.
-void removeStaleTemporaries(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return;
-  const std::regex tmp(R"(\..*\.tmp(\d+)-\d+(\.[A-Za-z0-9]+)?)");
-  for (const auto& e : fs::recursive_directory_iterator(dir, ec)) {
-    std::smatch m;
-    const std::string name = e.path().filename().string();
-    if (!e.is_regular_file() || !std::regex_match(name, m, tmp)) continue;
-    const pid_t pid = pid_t(std::stol(m[1].str()));
-    if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
-  }
-}
-
-std::string makeEscape(const fs::path& p) {
-  std::string s;
-  for (char c : p.string()) {
-    if (c == ' ' || c == '#' || c == '\\') s += '\\';
-    if (c == '$') s += '$';
-    s += c;
-  }
-  return s;
-}
-
-SceneJob loadJob(const std::string& source, const std::string& outDir) {
-  SceneJob job;
-  if (source.empty()) {
-    job.source = "built-in default scene";
-    job.scene = builtinScene("default");
-    job.outputs = defaultOutputs();
-    job.dir = fs::absolute(outDir.empty() ? job.outputs.dir : outDir).lexically_normal();
-    return job;
-  }
-  job.source = source;
-  job.file = fs::absolute(source);
-  job.scene = loadScene(job.file);
-  if (!job.scene.outputs)
-    throw SceneError(
-        source + ": the scene has no [outputs] table: nothing to bake (see `man mdfbake`, bake)");
-  job.outputs = *job.scene.outputs;
-  job.dir = outDir.empty() ? (job.file.parent_path() / job.outputs.dir).lexically_normal()
-                           : fs::absolute(outDir).lexically_normal();
-  return job;
+// The result of one scene for --json; a scene that failed before any stage ran has an
+// error and no stages.
+nlohmann::json sceneJson(const std::string& source) {
+  return {{"scene", source.empty() ? "built-in default" : source}};
 }
 
 int bakeOne(const BakeOptions& o, const std::string& source) {
-  const SceneJob job = loadJob(source, o.outDir);
-  bake::Plan plan(job.dir / ".mdfbake-state.toml");
+  const bool lines = !o.common.quiet && !o.common.json && (o.progress || ::isatty(STDERR_FILENO));
+  nlohmann::json result = sceneJson(source);
   try {
-    buildPlan(plan, job, o.allowOutside);
-    plan.order();  // cycles are scene errors, reported before anything runs
-    for (const fs::path& in : plan.externalInputs())
-      if (std::error_code ec; !fs::exists(in, ec))
-        throw SceneError(fmt::format("{}: input file {} does not exist", job.source, in.string()));
-  } catch (const std::invalid_argument& e) {
-    throw SceneError(job.source + ": " + e.what());
-  }
-  const fs::path manifest = job.dir / "manifest.json";
-  if (!o.depfile.empty()) checkOutputPath("--depfile", o.depfile);
+    bake::BakeJob job = bake::loadJob(source, o.outDir);
+    const std::string name = job.source;
+    bake::Bake engine(std::move(job),
+                      {o.force, o.allowOutside, o.depfile, o.depfileTarget});
+    for (const std::string& note : engine.plan().notes())
+      if (!o.common.quiet) std::fprintf(stderr, "mdfbake bake: %s: %s\n", name.c_str(), note.c_str());
 
-  if (o.dryRun) {
-    std::string json;
-    for (const auto& [stage, d] : plan.decide(o.force)) {
-      std::string outs;
-      for (const auto& p : stage->outputs)
-        outs += (outs.empty() ? "" : ", ") + p.lexically_relative(job.dir).string();
-      if (o.common.json)
-        json += fmt::format("{}{{\"stage\":{},\"run\":{},\"why\":{}}}", json.empty() ? "" : ",",
-                            jsonString(stage->id), d.run ? "true" : "false", jsonString(d.why));
-      else
-        std::cout << fmt::format("{}: {} {} ({}) -> {}\n", job.source, stage->id,
-                                 d.run ? "would run" : "would skip", d.why, outs);
+    if (o.dryRun) {
+      nlohmann::json plan = nlohmann::json::array();
+      for (const auto& [stage, d] : engine.plan().decide(o.force)) {
+        std::string outs;
+        for (const auto& p : stage->outputs) outs += (outs.empty() ? "" : ", ") + p.generic_string();
+        plan.push_back({{"stage", stage->id}, {"run", d.run}, {"why", d.why}});
+        if (!o.common.json)
+          std::cout << fmt::format("{}: {} {} ({}) -> {}\n", name, stage->id,
+                                   d.run ? "would run" : "would skip", d.why, outs);
+      }
+      result["plan"] = plan;
+      result["ok"] = true;
+      if (o.common.json) std::cout << dump(result) << "\n";
+      return kExitOk;
     }
-    if (o.common.json)
-      std::cout << fmt::format("{{\"scene\":{},\"plan\":[{}]}}\n", jsonString(job.source), json);
-    return kExitOk;
-  }
 
-  removeStaleTemporaries(job.dir);
-  const auto reports = plan.execute(
-      o.force, [] { return interrupted(); },
-      [&](const bake::StageReport& r) {
-        if (o.common.quiet || o.common.json) return;
-        if (!r.ok)
-          std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", job.source.c_str(),
-                       r.id.c_str(), (r.error.empty() ? r.decision.why : r.error).c_str());
-        else if (r.decision.run)
-          std::fprintf(stderr, "mdfbake bake: %s: %s ran (%s, %.2f s)\n", job.source.c_str(),
-                       r.id.c_str(), r.decision.why.c_str(), r.seconds);
-        else
-          std::fprintf(stderr, "mdfbake bake: %s: %s skipped (%s)\n", job.source.c_str(),
-                       r.id.c_str(), r.decision.why.c_str());
-      });
-  bool ok = true;
-  std::string stagesJson;
-  for (const auto& r : reports) {
-    ok = ok && r.ok;
-    if (!r.ok && (o.common.quiet || o.common.json))
-      std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", job.source.c_str(),
-                   r.id.c_str(), (r.error.empty() ? r.decision.why : r.error).c_str());
-    stagesJson += fmt::format(
-        "{}{{\"stage\":{},\"ran\":{},\"ok\":{},\"why\":{},\"seconds\":{:.3f}}}",
-        stagesJson.empty() ? "" : ",", jsonString(r.id), r.decision.run ? "true" : "false",
-        r.ok ? "true" : "false", jsonString(r.error.empty() ? r.decision.why : r.error), r.seconds);
+    bake::DirectoryLock lock(engine.job().dir);
+    std::unique_ptr<Progress> bar;
+    bake::FunctionRunner runner;
+    const auto reports = engine.run(
+        runner,
+        [&](const bake::Stage& s) -> bake::Progress& {
+          bar = std::make_unique<Progress>(fmt::format("{}: {}", name, s.id), !lines);
+          return *bar;
+        },
+        [&](const bake::StageReport& r) {
+          if (bar) bar->finish();
+          if (!r.ok && !r.interrupted)
+            std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", name.c_str(),
+                         r.id.c_str(), (r.error.empty() ? r.decision.why : r.error).c_str());
+          else if (lines && r.ok && r.decision.run)
+            std::fprintf(stderr, "mdfbake bake: %s: %s ran (%s, %.2f s)\n", name.c_str(),
+                         r.id.c_str(), r.decision.why.c_str(), r.seconds);
+          else if (lines && r.ok)
+            std::fprintf(stderr, "mdfbake bake: %s: %s skipped (%s)\n", name.c_str(), r.id.c_str(),
+                         r.decision.why.c_str());
+        });
+    bool ok = true, stopped = false;
+    nlohmann::json stages = nlohmann::json::array();
+    for (const auto& r : reports) {
+      ok = ok && r.ok;
+      stopped = stopped || r.interrupted;
+      nlohmann::json s = {{"stage", r.id},
+                          {"ran", r.decision.run && r.ok},
+                          {"ok", r.ok},
+                          {"why", r.ok ? r.decision.why : (r.error.empty() ? r.decision.why : r.error)},
+                          {"seconds", r.seconds}};
+      if (r.ok && r.decision.run) s["summary"] = r.result.summary;
+      stages.push_back(s);
+    }
+    result["ok"] = ok;
+    result["manifest"] = engine.manifestPath().string();
+    result["stages"] = stages;
+    if (o.common.json) std::cout << dump(result) << "\n";
+    if (stopped || interrupted()) {
+      std::fprintf(stderr,
+                   "mdfbake bake: %s: interrupted; the stages that did not finish kept their "
+                   "earlier outputs (manifest.json lists what is there)\n",
+                   name.c_str());
+      return kExitInterrupted;
+    }
+    return ok ? kExitOk : kExitFailure;
+  } catch (const std::exception& e) {
+    // --json reports the failed scene too, with its message; the status says which kind.
+    const bool usage = dynamic_cast<const bake::InputError*>(&e) ||
+                       dynamic_cast<const scene::SceneError*>(&e) ||
+                       dynamic_cast<const scene::ParamError*>(&e) ||
+                       dynamic_cast<const UsageError*>(&e);
+    if (!o.common.json) throw;
+    result["ok"] = false;
+    result["error"] = e.what();
+    std::cout << dump(result) << "\n";
+    std::fprintf(stderr, "mdfbake bake: %s\n", e.what());
+    return usage ? kExitUsage : kExitFailure;
   }
+}
 
-  if (interrupted()) {
-    std::fprintf(stderr,
-                 "mdfbake bake: %s: interrupted; the outputs of the stages that did not finish are "
-                 "as before\n",
-                 job.source.c_str());
-    return kExitInterrupted;
-  }
-  // The manifest: every output with its hash and the stage that wrote it.
-  std::string files;
-  for (const auto& [path, hash] : plan.recordedOutputs())
-    files += fmt::format("{}{{\"path\":{},\"stage\":{},\"xxh3_128\":{}}}", files.empty() ? "" : ",",
-                         jsonString(path.lexically_relative(job.dir).string()),
-                         jsonString(hash.first), jsonString(hash.second));
-  const std::string manifestText =
-      fmt::format("{{\"scene\":{},\"outputDir\":{},\"outputs\":[{}]}}\n", jsonString(job.source),
-                  jsonString(job.dir.string()), files);
-  render::writeTextAtomically(manifest, manifestText);
-  if (!o.depfile.empty()) {
-    std::string dep = makeEscape(manifest) + ":";
-    if (!job.file.empty()) dep += " " + makeEscape(job.file);
-    for (const fs::path& in : plan.externalInputs()) dep += " " + makeEscape(in);
-    render::writeTextAtomically(o.depfile, dep + "\n");
-  }
-  if (o.common.json)
-    std::cout << fmt::format("{{\"scene\":{},\"ok\":{},\"manifest\":{},\"stages\":[{}]}}\n",
-                             jsonString(job.source), ok ? "true" : "false",
-                             jsonString(manifest.string()), stagesJson);
-  return ok ? kExitOk : kExitFailure;
+// A child bake of bakeMany: dies with its parent (the parent-death signal, checked
+// against a parent that died before it was set).
+void bindToParent() {
+  const char* parent = std::getenv(kParentEnv);
+  if (!parent) return;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (std::to_string(::getppid()) != parent) std::_Exit(kExitInterrupted);
 }
 
 // Several scenes: one child process per scene (`mdfbake bake SCENE ...`), at most --jobs
-// at a time, so that one scene's failure or crash leaves the others running.
+// at a time. Each child's standard output is collected and printed in the order of the
+// scenes, so --json gives one line a scene; an interrupt is passed on to the children.
 int bakeMany(const BakeOptions& o) {
   std::vector<std::string> base = {"bake"};
   if (o.force) base.push_back("--force");
   if (o.dryRun) base.push_back("--dry-run");
   if (o.common.quiet) base.push_back("--quiet");
   if (o.common.json) base.push_back("--json");
+  if (o.progress) base.push_back("--progress");
   if (o.allowOutside) base.push_back("--allow-outside");
   if (o.common.threads) base.push_back("--threads=" + std::to_string(o.common.threads));
-  size_t next = 0;
-  int running = 0, failed = 0, worst = kExitOk;
-  std::map<pid_t, std::string> children;
-  auto reap = [&] {
-    int status = 0;
-    const pid_t pid = ::wait(&status);
-    if (pid <= 0) return;
-    --running;
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : kExitFailure;
-    if (code != kExitOk) {
-      ++failed;
-      worst = std::max(worst, code == kExitUsage ? kExitUsage : code);
-      if (!WIFEXITED(status))
-        std::fprintf(stderr, "mdfbake bake: %s: the bake was killed by signal %d\n",
-                     children[pid].c_str(), WTERMSIG(status));
-    }
+  ::setenv(kParentEnv, std::to_string(::getpid()).c_str(), 1);
+
+  struct Child {
+    size_t scene;
+    int out;  // read end of its standard output; -1 once closed
   };
-  while (next < o.scenes.size() || running > 0) {
-    if (next < o.scenes.size() && running < o.jobs && !interrupted()) {
+  std::map<pid_t, Child> children;
+  std::vector<std::string> outputs(o.scenes.size());
+  std::vector<int> status(o.scenes.size(), -1);
+  size_t next = 0;
+  bool forwarded = false;
+  while (next < o.scenes.size() || !children.empty()) {
+    if (next < o.scenes.size() && int(children.size()) < o.jobs && !interrupted()) {
+      int fds[2];
+      if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot create a pipe");
       std::vector<std::string> args = {"/proc/self/exe"};
       args.insert(args.end(), base.begin(), base.end());
+      args.push_back("--");
       args.push_back(o.scenes[next]);
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
+      posix_spawn_file_actions_t actions;
+      posix_spawn_file_actions_init(&actions);
+      posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
       pid_t pid = 0;
-      if (::posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, argv.data(), environ) != 0)
+      const int err = ::posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+      posix_spawn_file_actions_destroy(&actions);
+      ::close(fds[1]);
+      if (err != 0) {
+        ::close(fds[0]);
         throw std::runtime_error("cannot start a process for " + o.scenes[next]);
-      children[pid] = o.scenes[next];
-      ++running;
+      }
+      children[pid] = {next, fds[0]};
       ++next;
-    } else {
-      reap();
-      if (interrupted() && next < o.scenes.size()) next = o.scenes.size();
+      continue;
+    }
+    if (interrupted() && !forwarded) {
+      for (const auto& [pid, c] : children) ::kill(pid, SIGINT);
+      forwarded = true;
+    }
+    // Drain the children's output, then reap the ones that ended.
+    std::vector<pollfd> fds;
+    for (const auto& [pid, c] : children)
+      if (c.out >= 0) fds.push_back({c.out, POLLIN, 0});
+    if (!fds.empty()) ::poll(fds.data(), fds.size(), 50);
+    else std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    for (auto& [pid, c] : children) {
+      if (c.out < 0) continue;
+      for (const pollfd& f : fds)
+        if (f.fd == c.out && (f.revents & (POLLIN | POLLHUP))) {
+          char buf[4096];
+          const ssize_t n = ::read(c.out, buf, sizeof buf);
+          if (n > 0) outputs[c.scene].append(buf, size_t(n));
+          if (n == 0 || (n < 0 && errno != EINTR)) {
+            ::close(c.out);
+            c.out = -1;
+          }
+        }
+    }
+    for (auto it = children.begin(); it != children.end();) {
+      int st = 0;
+      if (it->second.out >= 0 || ::waitpid(it->first, &st, WNOHANG) != it->first) {
+        ++it;
+        continue;
+      }
+      const size_t k = it->second.scene;
+      status[k] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      if (!WIFEXITED(st))
+        std::fprintf(stderr, "mdfbake bake: %s: the bake was killed by signal %d\n",
+                     o.scenes[k].c_str(), WTERMSIG(st));
+      it = children.erase(it);
+    }
+  }
+  int failed = 0, worst = kExitOk;
+  for (size_t k = 0; k < o.scenes.size(); ++k) {
+    std::string out = outputs[k];
+    if (o.common.json && out.empty()) {
+      // The child printed nothing (killed, or never started): say so in its line.
+      nlohmann::json j = sceneJson(o.scenes[k]);
+      j["ok"] = false;
+      j["error"] = status[k] < 0 ? "not started: interrupted"
+                                 : fmt::format("the bake ended with status {}", status[k]);
+      out = dump(j) + "\n";
+    }
+    std::cout << out;
+    if (status[k] != kExitOk) {
+      ++failed;
+      worst = std::max(worst, status[k] < 0 ? kExitInterrupted : status[k]);
     }
   }
   if (failed)
     std::fprintf(stderr, "mdfbake bake: %d of %zu scenes failed\n", failed, o.scenes.size());
-  return worst;
+  return interrupted() ? kExitInterrupted : worst;
 }
 
 int runBake(const BakeOptions& o) {
+  bindToParent();
   if (o.scenes.size() > 1) {
     if (!o.depfile.empty())
       throw UsageError("--depfile: give one scene per bake to write a depfile");
     if (!o.outDir.empty())
       throw UsageError("--out-dir: give one scene per bake to redirect its outputs");
-    return bakeMany(o);
+    if (!o.dryRun) return bakeMany(o);
+    // Planning runs nothing: every scene in this process, in order.
+    int worst = kExitOk;
+    for (const std::string& s : o.scenes) {
+      int status;
+      try {
+        status = bakeOne(o, s);
+      } catch (const std::exception& e) {
+        const bool usage = dynamic_cast<const bake::InputError*>(&e) ||
+                           dynamic_cast<const scene::SceneError*>(&e) ||
+                           dynamic_cast<const scene::ParamError*>(&e);
+        std::fprintf(stderr, "mdfbake bake: %s\n", e.what());
+        status = usage ? kExitUsage : kExitFailure;
+      }
+      worst = std::max(worst, status);
+    }
+    return worst;
   }
   ThreadLimit limit(o.common.threads);
   return bakeOne(o, o.scenes.empty() ? std::string() : o.scenes.front());
@@ -538,20 +293,25 @@ int runBake(const BakeOptions& o) {
 
 Command registerBake(CLI::App& root) {
   auto o = std::make_shared<BakeOptions>();
-  CLI::App* cmd = root.add_subcommand("bake",
-                                      "The main job: bake what each scene file's [outputs] table "
-                                      "asks for (normal maps, LUTs, previews, cost "
-                                      "table), running only the stages whose parameters or inputs "
-                                      "changed. With no file: the built-in default "
-                                      "scene into out/.");
+  CLI::App* cmd = root.add_subcommand(
+      "bake",
+      "The main job: bake what each scene file's [outputs] table asks for (normal maps, LUTs, "
+      "previews, cost table, reference, report), running only the stages whose parameters or "
+      "inputs changed. With no file: the built-in default scene into out/.");
   cmd->add_option("scenes", o->scenes, "scene files (TOML) with an [outputs] table");
   addCommonOptions(*cmd, o->common, kThreads | kQuiet | kJson, "");
   cmd->add_flag("--force", o->force, "run every stage, changed or not");
   cmd->add_flag("--dry-run", o->dryRun,
                 "print the plan, and why each stage would run or be skipped; write nothing");
+  cmd->add_flag("--progress", o->progress,
+                "a line per stage on standard error even when it is not a terminal");
   cmd->add_option("--depfile", o->depfile,
-                  "write a Make/Ninja depfile of the inputs read (one scene only)");
-  cmd->add_flag("--allow-outside", o->allowOutside, "let outputs leave the output directory");
+                  "write a Make/Ninja depfile of the files read (one scene only)");
+  cmd->add_option("--depfile-target", o->depfileTarget,
+                  "the depfile's target as the build system names it (default: the manifest's "
+                  "path relative to the working directory)");
+  cmd->add_flag("--allow-outside", o->allowOutside,
+                "let outputs (and an absolute [outputs] dir) leave the output directory");
   cmd->add_option("--jobs", o->jobs, "scenes baked in parallel (one process each)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

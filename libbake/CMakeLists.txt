@@ -2,8 +2,10 @@
 # preview, reference, report), the plan that decides which stages run (bake/plan.h,
 # through a file-system interface so that it is tested in process with fakes) and the
 # engine that turns a scene's [outputs] into a plan (bake/engine.h).
-add_library(bake src/stage.cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+add_library(bake src/stage.cpp src/plan.cpp src/engine.cpp src/engine_stages.cpp)
 add_library(mdf::bake ALIAS bake)
 target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::mdf nlohmann_json::nlohmann_json
-                           PRIVATE fmt::fmt mdf_warnings)
+                           PRIVATE PkgConfig::XXHASH tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)

@@ -3,7 +3,7 @@
 set -euo pipefail
 
 packages=(
-  cmake g++ pkg-config ninja-build
+  cmake g++ pkg-config ninja-build make
   libopenimageio-dev openimageio-tools libopenexr-dev
   libembree-dev libcgal-dev libeigen3-dev
   libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri libgbm-dev

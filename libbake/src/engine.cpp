@@ -1,0 +1,222 @@
+#include "bake/engine.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "render/atomic_file.h"
+
+namespace bake {
+
+namespace {
+
+constexpr const char* kStateFile = ".mdfbake-state.json";
+constexpr const char* kManifestFile = "manifest.json";
+constexpr const char* kLockFile = ".mdfbake.lock";
+
+// JSON text that is valid whatever bytes a path holds (non-UTF-8 replaced by U+FFFD).
+std::string dumpJson(const nlohmann::json& j) {
+  return j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+// `p` with its symlinks resolved as far as it exists (the rest appended).
+fs::path resolved(const fs::path& p) {
+  std::error_code ec;
+  fs::path r = fs::weakly_canonical(p, ec);
+  return ec ? p.lexically_normal() : r;
+}
+
+bool inside(const fs::path& p, const fs::path& dir) {
+  const fs::path r = p.lexically_relative(dir);
+  return !r.empty() && *r.begin() != ".." && !r.is_absolute();
+}
+
+}  // namespace
+
+BakeJob loadJob(const std::string& source, const fs::path& outDir) {
+  BakeJob job;
+  if (source.empty()) {
+    job.source = "built-in default";
+    job.scene = scene::builtinScene("default");
+  } else {
+    job.source = source;
+    job.sceneFile = fs::absolute(source).lexically_normal();
+    job.scene = scene::loadScene(job.sceneFile);
+  }
+  if (!job.scene.outputs)
+    throw InputError(source + ": the scene has no [outputs] table: nothing to bake (man mdfbake, "
+                              "SCENE FILES, [outputs])");
+  job.outputs = *job.scene.outputs;
+  const fs::path base = job.sceneFile.empty() ? fs::current_path() : job.sceneFile.parent_path();
+  job.dir = outDir.empty() ? (base / job.outputs.dir).lexically_normal()
+                           : fs::absolute(outDir).lexically_normal();
+  return job;
+}
+
+Bake::Bake(BakeJob job, BakeSettings settings)
+    : job_(std::move(job)),
+      settings_(std::move(settings)),
+      files_(job_.dir),
+      plan_(files_, kStateFile) {
+  addStages();
+  checkAll();
+}
+
+fs::path Bake::checkedOutput(const std::string& key, const std::string& rel,
+                             const std::string& stage) {
+  const int line = job_.outputs.lines.count(key) ? job_.outputs.lines.at(key) : 0;
+  const fs::path p = (job_.dir / rel).lexically_normal();
+  if (!settings_.allowOutside && !inside(resolved(p), resolved(job_.dir)))
+    throw InputError(fmt::format(
+        "{}:{}: outputs.{} = \"{}\" is outside the output directory {}{} (--allow-outside "
+        "permits it)",
+        job_.source, line, key, rel, job_.dir.string(),
+        resolved(p) != p ? " (through a symbolic link)" : ""));
+  outputs_.push_back({p.lexically_relative(job_.dir), stage, key});
+  return p;
+}
+
+void Bake::checkedImplicitOutput(const fs::path& path, const std::string& stage) {
+  const fs::path p = path.lexically_normal();
+  if (!settings_.allowOutside && !inside(resolved(p), resolved(job_.dir)))
+    throw InputError(fmt::format("{}: {} (written by {}) is outside the output directory {} "
+                                 "(--allow-outside permits it)",
+                                 job_.source, p.string(), stage, job_.dir.string()));
+  outputs_.push_back({p.lexically_relative(job_.dir), stage, ""});
+}
+
+void Bake::checkAll() {
+  const auto where = [&](const PlannedOutput& o) {
+    const int line = job_.outputs.lines.count(o.key) ? job_.outputs.lines.at(o.key) : 0;
+    return o.key.empty() ? fmt::format("{} (written by {})", o.path.string(), o.stage)
+                         : fmt::format("{}:{}: outputs.{}", job_.source, line, o.key);
+  };
+  // An absolute or climbing [outputs] dir writes outside the scene's tree.
+  if (!settings_.allowOutside && !job_.sceneFile.empty() && job_.outputs.lines.count("dir")) {
+    const fs::path d(job_.outputs.dir);
+    if (d.is_absolute() || !inside(resolved(job_.dir), resolved(job_.sceneFile.parent_path())))
+      throw InputError(fmt::format(
+          "{}:{}: outputs.dir = \"{}\" is outside the scene's directory (--allow-outside "
+          "permits it, or --out-dir names the directory)",
+          job_.source, job_.outputs.lines.at("dir"), job_.outputs.dir));
+  }
+  outputs_.push_back({kManifestFile, "bake", ""});
+  outputs_.push_back({kStateFile, "bake", ""});
+  outputs_.push_back({kLockFile, "bake", ""});
+  if (!settings_.depfile.empty())
+    outputs_.push_back(
+        {fs::absolute(settings_.depfile).lexically_normal().lexically_relative(job_.dir), "bake",
+         ""});
+  // Unique after resolving, and never a file the bake reads.
+  std::map<fs::path, const PlannedOutput*> seen;
+  for (const PlannedOutput& o : outputs_) {
+    const fs::path r = resolved(job_.dir / o.path);
+    if (const auto it = seen.find(r); it != seen.end())
+      throw InputError(fmt::format("{} and {} name the same file {}", where(*it->second), where(o),
+                                   r.string()));
+    seen[r] = &o;
+  }
+  std::vector<fs::path> reads = plan_.externalInputs();
+  for (fs::path& p : reads) p = job_.dir / p;
+  if (!job_.sceneFile.empty()) reads.push_back(job_.sceneFile);
+  for (const fs::path& in : reads) {
+    if (const auto it = seen.find(resolved(in)); it != seen.end())
+      throw InputError(fmt::format("{} would overwrite {}, which the bake reads",
+                                   where(*it->second), in.lexically_normal().string()));
+    if (!fs::is_regular_file(in))
+      throw InputError(fmt::format("{}: input file {} does not exist or is not a regular file",
+                                   job_.source, in.lexically_normal().string()));
+  }
+  plan_.order();  // a cycle is a scene error, found before anything runs
+}
+
+std::vector<StageReport> Bake::run(Runner& runner,
+                                   const std::function<Progress&(const Stage&)>& progressFor,
+                                   const std::function<void(const StageReport&)>& onStage) {
+  std::vector<StageReport> reports =
+      plan_.execute(runner, settings_.force, progressFor, onStage);
+  // The manifest describes what is on disk now, interrupted or not: the stages that
+  // finished with their new outputs, the others with their earlier ones.
+  files_.write(kManifestFile, manifest(reports));
+  if (!settings_.depfile.empty()) render::writeTextAtomically(settings_.depfile, depfile());
+  return reports;
+}
+
+std::string Bake::manifest(const std::vector<StageReport>& reports) const {
+  nlohmann::json outputs = nlohmann::json::array();
+  for (const auto& [path, rec] : plan_.recordedOutputs())
+    outputs.push_back({{"path", path.generic_string()}, {"stage", rec.first}, {"xxh3_128", rec.second}});
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageReport& r : reports)
+    stages.push_back({{"stage", r.id},
+                      {"ran", r.decision.run && r.ok},
+                      {"ok", r.ok},
+                      {"why", r.ok ? r.decision.why : (r.error.empty() ? r.decision.why : r.error)},
+                      {"seconds", r.seconds}});
+  const std::string scene = job_.sceneFile.empty()
+                                ? job_.source
+                                : job_.sceneFile.lexically_relative(job_.dir).generic_string();
+  return dumpJson({{"format", "mdfbake-manifest"},
+                   {"version", 1},
+                   {"scene", scene},
+                   {"outputs", outputs},
+                   {"stages", stages}});
+}
+
+std::string Bake::depfile() const {
+  const fs::path cwd = fs::current_path();
+  const auto rel = [&](const fs::path& p) {
+    return p.lexically_normal().lexically_relative(cwd).generic_string();
+  };
+  std::string target = settings_.depfileTarget.empty() ? rel(manifestPath()) : settings_.depfileTarget;
+  std::string dep = makeEscape(target) + ":";
+  if (!job_.sceneFile.empty()) dep += " " + makeEscape(rel(job_.sceneFile));
+  for (const fs::path& in : plan_.externalInputs()) dep += " " + makeEscape(rel(job_.dir / in));
+  return dep + "\n";
+}
+
+std::string makeEscape(const std::string& path) {
+  std::string s;
+  for (char c : path) {
+    if (c == ' ' || c == '#' || c == '\\' || c == ':') s += '\\';
+    if (c == '$') s += '$';
+    s += c;
+  }
+  return s;
+}
+
+DirectoryLock::DirectoryLock(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const fs::path path = dir / kLockFile;
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw std::runtime_error(fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(fmt::format(
+        "another bake is writing into {}{}: wait for it to finish, or bake into another "
+        "directory",
+        dir.string(), n > 0 ? fmt::format(" (process {})", std::string(buf, size_t(n))) : ""));
+  }
+  const std::string pid = std::to_string(::getpid());
+  if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
+    // The pid is only for the message of a second bake; the lock holds without it.
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+}  // namespace bake

@@ -1,0 +1,207 @@
+// The stages a scene's [outputs] asks for, each a call of its typed stage function
+// (bake/pits.h, lut.h, preview.h, reference.h, report.h) with the request the scene
+// gives. A stage's key holds its table's parameters and the share of the scene that
+// reaches it directly: what reaches it through another stage's output is that stage's key.
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "bake/engine.h"
+#include "bake/lut.h"
+#include "bake/overrides.h"
+#include "bake/pits.h"
+#include "bake/preview.h"
+#include "bake/reference.h"
+#include "bake/report.h"
+
+namespace bake {
+
+namespace {
+
+// The scene's text without [outputs] and without the tables named in `drop`: the part of
+// the scene a stage's key holds. Re-serialised, so that comments, spacing and key order
+// do not matter.
+std::string sceneText(const BakeJob& job, const std::vector<std::string_view>& drop) {
+  toml::table t;
+  if (job.sceneFile.empty()) {
+    t = toml::parse(scene::builtinSceneText("default"));
+  } else {
+    std::ifstream in(job.sceneFile, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    t = toml::parse(ss.str(), job.sceneFile.string());
+  }
+  t.erase("outputs");
+  for (std::string_view d : drop) {
+    const auto dot = d.find('.');
+    if (dot == std::string_view::npos) {
+      t.erase(d);
+    } else if (toml::table* sub = t[d.substr(0, dot)].as_table()) {
+      sub->erase(d.substr(dot + 1));
+    }
+  }
+  std::ostringstream ss;
+  ss << t;
+  return ss.str();
+}
+
+std::string join(const std::set<std::string>& s) {
+  std::string out;
+  for (const auto& e : s) out += (out.empty() ? "" : ",") + e;
+  return out;
+}
+
+bool uses(const std::vector<std::string>& techniques, const char* t) {
+  return std::find(techniques.begin(), techniques.end(), t) != techniques.end();
+}
+
+}  // namespace
+
+void Bake::addStages() {
+  const BakeJob& job = job_;
+  const scene::SceneOutputs& o = job.outputs;
+  const scene::Scene& s = job.scene;
+  const auto line = [&](const char* key) { return o.lines.count(key) ? o.lines.at(key) : 0; };
+  const auto rel = [&](const fs::path& p) { return p.lexically_relative(job.dir); };
+  const auto relAll = [&](const std::vector<fs::path>& ps) {
+    std::vector<fs::path> out;
+    for (const auto& p : ps) out.push_back(rel(p));
+    return out;
+  };
+
+  // pits: the normal map (and height, ids, moments) from [normal_map.pits].
+  fs::path normalMap;
+  if (!o.normalMap.empty() || !o.heightMap.empty() || !o.ids.empty() || !o.moments.empty()) {
+    const char* key = !o.normalMap.empty()   ? "normal_map"
+                      : !o.heightMap.empty() ? "height_map"
+                      : !o.ids.empty()       ? "ids"
+                                             : "moments";
+    if (!s.pits)
+      throw InputError(fmt::format(
+          "{}:{}: outputs.{}: the scene has no [normal_map.pits] table to generate it from",
+          job.source, line(key), key));
+    if (o.normalMap.empty())
+      throw InputError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well",
+                                   job.source, line(key), key));
+    PitsRequest r{s.pits->params, s.pits->given, {}, {}, {}, {}, {}};
+    r.normalMap = normalMap = checkedOutput("normal_map", o.normalMap, "pits");
+    if (!o.heightMap.empty()) r.height = checkedOutput("height_map", o.heightMap, "pits");
+    if (!o.ids.empty()) r.ids = checkedOutput("ids", o.ids, "pits");
+    if (!o.moments.empty()) r.moments = checkedOutput("moments", o.moments, "pits");
+    validate(r);
+    plan_.add({"pits", scene::pitsTable().key(r.params) + "given=" + join(r.given) + "\n", {},
+               relAll(outputsOf(r)),
+               [r](Progress& p) { return runPits(r, p); }});
+  }
+
+  // lut and lut-warp: the tables of the material (mdf) and of the warp.
+  fs::path lutMdf, lutWarp;
+  const auto addLut = [&](const char* id, const char* key, const std::string& path,
+                          mdf::LutContent content) {
+    LutRequest r{scene::lutParamsOf(s, content), checkedOutput(key, path, id)};
+    validate(r);
+    plan_.add({id, scene::lutTable().key(r.params), {}, relAll(outputsOf(r)),
+               [r](Progress& p) { return runLut(r, p); }});
+    return r.output;
+  };
+  if (!o.lut.empty()) lutMdf = addLut("lut", "lut", o.lut, mdf::LutContent::Mdf);
+  if (!o.lutWarp.empty()) lutWarp = addLut("lut-warp", "lut_warp", o.lutWarp, mdf::LutContent::Warp);
+
+  // preview: the contact sheet, the per-technique images beside it, the cost table.
+  if (!o.preview.empty() || !o.costTable.empty()) {
+    if (o.preview.empty())
+      throw InputError(fmt::format(
+          "{}:{}: outputs.cost_table comes with the preview: give outputs.preview too",
+          job.source, line("cost_table")));
+    PreviewRequest r;
+    r.scene = s;
+    r.params = stageParams(previewTable(), s);
+    r.sheet = checkedOutput("preview", o.preview, "preview");
+    if (!o.costTable.empty()) r.costTable = checkedOutput("cost_table", o.costTable, "preview");
+    const std::vector<std::string> techniques = previewTechniques(r);
+    std::vector<fs::path> inputs;
+    const bool pitsFromStage = !normalMap.empty();
+    if (pitsFromStage) {
+      r.normalMap = normalMap;
+      inputs.push_back(rel(normalMap));
+    } else if (!s.normalMapFile.empty()) {
+      inputs.push_back(rel(s.normalMapFile));
+    }
+    const bool lutMdfUsed = uses(techniques, "lut-mdf"), lutWarpUsed = uses(techniques, "lut-warp");
+    if (lutMdfUsed && !lutMdf.empty()) {
+      r.lutMdf = lutMdf;
+      inputs.push_back(rel(lutMdf));
+    } else if (lutMdfUsed && !s.lutMdfFile.empty()) {
+      inputs.push_back(rel(s.lutMdfFile));
+    }
+    if (lutWarpUsed && !lutWarp.empty()) {
+      r.lutWarp = lutWarp;
+      inputs.push_back(rel(lutWarp));
+    } else if (lutWarpUsed && !s.lutWarpFile.empty()) {
+      inputs.push_back(rel(s.lutWarpFile));
+    }
+    if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
+    // [lut] reaches the preview only when it bakes a table in place from it.
+    const bool lutInPlace = (lutMdfUsed && r.lutMdf.empty() && s.lutMdfFile.empty()) ||
+                            (lutWarpUsed && r.lutWarp.empty() && s.lutWarpFile.empty());
+    std::vector<std::string_view> drop = {"reference", "report", "preview"};
+    if (pitsFromStage) drop.push_back("normal_map.pits");
+    if (!lutInPlace) drop.push_back("lut");
+    for (const fs::path& p : outputsOf(r))
+      if (p != r.sheet && p != r.costTable) checkedImplicitOutput(p, "preview");
+    const std::string params = "preview\n" + previewTable().key(r.params) + "cost_table=" +
+                               (r.costTable.empty() ? "no" : "yes") + "\n" + sceneText(job, drop);
+    validate(r);
+    plan_.add({"preview", params, inputs, relAll(outputsOf(r)),
+               [r](Progress& p) { return runPreview(r, p); }});
+  }
+
+  // reference: the ray-traced ground truth of the scene's real micro-geometry.
+  fs::path referenceExr, referenceVariance;
+  ReferenceParams referenceParams;
+  if (!o.reference.empty()) {
+    ReferenceRequest r{s, stageParams(referenceTable(), s), checkedOutput("reference", o.reference,
+                                                                           "reference"),
+                       {}};
+    r.variance = variancePath(r);
+    checkedImplicitOutput(r.variance, "reference");
+    validate(r);
+    std::vector<fs::path> inputs;
+    if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
+    plan_.add({"reference",
+               "reference\n" + referenceTable().key(r.params) +
+                   sceneText(job, {"preview", "report", "lut"}),
+               inputs, relAll(outputsOf(r)), [r](Progress& p) { return runReference(r, p); }});
+    referenceExr = r.output;
+    referenceVariance = r.variance;
+    referenceParams = r.params;
+  }
+
+  // report: every technique against the reference, into its own directory; the
+  // reference stage's output is used when its key is the report's (bake/report.h).
+  if (!o.report.empty()) {
+    ReportRequest r;
+    r.scene = s;
+    r.params = stageParams(reportTable(), s);
+    r.dir = checkedOutput("report", o.report, "report");
+    std::vector<fs::path> inputs;
+    if (!referenceExr.empty()) {
+      r.referenceExr = referenceExr;
+      r.referenceVariance = referenceVariance;
+      inputs.push_back(rel(referenceExr));
+      inputs.push_back(rel(referenceVariance));
+    }
+    if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
+    validate(r);
+    const std::vector<fs::path> outs = outputsOf(r);
+    for (const fs::path& p : outs) checkedImplicitOutput(p, "report");
+    plan_.add({"report", "report\n" + reportTable().key(r.params) +
+                             sceneText(job, {"preview", "reference"}),
+               inputs, relAll(outs), [r](Progress& p) { return runReport(r, p); }});
+  }
+}
+
+}  // namespace bake

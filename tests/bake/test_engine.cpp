@@ -1,0 +1,329 @@
+// The bake engine: which stages a change of each scene key reruns (in process, with a
+// fake runner), relocation, byte identity, depfiles under Make and Ninja, path checks,
+// JSON with hostile paths, the directory lock and several scenes at once.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+
+#include "../cli/cli_harness.h"
+#include "bake/engine.h"
+
+namespace fs = std::filesystem;
+using testing_cli::readFile;
+using testing_cli::run;
+
+namespace {
+
+void write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+std::string quote(const fs::path& p) {
+  std::string s = "'";
+  for (char c : p.string()) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return s + "'";
+}
+
+// A plane scene with every stage: pits, both tables, preview, reference, report.
+const char* kEveryStage = R"(title = "every stage"
+[render]
+size = 32
+techniques = ["nmap", "mdf", "lut-mdf"]
+[geometry]
+shape = "plane"
+[camera]
+fov = 40
+[material]
+ex = 100
+ey = 10
+[[light]]
+direction = [0, 0.5, 1]
+intensity = 2
+[normal_map]
+tiling = 2
+[normal_map.pits]
+count = 40
+radius = 0.05
+size = 64
+samples = 1
+seed = 3
+[lut]
+delta_res = 4
+h_res = 8
+[preview]
+frames = 0
+[reference]
+spp = 4
+[report]
+size = 32
+[outputs]
+normal_map = "n.png"
+lut = "lut.exr"
+lut_warp = "warp.exr"
+preview = "p.png"
+reference = "ref.exr"
+report = "report"
+)";
+
+// Writes every declared output of a stage (a stand-in for the real work).
+class FakeRunner final : public bake::Runner {
+ public:
+  explicit FakeRunner(fs::path dir) : dir_(std::move(dir)) {}
+  bake::StageResult run(const bake::Stage& s, bake::Progress&) override {
+    for (const auto& o : s.outputs) write(dir_ / o, s.id + " " + s.params);
+    return {};
+  }
+
+ private:
+  fs::path dir_;
+};
+
+std::set<std::string> wouldRun(const fs::path& sceneFile) {
+  bake::Bake engine(bake::loadJob(sceneFile.string()), {});
+  std::set<std::string> ids;
+  for (const auto& [stage, d] : engine.plan().decide(false))
+    if (d.run) ids.insert(stage->id);
+  return ids;
+}
+
+TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
+  const fs::path dir = testing_cli::scratchDir("engine-keys");
+  write(dir / "s.toml", kEveryStage);
+  {
+    bake::Bake engine(bake::loadJob((dir / "s.toml").string()), {});
+    FakeRunner runner(engine.job().dir);
+    for (const auto& r : engine.run(runner, [](const bake::Stage&) -> bake::Progress& {
+           return bake::Progress::none();
+         }))
+      ASSERT_TRUE(r.ok) << r.id << ": " << r.error;
+  }
+  ASSERT_EQ(wouldRun(dir / "s.toml"), std::set<std::string>{});
+  struct Case {
+    std::string from, to;
+    std::set<std::string> rerun;
+  };
+  const std::set<std::string> scene = {"preview", "reference", "report"};
+  const std::vector<Case> cases = {
+      {"count = 40", "count = 41", {"pits", "preview", "reference", "report"}},
+      {"seed = 3", "seed = 4", {"pits", "preview", "reference", "report"}},
+      {"h_res = 8", "h_res = 16", {"lut", "lut-warp", "preview", "report"}},
+      {"ex = 100", "ex = 120", {"lut", "preview", "reference", "report"}},
+      {"size = 32\ntechniques", "size = 48\ntechniques", scene},
+      {"fov = 40", "fov = 41", scene},
+      {"intensity = 2", "intensity = 3", scene},
+      {"tiling = 2", "tiling = 3", scene},
+      {"title = \"every stage\"", "title = \"renamed\"", scene},
+      {"frames = 0", "frames = 1", {"preview"}},
+      {"spp = 4", "spp = 8", {"reference", "report"}},
+      {"[report]\nsize = 32", "[report]\nsize = 16", {"report"}},
+      {"preview = \"p.png\"", "preview = \"q.png\"", {"preview"}},
+      {"lut_warp = \"warp.exr\"", "lut_warp = \"w.exr\"", {"lut-warp"}},
+      // Comments, spacing and key order are not parameters.
+      {"[material]\nex = 100\ney = 10", "[material]\n# a comment\ney = 10\nex   = 100", {}},
+  };
+  for (const Case& c : cases) {
+    std::string text = kEveryStage;
+    const auto at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.from;
+    text.replace(at, c.from.size(), c.to);
+    write(dir / "s.toml", text);
+    EXPECT_EQ(wouldRun(dir / "s.toml"), c.rerun) << c.from << " -> " << c.to;
+  }
+}
+
+// A scene of the fast stages, baked for real.
+const char* kFast = R"(title = "fast"
+[material]
+ex = 50
+ey = 5
+[normal_map.pits]
+count = 30
+radius = 0.06
+size = 64
+samples = 2
+seed = 5
+[lut]
+delta_res = 2
+h_res = 8
+[outputs]
+dir = "out"
+normal_map = "n.png"
+height_map = "h.exr"
+moments = "m.exr"
+lut = "lut.exr"
+lut_warp = "warp.exr"
+)";
+
+std::map<std::string, std::string> filesUnder(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[e.path().lexically_relative(dir).string()] = readFile(e.path());
+  return out;
+}
+
+TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
+  const fs::path a = testing_cli::scratchDir("engine-reloc-a"), b = testing_cli::scratchDir("engine-reloc-b");
+  write(a / "scenes/s.toml", kFast);
+  ASSERT_EQ(run("bake --quiet " + quote(a / "scenes/s.toml")).status, 0);
+  // Copied without keeping times: every file is hashed again, and matches.
+  fs::remove_all(b);
+  fs::copy(a, b, fs::copy_options::recursive);
+  const auto plan = run("bake --dry-run " + quote(b / "scenes/s.toml"));
+  ASSERT_EQ(plan.status, 0) << plan.err;
+  EXPECT_EQ(plan.out.find("would run"), std::string::npos) << plan.out;
+  const std::string manifest = readFile(b / "scenes/out/manifest.json");
+  EXPECT_EQ(manifest.find(a.string()), std::string::npos) << "an absolute path in the manifest";
+  EXPECT_EQ(readFile(b / "scenes/out/.mdfbake-state.json").find(a.string()), std::string::npos);
+  const auto rebake = run("bake --progress " + quote(b / "scenes/s.toml"));
+  ASSERT_EQ(rebake.status, 0) << rebake.err;
+  EXPECT_EQ(rebake.err.find(" ran "), std::string::npos) << rebake.err;
+}
+
+TEST(Engine, SameBytesAcrossThreadCountsAndDirectories) {
+  const fs::path a = testing_cli::scratchDir("engine-bytes-a"), b = testing_cli::scratchDir("engine-bytes-b");
+  write(a / "s.toml", kFast);
+  write(b / "deeper/s.toml", kFast);
+  ASSERT_EQ(run("bake --quiet --threads 1 " + quote(a / "s.toml")).status, 0);
+  ASSERT_EQ(run("bake --quiet --threads 2 " + quote(b / "deeper/s.toml")).status, 0);
+  auto fa = filesUnder(a / "out"), fb = filesUnder(b / "deeper/out");
+  for (auto* f : {&fa, &fb}) {
+    f->erase("manifest.json");  // holds the stages' times
+    f->erase(".mdfbake-state.json");  // holds modification times
+    f->erase(".mdfbake.lock");
+  }
+  ASSERT_EQ(fa.size(), 5u);
+  for (const auto& [name, bytes] : fa) {
+    ASSERT_TRUE(fb.count(name)) << name;
+    EXPECT_TRUE(bytes == fb.at(name)) << name << " differs between the two bakes";
+  }
+}
+
+TEST(Engine, MakeAndNinjaRebuildWhenADepfileInputChanges) {
+  for (const std::string tool : {"make", "ninja"}) {
+    if (std::system(("command -v " + tool + " >/dev/null").c_str()) != 0) {
+      ADD_FAILURE() << tool << " is not installed (scripts/setup.sh installs it)";
+      continue;
+    }
+    const fs::path dir = testing_cli::scratchDir("engine-" + tool);
+    // A scene reading a map from a file: the depfile must name it.
+    ASSERT_EQ(run("pits --quiet --size 32 --count 5 --radius 0.1 -o " + quote(dir / "maps/n.png")).status, 0);
+    write(dir / "preview.toml", R"(title = "reads a file"
+[render]
+size = 16
+techniques = ["nmap"]
+[preview]
+frames = 0
+[normal_map]
+file = "maps/n.png"
+[outputs]
+dir = "out"
+preview = "p.png"
+)");
+    const std::string bake = std::string(MDFBAKE_EXE) + " bake --quiet preview.toml --depfile out/p.d";
+    if (tool == "make")
+      write(dir / "Makefile", "out/manifest.json:\n\t" + bake + "\n-include out/p.d\n");
+    else
+      write(dir / "build.ninja", "rule bake\n  command = " + bake +
+                                     "\n  depfile = out/p.d\nbuild out/manifest.json: "
+                                     "bake preview.toml\n");
+    const std::string cmd = "cd " + quote(dir) + " && " + tool + " 2>&1";
+    ASSERT_EQ(std::system((cmd + " >/dev/null").c_str()), 0) << tool;
+    const std::string dep = readFile(dir / "out/p.d");
+    EXPECT_EQ(dep.rfind("out/manifest.json:", 0), 0u) << dep;
+    EXPECT_NE(dep.find("maps/n.png"), std::string::npos) << dep;
+    EXPECT_EQ(dep.find(dir.string()), std::string::npos) << "absolute paths: " << dep;
+    const auto manifestTime = fs::last_write_time(dir / "out/manifest.json");
+    // Up to date: the tool does nothing.
+    ASSERT_EQ(std::system((cmd + " >/dev/null").c_str()), 0);
+    EXPECT_EQ(fs::last_write_time(dir / "out/manifest.json"), manifestTime) << tool << " reran";
+    // The map changes: the tool reruns the bake, and the preview stage runs.
+    ASSERT_EQ(run("pits --quiet --size 32 --count 6 --radius 0.1 -o " + quote(dir / "maps/n.png")).status, 0);
+    fs::last_write_time(dir / "maps/n.png", manifestTime + std::chrono::seconds(5));
+    ASSERT_EQ(std::system((cmd + " >/dev/null").c_str()), 0);
+    EXPECT_NE(fs::last_write_time(dir / "out/manifest.json"), manifestTime) << tool << " did not rerun";
+  }
+}
+
+TEST(Engine, HostilePathsGiveValidJsonEverywhere) {
+  const fs::path dir = testing_cli::scratchDir("engine-json") / "we\"ird \\ dir \xc3\xbc";
+  write(dir / "s.toml", kFast);
+  const auto r = run("bake --json " + quote(dir / "s.toml") + " --depfile " + quote(dir / "d d.d"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("scene").get<std::string>(), (dir / "s.toml").string());
+  EXPECT_TRUE(j.at("ok").get<bool>());
+  const auto manifest = nlohmann::json::parse(readFile(dir / "out/manifest.json"));
+  EXPECT_EQ(manifest.at("outputs").size(), 5u);
+  EXPECT_NO_THROW(nlohmann::json::parse(readFile(dir / "out/.mdfbake-state.json")));
+  const auto plan = run("bake --dry-run --json " + quote(dir / "s.toml"));
+  EXPECT_NO_THROW(nlohmann::json::parse(plan.out)) << plan.out;
+}
+
+TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
+  const fs::path dir = testing_cli::scratchDir("engine-paths");
+  fs::create_directories(dir / "elsewhere");
+  struct Case {
+    std::string outputs, expect;
+  };
+  const std::vector<Case> cases = {
+      {"dir = \"/tmp/mdfbake-abs-out\"\nlut = \"l.exr\"\n", "outputs.dir = \"/tmp/mdfbake-abs-out\" is outside"},
+      {"dir = \"../up\"\nlut = \"l.exr\"\n", "outputs.dir = \"../up\" is outside"},
+      {"lut = \"../l.exr\"\n", "outputs.lut = \"../l.exr\" is outside"},
+      {"lut = \"link/l.exr\"\n", "through a symbolic link"},
+      {"lut = \"a.exr\"\nlut_warp = \"a.exr\"\n", "name the same file"},
+      {"lut = \"manifest.json\"\n", "name the same file"},
+      {"lut = \"../s.toml\"\n", "outside"},
+  };
+  for (const Case& c : cases) {
+    fs::remove_all(dir / "out");
+    fs::create_directories(dir / "out");
+    fs::create_directory_symlink(dir / "elsewhere", dir / "out/link");
+    write(dir / "s.toml", std::string("[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\n") +
+                              (c.outputs.rfind("dir", 0) == 0 ? "" : "dir = \"out\"\n") + c.outputs);
+    const auto r = run("bake " + quote(dir / "s.toml"));
+    EXPECT_EQ(r.status, 2) << c.outputs << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.outputs << r.err;
+    EXPECT_EQ(filesUnder(dir / "out").size(), 0u) << c.outputs;
+    EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
+  }
+  // The depfile may not overwrite the scene.
+  write(dir / "s.toml", "[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\nlut = \"l.exr\"\n");
+  const auto r = run("bake " + quote(dir / "s.toml") + " --depfile " + quote(dir / "s.toml"));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("s.toml"), std::string::npos) << r.err;
+  EXPECT_EQ(readFile(dir / "s.toml").rfind("[lut]", 0), 0u);
+}
+
+TEST(Engine, ASecondBakeIntoTheSameDirectoryIsRefused) {
+  const fs::path dir = testing_cli::scratchDir("engine-lock");
+  write(dir / "s.toml", kFast);
+  bake::DirectoryLock held(dir / "out");
+  const auto r = run("bake " + quote(dir / "s.toml"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("another bake is writing into"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(std::to_string(::getpid())), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out/n.png"));
+}
+
+TEST(Engine, SeveralScenesReportEveryOneInJson) {
+  const fs::path dir = testing_cli::scratchDir("engine-many");
+  write(dir / "good.toml", kFast);
+  write(dir / "bad.toml", "[lut]\nh_res = 1\n[outputs]\nlut = \"l.exr\"\n");
+  const auto r = run("bake --jobs 2 --json " + quote(dir / "good.toml") + " " + quote(dir / "bad.toml"));
+  EXPECT_EQ(r.status, 2) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  std::vector<nlohmann::json> scenes;
+  while (std::getline(lines, line)) scenes.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(scenes.size(), 2u) << r.out;
+  EXPECT_TRUE(scenes[0].at("ok").get<bool>());
+  EXPECT_NE(scenes[0].at("scene").get<std::string>().find("good.toml"), std::string::npos);
+  EXPECT_FALSE(scenes[1].at("ok").get<bool>());
+  EXPECT_NE(scenes[1].at("error").get<std::string>().find("bad.toml:2: lut.h_res"), std::string::npos)
+      << scenes[1];
+}
+
+}  // namespace
