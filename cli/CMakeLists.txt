@@ -22,11 +22,7 @@ if(MDF_WITH_EMBREE)
   target_sources(mdfbake PRIVATE report/scene_reference.cpp report/report.cpp report/stability.cpp report/plot.cpp
                                  report/glsl_sweep.cpp)
 endif()
-# mdfbake bake: the incremental engine (bake/plan.h) over the other subcommands; state
-# files in TOML (toml++), content hashes with XXH3 (libxxhash).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
-target_sources(mdfbake PRIVATE cmd_bake.cpp bake/plan.cpp)
+# mdfbake bake: a shell over libbake's engine (bake/engine.h).
+target_sources(mdfbake PRIVATE cmd_bake.cpp)
 target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mdfbake PRIVATE PkgConfig::XXHASH)
 install(TARGETS mdfbake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
