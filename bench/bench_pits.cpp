@@ -1,4 +1,4 @@
-// Pit-map generation (libscratch, issue 3 "Performance"): 4096² with 10 000 pits at 4×4
+// Pit-map generation (libscratch): 4096² with 10 000 pits at 4×4
 // sub-samples in at most 2 s on the 2 cores, the file excluded. Results:
 // docs/benchmarks.md, section "pits".
 //

@@ -23,9 +23,8 @@
 namespace mdf::detail {
 namespace {
 
-// The operations of one AVX2 register of T, as a GCC vector V (lanes) and its mask M.
-// (Steps of 2 or 4 registers, for more independent work, were slower: GCC 12 lowered the
-// wider vectors through spills and 128-bit moves, docs/benchmarks.md.)
+// The operations of one AVX2 register of T, as a GCC vector V (lanes) and its mask M: one
+// register a step, since GCC 12 lowers wider vectors through spills and 128-bit moves.
 template <class T>
 struct Simd;
 template <>
@@ -102,8 +101,8 @@ template <class T>
 // returns the argument of the log, mid() that of the exp from the log, post() the value
 // from the exp, each keeping what the next needs in the variant's St. The driver runs
 // each part over all the steps of a chunk, so that the steps are independent work for
-// the core: run in one pass, each step's chain (a division, the log and the exp in
-// series, every vector register spilled around each call) left it idle, 2-3x slower.
+// the core, where one pass would leave it idle on each step's chain (a division, the log
+// and the exp in series, every vector register spilled around each call).
 template <class T>
 struct Kernel {
   using S = Simd<T>;
@@ -283,9 +282,8 @@ struct Kernel {
     }
     for (size_t k = 0; k < steps; ++k) val[k] = S::log(val[k]);
     for (size_t k = 0; k < steps; ++k) val[k] = P::mid(*this, st[k], val[k]);
-    // expOrZero: the lanes that give 0 take exp(0) instead of a large negative argument
-    // (measured with logArg's harmless log arguments: 10.8 -> 9.1 ns per float nmap point,
-    // in the kernel's first, one-pass form).
+    // expOrZero: the lanes that give 0 take exp(0) instead of a large negative argument,
+    // which keeps SLEEF's exp off its slow path.
     for (size_t k = 0; k < steps; ++k) {
       const M under = val[k] < a.zeroBelow;
       val[k] = sel(under, zero, S::exp(sel(under, zero, val[k])));

@@ -1,4 +1,4 @@
-// CPU against GLSL (issue 4, "Tests"): each technique renders a small sphere with a bump
+// CPU against GLSL: each technique renders a small sphere with a bump
 // normal map; the debug attachments give, per pixel, the ñ, l and v the shader used (in
 // the material frame); libmdf in float shades the same pixel, and the two must agree to
 // 1e-3 relative, away from silhouettes, on every compiled-in backend. Plus the Δ = 0

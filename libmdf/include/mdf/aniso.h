@@ -50,9 +50,8 @@ inline constexpr T kExpZeroBelow = sizeof(T) == sizeof(float) ? T(-103.972084f)
 
 // exp(x), with 0 returned without calling exp where the result rounds to 0 anyway
 // (x < kExpZeroBelow): glibc's exp and expf report that underflow through errno on a slow
-// path, taken by 20–40% of the evaluations of a narrow lobe in float. (A branch-free
-// select, exp of the clamped argument, was slower: the skipped exp saves more than the
-// mispredicted branch costs.)
+// path, taken by 20–40% of the evaluations of a narrow lobe in float. A branch, not a
+// select: the skipped exp saves more than a mispredicted branch costs.
 template <class T>
 T expOrZero(T x) {
   return x < kExpZeroBelow<T> ? T(0) : std::exp(x);
@@ -119,9 +118,8 @@ T logZOverUFromW(T w) {
 
 // log D at the disk point (x, y) whose unit vector has z² = w, with w taken as it comes
 // (no square root), for the warps, under the precondition of logZOverUFromW(): the
-// weight e_x x² + e_y y² times L(1 - w). The same value as logAnisoMdf() to rounding.
-// (The form of logAnisoMdf(), e = weight/u beside the log and logOneMinus(t², w), was
-// measured slower here: 15.9 against 14.3 ns per float mdf evaluation, docs/benchmarks.md.)
+// weight e_x x² + e_y y² times L(1 - w). The same value as logAnisoMdf() to rounding, and
+// the faster form for the warps (docs/benchmarks.md, libmdf evaluation).
 template <class T>
 T logAnisoMdfFromW(const Lobe<T>& lobe, T x, T y, T w) {
   const T weight = lobe.ex * x * x + lobe.ey * y * y;

@@ -107,11 +107,8 @@ T nmapMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
   return expOrZero(lobe.logNorm + e * logCos);
 }
 
-// D(T⁻¹(h; Δ)) (eq. 5); p.z² = (1 - t)(1 + t) goes straight into L (no square root).
-// (Two other forms were measured slower in float, docs/benchmarks.md: the exponent
-// divided before the log with ½ logOneMinus(t², w), as mobiusMdf() below takes it, 15.9
-// against 14.3 ns; the exponent along R' = Δ + v/t, the shader's form, 16.5–19.0 against
-// 15.0 ns.)
+// D(T⁻¹(h; Δ)) (eq. 5); p.z² = (1 - t)(1 + t) goes straight into L (no square root), the
+// fastest of the forms compared in docs/benchmarks.md (libmdf evaluation).
 template <class T>
 T radialMdf(const Lobe<T>& lobe, const RadialPreimageCore<T>& pre) {
   const T w = (T(1) - pre.t) * (T(1) + pre.t);

@@ -1,6 +1,6 @@
 // The reference renderer: a ray-traced ground truth of the real micro-geometry (the
 // height field of the pits, not its normal map), against which the preview's techniques
-// are measured (issue 5).
+// are measured.
 //
 // What it computes, per pixel, is the mean over the pixel's footprint of the radiance
 // reflected once by the surface:
