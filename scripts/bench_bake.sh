@@ -53,5 +53,5 @@ normal_map = "n.png"
 lut = "lut.exr"
 TOML
 done
-prepare="" fastest "$exe" bake --dry-run --quiet many/*.toml | xargs printf 'plan of 1000 scenes:       %.3f s\n'
+prepare="" fastest "$exe" bake --dry-run --quiet "$work"/many/*.toml | xargs printf 'plan of 1000 scenes:       %.3f s\n'
 echo "bench_bake: load $(cut -d' ' -f1-3 /proc/loadavg)"
