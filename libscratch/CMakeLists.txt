@@ -10,3 +10,6 @@ target_compile_features(scratch PUBLIC cxx_std_20)
 # sqrt without errno lets the raster's inner loops vectorise; it changes no result
 # (this is not fast-math: no reassociation, no contraction, IEEE semantics kept).
 set_source_files_properties(src/raster.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# Engine-ready maps (MATH.md section 10): unit normals with the widened lobe as
+# exponents and as glTF roughness / anisotropy, and mip chains filtered for normals.
+target_sources(scratch PRIVATE src/roughness.cpp src/mips.cpp)

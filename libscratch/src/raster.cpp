@@ -457,9 +457,17 @@ class Rasterizer {
           maps.normal[3 * t + 2] = 1.0f;
           continue;
         }
-        maps.normal[3 * t] = texelSum(b.accNx) * inv;
-        maps.normal[3 * t + 1] = texelSum(b.accNy) * inv;
-        maps.normal[3 * t + 2] = texelSum(b.accNz) * inv;
+        float* nt = &maps.normal[3 * t];
+        nt[0] = texelSum(b.accNx) * inv;
+        nt[1] = texelSum(b.accNy) * inv;
+        nt[2] = texelSum(b.accNz) * inv;
+        if (o_.normalLength == NormalLength::Unit) {
+          // The mean of unit normals with z >= 0 is 0 only if every sub-sample lies on a
+          // rim with opposite normals; such a texel is left as it is (section 10.4).
+          const float l = std::sqrt(nt[0] * nt[0] + nt[1] * nt[1] + nt[2] * nt[2]);
+          if (l > 1e-30f)
+            for (int k = 0; k < 3; ++k) nt[k] /= l;
+        }
         if (o_.wantHeight) maps.height[t] = texelSum(b.accH) * inv;
         if (o_.wantCoverage) maps.coverage[t] = carved * inv;
         if (o_.wantMoments) {

@@ -30,6 +30,12 @@
 
 namespace scratch {
 
+// What a texel's normal holds (MATH.md section 10.4): the mean of its sub-samples' unit
+// normals renormalised (Unit: what engines expect of a normal map; the spread the length
+// held is in the slope moments, wantMoments), or that mean as it is (Mean: |n̄| <= 1,
+// Toksvig's factor).
+enum class NormalLength { Unit, Mean };
+
 struct RasterOptions {
   int width = 1024, height = 1024;
   int samples = 4;       // N: N×N sub-samples per texel, 1 to 16
@@ -40,6 +46,7 @@ struct RasterOptions {
   bool wantIds = false;
   bool wantCoverage = false;
   bool wantMoments = false;
+  NormalLength normalLength = NormalLength::Unit;
   double maxSlope = kDefaultMaxSlope;  // the limit of slope lengths in the moments
   // Called from worker threads with the share done in [0, 1]; returning false cancels.
   std::function<bool(double)> progress;
@@ -49,8 +56,9 @@ struct RasterOptions {
 struct RasterMaps {
   int width = 0, rows = 0;  // texels across and down
   bool cancelled = false;
-  // 3 floats a texel: the mean of the sub-samples' unit normals, not renormalised (its
-  // length, <= 1, says how much the normals under the texel disagree: Toksvig's factor).
+  // 3 floats a texel: the mean of the sub-samples' unit normals, renormalised with
+  // NormalLength::Unit; with Mean not (its length, <= 1, says how much the normals under
+  // the texel disagree: Toksvig's factor).
   std::vector<float> normal;
   // Mean H of the sub-samples, tile units, <= 0.
   std::vector<float> height;

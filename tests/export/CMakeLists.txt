@@ -1,0 +1,14 @@
+# Engine-ready outputs: unit normals with the widened lobe, mip chains filtered for
+# normals (libscratch), and their encoders (librender's render_export: KTX2, BC4/BC5,
+# tiled mip-mapped EXR). These programs test libraries only and do not need mdfbake.
+function(mdf_add_export_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS} mdf_warnings)
+  target_compile_definitions(${name} PRIVATE MDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+endfunction()
+
+mdf_add_export_test(export_maps_test
+  SOURCES test_roughness.cpp test_mips.cpp
+  LIBS mdf::scratch TBB::tbb)
