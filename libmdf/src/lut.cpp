@@ -19,12 +19,12 @@ namespace mdf {
 
 namespace detail {
 
-// Sizes `pixels` to n zeroed floats. A 64 MiB table is 16 384 pages of 4 KiB, and in
-// this VM every first touch of a page costs about 11 µs: the zero-fill that resize()
-// does on the calling thread took 0.19 s of a 0.94 s bake (docs/benchmarks.md, "LUT
-// bake"). On Linux the capacity is reserved first and marked for transparent huge pages
-// (a hint, no I/O, and nothing but the speed depends on it), so the same fill faults
-// 2 MiB at a time. Elsewhere, or where THP is off, it is a plain resize().
+// Sizes `pixels` to n zeroed floats. A 64 MiB table is 16 384 pages of 4 KiB, each
+// faulted on first touch by the zero-fill that resize() does on the calling thread
+// (docs/benchmarks.md, "LUT bake", for what it costs). On Linux the capacity is reserved
+// first and marked for transparent huge pages (a hint, no I/O, and nothing but the speed
+// depends on it), so the same fill faults 2 MiB at a time. Elsewhere, or where THP is
+// off, it is a plain resize().
 void resizeZeroed(std::vector<float>& pixels, size_t n) {
   pixels.clear();
   pixels.reserve(n);
