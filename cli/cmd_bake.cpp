@@ -78,10 +78,6 @@ std::string num(double v) {
   return formatNumber(v);
 }
 
-std::string rangeArg(double lo, double hi) {
-  return lo == hi ? num(lo) : num(lo) + ":" + num(hi);
-}
-
 fs::path resolveOutput(const SceneJob& job, const std::string& key, const std::string& rel,
                        bool allowOutside) {
   const fs::path p = (job.dir / rel).lexically_normal();
@@ -165,25 +161,20 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
     if (o.normalMap.empty())
       throw SceneError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well", job.source,
                                    line(key), key));
-    const ScenePits& p = *s.pits;
     normalMap = out("normal_map", o.normalMap);
-    std::vector<std::string> args = {
-        "pits",
-        "--quiet",
-        "--size=" + std::to_string(p.resolution),
-        "--count=" + std::to_string(p.count),
-        "--radius=" + rangeArg(p.radiusLo, p.radiusHi),
-        "--depth=" + num(p.depth),
-        "--stretch=" + rangeArg(p.stretchLo, p.stretchHi),
-        "--radius-dist=uniform",  // as the scene's in-place pits
-        std::string("--orientation=") + (p.brushed ? "brushed" : "random"),
-        "--seed=" + std::to_string(p.seed),
-        "--samples=" + std::to_string(p.samples),
-        std::string("--convention=") + (s.normalMapDirectX ? "directx" : "opengl"),
-        "-o",
-        normalMap.string()};
-    if (p.brushed)
-      args.insert(args.end(), {"--angle=" + num(p.angleDeg), "--jitter=" + num(p.jitterDeg)});
+    // The keys the scene gave, as flags of the pits table (a preset fills the others).
+    std::vector<std::string> args = {"pits", "--quiet"};
+    const auto& table = scene::pitsTable();
+    for (const auto& param : table.params()) {
+      if (!s.pits->given.count(param.info.name)) continue;
+      const scene::Scalar v = param.get(s.pits->params);
+      if (param.info.kind == scene::ParamKind::Flag) {
+        if (std::get<bool>(v)) args.push_back(param.info.flag());
+      } else {
+        args.push_back(param.info.flag() + "=" + scene::detail::toText(v));
+      }
+    }
+    args.insert(args.end(), {"-o", normalMap.string()});
     std::vector<fs::path> outputs = {normalMap};
     for (auto [k, rel, flag] :
          {std::tuple{"height_map", &o.heightMap, "--height"}, std::tuple{"ids", &o.ids, "--ids"},
@@ -203,15 +194,17 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
   fs::path lutMdf, lutWarp;
   if (!o.lut.empty()) {
     lutMdf = out("lut", o.lut);
-    const std::vector<std::string> args = {"lut",
-                                           "--quiet",
-                                           "--variant=" + s.lutVariant,
-                                           "--ex=" + num(s.ex),
-                                           "--ey=" + num(s.ey),
-                                           "--delta-res=" + std::to_string(s.lutDeltaRes),
-                                           "--h-res=" + std::to_string(s.lutHRes),
-                                           "-o",
-                                           lutMdf.string()};
+    std::vector<std::string> args = {"lut",
+                                     "--quiet",
+                                     "--variant=" + s.lut.variant,
+                                     "--ex=" + num(s.ex),
+                                     "--ey=" + num(s.ey),
+                                     "--delta-res=" + std::to_string(s.lut.deltaRes),
+                                     "--h-res=" + std::to_string(s.lut.hRes),
+                                     "--compression=" + s.lut.compression,
+                                     "-o",
+                                     lutMdf.string()};
+    if (s.lut.half) args.push_back("--half");
     plan.add({"lut", joinArgs(args), {}, {lutMdf}, [args] {
                 runStage("lut", args);
                 return std::vector<fs::path>{};
@@ -219,13 +212,15 @@ void buildPlan(bake::Plan& plan, const SceneJob& job, bool allowOutside) {
   }
   if (!o.lutWarp.empty()) {
     lutWarp = out("lut_warp", o.lutWarp);
-    const std::vector<std::string> args = {"lut",
-                                           "--quiet",
-                                           "--content=warp",
-                                           "--delta-res=" + std::to_string(s.lutDeltaRes),
-                                           "--h-res=" + std::to_string(s.lutHRes),
-                                           "-o",
-                                           lutWarp.string()};
+    std::vector<std::string> args = {"lut",
+                                     "--quiet",
+                                     "--content=warp",
+                                     "--delta-res=" + std::to_string(s.lut.deltaRes),
+                                     "--h-res=" + std::to_string(s.lut.hRes),
+                                     "--compression=" + s.lut.compression,
+                                     "-o",
+                                     lutWarp.string()};
+    if (s.lut.half) args.push_back("--half");
     plan.add({"lut-warp", joinArgs(args), {}, {lutWarp}, [args] {
                 runStage("lut-warp", args);
                 return std::vector<fs::path>{};

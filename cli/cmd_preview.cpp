@@ -125,7 +125,7 @@ void applyOverrides(const PreviewOptions& o, Scene& s) {
       s.environmentFile = o.env;
   }
   if (o.envIntensity) s.environmentIntensity = *o.envIntensity;
-  if (!o.lutVariant.empty()) s.lutVariant = o.lutVariant;
+  if (!o.lutVariant.empty()) s.lut.variant = o.lutVariant;
   if (!o.lutRes.empty()) {
     int m = 0, n = 0;
     char x = 0;
@@ -133,8 +133,8 @@ void applyOverrides(const PreviewOptions& o, Scene& s) {
     if (!(in >> m >> x >> n) || x != 'x' || m < 1 || m > 512 || n < 2 || n > 1024)
       throw UsageError("--lut-res " + o.lutRes +
                        ": give MxN with 1 <= M <= 512 and 2 <= N <= 1024");
-    s.lutDeltaRes = m;
-    s.lutHRes = n;
+    s.lut.deltaRes = m;
+    s.lut.hRes = n;
   }
   if (!o.lutMdfFile.empty()) s.lutMdfFile = o.lutMdfFile;
   if (!o.lutWarpFile.empty()) s.lutWarpFile = o.lutWarpFile;

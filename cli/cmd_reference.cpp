@@ -78,17 +78,25 @@ void applyOverrides(const ReferenceOptions& o, Scene& s) {
   }
   if (o.pits || o.radius || o.depth) {
     if (!s.pits) {
-      if (!s.normalMapFile.empty()) throw UsageError("--pits/--radius/--depth: the scene has a normal_map.file, not pits");
+      if (!s.normalMapFile.empty())
+        throw UsageError("--pits/--radius/--depth: the scene has a normal_map.file, not pits");
       s.pits = ScenePits{};
     }
-    if (o.pits && *o.pits == 0) s.pits.reset();
+    if (o.pits && *o.pits == 0)
+      s.pits.reset();
     else {
-      if (o.pits) s.pits->count = *o.pits;
-      if (o.radius) s.pits->radiusLo = s.pits->radiusHi = *o.radius;
-      if (o.depth) s.pits->depth = *o.depth;
-      if (s.pits->radiusHi * s.pits->stretchHi >= 0.5)
-        throw UsageError(fmt::format("--radius {}: a pit must fit in half a tile (radius {} x stretch {} >= 0.5)",
-                                     s.pits->radiusHi, s.pits->radiusHi, s.pits->stretchHi));
+      scene::PitsParams& p = s.pits->params;
+      if (o.pits) p.count = int64_t(*o.pits);
+      if (o.radius) p.radius = formatNumber(*o.radius);
+      if (o.depth) p.depth = formatNumber(*o.depth);
+      if (o.pits) s.pits->given.insert("count");
+      if (o.radius) s.pits->given.insert("radius");
+      if (o.depth) s.pits->given.insert("depth");
+      try {
+        scene::resolvePits(p, s.pits->given);
+      } catch (const scene::ParamConflict& e) {
+        throw UsageError(scene::pitsTable().flagMessage(scene::applyPreset(p, s.pits->given), e));
+      }
     }
   }
   if (!o.environment.empty()) {

@@ -56,6 +56,9 @@ int runCommandLine(const std::vector<std::string>& args) {
     } catch (const scene::ParamError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
+    } catch (const bake::InputError& e) {
+      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
+      return kExitUsage;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitFailure;

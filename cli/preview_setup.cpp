@@ -41,7 +41,7 @@ render::PreviewSetup makePreviewSetup(const Scene& s, const SceneAssets& assets)
   if (assets.environment) p.environment = &*assets.environment;
   p.environmentIntensity = float(s.environmentIntensity);
   p.environmentSamples = s.environmentSamples;
-  p.lutVariant = *mdf::parseVariant(s.lutVariant);
+  p.lutVariant = *mdf::parseVariant(s.lut.variant);
   return p;
 }
 

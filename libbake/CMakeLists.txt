@@ -2,8 +2,10 @@
 # preview, reference, report), the plan that decides which stages run (bake/plan.h,
 # through a file-system interface so that it is tested in process with fakes) and the
 # engine that turns a scene's [outputs] into a plan (bake/engine.h).
-add_library(bake src/stage.cpp)
+add_library(bake src/stage.cpp src/pits.cpp src/lut.cpp)
 add_library(mdf::bake ALIAS bake)
 target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::mdf nlohmann_json::nlohmann_json
-                           PRIVATE fmt::fmt mdf_warnings)
+target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::scratch mdf::mdf nlohmann_json::nlohmann_json
+                           PRIVATE mdf::render_cgal fmt::fmt mdf_warnings)
+# Written into the files' headers (mdfbake:version).
+target_compile_definitions(bake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")

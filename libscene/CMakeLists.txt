@@ -1,5 +1,5 @@
 # libscene: the scene model and its TOML loader (scene/scene.h), the declared parameter
-# tables of the stages (scene/params.h), and the built-in scenes, which are the files of
+# tables of the stages (scene/params.h; pits_params.h, lut_params.h), and the built-in scenes, which are the files of
 # docs/scenes embedded at build time.
 set(MDF_SCENE_FILES
     ${PROJECT_SOURCE_DIR}/docs/scenes/default.toml ${PROJECT_SOURCE_DIR}/docs/scenes/fig3.toml
@@ -14,9 +14,9 @@ add_custom_command(
           -P ${PROJECT_SOURCE_DIR}/cmake/EmbedScenes.cmake
   DEPENDS ${MDF_SCENE_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedScenes.cmake
   COMMENT "Embedding the scenes of docs/scenes" VERBATIM)
-add_library(scene src/scene.cpp src/params.cpp ${MDF_SCENES_H})
+add_library(scene src/scene.cpp src/params.cpp src/pits_params.cpp src/lut_params.cpp ${MDF_SCENES_H})
 add_library(mdf::scene ALIAS scene)
 target_include_directories(scene PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scene PUBLIC mdf::mdf mdf::render mdf::scratch
-                            PRIVATE tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)
+                            PRIVATE mdf::render_cgal tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)

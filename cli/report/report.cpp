@@ -176,7 +176,7 @@ ReportResult runReport(const ReportRequest& rq) {
     if (l.deltaRes < 1 || l.deltaRes > 512 || l.hRes < 2 || l.hRes > 1024)
       throw UsageError(fmt::format("--lut-resolutions {}x{}: need 1 <= M <= 512 and 2 <= N <= 1024",
                                    l.deltaRes, l.hRes));
-  const auto lutVariant = mdf::parseVariant(scene.lutVariant);
+  const auto lutVariant = mdf::parseVariant(scene.lut.variant);
   std::vector<Technique> techniques = rq.techniques;
   if (techniques.empty())
     techniques.assign(render::kAllTechniques.begin(), render::kAllTechniques.end());
@@ -307,7 +307,7 @@ ReportResult runReport(const ReportRequest& rq) {
   }
   res.gl = context->description();
   std::vector<mdf::LutLayout> lutLayouts = rq.lutResolutions;
-  if (lutLayouts.empty()) lutLayouts.push_back({scene.lutDeltaRes, scene.lutHRes});
+  if (lutLayouts.empty()) lutLayouts.push_back({int(scene.lut.deltaRes), int(scene.lut.hRes)});
   // Gouraud always, as the baseline of the cost table.
   if (std::find(techniques.begin(), techniques.end(), Technique::Gouraud) == techniques.end())
     techniques.insert(techniques.begin(), Technique::Gouraud);
@@ -368,8 +368,8 @@ ReportResult runReport(const ReportRequest& rq) {
     for (Technique t : {Technique::LutMdf, Technique::LutWarp}) {
       if (std::find(techniques.begin(), techniques.end(), t) == techniques.end()) continue;
       Scene s = scene;
-      s.lutDeltaRes = layout.deltaRes;
-      s.lutHRes = layout.hRes;
+      s.lut.deltaRes = layout.deltaRes;
+      s.lut.hRes = layout.hRes;
       const auto t0 = std::chrono::steady_clock::now();
       const mdf::LutImage lut = t == Technique::LutMdf
                                     ? sceneLut(s, mdf::LutContent::Mdf, s.ex, s.ey)

@@ -174,11 +174,11 @@ std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, 
                    formatNumber(s.ey), vec(sceneF0(s)), formatNumber(s.brushingDeg),
                    formatNumber(s.tilingU), formatNumber(s.tilingV));
   if (s.pits) {
-    const ScenePits& p = *s.pits;
-    k += fmt::format("pits={},{},{},{},{},{},{},{},{},{};", p.count, formatNumber(p.radiusLo),
-                     formatNumber(p.radiusHi), formatNumber(p.depth), formatNumber(p.stretchLo),
-                     formatNumber(p.stretchHi), p.brushed ? 1 : 0, formatNumber(p.angleDeg),
-                     formatNumber(p.jitterDeg), p.seed);
+    // The pits as resolved (a preset's values filled in), in the table's canonical text.
+    std::string pits = scene::pitsTable().key(scene::resolveScenePits(*s.pits).params);
+    for (char& c : pits)
+      if (c == '\n') c = ',';
+    k += "pits=" + pits + ";";
   }
   if (!s.environmentFile.empty()) {
     std::error_code ec;

@@ -44,7 +44,8 @@ class TableReader {
     const toml::node* n = node(key);
     if (!n) return;
     const auto v = n->value<double>();
-    if (!v || !(n->is_integer() || n->is_floating_point())) fail(n, fmt::format("{}: expected a number", where(key)));
+    if (!v || !(n->is_integer() || n->is_floating_point()))
+      fail(n, fmt::format("{}: expected a number", where(key)));
     if (!std::isfinite(*v) || *v < lo || *v > hi)
       fail(n, fmt::format("{} = {}: must be in [{}, {}]", where(key), *v, lo, hi));
     out = *v;
@@ -55,7 +56,8 @@ class TableReader {
     if (!n) return;
     const auto v = n->value<int64_t>();
     if (!n->is_integer() || !v) fail(n, fmt::format("{}: expected an integer", where(key)));
-    if (*v < lo || *v > hi) fail(n, fmt::format("{} = {}: must be in [{}, {}]", where(key), *v, lo, hi));
+    if (*v < lo || *v > hi)
+      fail(n, fmt::format("{} = {}: must be in [{}, {}]", where(key), *v, lo, hi));
     out = Int(*v);
   }
   void boolean(std::string_view key, bool& out) {
@@ -64,7 +66,8 @@ class TableReader {
     if (!n->is_boolean()) fail(n, fmt::format("{}: expected true or false", where(key)));
     out = *n->value<bool>();
   }
-  void string(std::string_view key, std::string& out, const std::vector<std::string>& allowed = {}) {
+  void string(std::string_view key, std::string& out,
+              const std::vector<std::string>& allowed = {}) {
     const toml::node* n = node(key);
     if (!n) return;
     if (!n->is_string()) fail(n, fmt::format("{}: expected a string", where(key)));
@@ -87,7 +90,8 @@ class TableReader {
     const toml::node* n = node(key);
     if (!n) return;
     const toml::array* a = n->as_array();
-    if (!a || a->size() != 3) fail(n, fmt::format("{}: expected an array of 3 numbers", where(key)));
+    if (!a || a->size() != 3)
+      fail(n, fmt::format("{}: expected an array of 3 numbers", where(key)));
     for (size_t k = 0; k < 3; ++k) {
       const auto v = (*a)[k].value<double>();
       if (!v || !std::isfinite(*v) || *v < lo || *v > hi)
@@ -117,7 +121,8 @@ class TableReader {
   const toml::array* tableArray(std::string_view key) {
     const toml::node* n = node(key);
     if (!n) return nullptr;
-    if (!n->is_array_of_tables()) fail(n, fmt::format("{}: expected [[{}]] tables", where(key), where(key)));
+    if (!n->is_array_of_tables())
+      fail(n, fmt::format("{}: expected [[{}]] tables", where(key), where(key)));
     return n->as_array();
   }
   void finish() const {
@@ -126,8 +131,9 @@ class TableReader {
       if (used_.count(k)) continue;
       std::string known;
       for (const auto& u : used_) known += (known.empty() ? "" : ", ") + u;
-      throw SceneError(fmt::format("{}:{}: unknown key '{}'{} (known keys: {})", source_, key.source().begin.line,
-                                   where(k), path_.empty() ? "" : " in [" + path_ + "]", known));
+      throw SceneError(fmt::format("{}:{}: unknown key '{}'{} (known keys: {})", source_,
+                                   key.source().begin.line, where(k),
+                                   path_.empty() ? "" : " in [" + path_ + "]", known));
     }
   }
   const std::string& source() const { return source_; }
@@ -139,45 +145,10 @@ class TableReader {
   std::set<std::string> used_;
 };
 
-std::vector<std::string> variantNames() {
-  std::vector<std::string> out;
-  for (mdf::Variant v : mdf::kAllVariants) out.emplace_back(mdf::variantName(v));
-  return out;
-}
-
 std::vector<std::string> metalNames() {
   std::vector<std::string> out;
   for (const auto& m : mdf::kMetalPresets) out.emplace_back(m.name);
   return out;
-}
-
-void readPits(TableReader& r, ScenePits& p) {
-  r.integer("count", p.count, 1, 5'000'000);
-  double radius = -1;
-  r.number("radius", radius, 1e-5, 0.49);
-  if (radius > 0) p.radiusLo = p.radiusHi = radius;
-  r.number("radius_min", p.radiusLo, 1e-5, 0.49);
-  r.number("radius_max", p.radiusHi, 1e-5, 0.49);
-  r.number("depth", p.depth, 1e-6, 1);
-  double stretch = -1;
-  r.number("stretch", stretch, 1, 1e4);
-  if (stretch > 0) p.stretchLo = p.stretchHi = stretch;
-  r.number("stretch_min", p.stretchLo, 1, 1e4);
-  r.number("stretch_max", p.stretchHi, 1, 1e4);
-  std::string orientation = p.brushed ? "brushed" : "random";
-  r.string("orientation", orientation, {"random", "brushed"});
-  p.brushed = orientation == "brushed";
-  r.number("angle", p.angleDeg, -360, 360);
-  r.number("jitter", p.jitterDeg, 0, 180);
-  r.integer("seed", p.seed, 0, INT64_MAX);
-  r.integer("resolution", p.resolution, 8, 8192);
-  r.integer("samples", p.samples, 1, 16);
-  r.finish();
-  if (p.radiusLo > p.radiusHi) r.fail(nullptr, "normal_map.pits: radius_min > radius_max");
-  if (p.stretchLo > p.stretchHi) r.fail(nullptr, "normal_map.pits: stretch_min > stretch_max");
-  if (p.radiusHi * p.stretchHi >= 0.5)
-    r.fail(nullptr, fmt::format("normal_map.pits: a pit must fit in half a tile (radius {} x stretch {} >= 0.5)",
-                                p.radiusHi, p.stretchHi));
 }
 
 // A stage's table as plain values (scene/params.h): arrays become comma-joined text,
@@ -189,8 +160,9 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
     if (n.is_integer()) return *n.value<int64_t>();
     if (n.is_floating_point()) return *n.value<double>();
     if (n.is_string()) return *n.value<std::string>();
-    throw SceneError(fmt::format("{}:{}: {}.{}: expected a number, a string, true or false, or an array of them",
-                                 source, n.source().begin.line, path, key));
+    throw SceneError(
+        fmt::format("{}:{}: {}.{}: expected a number, a string, true or false, or an array of them",
+                    source, n.source().begin.line, path, key));
   };
   for (const auto& [k, node] : t) {
     const std::string key(k.str());
@@ -202,7 +174,8 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
         if (std::holds_alternative<bool>(one))
           throw SceneError(fmt::format("{}:{}: {}.{}: an array of numbers or strings", source,
                                        node.source().begin.line, path, key));
-        joined += (joined.empty() ? "" : ",") + detail::toText(one);
+        if (!joined.empty()) joined += ',';  // appended: GCC 12 -Wrestrict false positive on +
+        joined += detail::toText(one);
       }
       v = joined;
     } else {
@@ -213,9 +186,48 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
   return raw;
 }
 
+// [lut]: lutTable() but for the keys that come from elsewhere in a scene (ex, ey,
+// content), and the files of the tables to read instead of baking them.
+void readLut(const toml::table& t, Scene& s, const std::string& source,
+             const std::filesystem::path& baseDir) {
+  const RawTable raw = rawTable(t, "lut", source);
+  RawTable params{raw.path, raw.line, {}};
+  std::string known;
+  for (const auto& p : lutTable().params())
+    if (lutKeyElsewhere(p.info.name).empty()) known += p.info.name + ", ";
+  known += "mdf_file, warp_file";
+  for (const RawEntry& e : raw.entries) {
+    if (e.key == "mdf_file" || e.key == "warp_file") {
+      const std::string* text = std::get_if<std::string>(&e.value);
+      if (!text || text->empty())
+        throw SceneError(fmt::format("{}:{}: lut.{}: expected a file name", source, e.line, e.key));
+      const std::filesystem::path path(*text);
+      (e.key == "mdf_file" ? s.lutMdfFile : s.lutWarpFile) =
+          path.is_absolute() ? path : baseDir / path;
+    } else if (const std::string elsewhere = lutKeyElsewhere(e.key); !elsewhere.empty()) {
+      throw SceneError(fmt::format("{}:{}: lut.{}: in a scene it comes from {}", source, e.line,
+                                   e.key, elsewhere));
+    } else if (lutTable().find(e.key)) {
+      params.entries.push_back(e);
+    } else {
+      throw SceneError(fmt::format("{}:{}: unknown key 'lut.{}' (known keys of [lut]: {})", source,
+                                   e.line, e.key, known));
+    }
+  }
+  try {
+    lutTable().apply(s.lut, params, source);
+    resolveLut(s.lut);
+  } catch (const ParamConflict& e) {
+    throw SceneError(lutTable().sceneMessage(s.lut, e, raw, source));
+  } catch (const ParamError& e) {
+    throw SceneError(e.what());
+  }
+}
+
 }  // namespace
 
-Scene parseScene(std::string_view text, const std::string& sourceName, const std::filesystem::path& baseDir) {
+Scene parseScene(std::string_view text, const std::string& sourceName,
+                 const std::filesystem::path& baseDir) {
   toml::table root;
   try {
     root = toml::parse(text, sourceName);
@@ -266,7 +278,8 @@ Scene parseScene(std::string_view text, const std::string& sourceName, const std
       r.vec3("color", l.color, 0, 1e6);
       r.number("intensity", l.intensity, 0, 1e9);
       r.finish();
-      if (!l.point && glm::length(l.direction) == 0) r.fail(&n, "light.direction: must not be zero");
+      if (!l.point && glm::length(l.direction) == 0)
+        r.fail(&n, "light.direction: must not be zero");
       s.lights.push_back(l);
     }
     if (s.lights.size() > 8) top.fail(lights, fmt::format("{} lights: at most 8", s.lights.size()));
@@ -323,7 +336,8 @@ Scene parseScene(std::string_view text, const std::string& sourceName, const std
       tmp.x = *a[0].value<double>();
       tmp.y = *a[1].value<double>();
       r.node("tiling");
-      if (!(tmp.x > 0 && tmp.y > 0 && tmp.x <= 1e4 && tmp.y <= 1e4)) r.fail(n, "normal_map.tiling: must be in (0, 1e4]");
+      if (!(tmp.x > 0 && tmp.y > 0 && tmp.x <= 1e4 && tmp.y <= 1e4))
+        r.fail(n, "normal_map.tiling: must be in (0, 1e4]");
       s.tilingU = tmp.x;
       s.tilingV = tmp.y;
     } else {
@@ -331,32 +345,55 @@ Scene parseScene(std::string_view text, const std::string& sourceName, const std
       if (tiling > 0) s.tilingU = s.tilingV = tiling;
     }
     if (const toml::table* p = r.subtable("pits")) {
-      TableReader pr(*p, "normal_map.pits", sourceName);
+      const RawTable raw = rawTable(*p, "normal_map.pits", sourceName);
       ScenePits pits;
-      readPits(pr, pits);
+      try {
+        pits.given = pitsTable().apply(pits.params, raw, sourceName);
+      } catch (const ParamError& e) {
+        throw SceneError(e.what());
+      }
+      if (const toml::node* c = t->get("convention")) {
+        if (!pits.given.count("convention")) {
+          pits.params.convention = convention;
+          pits.given.insert("convention");
+        } else if (pits.params.convention != convention) {
+          r.fail(c, fmt::format("normal_map.convention = \"{}\" and normal_map.pits.convention = "
+                                "\"{}\": give one convention",
+                                convention, pits.params.convention));
+        }
+      }
+      s.normalMapDirectX = pits.params.convention == "directx";
+      try {
+        resolvePits(pits.params, pits.given);
+      } catch (const ParamConflict& e) {
+        throw SceneError(
+            pitsTable().sceneMessage(applyPreset(pits.params, pits.given), e, raw, sourceName));
+      }
       s.pits = pits;
     }
     r.finish();
-    if (!s.normalMapFile.empty() && s.pits) r.fail(t, "normal_map: give file or [normal_map.pits], not both");
-    if (s.normalMapFile.empty() && !s.pits) r.fail(t, "normal_map: give file or a [normal_map.pits] table");
+    if (!s.normalMapFile.empty() && s.pits)
+      r.fail(t, "normal_map: give file or [normal_map.pits], not both");
+    if (s.normalMapFile.empty() && !s.pits)
+      r.fail(t, "normal_map: give file or a [normal_map.pits] table");
   }
-  if (const toml::table* t = top.subtable("lut")) {
-    TableReader r(*t, "lut", sourceName);
-    r.string("variant", s.lutVariant, variantNames());
-    r.integer("delta_res", s.lutDeltaRes, 1, 512);
-    r.integer("h_res", s.lutHRes, 2, 1024);
-    r.path("mdf_file", s.lutMdfFile, baseDir);
-    r.path("warp_file", s.lutWarpFile, baseDir);
-    r.finish();
-  }
+  s.lut.ex = s.ex;
+  s.lut.ey = s.ey;
+  if (const toml::table* t = top.subtable("lut")) readLut(*t, s, sourceName, baseDir);
   if (const toml::table* t = top.subtable("outputs")) {
     TableReader r(*t, "outputs", sourceName);
     SceneOutputs o;
-    const std::pair<const char*, std::string*> keys[] = {
-        {"dir", &o.dir},         {"normal_map", &o.normalMap}, {"height_map", &o.heightMap},
-        {"ids", &o.ids},         {"moments", &o.moments},      {"lut", &o.lut},
-        {"lut_warp", &o.lutWarp}, {"preview", &o.preview},     {"cost_table", &o.costTable},
-        {"reference", &o.reference}, {"report", &o.report}};
+    const std::pair<const char*, std::string*> keys[] = {{"dir", &o.dir},
+                                                         {"normal_map", &o.normalMap},
+                                                         {"height_map", &o.heightMap},
+                                                         {"ids", &o.ids},
+                                                         {"moments", &o.moments},
+                                                         {"lut", &o.lut},
+                                                         {"lut_warp", &o.lutWarp},
+                                                         {"preview", &o.preview},
+                                                         {"cost_table", &o.costTable},
+                                                         {"reference", &o.reference},
+                                                         {"report", &o.report}};
     for (const auto& [key, target] : keys) {
       if (const toml::node* n = r.node(key)) {
         r.string(key, *target);
@@ -368,12 +405,15 @@ Scene parseScene(std::string_view text, const std::string& sourceName, const std
     s.outputs = o;
   }
   for (const char* stage : {"preview", "reference", "report"})
-    if (const toml::table* t = top.subtable(stage)) s.stageTables[stage] = rawTable(*t, stage, sourceName);
+    if (const toml::table* t = top.subtable(stage))
+      s.stageTables[stage] = rawTable(*t, stage, sourceName);
   top.finish();
   for (const std::string& t : s.techniques) {
-    static const std::set<std::string> known = {"gouraud", "aniso",  "nmap",    "frame",   "mdf",
-                                                "mdf-jacobian", "mobius", "lut-mdf", "lut-warp"};
-    if (!known.count(t)) top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
+    static const std::set<std::string> known = {"gouraud", "aniso",   "nmap",
+                                                "frame",   "mdf",     "mdf-jacobian",
+                                                "mobius",  "lut-mdf", "lut-warp"};
+    if (!known.count(t))
+      top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
   }
   return s;
 }
@@ -388,9 +428,7 @@ Scene loadScene(const std::filesystem::path& path) {
 
 // --- built-in scenes -------------------------------------------------------------------
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 const std::vector<std::string>& builtinSceneNames() {
   static const std::vector<std::string> names = [] {
@@ -433,7 +471,8 @@ render::FloatImage studioEnvironment(int width) {
   img.channels = 3;
   img.pixels.resize(size_t(width) * height * 3);
   auto box = [](double x, double lo, double hi, double soft) {
-    const double a = std::clamp((x - lo) / soft, 0.0, 1.0), b = std::clamp((hi - x) / soft, 0.0, 1.0);
+    const double a = std::clamp((x - lo) / soft, 0.0, 1.0),
+                 b = std::clamp((hi - x) / soft, 0.0, 1.0);
     return std::min(a, b);
   };
   for (int y = 0; y < height; ++y)
@@ -455,37 +494,45 @@ render::FloatImage studioEnvironment(int width) {
 
 }  // namespace
 
-std::vector<scratch::Pit> scenePits(const ScenePits& p) {
-  scratch::PitDistribution d;
-  d.radius = {p.radiusLo, p.radiusHi, false};
-  d.depth = scratch::Range::fixed(p.depth);
-  d.stretch = {p.stretchLo, p.stretchHi, false};
-  d.orientation = p.brushed ? scratch::Orientation::Brushed : scratch::Orientation::Random;
-  d.angle = scratch::Range::fixed(p.angleDeg * M_PI / 180);
-  d.jitter = {-p.jitterDeg * M_PI / 180, p.jitterDeg * M_PI / 180, false};
-  scratch::GenerateOptions o;
-  o.count = p.count;
-  o.seed = p.seed;
-  std::vector<scratch::Pit> pits;
+ResolvedPits resolveScenePits(const ScenePits& p) {
   try {
-    scratch::validateDistribution(d);
-    pits = scratch::generatePits(d, o);
-  } catch (const std::invalid_argument& e) {
+    return resolvePits(p.params, p.given);
+  } catch (const ParamConflict& e) {
+    throw SceneError(pitsTable().flagMessage(applyPreset(p.params, p.given), e));
+  }
+}
+
+std::vector<scratch::Pit> scenePits(const ScenePits& p) {
+  try {
+    return placePits(resolveScenePits(p));
+  } catch (const ParamConflict& e) {
     throw SceneError(std::string("normal_map.pits: ") + e.what());
   }
-  return pits;
+}
+
+LutParams lutParamsOf(const Scene& scene, mdf::LutContent content) {
+  LutParams p = scene.lut;
+  p.ex = scene.ex;
+  p.ey = scene.ey;
+  p.content = std::string(mdf::lutContentName(content));
+  if (content == mdf::LutContent::Warp) {
+    const LutParams defaults;
+    p.variant = defaults.variant;
+    p.ex = defaults.ex;
+    p.ey = defaults.ey;
+  }
+  return p;
 }
 
 namespace {
 
+// The in-place map of the preview: the pits stage's normals (bake/pits.h), renormalised
+// for the shader's (n + 1)/2, in the OpenGL convention (in memory, not a file).
 render::FloatImage pitNormalMap(const ScenePits& p) {
+  const ResolvedPits resolved = resolveScenePits(p);
   std::vector<scratch::Pit> pits = scenePits(p);
-  scratch::RasterOptions ro;
-  ro.width = ro.height = p.resolution;
-  ro.samples = p.samples;
-  ro.seed = p.seed;
-  ro.wantHeight = false;
-  const scratch::RasterMaps maps = scratch::rasterize(scratch::PitField(std::move(pits)), ro);
+  const scratch::RasterMaps maps =
+      scratch::rasterize(scratch::PitField(std::move(pits)), resolved.raster);
   render::FloatImage img;
   img.width = maps.width;
   img.height = int(maps.normal.size() / 3 / size_t(std::max(maps.width, 1)));  // rows
@@ -509,11 +556,13 @@ SceneAssets loadSceneAssets(const Scene& scene) {
     try {
       a.normalMap = render::readImage(scene.normalMapFile);
     } catch (const std::exception& e) {
-      throw SceneError(fmt::format("normal_map.file {}: {}", scene.normalMapFile.string(), e.what()));
+      throw SceneError(
+          fmt::format("normal_map.file {}: {}", scene.normalMapFile.string(), e.what()));
     }
     if (a.normalMap->channels < 3)
-      throw SceneError(fmt::format("normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2",
-                                   scene.normalMapFile.string(), a.normalMap->channels));
+      throw SceneError(
+          fmt::format("normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2",
+                      scene.normalMapFile.string(), a.normalMap->channels));
   } else if (scene.pits) {
     a.normalMap = pitNormalMap(*scene.pits);
   }
@@ -521,11 +570,13 @@ SceneAssets loadSceneAssets(const Scene& scene) {
     try {
       a.environment = render::readImage(scene.environmentFile);
     } catch (const std::exception& e) {
-      throw SceneError(fmt::format("environment.file {}: {}", scene.environmentFile.string(), e.what()));
+      throw SceneError(
+          fmt::format("environment.file {}: {}", scene.environmentFile.string(), e.what()));
     }
     if (a.environment->width != 2 * a.environment->height)
-      throw SceneError(fmt::format("environment.file {}: {}x{} is not a lat-long map (width = 2 x height)",
-                                   scene.environmentFile.string(), a.environment->width, a.environment->height));
+      throw SceneError(
+          fmt::format("environment.file {}: {}x{} is not a lat-long map (width = 2 x height)",
+                      scene.environmentFile.string(), a.environment->width, a.environment->height));
   } else if (scene.environmentProcedural == "studio") {
     a.environment = studioEnvironment(512);
   }
@@ -533,13 +584,15 @@ SceneAssets loadSceneAssets(const Scene& scene) {
 }
 
 mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, double ey) {
-  const auto variant = mdf::parseVariant(scene.lutVariant);
-  if (!variant) throw SceneError("lut.variant " + scene.lutVariant + ": unknown variant");
-  const std::filesystem::path& file = content == mdf::LutContent::Mdf ? scene.lutMdfFile : scene.lutWarpFile;
+  const auto variant = mdf::parseVariant(scene.lut.variant);
+  if (!variant) throw SceneError("lut.variant " + scene.lut.variant + ": unknown variant");
+  const std::filesystem::path& file =
+      content == mdf::LutContent::Mdf ? scene.lutMdfFile : scene.lutWarpFile;
   const char* key = content == mdf::LutContent::Mdf ? "lut.mdf_file" : "lut.warp_file";
   if (file.empty()) {
     const bool base = content == mdf::LutContent::Mdf && *variant == mdf::Variant::Aniso;
-    return mdf::tabulate(content, *variant, {ex, ey}, {base ? 1 : scene.lutDeltaRes, scene.lutHRes});
+    return mdf::tabulate(content, *variant, {ex, ey},
+                         {base ? 1 : int(scene.lut.deltaRes), int(scene.lut.hRes)});
   }
   render::FloatImage img;
   try {
@@ -552,8 +605,8 @@ mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, d
     return it == img.attributes.end() ? std::string() : it->second;
   };
   if (attr("mdfbake:layout") != "v1" || attr("mdfbake:content") != mdf::lutContentName(content))
-    throw SceneError(fmt::format("{} {}: not a table of `mdfbake lut --content {}` (layout v1)", key, file.string(),
-                                 mdf::lutContentName(content)));
+    throw SceneError(fmt::format("{} {}: not a table of `mdfbake lut --content {}` (layout v1)",
+                                 key, file.string(), mdf::lutContentName(content)));
   mdf::LutImage lut;
   lut.content = content;
   lut.channels = mdf::LutLayout::channels(content);
@@ -562,9 +615,10 @@ mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, d
   } catch (const std::exception&) {
     throw SceneError(fmt::format("{} {}: no mdfbake:deltaRes / mdfbake:hRes", key, file.string()));
   }
-  if (img.width != lut.layout.side() || img.height != lut.layout.side() || img.channels != lut.channels)
-    throw SceneError(fmt::format("{} {}: {}x{}x{} does not match its layout", key, file.string(), img.width,
-                                 img.height, img.channels));
+  if (img.width != lut.layout.side() || img.height != lut.layout.side() ||
+      img.channels != lut.channels)
+    throw SceneError(fmt::format("{} {}: {}x{}x{} does not match its layout", key, file.string(),
+                                 img.width, img.height, img.channels));
   lut.pixels = std::move(img.pixels);
   return lut;
 }

@@ -75,7 +75,7 @@ ey = 5
 [normal_map.pits]
 count = 40
 radius = 0.05
-resolution = 64
+size = 64
 samples = 1
 seed = 3
 [lut]
@@ -295,7 +295,7 @@ TEST(Bake, EveryDocumentedFigureSceneMakesAPlan) {
     EXPECT_EQ(r.status, 0) << e.path() << ": " << r.err;
     EXPECT_NE(r.out.find("preview would run"), std::string::npos) << e.path() << ": " << r.out;
   }
-  EXPECT_EQ(scenes, 6);  // figures 3, 5, 10, 11, 12, 13
+  EXPECT_EQ(scenes, 7);  // default, figures 3, 5, 10, 11, 12, 13
 }
 
 }  // namespace
@@ -313,7 +313,8 @@ rotation = [-60, 0, 0]
 [normal_map.pits]
 count = 6
 radius = 0.1
-resolution = 32
+size = 32
+samples = 2
 [outputs]
 reference = "ref.exr"
 )");

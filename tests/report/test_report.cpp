@@ -42,7 +42,8 @@ tiling = 1
 count = 12
 radius = 0.08
 depth = 0.7
-resolution = 64
+size = 64
+samples = 2
 seed = 4
 )toml");
 
@@ -216,7 +217,8 @@ tiling = 1
 [normal_map.pits]
 count = 12
 radius = 0.08
-resolution = 256
+size = 256
+samples = 2
 seed = 4
 depth = )toml";
 

@@ -5,6 +5,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -36,7 +37,7 @@ TEST(PitsCli, InvalidInputsExit2WithAMessageAndNoFile) {
       {"--radius 0", "--radius 0"},
       {"--radius 0.01:0", "reversed"},
       {"--stretch 0.5", "--stretch 0.5"},
-      {"--coverage 1.5", "1.5 is outside the allowed range [0, 1]"},
+      {"--coverage 1.5", "--coverage 1.5: must be a number in [0, 1]"},
       {"--coverage 0", "--coverage 0"},
       {"--convention foo", "--convention"},
       {"--radius 0.3 --stretch 2", "half a tile (radius * stretch = 0.3 * 2 = 0.6; must be < 0.5)"},
@@ -73,8 +74,8 @@ TEST(PitsCli, FormatsFollowTheExtensionAndBits) {
   ASSERT_EQ(run(kSmall + " -o " + (dir / "n16.tif").string()).status, 0);
   ASSERT_EQ(run(kSmall + " -o " + (dir / "nh.exr").string()).status, 0);
   ASSERT_EQ(run(kSmall + " -o " + (dir / "nf.exr").string() + " --exr-type float --ids " +
-                (dir / "ids.exr").string() + " --moments " + (dir / "mom.exr").string() + " --height " +
-                (dir / "h.png").string() + " --mask " + (dir / "mask.tif").string())
+                (dir / "ids.exr").string() + " --moments " + (dir / "mom.exr").string() +
+                " --height " + (dir / "h.png").string() + " --mask " + (dir / "mask.tif").string())
                 .status,
             0);
   EXPECT_EQ(formatOf(dir / "n8.png"), "uint8");
@@ -86,6 +87,17 @@ TEST(PitsCli, FormatsFollowTheExtensionAndBits) {
   EXPECT_EQ(formatOf(dir / "h.png"), "uint16");
   const render::FloatImage mom = render::readImage(dir / "mom.exr");
   EXPECT_EQ(mom.channels, 5);
+  // Read by name (OpenEXR sorts the channels): E[sx^2] >= E[sx]^2 wherever they are.
+  const auto channel = [&](const std::string& name) {
+    const auto it = std::find(mom.channelNames.begin(), mom.channelNames.end(), name);
+    EXPECT_NE(it, mom.channelNames.end()) << name;
+    return size_t(it - mom.channelNames.begin());
+  };
+  const size_t sx = channel("slope.x"), sxx = channel("slope.xx");
+  for (size_t t = 0; t < size_t(96 * 96); ++t)
+    ASSERT_GE(mom.pixels[5 * t + sxx] * 1.002f + 1e-3f,
+              mom.pixels[5 * t + sx] * mom.pixels[5 * t + sx])
+        << t;  // half
   // Half, float and 16-bit files hold the same map within their precision.
   const auto f = render::readImage(dir / "nf.exr"), h = render::readImage(dir / "nh.exr"),
              p = render::readImage(dir / "n16.png"), t = render::readImage(dir / "n16.tif");
@@ -108,8 +120,9 @@ TEST(PitsCli, FormatsFollowTheExtensionAndBits) {
 
 TEST(PitsCli, MetadataReadsBack) {
   const fs::path dir = testing_cli::scratchDir("pits-metadata");
-  const std::string args = "pits --size 64 --count 25 --radius 0.02:0.04 --radius-dist log-uniform --stretch 2 "
-                           "--angle 30 --jitter 5 --seed 77 --convention directx --quiet";
+  const std::string args =
+      "pits --size 64 --count 25 --radius 0.02:0.04 --radius-dist log-uniform --stretch 2 "
+      "--angle 30 --jitter 5 --seed 77 --convention directx --quiet";
   for (const std::string name : {"n.png", "n.exr", "n.tif"}) {
     ASSERT_EQ(run(args + " -o " + (dir / name).string()).status, 0) << name;
     const render::FloatImage image = render::readImage(dir / name);
@@ -117,8 +130,9 @@ TEST(PitsCli, MetadataReadsBack) {
     // TIFF keeps ImageDescription only: the recipe that rebuilds the file.
     ASSERT_TRUE(a.count("ImageDescription")) << name;
     const std::string recipe = a.at("ImageDescription");
-    for (const char* part : {"--seed 77", "--convention directx", "--radius 0.02:0.04", "--radius-dist log-uniform",
-                             "--stretch 2", "--orientation brushed", "--angle=30", "--jitter=-5:5", "--count 25"})
+    for (const char* part :
+         {"--seed 77", "--convention directx", "--radius 0.02:0.04", "--radius-dist log-uniform",
+          "--stretch 2", "--orientation brushed", "--angle=30", "--jitter=-5:5", "--count 25"})
       EXPECT_NE(recipe.find(part), std::string::npos) << name << ": " << recipe;
     if (name == "n.tif") continue;
     EXPECT_EQ(a.at("mdfbake:seed"), "77") << name;
@@ -140,22 +154,29 @@ TEST(PitsCli, MetadataReadsBack) {
 
 TEST(PitsCli, ByteIdenticalWithOneAndTwoThreads) {
   const fs::path dir = testing_cli::scratchDir("pits-threads");
-  const std::string args = "pits --size 200x150 --count 800 --radius 0.002:0.03 --stretch 1:8 --samples 3 --seed 5 --quiet";
+  const std::string args =
+      "pits --size 200x150 --count 800 --radius 0.002:0.03 --stretch 1:8 --samples 3 --seed 5 "
+      "--quiet";
   for (const char* threads : {"1", "2"}) {
     const fs::path d = dir / threads;
-    const auto r = run(args + " --threads " + threads + " -o " + (d / "n.png").string() + " --height " +
-                       (d / "h.exr").string() + " --ids " + (d / "i.exr").string() + " --moments " +
-                       (d / "m.exr").string() + " --mask " + (d / "k.tif").string());
+    const auto r =
+        run(args + " --threads " + threads + " -o " + (d / "n.png").string() + " --height " +
+            (d / "h.exr").string() + " --ids " + (d / "i.exr").string() + " --moments " +
+            (d / "m.exr").string() + " --mask " + (d / "k.tif").string());
     ASSERT_EQ(r.status, 0) << r.err;
   }
   for (const char* f : {"n.png", "h.exr", "i.exr", "m.exr", "k.tif"}) {
-    const std::string a = testing_cli::readFile(dir / "1" / f), b = testing_cli::readFile(dir / "2" / f);
+    const std::string a = testing_cli::readFile(dir / "1" / f),
+                      b = testing_cli::readFile(dir / "2" / f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == b) << f << " differs between 1 and 2 threads";
   }
   // Blue noise (CGAL) as well.
   for (const char* threads : {"1", "2"})
-    ASSERT_EQ(run(args + " --placement blue-noise --threads " + threads + " -o " + (dir / threads / "b.png").string()).status, 0);
+    ASSERT_EQ(run(args + " --placement blue-noise --threads " + threads + " -o " +
+                  (dir / threads / "b.png").string())
+                  .status,
+              0);
   EXPECT_EQ(testing_cli::readFile(dir / "1" / "b.png"), testing_cli::readFile(dir / "2" / "b.png"));
 }
 
@@ -163,24 +184,31 @@ TEST(PitsCli, ByteIdenticalWithOneAndTwoThreads) {
 // than between neighbouring interior columns (rows).
 TEST(PitsCli, WrittenMapTiledTwoByTwoHasNoSeam) {
   const fs::path dir = testing_cli::scratchDir("pits-seam");
-  ASSERT_EQ(run("pits --preset fig4-scratches --size 256 --quiet -o " + (dir / "n.png").string()).status, 0);
+  ASSERT_EQ(
+      run("pits --preset fig4-scratches --size 256 --quiet -o " + (dir / "n.png").string()).status,
+      0);
   const render::FloatImage m = render::readImage(dir / "n.png");
   const int w = m.width, h = m.height, W = 2 * w, H = 2 * h;
   std::vector<float> tiled(size_t(W) * H * 3);
   for (int j = 0; j < H; ++j)
     for (int i = 0; i < W; ++i)
       for (int k = 0; k < 3; ++k)
-        tiled[3 * size_t(j * W + i) + size_t(k)] = m.pixels[3 * size_t((j % h) * w + i % w) + size_t(k)];
+        tiled[3 * size_t(j * W + i) + size_t(k)] =
+            m.pixels[3 * size_t((j % h) * w + i % w) + size_t(k)];
   auto stepAcrossColumns = [&](int c) {  // mean |Δn| between columns c and c + 1
     double s = 0;
     for (int j = 0; j < H; ++j)
-      for (int k = 0; k < 3; ++k) s += std::abs(tiled[3 * size_t(j * W + c + 1) + size_t(k)] - tiled[3 * size_t(j * W + c) + size_t(k)]);
+      for (int k = 0; k < 3; ++k)
+        s += std::abs(tiled[3 * size_t(j * W + c + 1) + size_t(k)] -
+                      tiled[3 * size_t(j * W + c) + size_t(k)]);
     return s / H;
   };
   auto stepAcrossRows = [&](int r) {
     double s = 0;
     for (int i = 0; i < W; ++i)
-      for (int k = 0; k < 3; ++k) s += std::abs(tiled[3 * size_t((r + 1) * W + i) + size_t(k)] - tiled[3 * size_t(r * W + i) + size_t(k)]);
+      for (int k = 0; k < 3; ++k)
+        s += std::abs(tiled[3 * size_t((r + 1) * W + i) + size_t(k)] -
+                      tiled[3 * size_t(r * W + i) + size_t(k)]);
     return s / W;
   };
   auto score = [&](auto&& step, int n, int seam) {
@@ -218,7 +246,8 @@ TEST(PitsCli, DirectXFlipsGreenOnly) {
 TEST(PitsCli, PresetsRunAndBrushedScratchesRunAlongU) {
   const fs::path dir = testing_cli::scratchDir("pits-presets");
   for (const char* p : {"fig4-pits", "fig4-scratches", "fig4-brushed", "fig9c", "fig9d"}) {
-    const auto r = run(std::string("pits --size 128 --json --preset ") + p + " -o " + (dir / p).string() + ".exr");
+    const auto r = run(std::string("pits --size 128 --json --preset ") + p + " -o " +
+                       (dir / p).string() + ".exr");
     ASSERT_EQ(r.status, 0) << p << ": " << r.err;
     EXPECT_NE(r.out.find("\"command\":\"pits\""), std::string::npos) << r.out;
     EXPECT_NE(r.out.find((dir / p).string() + ".exr"), std::string::npos) << r.out;
@@ -240,13 +269,15 @@ TEST(PitsCli, PresetsRunAndBrushedScratchesRunAlongU) {
 
 TEST(PitsCli, CoverageAndAMillionPits) {
   const fs::path dir = testing_cli::scratchDir("pits-coverage");
-  const auto r = run("pits --size 128 --coverage 0.4 --radius 0.01:0.03 --json -o " + (dir / "c.png").string());
+  const auto r = run("pits --size 128 --coverage 0.4 --radius 0.01:0.03 --json -o " +
+                     (dir / "c.png").string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto at = r.out.find("\"coverage\":");
   ASSERT_NE(at, std::string::npos);
   EXPECT_GE(std::stod(r.out.substr(at + 11)), 0.4);
-  const auto big = run("pits --size 256 --samples 2 --count 1000000 --radius 1e-5:3e-4 --quiet -o " +
-                       (dir / "m.exr").string() + " --ids " + (dir / "i.exr").string());
+  const auto big =
+      run("pits --size 256 --samples 2 --count 1000000 --radius 1e-5:3e-4 --quiet -o " +
+          (dir / "m.exr").string() + " --ids " + (dir / "i.exr").string());
   ASSERT_EQ(big.status, 0) << big.err;
   const auto m = render::readImage(dir / "m.exr");
   for (float v : m.pixels) ASSERT_TRUE(std::isfinite(v) && v >= 0 && v <= 1);

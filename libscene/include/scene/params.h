@@ -39,6 +39,16 @@ struct ParamError : std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// A value its own range allows but the other parameters do not (a pit wider than half a
+// tile, an angle with random orientation). `key` names the parameter to change (empty:
+// the table as a whole); what() says what is wrong without naming it, so that the flag
+// (ParamTable::flagMessage) or the scene key and line (sceneMessage) can be put before it.
+struct ParamConflict : ParamError {
+  ParamConflict(std::string param, const std::string& reason)
+      : ParamError(reason), key(std::move(param)) {}
+  std::string key;
+};
+
 enum class ParamKind { Flag, Integer, Real, Choice, Text };
 
 struct ParamInfo {
@@ -177,6 +187,25 @@ class ParamTable {
     std::string s;
     for (const Param& p : params_) s += p.info.name + "=" + detail::toText(p.get(r)) + "\n";
     return s;
+  }
+
+  // "--radius 0.3: <reason>", the value as r holds it.
+  std::string flagMessage(const R& r, const ParamConflict& e) const {
+    const Param* p = find(e.key);
+    if (!p) return e.what();
+    return p->info.flag() + " " + detail::toText(p->get(r)) + ": " + e.what();
+  }
+  // "source:line: table.key = value: <reason>", the line of the key in raw (of the
+  // table's header when the key is not in the file).
+  std::string sceneMessage(const R& r, const ParamConflict& e, const RawTable& raw,
+                           const std::string& source) const {
+    int line = raw.line;
+    for (const RawEntry& entry : raw.entries)
+      if (entry.key == e.key) line = entry.line;
+    const Param* p = find(e.key);
+    const std::string what =
+        p ? raw.path + "." + e.key + " = " + detail::toText(p->get(r)) : raw.path;
+    return source + ":" + std::to_string(line) + ": " + what + ": " + e.what();
   }
 
   std::string knownKeys() const {

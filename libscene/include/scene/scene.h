@@ -10,16 +10,19 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
-#include <stdexcept>
 #include <optional>
+#include <set>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "scene/params.h"
 #include "mdf/lut.h"
 #include "mdf/vec.h"
 #include "render/image_io.h"
+#include "scene/lut_params.h"
+#include "scene/params.h"
+#include "scene/pits_params.h"
 #include "scratch/pits.h"
 
 namespace scene {
@@ -37,17 +40,12 @@ struct SceneLight {
   double intensity = 3;  // directional: irradiance; point: intensity (irradiance at distance 1)
 };
 
-// Pits generated in place by libscratch (scratch/generate.h): ranges are [lo, hi].
+// [normal_map.pits]: the parameters of the pits stage (scene/pits_params.h, read by
+// pitsTable()) and the keys the file gave (a preset fills the others). The table's
+// convention is [normal_map] convention when only that one is given.
 struct ScenePits {
-  uint64_t count = 300;
-  double radiusLo = 0.02, radiusHi = 0.02;  // tile units
-  double depth = 0.8;                       // (0, 1]; 1: hemispheres
-  double stretchLo = 1, stretchHi = 1;      // >= 1; long: scratches
-  bool brushed = false;                     // θ = angle + jitter; else θ uniform
-  double angleDeg = 0, jitterDeg = 0;
-  uint64_t seed = 1;
-  int resolution = 512;  // texels per side of the map
-  int samples = 2;       // sub-samples per texel side
+  PitsParams params;
+  std::set<std::string> given;
 };
 
 struct SceneVariation {
@@ -58,7 +56,7 @@ struct SceneVariation {
 // [outputs]: what `mdfbake bake` writes (the other subcommands ignore it). Paths are
 // as written in the file (relative to `dir`); `lines` holds each key's line for errors.
 struct SceneOutputs {
-  std::string dir = "out";  // relative to the scene file
+  std::string dir = "out";                         // relative to the scene file
   std::string normalMap, heightMap, ids, moments;  // mdfbake pits
   std::string lut, lutWarp;                        // mdfbake lut (content mdf, warp)
   std::string preview, costTable;                  // mdfbake preview
@@ -110,9 +108,10 @@ struct Scene {
   double tilingU = 1, tilingV = 1;
   std::optional<ScenePits> pits;
 
-  // [lut]: the tables of the lut-mdf and lut-warp techniques, baked in place or read
-  std::string lutVariant = "mdf";  // mdf | mdf-jacobian (lut-warp); any variant (lut-mdf)
-  int lutDeltaRes = 16, lutHRes = 64;
+  // [lut]: the tables of the lut-mdf and lut-warp techniques, baked in place or read.
+  // lut: read by lutTable() (scene/lut_params.h), ex and ey those of [material], content
+  // mdf; variant mdf | mdf-jacobian for lut-warp, any variant for lut-mdf.
+  LutParams lut;
   std::filesystem::path lutMdfFile, lutWarpFile;
 
   // [outputs]: empty when the scene has no such table.
@@ -128,7 +127,8 @@ struct Scene {
 
 // Parses a scene. `sourceName` prefixes errors ("scene.toml:12: ..."); relative paths are
 // resolved against baseDir. Throws SceneError.
-Scene parseScene(std::string_view text, const std::string& sourceName, const std::filesystem::path& baseDir);
+Scene parseScene(std::string_view text, const std::string& sourceName,
+                 const std::filesystem::path& baseDir);
 Scene loadScene(const std::filesystem::path& path);
 
 // The built-in scenes: default (a brushed metal sphere with pits), fig3, fig5, fig10,
@@ -147,9 +147,18 @@ struct SceneAssets {
 // that cannot be read or has the wrong shape, naming the scene key.
 SceneAssets loadSceneAssets(const Scene& scene);
 
+// [normal_map.pits] resolved (scene/pits_params.h resolvePits). Throws SceneError.
+ResolvedPits resolveScenePits(const ScenePits& pits);
+
 // The pits of [normal_map.pits] as libscratch generates them (the very pits the normal
 // map is rasterised from; the reference traces them). Throws SceneError.
 std::vector<scratch::Pit> scenePits(const ScenePits& pits);
+
+// The parameters of the lut stage for one of the scene's tables: [lut] with the
+// material's ex, ey for content mdf; for content warp, which depends on neither the
+// variant nor the lobe, those are left at the table's defaults (so that the file and its
+// content key do not change with the material).
+LutParams lutParamsOf(const Scene& scene, mdf::LutContent content);
 
 // The lut techniques' tables for the exponents (ex, ey): read from the scene's files when
 // given (checked against layout v1 and the content), else baked with mdf::tabulate.

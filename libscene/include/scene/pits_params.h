@@ -1,0 +1,82 @@
+// The parameters of the pits stage (`mdfbake pits`, a scene's [normal_map.pits]), each
+// declared once in pitsTable(), and their conversion into libscratch's options: the pit
+// distribution (scratch/generate.h; Kang 2010, section 2.4; MATH.md section 7), the
+// placement and the rasterisation (scratch/raster.h). The files and their formats are the
+// stage's (bake/pits.h).
+#pragma once
+
+#include <cstdint>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "scene/params.h"
+#include "scratch/generate.h"
+#include "scratch/raster.h"
+
+namespace scene {
+
+// As given: ranges are text "V" or "A:B", sizes "N" or "WxH" (the table keeps each in
+// its canonical form). Lengths in tile units (the tile is the unit square of u, v),
+// angles in degrees counter-clockwise from +u.
+struct PitsParams {
+  std::string preset = "none";  // a map of the paper: fills the keys not given
+  std::string size = "1024";    // pixels: N or WxH
+  int64_t count = 500;
+  double coverage = 0;  // given: pits are added until this share of the tile is carved
+  std::string radius = "0.02";
+  std::string radiusDist = "uniform";  // uniform | log-uniform
+  std::string depth = "1";             // depth ratio, (0, 1]; 1: hemispheres
+  std::string stretch = "1";           // >= 1; long: scratches
+  std::string orientation = "random";  // random | brushed
+  std::string angle = "0";             // brushed: the long axis
+  std::string jitter = "0";            // brushed: J is uniform in [-J, J]
+  std::string placement = "random";    // random | blue-noise
+  int64_t relaxIterations = 8;
+  std::string samples = "4";  // N: N×N sub-samples a texel
+  bool centredSamples = false;
+  std::string convention = "opengl";  // opengl | directx (normal-map green)
+  int64_t bits = 16;                  // .png and .tif: 8 or 16
+  std::string exrType = "half";       // .exr: half | float
+  uint64_t seed = 1;
+};
+
+// The table "normal_map.pits": the scene keys, the flags of `mdfbake pits` (cli/params_cli.h)
+// and the content key (key()).
+const ParamTable<PitsParams>& pitsTable();
+
+// The presets' names (fig4-pits, fig4-scratches, fig4-brushed, fig9c, fig9d).
+std::vector<std::string> pitsPresetNames();
+
+// The parameters made ready for libscratch.
+struct ResolvedPits {
+  PitsParams params;  // the preset's values filled in, orientation as drawn
+  int width = 0, height = 0, samples = 4;
+  bool directx = false;
+  scratch::PitDistribution distribution;  // radians
+  // Count or coverage, placement (blue noise relaxed by render/periodic_lloyd.h), seed.
+  scratch::GenerateOptions generate;
+  // Size, samples, seed; no map but the normals wanted.
+  scratch::RasterOptions raster;
+  // Canonical text of the ranges as drawn ("" angle and jitter for random orientation).
+  std::string radiusText, depthText, stretchText, angleText, jitterText;
+};
+
+// The parameters with the preset's values for the keys not in `given` (unchanged without
+// a preset); throws ParamConflict for an unknown preset.
+PitsParams applyPreset(const PitsParams& params, const std::set<std::string>& given);
+
+// Applies the preset to the keys not in `given` (the keys the scene or the command line
+// set), then checks what the table cannot check key by key: the largest footprint fits
+// in half a tile (radius * stretch < 0.5), angle and jitter only with brushed (either
+// alone selects brushed unless orientation is given), count or coverage, bits 8 or 16.
+// Throws ParamConflict naming the key.
+ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& given);
+
+// The pits of the resolved parameters, as libscratch places them (the very pits the maps
+// are drawn from). Throws ParamConflict (key "coverage": more than 10000000 pits needed)
+// or scratch::Cancelled (generate.progress returned false).
+std::vector<scratch::Pit> placePits(const ResolvedPits& pits,
+                                    scratch::GenerateReport* report = nullptr);
+
+}  // namespace scene

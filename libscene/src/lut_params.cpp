@@ -1,0 +1,58 @@
+#include "scene/lut_params.h"
+
+#include <fmt/format.h>
+
+namespace scene {
+
+namespace {
+constexpr int64_t kMaxSide = 1 << 15;
+}  // namespace
+
+const ParamTable<LutParams>& lutTable() {
+  static const ParamTable<LutParams> table = [] {
+    ParamTable<LutParams> t("lut");
+    std::vector<std::string> variants;
+    for (mdf::Variant v : mdf::kAllVariants) variants.emplace_back(mdf::variantName(v));
+    using P = LutParams;
+    t.choice("variant", &P::variant, variants, "MDF variant (content mdf)")
+        .real("ex", &P::ex, 0, 1e8,
+              "Ashikhmin-Shirley exponent along the tangent (brushing) direction")
+        .real("ey", &P::ey, 0, 1e8, "Ashikhmin-Shirley exponent along the bitangent")
+        .integer("delta_res", &P::deltaRes, 1, kMaxSide,
+                 "M: tilts per side of the table (aniso: always 1)")
+        .integer("h_res", &P::hRes, 2, kMaxSide, "N: half-vector texels per side of each tile")
+        .choice("content", &P::content, {"mdf", "warp"},
+                "mdf: the variant's MDF (1 channel); warp: T^-1(q) and the Jacobian factor (3 "
+                "channels)")
+        .flag("half", &P::half, "store half floats instead of 32-bit floats")
+        .choice("compression", &P::compression, {"zip", "piz"}, "lossless EXR compression");
+    return t;
+  }();
+  return table;
+}
+
+std::string lutKeyElsewhere(const std::string& key) {
+  if (key == "ex") return "[material] ex";
+  if (key == "ey") return "[material] ey";
+  if (key == "content") return "the output: outputs.lut (mdf) or outputs.lut_warp (warp)";
+  return "";
+}
+
+ResolvedLut resolveLut(const LutParams& p) {
+  ResolvedLut r;
+  const auto v = mdf::parseVariant(p.variant);
+  if (!v) throw ParamConflict("variant", "unknown variant");
+  r.variant = *v;
+  r.content = p.content == "warp" ? mdf::LutContent::Warp : mdf::LutContent::Mdf;
+  // D alone does not depend on Δ: its table is the single N×N base tile.
+  const bool base = r.content == mdf::LutContent::Mdf && r.variant == mdf::Variant::Aniso;
+  r.layout = {base ? 1 : int(p.deltaRes), int(p.hRes)};
+  if (r.layout.side() > kMaxSide)
+    throw ParamConflict("delta_res",
+                        fmt::format("M x N = {} x {} = {} pixels a side; at most {}",
+                                    r.layout.deltaRes, r.layout.hRes, r.layout.side(), kMaxSide));
+  r.bytes = double(r.layout.texels()) * mdf::LutLayout::channels(r.content) * 4.0 * 2.0;
+  return r;
+}
+
+}  // namespace scene

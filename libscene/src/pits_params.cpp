@@ -1,0 +1,346 @@
+#include "scene/pits_params.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+#include <sstream>
+#include <tuple>
+
+#include "render/periodic_lloyd.h"
+
+namespace scene {
+
+namespace {
+
+constexpr double kPi = 3.141592653589793238462643383279502884;
+constexpr int64_t kMaxCount = 10'000'000;
+constexpr int kMaxSide = 32768;
+
+// The paper's maps. The stored text of the paper has the captions but not the images, so
+// these follow its words (section 2.4): the scratch maps of figure 4 (a) are built from
+// one operation, a concave hemispherical pit moved, resized, made shallower and
+// stretched; stretched in random directions it gives random scratches (figure 9 (c)),
+// in one direction brushed metal (figure 9 (d)). Figure 4 has three maps: round pits
+// (the "round bumps" of figure 10), random scratches and brushed scratches, fine and
+// dense, since they texture whole surfaces (figures 4 (b), 10 to 13). Figure 9 shows the
+// idea on a few large hemispheres, so its presets are few and coarse. The brushing
+// direction is u, the tangent, along which the MDF's e_x runs (MATH.md section 1).
+// Each value is used unless the scene or the command line gives the key.
+struct Preset {
+  const char* name;
+  const char* what;
+  const char* size;
+  int64_t count;
+  const char* radius;
+  const char* radiusDist;
+  const char* depth;
+  const char* stretch;
+  const char* orientation;
+  const char* angle;
+  const char* jitter;
+};
+
+constexpr Preset kPresets[] = {
+    {"fig4-pits", "figure 4 (a), round pits: hemispherical pits of varied size and depth", "1024",
+     120, "0.012:0.05", "log-uniform", "0.4:1", "1", "random", "0", "0"},
+    {"fig4-scratches", "figure 4 (a), random scratches: thin pits stretched in random directions",
+     "1024", 300, "0.0025:0.005", "uniform", "0.5:1", "15:50", "random", "0", "0"},
+    {"fig4-brushed", "figure 4 (a), brushed: thin pits stretched along the tangent", "1024", 500,
+     "0.002:0.004", "uniform", "0.5:1", "25:60", "brushed", "0", "2"},
+    {"fig9c", "figure 9 (c): hemispheres stretched in random directions", "512", 24, "0.025:0.04",
+     "uniform", "1", "3:6", "random", "0", "0"},
+    {"fig9d", "figure 9 (d): hemispheres stretched in one direction (brushed)", "512", 24,
+     "0.025:0.04", "uniform", "1", "3:6", "brushed", "0", "4"},
+};
+
+std::string num(double v) {
+  return detail::toText(v == 0 ? 0.0 : v);
+}  // no "-0"
+
+double parseNumber(const std::string& part) {
+  char* end = nullptr;
+  const double v = std::strtod(part.c_str(), &end);
+  if (part.empty() || *end != '\0' || !std::isfinite(v))
+    throw ParamError(fmt::format("'{}' is not a finite number", part));
+  return v;
+}
+
+// "V" (fixed) or "A:B" ("A,B": a scene's array [A, B]).
+scratch::Range parseRange(std::string_view text) {
+  const std::string s(text);
+  const auto sep = s.find_first_of(":,");
+  if (sep == std::string::npos) return scratch::Range::fixed(parseNumber(s));
+  const double lo = parseNumber(s.substr(0, sep)), hi = parseNumber(s.substr(sep + 1));
+  if (lo > hi) throw ParamError("the range is reversed (give lo:hi)");
+  return {lo, hi, false};
+}
+
+std::string rangeText(const scratch::Range& r, bool single) {
+  return single ? num(r.lo) : num(r.lo) + ":" + num(r.hi);
+}
+
+// What each range allows, checked on its own (throws ParamError).
+void checkRadius(const scratch::Range& r) {
+  if (!(r.lo > 0)) throw ParamError("a radius must be > 0 (tile units: 0.01 is 1% of the tile)");
+}
+void checkDepth(const scratch::Range& r) {
+  if (!(r.lo > 0 && r.hi <= 1))
+    throw ParamError("the depth ratio must be in (0, 1] (1 is a hemisphere)");
+}
+void checkStretch(const scratch::Range& r) {
+  if (!(r.lo >= 1)) throw ParamError("must be >= 1 (1 is a round pit)");
+}
+void checkJitter(const scratch::Range& r, bool single) {
+  if (single && r.lo < 0) throw ParamError("a single jitter is a half-width, >= 0");
+}
+void checkNothing(const scratch::Range&) {}
+
+template <void (*check)(const scratch::Range&)>
+std::string canonicalRange(std::string_view text) {
+  const scratch::Range r = parseRange(text);
+  check(r);
+  return rangeText(r, text.find_first_of(":,") == std::string_view::npos);
+}
+
+std::string canonicalJitter(std::string_view text) {
+  const scratch::Range r = parseRange(text);
+  const bool single = text.find_first_of(":,") == std::string_view::npos;
+  checkJitter(r, single);
+  return rangeText(r, single);
+}
+
+// "N" or "AxB": returns {A, B}, 0 when malformed.
+std::pair<int, int> parsePair(std::string_view text) {
+  int a = 0, b = 0;
+  char x = 0, extra = 0;
+  std::istringstream in{std::string(text)};
+  if (!(in >> a)) return {0, 0};
+  if (in >> x) {
+    if (x != 'x' || !(in >> b) || (in >> extra)) return {0, 0};
+  } else {
+    b = a;
+  }
+  return {a, b};
+}
+
+std::pair<int, int> parseSize(std::string_view text) {
+  const auto [w, h] = parsePair(text);
+  if (w < 1 || h < 1 || w > kMaxSide || h > kMaxSide)
+    throw ParamError(fmt::format("give N or WxH, 1 to {} pixels a side", kMaxSide));
+  return {w, h};
+}
+std::string canonicalSize(std::string_view text) {
+  const auto [w, h] = parseSize(text);
+  return w == h ? std::to_string(w) : fmt::format("{}x{}", w, h);
+}
+
+int parseSamples(std::string_view text) {
+  const auto [a, b] = parsePair(text);
+  if (a < 1 || a > 16 || a != b)
+    throw ParamError("give N or NxN (N×N sub-samples a texel), N in [1, 16]");
+  return a;
+}
+std::string canonicalSamples(std::string_view text) {
+  return std::to_string(parseSamples(text));
+}
+
+// A parameter's range as the resolution reads it: a ParamConflict naming the key.
+scratch::Range rangeOf(const std::string& key, const std::string& text,
+                       void (*check)(const scratch::Range&)) {
+  try {
+    const scratch::Range r = parseRange(text);
+    check(r);
+    return r;
+  } catch (const ParamConflict&) {
+    throw;
+  } catch (const ParamError& e) {
+    throw ParamConflict(key, e.what());
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> pitsPresetNames() {
+  std::vector<std::string> out;
+  for (const Preset& p : kPresets) out.emplace_back(p.name);
+  return out;
+}
+
+const ParamTable<PitsParams>& pitsTable() {
+  static const ParamTable<PitsParams> table = [] {
+    ParamTable<PitsParams> t("normal_map.pits");
+    std::vector<std::string> presets = {"none"};
+    std::string presetHelp;
+    for (const Preset& p : kPresets) {
+      presets.emplace_back(p.name);
+      presetHelp += fmt::format("\n  {}: {}", p.name, p.what);
+    }
+    using P = PitsParams;
+    t.choice("preset", &P::preset, presets,
+             "a map of the paper; the keys given override it:" + presetHelp)
+        .text("size", &P::size, "N (square) or WxH, 1 to 32768 a side", canonicalSize, "pixels")
+        .integer("count", &P::count, 0, kMaxCount, "number of pits")
+        .real("coverage", &P::coverage, 0, 1,
+              "instead of count: add pits until this fraction of the tile is carved, in (0, 1]")
+        .text("radius", &P::radius, "R or a range A:B, > 0", canonicalRange<checkRadius>,
+              "pit radius across, tile units (0.01 = 1% of the tile)")
+        .choice("radius_dist", &P::radiusDist, {"uniform", "log-uniform"},
+                "how a radius range is drawn")
+        .text("depth", &P::depth, "D or a range A:B in (0, 1]", canonicalRange<checkDepth>,
+              "depth ratio, 1 = hemisphere")
+        .text("stretch", &P::stretch, "S or a range A:B, >= 1", canonicalRange<checkStretch>,
+              "length / width of the footprint (large: a scratch)")
+        .choice("orientation", &P::orientation, {"random", "brushed"},
+                "random (angle uniform) or brushed (angle plus jitter)")
+        .text("angle", &P::angle, "A or a range A:B (degrees)", canonicalRange<checkNothing>,
+              "brushed: direction of the long axis, degrees from +u (the tangent); write "
+              "--angle=-10:10 for a negative start")
+        .text("jitter", &P::jitter, "J >= 0 or a range A:B (degrees)", canonicalJitter,
+              "brushed: added to the angle, degrees: J (uniform in [-J, J]) or A:B")
+        .choice("placement", &P::placement, {"random", "blue-noise"},
+                "random (uniform centres) or blue-noise (Lloyd-relaxed on the torus: evenly "
+                "spread)")
+        .integer("relax_iterations", &P::relaxIterations, 1, 1000, "blue-noise: Lloyd iterations")
+        .text("samples", &P::samples, "N or NxN, N in [1, 16]", canonicalSamples,
+              "N×N stratified sub-samples a texel")
+        .flag("centred_samples", &P::centredSamples,
+              "sub-samples at the centres of their strata (no jitter)")
+        .choice("convention", &P::convention, {"opengl", "directx"},
+                "normal-map green: opengl (up, +v) or directx (down)")
+        .integer("bits", &P::bits, 8, 16, ".png and .tif: bits a channel, 8 or 16")
+        .choice("exr_type", &P::exrType, {"half", "float"},
+                ".exr: half or float (lossless zip either way; ids always float)")
+        .integer("seed", &P::seed, 0, INT64_MAX,
+                 "seed of the pits and of the sub-sample jitter (same seed, same maps)");
+    return t;
+  }();
+  return table;
+}
+
+PitsParams applyPreset(const PitsParams& params, const std::set<std::string>& given) {
+  PitsParams p = params;
+  if (p.preset == "none") return p;
+  const Preset* preset = nullptr;
+  for (const Preset& candidate : kPresets)
+    if (p.preset == candidate.name) preset = &candidate;
+  if (!preset) throw ParamConflict("preset", "unknown preset");
+  const auto has = [&](const char* key) { return given.count(key) > 0; };
+  if (!has("size")) p.size = preset->size;
+  if (!has("count") && !has("coverage")) p.count = preset->count;
+  if (!has("radius")) p.radius = preset->radius;
+  if (!has("radius_dist")) p.radiusDist = preset->radiusDist;
+  if (!has("depth")) p.depth = preset->depth;
+  if (!has("stretch")) p.stretch = preset->stretch;
+  if (!has("orientation")) p.orientation = preset->orientation;
+  if (!has("angle")) p.angle = preset->angle;
+  if (!has("jitter")) p.jitter = preset->jitter;
+  return p;
+}
+
+ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& given) {
+  ResolvedPits out;
+  PitsParams& p = out.params;
+  const auto has = [&](const char* key) { return given.count(key) > 0; };
+  p = applyPreset(params, given);
+  const auto keyed = [](const char* key, auto&& f) {
+    try {
+      return f();
+    } catch (const ParamConflict&) {
+      throw;
+    } catch (const ParamError& e) {
+      throw ParamConflict(key, e.what());
+    }
+  };
+  std::tie(out.width, out.height) = keyed("size", [&] { return parseSize(p.size); });
+  out.samples = keyed("samples", [&] { return parseSamples(p.samples); });
+  out.directx = p.convention == "directx";
+  if (p.bits != 8 && p.bits != 16) throw ParamConflict("bits", "must be 8 or 16");
+
+  // The pits (libscratch checks again).
+  auto& d = out.distribution;
+  d.radius = rangeOf("radius", p.radius, checkRadius);
+  d.radius.logUniform = p.radiusDist == "log-uniform";
+  d.depth = rangeOf("depth", p.depth, checkDepth);
+  d.stretch = rangeOf("stretch", p.stretch, checkStretch);
+  if (!(d.radius.hi * d.stretch.hi < scratch::kMaxFootprint))
+    throw ParamConflict(
+        "radius",
+        fmt::format(
+            "a pit must fit in half a tile (radius * stretch = {} * {} = {}; must be < 0.5)",
+            num(d.radius.hi), num(d.stretch.hi), num(d.radius.hi * d.stretch.hi)));
+
+  // Orientation: angle or jitter alone mean brushed; with an explicit random, an error.
+  const bool angled = has("angle") || has("jitter");
+  if (angled && has("orientation") && p.orientation == "random")
+    throw ParamConflict(has("angle") ? "angle" : "jitter",
+                        "angle and jitter need orientation brushed (--orientation brushed; "
+                        "random draws the angle)");
+  if (angled && !has("orientation")) p.orientation = "brushed";
+  const bool brushed = p.orientation == "brushed";
+  d.orientation = brushed ? scratch::Orientation::Brushed : scratch::Orientation::Random;
+  const scratch::Range angleDeg = rangeOf("angle", p.angle, checkNothing);
+  scratch::Range jitterDeg = rangeOf("jitter", p.jitter, checkNothing);
+  const bool singleJitter = p.jitter.find_first_of(":,") == std::string::npos;
+  keyed("jitter", [&] {
+    checkJitter(jitterDeg, singleJitter);
+    return 0;
+  });
+  if (singleJitter) jitterDeg = {-jitterDeg.lo, jitterDeg.lo, false};
+  d.angle = {angleDeg.lo * kPi / 180, angleDeg.hi * kPi / 180, false};
+  d.jitter = {jitterDeg.lo * kPi / 180, jitterDeg.hi * kPi / 180, false};
+  try {
+    scratch::validateDistribution(d);
+  } catch (const std::invalid_argument& e) {
+    throw ParamConflict("", e.what());
+  }
+  out.radiusText = rangeText(d.radius, d.radius.isFixed());
+  out.depthText = rangeText(d.depth, d.depth.isFixed());
+  out.stretchText = rangeText(d.stretch, d.stretch.isFixed());
+  // Random orientation draws the angle: no angle or jitter to record.
+  out.angleText = brushed ? rangeText(angleDeg, angleDeg.isFixed()) : "";
+  out.jitterText = brushed ? rangeText(jitterDeg, jitterDeg.isFixed()) : "";
+
+  // The count.
+  auto& g = out.generate;
+  if (has("coverage")) {
+    if (has("count")) throw ParamConflict("coverage", "give count or coverage, not both");
+    if (!(p.coverage > 0 && p.coverage <= 1))
+      throw ParamConflict("coverage", "a fraction of the tile, in (0, 1]");
+    g.coverage = p.coverage;
+  }
+  g.count = uint64_t(p.count);
+  g.seed = p.seed;
+  g.placement =
+      p.placement == "blue-noise" ? scratch::Placement::BlueNoise : scratch::Placement::Random;
+  g.coverageGrid = std::min(std::max(out.width, out.height), 4096);
+  g.maxCount = uint64_t(kMaxCount);
+  const int iterations = int(p.relaxIterations);
+  g.relax = [iterations](std::vector<scratch::Vec2>& centres) {
+    std::vector<render::TorusPoint> points(centres.size());
+    for (size_t i = 0; i < centres.size(); ++i) points[i] = {centres[i].x, centres[i].y};
+    render::relaxPeriodicLloyd(points, iterations);
+    for (size_t i = 0; i < centres.size(); ++i) centres[i] = {points[i][0], points[i][1]};
+  };
+
+  auto& r = out.raster;
+  r.width = out.width;
+  r.height = out.height;
+  r.samples = out.samples;
+  r.centred = p.centredSamples;
+  r.seed = p.seed;
+  r.wantHeight = r.wantIds = r.wantCoverage = r.wantMoments = false;
+  return out;
+}
+
+std::vector<scratch::Pit> placePits(const ResolvedPits& pits, scratch::GenerateReport* report) {
+  try {
+    return scratch::generatePits(pits.distribution, pits.generate, report);
+  } catch (const std::invalid_argument& e) {
+    throw ParamConflict(pits.generate.coverage ? "coverage" : "", e.what());
+  }
+}
+
+}  // namespace scene
