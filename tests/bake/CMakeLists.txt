@@ -5,3 +5,7 @@ mdf_add_test(test_bake SOURCES test_bake.cpp LIBS PkgConfig::XXHASH_TEST)
 mdf_add_test(test_plan SOURCES test_plan.cpp LIBS mdf::bake)
 # The engine: scene keys to stages in process, and end to end through mdfbake.
 mdf_add_test(test_engine SOURCES test_engine.cpp LIBS mdf::bake)
+# The pits and lut stages in process (libbake), their parameter tables (libscene) and the
+# mdfbake subcommands built on them.
+mdf_add_test(test_stages SOURCES test_stages.cpp
+  LIBS mdf::bake mdf::scene mdf::scratch mdf::render OpenImageIO::OpenImageIO)
