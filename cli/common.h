@@ -92,7 +92,7 @@ void installInterruptHandler();
 // --quiet: what the stages report into (bake/stage.h). update() is thread-safe and
 // returns false once Ctrl-C was pressed (cancel); step() ends the bar and starts the
 // next one under "label: step"; note() prints a line unless quiet.
-class Progress final : public bake::Progress {
+class Progress final : public ::bake::Progress {
  public:
   Progress(std::string label, bool quiet);
   ~Progress() override;

@@ -18,15 +18,16 @@
 namespace cli {
 
 std::vector<Command> registerAll(CLI::App& app) {
-  return {cli::registerEval(app), cli::registerLut(app), cli::registerPits(app),
-                                        cli::registerPreview(app), cli::registerReference(app),
-          cli::registerReport(app), cli::registerBake(app)};
+  return {cli::registerEval(app),    cli::registerLut(app),       cli::registerPits(app),
+          cli::registerPreview(app), cli::registerReference(app), cli::registerReport(app),
+          cli::registerBake(app)};
 }
 
 int runCommandLine(const std::vector<std::string>& args) {
-  CLI::App app{"mdfbake: bakes scratched and brushed metal materials for real-time rendering\n"
-               "(Kang 2010: Ashikhmin-Shirley MDF deformed by normal-map perturbation)",
-               "mdfbake"};
+  CLI::App app{
+      "mdfbake: bakes scratched and brushed metal materials for real-time rendering\n"
+      "(Kang 2010: Ashikhmin-Shirley MDF deformed by normal-map perturbation)",
+      "mdfbake"};
   app.set_version_flag("--version", MDFBAKE_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);
@@ -56,6 +57,12 @@ int runCommandLine(const std::vector<std::string>& args) {
     } catch (const scene::ParamError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
+    } catch (const bake::InputError& e) {
+      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
+      return kExitUsage;
+    } catch (const bake::Interrupted&) {
+      std::fprintf(stderr, "mdfbake %s: interrupted; nothing written\n", c.app->get_name().c_str());
+      return kExitInterrupted;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitFailure;
@@ -66,4 +73,6 @@ int runCommandLine(const std::vector<std::string>& args) {
 
 }  // namespace cli
 
-int main(int argc, char** argv) { return cli::runCommandLine(std::vector<std::string>(argv, argv + argc)); }
+int main(int argc, char** argv) {
+  return cli::runCommandLine(std::vector<std::string>(argv, argv + argc));
+}

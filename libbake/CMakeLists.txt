@@ -2,8 +2,20 @@
 # preview, reference, report), the plan that decides which stages run (bake/plan.h,
 # through a file-system interface so that it is tested in process with fakes) and the
 # engine that turns a scene's [outputs] into a plan (bake/engine.h).
-add_library(bake src/stage.cpp)
+add_library(bake src/stage.cpp src/stage_util.cpp src/params.cpp src/preview_setup.cpp
+                 src/preview.cpp src/reference.cpp src/report.cpp)
 add_library(mdf::bake ALIAS bake)
-target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(bake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::mdf nlohmann_json::nlohmann_json
-                           PRIVATE fmt::fmt mdf_warnings)
+                           PRIVATE mdf::render_gl mdf::scratch fmt::fmt OpenImageIO::OpenImageIO
+                                   mdf_warnings)
+# The reference and the report trace with Embree (librender's render_embree); without it
+# runReference and computeReport say how to get it.
+if(MDF_WITH_EMBREE)
+  target_sources(bake PRIVATE src/report/scene_reference.cpp src/report/stability.cpp
+                              src/report/plot.cpp src/report/glsl_sweep.cpp)
+  target_compile_definitions(bake PRIVATE MDF_HAVE_EMBREE)
+  target_link_libraries(bake PRIVATE mdf::render_embree)
+endif()

@@ -25,3 +25,4 @@ add_test(NAME Build.MissingDependencyNamesThePackage
 add_subdirectory(reference)  # the Embree reference renderer
 add_subdirectory(report)  # mdfbake report
 add_subdirectory(bake)  # mdfbake bake
+add_subdirectory(stages)  # libbake's preview, reference and report stages

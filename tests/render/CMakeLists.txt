@@ -10,7 +10,7 @@ mdf_add_test(render_gl_test
   LIBS mdf::render_gl mdf::render mdf::mdf fmt::fmt)
 mdf_add_test(render_preview_cli_test
   SOURCES test_preview_cli.cpp lsan_options.cpp
-  LIBS mdf::render fmt::fmt)
+  LIBS mdf::render fmt::fmt nlohmann_json::nlohmann_json)
 foreach(t render_gl_test render_preview_cli_test)
   target_compile_definitions(${t} PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
 endforeach()

@@ -9,13 +9,13 @@
 // MDF_UPDATE_GOLDEN=1 rewrites them from the current build (then review and commit).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
 
 #include "render/image_io.h"
@@ -150,27 +150,42 @@ TEST(PreviewCli, JsonHasTheCostTableWithGouraudAsOne) {
       "preview --scene fig3 --size 32 --frames 4 --warmup 1 --json --techniques aniso -o {}",
       (dir / "s.png").string()));
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("\"command\":\"preview\""), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("{\"technique\":\"gouraud\""), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("\"cost\":1.0000"), std::string::npos) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["command"], "preview");
+  EXPECT_EQ(j["frames"], 4);
   EXPECT_TRUE(fs::exists(dir / "s_aniso_c.png"));  // three variations of figure 3
   // --frames 4: two rounds of two frames. Each row carries its rounds; ms per frame is
   // their median and the cost the median of the per-round ratios to Gouraud (for two
   // rounds, the means), not the ratio of the medians.
   auto rowOf = [&](const std::string& technique) {
-    const std::regex re("\\{\"technique\":\"" + technique +
-                        "\",\"msPerFrame\":([0-9.]+),\"fps\":[0-9.]+,\"cost\":([0-9.]+),"
-                        "\"roundsMs\":\\[([0-9.]+),([0-9.]+)\\]\\}");
-    std::smatch m;
-    EXPECT_TRUE(std::regex_search(r.output, m, re)) << technique << ": " << r.output;
-    std::array<double, 4> v{};
-    for (size_t k = 0; k < 4 && m.size() == 5; ++k) v[k] = std::stod(m[k + 1].str());
-    return v;  // msPerFrame, cost, round 1, round 2
+    for (const auto& row : j["timing"])
+      if (row["technique"] == technique) return row;
+    ADD_FAILURE() << technique << " not timed: " << r.output;
+    return nlohmann::json();
   };
   const auto g = rowOf("gouraud"), a = rowOf("aniso");
-  EXPECT_NEAR(a[0], 0.5 * (a[2] + a[3]), 2e-4);
-  const double cost = 0.5 * (a[2] / g[2] + a[3] / g[3]);
-  EXPECT_NEAR(a[1], cost, 0.01 * cost);  // the printed rounds have 4 decimals of ms
+  EXPECT_EQ(g["cost"].get<double>(), 1.0);
+  ASSERT_EQ(a["roundsMs"].size(), 2u);
+  ASSERT_EQ(g["roundsMs"].size(), 2u);
+  const double a1 = a["roundsMs"][0], a2 = a["roundsMs"][1];
+  const double g1 = g["roundsMs"][0], g2 = g["roundsMs"][1];
+  EXPECT_NEAR(a["msPerFrame"].get<double>(), 0.5 * (a1 + a2), 1e-9);
+  EXPECT_NEAR(a["cost"].get<double>(), 0.5 * (a1 / g1 + a2 / g2), 1e-9);
+  fs::remove_all(dir);
+}
+
+// Without a cost table asked for (no --frames, no --json) the timing loop does not run.
+TEST(PreviewCli, NoCostTableNoTiming) {
+  const fs::path dir = tempDir("notiming");
+  const CliRun r = run(fmt::format("preview --scene fig10 --size 32 --techniques mdf -o {}",
+                                   (dir / "s.png").string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("Cost relative to Gouraud"), std::string::npos) << r.output;
+  const CliRun timed = run(
+      fmt::format("preview --scene fig10 --size 32 --techniques mdf --frames 2 --warmup 0 -o {}",
+                  (dir / "t.png").string()));
+  ASSERT_EQ(timed.status, 0) << timed.output;
+  EXPECT_NE(timed.output.find("Cost relative to Gouraud"), std::string::npos) << timed.output;
   fs::remove_all(dir);
 }
 

@@ -1,5 +1,5 @@
 // mdfbake report end to end: its numbers recomputed here from the EXRs it wrote (an
-// independent implementation of the measures documented in cli/report/report.h), the
+// independent implementation of the measures documented in libbake/include/bake/report.h), the
 // reference cache used on a second run, and bad input refused with exit status 2.
 #include <gtest/gtest.h>
 

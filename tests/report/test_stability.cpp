@@ -1,4 +1,4 @@
-// The report's stability sweep (cli/report/stability.h): the floored float-against-double
+// The report's stability sweep (libbake/src/report/stability.h): the floored float-against-double
 // measure, and the sweep's numbers on the cases of MATH.md section 8.
 #include <gtest/gtest.h>
 
@@ -11,30 +11,30 @@ namespace {
 TEST(StabilityMeasure, TinyValuesDoNotDominate) {
   // A value 1e-30 of a peak of 1 off by 100%: under the floor, so an absolute error of
   // 1e-30 in units of 1e-6 (the plain relative error would be 1).
-  EXPECT_LT(cli::flooredRelativeError(2e-30, 1e-30, 1.0), 1e-20);
+  EXPECT_LT(bake::flooredRelativeError(2e-30, 1e-30, 1.0), 1e-20);
   // Above the floor, the plain relative error.
-  EXPECT_NEAR(cli::flooredRelativeError(1.001, 1.0, 1.0), 1e-3, 1e-12);
-  EXPECT_NEAR(cli::flooredRelativeError(0.5e-3 * 1.01, 0.5e-3, 1.0), 1e-2, 1e-12);
+  EXPECT_NEAR(bake::flooredRelativeError(1.001, 1.0, 1.0), 1e-3, 1e-12);
+  EXPECT_NEAR(bake::flooredRelativeError(0.5e-3 * 1.01, 0.5e-3, 1.0), 1e-2, 1e-12);
   // Float's zero for a value above the floor is an error of 1.
-  EXPECT_DOUBLE_EQ(cli::flooredRelativeError(0.0, 0.25, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(bake::flooredRelativeError(0.0, 0.25, 1.0), 1.0);
   // At the floor, the two forms meet.
-  EXPECT_NEAR(cli::flooredRelativeError(1e-6 * 1.5, 1e-6, 1.0), 0.5, 1e-12);
+  EXPECT_NEAR(bake::flooredRelativeError(1e-6 * 1.5, 1e-6, 1.0), 0.5, 1e-12);
 }
 
 TEST(StabilityMeasure, UlpsOfFloat) {
   // Spacing at 1 is 2^-23; at 3, 2^-22; below FLT_MIN, the subnormal spacing 2^-149.
-  EXPECT_DOUBLE_EQ(cli::ulpsOfFloat(1.0 + std::ldexp(1.0, -23), 1.0), 1.0);
-  EXPECT_DOUBLE_EQ(cli::ulpsOfFloat(3.0 + std::ldexp(1.0, -21), 3.0), 2.0);
-  EXPECT_DOUBLE_EQ(cli::ulpsOfFloat(std::ldexp(3.0, -149), std::ldexp(1.0, -149)), 2.0);
+  EXPECT_DOUBLE_EQ(bake::ulpsOfFloat(1.0 + std::ldexp(1.0, -23), 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(bake::ulpsOfFloat(3.0 + std::ldexp(1.0, -21), 3.0), 2.0);
+  EXPECT_DOUBLE_EQ(bake::ulpsOfFloat(std::ldexp(3.0, -149), std::ldexp(1.0, -149)), 2.0);
   // A correctly rounded float is within half a spacing.
   const double d = 0.1;
-  EXPECT_LE(cli::ulpsOfFloat(double(float(d)), d), 0.5);
+  EXPECT_LE(bake::ulpsOfFloat(double(float(d)), d), 0.5);
 }
 
 TEST(StabilitySweep, EveryVariantFiniteAndFloatCloseToDouble) {
-  const cli::StabilityReport r = cli::runStabilitySweep();
+  const bake::StabilityReport r = bake::runStabilitySweep();
   ASSERT_EQ(r.variants.size(), 6u);
-  for (const cli::VariantStability& v : r.variants) {
+  for (const bake::VariantStability& v : r.variants) {
     SCOPED_TRACE(v.variant);
     EXPECT_GT(v.cases, 50000u);
     EXPECT_EQ(v.nonFiniteDouble, 0u);
@@ -54,7 +54,7 @@ TEST(StabilitySweep, EveryVariantFiniteAndFloatCloseToDouble) {
         v.worstCaseRim.c_str(), v.worstUlps, (unsigned long long)v.belowFloor,
         (unsigned long long)v.cases);
   }
-  for (const cli::WarpStability& w : r.warps) {
+  for (const bake::WarpStability& w : r.warps) {
     SCOPED_TRACE(w.warp);
     EXPECT_EQ(w.nonFinite, 0u);
     std::printf("%s: fwd(inv) double %.3g, inv(fwd) double %.3g, float %.3g %.3g\n", w.warp.c_str(),

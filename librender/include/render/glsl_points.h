@@ -1,6 +1,6 @@
 // shaders/mdf.glsl evaluated at a list of points: one texel a point, one draw a call.
 // What the GLSL tests (tests/render/test_glsl_stiff.cpp) and the report's GLSL stability
-// sweep (cli/report/glsl_sweep.cpp) compare with libmdf. For each point (h, ñ), in the
+// sweep (libbake/src/report/glsl_sweep.cpp) compare with libmdf. For each point (h, ñ), in the
 // base tangent frame, the fragment shader writes
 //   R = deformedMdf(variant, tiltFromNormal(ñ), h)   (what preview.frag shades with)
 //   G = logZOverU(h.x² + h.y², h.z)                  (the L(u) of the stable log form)

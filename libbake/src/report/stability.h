@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-namespace cli {
+namespace bake {
 
 struct VariantStability {
   std::string variant;
@@ -93,4 +93,4 @@ struct StabilityReport {
 // or v at and below the horizon. Deterministic; well under a second.
 StabilityReport runStabilitySweep();
 
-}  // namespace cli
+}  // namespace bake

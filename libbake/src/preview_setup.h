@@ -4,15 +4,15 @@
 #pragma once
 
 #include "render/preview_renderer.h"
-#include "scene.h"
+#include "scene/scene.h"
 
-namespace cli {
+namespace bake {
 
 // The preview's setup of `scene` at scene.size × scene.size pixels: the mesh of
 // geometry.shape (plane: geometry.segments / 8 quads a side), the model rotation
 // Rz · Ry · Rx of geometry.rotation (degrees), the camera, the lights (colour ×
 // intensity), the material, and the assets' normal map and environment. The setup points
 // into `assets` (normal map, environment), which must outlive it.
-render::PreviewSetup makePreviewSetup(const Scene& scene, const SceneAssets& assets);
+render::PreviewSetup makePreviewSetup(const scene::Scene& scene, const scene::SceneAssets& assets);
 
-}  // namespace cli
+}  // namespace bake

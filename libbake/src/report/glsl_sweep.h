@@ -13,7 +13,7 @@
 
 #include "render/gl_context.h"
 
-namespace cli {
+namespace bake {
 
 struct GlslVariantStability {
   std::string variant;
@@ -41,4 +41,4 @@ struct GlslStabilityReport {
 // failures.
 GlslStabilityReport runGlslStabilitySweep(render::GlContext& context);
 
-}  // namespace cli
+}  // namespace bake

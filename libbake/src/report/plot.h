@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace cli {
+namespace bake {
 
 struct PlotPoint {
   std::string label;
@@ -26,4 +26,4 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
                         const std::string& yLabel, const std::filesystem::path& fontPath,
                         std::string* warning);
 
-}  // namespace cli
+}  // namespace bake

@@ -18,9 +18,9 @@
 #include <string>
 
 #include "render/reference.h"
-#include "scene.h"
+#include "stage_util.h"
 
-namespace cli {
+namespace bake {
 
 // The model rotation of the preview (cmd_preview.cpp, makeSetup): Rz · Ry · Rx.
 glm::dmat3 sceneRotation(const Scene& scene);
@@ -43,15 +43,11 @@ struct TracedScene {
   std::shared_ptr<const scratch::PitField> pits;  // null: no pits
 };
 
-// Throws UsageError naming the scene key when the scene cannot be traced: a shape other
+// Throws InputError naming the scene key when the scene cannot be traced: a shape other
 // than plane, a normal-map file without pits (the reference traces the pits' analytic
 // field, not a map), unequal tiling in u and v (the field would be stretched).
 TracedScene referenceScene(const Scene& scene, const SceneAssets& assets,
                            const ReferenceSceneOptions& options);
-
-// The scene of `reference` and `report`: the file when given, else the built-in `name`
-// (default: "default") by referenceBuiltinScene. Throws SceneError / UsageError.
-Scene loadReferenceScene(const std::string& file, const std::string& name);
 
 // One reference render of a traced scene: the BVH built, the image rendered.
 struct ReferenceRun {
@@ -64,7 +60,8 @@ ReferenceRun runReferenceRender(const TracedScene& traced,
                                 const render::ReferenceSettings& settings);
 
 // The image attributes that describe a reference render (command, renderer, spp, seed,
-// material, cells, shadows, version, and mdfbake:key when `key` is not empty).
+// material, cells, shadows, version, and mdfbake:key, the hash of referenceCacheKey).
+// No timings and no paths: the same inputs give the same bytes.
 std::map<std::string, std::string> referenceAttributes(const Scene& scene,
                                                        const TracedScene& traced,
                                                        const ReferenceRun& run, int spp,
@@ -72,11 +69,12 @@ std::map<std::string, std::string> referenceAttributes(const Scene& scene,
                                                        const std::string& key);
 
 // A canonical text of every input the reference image depends on (scene, size, spp,
-// seed, tessellation, version): the key of the report's cache.
+// seed, tessellation, shadows, version; an environment file by its content, not its
+// path): what the reference stage and the report's cache key a reference by.
 std::string referenceCacheKey(const Scene& scene, int size, int spp, uint64_t seed,
-                              int cellsPerTile);
+                              int cellsPerTile, bool shadows = true);
 
 // FNV-1a, 64 bits, as 16 hex digits.
 std::string hashHex(const std::string& text);
 
-}  // namespace cli
+}  // namespace bake

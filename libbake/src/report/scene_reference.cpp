@@ -6,10 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
+#include "bake/reference.h"
 #include "render/reference_pits.h"
 
-namespace cli {
+namespace bake {
 
 namespace {
 
@@ -26,7 +29,7 @@ glm::dmat3 rotationAbout(int axis, double degrees) {
 }
 
 std::string vec(const mdf::Vec3<double>& v) {
-  return fmt::format("{},{},{}", formatNumber(v.x), formatNumber(v.y), formatNumber(v.z));
+  return fmt::format("{},{},{}", num(v.x), num(v.y), num(v.z));
 }
 
 }  // namespace
@@ -37,9 +40,9 @@ glm::dmat3 sceneRotation(const Scene& s) {
 }
 
 Scene referenceBuiltinScene(const std::string& name) {
-  Scene s = builtinScene(name);
+  Scene s = scene::builtinScene(name);
   if (s.shape == "plane") return s;
-  const Scene fig10 = builtinScene("fig10");
+  const Scene fig10 = scene::builtinScene("fig10");
   s.shape = "plane";
   s.planeSize = fig10.planeSize;
   s.rotationDeg = fig10.rotationDeg;
@@ -60,23 +63,23 @@ Scene referenceBuiltinScene(const std::string& name) {
 TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
                            const ReferenceSceneOptions& options) {
   if (s.shape != "plane")
-    throw UsageError(fmt::format(
+    throw InputError(fmt::format(
         "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
         "\"plane\"; the built-in scenes have plane versions)",
         s.name, s.shape));
   if (!s.normalMapFile.empty())
-    throw UsageError(
+    throw InputError(
         fmt::format("{}: normal_map.file: the reference traces the analytic field of "
                     "[normal_map.pits], not a normal map; give the pits instead",
                     s.name));
   if (s.tilingU != s.tilingV)
-    throw UsageError(fmt::format(
+    throw InputError(fmt::format(
         "{}: normal_map.tiling = [{}, {}]: the reference needs the same tiling in u and v "
         "(a stretched field has other normals than its map)",
         s.name, s.tilingU, s.tilingV));
   if (!s.variations.empty() &&
       (s.variations.size() > 1 || s.variations[0].ex != s.ex || s.variations[0].ey != s.ey))
-    throw UsageError(fmt::format(
+    throw InputError(fmt::format(
         "{}: [[variation]]: the reference renders one material; remove the variations", s.name));
   TracedScene out;
   render::ReferenceScene& r = out.scene;
@@ -119,8 +122,9 @@ TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
 
 Scene loadReferenceScene(const std::string& file, const std::string& name) {
   if (!file.empty() && !name.empty())
-    throw UsageError(fmt::format("give a scene file ({}) or --scene {}, not both", file, name));
-  return file.empty() ? referenceBuiltinScene(name.empty() ? "default" : name) : loadScene(file);
+    throw InputError(fmt::format("give a scene file ({}) or --scene {}, not both", file, name));
+  return file.empty() ? referenceBuiltinScene(name.empty() ? "default" : name)
+                      : scene::loadScene(file);
 }
 
 ReferenceRun runReferenceRender(const TracedScene& traced,
@@ -143,50 +147,45 @@ std::map<std::string, std::string> referenceAttributes(const Scene& s, const Tra
   std::map<std::string, std::string> a = {
       {"mdfbake:command", "reference"},
       {"mdfbake:renderer", render::RayScene::backendName()},
-      {"mdfbake:scene", s.name},
+      {"mdfbake:scene", sceneLabel(s)},
       {"mdfbake:spp", std::to_string(spp)},
       {"mdfbake:seed", std::to_string(seed)},
-      {"mdfbake:ex", formatNumber(s.ex)},
-      {"mdfbake:ey", formatNumber(s.ey)},
+      {"mdfbake:ex", num(s.ex)},
+      {"mdfbake:ey", num(s.ey)},
       {"mdfbake:f0", vec(f0)},
       {"mdfbake:pits", std::to_string(traced.pits ? traced.pits->pits().size() : 0)},
       {"mdfbake:cells", std::to_string(run.cells)},
       {"mdfbake:shadows", shadows ? "on" : "off"},
-      {"mdfbake:seconds", formatNumber(run.image.stats.seconds)},
-      {"mdfbake:buildSeconds", formatNumber(run.buildSeconds)},
       {"mdfbake:version", MDFBAKE_VERSION},
   };
-  if (!key.empty()) a["mdfbake:key"] = key;
+  if (!key.empty()) a["mdfbake:key"] = hashHex(key);
   return a;
 }
 
-std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, int cellsPerTile) {
-  std::string k = fmt::format("v1;version={};size={};spp={};seed={};cells={};", MDFBAKE_VERSION,
-                              size, spp, seed, cellsPerTile);
+std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, int cellsPerTile,
+                              bool shadows) {
+  std::string k = fmt::format("v2;version={};size={};spp={};seed={};cells={};shadows={};",
+                              MDFBAKE_VERSION, size, spp, seed, cellsPerTile, shadows ? 1 : 0);
   k += fmt::format("shape={};plane={};rotation={};camera={}/{}/{}/{};background={};", s.shape,
-                   formatNumber(s.planeSize), vec(s.rotationDeg), vec(s.cameraPosition),
-                   vec(s.cameraTarget), vec(s.cameraUp), formatNumber(s.fovDeg), vec(s.background));
+                   num(s.planeSize), vec(s.rotationDeg), vec(s.cameraPosition), vec(s.cameraTarget),
+                   vec(s.cameraUp), num(s.fovDeg), vec(s.background));
   for (const SceneLight& l : s.lights)
     k += fmt::format("light={},{},{},{};", l.point ? "point" : "dir",
-                     vec(l.point ? l.position : l.direction), vec(l.color),
-                     formatNumber(l.intensity));
-  k += fmt::format("ex={};ey={};f0={};brushing={};tiling={},{};", formatNumber(s.ex),
-                   formatNumber(s.ey), vec(sceneF0(s)), formatNumber(s.brushingDeg),
-                   formatNumber(s.tilingU), formatNumber(s.tilingV));
+                     vec(l.point ? l.position : l.direction), vec(l.color), num(l.intensity));
+  k += fmt::format("ex={};ey={};f0={};brushing={};tiling={},{};", num(s.ex), num(s.ey),
+                   vec(sceneF0(s)), num(s.brushingDeg), num(s.tilingU), num(s.tilingV));
   if (s.pits) {
     const ScenePits& p = *s.pits;
-    k += fmt::format("pits={},{},{},{},{},{},{},{},{},{};", p.count, formatNumber(p.radiusLo),
-                     formatNumber(p.radiusHi), formatNumber(p.depth), formatNumber(p.stretchLo),
-                     formatNumber(p.stretchHi), p.brushed ? 1 : 0, formatNumber(p.angleDeg),
-                     formatNumber(p.jitterDeg), p.seed);
+    k += fmt::format("pits={},{},{},{},{},{},{},{},{},{};", p.count, num(p.radiusLo),
+                     num(p.radiusHi), num(p.depth), num(p.stretchLo), num(p.stretchHi),
+                     p.brushed ? 1 : 0, num(p.angleDeg), num(p.jitterDeg), p.seed);
   }
   if (!s.environmentFile.empty()) {
-    std::error_code ec;
-    const auto t = std::filesystem::last_write_time(s.environmentFile, ec);
-    k += fmt::format("env={},{},{};", s.environmentFile.string(),
-                     ec ? 0 : t.time_since_epoch().count(), formatNumber(s.environmentIntensity));
+    std::ifstream in(s.environmentFile, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    k += fmt::format("env=file:{},{};", hashHex(bytes), num(s.environmentIntensity));
   } else if (!s.environmentProcedural.empty()) {
-    k += fmt::format("env={},{};", s.environmentProcedural, formatNumber(s.environmentIntensity));
+    k += fmt::format("env={},{};", s.environmentProcedural, num(s.environmentIntensity));
   }
   return k;
 }
@@ -200,4 +199,4 @@ std::string hashHex(const std::string& text) {
   return fmt::format("{:016x}", h);
 }
 
-}  // namespace cli
+}  // namespace bake

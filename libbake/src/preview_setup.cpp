@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-namespace cli {
+namespace bake {
 
-render::PreviewSetup makePreviewSetup(const Scene& s, const SceneAssets& assets) {
+render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneAssets& assets) {
   render::PreviewSetup p;
   p.width = p.height = s.size;
   const int seg = s.segments;
@@ -28,12 +28,12 @@ render::PreviewSetup makePreviewSetup(const Scene& s, const SceneAssets& assets)
   p.cameraUp = glm::vec3(s.cameraUp);
   p.fovYDegrees = float(s.fovDeg);
   p.background = glm::vec3(s.background);
-  for (const SceneLight& l : s.lights)
+  for (const scene::SceneLight& l : s.lights)
     p.lights.push_back(
         {l.point, glm::vec3(l.point ? l.position : l.direction), glm::vec3(l.color * l.intensity)});
   p.ex = float(s.ex);
   p.ey = float(s.ey);
-  p.f0 = glm::vec3(sceneF0(s));
+  p.f0 = glm::vec3(scene::sceneF0(s));
   p.brushing = float(s.brushingDeg * M_PI / 180);
   if (assets.normalMap) p.normalMap = &*assets.normalMap;
   p.tiling = {float(s.tilingU), float(s.tilingV)};
@@ -45,4 +45,4 @@ render::PreviewSetup makePreviewSetup(const Scene& s, const SceneAssets& assets)
   return p;
 }
 
-}  // namespace cli
+}  // namespace bake

@@ -11,7 +11,7 @@
 #include "mdf/variants.h"
 #include "mdf/warp.h"
 
-namespace cli {
+namespace bake {
 
 namespace {
 
@@ -229,4 +229,4 @@ StabilityReport runStabilitySweep() {
   return out;
 }
 
-}  // namespace cli
+}  // namespace bake

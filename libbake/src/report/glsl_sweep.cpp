@@ -11,7 +11,7 @@
 #include "render/glsl_points.h"
 #include "report/stability.h"
 
-namespace cli {
+namespace bake {
 
 GlslStabilityReport runGlslStabilitySweep(render::GlContext& context) {
   const render::GlApi& gl = context.gl();
@@ -96,4 +96,4 @@ GlslStabilityReport runGlslStabilitySweep(render::GlContext& context) {
   return out;
 }
 
-}  // namespace cli
+}  // namespace bake

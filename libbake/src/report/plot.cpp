@@ -10,7 +10,7 @@
 
 #include "render/image_io.h"
 
-namespace cli {
+namespace bake {
 
 std::vector<size_t> paretoFront(const std::vector<PlotPoint>& points) {
   std::vector<size_t> order;
@@ -116,4 +116,4 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
   render::writeImage(png, out, {render::PixelType::UInt8, "zip"});
 }
 
-}  // namespace cli
+}  // namespace bake

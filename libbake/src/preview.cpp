@@ -1,0 +1,298 @@
+// The preview stage (bake/preview.h).
+#include "bake/preview.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <set>
+
+#include "mdf/lut.h"
+#include "preview_setup.h"
+#include "render/atomic_file.h"
+#include "render/contact_sheet.h"
+#include "render/gl_context.h"
+#include "render/image_io.h"
+#include "render/preview_renderer.h"
+#include "stage_util.h"
+
+namespace bake {
+
+using render::Technique;
+
+namespace {
+
+// The scene as the request draws it: the parameters' size, the other stages' files.
+Scene drawnScene(const PreviewRequest& rq) {
+  Scene s = rq.scene;
+  if (rq.params.size) s.size = rq.params.size;
+  if (!rq.normalMap.empty()) {
+    s.normalMapFile = rq.normalMap;
+    s.pits.reset();
+  }
+  if (!rq.lutMdf.empty()) s.lutMdfFile = rq.lutMdf;
+  if (!rq.lutWarp.empty()) s.lutWarpFile = rq.lutWarp;
+  return s;
+}
+
+std::vector<SceneVariation> variationsOf(const Scene& s) {
+  std::vector<SceneVariation> v = s.variations;
+  if (v.empty()) v.push_back({"", s.ex, s.ey});
+  return v;
+}
+
+std::vector<Technique> techniquesOf(const PreviewRequest& rq) {
+  std::vector<Technique> out;
+  for (const std::string& n : previewTechniques(rq)) out.push_back(*render::parseTechnique(n));
+  return out;
+}
+
+fs::path besideSheet(const fs::path& sheet, const std::string& suffix, const std::string& ext) {
+  return sheet.parent_path() / (sheet.stem().string() + "_" + suffix + ext);
+}
+
+std::string imageSuffix(Technique t, size_t variation, size_t variations) {
+  return std::string(render::techniqueName(t)) +
+         (variations > 1 ? fmt::format("_{}", char('a' + variation)) : "");
+}
+
+bool timed(const PreviewRequest& rq) {
+  return (!rq.costTable.empty() || rq.timing) && rq.params.frames > 0;
+}
+
+struct TimingRow {
+  Technique technique;
+  double seconds;              // per frame, median of the rounds
+  double cost = 0;             // median over the rounds of the time relative to Gouraud's
+  std::vector<double> rounds;  // seconds per frame in each round, in round order
+};
+
+// Round-robin over the techniques in short rounds (two frames each where the frame count
+// allows), so that drift of the machine (other jobs, clocks) falls on every technique
+// alike; per technique the median of its rounds, and its cost as the median of its ratio
+// to the baseline (the first technique) within each round, which a slow phase changes far
+// less than either time.
+std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Technique>& techniques,
+                               int frames, int warmup, Progress& progress) {
+  const int rounds = std::clamp(frames / 2, 1, 64);
+  const int perRound = std::max(1, frames / rounds);
+  for (Technique t : techniques) {
+    for (int k = 0; k < warmup; ++k) r.render(t);
+    (void)r.secondsPerFrame(t, 1);
+  }
+  std::vector<std::vector<double>> samples(techniques.size());
+  for (int round = 0; round < rounds; ++round)
+    for (size_t k = 0; k < techniques.size(); ++k) {
+      samples[k].push_back(r.secondsPerFrame(techniques[k], perRound));
+      advance(progress,
+              double(round * techniques.size() + k + 1) / double(rounds * techniques.size()));
+    }
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  };
+  std::vector<TimingRow> out;
+  for (size_t k = 0; k < techniques.size(); ++k) {
+    std::vector<double> ratio;
+    for (int round = 0; round < rounds; ++round)
+      ratio.push_back(samples[k][size_t(round)] / samples[0][size_t(round)]);
+    out.push_back({techniques[k], median(samples[k]), median(ratio), samples[k]});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> previewTechniques(const PreviewRequest& rq) {
+  std::vector<std::string> names =
+      rq.params.techniques.empty() ? rq.scene.techniques : techniqueList(rq.params.techniques);
+  std::vector<std::string> out;
+  if (names.empty() || (names.size() == 1 && names[0] == "all")) {
+    for (Technique t : render::kAllTechniques) out.emplace_back(render::techniqueName(t));
+    return out;
+  }
+  for (const std::string& n : names) {
+    if (!render::parseTechnique(n))
+      throw InputError(fmt::format("techniques: unknown technique '{}'", n));
+    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  }
+  return out;
+}
+
+std::vector<fs::path> outputsOf(const PreviewRequest& rq) {
+  const Scene s = drawnScene(rq);
+  const std::vector<Technique> techniques = techniquesOf(rq);
+  const size_t variations = variationsOf(s).size();
+  std::vector<fs::path> out = {rq.sheet};
+  for (size_t vi = 0; vi < variations; ++vi)
+    for (Technique t : techniques) {
+      const std::string suffix = imageSuffix(t, vi, variations);
+      out.push_back(besideSheet(rq.sheet, suffix, ".exr"));
+      out.push_back(besideSheet(rq.sheet, suffix, ".png"));
+    }
+  if (!rq.costTable.empty()) out.push_back(rq.costTable);
+  return out;
+}
+
+void validate(const PreviewRequest& rq) {
+  const std::string ext = rq.sheet.extension().string();
+  if (ext != ".png" && ext != ".exr" && ext != ".jpg" && ext != ".tif")
+    throw InputError("-o " + rq.sheet.string() +
+                     ": the contact sheet is written as .png, .exr, .jpg or .tif");
+  if (!rq.costTable.empty() && rq.costTable.extension() != ".json")
+    throw InputError("cost table " + rq.costTable.string() + ": written as JSON (.json)");
+  if (!rq.costTable.empty() && rq.params.frames == 0)
+    throw InputError("a cost table needs frames > 0 ([preview] frames, --frames)");
+  if (!render::parseGlBackend(rq.params.gl))
+    throw InputError("gl " + rq.params.gl + ": one of osmesa, egl, auto");
+  const Scene s = drawnScene(rq);
+  const std::vector<std::string> names = previewTechniques(rq);
+  const bool lutWarp = std::count(names.begin(), names.end(), "lut-warp") > 0;
+  const auto variant = mdf::parseVariant(s.lutVariant);
+  if (lutWarp &&
+      (!variant || (*variant != mdf::Variant::Mdf && *variant != mdf::Variant::MdfJacobian)))
+    throw InputError(
+        "lut-warp shades mdf or mdf-jacobian: set lut.variant (or --lut-variant) to one of them");
+  std::set<fs::path> seen;
+  for (const fs::path& p : outputsOf(rq)) {
+    if (!seen.insert(p.lexically_normal()).second)
+      throw InputError(
+          fmt::format("{}: written twice (two outputs of the preview share a name)", p.string()));
+    checkOutputPath(p == rq.sheet ? "-o" : "output", p);
+  }
+  checkMemory(fmt::format("size {}", s.size), double(s.size) * s.size * 4 * 4 * 6.0);
+}
+
+StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
+  validate(rq);
+  const Scene scene = drawnScene(rq);
+  const std::vector<Technique> techniques = techniquesOf(rq);
+  const auto backend = render::parseGlBackend(rq.params.gl);
+  StageResult result;
+  if (!scene.normalMapFile.empty()) result.read.push_back(scene.normalMapFile);
+  if (!scene.environmentFile.empty()) result.read.push_back(scene.environmentFile);
+
+  progress.step("drawing");
+  const auto t0 = std::chrono::steady_clock::now();
+  const SceneAssets assets = loadSceneAssets(scene);
+  render::PreviewSetup setup = makePreviewSetup(scene, assets);
+  const std::vector<SceneVariation> variations = variationsOf(scene);
+  const bool wantLutMdf = std::count(techniques.begin(), techniques.end(), Technique::LutMdf) > 0;
+  const bool wantLutWarp = std::count(techniques.begin(), techniques.end(), Technique::LutWarp) > 0;
+  mdf::LutImage lutMdf, lutWarp;
+  if (wantLutMdf) {
+    lutMdf = sceneLut(scene, mdf::LutContent::Mdf, variations[0].ex, variations[0].ey);
+    setup.lutMdf = &lutMdf;
+    if (!scene.lutMdfFile.empty()) result.read.push_back(scene.lutMdfFile);
+  }
+  if (wantLutWarp) {
+    lutWarp = sceneLut(scene, mdf::LutContent::Warp, 0, 0);
+    setup.lutWarp = &lutWarp;
+    if (!scene.lutWarpFile.empty()) result.read.push_back(scene.lutWarpFile);
+  }
+
+  std::unique_ptr<render::GlContext> context;
+  try {
+    context = render::createGlContext(*backend);
+  } catch (const render::GlContextError& e) {
+    throw std::runtime_error(e.what());
+  }
+  render::PreviewRenderer renderer(*context, setup);
+  for (Technique t : techniques) renderer.prepare(t);
+  progress.note(context->description());
+
+  nlohmann::json images = nlohmann::json::array();
+  std::vector<render::FloatImage> display;
+  std::vector<std::string> labels;
+  const size_t total = variations.size() * techniques.size();
+  for (size_t vi = 0; vi < variations.size(); ++vi) {
+    const SceneVariation& v = variations[vi];
+    renderer.setLobe(float(v.ex), float(v.ey));
+    if (wantLutMdf && vi > 0) {
+      lutMdf = sceneLut(scene, mdf::LutContent::Mdf, v.ex, v.ey);
+      renderer.setLutMdf(&lutMdf);
+    }
+    for (Technique t : techniques) {
+      renderer.render(t);
+      render::FloatImage linear = renderer.readColor();
+      const std::string suffix = imageSuffix(t, vi, variations.size());
+      linear.attributes = {{"mdfbake:technique", std::string(render::techniqueName(t))},
+                           {"mdfbake:scene", sceneLabel(scene)},
+                           {"mdfbake:ex", num(v.ex)},
+                           {"mdfbake:ey", num(v.ey)},
+                           {"mdfbake:gl", context->description()},
+                           {"mdfbake:version", MDFBAKE_VERSION}};
+      const fs::path exr = besideSheet(rq.sheet, suffix, ".exr"),
+                     png = besideSheet(rq.sheet, suffix, ".png");
+      render::writeImage(exr, linear);
+      render::FloatImage srgb = render::toneMapToSrgb(linear, float(scene.exposure));
+      render::writeImage(png, srgb, {render::PixelType::UInt8, "zip"});
+      display.push_back(std::move(srgb));
+      labels.push_back(v.label.empty() ? std::string(render::techniqueName(t))
+                                       : fmt::format("{} {}", render::techniqueName(t), v.label));
+      images.push_back({{"technique", render::techniqueName(t)},
+                        {"variation", v.label},
+                        {"exr", exr.string()},
+                        {"png", png.string()}});
+      result.wrote.push_back(exr);
+      result.wrote.push_back(png);
+      advance(progress, double(images.size()) / double(total));
+    }
+  }
+  // The sheet holds the images and their labels only: no timing reaches it.
+  std::vector<render::ContactSheetCell> cells;
+  for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
+  std::string warning;
+  const render::FloatImage sheet = render::makeContactSheet(
+      cells, int(techniques.size() == 1 ? variations.size() : techniques.size()), scene.title,
+      render::defaultFontPath(), &warning);
+  if (!warning.empty()) progress.note(warning);
+  render::writeImage(
+      rq.sheet, sheet,
+      {rq.sheet.extension() == ".exr" ? render::PixelType::Float : render::PixelType::UInt8,
+       "zip"});
+  result.wrote.insert(result.wrote.begin(), rq.sheet);
+  const double imageSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  // Timing, after every image is written: Gouraud is always measured, as the baseline.
+  nlohmann::json timing = nlohmann::json::array();
+  if (timed(rq)) {
+    progress.step("timing");
+    renderer.setLobe(float(variations[0].ex), float(variations[0].ey));
+    std::vector<Technique> list = techniques;
+    if (std::find(list.begin(), list.end(), Technique::Gouraud) == list.end())
+      list.insert(list.begin(), Technique::Gouraud);
+    for (Technique t : list) renderer.prepare(t);
+    for (const TimingRow& r :
+         measure(renderer, list, rq.params.frames, rq.params.warmup, progress)) {
+      nlohmann::json rounds = nlohmann::json::array();
+      for (double s : r.rounds) rounds.push_back(1e3 * s);
+      timing.push_back({{"technique", render::techniqueName(r.technique)},
+                        {"msPerFrame", 1e3 * r.seconds},
+                        {"fps", 1 / r.seconds},
+                        {"cost", r.cost},
+                        {"roundsMs", rounds}});
+    }
+  }
+
+  nlohmann::json& s = result.summary;
+  s["scene"] = scene.name;
+  s["gl"] = context->description();
+  s["size"] = scene.size;
+  s["frames"] = timed(rq) ? rq.params.frames : 0;
+  s["warmup"] = rq.params.warmup;
+  s["contactSheet"] = rq.sheet.string();
+  s["imageSeconds"] = imageSeconds;
+  s["images"] = images;
+  s["timing"] = timing;
+  if (!rq.costTable.empty()) {
+    render::writeTextAtomically(rq.costTable, s.dump(2) + "\n");
+    result.wrote.push_back(rq.costTable);
+  }
+  return result;
+}
+
+}  // namespace bake

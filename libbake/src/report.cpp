@@ -1,0 +1,814 @@
+// The report stage (bake/report.h): compute, then one writer a file.
+#include "bake/report.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+
+#include "bake/reference.h"
+#include "preview_setup.h"
+#include "render/atomic_file.h"
+#include "render/contact_sheet.h"
+#include "render/gl_context.h"
+#include "render/image_io.h"
+#include "render/preview_renderer.h"
+#include "stage_util.h"
+
+#ifdef MDF_HAVE_EMBREE
+#include "render/reference.h"
+#include "report/glsl_sweep.h"
+#include "report/plot.h"
+#include "report/scene_reference.h"
+#include "report/stability.h"
+#endif
+
+namespace bake {
+
+namespace {
+
+using render::FloatImage;
+using render::Technique;
+
+double seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The preview's setup of a scene (the same function as `mdfbake preview`'s) at width².
+render::PreviewSetup previewSetup(const Scene& s, const SceneAssets& assets, int width) {
+  render::PreviewSetup p = makePreviewSetup(s, assets);
+  p.width = p.height = width;
+  return p;
+}
+
+// The mean of each n×n block.
+FloatImage boxDown(const FloatImage& in, int n) {
+  if (n == 1) return in;
+  FloatImage out;
+  out.width = in.width / n;
+  out.height = in.height / n;
+  out.channels = 3;
+  out.pixels.assign(size_t(out.width) * out.height * 3, 0.0f);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        double sum = 0;
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i)
+            sum += in.pixels[(size_t(y * n + j) * in.width + size_t(x * n + i)) * in.channels + c];
+        out.pixels[(size_t(y) * out.width + x) * 3 + c] = float(sum / (n * n));
+      }
+  return out;
+}
+
+double luminance(const float* p) {
+  return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+}
+
+// Heat map of |I - R| (luminance) in units of `scale`, through the inferno colour map.
+FloatImage heatMap(const FloatImage& image, const FloatImage& reference, double scale,
+                   bool sqrtOfImage = false) {
+  const int W = reference.width, H = reference.height;
+  std::vector<float> v(size_t(W) * H);
+  for (size_t k = 0; k < v.size(); ++k) {
+    const double e = sqrtOfImage
+                         ? std::sqrt(std::max(luminance(&image.pixels[k * image.channels]), 0.0))
+                         : std::abs(luminance(&image.pixels[k * image.channels]) -
+                                    luminance(&reference.pixels[k * reference.channels]));
+    v[k] = float(std::clamp(e / scale, 0.0, 1.0));
+  }
+  OIIO::ImageBuf buf(OIIO::ImageSpec(W, H, 1, OIIO::TypeDesc::FLOAT));
+  buf.set_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, v.data());
+  OIIO::ImageBuf c = OIIO::ImageBufAlgo::color_map(buf, 0, "inferno");
+  FloatImage out;
+  out.width = W;
+  out.height = H;
+  out.channels = 3;
+  out.pixels.resize(size_t(W) * H * 3);
+  c.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
+  return out;
+}
+
+// Text for a markdown table cell: '|' escaped (the cases name |Δ|).
+std::string mdCell(const std::string& text) {
+  std::string o;
+  for (char c : text) {
+    if (c == '|') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+ImageError compareToReference(const FloatImage& image, const FloatImage& reference,
+                              float exposure) {
+  if (image.width != reference.width || image.height != reference.height || image.channels < 3 ||
+      reference.channels < 3)
+    throw std::invalid_argument("compareToReference: images of different sizes");
+  const size_t n = size_t(image.width) * image.height;
+  double maxLum = 0, maxR = 0;
+  for (size_t k = 0; k < n; ++k) {
+    maxLum = std::max(maxLum, luminance(&reference.pixels[k * reference.channels]));
+    for (int c = 0; c < 3; ++c)
+      maxR = std::max(maxR, double(reference.pixels[k * reference.channels + c]));
+  }
+  const FloatImage ti = render::toneMapToSrgb(image, exposure),
+                   tr = render::toneMapToSrgb(reference, exposure);
+  double se = 0, sr = 0, hse = 0, hsr = 0, maxE = 0, tse = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const float* a = &image.pixels[k * image.channels];
+    const float* r = &reference.pixels[k * reference.channels];
+    const bool highlight = luminance(r) > 0.1 * maxLum;
+    for (int c = 0; c < 3; ++c) {
+      const double d = double(a[c]) - r[c];
+      se += d * d;
+      sr += double(r[c]) * r[c];
+      if (highlight) {
+        hse += d * d;
+        hsr += double(r[c]) * r[c];
+      }
+      maxE = std::max(maxE, std::abs(d));
+      const double t = double(ti.pixels[k * 3 + c]) - tr.pixels[k * 3 + c];
+      tse += t * t;
+    }
+  }
+  ImageError e;
+  e.relRmse = sr > 0 ? std::sqrt(se / sr) : NAN;
+  e.maxError = maxR > 0 ? maxE / maxR : NAN;
+  e.highlightRelRmse = hsr > 0 ? std::sqrt(hse / hsr) : NAN;
+  const double mse = tse / double(3 * n);
+  e.psnrDb = mse > 0 ? 10 * std::log10(1 / mse) : INFINITY;
+  return e;
+}
+
+namespace {
+
+std::vector<Technique> reportTechniques(const ReportParams& p) {
+  std::vector<Technique> out;
+  const std::vector<std::string> names = techniqueList(p.techniques);
+  if (names.empty() || (names.size() == 1 && names[0] == "all"))
+    out.assign(render::kAllTechniques.begin(), render::kAllTechniques.end());
+  else
+    for (const std::string& n : names) {
+      const auto t = render::parseTechnique(n);
+      if (!t) throw InputError(fmt::format("techniques: unknown technique '{}'", n));
+      if (std::find(out.begin(), out.end(), *t) == out.end()) out.push_back(*t);
+    }
+  // Gouraud always, as the baseline of the cost table.
+  if (std::find(out.begin(), out.end(), Technique::Gouraud) == out.end())
+    out.insert(out.begin(), Technique::Gouraud);
+  return out;
+}
+
+std::vector<mdf::LutLayout> lutLayoutsOf(const ReportRequest& rq) {
+  std::vector<mdf::LutLayout> l = reportLutLayouts(rq.params);
+  if (l.empty()) l.push_back({rq.scene.lutDeltaRes, rq.scene.lutHRes});
+  return l;
+}
+
+bool isLut(Technique t) {
+  return t == Technique::LutMdf || t == Technique::LutWarp;
+}
+
+std::string rowId(const std::string& technique, const std::string& lut, int n) {
+  return technique + (lut.empty() ? "" : "_" + lut) + (n == 1 ? "_1spp" : fmt::format("_ss{}", n));
+}
+
+// The row ids in the order computeReport makes them.
+std::vector<std::string> rowIds(const ReportRequest& rq) {
+  const std::vector<Technique> techniques = reportTechniques(rq.params);
+  std::vector<int> samples = {1};
+  if (rq.params.supersample > 1) samples.push_back(rq.params.supersample);
+  std::vector<std::string> ids;
+  for (int n : samples)
+    for (Technique t : techniques)
+      if (!isLut(t)) ids.push_back(rowId(std::string(render::techniqueName(t)), "", n));
+  for (const mdf::LutLayout& l : lutLayoutsOf(rq))
+    for (Technique t : {Technique::LutMdf, Technique::LutWarp}) {
+      if (std::find(techniques.begin(), techniques.end(), t) == techniques.end()) continue;
+      for (int n : samples)
+        ids.push_back(rowId(std::string(render::techniqueName(t)),
+                            fmt::format("{}x{}", l.deltaRes, l.hRes), n));
+    }
+  return ids;
+}
+
+double gouraudSeconds(const ReportData& d) {
+  for (const ReportRow& r : d.rows)
+    if (r.technique == "gouraud" && r.samples == 1) return r.frameSeconds;
+  return 0.0;
+}
+
+}  // namespace
+
+std::vector<fs::path> outputsOf(const ReportRequest& rq) {
+  std::vector<fs::path> out;
+  for (const char* f : {"report.md", "report.csv", "report.json", "plot.png", "contact_sheet.png"})
+    out.push_back(rq.dir / f);
+  for (const std::string& id : rowIds(rq)) out.push_back(rq.dir / "images" / (id + ".exr"));
+  return out;
+}
+
+void validate(const ReportRequest& rq) {
+  const ReportParams& p = rq.params;
+  if (p.size * p.supersample > 8192)
+    throw InputError(fmt::format("supersample {}: size x supersample at most 8192", p.supersample));
+  if (rq.dir.empty()) throw InputError("-o: give the report's directory");
+  if (!render::parseGlBackend(p.gl)) throw InputError("gl " + p.gl + ": one of osmesa, egl, auto");
+  const Scene& s = rq.scene;
+  if (s.shape != "plane")
+    throw InputError(fmt::format(
+        "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
+        "\"plane\"; the built-in scenes have plane versions)",
+        s.name, s.shape));
+  const std::vector<Technique> techniques = reportTechniques(p);
+  const auto lutVariant = mdf::parseVariant(s.lutVariant);
+  if (std::count(techniques.begin(), techniques.end(), Technique::LutWarp) &&
+      (!lutVariant ||
+       (*lutVariant != mdf::Variant::Mdf && *lutVariant != mdf::Variant::MdfJacobian)))
+    throw InputError("lut-warp shades mdf or mdf-jacobian: set lut.variant to one of them");
+  if (!rq.referenceExr.empty() && rq.referenceExr.extension() != ".exr")
+    throw InputError("reference " + rq.referenceExr.string() + ": an .exr");
+  checkOutputPath("-o", rq.dir / "report.md");
+}
+
+#ifndef MDF_HAVE_EMBREE
+ReportData computeReport(const ReportRequest&, Progress&) {
+  throw std::runtime_error(
+      "built without Embree: reconfigure with -DMDF_WITH_EMBREE=ON (Debian package "
+      "libembree-dev)");
+}
+#else
+
+namespace {
+
+struct ReferenceFiles {
+  FloatImage radiance, variance;
+  fs::path path, variancePath;
+  double seconds = 0;
+  bool cached = false;
+};
+
+// A reference pair whose mdfbake:key is `key` (hash) and whose size is `size`, or nothing.
+std::optional<ReferenceFiles> readReference(const fs::path& path, const fs::path& variancePath,
+                                            const std::string& key, int size,
+                                            std::string* why = nullptr) {
+  auto fail = [&](std::string w) -> std::optional<ReferenceFiles> {
+    if (why) *why = std::move(w);
+    return std::nullopt;
+  };
+  if (!fs::exists(path) || !fs::exists(variancePath)) return fail("no such file");
+  try {
+    FloatImage a = render::readImage(path), v = render::readImage(variancePath);
+    const auto it = a.attributes.find("mdfbake:key");
+    const auto iv = v.attributes.find("mdfbake:key");
+    if (it == a.attributes.end() || iv == v.attributes.end()) return fail("it has no mdfbake:key");
+    if (it->second != key || iv->second != key)
+      return fail(
+          fmt::format("its parameters differ (spp {}, seed {}, cells {}, {}x{})",
+                      a.attributes.count("mdfbake:spp") ? a.attributes.at("mdfbake:spp") : "?",
+                      a.attributes.count("mdfbake:seed") ? a.attributes.at("mdfbake:seed") : "?",
+                      a.attributes.count("mdfbake:cells") ? a.attributes.at("mdfbake:cells") : "?",
+                      a.width, a.height));
+    if (a.width != size || a.height != size || v.width != size || v.height != size)
+      return fail(fmt::format("its size is {}x{}", a.width, a.height));
+    ReferenceFiles f;
+    f.radiance = std::move(a);
+    f.variance = std::move(v);
+    f.path = path;
+    f.variancePath = variancePath;
+    f.cached = true;
+    return f;
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+}
+
+}  // namespace
+
+ReportData computeReport(const ReportRequest& rq, Progress& progress) {
+  validate(rq);
+  const Scene& scene = rq.scene;
+  const ReportParams& p = rq.params;
+  std::vector<Technique> techniques = reportTechniques(p);
+  const auto backend = render::parseGlBackend(p.gl);
+
+  const SceneAssets assets = loadSceneAssets(scene);
+  const TracedScene traced = referenceScene(scene, assets, {p.cells});
+  checkMemory(fmt::format("the reference's grid ({} cells a tile)", traced.scene.surface.cells()),
+              std::pow(traced.scene.surface.cells() * traced.scene.surface.tilesX + 1, 2) * 40.0 +
+                  double(p.size) * p.size * p.supersample * p.supersample * 16 * 4);
+  std::error_code ec;
+  fs::create_directories(rq.dir / "images", ec);
+  if (ec)
+    throw InputError(
+        fmt::format("-o {}: cannot create the directory: {}", rq.dir.string(), ec.message()));
+
+  ReportData d;
+  d.sceneName = sceneLabel(scene);
+  d.sceneTitle = scene.title;
+  d.params = p;
+  d.dir = rq.dir;
+  d.exposure = float(scene.exposure);
+  d.cells = traced.scene.surface.cells();
+  if (!scene.environmentFile.empty()) d.read.push_back(scene.environmentFile);
+
+  // --- the reference: given, cached by its key, or traced --------------------------------
+  std::unique_ptr<render::RayScene> rays;  // built once, when a trace is needed
+  // shadingOnly: the analytic normals of the pits on the flat plane, no shadow rays (see
+  // report.h): what a perfect normal map would give.
+  std::unique_ptr<render::RayScene> flatRays;
+  auto obtainReference = [&](int spp, uint64_t seed, bool shadingOnly = false) {
+    const std::string key =
+        referenceCacheKey(scene, p.size, spp, seed, p.cells) + (shadingOnly ? "shading-only;" : "");
+    const std::string stem = (shadingOnly ? "reference-shading-" : "reference-") + hashHex(key);
+    const fs::path path = rq.dir / (stem + ".exr"), variance = rq.dir / (stem + ".variance.exr");
+    if (auto cached = readReference(path, variance, hashHex(key), p.size)) return *cached;
+    ReferenceFiles f;
+    f.path = path;
+    f.variancePath = variance;
+    render::ReferenceSettings st;
+    st.width = st.height = p.size;
+    st.spp = spp;
+    st.seed = seed;
+    progress.step(fmt::format("tracing {} spp{}", spp, shadingOnly ? ", shading only" : ""));
+    st.progress = [&](double x) { return progress.update(x); };
+    ReferenceRun run;
+    run.cells = traced.scene.surface.cells();
+    render::ReferenceScene flat;
+    if (shadingOnly) {
+      flat = traced.scene;
+      flat.surface.field.height = nullptr;  // the plane z = 0; the normals stay
+      flat.surface.cellsPerTile = 1;
+      st.shadows = false;
+      run.cells = 1;
+    }
+    std::unique_ptr<render::RayScene>& built = shadingOnly ? flatRays : rays;
+    if (!built) built = render::buildPlaneScene(shadingOnly ? flat.surface : traced.scene.surface);
+    run.embreeBytes = built->memoryBytes();
+    run.image = render::renderReference(shadingOnly ? flat : traced.scene, *built, st);
+    if (run.image.cancelled) throw Interrupted();
+    if (run.image.stats.nonFiniteSamples > 0)
+      progress.note(fmt::format("warning: {} reference samples were not finite (a bug)",
+                                run.image.stats.nonFiniteSamples));
+    auto attrs = referenceAttributes(scene, traced, run, spp, seed, !shadingOnly, key);
+    if (shadingOnly)
+      attrs["mdfbake:content"] =
+          "shading only: the pits' analytic normals on the flat plane, no shadow rays";
+    run.image.radiance.attributes = attrs;
+    run.image.variance.attributes = attrs;
+    run.image.variance.attributes["mdfbake:content"] = "variance of the pixel mean";
+    render::writeImage(f.variancePath, run.image.variance);
+    render::writeImage(f.path, run.image.radiance);  // last: its presence marks a complete pair
+    d.wrote.push_back(f.variancePath);
+    d.wrote.push_back(f.path);
+    f.radiance = std::move(run.image.radiance);
+    f.variance = std::move(run.image.variance);
+    f.seconds = run.image.stats.seconds;
+    return f;
+  };
+  std::optional<ReferenceFiles> given;
+  if (!rq.referenceExr.empty()) {
+    fs::path variance = rq.referenceVariance;
+    if (variance.empty()) {
+      variance = rq.referenceExr;
+      variance.replace_extension();
+      variance = variance.string() + ".variance.exr";
+    }
+    const std::string key = hashHex(referenceCacheKey(scene, p.size, p.spp, p.seed, p.cells));
+    std::string why;
+    given = readReference(rq.referenceExr, variance, key, p.size, &why);
+    if (given) {
+      d.referenceReused = true;
+      d.read.push_back(rq.referenceExr);
+      d.read.push_back(variance);
+    } else {
+      progress.note(fmt::format("reference {} not used: {}; tracing the report's own",
+                                rq.referenceExr.string(), why));
+    }
+  }
+  ReferenceFiles ref = given ? std::move(*given) : obtainReference(p.spp, p.seed);
+  d.referenceCached = ref.cached && !d.referenceReused;
+  d.reference = ref.path;
+  d.referenceVariance = ref.variancePath;
+  d.referenceSeconds = ref.seconds;
+  {
+    double sv = 0, sr = 0;
+    for (size_t k = 0; k < ref.radiance.pixels.size(); ++k) {
+      sv += ref.variance.pixels[k];
+      sr += double(ref.radiance.pixels[k]) * ref.radiance.pixels[k];
+    }
+    d.referenceNoise = sr > 0 ? std::sqrt(sv / sr) : 0;
+  }
+  const float exposure = d.exposure;
+  // The shading-only reference, with the main one's spp and seed (so that its noise is
+  // alike), and how far the real geometry moves the image from it.
+  std::optional<ReferenceFiles> shadingRef;
+  if (traced.pits) {
+    shadingRef = obtainReference(p.spp, p.seed, true);
+    d.referenceShadingOnly = shadingRef->path;
+    d.geometryRelRmse = compareToReference(shadingRef->radiance, ref.radiance, exposure).relRmse;
+  }
+
+  // --- the preview's techniques ---------------------------------------------------------
+  std::unique_ptr<render::GlContext> context;
+  try {
+    context = render::createGlContext(*backend);
+  } catch (const render::GlContextError& e) {
+    throw std::runtime_error(e.what());
+  }
+  d.gl = context->description();
+  const std::vector<mdf::LutLayout> lutLayouts = lutLayoutsOf(rq);
+  const size_t rowCount = rowIds(rq).size();
+  progress.step("drawing");
+
+  auto renderRows = [&](const render::PreviewSetup& base, const std::vector<Technique>& list,
+                        const std::string& lut, double bakeSeconds) {
+    for (int n : {1, p.supersample}) {
+      render::PreviewSetup setup = base;
+      setup.width = setup.height = p.size * n;
+      render::PreviewRenderer renderer(*context, setup);
+      for (Technique t : list) {
+        renderer.prepare(t);
+        renderer.render(t);
+        FloatImage full = renderer.readColor();
+        (void)renderer.secondsPerFrame(t, 1);  // warm-up
+        const double frame = renderer.secondsPerFrame(t, p.frames);
+        ReportRow row;
+        row.technique = std::string(render::techniqueName(t));
+        row.lut = lut;
+        row.samples = n * n;
+        row.id = rowId(row.technique, lut, n);
+        row.frameSeconds = frame;
+        row.bakeSeconds = bakeSeconds;
+        FloatImage img = boxDown(full, n);
+        img.attributes = {{"mdfbake:technique", row.technique},
+                          {"mdfbake:scene", d.sceneName},
+                          {"mdfbake:samples", std::to_string(n * n)},
+                          {"mdfbake:gl", d.gl},
+                          {"mdfbake:version", MDFBAKE_VERSION}};
+        if (!lut.empty()) img.attributes["mdfbake:lut"] = lut;
+        row.image = rq.dir / "images" / (row.id + ".exr");
+        const ImageError e = compareToReference(img, ref.radiance, exposure);
+        row.relRmse = e.relRmse;
+        row.maxError = e.maxError;
+        row.highlightRelRmse = e.highlightRelRmse;
+        row.psnrDb = e.psnrDb;
+        row.shadingRelRmse = shadingRef
+                                 ? compareToReference(img, shadingRef->radiance, exposure).relRmse
+                                 : e.relRmse;
+        row.pixels = std::move(img);
+        d.rows.push_back(std::move(row));
+        advance(progress, double(d.rows.size()) / double(rowCount));
+      }
+      if (p.supersample == 1) break;
+    }
+  };
+  {
+    std::vector<Technique> plain;
+    for (Technique t : techniques)
+      if (!isLut(t)) plain.push_back(t);
+    renderRows(previewSetup(scene, assets, p.size), plain, "", 0);
+  }
+  for (const mdf::LutLayout& layout : lutLayouts) {
+    for (Technique t : {Technique::LutMdf, Technique::LutWarp}) {
+      if (std::find(techniques.begin(), techniques.end(), t) == techniques.end()) continue;
+      Scene s = scene;
+      s.lutDeltaRes = layout.deltaRes;
+      s.lutHRes = layout.hRes;
+      const auto t0 = std::chrono::steady_clock::now();
+      const mdf::LutImage lut = t == Technique::LutMdf
+                                    ? sceneLut(s, mdf::LutContent::Mdf, s.ex, s.ey)
+                                    : sceneLut(s, mdf::LutContent::Warp, 0, 0);
+      const double bake = seconds(t0);
+      render::PreviewSetup setup = previewSetup(s, assets, p.size);
+      (t == Technique::LutMdf ? setup.lutMdf : setup.lutWarp) = &lut;
+      renderRows(setup, {t}, fmt::format("{}x{}", lut.layout.deltaRes, lut.layout.hRes), bake);
+    }
+  }
+
+  // --- the reference's convergence -------------------------------------------------------
+  if (!p.noConvergence) {
+    uint64_t k = 1;
+    for (int div : {16, 4}) {
+      const int spp = p.spp / div;
+      if (spp < 1) continue;
+      ReferenceFiles f = obtainReference(spp, p.seed + k++);  // independent of the full one
+      ConvergenceRow c;
+      c.spp = spp;
+      c.seconds = f.seconds;
+      c.cached = f.cached;
+      c.relRmse = compareToReference(f.radiance, ref.radiance, exposure).relRmse;
+      d.convergence.push_back(c);
+    }
+    d.convergence.push_back({p.spp, ref.seconds, 0, ref.cached});
+  }
+
+  // --- stability ----------------------------------------------------------------------------
+  if (!p.noStability) {
+    progress.step("stability");
+    const StabilityReport stab = runStabilitySweep();
+    context->makeCurrent();
+    const GlslStabilityReport glsl = runGlslStabilitySweep(*context);
+    nlohmann::ordered_json& j = d.stability;
+    j["variants"] = nlohmann::ordered_json::array();
+    for (const VariantStability& v : stab.variants)
+      j["variants"].push_back({{"variant", v.variant},
+                               {"cases", v.cases},
+                               {"nonFiniteFloat", v.nonFiniteFloat},
+                               {"nonFiniteDouble", v.nonFiniteDouble},
+                               {"worstFloatVsDouble", v.worstRelative},
+                               {"worstCase", v.worstCase},
+                               {"worstFloatVsDoubleRim", v.worstRelativeRim},
+                               {"worstCaseRim", v.worstCaseRim},
+                               {"worstUlps", v.worstUlps},
+                               {"belowFloor", v.belowFloor},
+                               {"floatUnderflow", v.floatUnderflow}});
+    j["warps"] = nlohmann::ordered_json::array();
+    for (const WarpStability& w : stab.warps)
+      j["warps"].push_back({{"warp", w.warp},
+                            {"cases", w.cases},
+                            {"nonFinite", w.nonFinite},
+                            {"forwardOfInverseDouble", w.forwardOfInverseDouble},
+                            {"inverseOfForwardDouble", w.inverseOfForwardDouble},
+                            {"forwardOfInverseFloat", w.forwardOfInverseFloat},
+                            {"inverseOfForwardFloat", w.inverseOfForwardFloat}});
+    nlohmann::ordered_json gv = nlohmann::ordered_json::array();
+    for (const GlslVariantStability& v : glsl.variants)
+      gv.push_back({{"variant", v.variant},
+                    {"cases", v.cases},
+                    {"nonFinite", v.nonFinite},
+                    {"negative", v.negative},
+                    {"worstVsDouble", v.worstVsDouble},
+                    {"worstCase", v.worstCase},
+                    {"worstVsDoubleRim", v.worstVsDoubleRim},
+                    {"worstCaseRim", v.worstCaseRim},
+                    {"worstCpuFloatVsDouble", v.worstCpuFloatVsDouble}});
+    j["glsl"] = {{"gl", glsl.gl}, {"variants", gv}};
+    j["brdfCases"] = stab.brdfCases;
+    j["brdfNonFinite"] = stab.brdfNonFinite;
+    j["brdfBelowHorizonNonZero"] = stab.brdfBelowHorizonNonZero;
+
+    std::string md = fmt::format(
+        "\n## Stability (MATH.md section 8), CPU float and double\n\n{}\n\n"
+        "| variant | cases | NaN/Inf float | NaN/Inf double | worst float vs double (floored) "
+        "| at | on the rim | at | worst ulps | under the floor | float underflows |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n",
+        stab.description);
+    for (const VariantStability& v : stab.variants)
+      md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {:.3g} | {} | {:.3g} | {} | {} |\n",
+                        v.variant, v.cases, v.nonFiniteFloat, v.nonFiniteDouble, v.worstRelative,
+                        mdCell(v.worstCase), v.worstRelativeRim, mdCell(v.worstCaseRim),
+                        v.worstUlps, v.belowFloor, v.floatUnderflow);
+    md +=
+        "\n| warp | cases | NaN/Inf | T(T⁻¹(q)) double | T⁻¹(T(p)) double | T(T⁻¹(q)) float | "
+        "T⁻¹(T(p)) float |\n|---|---|---|---|---|---|---|\n";
+    for (const WarpStability& w : stab.warps)
+      md += fmt::format("| {} | {} | {} | {:.3g} | {:.3g} | {:.3g} | {:.3g} |\n", w.warp, w.cases,
+                        w.nonFinite, w.forwardOfInverseDouble, w.inverseOfForwardDouble,
+                        w.forwardOfInverseFloat, w.inverseOfForwardFloat);
+    md +=
+        "\nRound trips over the sweep's disk points (inside the disk), tilts with c = 1 - |Δ|². "
+        "Near the rim the warps contract by 1 - |Δ| (1e-7 at the stiffest tilt), so a round "
+        "trip through that side is conditioned as eps / (1 - |Δ|): about 1e-9 in double, and "
+        "of order 1 in float, which cannot hold 1 - |Δ| = 1e-7 to better than 6e-8.\n";
+    md += fmt::format(
+        "\nBRDF with l or v at or below the horizon: {} cases, {} NaN/Inf, {} non-zero below the "
+        "horizon.\n",
+        stab.brdfCases, stab.brdfNonFinite, stab.brdfBelowHorizonNonZero);
+    md += fmt::format(
+        "\n## Stability in GLSL, through the preview's shader code\n\n{}\n\n"
+        "| variant | cases | NaN/Inf | D < 0 | worst GLSL vs double (floored) | at | on the rim | "
+        "at | libmdf float vs double, same inputs |\n|---|---|---|---|---|---|---|---|---|\n",
+        glsl.description);
+    for (const GlslVariantStability& v : glsl.variants)
+      md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {:.3g} | {} | {:.3g} |\n", v.variant,
+                        v.cases, v.nonFinite, v.negative, v.worstVsDouble, mdCell(v.worstCase),
+                        v.worstVsDoubleRim, mdCell(v.worstCaseRim), v.worstCpuFloatVsDouble);
+    d.stabilityMarkdown = std::move(md);
+  }
+  d.referenceRadiance = std::move(ref.radiance);
+  d.referenceVarianceImage = std::move(ref.variance);
+  return d;
+}
+
+#endif  // MDF_HAVE_EMBREE
+
+void writeReportImages(const ReportData& d) {
+  for (const ReportRow& r : d.rows) render::writeImage(r.image, r.pixels);
+}
+
+void writeReportCsv(const ReportData& d, const fs::path& path) {
+  std::string csv =
+      "id,technique,lut,samples,frame_ms,bake_ms,rel_rmse,max_error,highlight_rel_rmse,psnr_db,"
+      "shading_rel_rmse,image\n";
+  for (const ReportRow& r : d.rows)
+    csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{}\n", r.id,
+                       r.technique, r.lut, r.samples, 1e3 * r.frameSeconds, 1e3 * r.bakeSeconds,
+                       r.relRmse, r.maxError, r.highlightRelRmse, r.psnrDb, r.shadingRelRmse,
+                       r.image.lexically_relative(d.dir).string());
+  render::writeTextAtomically(path, csv);
+}
+
+void writeReportJson(const ReportData& d, const fs::path& path) {
+  using Json = nlohmann::ordered_json;
+  const double gouraud = gouraudSeconds(d);
+  Json j;
+  j["command"] = "report";
+  j["scene"] = d.sceneName;
+  j["size"] = d.params.size;
+  j["spp"] = d.params.spp;
+  j["seed"] = d.params.seed;
+  j["gl"] = d.gl;
+  j["reference"] = {
+      {"file", d.referenceReused ? d.reference.string() : d.reference.filename().string()},
+      {"variance",
+       d.referenceReused ? d.referenceVariance.string() : d.referenceVariance.filename().string()},
+      {"cached", d.referenceCached},
+      {"reused", d.referenceReused},
+      {"seconds", d.referenceSeconds},
+      {"noiseRelRmse", d.referenceNoise},
+      {"cells", d.cells},
+      {"shadingOnlyFile", d.referenceShadingOnly.empty()
+                              ? Json(nullptr)
+                              : Json(d.referenceShadingOnly.filename().string())},
+      {"geometryRelRmse",
+       d.referenceShadingOnly.empty() ? Json(nullptr) : Json(d.geometryRelRmse)}};
+  j["rows"] = Json::array();
+  for (const ReportRow& r : d.rows)
+    j["rows"].push_back({{"id", r.id},
+                         {"technique", r.technique},
+                         {"lut", r.lut},
+                         {"samples", r.samples},
+                         {"frameMs", 1e3 * r.frameSeconds},
+                         {"bakeMs", 1e3 * r.bakeSeconds},
+                         {"relRmse", r.relRmse},
+                         {"maxError", r.maxError},
+                         {"highlightRelRmse", r.highlightRelRmse},
+                         {"psnrDb", r.psnrDb},
+                         {"shadingRelRmse", r.shadingRelRmse},
+                         {"costVsGouraud", gouraud > 0 ? r.frameSeconds / gouraud : NAN}});
+  j["convergence"] = Json::array();
+  for (const ConvergenceRow& c : d.convergence)
+    j["convergence"].push_back(
+        {{"spp", c.spp}, {"seconds", c.seconds}, {"relRmse", c.relRmse}, {"cached", c.cached}});
+  if (!d.stability.is_null()) j["stability"] = d.stability;
+  render::writeTextAtomically(path, j.dump() + "\n");
+}
+
+std::string writeReportPlot(const ReportData& d, const fs::path& path) {
+#ifdef MDF_HAVE_EMBREE
+  std::vector<PlotPoint> points;
+  for (const ReportRow& r : d.rows) points.push_back({r.id, r.frameSeconds * 1e3, r.relRmse});
+  std::string warning;
+  writeErrorTimePlot(path, points,
+                     fmt::format("{}: relative RMSE against the reference, {}x{}", d.sceneName,
+                                 d.params.size, d.params.size),
+                     "frame time, ms (llvmpipe or GPU as in report.md)", "rel. RMSE",
+                     render::defaultFontPath(), &warning);
+  return warning;
+#else
+  (void)d;
+  (void)path;
+  return "";
+#endif
+}
+
+std::string writeReportContactSheet(const ReportData& d, const fs::path& path) {
+  const FloatImage& ref = d.referenceRadiance;
+  double maxLum = 0;
+  for (size_t k = 0; k < size_t(ref.width) * ref.height; ++k)
+    maxLum = std::max(maxLum, luminance(&ref.pixels[k * ref.channels]));
+  const double scale = std::max(0.1 * maxLum, 1e-12);
+  std::vector<FloatImage> display;
+  std::vector<std::string> labels;
+  display.push_back(render::toneMapToSrgb(ref, d.exposure));
+  labels.push_back(fmt::format("reference {} spp", d.params.spp));
+  display.push_back(heatMap(d.referenceVarianceImage, ref, scale, true));
+  labels.push_back("reference noise (1 sigma)");
+  for (const ReportRow& r : d.rows) {
+    display.push_back(render::toneMapToSrgb(r.pixels, d.exposure));
+    labels.push_back(r.id);
+    display.push_back(heatMap(r.pixels, ref, scale));
+    labels.push_back(fmt::format("|error| rel {:.3f}", r.relRmse));
+  }
+  std::vector<render::ContactSheetCell> cells;
+  for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
+  std::string warning;
+  const FloatImage sheet = render::makeContactSheet(
+      cells, 4,
+      fmt::format("{}: heat maps |L - L_ref| (luminance), full scale = 10% of the reference's peak",
+                  d.sceneName),
+      render::defaultFontPath(), &warning);
+  render::writeImage(path, sheet, {render::PixelType::UInt8, "zip"});
+  return warning;
+}
+
+void writeReportMarkdown(const ReportData& d, const fs::path& path) {
+  const ReportParams& p = d.params;
+  const double gouraud = gouraudSeconds(d);
+  const std::string how = d.referenceReused ? "reused"
+                          : d.referenceCached
+                              ? "cached"
+                              : fmt::format("traced in {:.2f} s", d.referenceSeconds);
+  std::string md = fmt::format("# mdfbake report: {}\n\n{}\n\n", d.sceneName, d.sceneTitle);
+  md += fmt::format(
+      "- image {}x{}; reference {} spp, seed {}, {} grid cells a tile, `{}` ({})\n"
+      "- preview: {}; frame times: the mean of {} frames by the CPU clock around glFinish, at "
+      "the size drawn (supersampled rows draw {}x{})\n"
+      "- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): {:.4g}\n\n",
+      p.size, p.size, p.spp, p.seed, d.cells,
+      d.referenceReused ? d.reference.string() : d.reference.filename().string(), how, d.gl,
+      p.frames, p.size * p.supersample, p.size * p.supersample, d.referenceNoise);
+  md +=
+      "## Error against the reference\n\n"
+      "| row | technique | LUT | spp | frame ms | bake ms | rel. RMSE | max error | highlight "
+      "rel. RMSE | PSNR dB | rel. RMSE, shading only |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const ReportRow& r : d.rows)
+    md += fmt::format(
+        "| {} | {} | {} | {} | {:.3f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} |\n", r.id,
+        r.technique, r.lut, r.samples, 1e3 * r.frameSeconds,
+        r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "", r.relRmse, r.maxError,
+        r.highlightRelRmse, r.psnrDb, r.shadingRelRmse);
+  md +=
+      "\nrel. RMSE = sqrt(Σ(I−R)²)/sqrt(Σ R²) over pixels and channels; max error = max|I−R| / "
+      "max R; highlight: pixels whose reference luminance exceeds 10% of its peak; PSNR of the "
+      "tone-mapped images (Reinhard, sRGB, the scene's exposure). `ssN` rows: N×N samples a "
+      "pixel, box-filtered. The images are in `images/`.\n\n";
+  if (!d.referenceShadingOnly.empty())
+    md += fmt::format(
+        "**Shading only**: rel. RMSE against `{}`, the same scene traced on the flat plane (no "
+        "pits carved, no shadow rays) and shaded with the pits' analytic normals, i.e. what an "
+        "exact, unfiltered normal map gives: the error of the shading model and its filtering "
+        "alone. The real geometry moves the reference {:.4f} (rel. RMSE) from it: parallax (a pit "
+        "wall seen at an angle covers other pixels than its footprint, the near wall hides), "
+        "masking and shadows, which no per-pixel normal-map technique models. Where that "
+        "number is large (deep pits a few pixels or more across, an oblique view), the first "
+        "rel. RMSE column measures the geometry more than the technique.\n\n",
+        d.referenceShadingOnly.filename().string(), d.geometryRelRmse);
+  md +=
+      "## Cost (Kang 2010, figure 14), 1 sample per pixel\n\n| technique | ms/frame | cost vs "
+      "Gouraud | FPS |\n|---|---|---|---|\n";
+  for (const ReportRow& r : d.rows)
+    if (r.samples == 1)
+      md += fmt::format("| {}{} | {:.3f} | {:.3f} | {:.1f} |\n", r.technique,
+                        r.lut.empty() ? "" : " " + r.lut, 1e3 * r.frameSeconds,
+                        gouraud > 0 ? r.frameSeconds / gouraud : NAN, 1 / r.frameSeconds);
+  if (!d.convergence.empty()) {
+    md +=
+        "\n## The reference's convergence\n\nAgainst the final reference (whose own noise, "
+        "above, is a floor). Lower counts use other seeds.\n\n| spp | seconds | rel. RMSE "
+        "|\n|---|---|---|\n";
+    for (const ConvergenceRow& c : d.convergence)
+      md += fmt::format("| {} | {} | {} |\n", c.spp,
+                        c.cached ? std::string("(cached)") : fmt::format("{:.2f}", c.seconds),
+                        c.spp == p.spp ? "—" : fmt::format("{:.4f}", c.relRmse));
+  }
+  md += d.stabilityMarkdown;
+  md +=
+      "\n## Files\n\n`report.csv`, `report.json`, `plot.png` (rel. RMSE against frame time, log "
+      "axes, Pareto front in red), `contact_sheet.png` (each row and its error heat map), "
+      "`images/`, the reference EXRs.\n";
+  render::writeTextAtomically(path, md);
+}
+
+StageResult runReport(const ReportRequest& rq, Progress& progress) {
+  const ReportData d = computeReport(rq, progress);
+  progress.step("writing");
+  writeReportImages(d);
+  writeReportCsv(d, rq.dir / "report.csv");
+  writeReportJson(d, rq.dir / "report.json");
+  std::string warning = writeReportPlot(d, rq.dir / "plot.png");
+  if (!warning.empty()) progress.note(warning);
+  writeReportContactSheet(d, rq.dir / "contact_sheet.png");
+  writeReportMarkdown(d, rq.dir / "report.md");
+  StageResult result;
+  result.wrote = d.wrote;
+  for (const fs::path& f : outputsOf(rq)) result.wrote.push_back(f);
+  result.read = d.read;
+  nlohmann::json& s = result.summary;
+  s["scene"] = d.sceneName;
+  s["referenceCached"] = d.referenceCached;
+  s["referenceReused"] = d.referenceReused;
+  s["reference"] = d.reference.string();
+  s["referenceSeconds"] = d.referenceSeconds;
+  s["markdown"] = (rq.dir / "report.md").string();
+  s["csv"] = (rq.dir / "report.csv").string();
+  s["json"] = (rq.dir / "report.json").string();
+  s["plot"] = (rq.dir / "plot.png").string();
+  s["contactSheet"] = (rq.dir / "contact_sheet.png").string();
+  s["rows"] = d.rows.size();
+  s["gl"] = d.gl;
+  return result;
+}
+
+}  // namespace bake

@@ -1,0 +1,48 @@
+// What the stages of libbake share inside the library: the scene's names unqualified,
+// number text, the memory and output-path checks (bad input: InputError).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "bake/stage.h"
+#include "scene/scene.h"
+
+#ifndef MDFBAKE_VERSION
+#define MDFBAKE_VERSION "unknown"
+#endif
+
+namespace bake {
+
+using scene::loadSceneAssets;
+using scene::Scene;
+using scene::SceneAssets;
+using scene::sceneF0;
+using scene::SceneLight;
+using scene::sceneLut;
+using scene::ScenePits;
+using scene::scenePits;
+using scene::SceneVariation;
+
+// Shortest text that reads back to the same double.
+std::string num(double v);
+
+// Throws InputError naming `what` and the figure when `bytes` exceed half of this
+// machine's memory.
+void checkMemory(const std::string& what, double bytes);
+
+// render::checkWritable as an InputError naming the option or key.
+void checkOutputPath(const std::string& what, const fs::path& path);
+
+// The name of a scene in output files: a built-in's name, or the file name of a scene
+// file without its directory (outputs do not depend on where the files are).
+std::string sceneLabel(const Scene& s);
+
+// The items of a comma list, empty ones dropped.
+std::vector<std::string> techniqueList(const std::string& list);
+
+// Progress::update, throwing Interrupted when it returns false.
+void advance(Progress& progress, double fraction);
+
+}  // namespace bake

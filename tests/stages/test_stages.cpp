@@ -1,0 +1,313 @@
+// libbake's preview, reference and report stages (bake/preview.h, reference.h, report.h):
+// every flag of their subcommands is a declared parameter with a scene key and the other
+// way round; a scene table and the same flags give the same request; the reference's
+// files are byte-identical across runs, thread counts and directories; the preview times
+// nothing unless a cost table is asked for; the report reuses a matching reference and
+// traces when it does not match.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../cli/cli_harness.h"
+#include "bake/overrides.h"
+#include "bake/preview.h"
+#include "bake/reference.h"
+#include "bake/report.h"
+#include "params_cli.h"
+#include "scene/scene.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Records what a stage reports.
+class RecordingProgress final : public bake::Progress {
+ public:
+  std::vector<std::string> steps, notes;
+  void step(std::string_view name) override { steps.emplace_back(name); }
+  bool update(double) override { return true; }
+  void note(std::string_view message) override { notes.emplace_back(message); }
+  bool traced() const {
+    for (const std::string& s : steps)
+      if (s.rfind("tracing", 0) == 0) return true;
+    return false;
+  }
+};
+
+// The options that are not parameters: output and input paths, the scene choice, output
+// style, threads.
+const std::set<std::string> kNotParameters = {"--help",        "--output",   "--quiet",
+                                              "--json",        "--threads",  "--scene",
+                                              "--print-scene", "--variance", "--reference"};
+
+// "--flag" -> what its help names after "scene: " ("[preview] size", "material.ex").
+std::map<std::string, std::string> flagsOf(const std::string& command) {
+  const auto r = testing_cli::run(command + " --help");
+  EXPECT_EQ(r.status, 0) << command;
+  std::map<std::string, std::string> flags;
+  const std::regex option(R"(^  (?:-[a-z],)?(--[a-z][a-z0-9-]*))");
+  const std::regex key(R"(scene: (\[[a-z0-9_.]+\] [a-z0-9_]+|[a-z0-9_.]+)\))");
+  std::istringstream in(r.out);
+  std::string line, current;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, option)) {
+      current = m[1];
+      flags[current] = "";
+    }
+    if (!current.empty() && std::regex_search(line, m, key)) flags[current] = m[1];
+  }
+  return flags;
+}
+
+template <class R>
+void expectTableAndOverridesAreTheFlags(const std::string& command,
+                                        const scene::ParamTable<R>& table,
+                                        const bake::OverrideTable* overrides) {
+  const auto flags = flagsOf(command);
+  std::set<std::string> declared;
+  for (const auto& p : table.params()) {
+    declared.insert(p.info.flag());
+    ASSERT_TRUE(flags.count(p.info.flag())) << command << ": " << p.info.name << " has no flag";
+    EXPECT_EQ(flags.at(p.info.flag()), "[" + table.table() + "] " + p.info.name) << command;
+  }
+  if (overrides)
+    for (const bake::SceneOverride& o : *overrides) {
+      declared.insert(o.info.flag());
+      ASSERT_TRUE(flags.count(o.info.flag())) << command << ": " << o.key << " has no flag";
+      EXPECT_EQ(flags.at(o.info.flag()), o.key) << command;
+      // The key is one the scene reader knows: a value of any type may be wrong, the key not.
+      const auto dot = o.key.rfind('.');
+      const std::string text =
+          "[" + o.key.substr(0, dot) + "]\n" + o.key.substr(dot + 1) + " = \"?\"\n";
+      try {
+        (void)scene::parseScene(text, "probe.toml", ".");
+      } catch (const std::exception& e) {
+        EXPECT_EQ(std::string(e.what()).find("unknown key"), std::string::npos)
+            << o.key << ": " << e.what();
+      }
+    }
+  for (const auto& [flag, key] : flags) {
+    if (kNotParameters.count(flag)) continue;
+    EXPECT_TRUE(declared.count(flag)) << command << " " << flag << " is not a declared parameter";
+    EXPECT_FALSE(key.empty()) << command << " " << flag << " names no scene key";
+  }
+}
+
+TEST(StageTables, EveryFlagIsAParameterWithASceneKeyAndBack) {
+  expectTableAndOverridesAreTheFlags("preview", bake::previewTable(), &bake::previewOverrides());
+  expectTableAndOverridesAreTheFlags("reference", bake::referenceTable(),
+                                     &bake::referenceOverrides());
+  expectTableAndOverridesAreTheFlags("report", bake::reportTable(), nullptr);
+}
+
+// The request a scene's table gives and the one the same values as flags give.
+template <class R>
+void expectSceneAndFlagsAgree(const scene::ParamTable<R>& table, const std::string& toml,
+                              std::vector<std::string> args) {
+  const scene::Scene fromFile = scene::parseScene(toml, "scene.toml", ".");
+  const R a = bake::stageParams(table, fromFile);
+  CLI::App app;
+  R flags;
+  std::set<std::string> given;
+  cli::addParams(app, table, flags, &given);
+  args.insert(args.begin(), "test");
+  std::vector<char*> argv;
+  for (std::string& s : args) argv.push_back(s.data());
+  app.parse(int(argv.size()), argv.data());
+  const R b = bake::stageParams(table, scene::parseScene("", "empty.toml", "."), flags, given);
+  EXPECT_EQ(table.key(a), table.key(b));
+  EXPECT_NE(table.key(a), table.key(R{})) << "the values are not the defaults";
+  // The flag wins over the scene's table.
+  const R c = bake::stageParams(table, fromFile, flags, given);
+  EXPECT_EQ(table.key(c), table.key(b));
+}
+
+TEST(StageTables, SceneTableAndFlagGiveTheSameRequest) {
+  expectSceneAndFlagsAgree(bake::previewTable(),
+                           "[preview]\nsize = 64\nframes = 3\nwarmup = 0\ngl = \"osmesa\"\n"
+                           "techniques = \"mdf,aniso\"\n",
+                           {"--size", "64", "--frames", "3", "--warmup", "0", "--gl", "osmesa",
+                            "--techniques", "mdf,aniso"});
+  expectSceneAndFlagsAgree(
+      bake::referenceTable(),
+      "[reference]\nsize = 24\nspp = 8\ncells = 50\nseed = 7\n"
+      "no_shadows = true\n",
+      {"--size", "24", "--spp", "8", "--cells", "50", "--seed", "7", "--no-shadows"});
+  expectSceneAndFlagsAgree(
+      bake::reportTable(),
+      "[report]\nsize = 32\nspp = 4\nsupersample = 2\nframes = 2\n"
+      "lut_resolutions = \"4x16,8x32\"\ntechniques = \"mdf\"\n"
+      "no_stability = true\nno_convergence = true\n",
+      {"--size", "32", "--spp", "4", "--supersample", "2", "--frames", "2", "--lut-resolutions",
+       "4x16,8x32", "--techniques", "mdf", "--no-stability", "--no-convergence"});
+}
+
+TEST(StageTables, ABadSceneValueNamesItsLine) {
+  const scene::Scene s = scene::parseScene("[report]\nsize = 4\n", "bad.toml", ".");
+  try {
+    (void)bake::stageParams(bake::reportTable(), s);
+    FAIL() << "size 4 accepted";
+  } catch (const scene::ParamError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.toml:2: report.size"), std::string::npos) << e.what();
+  }
+}
+
+// A plane with a few large pits, or none (kFlat).
+const std::string kPlane = R"toml(title = "stages"
+[geometry]
+shape = "plane"
+size = 2.0
+rotation = [-55, 0, 0]
+[camera]
+position = [0, 0, 2.6]
+fov = 40
+[[light]]
+direction = [0.0, 0.55, 0.8]
+intensity = 3.0
+)toml";
+const std::string kPits = R"toml([normal_map]
+tiling = 1
+[normal_map.pits]
+count = 20
+radius = 0.08
+resolution = 64
+seed = 3
+)toml";
+
+TEST(ReferenceStage, BytesIdenticalAcrossRunsThreadsAndDirectories) {
+  const fs::path root = testing_cli::scratchDir("stages-bytes");
+  std::vector<fs::path> outputs;
+  int k = 0;
+  for (const char* threads : {"1", "2", "2"}) {
+    const fs::path dir = root / ("dir" + std::to_string(k++)) / "nested";
+    fs::create_directories(dir);
+    std::ofstream(dir / "scene.toml") << kPlane + kPits;
+    const auto r = testing_cli::run("reference " + (dir / "scene.toml").string() + " -o " +
+                                    (dir / "ref.exr").string() +
+                                    " --size 24 --spp 4 --quiet --threads " + threads);
+    ASSERT_EQ(r.status, 0) << r.err;
+    outputs.push_back(dir);
+  }
+  for (const char* f : {"ref.exr", "ref.variance.exr"}) {
+    const std::string first = testing_cli::readFile(outputs[0] / f);
+    ASSERT_FALSE(first.empty());
+    EXPECT_EQ(first.find("Seconds"), std::string::npos) << "a timing in " << f;
+    EXPECT_EQ(first.find(root.string()), std::string::npos) << "a path in " << f;
+    for (size_t i = 1; i < outputs.size(); ++i)
+      EXPECT_TRUE(first == testing_cli::readFile(outputs[i] / f)) << f << " differs in " << i;
+  }
+}
+
+bake::PreviewRequest smallPreview(const fs::path& dir) {
+  bake::PreviewRequest rq;
+  rq.scene = scene::builtinScene("fig10");
+  rq.params.size = 48;
+  rq.params.techniques = "mdf,aniso";
+  rq.params.frames = 40;
+  rq.params.warmup = 2;
+  rq.sheet = dir / "sheet.png";
+  return rq;
+}
+
+TEST(PreviewStage, OutputsKnownBeforeAndNoTimingWithoutACostTable) {
+  const fs::path dir = testing_cli::scratchDir("stages-preview");
+  bake::PreviewRequest rq = smallPreview(dir / "plain");
+  const std::vector<fs::path> expected = bake::outputsOf(rq);
+  ASSERT_EQ(expected.size(), 5u);  // the sheet, two techniques' EXR and PNG
+  EXPECT_EQ(expected[1], dir / "plain" / "sheet_mdf.exr");
+  RecordingProgress plain;
+  const bake::StageResult a = bake::runPreview(rq, plain);
+  EXPECT_EQ(a.summary["frames"], 0);
+  EXPECT_TRUE(a.summary["timing"].empty());
+  EXPECT_EQ(std::count(plain.steps.begin(), plain.steps.end(), "timing"), 0);
+  std::set<fs::path> wrote(a.wrote.begin(), a.wrote.end());
+  EXPECT_EQ(wrote, std::set<fs::path>(expected.begin(), expected.end()));
+  for (const fs::path& f : expected) EXPECT_TRUE(fs::exists(f)) << f;
+
+  bake::PreviewRequest timed = smallPreview(dir / "timed");
+  timed.costTable = dir / "timed" / "cost.json";
+  RecordingProgress withCost;
+  const bake::StageResult b = bake::runPreview(timed, withCost);
+  EXPECT_EQ(b.summary["frames"], 40);
+  EXPECT_EQ(std::count(withCost.steps.begin(), withCost.steps.end(), "timing"), 1);
+  const nlohmann::json cost = nlohmann::json::parse(testing_cli::readFile(timed.costTable));
+  ASSERT_EQ(cost["timing"].size(), 3u);  // gouraud, the baseline, then mdf and aniso
+  EXPECT_EQ(cost["timing"][0]["technique"], "gouraud");
+  // The sheet does not depend on the timing: the same bytes with and without it.
+  EXPECT_TRUE(testing_cli::readFile(rq.sheet) == testing_cli::readFile(timed.sheet));
+}
+
+TEST(PreviewStage, BadRequestsAreInputErrors) {
+  const fs::path dir = testing_cli::scratchDir("stages-preview-bad");
+  bake::PreviewRequest rq = smallPreview(dir);
+  rq.sheet = dir / "sheet.bmp";
+  EXPECT_THROW(bake::validate(rq), bake::InputError);
+  rq = smallPreview(dir);
+  rq.costTable = rq.sheet;  // not .json, and the sheet's own name
+  EXPECT_THROW(bake::validate(rq), bake::InputError);
+  rq = smallPreview(dir);
+  rq.sheet = dir / "x.png";
+  rq.costTable = dir / "x_mdf.json";
+  EXPECT_NO_THROW(bake::validate(rq));
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+bake::ReportRequest smallReport(const scene::Scene& s, const fs::path& dir) {
+  bake::ReportRequest rq;
+  rq.scene = s;
+  rq.params.size = 24;
+  rq.params.spp = 4;
+  rq.params.supersample = 1;
+  rq.params.frames = 1;
+  rq.params.techniques = "aniso";
+  rq.params.noConvergence = true;
+  rq.params.noStability = true;
+  rq.dir = dir;
+  return rq;
+}
+
+TEST(ReportStage, ReusesAMatchingReferenceAndTracesOtherwise) {
+  const fs::path dir = testing_cli::scratchDir("stages-report");
+  const scene::Scene flat = scene::parseScene(kPlane, "flat.toml", dir);
+  bake::ReferenceRequest ref;
+  ref.scene = flat;
+  ref.params.size = 24;
+  ref.params.spp = 4;
+  ref.output = dir / "ref.exr";
+  RecordingProgress traced;
+  (void)bake::runReference(ref, traced);
+  EXPECT_TRUE(traced.traced());
+
+  bake::ReportRequest rq = smallReport(flat, dir / "report");
+  rq.referenceExr = ref.output;
+  RecordingProgress reused;
+  const bake::StageResult r = bake::runReport(rq, reused);
+  EXPECT_FALSE(reused.traced()) << "a second trace";
+  EXPECT_TRUE(r.summary["referenceReused"].get<bool>());
+  EXPECT_NE(std::find(r.read.begin(), r.read.end(), ref.output), r.read.end());
+  for (const fs::path& f : bake::outputsOf(rq)) EXPECT_TRUE(fs::exists(f)) << f;
+
+  // Another spp: the given reference does not match; traced, with a note saying why.
+  rq.params.spp = 8;
+  rq.dir = dir / "report8";
+  RecordingProgress other;
+  const bake::StageResult r8 = bake::runReport(rq, other);
+  EXPECT_TRUE(other.traced());
+  EXPECT_FALSE(r8.summary["referenceReused"].get<bool>());
+  ASSERT_FALSE(other.notes.empty());
+  EXPECT_NE(other.notes[0].find("not used"), std::string::npos) << other.notes[0];
+}
+
+}  // namespace
