@@ -128,8 +128,9 @@ struct ImageError {
 ImageError compareToReference(const render::FloatImage& image, const render::FloatImage& reference,
                               float exposure);
 
-// report.md, report.csv, report.json, plot.png, contact_sheet.png, images/<row>.exr, and
-// the reference cache files when no reference is given.
+// report.md, report.csv, report.json, plot.png, contact_sheet.png and images/<row>.exr.
+// The reference cache files (named by their key, written only when traced) are not
+// listed; runReport's StageResult::wrote holds those it wrote.
 std::vector<fs::path> outputsOf(const ReportRequest& request);
 
 // The parameters, the scene (a traceable plane; lut-warp's variant), the directory.
