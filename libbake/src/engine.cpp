@@ -1,6 +1,7 @@
 #include "bake/engine.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <fmt/format.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -65,8 +66,42 @@ Bake::Bake(BakeJob job, BakeSettings settings)
       settings_(std::move(settings)),
       files_(job_.dir),
       plan_(files_, kStateFile) {
-  addStages();
+  try {
+    addStages();
+  } catch (const std::invalid_argument& e) {  // the plan's: two stages writing one file
+    throw InputError(job_.source + ": " + e.what());
+  }
   checkAll();
+}
+
+void Bake::removeStaleTemporaries() const {
+  // The file layer names the temporary of D/S.E ".S.tmp<pid>-<n>.E" (render/atomic_file.h):
+  // such a file whose process is gone was left by a killed bake of the same output.
+  std::map<fs::path, std::vector<std::pair<std::string, std::string>>> byDir;
+  for (const PlannedOutput& o : outputs_) {
+    const fs::path p = job_.dir / o.path;
+    byDir[p.parent_path()].emplace_back("." + p.stem().string() + ".tmp", p.extension().string());
+  }
+  for (const auto& [dir, names] : byDir) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      for (const auto& [prefix, ext] : names) {
+        if (name.size() <= prefix.size() + ext.size() || name.rfind(prefix, 0) != 0 ||
+            name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
+          continue;
+        const std::string mid = name.substr(prefix.size(), name.size() - prefix.size() - ext.size());
+        const auto dash = mid.find('-');
+        if (dash == std::string::npos || dash == 0 || dash + 1 == mid.size() ||
+            mid.find_first_not_of("0123456789-") != std::string::npos ||
+            mid.find('-', dash + 1) != std::string::npos)
+          continue;
+        const pid_t pid = pid_t(std::stol(mid.substr(0, dash)));
+        if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH && e.is_regular_file(ec))
+          fs::remove(e.path(), ec);
+      }
+    }
+  }
 }
 
 fs::path Bake::checkedOutput(const std::string& key, const std::string& rel,
@@ -140,6 +175,7 @@ void Bake::checkAll() {
 std::vector<StageReport> Bake::run(Runner& runner,
                                    const std::function<Progress&(const Stage&)>& progressFor,
                                    const std::function<void(const StageReport&)>& onStage) {
+  removeStaleTemporaries();
   std::vector<StageReport> reports =
       plan_.execute(runner, settings_.force, progressFor, onStage);
   // The manifest describes what is on disk now, interrupted or not: the stages that

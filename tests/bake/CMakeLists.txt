@@ -1,6 +1,6 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH_TEST REQUIRED IMPORTED_TARGET libxxhash)
-mdf_add_test(test_bake SOURCES test_bake.cpp LIBS PkgConfig::XXHASH_TEST)
+mdf_add_test(test_bake SOURCES test_bake.cpp LIBS PkgConfig::XXHASH_TEST nlohmann_json::nlohmann_json)
 # The plan in process, with a virtual file system and a fake runner.
 mdf_add_test(test_plan SOURCES test_plan.cpp LIBS mdf::bake)
 # The engine: scene keys to stages in process, and end to end through mdfbake.

@@ -6,6 +6,7 @@
 #include <xxhash.h>
 
 #include <chrono>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
 
@@ -54,16 +55,17 @@ TEST(Bake, OneOutputRunsOneStageThenNothing) {
   std::set<std::string> files;
   for (const auto& e : fs::directory_iterator(dir / "out"))
     files.insert(e.path().filename().string());
-  EXPECT_EQ(files, (std::set<std::string>{"lut.exr", "manifest.json", ".mdfbake-state.toml"}));
+  EXPECT_EQ(files, (std::set<std::string>{"lut.exr", "manifest.json", ".mdfbake-state.json",
+                                          ".mdfbake.lock"}));
 
-  const auto second = run("bake " + (dir / "s.toml").string());
+  const auto second = run("bake --progress " + (dir / "s.toml").string());
   ASSERT_EQ(second.status, 0) << second.err;
   EXPECT_NE(second.err.find("lut skipped (unchanged since the last bake)"), std::string::npos)
       << second.err;
   EXPECT_EQ(count(second.err, " ran "), 0) << second.err;
 
-  const auto forced = run("bake --force " + (dir / "s.toml").string());
-  EXPECT_NE(forced.err.find("lut ran (--force"), std::string::npos) << forced.err;
+  const auto forced = run("bake --progress --force " + (dir / "s.toml").string());
+  EXPECT_NE(forced.err.find("lut ran (forced"), std::string::npos) << forced.err;
 }
 
 TEST(Bake, AChangedParameterRerunsExactlyTheStagesDownstream) {
@@ -94,7 +96,7 @@ lut_warp = "warp.exr"
   // The pits change: pits reruns, both LUTs are skipped.
   write(dir / "s.toml", std::regex_replace(scene, std::regex("count = 40"), "count = 41"));
   auto r = run("bake --dry-run " + (dir / "s.toml").string());
-  EXPECT_NE(r.out.find("pits would run (its parameters or inputs changed)"), std::string::npos)
+  EXPECT_NE(r.out.find("pits would run (its parameters changed)"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("lut would skip"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lut-warp would skip"), std::string::npos) << r.out;
@@ -105,7 +107,7 @@ lut_warp = "warp.exr"
   write(dir / "s.toml",
         std::regex_replace(std::regex_replace(scene, std::regex("count = 40"), "count = 41"),
                            std::regex("ex = 50"), "ex = 60"));
-  r = run("bake " + (dir / "s.toml").string());
+  r = run("bake --progress " + (dir / "s.toml").string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("lut ran"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("pits skipped"), std::string::npos) << r.err;
@@ -114,7 +116,7 @@ lut_warp = "warp.exr"
   EXPECT_EQ(readFile(dir / "out/warp.exr"), warpBefore);
   // An output edited by hand is rebuilt.
   write(dir / "out/warp.exr", "not an exr");
-  r = run("bake " + (dir / "s.toml").string());
+  r = run("bake --progress " + (dir / "s.toml").string());
   EXPECT_NE(r.err.find("lut-warp ran (warp.exr was changed since the last bake"), std::string::npos)
       << r.err;
   EXPECT_EQ(readFile(dir / "out/warp.exr"), warpBefore);
@@ -137,9 +139,9 @@ TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
       {"[normal_map]\nfile = \"missing.png\"\n[outputs]\npreview = \"p.png\"\n",
        "missing.png does not exist"},
       {"[normal_map]\nfile = \"out/p.png\"\n[outputs]\npreview = \"p.png\"\n",
-       "the outputs form a cycle: preview -> preview"},
+       "which the bake reads"},
       {"[outputs]\nlut = \"a.exr\"\nlut_warp = \"a.exr\"\n",
-       "is written by both 'lut' and 'lut-warp'"},
+       "name the same file"},
       {"title = \"no outputs\"\n", "has no [outputs] table"},
       {"[outputs\nlut = \"a.exr\"\n", "s.toml:1:"},
   };
@@ -193,12 +195,15 @@ TEST(Bake, InterruptedBakeLeavesTheEarlierOutputsByteIdentical) {
     ASSERT_NE(status, -1) << "the bake finished before it could be interrupted";
     EXPECT_NE(status, 0);
     EXPECT_EQ(readFile(dir / "out/lut.exr"), before) << "signal " << sig;
-    EXPECT_EQ(readFile(dir / "out/manifest.json"), manifest);
+    // The manifest still lists the earlier table (the interrupted stage kept it).
+    const auto m = nlohmann::json::parse(readFile(dir / "out/manifest.json"));
+    ASSERT_EQ(m.at("outputs").size(), 1u) << m;
+    EXPECT_EQ(m["outputs"][0]["xxh3_128"], nlohmann::json::parse(manifest)["outputs"][0]["xxh3_128"]);
     if (sig == SIGINT) {
       for (const auto& e : fs::directory_iterator(dir / "out"))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
     }
-    // The next bake clears a killed writer's temporary and bakes the new table.
+    // The next bake clears a killed bake's temporaries of its own outputs and bakes again.
     write(dir / "s.toml", kLutScene);
     ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
     for (const auto& e : fs::directory_iterator(dir / "out"))
@@ -233,27 +238,24 @@ file = "my nm.png"
 dir = "build"
 preview = "sheet.png"
 )");
-  const auto r =
-      run("bake --quiet --depfile " + (dir / "s.d").string() + " " + (dir / "s.toml").string());
+  const auto r = run("bake --quiet --depfile " + (dir / "s.d").string() + " --depfile-target build/manifest.json " +
+                     (dir / "s.toml").string());
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string dep = readFile(dir / "s.d");
+  EXPECT_EQ(dep.rfind("build/manifest.json:", 0), 0u) << dep;
+  EXPECT_NE(dep.find("s.toml"), std::string::npos) << dep;
+  EXPECT_NE(dep.find("my\\ nm.png"), std::string::npos) << dep;  // escaped space
   const std::string manifestPath = (dir / "build/manifest.json").string();
-  EXPECT_EQ(dep.rfind(manifestPath + ":", 0), 0u) << dep;
-  EXPECT_NE(dep.find((dir / "s.toml").string()), std::string::npos) << dep;
-  EXPECT_NE(dep.find((dir / "my\\ nm.png").string()), std::string::npos) << dep;  // escaped space
-  const std::string manifest = readFile(manifestPath);
-  const std::regex entry(
-      "\\{\"path\":\"([^\"]+)\",\"stage\":\"([^\"]+)\",\"xxh3_128\":\"([0-9a-f]{32})\"\\}");
+  const auto manifest = nlohmann::json::parse(readFile(manifestPath));
   int entries = 0;
   bool sheet = false;
-  for (auto it = std::sregex_iterator(manifest.begin(), manifest.end(), entry);
-       it != std::sregex_iterator(); ++it) {
+  for (const auto& e : manifest.at("outputs")) {
     ++entries;
-    const fs::path p = dir / "build" / (*it)[1].str();
+    const fs::path p = dir / "build" / e.at("path").get<std::string>();
     ASSERT_TRUE(fs::exists(p)) << p;
-    EXPECT_EQ(xxh3(p), (*it)[3].str()) << p;
-    EXPECT_EQ((*it)[2].str(), "preview");
-    sheet = sheet || (*it)[1].str() == "sheet.png";
+    EXPECT_EQ(xxh3(p), e.at("xxh3_128").get<std::string>()) << p;
+    EXPECT_EQ(e.at("stage"), "preview");
+    sheet = sheet || e.at("path") == "sheet.png";
   }
   EXPECT_TRUE(sheet) << manifest;
   EXPECT_EQ(entries, 3) << manifest;  // the sheet and the technique's EXR and PNG
@@ -263,8 +265,7 @@ preview = "sheet.png"
                 .status,
             0);
   const auto again = run("bake --dry-run " + (dir / "s.toml").string());
-  EXPECT_NE(again.out.find("preview would run (its parameters or inputs changed)"),
-            std::string::npos)
+  EXPECT_NE(again.out.find("preview would run (../my nm.png changed)"), std::string::npos)
       << again.out;
 }
 
@@ -318,12 +319,12 @@ samples = 2
 [outputs]
 reference = "ref.exr"
 )");
-  const auto first = run("bake " + (dir / "s.toml").string());
+  const auto first = run("bake --progress " + (dir / "s.toml").string());
   ASSERT_EQ(first.status, 0) << first.err;
   EXPECT_TRUE(fs::exists(dir / "out/ref.exr"));
   EXPECT_TRUE(fs::exists(dir / "out/ref.variance.exr"));
   EXPECT_EQ(count(first.err, " ran "), 1) << first.err;  // no pits, lut or preview stage
-  const auto second = run("bake " + (dir / "s.toml").string());
+  const auto second = run("bake --progress " + (dir / "s.toml").string());
   EXPECT_NE(second.err.find("reference skipped"), std::string::npos) << second.err;
 }
 

@@ -81,6 +81,9 @@ class Bake {
   // The same for a file a stage writes beside its named output (absolute path).
   void checkedImplicitOutput(const fs::path& path, const std::string& stage);
   void checkAll();
+  // Removes the temporaries of this bake's outputs that a killed bake left (their
+  // process is gone), by the file layer's exact naming of each output's temporary.
+  void removeStaleTemporaries() const;
 
   BakeJob job_;
   BakeSettings settings_;
