@@ -51,3 +51,11 @@ if(MDF_WITH_EMBREE)
   target_include_directories(render_embree PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
   target_link_libraries(render_embree PUBLIC mdf::render mdf::mdf mdf::scratch TBB::tbb PRIVATE embree mdf_warnings)
 endif()
+
+# Engine-ready texture files: KTX2 containers (written by the project: Debian has no
+# libktx), BC4/BC5 through libsquish, tiled mip-mapped OpenEXR through OpenImageIO.
+add_library(render_export src/ktx2.cpp src/texture_export.cpp)
+add_library(mdf::render_export ALIAS render_export)
+target_include_directories(render_export PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(render_export PUBLIC mdf::render PRIVATE OpenImageIO::OpenImageIO Imath::Imath mdf_squish TBB::tbb
+                                                               mdf_warnings)

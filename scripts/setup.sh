@@ -10,8 +10,18 @@ packages=(
   libcli11-dev libtomlplusplus-dev libglm-dev libfmt-dev libtbb-dev
   libxxhash-dev libsleef-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libsquish-dev
   fonts-dejavu-core
 )
+
+# ktx-parse, the independent KTX2 reader of tests/export/test_ktx2.cpp, goes into
+# build/npm (git-ignored) when npm is there and reaches its registry. Offline or without
+# npm this does nothing and says nothing; the test then reports that it skipped the check.
+root="$(cd "$(dirname "$0")/.." && pwd)"
+if command -v npm >/dev/null 2>&1 && [ ! -f "$root/build/npm/node_modules/ktx-parse/package.json" ]; then
+  (mkdir -p "$root/build/npm" && cd "$root/build/npm" &&
+    timeout 60 npm install --no-audit --no-fund --silent --fetch-retries=0 ktx-parse@2 >/dev/null 2>&1) || true
+fi
 
 missing=()
 for p in "${packages[@]}"; do

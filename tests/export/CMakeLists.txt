@@ -12,3 +12,7 @@ endfunction()
 mdf_add_export_test(export_maps_test
   SOURCES test_roughness.cpp test_mips.cpp
   LIBS mdf::scratch TBB::tbb)
+
+mdf_add_export_test(export_files_test
+  SOURCES test_ktx2.cpp test_texture_export.cpp
+  LIBS mdf::render_export mdf::scratch mdf_squish Imath::Imath OpenImageIO::OpenImageIO TBB::tbb)

@@ -1,0 +1,249 @@
+// KTX2 levels of normals and scalar maps (BC4/BC5 through libsquish), and tiled
+// mip-mapped OpenEXR through OpenImageIO (texture_export.h).
+#include "render/texture_export.h"
+
+#include <OpenImageIO/imageio.h>
+#include <squish.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <Imath/half.h>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "render/atomic_file.h"
+
+namespace render {
+
+namespace {
+
+void checkImage(const ImageView& im, const char* what) {
+  if (im.width < 1 || im.height < 1 || im.channels < 1 || !im.pixels)
+    throw std::invalid_argument(std::string(what) + ": an empty image");
+}
+
+// x in [-1, 1] to an n-bit unorm of (x + 1) / 2, rounded to nearest.
+template <class T>
+T unormSigned(float x, float scale) {
+  const float v = std::clamp(0.5f * (x + 1), 0.0f, 1.0f);
+  return T(std::lround(v * scale));
+}
+template <class T>
+T unorm(float x, float scale) {
+  const float v = std::isnan(x) ? 0.0f : std::clamp(x, 0.0f, 1.0f);
+  return T(std::lround(v * scale));
+}
+
+void put16(uint8_t* p, uint16_t v) {
+  p[0] = uint8_t(v);
+  p[1] = uint8_t(v >> 8);
+}
+
+// BC4 (one channel) or BC5 (two) of 8-bit values: squish reads R (and G) of RGBA texels.
+// Block rows in parallel, each from its own 4-row RGBA strip.
+template <class Fetch>
+std::vector<uint8_t> compressBlocks(int width, int height, int flags, const Fetch& fetch) {
+  const int blocksX = (width + 3) / 4, blocksY = (height + 3) / 4;
+  const size_t blockBytes = (flags & squish::kBc5) ? 16 : 8;
+  std::vector<uint8_t> out(size_t(blocksX) * size_t(blocksY) * blockBytes);
+  tbb::parallel_for(tbb::blocked_range<int>(0, blocksY, 4), [&](const tbb::blocked_range<int>& r) {
+    std::vector<uint8_t> strip(size_t(width) * 4 * 4);
+    for (int by = r.begin(); by != r.end(); ++by) {
+      const int rows = std::min(4, height - 4 * by);
+      for (int y = 0; y < rows; ++y)
+        for (int x = 0; x < width; ++x) {
+          uint8_t* p = &strip[(size_t(y) * size_t(width) + size_t(x)) * 4];
+          fetch(x, 4 * by + y, p);
+          p[2] = 0;
+          p[3] = 255;
+        }
+      squish::CompressImage(strip.data(), width, rows,
+                            out.data() + size_t(by) * size_t(blocksX) * blockBytes, flags);
+    }
+  });
+  return out;
+}
+
+void checkChain(const MipChainView& levels, const char* what) {
+  if (levels.empty()) throw std::invalid_argument(std::string(what) + ": no levels");
+  for (size_t l = 0; l < levels.size(); ++l) {
+    checkImage(levels[l], what);
+    const int w = std::max(1, levels[0].width >> l), h = std::max(1, levels[0].height >> l);
+    if (levels[l].width != w || levels[l].height != h || levels[l].channels != levels[0].channels)
+      throw std::invalid_argument(
+          std::string(what) + ": level " + std::to_string(l) + " is " +
+          std::to_string(levels[l].width) + "×" + std::to_string(levels[l].height) + "×" +
+          std::to_string(levels[l].channels) + "; it must be " + std::to_string(w) + "×" +
+          std::to_string(h) + "×" + std::to_string(levels[0].channels));
+  }
+}
+
+}  // namespace
+
+ktx2::Format ktx2Format(NormalEncoding e) {
+  switch (e) {
+    case NormalEncoding::Rg8:
+      return ktx2::Format::R8G8Unorm;
+    case NormalEncoding::Rg16:
+      return ktx2::Format::R16G16Unorm;
+    case NormalEncoding::Rgba16f:
+      return ktx2::Format::R16G16B16A16Sfloat;
+    case NormalEncoding::Bc5:
+      return ktx2::Format::Bc5UnormBlock;
+  }
+  throw std::invalid_argument("unknown normal encoding");
+}
+
+ktx2::Format ktx2Format(ScalarEncoding e) {
+  switch (e) {
+    case ScalarEncoding::R8:
+      return ktx2::Format::R8Unorm;
+    case ScalarEncoding::R16:
+      return ktx2::Format::R16Unorm;
+    case ScalarEncoding::Bc4:
+      return ktx2::Format::Bc4UnormBlock;
+  }
+  throw std::invalid_argument("unknown scalar encoding");
+}
+
+std::vector<uint8_t> encodeNormals(const ImageView& im, NormalEncoding e, bool directXGreen) {
+  checkImage(im, "encodeNormals");
+  if (im.channels < 3) throw std::invalid_argument("encodeNormals: normals need 3 channels");
+  const size_t texels = size_t(im.width) * size_t(im.height), c = size_t(im.channels);
+  const float g = directXGreen ? -1.0f : 1.0f;
+  auto at = [&](size_t t) { return im.pixels + t * c; };
+  std::vector<uint8_t> out;
+  switch (e) {
+    case NormalEncoding::Rg8:
+      out.resize(2 * texels);
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, texels, 1 << 14), [&](const auto& r) {
+        for (size_t t = r.begin(); t != r.end(); ++t) {
+          out[2 * t] = unormSigned<uint8_t>(at(t)[0], 255);
+          out[2 * t + 1] = unormSigned<uint8_t>(g * at(t)[1], 255);
+        }
+      });
+      break;
+    case NormalEncoding::Rg16:
+      out.resize(4 * texels);
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, texels, 1 << 14), [&](const auto& r) {
+        for (size_t t = r.begin(); t != r.end(); ++t) {
+          put16(&out[4 * t], unormSigned<uint16_t>(at(t)[0], 65535));
+          put16(&out[4 * t + 2], unormSigned<uint16_t>(g * at(t)[1], 65535));
+        }
+      });
+      break;
+    case NormalEncoding::Rgba16f:
+      out.resize(8 * texels);
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, texels, 1 << 14), [&](const auto& r) {
+        for (size_t t = r.begin(); t != r.end(); ++t) {
+          const float v[4] = {at(t)[0], g * at(t)[1], at(t)[2], 1.0f};
+          for (size_t k = 0; k < 4; ++k) put16(&out[8 * t + 2 * k], Imath::half(v[k]).bits());
+        }
+      });
+      break;
+    case NormalEncoding::Bc5:
+      out = compressBlocks(im.width, im.height, squish::kBc5, [&](int x, int y, uint8_t* p) {
+        const float* n = at(size_t(y) * size_t(im.width) + size_t(x));
+        p[0] = unormSigned<uint8_t>(n[0], 255);
+        p[1] = unormSigned<uint8_t>(g * n[1], 255);
+      });
+      break;
+  }
+  return out;
+}
+
+std::vector<uint8_t> encodeScalar(const ImageView& im, int channel, ScalarEncoding e) {
+  checkImage(im, "encodeScalar");
+  if (channel < 0 || channel >= im.channels)
+    throw std::invalid_argument("encodeScalar: channel " + std::to_string(channel) +
+                                " of an image of " + std::to_string(im.channels));
+  const size_t texels = size_t(im.width) * size_t(im.height), c = size_t(im.channels);
+  auto at = [&](size_t t) { return im.pixels[t * c + size_t(channel)]; };
+  std::vector<uint8_t> out;
+  switch (e) {
+    case ScalarEncoding::R8:
+      out.resize(texels);
+      for (size_t t = 0; t < texels; ++t) out[t] = unorm<uint8_t>(at(t), 255);
+      break;
+    case ScalarEncoding::R16:
+      out.resize(2 * texels);
+      for (size_t t = 0; t < texels; ++t) put16(&out[2 * t], unorm<uint16_t>(at(t), 65535));
+      break;
+    case ScalarEncoding::Bc4:
+      out = compressBlocks(im.width, im.height, squish::kBc4, [&](int x, int y, uint8_t* p) {
+        p[0] = unorm<uint8_t>(at(size_t(y) * size_t(im.width) + size_t(x)), 255);
+        p[1] = 0;
+      });
+      break;
+  }
+  return out;
+}
+
+ktx2::Texture normalTexture(const MipChainView& levels, NormalEncoding e,
+                            const ktx2::KeyValues& keyValues, bool directXGreen) {
+  checkChain(levels, "normalTexture");
+  ktx2::Texture t;
+  t.format = ktx2Format(e);
+  t.width = levels[0].width;
+  t.height = levels[0].height;
+  t.keyValues = keyValues;
+  for (const ImageView& l : levels) t.levels.push_back(encodeNormals(l, e, directXGreen));
+  return t;
+}
+
+ktx2::Texture scalarTexture(const MipChainView& levels, int channel, ScalarEncoding e,
+                            const ktx2::KeyValues& keyValues) {
+  checkChain(levels, "scalarTexture");
+  ktx2::Texture t;
+  t.format = ktx2Format(e);
+  t.width = levels[0].width;
+  t.height = levels[0].height;
+  t.keyValues = keyValues;
+  for (const ImageView& l : levels) t.levels.push_back(encodeScalar(l, channel, e));
+  return t;
+}
+
+void writeMipmappedExr(const std::filesystem::path& path, const MipChainView& levels,
+                       const ExrOptions& o) {
+  checkChain(levels, "writeMipmappedExr");
+  const int nc = levels[0].channels;
+  if (!o.channelNames.empty() && int(o.channelNames.size()) != nc)
+    throw std::invalid_argument("writeMipmappedExr: " + std::to_string(o.channelNames.size()) +
+                                " channel names for " + std::to_string(nc) + " channels");
+  if (o.tileSize < 1) throw std::invalid_argument("writeMipmappedExr: the tile size must be >= 1");
+  writeAtomically(path, [&](const std::filesystem::path& tmp) {
+    auto out = OIIO::ImageOutput::create(tmp.string());
+    if (!out || !out->supports("tiles") || !out->supports("mipmap"))
+      throw std::runtime_error("writeMipmappedExr: " + path.string() +
+                               ": OpenImageIO cannot write tiled mip-mapped files of this type");
+    OIIO::ImageSpec spec(levels[0].width, levels[0].height, nc,
+                         o.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+    spec.tile_width = spec.tile_height = o.tileSize;
+    spec.tile_depth = 1;
+    if (!o.channelNames.empty()) spec.channelnames = o.channelNames;
+    spec.attribute("compression", o.compression);
+    spec.attribute("openexr:levelmode", 1);     // MIPMAP_LEVELS
+    spec.attribute("openexr:roundingmode", 0);  // ROUND_DOWN: max(1, side >> l)
+    spec.attribute("textureformat", "Plain Texture");
+    spec.attribute("wrapmodes", "periodic,periodic");
+    for (const auto& [k, v] : o.attributes) spec.attribute(k, v);
+    for (size_t l = 0; l < levels.size(); ++l) {
+      OIIO::ImageSpec ls = spec;
+      ls.width = ls.full_width = levels[l].width;
+      ls.height = ls.full_height = levels[l].height;
+      const bool ok =
+          out->open(tmp.string(), ls,
+                    l == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) &&
+          out->write_image(OIIO::TypeDesc::FLOAT, levels[l].pixels);
+      if (!ok)
+        throw std::runtime_error("writeMipmappedExr: " + path.string() + ": level " +
+                                 std::to_string(l) + ": " + out->geterror());
+    }
+    if (!out->close())
+      throw std::runtime_error("writeMipmappedExr: " + path.string() + ": " + out->geterror());
+  });
+}
+
+}  // namespace render

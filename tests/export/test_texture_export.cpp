@@ -1,0 +1,72 @@
+// Tiled, mip-mapped OpenEXR (librender/texture_export.h) read back with OpenImageIO:
+// every level, its size and tiles, its pixels within half precision, unit normals.
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "export_test_support.h"
+#include "render/texture_export.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(MipmappedExr, EveryLevelReadsBack) {
+  const auto levels = scratch::surfaceMips(export_test::brushedMap(128));
+  const fs::path dir = fs::temp_directory_path() / ("mdf_exr_test_" + std::to_string(::getpid()));
+  const fs::path file = dir / "normal.exr";
+  render::ExrOptions o;
+  o.channelNames = {"N.x", "N.y", "N.z"};
+  o.attributes = {{"mdfbake:params", "seed=7"}};
+  render::writeMipmappedExr(file, export_test::normalViews(levels), o);
+
+  auto in = OIIO::ImageInput::open(file.string());
+  ASSERT_TRUE(in) << OIIO::geterror();
+  int count = 0;
+  while (in->seek_subimage(0, count)) {
+    const OIIO::ImageSpec& s = in->spec();
+    ASSERT_LT(size_t(count), levels.size());
+    const scratch::SurfaceMap& m = levels[size_t(count)];
+    EXPECT_EQ(s.width, m.width) << count;
+    EXPECT_EQ(s.height, m.height) << count;
+    EXPECT_EQ(s.tile_width, 64) << count;
+    EXPECT_EQ(s.format, OIIO::TypeDesc::HALF) << count;
+    EXPECT_EQ(s.channelnames[0], "N.x");
+    if (count == 0) {
+      EXPECT_EQ(s.get_string_attribute("mdfbake:params"), "seed=7");
+      EXPECT_EQ(s.get_string_attribute("wrapmodes"), "periodic,periodic");
+      EXPECT_EQ(s.get_string_attribute("compression"), "zip");
+    }
+    std::vector<float> px(size_t(s.width) * size_t(s.height) * 3);
+    ASSERT_TRUE(in->read_image(0, count, 0, 3, OIIO::TypeDesc::FLOAT, px.data())) << in->geterror();
+    double worst = 0, worstUnit = 0;
+    for (size_t t = 0; t < px.size() / 3; ++t) {
+      double l2 = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        worst = std::max(worst, double(std::abs(px[3 * t + k] - m.normal[3 * t + k])));
+        l2 += double(px[3 * t + k]) * px[3 * t + k];
+      }
+      worstUnit = std::max(worstUnit, std::abs(std::sqrt(l2) - 1));
+    }
+    EXPECT_LT(worst, 5e-4) << count;        // half: 2^-11 relative
+    EXPECT_LT(worstUnit, 1.5e-3) << count;  // three channels' rounding
+    ++count;
+  }
+  EXPECT_EQ(size_t(count), levels.size());
+  in->close();
+  fs::remove_all(dir);
+}
+
+TEST(MipmappedExr, RefusesAChainThatDoesNotHalve) {
+  std::vector<float> a(8 * 8 * 3, 0.0f), b(3 * 3 * 3, 0.0f);
+  EXPECT_THROW(render::writeMipmappedExr(fs::temp_directory_path() / "mdf_never.exr",
+                                         {{8, 8, 3, a.data()}, {3, 3, 3, b.data()}}),
+               std::invalid_argument);
+  EXPECT_FALSE(fs::exists(fs::temp_directory_path() / "mdf_never.exr"));
+}
+
+}  // namespace
