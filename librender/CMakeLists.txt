@@ -4,6 +4,8 @@ add_library(render src/atomic_file.cpp src/image_io.cpp src/image_stream.cpp)
 add_library(mdf::render ALIAS render)
 target_include_directories(render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(render PUBLIC mdf::mdf PRIVATE OpenImageIO::OpenImageIO mdf_warnings)
+# OpenEXR: its maximum image and tile sizes, set where image_io.cpp reads files.
+target_link_libraries(render PRIVATE OpenEXR::OpenEXR)
 
 # The GL preview: contexts (OSMesa and/or EGL), programs assembled from the embedded
 # shaders/, the renderer and the contact sheet. GL entry points are loaded at run time

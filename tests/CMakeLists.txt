@@ -26,3 +26,4 @@ add_subdirectory(reference)  # the Embree reference renderer
 add_subdirectory(report)  # mdfbake report
 add_subdirectory(bake)  # mdfbake bake
 add_subdirectory(export)  # engine-ready outputs: unit normals, roughness, mips, KTX2, EXR
+add_subdirectory(io)  # the file layer and inputs: faults at every write point, signals, limits

@@ -1,56 +1,202 @@
 #include "render/image_io.h"
 
+#include <OpenEXR/ImfHeader.h>
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
 #include <stdexcept>
 
+#include "image_output.h"
 #include "render/atomic_file.h"
 
 namespace render {
 
 namespace OIIO = OIIO_NAMESPACE;
+namespace fs = std::filesystem;
 
-namespace {
+namespace detail {
 
 OIIO::TypeDesc toTypeDesc(PixelType t) {
   switch (t) {
-    case PixelType::Float: return OIIO::TypeDesc::FLOAT;
-    case PixelType::Half: return OIIO::TypeDesc::HALF;
-    case PixelType::UInt8: return OIIO::TypeDesc::UINT8;
-    case PixelType::UInt16: return OIIO::TypeDesc::UINT16;
+    case PixelType::Float:
+      return OIIO::TypeDesc::FLOAT;
+    case PixelType::Half:
+      return OIIO::TypeDesc::HALF;
+    case PixelType::UInt8:
+      return OIIO::TypeDesc::UINT8;
+    case PixelType::UInt16:
+      return OIIO::TypeDesc::UINT16;
   }
   return OIIO::TypeDesc::FLOAT;
 }
 
-}  // namespace
+AtomicFileProxy::AtomicFileProxy(AtomicFile& file)
+    : IOProxy(file.temporary().string(), Write), file_(file) {}
 
-void writeImage(const std::filesystem::path& path, const FloatImage& image,
-                const WriteOptions& options) {
-  if (image.pixels.size() != size_t(image.width) * image.height * image.channels)
-    throw std::logic_error("writeImage: pixel count does not match the size");
-  writeAtomically(path, [&](const std::filesystem::path& tmp) {
-    // The plugin is chosen by the final name; the temporary keeps the extension anyway.
-    auto out = OIIO::ImageOutput::create(path.string());
-    if (!out) throw std::runtime_error(path.string() + ": " + OIIO::geterror());
-    OIIO::ImageSpec spec(image.width, image.height, image.channels, toTypeDesc(options.type));
-    if (!image.channelNames.empty()) spec.channelnames = image.channelNames;
-    spec.attribute("compression", options.compression);
-    // OpenImageIO stamps the current time (EXR capDate, TIFF DateTime) unless the spec
-    // has one; an empty one keeps outputs byte-identical from run to run.
-    spec.attribute("DateTime", "");
-    for (const auto& [key, value] : image.attributes) spec.attribute(key, value);
-    if (!out->open(tmp.string(), spec))
-      throw std::runtime_error(path.string() + ": " + out->geterror());
-    if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()))
-      throw std::runtime_error(path.string() + ": " + out->geterror());
-    if (!out->close()) throw std::runtime_error(path.string() + ": " + out->geterror());
-  });
+size_t AtomicFileProxy::write(const void* buf, size_t size) {
+  const size_t n = pwrite(buf, size, m_pos);
+  m_pos += int64_t(n);
+  return n;
 }
 
-FloatImage readImage(const std::filesystem::path& path) {
-  auto in = OIIO::ImageInput::open(path.string());
-  if (!in) throw std::runtime_error(path.string() + ": " + OIIO::geterror());
+size_t AtomicFileProxy::pwrite(const void* buf, size_t size, int64_t offset) {
+  if (discard_) return size;
+  if (failed()) return 0;
+  try {
+    file_.writeAt(buf, size, uint64_t(offset));
+    return size;
+  } catch (...) {
+    std::lock_guard lock(mutex_);
+    if (!error_) error_ = std::current_exception();
+    return 0;
+  }
+}
+
+bool AtomicFileProxy::failed() const {
+  std::lock_guard lock(mutex_);
+  return bool(error_);
+}
+
+void AtomicFileProxy::rethrowIfFailed() const {
+  std::lock_guard lock(mutex_);
+  if (error_) std::rethrow_exception(error_);
+}
+
+std::unique_ptr<OIIO::ImageOutput> openOutput(const fs::path& path, AtomicFileProxy& proxy,
+                                              int width, int height, int channels,
+                                              const std::vector<std::string>& channelNames,
+                                              const std::map<std::string, std::string>& attributes,
+                                              const WriteOptions& options) {
+  // The plugin is chosen by the final name.
+  auto out = OIIO::ImageOutput::create(path.string());
+  if (!out) throw std::runtime_error(path.string() + ": " + OIIO::geterror());
+  if (!out->supports("ioproxy"))
+    throw std::runtime_error(path.string() + ": the " + out->format_name() +
+                             " writer cannot write through mdfbake's file layer; use .exr, "
+                             ".png or .tif");
+  OIIO::ImageSpec spec(width, height, channels, toTypeDesc(options.type));
+  if (!channelNames.empty()) spec.channelnames = channelNames;
+  spec.attribute("compression", options.compression);
+  // OpenImageIO stamps the current time (EXR capDate, TIFF DateTime) unless the spec
+  // has one; an empty one keeps outputs byte-identical from run to run.
+  spec.attribute("DateTime", "");
+  for (const auto& [key, value] : attributes) spec.attribute(key, value);
+  if (!out->set_ioproxy(&proxy) || !out->open(proxy.filename(), spec))
+    throwOutputError(path, proxy, *out);
+  return out;
+}
+
+void throwOutputError(const fs::path& path, const AtomicFileProxy& proxy, OIIO::ImageOutput& out) {
+  proxy.rethrowIfFailed();
+  throw std::runtime_error(path.string() + ": " + out.geterror());
+}
+
+}  // namespace detail
+
+namespace {
+
+void encode(AtomicFile& file, const FloatImage& image, const WriteOptions& options) {
+  if (image.pixels.size() != size_t(image.width) * image.height * image.channels)
+    throw std::logic_error("writeImage: pixel count does not match the size");
+  detail::AtomicFileProxy proxy(file);
+  auto out = detail::openOutput(file.path(), proxy, image.width, image.height, image.channels,
+                                image.channelNames, image.attributes, options);
+  if (!out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()))
+    detail::throwOutputError(file.path(), proxy, *out);
+  if (!out->close()) detail::throwOutputError(file.path(), proxy, *out);
+  proxy.rethrowIfFailed();  // libpng reports nothing of a failed write
+}
+
+// --- Read limits
+
+std::mutex gLimitsMutex;
+bool gLimitsSet = false;
+ReadLimits gLimits;
+
+int64_t parsePixels(const char* s) {
+  char* end = nullptr;
+  errno = 0;
+  const long long a = std::strtoll(s, &end, 10);
+  if (errno || end == s || a <= 0) return -1;
+  if (*end == '\0') return a;
+  if (*end != 'x' && *end != 'X') return -1;
+  const char* second = end + 1;
+  const long long b = std::strtoll(second, &end, 10);
+  if (errno || end == second || *end != '\0' || b <= 0 || a > (int64_t(1) << 31) ||
+      b > (int64_t(1) << 31))
+    return -1;
+  return a * b;
+}
+
+// Sets the libraries' own limits once, to our values: OpenImageIO's uncompressed size
+// and OpenEXR's maximum image and tile size, checked while they parse a header.
+void applyLibraryLimits(const ReadLimits& l) {
+  OIIO::attribute("limits:imagesize_MB", int(std::min<int64_t>(l.maxValues * 4 >> 20, 1 << 30)));
+  OIIO::attribute("limits:channels", std::max(64, l.maxChannels));
+  Imf::Header::setMaxImageSize(l.maxSide, l.maxSide);
+  Imf::Header::setMaxTileSize(std::min(l.maxSide, 8192), std::min(l.maxSide, 8192));
+}
+
+ReadLimits limitsInForce() {
+  std::lock_guard lock(gLimitsMutex);
+  if (!gLimitsSet) {
+    if (const char* p = std::getenv("MDFBAKE_MAX_IMAGE_PIXELS")) {
+      const int64_t n = parsePixels(p);
+      if (n > 0) {
+        gLimits.maxPixels = n;
+        gLimits.maxValues = std::max(gLimits.maxValues, n * 4);
+        gLimits.maxSide = int(std::max<int64_t>(gLimits.maxSide, std::min<int64_t>(n, 1 << 30)));
+      }
+    }
+    if (const char* c = std::getenv("MDFBAKE_MAX_IMAGE_CHANNELS")) {
+      const int64_t n = parsePixels(c);
+      if (n > 0 && n <= 1024) gLimits.maxChannels = int(n);
+    }
+    applyLibraryLimits(gLimits);
+    gLimitsSet = true;
+  }
+  return gLimits;
+}
+
+[[noreturn]] void refuse(const std::string& name, const std::string& why) {
+  throw std::runtime_error(name + ": " + why);
+}
+
+void checkSpec(const std::string& name, const OIIO::ImageSpec& spec, const ReadLimits& l) {
+  if (spec.deep) refuse(name, "deep images are not supported");
+  if (spec.depth > 1) refuse(name, "volume images are not supported");
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0)
+    refuse(name, "empty image (" + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                     ", " + std::to_string(spec.nchannels) + " channels)");
+  const int64_t pixels = int64_t(spec.width) * spec.height;
+  const std::string size = std::to_string(spec.width) + "x" + std::to_string(spec.height);
+  if (spec.width > l.maxSide || spec.height > l.maxSide || pixels > l.maxPixels)
+    refuse(name, size + " is over the limit of " + std::to_string(l.maxPixels) + " pixels and " +
+                     std::to_string(l.maxSide) + " on a side (MDFBAKE_MAX_IMAGE_PIXELS raises it)");
+  if (spec.nchannels > l.maxChannels)
+    refuse(name, std::to_string(spec.nchannels) + " channels; at most " +
+                     std::to_string(l.maxChannels) + " (MDFBAKE_MAX_IMAGE_CHANNELS raises it)");
+  if (pixels * spec.nchannels > l.maxValues)
+    refuse(name, size + " x " + std::to_string(spec.nchannels) + " channels is over the limit of " +
+                     std::to_string(l.maxValues) + " values");
+}
+
+FloatImage decode(const std::string& name, OIIO::Filesystem::IOProxy* proxy,
+                  const ReadOptions& options) {
+  const ReadLimits limits = limitsInForce();
+  auto in = OIIO::ImageInput::open(name, nullptr, proxy);
+  if (!in) refuse(name, OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
+  checkSpec(name, spec, limits);
   FloatImage image;
   image.width = spec.width;
   image.height = spec.height;
@@ -58,11 +204,83 @@ FloatImage readImage(const std::filesystem::path& path) {
   image.channelNames = spec.channelnames;
   image.pixels.resize(size_t(image.width) * image.height * image.channels);
   if (!in->read_image(0, 0, 0, image.channels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
-    throw std::runtime_error(path.string() + ": " + in->geterror());
+    refuse(name, in->geterror());
   for (const OIIO::ParamValue& p : spec.extra_attribs)
     if (p.type() == OIIO::TypeDesc::STRING) image.attributes[p.name().string()] = p.get_string();
   in->close();
+  if (!options.allowNonFinite) {
+    for (size_t k = 0; k < image.pixels.size(); ++k) {
+      if (std::isfinite(image.pixels[k])) continue;
+      const size_t pixel = k / size_t(image.channels);
+      refuse(name, std::string(std::isnan(image.pixels[k]) ? "NaN" : "an infinite value") +
+                       " at pixel (" + std::to_string(pixel % size_t(image.width)) + ", " +
+                       std::to_string(pixel / size_t(image.width)) + ") channel " +
+                       std::to_string(k % size_t(image.channels)) +
+                       "; mdfbake needs finite pixels");
+    }
+  }
   return image;
+}
+
+}  // namespace
+
+void writeImage(const fs::path& path, const FloatImage& image, const WriteOptions& options) {
+  AtomicFile file(path);
+  encode(file, image, options);
+  file.commit();
+}
+
+void writeImage(OutputSet& set, const fs::path& path, const FloatImage& image,
+                const WriteOptions& options) {
+  encode(set.create(path), image, options);
+}
+
+ReadLimits readLimits() {
+  return limitsInForce();
+}
+
+void setReadLimits(const ReadLimits& limits) {
+  std::lock_guard lock(gLimitsMutex);
+  gLimits = limits;
+  applyLibraryLimits(gLimits);
+  gLimitsSet = true;
+}
+
+FloatImage readImage(const fs::path& path, const ReadOptions& options) {
+  // Opened without blocking (a FIFO would wait for a writer) and checked to be a regular
+  // file on the open descriptor, so nothing can swap the file in between.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) refuse(path.string(), std::strerror(errno));
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const int err = errno;
+    ::close(fd);
+    if (err) refuse(path.string(), std::strerror(err));
+    refuse(path.string(), S_ISDIR(st.st_mode)    ? "is a directory, not an image file"
+                          : S_ISFIFO(st.st_mode) ? "is a FIFO; an input must be a regular file"
+                          : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)
+                              ? "is a device; an input must be a regular file"
+                              : "is not a regular file");
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  FILE* f = ::fdopen(fd, "rb");
+  if (!f) {
+    const int err = errno;
+    ::close(fd);
+    refuse(path.string(), std::strerror(err));
+  }
+  struct Closer {
+    FILE* f;
+    ~Closer() { std::fclose(f); }
+  } closer{f};
+  OIIO::Filesystem::IOFile proxy(f, OIIO::Filesystem::IOProxy::Read);
+  return decode(path.string(), &proxy, options);
+}
+
+FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,
+                               const ReadOptions& options) {
+  OIIO::Filesystem::IOMemReader proxy(data, size);
+  return decode(name, &proxy, options);
 }
 
 }  // namespace render

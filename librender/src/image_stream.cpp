@@ -1,7 +1,6 @@
 #include "render/image_stream.h"
 
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -9,9 +8,13 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
+
+#include "image_output.h"
+#include "render/atomic_file.h"
 
 namespace render {
 
@@ -19,30 +22,6 @@ namespace OIIO = OIIO_NAMESPACE;
 namespace fs = std::filesystem;
 
 namespace {
-
-OIIO::TypeDesc toTypeDesc(PixelType t) {
-  switch (t) {
-    case PixelType::Float:
-      return OIIO::TypeDesc::FLOAT;
-    case PixelType::Half:
-      return OIIO::TypeDesc::HALF;
-    case PixelType::UInt8:
-      return OIIO::TypeDesc::UINT8;
-    case PixelType::UInt16:
-      return OIIO::TypeDesc::UINT16;
-  }
-  return OIIO::TypeDesc::FLOAT;
-}
-
-// As atomic_file.cpp's: a hidden name in the destination's directory that keeps the
-// extension (OpenImageIO picks the format by it).
-fs::path temporaryBeside(const fs::path& path) {
-  static std::atomic<unsigned> counter{0};
-  fs::path tmp = path;
-  tmp.replace_filename("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + "-s" +
-                       std::to_string(counter++) + path.extension().string());
-  return tmp;
-}
 
 struct Band {
   int y = 0, rows = 0;
@@ -52,8 +31,10 @@ struct Band {
 }  // namespace
 
 struct ImageRowWriter::Impl {
-  fs::path path, tmp;
+  fs::path path;
   ImageHeader header;
+  std::optional<AtomicFile> file;
+  std::optional<detail::AtomicFileProxy> proxy;
   std::unique_ptr<OIIO::ImageOutput> out;
   std::mutex mutex;
   std::condition_variable changed;
@@ -78,7 +59,11 @@ struct ImageRowWriter::Impl {
       if (!out->write_scanlines(band.y, band.y + band.rows, 0, OIIO::TypeDesc::FLOAT,
                                 band.pixels.data())) {
         std::lock_guard lock(mutex);
-        error = std::make_exception_ptr(std::runtime_error(path.string() + ": " + out->geterror()));
+        try {
+          detail::throwOutputError(path, *proxy, *out);
+        } catch (...) {
+          error = std::current_exception();
+        }
         aborting = true;
         changed.notify_all();
         return;
@@ -102,31 +87,23 @@ ImageRowWriter::ImageRowWriter(const fs::path& path, const ImageHeader& header,
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.path = path;
-  m.tmp = temporaryBeside(path);
   m.header = header;
-  if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
-  m.out = OIIO::ImageOutput::create(path.string());
-  if (!m.out) throw std::runtime_error(path.string() + ": " + OIIO::geterror());
-  OIIO::ImageSpec spec(header.width, header.height, header.channels, toTypeDesc(options.type));
-  if (!header.channelNames.empty()) spec.channelnames = header.channelNames;
-  spec.attribute("compression", options.compression);
-  spec.attribute("DateTime", "");  // as writeImage: no time stamp, byte-identical reruns
-  for (const auto& [key, value] : header.attributes) spec.attribute(key, value);
-  if (!m.out->open(m.tmp.string(), spec)) {
-    std::error_code ignored;
-    fs::remove(m.tmp, ignored);
-    throw std::runtime_error(path.string() + ": " + m.out->geterror());
-  }
+  m.file.emplace(path);
+  m.proxy.emplace(*m.file);
+  m.out = detail::openOutput(path, *m.proxy, header.width, header.height, header.channels,
+                             header.channelNames, header.attributes, options);
   m.encoder = std::thread([&m] { m.encode(); });
 }
 
 ImageRowWriter::~ImageRowWriter() {
-  if (!impl_ || impl_->finished) return;
+  if (!impl_ || impl_->finished || !impl_->out) return;
   Impl& m = *impl_;
   m.stop(true);
   // libpng prints "No IDATs written into file" when a PNG is closed before zlib has
   // emitted any data (it does at 8 KiB of output). Feed it 64 KiB of incompressible
-  // rows, or the rest of the image if that is less; the file is removed below anyway.
+  // rows, or the rest of the image if that is less; the proxy drops the bytes, and the
+  // AtomicFile removes its temporary.
+  m.proxy->discardFromNow();
   if (!m.error) {
     const size_t rowFloats = size_t(m.header.width) * size_t(m.header.channels);
     const int rows =
@@ -138,8 +115,6 @@ ImageRowWriter::~ImageRowWriter() {
       if (!m.out->write_scanline(m.encodedRows + r, 0, OIIO::TypeDesc::FLOAT, noise.data())) break;
   }
   m.out->close();
-  std::error_code ignored;
-  fs::remove(impl_->tmp, ignored);
 }
 
 void ImageRowWriter::write(int y, int rows, std::vector<float> pixels) {
@@ -156,16 +131,26 @@ void ImageRowWriter::write(int y, int rows, std::vector<float> pixels) {
   m.changed.notify_all();
 }
 
-void ImageRowWriter::finish() {
+void ImageRowWriter::finishWriting() {
   Impl& m = *impl_;
   m.stop(false);
   if (m.error) std::rethrow_exception(m.error);
   if (m.nextRow != m.header.height)
     throw std::logic_error("ImageRowWriter::finish: " + std::to_string(m.nextRow) + " of " +
                            std::to_string(m.header.height) + " rows written");
-  if (!m.out->close()) throw std::runtime_error(m.path.string() + ": " + m.out->geterror());
-  fs::rename(m.tmp, m.path);
+  if (!m.out->close()) detail::throwOutputError(m.path, *m.proxy, *m.out);
+  m.proxy->rethrowIfFailed();  // libpng reports nothing of a failed write
   m.finished = true;
+}
+
+void ImageRowWriter::finish() {
+  finishWriting();
+  impl_->file->commit();
+}
+
+void ImageRowWriter::finish(OutputSet& set) {
+  finishWriting();
+  set.adopt(std::move(*impl_->file));
 }
 
 }  // namespace render

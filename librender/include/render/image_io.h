@@ -1,6 +1,7 @@
 // Image files through OpenImageIO: the one place mdfbake reads and writes pixels.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -8,13 +9,15 @@
 
 namespace render {
 
+class OutputSet;
+
 enum class PixelType { Float, Half, UInt8, UInt16 };
 
 // A float image in memory, row-major, row 0 at the top, channels interleaved.
 struct FloatImage {
   int width = 0, height = 0, channels = 0;
   std::vector<float> pixels;
-  std::vector<std::string> channelNames;  // empty: OIIO's defaults (R, G, B, A, ...)
+  std::vector<std::string> channelNames;          // empty: OIIO's defaults (R, G, B, A, ...)
   std::map<std::string, std::string> attributes;  // string metadata, e.g. "mdfbake:variant"
 };
 
@@ -23,12 +26,45 @@ struct WriteOptions {
   std::string compression = "zip";  // EXR: "zip" or "piz" (lossless); ignored elsewhere
 };
 
-// Writes atomically (atomic_file.h); the format follows the extension. Throws
-// std::runtime_error with OpenImageIO's message on failure, leaving `path` untouched.
+// Writes through the file layer (atomic_file.h: temporary, checked writes, fsync,
+// rename); the format follows the extension. The encoder writes into the temporary
+// through an OpenImageIO IOProxy whose every write is checked, because libpng does not
+// report write errors. Throws std::runtime_error naming `path` and the OS error (or
+// OpenImageIO's message), leaving `path` untouched.
 void writeImage(const std::filesystem::path& path, const FloatImage& image,
                 const WriteOptions& options = {});
+// The same, as a member of `set`: in place only at set.commit().
+void writeImage(OutputSet& set, const std::filesystem::path& path, const FloatImage& image,
+                const WriteOptions& options = {});
 
-// Reads any format OpenImageIO knows into float, with every string attribute.
-FloatImage readImage(const std::filesystem::path& path);
+// What readImage accepts, checked from the header before any pixel is decoded.
+struct ReadLimits {
+  int64_t maxPixels = int64_t(16384) * 16384;  // width x height
+  int maxSide = 65536;                         // width, height
+  int maxChannels = 8;
+  int64_t maxValues = int64_t(1) << 30;  // width x height x channels (4 GiB as float)
+};
+// The limits in force: ReadLimits' defaults, with MDFBAKE_MAX_IMAGE_PIXELS (a pixel count,
+// or WxH) and MDFBAKE_MAX_IMAGE_CHANNELS from the environment when set (read once; a value
+// that does not parse is ignored), or the last setReadLimits().
+ReadLimits readLimits();
+void setReadLimits(const ReadLimits& limits);
+
+struct ReadOptions {
+  bool allowNonFinite = false;  // false: a NaN or infinite pixel is an error
+};
+
+// Reads a file mdfbake may not have written (a user's normal map, environment, LUT)
+// into float, with every string attribute. Refuses, before decoding: a path that is not
+// a regular file (FIFO, device, directory; opened without blocking), a deep or volume
+// image, and an image over readLimits(). OpenImageIO's "limits:imagesize_MB" and
+// OpenEXR's maximum image and tile sizes are set to match. Refuses non-finite pixels
+// unless options allow them. Throws std::runtime_error naming `path` and what is wrong.
+FloatImage readImage(const std::filesystem::path& path, const ReadOptions& options = {});
+
+// readImage's decoder on bytes in memory (the fuzz targets); `name` names the data in
+// errors and its extension picks the format first.
+FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,
+                               const ReadOptions& options = {});
 
 }  // namespace render

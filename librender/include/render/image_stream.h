@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "render/atomic_file.h"
 #include "render/image_io.h"
 
 namespace render {
@@ -23,11 +24,13 @@ struct ImageHeader {
 
 class ImageRowWriter {
  public:
-  // Opens a temporary file beside `path` (the format follows path's extension) and
-  // starts the encoder thread. Throws std::runtime_error with OpenImageIO's message.
+  // Opens a temporary file beside `path` through the file layer (atomic_file.h; the
+  // format follows path's extension) and starts the encoder thread. Throws
+  // std::runtime_error naming `path` (a refused destination, OpenImageIO's message).
   ImageRowWriter(const std::filesystem::path& path, const ImageHeader& header,
                  const WriteOptions& options = {});
   // Without finish(): stops the encoder and removes the temporary; `path` is untouched.
+  // Write errors (a full disk) surface in write() or finish() with the OS error.
   ~ImageRowWriter();
   ImageRowWriter(const ImageRowWriter&) = delete;
   ImageRowWriter& operator=(const ImageRowWriter&) = delete;
@@ -39,8 +42,11 @@ class ImageRowWriter {
   // Waits for the encoder, closes the file and renames it over `path`. Throws on any
   // error (then `path` is untouched), or when fewer rows than the height were written.
   void finish();
+  // The same, but the written file joins `set` and goes into place at set.commit().
+  void finish(OutputSet& set);
 
  private:
+  void finishWriting();
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -1,0 +1,206 @@
+// librender/image_io.h reads: limits checked from the header before decoding (without a
+// large allocation), non-regular files refused without blocking, non-finite pixels
+// refused naming the file.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <string>
+#include <vector>
+
+#include "../cli/cli_harness.h"
+#include "render/image_io.h"
+
+namespace fs = std::filesystem;
+
+// Peak resident memory of this process so far, in KiB (getrusage).
+long peakKiB() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+namespace {
+
+uint32_t crc32(const unsigned char* p, size_t n) {
+  uint32_t c = 0xffffffffu;
+  for (size_t k = 0; k < n; ++k) {
+    c ^= p[k];
+    for (int b = 0; b < 8; ++b) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+void put32(std::string& s, uint32_t v) {
+  for (int k = 3; k >= 0; --k) s += char((v >> (8 * k)) & 0xff);
+}
+
+// A PNG whose header claims w x h RGB 8-bit, with a few bytes of (bad) image data.
+std::string pngClaiming(uint32_t w, uint32_t h) {
+  std::string s("\x89PNG\r\n\x1a\n", 8);
+  auto chunk = [&](const char* type, const std::string& data) {
+    put32(s, uint32_t(data.size()));
+    std::string body = std::string(type, 4) + data;
+    s += body;
+    put32(s, crc32(reinterpret_cast<const unsigned char*>(body.data()), body.size()));
+  };
+  std::string ihdr;
+  put32(ihdr, w);
+  put32(ihdr, h);
+  ihdr += std::string("\x08\x02\x00\x00\x00", 5);
+  chunk("IHDR", ihdr);
+  chunk("IDAT", std::string("\x78\x9c\x63\x00\x00\x00\x01\x00\x01", 9));
+  chunk("IEND", "");
+  return s;
+}
+
+void writeBytes(const fs::path& p, const std::string& bytes) {
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+
+render::FloatImage small(int w, int h, int c, float v = 0.25f) {
+  render::FloatImage im;
+  im.width = w;
+  im.height = h;
+  im.channels = c;
+  im.pixels.assign(size_t(w) * h * c, v);
+  return im;
+}
+
+// Runs f on a thread; a hang fails the test (and ends the process) instead of blocking.
+template <class F>
+void withinSeconds(int seconds, F f) {
+  auto done = std::async(std::launch::async, f);
+  if (done.wait_for(std::chrono::seconds(seconds)) != std::future_status::ready) {
+    ADD_FAILURE() << "blocked for " << seconds << " s";
+    std::fflush(stdout);
+    std::_Exit(1);
+  }
+  done.get();
+}
+
+TEST(ImageRead, AnOversizeHeaderIsRefusedBeforeAnyLargeAllocation) {
+  const fs::path dir = testing_cli::scratchDir("read-oversize");
+  for (const auto& [w, h] : {std::pair{100000u, 100000u}, {40000u, 40000u}, {70000u, 1u}}) {
+    const fs::path p = dir / ("claims-" + std::to_string(w) + ".png");
+    writeBytes(p, pngClaiming(w, h));
+    const long before = peakKiB();
+    try {
+      render::readImage(p);
+      ADD_FAILURE() << p << " was read";
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
+      EXPECT_NE(msg.find("limit"), std::string::npos) << msg;
+    }
+    EXPECT_LT(peakKiB() - before, 64 * 1024) << p;  // the pixels were never allocated
+  }
+  // Within the limits the same header is decoded (and found truncated by libpng).
+  writeBytes(dir / "claims-small.png", pngClaiming(64, 64));
+  try {
+    render::readImage(dir / "claims-small.png");
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).find("limit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ImageRead, AnExrWithAHugeDataWindowIsRefused) {
+  const fs::path dir = testing_cli::scratchDir("read-exr-window");
+  render::writeImage(dir / "a.exr", small(8, 8, 3));
+  std::string bytes = testing_cli::readFile(dir / "a.exr");
+  const std::string key("dataWindow\0box2i\0", 17);
+  const size_t at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const size_t box = at + key.size() + 4;  // after the attribute's size
+  const int32_t xmax = 199999, ymax = 199999;
+  std::memcpy(&bytes[box + 8], &xmax, 4);
+  std::memcpy(&bytes[box + 12], &ymax, 4);
+  writeBytes(dir / "huge.exr", bytes);
+  const long before = peakKiB();
+  EXPECT_THROW(render::readImage(dir / "huge.exr"), std::runtime_error);
+  EXPECT_LT(peakKiB() - before, 64 * 1024);
+}
+
+TEST(ImageRead, LimitsCanBeSetAndChannelsAreCounted) {
+  const fs::path dir = testing_cli::scratchDir("read-limits");
+  render::writeImage(dir / "a.exr", small(32, 16, 3));
+  const render::ReadLimits before = render::readLimits();
+  EXPECT_EQ(before.maxPixels, int64_t(16384) * 16384);
+  render::ReadLimits tight = before;
+  tight.maxPixels = 32 * 16 - 1;
+  render::setReadLimits(tight);
+  EXPECT_THROW(render::readImage(dir / "a.exr"), std::runtime_error);
+  tight.maxPixels = 32 * 16;
+  tight.maxChannels = 2;
+  render::setReadLimits(tight);
+  EXPECT_THROW(render::readImage(dir / "a.exr"), std::runtime_error);
+  tight.maxChannels = 3;
+  render::setReadLimits(tight);
+  EXPECT_EQ(render::readImage(dir / "a.exr").width, 32);
+  render::setReadLimits(before);
+}
+
+TEST(ImageRead, NonRegularFilesAreRefusedWithoutBlocking) {
+  const fs::path dir = testing_cli::scratchDir("read-special");
+  ASSERT_EQ(::mkfifo((dir / "fifo.png").c_str(), 0600), 0);
+  fs::create_directory(dir / "dir.png");
+  for (const fs::path& p :
+       {dir / "fifo.png", dir / "dir.png", fs::path("/dev/zero"), fs::path("/dev/null")}) {
+    withinSeconds(20, [&] {
+      try {
+        render::readImage(p);
+        ADD_FAILURE() << p << " was read";
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+      }
+    });
+  }
+  EXPECT_THROW(render::readImage(dir / "missing.png"), std::runtime_error);
+}
+
+TEST(ImageRead, NonFinitePixelsAreRefusedNamingTheFile) {
+  const fs::path dir = testing_cli::scratchDir("read-nan");
+  for (float bad : {std::nanf(""), INFINITY, -INFINITY}) {
+    render::FloatImage im = small(6, 4, 3);
+    im.pixels[(2 * 6 + 5) * 3 + 1] = bad;  // pixel (5, 2), channel 1
+    render::writeImage(dir / "env.exr", im);
+    try {
+      render::readImage(dir / "env.exr");
+      ADD_FAILURE() << bad << " was read";
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("env.exr"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("(5, 2) channel 1"), std::string::npos) << msg;
+    }
+    const render::FloatImage got = render::readImage(dir / "env.exr", {.allowNonFinite = true});
+    EXPECT_EQ(std::isnan(got.pixels[(2 * 6 + 5) * 3 + 1]), std::isnan(bad));
+  }
+}
+
+TEST(ImageRead, FromMemoryDecodesWhatReadImageDecodes) {
+  const fs::path dir = testing_cli::scratchDir("read-memory");
+  render::FloatImage im = small(5, 3, 1, 0.75f);
+  im.channelNames = {"Y"};
+  for (const char* name : {"m.exr", "m.png", "m.tif"}) {
+    render::writeImage(dir / name, im, {render::PixelType::UInt16, "zip"});
+    const std::string bytes = testing_cli::readFile(dir / name);
+    const auto a = render::readImage(dir / name);
+    const auto b = render::readImageFromMemory(bytes.data(), bytes.size(), name);
+    EXPECT_EQ(a.pixels, b.pixels) << name;
+    EXPECT_EQ(b.width, 5);
+    EXPECT_THROW(render::readImageFromMemory(bytes.data(), bytes.size() / 3, name),
+                 std::runtime_error)
+        << name;
+  }
+}
+
+}  // namespace
