@@ -2,6 +2,8 @@
 add_executable(mdfbake main.cpp common.cpp cmd_eval.cpp cmd_lut.cpp)
 target_compile_definitions(mdfbake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mdfbake PRIVATE mdf::mdf mdf::render mdf::bake CLI11::CLI11 fmt::fmt TBB::tbb mdf_warnings)
+# mdfbake eval's streaming CSV reader (also the fuzz target fuzz_eval_csv's entry, tests/fuzz).
+target_sources(mdfbake PRIVATE eval_input.cpp)
 # mdfbake pits: libscratch, and CGAL's periodic Lloyd relaxation for blue-noise placement.
 target_sources(mdfbake PRIVATE cmd_pits.cpp)
 target_link_libraries(mdfbake PRIVATE mdf::scratch mdf::render_cgal)

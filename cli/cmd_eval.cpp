@@ -8,17 +8,25 @@
 // (direction lines only) the specular BRDF as "r,g,b".
 #include <fmt/format.h>
 
-#include <charconv>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
-#include <fstream>
-#include <iostream>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <memory>
-#include <sstream>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "commands.h"
 #include "common.h"
+#include "eval_input.h"
 #include "mdf/brdf.h"
 #include "render/atomic_file.h"
 
@@ -34,72 +42,93 @@ struct EvalOptions {
   bool brdf = false;
 };
 
-struct Point {
-  std::vector<double> v;  // 4 or 9 numbers
+// The values, in order, until the whole input was checked: in memory up to
+// kMemoryBytes, then in an unnamed temporary file (unlinked at once, so that nothing is
+// left behind on any exit). Memory stays bounded however long the input.
+class Spool {
+ public:
+  static constexpr size_t kMemoryBytes = 1 << 20;
+  ~Spool() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  void append(std::string_view s) {
+    if (fd_ < 0 && memory_.size() + s.size() <= kMemoryBytes) {
+      memory_ += s;
+      return;
+    }
+    if (fd_ < 0) spill();
+    memory_ += s;
+    if (memory_.size() >= kMemoryBytes) flushToFile();
+  }
+  // Calls f(chunk) on the whole content, in order.
+  template <class F>
+  void forEachChunk(F&& f) {
+    if (fd_ < 0) {
+      f(std::string_view(memory_));
+      return;
+    }
+    flushToFile();
+    std::string buffer(1 << 16, '\0');
+    for (off_t at = 0;;) {
+      const ssize_t n = ::pread(fd_, buffer.data(), buffer.size(), at);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) fail("read", errno);
+      if (n == 0) break;
+      f(std::string_view(buffer.data(), size_t(n)));
+      at += n;
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(const char* what, int err) {
+    throw std::runtime_error(fmt::format("cannot {} the temporary file of the values in {}: {}",
+                                         what, name_, std::strerror(err)));
+  }
+  void spill() {
+    name_ = (std::filesystem::temp_directory_path() / "mdfbake-eval-XXXXXX").string();
+    fd_ = ::mkstemp(name_.data());
+    if (fd_ < 0) fail("create", errno);
+    ::unlink(name_.c_str());
+    name_ = std::filesystem::path(name_).parent_path().string();
+  }
+  void flushToFile() {
+    for (size_t done = 0; done < memory_.size();) {
+      const ssize_t n = ::write(fd_, memory_.data() + done, memory_.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail("write", n < 0 ? errno : EIO);
+      done += size_t(n);
+    }
+    memory_.clear();
+  }
+  std::string memory_;
+  std::string name_;
+  int fd_ = -1;
 };
 
-// Parses the whole input first: a bad line stops the command before anything is written.
-std::vector<Point> readPoints(std::istream& in, const std::string& name, bool brdf) {
-  std::vector<Point> points;
-  std::vector<std::string> errors;
-  std::string line;
-  for (int lineNo = 1; std::getline(in, line); ++lineNo) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    const size_t first = line.find_first_not_of(" \t");
-    if (first == std::string::npos || line[first] == '#') continue;
-    Point p;
-    std::string problem;
-    size_t pos = 0;
-    while (problem.empty()) {
-      const size_t comma = line.find(',', pos);
-      std::string field = line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-      const size_t a = field.find_first_not_of(" \t"), b = field.find_last_not_of(" \t");
-      field = a == std::string::npos ? "" : field.substr(a, b - a + 1);
-      double value = 0;
-      const auto res = std::from_chars(field.data(), field.data() + field.size(), value);
-      if (field.empty() || res.ec != std::errc() || res.ptr != field.data() + field.size())
-        problem = fmt::format("field {} '{}' is not a number", p.v.size() + 1, field);
-      else if (!std::isfinite(value))
-        problem = fmt::format("field {} '{}' is not finite", p.v.size() + 1, field);
-      p.v.push_back(value);
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
-    }
-    if (problem.empty() && p.v.size() != 4 && p.v.size() != 9)
-      problem = fmt::format("{} fields; expected 4 (qx,qy,dx,dy) or 9 (l, v, n)", p.v.size());
-    if (problem.empty() && brdf && p.v.size() != 9)
-      problem = "--brdf needs directions: 9 fields lx,ly,lz,vx,vy,vz,nx,ny,nz";
-    if (problem.empty() && p.v.size() == 4) {
-      if (std::hypot(p.v[0], p.v[1]) > 1) problem = "q is outside the unit disk (|q| > 1)";
-      else if (std::hypot(p.v[2], p.v[3]) >= 1) problem = "the tilt is outside the open unit disk (|Δ| >= 1)";
-    }
-    if (problem.empty() && p.v.size() == 9) {
-      for (int k = 0; k < 3 && problem.empty(); ++k) {
-        const double len = std::hypot(p.v[3 * k], p.v[3 * k + 1], p.v[3 * k + 2]);
-        if (!(len > 0)) problem = fmt::format("{} is the zero vector", "lvn"[k]);
-      }
-      if (problem.empty() && !(p.v[8] > 0)) problem = "the normal must have n.z > 0 (tangent space)";
-    }
-    if (!problem.empty()) {
-      errors.push_back(fmt::format("{}:{}: {}", name, lineNo, problem));
-      continue;
-    }
-    points.push_back(std::move(p));
+// Reads the input through the checked reader in 64 KiB blocks; read errors are errors.
+// A directory is bad input (exit status 2).
+void readInput(int fd, const std::string& name, EvalReader& reader) {
+  struct stat st;
+  if (::fstat(fd, &st) != 0)
+    throw std::runtime_error(fmt::format("{}: {}", name, std::strerror(errno)));
+  if (S_ISDIR(st.st_mode)) throw UsageError(name + ": is a directory; the input is a CSV file");
+  std::vector<char> buffer(1 << 16);
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0)
+      throw std::runtime_error(fmt::format("cannot read {}: {}", name, std::strerror(errno)));
+    if (n == 0) break;
+    if (!reader.feed(buffer.data(), size_t(n))) break;
   }
-  if (!errors.empty()) {
-    std::string msg = fmt::format("{} bad input line{}:", errors.size(), errors.size() > 1 ? "s" : "");
-    for (size_t k = 0; k < errors.size() && k < 20; ++k) msg += "\n  " + errors[k];
-    if (errors.size() > 20) msg += fmt::format("\n  ... and {} more", errors.size() - 20);
-    throw UsageError(msg);
-  }
-  return points;
+  reader.finish();
 }
 
 template <class T>
-std::string evaluate(const Point& p, const mdf::Material<T>& m, bool brdf) {
+std::string evaluate(const EvalPoint& p, const mdf::Material<T>& m, bool brdf) {
   using V3 = mdf::Vec3<T>;
-  const auto& v = p.v;
-  if (v.size() == 4) {
+  const double* v = p.v;
+  if (p.count == 4) {
     const auto tilt = mdf::Tilt<T>::fromDelta(mdf::Vec2<T>(T(v[2]), T(v[3])));
     return formatNumber(mdf::deformedMdf(m.variant, m.lobe, tilt, mdf::Vec2<T>(T(v[0]), T(v[1]))));
   }
@@ -116,39 +145,80 @@ std::string evaluate(const Point& p, const mdf::Material<T>& m, bool brdf) {
   return formatNumber(mdf::deformedMdf(m.variant, m.lobe, tilt, V3(sum / len)));
 }
 
+// Streams the input: each good line is evaluated as it is read and its value spooled; a
+// bad line stops the command before anything is written, however long the input.
 int runEval(const EvalOptions& o) {
   if (!o.common.output.empty()) checkOutputPath("-o", o.common.output);
-  std::vector<Point> points;
-  if (o.input.empty() || o.input == "-") {
-    points = readPoints(std::cin, "<stdin>", o.brdf);
-  } else {
-    std::ifstream in(o.input);
-    if (!in) throw UsageError(o.input + ": cannot open the input file");
-    points = readPoints(in, o.input, o.brdf);
-  }
   const bool useFloat = o.precision == "float";
   const auto mf = o.material.material<float>();
   const auto md = o.material.material<double>();
-  std::vector<std::string> values;
-  values.reserve(points.size());
-  for (const Point& p : points)
-    values.push_back(useFloat ? evaluate(p, mf, o.brdf) : evaluate(p, md, o.brdf));
+  Spool spool;
+  size_t count = 0;
+  bool failed = false;
+  auto onPoint = [&](const EvalPoint& p) {
+    if (failed) return;  // after a bad line, only checking goes on
+    spool.append(useFloat ? evaluate(p, mf, o.brdf) : evaluate(p, md, o.brdf));
+    spool.append("\n");
+    ++count;
+  };
+  const bool fromStdin = o.input.empty() || o.input == "-";
+  EvalReader reader(fromStdin ? "<stdin>" : o.input, o.brdf, [&](const EvalPoint& p) {
+    failed = failed || reader.errorCount() > 0;
+    onPoint(p);
+  });
+  if (fromStdin) {
+    readInput(STDIN_FILENO, "<stdin>", reader);
+  } else {
+    const int fd = ::open(o.input.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+      throw UsageError(
+          fmt::format("{}: cannot open the input file: {}", o.input, std::strerror(errno)));
+    struct Closer {
+      int fd;
+      ~Closer() { ::close(fd); }
+    } closer{fd};
+    readInput(fd, o.input, reader);
+  }
+  if (reader.errorCount() > 0) throw UsageError(reader.errorReport());
 
-  std::string text;
-  for (const auto& v : values) text += v + "\n";
-  if (o.common.output.empty() && !o.common.json) {
-    std::cout << text;
-  } else if (!o.common.output.empty()) {
-    render::writeTextAtomically(o.common.output, text);
+  if (!o.common.output.empty()) {
+    render::AtomicFile file(o.common.output);
+    spool.forEachChunk([&](std::string_view chunk) { file.write(chunk); });
+    file.commit();
+  } else if (!o.common.json) {
+    spool.forEachChunk(
+        [](std::string_view chunk) { std::fwrite(chunk.data(), 1, chunk.size(), stdout); });
   }
   if (o.common.json) {
-    std::string arr;
-    for (size_t k = 0; k < values.size(); ++k)
-      arr += (k ? "," : "") + (o.brdf ? "[" + values[k] + "]" : values[k]);
-    std::cout << fmt::format(
-        "{{\"command\":\"eval\",\"variant\":\"{}\",\"precision\":\"{}\",\"count\":{},{}\"values\":[{}]}}\n",
-        o.material.variant, o.precision, values.size(),
-        o.common.output.empty() ? "" : fmt::format("\"output\":\"{}\",", o.common.output.string()), arr);
+    std::fputs(
+        fmt::format(
+            "{{\"command\":\"eval\",\"variant\":{},\"precision\":{},\"count\":{},{}\"values\":[",
+            jsonString(o.material.variant), jsonString(o.precision), count,
+            o.common.output.empty()
+                ? ""
+                : fmt::format("\"output\":{},", jsonString(o.common.output.string())))
+            .c_str(),
+        stdout);
+    // The spooled lines as JSON: "a\nb\n" -> a,b (with --brdf "r,g,b\n" -> [r,g,b]).
+    bool lineStart = true, first = true;
+    spool.forEachChunk([&](std::string_view chunk) {
+      std::string out;
+      for (char c : chunk) {
+        if (lineStart) {
+          if (!first) out += ',';
+          if (o.brdf) out += '[';
+          first = lineStart = false;
+        }
+        if (c == '\n') {
+          if (o.brdf) out += ']';
+          lineStart = true;
+        } else {
+          out += c;
+        }
+      }
+      std::fwrite(out.data(), 1, out.size(), stdout);
+    });
+    std::fputs("]}\n", stdout);
   }
   return kExitOk;
 }
@@ -166,10 +236,12 @@ Command registerEval(CLI::App& root) {
   addCommonOptions(*cmd, o->common, kOutput | kJson | kQuiet | kThreads,
                    "write the values to this file (atomically) instead of standard output");
   addMaterialOptions(*cmd, o->material, true);
-  cmd->add_option("--precision", o->precision, "arithmetic: float (the path shaders mirror) or double")
+  cmd->add_option("--precision", o->precision,
+                  "arithmetic: float (the path shaders mirror) or double")
       ->check(CLI::IsMember({"float", "double"}))
       ->capture_default_str();
-  cmd->add_flag("--brdf", o->brdf, "evaluate the specular BRDF (r,g,b per line) instead of the MDF");
+  cmd->add_flag("--brdf", o->brdf,
+                "evaluate the specular BRDF (r,g,b per line) instead of the MDF");
   return {cmd, [o] {
             ThreadLimit limit(o->common.threads);
             return runEval(*o);

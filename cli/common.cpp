@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -110,16 +111,43 @@ ThreadLimit::~ThreadLimit() {
 
 namespace {
 std::atomic<bool> gInterrupted{false};
-extern "C" void onSigint(int) {
-  gInterrupted.store(true);
+std::atomic<int> gSignal{0};  // the first of SIGINT, SIGTERM, SIGHUP received
+// How long long work has to stop by itself after the first signal.
+constexpr unsigned kInterruptGraceSeconds = 3;
+
+// Async-signal-safe: atomics, alarm(), unlink() (in removeTemporariesNow) and _exit().
+// The first signal sets the flag that long work polls; a second one, or the end of the
+// grace time (SIGALRM), removes this process's temporaries and exits 128 + the first
+// signal. While the file layer renames a set, the exit waits a second more.
+extern "C" void onSigint(int sig) {
+  const int savedErrno = errno;
+  int first = 0;
+  if (sig != SIGALRM && gSignal.compare_exchange_strong(first, sig)) {
+    gInterrupted.store(true);
+    ::alarm(kInterruptGraceSeconds);
+  } else if (gSignal.load() != 0) {
+    if (!render::removeTemporariesNow()) {
+      ::alarm(1);
+    } else {
+      ::_exit(128 + gSignal.load());
+    }
+  }
+  errno = savedErrno;
 }
 }  // namespace
 
 bool interrupted() {
   return gInterrupted.load();
 }
+int interruptSignal() {
+  return gSignal.load();
+}
 void installInterruptHandler() {
-  std::signal(SIGINT, onSigint);
+  struct sigaction action {};
+  action.sa_handler = onSigint;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) ::sigaction(sig, &action, nullptr);
   render::setInterruptCheck(&interrupted);
 }
 

@@ -84,8 +84,12 @@ class ThreadLimit {
   Impl* impl_;
 };
 
-// Set by SIGINT; long work polls it through Progress::update and stops.
+// Set by SIGINT, SIGTERM or SIGHUP; long work polls it (Progress::update) and stops.
+// A second signal, or 3 s without stopping, removes this process's temporaries
+// (render::removeTemporariesNow) and exits 128 + the first signal (130, 143, 129).
 bool interrupted();
+// The first of those signals received, 0 when none: the exit status is 128 + it.
+int interruptSignal();
 void installInterruptHandler();
 
 // A progress bar with its ETA on standard error, drawn only when it is a terminal and not

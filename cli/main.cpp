@@ -2,8 +2,11 @@
 // rendering. This file only dispatches; each subcommand lives in cmd_<name>.cpp.
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -18,15 +21,16 @@
 namespace cli {
 
 std::vector<Command> registerAll(CLI::App& app) {
-  return {cli::registerEval(app), cli::registerLut(app), cli::registerPits(app),
-                                        cli::registerPreview(app), cli::registerReference(app),
-          cli::registerReport(app), cli::registerBake(app)};
+  return {cli::registerEval(app),    cli::registerLut(app),       cli::registerPits(app),
+          cli::registerPreview(app), cli::registerReference(app), cli::registerReport(app),
+          cli::registerBake(app)};
 }
 
 int runCommandLine(const std::vector<std::string>& args) {
-  CLI::App app{"mdfbake: bakes scratched and brushed metal materials for real-time rendering\n"
-               "(Kang 2010: Ashikhmin-Shirley MDF deformed by normal-map perturbation)",
-               "mdfbake"};
+  CLI::App app{
+      "mdfbake: bakes scratched and brushed metal materials for real-time rendering\n"
+      "(Kang 2010: Ashikhmin-Shirley MDF deformed by normal-map perturbation)",
+      "mdfbake"};
   app.set_version_flag("--version", MDFBAKE_VERSION);
   app.require_subcommand(1);
   app.fallthrough(false);
@@ -46,7 +50,8 @@ int runCommandLine(const std::vector<std::string>& args) {
     if (!c.app->parsed()) continue;
     try {
       installInterruptHandler();
-      return c.run();
+      const int status = c.run();
+      return status == kExitInterrupted && interruptSignal() ? 128 + interruptSignal() : status;
     } catch (const UsageError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
@@ -58,7 +63,7 @@ int runCommandLine(const std::vector<std::string>& args) {
       return kExitUsage;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
-      return kExitFailure;
+      return interruptSignal() ? 128 + interruptSignal() : kExitFailure;
     }
   }
   return kExitUsage;
@@ -66,4 +71,19 @@ int runCommandLine(const std::vector<std::string>& args) {
 
 }  // namespace cli
 
-int main(int argc, char** argv) { return cli::runCommandLine(std::vector<std::string>(argv, argv + argc)); }
+// Standard output's errors (a full disk, a closed pipe or descriptor) surface when it is
+// flushed: a command whose output was lost exits 1, not 0.
+int main(int argc, char** argv) {
+  int status = cli::runCommandLine(std::vector<std::string>(argv, argv + argc));
+  errno = 0;
+  std::cout.flush();  // std::cout is synchronised with stdio: this flushes stdout
+  int err = errno;
+  const bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0 || !std::cout;
+  if (errno != 0) err = errno;
+  if (failed) {
+    std::fprintf(stderr, "mdfbake: cannot write standard output: %s\n",
+                 err ? std::strerror(err) : "write error");
+    if (status == cli::kExitOk) status = cli::kExitFailure;
+  }
+  return status;
+}
