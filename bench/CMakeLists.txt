@@ -32,3 +32,9 @@ endif()
 # placement (random, blue noise through CGAL). Results: docs/benchmarks.md, section "pits".
 add_executable(bench_pits bench_pits.cpp)
 target_link_libraries(bench_pits PRIVATE mdf::scratch mdf::render_cgal benchmark::benchmark TBB::tbb mdf_warnings)
+
+# Engine-ready exports: a 4096² normal map to BC5 KTX2 with every mip, and its tiled
+# mip-mapped EXR beside maketx's. Results: docs/benchmarks.md, section "export".
+add_executable(bench_export bench_export.cpp)
+target_link_libraries(bench_export PRIVATE mdf::render_export mdf::scratch OpenImageIO::OpenImageIO benchmark::benchmark
+                                           mdf_warnings)

@@ -42,7 +42,9 @@ void put16(uint8_t* p, uint16_t v) {
 }
 
 // BC4 (one channel) or BC5 (two) of 8-bit values: squish reads R (and G) of RGBA texels.
-// Block rows in parallel, each from its own 4-row RGBA strip.
+// Block rows in parallel, each from its own 4-row RGBA strip (no full-size RGBA copy;
+// Debian's libsquish runs its own OpenMP loop, which then sees one block row a call and
+// costs the same CPU as one call for the whole image).
 template <class Fetch>
 std::vector<uint8_t> compressBlocks(int width, int height, int flags, const Fetch& fetch) {
   const int blocksX = (width + 3) / 4, blocksY = (height + 3) / 4;
