@@ -268,11 +268,12 @@ TEST_F(Ktx2, DecodedNormalsPerLevel) {
   };
   // Unit length after z-reconstruction: exact by construction where x² + y² <= 1; the
   // tolerance covers quantised (x, y) just outside the disk (their z clamps to 0).
-  // BC5 through libsquish measured p99 4.7° at level 0 and 4.3° at level 1 (where the
-  // scratches' walls put both ends of [-1, 1] in one 4×4 block), under 3° from level 2;
-  // RG8 0.32° (8-bit steps), RG16 and RGBA16F 0.016°.
+  // BC5 (libsquish, its worst blocks refitted) measured p99 3.9° at level 0 and 3.5° at
+  // level 1 (where the scratches' walls put both ends of [-1, 1] in one 4×4 block), under
+  // 3° from level 2 (squish alone: 4.7°, 4.3°, 3.0°); RG8 0.32° (8-bit steps), RG16 and
+  // RGBA16F 0.016°.
   for (const Bound& bound :
-       {Bound{NormalEncoding::Bc5, 5.0, 8e-3}, Bound{NormalEncoding::Rg8, 1.0, 8e-3},
+       {Bound{NormalEncoding::Bc5, 4.5, 8e-3}, Bound{NormalEncoding::Rg8, 1.0, 8e-3},
         Bound{NormalEncoding::Rg16, 0.02, 4e-5}, Bound{NormalEncoding::Rgba16f, 0.1, 2e-3}}) {
     const render::ktx2::Texture tex =
         render::normalTexture(export_test::normalViews(brushed), bound.e);

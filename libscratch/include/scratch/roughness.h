@@ -80,9 +80,10 @@ struct SurfaceMap {
   std::vector<float> moments;  // 5 floats a texel as RasterMaps::moments; empty: not known
 };
 
-// From the rasteriser's maps (either normal length): the normals renormalised, the
-// moments kept (empty when the rasteriser was not asked for them). Throws
-// std::invalid_argument when `maps` is a band of a larger map or its sizes disagree.
+// From the rasteriser's maps (either normal length; a band gives a map of its rows, which
+// materialMaps takes but a mip chain needs whole): the normals renormalised, the moments
+// kept (empty when the rasteriser was not asked for them). Throws std::invalid_argument
+// when the maps' sizes disagree.
 SurfaceMap surfaceFromRaster(const RasterMaps& maps);
 
 // Per texel: the lobe widened by the texel's covariance, as exponents and as glTF. Both
