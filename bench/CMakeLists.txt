@@ -38,3 +38,6 @@ target_link_libraries(bench_pits PRIVATE mdf::scratch mdf::render_cgal benchmark
 add_executable(bench_export bench_export.cpp)
 target_link_libraries(bench_export PRIVATE mdf::render_export mdf::scratch OpenImageIO::OpenImageIO benchmark::benchmark
                                            mdf_warnings)
+# The same EXR export as a whole process, to time beside maketx's (bench/export_exr.cpp).
+add_executable(export_exr export_exr.cpp)
+target_link_libraries(export_exr PRIVATE mdf::render_export mdf::scratch OpenImageIO::OpenImageIO mdf_warnings)
