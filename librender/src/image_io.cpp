@@ -190,11 +190,46 @@ void checkSpec(const std::string& name, const OIIO::ImageSpec& spec, const ReadL
                      std::to_string(l.maxValues) + " values");
 }
 
-FloatImage decode(const std::string& name, OIIO::Filesystem::IOProxy* proxy,
+// The formats mdfbake reads, told by their first bytes. OpenImageIO's other plugins are
+// never tried on a file mdfbake did not write: fewer parsers exposed to hostile input.
+const char* sniffFormat(OIIO::Filesystem::IOProxy& proxy) {
+  unsigned char b[10] = {};
+  const size_t n = proxy.pread(b, sizeof(b), 0);
+  auto is = [&](const char* magic, size_t len) {
+    return n >= len && std::memcmp(b, magic, len) == 0;
+  };
+  if (is("\x89PNG\r\n\x1a\n", 8)) return "png";
+  if (is("\x76\x2f\x31\x01", 4)) return "openexr";
+  if (is("II*\0", 4) || is("MM\0*", 4) || is("II+\0", 4) || is("MM\0+", 4)) return "tiff";
+  if (is("\xff\xd8\xff", 3)) return "jpeg";
+  if (is("#?RADIANCE", 10) || is("#?RGBE", 6)) return "hdr";
+  return nullptr;
+}
+
+// OpenImageIO 2.4's JPEG and Radiance HDR readers crash or fail through an IOProxy; they
+// read by file name (readImage has checked it is a regular file).
+bool readsThroughProxy(const char* format) {
+  return std::strcmp(format, "jpeg") && std::strcmp(format, "hdr");
+}
+
+// Opens `format`'s reader alone on `proxy`, or on the file `name` when proxy is null.
+std::unique_ptr<OIIO::ImageInput> openInput(const std::string& name, const char* format,
+                                            OIIO::Filesystem::IOProxy* proxy) {
+  auto in = OIIO::ImageInput::create(format, false, nullptr, proxy);
+  if (!in) refuse(name, OIIO::geterror());
+  if (proxy && !in->set_ioproxy(proxy)) refuse(name, in->geterror());
+  OIIO::ImageSpec opened;
+  if (!in->open(name, opened)) refuse(name, in->geterror());
+  return in;
+}
+
+[[noreturn]] void refuseFormat(const std::string& name) {
+  refuse(name, "not a PNG, OpenEXR, TIFF, JPEG or Radiance HDR file");
+}
+
+FloatImage decode(const std::string& name, std::unique_ptr<OIIO::ImageInput> in,
                   const ReadOptions& options) {
   const ReadLimits limits = limitsInForce();
-  auto in = OIIO::ImageInput::open(name, nullptr, proxy);
-  if (!in) refuse(name, OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   checkSpec(name, spec, limits);
   FloatImage image;
@@ -252,10 +287,13 @@ FloatImage readImage(const fs::path& path, const ReadOptions& options) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) refuse(path.string(), std::strerror(errno));
   struct stat st;
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+  if (::fstat(fd, &st) != 0) {
     const int err = errno;
     ::close(fd);
-    if (err) refuse(path.string(), std::strerror(err));
+    refuse(path.string(), std::strerror(err));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
     refuse(path.string(), S_ISDIR(st.st_mode)    ? "is a directory, not an image file"
                           : S_ISFIFO(st.st_mode) ? "is a FIFO; an input must be a regular file"
                           : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)
@@ -274,13 +312,19 @@ FloatImage readImage(const fs::path& path, const ReadOptions& options) {
     ~Closer() { std::fclose(f); }
   } closer{f};
   OIIO::Filesystem::IOFile proxy(f, OIIO::Filesystem::IOProxy::Read);
-  return decode(path.string(), &proxy, options);
+  const char* format = sniffFormat(proxy);
+  if (!format) refuseFormat(path.string());
+  const bool byProxy = readsThroughProxy(format);
+  return decode(path.string(), openInput(path.string(), format, byProxy ? &proxy : nullptr),
+                options);
 }
 
 FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,
                                const ReadOptions& options) {
   OIIO::Filesystem::IOMemReader proxy(data, size);
-  return decode(name, &proxy, options);
+  const char* format = sniffFormat(proxy);
+  if (!format || !readsThroughProxy(format)) refuseFormat(name);
+  return decode(name, openInput(name, format, &proxy), options);
 }
 
 }  // namespace render

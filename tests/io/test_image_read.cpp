@@ -186,6 +186,29 @@ TEST(ImageRead, NonFinitePixelsAreRefusedNamingTheFile) {
   }
 }
 
+TEST(ImageRead, TheFormatIsToldByTheBytesNotTheName) {
+  const fs::path dir = testing_cli::scratchDir("read-formats");
+  const render::FloatImage im = small(8, 4, 3, 0.5f);
+  for (const char* name : {"a.png", "a.exr", "a.tif", "a.jpg", "a.hdr"}) {
+    render::writeImage(dir / name, im, {render::PixelType::UInt8, "zip"});
+    const render::FloatImage got = render::readImage(dir / name);
+    EXPECT_EQ(got.width, 8) << name;
+    EXPECT_NEAR(got.pixels[5], 0.5f, 0.02f) << name;
+    fs::copy_file(dir / name, dir / (std::string(name) + ".misnamed.exr"));
+    EXPECT_EQ(render::readImage(dir / (std::string(name) + ".misnamed.exr")).height, 4) << name;
+  }
+  writeBytes(dir / "text.png", "P3\n1 1\n255\n0 0 0\n");  // a PPM: not a format mdfbake reads
+  try {
+    render::readImage(dir / "text.png");
+    ADD_FAILURE() << "a PPM was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a PNG, OpenEXR, TIFF"), std::string::npos)
+        << e.what();
+  }
+  writeBytes(dir / "empty.exr", "");
+  EXPECT_THROW(render::readImage(dir / "empty.exr"), std::runtime_error);
+}
+
 TEST(ImageRead, FromMemoryDecodesWhatReadImageDecodes) {
   const fs::path dir = testing_cli::scratchDir("read-memory");
   render::FloatImage im = small(5, 3, 1, 0.75f);

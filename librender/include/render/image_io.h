@@ -55,15 +55,17 @@ struct ReadOptions {
 };
 
 // Reads a file mdfbake may not have written (a user's normal map, environment, LUT)
-// into float, with every string attribute. Refuses, before decoding: a path that is not
-// a regular file (FIFO, device, directory; opened without blocking), a deep or volume
-// image, and an image over readLimits(). OpenImageIO's "limits:imagesize_MB" and
+// into float, with every string attribute. The format is told by the file's first bytes
+// (PNG, OpenEXR, TIFF, JPEG, Radiance HDR; only that reader is run, whatever the
+// extension). Refuses, before decoding: a path that is not a regular file (FIFO, device,
+// directory; opened without blocking), another format, a deep or volume image, and an
+// image over readLimits(). OpenImageIO's "limits:imagesize_MB" and
 // OpenEXR's maximum image and tile sizes are set to match. Refuses non-finite pixels
 // unless options allow them. Throws std::runtime_error naming `path` and what is wrong.
 FloatImage readImage(const std::filesystem::path& path, const ReadOptions& options = {});
 
-// readImage's decoder on bytes in memory (the fuzz targets); `name` names the data in
-// errors and its extension picks the format first.
+// readImage's decoder on bytes in memory (the fuzz targets): PNG, OpenEXR or TIFF;
+// `name` names the data in errors.
 FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,
                                const ReadOptions& options = {});
 
