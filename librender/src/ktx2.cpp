@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
-#include <fstream>
 #include <numeric>
 #include <set>
 #include <stdexcept>
@@ -240,14 +239,16 @@ std::vector<uint8_t> serialize(const Texture& t) {
   return b;
 }
 
-void write(const std::filesystem::path& path, const Texture& texture) {
+void write(AtomicFile& file, const Texture& texture) {
   const std::vector<uint8_t> bytes = serialize(texture);
-  writeAtomically(path, [&](const std::filesystem::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-    out.close();
-    if (!out) throw std::runtime_error("ktx2: cannot write " + path.string());
-  });
+  file.write(bytes.data(), bytes.size());
+}
+
+void write(const std::filesystem::path& path, const Texture& texture) {
+  const std::vector<uint8_t> bytes = serialize(texture);  // before the file exists
+  AtomicFile file(path);
+  file.write(bytes.data(), bytes.size());
+  file.commit();
 }
 
 }  // namespace render::ktx2

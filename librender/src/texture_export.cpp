@@ -13,6 +13,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "image_output.h"
 #include "render/atomic_file.h"
 
 namespace render {
@@ -318,45 +319,53 @@ ktx2::Texture scalarTexture(const MipChainView& levels, int channel, ScalarEncod
   return t;
 }
 
-void writeMipmappedExr(const std::filesystem::path& path, const MipChainView& levels,
-                       const ExrOptions& o) {
+void writeMipmappedExr(AtomicFile& file, const MipChainView& levels, const ExrOptions& o) {
+  const std::filesystem::path& path = file.path();
   checkChain(levels, "writeMipmappedExr");
   const int nc = levels[0].channels;
   if (!o.channelNames.empty() && int(o.channelNames.size()) != nc)
     throw std::invalid_argument("writeMipmappedExr: " + std::to_string(o.channelNames.size()) +
                                 " channel names for " + std::to_string(nc) + " channels");
   if (o.tileSize < 1) throw std::invalid_argument("writeMipmappedExr: the tile size must be >= 1");
-  writeAtomically(path, [&](const std::filesystem::path& tmp) {
-    auto out = OIIO::ImageOutput::create(tmp.string());
-    if (!out || !out->supports("tiles") || !out->supports("mipmap"))
-      throw std::runtime_error("writeMipmappedExr: " + path.string() +
-                               ": OpenImageIO cannot write tiled mip-mapped files of this type");
-    OIIO::ImageSpec spec(levels[0].width, levels[0].height, nc,
-                         o.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-    spec.tile_width = spec.tile_height = o.tileSize;
-    spec.tile_depth = 1;
-    if (!o.channelNames.empty()) spec.channelnames = o.channelNames;
-    spec.attribute("compression", o.compression);
-    spec.attribute("openexr:levelmode", 1);     // MIPMAP_LEVELS
-    spec.attribute("openexr:roundingmode", 0);  // ROUND_DOWN: max(1, side >> l)
-    spec.attribute("textureformat", "Plain Texture");
-    spec.attribute("wrapmodes", "periodic,periodic");
-    for (const auto& [k, v] : o.attributes) spec.attribute(k, v);
-    for (size_t l = 0; l < levels.size(); ++l) {
-      OIIO::ImageSpec ls = spec;
-      ls.width = ls.full_width = levels[l].width;
-      ls.height = ls.full_height = levels[l].height;
-      const bool ok =
-          out->open(tmp.string(), ls,
-                    l == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel) &&
-          out->write_image(OIIO::TypeDesc::FLOAT, levels[l].pixels);
-      if (!ok)
-        throw std::runtime_error("writeMipmappedExr: " + path.string() + ": level " +
-                                 std::to_string(l) + ": " + out->geterror());
-    }
-    if (!out->close())
-      throw std::runtime_error("writeMipmappedExr: " + path.string() + ": " + out->geterror());
-  });
+  // The plugin is chosen by the destination's name; its bytes go through the file layer.
+  auto out = OIIO::ImageOutput::create(path.string());
+  if (!out || !out->supports("tiles") || !out->supports("mipmap") || !out->supports("ioproxy"))
+    throw std::runtime_error("writeMipmappedExr: " + path.string() +
+                             ": OpenImageIO cannot write tiled mip-mapped files of this type");
+  detail::AtomicFileProxy proxy(file);
+  OIIO::ImageSpec spec(levels[0].width, levels[0].height, nc,
+                       o.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  spec.tile_width = spec.tile_height = o.tileSize;
+  spec.tile_depth = 1;
+  if (!o.channelNames.empty()) spec.channelnames = o.channelNames;
+  spec.attribute("compression", o.compression);
+  spec.attribute("openexr:levelmode", 1);     // MIPMAP_LEVELS
+  spec.attribute("openexr:roundingmode", 0);  // ROUND_DOWN: max(1, side >> l)
+  spec.attribute("textureformat", "Plain Texture");
+  spec.attribute("wrapmodes", "periodic,periodic");
+  // OpenImageIO stamps the time unless the spec has one: outputs stay byte-identical.
+  spec.attribute("DateTime", "");
+  for (const auto& [k, v] : o.attributes) spec.attribute(k, v);
+  if (!out->set_ioproxy(&proxy)) detail::throwOutputError(path, proxy, *out);
+  for (size_t l = 0; l < levels.size(); ++l) {
+    OIIO::ImageSpec ls = spec;
+    ls.width = ls.full_width = levels[l].width;
+    ls.height = ls.full_height = levels[l].height;
+    const auto mode = l == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel;
+    if (!out->open(proxy.filename(), ls, mode) ||
+        !out->write_image(OIIO::TypeDesc::FLOAT, levels[l].pixels))
+      detail::throwOutputError(path, proxy, *out);
+  }
+  if (!out->close()) detail::throwOutputError(path, proxy, *out);
+  proxy.rethrowIfFailed();
+}
+
+void writeMipmappedExr(const std::filesystem::path& path, const MipChainView& levels,
+                       const ExrOptions& o) {
+  checkChain(levels, "writeMipmappedExr");  // before the file exists
+  AtomicFile file(path);
+  writeMipmappedExr(file, levels, o);
+  file.commit();
 }
 
 }  // namespace render

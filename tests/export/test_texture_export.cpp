@@ -1,14 +1,18 @@
 // Tiled, mip-mapped OpenEXR (librender/texture_export.h) read back with OpenImageIO:
-// every level, its size and tiles, its pixels within half precision, unit normals.
+// every level, its size and tiles, its pixels within half precision, unit normals; and
+// the KTX2 and EXR writers under a full disk at every write point.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "export_test_support.h"
+#include "render/atomic_file.h"
+#include "render/ktx2.h"
 #include "render/texture_export.h"
 
 namespace {
@@ -67,6 +71,62 @@ TEST(MipmappedExr, RefusesAChainThatDoesNotHalve) {
                                          {{8, 8, 3, a.data()}, {3, 3, 3, b.data()}}),
                std::invalid_argument);
   EXPECT_FALSE(fs::exists(fs::temp_directory_path() / "mdf_never.exr"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ExportWrites, AFullDiskAtAnyWritePointLeavesNoFile) {
+  // Every write point of the file layer (render/atomic_file.h) failed in turn: each
+  // writer throws naming the file, and neither the file nor a temporary is left.
+  const auto levels = scratch::surfaceMips(export_test::brushedMap(64));
+  const render::MipChainView views = export_test::normalViews(levels);
+  const fs::path dir =
+      fs::temp_directory_path() / ("mdf_export_fault_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  struct Writer {
+    const char* name;
+    std::function<void(const fs::path&)> write;
+  };
+  const Writer writers[] = {
+      {"ktx2",
+       [&](const fs::path& p) {
+         render::ktx2::write(p, render::normalTexture(views, render::NormalEncoding::Bc5));
+       }},
+      {"exr", [&](const fs::path& p) { render::writeMipmappedExr(p, views); }},
+  };
+  for (const Writer& w : writers) {
+    const fs::path file = dir / (std::string("out.") + w.name);
+    render::setWriteFaultForTesting(0);
+    w.write(file);
+    const long points = render::writePointsForTesting();
+    fs::remove(file);
+    ASSERT_GT(points, 2) << w.name;
+    for (long nth = 1; nth <= points; ++nth) {
+      render::setWriteFaultForTesting(nth);
+      try {
+        w.write(file);
+        render::setWriteFaultForTesting(0);
+        // The last points (the directory's fsync after the rename) may only be reported.
+        if (fs::exists(file)) {
+          fs::remove(file);
+          continue;
+        }
+        ADD_FAILURE() << w.name << ": write point " << nth << " failed silently";
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(file.filename().string()), std::string::npos)
+            << e.what();
+      }
+      render::setWriteFaultForTesting(0);
+      EXPECT_FALSE(fs::exists(file)) << w.name << " point " << nth;
+      size_t left = 0;
+      for (const auto& entry : fs::directory_iterator(dir)) left += entry.path() != file;
+      EXPECT_EQ(left, 0u) << w.name << ": a temporary was left at point " << nth;
+    }
+  }
+  render::setWriteFaultForTesting(0);
+  fs::remove_all(dir);
 }
 
 }  // namespace

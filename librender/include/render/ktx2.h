@@ -14,6 +14,10 @@
 #include <utility>
 #include <vector>
 
+namespace render {
+class AtomicFile;
+}
+
 namespace render::ktx2 {
 
 // The VkFormat values of the formats written.
@@ -66,7 +70,11 @@ std::vector<uint8_t> dataFormatDescriptor(Format format);
 // that breaks the rules above.
 std::vector<uint8_t> serialize(const Texture& texture);
 
-// serialize() written to `path` through render::writeAtomically (a failure leaves the
+// serialize() appended to `file` (render/atomic_file.h; e.g. a member of an OutputSet),
+// not committed. Throws as serialize() or AtomicFile::write.
+void write(AtomicFile& file, const Texture& texture);
+
+// serialize() written to `path` through an AtomicFile and committed (a failure leaves the
 // previous file or none). Throws as serialize(), or std::runtime_error naming the path.
 void write(const std::filesystem::path& path, const Texture& texture);
 

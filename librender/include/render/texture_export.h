@@ -72,8 +72,14 @@ struct ExrOptions {
 };
 
 // A tiled OpenEXR with every level of `levels` as its MIP levels (round-down level
-// sizes), written atomically. Throws std::invalid_argument for a chain whose sizes or
-// channel counts disagree, std::runtime_error naming the path for a write that fails.
+// sizes), encoded by OpenImageIO into `file` (render/atomic_file.h: every write checked;
+// e.g. a member of an OutputSet), not committed. Throws std::invalid_argument for a chain
+// whose sizes or channel counts disagree, std::runtime_error naming the path for a write
+// that fails.
+void writeMipmappedExr(AtomicFile& file, const MipChainView& levels,
+                       const ExrOptions& options = {});
+
+// The same into `path`, committed (a failure leaves the previous file or none).
 void writeMipmappedExr(const std::filesystem::path& path, const MipChainView& levels,
                        const ExrOptions& options = {});
 
