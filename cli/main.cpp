@@ -2,8 +2,11 @@
 // rendering. This file only dispatches; each subcommand lives in cmd_<name>.cpp.
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -47,7 +50,8 @@ int runCommandLine(const std::vector<std::string>& args) {
     if (!c.app->parsed()) continue;
     try {
       installInterruptHandler();
-      return c.run();
+      const int status = c.run();
+      return status == kExitInterrupted && interruptSignal() ? 128 + interruptSignal() : status;
     } catch (const UsageError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
@@ -65,7 +69,7 @@ int runCommandLine(const std::vector<std::string>& args) {
       return kExitInterrupted;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
-      return kExitFailure;
+      return interruptSignal() ? 128 + interruptSignal() : kExitFailure;
     }
   }
   return kExitUsage;
@@ -73,6 +77,19 @@ int runCommandLine(const std::vector<std::string>& args) {
 
 }  // namespace cli
 
+// Standard output's errors (a full disk, a closed pipe or descriptor) surface when it is
+// flushed: a command whose output was lost exits 1, not 0.
 int main(int argc, char** argv) {
-  return cli::runCommandLine(std::vector<std::string>(argv, argv + argc));
+  int status = cli::runCommandLine(std::vector<std::string>(argv, argv + argc));
+  errno = 0;
+  std::cout.flush();  // std::cout is synchronised with stdio: this flushes stdout
+  int err = errno;
+  const bool failed = std::fflush(stdout) != 0 || std::ferror(stdout) != 0 || !std::cout;
+  if (errno != 0) err = errno;
+  if (failed) {
+    std::fprintf(stderr, "mdfbake: cannot write standard output: %s\n",
+                 err ? std::strerror(err) : "write error");
+    if (status == cli::kExitOk) status = cli::kExitFailure;
+  }
+  return status;
 }
