@@ -4,8 +4,8 @@
 # given reference. The GL stages make their own contexts (lsan_options.cpp as in
 # tests/render).
 if(MDF_WITH_EMBREE)
-  mdf_add_test(test_stages SOURCES test_stages.cpp ${PROJECT_SOURCE_DIR}/tests/render/lsan_options.cpp
+  mdf_add_test(test_render_stages SOURCES test_render_stages.cpp ${PROJECT_SOURCE_DIR}/tests/render/lsan_options.cpp
                LIBS mdf::bake mdf::scene mdf::render CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
-  target_include_directories(test_stages PRIVATE ${PROJECT_SOURCE_DIR}/cli)
-  target_compile_definitions(test_stages PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+  target_include_directories(test_render_stages PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+  target_compile_definitions(test_render_stages PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
 endif()
