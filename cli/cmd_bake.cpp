@@ -202,7 +202,8 @@ int bakeMany(const BakeOptions& o) {
       continue;
     }
     if (interrupted() && !forwarded) {
-      for (const auto& [pid, c] : children) ::kill(pid, SIGINT);
+      const int sig = interruptSignal() ? interruptSignal() : SIGINT;
+      for (const auto& [pid, c] : children) ::kill(pid, sig);
       forwarded = true;
     }
     // Drain the children's output, then reap the ones that ended.

@@ -159,7 +159,7 @@ void Bake::checkAll() {
     seen[r] = &o;
   }
   std::vector<fs::path> reads = plan_.externalInputs();
-  for (fs::path& p : reads) p = job_.dir / p;
+  for (fs::path& p : reads) p = (job_.dir / p).lexically_normal();
   if (!job_.sceneFile.empty()) reads.push_back(job_.sceneFile);
   for (const fs::path& in : reads) {
     if (const auto it = seen.find(resolved(in)); it != seen.end())
@@ -169,15 +169,35 @@ void Bake::checkAll() {
       throw InputError(fmt::format("{}: input file {} does not exist or is not a regular file",
                                    job_.source, in.lexically_normal().string()));
   }
-  plan_.order();  // a cycle is a scene error, found before anything runs
+  try {
+    plan_.order();  // a cycle is a scene error, found before anything runs
+  } catch (const std::invalid_argument& e) {
+    throw InputError(job_.source + ": " + e.what());
+  }
 }
 
 std::vector<StageReport> Bake::run(Runner& runner,
                                    const std::function<Progress&(const Stage&)>& progressFor,
                                    const std::function<void(const StageReport&)>& onStage) {
   removeStaleTemporaries();
+  // The stages name their files as the requests do (absolute); the plan, relative.
+  class Relative final : public Runner {
+   public:
+    Relative(Runner& inner, const fs::path& dir) : inner_(inner), dir_(dir) {}
+    StageResult run(const Stage& s, Progress& p) override {
+      StageResult r = inner_.run(s, p);
+      for (auto* list : {&r.wrote, &r.read})
+        for (fs::path& f : *list)
+          if (f.is_absolute()) f = f.lexically_normal().lexically_relative(dir_);
+      return r;
+    }
+
+   private:
+    Runner& inner_;
+    const fs::path& dir_;
+  } relative(runner, job_.dir);
   std::vector<StageReport> reports =
-      plan_.execute(runner, settings_.force, progressFor, onStage);
+      plan_.execute(relative, settings_.force, progressFor, onStage);
   // The manifest describes what is on disk now, interrupted or not: the stages that
   // finished with their new outputs, the others with their earlier ones.
   files_.write(kManifestFile, manifest(reports));

@@ -35,16 +35,19 @@ std::string hashBytes(std::string_view bytes) {
 
 // --- DiskFileSystem --------------------------------------------------------------------
 
+// Paths are joined lexically ("out/../maps/n.png" is "maps/n.png"), so that an input
+// beside a directory that does not exist yet is found.
 std::optional<FileStat> DiskFileSystem::stat(const fs::path& path) const {
   struct stat st {};
-  if (::stat((root_ / path).c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+  if (::stat((root_ / path).lexically_normal().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
   return FileStat{uint64_t(st.st_size), int64_t(st.st_mtim.tv_sec) * 1'000'000'000 +
                                             int64_t(st.st_mtim.tv_nsec)};
 }
 
 std::string DiskFileSystem::hash(const fs::path& path) const {
-  std::ifstream in(root_ / path, std::ios::binary);
-  if (!in) throw std::runtime_error((root_ / path).string() + ": cannot read: " + std::strerror(errno));
+  const fs::path full = (root_ / path).lexically_normal();
+  std::ifstream in(full, std::ios::binary);
+  if (!in) throw std::runtime_error(full.string() + ": cannot read: " + std::strerror(errno));
   XXH3_state_t* st = XXH3_createState();
   XXH3_128bits_reset(st);
   std::vector<char> buf(1 << 20);
@@ -55,13 +58,13 @@ std::string DiskFileSystem::hash(const fs::path& path) const {
   const bool bad = in.bad();
   const XXH128_hash_t h = XXH3_128bits_digest(st);
   XXH3_freeState(st);
-  if (bad) throw std::runtime_error((root_ / path).string() + ": read error");
+  if (bad) throw std::runtime_error(full.string() + ": read error");
   return hex128(h);
 }
 
 std::optional<std::string> DiskFileSystem::read(const fs::path& path) const {
   if (!stat(path)) return std::nullopt;
-  std::ifstream in(root_ / path, std::ios::binary);
+  std::ifstream in((root_ / path).lexically_normal(), std::ios::binary);
   if (!in) return std::nullopt;
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return std::nullopt;
@@ -69,7 +72,7 @@ std::optional<std::string> DiskFileSystem::read(const fs::path& path) const {
 }
 
 void DiskFileSystem::write(const fs::path& path, const std::string& text) {
-  render::writeTextAtomically(root_ / path, text);
+  render::writeTextAtomically((root_ / path).lexically_normal(), text);
 }
 
 // --- Plan ------------------------------------------------------------------------------

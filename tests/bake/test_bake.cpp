@@ -139,9 +139,9 @@ TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
       {"[normal_map]\nfile = \"missing.png\"\n[outputs]\npreview = \"p.png\"\n",
        "missing.png does not exist"},
       {"[normal_map]\nfile = \"out/p.png\"\n[outputs]\npreview = \"p.png\"\n",
-       "which the bake reads"},
+       "the stages form a cycle: preview -> preview"},
       {"[outputs]\nlut = \"a.exr\"\nlut_warp = \"a.exr\"\n",
-       "name the same file"},
+       "is written by both 'lut' and 'lut-warp'"},
       {"title = \"no outputs\"\n", "has no [outputs] table"},
       {"[outputs\nlut = \"a.exr\"\n", "s.toml:1:"},
   };

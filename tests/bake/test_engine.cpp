@@ -9,6 +9,11 @@
 
 #include "../cli/cli_harness.h"
 #include "bake/engine.h"
+#include "bake/preview.h"
+#include "bake/reference.h"
+#include "bake/report.h"
+#include "scene/lut_params.h"
+#include "scene/pits_params.h"
 
 namespace fs = std::filesystem;
 using testing_cli::readFile;
@@ -273,8 +278,7 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
       {"dir = \"../up\"\nlut = \"l.exr\"\n", "outputs.dir = \"../up\" is outside"},
       {"lut = \"../l.exr\"\n", "outputs.lut = \"../l.exr\" is outside"},
       {"lut = \"link/l.exr\"\n", "through a symbolic link"},
-      {"lut = \"a.exr\"\nlut_warp = \"a.exr\"\n", "name the same file"},
-      {"lut = \"manifest.json\"\n", "name the same file"},
+      {"lut = \"a.exr\"\nlut_warp = \"a.exr\"\n", "is written by both 'lut' and 'lut-warp'"},
       {"lut = \"../s.toml\"\n", "outside"},
   };
   for (const Case& c : cases) {
@@ -289,7 +293,14 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
     EXPECT_EQ(filesUnder(dir / "out").size(), 0u) << c.outputs;
     EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
   }
-  // The depfile may not overwrite the scene.
+  // An implicit output (the depfile) may not take an output's name, nor the scene's.
+  {
+    write(dir / "s.toml", "[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\nlut = \"l.exr\"\n");
+    const auto r = run("bake " + quote(dir / "s.toml") + " --depfile " + quote(dir / "out/l.exr"));
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("name the same file"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out/l.exr"));
+  }
   write(dir / "s.toml", "[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\nlut = \"l.exr\"\n");
   const auto r = run("bake " + quote(dir / "s.toml") + " --depfile " + quote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
@@ -324,6 +335,25 @@ TEST(Engine, SeveralScenesReportEveryOneInJson) {
   EXPECT_FALSE(scenes[1].at("ok").get<bool>());
   EXPECT_NE(scenes[1].at("error").get<std::string>().find("bad.toml:2: lut.h_res"), std::string::npos)
       << scenes[1];
+}
+
+// Each stage's table is the one declaration of its keys: the man page must name every one.
+template <class R>
+void expectKeysInManPage(const scene::ParamTable<R>& table, const std::string& man) {
+  for (const auto& p : table.params())
+    EXPECT_NE(man.find(p.info.name), std::string::npos)
+        << "[" << table.table() << "] " << p.info.name << " is not in man/mdfbake.1";
+}
+
+TEST(Engine, EveryTableKeyIsInTheManPage) {
+  const std::string man = std::regex_replace(
+      readFile(std::string(MDF_SOURCE_DIR) + "/man/mdfbake.1"), std::regex(R"(\\-)"), "-");
+  ASSERT_FALSE(man.empty());
+  expectKeysInManPage(scene::pitsTable(), man);
+  expectKeysInManPage(scene::lutTable(), man);
+  expectKeysInManPage(bake::previewTable(), man);
+  expectKeysInManPage(bake::referenceTable(), man);
+  expectKeysInManPage(bake::reportTable(), man);
 }
 
 }  // namespace
