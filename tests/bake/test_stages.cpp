@@ -68,6 +68,29 @@ TEST(Stages, EveryParameterFlagIsATableKeyAndTheOtherWayRound) {
   EXPECT_EQ(scene::lutTable().table(), "lut");
 }
 
+// The man page's SCENE FILES entries of [normal_map.pits] and [lut] name every key the
+// tables read.
+TEST(Stages, TheManPageListsEverySceneKeyOfTheTables) {
+  const std::string man = std::regex_replace(readFile(fs::path(MDF_SOURCE_DIR) / "man/mdfbake.1"),
+                                             std::regex(R"(\\-)"), "-");
+  const auto entry = [&](const std::string& header) {
+    const auto at = man.find(".B " + header + "\ngenerated in place");
+    const auto lut = man.find(".B " + header + "\nvariant");
+    const auto start = at != std::string::npos ? at : lut;
+    EXPECT_NE(start, std::string::npos) << header;
+    return start == std::string::npos ? std::string()
+                                      : man.substr(start, man.find(".TP", start) - start);
+  };
+  const std::string pits = entry("[normal_map.pits]");
+  for (const auto& p : scene::pitsTable().params())
+    EXPECT_NE(pits.find(p.info.name), std::string::npos) << p.info.name;
+  const std::string lut = entry("[lut]");
+  for (const auto& p : scene::lutTable().params())
+    if (scene::lutKeyElsewhere(p.info.name).empty()) {
+      EXPECT_NE(lut.find(p.info.name), std::string::npos) << p.info.name;
+    }
+}
+
 // The same parameters from a scene and from flags: the same content key, the same bytes.
 TEST(Stages, SceneAndFlagsGiveTheSameKeyAndTheSameFiles) {
   const fs::path dir = testing_cli::scratchDir("stages-scene-flags");
@@ -94,7 +117,11 @@ bits = 8
 )",
                                            "s.toml", dir);
   ASSERT_TRUE(s.pits);
-  bake::PitsRequest request{s.pits->params, s.pits->given, dir / "scene.png", dir / "scene_h.exr"};
+  bake::PitsRequest request;
+  request.params = s.pits->params;
+  request.given = s.pits->given;
+  request.normalMap = dir / "scene.png";
+  request.height = dir / "scene_h.exr";
   bake::runPits(request, bake::Progress::none());
   EXPECT_EQ(readFile(dir / "scene.png"), readFile(dir / "flags.png"));
   EXPECT_EQ(readFile(dir / "scene_h.exr"), readFile(dir / "flags_h.exr"));
@@ -296,6 +323,26 @@ TEST(Stages, MomentsReadByChannelNameAreWhatTheNamesSay) {
   EXPECT_EQ(differ, 0u);
   EXPECT_NE(m.attributes.at("mdfbake:encoding").find("slope.xx = E[sx^2], slope.xy = E[sx sy]"),
             std::string::npos);
+
+  // DirectX: y down flips slope.y and slope.xy, nothing else.
+  request.params.convention = "directx";
+  request.given.insert("convention");
+  request.moments = dir / "dx.exr";
+  bake::runPits(request, bake::Progress::none());
+  const render::FloatImage dx = render::readImage(dir / "dx.exr");
+  ASSERT_EQ(dx.channelNames, m.channelNames);
+  size_t flipped = 0;
+  for (size_t t = 0; t < size_t(40 * 40); ++t) {
+    const float* g = &m.pixels[5 * t];
+    const float* d = &dx.pixels[5 * t];
+    ASSERT_EQ(d[x], g[x]) << t;
+    ASSERT_EQ(d[y], -g[y]) << t;
+    ASSERT_EQ(d[xx], g[xx]) << t;
+    ASSERT_EQ(d[xy], -g[xy]) << t;
+    ASSERT_EQ(d[yy], g[yy]) << t;
+    flipped += g[xy] != 0;
+  }
+  EXPECT_GT(flipped, 100u);
 }
 
 // validate() refuses before anything is computed; an interrupted stage writes nothing.

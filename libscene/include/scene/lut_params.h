@@ -28,7 +28,8 @@ struct LutParams {
 };
 
 // The table "lut": the flags of `mdfbake lut` (cli/params_cli.h), the keys of a scene's
-// [lut] (all but ex, ey, content: see above) and the content key (key()).
+// [lut] (all but ex, ey, content: see above) and the content key: lutTable().key(p) of
+// the parameters of one table (from a scene: lutParamsOf(scene, content)).
 const ParamTable<LutParams>& lutTable();
 
 // The keys of lutTable() that a scene's [lut] does not take, with where their value

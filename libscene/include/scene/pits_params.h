@@ -42,7 +42,9 @@ struct PitsParams {
 };
 
 // The table "normal_map.pits": the scene keys, the flags of `mdfbake pits` (cli/params_cli.h)
-// and the content key (key()).
+// and the content key: pitsTable().key(resolvePits(params, given).params), which holds
+// the preset's values and the orientation as drawn (the same maps give the same key
+// whichever keys were given; the output paths are not in it).
 const ParamTable<PitsParams>& pitsTable();
 
 // The presets' names (fig4-pits, fig4-scratches, fig4-brushed, fig9c, fig9d).
