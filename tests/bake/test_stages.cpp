@@ -150,6 +150,28 @@ bits = 8
   EXPECT_NE(table.key(fromFlags), table.key(s.pits->params));
 }
 
+// A preset in a scene fills the keys the scene does not give, as on the command line.
+TEST(Stages, APresetInASceneIsThePresetOfTheFlags) {
+  const fs::path dir = testing_cli::scratchDir("stages-preset");
+  ASSERT_EQ(
+      run("pits --quiet --preset fig9d --size 64 --count 12 -o " + (dir / "flags.png").string())
+          .status,
+      0);
+  const scene::Scene s = scene::parseScene(
+      "[normal_map.pits]\npreset = \"fig9d\"\nsize = 64\ncount = 12\n", "s.toml", dir);
+  bake::PitsRequest request;
+  request.params = s.pits->params;
+  request.given = s.pits->given;
+  request.normalMap = dir / "scene.png";
+  bake::runPits(request, bake::Progress::none());
+  EXPECT_EQ(readFile(dir / "scene.png"), readFile(dir / "flags.png"));
+  const scene::ResolvedPits r = scene::resolvePits(request.params, request.given);
+  EXPECT_EQ(r.params.orientation, "brushed");  // the preset's
+  EXPECT_EQ(r.params.stretch, "3:6");
+  EXPECT_EQ(r.width, 64);  // the scene's
+  EXPECT_EQ(r.generate.count, 12u);
+}
+
 std::string sceneError(const std::string& text) {
   try {
     scene::parseScene(text, "s.toml", ".");
