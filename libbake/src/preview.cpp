@@ -289,7 +289,12 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
   s["images"] = images;
   s["timing"] = timing;
   if (!rq.costTable.empty()) {
-    render::writeTextAtomically(rq.costTable, s.dump(2) + "\n");
+    // The file holds the timing and what it was measured on, no paths (it is the same
+    // wherever the outputs are).
+    const nlohmann::json cost = {{"scene", sceneLabel(scene)}, {"gl", s["gl"]},
+                                 {"size", scene.size},         {"frames", s["frames"]},
+                                 {"warmup", rq.params.warmup}, {"timing", timing}};
+    render::writeTextAtomically(rq.costTable, cost.dump(2) + "\n");
     result.wrote.push_back(rq.costTable);
   }
   return result;

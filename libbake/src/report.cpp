@@ -201,6 +201,14 @@ std::vector<std::string> rowIds(const ReportRequest& rq) {
   return ids;
 }
 
+// A file as the report names it: relative to its directory (a reused reference may be
+// elsewhere), so that the report reads the same wherever it is.
+std::string inDir(const ReportData& d, const fs::path& file) {
+  std::error_code ec;
+  const fs::path rel = fs::proximate(file, d.dir, ec);
+  return (ec ? file.filename() : rel).generic_string();
+}
+
 double gouraudSeconds(const ReportData& d) {
   for (const ReportRow& r : d.rows)
     if (r.technique == "gouraud" && r.samples == 1) return r.frameSeconds;
@@ -628,20 +636,18 @@ void writeReportJson(const ReportData& d, const fs::path& path) {
   j["spp"] = d.params.spp;
   j["seed"] = d.params.seed;
   j["gl"] = d.gl;
-  j["reference"] = {
-      {"file", d.referenceReused ? d.reference.string() : d.reference.filename().string()},
-      {"variance",
-       d.referenceReused ? d.referenceVariance.string() : d.referenceVariance.filename().string()},
-      {"cached", d.referenceCached},
-      {"reused", d.referenceReused},
-      {"seconds", d.referenceSeconds},
-      {"noiseRelRmse", d.referenceNoise},
-      {"cells", d.cells},
-      {"shadingOnlyFile", d.referenceShadingOnly.empty()
-                              ? Json(nullptr)
-                              : Json(d.referenceShadingOnly.filename().string())},
-      {"geometryRelRmse",
-       d.referenceShadingOnly.empty() ? Json(nullptr) : Json(d.geometryRelRmse)}};
+  j["reference"] = {{"file", inDir(d, d.reference)},
+                    {"variance", inDir(d, d.referenceVariance)},
+                    {"cached", d.referenceCached},
+                    {"reused", d.referenceReused},
+                    {"seconds", d.referenceSeconds},
+                    {"noiseRelRmse", d.referenceNoise},
+                    {"cells", d.cells},
+                    {"shadingOnlyFile", d.referenceShadingOnly.empty()
+                                            ? Json(nullptr)
+                                            : Json(d.referenceShadingOnly.filename().string())},
+                    {"geometryRelRmse",
+                     d.referenceShadingOnly.empty() ? Json(nullptr) : Json(d.geometryRelRmse)}};
   j["rows"] = Json::array();
   for (const ReportRow& r : d.rows)
     j["rows"].push_back({{"id", r.id},
@@ -725,9 +731,8 @@ void writeReportMarkdown(const ReportData& d, const fs::path& path) {
       "- preview: {}; frame times: the mean of {} frames by the CPU clock around glFinish, at "
       "the size drawn (supersampled rows draw {}x{})\n"
       "- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): {:.4g}\n\n",
-      p.size, p.size, p.spp, p.seed, d.cells,
-      d.referenceReused ? d.reference.string() : d.reference.filename().string(), how, d.gl,
-      p.frames, p.size * p.supersample, p.size * p.supersample, d.referenceNoise);
+      p.size, p.size, p.spp, p.seed, d.cells, inDir(d, d.reference), how, d.gl, p.frames,
+      p.size * p.supersample, p.size * p.supersample, d.referenceNoise);
   md +=
       "## Error against the reference\n\n"
       "| row | technique | LUT | spp | frame ms | bake ms | rel. RMSE | max error | highlight "

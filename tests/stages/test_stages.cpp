@@ -245,6 +245,8 @@ TEST(PreviewStage, OutputsKnownBeforeAndNoTimingWithoutACostTable) {
   const nlohmann::json cost = nlohmann::json::parse(testing_cli::readFile(timed.costTable));
   ASSERT_EQ(cost["timing"].size(), 3u);  // gouraud, the baseline, then mdf and aniso
   EXPECT_EQ(cost["timing"][0]["technique"], "gouraud");
+  EXPECT_EQ(testing_cli::readFile(timed.costTable).find(dir.string()), std::string::npos)
+      << "a path in the cost table";
   // The sheet does not depend on the timing: the same bytes with and without it.
   EXPECT_TRUE(testing_cli::readFile(rq.sheet) == testing_cli::readFile(timed.sheet));
 }

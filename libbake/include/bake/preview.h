@@ -32,7 +32,8 @@ struct PreviewRequest {
   scene::Scene scene;
   PreviewParams params;
   fs::path sheet = "preview.png";  // .png, .exr, .jpg or .tif
-  // The cost table as JSON (the timing rows of the summary); empty: none. Timing runs
+  // The cost table as JSON: scene (its file name), gl, size, frames, warmup and the
+  // timing rows of the summary, no paths; empty: none. Timing runs
   // when this is given or `timing` is set, and params.frames > 0.
   fs::path costTable;
   bool timing = false;
