@@ -217,6 +217,16 @@ double gouraudSeconds(const ReportData& d) {
 
 }  // namespace
 
+ReferenceParams reportReference(const ReportParams& p) {
+  ReferenceParams r;
+  r.size = p.size;
+  r.spp = p.spp;
+  r.cells = p.cells;
+  r.seed = p.seed;
+  r.noShadows = false;
+  return r;
+}
+
 std::vector<fs::path> outputsOf(const ReportRequest& rq) {
   std::vector<fs::path> out;
   for (const char* f : {"report.md", "report.csv", "report.json", "plot.png", "contact_sheet.png"})
@@ -391,7 +401,7 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
       variance.replace_extension();
       variance = variance.string() + ".variance.exr";
     }
-    const std::string key = hashHex(referenceCacheKey(scene, p.size, p.spp, p.seed, p.cells));
+    const std::string key = referenceKey(scene, reportReference(p));
     std::string why;
     given = readReference(rq.referenceExr, variance, key, p.size, &why);
     if (given) {

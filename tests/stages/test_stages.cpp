@@ -288,6 +288,8 @@ TEST(ReportStage, ReusesAMatchingReferenceAndTracesOtherwise) {
   ref.params.size = 24;
   ref.params.spp = 4;
   ref.output = dir / "ref.exr";
+  EXPECT_EQ(bake::referenceTable().key(ref.params),
+            bake::referenceTable().key(bake::reportReference(smallReport(flat, dir).params)));
   RecordingProgress traced;
   (void)bake::runReference(ref, traced);
   EXPECT_TRUE(traced.traced());

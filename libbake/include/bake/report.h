@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "bake/reference.h"
 #include "bake/stage.h"
 #include "mdf/lut.h"
 #include "render/image_io.h"
@@ -54,6 +55,11 @@ struct ReportParams {
 
 // The parameters of [report] (and of the flags of mdfbake report).
 const scene::ParamTable<ReportParams>& reportTable();
+
+// The reference the report compares with, as reference-stage parameters: size, spp, cells,
+// seed, shadows on. A reference stage whose referenceTable().key() is this one's (same
+// scene) writes the reference the report reuses.
+ReferenceParams reportReference(const ReportParams& params);
 
 // The LUT layouts of params.lutResolutions (checked by the table).
 std::vector<mdf::LutLayout> reportLutLayouts(const ReportParams& params);
