@@ -133,12 +133,12 @@ void refineBc4(uint8_t* block, const float* v, const int* at, int n) {
   for (int i = 0; i < 6; ++i) block[2 + i] = uint8_t(bits >> (8 * i));
 }
 
-// BC4 (one channel) or BC5 (two): squish compresses the 8-bit values (it reads R, and G,
-// of RGBA texels), refineBc4 refits the blocks it fits badly against the float values.
-// Block rows in parallel, each from its own 4-row strip (no full-size copy; Debian's
-// libsquish runs its own OpenMP loop, which then sees one block row a call and costs the
-// same CPU as one call for the whole image). fetch(x, y, v) sets the channels' values in
-// [0, 255].
+// BC4 (one channel) or BC5 (two): squish compresses each block's 8-bit values (it reads
+// R, and G, of RGBA texels), refineBc4 refits the channels it fits badly against the
+// float values; a block whose channels are each constant (a flat stretch of the map) is
+// written directly, exactly. Block rows in parallel (TBB), one block per squish call:
+// Debian's libsquish parallelises CompressImage with OpenMP, which would nest its thread
+// team in ours. fetch(x, y, v) sets the channels' values in [0, 255].
 template <class Fetch>
 std::vector<uint8_t> compressBlocks(int width, int height, int flags, const Fetch& fetch) {
   const int blocksX = (width + 3) / 4, blocksY = (height + 3) / 4;
@@ -146,35 +146,43 @@ std::vector<uint8_t> compressBlocks(int width, int height, int flags, const Fetc
   const size_t blockBytes = 8 * size_t(channels);
   std::vector<uint8_t> out(size_t(blocksX) * size_t(blocksY) * blockBytes);
   tbb::parallel_for(tbb::blocked_range<int>(0, blocksY, 4), [&](const tbb::blocked_range<int>& r) {
-    std::vector<uint8_t> strip(size_t(width) * 4 * 4);
     std::vector<float> values(size_t(width) * 4 * 2);
     for (int by = r.begin(); by != r.end(); ++by) {
       const int rows = std::min(4, height - 4 * by);
       for (int y = 0; y < rows; ++y)
         for (int x = 0; x < width; ++x) {
-          const size_t t = size_t(y) * size_t(width) + size_t(x);
-          float* v = &values[2 * t];
+          float* v = &values[2 * (size_t(y) * size_t(width) + size_t(x))];
           v[1] = 0;
           fetch(x, 4 * by + y, v);
-          uint8_t* p = &strip[4 * t];
-          p[0] = uint8_t(std::lround(v[0]));
-          p[1] = uint8_t(std::lround(v[1]));
-          p[2] = 0;
-          p[3] = 255;
         }
       uint8_t* row = out.data() + size_t(by) * size_t(blocksX) * blockBytes;
-      squish::CompressImage(strip.data(), width, rows, row, flags);
-      for (int bx = 0; bx < blocksX; ++bx)
-        for (int c = 0; c < channels; ++c) {
-          float v[16];
-          int at[16], n = 0;
-          for (int y = 0; y < rows; ++y)
-            for (int x = 4 * bx; x < std::min(4 * bx + 4, width); ++x) {
-              v[n] = values[2 * (size_t(y) * size_t(width) + size_t(x)) + size_t(c)];
-              at[n++] = 4 * y + (x - 4 * bx);
+      for (int bx = 0; bx < blocksX; ++bx) {
+        uint8_t rgba[64] = {};
+        float v[2][16];
+        int at[16], n = 0, mask = 0;
+        for (int y = 0; y < rows; ++y)
+          for (int x = 4 * bx; x < std::min(4 * bx + 4, width); ++x) {
+            const float* t = &values[2 * (size_t(y) * size_t(width) + size_t(x))];
+            const int k = 4 * y + (x - 4 * bx);
+            for (int c = 0; c < 2; ++c) {
+              v[c][n] = t[c];
+              rgba[4 * k + c] = uint8_t(std::lround(t[c]));
             }
-          refineBc4(row + size_t(bx) * blockBytes + 8 * size_t(c), v, at, n);
+            rgba[4 * k + 3] = 255;
+            mask |= 1 << k;
+            at[n++] = k;
+          }
+        uint8_t* block = row + size_t(bx) * blockBytes;
+        bool constant = true;
+        for (int c = 0; c < channels; ++c)
+          for (int k = 1; k < n; ++k) constant &= rgba[4 * at[k] + c] == rgba[4 * at[0] + c];
+        if (constant) {  // a0 = a1 = the value: every index 0 decodes to it exactly
+          for (int c = 0; c < channels; ++c) block[8 * c] = block[8 * c + 1] = rgba[4 * at[0] + c];
+          continue;
         }
+        squish::CompressMasked(rgba, mask, block, flags);
+        for (int c = 0; c < channels; ++c) refineBc4(block + 8 * size_t(c), v[c], at, n);
+      }
     }
   });
   return out;
