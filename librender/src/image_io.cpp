@@ -143,7 +143,9 @@ void applyLibraryLimits(const ReadLimits& l) {
   OIIO::attribute("limits:imagesize_MB", int(std::min<int64_t>(l.maxValues * 4 >> 20, 1 << 30)));
   OIIO::attribute("limits:channels", std::max(64, l.maxChannels));
   Imf::Header::setMaxImageSize(l.maxSide, l.maxSide);
-  Imf::Header::setMaxTileSize(std::min(l.maxSide, 8192), std::min(l.maxSide, 8192));
+  // OpenEXR allocates tile buffers from the header before any check of ours: tiles of
+  // 1024^2 at most (mdfbake's and common tiled EXRs use 32 to 256).
+  Imf::Header::setMaxTileSize(std::min(l.maxSide, 1024), std::min(l.maxSide, 1024));
 }
 
 ReadLimits limitsInForce() {
@@ -212,9 +214,54 @@ bool readsThroughProxy(const char* format) {
   return std::strcmp(format, "jpeg") && std::strcmp(format, "hdr");
 }
 
+// OpenEXR 3.1 allocates an attribute's claimed size before reading it: up to 2 GiB from
+// a file of a few bytes. The header is walked here first (OpenEXR file layout: name\0
+// type\0 int32 size, data; a null byte ends a header, an empty header ends a multi-part
+// file's list), and every attribute must fit in the file.
+void checkExrHeader(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
+  const uint64_t fileSize = proxy.size();
+  unsigned char version[4] = {};
+  if (proxy.pread(version, 4, 4) != 4) refuse(name, "truncated OpenEXR header");
+  const bool multipart = version[1] & 0x10, longNames = version[1] & 0x04;  // bits 12, 10
+  const size_t maxName = longNames ? 255 : 31;
+  uint64_t at = 8;
+  auto readString = [&](std::string& out) {
+    char buf[256];
+    const size_t got = proxy.pread(buf, maxName + 1, int64_t(at));
+    const void* end = std::memchr(buf, '\0', got);
+    if (!end)
+      refuse(name, "corrupt OpenEXR header (a name without its end) at byte " + std::to_string(at));
+    out.assign(buf, size_t(static_cast<const char*>(end) - buf));
+    at += out.size() + 1;
+  };
+  int attributes = 0;
+  for (;;) {
+    bool empty = true;
+    for (std::string attribute, type;;) {
+      readString(attribute);
+      if (attribute.empty()) break;
+      empty = false;
+      readString(type);
+      unsigned char b[4] = {};
+      if (proxy.pread(b, 4, int64_t(at)) != 4) refuse(name, "truncated OpenEXR header");
+      at += 4;
+      const int64_t size = int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 |
+                                   uint32_t(b[3]) << 24);
+      if (size < 0 || uint64_t(size) > fileSize - std::min(at, fileSize))
+        refuse(name, "corrupt OpenEXR header: attribute '" + attribute + "' claims " +
+                         std::to_string(size) + " bytes, the file has " +
+                         std::to_string(fileSize - std::min(at, fileSize)) + " left");
+      at += uint64_t(size);
+      if (++attributes > 100000) refuse(name, "corrupt OpenEXR header: too many attributes");
+    }
+    if (!multipart || empty) return;
+  }
+}
+
 // Opens `format`'s reader alone on `proxy`, or on the file `name` when proxy is null.
 std::unique_ptr<OIIO::ImageInput> openInput(const std::string& name, const char* format,
                                             OIIO::Filesystem::IOProxy* proxy) {
+  if (proxy && std::strcmp(format, "openexr") == 0) checkExrHeader(name, *proxy);
   auto in = OIIO::ImageInput::create(format, false, nullptr, proxy);
   if (!in) refuse(name, OIIO::geterror());
   if (proxy && !in->set_ioproxy(proxy)) refuse(name, in->geterror());

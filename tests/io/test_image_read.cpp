@@ -130,6 +130,33 @@ TEST(ImageRead, AnExrWithAHugeDataWindowIsRefused) {
   EXPECT_LT(peakKiB() - before, 64 * 1024);
 }
 
+// OpenEXR would allocate the size an attribute claims (here 2 GiB) before reading it.
+TEST(ImageRead, AnExrAttributeLargerThanTheFileIsRefused) {
+  const fs::path dir = testing_cli::scratchDir("read-exr-attribute");
+  render::FloatImage im = small(8, 8, 1);
+  im.attributes["mdfbake:note"] = "an attribute to corrupt";
+  render::writeImage(dir / "a.exr", im);
+  std::string bytes = testing_cli::readFile(dir / "a.exr");
+  const std::string key("mdfbake:note\0string\0", 20);
+  const size_t at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const int32_t huge = 0x7ffffff0;
+  std::memcpy(&bytes[at + key.size()], &huge, 4);
+  writeBytes(dir / "claims.exr", bytes);
+  const long before = peakKiB();
+  try {
+    render::readImage(dir / "claims.exr");
+    ADD_FAILURE() << "read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("attribute 'mdfbake:note' claims 2147483632 bytes"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(peakKiB() - before, 64 * 1024);
+  EXPECT_EQ(render::readImage(dir / "a.exr").attributes.at("mdfbake:note"),
+            "an attribute to corrupt");
+}
+
 TEST(ImageRead, LimitsCanBeSetAndChannelsAreCounted) {
   const fs::path dir = testing_cli::scratchDir("read-limits");
   render::writeImage(dir / "a.exr", small(32, 16, 3));
