@@ -258,10 +258,30 @@ void checkExrHeader(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
   }
 }
 
+// libpng (as Debian builds it, with no chunk allocation limit) allocates a chunk's
+// claimed length before reading it: 1.5 GiB for a tEXt chunk in a file of 359 bytes.
+// The chunks are walked here first (length, type, data, CRC) and each must fit.
+void checkPngChunks(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
+  const uint64_t fileSize = proxy.size();
+  for (uint64_t at = 8; at < fileSize;) {
+    unsigned char b[8] = {};
+    if (proxy.pread(b, 8, int64_t(at)) != 8) return;  // a truncated file: libpng says so
+    const uint64_t length =
+        uint64_t(b[0]) << 24 | uint64_t(b[1]) << 16 | uint64_t(b[2]) << 8 | uint64_t(b[3]);
+    const std::string type(reinterpret_cast<const char*>(b + 4), 4);
+    if (length > 0x7fffffffu || length + 12 > fileSize - at)
+      refuse(name, "corrupt PNG: chunk '" + type + "' claims " + std::to_string(length) +
+                       " bytes, the file has " + std::to_string(fileSize - at) + " left");
+    if (type == "IEND") return;
+    at += length + 12;
+  }
+}
+
 // Opens `format`'s reader alone on `proxy`, or on the file `name` when proxy is null.
 std::unique_ptr<OIIO::ImageInput> openInput(const std::string& name, const char* format,
                                             OIIO::Filesystem::IOProxy* proxy) {
   if (proxy && std::strcmp(format, "openexr") == 0) checkExrHeader(name, *proxy);
+  if (proxy && std::strcmp(format, "png") == 0) checkPngChunks(name, *proxy);
   auto in = OIIO::ImageInput::create(format, false, nullptr, proxy);
   if (!in) refuse(name, OIIO::geterror());
   if (proxy && !in->set_ioproxy(proxy)) refuse(name, in->geterror());

@@ -130,6 +130,26 @@ TEST(ImageRead, AnExrWithAHugeDataWindowIsRefused) {
   EXPECT_LT(peakKiB() - before, 64 * 1024);
 }
 
+// libpng would allocate the length a chunk claims (here 1.5 GiB) before reading it.
+TEST(ImageRead, APngChunkLongerThanTheFileIsRefused) {
+  const fs::path dir = testing_cli::scratchDir("read-png-chunk");
+  std::string bytes = pngClaiming(16, 16);
+  std::string text;
+  put32(text, 0x60000000u);
+  text += "tEXtComment";
+  bytes.insert(33, text);  // after the IHDR chunk
+  writeBytes(dir / "claims.png", bytes);
+  const long before = peakKiB();
+  try {
+    render::readImage(dir / "claims.png");
+    ADD_FAILURE() << "read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("chunk 'tEXt' claims 1610612736 bytes"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(peakKiB() - before, 64 * 1024);
+}
+
 // OpenEXR would allocate the size an attribute claims (here 2 GiB) before reading it.
 TEST(ImageRead, AnExrAttributeLargerThanTheFileIsRefused) {
   const fs::path dir = testing_cli::scratchDir("read-exr-attribute");
