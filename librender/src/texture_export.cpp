@@ -336,11 +336,23 @@ void writeMipmappedExr(AtomicFile& file, const MipChainView& levels, const ExrOp
                                 " channel names for " + std::to_string(nc) + " channels");
   if (o.tileSize < 1) throw std::invalid_argument("writeMipmappedExr: the tile size must be >= 1");
   // The plugin is chosen by the destination's name; its bytes go through the file layer.
+  // The proxy outlives the encoder, whose destructor still writes (OpenEXR's tile table).
+  detail::AtomicFileProxy proxy(file);
   auto out = OIIO::ImageOutput::create(path.string());
   if (!out || !out->supports("tiles") || !out->supports("mipmap") || !out->supports("ioproxy"))
     throw std::runtime_error("writeMipmappedExr: " + path.string() +
                              ": OpenImageIO cannot write tiled mip-mapped files of this type");
-  detail::AtomicFileProxy proxy(file);
+  // On an error the encoder is dropped at once, its last bytes discarded (the file is
+  // abandoned); the error is the proxy's (the OS error) or the encoder's.
+  auto fail = [&] {
+    try {
+      detail::throwOutputError(path, proxy, *out);
+    } catch (...) {
+      proxy.discardFromNow();
+      out.reset();
+      throw;
+    }
+  };
   OIIO::ImageSpec spec(levels[0].width, levels[0].height, nc,
                        o.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.tile_width = spec.tile_height = o.tileSize;
@@ -354,7 +366,7 @@ void writeMipmappedExr(AtomicFile& file, const MipChainView& levels, const ExrOp
   // OpenImageIO stamps the time unless the spec has one: outputs stay byte-identical.
   spec.attribute("DateTime", "");
   for (const auto& [k, v] : o.attributes) spec.attribute(k, v);
-  if (!out->set_ioproxy(&proxy)) detail::throwOutputError(path, proxy, *out);
+  if (!out->set_ioproxy(&proxy)) fail();
   for (size_t l = 0; l < levels.size(); ++l) {
     OIIO::ImageSpec ls = spec;
     ls.width = ls.full_width = levels[l].width;
@@ -362,9 +374,10 @@ void writeMipmappedExr(AtomicFile& file, const MipChainView& levels, const ExrOp
     const auto mode = l == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel;
     if (!out->open(proxy.filename(), ls, mode) ||
         !out->write_image(OIIO::TypeDesc::FLOAT, levels[l].pixels))
-      detail::throwOutputError(path, proxy, *out);
+      fail();
   }
-  if (!out->close()) detail::throwOutputError(path, proxy, *out);
+  if (!out->close()) fail();
+  out.reset();
   proxy.rethrowIfFailed();
 }
 

@@ -43,9 +43,10 @@ ktx2::Format ktx2Format(NormalEncoding encoding);
 ktx2::Format ktx2Format(ScalarEncoding encoding);
 
 // One level's bytes: the first three channels of `normals` (unit; not renormalised here).
-// Unorm channels round to nearest; BC5 compresses those 8-bit values with libsquish,
-// block rows in parallel (TBB). Throws std::invalid_argument for fewer than 3 channels or
-// an empty image.
+// Unorm channels round to nearest; BC5 compresses those 8-bit values with libsquish, then
+// refits the blocks it fits worst against the unrounded values (block rows in parallel,
+// TBB; the bytes do not depend on the thread count). Throws std::invalid_argument for
+// fewer than 3 channels or an empty image.
 std::vector<uint8_t> encodeNormals(const ImageView& normals, NormalEncoding encoding,
                                    bool directXGreen = false);
 
