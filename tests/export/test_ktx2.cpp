@@ -18,9 +18,12 @@
 #include <numeric>
 #include <string>
 
+#include <tbb/task_arena.h>
+
 #include "export_test_support.h"
 #include "render/ktx2.h"
 #include "render/texture_export.h"
+#include "scratch/roughness.h"
 
 namespace {
 
@@ -324,6 +327,46 @@ TEST_F(Ktx2, ScalarMapsInBc4) {
   const Parsed p = parse(render::ktx2::serialize(t));
   EXPECT_EQ(p.vkFormat, 139u);
   EXPECT_EQ(p.levels[0].offset % 8, 0u);
+}
+
+TEST_F(Ktx2, Bc5DoesNotDependOnTheThreadCount) {
+  const auto& base = (*levels_)[0];
+  const render::ImageView v{base.width, base.height, 3, base.normal.data()};
+  std::vector<uint8_t> one;
+  tbb::task_arena(1).execute([&] { one = render::encodeNormals(v, NormalEncoding::Bc5); });
+  EXPECT_TRUE(one == render::encodeNormals(v, NormalEncoding::Bc5));
+}
+
+TEST_F(Ktx2, RoughnessMipsInBc4) {
+  // The glTF roughness of every level (materialMaps of the mip chain, the brushed lobe
+  // (200, 10)) in one BC4 texture: each level decodes within BC4's error, and coarser
+  // levels are rougher (their covariance holds the spread of the finer normals).
+  std::vector<scratch::MaterialMaps> mats;
+  render::MipChainView views;
+  for (const auto& l : *levels_) mats.push_back(scratch::materialMaps(l, {200, 10, 0}));
+  for (const auto& m : mats) views.push_back({m.width, m.height, 4, m.gltf.data()});
+  const render::ktx2::Texture t = render::scalarTexture(views, 0, render::ScalarEncoding::Bc4);
+  const Parsed p = parse(render::ktx2::serialize(t));
+  EXPECT_EQ(p.vkFormat, 139u);
+  ASSERT_EQ(p.levelCount, uint32_t(levels_->size()));
+  double previousMean = 0;
+  for (size_t l = 0; l < mats.size(); ++l) {
+    const auto& m = mats[l];
+    const std::vector<uint8_t> r = decodeBc4Channels(t.levels[l].data(), m.width, m.height, 1);
+    double worst = 0, mean = 0;
+    for (size_t k = 0; k < r.size(); ++k) {
+      worst = std::max(worst, std::abs(r[k] / 255.0 - m.gltf[4 * k]));
+      mean += m.gltf[4 * k] / double(r.size());
+    }
+    EXPECT_LT(worst, 0.05) << "level " << l;
+    if (l > 0) {
+      EXPECT_GE(mean, previousMean - 1e-6) << "level " << l;
+    }
+    previousMean = mean;
+  }
+  // The 1×1 level is rougher than the base lobe alone (roughness √α of e = 200, its
+  // smoother axis): the spread of the whole tile's normals widened it.
+  EXPECT_GT(previousMean, std::sqrt(scratch::ggxAlphaFromAsExponent(200)));
 }
 
 TEST(Ktx2Errors, RefusedWithAReason) {
