@@ -290,6 +290,31 @@ std::unique_ptr<OIIO::ImageInput> openInput(const std::string& name, const char*
   return in;
 }
 
+// Bytes in memory as an OpenImageIO input proxy. OpenImageIO 2.4's IOMemReader copies
+// past the end of its buffer when a reader seeks beyond it (found by fuzzing EXR).
+class MemoryReader final : public OIIO::Filesystem::IOProxy {
+ public:
+  MemoryReader(const void* data, size_t size)
+      : IOProxy("", Read), data_(static_cast<const char*>(data)), size_(size) {}
+  const char* proxytype() const override { return "mdfbake-memory"; }
+  size_t read(void* buf, size_t size) override {
+    const size_t n = pread(buf, size, m_pos);
+    m_pos += int64_t(n);
+    return n;
+  }
+  size_t pread(void* buf, size_t size, int64_t offset) override {
+    if (offset < 0 || uint64_t(offset) >= size_) return 0;
+    const size_t n = std::min(size, size_ - size_t(offset));
+    std::memcpy(buf, data_ + offset, n);
+    return n;
+  }
+  size_t size() const override { return size_; }
+
+ private:
+  const char* data_;
+  size_t size_;
+};
+
 [[noreturn]] void refuseFormat(const std::string& name) {
   refuse(name, "not a PNG, OpenEXR, TIFF, JPEG or Radiance HDR file");
 }
@@ -388,7 +413,7 @@ FloatImage readImage(const fs::path& path, const ReadOptions& options) {
 
 FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,
                                const ReadOptions& options) {
-  OIIO::Filesystem::IOMemReader proxy(data, size);
+  MemoryReader proxy(data, size);
   const char* format = sniffFormat(proxy);
   if (!format || !readsThroughProxy(format)) refuseFormat(name);
   return decode(name, openInput(name, format, &proxy), options);
