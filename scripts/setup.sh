@@ -10,6 +10,7 @@ packages=(
   libcli11-dev libtomlplusplus-dev libglm-dev libfmt-dev libtbb-dev
   libxxhash-dev libsleef-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev
   libsquish-dev
   fonts-dejavu-core
 )

@@ -27,3 +27,4 @@ add_subdirectory(report)  # mdfbake report
 add_subdirectory(bake)  # mdfbake bake
 add_subdirectory(export)  # engine-ready outputs: unit normals, roughness, mips, KTX2, EXR
 add_subdirectory(io)  # the file layer and inputs: faults at every write point, signals, limits
+add_subdirectory(fuzz)  # fuzz targets, and the replay of their seed corpora (tests/fuzz/*/)

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Builds the fuzz preset (clang 14, libFuzzer, ASan + UBSan) and runs each fuzz target
+# for a bounded time on a copy of its seed corpus (tests/fuzz/<target>/). Crashes are
+# written to build/fuzz/crashes/<target>/; add a minimised one to the seed corpus once
+# fixed, so that the ordinary suite's replay keeps it fixed. Not part of scripts/test.sh.
+#
+#   scripts/fuzz.sh                 every target, 30 s each
+#   FUZZ_SECONDS=300 scripts/fuzz.sh eval_csv image_png
+#   FUZZ_BUILD_DIR=build/other scripts/fuzz.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+
+seconds="${FUZZ_SECONDS:-30}"
+build="${FUZZ_BUILD_DIR:-build/fuzz}"
+targets=("$@")
+[ ${#targets[@]} -eq 0 ] && targets=(eval_csv image_png image_exr image_tif)
+
+cmake --preset fuzz -B "$build" >/dev/null
+cmake --build "$build" --target "${targets[@]/#/fuzz_}"
+
+status=0
+for t in "${targets[@]}"; do
+  corpus="$build/corpus/$t" crashes="$build/crashes/$t"
+  mkdir -p "$corpus" "$crashes"
+  cp -n "tests/fuzz/$t"/* "$corpus"/
+  echo "fuzz: $t for ${seconds} s" >&2
+  # -rss_limit_mb: readImage's limits are lowered in the target, so 2 GB is a finding.
+  if ! "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=20 \
+      -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" 2>"$build/fuzz_$t.log"; then
+    echo "fuzz: $t FAILED; see $build/fuzz_$t.log and $crashes/" >&2
+    status=1
+  fi
+  grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb|#[0-9]+.*DONE)" "$build/fuzz_$t.log" >&2 || true
+done
+exit $status

@@ -1,0 +1,36 @@
+# Fuzz targets (docs/robustness.md). With MDF_FUZZ (preset fuzz: clang, libFuzzer, ASan,
+# UBSan) each is a libFuzzer program fuzz_<name>, run by scripts/fuzz.sh; in every other
+# build each becomes replay_<name>, a CTest test that feeds its seed corpus
+# (tests/fuzz/<name>/) through the same LLVMFuzzerTestOneInput.
+option(MDF_FUZZ "Build the libFuzzer targets (clang; see the fuzz preset)" OFF)
+
+# mdf_fuzz_target(NAME SOURCES a.cpp ... CORPUS dir LIBS ... DEFINITIONS ...)
+function(mdf_fuzz_target name)
+  cmake_parse_arguments(F "" "CORPUS" "SOURCES;LIBS;DEFINITIONS;INCLUDES" ${ARGN})
+  if(MDF_FUZZ)
+    set(exe fuzz_${name})
+    add_executable(${exe} ${F_SOURCES})
+    target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(exe replay_${name})
+    add_executable(${exe} ${F_SOURCES} replay_main.cpp)
+    add_test(NAME Fuzz.Replay.${name} COMMAND ${exe} ${CMAKE_CURRENT_SOURCE_DIR}/${F_CORPUS})
+    set_tests_properties(Fuzz.Replay.${name} PROPERTIES TIMEOUT 300)
+  endif()
+  # The leak checker (ASan builds) skips OpenImageIO's own PNG leak (lsan.supp).
+  target_sources(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/tests/render/lsan_options.cpp)
+  target_compile_definitions(${exe} PRIVATE MDF_LSAN_SUPPRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+  target_link_libraries(${exe} PRIVATE ${F_LIBS} mdf_warnings)
+  target_compile_definitions(${exe} PRIVATE ${F_DEFINITIONS})
+  target_include_directories(${exe} PRIVATE ${F_INCLUDES})
+endfunction()
+
+# mdfbake eval's CSV reader.
+mdf_fuzz_target(eval_csv SOURCES fuzz_eval_csv.cpp ${PROJECT_SOURCE_DIR}/cli/eval_input.cpp
+                CORPUS eval_csv LIBS fmt::fmt INCLUDES ${PROJECT_SOURCE_DIR}/cli)
+# readImage's decoder, one target per format mdfbake reads (normal maps, environment
+# maps, LUTs).
+foreach(format png exr tif)
+  mdf_fuzz_target(image_${format} SOURCES fuzz_image_read.cpp CORPUS image_${format}
+                  LIBS mdf::render DEFINITIONS MDF_FUZZ_FORMAT="${format}")
+endforeach()
