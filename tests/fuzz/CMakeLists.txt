@@ -34,3 +34,5 @@ foreach(format png exr tif)
   mdf_fuzz_target(image_${format} SOURCES fuzz_image_read.cpp CORPUS image_${format}
                   LIBS mdf::render DEFINITIONS MDF_FUZZ_FORMAT="${format}")
 endforeach()
+# The scene loader (libscene): TOML text to a checked scene.
+mdf_fuzz_target(scene_toml SOURCES fuzz_scene_toml.cpp CORPUS scene_toml LIBS mdf::scene)
