@@ -42,6 +42,7 @@ RasterOptions options(int side, int samples, bool centred = true) {
   o.samples = samples;
   o.centred = centred;
   o.wantHeight = o.wantIds = o.wantCoverage = o.wantMoments = true;
+  o.normalLength = scratch::NormalLength::Mean;  // these tests hold the mean against its sub-samples
   return o;
 }
 
