@@ -36,3 +36,5 @@ foreach(format png exr tif)
 endforeach()
 # The scene loader (libscene): TOML text to a checked scene.
 mdf_fuzz_target(scene_toml SOURCES fuzz_scene_toml.cpp CORPUS scene_toml LIBS mdf::scene)
+# The bake's state reader (libbake's Plan): a state file of any bytes costs a rebake.
+mdf_fuzz_target(bake_state SOURCES fuzz_bake_state.cpp CORPUS bake_state LIBS mdf::bake)
