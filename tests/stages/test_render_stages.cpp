@@ -182,7 +182,7 @@ tiling = 1
 [normal_map.pits]
 count = 20
 radius = 0.08
-resolution = 64
+size = 64
 seed = 3
 )toml";
 
