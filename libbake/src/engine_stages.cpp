@@ -188,7 +188,10 @@ void Bake::addStages() {
     r.params = stageParams(reportTable(), s);
     r.dir = checkedOutput("report", o.report, "report");
     std::vector<fs::path> inputs;
-    if (!referenceExr.empty()) {
+    // One reference per scene and parameters: the reference stage's, when it traced what
+    // the report needs (bake::reportReference); else the report traces its own.
+    if (!referenceExr.empty() &&
+        referenceTable().key(reportReference(r.params)) == referenceTable().key(referenceParams)) {
       r.referenceExr = referenceExr;
       r.referenceVariance = referenceVariance;
       inputs.push_back(rel(referenceExr));

@@ -61,9 +61,11 @@ h_res = 8
 [preview]
 frames = 0
 [reference]
+size = 32
 spp = 4
 [report]
 size = 32
+spp = 4
 [outputs]
 normal_map = "n.png"
 lut = "lut.exr"
@@ -106,6 +108,13 @@ TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
       ASSERT_TRUE(r.ok) << r.id << ": " << r.error;
   }
   ASSERT_EQ(wouldRun(dir / "s.toml"), std::set<std::string>{});
+  {
+    // One reference per scene and parameters: the report reads the reference stage's.
+    bake::Bake engine(bake::loadJob((dir / "s.toml").string()), {});
+    for (const bake::Stage& s : engine.plan().stages())
+      if (s.id == "report")
+        EXPECT_NE(std::find(s.inputs.begin(), s.inputs.end(), fs::path("ref.exr")), s.inputs.end());
+  }
   struct Case {
     std::string from, to;
     std::set<std::string> rerun;
@@ -123,7 +132,8 @@ TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
       {"title = \"every stage\"", "title = \"renamed\"", scene},
       {"frames = 0", "frames = 1", {"preview"}},
       {"spp = 4", "spp = 8", {"reference", "report"}},
-      {"[report]\nsize = 32", "[report]\nsize = 16", {"report"}},
+      {"[report]\nsize = 32\nspp = 4", "[report]\nsize = 32\nspp = 8", {"report"}},
+      {"[reference]\nsize = 32\nspp = 4", "[reference]\nsize = 16\nspp = 4", {"reference", "report"}},
       {"preview = \"p.png\"", "preview = \"q.png\"", {"preview"}},
       {"lut_warp = \"warp.exr\"", "lut_warp = \"w.exr\"", {"lut-warp"}},
       // Comments, spacing and key order are not parameters.
