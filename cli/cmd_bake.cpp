@@ -61,16 +61,17 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
   try {
     bake::BakeJob job = bake::loadJob(source, o.outDir);
     const std::string name = job.source;
-    bake::Bake engine(std::move(job),
-                      {o.force, o.allowOutside, o.depfile, o.depfileTarget});
+    bake::Bake engine(std::move(job), {o.force, o.allowOutside, o.depfile, o.depfileTarget});
     for (const std::string& note : engine.plan().notes())
-      if (!o.common.quiet) std::fprintf(stderr, "mdfbake bake: %s: %s\n", name.c_str(), note.c_str());
+      if (!o.common.quiet)
+        std::fprintf(stderr, "mdfbake bake: %s: %s\n", name.c_str(), note.c_str());
 
     if (o.dryRun) {
       nlohmann::json plan = nlohmann::json::array();
       for (const auto& [stage, d] : engine.plan().decide(o.force)) {
         std::string outs;
-        for (const auto& p : stage->outputs) outs += (outs.empty() ? "" : ", ") + p.generic_string();
+        for (const auto& p : stage->outputs)
+          outs += (outs.empty() ? "" : ", ") + p.generic_string();
         plan.push_back({{"stage", stage->id}, {"run", d.run}, {"why", d.why}});
         if (!o.common.json)
           std::cout << fmt::format("{}: {} {} ({}) -> {}\n", name, stage->id,
@@ -108,11 +109,12 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     for (const auto& r : reports) {
       ok = ok && r.ok;
       stopped = stopped || r.interrupted;
-      nlohmann::json s = {{"stage", r.id},
-                          {"ran", r.decision.run && r.ok},
-                          {"ok", r.ok},
-                          {"why", r.ok ? r.decision.why : (r.error.empty() ? r.decision.why : r.error)},
-                          {"seconds", r.seconds}};
+      nlohmann::json s = {
+          {"stage", r.id},
+          {"ran", r.decision.run && r.ok},
+          {"ok", r.ok},
+          {"why", r.ok ? r.decision.why : (r.error.empty() ? r.decision.why : r.error)},
+          {"seconds", r.seconds}};
       if (r.ok && r.decision.run) s["summary"] = r.result.summary;
       stages.push_back(s);
     }
@@ -130,10 +132,9 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     return ok ? kExitOk : kExitFailure;
   } catch (const std::exception& e) {
     // --json reports the failed scene too, with its message; the status says which kind.
-    const bool usage = dynamic_cast<const bake::InputError*>(&e) ||
-                       dynamic_cast<const scene::SceneError*>(&e) ||
-                       dynamic_cast<const scene::ParamError*>(&e) ||
-                       dynamic_cast<const UsageError*>(&e);
+    const bool usage =
+        dynamic_cast<const bake::InputError*>(&e) || dynamic_cast<const scene::SceneError*>(&e) ||
+        dynamic_cast<const scene::ParamError*>(&e) || dynamic_cast<const UsageError*>(&e);
     if (!o.common.json) throw;
     result["ok"] = false;
     result["error"] = e.what();
@@ -190,7 +191,8 @@ int bakeMany(const BakeOptions& o) {
       posix_spawn_file_actions_init(&actions);
       posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
       pid_t pid = 0;
-      const int err = ::posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+      const int err =
+          ::posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
       posix_spawn_file_actions_destroy(&actions);
       ::close(fds[1]);
       if (err != 0) {
@@ -210,8 +212,10 @@ int bakeMany(const BakeOptions& o) {
     std::vector<pollfd> fds;
     for (const auto& [pid, c] : children)
       if (c.out >= 0) fds.push_back({c.out, POLLIN, 0});
-    if (!fds.empty()) ::poll(fds.data(), fds.size(), 50);
-    else std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (!fds.empty())
+      ::poll(fds.data(), fds.size(), 50);
+    else
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     for (auto& [pid, c] : children) {
       if (c.out < 0) continue;
       for (const pollfd& f : fds)

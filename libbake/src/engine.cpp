@@ -1,8 +1,8 @@
 #include "bake/engine.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <fmt/format.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -52,8 +52,9 @@ BakeJob loadJob(const std::string& source, const fs::path& outDir) {
     job.scene = scene::loadScene(job.sceneFile);
   }
   if (!job.scene.outputs)
-    throw InputError(source + ": the scene has no [outputs] table: nothing to bake (man mdfbake, "
-                              "SCENE FILES, [outputs])");
+    throw InputError(source +
+                     ": the scene has no [outputs] table: nothing to bake (man mdfbake, "
+                     "SCENE FILES, [outputs])");
   job.outputs = *job.scene.outputs;
   const fs::path base = job.sceneFile.empty() ? fs::current_path() : job.sceneFile.parent_path();
   job.dir = outDir.empty() ? (base / job.outputs.dir).lexically_normal()
@@ -90,7 +91,8 @@ void Bake::removeStaleTemporaries() const {
         if (name.size() <= prefix.size() + ext.size() || name.rfind(prefix, 0) != 0 ||
             name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
           continue;
-        const std::string mid = name.substr(prefix.size(), name.size() - prefix.size() - ext.size());
+        const std::string mid =
+            name.substr(prefix.size(), name.size() - prefix.size() - ext.size());
         const auto dash = mid.find('-');
         if (dash == std::string::npos || dash == 0 || dash + 1 == mid.size() ||
             mid.find_first_not_of("0123456789-") != std::string::npos ||
@@ -121,9 +123,10 @@ fs::path Bake::checkedOutput(const std::string& key, const std::string& rel,
 void Bake::checkedImplicitOutput(const fs::path& path, const std::string& stage) {
   const fs::path p = path.lexically_normal();
   if (!settings_.allowOutside && !inside(resolved(p), resolved(job_.dir)))
-    throw InputError(fmt::format("{}: {} (written by {}) is outside the output directory {} "
-                                 "(--allow-outside permits it)",
-                                 job_.source, p.string(), stage, job_.dir.string()));
+    throw InputError(
+        fmt::format("{}: {} (written by {}) is outside the output directory {} "
+                    "(--allow-outside permits it)",
+                    job_.source, p.string(), stage, job_.dir.string()));
   outputs_.push_back({p.lexically_relative(job_.dir), stage, ""});
 }
 
@@ -154,8 +157,8 @@ void Bake::checkAll() {
   for (const PlannedOutput& o : outputs_) {
     const fs::path r = resolved(job_.dir / o.path);
     if (const auto it = seen.find(r); it != seen.end())
-      throw InputError(fmt::format("{} and {} name the same file {}", where(*it->second), where(o),
-                                   r.string()));
+      throw InputError(
+          fmt::format("{} and {} name the same file {}", where(*it->second), where(o), r.string()));
     seen[r] = &o;
   }
   std::vector<fs::path> reads = plan_.externalInputs();
@@ -196,8 +199,7 @@ std::vector<StageReport> Bake::run(Runner& runner,
     Runner& inner_;
     const fs::path& dir_;
   } relative(runner, job_.dir);
-  std::vector<StageReport> reports =
-      plan_.execute(relative, settings_.force, progressFor, onStage);
+  std::vector<StageReport> reports = plan_.execute(relative, settings_.force, progressFor, onStage);
   // The manifest describes what is on disk now, interrupted or not: the stages that
   // finished with their new outputs, the others with their earlier ones.
   files_.write(kManifestFile, manifest(reports));
@@ -208,7 +210,8 @@ std::vector<StageReport> Bake::run(Runner& runner,
 std::string Bake::manifest(const std::vector<StageReport>& reports) const {
   nlohmann::json outputs = nlohmann::json::array();
   for (const auto& [path, rec] : plan_.recordedOutputs())
-    outputs.push_back({{"path", path.generic_string()}, {"stage", rec.first}, {"xxh3_128", rec.second}});
+    outputs.push_back(
+        {{"path", path.generic_string()}, {"stage", rec.first}, {"xxh3_128", rec.second}});
   nlohmann::json stages = nlohmann::json::array();
   for (const StageReport& r : reports)
     stages.push_back({{"stage", r.id},
@@ -231,7 +234,8 @@ std::string Bake::depfile() const {
   const auto rel = [&](const fs::path& p) {
     return p.lexically_normal().lexically_relative(cwd).generic_string();
   };
-  std::string target = settings_.depfileTarget.empty() ? rel(manifestPath()) : settings_.depfileTarget;
+  std::string target =
+      settings_.depfileTarget.empty() ? rel(manifestPath()) : settings_.depfileTarget;
   std::string dep = makeEscape(target) + ":";
   if (!job_.sceneFile.empty()) dep += " " + makeEscape(rel(job_.sceneFile));
   for (const fs::path& in : plan_.externalInputs()) dep += " " + makeEscape(rel(job_.dir / in));
@@ -254,7 +258,8 @@ DirectoryLock::DirectoryLock(const fs::path& dir) {
   const fs::path path = dir / kLockFile;
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0)
-    throw std::runtime_error(fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
+    throw std::runtime_error(
+        fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     char buf[32] = {};
     const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);

@@ -84,15 +84,17 @@ void Bake::addStages() {
           "{}:{}: outputs.{}: the scene has no [normal_map.pits] table to generate it from",
           job.source, line(key), key));
     if (o.normalMap.empty())
-      throw InputError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well",
-                                   job.source, line(key), key));
+      throw InputError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well", job.source,
+                                   line(key), key));
     PitsRequest r{s.pits->params, s.pits->given, {}, {}, {}, {}, {}};
     r.normalMap = normalMap = checkedOutput("normal_map", o.normalMap, "pits");
     if (!o.heightMap.empty()) r.height = checkedOutput("height_map", o.heightMap, "pits");
     if (!o.ids.empty()) r.ids = checkedOutput("ids", o.ids, "pits");
     if (!o.moments.empty()) r.moments = checkedOutput("moments", o.moments, "pits");
     validate(r);
-    plan_.add({"pits", scene::pitsTable().key(r.params) + "given=" + join(r.given) + "\n", {},
+    plan_.add({"pits",
+               scene::pitsTable().key(r.params) + "given=" + join(r.given) + "\n",
+               {},
                relAll(outputsOf(r)),
                [r](Progress& p) { return runPits(r, p); }});
   }
@@ -103,19 +105,21 @@ void Bake::addStages() {
                           mdf::LutContent content) {
     LutRequest r{scene::lutParamsOf(s, content), checkedOutput(key, path, id)};
     validate(r);
-    plan_.add({id, scene::lutTable().key(r.params), {}, relAll(outputsOf(r)),
-               [r](Progress& p) { return runLut(r, p); }});
+    plan_.add({id, scene::lutTable().key(r.params), {}, relAll(outputsOf(r)), [r](Progress& p) {
+                 return runLut(r, p);
+               }});
     return r.output;
   };
   if (!o.lut.empty()) lutMdf = addLut("lut", "lut", o.lut, mdf::LutContent::Mdf);
-  if (!o.lutWarp.empty()) lutWarp = addLut("lut-warp", "lut_warp", o.lutWarp, mdf::LutContent::Warp);
+  if (!o.lutWarp.empty())
+    lutWarp = addLut("lut-warp", "lut_warp", o.lutWarp, mdf::LutContent::Warp);
 
   // preview: the contact sheet, the per-technique images beside it, the cost table.
   if (!o.preview.empty() || !o.costTable.empty()) {
     if (o.preview.empty())
-      throw InputError(fmt::format(
-          "{}:{}: outputs.cost_table comes with the preview: give outputs.preview too",
-          job.source, line("cost_table")));
+      throw InputError(
+          fmt::format("{}:{}: outputs.cost_table comes with the preview: give outputs.preview too",
+                      job.source, line("cost_table")));
     PreviewRequest r;
     r.scene = s;
     r.params = stageParams(previewTable(), s);
@@ -152,8 +156,9 @@ void Bake::addStages() {
     if (!lutInPlace) drop.push_back("lut");
     for (const fs::path& p : outputsOf(r))
       if (p != r.sheet && p != r.costTable) checkedImplicitOutput(p, "preview");
-    const std::string params = "preview\n" + previewTable().key(r.params) + "cost_table=" +
-                               (r.costTable.empty() ? "no" : "yes") + "\n" + sceneText(job, drop);
+    const std::string params = "preview\n" + previewTable().key(r.params) +
+                               "cost_table=" + (r.costTable.empty() ? "no" : "yes") + "\n" +
+                               sceneText(job, drop);
     validate(r);
     plan_.add({"preview", params, inputs, relAll(outputsOf(r)),
                [r](Progress& p) { return runPreview(r, p); }});
@@ -163,8 +168,9 @@ void Bake::addStages() {
   fs::path referenceExr, referenceVariance;
   ReferenceParams referenceParams;
   if (!o.reference.empty()) {
-    ReferenceRequest r{s, stageParams(referenceTable(), s), checkedOutput("reference", o.reference,
-                                                                           "reference"),
+    ReferenceRequest r{s,
+                       stageParams(referenceTable(), s),
+                       checkedOutput("reference", o.reference, "reference"),
                        {}};
     r.variance = variancePath(r);
     checkedImplicitOutput(r.variance, "reference");
@@ -201,8 +207,8 @@ void Bake::addStages() {
     validate(r);
     const std::vector<fs::path> outs = outputsOf(r);
     for (const fs::path& p : outs) checkedImplicitOutput(p, "report");
-    plan_.add({"report", "report\n" + reportTable().key(r.params) +
-                             sceneText(job, {"preview", "reference"}),
+    plan_.add({"report",
+               "report\n" + reportTable().key(r.params) + sceneText(job, {"preview", "reference"}),
                inputs, relAll(outs), [r](Progress& p) { return runReport(r, p); }});
   }
 }

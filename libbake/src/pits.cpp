@@ -157,9 +157,11 @@ render::ImageHeader headerFor(const Output& out, const Job& job, double maxDepth
   if (out.map == "normal") {
     h.channels = 3;
     attributes["mdfbake:encoding"] =
-        std::string(
-            "RGB = (n + 1) / 2, n the mean of the sub-samples' unit normals (length kept), tangent "
-            "space, ") +
+        std::string(job.pits.params.normalLength == "mean"
+                        ? "RGB = (n + 1) / 2, n the mean of the sub-samples' unit normals "
+                          "(length kept), tangent space, "
+                        : "RGB = (n + 1) / 2, n the mean of the sub-samples' unit normals "
+                          "renormalised (unit length), tangent space, ") +
         (job.pits.directx ? "DirectX (green down: G = (1 - n.y) / 2)" : "OpenGL (green up)");
   } else if (out.map == "height") {
     h.channels = 1;

@@ -39,9 +39,10 @@ std::string hashBytes(std::string_view bytes) {
 // beside a directory that does not exist yet is found.
 std::optional<FileStat> DiskFileSystem::stat(const fs::path& path) const {
   struct stat st {};
-  if (::stat((root_ / path).lexically_normal().c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
-  return FileStat{uint64_t(st.st_size), int64_t(st.st_mtim.tv_sec) * 1'000'000'000 +
-                                            int64_t(st.st_mtim.tv_nsec)};
+  if (::stat((root_ / path).lexically_normal().c_str(), &st) != 0 || !S_ISREG(st.st_mode))
+    return std::nullopt;
+  return FileStat{uint64_t(st.st_size),
+                  int64_t(st.st_mtim.tv_sec) * 1'000'000'000 + int64_t(st.st_mtim.tv_nsec)};
 }
 
 std::string DiskFileSystem::hash(const fs::path& path) const {
@@ -213,9 +214,9 @@ std::vector<std::pair<const Stage*, Decision>> Plan::decide(bool force) {
   return out;
 }
 
-std::vector<StageReport> Plan::execute(
-    Runner& runner, bool force, const std::function<Progress&(const Stage&)>& progressFor,
-    const std::function<void(const StageReport&)>& onStage) {
+std::vector<StageReport> Plan::execute(Runner& runner, bool force,
+                                       const std::function<Progress&(const Stage&)>& progressFor,
+                                       const std::function<void(const StageReport&)>& onStage) {
   std::vector<StageReport> reports;
   std::map<std::string, std::string> keys;
   std::set<std::string> failed;
@@ -304,8 +305,10 @@ void Plan::loadState() {
                         {f.at("size").get<uint64_t>(), f.at("mtime_ns").get<int64_t>()}};
     };
     for (const auto& [id, st] : j.at("stages").items()) {
-      Recorded rec{st.at("key").get<std::string>(), st.at("params").get<std::string>(),
-                   st.at("inputs").get<std::map<std::string, std::string>>(), {}};
+      Recorded rec{st.at("key").get<std::string>(),
+                   st.at("params").get<std::string>(),
+                   st.at("inputs").get<std::map<std::string, std::string>>(),
+                   {}};
       for (const auto& [path, f] : st.at("outputs").items()) rec.outputs[path] = record(f);
       state_[id] = rec;
     }
@@ -320,13 +323,15 @@ void Plan::loadState() {
 
 void Plan::saveState() {
   const auto record = [](const FileRecord& f) {
-    return nlohmann::json{{"xxh3_128", f.hash}, {"size", f.stat.size}, {"mtime_ns", f.stat.mtimeNs}};
+    return nlohmann::json{
+        {"xxh3_128", f.hash}, {"size", f.stat.size}, {"mtime_ns", f.stat.mtimeNs}};
   };
   nlohmann::json stages = nlohmann::json::object(), inputs = nlohmann::json::object();
   for (const auto& [id, rec] : state_) {
     nlohmann::json outs = nlohmann::json::object();
     for (const auto& [path, f] : rec.outputs) outs[path] = record(f);
-    stages[id] = {{"key", rec.key}, {"params", rec.params}, {"inputs", rec.inputs}, {"outputs", outs}};
+    stages[id] = {
+        {"key", rec.key}, {"params", rec.params}, {"inputs", rec.inputs}, {"outputs", outs}};
   }
   for (const fs::path& in : externalInputs())
     if (const auto it = inputs_.find(in.generic_string()); it != inputs_.end())

@@ -210,6 +210,10 @@ const ParamTable<PitsParams>& pitsTable() {
               "sub-samples at the centres of their strata (no jitter)")
         .choice("convention", &P::convention, {"opengl", "directx"},
                 "normal-map green: opengl (up, +v) or directx (down)")
+        .choice("normal_length", &P::normalLength, {"unit", "mean"},
+                "unit: each texel's mean normal renormalised (what engines expect, BC5 "
+                "included); mean: the mean of the sub-samples' unit normals, length kept "
+                "(MATH.md section 10)")
         .integer("bits", &P::bits, 8, 16, ".png and .tif: bits a channel, 8 or 16")
         .choice("exr_type", &P::exrType, {"half", "float"},
                 ".exr: half or float (lossless zip either way; ids always float)")
@@ -331,6 +335,8 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
   r.samples = out.samples;
   r.centred = p.centredSamples;
   r.seed = p.seed;
+  r.normalLength =
+      p.normalLength == "mean" ? scratch::NormalLength::Mean : scratch::NormalLength::Unit;
   r.wantHeight = r.wantIds = r.wantCoverage = r.wantMoments = false;
   return out;
 }

@@ -102,9 +102,8 @@ TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
   {
     bake::Bake engine(bake::loadJob((dir / "s.toml").string()), {});
     FakeRunner runner(engine.job().dir);
-    for (const auto& r : engine.run(runner, [](const bake::Stage&) -> bake::Progress& {
-           return bake::Progress::none();
-         }))
+    for (const auto& r : engine.run(
+             runner, [](const bake::Stage&) -> bake::Progress& { return bake::Progress::none(); }))
       ASSERT_TRUE(r.ok) << r.id << ": " << r.error;
   }
   ASSERT_EQ(wouldRun(dir / "s.toml"), std::set<std::string>{});
@@ -133,7 +132,9 @@ TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
       {"frames = 0", "frames = 1", {"preview"}},
       {"spp = 4", "spp = 8", {"reference", "report"}},
       {"[report]\nsize = 32\nspp = 4", "[report]\nsize = 32\nspp = 8", {"report"}},
-      {"[reference]\nsize = 32\nspp = 4", "[reference]\nsize = 16\nspp = 4", {"reference", "report"}},
+      {"[reference]\nsize = 32\nspp = 4",
+       "[reference]\nsize = 16\nspp = 4",
+       {"reference", "report"}},
       {"preview = \"p.png\"", "preview = \"q.png\"", {"preview"}},
       {"lut_warp = \"warp.exr\"", "lut_warp = \"w.exr\"", {"lut-warp"}},
       // Comments, spacing and key order are not parameters.
@@ -180,7 +181,8 @@ std::map<std::string, std::string> filesUnder(const fs::path& dir) {
 }
 
 TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
-  const fs::path a = testing_cli::scratchDir("engine-reloc-a"), b = testing_cli::scratchDir("engine-reloc-b");
+  const fs::path a = testing_cli::scratchDir("engine-reloc-a"),
+                 b = testing_cli::scratchDir("engine-reloc-b");
   write(a / "scenes/s.toml", kFast);
   ASSERT_EQ(run("bake --quiet " + quote(a / "scenes/s.toml")).status, 0);
   // Copied without keeping times: every file is hashed again, and matches.
@@ -198,14 +200,15 @@ TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
 }
 
 TEST(Engine, SameBytesAcrossThreadCountsAndDirectories) {
-  const fs::path a = testing_cli::scratchDir("engine-bytes-a"), b = testing_cli::scratchDir("engine-bytes-b");
+  const fs::path a = testing_cli::scratchDir("engine-bytes-a"),
+                 b = testing_cli::scratchDir("engine-bytes-b");
   write(a / "s.toml", kFast);
   write(b / "deeper/s.toml", kFast);
   ASSERT_EQ(run("bake --quiet --threads 1 " + quote(a / "s.toml")).status, 0);
   ASSERT_EQ(run("bake --quiet --threads 2 " + quote(b / "deeper/s.toml")).status, 0);
   auto fa = filesUnder(a / "out"), fb = filesUnder(b / "deeper/out");
   for (auto* f : {&fa, &fb}) {
-    f->erase("manifest.json");  // holds the stages' times
+    f->erase("manifest.json");        // holds the stages' times
     f->erase(".mdfbake-state.json");  // holds modification times
     f->erase(".mdfbake.lock");
   }
@@ -224,7 +227,9 @@ TEST(Engine, MakeAndNinjaRebuildWhenADepfileInputChanges) {
     }
     const fs::path dir = testing_cli::scratchDir("engine-" + tool);
     // A scene reading a map from a file: the depfile must name it.
-    ASSERT_EQ(run("pits --quiet --size 32 --count 5 --radius 0.1 -o " + quote(dir / "maps/n.png")).status, 0);
+    ASSERT_EQ(
+        run("pits --quiet --size 32 --count 5 --radius 0.1 -o " + quote(dir / "maps/n.png")).status,
+        0);
     write(dir / "preview.toml", R"(title = "reads a file"
 [render]
 size = 16
@@ -237,7 +242,8 @@ file = "maps/n.png"
 dir = "out"
 preview = "p.png"
 )");
-    const std::string bake = std::string(MDFBAKE_EXE) + " bake --quiet preview.toml --depfile out/p.d";
+    const std::string bake =
+        std::string(MDFBAKE_EXE) + " bake --quiet preview.toml --depfile out/p.d";
     if (tool == "make")
       write(dir / "Makefile", "out/manifest.json:\n\t" + bake + "\n-include out/p.d\n");
     else
@@ -255,10 +261,13 @@ preview = "p.png"
     ASSERT_EQ(std::system((cmd + " >/dev/null").c_str()), 0);
     EXPECT_EQ(fs::last_write_time(dir / "out/manifest.json"), manifestTime) << tool << " reran";
     // The map changes: the tool reruns the bake, and the preview stage runs.
-    ASSERT_EQ(run("pits --quiet --size 32 --count 6 --radius 0.1 -o " + quote(dir / "maps/n.png")).status, 0);
+    ASSERT_EQ(
+        run("pits --quiet --size 32 --count 6 --radius 0.1 -o " + quote(dir / "maps/n.png")).status,
+        0);
     fs::last_write_time(dir / "maps/n.png", manifestTime + std::chrono::seconds(5));
     ASSERT_EQ(std::system((cmd + " >/dev/null").c_str()), 0);
-    EXPECT_NE(fs::last_write_time(dir / "out/manifest.json"), manifestTime) << tool << " did not rerun";
+    EXPECT_NE(fs::last_write_time(dir / "out/manifest.json"), manifestTime)
+        << tool << " did not rerun";
   }
 }
 
@@ -284,7 +293,8 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
     std::string outputs, expect;
   };
   const std::vector<Case> cases = {
-      {"dir = \"/tmp/mdfbake-abs-out\"\nlut = \"l.exr\"\n", "outputs.dir = \"/tmp/mdfbake-abs-out\" is outside"},
+      {"dir = \"/tmp/mdfbake-abs-out\"\nlut = \"l.exr\"\n",
+       "outputs.dir = \"/tmp/mdfbake-abs-out\" is outside"},
       {"dir = \"../up\"\nlut = \"l.exr\"\n", "outputs.dir = \"../up\" is outside"},
       {"lut = \"../l.exr\"\n", "outputs.lut = \"../l.exr\" is outside"},
       {"lut = \"link/l.exr\"\n", "through a symbolic link"},
@@ -296,7 +306,8 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
     fs::create_directories(dir / "out");
     fs::create_directory_symlink(dir / "elsewhere", dir / "out/link");
     write(dir / "s.toml", std::string("[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\n") +
-                              (c.outputs.rfind("dir", 0) == 0 ? "" : "dir = \"out\"\n") + c.outputs);
+                              (c.outputs.rfind("dir", 0) == 0 ? "" : "dir = \"out\"\n") +
+                              c.outputs);
     const auto r = run("bake " + quote(dir / "s.toml"));
     EXPECT_EQ(r.status, 2) << c.outputs << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.outputs << r.err;
@@ -333,7 +344,8 @@ TEST(Engine, SeveralScenesReportEveryOneInJson) {
   const fs::path dir = testing_cli::scratchDir("engine-many");
   write(dir / "good.toml", kFast);
   write(dir / "bad.toml", "[lut]\nh_res = 1\n[outputs]\nlut = \"l.exr\"\n");
-  const auto r = run("bake --jobs 2 --json " + quote(dir / "good.toml") + " " + quote(dir / "bad.toml"));
+  const auto r =
+      run("bake --jobs 2 --json " + quote(dir / "good.toml") + " " + quote(dir / "bad.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   std::istringstream lines(r.out);
   std::string line;
@@ -343,7 +355,8 @@ TEST(Engine, SeveralScenesReportEveryOneInJson) {
   EXPECT_TRUE(scenes[0].at("ok").get<bool>());
   EXPECT_NE(scenes[0].at("scene").get<std::string>().find("good.toml"), std::string::npos);
   EXPECT_FALSE(scenes[1].at("ok").get<bool>());
-  EXPECT_NE(scenes[1].at("error").get<std::string>().find("bad.toml:2: lut.h_res"), std::string::npos)
+  EXPECT_NE(scenes[1].at("error").get<std::string>().find("bad.toml:2: lut.h_res"),
+            std::string::npos)
       << scenes[1];
 }
 

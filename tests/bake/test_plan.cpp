@@ -167,10 +167,11 @@ TEST(Plan, DecideSaysWhyWithoutRunning) {
 }
 
 TEST(Plan, CorruptStateRebakesWithANote) {
-  for (const std::string& junk : std::vector<std::string>{"", "{", "null", "{\"format\":\"mdfbake-state\",\"version\":1}",
-                                 "{\"format\":\"mdfbake-state\",\"version\":1,\"stages\":{\"pits\":{"
-                                 "\"key\":3}},\"inputs\":{}}",
-                                 std::string("\0\xff\xfe", 3)}) {
+  for (const std::string& junk :
+       std::vector<std::string>{"", "{", "null", "{\"format\":\"mdfbake-state\",\"version\":1}",
+                                "{\"format\":\"mdfbake-state\",\"version\":1,\"stages\":{\"pits\":{"
+                                "\"key\":3}},\"inputs\":{}}",
+                                std::string("\0\xff\xfe", 3)}) {
     Fixture f;
     f.bake();
     f.fs.write(".mdfbake-state.json", junk);

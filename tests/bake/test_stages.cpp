@@ -8,9 +8,11 @@
 #include <OpenImageIO/imageio.h>
 
 #include <atomic>
+#include <cmath>
 #include <regex>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "../cli/cli_harness.h"
 #include "bake/lut.h"
@@ -300,6 +302,46 @@ TEST(Stages, ByteIdenticalAcrossThreadCountsAndDirectories) {
 
 // The moments file holds, under each channel name, the moment that name says (read by
 // name: OpenEXR stores channels sorted by name).
+// normal_length: unit normals in every format by default (within the format's
+// quantisation), the mean's shorter normals with "mean".
+TEST(Stages, NormalsAreUnitLengthUnlessTheMeanIsAsked) {
+  const fs::path dir = testing_cli::scratchDir("stages-unit");
+  const auto bakeMap = [&](const fs::path& path, const std::string& length, int64_t bits) {
+    bake::PitsRequest request;
+    request.params.preset = "fig4-brushed";
+    request.params.size = "256";
+    request.params.normalLength = length;
+    request.params.bits = bits;
+    request.params.exrType = "float";
+    request.given = {"preset", "size", "normal_length", "bits", "exr_type"};
+    request.normalMap = path;
+    bake::runPits(request, bake::Progress::none());
+    const render::FloatImage img = render::readImage(path);
+    double shortest = 1, longest = 1;
+    for (size_t t = 0; t < img.pixels.size() / 3; ++t) {
+      double l2 = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double n = 2.0 * img.pixels[3 * t + size_t(c)] - 1;
+        l2 += n * n;
+      }
+      shortest = std::min(shortest, std::sqrt(l2));
+      longest = std::max(longest, std::sqrt(l2));
+    }
+    return std::pair{shortest, longest};
+  };
+  // The length within the format's rounding of (n + 1)/2: 16-bit, 8-bit PNG, float EXR.
+  for (const auto& [name, bits, tolerance] :
+       {std::tuple{"u.png", int64_t(16), 6e-5}, std::tuple{"u8.png", int64_t(8), 1.2e-2},
+        std::tuple{"u.exr", int64_t(16), 1e-6}}) {
+    const auto [lo, hi] = bakeMap(dir / name, "unit", bits);
+    EXPECT_GT(lo, 1 - tolerance) << name;
+    EXPECT_LT(hi, 1 + tolerance) << name;
+  }
+  const auto [lo, hi] = bakeMap(dir / "m.exr", "mean", 16);
+  EXPECT_LT(lo, 0.9) << "the brushed scratches' texels average normals that spread";
+  EXPECT_LT(hi, 1 + 1e-6);
+}
+
 TEST(Stages, MomentsReadByChannelNameAreWhatTheNamesSay) {
   const fs::path dir = testing_cli::scratchDir("stages-moments");
   bake::PitsRequest request;

@@ -63,8 +63,8 @@ class DiskFileSystem final : public FileSystem {
 };
 
 struct Stage {
-  std::string id;      // unique in the plan: "pits", "lut", "preview", ...
-  std::string params;  // canonical text of every parameter that affects the outputs
+  std::string id;                 // unique in the plan: "pits", "lut", "preview", ...
+  std::string params;             // canonical text of every parameter that affects the outputs
   std::vector<fs::path> inputs;   // files read; outputs of other stages allowed
   std::vector<fs::path> outputs;  // every file written, known before running
   std::function<StageResult(Progress&)> run;

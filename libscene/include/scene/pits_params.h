@@ -38,6 +38,7 @@ struct PitsParams {
   std::string convention = "opengl";  // opengl | directx (normal-map green)
   int64_t bits = 16;                  // .png and .tif: 8 or 16
   std::string exrType = "half";       // .exr: half | float
+  std::string normalLength = "unit";  // unit | mean (MATH.md section 10)
   uint64_t seed = 1;
 };
 
