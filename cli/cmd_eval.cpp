@@ -8,6 +8,8 @@
 // (direction lines only) the specular BRDF as "r,g,b".
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -190,15 +192,17 @@ int runEval(const EvalOptions& o) {
         [](std::string_view chunk) { std::fwrite(chunk.data(), 1, chunk.size(), stdout); });
   }
   if (o.common.json) {
-    std::fputs(
-        fmt::format(
-            "{{\"command\":\"eval\",\"variant\":{},\"precision\":{},\"count\":{},{}\"values\":[",
-            jsonString(o.material.variant), jsonString(o.precision), count,
-            o.common.output.empty()
-                ? ""
-                : fmt::format("\"output\":{},", jsonString(o.common.output.string())))
-            .c_str(),
-        stdout);
+    // The object through nlohmann-json, its last member "values" streamed after it: the
+    // spooled numbers (formatNumber's text, no strings) need not be held in memory.
+    nlohmann::json head = {{"command", "eval"},
+                           {"variant", o.material.variant},
+                           {"precision", o.precision},
+                           {"count", count}};
+    if (!o.common.output.empty()) head["output"] = o.common.output.string();
+    std::string text = head.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    text.pop_back();  // the closing brace: "values" follows
+    text += ",\"values\":[";
+    std::fputs(text.c_str(), stdout);
     // The spooled lines as JSON: "a\nb\n" -> a,b (with --brdf "r,g,b\n" -> [r,g,b]).
     bool lineStart = true, first = true;
     spool.forEachChunk([&](std::string_view chunk) {

@@ -113,10 +113,6 @@ class Progress final : public ::bake::Progress {
   int lastPercent_ = -1;
 };
 
-// A JSON string literal of s, quotes included: '"' and '\\' escaped, control characters
-// as \\u00XX. The one used by every --json output.
-std::string jsonString(const std::string& s);
-
 // Shortest text that reads back to the same float / double.
 std::string formatNumber(double v);
 std::string formatNumber(float v);

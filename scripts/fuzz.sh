@@ -14,7 +14,7 @@ scripts/setup.sh
 seconds="${FUZZ_SECONDS:-30}"
 build="${FUZZ_BUILD_DIR:-build/fuzz}"
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(eval_csv image_png image_exr image_tif scene_toml)
+[ ${#targets[@]} -eq 0 ] && targets=(eval_csv image_png image_exr image_tif scene_toml bake_state)
 
 cmake --preset fuzz -B "$build" >/dev/null
 cmake --build "$build" --target "${targets[@]/#/fuzz_}"
