@@ -210,24 +210,4 @@ std::string formatNumber(float v) {
   return fmt::format("{}", v);
 }
 
-void checkMemory(const std::string& what, double bytes) {
-  const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
-  if (bytes > 0.5 * physical)
-    throw UsageError(
-        fmt::format("{}: needs about {:.1f} GiB, more than half of this machine's {:.1f} GiB", what,
-                    bytes / (1 << 30), physical / (1 << 30)));
-}
-
-}  // namespace cli
-
-#include "render/atomic_file.h"
-
-namespace cli {
-void checkOutputPath(const std::string& option, const std::filesystem::path& path) {
-  try {
-    render::checkWritable(path);
-  } catch (const std::runtime_error& e) {
-    throw UsageError(option + " " + e.what());
-  }
-}
 }  // namespace cli

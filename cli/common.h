@@ -117,13 +117,8 @@ class Progress final : public ::bake::Progress {
 std::string formatNumber(double v);
 std::string formatNumber(float v);
 
-// Estimated bytes of a job against the memory of this machine: throws UsageError naming
-// the option and the figure when it cannot fit.
-void checkMemory(const std::string& what, double bytes);
+// The stages' checks, for the CLI's own options (bad input: exit status 2).
+using bake::checkMemory;
+using bake::checkOutputPath;
 
-}  // namespace cli
-
-namespace cli {
-// render::checkWritable as a usage error naming the option (exit status 2).
-void checkOutputPath(const std::string& option, const std::filesystem::path& path);
 }  // namespace cli

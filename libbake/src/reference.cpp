@@ -24,20 +24,6 @@ Scene tracedScene(const ReferenceRequest& rq) {
   return s;
 }
 
-// The checks of referenceScene that need no assets (scene_reference.h).
-void checkTraceable(const Scene& s) {
-  if (s.shape != "plane")
-    throw InputError(fmt::format(
-        "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
-        "\"plane\"; the built-in scenes have plane versions)",
-        s.name, s.shape));
-  if (!s.normalMapFile.empty())
-    throw InputError(fmt::format(
-        "{}: normal_map.file: the reference traces the analytic field of [normal_map.pits], not "
-        "a normal map; give the pits instead",
-        s.name));
-}
-
 }  // namespace
 
 fs::path variancePath(const ReferenceRequest& rq) {

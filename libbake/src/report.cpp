@@ -242,11 +242,7 @@ void validate(const ReportRequest& rq) {
   if (rq.dir.empty()) throw InputError("-o: give the report's directory");
   if (!render::parseGlBackend(p.gl)) throw InputError("gl " + p.gl + ": one of osmesa, egl, auto");
   const Scene& s = rq.scene;
-  if (s.shape != "plane")
-    throw InputError(fmt::format(
-        "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
-        "\"plane\"; the built-in scenes have plane versions)",
-        s.name, s.shape));
+  checkTraceable(s);
   const std::vector<Technique> techniques = reportTechniques(p);
   const auto lutVariant = mdf::parseVariant(s.lut.variant);
   if (std::count(techniques.begin(), techniques.end(), Technique::LutWarp) &&

@@ -1,5 +1,10 @@
 #include "bake/stage.h"
 
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "render/atomic_file.h"
+
 namespace bake {
 
 namespace {
@@ -10,6 +15,22 @@ class NoProgress final : public Progress {
   void note(std::string_view) override {}
 };
 }  // namespace
+
+void checkMemory(const std::string& what, double bytes) {
+  const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+  if (bytes > 0.5 * physical)
+    throw InputError(
+        fmt::format("{}: needs about {:.1f} GiB, more than half of this machine's {:.1f} GiB", what,
+                    bytes / (1 << 30), physical / (1 << 30)));
+}
+
+void checkOutputPath(const std::string& what, const fs::path& path) {
+  try {
+    render::checkWritable(path);
+  } catch (const std::runtime_error& e) {
+    throw InputError(what + " " + e.what());
+  }
+}
 
 Progress& Progress::none() {
   static NoProgress p;

@@ -11,20 +11,17 @@ std::string num(double v) {
   return fmt::format("{}", v);
 }
 
-void checkMemory(const std::string& what, double bytes) {
-  const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
-  if (bytes > 0.5 * physical)
-    throw InputError(
-        fmt::format("{}: needs about {:.1f} GiB, more than half of this machine's {:.1f} GiB", what,
-                    bytes / (1 << 30), physical / (1 << 30)));
-}
-
-void checkOutputPath(const std::string& what, const fs::path& path) {
-  try {
-    render::checkWritable(path);
-  } catch (const std::runtime_error& e) {
-    throw InputError(what + " " + e.what());
-  }
+void checkTraceable(const Scene& s) {
+  if (s.shape != "plane")
+    throw InputError(fmt::format(
+        "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
+        "\"plane\"; the built-in scenes have plane versions)",
+        s.name, s.shape));
+  if (!s.normalMapFile.empty())
+    throw InputError(fmt::format(
+        "{}: normal_map.file: the reference traces the analytic field of [normal_map.pits], not "
+        "a normal map; give the pits instead",
+        s.name));
 }
 
 std::string sceneLabel(const Scene& s) {

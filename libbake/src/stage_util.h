@@ -28,12 +28,9 @@ using scene::SceneVariation;
 // Shortest text that reads back to the same double.
 std::string num(double v);
 
-// Throws InputError naming `what` and the figure when `bytes` exceed half of this
-// machine's memory.
-void checkMemory(const std::string& what, double bytes);
-
-// render::checkWritable as an InputError naming the option or key.
-void checkOutputPath(const std::string& what, const fs::path& path);
+// What the reference can trace: a plane with [normal_map.pits] (or no normal map), the
+// checks that need no assets. Throws InputError naming the key.
+void checkTraceable(const Scene& s);
 
 // The name of a scene in output files: a built-in's name, or the file name of a scene
 // file without its directory (outputs do not depend on where the files are).

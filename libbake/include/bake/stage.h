@@ -41,6 +41,14 @@ struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
 };
 
+// Throws InputError naming `what` (an option or key) and the figure when `bytes` exceed
+// half of this machine's memory.
+void checkMemory(const std::string& what, double bytes);
+
+// render::checkWritable as an InputError naming the option or key: a bad output path
+// fails before anything is computed.
+void checkOutputPath(const std::string& what, const fs::path& path);
+
 struct StageResult {
   std::vector<fs::path> wrote;  // every file written, as the request named them
   std::vector<fs::path> read;   // every file read

@@ -11,6 +11,7 @@
 
 #include "bake/reference.h"
 #include "render/reference_pits.h"
+#include "stage_util.h"
 
 namespace bake {
 
@@ -62,16 +63,7 @@ Scene referenceBuiltinScene(const std::string& name) {
 
 TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
                            const ReferenceSceneOptions& options) {
-  if (s.shape != "plane")
-    throw InputError(fmt::format(
-        "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
-        "\"plane\"; the built-in scenes have plane versions)",
-        s.name, s.shape));
-  if (!s.normalMapFile.empty())
-    throw InputError(
-        fmt::format("{}: normal_map.file: the reference traces the analytic field of "
-                    "[normal_map.pits], not a normal map; give the pits instead",
-                    s.name));
+  checkTraceable(s);
   if (s.tilingU != s.tilingV)
     throw InputError(fmt::format(
         "{}: normal_map.tiling = [{}, {}]: the reference needs the same tiling in u and v "
