@@ -371,8 +371,7 @@ const OverrideTable& referenceOverrides() {
                        checkPits(p, "radius");
                      }));
     t.push_back(real("depth", "normal_map.pits.depth", 1e-6, 1,
-                     "depth ratio in (0, 1]; 1 is a hemisphere",
-                     [](Scene& s, double v) {
+                     "depth ratio in (0, 1]; 1 is a hemisphere", [](Scene& s, double v) {
                        ScenePits& p = pitsOf(s);
                        p.params.depth = scene::detail::toText(v);
                        checkPits(p, "depth");

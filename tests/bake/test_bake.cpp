@@ -96,8 +96,7 @@ lut_warp = "warp.exr"
   // The pits change: pits reruns, both LUTs are skipped.
   write(dir / "s.toml", std::regex_replace(scene, std::regex("count = 40"), "count = 41"));
   auto r = run("bake --dry-run " + (dir / "s.toml").string());
-  EXPECT_NE(r.out.find("pits would run (its parameters changed)"), std::string::npos)
-      << r.out;
+  EXPECT_NE(r.out.find("pits would run (its parameters changed)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lut would skip"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lut-warp would skip"), std::string::npos) << r.out;
   ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
@@ -198,7 +197,8 @@ TEST(Bake, InterruptedBakeLeavesTheEarlierOutputsByteIdentical) {
     // The manifest still lists the earlier table (the interrupted stage kept it).
     const auto m = nlohmann::json::parse(readFile(dir / "out/manifest.json"));
     ASSERT_EQ(m.at("outputs").size(), 1u) << m;
-    EXPECT_EQ(m["outputs"][0]["xxh3_128"], nlohmann::json::parse(manifest)["outputs"][0]["xxh3_128"]);
+    EXPECT_EQ(m["outputs"][0]["xxh3_128"],
+              nlohmann::json::parse(manifest)["outputs"][0]["xxh3_128"]);
     if (sig == SIGINT) {
       for (const auto& e : fs::directory_iterator(dir / "out"))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
@@ -238,8 +238,8 @@ file = "my nm.png"
 dir = "build"
 preview = "sheet.png"
 )");
-  const auto r = run("bake --quiet --depfile " + (dir / "s.d").string() + " --depfile-target build/manifest.json " +
-                     (dir / "s.toml").string());
+  const auto r = run("bake --quiet --depfile " + (dir / "s.d").string() +
+                     " --depfile-target build/manifest.json " + (dir / "s.toml").string());
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string dep = readFile(dir / "s.d");
   EXPECT_EQ(dep.rfind("build/manifest.json:", 0), 0u) << dep;

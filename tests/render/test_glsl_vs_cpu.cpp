@@ -28,7 +28,8 @@ struct CpuShade {
 };
 
 CpuShade cpuShade(Technique t, const render::PreviewSetup& s, const mdf::LutImage* lutMdf,
-                  const mdf::LutImage* lutWarp, mdf::Vec3<float> n, mdf::Vec3<float> l, mdf::Vec3<float> v) {
+                  const mdf::LutImage* lutWarp, mdf::Vec3<float> n, mdf::Vec3<float> l,
+                  mdf::Vec3<float> v) {
   const auto tilt = mdf::Tilt<float>::fromNormal(n);
   const mdf::Lobe<float> lobe{s.ex, s.ey};
   const mdf::Vec3<float> f0(s.f0.x, s.f0.y, s.f0.z);
@@ -37,7 +38,9 @@ CpuShade cpuShade(Technique t, const render::PreviewSetup& s, const mdf::LutImag
     const mdf::Material<float> m{*render::techniqueVariant(t, s.lutVariant), lobe, f0};
     out.f = mdf::specularBrdf(m, tilt, l, v);
     const mdf::Vec3<float> h = glm::normalize(l + v);
-    out.d = glm::dot(tilt.normal(), l) > 0 && glm::dot(tilt.normal(), v) > 0 ? mdf::deformedMdf(m.variant, lobe, tilt, h) : 0.0f;
+    out.d = glm::dot(tilt.normal(), l) > 0 && glm::dot(tilt.normal(), v) > 0
+                ? mdf::deformedMdf(m.variant, lobe, tilt, h)
+                : 0.0f;
     return out;
   }
   // specularBrdf with D from the table, as lookupLut interpolates it.
@@ -51,7 +54,8 @@ CpuShade cpuShade(Technique t, const render::PreviewSetup& s, const mdf::LutImag
   if (t == Technique::LutMdf) {
     out.d = mdf::lookupLut(*lutMdf, q, delta);
   } else {
-    const mdf::Vec2<float> p(mdf::lookupLut(*lutWarp, q, delta, 0), mdf::lookupLut(*lutWarp, q, delta, 1));
+    const mdf::Vec2<float> p(mdf::lookupLut(*lutWarp, q, delta, 0),
+                             mdf::lookupLut(*lutWarp, q, delta, 1));
     out.d = std::exp(mdf::logAnisoMdf(lobe, p.x, p.y, mdf::diskZ(p)));
     if (s.lutVariant == mdf::Variant::MdfJacobian) out.d *= mdf::lookupLut(*lutWarp, q, delta, 2);
   }
@@ -73,7 +77,8 @@ TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
   s.lutVariant = technique == Technique::LutWarp ? mdf::Variant::MdfJacobian : mdf::Variant::Mdf;
   mdf::LutImage lutMdf, lutWarp;
   if (technique == Technique::LutMdf) {
-    lutMdf = mdf::tabulate(mdf::LutContent::Mdf, s.lutVariant, {double(s.ex), double(s.ey)}, {12, 32});
+    lutMdf =
+        mdf::tabulate(mdf::LutContent::Mdf, s.lutVariant, {double(s.ex), double(s.ey)}, {12, 32});
     s.lutMdf = &lutMdf;
   }
   if (technique == Technique::LutWarp) {
@@ -98,7 +103,8 @@ TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
     const mdf::Vec3<float> nn(n[0], n[1], n[2]), ll(l[0], l[1], l[2]), vv(v[0], v[1], v[2]);
     // Silhouettes and horizons: the geometric normal nearly perpendicular to v, or ñ·l,
     // ñ·v so close to 0 that GPU and CPU may disagree on the cut.
-    if (vv.z < 0.1f || std::abs(glm::dot(nn, ll)) < 1e-3f || std::abs(glm::dot(nn, vv)) < 1e-3f) continue;
+    if (vv.z < 0.1f || std::abs(glm::dot(nn, ll)) < 1e-3f || std::abs(glm::dot(nn, vv)) < 1e-3f)
+      continue;
     use[p] = 1;
     cpu[p] = cpuShade(technique, s, s.lutMdf, s.lutWarp, nn, ll, vv);
     peakD = std::max(peakD, double(cpu[p].d));
@@ -109,12 +115,15 @@ TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
   for (size_t p = 0; p < pixels; ++p) {
     if (!use[p]) continue;
     statD.add(dbg.normal.pixels[p * 4 + 3], cpu[p].d, 1e-3 * peakD, peakD);
-    for (int c = 0; c < 3; ++c) statF.add(color.pixels[p * 3 + c], cpu[p].f[c], 1e-3 * peakF, peakF);
+    for (int c = 0; c < 3; ++c)
+      statF.add(color.pixels[p * 3 + c], cpu[p].f[c], 1e-3 * peakF, peakF);
   }
-  std::printf("[glsl-vs-cpu] backend=%s technique=%s D: max rel %.3g over %ld px (small: %.3g of peak); "
-              "f_s: max rel %.3g over %ld values\n",
-              std::string(render::glBackendName(backend)).c_str(), std::string(render::techniqueName(technique)).c_str(),
-              statD.maxRel, statD.compared, statD.maxAbsSmall, statF.maxRel, statF.compared);
+  std::printf(
+      "[glsl-vs-cpu] backend=%s technique=%s D: max rel %.3g over %ld px (small: %.3g of peak); "
+      "f_s: max rel %.3g over %ld values\n",
+      std::string(render::glBackendName(backend)).c_str(),
+      std::string(render::techniqueName(technique)).c_str(), statD.maxRel, statD.compared,
+      statD.maxAbsSmall, statF.maxRel, statF.compared);
   EXPECT_TRUE(statD.finite && statF.finite) << "a NaN or inf in the GPU output";
   EXPECT_GT(statD.compared, 500) << "too few pixels to compare";
   EXPECT_LE(statD.maxRel, kTolerance);
@@ -133,9 +142,9 @@ std::string paramName(const ::testing::TestParamInfo<std::tuple<GlBackend, Techn
 INSTANTIATE_TEST_SUITE_P(
     AllTechniques, GlslVsCpu,
     ::testing::Combine(::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
-                       ::testing::Values(Technique::Aniso, Technique::Nmap, Technique::Frame, Technique::Mdf,
-                                         Technique::MdfJacobian, Technique::Mobius, Technique::LutMdf,
-                                         Technique::LutWarp)),
+                       ::testing::Values(Technique::Aniso, Technique::Nmap, Technique::Frame,
+                                         Technique::Mdf, Technique::MdfJacobian, Technique::Mobius,
+                                         Technique::LutMdf, Technique::LutWarp)),
     paramName);
 
 // Without a normal map Δ = 0 and every variant is eq. 1: the six renders agree (to float
@@ -153,7 +162,8 @@ TEST_P(DeltaZeroIdentity, AllVariantsRenderTheSameImage) {
   double peak = 0;
   for (float x : ref.pixels) peak = std::max(peak, double(x));
   ASSERT_GT(peak, 0);
-  for (Technique t : {Technique::Nmap, Technique::Frame, Technique::Mdf, Technique::MdfJacobian, Technique::Mobius}) {
+  for (Technique t : {Technique::Nmap, Technique::Frame, Technique::Mdf, Technique::MdfJacobian,
+                      Technique::Mobius}) {
     r.render(t);
     const render::FloatImage img = r.readColor();
     double maxRel = 0;
@@ -168,14 +178,15 @@ TEST_P(DeltaZeroIdentity, AllVariantsRenderTheSameImage) {
       }
     }
     std::printf("[delta-zero] backend=%s %s vs aniso: max rel %.3g over %ld values\n",
-                std::string(render::glBackendName(GetParam())).c_str(), std::string(render::techniqueName(t)).c_str(),
-                maxRel, compared);
+                std::string(render::glBackendName(GetParam())).c_str(),
+                std::string(render::techniqueName(t)).c_str(), maxRel, compared);
     EXPECT_GT(compared, 300);
     EXPECT_LE(maxRel, 1e-4) << render::techniqueName(t);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, DeltaZeroIdentity, ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
+INSTANTIATE_TEST_SUITE_P(Backends, DeltaZeroIdentity,
+                         ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
                          [](const auto& p) { return std::string(render::glBackendName(p.param)); });
 
 }  // namespace

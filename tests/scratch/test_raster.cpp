@@ -42,7 +42,8 @@ RasterOptions options(int side, int samples, bool centred = true) {
   o.samples = samples;
   o.centred = centred;
   o.wantHeight = o.wantIds = o.wantCoverage = o.wantMoments = true;
-  o.normalLength = scratch::NormalLength::Mean;  // these tests hold the mean against its sub-samples
+  o.normalLength =
+      scratch::NormalLength::Mean;  // these tests hold the mean against its sub-samples
   return o;
 }
 
@@ -104,7 +105,8 @@ TEST(Raster, HemisphereTexelsMatchTheClosedForm) {
           }
         const size_t t = size_t(j * side + i);
         const double k = 1.0 / (n * n);
-        worst = std::max({worst, std::abs(m.normal[3 * t] - sx * k), std::abs(m.normal[3 * t + 1] - sy * k),
+        worst = std::max({worst, std::abs(m.normal[3 * t] - sx * k),
+                          std::abs(m.normal[3 * t + 1] - sy * k),
                           std::abs(m.normal[3 * t + 2] - sz * k)});
         EXPECT_NEAR(m.height[t], sh * k, 2e-7);
       }
@@ -168,8 +170,9 @@ TEST(Raster, HeightAndNormalAgree) {
       const double gy = (H(i, j - 1) - H(i, j + 1)) / (2 * h);  // row j - 1 is +v
       const double n = std::sqrt(gx * gx + gy * gy + 1);
       const size_t t = size_t(j * side + i);
-      worst = std::max({worst, std::abs(m.normal[3 * t] + gx / n), std::abs(m.normal[3 * t + 1] + gy / n),
-                        std::abs(m.normal[3 * t + 2] - 1 / n)});
+      worst =
+          std::max({worst, std::abs(m.normal[3 * t] + gx / n),
+                    std::abs(m.normal[3 * t + 1] + gy / n), std::abs(m.normal[3 * t + 2] - 1 / n)});
       ++checked;
     }
   EXPECT_GT(checked, 100000);
@@ -302,7 +305,8 @@ double columnStep(const std::vector<float>& n, int w, int h, int c) {
   double s = 0;
   for (int j = 0; j < h; ++j)
     for (int k = 0; k < 3; ++k)
-      s += std::abs(n[3 * size_t(j * w + (c + 1) % w) + size_t(k)] - n[3 * size_t(j * w + c) + size_t(k)]);
+      s += std::abs(n[3 * size_t(j * w + (c + 1) % w) + size_t(k)] -
+                    n[3 * size_t(j * w + c) + size_t(k)]);
   return s / h;
 }
 
@@ -326,7 +330,8 @@ TEST(Raster, NoSeamAcrossTheTileEdge) {
   std::vector<float> t(m.normal.size());
   for (int j = 0; j < side; ++j)
     for (int i = 0; i < side; ++i)
-      for (int k = 0; k < 3; ++k) t[3 * size_t(i * side + j) + size_t(k)] = m.normal[3 * size_t(j * side + i) + size_t(k)];
+      for (int k = 0; k < 3; ++k)
+        t[3 * size_t(i * side + j) + size_t(k)] = m.normal[3 * size_t(j * side + i) + size_t(k)];
   const double zu = seamScore(m.normal, side, side), zv = seamScore(t, side, side);
   RecordProperty("seam_z_u", std::to_string(zu));
   RecordProperty("seam_z_v", std::to_string(zv));
@@ -337,12 +342,14 @@ TEST(Raster, NoSeamAcrossTheTileEdge) {
   for (int j = 0; j < side; ++j)
     for (int i = 0; i < side; ++i)
       for (int k = 0; k < 3; ++k)
-        cut[3 * size_t(j * side + i) + size_t(k)] = m.normal[3 * size_t(j * side + (i < side / 2 ? i : i + 17) % side) + size_t(k)];
+        cut[3 * size_t(j * side + i) + size_t(k)] =
+            m.normal[3 * size_t(j * side + (i < side / 2 ? i : i + 17) % side) + size_t(k)];
   std::vector<float> shifted(cut.size());  // put the cut's seam at the tile edge
   for (int j = 0; j < side; ++j)
     for (int i = 0; i < side; ++i)
       for (int k = 0; k < 3; ++k)
-        shifted[3 * size_t(j * side + i) + size_t(k)] = cut[3 * size_t(j * side + (i + side / 2) % side) + size_t(k)];
+        shifted[3 * size_t(j * side + i) + size_t(k)] =
+            cut[3 * size_t(j * side + (i + side / 2) % side) + size_t(k)];
   const double zcut = seamScore(shifted, side, side);
   RecordProperty("seam_z_control", std::to_string(zcut));
   EXPECT_GT(zcut, 3);
@@ -365,7 +372,8 @@ TEST(Raster, ExtremeInputsGiveValidMaps) {
     EXPECT_GT(carved / (512.0 * 512.0), 0.05);
   }
   {
-    const PitField field({pit(0.5, 0.5, 0.004, 1, 0.25, 100), pit(0.2, 0.8, 0.0049, 1e-7, 1.3, 100)});
+    const PitField field(
+        {pit(0.5, 0.5, 0.004, 1, 0.25, 100), pit(0.2, 0.8, 0.0049, 1e-7, 1.3, 100)});
     const RasterMaps m = scratch::rasterize(field, options(512, 4, false));
     expectValid(m);
     int carved = 0;

@@ -93,9 +93,9 @@ struct Camera {
   Projection projection = Projection::Orthographic;
   Vec3d position{0, 0, 1};
   Vec3d target{0, 0, 0};
-  Vec3d up{0, 1, 0};         // need not be orthogonal to the view direction
-  double fovY = 40;          // Pinhole: vertical field of view, degrees
-  double orthoHeight = 1;    // Orthographic: world height of the image
+  Vec3d up{0, 1, 0};       // need not be orthogonal to the view direction
+  double fovY = 40;        // Pinhole: vertical field of view, degrees
+  double orthoHeight = 1;  // Orthographic: world height of the image
 };
 
 // A light at infinity: `direction` points from the surface towards the light (need not be
@@ -152,8 +152,8 @@ struct ReferenceSettings {
   int width = 256, height = 256;  // pixels, 1 to 32768
   int spp = 16;                   // samples per pixel, at least 1
   uint64_t seed = 1;
-  bool shadows = true;            // false: no shadow or visibility rays (for tests)
-  int tileSize = 16;              // pixels a side of a work unit
+  bool shadows = true;  // false: no shadow or visibility rays (for tests)
+  int tileSize = 16;    // pixels a side of a work unit
   // Called from worker threads with the share done in [0, 1]; returning false cancels.
   std::function<bool(double)> progress;
 };
