@@ -1,4 +1,5 @@
-# The mdfbake program: subcommands on top of libmdf, libscratch and librender.
+# The mdfbake program: subcommands on top of libbake (the stages and the bake engine),
+# libscene, libmdf, libscratch and librender.
 add_executable(mdfbake main.cpp common.cpp cmd_eval.cpp cmd_lut.cpp)
 target_compile_definitions(mdfbake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(mdfbake PRIVATE mdf::mdf mdf::render mdf::bake CLI11::CLI11 fmt::fmt TBB::tbb mdf_warnings)

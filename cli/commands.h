@@ -16,7 +16,7 @@ struct Command {
 };
 
 // Every subcommand registered on `app` (main.cpp), and the whole command line run in
-// this process: args[0] is the program name. `mdfbake bake` runs its stages this way.
+// this process: args[0] is the program name (main.cpp).
 std::vector<Command> registerAll(CLI::App& app);
 int runCommandLine(const std::vector<std::string>& args);
 
