@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -191,6 +192,11 @@ long evalPeakKiB(const fs::path& dir, long n) {
     const int null = ::open("/dev/null", O_WRONLY);
     ::dup2(fd, 0);
     ::dup2(null, 1);
+    // Under AddressSanitizer freed blocks wait in a quarantine (256 MB) before reuse, so
+    // the peak would grow with what was ever allocated, not with what is live.
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    const std::string options = std::string(asan ? asan : "") + ":quarantine_size_mb=0";
+    ::setenv("ASAN_OPTIONS", options.c_str(), 1);
     ::execl(MDFBAKE_EXE, MDFBAKE_EXE, "eval", "--json", static_cast<char*>(nullptr));
     ::_exit(127);
   }
