@@ -6,9 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "scratch/generate.h"
 #include "scratch/mips.h"
-#include "scratch/raster.h"
+#include "scratch_maps.h"
 
 namespace {
 
@@ -21,15 +20,7 @@ SurfaceMap scratchedMap(int side, uint64_t seed = 3) {
   d.radius = {0.01, 0.05, true};
   d.depth = {0.2, 1, false};
   d.stretch = {1, 5, false};
-  scratch::GenerateOptions g;
-  g.count = 60;
-  g.seed = seed;
-  const scratch::PitField field(scratch::generatePits(d, g));
-  scratch::RasterOptions o;
-  o.width = o.height = side;
-  o.samples = 4;
-  o.wantMoments = true;
-  return scratch::surfaceFromRaster(scratch::rasterize(field, o));
+  return export_test::surfaceOf(d, 60, seed, side);
 }
 
 // The map turned by (di, dj) whole texels: texel (i, j) of the result is texel
