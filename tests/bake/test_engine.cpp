@@ -360,12 +360,26 @@ TEST(Engine, SeveralScenesReportEveryOneInJson) {
       << scenes[1];
 }
 
-// Each stage's table is the one declaration of its keys: the man page must name every one.
+// Each stage's table is the one declaration of its keys: the man page's entry for the
+// table (".B [name]" up to the next ".TP", the one of the SCENE FILES list) names every one.
 template <class R>
 void expectKeysInManPage(const scene::ParamTable<R>& table, const std::string& man) {
-  for (const auto& p : table.params())
-    EXPECT_NE(man.find(p.info.name), std::string::npos)
-        << "[" << table.table() << "] " << p.info.name << " is not in man/mdfbake.1";
+  const std::string header = ".B [" + table.table() + "]\n";
+  size_t best = 0;
+  std::string missing;
+  for (size_t at = man.find(header); at != std::string::npos; at = man.find(header, at + 1)) {
+    const std::string entry = man.substr(at, man.find(".TP", at) - at);
+    size_t named = 0;
+    std::string absent;
+    for (const auto& p : table.params())
+      if (entry.find(p.info.name) != std::string::npos)
+        ++named;
+      else
+        absent += " " + p.info.name;
+    if (named >= best) best = named, missing = absent;
+  }
+  EXPECT_EQ(best, table.params().size())
+      << "the man page's [" << table.table() << "] entry lacks" << missing;
 }
 
 TEST(Engine, EveryTableKeyIsInTheManPage) {
