@@ -22,3 +22,9 @@ endif()
 target_sources(mdfbake PRIVATE cmd_bake.cpp)
 target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 install(TARGETS mdfbake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# OpenImageIO is loaded on first use from the module mdfbake-oiio.so beside the program
+# (librender/src/oiio_backend.h); the module resolves librender's file layer against the
+# program, which therefore exports its symbols and holds all of librender's core.
+set_target_properties(mdfbake PROPERTIES MDF_OIIO_MODULE ON ENABLE_EXPORTS ON)
+target_sources(mdfbake PRIVATE $<TARGET_OBJECTS:render>)
+add_dependencies(mdfbake mdfbake-oiio)

@@ -58,6 +58,38 @@ bool uses(const std::vector<std::string>& techniques, const char* t) {
   return std::find(techniques.begin(), techniques.end(), t) != techniques.end();
 }
 
+// One [outputs] key, its value as the scene gives it and the path it resolves to.
+struct NamedOutput {
+  const char* key;
+  std::string value;
+  fs::path path;
+};
+
+// A stage's validate() names a bad output as its command does ("-o PATH: why"); in a
+// bake the same problem is named by the scene's line and [outputs] key.
+template <class Request>
+void validateForScene(const BakeJob& job, const Request& r, const std::vector<NamedOutput>& named) {
+  try {
+    validate(r);
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    std::vector<NamedOutput> longestFirst = named;  // "a.png" must not match "a.png.exr"
+    std::stable_sort(longestFirst.begin(), longestFirst.end(), [](const auto& a, const auto& b) {
+      return a.path.native().size() > b.path.native().size();
+    });
+    for (const NamedOutput& n : longestFirst) {
+      const std::string p = n.path.string();
+      const size_t at = p.empty() ? std::string::npos : m.find(p);
+      if (at == std::string::npos) continue;
+      const auto line = job.outputs.lines.find(n.key);
+      throw InputError(fmt::format("{}:{}: outputs.{} = \"{}\"{}", job.source,
+                                   line == job.outputs.lines.end() ? 0 : line->second, n.key,
+                                   n.value, m.substr(at + p.size())));
+    }
+    throw InputError(job.source + ": " + m);
+  }
+}
+
 }  // namespace
 
 void Bake::addStages() {
@@ -91,7 +123,11 @@ void Bake::addStages() {
     if (!o.heightMap.empty()) r.height = checkedOutput("height_map", o.heightMap, "pits");
     if (!o.ids.empty()) r.ids = checkedOutput("ids", o.ids, "pits");
     if (!o.moments.empty()) r.moments = checkedOutput("moments", o.moments, "pits");
-    validate(r);
+    validateForScene(job, r,
+                     {{"normal_map", o.normalMap, r.normalMap},
+                      {"height_map", o.heightMap, r.height},
+                      {"ids", o.ids, r.ids},
+                      {"moments", o.moments, r.moments}});
     plan_.add({"pits",
                scene::pitsTable().key(r.params) + "given=" + join(r.given) + "\n",
                {},
@@ -104,7 +140,7 @@ void Bake::addStages() {
   const auto addLut = [&](const char* id, const char* key, const std::string& path,
                           mdf::LutContent content) {
     LutRequest r{scene::lutParamsOf(s, content), checkedOutput(key, path, id)};
-    validate(r);
+    validateForScene(job, r, {{key, path, r.output}});
     plan_.add({id, scene::lutTable().key(r.params), {}, relAll(outputsOf(r)), [r](Progress& p) {
                  return runLut(r, p);
                }});
@@ -159,7 +195,7 @@ void Bake::addStages() {
     const std::string params = "preview\n" + previewTable().key(r.params) +
                                "cost_table=" + (r.costTable.empty() ? "no" : "yes") + "\n" +
                                sceneText(job, drop);
-    validate(r);
+    validateForScene(job, r, {{"preview", o.preview, r.sheet}, {"cost_table", o.costTable, r.costTable}});
     plan_.add({"preview", params, inputs, relAll(outputsOf(r)),
                [r](Progress& p) { return runPreview(r, p); }});
   }
@@ -174,7 +210,7 @@ void Bake::addStages() {
                        {}};
     r.variance = variancePath(r);
     checkedImplicitOutput(r.variance, "reference");
-    validate(r);
+    validateForScene(job, r, {{"reference", o.reference, r.output}, {"reference", o.reference, r.variance}});
     std::vector<fs::path> inputs;
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
     plan_.add({"reference",
@@ -204,7 +240,7 @@ void Bake::addStages() {
       inputs.push_back(rel(referenceVariance));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
-    validate(r);
+    validateForScene(job, r, {{"report", o.report, r.dir}});
     const std::vector<fs::path> outs = outputsOf(r);
     for (const fs::path& p : outs) checkedImplicitOutput(p, "report");
     plan_.add({"report",

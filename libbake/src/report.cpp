@@ -1,8 +1,6 @@
 // The report stage (bake/report.h): compute, then one writer a file.
 #include "bake/report.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -84,16 +82,7 @@ FloatImage heatMap(const FloatImage& image, const FloatImage& reference, double 
                                     luminance(&reference.pixels[k * reference.channels]));
     v[k] = float(std::clamp(e / scale, 0.0, 1.0));
   }
-  OIIO::ImageBuf buf(OIIO::ImageSpec(W, H, 1, OIIO::TypeDesc::FLOAT));
-  buf.set_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, v.data());
-  OIIO::ImageBuf c = OIIO::ImageBufAlgo::color_map(buf, 0, "inferno");
-  FloatImage out;
-  out.width = W;
-  out.height = H;
-  out.channels = 3;
-  out.pixels.resize(size_t(W) * H * 3);
-  c.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-  return out;
+  return render::colorMap(v, W, H, "inferno");
 }
 
 // Text for a markdown table cell: '|' escaped (the cases name |Δ|).

@@ -1,8 +1,7 @@
-// KTX2 levels of normals and scalar maps (BC4/BC5 through libsquish), and tiled
-// mip-mapped OpenEXR through OpenImageIO (texture_export.h).
+// KTX2 levels of normals and scalar maps (BC4/BC5 through libsquish), and the checks of
+// tiled mip-mapped OpenEXR, which OpenImageIO encodes (texture_export_oiio.cpp).
 #include "render/texture_export.h"
 
-#include <OpenImageIO/imageio.h>
 #include <squish.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -13,7 +12,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "image_output.h"
+#include "oiio_backend.h"
 #include "render/atomic_file.h"
 
 namespace render {
@@ -328,57 +327,13 @@ ktx2::Texture scalarTexture(const MipChainView& levels, int channel, ScalarEncod
 }
 
 void writeMipmappedExr(AtomicFile& file, const MipChainView& levels, const ExrOptions& o) {
-  const std::filesystem::path& path = file.path();
   checkChain(levels, "writeMipmappedExr");
   const int nc = levels[0].channels;
   if (!o.channelNames.empty() && int(o.channelNames.size()) != nc)
     throw std::invalid_argument("writeMipmappedExr: " + std::to_string(o.channelNames.size()) +
                                 " channel names for " + std::to_string(nc) + " channels");
   if (o.tileSize < 1) throw std::invalid_argument("writeMipmappedExr: the tile size must be >= 1");
-  // The plugin is chosen by the destination's name; its bytes go through the file layer.
-  // The proxy outlives the encoder, whose destructor still writes (OpenEXR's tile table).
-  detail::AtomicFileProxy proxy(file);
-  auto out = OIIO::ImageOutput::create(path.string());
-  if (!out || !out->supports("tiles") || !out->supports("mipmap") || !out->supports("ioproxy"))
-    throw std::runtime_error("writeMipmappedExr: " + path.string() +
-                             ": OpenImageIO cannot write tiled mip-mapped files of this type");
-  // On an error the encoder is dropped at once, its last bytes discarded (the file is
-  // abandoned); the error is the proxy's (the OS error) or the encoder's.
-  auto fail = [&] {
-    try {
-      detail::throwOutputError(path, proxy, *out);
-    } catch (...) {
-      proxy.discardFromNow();
-      out.reset();
-      throw;
-    }
-  };
-  OIIO::ImageSpec spec(levels[0].width, levels[0].height, nc,
-                       o.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
-  spec.tile_width = spec.tile_height = o.tileSize;
-  spec.tile_depth = 1;
-  if (!o.channelNames.empty()) spec.channelnames = o.channelNames;
-  spec.attribute("compression", o.compression);
-  spec.attribute("openexr:levelmode", 1);     // MIPMAP_LEVELS
-  spec.attribute("openexr:roundingmode", 0);  // ROUND_DOWN: max(1, side >> l)
-  spec.attribute("textureformat", "Plain Texture");
-  spec.attribute("wrapmodes", "periodic,periodic");
-  // OpenImageIO stamps the time unless the spec has one: outputs stay byte-identical.
-  spec.attribute("DateTime", "");
-  for (const auto& [k, v] : o.attributes) spec.attribute(k, v);
-  if (!out->set_ioproxy(&proxy)) fail();
-  for (size_t l = 0; l < levels.size(); ++l) {
-    OIIO::ImageSpec ls = spec;
-    ls.width = ls.full_width = levels[l].width;
-    ls.height = ls.full_height = levels[l].height;
-    const auto mode = l == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel;
-    if (!out->open(proxy.filename(), ls, mode) ||
-        !out->write_image(OIIO::TypeDesc::FLOAT, levels[l].pixels))
-      fail();
-  }
-  if (!out->close()) fail();
-  out.reset();
-  proxy.rethrowIfFailed();
+  oiio::backend().writeMipmappedExr(file, levels, o);
 }
 
 void writeMipmappedExr(const std::filesystem::path& path, const MipChainView& levels,

@@ -3,6 +3,7 @@
 // JSON with hostile paths, the directory lock and several scenes at once.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
@@ -199,6 +200,22 @@ TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
   EXPECT_EQ(rebake.err.find(" ran "), std::string::npos) << rebake.err;
 }
 
+// A bake with nothing to do never loads OpenImageIO (librender/src/oiio_backend.h): the
+// dynamic loader's log shows the image module in the first bake and not in the second.
+TEST(Engine, ARebakeWithNothingToDoDoesNotLoadTheImageModule) {
+  const fs::path dir = testing_cli::scratchDir("engine-lazy-oiio");
+  write(dir / "s.toml", kFast);
+  ::setenv("LD_DEBUG", "files", 1);
+  const auto first = run("bake --quiet " + quote(dir / "s.toml"));
+  const auto second = run("bake --quiet " + quote(dir / "s.toml"));
+  ::unsetenv("LD_DEBUG");
+  ASSERT_EQ(first.status, 0) << first.err;
+  ASSERT_EQ(second.status, 0) << second.err;
+  EXPECT_NE(first.err.find("mdfbake-oiio.so"), std::string::npos);
+  EXPECT_EQ(second.err.find("mdfbake-oiio.so"), std::string::npos);
+  EXPECT_EQ(second.err.find("libOpenImageIO"), std::string::npos);
+}
+
 TEST(Engine, SameBytesAcrossThreadCountsAndDirectories) {
   const fs::path a = testing_cli::scratchDir("engine-bytes-a"),
                  b = testing_cli::scratchDir("engine-bytes-b");
@@ -327,6 +344,33 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("s.toml"), std::string::npos) << r.err;
   EXPECT_EQ(readFile(dir / "s.toml").rfind("[lut]", 0), 0u);
+}
+
+// A stage's own check of an output (its format by extension) is named, in a bake, by the
+// scene's line and [outputs] key, not by the command's flag; nothing is written.
+TEST(Engine, AStageRefusingAnOutputNamesTheSceneKeyAndLine) {
+  const fs::path dir = testing_cli::scratchDir("engine-stage-names");
+  struct Case {
+    std::string outputs, expect;
+  };
+  const std::vector<Case> cases = {
+      {"lut = \"l.png\"\n", "s.toml:8: outputs.lut = \"l.png\": a LUT is written as OpenEXR"},
+      {"normal_map = \"n.png\"\nmoments = \"n.png.png\"\n",
+       "s.toml:9: outputs.moments = \"n.png.png\""},
+      {"preview = \"p.txt\"\n", "s.toml:8: outputs.preview = \"p.txt\": the contact sheet"},
+      {"reference = \"r.png\"\n", "s.toml:8: outputs.reference = \"r.png\""},
+  };
+  for (const Case& c : cases) {
+    fs::remove_all(dir / "out");
+    write(dir / "s.toml",
+          "[lut]\ndelta_res = 2\nh_res = 8\n[normal_map.pits]\ncount = 4\nsize = 32\n[outputs]\n" +
+              c.outputs);
+    const auto r = run("bake " + quote(dir / "s.toml"));
+    EXPECT_EQ(r.status, 2) << c.outputs << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.outputs << r.err;
+    EXPECT_EQ(r.err.find(" -o "), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out") && !fs::is_empty(dir / "out")) << c.outputs;
+  }
 }
 
 TEST(Engine, ASecondBakeIntoTheSameDirectoryIsRefused) {

@@ -1,13 +1,12 @@
 #include "report/plot.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 
+#include "render/canvas.h"
 #include "render/image_io.h"
 
 namespace bake {
@@ -35,10 +34,13 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
                         const std::string& yLabel, const std::filesystem::path& fontPath,
                         std::string* warning) {
   const int W = 1100, H = 760, left = 110, right = 330, top = 60, bottom = 90;
-  OIIO::ImageBuf img(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::FLOAT));
-  const float bg[3] = {1, 1, 1}, axis[3] = {0.1f, 0.1f, 0.1f}, grid[3] = {0.85f, 0.85f, 0.85f},
-              dot[3] = {0.15f, 0.35f, 0.8f}, front[3] = {0.85f, 0.2f, 0.1f};
-  OIIO::ImageBufAlgo::fill(img, bg);
+  using Colour = render::Canvas::Colour;
+  using Align = render::Canvas::Align;
+  render::Canvas img;
+  img.width = W;
+  img.height = H;
+  const Colour axis{0.1f, 0.1f, 0.1f}, grid{0.85f, 0.85f, 0.85f}, dot{0.15f, 0.35f, 0.8f},
+      front{0.85f, 0.2f, 0.1f};
   std::vector<size_t> valid;
   for (size_t k = 0; k < points.size(); ++k)
     if (points[k].seconds > 0 && points[k].error > 0) valid.push_back(k);
@@ -59,45 +61,39 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
   auto py = [&](double e) {
     return top + ph - int(std::lround((std::log10(e) - y0) / (y1 - y0) * ph));
   };
-  bool textOk = true;
-  const std::string font = fontPath.string();
-  auto text = [&](int x, int y, const std::string& s, int size, const float* c,
-                  OIIO::ImageBufAlgo::TextAlignX ax = OIIO::ImageBufAlgo::TextAlignX::Left) {
-    if (!textOk || font.empty()) return;
-    textOk =
-        OIIO::ImageBufAlgo::render_text(img, x, y, s, size, font, OIIO::cspan<float>(c, 3), ax);
-  };
+  auto text = [&](int x, int y, const std::string& s, int size, const Colour& c,
+                  Align ax = Align::Left) { img.text(x, y, s, size, c, ax); };
   // Decades: grid lines and labels.
   for (int d = int(x0); d <= int(x1); ++d) {
     const int x = px(std::pow(10.0, d));
-    OIIO::ImageBufAlgo::render_line(img, x, top, x, top + ph, OIIO::cspan<float>(grid, 3));
+    img.line(x, top, x, top + ph, grid);
     text(x, top + ph + 24, fmt::format("1e{}", d), 16, axis,
-         OIIO::ImageBufAlgo::TextAlignX::Center);
+         Align::Center);
   }
   for (int d = int(y0); d <= int(y1); ++d) {
     const int y = py(std::pow(10.0, d));
-    OIIO::ImageBufAlgo::render_line(img, left, y, left + pw, y, OIIO::cspan<float>(grid, 3));
-    text(left - 10, y + 5, fmt::format("1e{}", d), 16, axis, OIIO::ImageBufAlgo::TextAlignX::Right);
+    img.line(left, y, left + pw, y, grid);
+    text(left - 10, y + 5, fmt::format("1e{}", d), 16, axis, Align::Right);
   }
-  OIIO::ImageBufAlgo::render_box(img, left, top, left + pw, top + ph, OIIO::cspan<float>(axis, 3));
+  img.box(left, top, left + pw, top + ph, axis);
   text(left, top - 25, title, 20, axis);
-  text(left + pw / 2, H - 30, xLabel, 18, axis, OIIO::ImageBufAlgo::TextAlignX::Center);
+  text(left + pw / 2, H - 30, xLabel, 18, axis, Align::Center);
   text(10, top - 5, yLabel, 18, axis);
 
   const std::vector<size_t> pf = paretoFront(points);
   for (size_t k = 1; k < pf.size(); ++k)
-    OIIO::ImageBufAlgo::render_line(img, px(points[pf[k - 1]].seconds), py(points[pf[k - 1]].error),
+    img.line(px(points[pf[k - 1]].seconds), py(points[pf[k - 1]].error),
                                     px(points[pf[k]].seconds), py(points[pf[k]].error),
-                                    OIIO::cspan<float>(front, 3));
+                                    front);
   int legendY = top + 10;
   for (size_t n = 0; n < valid.size(); ++n) {
     const size_t k = valid[n];
     const int x = px(points[k].seconds), y = py(points[k].error);
     const bool onFront = std::find(pf.begin(), pf.end(), k) != pf.end();
-    OIIO::ImageBufAlgo::render_box(img, x - 3, y - 3, x + 3, y + 3, OIIO::cspan<float>(dot, 3),
+    img.box(x - 3, y - 3, x + 3, y + 3, dot,
                                    true);
     if (onFront)
-      OIIO::ImageBufAlgo::render_box(img, x - 7, y - 7, x + 7, y + 7, OIIO::cspan<float>(front, 3));
+      img.box(x - 7, y - 7, x + 7, y + 7, front);
     text(x + 6, y - 6, std::to_string(n + 1), 13, axis);
     text(left + pw + 20, legendY,
          fmt::format("{:>2} {}{}", n + 1, points[k].label, onFront ? "  *" : ""), 14,
@@ -105,14 +101,10 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
     legendY += 19;
   }
   text(left + pw + 20, legendY + 10, "* / red: Pareto front", 14, front);
-  if (!textOk && warning)
-    *warning = "the plot was drawn without text: the font " + font + " did not load";
-  render::FloatImage out;
-  out.width = W;
-  out.height = H;
-  out.channels = 3;
-  out.pixels.resize(size_t(W) * H * 3);
-  img.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
+  bool textDrawn = false;
+  const render::FloatImage out = render::rasterize(img, fontPath, &textDrawn);
+  if (!textDrawn && warning && !fontPath.empty())
+    *warning = "the plot was drawn without text: the font " + fontPath.string() + " did not load";
   render::writeImage(png, out, {render::PixelType::UInt8, "zip"});
 }
 

@@ -1,5 +1,5 @@
-// The report's plot: error against run time on log axes, drawn with OpenImageIO's
-// ImageBufAlgo (render_line, render_box, render_text), a point per row, the Pareto front
+// The report's plot: error against run time on log axes, drawn on a render::Canvas
+// (lines, boxes, text), a point per row, the Pareto front
 // (no other point is both faster and closer) joined and ringed.
 #pragma once
 

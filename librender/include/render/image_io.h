@@ -1,4 +1,6 @@
 // Image files through OpenImageIO: the one place mdfbake reads and writes pixels.
+// OpenImageIO sits behind librender/src/oiio_backend.h; the mdfbake program loads it on
+// first use, the tests link it (see there why).
 #pragma once
 
 #include <cstdint>
@@ -68,5 +70,15 @@ FloatImage readImage(const std::filesystem::path& path, const ReadOptions& optio
 // `name` names the data in errors.
 FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,
                                const ReadOptions& options = {});
+
+// The bytes of `image` encoded as a file of `format` ("png", "exr", ...) would hold: for
+// images embedded in another file (a data: URI in HTML). Throws std::runtime_error.
+std::vector<uint8_t> encodeImageToMemory(const FloatImage& image, const std::string& format,
+                                         const WriteOptions& options = {});
+
+// `values` (width x height, row-major, in [0, 1]) through one of OpenImageIO's named colour
+// maps ("inferno", "viridis", ...) into RGB.
+FloatImage colorMap(const std::vector<float>& values, int width, int height,
+                    const std::string& map = "inferno");
 
 }  // namespace render

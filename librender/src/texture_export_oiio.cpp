@@ -1,0 +1,64 @@
+// OpenImageIO's side of texture_export.h (oiio_backend.h): the tiled mip-mapped OpenEXR
+// encoder, writing through the file layer.
+#include <OpenImageIO/imageio.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "image_output.h"
+#include "oiio_backend.h"
+
+namespace render::oiio {
+
+namespace OIIO = OIIO_NAMESPACE;
+
+void writeMipmappedExr(AtomicFile& file, const MipChainView& levels, const ExrOptions& o) {
+  const std::filesystem::path& path = file.path();
+  const int nc = levels[0].channels;  // checked by render::writeMipmappedExr
+  // The plugin is chosen by the destination's name; its bytes go through the file layer.
+  // The proxy outlives the encoder, whose destructor still writes (OpenEXR's tile table).
+  detail::AtomicFileProxy proxy(file);
+  auto out = OIIO::ImageOutput::create(path.string());
+  if (!out || !out->supports("tiles") || !out->supports("mipmap") || !out->supports("ioproxy"))
+    throw std::runtime_error("writeMipmappedExr: " + path.string() +
+                             ": OpenImageIO cannot write tiled mip-mapped files of this type");
+  // On an error the encoder is dropped at once, its last bytes discarded (the file is
+  // abandoned); the error is the proxy's (the OS error) or the encoder's.
+  auto fail = [&] {
+    try {
+      detail::throwOutputError(path, proxy, *out);
+    } catch (...) {
+      proxy.discardFromNow();
+      out.reset();
+      throw;
+    }
+  };
+  OIIO::ImageSpec spec(levels[0].width, levels[0].height, nc,
+                       o.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  spec.tile_width = spec.tile_height = o.tileSize;
+  spec.tile_depth = 1;
+  if (!o.channelNames.empty()) spec.channelnames = o.channelNames;
+  spec.attribute("compression", o.compression);
+  spec.attribute("openexr:levelmode", 1);     // MIPMAP_LEVELS
+  spec.attribute("openexr:roundingmode", 0);  // ROUND_DOWN: max(1, side >> l)
+  spec.attribute("textureformat", "Plain Texture");
+  spec.attribute("wrapmodes", "periodic,periodic");
+  // OpenImageIO stamps the time unless the spec has one: outputs stay byte-identical.
+  spec.attribute("DateTime", "");
+  for (const auto& [k, v] : o.attributes) spec.attribute(k, v);
+  if (!out->set_ioproxy(&proxy)) fail();
+  for (size_t l = 0; l < levels.size(); ++l) {
+    OIIO::ImageSpec ls = spec;
+    ls.width = ls.full_width = levels[l].width;
+    ls.height = ls.full_height = levels[l].height;
+    const auto mode = l == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel;
+    if (!out->open(proxy.filename(), ls, mode) ||
+        !out->write_image(OIIO::TypeDesc::FLOAT, levels[l].pixels))
+      fail();
+  }
+  if (!out->close()) fail();
+  out.reset();
+  proxy.rethrowIfFailed();
+}
+
+}  // namespace render::oiio
