@@ -21,4 +21,6 @@ endif()
 # mdfbake bake: a shell over libbake's engine (bake/engine.h).
 target_sources(mdfbake PRIVATE cmd_bake.cpp)
 target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# mdfbake export: a shell over libbake's export stage (bake/export.h).
+target_sources(mdfbake PRIVATE cmd_export.cpp)
 install(TARGETS mdfbake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

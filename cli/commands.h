@@ -22,6 +22,7 @@ int runCommandLine(const std::vector<std::string>& args);
 
 Command registerBake(CLI::App& root);
 Command registerEval(CLI::App& root);
+Command registerExport(CLI::App& root);
 Command registerLut(CLI::App& root);
 Command registerReference(CLI::App& root);
 Command registerReport(CLI::App& root);

@@ -23,7 +23,7 @@ namespace cli {
 std::vector<Command> registerAll(CLI::App& app) {
   return {cli::registerEval(app),    cli::registerLut(app),       cli::registerPits(app),
           cli::registerPreview(app), cli::registerReference(app), cli::registerReport(app),
-          cli::registerBake(app)};
+          cli::registerExport(app),  cli::registerBake(app)};
 }
 
 int runCommandLine(const std::vector<std::string>& args) {

@@ -6,7 +6,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(bake src/stage.cpp src/stage_util.cpp src/params.cpp src/plan.cpp src/engine.cpp
                  src/engine_stages.cpp src/pits.cpp src/lut.cpp src/preview_setup.cpp src/preview.cpp
-                 src/reference.cpp src/report.cpp)
+                 src/reference.cpp src/report.cpp src/pits_place.cpp)
 add_library(mdf::bake ALIAS bake)
 target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -24,3 +24,7 @@ if(MDF_WITH_EMBREE)
   target_compile_definitions(bake PRIVATE MDF_HAVE_EMBREE)
   target_link_libraries(bake PRIVATE mdf::render_embree)
 endif()
+# The export stage (bake/export.h): libscratch's lobes and mips through librender's
+# encoders (KTX2, BC5, tiled mip-mapped EXR) and tinygltf (glTF 2.0).
+target_sources(bake PRIVATE src/export.cpp)
+target_link_libraries(bake PRIVATE mdf::render_export TinyGLTF::TinyGLTF)

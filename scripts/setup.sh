@@ -11,17 +11,24 @@ packages=(
   libxxhash-dev libsleef-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
-  libsquish-dev
+  libsquish-dev libtinygltf-dev
   fonts-dejavu-core
 )
 
-# ktx-parse, the independent KTX2 reader of tests/export/test_ktx2.cpp, goes into
-# build/npm (git-ignored) when npm is there and reaches its registry. Offline or without
-# npm this does nothing and says nothing; the test then reports that it skipped the check.
+# The npm packages of the suite go into build/npm (git-ignored) when npm is there and
+# reaches its registry: ktx-parse, the independent KTX2 reader of tests/export/test_ktx2.cpp,
+# and gltf-validator, the Khronos glTF-Validator of tests/export/test_export_stage.cpp.
+# Offline or without npm this does nothing and says nothing; the tests then report which
+# check they skipped.
 root="$(cd "$(dirname "$0")/.." && pwd)"
-if command -v npm >/dev/null 2>&1 && [ ! -f "$root/build/npm/node_modules/ktx-parse/package.json" ]; then
+npm_packages=()
+[ -f "$root/build/npm/node_modules/ktx-parse/package.json" ] || npm_packages+=(ktx-parse@2)
+[ -f "$root/build/npm/node_modules/gltf-validator/package.json" ] ||
+  npm_packages+=(gltf-validator@2.0.0-dev.3.10)
+if command -v npm >/dev/null 2>&1 && [ ${#npm_packages[@]} -gt 0 ]; then
   (mkdir -p "$root/build/npm" && cd "$root/build/npm" &&
-    timeout 60 npm install --no-audit --no-fund --silent --fetch-retries=0 ktx-parse@2 >/dev/null 2>&1) || true
+    timeout 60 npm install --no-audit --no-fund --silent --fetch-retries=0 "${npm_packages[@]}" \
+      >/dev/null 2>&1) || true
 fi
 
 missing=()

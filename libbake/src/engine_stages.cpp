@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "bake/engine.h"
+#include "bake/export.h"
 #include "bake/lut.h"
 #include "bake/overrides.h"
 #include "bake/pits.h"
@@ -97,6 +98,47 @@ void Bake::addStages() {
                {},
                relAll(outputsOf(r)),
                [r](Progress& p) { return runPits(r, p); }});
+  }
+
+  // export: engine-ready files from the surface of [normal_map.pits] (bake/export.h).
+  {
+    struct Key {
+      const char* key;
+      const std::string* value;
+      fs::path ExportRequest::*member;
+    };
+    const Key keys[] = {{"roughness_map", &o.roughnessMap, &ExportRequest::roughnessMap},
+                        {"anisotropy_map", &o.anisotropyMap, &ExportRequest::anisotropyMap},
+                        {"exponents", &o.exponents, &ExportRequest::exponents},
+                        {"normal_ktx2", &o.normalKtx2, &ExportRequest::normalKtx2},
+                        {"normal_mips", &o.normalMips, &ExportRequest::normalMips},
+                        {"gltf", &o.gltf, &ExportRequest::gltf}};
+    const char* first = nullptr;
+    for (const Key& k : keys)
+      if (!k.value->empty() && !first) first = k.key;
+    if (first) {
+      if (!s.pits)
+        throw InputError(fmt::format(
+            "{}:{}: outputs.{}: the scene has no [normal_map.pits] table to draw the surface "
+            "from (its unit normals and slope moments)",
+            job.source, line(first), first));
+      ExportRequest r;
+      r.scene = s;
+      r.params = stageParams(exportTable(), s);
+      for (const Key& k : keys) {
+        if (k.value->empty()) continue;
+        const std::string problem = exportPathProblem(k.key, *k.value);
+        if (!problem.empty())
+          throw InputError(fmt::format("{}:{}: outputs.{} = \"{}\": {}", job.source, line(k.key),
+                                       k.key, *k.value, problem));
+        r.*k.member = checkedOutput(k.key, *k.value, "export");
+      }
+      for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
+      validate(r);
+      plan_.add({"export", exportKey(r), {}, relAll(outputsOf(r)), [r](Progress& p) {
+                   return runExport(r, p);
+                 }});
+    }
   }
 
   // lut and lut-warp: the tables of the material (mdf) and of the warp.

@@ -13,8 +13,9 @@
 #include "render/atomic_file.h"
 #include "render/image_io.h"
 #include "render/image_stream.h"
-#include "render/periodic_lloyd.h"
 #include "scratch/raster.h"
+
+#include "pits_place.h"
 
 namespace bake {
 
@@ -265,27 +266,8 @@ StageResult runPits(const PitsRequest& request, Progress& progress) {
     return !stop.load();
   };
 
-  progress.step("placing");
-  scene::ResolvedPits placing = rp;
-  placing.generate.progress = report;
-  const int iterations = int(p.relaxIterations);
-  placing.generate.relax = [&, iterations](std::vector<scratch::Vec2>& centres) {
-    std::vector<render::TorusPoint> points(centres.size());
-    for (size_t i = 0; i < centres.size(); ++i) points[i] = {centres[i].x, centres[i].y};
-    render::relaxPeriodicLloyd(points, iterations, report);
-    if (stop) throw scratch::Cancelled();
-    for (size_t i = 0; i < centres.size(); ++i) centres[i] = {points[i][0], points[i][1]};
-  };
   scratch::GenerateReport generated;
-  std::vector<scratch::Pit> pits;
-  try {
-    pits = scene::placePits(placing, &generated);
-  } catch (const scratch::Cancelled&) {
-    throw Interrupted();
-  } catch (const scene::ParamConflict& e) {
-    throw InputError(scene::pitsTable().flagMessage(p, e));
-  }
-  if (stop || !progress.update(1)) throw Interrupted();
+  std::vector<scratch::Pit> pits = placeStagePits(rp, progress, &generated);
   for (const Output& out : job.outputs)
     if (out.map == "ids" && pits.size() > idCapacity(out))
       throw InputError(

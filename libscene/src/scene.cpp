@@ -393,7 +393,13 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
                                                          {"preview", &o.preview},
                                                          {"cost_table", &o.costTable},
                                                          {"reference", &o.reference},
-                                                         {"report", &o.report}};
+                                                         {"report", &o.report},
+                                                         {"roughness_map", &o.roughnessMap},
+                                                         {"anisotropy_map", &o.anisotropyMap},
+                                                         {"exponents", &o.exponents},
+                                                         {"normal_ktx2", &o.normalKtx2},
+                                                         {"normal_mips", &o.normalMips},
+                                                         {"gltf", &o.gltf}};
     for (const auto& [key, target] : keys) {
       if (const toml::node* n = r.node(key)) {
         r.string(key, *target);
@@ -404,7 +410,7 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.finish();
     s.outputs = o;
   }
-  for (const char* stage : {"preview", "reference", "report"})
+  for (const char* stage : {"preview", "reference", "report", "export"})
     if (const toml::table* t = top.subtable(stage))
       s.stageTables[stage] = rawTable(*t, stage, sourceName);
   top.finish();

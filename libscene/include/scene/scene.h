@@ -61,6 +61,9 @@ struct SceneOutputs {
   std::string lut, lutWarp;                        // mdfbake lut (content mdf, warp)
   std::string preview, costTable;                  // mdfbake preview
   std::string reference, report;                   // mdfbake reference, report
+  std::string roughnessMap, anisotropyMap;         // mdfbake export (bake/export.h): PNG
+  std::string exponents, normalKtx2, normalMips;   // EXR, KTX2, tiled mip-mapped EXR
+  std::string gltf;                                // glTF 2.0, its textures beside it
   std::map<std::string, int> lines;                // key -> line in the scene file
 };
 
@@ -117,8 +120,8 @@ struct Scene {
   // [outputs]: empty when the scene has no such table.
   std::optional<SceneOutputs> outputs;
 
-  // The stages' own tables ([preview], [reference], [report]), read by each stage with its
-  // ParamTable; absent tables are not here.
+  // The stages' own tables ([preview], [reference], [report], [export]), read by each stage
+  // with its ParamTable; absent tables are not here.
   std::map<std::string, RawTable> stageTables;
 
   bool hasNormalMap() const { return !normalMapFile.empty() || pits.has_value(); }

@@ -1,0 +1,721 @@
+// The export stage (bake/export.h): libscratch's surface, widened lobes and normal-aware
+// mip chains (roughness.h, mips.h; MATH.md section 10) through librender's encoders
+// (texture_export.h: KTX2, BC5 by libsquish, tiled mip-mapped OpenEXR; image_io.h: PNG
+// and EXR) and tinygltf (glTF 2.0 with KHR_materials_anisotropy).
+#include "bake/export.h"
+
+#include <fmt/format.h>
+#include <tiny_gltf.h>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "render/atomic_file.h"
+#include "render/image_io.h"
+#include "render/ktx2.h"
+#include "render/mesh.h"
+#include "render/texture_export.h"
+#include "scratch/mips.h"
+#include "scratch/raster.h"
+#include "scratch/roughness.h"
+
+#include "pits_place.h"
+#include "stage_util.h"
+
+namespace bake {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// The outputs by scene key and flag, in the order of ExportRequest.
+struct OutputSpec {
+  const char* key;
+  const char* flag;
+  fs::path ExportRequest::*member;
+  std::vector<std::string> extensions;
+  const char* problem;  // what to write instead
+};
+const std::vector<OutputSpec>& outputSpecs() {
+  static const std::vector<OutputSpec> specs = {
+      {"roughness_map",
+       "--roughness-map",
+       &ExportRequest::roughnessMap,
+       {".png"},
+       "write .png: glTF reads its metallicRoughness texture as PNG"},
+      {"anisotropy_map",
+       "--anisotropy-map",
+       &ExportRequest::anisotropyMap,
+       {".png"},
+       "write .png: glTF reads its KHR_materials_anisotropy texture as PNG"},
+      {"exponents",
+       "--exponents",
+       &ExportRequest::exponents,
+       {".exr"},
+       "write .exr: the exponents are 3 float channels (ex, ey, rotation)"},
+      {"normal_ktx2",
+       "--normal-ktx2",
+       &ExportRequest::normalKtx2,
+       {".ktx2"},
+       "write .ktx2 (Khronos KTX 2.0)"},
+      {"normal_mips",
+       "--normal-mips",
+       &ExportRequest::normalMips,
+       {".exr"},
+       "write .exr: the mip chain is a tiled, mip-mapped OpenEXR (as maketx writes)"},
+      {"gltf",
+       "--gltf",
+       &ExportRequest::gltf,
+       {".gltf", ".glb"},
+       "write .gltf (JSON, its buffer embedded) or .glb (binary glTF)"},
+  };
+  return specs;
+}
+
+std::string lowerExtension(const fs::path& p) {
+  std::string ext = p.extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+// A relative URI (RFC 3986): every byte but the unreserved ones and '/' percent-encoded.
+std::string uriOf(const fs::path& relative) {
+  std::string out;
+  for (unsigned char c : relative.generic_string()) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/')
+      out += char(c);
+    else
+      out += fmt::format("%{:02X}", c);
+  }
+  return out;
+}
+
+struct Job {
+  scene::ResolvedPits pits;
+  render::NormalEncoding encoding = render::NormalEncoding::Bc5;
+  scratch::MipFilter filter = scratch::MipFilter::Box;
+  bool wantLobes = false, wantMips = false;
+  scratch::AsLobe base;
+  double anisotropyRotation = 0;  // the glTF material's: the base lobe's rougher axis
+  // The textures the glTF references, and their URIs relative to it.
+  fs::path gltfNormal, gltfRoughness, gltfAnisotropy;
+  std::string normalUri, roughnessUri, anisotropyUri;
+};
+
+fs::path beside(const fs::path& gltf, const std::string& suffix) {
+  return gltf.parent_path() / (gltf.stem().string() + suffix);
+}
+
+std::string relativeUri(const fs::path& file, const fs::path& gltf) {
+  const fs::path dir = fs::absolute(gltf).lexically_normal().parent_path();
+  return uriOf(fs::absolute(file).lexically_normal().lexically_relative(dir));
+}
+
+Job makeJob(const ExportRequest& r) {
+  Job job;
+  const scene::Scene& s = r.scene;
+  if (!s.pits)
+    throw InputError(fmt::format(
+        "{}: the export draws its surface from [normal_map.pits] (its unit normals and slope "
+        "moments), and the scene has {}",
+        s.name, s.normalMapFile.empty() ? "no normal map" : "a normal_map.file instead"));
+  const auto& table = scene::pitsTable();
+  try {
+    job.pits = scene::resolvePits(s.pits->params, s.pits->given);
+  } catch (const scene::ParamConflict& e) {
+    throw InputError(table.flagMessage(scene::applyPreset(s.pits->params, s.pits->given), e));
+  } catch (const scene::ParamError& e) {
+    throw InputError(e.what());
+  }
+  const ExportParams& p = r.params;
+  job.encoding = p.normalFormat == "rg8"       ? render::NormalEncoding::Rg8
+                 : p.normalFormat == "rg16"    ? render::NormalEncoding::Rg16
+                 : p.normalFormat == "rgba16f" ? render::NormalEncoding::Rgba16f
+                                               : render::NormalEncoding::Bc5;
+  job.filter = p.mipFilter == "tent" ? scratch::MipFilter::Tent : scratch::MipFilter::Box;
+
+  std::vector<std::pair<const char*, fs::path>> named;
+  for (const OutputSpec& o : outputSpecs()) {
+    const fs::path& path = r.*o.member;
+    if (path.empty()) continue;
+    const std::string problem = exportPathProblem(o.key, path);
+    if (!problem.empty())
+      throw InputError(fmt::format("{} {}: {}", o.flag, path.string(), problem));
+    named.emplace_back(o.flag, path);
+  }
+  if (named.empty())
+    throw InputError(
+        "nothing to write: give --roughness-map, --anisotropy-map, --exponents, --normal-ktx2, "
+        "--normal-mips and/or --gltf");
+  if (!r.gltf.empty()) {
+    job.gltfNormal = beside(r.gltf, "_normal.png");
+    job.gltfRoughness =
+        r.roughnessMap.empty() ? beside(r.gltf, "_metallic_roughness.png") : r.roughnessMap;
+    job.gltfAnisotropy =
+        r.anisotropyMap.empty() ? beside(r.gltf, "_anisotropy.png") : r.anisotropyMap;
+    job.normalUri = relativeUri(job.gltfNormal, r.gltf);
+    job.roughnessUri = relativeUri(job.gltfRoughness, r.gltf);
+    job.anisotropyUri = relativeUri(job.gltfAnisotropy, r.gltf);
+    for (const fs::path& implicit : implicitOutputsOf(r)) named.emplace_back("--gltf", implicit);
+  }
+  for (size_t i = 0; i < named.size(); ++i)
+    for (size_t k = 0; k < i; ++k)
+      if (fs::absolute(named[i].second).lexically_normal() ==
+          fs::absolute(named[k].second).lexically_normal())
+        throw InputError(fmt::format("{} and {} name the same file {}", named[k].first,
+                                     named[i].first, named[i].second.string()));
+
+  job.wantLobes = !r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.exponents.empty() ||
+                  !r.gltf.empty();
+  job.wantMips = !r.normalKtx2.empty() || !r.normalMips.empty();
+  const int w = job.pits.width, h = job.pits.height;
+  if (job.wantMips && job.filter == scratch::MipFilter::Tent)
+    for (const int side : {w, h})
+      if ((side & (side - 1)) != 0)
+        throw InputError(fmt::format(
+            "--mip-filter tent: the size {}x{} halves to an odd side above 1 (tent needs a "
+            "power of two a side; box takes any size)",
+            w, h));
+  // The surface (3 + 5 floats a texel), the lobes (3 + 4), the encoded copies and the
+  // mip chain (a third more of the normals, twice: levels and their encoding).
+  const double texels = double(w) * double(h);
+  checkMemory(fmt::format("--size {}x{}", w, h),
+              texels * 4 * (8 + 4 + (job.wantLobes ? 7 + 4 : 0) + (job.wantMips ? 8 : 0)));
+
+  job.base = {s.ex, s.ey, s.brushingDeg * kPi / 180};
+  job.anisotropyRotation = scratch::gltfLobe(job.base).direction;
+  for (const auto& [flag, path] : named) checkOutputPath(flag, path);
+  return job;
+}
+
+// The generation parameters, in every file: the pits as drawn, the lobe.
+std::map<std::string, std::string> attributesOf(const ExportRequest& r, const Job& job) {
+  std::string pits = scene::pitsTable().key(job.pits.params);
+  std::replace(pits.begin(), pits.end(), '\n', ' ');
+  while (!pits.empty() && pits.back() == ' ') pits.pop_back();
+  return {
+      {"mdfbake:command", "export"},
+      {"mdfbake:version", MDFBAKE_VERSION},
+      {"mdfbake:pits", pits},
+      {"mdfbake:lobe", fmt::format("ex={} ey={} brushing={}", num(r.scene.ex), num(r.scene.ey),
+                                   num(r.scene.brushingDeg))},
+      {"mdfbake:units", "tangent space, x along +u, y along +v; angles in radians from +u"},
+  };
+}
+
+// The normals of a level as RGB = (n + 1) / 2, y negated for DirectX.
+std::vector<float> encodedNormals(const scratch::SurfaceMap& m, bool directx) {
+  std::vector<float> p(m.normal.size());
+  const float flipY = directx ? -1.0f : 1.0f;
+  for (size_t t = 0; t < p.size(); t += 3) {
+    p[t] = 0.5f * (m.normal[t] + 1);
+    p[t + 1] = 0.5f * (flipY * m.normal[t + 1] + 1);
+    p[t + 2] = 0.5f * (m.normal[t + 2] + 1);
+  }
+  return p;
+}
+
+render::FloatImage imageOf(int width, int height, int channels, std::vector<float> pixels,
+                           std::map<std::string, std::string> attributes, const std::string& map,
+                           const std::string& encoding) {
+  render::FloatImage img;
+  img.width = width;
+  img.height = height;
+  img.channels = channels;
+  img.pixels = std::move(pixels);
+  attributes["mdfbake:map"] = map;
+  attributes["mdfbake:encoding"] = encoding;
+  img.attributes = std::move(attributes);
+  return img;
+}
+
+// The anisotropy direction relative to the material's rotation R, on the half circle
+// about 0 (the direction is an axis: d and -d are one), so that neighbouring texels of a
+// brushed map (directions near ±90°) do not filter to a direction of zero length.
+void relativeDirection(float c, float s, double rotation, float& x, float& y) {
+  double a = std::atan2(double(s), double(c)) - rotation;
+  a -= kPi * std::round(a / kPi);
+  x = float(std::cos(a));
+  y = float(std::sin(a));
+}
+
+// --- glTF ----------------------------------------------------------------------------
+
+template <class T>
+int addView(tinygltf::Model& m, const std::vector<T>& data, int target) {
+  tinygltf::Buffer& b = m.buffers[0];
+  tinygltf::BufferView v;
+  v.buffer = 0;
+  v.byteOffset = b.data.size();
+  v.byteLength = data.size() * sizeof(T);
+  v.target = target;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
+  b.data.insert(b.data.end(), bytes, bytes + v.byteLength);
+  m.bufferViews.push_back(v);
+  return int(m.bufferViews.size() - 1);
+}
+
+int addAccessor(tinygltf::Model& m, int view, int componentType, int type, size_t count,
+                std::vector<double> min = {}, std::vector<double> max = {}) {
+  tinygltf::Accessor a;
+  a.bufferView = view;
+  a.componentType = componentType;
+  a.type = type;
+  a.count = count;
+  a.minValues = std::move(min);
+  a.maxValues = std::move(max);
+  m.accessors.push_back(a);
+  return int(m.accessors.size() - 1);
+}
+
+render::Mesh sceneMesh(const scene::Scene& s) {
+  // As the preview draws it (preview_setup.cpp).
+  const int seg = s.segments;
+  if (s.shape == "plane") return render::makePlane(float(s.planeSize), std::max(1, seg / 8));
+  if (s.shape == "torus") return render::makeTorus(float(s.radius), float(s.minorRadius), seg);
+  return render::makeSphere(float(s.radius), seg);
+}
+
+std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
+  const scene::Scene& s = r.scene;
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  m.asset.generator = "mdfbake " MDFBAKE_VERSION;
+  m.buffers.emplace_back();
+
+  // Geometry: positions, normals, tangents (w = +1: the bitangent n × t is +v, the
+  // preview's frame), texture coordinates (glTF's t runs down the image: t = 1 - v, the
+  // normal map's tiling applied).
+  const render::Mesh mesh = sceneMesh(s);
+  const size_t n = mesh.vertexCount();
+  std::vector<float> pos(3 * n), nrm(3 * n), tan(4 * n), uv(2 * n);
+  std::vector<double> lo(3, 1e300), hi(3, -1e300);
+  for (size_t i = 0; i < n; ++i) {
+    const float* v = &mesh.vertices[i * render::Mesh::kFloatsPerVertex];
+    for (int c = 0; c < 3; ++c) {
+      pos[3 * i + size_t(c)] = v[c];
+      nrm[3 * i + size_t(c)] = v[3 + c];
+      tan[4 * i + size_t(c)] = v[6 + c];
+      lo[size_t(c)] = std::min(lo[size_t(c)], double(v[c]));
+      hi[size_t(c)] = std::max(hi[size_t(c)], double(v[c]));
+    }
+    tan[4 * i + 3] = 1;
+    uv[2 * i] = float(double(v[9]) * s.tilingU);
+    uv[2 * i + 1] = float(1 - double(v[10]) * s.tilingV);
+  }
+  constexpr int kArray = TINYGLTF_TARGET_ARRAY_BUFFER, kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  prim.attributes["POSITION"] =
+      addAccessor(m, addView(m, pos, kArray), kFloat, TINYGLTF_TYPE_VEC3, n, lo, hi);
+  prim.attributes["NORMAL"] =
+      addAccessor(m, addView(m, nrm, kArray), kFloat, TINYGLTF_TYPE_VEC3, n);
+  prim.attributes["TANGENT"] =
+      addAccessor(m, addView(m, tan, kArray), kFloat, TINYGLTF_TYPE_VEC4, n);
+  prim.attributes["TEXCOORD_0"] =
+      addAccessor(m, addView(m, uv, kArray), kFloat, TINYGLTF_TYPE_VEC2, n);
+  prim.indices =
+      addAccessor(m, addView(m, mesh.indices, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, mesh.indices.size());
+  prim.material = 0;
+  tinygltf::Mesh gmesh;
+  gmesh.name = sceneLabel(s);
+  gmesh.primitives.push_back(prim);
+  m.meshes.push_back(gmesh);
+
+  // Textures: repeat (the tile is periodic), trilinear.
+  tinygltf::Sampler sampler;
+  sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+  sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+  sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
+  m.samplers.push_back(sampler);
+  for (const std::string* uri : {&job.normalUri, &job.roughnessUri, &job.anisotropyUri}) {
+    tinygltf::Image img;
+    img.uri = *uri;
+    img.mimeType = "image/png";
+    m.images.push_back(img);
+    tinygltf::Texture t;
+    t.source = int(m.images.size() - 1);
+    t.sampler = 0;
+    m.textures.push_back(t);
+  }
+
+  // The material: a metal (metallic 1) of base colour F0, the roughness and the
+  // anisotropy per texel from the widened lobe (MATH.md section 10.2).
+  const mdf::Vec3<double> f0 = scene::sceneF0(s);
+  tinygltf::Material mat;
+  mat.name = s.metal;
+  mat.pbrMetallicRoughness.baseColorFactor = {f0.x, f0.y, f0.z, 1.0};
+  mat.pbrMetallicRoughness.metallicFactor = 1;
+  mat.pbrMetallicRoughness.roughnessFactor = 1;
+  mat.pbrMetallicRoughness.metallicRoughnessTexture.index = 1;
+  mat.normalTexture.index = 0;
+  tinygltf::Value::Object texture;
+  texture["index"] = tinygltf::Value(2);
+  tinygltf::Value::Object aniso;
+  aniso["anisotropyStrength"] = tinygltf::Value(1.0);
+  aniso["anisotropyRotation"] = tinygltf::Value(job.anisotropyRotation);
+  aniso["anisotropyTexture"] = tinygltf::Value(texture);
+  mat.extensions["KHR_materials_anisotropy"] = tinygltf::Value(aniso);
+  m.materials.push_back(mat);
+  m.extensionsUsed.push_back("KHR_materials_anisotropy");
+
+  // The shape, turned Rz · Ry · Rx as the preview turns it, and the preview's camera.
+  tinygltf::Node shape;
+  shape.name = sceneLabel(s);
+  shape.mesh = 0;
+  const auto rad = [](double deg) { return float(deg * kPi / 180); };
+  const glm::quat q = glm::angleAxis(rad(s.rotationDeg.z), glm::vec3(0, 0, 1)) *
+                      glm::angleAxis(rad(s.rotationDeg.y), glm::vec3(0, 1, 0)) *
+                      glm::angleAxis(rad(s.rotationDeg.x), glm::vec3(1, 0, 0));
+  if (s.rotationDeg.x != 0 || s.rotationDeg.y != 0 || s.rotationDeg.z != 0)
+    shape.rotation = {q.x, q.y, q.z, q.w};
+  m.nodes.push_back(shape);
+
+  tinygltf::Camera cam;
+  cam.type = "perspective";
+  cam.perspective.yfov = s.fovDeg * kPi / 180;
+  cam.perspective.aspectRatio = 1;
+  cam.perspective.znear = 0.01;
+  cam.perspective.zfar = 1000;
+  m.cameras.push_back(cam);
+  tinygltf::Node camera;
+  camera.name = "camera";
+  camera.camera = 0;
+  const glm::mat4 view =
+      glm::lookAt(glm::vec3(s.cameraPosition), glm::vec3(s.cameraTarget), glm::vec3(s.cameraUp));
+  const glm::quat cq = glm::normalize(glm::quat_cast(glm::mat3(glm::inverse(view))));
+  camera.translation = {s.cameraPosition.x, s.cameraPosition.y, s.cameraPosition.z};
+  camera.rotation = {cq.x, cq.y, cq.z, cq.w};
+  m.nodes.push_back(camera);
+
+  tinygltf::Scene sc;
+  sc.name = sceneLabel(s);
+  sc.nodes = {0, 1};
+  m.scenes.push_back(sc);
+  m.defaultScene = 0;
+
+  tinygltf::TinyGLTF writer;
+  // The images are written by the stage: tinygltf only names them.
+  writer.SetImageWriter([](const std::string*, const std::string*, const tinygltf::Image*, bool,
+                           std::string*, void*) { return false; },
+                        nullptr);
+  std::ostringstream out;
+  if (!writer.WriteGltfSceneToStream(&m, out, !binary, binary))
+    throw std::runtime_error(fmt::format("cannot serialise the glTF of {}", r.gltf.string()));
+  return out.str();
+}
+
+}  // namespace
+
+const scene::ParamTable<ExportParams>& exportTable() {
+  static const auto table = [] {
+    scene::ParamTable<ExportParams> t("export");
+    t.choice("normal_format", &ExportParams::normalFormat, {"bc5", "rg8", "rg16", "rgba16f"},
+             "the normals of normal_ktx2: bc5 (BC5_UNORM_BLOCK, z rebuilt in the shader), rg8, "
+             "rg16 (R8G8 / R16G16_UNORM) or rgba16f (R16G16B16A16_SFLOAT, z kept)");
+    t.choice("mip_filter", &ExportParams::mipFilter, {"box", "tent"},
+             "the mip filter of normal_ktx2 and normal_mips: box (exact footprint, any size) or "
+             "tent (1 3 3 1, power-of-two sides)");
+    return t;
+  }();
+  return table;
+}
+
+std::string exportPathProblem(const std::string& key, const fs::path& path) {
+  for (const OutputSpec& o : outputSpecs()) {
+    if (o.key != key) continue;
+    const std::string ext = lowerExtension(path);
+    return std::find(o.extensions.begin(), o.extensions.end(), ext) != o.extensions.end()
+               ? ""
+               : o.problem;
+  }
+  return "not an output of the export stage";
+}
+
+std::vector<fs::path> implicitOutputsOf(const ExportRequest& r) {
+  if (r.gltf.empty()) return {};
+  std::vector<fs::path> out = {beside(r.gltf, "_normal.png")};
+  if (r.roughnessMap.empty()) out.push_back(beside(r.gltf, "_metallic_roughness.png"));
+  if (r.anisotropyMap.empty()) out.push_back(beside(r.gltf, "_anisotropy.png"));
+  return out;
+}
+
+std::vector<fs::path> outputsOf(const ExportRequest& r) {
+  std::vector<fs::path> out;
+  for (const OutputSpec& o : outputSpecs())
+    if (!(r.*o.member).empty()) out.push_back(r.*o.member);
+  for (const fs::path& p : implicitOutputsOf(r)) out.push_back(p);
+  return out;
+}
+
+std::string exportKey(const ExportRequest& r) {
+  const scene::Scene& s = r.scene;
+  std::string k = "export\n" + exportTable().key(r.params);
+  if (s.pits) {
+    k += scene::pitsTable().key(s.pits->params) + "given=";
+    for (const std::string& g : s.pits->given) k += g + ",";
+    k += "\n";
+  }
+  const mdf::Vec3<double> f0 = scene::sceneF0(s);
+  k += fmt::format("ex={}\ney={}\nbrushing={}\n", num(s.ex), num(s.ey), num(s.brushingDeg));
+  for (const OutputSpec& o : outputSpecs())
+    k += fmt::format("{}={}\n", o.key, (r.*o.member).empty() ? "no" : "yes");
+  if (!r.gltf.empty()) {
+    k += fmt::format("f0={},{},{}\nmetal={}\nname={}\n", num(f0.x), num(f0.y), num(f0.z), s.metal,
+                     sceneLabel(s));
+    k += fmt::format("shape={}\nradius={}\nminor_radius={}\nplane_size={}\nsegments={}\n", s.shape,
+                     num(s.radius), num(s.minorRadius), num(s.planeSize), s.segments);
+    k += fmt::format("rotation={},{},{}\ntiling={},{}\n", num(s.rotationDeg.x),
+                     num(s.rotationDeg.y), num(s.rotationDeg.z), num(s.tilingU), num(s.tilingV));
+    k += fmt::format("camera={},{},{}:{},{},{}:{},{},{}\nfov={}\n", num(s.cameraPosition.x),
+                     num(s.cameraPosition.y), num(s.cameraPosition.z), num(s.cameraTarget.x),
+                     num(s.cameraTarget.y), num(s.cameraTarget.z), num(s.cameraUp.x),
+                     num(s.cameraUp.y), num(s.cameraUp.z), num(s.fovDeg));
+    const fs::path normal = beside(r.gltf, "_normal.png");
+    k += "textures=" + relativeUri(normal, r.gltf) + ",";
+    k += relativeUri(
+             r.roughnessMap.empty() ? beside(r.gltf, "_metallic_roughness.png") : r.roughnessMap,
+             r.gltf) +
+         ",";
+    k += relativeUri(r.anisotropyMap.empty() ? beside(r.gltf, "_anisotropy.png") : r.anisotropyMap,
+                     r.gltf) +
+         "\n";
+  }
+  return k;
+}
+
+void validate(const ExportRequest& request) {
+  makeJob(request);
+}
+
+StageResult runExport(const ExportRequest& r, Progress& progress) {
+  const Job job = makeJob(r);
+  const scene::ResolvedPits& rp = job.pits;
+  const int w = rp.width, h = rp.height;
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto since = [](auto a) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+  };
+  std::vector<std::string> computed = {"surface"};
+
+  // The surface: the pits stage's pits, drawn in bands with their moments.
+  const scratch::PitField field(placeStagePits(rp, progress, nullptr));
+  const double placeSeconds = since(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  progress.step("drawing");
+  std::atomic<bool> stop{false};
+  scratch::RasterOptions ro = rp.raster;
+  ro.wantHeight = ro.wantIds = ro.wantCoverage = false;
+  ro.wantMoments = true;
+  ro.progress = [&](double f) {
+    if (!progress.update(f)) stop = true;
+    return !stop.load();
+  };
+  scratch::SurfaceMap surface;
+  surface.width = w;
+  surface.height = h;
+  surface.normal.reserve(size_t(w) * size_t(h) * 3);
+  surface.moments.reserve(size_t(w) * size_t(h) * 5);
+  {
+    scratch::BandRasterizer raster(field, ro);
+    const int band =
+        raster.bandRows() * std::max(1, (256 + raster.bandRows() - 1) / raster.bandRows());
+    for (int y = 0; y < h; y += band) {
+      const scratch::RasterMaps maps = raster.rows(y, std::min(h, y + band));
+      if (maps.cancelled || stop) throw Interrupted();
+      const scratch::SurfaceMap rows = scratch::surfaceFromRaster(maps);
+      surface.normal.insert(surface.normal.end(), rows.normal.begin(), rows.normal.end());
+      surface.moments.insert(surface.moments.end(), rows.moments.begin(), rows.moments.end());
+    }
+  }
+  const double drawSeconds = since(t1);
+
+  const std::map<std::string, std::string> attributes = attributesOf(r, job);
+  const bool directx = rp.directx;
+  const render::PixelType pngType =
+      rp.params.bits == 8 ? render::PixelType::UInt8 : render::PixelType::UInt16;
+  const size_t texels = size_t(w) * size_t(h);
+  render::OutputSet set;
+  StageResult result;
+  nlohmann::json files = nlohmann::json::array();
+  const auto wrote = [&](const char* output, const fs::path& path) {
+    result.wrote.push_back(path);
+    files.push_back({{"output", output}, {"path", path.string()}});
+  };
+
+  // The lobes, and the files made of them.
+  double lobeSeconds = 0;
+  const auto t2 = std::chrono::steady_clock::now();
+  double writeSeconds = 0;
+  if (job.wantLobes) {
+    progress.step("lobes");
+    advance(progress, 0);
+    scratch::MaterialMaps lobes = scratch::materialMaps(surface, job.base);
+    computed.push_back("lobes");
+    lobeSeconds = since(t2);
+    advance(progress, 1);
+    const auto tw = std::chrono::steady_clock::now();
+    progress.step("writing");
+    if (!r.roughnessMap.empty() || !r.gltf.empty()) {
+      std::vector<float> px(texels * 3);
+      for (size_t t = 0; t < texels; ++t) {
+        px[3 * t] = 1;
+        px[3 * t + 1] = lobes.gltf[4 * t];
+        px[3 * t + 2] = 1;
+      }
+      const fs::path path = r.roughnessMap.empty() ? job.gltfRoughness : r.roughnessMap;
+      render::writeImage(
+          set, path,
+          imageOf(w, h, 3, std::move(px), attributes, "roughness",
+                  "glTF metallicRoughness: G = roughness (sqrt of GGX alpha across the "
+                  "anisotropy direction, MATH.md section 10.2), B = metallic = 1, R = 1"),
+          {pngType, "zip"});
+      wrote(r.roughnessMap.empty() ? "gltf" : "roughness_map", path);
+    }
+    if (!r.anisotropyMap.empty() || !r.gltf.empty()) {
+      std::vector<float> px(texels * 3);
+      for (size_t t = 0; t < texels; ++t) {
+        const float* g = &lobes.gltf[4 * t];
+        float x, y;
+        relativeDirection(g[2], g[3], job.anisotropyRotation, x, y);
+        px[3 * t] = 0.5f * (x + 1);
+        px[3 * t + 1] = 0.5f * (y + 1);
+        px[3 * t + 2] = g[1];
+      }
+      std::map<std::string, std::string> a = attributes;
+      a["mdfbake:anisotropyRotation"] = num(job.anisotropyRotation);
+      a["mdfbake:anisotropyStrength"] = "1";
+      const fs::path path = r.anisotropyMap.empty() ? job.gltfAnisotropy : r.anisotropyMap;
+      render::writeImage(
+          set, path,
+          imageOf(w, h, 3, std::move(px), std::move(a), "anisotropy",
+                  fmt::format("KHR_materials_anisotropy texture: RG = (d + 1) / 2, d the unit "
+                              "direction of the rougher axis in tangent space turned by -{} "
+                              "(anisotropyRotation, radians), B = strength (anisotropyStrength "
+                              "1); OpenGL convention (+v up)",
+                              num(job.anisotropyRotation))),
+          {pngType, "zip"});
+      wrote(r.anisotropyMap.empty() ? "gltf" : "anisotropy_map", path);
+    }
+    if (!r.exponents.empty()) {
+      render::FloatImage img =
+          imageOf(w, h, 3, std::move(lobes.lobe), attributes, "exponents",
+                  "ex, ey: Ashikhmin-Shirley exponents of the texel's lobe widened by its slope "
+                  "covariance (MATH.md section 10.3), ex along the direction turned by "
+                  "rotation (radians, from the tangent t' about the texel's unit normal, "
+                  "towards +v; OpenGL convention)");
+      img.channelNames = {"ex", "ey", "rotation"};
+      render::writeImage(set, r.exponents, img, {render::PixelType::Float, "zip"});
+      wrote("exponents", r.exponents);
+    }
+    writeSeconds += since(tw);
+  }
+
+  const auto tn = std::chrono::steady_clock::now();
+  if (!r.gltf.empty()) {
+    render::writeImage(set, job.gltfNormal,
+                       imageOf(w, h, 3, encodedNormals(surface, false), attributes, "normal",
+                               "RGB = (n + 1) / 2, n the unit normal, tangent space, OpenGL "
+                               "(glTF: green up)"),
+                       {pngType, "zip"});
+    wrote("gltf", job.gltfNormal);
+  }
+  writeSeconds += since(tn);
+
+  // The mip chain, and the files made of it.
+  double mipSeconds = 0;
+  int mipLevels = 0;
+  if (job.wantMips) {
+    progress.step("mips");
+    advance(progress, 0);
+    const auto tm = std::chrono::steady_clock::now();
+    surface.moments.clear();  // the normals alone are written: their mean is what filters
+    surface.moments.shrink_to_fit();
+    const std::vector<scratch::SurfaceMap> chain =
+        scratch::surfaceMips(std::move(surface), {job.filter});
+    computed.push_back("mips");
+    mipLevels = int(chain.size());
+    mipSeconds = since(tm);
+    advance(progress, 1);
+    progress.step("writing");
+    const auto tw = std::chrono::steady_clock::now();
+    if (!r.normalKtx2.empty()) {
+      render::MipChainView views;
+      for (const auto& l : chain) views.push_back({l.width, l.height, 3, l.normal.data()});
+      render::ktx2::KeyValues kv(attributes.begin(), attributes.end());
+      kv.emplace_back("mdfbake:map", "normal");
+      kv.emplace_back(
+          "mdfbake:encoding",
+          fmt::format("unit tangent-space normals, {}; every level filtered from "
+                      "the one above (MATH.md section 10.5, {} filter)",
+                      directx ? "DirectX (y negated)" : "OpenGL (green up)", r.params.mipFilter));
+      const render::ktx2::Texture tex = render::normalTexture(views, job.encoding, kv, directx);
+      if (job.encoding == render::NormalEncoding::Bc5) computed.push_back("bc5");
+      render::ktx2::write(set.create(r.normalKtx2), tex);
+      wrote("normal_ktx2", r.normalKtx2);
+      advance(progress, 0.5);
+    }
+    if (!r.normalMips.empty()) {
+      std::vector<std::vector<float>> encoded;
+      render::MipChainView views;
+      for (const auto& l : chain) encoded.push_back(encodedNormals(l, directx));
+      for (size_t k = 0; k < chain.size(); ++k)
+        views.push_back({chain[k].width, chain[k].height, 3, encoded[k].data()});
+      render::ExrOptions eo;
+      eo.half = rp.params.exrType != "float";
+      eo.attributes.assign(attributes.begin(), attributes.end());
+      eo.attributes.emplace_back("mdfbake:map", "normal");
+      eo.attributes.emplace_back(
+          "mdfbake:encoding",
+          fmt::format("RGB = (n + 1) / 2, n the unit normal, tangent space, {}; every level "
+                      "filtered from the one above (MATH.md section 10.5, {} filter)",
+                      directx ? "DirectX (green down: G = (1 - n.y) / 2)" : "OpenGL (green up)",
+                      r.params.mipFilter));
+      render::writeMipmappedExr(set.create(r.normalMips), views, eo);
+      wrote("normal_mips", r.normalMips);
+    }
+    writeSeconds += since(tw);
+  }
+
+  if (!r.gltf.empty()) {
+    const auto tg = std::chrono::steady_clock::now();
+    set.addText(r.gltf, gltfBytes(r, job, lowerExtension(r.gltf) == ".glb"));
+    computed.push_back("gltf");
+    wrote("gltf", r.gltf);
+    writeSeconds += since(tg);
+  }
+  if (!progress.update(1)) throw Interrupted();
+  const auto tc = std::chrono::steady_clock::now();
+  set.commit();
+  writeSeconds += since(tc);
+
+  result.summary = {{"command", "export"},
+                    {"width", w},
+                    {"height", h},
+                    {"pits", field.size()},
+                    {"mipLevels", mipLevels},
+                    {"normalFormat", r.params.normalFormat},
+                    {"computed", computed},
+                    {"anisotropyRotation", job.anisotropyRotation},
+                    {"outputs", files},
+                    {"placeSeconds", placeSeconds},
+                    {"drawSeconds", drawSeconds},
+                    {"lobeSeconds", lobeSeconds},
+                    {"mipSeconds", mipSeconds},
+                    {"writeSeconds", writeSeconds},
+                    {"totalSeconds", since(t0)}};
+  return result;
+}
+
+}  // namespace bake

@@ -1,0 +1,523 @@
+// The export stage (bake/export.h) in process and through mdfbake export and mdfbake
+// bake: unit normals in every format written (PNG, tiled mip-mapped EXR, KTX2) within the
+// format's quantisation, the glTF maps against libscratch's lobes, the glTF material,
+// byte identity across thread counts, only what is asked computed, [outputs] and flag
+// errors (exit status 2 naming the key), and the Khronos glTF-Validator on the files
+// (where node and the npm package gltf-validator are installed).
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <Imath/half.h>
+#include <OpenImageIO/imageio.h>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "../cli/cli_harness.h"
+#include "bake/export.h"
+#include "render/image_io.h"
+#include "scene/pits_params.h"
+#include "scene/scene.h"
+#include "scratch/generate.h"
+#include "scratch/raster.h"
+#include "scratch/roughness.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using testing_cli::readFile;
+using testing_cli::run;
+using testing_cli::scratchDir;
+
+// A brushed sphere with pits and scratches, small enough to export in a fraction of a
+// second. `extra` goes at the end (an [outputs] or [export] table).
+std::string sceneText(int bits = 8, const std::string& extra = "") {
+  return R"(title = "export test"
+[geometry]
+shape = "sphere"
+segments = 12
+[material]
+ex = 120
+ey = 12
+brushing = 20
+metal = "copper"
+[normal_map]
+tiling = [2, 1]
+[normal_map.pits]
+count = 80
+radius = [0.02, 0.05]
+depth = [0.3, 0.8]
+stretch = [1, 5]
+size = 64
+samples = 2
+seed = 5
+bits = )" +
+         std::to_string(bits) + "\n" + extra;
+}
+
+bake::ExportRequest requestFor(const std::string& text, const fs::path& dir) {
+  bake::ExportRequest r;
+  r.scene = scene::parseScene(text, "s.toml", dir);
+  r.params = bake::ExportParams{};
+  if (const auto it = r.scene.stageTables.find("export"); it != r.scene.stageTables.end())
+    bake::exportTable().apply(r.params, it->second, "s.toml");
+  return r;
+}
+
+bake::StageResult exportNow(const bake::ExportRequest& r) {
+  return bake::runExport(r, bake::Progress::none());
+}
+
+std::vector<uint8_t> bytesOf(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+uint32_t u32(const std::vector<uint8_t>& b, size_t at) {
+  return uint32_t(b.at(at)) | uint32_t(b.at(at + 1)) << 8 | uint32_t(b.at(at + 2)) << 16 |
+         uint32_t(b.at(at + 3)) << 24;
+}
+uint64_t u64(const std::vector<uint8_t>& b, size_t at) {
+  return uint64_t(u32(b, at)) | uint64_t(u32(b, at + 4)) << 32;
+}
+
+// Every level of a tiled mip-mapped EXR, as floats (OpenImageIO reads each MIP level).
+std::vector<render::FloatImage> exrLevels(const fs::path& file) {
+  std::vector<render::FloatImage> out;
+  auto in = OIIO::ImageInput::open(file.string());
+  EXPECT_TRUE(in) << file;
+  if (!in) return out;
+  for (int level = 0; in->seek_subimage(0, level); ++level) {
+    const OIIO::ImageSpec& spec = in->spec();
+    render::FloatImage img;
+    img.width = spec.width;
+    img.height = spec.height;
+    img.channels = spec.nchannels;
+    img.pixels.resize(size_t(img.width) * size_t(img.height) * size_t(img.channels));
+    EXPECT_TRUE(
+        in->read_image(0, level, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()));
+    out.push_back(std::move(img));
+  }
+  return out;
+}
+
+// |n| - 1 of RGB = (n + 1) / 2 texels: the largest, and the share of texels tilted by
+// more than 5° (so that a flat map cannot pass).
+struct UnitCheck {
+  double worst = 0, tilted = 0;
+};
+UnitCheck unitCheck(const std::vector<float>& rgb) {
+  UnitCheck c;
+  size_t tilted = 0;
+  for (size_t t = 0; t + 2 < rgb.size(); t += 3) {
+    const double x = 2.0 * rgb[t] - 1, y = 2.0 * rgb[t + 1] - 1, z = 2.0 * rgb[t + 2] - 1;
+    c.worst = std::max(c.worst, std::abs(std::sqrt(x * x + y * y + z * z) - 1));
+    tilted += z < std::cos(5 * std::numbers::pi / 180);
+  }
+  c.tilted = double(tilted) / double(rgb.size() / 3);
+  return c;
+}
+
+TEST(Export, EveryWrittenNormalIsUnitWithinItsQuantisation) {
+  const fs::path dir = scratchDir("export-unit");
+  for (const int bits : {8, 16}) {
+    bake::ExportRequest r = requestFor(sceneText(bits), dir);
+    r.gltf = dir / ("m" + std::to_string(bits) + ".gltf");
+    r.normalMips = dir / ("mips" + std::to_string(bits) + ".exr");
+    ASSERT_NO_THROW(exportNow(r));
+    // PNG: each channel within half a step of (n + 1) / 2, so |n| within sqrt(3) steps of 1.
+    const render::FloatImage png =
+        render::readImage(dir / ("m" + std::to_string(bits) + "_normal.png"));
+    ASSERT_EQ(png.width, 64);
+    const UnitCheck pc = unitCheck(png.pixels);
+    EXPECT_LE(pc.worst, std::sqrt(3.0) / ((1 << bits) - 1)) << bits << "-bit PNG";
+    EXPECT_GT(pc.tilted, 0.05) << "the map is nearly flat: the check proves nothing";
+  }
+  // The mipped EXR, half (the pits table's exr_type): every level, 64 down to 1.
+  const std::vector<render::FloatImage> levels = exrLevels(dir / "mips8.exr");
+  ASSERT_EQ(levels.size(), 7u);
+  for (size_t l = 0; l < levels.size(); ++l) {
+    EXPECT_EQ(levels[l].width, 64 >> l);
+    // half: (n + 1) / 2 <= 1 within 2^-12, so n within 2^-11 a channel.
+    EXPECT_LE(unitCheck(levels[l].pixels).worst, std::sqrt(3.0) * std::ldexp(1.0, -11)) << l;
+  }
+  EXPECT_GT(unitCheck(levels[0].pixels).tilted, 0.05);
+
+  // KTX2: three channels (RGBA16F) are unit within half's step; two (RG8, RG16, BC5) leave
+  // z to the shader, sqrt(1 - x² - y²): x² + y² may not pass 1 by more than the format's step.
+  struct Case {
+    std::string format;
+    uint32_t vkFormat;
+    double step;
+  };
+  for (const Case& c : {Case{"rgba16f", 97, std::ldexp(1.0, -11)}, Case{"rg8", 16, 1.0 / 255},
+                        Case{"rg16", 77, 1.0 / 65535}, Case{"bc5", 141, 0}}) {
+    bake::ExportRequest r =
+        requestFor(sceneText(8, "[export]\nnormal_format = \"" + c.format + "\"\n"), dir);
+    r.normalKtx2 = dir / ("n_" + c.format + ".ktx2");
+    ASSERT_NO_THROW(exportNow(r));
+    const std::vector<uint8_t> b = bytesOf(r.normalKtx2);
+    ASSERT_GT(b.size(), 80u);
+    EXPECT_EQ(u32(b, 12), c.vkFormat) << c.format;
+    const uint32_t levelCount = u32(b, 40);
+    ASSERT_EQ(levelCount, 7u) << c.format;
+    if (c.format == "bc5") continue;  // its error: tests/export/test_ktx2.cpp, per level
+    for (uint32_t l = 0; l < levelCount; ++l) {
+      const size_t offset = u64(b, 80 + 24 * l), length = u64(b, 88 + 24 * l);
+      const size_t texels = size_t(64 >> l) * size_t(64 >> l);
+      double worst = 0, tilted = 0;
+      for (size_t t = 0; t < texels; ++t) {
+        double x, y, z = -2;
+        if (c.format == "rg8") {
+          ASSERT_EQ(length, texels * 2);
+          x = b[offset + 2 * t] / 255.0 * 2 - 1;
+          y = b[offset + 2 * t + 1] / 255.0 * 2 - 1;
+        } else if (c.format == "rg16") {
+          ASSERT_EQ(length, texels * 4);
+          x = (b[offset + 4 * t] | b[offset + 4 * t + 1] << 8) / 65535.0 * 2 - 1;
+          y = (b[offset + 4 * t + 2] | b[offset + 4 * t + 3] << 8) / 65535.0 * 2 - 1;
+        } else {
+          ASSERT_EQ(length, texels * 8);
+          double v[3];
+          for (int k = 0; k < 3; ++k) {
+            Imath::half h;
+            h.setBits(uint16_t(b[offset + 8 * t + 2 * size_t(k)] |
+                               b[offset + 8 * t + 2 * size_t(k) + 1] << 8));
+            v[k] = float(h);
+          }
+          x = v[0], y = v[1], z = v[2];
+        }
+        if (z == -2) {  // two channels: how far x² + y² passes 1, in lengths
+          worst = std::max(worst, std::sqrt(x * x + y * y) - 1);
+          tilted += x * x + y * y > 0.01;
+        } else {
+          worst = std::max(worst, std::abs(std::sqrt(x * x + y * y + z * z) - 1));
+          tilted += z < 0.995;
+        }
+      }
+      EXPECT_LE(worst, std::sqrt(3.0) * c.step) << c.format << " level " << l;
+      if (l == 0) {
+        EXPECT_GT(tilted / double(texels), 0.05) << c.format;
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
+// The glTF maps hold libscratch's lobes of the same surface (placed and drawn here).
+TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
+  const fs::path dir = scratchDir("export-lobes");
+  bake::ExportRequest r = requestFor(sceneText(16), dir);
+  r.roughnessMap = dir / "rough.png";
+  r.anisotropyMap = dir / "aniso.png";
+  r.exponents = dir / "lobe.exr";
+  const bake::StageResult result = exportNow(r);
+
+  const scene::ResolvedPits rp = scene::resolvePits(r.scene.pits->params, r.scene.pits->given);
+  scratch::RasterOptions ro = rp.raster;
+  ro.wantMoments = true;
+  const scratch::SurfaceMap surface =
+      scratch::surfaceFromRaster(scratch::rasterize(scratch::PitField(scene::placePits(rp)), ro));
+  const scratch::AsLobe base{120, 12, 20 * std::numbers::pi / 180};
+  const scratch::MaterialMaps lobes = scratch::materialMaps(surface, base);
+  const double rotation = scratch::gltfLobe(base).direction;
+  EXPECT_DOUBLE_EQ(result.summary["anisotropyRotation"].get<double>(), rotation);
+
+  const render::FloatImage rough = render::readImage(r.roughnessMap);
+  const render::FloatImage aniso = render::readImage(r.anisotropyMap);
+  const render::FloatImage lobe = render::readImage(r.exponents);
+  ASSERT_EQ(rough.pixels.size(), lobes.gltf.size() / 4 * 3);
+  ASSERT_EQ(lobe.pixels, lobes.lobe);  // float EXR: exact
+  EXPECT_EQ(lobe.channelNames, (std::vector<std::string>{"ex", "ey", "rotation"}));
+  const double step = 0.5 / 65535 + 1e-7;
+  double spread = 0;
+  for (size_t t = 0; t < lobes.gltf.size() / 4; ++t) {
+    const float* g = &lobes.gltf[4 * t];
+    EXPECT_NEAR(rough.pixels[3 * t + 1], g[0], step) << t;
+    EXPECT_EQ(rough.pixels[3 * t + 2], 1.0f);  // metallic
+    EXPECT_NEAR(aniso.pixels[3 * t + 2], g[1], step) << t;
+    // The direction, turned back by the material's rotation, is the lobe's axis.
+    const double x = 2.0 * aniso.pixels[3 * t] - 1, y = 2.0 * aniso.pixels[3 * t + 1] - 1;
+    EXPECT_GE(x, -1e-4) << "the direction is kept on the half circle about the rotation";
+    const double a = std::atan2(y, x) + rotation, b = std::atan2(g[3], g[2]);
+    EXPECT_NEAR(std::abs(std::sin(a - b)), 0, 1e-4) << t;
+    spread = std::max(spread, std::abs(double(g[0]) - lobes.gltf[0]));
+  }
+  EXPECT_GT(spread, 0.05) << "the roughness does not vary: the check proves nothing";
+  fs::remove_all(dir);
+}
+
+TEST(Export, GltfHoldsTheSceneGeometryAndItsMaterial) {
+  const fs::path dir = scratchDir("export-gltf");
+  bake::ExportRequest r = requestFor(sceneText(8), dir);
+  r.gltf = dir / "sub dir/mat.gltf";
+  r.roughnessMap = dir / "rough.png";
+  const bake::StageResult result = exportNow(r);
+  const nlohmann::json g = nlohmann::json::parse(readFile(r.gltf));
+  EXPECT_EQ(g["asset"]["version"], "2.0");
+  EXPECT_EQ(g["extensionsUsed"], nlohmann::json::array({"KHR_materials_anisotropy"}));
+  const nlohmann::json& m = g["materials"][0];
+  const mdf::Vec3<double> f0 = scene::sceneF0(r.scene);
+  EXPECT_EQ(m["pbrMetallicRoughness"]["baseColorFactor"],
+            nlohmann::json::array({f0.x, f0.y, f0.z, 1.0}));
+  const nlohmann::json& a = m["extensions"]["KHR_materials_anisotropy"];
+  EXPECT_DOUBLE_EQ(a["anisotropyRotation"].get<double>(),
+                   scratch::gltfLobe({120, 12, 20 * std::numbers::pi / 180}).direction);
+  EXPECT_DOUBLE_EQ(a["anisotropyStrength"].get<double>(), 1);
+  // Every texture a file beside the glTF, relative and percent-encoded; the roughness
+  // map the explicit output.
+  std::set<std::string> uris;
+  for (const auto& img : g["images"]) uris.insert(img["uri"].get<std::string>());
+  EXPECT_EQ(uris, (std::set<std::string>{"mat_normal.png", "mat_anisotropy.png", "../rough.png"}));
+  for (const auto& u : uris) EXPECT_TRUE(fs::exists(r.gltf.parent_path() / u)) << u;
+  EXPECT_FALSE(fs::exists(dir / "sub dir/mat_metallic_roughness.png"));
+  // The sphere of 12 segments: 25 × 13 vertices, the camera beside it.
+  const nlohmann::json& prim = g["meshes"][0]["primitives"][0];
+  EXPECT_EQ(g["accessors"][prim["attributes"]["POSITION"].get<int>()]["count"], 25 * 13);
+  EXPECT_TRUE(prim["attributes"].contains("TANGENT"));
+  EXPECT_EQ(g["nodes"].size(), 2u);
+  EXPECT_EQ(result.summary["computed"], nlohmann::json::array({"surface", "lobes", "gltf"}));
+  fs::remove_all(dir);
+}
+
+TEST(Export, TheFilesAreByteIdenticalAcrossThreadCounts) {
+  const fs::path base = scratchDir("export-threads");
+  const std::vector<std::string> names = {"r.png", "a.png",  "e.exr",        "n.ktx2",
+                                          "m.exr", "g.gltf", "g_normal.png", "b.glb"};
+  for (const int threads : {1, 2}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    const fs::path dir = base / std::to_string(threads);
+    bake::ExportRequest r = requestFor(sceneText(8), dir);
+    r.roughnessMap = dir / "r.png";
+    r.anisotropyMap = dir / "a.png";
+    r.exponents = dir / "e.exr";
+    r.normalKtx2 = dir / "n.ktx2";
+    r.normalMips = dir / "m.exr";
+    r.gltf = dir / "g.gltf";
+    ASSERT_NO_THROW(exportNow(r));
+    r.gltf = dir / "b.glb";
+    r.exponents = r.normalKtx2 = r.normalMips = fs::path();
+    ASSERT_NO_THROW(exportNow(r));
+  }
+  for (const std::string& n : names) {
+    const std::vector<uint8_t> one = bytesOf(base / "1" / n), two = bytesOf(base / "2" / n);
+    EXPECT_FALSE(one.empty()) << n;
+    EXPECT_TRUE(one == two) << n << " differs between 1 and 2 threads";
+  }
+  fs::remove_all(base);
+}
+
+TEST(Export, OnlyWhatIsAskedIsComputed) {
+  const fs::path dir = scratchDir("export-only");
+  {
+    bake::ExportRequest r = requestFor(sceneText(8), dir);
+    r.roughnessMap = dir / "r.png";
+    const bake::StageResult s = exportNow(r);
+    EXPECT_EQ(s.summary["computed"], nlohmann::json::array({"surface", "lobes"}));
+    EXPECT_EQ(s.summary["mipLevels"], 0);
+  }
+  {
+    bake::ExportRequest r = requestFor(sceneText(8, "[export]\nnormal_format = \"rg8\"\n"), dir);
+    r.normalKtx2 = dir / "n.ktx2";
+    const bake::StageResult s = exportNow(r);
+    EXPECT_EQ(s.summary["computed"], nlohmann::json::array({"surface", "mips"}));  // no BC5
+    EXPECT_EQ(s.summary["mipLevels"], 7);
+  }
+  {
+    bake::ExportRequest r = requestFor(sceneText(8), dir);
+    r.normalKtx2 = dir / "n.ktx2";
+    EXPECT_EQ(exportNow(r).summary["computed"], nlohmann::json::array({"surface", "mips", "bc5"}));
+  }
+  std::set<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir)) files.insert(e.path().filename().string());
+  EXPECT_EQ(files, (std::set<std::string>{"r.png", "n.ktx2"}));
+
+  // Through the bake: a scene with a roughness map alone writes it and nothing else.
+  const fs::path bakeDir = scratchDir("export-only-bake");
+  std::ofstream(bakeDir / "s.toml") << sceneText(8, "[outputs]\nroughness_map = \"r.png\"\n");
+  const auto baked = run("bake " + (bakeDir / "s.toml").string());
+  ASSERT_EQ(baked.status, 0) << baked.err;
+  files.clear();
+  for (const auto& e : fs::directory_iterator(bakeDir / "out"))
+    files.insert(e.path().filename().string());
+  EXPECT_EQ(files, (std::set<std::string>{"r.png", "manifest.json", ".mdfbake-state.json",
+                                          ".mdfbake.lock"}));
+  const auto again = run("bake --progress " + (bakeDir / "s.toml").string());
+  EXPECT_NE(again.err.find("export skipped (unchanged"), std::string::npos) << again.err;
+  fs::remove_all(dir);
+  fs::remove_all(bakeDir);
+}
+
+TEST(Export, OutputKeyErrorsExitTwoNamingTheKey) {
+  const fs::path dir = scratchDir("export-keys");
+  struct Case {
+    std::string tail, expect;
+  };
+  const std::string pits = sceneText(8);
+  const std::vector<Case> cases = {
+      {"[outputs]\nroughness_map = \"r.exr\"\n", "outputs.roughness_map = \"r.exr\": write .png"},
+      {"[outputs]\nnormal_ktx2 = \"n.png\"\n", "outputs.normal_ktx2 = \"n.png\": write .ktx2"},
+      {"[outputs]\ngltf = \"m.obj\"\n", "outputs.gltf = \"m.obj\": write .gltf"},
+      {"[outputs]\nnormal_mips = \"m.ktx2\"\n", "outputs.normal_mips = \"m.ktx2\": write .exr"},
+      {"[outputs]\nroughnes_map = \"r.png\"\n", "unknown key 'outputs.roughnes_map'"},
+      {"[outputs]\ngltf = \"m.gltf\"\nroughness_map = \"m_normal.png\"\n", "m_normal.png"},
+      {"[export]\nnormal_format = \"bc7\"\n[outputs]\nnormal_ktx2 = \"n.ktx2\"\n",
+       "export.normal_format = bc7: must be one of bc5, rg8, rg16, rgba16f"},
+      {"[export]\nmip_filter = \"tent\"\n[outputs]\nnormal_mips = \"m.exr\"\n", ""},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(dir / "s.toml") << pits << c.tail;
+    const auto r = run("bake --dry-run " + (dir / "s.toml").string());
+    if (c.expect.empty()) {
+      EXPECT_EQ(r.status, 0) << c.tail << r.err;  // tent on 64²: powers of two
+      continue;
+    }
+    EXPECT_EQ(r.status, 2) << c.tail << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.tail << r.err;
+  }
+  // The unknown key's message lists the real keys, the export's among them.
+  std::ofstream(dir / "s.toml") << pits << "[outputs]\nroughnes_map = \"r.png\"\n";
+  const auto unknown = run("bake --dry-run " + (dir / "s.toml").string());
+  for (const char* key :
+       {"roughness_map", "anisotropy_map", "exponents", "normal_ktx2", "normal_mips", "gltf"})
+    EXPECT_NE(unknown.err.find(key), std::string::npos) << key << ": " << unknown.err;
+  // A scene whose normal map is a file has no surface to export.
+  std::ofstream(dir / "n.png") << "";
+  std::ofstream(dir / "f.toml") << "[normal_map]\nfile = \"n.png\"\n[outputs]\ngltf = \"m.gltf\"\n";
+  const auto file = run("bake --dry-run " + (dir / "f.toml").string());
+  EXPECT_EQ(file.status, 2);
+  EXPECT_NE(file.err.find("f.toml:4: outputs.gltf: the scene has no [normal_map.pits]"),
+            std::string::npos)
+      << file.err;
+  fs::remove_all(dir);
+}
+
+TEST(Export, CommandWritesFromFlagsOrAScene) {
+  const fs::path dir = scratchDir("export-cli");
+  const auto flags =
+      run("export --size 32 --count 20 --radius 0.05 --roughness-map " + (dir / "r.png").string() +
+          " --normal-ktx2 " + (dir / "n.ktx2").string() + " --normal-format rg16 --json");
+  ASSERT_EQ(flags.status, 0) << flags.err;
+  const nlohmann::json j = nlohmann::json::parse(flags.out);
+  EXPECT_EQ(j["command"], "export");
+  EXPECT_EQ(j["width"], 32);
+  EXPECT_EQ(j["pits"], 20);
+  EXPECT_EQ(j["mipLevels"], 6);
+  EXPECT_EQ(u32(bytesOf(dir / "n.ktx2"), 12), 77u);  // R16G16_UNORM
+
+  std::ofstream(dir / "s.toml") << sceneText(8, "[export]\nnormal_format = \"rg8\"\n");
+  const auto fromScene = run("export " + (dir / "s.toml").string() + " --seed 9 --normal-ktx2 " +
+                             (dir / "s.ktx2").string() + " --json");
+  ASSERT_EQ(fromScene.status, 0) << fromScene.err;
+  EXPECT_EQ(nlohmann::json::parse(fromScene.out)["width"], 64);  // the scene's size
+  EXPECT_EQ(u32(bytesOf(dir / "s.ktx2"), 12), 16u);              // its [export] format
+
+  // The same surface from the same scene and seed, whichever way it is asked.
+  const auto threads1 = run("export " + (dir / "s.toml").string() +
+                            " --threads 1 --quiet --roughness-map " + (dir / "t1.png").string());
+  const auto threads2 = run("export " + (dir / "s.toml").string() +
+                            " --threads 2 --quiet --roughness-map " + (dir / "t2.png").string());
+  ASSERT_EQ(threads1.status, 0) << threads1.err;
+  ASSERT_EQ(threads2.status, 0) << threads2.err;
+  EXPECT_TRUE(bytesOf(dir / "t1.png") == bytesOf(dir / "t2.png"));
+
+  const auto wrong = run("export --size 32 --normal-ktx2 " + (dir / "n.png").string());
+  EXPECT_EQ(wrong.status, 2);
+  EXPECT_NE(wrong.err.find("--normal-ktx2 " + (dir / "n.png").string() + ": write .ktx2"),
+            std::string::npos)
+      << wrong.err;
+  const auto nothing = run("export --size 32");
+  EXPECT_EQ(nothing.status, 2);
+  EXPECT_NE(nothing.err.find("nothing to write"), std::string::npos) << nothing.err;
+  fs::remove_all(dir);
+}
+
+// [export]'s entry in the man page's scene keys names each of its keys, and the bake's
+// [outputs] paragraph each output of the stage.
+TEST(Export, TheManPageNamesEveryKeyAndOutput) {
+  const std::string man = std::regex_replace(readFile(fs::path(MDF_SOURCE_DIR) / "man/mdfbake.1"),
+                                             std::regex(R"(\\-)"), "-");
+  const size_t at = man.find(".B [export]\n");
+  ASSERT_NE(at, std::string::npos) << "no [export] entry among the scene keys";
+  const std::string entry = man.substr(at, man.find(".TP", at) - at);
+  for (const auto& p : bake::exportTable().params())
+    EXPECT_NE(entry.find(p.info.name), std::string::npos) << p.info.name;
+  const size_t outputs = man.find("table: \\fBdir\\fR");
+  ASSERT_NE(outputs, std::string::npos);
+  const std::string paragraph = man.substr(outputs, man.find(".RS", outputs) - outputs);
+  for (const char* key :
+       {"roughness_map", "anisotropy_map", "exponents", "normal_ktx2", "normal_mips", "gltf"})
+    EXPECT_NE(paragraph.find(std::string("\\fB") + key + "\\fR"), std::string::npos) << key;
+}
+
+// The module directory of gltf-validator: $MDF_GLTF_VALIDATOR, else where
+// scripts/setup.sh puts it.
+fs::path gltfValidatorModule() {
+  if (const char* e = std::getenv("MDF_GLTF_VALIDATOR")) return e;
+  return fs::path(MDF_SOURCE_DIR) / "build/npm/node_modules/gltf-validator";
+}
+
+TEST(Export, GltfPassesTheKhronosValidator) {
+  const fs::path module = gltfValidatorModule() / "index.js";
+  if (std::system("node --version > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "node is not installed: the glTF-Validator check is skipped";
+  if (!fs::exists(module))
+    GTEST_SKIP() << "gltf-validator is not installed at " << module.parent_path()
+                 << " (scripts/setup.sh installs it when npm can reach its registry): the "
+                    "glTF-Validator check is skipped";
+  const fs::path dir = scratchDir("export-validator");
+  const fs::path script = dir / "validate.js";
+  std::ofstream(script)
+      << "const fs = require('fs'), path = require('path');\n"
+      << "const validator = require('" << module.string() << "');\n"
+      << "const file = process.argv[2];\n"
+      << "validator.validateBytes(new Uint8Array(fs.readFileSync(file)), {\n"
+      << "  uri: path.basename(file), maxIssues: 100,\n"
+      << "  externalResourceFunction: (uri) => new Promise((resolve, reject) => {\n"
+      << "    fs.readFile(path.resolve(path.dirname(file), decodeURIComponent(uri)),\n"
+      << "                (err, data) => err ? reject(err.toString()) : "
+         "resolve(new Uint8Array(data)));\n"
+      << "  })\n"
+      << "}).then(r => { console.log(JSON.stringify(r)); })\n"
+      << "  .catch(e => { console.error(e); process.exit(1); });\n";
+  // Each shape, .gltf and .glb, the glTF's own textures and an explicit roughness map.
+  for (const std::string shape : {"sphere", "plane", "torus"}) {
+    for (const std::string ext : {".gltf", ".glb"}) {
+      const std::string text =
+          std::regex_replace(sceneText(8), std::regex("shape = \"sphere\""),
+                             "shape = \"" + shape + "\"\nrotation = [10, 20, 30]");
+      bake::ExportRequest r = requestFor(text, dir);
+      r.gltf = dir / shape / ("m" + ext);
+      if (shape == "plane") r.roughnessMap = dir / "rough.png";
+      ASSERT_NO_THROW(exportNow(r));
+      const fs::path out = dir / "report.json";
+      const std::string cmd =
+          "node " + script.string() + " '" + r.gltf.string() + "' > " + out.string() + " 2>&1";
+      ASSERT_EQ(std::system(cmd.c_str()), 0) << readFile(out);
+      const nlohmann::json report = nlohmann::json::parse(readFile(out));
+      const nlohmann::json& issues = report["issues"];
+      EXPECT_EQ(issues["numErrors"], 0) << shape << ext << ": " << issues.dump(1);
+      EXPECT_EQ(issues["numWarnings"], 0) << shape << ext << ": " << issues.dump(1);
+      // The three images read and recognised.
+      int images = 0;
+      for (const auto& res : report["info"]["resources"])
+        if (res["pointer"].get<std::string>().rfind("/images/", 0) == 0) {
+          ++images;
+          EXPECT_EQ(res["mimeType"], "image/png") << res.dump();
+        }
+      EXPECT_EQ(images, 3) << report["info"].dump(1);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
