@@ -21,6 +21,8 @@ endif()
 # mdfbake bake: a shell over libbake's engine (bake/engine.h).
 target_sources(mdfbake PRIVATE cmd_bake.cpp)
 target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# mdfbake export: a shell over libbake's export stage (bake/export.h).
+target_sources(mdfbake PRIVATE cmd_export.cpp)
 install(TARGETS mdfbake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # OpenImageIO is loaded on first use from the module mdfbake-oiio.so beside the program
 # (librender/src/oiio_backend.h); the module resolves librender's file layer against the
