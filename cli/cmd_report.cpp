@@ -42,11 +42,16 @@ int runReportCommand(const ReportOptions& o) {
     const std::string how = s["referenceReused"].get<bool>()   ? "reused"
                             : s["referenceCached"].get<bool>() ? "cached"
                                                                : "traced";
-    std::fprintf(stderr, "mdfbake report: reference %s; wrote %s, %s, %s, %s, %s (%zu rows)\n",
+    std::fprintf(stderr, "mdfbake report: reference %s; wrote %s, %s, %s, %s, %s, %s (%zu rows)\n",
                  how.c_str(), s["markdown"].get<std::string>().c_str(),
-                 s["csv"].get<std::string>().c_str(), s["json"].get<std::string>().c_str(),
-                 s["plot"].get<std::string>().c_str(), s["contactSheet"].get<std::string>().c_str(),
-                 s["rows"].get<size_t>());
+                 s["html"].get<std::string>().c_str(), s["csv"].get<std::string>().c_str(),
+                 s["json"].get<std::string>().c_str(), s["plotSvg"].get<std::string>().c_str(),
+                 s["contactSheet"].get<std::string>().c_str(), s["rows"].get<size_t>());
+    const nlohmann::json& v = s["verdict"]["sentences"];
+    std::fprintf(stderr, "  %s\n  %s\n", v["ranking"].get<std::string>().c_str(),
+                 v["front"].get<std::string>().c_str());
+    for (const auto& b : v["budgets"]) std::fprintf(stderr, "  %s\n", b.get<std::string>().c_str());
+    std::fprintf(stderr, "  %s\n", v["timer"].get<std::string>().c_str());
   }
   return kExitOk;
 }
@@ -58,9 +63,12 @@ Command registerReport(CLI::App& root) {
   CLI::App* cmd = root.add_subcommand(
       "report",
       "Compare the preview's techniques (1 spp and supersampled, LUTs at each resolution) with "
-      "the Embree reference of a plane scene on the same camera: error, frame and bake times, "
-      "the cost table of figure 14, the reference's convergence and the stability sweep, as "
-      "report.md/.csv/.json, a plot and a contact sheet.");
+      "the Embree reference of a plane scene on the same camera: a verdict (the Pareto front of "
+      "error against frame time, the most accurate technique within each frame budget relative "
+      "to nmap, the error it ranks by), error, frame and bake times, the cost table of figure "
+      "14 and the reference's convergence, as report.md/.csv/.json and one self-contained "
+      "report.html, a plot (SVG, PNG) and a contact sheet with heat maps; the stability sweep "
+      "in stability.md.");
   addCommonOptions(
       *cmd, o->common, kOutput | kThreads | kQuiet | kJson,
       "the directory to write the report into (created; the reference is cached there)");

@@ -6,7 +6,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(bake src/stage.cpp src/stage_util.cpp src/params.cpp src/plan.cpp src/engine.cpp
                  src/engine_stages.cpp src/pits.cpp src/lut.cpp src/preview_setup.cpp src/preview.cpp
-                 src/reference.cpp src/report.cpp)
+                 src/reference.cpp src/report.cpp src/report/plot.cpp src/report/verdict.cpp)
 add_library(mdf::bake ALIAS bake)
 target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -20,7 +20,7 @@ target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::scratch mdf::mdf n
 # runReference and computeReport say how to get it.
 if(MDF_WITH_EMBREE)
   target_sources(bake PRIVATE src/report/scene_reference.cpp src/report/stability.cpp
-                              src/report/plot.cpp src/report/glsl_sweep.cpp)
+                              src/report/glsl_sweep.cpp)
   target_compile_definitions(bake PRIVATE MDF_HAVE_EMBREE)
   target_link_libraries(bake PRIVATE mdf::render_embree)
 endif()

@@ -74,6 +74,31 @@ std::string parseLutLayouts(std::string_view text) {
   return canonical;
 }
 
+// Frame budgets: a comma list of numbers in (0, 1000], multiples of nmap's frame.
+std::vector<double> parseBudgetList(std::string_view text) {
+  std::vector<double> out;
+  for (const std::string& item : splitList(text)) {
+    size_t used = 0;
+    double b = 0;
+    try {
+      b = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !(b > 0 && b <= 1000))
+      throw ParamError("give a comma list of numbers in (0, 1000]");
+    out.push_back(b);
+  }
+  return out;
+}
+
+std::string parseBudgets(std::string_view text) {
+  std::string canonical;
+  for (double b : parseBudgetList(text))
+    canonical += (canonical.empty() ? "" : ",") + scene::detail::toText(b);
+  return canonical;
+}
+
 const char* kTechniquesAllowed =
     "a comma list of gouraud,aniso,nmap,frame,mdf,mdf-jacobian,mobius,lut-mdf,lut-warp, or all";
 
@@ -86,6 +111,10 @@ std::vector<mdf::LutLayout> reportLutLayouts(const ReportParams& p) {
     out.push_back({m, n});
   }
   return out;
+}
+
+std::vector<double> reportBudgets(const ReportParams& p) {
+  return parseBudgetList(p.budgets);
 }
 
 std::vector<std::string> techniqueList(const std::string& list) {
@@ -137,7 +166,7 @@ const scene::ParamTable<ReportParams>& reportTable() {
               "the reference's grid cells across a tile (0: ceil(8 / smallest radius))");
     t.integer("seed", &ReportParams::seed, 0, int64_t(1) << 53, "seed of the reference's samples");
     t.text("techniques", &ReportParams::techniques, kTechniquesAllowed, parseTechniqueList,
-           "the techniques compared (empty: all; gouraud is always timed)");
+           "the techniques compared (empty: all; gouraud and nmap are always timed)");
     t.text("lut_resolutions", &ReportParams::lutResolutions,
            "MxN,... with 1 <= M <= 512 and 2 <= N <= 1024", parseLutLayouts,
            "LUT resolutions (delta_res x h_res) of lut-mdf and lut-warp (empty: the scene's)");
@@ -145,6 +174,12 @@ const scene::ParamTable<ReportParams>& reportTable() {
               "N: the supersampled rows take NxN samples a pixel (1: none)");
     t.integer("frames", &ReportParams::frames, 1, 100000, "frames timed per row");
     t.choice("gl", &ReportParams::gl, {"auto", "osmesa", "egl"}, "the GL backend");
+    t.choice("timer", &ReportParams::timer, {"auto", "cpu", "gl"},
+             "how frames are timed: gl (GL_TIME_ELAPSED queries), cpu (the CPU clock around "
+             "glFinish), auto (gl unless GL_RENDERER is a software rasteriser such as llvmpipe)");
+    t.text("budgets", &ReportParams::budgets, "a comma list of numbers in (0, 1000]", parseBudgets,
+           "frame budgets of the verdict, multiples of nmap's frame at 1 spp: the most accurate "
+           "row within each");
     t.flag("no_convergence", &ReportParams::noConvergence,
            "skip the reference's convergence (renders at spp/16, spp/4)");
     t.flag("no_stability", &ReportParams::noStability,

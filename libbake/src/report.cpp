@@ -1,11 +1,14 @@
 // The report stage (bake/report.h): compute, then one writer a file.
 #include "bake/report.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -20,12 +23,13 @@
 #include "render/gl_context.h"
 #include "render/image_io.h"
 #include "render/preview_renderer.h"
+#include "report/plot.h"
+#include "report/verdict.h"
 #include "stage_util.h"
 
 #ifdef MDF_HAVE_EMBREE
 #include "render/reference.h"
 #include "report/glsl_sweep.h"
-#include "report/plot.h"
 #include "report/scene_reference.h"
 #include "report/stability.h"
 #endif
@@ -162,7 +166,9 @@ std::vector<Technique> reportTechniques(const ReportParams& p) {
       if (!t) throw InputError(fmt::format("techniques: unknown technique '{}'", n));
       if (std::find(out.begin(), out.end(), *t) == out.end()) out.push_back(*t);
     }
-  // Gouraud always, as the baseline of the cost table.
+  // Gouraud always, as the baseline of the cost table; nmap, that of the verdict's budgets.
+  if (std::find(out.begin(), out.end(), Technique::Nmap) == out.end())
+    out.insert(out.begin(), Technique::Nmap);
   if (std::find(out.begin(), out.end(), Technique::Gouraud) == out.end())
     out.insert(out.begin(), Technique::Gouraud);
   return out;
@@ -229,8 +235,10 @@ ReferenceParams reportReference(const ReportParams& p) {
 
 std::vector<fs::path> outputsOf(const ReportRequest& rq) {
   std::vector<fs::path> out;
-  for (const char* f : {"report.md", "report.csv", "report.json", "plot.png", "contact_sheet.png"})
+  for (const char* f : {"report.md", "report.csv", "report.json", "report.html", "plot.png",
+                        "plot.svg", "contact_sheet.png"})
     out.push_back(rq.dir / f);
+  if (!rq.params.noStability) out.push_back(rq.dir / "stability.md");
   for (const std::string& id : rowIds(rq)) out.push_back(rq.dir / "images" / (id + ".exr"));
   return out;
 }
@@ -450,12 +458,17 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
       render::PreviewSetup setup = base;
       setup.width = setup.height = p.size * n;
       render::PreviewRenderer renderer(*context, setup);
+      using Timer = render::PreviewRenderer::FrameTimer;
+      const Timer timer = p.timer == "gl"    ? Timer::GlTimerQuery
+                          : p.timer == "cpu" ? Timer::CpuClock
+                                             : renderer.defaultFrameTimer();
+      d.gpuTimer = timer == Timer::GlTimerQuery;
       for (Technique t : list) {
         renderer.prepare(t);
         renderer.render(t);
         FloatImage full = renderer.readColor();
-        (void)renderer.secondsPerFrame(t, 1);  // warm-up
-        const double frame = renderer.secondsPerFrame(t, p.frames);
+        (void)renderer.secondsPerFrame(t, 1, timer);  // warm-up
+        const double frame = renderer.secondsPerFrame(t, p.frames, timer);
         ReportRow row;
         row.technique = std::string(render::techniqueName(t));
         row.lut = lut;
@@ -572,11 +585,14 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
     j["brdfBelowHorizonNonZero"] = stab.brdfBelowHorizonNonZero;
 
     std::string md = fmt::format(
-        "\n## Stability (MATH.md section 8), CPU float and double\n\n{}\n\n"
+        "# mdfbake report: {}, stability\n\nThe float-stability sweeps of MATH.md section 8, "
+        "from `mdfbake report` (report.md links here).\n"
+        "\n## Stability (MATH.md section 8), CPU float and double\n\n{}\n\n",
+        d.sceneName, stab.description);
+    md +=
         "| variant | cases | NaN/Inf float | NaN/Inf double | worst float vs double (floored) "
         "| at | on the rim | at | worst ulps | under the floor | float underflows |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n",
-        stab.description);
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const VariantStability& v : stab.variants)
       md += fmt::format("| {} | {} | {} | {} | {:.3g} | {} | {:.3g} | {} | {:.3g} | {} | {} |\n",
                         v.variant, v.cases, v.nonFiniteFloat, v.nonFiniteDouble, v.worstRelative,
@@ -608,6 +624,26 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
                         v.cases, v.nonFinite, v.negative, v.worstVsDouble, mdCell(v.worstCase),
                         v.worstVsDoubleRim, mdCell(v.worstCaseRim), v.worstCpuFloatVsDouble);
     d.stabilityMarkdown = std::move(md);
+    // The summary line of report.md: every case, every NaN/Inf, the worst float or GLSL
+    // error against double off the rim (floored, stability.h).
+    uint64_t cases = stab.brdfCases, nonFinite = stab.brdfNonFinite;
+    double worst = 0;
+    std::string worstAt;
+    for (const VariantStability& v : stab.variants) {
+      cases += v.cases;
+      nonFinite += v.nonFiniteFloat + v.nonFiniteDouble;
+      if (v.worstRelative > worst) worst = v.worstRelative, worstAt = v.variant + ", CPU float";
+    }
+    for (const WarpStability& w : stab.warps) cases += w.cases, nonFinite += w.nonFinite;
+    for (const GlslVariantStability& v : glsl.variants) {
+      cases += v.cases;
+      nonFinite += v.nonFinite;
+      if (v.worstVsDouble > worst) worst = v.worstVsDouble, worstAt = v.variant + ", GLSL";
+    }
+    d.stabilityCases = cases;
+    d.stabilityNonFinite = nonFinite;
+    d.stabilityWorst = worst;
+    d.stabilityWorstAt = worstAt;
   }
   d.referenceRadiance = std::move(ref.radiance);
   d.referenceVarianceImage = std::move(ref.variance);
@@ -616,25 +652,232 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
 
 #endif  // MDF_HAVE_EMBREE
 
-void writeReportImages(const ReportData& d) {
-  for (const ReportRow& r : d.rows) render::writeImage(r.image, r.pixels);
+namespace {
+
+// The verdict of the data (report/verdict.h): recomputed by each writer, the same inputs
+// giving the same verdict.
+Verdict reportVerdict(const ReportData& d) {
+  VerdictInput in;
+  for (const ReportRow& r : d.rows)
+    in.rows.push_back({r.id, r.technique, r.samples, r.frameSeconds, r.relRmse, r.shadingRelRmse});
+  in.hasShadingReference = !d.referenceShadingOnly.empty();
+  in.geometryRelRmse = d.geometryRelRmse;
+  in.budgets = reportBudgets(d.params);
+  in.gpuTimer = d.gpuTimer;
+  in.gl = d.gl;
+  return computeVerdict(in);
 }
 
-void writeReportCsv(const ReportData& d, const fs::path& path) {
+// The heat maps' full scale: 10% of the reference's peak luminance.
+double heatScale(const ReportData& d) {
+  const FloatImage& ref = d.referenceRadiance;
+  double maxLum = 0;
+  for (size_t k = 0; k < size_t(ref.width) * ref.height; ++k)
+    maxLum = std::max(maxLum, luminance(&ref.pixels[k * ref.channels]));
+  return std::max(0.1 * maxLum, 1e-12);
+}
+
+// The inferno colours of n values evenly from 0 to 1 (OpenImageIO's colour map).
+std::vector<std::array<float, 3>> infernoStops(int n) {
+  std::vector<float> v(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) v[size_t(k)] = float(k) / float(n - 1);
+  OIIO::ImageBuf buf(OIIO::ImageSpec(n, 1, 1, OIIO::TypeDesc::FLOAT));
+  buf.set_pixels(OIIO::ROI(0, n, 0, 1, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, v.data());
+  OIIO::ImageBuf c = OIIO::ImageBufAlgo::color_map(buf, 0, "inferno");
+  std::vector<std::array<float, 3>> out(static_cast<size_t>(n));
+  c.get_pixels(OIIO::ROI(0, n, 0, 1, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.data());
+  return out;
+}
+
+// The colour bar of the heat maps as a contact-sheet cell (width × height): the ramp in
+// the top half, its scale (0, half, full, in linear radiance units) below.
+FloatImage colourBarCell(int width, int height, double scale, const fs::path& font) {
+  const int rampH = std::max(1, height / 2);
+  const std::vector<std::array<float, 3>> stops = infernoStops(std::max(width, 2));
+  OIIO::ImageBuf img(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::FLOAT));
+  const float bg[3] = {0.12f, 0.12f, 0.12f}, fg[3] = {0.9f, 0.9f, 0.9f};
+  OIIO::ImageBufAlgo::fill(img, bg);
+  for (int y = 0; y < rampH; ++y)
+    for (int x = 0; x < width; ++x) img.setpixel(x, y, stops[size_t(x)].data(), 3);
+  if (!font.empty()) {
+    const int size = std::clamp(width / 10, 7, 16);
+    using AX = OIIO::ImageBufAlgo::TextAlignX;
+    // Three ticks where they fit side by side, else the two ends.
+    std::vector<std::pair<double, AX>> ticks = {{0, AX::Left}, {1, AX::Right}};
+    if (width >= 120) ticks.insert(ticks.begin() + 1, {0.5, AX::Center});
+    for (const auto& [f, align] : ticks)
+      OIIO::ImageBufAlgo::render_text(img, int(f * (width - 1)), rampH + size + 2,
+                                      fmt::format("{:.3g}", f * scale), size, font.string(),
+                                      OIIO::cspan<float>(fg, 3), align);
+  }
+  FloatImage out;
+  out.width = width;
+  out.height = height;
+  out.channels = 3;
+  out.pixels.resize(size_t(width) * height * 3);
+  img.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT,
+                 out.pixels.data());
+  return out;
+}
+
+std::vector<PlotPoint> plotPoints(const ReportData& d, const Verdict& v) {
+  std::vector<PlotPoint> points;
+  for (size_t k = 0; k < d.rows.size(); ++k) {
+    const ReportRow& r = d.rows[k];
+    points.push_back({r.id, 1e3 * r.frameSeconds,
+                      v.geometryDominates ? r.shadingRelRmse : r.relRmse, v.pareto[k]});
+  }
+  return points;
+}
+
+PlotText plotText(const ReportData& d, const Verdict& v) {
+  return {
+      fmt::format("{}: {} against frame time, {}x{}", d.sceneName,
+                  v.geometryDominates ? "shading-only rel. RMSE" : "rel. RMSE", d.params.size,
+                  d.params.size),
+      fmt::format("frame time, ms ({})",
+                  v.timer == "gl-timer-query" ? "GL timer queries" : "CPU clock around glFinish"),
+      v.geometryDominates ? "shading rel. RMSE" : "rel. RMSE"};
+}
+
+// The contact sheet: the reference, its noise, the colour bar, then each row and its heat
+// map.
+FloatImage contactSheet(const ReportData& d, std::string* warning) {
+  const FloatImage& ref = d.referenceRadiance;
+  const double scale = heatScale(d);
+  std::vector<FloatImage> display;
+  std::vector<std::string> labels;
+  display.push_back(render::toneMapToSrgb(ref, d.exposure));
+  labels.push_back(fmt::format("reference {} spp", d.params.spp));
+  display.push_back(heatMap(d.referenceVarianceImage, ref, scale, true));
+  labels.push_back("reference noise (1 sigma)");
+  display.push_back(colourBarCell(ref.width, ref.height, scale, render::defaultFontPath()));
+  labels.push_back(fmt::format("heat scale 0 to {:.3g}", scale));
+  display.push_back(FloatImage{});  // an empty cell: rows start on a new line of the grid
+  display.back().width = ref.width;
+  display.back().height = ref.height;
+  display.back().channels = 3;
+  display.back().pixels.assign(size_t(ref.width) * ref.height * 3, 0.12f);
+  labels.push_back("");
+  for (const ReportRow& r : d.rows) {
+    display.push_back(render::toneMapToSrgb(r.pixels, d.exposure));
+    labels.push_back(r.id);
+    display.push_back(heatMap(r.pixels, ref, scale));
+    labels.push_back(fmt::format("|error| rel {:.3f}", r.relRmse));
+  }
+  std::vector<render::ContactSheetCell> cells;
+  for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
+  return render::makeContactSheet(
+      cells, 4,
+      fmt::format("{}: heat maps |L - L_ref| (luminance), inferno, 0 to {:.3g} (10% of the "
+                  "reference's peak)",
+                  d.sceneName, scale),
+      render::defaultFontPath(), warning);
+}
+
+std::string base64(const unsigned char* data, size_t n) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  o.reserve((n + 2) / 3 * 4);
+  for (size_t i = 0; i < n; i += 3) {
+    const uint32_t a = data[i], b = i + 1 < n ? data[i + 1] : 0, c = i + 2 < n ? data[i + 2] : 0;
+    const uint32_t t = (a << 16) | (b << 8) | c;
+    o += k[(t >> 18) & 63];
+    o += k[(t >> 12) & 63];
+    o += i + 1 < n ? k[(t >> 6) & 63] : '=';
+    o += i + 2 < n ? k[t & 63] : '=';
+  }
+  return o;
+}
+
+// A PNG data URI of an sRGB image in [0, 1], encoded in memory (8 bits).
+std::string pngDataUri(const FloatImage& img) {
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput vec(bytes);
+  auto out = OIIO::ImageOutput::create("png");
+  if (!out) throw std::runtime_error("report.html: OpenImageIO has no PNG writer");
+  OIIO::ImageSpec spec(img.width, img.height, img.channels, OIIO::TypeDesc::UINT8);
+  OIIO::Filesystem::IOProxy* proxy = &vec;
+  spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+  if (!out->open("report.png", spec) ||
+      !out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data()) || !out->close())
+    throw std::runtime_error("report.html: cannot encode a PNG: " + out->geterror());
+  return "data:image/png;base64," + base64(bytes.data(), bytes.size());
+}
+
+std::string svgDataUri(const std::string& svg) {
+  return "data:image/svg+xml;base64," +
+         base64(reinterpret_cast<const unsigned char*>(svg.data()), svg.size());
+}
+
+// The heat maps' colour bar as SVG: the inferno ramp and five ticks of its scale.
+std::string colourBarSvg(double scale) {
+  const int W = 560, H = 70, x0 = 20, w = 520;
+  std::string s = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
+      "{1}\" font-family=\"DejaVu Sans, Verdana, sans-serif\"><defs><linearGradient id=\"g\">",
+      W, H);
+  const auto stops = infernoStops(11);
+  for (size_t k = 0; k < stops.size(); ++k) {
+    auto c = [&](int i) {
+      return int(std::lround(std::clamp(stops[k][size_t(i)], 0.f, 1.f) * 255));
+    };
+    s += fmt::format("<stop offset=\"{}\" stop-color=\"rgb({},{},{})\"/>", double(k) / 10, c(0),
+                     c(1), c(2));
+  }
+  s += fmt::format(
+      "</linearGradient></defs><rect x=\"{}\" y=\"4\" width=\"{}\" height=\"24\" "
+      "fill=\"url(#g)\"/>",
+      x0, w);
+  for (int t = 0; t <= 4; ++t) {
+    const double x = x0 + w * t / 4.0;
+    s += fmt::format(
+        "<line x1=\"{0}\" y1=\"28\" x2=\"{0}\" y2=\"34\" stroke=\"black\"/><text x=\"{0}\" "
+        "y=\"48\" font-size=\"13\" text-anchor=\"middle\">{1:.3g}</text>",
+        x, scale * t / 4);
+  }
+  s += fmt::format(
+      "<text x=\"{}\" y=\"65\" font-size=\"12\" text-anchor=\"middle\">|L − L_ref|, luminance "
+      "(linear radiance; full scale 10% of the reference's peak)</text></svg>",
+      x0 + w / 2);
+  return s;
+}
+
+std::string fmtMs(double seconds) {
+  return fmt::format("{:.3f}", 1e3 * seconds);
+}
+
+std::string fmtRatio(double x) {
+  return std::isfinite(x) ? fmt::format("{:.2f}", x) : std::string("");
+}
+
+}  // namespace
+
+void writeReportImages(const ReportData& d, render::OutputSet& set) {
+  for (const ReportRow& r : d.rows) render::writeImage(set, r.image, r.pixels);
+}
+
+void writeReportCsv(const ReportData& d, render::OutputSet& set, const fs::path& path) {
+  const Verdict v = reportVerdict(d);
   std::string csv =
       "id,technique,lut,samples,frame_ms,bake_ms,rel_rmse,max_error,highlight_rel_rmse,psnr_db,"
-      "shading_rel_rmse,image\n";
-  for (const ReportRow& r : d.rows)
-    csv += fmt::format("{},{},{},{},{:.6g},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{}\n", r.id,
-                       r.technique, r.lut, r.samples, 1e3 * r.frameSeconds, 1e3 * r.bakeSeconds,
-                       r.relRmse, r.maxError, r.highlightRelRmse, r.psnrDb, r.shadingRelRmse,
-                       r.image.lexically_relative(d.dir).string());
-  render::writeTextAtomically(path, csv);
+      "shading_rel_rmse,vs_nmap,pareto,rank,image\n";
+  for (size_t k = 0; k < d.rows.size(); ++k) {
+    const ReportRow& r = d.rows[k];
+    csv += fmt::format(
+        "{},{},{},{},{:.6g},{:.6g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.6g},{},{},{}\n", r.id,
+        r.technique, r.lut, r.samples, 1e3 * r.frameSeconds, 1e3 * r.bakeSeconds, r.relRmse,
+        r.maxError, r.highlightRelRmse, r.psnrDb, r.shadingRelRmse, v.vsBaseline[k],
+        v.pareto[k] ? "true" : "false", v.rank[k], r.image.lexically_relative(d.dir).string());
+  }
+  set.addText(path, csv);
 }
 
-void writeReportJson(const ReportData& d, const fs::path& path) {
+void writeReportJson(const ReportData& d, render::OutputSet& set, const fs::path& path) {
   using Json = nlohmann::ordered_json;
   const double gouraud = gouraudSeconds(d);
+  const Verdict v = reportVerdict(d);
+  auto finite = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
   Json j;
   j["command"] = "report";
   j["scene"] = d.sceneName;
@@ -642,6 +885,27 @@ void writeReportJson(const ReportData& d, const fs::path& path) {
   j["spp"] = d.params.spp;
   j["seed"] = d.params.seed;
   j["gl"] = d.gl;
+  Json verdict;
+  verdict["rankedBy"] = v.rankedBy;
+  verdict["geometryDominates"] = v.geometryDominates;
+  verdict["geometryRelRmse"] =
+      d.referenceShadingOnly.empty() ? Json(nullptr) : Json(d.geometryRelRmse);
+  verdict["shadingSpread"] = v.shadingSpread;
+  verdict["timer"] = v.timer;
+  verdict["baseline"] = v.baseline >= 0 ? Json(d.rows[size_t(v.baseline)].id) : Json(nullptr);
+  verdict["front"] = Json::array();
+  for (size_t k : v.front) verdict["front"].push_back(d.rows[k].id);
+  verdict["budgets"] = Json::array();
+  for (const BudgetChoice& b : v.budgets)
+    verdict["budgets"].push_back(
+        {{"budget", b.budget},
+         {"limitMs", finite(1e3 * b.limitSeconds)},
+         {"best", b.row >= 0 ? Json(d.rows[size_t(b.row)].id) : Json(nullptr)}});
+  verdict["sentences"] = {{"ranking", v.rankingSentence},
+                          {"front", v.frontSentence},
+                          {"budgets", v.budgetSentences},
+                          {"timer", v.timerSentence}};
+  j["verdict"] = verdict;
   j["reference"] = {{"file", inDir(d, d.reference)},
                     {"variance", inDir(d, d.referenceVariance)},
                     {"cached", d.referenceCached},
@@ -655,7 +919,8 @@ void writeReportJson(const ReportData& d, const fs::path& path) {
                     {"geometryRelRmse",
                      d.referenceShadingOnly.empty() ? Json(nullptr) : Json(d.geometryRelRmse)}};
   j["rows"] = Json::array();
-  for (const ReportRow& r : d.rows)
+  for (size_t k = 0; k < d.rows.size(); ++k) {
+    const ReportRow& r = d.rows[k];
     j["rows"].push_back({{"id", r.id},
                          {"technique", r.technique},
                          {"lut", r.lut},
@@ -667,94 +932,106 @@ void writeReportJson(const ReportData& d, const fs::path& path) {
                          {"highlightRelRmse", r.highlightRelRmse},
                          {"psnrDb", r.psnrDb},
                          {"shadingRelRmse", r.shadingRelRmse},
-                         {"costVsGouraud", gouraud > 0 ? r.frameSeconds / gouraud : NAN}});
+                         {"costVsGouraud", gouraud > 0 ? r.frameSeconds / gouraud : NAN},
+                         {"costVsNmap", finite(v.vsBaseline[k])},
+                         {"pareto", bool(v.pareto[k])},
+                         {"rank", v.rank[k]}});
+  }
   j["convergence"] = Json::array();
   for (const ConvergenceRow& c : d.convergence)
     j["convergence"].push_back(
         {{"spp", c.spp}, {"seconds", c.seconds}, {"relRmse", c.relRmse}, {"cached", c.cached}});
-  if (!d.stability.is_null()) j["stability"] = d.stability;
-  render::writeTextAtomically(path, j.dump() + "\n");
-}
-
-std::string writeReportPlot(const ReportData& d, const fs::path& path) {
-#ifdef MDF_HAVE_EMBREE
-  std::vector<PlotPoint> points;
-  for (const ReportRow& r : d.rows) points.push_back({r.id, r.frameSeconds * 1e3, r.relRmse});
-  std::string warning;
-  writeErrorTimePlot(path, points,
-                     fmt::format("{}: relative RMSE against the reference, {}x{}", d.sceneName,
-                                 d.params.size, d.params.size),
-                     "frame time, ms (llvmpipe or GPU as in report.md)", "rel. RMSE",
-                     render::defaultFontPath(), &warning);
-  return warning;
-#else
-  (void)d;
-  (void)path;
-  return "";
-#endif
-}
-
-std::string writeReportContactSheet(const ReportData& d, const fs::path& path) {
-  const FloatImage& ref = d.referenceRadiance;
-  double maxLum = 0;
-  for (size_t k = 0; k < size_t(ref.width) * ref.height; ++k)
-    maxLum = std::max(maxLum, luminance(&ref.pixels[k * ref.channels]));
-  const double scale = std::max(0.1 * maxLum, 1e-12);
-  std::vector<FloatImage> display;
-  std::vector<std::string> labels;
-  display.push_back(render::toneMapToSrgb(ref, d.exposure));
-  labels.push_back(fmt::format("reference {} spp", d.params.spp));
-  display.push_back(heatMap(d.referenceVarianceImage, ref, scale, true));
-  labels.push_back("reference noise (1 sigma)");
-  for (const ReportRow& r : d.rows) {
-    display.push_back(render::toneMapToSrgb(r.pixels, d.exposure));
-    labels.push_back(r.id);
-    display.push_back(heatMap(r.pixels, ref, scale));
-    labels.push_back(fmt::format("|error| rel {:.3f}", r.relRmse));
+  if (!d.stability.is_null()) {
+    j["stabilitySummary"] = {{"cases", d.stabilityCases},
+                             {"nonFinite", d.stabilityNonFinite},
+                             {"worst", d.stabilityWorst},
+                             {"worstAt", d.stabilityWorstAt}};
+    j["stability"] = d.stability;
   }
-  std::vector<render::ContactSheetCell> cells;
-  for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
+  set.addText(path, j.dump() + "\n");
+}
+
+std::string writeReportPlot(const ReportData& d, render::OutputSet& set, const fs::path& png,
+                            const fs::path& svg) {
+  const Verdict v = reportVerdict(d);
+  const std::vector<PlotPoint> points = plotPoints(d, v);
   std::string warning;
-  const FloatImage sheet = render::makeContactSheet(
-      cells, 4,
-      fmt::format("{}: heat maps |L - L_ref| (luminance), full scale = 10% of the reference's peak",
-                  d.sceneName),
-      render::defaultFontPath(), &warning);
-  render::writeImage(path, sheet, {render::PixelType::UInt8, "zip"});
+  const FloatImage img =
+      errorTimePlotImage(points, plotText(d, v), render::defaultFontPath(), &warning);
+  render::writeImage(set, png, img, {render::PixelType::UInt8, "zip"});
+  set.addText(svg, errorTimePlotSvg(points, plotText(d, v)));
   return warning;
 }
 
-void writeReportMarkdown(const ReportData& d, const fs::path& path) {
+std::string writeReportContactSheet(const ReportData& d, render::OutputSet& set,
+                                    const fs::path& path) {
+  std::string warning;
+  render::writeImage(set, path, contactSheet(d, &warning), {render::PixelType::UInt8, "zip"});
+  return warning;
+}
+
+namespace {
+
+// The verdict as markdown bullets (report.md's top).
+std::string verdictMarkdown(const Verdict& v) {
+  std::string md = "## Verdict\n\n";
+  md += "- " + v.rankingSentence + "\n";
+  md += "- " + v.frontSentence + "\n";
+  for (const std::string& b : v.budgetSentences) md += "- " + b + "\n";
+  md += "- " + v.timerSentence + "\n\n";
+  return md;
+}
+
+std::string stabilityLine(const ReportData& d) {
+  if (d.stability.is_null()) return "";
+  return fmt::format(
+      "**Stability** (MATH.md section 8): {} cases, {} NaN/Inf, worst error against double "
+      "off the rim {:.3g} ({}); the sweeps are in [stability.md](stability.md).\n\n",
+      d.stabilityCases, d.stabilityNonFinite, d.stabilityWorst, d.stabilityWorstAt);
+}
+
+}  // namespace
+
+void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::path& path) {
   const ReportParams& p = d.params;
   const double gouraud = gouraudSeconds(d);
+  const Verdict v = reportVerdict(d);
   const std::string how = d.referenceReused ? "reused"
                           : d.referenceCached
                               ? "cached"
                               : fmt::format("traced in {:.2f} s", d.referenceSeconds);
   std::string md = fmt::format("# mdfbake report: {}\n\n{}\n\n", d.sceneName, d.sceneTitle);
+  md += verdictMarkdown(v);
+  md += stabilityLine(d);
   md += fmt::format(
       "- image {}x{}; reference {} spp, seed {}, {} grid cells a tile, `{}` ({})\n"
-      "- preview: {}; frame times: the mean of {} frames by the CPU clock around glFinish, at "
-      "the size drawn (supersampled rows draw {}x{})\n"
+      "- preview: {}; frame times: the mean of {} frames by {}, at the size drawn (supersampled "
+      "rows draw {}x{})\n"
       "- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): {:.4g}\n\n",
       p.size, p.size, p.spp, p.seed, d.cells, inDir(d, d.reference), how, d.gl, p.frames,
+      d.gpuTimer ? "GL timer queries (GL_TIME_ELAPSED)" : "the CPU clock around glFinish",
       p.size * p.supersample, p.size * p.supersample, d.referenceNoise);
   md +=
       "## Error against the reference\n\n"
-      "| row | technique | LUT | spp | frame ms | bake ms | rel. RMSE | max error | highlight "
-      "rel. RMSE | PSNR dB | rel. RMSE, shading only |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const ReportRow& r : d.rows)
+      "| row | technique | LUT | spp | frame ms | vs nmap | bake ms | rel. RMSE | max error | "
+      "highlight rel. RMSE | PSNR dB | rel. RMSE, shading only | Pareto | rank |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (size_t k = 0; k < d.rows.size(); ++k) {
+    const ReportRow& r = d.rows[k];
     md += fmt::format(
-        "| {} | {} | {} | {} | {:.3f} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} |\n", r.id,
-        r.technique, r.lut, r.samples, 1e3 * r.frameSeconds,
+        "| {} | {} | {} | {} | {} | {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} | {} | {} "
+        "|\n",
+        r.id, r.technique, r.lut, r.samples, fmtMs(r.frameSeconds), fmtRatio(v.vsBaseline[k]),
         r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "", r.relRmse, r.maxError,
-        r.highlightRelRmse, r.psnrDb, r.shadingRelRmse);
-  md +=
+        r.highlightRelRmse, r.psnrDb, r.shadingRelRmse, v.pareto[k] ? "yes" : "", v.rank[k]);
+  }
+  md += fmt::format(
       "\nrel. RMSE = sqrt(Σ(I−R)²)/sqrt(Σ R²) over pixels and channels; max error = max|I−R| / "
       "max R; highlight: pixels whose reference luminance exceeds 10% of its peak; PSNR of the "
       "tone-mapped images (Reinhard, sRGB, the scene's exposure). `ssN` rows: N×N samples a "
-      "pixel, box-filtered. The images are in `images/`.\n\n";
+      "pixel, box-filtered. Pareto and rank: by {} (the verdict). The images are in "
+      "`images/`.\n\n",
+      v.rankedBy);
   if (!d.referenceShadingOnly.empty())
     md += fmt::format(
         "**Shading only**: rel. RMSE against `{}`, the same scene traced on the flat plane (no "
@@ -762,18 +1039,19 @@ void writeReportMarkdown(const ReportData& d, const fs::path& path) {
         "exact, unfiltered normal map gives: the error of the shading model and its filtering "
         "alone. The real geometry moves the reference {:.4f} (rel. RMSE) from it: parallax (a pit "
         "wall seen at an angle covers other pixels than its footprint, the near wall hides), "
-        "masking and shadows, which no per-pixel normal-map technique models. Where that "
-        "number is large (deep pits a few pixels or more across, an oblique view), the first "
-        "rel. RMSE column measures the geometry more than the technique.\n\n",
+        "masking and shadows, which no per-pixel normal-map technique models.\n\n",
         d.referenceShadingOnly.filename().string(), d.geometryRelRmse);
   md +=
       "## Cost (Kang 2010, figure 14), 1 sample per pixel\n\n| technique | ms/frame | cost vs "
-      "Gouraud | FPS |\n|---|---|---|---|\n";
-  for (const ReportRow& r : d.rows)
+      "Gouraud | cost vs nmap | FPS |\n|---|---|---|---|---|\n";
+  for (size_t k = 0; k < d.rows.size(); ++k) {
+    const ReportRow& r = d.rows[k];
     if (r.samples == 1)
-      md += fmt::format("| {}{} | {:.3f} | {:.3f} | {:.1f} |\n", r.technique,
-                        r.lut.empty() ? "" : " " + r.lut, 1e3 * r.frameSeconds,
-                        gouraud > 0 ? r.frameSeconds / gouraud : NAN, 1 / r.frameSeconds);
+      md += fmt::format("| {}{} | {} | {:.3f} | {} | {:.1f} |\n", r.technique,
+                        r.lut.empty() ? "" : " " + r.lut, fmtMs(r.frameSeconds),
+                        gouraud > 0 ? r.frameSeconds / gouraud : NAN, fmtRatio(v.vsBaseline[k]),
+                        1 / r.frameSeconds);
+  }
   if (!d.convergence.empty()) {
     md +=
         "\n## The reference's convergence\n\nAgainst the final reference (whose own noise, "
@@ -784,28 +1062,114 @@ void writeReportMarkdown(const ReportData& d, const fs::path& path) {
                         c.cached ? std::string("(cached)") : fmt::format("{:.2f}", c.seconds),
                         c.spp == p.spp ? "—" : fmt::format("{:.4f}", c.relRmse));
   }
-  md += d.stabilityMarkdown;
-  md +=
-      "\n## Files\n\n`report.csv`, `report.json`, `plot.png` (rel. RMSE against frame time, log "
-      "axes, Pareto front in red), `contact_sheet.png` (each row and its error heat map), "
-      "`images/`, the reference EXRs.\n";
-  render::writeTextAtomically(path, md);
+  md += fmt::format(
+      "\n## Files\n\n`report.html` (this report on one page, images inlined), `report.csv`, "
+      "`report.json`, `plot.svg` and `plot.png` ({} against frame time, log axes, Pareto front "
+      "in red), `contact_sheet.png` (each row and its error heat map, with the colour bar), "
+      "{}`images/`, the reference EXRs.\n",
+      v.geometryDominates ? "shading-only rel. RMSE" : "rel. RMSE",
+      d.stability.is_null() ? "" : "`stability.md` (the stability sweeps), ");
+  set.addText(path, md);
+}
+
+void writeReportStability(const ReportData& d, render::OutputSet& set, const fs::path& path) {
+  if (!d.stability.is_null()) set.addText(path, d.stabilityMarkdown);
+}
+
+void writeReportHtml(const ReportData& d, render::OutputSet& set, const fs::path& path) {
+  const Verdict v = reportVerdict(d);
+  const double gouraud = gouraudSeconds(d);
+  auto e = [](const std::string& t) { return xmlEscape(t); };
+  std::string h =
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>mdfbake "
+      "report: " +
+      e(d.sceneName) +
+      "</title>\n<style>body{font-family:'DejaVu Sans',Verdana,sans-serif;margin:2em;max-width:"
+      "1200px;color:#1a1a1a}table{border-collapse:collapse;font-size:13px;margin:1em "
+      "0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}td:first-child,th:first-"
+      "child{text-align:left}tr.pareto td{background:#fde8e4}img{max-width:100%;display:block;"
+      "margin:1em 0}li{margin:.3em 0}</style>\n</head><body>\n";
+  h += "<h1>mdfbake report: " + e(d.sceneName) + "</h1>\n<p>" + e(d.sceneTitle) + "</p>\n";
+  h += "<h2>Verdict</h2>\n<ul>\n<li>" + e(v.rankingSentence) + "</li>\n";
+  h += "<li>" + e(v.frontSentence) + "</li>\n";
+  for (const std::string& b : v.budgetSentences) h += "<li>" + e(b) + "</li>\n";
+  h += "<li>" + e(v.timerSentence) + "</li>\n</ul>\n";
+  if (!d.stability.is_null())
+    h += fmt::format(
+        "<p><b>Stability</b> (MATH.md section 8): {} cases, {} NaN/Inf, worst error against "
+        "double off the rim {:.3g} ({}); the sweeps are in <a "
+        "href=\"stability.md\">stability.md</a>.</p>\n",
+        d.stabilityCases, d.stabilityNonFinite, d.stabilityWorst, e(d.stabilityWorstAt));
+  h += "<h2>Error against frame time</h2>\n<img alt=\"plot\" src=\"" +
+       svgDataUri(errorTimePlotSvg(plotPoints(d, v), plotText(d, v))) + "\">\n";
+  h += fmt::format(
+      "<h2>Rows</h2>\n<p>Image {0}x{0}; reference {1} spp; preview {2}. Pareto and rank by "
+      "{3}; Pareto rows shaded.</p>\n<table><tr><th>row</th><th>frame ms</th><th>vs "
+      "nmap</th><th>vs Gouraud</th><th>bake ms</th><th>rel. RMSE</th><th>shading "
+      "rel. RMSE</th><th>max error</th><th>highlight rel. RMSE</th><th>PSNR "
+      "dB</th><th>Pareto</th><th>rank</th></tr>\n",
+      d.params.size, d.params.spp, e(d.gl), v.rankedBy);
+  for (size_t k = 0; k < d.rows.size(); ++k) {
+    const ReportRow& r = d.rows[k];
+    h += fmt::format(
+        "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4f}</td><td>{:.4f}"
+        "</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.2f}</td><td>{}</td><td>{}</td></tr>\n",
+        v.pareto[k] ? " class=\"pareto\"" : "", e(r.id), fmtMs(r.frameSeconds),
+        fmtRatio(v.vsBaseline[k]), fmtRatio(gouraud > 0 ? r.frameSeconds / gouraud : NAN),
+        r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "", r.relRmse,
+        r.shadingRelRmse, r.maxError, r.highlightRelRmse, r.psnrDb, v.pareto[k] ? "yes" : "",
+        v.rank[k]);
+  }
+  h += "</table>\n";
+  if (!d.referenceShadingOnly.empty())
+    h += fmt::format(
+        "<p>The real geometry (parallax, masking, shadows) moves the reference {:.4f} (rel. "
+        "RMSE) from the shading-only reference, what an exact normal map gives.</p>\n",
+        d.geometryRelRmse);
+  if (!d.convergence.empty()) {
+    h += "<h2>The reference's convergence</h2>\n<table><tr><th>spp</th><th>seconds</th><th>rel. "
+         "RMSE against the final</th></tr>\n";
+    for (const ConvergenceRow& c : d.convergence)
+      h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td></tr>\n", c.spp,
+                       c.cached ? std::string("(cached)") : fmt::format("{:.2f}", c.seconds),
+                       c.spp == d.params.spp ? "—" : fmt::format("{:.4f}", c.relRmse));
+    h += "</table>\n";
+  }
+  std::string warning;
+  const FloatImage sheet = contactSheet(d, &warning);
+  // Small sheets (small reports) enlarged up to 4×, pixels kept sharp.
+  const int zoom = std::clamp(1100 / std::max(sheet.width, 1), 1, 4);
+  h += fmt::format(
+      "<h2>Images and error heat maps</h2>\n<img alt=\"colour bar\" src=\"{}\">\n<img "
+      "alt=\"contact sheet\" style=\"width:{}px;image-rendering:pixelated\" src=\"{}\">\n",
+      svgDataUri(colourBarSvg(heatScale(d))), zoom * sheet.width, pngDataUri(sheet));
+  // Sets the title to "images-ok N" once every image has decoded (a test reads it).
+  h += "<script>window.addEventListener('load',function(){var "
+       "im=document.images,ok=im.length>0;for(var "
+       "i=0;i<im.length;i++)if(!im[i].complete||im[i].naturalWidth===0)ok=false;document.title=ok?"
+       "'images-ok '+im.length:'images-broken';});</script>\n</body></html>\n";
+  set.addText(path, h);
 }
 
 StageResult runReport(const ReportRequest& rq, Progress& progress) {
   const ReportData d = computeReport(rq, progress);
   progress.step("writing");
-  writeReportImages(d);
-  writeReportCsv(d, rq.dir / "report.csv");
-  writeReportJson(d, rq.dir / "report.json");
-  std::string warning = writeReportPlot(d, rq.dir / "plot.png");
+  render::OutputSet set;
+  writeReportImages(d, set);
+  writeReportCsv(d, set, rq.dir / "report.csv");
+  writeReportJson(d, set, rq.dir / "report.json");
+  const std::string warning = writeReportPlot(d, set, rq.dir / "plot.png", rq.dir / "plot.svg");
   if (!warning.empty()) progress.note(warning);
-  writeReportContactSheet(d, rq.dir / "contact_sheet.png");
-  writeReportMarkdown(d, rq.dir / "report.md");
+  writeReportContactSheet(d, set, rq.dir / "contact_sheet.png");
+  writeReportStability(d, set, rq.dir / "stability.md");
+  writeReportHtml(d, set, rq.dir / "report.html");
+  writeReportMarkdown(d, set, rq.dir / "report.md");
+  set.commit();
   StageResult result;
   result.wrote = d.wrote;
   for (const fs::path& f : outputsOf(rq)) result.wrote.push_back(f);
   result.read = d.read;
+  const Verdict v = reportVerdict(d);
   nlohmann::json& s = result.summary;
   s["scene"] = d.sceneName;
   s["referenceCached"] = d.referenceCached;
@@ -815,10 +1179,21 @@ StageResult runReport(const ReportRequest& rq, Progress& progress) {
   s["markdown"] = (rq.dir / "report.md").string();
   s["csv"] = (rq.dir / "report.csv").string();
   s["json"] = (rq.dir / "report.json").string();
+  s["html"] = (rq.dir / "report.html").string();
   s["plot"] = (rq.dir / "plot.png").string();
+  s["plotSvg"] = (rq.dir / "plot.svg").string();
   s["contactSheet"] = (rq.dir / "contact_sheet.png").string();
+  s["stability"] = d.stability.is_null() ? "" : (rq.dir / "stability.md").string();
   s["rows"] = d.rows.size();
   s["gl"] = d.gl;
+  s["verdict"] = {{"rankedBy", v.rankedBy},
+                  {"geometryDominates", v.geometryDominates},
+                  {"timer", v.timer},
+                  {"sentences",
+                   {{"ranking", v.rankingSentence},
+                    {"front", v.frontSentence},
+                    {"budgets", v.budgetSentences},
+                    {"timer", v.timerSentence}}}};
   return result;
 }
 

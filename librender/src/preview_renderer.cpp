@@ -401,14 +401,34 @@ PreviewRenderer::DebugImages PreviewRenderer::readDebug() {
   return {impl_->read(1, 4), impl_->read(2, 4), impl_->read(3, 4)};
 }
 
-double PreviewRenderer::secondsPerFrame(Technique t, int frames) {
+PreviewRenderer::FrameTimer PreviewRenderer::defaultFrameTimer() const {
+  const auto* r = reinterpret_cast<const char*>(impl_->gl.GetString(GL_RENDERER));
+  const std::string renderer = r ? r : "";
+  for (const char* software : {"llvmpipe", "softpipe", "swrast"})
+    if (renderer.find(software) != std::string::npos) return FrameTimer::CpuClock;
+  return FrameTimer::GlTimerQuery;
+}
+
+double PreviewRenderer::secondsPerFrame(Technique t, int frames, FrameTimer timer) {
   const GlApi& gl = impl_->gl;
+  frames = std::max(frames, 1);
   gl.Finish();
+  if (timer == FrameTimer::GlTimerQuery) {
+    GLuint query = 0;
+    gl.GenQueries(1, &query);
+    gl.BeginQuery(GL_TIME_ELAPSED, query);
+    for (int k = 0; k < frames; ++k) impl_->draw(t);
+    gl.EndQuery(GL_TIME_ELAPSED);
+    GLuint64 ns = 0;
+    gl.GetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);  // waits for the result
+    gl.DeleteQueries(1, &query);
+    return double(ns) * 1e-9 / frames;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < frames; ++k) impl_->draw(t);
   gl.Finish();
   const auto t1 = std::chrono::steady_clock::now();
-  return std::chrono::duration<double>(t1 - t0).count() / std::max(frames, 1);
+  return std::chrono::duration<double>(t1 - t0).count() / frames;
 }
 
 }  // namespace render

@@ -1,7 +1,11 @@
 # mdfbake report end to end (libbake): numbers recomputed from the EXRs it wrote, the
 # reference cache, bad input.
+# The verdict (libbake/src/report/verdict.cpp, pure) compiled into its own test.
+mdf_add_test(test_verdict SOURCES test_verdict.cpp ${PROJECT_SOURCE_DIR}/libbake/src/report/verdict.cpp
+             LIBS fmt::fmt)
+target_include_directories(test_verdict PRIVATE ${PROJECT_SOURCE_DIR}/libbake/src)
 if(MDF_WITH_EMBREE)
-  mdf_add_test(test_report SOURCES test_report.cpp LIBS mdf::render)
+  mdf_add_test(test_report SOURCES test_report.cpp LIBS mdf::render nlohmann_json::nlohmann_json)
   # The stability sweep (libbake/src/report/stability.cpp, pure libmdf) compiled into its own test.
   mdf_add_test(test_stability SOURCES test_stability.cpp ${PROJECT_SOURCE_DIR}/libbake/src/report/stability.cpp
                LIBS mdf::mdf fmt::fmt)

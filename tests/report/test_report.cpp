@@ -3,13 +3,17 @@
 // reference cache used on a second run, and bad input refused with exit status 2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "../cli/cli_harness.h"
 #include "render/image_io.h"
@@ -117,6 +121,62 @@ std::string jsonField(const std::string& json, const std::string& key) {
   return json.substr(start, json.find_first_of(",}", start) - start);
 }
 
+std::string fmtCount(long long n) {
+  return std::to_string(n);
+}
+
+// Every row's pareto flag recomputed from the CSV's own columns (frame_ms and the column
+// the verdict ranks by), rank a permutation ordered by that column, the verdict's front
+// and budgets consistent with them.
+void checkVerdictColumns(const std::vector<std::map<std::string, std::string>>& rows,
+                         const nlohmann::json& j) {
+  const nlohmann::json& v = j.at("verdict");
+  const std::string by = v.at("rankedBy");
+  ASSERT_TRUE(by == "rel_rmse" || by == "shading_rel_rmse") << by;
+  std::vector<int> ranks;
+  for (const auto& a : rows) {
+    const double ta = std::stod(a.at("frame_ms")), ea = std::stod(a.at(by));
+    bool dominated = false;
+    for (const auto& b : rows) {
+      const double tb = std::stod(b.at("frame_ms")), eb = std::stod(b.at(by));
+      if (&a != &b && tb <= ta && eb <= ea && (tb < ta || eb < ea)) dominated = true;
+    }
+    EXPECT_EQ(a.at("pareto"), dominated ? "false" : "true") << a.at("id");
+    const bool inFront = std::count(v.at("front").begin(), v.at("front").end(), a.at("id")) > 0;
+    EXPECT_EQ(inFront, !dominated) << a.at("id");
+    ranks.push_back(std::stoi(a.at("rank")));
+    for (const auto& b : rows) {
+      if (std::stod(b.at(by)) < ea) {
+        EXPECT_LT(std::stoi(b.at("rank")), ranks.back()) << a.at("id");
+      }
+    }
+  }
+  std::vector<int> sorted = ranks;
+  std::sort(sorted.begin(), sorted.end());
+  for (size_t k = 0; k < sorted.size(); ++k) EXPECT_EQ(sorted[k], int(k + 1));
+  // JSON rows agree with the CSV.
+  ASSERT_EQ(j.at("rows").size(), rows.size());
+  for (size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(j["rows"][k]["pareto"].get<bool>(), rows[k].at("pareto") == "true");
+    EXPECT_EQ(j["rows"][k]["rank"].get<int>(), std::stoi(rows[k].at("rank")));
+  }
+  // Each budget's choice: within budget × nmap_1spp's frame, and no row within it ranked
+  // better.
+  double nmap = 0;
+  for (const auto& r : rows)
+    if (r.at("id") == "nmap_1spp") nmap = std::stod(r.at("frame_ms"));
+  ASSERT_GT(nmap, 0);
+  for (const auto& b : v.at("budgets")) {
+    const double limit = b.at("budget").get<double>() * nmap;
+    int bestRank = 1 << 30;
+    std::string best;
+    for (const auto& r : rows)
+      if (std::stod(r.at("frame_ms")) <= limit * (1 + 1e-5) && std::stoi(r.at("rank")) < bestRank)
+        bestRank = std::stoi(r.at("rank")), best = r.at("id");
+    EXPECT_EQ(b.at("best").is_null() ? "" : b.at("best").get<std::string>(), best) << b;
+  }
+}
+
 TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   const auto dir = testing_cli::scratchDir("report");
   const auto scene = dir / "scene.toml";
@@ -125,7 +185,8 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   const auto r1 = testing_cli::run("report " + scene.string() + " -o " + out.string() + kArgs);
   ASSERT_EQ(r1.status, 0) << r1.err;
   EXPECT_EQ(jsonField(r1.out, "referenceCached"), "false") << r1.out;
-  for (const char* f : {"report.md", "report.csv", "report.json", "plot.png", "contact_sheet.png"})
+  for (const char* f : {"report.md", "report.csv", "report.json", "report.html", "plot.png",
+                        "plot.svg", "contact_sheet.png", "stability.md"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
 
   const std::string json = testing_cli::readFile(out / "report.json");
@@ -140,8 +201,8 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   EXPECT_NEAR(std::stod(jsonField(json, "geometryRelRmse")), measure(shadingRef, ref).rel, 1e-5);
 
   const auto rows = readCsv(out / "report.csv");
-  // gouraud (always), aniso, mdf, lut-mdf 4x16, each at 1 spp and 2x2.
-  ASSERT_EQ(rows.size(), 8u);
+  // gouraud and nmap (always), aniso, mdf, lut-mdf 4x16, each at 1 spp and 2x2.
+  ASSERT_EQ(rows.size(), 10u);
   bool sawLut = false;
   for (const auto& row : rows) {
     const render::FloatImage img = render::readImage(out / row.at("image"));
@@ -162,6 +223,21 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
     }
   }
   EXPECT_TRUE(sawLut);
+  checkVerdictColumns(rows, nlohmann::json::parse(json));
+
+  // The verdict at the top of report.md, the stability sweep in its own file with a
+  // one-line summary here.
+  const std::string md = testing_cli::readFile(out / "report.md");
+  EXPECT_LT(md.find("## Verdict"), md.find("## Error against the reference")) << md;
+  EXPECT_NE(md.find("[stability.md](stability.md)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| variant | cases |"), std::string::npos) << md;
+  EXPECT_NE(testing_cli::readFile(out / "stability.md").find("| variant | cases |"),
+            std::string::npos);
+  const nlohmann::json summary = nlohmann::json::parse(json)["stabilitySummary"];
+  EXPECT_GT(summary["cases"].get<long long>(), 100000) << summary;
+  EXPECT_EQ(summary["nonFinite"].get<long long>(), 0) << summary;
+  EXPECT_NE(md.find(fmtCount(summary["cases"].get<long long>()) + " cases"), std::string::npos)
+      << md;
   // The stability sweep covers every variant (its numbers are asserted by test_stability),
   // looked for in its own array: the GLSL sweep's entries below have the same prefix.
   const auto cpuFrom = json.find("\"stability\":{\"variants\":[");
@@ -224,7 +300,9 @@ depth = )toml";
 
 struct Accuracy {
   std::map<std::string, double> rel, shading;  // by row id
+  std::map<std::string, int> rank;             // the verdict's, by row id
   std::string geometry;                        // geometryRelRmse as written ("null": no pits)
+  nlohmann::json verdict;
 };
 
 Accuracy reportAccuracy(const std::string& name, const std::string& sceneText) {
@@ -239,8 +317,11 @@ Accuracy reportAccuracy(const std::string& name, const std::string& sceneText) {
   for (const auto& row : readCsv(dir / "out" / "report.csv")) {
     a.rel[row.at("id")] = std::stod(row.at("rel_rmse"));
     a.shading[row.at("id")] = std::stod(row.at("shading_rel_rmse"));
+    a.rank[row.at("id")] = std::stoi(row.at("rank"));
   }
-  a.geometry = jsonField(testing_cli::readFile(dir / "out" / "report.json"), "geometryRelRmse");
+  const std::string json = testing_cli::readFile(dir / "out" / "report.json");
+  a.geometry = jsonField(json, "geometryRelRmse");
+  a.verdict = nlohmann::json::parse(json).at("verdict");
   return a;
 }
 
@@ -276,6 +357,13 @@ TEST(CliReport, ShallowPitsTechniquesThatModelThemBeatAniso) {
   for (const char* t : kPitTechniques)
     EXPECT_LT(a.rel.at(std::string(t) + "_ss4"), 0.6 * a.rel.at("aniso_ss4")) << t;
   EXPECT_LT(a.rel.at("nmap_ss4"), a.rel.at("aniso_ss4"));
+  // The verdict: the geometry is small, so the full error ranks, and the techniques that
+  // model the pits rank ahead of nmap, supersampled and at 1 spp.
+  EXPECT_FALSE(a.verdict.at("geometryDominates").get<bool>()) << a.verdict;
+  EXPECT_EQ(a.verdict.at("rankedBy"), "rel_rmse");
+  for (const char* t : kPitTechniques)
+    for (const char* n : {"_ss4", "_1spp"})
+      EXPECT_LT(a.rank.at(std::string(t) + n), a.rank.at(std::string("nmap") + n)) << t << n;
 }
 
 TEST(CliReport, DeepPitsGeometryIsToldApartFromShading) {
@@ -289,6 +377,60 @@ TEST(CliReport, DeepPitsGeometryIsToldApartFromShading) {
   EXPECT_LT(a.shading.at("frame_ss4"), 0.25);
   for (const char* t : kPitTechniques)
     EXPECT_LT(a.shading.at(std::string(t) + "_ss4"), 0.6 * a.shading.at("aniso_ss4")) << t;
+  // The verdict says the geometry dominates and ranks by the shading-only error, by which
+  // the pit techniques lead nmap.
+  EXPECT_TRUE(a.verdict.at("geometryDominates").get<bool>()) << a.verdict;
+  EXPECT_EQ(a.verdict.at("rankedBy"), "shading_rel_rmse");
+  EXPECT_NE(a.verdict.at("sentences").at("ranking").get<std::string>().find("geometry"),
+            std::string::npos);
+  for (const char* t : kPitTechniques)
+    EXPECT_LT(a.rank.at(std::string(t) + "_ss4"), a.rank.at("nmap_ss4")) << t;
+}
+
+// report.html opened in headless Chromium: every image (the SVG plot, the colour bar, the
+// contact sheet, all data URIs) decoded, as the page's own script reports in its title,
+// and a screenshot taken. Skipped where Debian's chromium is not installed.
+TEST(CliReport, HtmlOpensInHeadlessChromiumWithEveryImage) {
+  const std::filesystem::path chromium = "/usr/bin/chromium";
+  if (!std::filesystem::exists(chromium))
+    GTEST_SKIP() << chromium << " is absent (Debian package chromium): report.html not opened";
+  const auto dir = testing_cli::scratchDir("report-html");
+  std::ofstream(dir / "scene.toml") << kScene;
+  const auto out = dir / "out";
+  const auto r =
+      testing_cli::run("report " + (dir / "scene.toml").string() + " -o " + out.string() +
+                       " --size 32 --spp 2 --techniques mdf --supersample 1 --frames 1 "
+                       "--no-convergence --no-stability --quiet --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string html = testing_cli::readFile(out / "report.html");
+  EXPECT_EQ(html.find("src=\"images/"), std::string::npos) << "an image not inlined";
+  EXPECT_NE(html.find("Verdict"), std::string::npos);
+  const std::string flags =
+      " --headless --no-sandbox --disable-gpu --disable-background-networking "
+      "--disable-component-update --disable-sync --no-first-run --user-data-dir=";
+  const std::string url = " file://" + std::filesystem::absolute(out / "report.html").string();
+  const auto dom = dir / "dom.html", shot = dir / "shot.png";
+  const int domStatus =
+      std::system(("timeout 120 " + chromium.string() + flags + (dir / "profile-dom").string() +
+                   " --dump-dom" + url + " > " + dom.string() + " 2> " + (dir / "dom.err").string())
+                      .c_str());
+  ASSERT_EQ(domStatus, 0) << testing_cli::readFile(dir / "dom.err");
+  // Three images: the plot, the colour bar, the contact sheet.
+  EXPECT_NE(testing_cli::readFile(dom).find("<title>images-ok 3</title>"), std::string::npos)
+      << testing_cli::readFile(dom).substr(0, 400);
+  const int shotStatus =
+      std::system(("timeout 120 " + chromium.string() + flags + (dir / "profile-shot").string() +
+                   " --window-size=1280,2400 --screenshot=" + shot.string() + url + " > " +
+                   (dir / "shot.err").string() + " 2>&1")
+                      .c_str());
+  ASSERT_EQ(shotStatus, 0) << testing_cli::readFile(dir / "shot.err");
+  const render::FloatImage img = render::readImage(shot);
+  EXPECT_EQ(img.width, 1280);
+  // Not blank: some pixels far from the white page (text, the plot, the images).
+  size_t dark = 0;
+  for (size_t k = 0; k + 2 < img.pixels.size(); k += size_t(img.channels))
+    if (img.pixels[k] + img.pixels[k + 1] + img.pixels[k + 2] < 1.5) ++dark;
+  EXPECT_GT(dark, size_t(img.width) * 20) << "the screenshot is nearly blank";
 }
 
 TEST(CliReport, BadInputIsExitTwo) {

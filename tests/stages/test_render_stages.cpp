@@ -149,9 +149,10 @@ TEST(StageTables, SceneTableAndFlagGiveTheSameRequest) {
       bake::reportTable(),
       "[report]\nsize = 32\nspp = 4\nsupersample = 2\nframes = 2\n"
       "lut_resolutions = \"4x16,8x32\"\ntechniques = \"mdf\"\n"
-      "no_stability = true\nno_convergence = true\n",
+      "no_stability = true\nno_convergence = true\nbudgets = [1.0, 2.5]\ntimer = \"cpu\"\n",
       {"--size", "32", "--spp", "4", "--supersample", "2", "--frames", "2", "--lut-resolutions",
-       "4x16,8x32", "--techniques", "mdf", "--no-stability", "--no-convergence"});
+       "4x16,8x32", "--techniques", "mdf", "--no-stability", "--no-convergence", "--budgets",
+       "1,2.5", "--timer", "cpu"});
 }
 
 TEST(StageTables, ABadSceneValueNamesItsLine) {

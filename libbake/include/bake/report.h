@@ -1,6 +1,6 @@
 // The report stage: the reference of a plane scene against the preview's techniques on
-// the same camera. computeReport measures; the writers turn its data into report.md,
-// report.csv, report.json, plot.png and contact_sheet.png; runReport does both.
+// the same camera. computeReport measures; the writers turn its data into the files
+// below; runReport does both and puts them in place together (render::OutputSet).
 //
 // What it writes into the output directory:
 //   reference-<hash>.exr, reference-<hash>.variance.exr  the reference (cached: a file whose
@@ -11,8 +11,13 @@
 //                      the same way; scenes with pits only
 //   images/<row>.exr   every technique's linear image (1 spp, and supersampled then
 //                      box-filtered down to the same size)
-//   report.md, report.csv, report.json  the tables; plot.png (error against frame time,
-//                      log axes, Pareto front); contact_sheet.png (images and heat maps)
+//   report.md, report.csv, report.json  the verdict (report/verdict.h: Pareto front, the
+//                      best row within each frame budget, the error ranked by) and the
+//                      tables, each row with its pareto flag and rank
+//   report.html        all of it on one self-contained page (images as data URIs)
+//   plot.svg, plot.png  error against frame time, log axes, Pareto front
+//   contact_sheet.png  images and heat maps, with the heat maps' colour bar and scale
+//   stability.md       the float-stability sweeps (MATH.md section 8); not with no_stability
 //
 // Error measures, over all pixels and the three channels, I the image, R the reference:
 //   rel_rmse       sqrt(Σ (I - R)²) / sqrt(Σ R²)
@@ -33,6 +38,7 @@
 #include "bake/reference.h"
 #include "bake/stage.h"
 #include "mdf/lut.h"
+#include "render/atomic_file.h"
 #include "render/image_io.h"
 #include "scene/params.h"
 #include "scene/scene.h"
@@ -44,13 +50,15 @@ struct ReportParams {
   int spp = 64;    // the reference's samples per pixel
   int cells = 0;   // the reference's grid cells across a tile (0: the rule of reference.h)
   uint64_t seed = 1;
-  std::string techniques;      // comma list or "all"; empty: all (gouraud is always timed)
+  std::string techniques;      // comma list or "all"; empty: all (gouraud, nmap always timed)
   std::string lutResolutions;  // "MxN,..." for lut-mdf and lut-warp; empty: the scene's
   int supersample = 4;         // n: n×n samples per pixel for the supersampled rows (1: none)
   int frames = 20;             // frames timed per row
   std::string gl = "auto";
-  bool noConvergence = false;  // skip the reference at spp/16 and spp/4
-  bool noStability = false;    // skip the sweeps of MATH.md section 8
+  std::string timer = "auto";       // auto, cpu, gl (reportTable)
+  std::string budgets = "1,1.5,3";  // the verdict's frame budgets, multiples of nmap's
+  bool noConvergence = false;       // skip the reference at spp/16 and spp/4
+  bool noStability = false;         // skip the sweeps of MATH.md section 8
 };
 
 // The parameters of [report] (and of the flags of mdfbake report).
@@ -63,6 +71,8 @@ ReferenceParams reportReference(const ReportParams& params);
 
 // The LUT layouts of params.lutResolutions (checked by the table).
 std::vector<mdf::LutLayout> reportLutLayouts(const ReportParams& params);
+// The frame budgets of params.budgets (checked by the table).
+std::vector<double> reportBudgets(const ReportParams& params);
 
 struct ReportRequest {
   scene::Scene scene;  // a plane scene (loadReferenceScene for the built-ins)
@@ -119,10 +129,16 @@ struct ReportData {
   double geometryRelRmse = 0;
   std::vector<ReportRow> rows;
   std::vector<ConvergenceRow> convergence;
-  std::string gl;  // the GL context's description
-  // The stability sweeps as JSON (null when skipped) and as markdown.
+  std::string gl;         // the GL context's description
+  bool gpuTimer = false;  // frames timed by GL timer queries (else by the CPU clock)
+  // The stability sweeps as JSON (null when skipped) and as markdown (stability.md), and
+  // their summary: cases, NaN/Inf results, the worst error against double off the rim
+  // (floored, report/stability.h) and where.
   nlohmann::ordered_json stability;
   std::string stabilityMarkdown;
+  uint64_t stabilityCases = 0, stabilityNonFinite = 0;
+  double stabilityWorst = 0;
+  std::string stabilityWorstAt;
   std::vector<fs::path> read, wrote;  // the reference files read; cache files written
 };
 
@@ -134,9 +150,10 @@ struct ImageError {
 ImageError compareToReference(const render::FloatImage& image, const render::FloatImage& reference,
                               float exposure);
 
-// report.md, report.csv, report.json, plot.png, contact_sheet.png and images/<row>.exr.
-// The reference cache files (named by their key, written only when traced) are not
-// listed; runReport's StageResult::wrote holds those it wrote.
+// report.md, report.csv, report.json, report.html, plot.png, plot.svg, contact_sheet.png,
+// images/<row>.exr, and stability.md unless no_stability. The reference cache files (named
+// by their key, written only when traced) are not listed; runReport's StageResult::wrote
+// holds those it wrote.
 std::vector<fs::path> outputsOf(const ReportRequest& request);
 
 // The parameters, the scene (a traceable plane; lut-warp's variant), the directory.
@@ -148,17 +165,30 @@ void validate(const ReportRequest& request);
 // in request.dir. Throws InputError, Interrupted, std::runtime_error.
 ReportData computeReport(const ReportRequest& request, Progress& progress);
 
-// The writers, one file each.
-void writeReportImages(const ReportData& data);  // every row's image, at row.image
-void writeReportMarkdown(const ReportData& data, const fs::path& path);
-void writeReportCsv(const ReportData& data, const fs::path& path);
-void writeReportJson(const ReportData& data, const fs::path& path);
-// The plot and the contact sheet return a warning (text not drawn: no font) or "".
-std::string writeReportPlot(const ReportData& data, const fs::path& path);
-std::string writeReportContactSheet(const ReportData& data, const fs::path& path);
+// The writers, one file each, as members of `set` (in place together at set.commit()).
+// Each recomputes the verdict (report/verdict.h) from the data: Pareto flags and ranks
+// by the error it ranks with.
+void writeReportImages(const ReportData& data, render::OutputSet& set);  // at row.image
+void writeReportMarkdown(const ReportData& data, render::OutputSet& set, const fs::path& path);
+void writeReportCsv(const ReportData& data, render::OutputSet& set, const fs::path& path);
+void writeReportJson(const ReportData& data, render::OutputSet& set, const fs::path& path);
+// The stability sweeps (nothing when skipped).
+void writeReportStability(const ReportData& data, render::OutputSet& set, const fs::path& path);
+// One self-contained page: the verdict, the tables, the plot (SVG), the colour bar and
+// the contact sheet inlined as data URIs; a script sets the title to "images-ok N" once
+// every image has loaded.
+void writeReportHtml(const ReportData& data, render::OutputSet& set, const fs::path& path);
+// The plot (PNG and SVG) and the contact sheet return a warning (text not drawn: no font)
+// or "".
+std::string writeReportPlot(const ReportData& data, render::OutputSet& set, const fs::path& png,
+                            const fs::path& svg);
+std::string writeReportContactSheet(const ReportData& data, render::OutputSet& set,
+                                    const fs::path& path);
 
-// computeReport, then every writer into request.dir. summary: scene, referenceCached,
-// referenceReused, reference, markdown, csv, json, plot, contactSheet, rows.
+// computeReport, then every writer into request.dir, one OutputSet. summary: scene,
+// referenceCached, referenceReused, reference, markdown, csv, json, html, plot, plotSvg,
+// contactSheet, stability, rows, gl, verdict (rankedBy, geometryDominates, timer,
+// sentences).
 StageResult runReport(const ReportRequest& request, Progress& progress);
 
 }  // namespace bake

@@ -5,106 +5,402 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <numeric>
-
-#include "render/image_io.h"
 
 namespace bake {
 
-std::vector<size_t> paretoFront(const std::vector<PlotPoint>& points) {
-  std::vector<size_t> order;
-  for (size_t k = 0; k < points.size(); ++k)
-    if (points[k].seconds > 0 && points[k].error > 0) order.push_back(k);
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return points[a].seconds != points[b].seconds ? points[a].seconds < points[b].seconds
-                                                  : points[a].error < points[b].error;
-  });
-  std::vector<size_t> front;
-  double best = INFINITY;
-  for (size_t k : order)
-    if (points[k].error < best) {
-      front.push_back(k);
-      best = points[k].error;
-    }
-  return front;
+namespace {
+
+constexpr double kLabelSize = 13;                 // px
+constexpr double kCharWidth = 0.62 * kLabelSize;  // DejaVu Sans averages 0.55 em; a margin
+constexpr double kMarker = 4;                     // half side of a point's square
+constexpr double kRing = 8;                       // half side of the Pareto ring
+
+struct Box {
+  double x0, y0, x1, y1;
+  bool overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+};
+
+std::string decadeLabel(int d) {
+  if (d >= 0 && d <= 3) return fmt::format("{:g}", std::pow(10.0, d));
+  if (d < 0 && d >= -3) return fmt::format("{:.{}f}", std::pow(10.0, d), -d);
+  return fmt::format("1e{}", d);
 }
 
-void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<PlotPoint>& points,
-                        const std::string& title, const std::string& xLabel,
-                        const std::string& yLabel, const std::filesystem::path& fontPath,
-                        std::string* warning) {
-  const int W = 1100, H = 760, left = 110, right = 330, top = 60, bottom = 90;
-  OIIO::ImageBuf img(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::FLOAT));
-  const float bg[3] = {1, 1, 1}, axis[3] = {0.1f, 0.1f, 0.1f}, grid[3] = {0.85f, 0.85f, 0.85f},
-              dot[3] = {0.15f, 0.35f, 0.8f}, front[3] = {0.85f, 0.2f, 0.1f};
-  OIIO::ImageBufAlgo::fill(img, bg);
-  std::vector<size_t> valid;
+// The leader of a label: from its point to the nearest point of its box.
+std::array<double, 4> leaderOf(const PlotLabel& b, double x, double y) {
+  return {x, y, std::clamp(x, b.x, b.x + b.width), std::clamp(y, b.y, b.y + b.height)};
+}
+
+struct Tick {
+  double value;
+  bool major;         // a decade
+  std::string label;  // empty: a grid line only
+};
+
+// The grid of a log axis from 10^lo to 10^hi: every m·10^d (m = 1..9) inside it, the
+// decades (m = 1) labelled, and m = 2 and 5 too where the axis spans at most two decades.
+std::vector<Tick> ticksOf(double lo, double hi) {
+  std::vector<Tick> t;
+  const bool fewDecades = hi - lo <= 2 + 1e-9;
+  for (int d = int(std::floor(lo)); d <= int(std::ceil(hi)); ++d)
+    for (int m = 1; m <= 9; ++m) {
+      const double v = m * std::pow(10.0, d), lv = std::log10(v);
+      if (lv < lo - 1e-9 || lv > hi + 1e-9) continue;
+      std::string label;
+      if (m == 1)
+        label = decadeLabel(d);
+      else if (fewDecades && (m == 2 || m == 5))
+        label = fmt::format("{:g}", v);
+      t.push_back({v, m == 1, label});
+    }
+  return t;
+}
+
+// log10 of the nearest 1, 2 or 5 × 10^k at or below (down) or at or above 10^x.
+double snapLog(double x, bool down) {
+  const double d = std::floor(x);
+  const double steps[] = {0, std::log10(2.0), std::log10(5.0), 1};
+  if (down) {
+    for (int k = 3; k >= 0; --k)
+      if (d + steps[k] <= x + 1e-9) return d + steps[k];
+    return d;
+  }
+  for (int k = 0; k <= 3; ++k)
+    if (d + steps[k] >= x - 1e-9) return d + steps[k];
+  return d + 1;
+}
+
+// The sorted Pareto points, for the front's line.
+std::vector<size_t> frontOf(const std::vector<PlotPoint>& points, const PlotLayout& l) {
+  std::vector<size_t> f;
+  for (size_t k : l.shown)
+    if (points[k].pareto) f.push_back(k);
+  std::sort(f.begin(), f.end(), [&](size_t a, size_t b) {
+    return points[a].time != points[b].time ? points[a].time < points[b].time
+                                            : points[a].error > points[b].error;
+  });
+  return f;
+}
+
+}  // namespace
+
+double PlotLayout::px(double s) const {
+  const double pw = width - left - right;
+  return left + (std::log10(s) - x0) / (x1 - x0) * pw;
+}
+double PlotLayout::py(double e) const {
+  const double ph = height - top - bottom;
+  return top + ph - (std::log10(e) - y0) / (y1 - y0) * ph;
+}
+
+std::string xmlEscape(const std::string& text) {
+  std::string o;
+  for (char c : text) switch (c) {
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      case '\'':
+        o += "&#39;";
+        break;
+      default:
+        o += c;
+    }
+  return o;
+}
+
+namespace {
+
+PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
+  PlotLayout l;
+  l.right = right;
   for (size_t k = 0; k < points.size(); ++k)
-    if (points[k].seconds > 0 && points[k].error > 0) valid.push_back(k);
+    if (points[k].time > 0 && points[k].error > 0 && std::isfinite(points[k].time) &&
+        std::isfinite(points[k].error))
+      l.shown.push_back(k);
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  for (size_t k : valid) {
-    x0 = std::min(x0, std::log10(points[k].seconds));
-    x1 = std::max(x1, std::log10(points[k].seconds));
+  for (size_t k : l.shown) {
+    x0 = std::min(x0, std::log10(points[k].time));
+    x1 = std::max(x1, std::log10(points[k].time));
     y0 = std::min(y0, std::log10(points[k].error));
     y1 = std::max(y1, std::log10(points[k].error));
   }
-  if (valid.empty()) x0 = y0 = -1, x1 = y1 = 0;
-  x0 = std::floor(x0), x1 = std::max(std::ceil(x1), x0 + 1);
-  y0 = std::floor(y0), y1 = std::max(std::ceil(y1), y0 + 1);
-  const int pw = W - left - right, ph = H - top - bottom;
-  auto px = [&](double s) {
-    return left + int(std::lround((std::log10(s) - x0) / (x1 - x0) * pw));
-  };
-  auto py = [&](double e) {
-    return top + ph - int(std::lround((std::log10(e) - y0) / (y1 - y0) * ph));
-  };
+  if (l.shown.empty()) x0 = y0 = -1, x1 = y1 = 0;
+  // Axes from and to 1, 2 or 5 × 10^k around the points, at least a decade each (a
+  // decade mark then in the range), a 0.03-decade margin keeping points off the frame.
+  l.x0 = snapLog(x0 - 0.03, true), l.x1 = std::max(snapLog(x1 + 0.03, false), l.x0 + 1);
+  l.y0 = snapLog(y0 - 0.03, true), l.y1 = std::max(snapLog(y1 + 0.03, false), l.y0 + 1);
+
+  // Obstacles: every marker; the labels as they are placed. Candidates: a ring of
+  // offsets at growing distance, right of the point first.
+  const Box frame{double(l.left), double(l.top), double(l.width - l.right),
+                  double(l.height - l.bottom)};
+  std::vector<Box> taken;
+  for (size_t k : l.shown) {
+    const double x = l.px(points[k].time), y = l.py(points[k].error);
+    taken.push_back({x - kRing, y - kRing, x + kRing, y + kRing});
+  }
+  // The front's line too, as small boxes along it.
+  {
+    const std::vector<size_t> front = frontOf(points, l);
+    for (size_t k = 1; k < front.size(); ++k) {
+      const double ax = l.px(points[front[k - 1]].time), ay = l.py(points[front[k - 1]].error),
+                   bx = l.px(points[front[k]].time), by = l.py(points[front[k]].error);
+      const int steps = int(std::hypot(bx - ax, by - ay) / 4) + 1;
+      for (int i = 0; i <= steps; ++i) {
+        const double x = ax + (bx - ax) * i / steps, y = ay + (by - ay) * i / steps;
+        taken.push_back({x - 1.5, y - 1.5, x + 1.5, y + 1.5});
+      }
+    }
+  }
+  // Place the Pareto points' labels first (they matter most), then the others by time.
+  std::vector<size_t> order = l.shown;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return points[a].pareto && !points[b].pareto; });
+  int number = 0;
+  for (size_t k : order) {
+    const double x = l.px(points[k].time), y = l.py(points[k].error);
+    auto tryPlace = [&](const std::string& text, PlotLabel* out) {
+      const double w = kCharWidth * double(text.size()) + 2, h = kLabelSize + 2;
+      for (double r : {1.0, 2.0, 3.5, 5.0})
+        for (int side = 0; side < 8; ++side) {
+          const double gap = kRing * r;
+          double bx = 0, by = 0;
+          switch (side) {
+            case 0:
+              bx = x + gap, by = y - h / 2;
+              break;  // right
+            case 1:
+              bx = x - gap - w, by = y - h / 2;
+              break;  // left
+            case 2:
+              bx = x + gap / 2, by = y - gap - h;
+              break;  // above right
+            case 3:
+              bx = x + gap / 2, by = y + gap;
+              break;  // below right
+            case 4:
+              bx = x - gap / 2 - w, by = y - gap - h;
+              break;  // above left
+            case 5:
+              bx = x - gap / 2 - w, by = y + gap;
+              break;  // below left
+            case 6:
+              bx = x - w / 2, by = y - gap - h;
+              break;  // above
+            default:
+              bx = x - w / 2, by = y + gap;
+              break;  // below
+          }
+          const Box b{bx, by, bx + w, by + h};
+          if (b.x0 < frame.x0 + 2 || b.x1 > frame.x1 - 2 || b.y0 < frame.y0 + 2 ||
+              b.y1 > frame.y1 - 2)
+            continue;
+          if (std::any_of(taken.begin(), taken.end(), [&](const Box& t) { return t.overlaps(b); }))
+            continue;
+          taken.push_back(b);
+          *out = {k, text, bx, by, w, h, false, r > 1};
+          return true;
+        }
+      return false;
+    };
+    PlotLabel label;
+    if (tryPlace(points[k].label, &label)) {
+      l.labels.push_back(label);
+      continue;
+    }
+    const std::string num = std::to_string(++number);
+    if (!tryPlace(num, &label)) {
+      // Nowhere free even for the number: right of the point, over whatever is there.
+      label = {k,
+               num,
+               x + kRing,
+               y - kLabelSize / 2,
+               kCharWidth * double(num.size()) + 2,
+               kLabelSize + 2,
+               true,
+               false};
+    }
+    label.numbered = true;
+    l.labels.push_back(label);
+  }
+  return l;
+}
+
+}  // namespace
+
+PlotLayout layoutErrorTimePlot(const std::vector<PlotPoint>& points) {
+  // The legend's line needs 260 px; the list of numbered labels the same.
+  PlotLayout l = layoutWithMargin(points, 40);
+  if (std::any_of(l.labels.begin(), l.labels.end(), [](const PlotLabel& b) { return b.numbered; }))
+    l = layoutWithMargin(points, 300);
+  return l;
+}
+
+std::string errorTimePlotSvg(const std::vector<PlotPoint>& points, const PlotText& text) {
+  const PlotLayout l = layoutErrorTimePlot(points);
+  const int pw = l.width - l.left - l.right, ph = l.height - l.top - l.bottom;
+  std::string s = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
+      "{1}\" font-family=\"DejaVu Sans, Verdana, sans-serif\">\n<rect width=\"{0}\" "
+      "height=\"{1}\" fill=\"white\"/>\n",
+      l.width, l.height);
+  for (const Tick& t : ticksOf(l.x0, l.x1)) {
+    const double x = l.px(t.value);
+    s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"{3}\"/>\n",
+                     x, l.top, l.top + ph, t.major ? "#d0d0d0" : "#efefef");
+    if (!t.label.empty())
+      s += fmt::format(
+          "<text x=\"{:.1f}\" y=\"{}\" font-size=\"{}\" text-anchor=\"middle\">{}</text>\n", x,
+          l.top + ph + 22, t.major ? 14 : 11, t.label);
+  }
+  for (const Tick& t : ticksOf(l.y0, l.y1)) {
+    const double y = l.py(t.value);
+    s += fmt::format("<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2}\" y2=\"{1:.1f}\" stroke=\"{3}\"/>\n",
+                     l.left, y, l.left + pw, t.major ? "#d0d0d0" : "#efefef");
+    if (!t.label.empty())
+      s += fmt::format(
+          "<text x=\"{}\" y=\"{:.1f}\" font-size=\"{}\" text-anchor=\"end\">{}</text>\n",
+          l.left - 8, y + 5, t.major ? 14 : 11, t.label);
+  }
+  s += fmt::format(
+      "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#1a1a1a\"/>\n",
+      l.left, l.top, pw, ph);
+  s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"18\">{}</text>\n", l.left, l.top - 25,
+                   xmlEscape(text.title));
+  s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n",
+                   l.left + pw / 2, l.height - 30, xmlEscape(text.xLabel));
+  s += fmt::format(
+      "<text transform=\"translate(24 {}) rotate(-90)\" font-size=\"15\" "
+      "text-anchor=\"middle\">{}</text>\n",
+      l.top + ph / 2, xmlEscape(text.yLabel));
+  const std::vector<size_t> front = frontOf(points, l);
+  if (front.size() > 1) {
+    s += "<polyline fill=\"none\" stroke=\"#d9331a\" stroke-width=\"1.5\" points=\"";
+    for (size_t k : front)
+      s += fmt::format("{:.1f},{:.1f} ", l.px(points[k].time), l.py(points[k].error));
+    s += "\"/>\n";
+  }
+  for (size_t k : l.shown) {
+    const double x = l.px(points[k].time), y = l.py(points[k].error);
+    s += fmt::format(
+        "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{}\" height=\"{}\" fill=\"#2659cc\"><title>{}: "
+        "{:.4g}, {:.4g}</title></rect>\n",
+        x - kMarker, y - kMarker, 2 * kMarker, 2 * kMarker, xmlEscape(points[k].label),
+        points[k].time, points[k].error);
+    if (points[k].pareto)
+      s += fmt::format(
+          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{}\" height=\"{}\" fill=\"none\" "
+          "stroke=\"#d9331a\" stroke-width=\"1.5\"/>\n",
+          x - kRing + 1, y - kRing + 1, 2 * kRing - 2, 2 * kRing - 2);
+  }
+  for (const PlotLabel& lb : l.labels)
+    if (lb.leader) {
+      const auto [ax, ay, bx, by] =
+          leaderOf(lb, l.px(points[lb.point].time), l.py(points[lb.point].error));
+      s += fmt::format(
+          "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#999999\" "
+          "stroke-width=\"0.8\"/>\n",
+          ax, ay, bx, by);
+    }
+  for (const PlotLabel& lb : l.labels)
+    s += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"{}\" fill=\"{}\">{}</text>\n",
+                     lb.x + 1, lb.y + lb.height - 3, kLabelSize,
+                     points[lb.point].pareto ? "#d9331a" : "#1a1a1a", xmlEscape(lb.text));
+  // The legend above the frame's right end; the numbered labels' ids beside the frame.
+  s += fmt::format(
+      "<text x=\"{}\" y=\"{}\" font-size=\"13\" fill=\"#d9331a\" text-anchor=\"end\">red ring and "
+      "line: Pareto front</text>\n",
+      l.width - l.right, l.top - 8);
+  double ly = l.top + 14;
+  const double lx = l.width - l.right + 16;
+  for (const PlotLabel& lb : l.labels)
+    if (lb.numbered) {
+      s +=
+          fmt::format("<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"13\" fill=\"{}\">{} {}</text>\n",
+                      lx, ly, points[lb.point].pareto ? "#d9331a" : "#1a1a1a", lb.text,
+                      xmlEscape(points[lb.point].label));
+      ly += 18;
+    }
+  s += "</svg>\n";
+  return s;
+}
+
+render::FloatImage errorTimePlotImage(const std::vector<PlotPoint>& points, const PlotText& text,
+                                      const std::filesystem::path& fontPath, std::string* warning) {
+  const PlotLayout l = layoutErrorTimePlot(points);
+  const int W = l.width, H = l.height, pw = W - l.left - l.right, ph = H - l.top - l.bottom;
+  OIIO::ImageBuf img(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::FLOAT));
+  const float bg[3] = {1, 1, 1}, axis[3] = {0.1f, 0.1f, 0.1f}, grid[3] = {0.85f, 0.85f, 0.85f},
+              dot[3] = {0.15f, 0.35f, 0.8f}, red[3] = {0.85f, 0.2f, 0.1f};
+  auto c3 = [](const float* c) { return OIIO::cspan<float>(c, 3); };
+  OIIO::ImageBufAlgo::fill(img, bg);
   bool textOk = true;
   const std::string font = fontPath.string();
-  auto text = [&](int x, int y, const std::string& s, int size, const float* c,
+  auto draw = [&](double x, double y, const std::string& s, int size, const float* c,
                   OIIO::ImageBufAlgo::TextAlignX ax = OIIO::ImageBufAlgo::TextAlignX::Left) {
     if (!textOk || font.empty()) return;
-    textOk =
-        OIIO::ImageBufAlgo::render_text(img, x, y, s, size, font, OIIO::cspan<float>(c, 3), ax);
+    textOk = OIIO::ImageBufAlgo::render_text(img, int(std::lround(x)), int(std::lround(y)), s, size,
+                                             font, c3(c), ax);
   };
-  // Decades: grid lines and labels.
-  for (int d = int(x0); d <= int(x1); ++d) {
-    const int x = px(std::pow(10.0, d));
-    OIIO::ImageBufAlgo::render_line(img, x, top, x, top + ph, OIIO::cspan<float>(grid, 3));
-    text(x, top + ph + 24, fmt::format("1e{}", d), 16, axis,
-         OIIO::ImageBufAlgo::TextAlignX::Center);
+  using AX = OIIO::ImageBufAlgo::TextAlignX;
+  const float minor[3] = {0.94f, 0.94f, 0.94f};
+  for (const Tick& t : ticksOf(l.x0, l.x1)) {
+    const int x = int(std::lround(l.px(t.value)));
+    OIIO::ImageBufAlgo::render_line(img, x, l.top, x, l.top + ph, c3(t.major ? grid : minor));
+    if (!t.label.empty()) draw(x, l.top + ph + 22, t.label, t.major ? 14 : 11, axis, AX::Center);
   }
-  for (int d = int(y0); d <= int(y1); ++d) {
-    const int y = py(std::pow(10.0, d));
-    OIIO::ImageBufAlgo::render_line(img, left, y, left + pw, y, OIIO::cspan<float>(grid, 3));
-    text(left - 10, y + 5, fmt::format("1e{}", d), 16, axis, OIIO::ImageBufAlgo::TextAlignX::Right);
+  for (const Tick& t : ticksOf(l.y0, l.y1)) {
+    const int y = int(std::lround(l.py(t.value)));
+    OIIO::ImageBufAlgo::render_line(img, l.left, y, l.left + pw, y, c3(t.major ? grid : minor));
+    if (!t.label.empty()) draw(l.left - 8, y + 5, t.label, t.major ? 14 : 11, axis, AX::Right);
   }
-  OIIO::ImageBufAlgo::render_box(img, left, top, left + pw, top + ph, OIIO::cspan<float>(axis, 3));
-  text(left, top - 25, title, 20, axis);
-  text(left + pw / 2, H - 30, xLabel, 18, axis, OIIO::ImageBufAlgo::TextAlignX::Center);
-  text(10, top - 5, yLabel, 18, axis);
-
-  const std::vector<size_t> pf = paretoFront(points);
-  for (size_t k = 1; k < pf.size(); ++k)
-    OIIO::ImageBufAlgo::render_line(img, px(points[pf[k - 1]].seconds), py(points[pf[k - 1]].error),
-                                    px(points[pf[k]].seconds), py(points[pf[k]].error),
-                                    OIIO::cspan<float>(front, 3));
-  int legendY = top + 10;
-  for (size_t n = 0; n < valid.size(); ++n) {
-    const size_t k = valid[n];
-    const int x = px(points[k].seconds), y = py(points[k].error);
-    const bool onFront = std::find(pf.begin(), pf.end(), k) != pf.end();
-    OIIO::ImageBufAlgo::render_box(img, x - 3, y - 3, x + 3, y + 3, OIIO::cspan<float>(dot, 3),
-                                   true);
-    if (onFront)
-      OIIO::ImageBufAlgo::render_box(img, x - 7, y - 7, x + 7, y + 7, OIIO::cspan<float>(front, 3));
-    text(x + 6, y - 6, std::to_string(n + 1), 13, axis);
-    text(left + pw + 20, legendY,
-         fmt::format("{:>2} {}{}", n + 1, points[k].label, onFront ? "  *" : ""), 14,
-         onFront ? front : axis);
-    legendY += 19;
+  OIIO::ImageBufAlgo::render_box(img, l.left, l.top, l.left + pw, l.top + ph, c3(axis));
+  draw(l.left, l.top - 25, text.title, 18, axis);
+  draw(l.left + pw / 2, H - 30, text.xLabel, 15, axis, AX::Center);
+  draw(8, l.top - 8, text.yLabel, 15, axis);
+  const std::vector<size_t> front = frontOf(points, l);
+  for (size_t k = 1; k < front.size(); ++k)
+    OIIO::ImageBufAlgo::render_line(img, int(std::lround(l.px(points[front[k - 1]].time))),
+                                    int(std::lround(l.py(points[front[k - 1]].error))),
+                                    int(std::lround(l.px(points[front[k]].time))),
+                                    int(std::lround(l.py(points[front[k]].error))), c3(red));
+  for (size_t k : l.shown) {
+    const int x = int(std::lround(l.px(points[k].time))),
+              y = int(std::lround(l.py(points[k].error))), m = int(kMarker), r = int(kRing) - 1;
+    OIIO::ImageBufAlgo::render_box(img, x - m, y - m, x + m, y + m, c3(dot), true);
+    if (points[k].pareto) OIIO::ImageBufAlgo::render_box(img, x - r, y - r, x + r, y + r, c3(red));
   }
-  text(left + pw + 20, legendY + 10, "* / red: Pareto front", 14, front);
+  const float leaderColour[3] = {0.6f, 0.6f, 0.6f};
+  for (const PlotLabel& lb : l.labels)
+    if (lb.leader) {
+      const auto [ax, ay, bx, by] =
+          leaderOf(lb, l.px(points[lb.point].time), l.py(points[lb.point].error));
+      OIIO::ImageBufAlgo::render_line(img, int(std::lround(ax)), int(std::lround(ay)),
+                                      int(std::lround(bx)), int(std::lround(by)), c3(leaderColour));
+    }
+  for (const PlotLabel& lb : l.labels)
+    draw(lb.x + 1, lb.y + lb.height - 3, lb.text, int(kLabelSize),
+         points[lb.point].pareto ? red : axis);
+  draw(W - l.right, l.top - 8, "red ring and line: Pareto front", 13, red, AX::Right);
+  double ly = l.top + 14;
+  const double lx = W - l.right + 16;
+  for (const PlotLabel& lb : l.labels)
+    if (lb.numbered) {
+      draw(lx, ly, lb.text + " " + points[lb.point].label, 13,
+           points[lb.point].pareto ? red : axis);
+      ly += 18;
+    }
   if (!textOk && warning)
     *warning = "the plot was drawn without text: the font " + font + " did not load";
   render::FloatImage out;
@@ -113,7 +409,7 @@ void writeErrorTimePlot(const std::filesystem::path& png, const std::vector<Plot
   out.channels = 3;
   out.pixels.resize(size_t(W) * H * 3);
   img.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-  render::writeImage(png, out, {render::PixelType::UInt8, "zip"});
+  return out;
 }
 
 }  // namespace bake

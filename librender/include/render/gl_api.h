@@ -85,7 +85,12 @@ namespace render {
   X(RenderbufferStorage, RENDERBUFFERSTORAGE)         \
   X(DrawBuffers, DRAWBUFFERS)                         \
   X(ReadBuffer, READBUFFER)                           \
-  X(ReadPixels, READPIXELS)
+  X(ReadPixels, READPIXELS)                           \
+  X(GenQueries, GENQUERIES)                           \
+  X(DeleteQueries, DELETEQUERIES)                     \
+  X(BeginQuery, BEGINQUERY)                           \
+  X(EndQuery, ENDQUERY)                               \
+  X(GetQueryObjectui64v, GETQUERYOBJECTUI64V)
 
 struct GlApi {
 #define MDF_GL_MEMBER(name, NAME) PFNGL##NAME##PROC name = nullptr;

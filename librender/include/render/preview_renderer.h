@@ -106,9 +106,15 @@ class PreviewRenderer {
     FloatImage normal, light, view;
   };
   DebugImages readDebug();
-  // Seconds per frame of technique t over `frames` frames, by the CPU clock around
-  // glFinish (GL_TIME_ELAPSED means nothing on llvmpipe). Warm up first (render + readColor).
-  double secondsPerFrame(Technique t, int frames);
+  // How secondsPerFrame times: the CPU clock around glFinish, or a GL_TIME_ELAPSED query
+  // around the frames (the GPU's own clock; on llvmpipe it measures nothing useful).
+  enum class FrameTimer { CpuClock, GlTimerQuery };
+  // GlTimerQuery unless GL_RENDERER names a software rasteriser (llvmpipe, softpipe,
+  // swrast).
+  FrameTimer defaultFrameTimer() const;
+  // Seconds per frame of technique t over `frames` frames, by `timer`. Warm up first
+  // (render + readColor).
+  double secondsPerFrame(Technique t, int frames, FrameTimer timer = FrameTimer::CpuClock);
 
   const GlContext& context() const { return context_; }
 
