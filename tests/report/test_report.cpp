@@ -433,6 +433,34 @@ TEST(CliReport, HtmlOpensInHeadlessChromiumWithEveryImage) {
   EXPECT_GT(dark, size_t(img.width) * 20) << "the screenshot is nearly blank";
 }
 
+// The timer: auto is the CPU clock on a software rasteriser and GL timer queries on a
+// GPU, as the verdict says; --timer gl runs the query path wherever (llvmpipe answers
+// GL_TIME_ELAPSED queries too) and gives positive frame times.
+TEST(CliReport, TheTimerIsChosenByTheRendererAndNamed) {
+  const auto dir = testing_cli::scratchDir("report-timer");
+  std::ofstream(dir / "scene.toml") << kScene;
+  for (const std::string timer : {"auto", "gl"}) {
+    const auto out = dir / timer;
+    const auto r = testing_cli::run("report " + (dir / "scene.toml").string() + " -o " +
+                                    out.string() + " --timer " + timer +
+                                    " --size 16 --spp 1 --techniques mdf --supersample 1 "
+                                    "--frames 3 --no-convergence --no-stability --quiet --json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(testing_cli::readFile(out / "report.json"));
+    const bool software = j.at("gl").get<std::string>().find("llvmpipe") != std::string::npos;
+    const std::string want = timer == "gl" || !software ? "gl-timer-query" : "cpu-clock";
+    EXPECT_EQ(j.at("verdict").at("timer"), want) << j.at("gl");
+    const std::string sentence = j.at("verdict").at("sentences").at("timer");
+    EXPECT_NE(sentence.find(want == "cpu-clock" ? "CPU clock" : "GL timer queries"),
+              std::string::npos)
+        << sentence;
+    if (software) {
+      EXPECT_NE(sentence.find("ratio to nmap"), std::string::npos) << sentence;
+    }
+    for (const auto& row : j.at("rows")) EXPECT_GT(row.at("frameMs").get<double>(), 0) << row;
+  }
+}
+
 TEST(CliReport, BadInputIsExitTwo) {
   const auto dir = testing_cli::scratchDir("report-bad");
   const auto sphere = dir / "sphere.toml";
