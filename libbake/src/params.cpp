@@ -94,8 +94,10 @@ std::vector<double> parseBudgetList(std::string_view text) {
 
 std::string parseBudgets(std::string_view text) {
   std::string canonical;
-  for (double b : parseBudgetList(text))
-    canonical += (canonical.empty() ? "" : ",") + scene::detail::toText(b);
+  for (double b : parseBudgetList(text)) {
+    if (!canonical.empty()) canonical += ',';
+    canonical += scene::detail::toText(b);  // appended: "literal" + string warns (-Wrestrict)
+  }
   return canonical;
 }
 

@@ -647,6 +647,7 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
   }
   d.referenceRadiance = std::move(ref.radiance);
   d.referenceVarianceImage = std::move(ref.variance);
+  if (shadingRef) d.referenceShadingOnlyRadiance = std::move(shadingRef->radiance);
   return d;
 }
 
@@ -740,11 +741,14 @@ PlotText plotText(const ReportData& d, const Verdict& v) {
       v.geometryDominates ? "shading rel. RMSE" : "rel. RMSE"};
 }
 
-// The contact sheet: the reference, its noise, the colour bar, then each row and its heat
-// map.
+// The contact sheet: the reference, its noise, the colour bar, the shading-only reference
+// (scenes with pits), then each row and its heat map against the reference the verdict
+// ranks by (the shading-only one when the geometry dominates).
 FloatImage contactSheet(const ReportData& d, std::string* warning) {
   const FloatImage& ref = d.referenceRadiance;
   const double scale = heatScale(d);
+  const bool shading = reportVerdict(d).geometryDominates;
+  const FloatImage& against = shading ? d.referenceShadingOnlyRadiance : ref;
   std::vector<FloatImage> display;
   std::vector<std::string> labels;
   display.push_back(render::toneMapToSrgb(ref, d.exposure));
@@ -753,25 +757,31 @@ FloatImage contactSheet(const ReportData& d, std::string* warning) {
   labels.push_back("reference noise (1 sigma)");
   display.push_back(colourBarCell(ref.width, ref.height, scale, render::defaultFontPath()));
   labels.push_back(fmt::format("heat scale 0 to {:.3g}", scale));
-  display.push_back(FloatImage{});  // an empty cell: rows start on a new line of the grid
-  display.back().width = ref.width;
-  display.back().height = ref.height;
-  display.back().channels = 3;
-  display.back().pixels.assign(size_t(ref.width) * ref.height * 3, 0.12f);
-  labels.push_back("");
+  if (!d.referenceShadingOnly.empty()) {
+    display.push_back(render::toneMapToSrgb(d.referenceShadingOnlyRadiance, d.exposure));
+    labels.push_back("shading-only reference");
+  } else {  // an empty cell: the rows start on a new line of the grid
+    display.push_back(FloatImage{});
+    display.back().width = ref.width;
+    display.back().height = ref.height;
+    display.back().channels = 3;
+    display.back().pixels.assign(size_t(ref.width) * ref.height * 3, 0.12f);
+    labels.push_back("");
+  }
   for (const ReportRow& r : d.rows) {
     display.push_back(render::toneMapToSrgb(r.pixels, d.exposure));
     labels.push_back(r.id);
-    display.push_back(heatMap(r.pixels, ref, scale));
-    labels.push_back(fmt::format("|error| rel {:.3f}", r.relRmse));
+    display.push_back(heatMap(r.pixels, against, scale));
+    labels.push_back(shading ? fmt::format("|error| shading {:.3f}", r.shadingRelRmse)
+                             : fmt::format("|error| rel {:.3f}", r.relRmse));
   }
   std::vector<render::ContactSheetCell> cells;
   for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
   return render::makeContactSheet(
       cells, 4,
-      fmt::format("{}: heat maps |L - L_ref| (luminance), inferno, 0 to {:.3g} (10% of the "
-                  "reference's peak)",
-                  d.sceneName, scale),
+      fmt::format("{}: heat maps |L - L_ref| (luminance) against the {}reference, inferno, 0 to "
+                  "{:.3g} (10% of the reference's peak)",
+                  d.sceneName, shading ? "shading-only " : "", scale),
       render::defaultFontPath(), warning);
 }
 
