@@ -1,8 +1,11 @@
 # mdfbake report end to end (libbake): numbers recomputed from the EXRs it wrote, the
 # reference cache, bad input.
-# The verdict (libbake/src/report/verdict.cpp, pure) compiled into its own test.
-mdf_add_test(test_verdict SOURCES test_verdict.cpp ${PROJECT_SOURCE_DIR}/libbake/src/report/verdict.cpp
-             LIBS fmt::fmt)
+# The verdict (libbake/src/report/verdict.cpp, pure) and the plot's layout compiled into
+# their own test.
+mdf_add_test(test_verdict SOURCES test_verdict.cpp test_plot.cpp
+             ${PROJECT_SOURCE_DIR}/libbake/src/report/verdict.cpp
+             ${PROJECT_SOURCE_DIR}/libbake/src/report/plot.cpp
+             LIBS fmt::fmt mdf::render OpenImageIO::OpenImageIO)
 target_include_directories(test_verdict PRIVATE ${PROJECT_SOURCE_DIR}/libbake/src)
 if(MDF_WITH_EMBREE)
   mdf_add_test(test_report SOURCES test_report.cpp LIBS mdf::render nlohmann_json::nlohmann_json)

@@ -240,7 +240,7 @@ PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
 }  // namespace
 
 PlotLayout layoutErrorTimePlot(const std::vector<PlotPoint>& points) {
-  // The legend's line needs 260 px; the list of numbered labels the same.
+  // The list of the numbered labels' ids beside the frame needs 260 px.
   PlotLayout l = layoutWithMargin(points, 40);
   if (std::any_of(l.labels.begin(), l.labels.end(), [](const PlotLabel& b) { return b.numbered; }))
     l = layoutWithMargin(points, 300);
