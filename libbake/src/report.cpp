@@ -90,14 +90,7 @@ FloatImage heatMap(const FloatImage& image, const FloatImage& reference, double 
   }
   OIIO::ImageBuf buf(OIIO::ImageSpec(W, H, 1, OIIO::TypeDesc::FLOAT));
   buf.set_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, v.data());
-  OIIO::ImageBuf c = OIIO::ImageBufAlgo::color_map(buf, 0, "inferno");
-  FloatImage out;
-  out.width = W;
-  out.height = H;
-  out.channels = 3;
-  out.pixels.resize(size_t(W) * H * 3);
-  c.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-  return out;
+  return rgbOf(OIIO::ImageBufAlgo::color_map(buf, 0, "inferno"));
 }
 
 // Text for a markdown table cell: '|' escaped (the cases name |Δ|).
@@ -711,14 +704,7 @@ FloatImage colourBarCell(int width, int height, double scale, const fs::path& fo
                                       fmt::format("{:.3g}", f * scale), size, font.string(),
                                       OIIO::cspan<float>(fg, 3), align);
   }
-  FloatImage out;
-  out.width = width;
-  out.height = height;
-  out.channels = 3;
-  out.pixels.resize(size_t(width) * height * 3);
-  img.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT,
-                 out.pixels.data());
-  return out;
+  return rgbOf(img);
 }
 
 std::vector<PlotPoint> plotPoints(const ReportData& d, const Verdict& v) {

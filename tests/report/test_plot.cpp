@@ -70,11 +70,12 @@ TEST(ReportPlot, SvgNamesEveryPointAndRingsTheFront) {
   const std::string svg = bake::errorTimePlotSvg(points, {"title <&>", "x", "y"});
   EXPECT_NE(svg.find("title &lt;&amp;&gt;"), std::string::npos);
   const bake::PlotLayout l = bake::layoutErrorTimePlot(points);
-  for (const bake::PlotLabel& b : l.labels)
-    EXPECT_NE(
-        svg.find(">" + (b.numbered ? b.text + " " : std::string()) + points[b.point].label + "<"),
-        std::string::npos)
-        << points[b.point].label;
+  for (const bake::PlotLabel& b : l.labels) {
+    std::string text(">");  // appended: "literal" + string warns (-Wrestrict)
+    if (b.numbered) text.append(b.text).append(" ");
+    text.append(points[b.point].label).append("<");
+    EXPECT_NE(svg.find(text), std::string::npos) << points[b.point].label;
+  }
   size_t pareto = 0;
   for (const PlotPoint& p : points) pareto += p.pareto;
   const std::regex ring("stroke=\"#d9331a\" stroke-width=\"1.5\"/>");

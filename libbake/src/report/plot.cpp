@@ -95,6 +95,18 @@ double PlotLayout::py(double e) const {
   return top + ph - (std::log10(e) - y0) / (y1 - y0) * ph;
 }
 
+render::FloatImage rgbOf(const OIIO::ImageBuf& buffer) {
+  const OIIO::ImageSpec& spec = buffer.spec();
+  render::FloatImage out;
+  out.width = spec.width;
+  out.height = spec.height;
+  out.channels = 3;
+  out.pixels.resize(size_t(out.width) * out.height * 3);
+  buffer.get_pixels(OIIO::ROI(0, out.width, 0, out.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT,
+                    out.pixels.data());
+  return out;
+}
+
 std::string xmlEscape(const std::string& text) {
   std::string o;
   for (char c : text) switch (c) {
@@ -403,13 +415,7 @@ render::FloatImage errorTimePlotImage(const std::vector<PlotPoint>& points, cons
     }
   if (!textOk && warning)
     *warning = "the plot was drawn without text: the font " + font + " did not load";
-  render::FloatImage out;
-  out.width = W;
-  out.height = H;
-  out.channels = 3;
-  out.pixels.resize(size_t(W) * H * 3);
-  img.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-  return out;
+  return rgbOf(img);
 }
 
 }  // namespace bake

@@ -8,6 +8,8 @@
 // gets a number there instead and its id in the list beside the plot.
 #pragma once
 
+#include <OpenImageIO/imagebuf.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -56,6 +58,9 @@ std::string errorTimePlotSvg(const std::vector<PlotPoint>& points, const PlotTex
 // why not).
 render::FloatImage errorTimePlotImage(const std::vector<PlotPoint>& points, const PlotText& text,
                                       const std::filesystem::path& fontPath, std::string* warning);
+
+// The first three channels of an OpenImageIO buffer, as float RGB.
+render::FloatImage rgbOf(const OIIO::ImageBuf& buffer);
 
 // Text escaped for XML (SVG, HTML): & < > " '.
 std::string xmlEscape(const std::string& text);
