@@ -466,10 +466,16 @@ TEST(CliReport, BadInputIsExitTwo) {
   const auto sphere = dir / "sphere.toml";
   std::ofstream(sphere) << "[geometry]\nshape = \"sphere\"\n";
   const auto out = (dir / "out").string();
-  const std::vector<std::string> cases = {
-      " --size 2", " --lut-resolutions 3y4", " --techniques mdf,bogus",
-      " --spp 0",  " " + sphere.string(),    " " + (dir / "missing.toml").string(),
-      ""};
+  const std::vector<std::string> cases = {" --size 2",
+                                          " --lut-resolutions 3y4",
+                                          " --techniques mdf,bogus",
+                                          " --spp 0",
+                                          " " + sphere.string(),
+                                          " " + (dir / "missing.toml").string(),
+                                          " --budgets 0,1",
+                                          " --budgets 1,x",
+                                          " --timer fast",
+                                          ""};
   for (const std::string& args : cases) {
     const std::string cmd =
         args.empty() ? "report --size 16 --quiet" : "report -o " + out + args + " --quiet";
