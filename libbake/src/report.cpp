@@ -52,6 +52,16 @@ render::PreviewSetup previewSetup(const Scene& s, const SceneAssets& assets, int
   return p;
 }
 
+// A row's timing: `rounds` rounds of `perRound` frames (the rule of the preview's cost
+// table, preview.cpp), the median round kept.
+struct TimingRounds {
+  int rounds, perRound;
+};
+TimingRounds timingRounds(int frames) {
+  const int rounds = std::clamp(frames / 2, 1, 64);
+  return {rounds, std::max(1, frames / rounds)};
+}
+
 // The mean of each n×n block.
 FloatImage boxDown(const FloatImage& in, int n) {
   if (n == 1) return in;
@@ -456,12 +466,28 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
                           : p.timer == "cpu" ? Timer::CpuClock
                                              : renderer.defaultFrameTimer();
       d.gpuTimer = timer == Timer::GlTimerQuery;
+      std::vector<FloatImage> drawn;
       for (Technique t : list) {
         renderer.prepare(t);
         renderer.render(t);
-        FloatImage full = renderer.readColor();
+        drawn.push_back(renderer.readColor());
         (void)renderer.secondsPerFrame(t, 1, timer);  // warm-up
-        const double frame = renderer.secondsPerFrame(t, p.frames, timer);
+      }
+      // As the preview's cost table: rounds of frames, the techniques interleaved within
+      // each, the median round per technique, so that a burst of load on a shared machine
+      // moves one round rather than one technique.
+      const TimingRounds rounds = timingRounds(p.frames);
+      std::vector<std::vector<double>> samples(list.size());
+      for (int round = 0; round < rounds.rounds; ++round)
+        for (size_t k = 0; k < list.size(); ++k)
+          samples[k].push_back(renderer.secondsPerFrame(list[k], rounds.perRound, timer));
+      for (size_t k = 0; k < list.size(); ++k) {
+        const Technique t = list[k];
+        std::vector<double>& v = samples[k];
+        std::sort(v.begin(), v.end());
+        const double frame =
+            v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+        const FloatImage& full = drawn[k];
         ReportRow row;
         row.technique = std::string(render::techniqueName(t));
         row.lut = lut;
@@ -1001,10 +1027,11 @@ void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::
   md += stabilityLine(d);
   md += fmt::format(
       "- image {}x{}; reference {} spp, seed {}, {} grid cells a tile, `{}` ({})\n"
-      "- preview: {}; frame times: the mean of {} frames by {}, at the size drawn (supersampled "
-      "rows draw {}x{})\n"
+      "- preview: {}; frame times: the median over {} rounds of {} frames each (the techniques "
+      "interleaved within a round) by {}, at the size drawn (supersampled rows draw {}x{})\n"
       "- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): {:.4g}\n\n",
-      p.size, p.size, p.spp, p.seed, d.cells, inDir(d, d.reference), how, d.gl, p.frames,
+      p.size, p.size, p.spp, p.seed, d.cells, inDir(d, d.reference), how, d.gl,
+      timingRounds(p.frames).rounds, timingRounds(p.frames).perRound,
       d.gpuTimer ? "GL timer queries (GL_TIME_ELAPSED)" : "the CPU clock around glFinish",
       p.size * p.supersample, p.size * p.supersample, d.referenceNoise);
   md +=
