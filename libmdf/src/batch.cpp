@@ -33,7 +33,8 @@ void batch(Variant v, const Lobe<T>& lobe, std::span<const Tilt<T>> tilts,
   const size_t n = h.size();
   const bool shared = tilts.size() == 1;
   auto tiltAt = [&](size_t k) -> const Tilt<T>& { return tilts[shared ? 0 : k]; };
-  if (!batchIsVectorized()) {
+  // The kernel holds the Ashikhmin–Shirley variants; gltf-aniso takes the scalar path.
+  if (!batchIsVectorized() || v == Variant::GltfAniso) {
     for (size_t k = 0; k < n; ++k) out[k] = deformedMdf(v, lobe, tiltAt(k), h[k]);
     return;
   }

@@ -1,5 +1,6 @@
-// The Ashikhmin–Shirley specular BRDF of brdf.h (MATH.md section 2) for every variant:
-// reciprocity, the white furnace, and the horizon.
+// The Ashikhmin–Shirley specular BRDF of brdf.h (MATH.md section 2) for every variant,
+// and glTF's F · V · D for gltf-aniso (MATH.md section 11): reciprocity, the white
+// furnace, the horizon, and gltf-aniso at zero anisotropy against isotropic GGX.
 //
 // White furnace: with F0 = 1 (F ≡ 1), W(v) = ∫ f_s(l, v) (ñ·l) dω_l. Changing variables
 // to the half vector (l = 2 (v·h) h - v, dω_l = 4 (v·h) dω_h) gives
@@ -68,6 +69,7 @@ double integrateOverMdfDomain(Variant v, Lobe<double> lobe, const Tilt<double>& 
       }
       return mdftest::integrateHemisphereAbout(g, tilt.normal(), o).value;
     case Variant::Frame:
+    case Variant::GltfAniso:
       return mdftest::integrateHemisphereAbout(g, tilt.normal(), o).value;
     default:
       return mdftest::integrateBaseHemisphere(g, tilt.delta, tilt.c, o).value;
@@ -134,9 +136,11 @@ TEST_P(WhiteFurnace, StaysBelowTheMdfIntegral) {
   for (const Lobe<double>& lobe : kFurnaceLobes)
     for (auto [r, deg] : kFurnaceTilts)
       for (double thetaV : kViewAngles) {
-        // At Δ = 0 every variant is the base lobe: aniso covers it, the others repeat only
-        // the case with a closed form (below).
-        if (r == 0 && v != Variant::Aniso && !(thetaV == 0 && lobe.ex == lobe.ey)) continue;
+        // At Δ = 0 every Ashikhmin–Shirley variant is the base lobe: aniso covers it, the
+        // others repeat only the case with a closed form (below). gltf-aniso is GGX: all.
+        const bool ggx = v == Variant::GltfAniso;
+        if (r == 0 && v != Variant::Aniso && !ggx && !(thetaV == 0 && lobe.ex == lobe.ey))
+          continue;
         const Tilt<double> tilt = tiltAt(r, deg);
         const Vec3<double> view = aboutNormal(tilt, thetaV, 30);
         // The direct integral where the mirror direction of the lobe axis is well above
@@ -153,10 +157,16 @@ TEST_P(WhiteFurnace, StaysBelowTheMdfIntegral) {
         if (mdf::isDensity(v)) {
           EXPECT_LE(f.viaHalfVector, 1.01) << what;
         }
+        // GGX with Smith's height-correlated V: W <= ∫ D G1(v) (v·h)⁺ / (ñ·v) dω = 1 (the
+        // visible normals' density), with the quadrature's 1e-6 as the margin (measured:
+        // 0.27 to 0.91, single scattering alone).
+        if (ggx) {
+          EXPECT_LE(f.viaHalfVector, 1 + 1e-6) << what;
+        }
         // Not vacuous. At Δ = 0 every variant is the base lobe, and at normal incidence
         // W = ∫ D(h) (2 (h·ñ)² - 1) dω over 2 (h·ñ)² > 1, which for the isotropic lobe is
         // (e + 1) [2 (1 - a^(e+3)) / (e + 3) - (1 - a^(e+1)) / (e + 1)], a = 1/√2.
-        if (r == 0 && thetaV == 0 && lobe.ex == lobe.ey) {
+        if (r == 0 && thetaV == 0 && lobe.ex == lobe.ey && !ggx) {
           const double e = lobe.ex, a = std::sqrt(0.5);
           const double closed = (e + 1) * (2 * (1 - std::pow(a, e + 3)) / (e + 3) -
                                            (1 - std::pow(a, e + 1)) / (e + 1));
@@ -272,6 +282,70 @@ TEST(SchlickFresnel, IsOneForWhiteAndInterpolatesForMetals) {
       EXPECT_NEAR(mid, f0[ch] + (1 - f0[ch]) / 32, 1e-15);
     }
   }
+}
+
+// gltf-aniso at zero anisotropy (e_x = e_y: strength 0) is glTF 2.0's isotropic GGX
+// about ñ: D = α² / (π ((ñ·h)² (α² - 1) + 1)²) and V = ½ / (ñ·l sqrt((ñ·v)² (1 - α²) + α²) +
+// ñ·v sqrt((ñ·l)² (1 - α²) + α²)) (the core specification's metallic BRDF), α from the
+// exponent (MATH.md section 10.2), on tilts to |Δ| = 0.95. With e_x ≠ e_y it is not: the
+// comparison can fail.
+TEST(GltfAniso, IsIsotropicGgxAtZeroAnisotropy) {
+  mdftest::Rng rng(14);
+  double worstIso = 0, mostAniso = 0;
+  for (double e : {1.0, 3.0, 10.0, 200.0, 1e4})
+    for (auto [r, deg] : {std::pair{0.0, 0.0}, std::pair{0.5, 30.0}, std::pair{0.95, 250.0}}) {
+      const Tilt<double> tilt = tiltAt(r, deg);
+      const Vec3<double> n = tilt.normal();
+      const mdftest::Basis basis(n);
+      const double a = std::min(std::sqrt(2 / (std::max(e, 1.0001) - 1)), 1.0);
+      const double a2 = a * a;
+      const Material<double> iso{Variant::GltfAniso, {e, e}, Vec3<double>(0.9, 0.6, 0.3)};
+      const Material<double> aniso{Variant::GltfAniso, {e, 4 * e + 8}, Vec3<double>(0.9, 0.6, 0.3)};
+      for (int k = 0; k < 200; ++k) {
+        const Vec3<double> l = basis.dir(rng.uniform(0, 1.5), rng.uniform(0, 2 * kPi));
+        const Vec3<double> v = basis.dir(rng.uniform(0, 1.5), rng.uniform(0, 2 * kPi));
+        const Vec3<double> h = glm::normalize(l + v);
+        const double nh = glm::dot(n, h), nl = glm::dot(n, l), nv = glm::dot(n, v);
+        const double d = a2 / (kPi * mdf::sqr(nh * nh * (a2 - 1) + 1));
+        const double vis = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) +
+                                  nv * std::sqrt(nl * nl * (1 - a2) + a2));
+        const Vec3<double> f =
+            mdf::schlickFresnel(iso.f0, glm::dot(h, l)) * std::min(vis, 1.0) * d;
+        const Vec3<double> fi = mdf::specularBrdf(iso, tilt, l, v);
+        const Vec3<double> fa = mdf::specularBrdf(aniso, tilt, l, v);
+        worstIso = std::max(worstIso, std::abs(mdf::deformedMdf(Variant::GltfAniso, iso.lobe, tilt, h) / d - 1));
+        for (int ch = 0; ch < 3; ++ch) {
+          worstIso = std::max(worstIso, std::abs(fi[ch] / f[ch] - 1));
+          mostAniso = std::max(mostAniso, std::abs(fa[ch] / f[ch] - 1));
+        }
+      }
+    }
+  std::cout << "measured: gltf-aniso at zero anisotropy against isotropic GGX, worst relative "
+            << worstIso << "\n";
+  // The closed form rounds (ñ·h)² (α² - 1) + 1 ≈ α² + sin²θ with an absolute error eps:
+  // relative eps / α², 1e-12 at α = 0.014 (e = 1e4).
+  EXPECT_LE(worstIso, 1e-10);
+  // Not vacuous: the anisotropic lobe (e_y = 4 e_x + 8) differs by far more.
+  EXPECT_GT(mostAniso, 0.1);
+}
+
+// The mapping of MATH.md section 10.2 as the extension reads it back: α_t = mix(α, 1, s²)
+// is the α of the rougher axis, α_b that of the smoother, the direction the rougher axis
+// (across the brushing for a brushed lobe, e_x > e_y).
+TEST(GltfAniso, ExtensionParametersGiveBackTheAxesAlphas) {
+  for (auto [ex, ey] : {std::pair{200.0, 10.0}, std::pair{10.0, 200.0}, std::pair{1e6, 1.0},
+                        std::pair{50.0, 50.0}, std::pair{2.0, 2.5}}) {
+    const auto g = mdf::GltfAnisotropy<double>::fromLobe({ex, ey});
+    const double ax = mdf::ggxAlphaFromAsExponent(ex), ay = mdf::ggxAlphaFromAsExponent(ey);
+    EXPECT_NEAR(g.alphaT(), std::max(ax, ay), 1e-14) << ex << " " << ey;
+    EXPECT_EQ(g.alphaB(), std::min(ax, ay)) << ex << " " << ey;
+    EXPECT_EQ(g.direction, ax >= ay ? Vec2<double>(1, 0) : Vec2<double>(0, 1)) << ex << " " << ey;
+    EXPECT_GE(g.strength, 0.0);
+    EXPECT_LE(g.strength, 1.0);
+  }
+  EXPECT_NEAR(mdf::ggxAlphaFromAsExponent(201.0), 0.1, 1e-15);
+  EXPECT_EQ(mdf::ggxAlphaFromAsExponent(3.0), 1.0);
+  EXPECT_EQ(mdf::ggxAlphaFromAsExponent(0.0), 1.0);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Integrals of the six MDF variants over solid angle (MATH.md sections 2, 3, 5, 6).
+// Integrals of the MDF variants over solid angle (MATH.md sections 2, 3, 5, 6, 11).
 //
 // The densities (aniso, frame, mdf-jacobian, mobius) must integrate to 1; the two
 // variants that are not densities (mdf, nmap) are integrated and their values checked
@@ -58,6 +58,7 @@ mdftest::QuadEstimate integrateVariant(Variant v, Lobe<double> lobe, const Tilt<
     case Variant::Aniso:
       return mdftest::integrateBaseHemisphere(f, Vec2<double>(0, 0), 1.0, o);
     case Variant::Frame:
+    case Variant::GltfAniso:
       return mdftest::integrateHemisphereAbout(f, tilt.normal(), o);
     case Variant::Nmap: {
       if (lobe.ex == lobe.ey) return mdftest::integrateHemisphereAbout(f, tilt.normal(), o);
@@ -303,6 +304,33 @@ TEST(NmapIntegral, AnisotropicLobeMovesMonotonicallyTowardsTheNarrowLobeLimit) {
       }
     }
   }
+}
+
+// gltf-aniso is GGX's normalisation, over the solid angle projected on ñ (MATH.md
+// section 11): ∫ D (ñ·h) dω = 1 on every tilt and lobe, its rough end (α = 1) and its
+// sharp one included, while ∫ D dω itself exceeds 1 (by the lobe's mean 1/cos θ).
+TEST(GltfAnisoIntegral, ProjectedIsOneWithin1e6) {
+  double worst = 0;
+  for (const Lobe<double>& lobe : {Lobe<double>{10, 10}, Lobe<double>{200, 10},
+                                   Lobe<double>{1e4, 10}, Lobe<double>{3, 50}, Lobe<double>{0, 1e3}})
+    for (auto [r, deg] : kDensityTilts) {
+      const Tilt<double> tilt = tiltAt(r, deg);
+      const Vec3<double> n = tilt.normal();
+      const double projected =
+          mdftest::integrateHemisphereAbout(
+              [&](Vec3<double> h) {
+                return mdf::deformedMdf(Variant::GltfAniso, lobe, tilt, h) * glm::dot(h, n);
+              },
+              n, standardOptions())
+              .value;
+      const double plain = integrateVariant(Variant::GltfAniso, lobe, tilt).value;
+      std::cout << std::setprecision(10) << "integral " << describe(Variant::GltfAniso, lobe, tilt)
+                << ": projected " << projected << ", over solid angle " << plain << "\n";
+      EXPECT_NEAR(projected, 1.0, 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
+      EXPECT_GT(plain, 1.0 + 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
+      worst = std::max(worst, std::abs(projected - 1));
+    }
+  std::cout << "measured: worst |∫ D ñ·h dω - 1| for gltf-aniso = " << worst << "\n";
 }
 
 }  // namespace

@@ -419,6 +419,13 @@ TEST(Batch, RefusesMismatchedSizes) {
 // The condition number κ of the header comment, from the double evaluation.
 double conditionNumber(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, Vec3<double> h,
                        double value) {
+  if (v == Variant::GltfAniso) {
+    // D = 1/(π α_t α_b Q²), Q = (t·h/α_t)² + (b·h/α_b)² + (ñ·h)²: an absolute error eps in
+    // t·h, b·h or ñ·h moves log D by at most 4 eps (|t·h|/α_t² + |b·h|/α_b² + ñ·h)/Q, which
+    // is at most 2 eps (1/α_t + 1/α_b)/(ñ·h) + 4 eps.
+    const auto g = mdf::GltfAnisotropy<double>::fromLobe(lobe);
+    return 4 + 2 * (1 / g.alphaT() + 1 / g.alphaB()) / std::max(glm::dot(h, tilt.normal()), 1e-300);
+  }
   const double logN = mdf::logNormalization(lobe);
   const double x = std::abs(std::log(value) - logN);
   const double eMax = std::max(lobe.ex, lobe.ey);
@@ -429,6 +436,7 @@ double conditionNumber(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, V
       break;
     case Variant::Nmap:
     case Variant::Frame:
+    case Variant::GltfAniso:  // returned above
       stretch = 1;
       z = glm::dot(h, tilt.normal());
       break;
@@ -479,9 +487,9 @@ TEST(FloatAgainstDouble, WithinTheConditionedBound) {
         const Lobe<float> lobeF{float(ex), float(ey)};
         std::vector<Vec3<double>> hs = stiffHalfVectors(td, rng);
         // Points of the lobe, where D is large: drawn from the nearest exact sampler.
-        const Variant sampler = v == Variant::Nmap  ? Variant::Frame
-                                : v == Variant::Mdf ? Variant::MdfJacobian
-                                                    : v;
+        const Variant sampler = v == Variant::Nmap || v == Variant::GltfAniso ? Variant::Frame
+                                : v == Variant::Mdf                          ? Variant::MdfJacobian
+                                                                             : v;
         for (int k = 0; k < 60; ++k)
           hs.push_back(
               mdf::sampleMdf(sampler, lobe, td, Vec2<double>(rng.uniform(), rng.uniform()))->h);
@@ -494,7 +502,8 @@ TEST(FloatAgainstDouble, WithinTheConditionedBound) {
           if (!(dd >= 1e-10 * n)) continue;
           // nmap and frame end at ñ's horizon; with e = 0 they jump there from N to 0, so a
           // rounding of h decides (κ = ∞): not compared within 1e-6 of it.
-          if ((v == Variant::Nmap || v == Variant::Frame) && glm::dot(hd, td.normal()) < 1e-6)
+          if ((v == Variant::Nmap || v == Variant::Frame || v == Variant::GltfAniso) &&
+              glm::dot(hd, td.normal()) < 1e-6)
             continue;
           const double df = double(mdf::deformedMdf(v, lobeF, tf, hf));
           const double rel = std::abs(df / dd - 1);

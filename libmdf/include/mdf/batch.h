@@ -1,7 +1,8 @@
 // deformedMdf() (variants.h) for many half vectors at once: what a bake or a shading
 // loop calls. On a CPU with AVX2 and FMA it evaluates 8 floats or 4 doubles per step
 // with SLEEF's vector log and exp (libmdf/src/batch_avx2.cpp); elsewhere, and for the
-// rare points the scalar code sends out of line, it calls deformedMdf() itself.
+// rare points the scalar code sends out of line, it calls deformedMdf() itself (and for
+// gltf-aniso, which the kernel does not hold, always).
 //
 // The result is deformedMdf()'s to the rounding of the log and the exp: every other
 // operation is the scalar code's, in its order, without fused multiply-adds

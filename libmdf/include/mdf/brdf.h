@@ -3,7 +3,8 @@
 //
 //   f_s(k1, k2) = D(h) · F(h·k) / (4 · (h·k) · max(ñ·k1, ñ·k2))
 //
-// The cosines use the perturbed normal ñ; the variants differ in D only.
+// The cosines use the perturbed normal ñ; the variants differ in D only, except gltf-aniso,
+// which is glTF's f_s = F · V · D with the extension's visibility V (gltf_aniso.h).
 #pragma once
 
 #include <algorithm>
@@ -44,6 +45,11 @@ Vec3<T> specularBrdf(const Material<T>& m, const Tilt<T>& tilt, Vec3<T> l, Vec3<
   const Vec3<T> h = sum / len;
   const T hk = glm::dot(h, l);
   if (!(hk > T(0))) return Vec3<T>(0);
+  if (m.variant == Variant::GltfAniso) {
+    T d;
+    const T vd = gltfAnisoVD(GltfAnisotropy<T>::fromLobe(m.lobe), tilt, l, v, h, d);
+    return schlickFresnel(m.f0, hk) * vd;
+  }
   const T d = deformedMdf(m.variant, m.lobe, tilt, h);
   return schlickFresnel(m.f0, hk) * (d / (T(4) * hk * std::max(nl, nv)));
 }

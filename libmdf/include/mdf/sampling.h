@@ -47,7 +47,7 @@ Vec3<T> sampleAnisoMdf(Lobe<T> lobe, Vec2<T> u) {
 }
 
 // An exact sample of variant v, or nullopt for the variants that are not densities
-// (nmap, mdf: see isDensity()).
+// (nmap, mdf, gltf-aniso: see isDensity()).
 template <class T>
 std::optional<HalfVectorSample<T>> sampleMdf(Variant v, Lobe<T> lobe, const Tilt<T>& tilt,
                                              Vec2<T> u) {
@@ -59,7 +59,8 @@ std::optional<HalfVectorSample<T>> sampleMdf(Variant v, Lobe<T> lobe, const Tilt
     case Variant::MdfJacobian: h = diskToHemisphere(radialWarp(Vec2<T>(h0.x, h0.y), tilt)); break;
     case Variant::Mobius: h = diskToHemisphere(mobiusWarp(Vec2<T>(h0.x, h0.y), tilt)); break;
     case Variant::Nmap:
-    case Variant::Mdf: return std::nullopt;
+    case Variant::Mdf:
+    case Variant::GltfAniso: return std::nullopt;
   }
   return HalfVectorSample<T>{h, deformedMdf(v, lobe, tilt, h)};
 }

@@ -1,5 +1,5 @@
-// The six ways of shading a perturbed normal ñ (MATH.md section 3), behind one function
-// that the CLI, the LUT baker and the reference renderer share.
+// The ways of shading a perturbed normal ñ (MATH.md section 3), behind one function that
+// the CLI, the LUT baker and the reference renderer share.
 //
 //   aniso         D(h), the normal map ignored (Kang 2010 "Aniso", eq. 1)
 //   nmap          N·(h·ñ)^(e_x cos²φ_h + e_y sin²φ_h), φ_h in the base frame (eq. 2)
@@ -7,6 +7,7 @@
 //   mdf           D(T⁻¹(h; Δ)), the paper's deformation (eq. 5)
 //   mdf-jacobian  D pushed forward through T: a density again (MATH.md section 5)
 //   mobius        D pushed forward through the Möbius warp (MATH.md section 6)
+//   gltf-aniso    glTF's anisotropic GGX about ñ from the lobe (MATH.md section 11)
 #pragma once
 
 #include <array>
@@ -15,15 +16,16 @@
 #include <string_view>
 
 #include "mdf/aniso.h"
+#include "mdf/gltf_aniso.h"
 #include "mdf/warp.h"
 
 namespace mdf {
 
-enum class Variant { Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius };
+enum class Variant { Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius, GltfAniso };
 
-inline constexpr std::array<Variant, 6> kAllVariants = {Variant::Aniso,       Variant::Nmap,
-                                                        Variant::Frame,       Variant::Mdf,
-                                                        Variant::MdfJacobian, Variant::Mobius};
+inline constexpr std::array<Variant, 7> kAllVariants = {
+    Variant::Aniso,       Variant::Nmap,   Variant::Frame,    Variant::Mdf,
+    Variant::MdfJacobian, Variant::Mobius, Variant::GltfAniso};
 
 // The names used on the command line, in scene files, EXR headers and GLSL.
 constexpr std::string_view variantName(Variant v) {
@@ -40,6 +42,8 @@ constexpr std::string_view variantName(Variant v) {
       return "mdf-jacobian";
     case Variant::Mobius:
       return "mobius";
+    case Variant::GltfAniso:
+      return "gltf-aniso";
   }
   return "?";
 }
@@ -51,7 +55,8 @@ constexpr std::optional<Variant> parseVariant(std::string_view name) {
 }
 
 // True for the variants that integrate to 1 over solid angle and have an exact sampler
-// (sampling.h). nmap and mdf are not densities.
+// (sampling.h). nmap and mdf are not densities; gltf-aniso integrates to 1 projected on ñ
+// (∫ D ñ·h dω = 1, GGX's normalisation), not over solid angle.
 constexpr bool isDensity(Variant v) {
   return v == Variant::Aniso || v == Variant::Frame || v == Variant::MdfJacobian ||
          v == Variant::Mobius;
@@ -138,7 +143,8 @@ T mobiusMdf(const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
 
 // The MDF of variant `v` for the lobe, the tilt and a unit half vector h in the base
 // tangent frame. 0 outside the variant's support: h.z < 0 for aniso, mdf, mdf-jacobian
-// and mobius (functions on the base disk); h·ñ <= 0 for nmap and frame (lobes about ñ).
+// and mobius (functions on the base disk); h·ñ <= 0 for nmap, frame and gltf-aniso (lobes
+// about ñ).
 // Never NaN or Inf for finite inputs that respect the invariants of Lobe and Tilt, h
 // unit to rounding (tests/mdf/robustness_test.cpp).
 template <class T>
@@ -165,6 +171,8 @@ T deformedMdf(Variant v, const Lobe<T>& lobe, const Tilt<T>& tilt, Vec3<T> h) {
       if (h.z < T(0)) return T(0);
       return detail::mobiusMdf(lobe, tilt, h);
     }
+    case Variant::GltfAniso:
+      return gltfAnisoMdf(GltfAnisotropy<T>::fromLobe(lobe), tilt, h);
   }
   return T(0);
 }
