@@ -12,7 +12,7 @@ target_link_libraries(render PRIVATE OpenEXR::OpenEXR)
 # (gl_api.h), so only the backends' own libraries are linked.
 set(MDF_SHADER_FILES
     ${PROJECT_SOURCE_DIR}/shaders/mdf.glsl ${PROJECT_SOURCE_DIR}/shaders/lut.glsl
-    ${PROJECT_SOURCE_DIR}/shaders/preview.vert ${PROJECT_SOURCE_DIR}/shaders/preview.frag
+    ${PROJECT_SOURCE_DIR}/shaders/brdf.glsl ${PROJECT_SOURCE_DIR}/shaders/preview.vert ${PROJECT_SOURCE_DIR}/shaders/preview.frag
     ${PROJECT_SOURCE_DIR}/shaders/gouraud.vert ${PROJECT_SOURCE_DIR}/shaders/gouraud.frag)
 set(MDF_SHADERS_CPP ${CMAKE_CURRENT_BINARY_DIR}/shaders_embedded.cpp)
 string(REPLACE ";" "|" MDF_SHADER_LIST "${MDF_SHADER_FILES}")
@@ -23,7 +23,7 @@ add_custom_command(
   DEPENDS ${MDF_SHADER_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedShaders.cmake
   COMMENT "Embedding the GLSL of shaders/" VERBATIM)
 add_library(render_gl src/gl_context.cpp src/gl_program.cpp src/glsl_points.cpp src/mesh.cpp src/preview_renderer.cpp
-                      src/contact_sheet.cpp ${MDF_SHADERS_CPP})
+                      src/contact_sheet.cpp src/shader_include.cpp ${MDF_SHADERS_CPP})
 add_library(mdf::render_gl ALIAS render_gl)
 target_include_directories(render_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                             ${MDF_GLCOREARB_INCLUDE_DIR})

@@ -13,6 +13,7 @@ const float kPi = 3.14159265358979323846;
 #define MDF_VARIANT_MDF 3
 #define MDF_VARIANT_MDF_JACOBIAN 4
 #define MDF_VARIANT_MOBIUS 5
+#define MDF_VARIANT_GLTF_ANISO 6
 
 uniform vec2 uLobe;       // (e_x, e_y): mdf::Lobe
 uniform float uLogNorm;   // mdf::logNormalization(lobe), in float on the CPU (log1p)
@@ -291,6 +292,68 @@ ShadingFrame shadingFrameFromTilt(Tilt tilt) {
 vec3 frameToLocal(ShadingFrame f, vec3 v) { return vec3(dot(v, f.t), dot(v, f.b), dot(v, f.n)); }
 vec3 frameToBase(ShadingFrame f, vec3 v) { return v.x * f.t + v.y * f.b + v.z * f.n; }
 
+// mdf::ggxAlphaFromAsExponent (gltf_aniso.h): sqrt(2 / (e - 1)), at most 1 (MATH.md 10.2).
+float ggxAlphaFromAsExponent(float e) { return min(sqrt(2.0 / (max(e, 1.0001) - 1.0)), 1.0); }
+
+// mdf::GltfAnisotropy (gltf_aniso.h): KHR_materials_anisotropy's alphaRoughness, strength
+// and direction; alphaT = mix(alphaRoughness, 1, strength²), alphaB = alphaRoughness.
+struct GltfAnisotropy {
+  float alphaRoughness;
+  float strength;
+  vec2 direction;
+};
+
+// mdf::GltfAnisotropy::fromLobe: α per axis of uLobe, the rougher axis the direction.
+GltfAnisotropy gltfAnisotropyFromLobe() {
+  float ax = ggxAlphaFromAsExponent(uLobe.x), ay = ggxAlphaFromAsExponent(uLobe.y);
+  float lo = min(ax, ay), hi = max(ax, ay);
+  float s = lo < 1.0 ? sqrt(clamp((hi - lo) / (1.0 - lo), 0.0, 1.0)) : 0.0;
+  return GltfAnisotropy(lo, s, ax >= ay ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
+}
+float gltfAlphaT(GltfAnisotropy g) { return g.alphaRoughness + (1.0 - g.alphaRoughness) * (g.strength * g.strength); }
+
+// mdf::GgxFrame::fromTilt (gltf_aniso.h): t = the direction d made orthogonal to ñ, with
+// |d - n_a ñ|² = n_p² + c, b = ñ × t.
+ShadingFrame ggxFrameFromTilt(Tilt tilt, vec2 d) {
+  vec3 n = tiltNormal(tilt);
+  float na = d.x * n.x + d.y * n.y, np = d.x * n.y - d.y * n.x;
+  float len2 = np * np + tilt.c;
+  vec3 t = len2 > 0.0 ? (len2 * vec3(d, 0.0) - na * np * vec3(-d.y, d.x, 0.0) - vec3(0.0, 0.0, na * n.z)) *
+                            inversesqrt(len2)
+                      : vec3(0.0, 0.0, na > 0.0 ? -1.0 : 1.0);
+  return ShadingFrame(t, cross(n, t), n);
+}
+
+// mdf::ggxAnisoD (gltf_aniso.h): the extension's D_GGX_anisotropic.
+float ggxAnisoD(float at, float ab, float th, float bh, float nh) {
+  float a2 = at * ab;
+  vec3 f = vec3(ab * th, at * bh, a2 * nh);
+  float w2 = a2 / dot(f, f);
+  return a2 * w2 * w2 / kPi;
+}
+
+// mdf::ggxAnisoV (gltf_aniso.h): the extension's V_GGX_anisotropic.
+float ggxAnisoV(float at, float ab, ShadingFrame fr, vec3 l, vec3 v) {
+  float nl = dot(fr.n, l), nv = dot(fr.n, v);
+  float gv = nl * length(vec3(at * dot(fr.t, v), ab * dot(fr.b, v), nv));
+  float gl = nv * length(vec3(at * dot(fr.t, l), ab * dot(fr.b, l), nl));
+  return clamp(0.5 / (gv + gl), 0.0, 1.0);
+}
+
+// mdf::gltfAnisoMdf (gltf_aniso.h): D about ñ, 0 where h·ñ <= 0.
+float gltfAnisoMdf(GltfAnisotropy g, Tilt tilt, vec3 h) {
+  ShadingFrame fr = ggxFrameFromTilt(tilt, g.direction);
+  float nh = dot(h, fr.n);
+  if (!(nh > 0.0)) return 0.0;
+  return ggxAnisoD(gltfAlphaT(g), g.alphaRoughness, dot(h, fr.t), dot(h, fr.b), nh);
+}
+
+// V of the material of uLobe for l and v (mdf::gltfAnisoVD without D).
+float gltfVisibility(Tilt tilt, vec3 l, vec3 v) {
+  GltfAnisotropy g = gltfAnisotropyFromLobe();
+  return ggxAnisoV(gltfAlphaT(g), g.alphaRoughness, ggxFrameFromTilt(tilt, g.direction), l, v);
+}
+
 // mdf::detail::nmapMdf (variants.h): N (h·ñ)^(e_x cos²φ_h + e_y sin²φ_h) (eq. 2).
 // log(h·ñ) as ½ log1p(-sin²θ), sin²θ = |h × ñ|², as libmdf takes it: log(hn) rounds
 // 1 - h·ñ ≈ 1/e to eps (2e-3 of D at e = 1e4, measured), while the cross product keeps
@@ -309,19 +372,37 @@ float nmapMdf(Tilt tilt, vec3 h) {
   return exp(uLogNorm + e * logCos);
 }
 
+// The cases of mdf::deformedMdf(Variant, Lobe, Tilt, Vec3) (variants.h), one function a
+// variant: the assembler names the technique's in MDF_VARIANT_FUNCTION (brdf.glsl calls
+// it), so that a shader include holds that variant's functions alone.
+float anisoVariantMdf(Tilt tilt, vec3 h) { return anisoMdf(h); }
+float nmapVariantMdf(Tilt tilt, vec3 h) { return nmapMdf(tilt, h); }
+float frameVariantMdf(Tilt tilt, vec3 h) { return anisoMdf(frameToLocal(shadingFrameFromTilt(tilt), h)); }
+float mdfVariantMdf(Tilt tilt, vec3 h) {
+  if (h.z < 0.0) return 0.0;
+  return radialMdf(radialPreimage(h.xy, tilt, false));
+}
+float mdfJacobianVariantMdf(Tilt tilt, vec3 h) {
+  if (h.z < 0.0) return 0.0;
+  RadialPreimageCore pre = radialPreimage(h.xy, tilt, true);
+  return radialMdf(pre) * radialJacobianFactor(pre, tilt);
+}
+float mobiusVariantMdf(Tilt tilt, vec3 h) {
+  if (h.z < 0.0) return 0.0;
+  return mobiusMdf(tilt, h);
+}
+float gltfAnisoVariantMdf(Tilt tilt, vec3 h) { return gltfAnisoMdf(gltfAnisotropyFromLobe(), tilt, h); }
+
 // mdf::deformedMdf(Variant, Lobe, Tilt, Vec3) (variants.h). `variant` is a compile-time
 // constant at every call, so only its case is compiled.
 float deformedMdf(int variant, Tilt tilt, vec3 h) {
-  if (variant == MDF_VARIANT_ANISO) return anisoMdf(h);
-  if (variant == MDF_VARIANT_NMAP) return nmapMdf(tilt, h);
-  if (variant == MDF_VARIANT_FRAME) return anisoMdf(frameToLocal(shadingFrameFromTilt(tilt), h));
-  if (h.z < 0.0) return 0.0;
-  if (variant == MDF_VARIANT_MDF) return radialMdf(radialPreimage(h.xy, tilt, false));
-  if (variant == MDF_VARIANT_MDF_JACOBIAN) {
-    RadialPreimageCore pre = radialPreimage(h.xy, tilt, true);
-    return radialMdf(pre) * radialJacobianFactor(pre, tilt);
-  }
-  return mobiusMdf(tilt, h);  // MDF_VARIANT_MOBIUS
+  if (variant == MDF_VARIANT_ANISO) return anisoVariantMdf(tilt, h);
+  if (variant == MDF_VARIANT_NMAP) return nmapVariantMdf(tilt, h);
+  if (variant == MDF_VARIANT_FRAME) return frameVariantMdf(tilt, h);
+  if (variant == MDF_VARIANT_GLTF_ANISO) return gltfAnisoVariantMdf(tilt, h);
+  if (variant == MDF_VARIANT_MDF) return mdfVariantMdf(tilt, h);
+  if (variant == MDF_VARIANT_MDF_JACOBIAN) return mdfJacobianVariantMdf(tilt, h);
+  return mobiusVariantMdf(tilt, h);  // MDF_VARIANT_MOBIUS
 }
 
 // mdf::schlickFresnel (brdf.h)

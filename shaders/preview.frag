@@ -1,6 +1,6 @@
-// Fragment stage of the per-pixel techniques (MATH.md section 3): the Ashikhmin-Shirley
-// specular BRDF (mdf::specularBrdf, brdf.h) with the MDF of the technique, summed over
-// the lights, plus the environment map when the scene has one.
+// Fragment stage of the per-pixel techniques (MATH.md section 3): the specular BRDF of
+// brdf.glsl with the MDF of the technique, summed over the lights, plus the environment
+// map when the scene has one.
 //
 // From the assembler: MDF_VARIANT, MDF_NUM_LIGHTS, and optionally MDF_HAS_NORMAL_MAP,
 // MDF_HAS_ENVIRONMENT (with MDF_ENV_SAMPLES), MDF_HAS_LUT (lut.glsl is then included,
@@ -19,7 +19,6 @@ layout(location = 3) out vec4 outView;    // v in the material frame
 #endif
 
 uniform vec3 uCameraPosition;
-uniform vec3 uF0;
 uniform vec2 uBrushing;  // (cos θ, sin θ): the brushing direction in texture space
 
 #if MDF_NUM_LIGHTS > 0
@@ -39,44 +38,11 @@ uniform float uEnvIntensity;
 uniform float uEnvTexelSolidAngle;  // 4π / (width · height)
 #endif
 
-// The MDF the technique shades with.
-float shadingMdf(Tilt tilt, vec3 h) {
-#if defined(MDF_HAS_LUT) && !defined(MDF_LUT_WARP)
-  // content mdf: the table holds D̃(q; Δ) of MDF_VARIANT.
-  if (h.z < 0.0) return 0.0;
-  return lookupLut(h.xy, tilt.delta);
-#elif defined(MDF_HAS_LUT)
-  // content warp: T^-1(q; Δ) and the Jacobian factor; D evaluated at the preimage.
-  if (h.z < 0.0) return 0.0;
-  vec3 w = lookupLut(h.xy, tilt.delta);
-  float d = exp(logAnisoMdf(w.x, w.y, diskZ(w.xy)));
-  return MDF_VARIANT == MDF_VARIANT_MDF_JACOBIAN ? d * w.z : d;
-#else
-  return deformedMdf(MDF_VARIANT, tilt, h);
-#endif
-}
-
-// mdf::specularBrdf (brdf.h); d receives the MDF value (0 where the BRDF is 0).
-vec3 specularBrdf(Tilt tilt, vec3 l, vec3 v, out float d) {
-  d = 0.0;
-  vec3 n = tiltNormal(tilt);
-  float nl = dot(n, l);
-  float nv = dot(n, v);
-  if (!(nl > 0.0) || !(nv > 0.0)) return vec3(0.0);
-  vec3 sum = l + v;
-  float len = length(sum);
-  if (!(len > 0.0)) return vec3(0.0);
-  vec3 h = sum / len;
-  float hk = dot(h, l);
-  if (!(hk > 0.0)) return vec3(0.0);
-  d = shadingMdf(tilt, h);
-  return schlickFresnel(uF0, hk) * (d / (4.0 * hk * max(nl, nv)));
-}
-
 #ifdef MDF_HAS_ENVIRONMENT
 // The sampler whose pdf is closest to the shading MDF: the variant itself when it is a
-// density (mdf::isDensity), else frame for nmap and mdf-jacobian for mdf.
-const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP  ? MDF_VARIANT_FRAME
+// density (mdf::isDensity), else frame for nmap and gltf-aniso, mdf-jacobian for mdf.
+const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP || MDF_VARIANT == MDF_VARIANT_GLTF_ANISO
+                                ? MDF_VARIANT_FRAME
                             : MDF_VARIANT == MDF_VARIANT_MDF ? MDF_VARIANT_MDF_JACOBIAN
                                                              : MDF_VARIANT;
 
@@ -107,7 +73,8 @@ vec3 environment(vec3 dir, float lod) {
 }
 
 // ∫ f_s L cos dl by importance sampling the half vector: with pdf_l = pdf_h / (4 v·h)
-// the estimator is L · F · (ñ·l)/max(ñ·l, ñ·v) · D/pdf_h. Filtered importance sampling:
+// the estimator is L · F · (ñ·l)/max(ñ·l, ñ·v) · D/pdf_h (gltf-aniso: L · F · 4 (v·h)
+// (ñ·l) V · D/pdf_h). Filtered importance sampling:
 // the mip level matches the solid angle of one sample.
 vec3 environmentLighting(Tilt tilt, vec3 v, vec3 tm, vec3 bm, vec3 nm) {
   vec3 n = tiltNormal(tilt);
@@ -132,7 +99,12 @@ vec3 environmentLighting(Tilt tilt, vec3 v, vec3 tm, vec3 bm, vec3 nm) {
     float weight = kExactWeight ? 1.0 : shadingMdf(tilt, h) / pdf;
     float lod = max(0.5 * log2((4.0 * vh / (float(MDF_ENV_SAMPLES) * pdf)) / uEnvTexelSolidAngle) + 1.0, 0.0);
     vec3 world = l.x * tm + l.y * bm + l.z * nm;
-    sum += environment(world, lod) * schlickFresnel(uF0, vh) * (nl / max(nl, nv) * weight);
+#if MDF_VARIANT == MDF_VARIANT_GLTF_ANISO
+    float cosine = 4.0 * vh * nl * gltfVisibility(tilt, l, v);
+#else
+    float cosine = nl / max(nl, nv);
+#endif
+    sum += environment(world, lod) * schlickFresnel(uF0, vh) * (cosine * weight);
   }
   return sum * (uEnvIntensity / float(MDF_ENV_SAMPLES));
 }

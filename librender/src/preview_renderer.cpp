@@ -11,6 +11,7 @@
 
 #include "mdf/aniso.h"
 #include "render/gl_program.h"
+#include "render/shader_include.h"
 #include "render/shader_sources.h"
 
 namespace render {
@@ -24,6 +25,7 @@ std::string_view techniqueName(Technique t) {
     case Technique::Mdf: return "mdf";
     case Technique::MdfJacobian: return "mdf-jacobian";
     case Technique::Mobius: return "mobius";
+    case Technique::GltfAniso: return "gltf-aniso";
     case Technique::LutMdf: return "lut-mdf";
     case Technique::LutWarp: return "lut-warp";
   }
@@ -45,6 +47,7 @@ std::optional<mdf::Variant> techniqueVariant(Technique t, mdf::Variant lutVarian
     case Technique::Mdf: return mdf::Variant::Mdf;
     case Technique::MdfJacobian: return mdf::Variant::MdfJacobian;
     case Technique::Mobius: return mdf::Variant::Mobius;
+    case Technique::GltfAniso: return mdf::Variant::GltfAniso;
     case Technique::LutMdf:
     case Technique::LutWarp: return lutVariant;
   }
@@ -116,25 +119,16 @@ struct PreviewRenderer::Impl {
   }
 
   std::vector<std::string> defines(Technique t) const {
-    std::vector<std::string> d;
-    const auto variant = techniqueVariant(t, setup.lutVariant);
-    d.push_back(fmt::format("#define MDF_VARIANT {}", variant ? int(*variant) : 0));
+    const bool warp = t == Technique::LutWarp;
+    const bool lut = t == Technique::LutMdf || warp;
+    std::vector<std::string> d =
+        techniqueDefines(t, setup.lutVariant, lut ? (warp ? &lutWarpLayout : &lutMdfLayout) : nullptr);
     d.push_back(fmt::format("#define MDF_NUM_LIGHTS {}", setup.lights.size()));
     if (t == Technique::Gouraud) return d;
     if (hasNormalMap) d.push_back("#define MDF_HAS_NORMAL_MAP");
     if (hasEnvironment) {
       d.push_back("#define MDF_HAS_ENVIRONMENT");
       d.push_back(fmt::format("#define MDF_ENV_SAMPLES {}", std::max(1, setup.environmentSamples)));
-    }
-    if (t == Technique::LutMdf || t == Technique::LutWarp) {
-      const bool warp = t == Technique::LutWarp;
-      const mdf::LutLayout& layout = warp ? lutWarpLayout : lutMdfLayout;
-      d.push_back("#define MDF_HAS_LUT");
-      if (warp) d.push_back("#define MDF_LUT_WARP");
-      d.push_back(fmt::format("#define MDF_LUT_M {}", layout.deltaRes));
-      d.push_back(fmt::format("#define MDF_LUT_N {}", layout.hRes));
-      d.push_back(fmt::format("#define MDF_LUT_CHANNELS {}", warp ? 3 : 1));
-      d.push_back(fmt::format("#define MDF_LUT_TYPE {}", warp ? "vec3" : "float"));
     }
     if (setup.debugOutputs) d.push_back("#define MDF_DEBUG_OUTPUTS");
     return d;
@@ -156,9 +150,7 @@ struct PreviewRenderer::Impl {
       fragment = {{"<defines>", defs}, {"gouraud.frag", std::string(shaderSource("gouraud.frag"))}};
     } else {
       vertex = {{"<defines>", defs}, {"preview.vert", std::string(shaderSource("preview.vert"))}};
-      fragment = {{"<defines>", defs}, {"mdf.glsl", std::string(shaderSource("mdf.glsl"))}};
-      if (t == Technique::LutMdf || t == Technique::LutWarp)
-        fragment.push_back({"lut.glsl", std::string(shaderSource("lut.glsl"))});
+      fragment = techniqueShadingPieces(t, defs);
       fragment.push_back({"preview.frag", std::string(shaderSource("preview.frag"))});
     }
     Program p;

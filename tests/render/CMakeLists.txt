@@ -4,7 +4,7 @@
 # them for the AddressSanitizer build: lsan_options.cpp points the leak checker of these
 # programs at it, and test_preview_cli.cpp passes it to the mdfbake it runs.
 mdf_add_test(render_gl_test
-  SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp test_normal_map_orientation.cpp test_glsl_stiff.cpp
+  SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp test_shader_include.cpp test_normal_map_orientation.cpp test_glsl_stiff.cpp
           test_contact_sheet.cpp
           lsan_options.cpp
   LIBS mdf::render_gl mdf::render mdf::mdf fmt::fmt)

@@ -94,7 +94,8 @@ mdf::Vec3<float> forward(Variant v, mdf::Vec3<float> nf, mdf::Vec2<double> p) {
     case Variant::Aniso:
       return overDisk(p);
     case Variant::Nmap:
-    case Variant::Frame: {
+    case Variant::Frame:
+    case Variant::GltfAniso: {
       const auto f = mdf::ShadingFrame<double>::fromTilt(tilt);
       return unitFloat(f.toBase(mdf::diskToHemisphere(p)));
     }

@@ -2,7 +2,7 @@
 // normal map; the debug attachments give, per pixel, the ñ, l and v the shader used (in
 // the material frame); libmdf in float shades the same pixel, and the two must agree to
 // 1e-3 relative, away from silhouettes, on every compiled-in backend. Plus the Δ = 0
-// identity: without a normal map every variant reduces to eq. 1.
+// identity: without a normal map every Ashikhmin–Shirley variant reduces to eq. 1.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -144,7 +144,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
                        ::testing::Values(Technique::Aniso, Technique::Nmap, Technique::Frame,
                                          Technique::Mdf, Technique::MdfJacobian, Technique::Mobius,
-                                         Technique::LutMdf, Technique::LutWarp)),
+                                         Technique::GltfAniso, Technique::LutMdf,
+                                         Technique::LutWarp)),
     paramName);
 
 // Without a normal map Δ = 0 and every variant is eq. 1: the six renders agree (to float

@@ -26,13 +26,17 @@
 
 namespace render {
 
-enum class Technique { Gouraud, Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius, LutMdf, LutWarp };
+enum class Technique {
+  Gouraud, Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius, GltfAniso, LutMdf, LutWarp
+};
 
-inline constexpr std::array<Technique, 9> kAllTechniques = {
-    Technique::Gouraud, Technique::Aniso,  Technique::Nmap,   Technique::Frame,  Technique::Mdf,
-    Technique::MdfJacobian, Technique::Mobius, Technique::LutMdf, Technique::LutWarp};
+inline constexpr std::array<Technique, 10> kAllTechniques = {
+    Technique::Gouraud,     Technique::Aniso,  Technique::Nmap,      Technique::Frame,
+    Technique::Mdf,         Technique::MdfJacobian, Technique::Mobius, Technique::GltfAniso,
+    Technique::LutMdf,      Technique::LutWarp};
 
-// "gouraud", "aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius", "lut-mdf", "lut-warp"
+// "gouraud", "aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius", "gltf-aniso",
+// "lut-mdf", "lut-warp"
 std::string_view techniqueName(Technique t);
 std::optional<Technique> parseTechnique(std::string_view name);
 // The MDF variant a per-pixel technique evaluates (lut-*: the setup's lutVariant);
