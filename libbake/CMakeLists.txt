@@ -6,7 +6,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(bake src/stage.cpp src/stage_util.cpp src/params.cpp src/plan.cpp src/engine.cpp
                  src/engine_stages.cpp src/pits.cpp src/lut.cpp src/preview_setup.cpp src/preview.cpp
-                 src/reference.cpp src/report.cpp)
+                 src/reference.cpp src/report.cpp
+                 src/shader.cpp)
 add_library(mdf::bake ALIAS bake)
 target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -16,6 +16,7 @@
 #include "bake/preview.h"
 #include "bake/reference.h"
 #include "bake/report.h"
+#include "bake/shader.h"
 
 namespace bake {
 
@@ -184,6 +185,20 @@ void Bake::addStages() {
     referenceExr = r.output;
     referenceVariance = r.variance;
     referenceParams = r.params;
+  }
+
+  // shader: the GLSL include of one technique, with the material as constants.
+  if (!o.shader.empty()) {
+    ShaderRequest r{s, stageParams(shaderTable(), s), checkedOutput("shader", o.shader, "shader")};
+    validate(r);
+    const std::string technique = shaderTechnique(r);
+    std::vector<fs::path> inputs;  // a LUT file read for its layout
+    if (technique == "lut-mdf" && !s.lutMdfFile.empty()) inputs.push_back(rel(s.lutMdfFile));
+    if (technique == "lut-warp" && !s.lutWarpFile.empty()) inputs.push_back(rel(s.lutWarpFile));
+    plan_.add({"shader",
+               "shader\ntechnique=" + technique + "\n" + shaderTable().key(r.params) +
+                   sceneText(job, {"preview", "reference", "report", "normal_map", "environment"}),
+               inputs, relAll(outputsOf(r)), [r](Progress& p) { return runShader(r, p); }});
   }
 
   // report: every technique against the reference, into its own directory; the

@@ -75,7 +75,8 @@ std::string parseLutLayouts(std::string_view text) {
 }
 
 const char* kTechniquesAllowed =
-    "a comma list of gouraud,aniso,nmap,frame,mdf,mdf-jacobian,mobius,lut-mdf,lut-warp, or all";
+    "a comma list of gouraud,aniso,nmap,frame,mdf,mdf-jacobian,mobius,gltf-aniso,lut-mdf,"
+    "lut-warp, or all";
 
 }  // namespace
 

@@ -237,6 +237,31 @@ std::string declaredName(const std::string& code) {
   return before.empty() ? "" : before.back();
 }
 
+// Past the end of the line at k when the rest of it is blank or a // comment (which then
+// belongs to the declaration before it); else k.
+size_t endOfLine(const std::string& s, size_t k) {
+  size_t e = k;
+  while (e < s.size() && (s[e] == ' ' || s[e] == '\t')) ++e;
+  if (e + 1 < s.size() && s[e] == '/' && s[e + 1] == '/') e = s.find('\n', e);
+  if (e == std::string::npos) return s.size();
+  return e < s.size() && s[e] == '\n' ? e + 1 : k;
+}
+
+// The text without the comment block that opens it, when a blank line follows that block
+// (a file's header, which speaks of the file, not of the declaration after it).
+std::string withoutHeader(const std::string& text) {
+  size_t k = 0, lastBlank = std::string::npos;
+  while (k < text.size()) {
+    const size_t e = text.find('\n', k);
+    const std::string line = trimmed(std::string_view(text).substr(k, (e == std::string::npos ? text.size() : e) - k));
+    if (line.empty()) lastBlank = e == std::string::npos ? text.size() : e + 1;
+    else if (line.rfind("//", 0) != 0) break;
+    if (e == std::string::npos) break;
+    k = e + 1;
+  }
+  return lastBlank == std::string::npos ? text : text.substr(lastBlank);
+}
+
 std::vector<Decl> splitDeclarations(const std::string& s) {
   std::vector<Decl> out;
   size_t start = 0;
@@ -285,11 +310,11 @@ std::vector<Decl> splitDeclarations(const std::string& s) {
       size_t e = k;
       while (e < s.size() && (s[e] == ' ' || s[e] == '\t')) ++e;
       if (e < s.size() && s[e] == ';') code += ';', k = e + 1;
-      if (k < s.size() && s[k] == '\n') ++k;
+      k = endOfLine(s, k);
       finish(k);
       lineStart = true;
     } else if (c == ';' && depth == 0 && paren == 0) {
-      if (k < s.size() && s[k] == '\n') ++k;
+      k = endOfLine(s, k);
       finish(k);
       lineStart = true;
     }
@@ -314,10 +339,14 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
   const bool warp = t == Technique::LutWarp;
   std::string defs;
   for (const std::string& line : techniqueDefines(t, spec.lutVariant, &spec.lutLayout)) defs += line + "\n";
-  std::string all;
-  for (const ShaderPiece& p : techniqueShadingPieces(t, defs)) all += p.text + "\n";
+  // Piece by piece (the macros carry over), each piece's header comment dropped.
   std::map<std::string, std::string> macros;
-  const std::vector<Decl> decls = splitDeclarations(resolveConditionals(all, macros));
+  std::vector<Decl> decls;
+  for (const ShaderPiece& p : techniqueShadingPieces(t, defs)) {
+    std::vector<Decl> own = splitDeclarations(resolveConditionals(p.text, macros));
+    if (!own.empty()) own.front().text = withoutHeader(own.front().text);
+    decls.insert(decls.end(), own.begin(), own.end());
+  }
 
   // The declarations mdfbakeSpecular() reaches.
   std::map<std::string, std::vector<size_t>> byName;

@@ -393,7 +393,8 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
                                                          {"preview", &o.preview},
                                                          {"cost_table", &o.costTable},
                                                          {"reference", &o.reference},
-                                                         {"report", &o.report}};
+                                                         {"report", &o.report},
+                                                         {"shader", &o.shader}};
     for (const auto& [key, target] : keys) {
       if (const toml::node* n = r.node(key)) {
         r.string(key, *target);
@@ -404,14 +405,14 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.finish();
     s.outputs = o;
   }
-  for (const char* stage : {"preview", "reference", "report"})
+  for (const char* stage : {"preview", "reference", "report", "shader"})
     if (const toml::table* t = top.subtable(stage))
       s.stageTables[stage] = rawTable(*t, stage, sourceName);
   top.finish();
   for (const std::string& t : s.techniques) {
     static const std::set<std::string> known = {"gouraud", "aniso",   "nmap",
                                                 "frame",   "mdf",     "mdf-jacobian",
-                                                "mobius",  "lut-mdf", "lut-warp"};
+                                                "mobius",  "gltf-aniso", "lut-mdf", "lut-warp"};
     if (!known.count(t))
       top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
   }

@@ -231,4 +231,38 @@ TEST(PreviewCli, EveryOtherBuiltInSceneRenders) {
   fs::remove_all(dir);
 }
 
+// [outputs] shader: the include of the scene's one technique, or of [shader] technique;
+// a scene with several techniques and no [shader] technique is an error (exit 2) naming
+// the key, with nothing written.
+TEST(ShaderOutput, WritesTheIncludeOfTheScenesTechnique) {
+  const fs::path dir = tempDir("shader_output");
+  auto writeScene = [&](const std::string& name, const std::string& extra) {
+    std::ofstream(dir / name) << "[render]\n" << extra << "[material]\nex = 120\ney = 30\n"
+                              << "[outputs]\ndir = \"out\"\nshader = \"material.glsl\"\n";
+    return dir / name;
+  };
+  const CliRun one = run(fmt::format("bake --quiet {}", writeScene("one.toml", "techniques = [\"gltf-aniso\"]\n").string()));
+  ASSERT_EQ(one.status, 0) << one.output;
+  std::ifstream in(dir / "out/material.glsl");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("technique gltf-aniso"), std::string::npos) << text;
+  EXPECT_NE(text.find("const vec2 uLobe = vec2(120.0, 30.0);"), std::string::npos) << text;
+  EXPECT_NE(text.find("ggxAnisoD("), std::string::npos);
+
+  const fs::path several = writeScene("several.toml", "techniques = [\"mdf\", \"frame\"]\n");
+  fs::remove_all(dir / "out");
+  const CliRun ambiguous = run(fmt::format("bake --quiet {}", several.string()));
+  EXPECT_EQ(ambiguous.status, 2) << ambiguous.output;
+  EXPECT_NE(ambiguous.output.find("shader.technique"), std::string::npos) << ambiguous.output;
+  EXPECT_FALSE(fs::exists(dir / "out/material.glsl"));
+
+  std::ofstream(several, std::ios::app) << "[shader]\ntechnique = \"frame\"\n";
+  const CliRun chosen = run(fmt::format("bake --quiet {}", several.string()));
+  ASSERT_EQ(chosen.status, 0) << chosen.output;
+  std::ifstream in2(dir / "out/material.glsl");
+  const std::string frame((std::istreambuf_iterator<char>(in2)), std::istreambuf_iterator<char>());
+  EXPECT_NE(frame.find("technique frame"), std::string::npos);
+  EXPECT_EQ(frame.find("ggxAnisoD("), std::string::npos);
+}
+
 }  // namespace

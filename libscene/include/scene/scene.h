@@ -61,6 +61,7 @@ struct SceneOutputs {
   std::string lut, lutWarp;                        // mdfbake lut (content mdf, warp)
   std::string preview, costTable;                  // mdfbake preview
   std::string reference, report;                   // mdfbake reference, report
+  std::string shader;                              // the GLSL include (bake/shader.h)
   std::map<std::string, int> lines;                // key -> line in the scene file
 };
 
@@ -117,7 +118,7 @@ struct Scene {
   // [outputs]: empty when the scene has no such table.
   std::optional<SceneOutputs> outputs;
 
-  // The stages' own tables ([preview], [reference], [report]), read by each stage with its
+  // The stages' own tables ([preview], [reference], [report], [shader]), read by each stage with its
   // ParamTable; absent tables are not here.
   std::map<std::string, RawTable> stageTables;
 
