@@ -169,7 +169,7 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   ASSERT_NE(cpuFrom, std::string::npos) << json;
   ASSERT_NE(cpuTo, std::string::npos) << json;
   const std::string cpuSweep = json.substr(cpuFrom, cpuTo - cpuFrom);
-  for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"})
+  for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius", "gltf-aniso"})
     EXPECT_NE(cpuSweep.find(std::string("{\"variant\":\"") + v + "\",\"cases\":"),
               std::string::npos)
         << v;
@@ -179,7 +179,7 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   // others).
   const auto glsl = json.find("\"glsl\":{");
   ASSERT_NE(glsl, std::string::npos) << json;
-  for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius"}) {
+  for (const char* v : {"aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius", "gltf-aniso"}) {
     const auto at = json.find(std::string("{\"variant\":\"") + v + "\"", glsl);
     ASSERT_NE(at, std::string::npos) << v;
     const std::string obj = json.substr(at, json.find('}', at) - at + 1);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "mdf/variants.h"
 #include "report/stability.h"
 
 namespace {
@@ -33,7 +34,7 @@ TEST(StabilityMeasure, UlpsOfFloat) {
 
 TEST(StabilitySweep, EveryVariantFiniteAndFloatCloseToDouble) {
   const bake::StabilityReport r = bake::runStabilitySweep();
-  ASSERT_EQ(r.variants.size(), 6u);
+  ASSERT_EQ(r.variants.size(), mdf::kAllVariants.size());
   for (const bake::VariantStability& v : r.variants) {
     SCOPED_TRACE(v.variant);
     EXPECT_GT(v.cases, 50000u);
