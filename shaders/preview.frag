@@ -40,20 +40,34 @@ uniform float uEnvTexelSolidAngle;  // 4π / (width · height)
 
 #ifdef MDF_HAS_ENVIRONMENT
 // The sampler whose pdf is closest to the shading MDF: the variant itself when it is a
-// density (mdf::isDensity), else frame for nmap and gltf-aniso, mdf-jacobian for mdf.
-const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP || MDF_VARIANT == MDF_VARIANT_GLTF_ANISO
-                                ? MDF_VARIANT_FRAME
+// density (mdf::isDensity), else frame for nmap and mdf-jacobian for mdf; gltf-aniso
+// samples GGX's slopes (sampleGgxHalfVector), whose pdf is D (ñ·h), not D.
+const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP  ? MDF_VARIANT_FRAME
                             : MDF_VARIANT == MDF_VARIANT_MDF ? MDF_VARIANT_MDF_JACOBIAN
                                                              : MDF_VARIANT;
 
 #ifdef MDF_HAS_LUT
 const bool kExactWeight = false;  // the table's MDF is close to, not equal to, the sampler's
 #else
-const bool kExactWeight = kSamplerVariant == MDF_VARIANT;  // D / pdf = 1
+const bool kExactWeight = kSamplerVariant == MDF_VARIANT && MDF_VARIANT != MDF_VARIANT_GLTF_ANISO;  // D / pdf = 1
 #endif
+
+// GGX's half vector with pdf D (ñ·h) over solid angle (MATH.md section 11): the slope
+// (α_t r cos φ, α_b r sin φ) in the lobe's frame, φ = 2π u.x and r² = u.y / (1 - u.y)
+// (the inverse of GGX's radial slope CDF r² / (1 + r²)). The AS lobe's sampler would leave
+// GGX's longer tail with unbounded weights D / pdf.
+vec3 sampleGgxHalfVector(Tilt tilt, vec2 u) {
+  GltfAnisotropy g = gltfAnisotropyFromLobe();
+  ShadingFrame fr = ggxFrameFromTilt(tilt, g.direction);
+  float phi = 2.0 * kPi * u.x;
+  float r = sqrt(u.y / (1.0 - u.y));
+  vec2 slope = r * vec2(gltfAlphaT(g) * cos(phi), g.alphaRoughness * sin(phi));
+  return normalize(frameToBase(fr, normalize(vec3(slope, 1.0))));
+}
 
 // mdf::sampleMdf (sampling.h) for kSamplerVariant.
 vec3 sampleHalfVector(Tilt tilt, vec2 u) {
+  if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return sampleGgxHalfVector(tilt, u);
   vec3 h0 = sampleAnisoMdf(u);
   if (kSamplerVariant == MDF_VARIANT_FRAME) return normalize(frameToBase(shadingFrameFromTilt(tilt), h0));
   if (kSamplerVariant == MDF_VARIANT_MDF_JACOBIAN) {
@@ -65,6 +79,12 @@ vec3 sampleHalfVector(Tilt tilt, vec2 u) {
     return vec3(q, diskZ(q));
   }
   return h0;
+}
+
+// The pdf of sampleHalfVector over solid angle.
+float samplerPdf(Tilt tilt, vec3 h) {
+  if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return gltfAnisoVariantMdf(tilt, h) * dot(h, tiltNormal(tilt));
+  return deformedMdf(kSamplerVariant, tilt, h);
 }
 
 vec3 environment(vec3 dir, float lod) {
@@ -94,7 +114,7 @@ vec3 environmentLighting(Tilt tilt, vec3 v, vec3 tm, vec3 bm, vec3 nm) {
     vec3 l = 2.0 * vh * h - v;
     float nl = dot(n, l);
     if (!(nl > 0.0)) continue;
-    float pdf = deformedMdf(kSamplerVariant, tilt, h);
+    float pdf = samplerPdf(tilt, h);
     if (!(pdf > 0.0)) continue;
     float weight = kExactWeight ? 1.0 : shadingMdf(tilt, h) / pdf;
     float lod = max(0.5 * log2((4.0 * vh / (float(MDF_ENV_SAMPLES) * pdf)) / uEnvTexelSolidAngle) + 1.0, 0.0);
