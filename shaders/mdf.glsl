@@ -310,6 +310,15 @@ GltfAnisotropy gltfAnisotropyFromLobe() {
   float s = lo < 1.0 ? sqrt(clamp((hi - lo) / (1.0 - lo), 0.0, 1.0)) : 0.0;
   return GltfAnisotropy(lo, s, ax >= ay ? vec2(1.0, 0.0) : vec2(0.0, 1.0));
 }
+// The material gltf-aniso shades with: from uLobe, or per pixel from the glTF map of
+// the export (MDF_HAS_GLTF_MAP: preview.frag sets gGltfTexel before shading).
+#ifdef MDF_HAS_GLTF_MAP
+GltfAnisotropy gGltfTexel;
+GltfAnisotropy gltfMaterial() { return gGltfTexel; }
+#else
+GltfAnisotropy gltfMaterial() { return gltfAnisotropyFromLobe(); }
+#endif
+
 float gltfAlphaT(GltfAnisotropy g) { return g.alphaRoughness + (1.0 - g.alphaRoughness) * (g.strength * g.strength); }
 
 // mdf::GgxFrame::fromTilt (gltf_aniso.h): t = the direction d made orthogonal to ñ, with
@@ -348,9 +357,9 @@ float gltfAnisoMdf(GltfAnisotropy g, Tilt tilt, vec3 h) {
   return ggxAnisoD(gltfAlphaT(g), g.alphaRoughness, dot(h, fr.t), dot(h, fr.b), nh);
 }
 
-// V of the material of uLobe for l and v (mdf::gltfAnisoVD without D).
+// V of the material for l and v (mdf::gltfAnisoVD without D).
 float gltfVisibility(Tilt tilt, vec3 l, vec3 v) {
-  GltfAnisotropy g = gltfAnisotropyFromLobe();
+  GltfAnisotropy g = gltfMaterial();
   return ggxAnisoV(gltfAlphaT(g), g.alphaRoughness, ggxFrameFromTilt(tilt, g.direction), l, v);
 }
 
@@ -391,7 +400,7 @@ float mobiusVariantMdf(Tilt tilt, vec3 h) {
   if (h.z < 0.0) return 0.0;
   return mobiusMdf(tilt, h);
 }
-float gltfAnisoVariantMdf(Tilt tilt, vec3 h) { return gltfAnisoMdf(gltfAnisotropyFromLobe(), tilt, h); }
+float gltfAnisoVariantMdf(Tilt tilt, vec3 h) { return gltfAnisoMdf(gltfMaterial(), tilt, h); }
 
 // mdf::deformedMdf(Variant, Lobe, Tilt, Vec3) (variants.h). `variant` is a compile-time
 // constant at every call, so only its case is compiled.

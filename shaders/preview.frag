@@ -3,7 +3,8 @@
 // map when the scene has one.
 //
 // From the assembler: MDF_VARIANT, MDF_NUM_LIGHTS, and optionally MDF_HAS_NORMAL_MAP,
-// MDF_HAS_ENVIRONMENT (with MDF_ENV_SAMPLES), MDF_HAS_LUT (lut.glsl is then included,
+// MDF_HAS_ENVIRONMENT (with MDF_ENV_SAMPLES), MDF_HAS_GLTF_MAP (gltf-aniso's material per
+// texel), MDF_HAS_LUT (lut.glsl is then included,
 // MDF_LUT_WARP for content warp), MDF_DEBUG_OUTPUTS (the tests' extra attachments).
 
 in vec3 vPosition;
@@ -28,8 +29,17 @@ uniform vec3 uLightRadiance[MDF_NUM_LIGHTS];  // irradiance at normal incidence 
 
 #ifdef MDF_HAS_NORMAL_MAP
 uniform sampler2D uNormalMap;  // RGB = (n + 1)/2, tangent space of the texture
-uniform vec2 uTiling;
 uniform float uGreenSign;      // +1: OpenGL convention (y to +v); -1: DirectX
+#endif
+
+#if defined(MDF_HAS_NORMAL_MAP) || defined(MDF_HAS_GLTF_MAP)
+uniform vec2 uTiling;
+#endif
+
+#ifdef MDF_HAS_GLTF_MAP
+// scratch::MaterialMaps::gltf: roughness, anisotropy strength, the unit anisotropy
+// direction (cos, sin) in tangent space; with the normal map's tiling.
+uniform sampler2D uGltfMap;
 #endif
 
 #ifdef MDF_HAS_ENVIRONMENT
@@ -57,7 +67,7 @@ const bool kExactWeight = kSamplerVariant == MDF_VARIANT && MDF_VARIANT != MDF_V
 // (the inverse of GGX's radial slope CDF r² / (1 + r²)). The AS lobe's sampler would leave
 // GGX's longer tail with unbounded weights D / pdf.
 vec3 sampleGgxHalfVector(Tilt tilt, vec2 u) {
-  GltfAnisotropy g = gltfAnisotropyFromLobe();
+  GltfAnisotropy g = gltfMaterial();
   ShadingFrame fr = ggxFrameFromTilt(tilt, g.direction);
   float phi = 2.0 * kPi * u.x;
   float r = sqrt(u.y / (1.0 - u.y));
@@ -151,6 +161,15 @@ void main() {
   nt = vec3(uBrushing.x * m.x + uBrushing.y * m.y, -uBrushing.y * m.x + uBrushing.x * m.y, m.z);
 #endif
   Tilt tilt = tiltFromNormal(nt);
+#ifdef MDF_HAS_GLTF_MAP
+  // The texel's material (MATH.md section 11): α = roughness², the direction turned from
+  // tangent space into the material frame as the normal is.
+  vec2 gst = vUv * uTiling;
+  vec4 gm = texture(uGltfMap, vec2(gst.x, -gst.y));
+  vec2 gd = dot(gm.zw, gm.zw) > 0.0 ? normalize(gm.zw) : vec2(1.0, 0.0);
+  gGltfTexel = GltfAnisotropy(gm.x * gm.x, clamp(gm.y, 0.0, 1.0),
+                              vec2(uBrushing.x * gd.x + uBrushing.y * gd.y, -uBrushing.y * gd.x + uBrushing.x * gd.y));
+#endif
 
   vec3 V = normalize(uCameraPosition - vPosition);
   vec3 v = vec3(dot(V, tm), dot(V, bm), dot(V, n));

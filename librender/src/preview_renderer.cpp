@@ -74,10 +74,10 @@ struct Program {
 struct PreviewRenderer::Impl {
   const GlApi& gl;
   PreviewSetup setup;  // without the image pointers' lifetime (uploaded in the constructor)
-  bool hasNormalMap = false, hasEnvironment = false;
+  bool hasNormalMap = false, hasEnvironment = false, hasGltfMap = false;
   GLuint vao = 0, vbo = 0, ibo = 0, fbo = 0, depth = 0;
   GLuint colorTextures[4] = {0, 0, 0, 0};
-  GLuint normalMap = 0, environment = 0, lutMdf = 0, lutWarp = 0;
+  GLuint normalMap = 0, environment = 0, lutMdf = 0, lutWarp = 0, gltfMap = 0;
   mdf::LutLayout lutMdfLayout, lutWarpLayout;
   float envTexelSolidAngle = 0;
   GLsizei indexCount = 0;
@@ -97,8 +97,8 @@ struct PreviewRenderer::Impl {
     gl.GenTextures(1, &tex);
     gl.BindTexture(GL_TEXTURE_2D, tex);
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    const GLenum internal = wantChannels == 1 ? GL_R32F : GL_RGB32F;
-    const GLenum format = wantChannels == 1 ? GL_RED : GL_RGB;
+    const GLenum internal = wantChannels == 1 ? GL_R32F : wantChannels == 4 ? GL_RGBA32F : GL_RGB32F;
+    const GLenum format = wantChannels == 1 ? GL_RED : wantChannels == 4 ? GL_RGBA : GL_RGB;
     gl.TexImage2D(GL_TEXTURE_2D, 0, GLint(internal), image.width, image.height, 0, format, GL_FLOAT, data.data());
     if (mipmaps) gl.GenerateMipmap(GL_TEXTURE_2D);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
@@ -126,6 +126,7 @@ struct PreviewRenderer::Impl {
     d.push_back(fmt::format("#define MDF_NUM_LIGHTS {}", setup.lights.size()));
     if (t == Technique::Gouraud) return d;
     if (hasNormalMap) d.push_back("#define MDF_HAS_NORMAL_MAP");
+    if (hasGltfMap && t == Technique::GltfAniso) d.push_back("#define MDF_HAS_GLTF_MAP");
     if (hasEnvironment) {
       d.push_back("#define MDF_HAS_ENVIRONMENT");
       d.push_back(fmt::format("#define MDF_ENV_SAMPLES {}", std::max(1, setup.environmentSamples)));
@@ -201,6 +202,12 @@ struct PreviewRenderer::Impl {
       gl.Uniform2f(uniform(p, "uTiling"), s.tiling.x, s.tiling.y);
       gl.Uniform1f(uniform(p, "uGreenSign"), s.normalMapDirectX ? -1.0f : 1.0f);
     }
+    if (hasGltfMap && t == Technique::GltfAniso) {
+      gl.ActiveTexture(GL_TEXTURE0 + unit);
+      gl.BindTexture(GL_TEXTURE_2D, gltfMap);
+      gl.Uniform1i(uniform(p, "uGltfMap"), unit++);
+      gl.Uniform2f(uniform(p, "uTiling"), s.tiling.x, s.tiling.y);
+    }
     if (hasEnvironment) {
       gl.ActiveTexture(GL_TEXTURE0 + unit);
       gl.BindTexture(GL_TEXTURE_2D, environment);
@@ -267,7 +274,7 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
   if (setup.lights.size() > size_t(kMaxLights))
     throw std::invalid_argument(fmt::format("{} lights: at most {}", setup.lights.size(), kMaxLights));
   if (setup.mesh.indices.empty()) throw std::invalid_argument("preview: empty mesh");
-  m.setup.normalMap = m.setup.environment = nullptr;
+  m.setup.normalMap = m.setup.environment = m.setup.gltfMap = nullptr;
   m.setup.lutMdf = m.setup.lutWarp = nullptr;
 
   // Geometry.
@@ -327,6 +334,12 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
     m.normalMap = m.uploadTexture(*setup.normalMap, 3, true, GL_REPEAT, GL_REPEAT, false);
     m.hasNormalMap = true;
   }
+  if (setup.gltfMap) {
+    if (setup.gltfMap->channels != 4)
+      throw std::invalid_argument("the glTF map needs 4 channels (roughness, strength, direction)");
+    m.gltfMap = m.uploadTexture(*setup.gltfMap, 4, true, GL_REPEAT, GL_REPEAT, false);
+    m.hasGltfMap = true;
+  }
   if (setup.environment) {
     m.environment = m.uploadTexture(*setup.environment, 3, true, GL_REPEAT, GL_CLAMP_TO_EDGE, false);
     m.envTexelSolidAngle = float(4.0 * 3.141592653589793 / (double(setup.environment->width) * setup.environment->height));
@@ -348,7 +361,7 @@ PreviewRenderer::~PreviewRenderer() {
   const GlApi& gl = m.gl;
   for (auto& [t, p] : m.programs) gl.DeleteProgram(p.id);
   GLuint textures[] = {m.colorTextures[0], m.colorTextures[1], m.colorTextures[2], m.colorTextures[3],
-                       m.normalMap, m.environment, m.lutMdf, m.lutWarp};
+                       m.normalMap, m.environment, m.lutMdf, m.lutWarp, m.gltfMap};
   gl.DeleteTextures(GLsizei(std::size(textures)), textures);
   gl.DeleteRenderbuffers(1, &m.depth);
   gl.DeleteFramebuffers(1, &m.fbo);

@@ -190,4 +190,109 @@ INSTANTIATE_TEST_SUITE_P(Backends, DeltaZeroIdentity,
                          ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
                          [](const auto& p) { return std::string(render::glBackendName(p.param)); });
 
+// gltf-aniso with the export's per-texel glTF map (PreviewSetup::gltfMap, as
+// scratch::MaterialMaps::gltf holds it): a map of the material's own lobe (its direction
+// turned into tangent space by the brushing angle) renders the image without a map within
+// 1e-5; a map of another roughness, strength and direction is shaded as libmdf shades
+// that material, within the tolerance above.
+class GltfMap : public ::testing::TestWithParam<GlBackend> {};
+
+render::FloatImage constantGltfMap(float roughness, float strength, float angle) {
+  render::FloatImage m;
+  m.width = m.height = 8;
+  m.channels = 4;
+  for (int k = 0; k < 64; ++k)
+    m.pixels.insert(m.pixels.end(), {roughness, strength, std::cos(angle), std::sin(angle)});
+  return m;
+}
+
+TEST_P(GltfMap, ShadesTheMaterialOfTheMap) {
+  MDF_GL_CONTEXT_OR_SKIP(ctx, GetParam());
+  const render::FloatImage nmap = testgl::bumpNormalMap(64);
+  render::PreviewSetup s = testgl::sphereSetup(kSize);
+  s.normalMap = &nmap;
+  s.tiling = {3, 2};
+  s.debugOutputs = true;
+  render::FloatImage plainImage;
+  {
+    render::PreviewRenderer r(*ctx, s);
+    r.render(Technique::GltfAniso);
+    plainImage = r.readColor();
+  }
+  const auto own = mdf::GltfAnisotropy<float>::fromLobe({s.ex, s.ey});
+  const render::FloatImage ownMap = constantGltfMap(
+      std::sqrt(own.alphaRoughness), own.strength, std::atan2(own.direction.y, own.direction.x) + s.brushing);
+  s.gltfMap = &ownMap;
+  {
+    render::PreviewRenderer r(*ctx, s);
+    r.render(Technique::GltfAniso);
+    const render::FloatImage img = r.readColor();
+    double peak = 0, worst = 0;
+    for (float x : plainImage.pixels) peak = std::max(peak, double(x));
+    ASSERT_GT(peak, 0);
+    for (size_t k = 0; k < img.pixels.size(); ++k)
+      worst = std::max(worst, std::abs(double(img.pixels[k]) - plainImage.pixels[k]) /
+                                  std::max(double(plainImage.pixels[k]), 1e-3 * peak));
+    std::printf("[gltf-map] the lobe's own map against no map: max rel %.3g\n", worst);
+    EXPECT_LE(worst, 1e-5);
+  }
+  const float angle = 0.9f;  // tangent space
+  const render::FloatImage otherMap = constantGltfMap(0.6f, 0.7f, angle);
+  s.gltfMap = &otherMap;
+  render::PreviewRenderer r(*ctx, s);
+  r.render(Technique::GltfAniso);
+  const render::FloatImage color = r.readColor();
+  const auto dbg = r.readDebug();
+  mdf::GltfAnisotropy<float> g;
+  g.alphaRoughness = 0.6f * 0.6f;
+  g.strength = 0.7f;
+  g.direction = {std::cos(angle - s.brushing), std::sin(angle - s.brushing)};
+  const mdf::Vec3<float> f0(s.f0.x, s.f0.y, s.f0.z);
+  const size_t pixels = size_t(kSize) * kSize;
+  std::vector<CpuShade> cpu(pixels);
+  std::vector<char> use(pixels, 0);
+  double peakD = 0, peakF = 0, differs = 0;
+  for (size_t p = 0; p < pixels; ++p) {
+    const float* n = &dbg.normal.pixels[p * 4];
+    const float* l = &dbg.light.pixels[p * 4];
+    const float* v = &dbg.view.pixels[p * 4];
+    if (l[3] != 1.0f) continue;
+    const mdf::Vec3<float> nn(n[0], n[1], n[2]), ll(l[0], l[1], l[2]), vv(v[0], v[1], v[2]);
+    if (vv.z < 0.1f || std::abs(glm::dot(nn, ll)) < 1e-3f || std::abs(glm::dot(nn, vv)) < 1e-3f) continue;
+    const auto tilt = mdf::Tilt<float>::fromNormal(nn);
+    const mdf::Vec3<float> h = glm::normalize(ll + vv);
+    use[p] = 1;
+    if (glm::dot(tilt.normal(), ll) > 0 && glm::dot(tilt.normal(), vv) > 0 && glm::dot(h, ll) > 0) {
+      float d = 0;
+      const float vd = mdf::gltfAnisoVD(g, tilt, ll, vv, h, d);
+      cpu[p].d = d;
+      cpu[p].f = mdf::schlickFresnel(f0, glm::dot(h, ll)) * vd;
+    }
+    peakD = std::max(peakD, double(cpu[p].d));
+    peakF = std::max({peakF, double(cpu[p].f.x), double(cpu[p].f.y), double(cpu[p].f.z)});
+  }
+  ASSERT_GT(peakD, 0);
+  testgl::ErrorStats statD, statF;
+  for (size_t p = 0; p < pixels; ++p) {
+    if (!use[p]) continue;
+    statD.add(dbg.normal.pixels[p * 4 + 3], cpu[p].d, 1e-3 * peakD, peakD);
+    for (int c = 0; c < 3; ++c) {
+      statF.add(color.pixels[p * 3 + c], cpu[p].f[c], 1e-3 * peakF, peakF);
+      differs = std::max(differs, std::abs(double(color.pixels[p * 3 + c]) - plainImage.pixels[p * 3 + c]) / peakF);
+    }
+  }
+  std::printf("[gltf-map] another map against libmdf: D max rel %.3g over %ld px, f_s %.3g; differs from "
+              "the lobe's image by %.3g of the peak\n",
+              statD.maxRel, statD.compared, statF.maxRel, differs);
+  EXPECT_TRUE(statD.finite && statF.finite);
+  EXPECT_GT(statD.compared, 500);
+  EXPECT_LE(statD.maxRel, kTolerance);
+  EXPECT_LE(statF.maxRel, kTolerance);
+  EXPECT_LE(statD.maxAbsSmall, kTolerance);
+  EXPECT_GT(differs, 0.1) << "the map changed nothing";
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, GltfMap, ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
+                         [](const auto& p) { return std::string(render::glBackendName(p.param)); });
+
 }  // namespace

@@ -69,6 +69,10 @@ struct PreviewSetup {
   const FloatImage* normalMap = nullptr;  // RGB = (n + 1)/2, tangent space, row 0 on top
   glm::vec2 tiling{1, 1};
   bool normalMapDirectX = false;          // green = -v (DirectX convention)
+  // gltf-aniso's material per texel, 4 channels as scratch::MaterialMaps::gltf (roughness,
+  // anisotropy strength, direction cos and sin in tangent space), with the normal map's
+  // tiling; null: the material's exponents (MATH.md section 11).
+  const FloatImage* gltfMap = nullptr;
   const FloatImage* environment = nullptr;  // lat-long RGB, row 0 = straight up
   float environmentIntensity = 1;
   int environmentSamples = 16;
