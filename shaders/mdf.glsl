@@ -1,9 +1,10 @@
-// The MDF mathematics of libmdf (MATH.md sections 1-6) in GLSL, for the preview.
+// The MDF mathematics of libmdf (MATH.md sections 1-6, 11) in GLSL, for the preview.
 // Each function carries the name of the C++ function it mirrors; tests/render holds the
 // two together (CPU against GLSL, per technique, at most 1e-3 relative error).
 //
-// Needs, from the assembler (render/preview_renderer.cpp): MDF_VARIANT (an index in the
-// order of mdf::Variant) and the uniforms uLobe = (e_x, e_y) and uLogNorm.
+// Needs, from the assembler (render/shader_include.cpp, techniqueDefines): MDF_VARIANT (an
+// index in the order of mdf::Variant) and the uniforms uLobe = (e_x, e_y) and uLogNorm;
+// optionally MDF_HAS_GLTF_MAP (gltf-aniso's material per texel, set by preview.frag).
 
 const float kPi = 3.14159265358979323846;
 

@@ -2,7 +2,8 @@
 //
 // The densities (aniso, frame, mdf-jacobian, mobius) must integrate to 1; the two
 // variants that are not densities (mdf, nmap) are integrated and their values checked
-// against what can be derived or what MATH.md section 5 states.
+// against what can be derived or what MATH.md section 5 states; gltf-aniso (GGX) must
+// integrate to 1 projected on ñ.
 //
 // Quadrature (test_support.h): polar coordinates about the peak of the lobe on the disk
 // of the hemisphere it lives on, with geometric panels towards the peak and adaptive
