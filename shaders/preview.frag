@@ -1,9 +1,10 @@
-// Fragment stage of the per-pixel techniques (MATH.md section 3): the Ashikhmin-Shirley
-// specular BRDF (mdf::specularBrdf, brdf.h) with the MDF of the technique, summed over
-// the lights, plus the environment map when the scene has one.
+// Fragment stage of the per-pixel techniques (MATH.md section 3): the specular BRDF of
+// brdf.glsl with the MDF of the technique, summed over the lights, plus the environment
+// map when the scene has one.
 //
 // From the assembler: MDF_VARIANT, MDF_NUM_LIGHTS, and optionally MDF_HAS_NORMAL_MAP,
-// MDF_HAS_ENVIRONMENT (with MDF_ENV_SAMPLES), MDF_HAS_LUT (lut.glsl is then included,
+// MDF_HAS_ENVIRONMENT (with MDF_ENV_SAMPLES), MDF_HAS_GLTF_MAP (gltf-aniso's material per
+// texel), MDF_HAS_LUT (lut.glsl is then included,
 // MDF_LUT_WARP for content warp), MDF_DEBUG_OUTPUTS (the tests' extra attachments).
 
 in vec3 vPosition;
@@ -19,7 +20,6 @@ layout(location = 3) out vec4 outView;    // v in the material frame
 #endif
 
 uniform vec3 uCameraPosition;
-uniform vec3 uF0;
 uniform vec2 uBrushing;  // (cos θ, sin θ): the brushing direction in texture space
 
 #if MDF_NUM_LIGHTS > 0
@@ -29,8 +29,17 @@ uniform vec3 uLightRadiance[MDF_NUM_LIGHTS];  // irradiance at normal incidence 
 
 #ifdef MDF_HAS_NORMAL_MAP
 uniform sampler2D uNormalMap;  // RGB = (n + 1)/2, tangent space of the texture
-uniform vec2 uTiling;
 uniform float uGreenSign;      // +1: OpenGL convention (y to +v); -1: DirectX
+#endif
+
+#if defined(MDF_HAS_NORMAL_MAP) || defined(MDF_HAS_GLTF_MAP)
+uniform vec2 uTiling;
+#endif
+
+#ifdef MDF_HAS_GLTF_MAP
+// scratch::MaterialMaps::gltf: roughness, anisotropy strength, the unit anisotropy
+// direction (cos, sin) in tangent space; with the normal map's tiling.
+uniform sampler2D uGltfMap;
 #endif
 
 #ifdef MDF_HAS_ENVIRONMENT
@@ -39,43 +48,10 @@ uniform float uEnvIntensity;
 uniform float uEnvTexelSolidAngle;  // 4π / (width · height)
 #endif
 
-// The MDF the technique shades with.
-float shadingMdf(Tilt tilt, vec3 h) {
-#if defined(MDF_HAS_LUT) && !defined(MDF_LUT_WARP)
-  // content mdf: the table holds D̃(q; Δ) of MDF_VARIANT.
-  if (h.z < 0.0) return 0.0;
-  return lookupLut(h.xy, tilt.delta);
-#elif defined(MDF_HAS_LUT)
-  // content warp: T^-1(q; Δ) and the Jacobian factor; D evaluated at the preimage.
-  if (h.z < 0.0) return 0.0;
-  vec3 w = lookupLut(h.xy, tilt.delta);
-  float d = exp(logAnisoMdf(w.x, w.y, diskZ(w.xy)));
-  return MDF_VARIANT == MDF_VARIANT_MDF_JACOBIAN ? d * w.z : d;
-#else
-  return deformedMdf(MDF_VARIANT, tilt, h);
-#endif
-}
-
-// mdf::specularBrdf (brdf.h); d receives the MDF value (0 where the BRDF is 0).
-vec3 specularBrdf(Tilt tilt, vec3 l, vec3 v, out float d) {
-  d = 0.0;
-  vec3 n = tiltNormal(tilt);
-  float nl = dot(n, l);
-  float nv = dot(n, v);
-  if (!(nl > 0.0) || !(nv > 0.0)) return vec3(0.0);
-  vec3 sum = l + v;
-  float len = length(sum);
-  if (!(len > 0.0)) return vec3(0.0);
-  vec3 h = sum / len;
-  float hk = dot(h, l);
-  if (!(hk > 0.0)) return vec3(0.0);
-  d = shadingMdf(tilt, h);
-  return schlickFresnel(uF0, hk) * (d / (4.0 * hk * max(nl, nv)));
-}
-
 #ifdef MDF_HAS_ENVIRONMENT
 // The sampler whose pdf is closest to the shading MDF: the variant itself when it is a
-// density (mdf::isDensity), else frame for nmap and mdf-jacobian for mdf.
+// density (mdf::isDensity), else frame for nmap and mdf-jacobian for mdf; gltf-aniso
+// samples GGX's slopes (sampleGgxHalfVector), whose pdf is D (ñ·h), not D.
 const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP  ? MDF_VARIANT_FRAME
                             : MDF_VARIANT == MDF_VARIANT_MDF ? MDF_VARIANT_MDF_JACOBIAN
                                                              : MDF_VARIANT;
@@ -83,11 +59,25 @@ const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP  ? MDF_VARIANT_FRAME
 #ifdef MDF_HAS_LUT
 const bool kExactWeight = false;  // the table's MDF is close to, not equal to, the sampler's
 #else
-const bool kExactWeight = kSamplerVariant == MDF_VARIANT;  // D / pdf = 1
+const bool kExactWeight = kSamplerVariant == MDF_VARIANT && MDF_VARIANT != MDF_VARIANT_GLTF_ANISO;  // D / pdf = 1
 #endif
+
+// GGX's half vector with pdf D (ñ·h) over solid angle (MATH.md section 11): the slope
+// (α_t r cos φ, α_b r sin φ) in the lobe's frame, φ = 2π u.x and r² = u.y / (1 - u.y)
+// (the inverse of GGX's radial slope CDF r² / (1 + r²)). The AS lobe's sampler would leave
+// GGX's longer tail with unbounded weights D / pdf.
+vec3 sampleGgxHalfVector(Tilt tilt, vec2 u) {
+  GltfAnisotropy g = gltfMaterial();
+  ShadingFrame fr = ggxFrameFromTilt(tilt, g.direction);
+  float phi = 2.0 * kPi * u.x;
+  float r = sqrt(u.y / (1.0 - u.y));
+  vec2 slope = r * vec2(gltfAlphaT(g) * cos(phi), g.alphaRoughness * sin(phi));
+  return normalize(frameToBase(fr, normalize(vec3(slope, 1.0))));
+}
 
 // mdf::sampleMdf (sampling.h) for kSamplerVariant.
 vec3 sampleHalfVector(Tilt tilt, vec2 u) {
+  if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return sampleGgxHalfVector(tilt, u);
   vec3 h0 = sampleAnisoMdf(u);
   if (kSamplerVariant == MDF_VARIANT_FRAME) return normalize(frameToBase(shadingFrameFromTilt(tilt), h0));
   if (kSamplerVariant == MDF_VARIANT_MDF_JACOBIAN) {
@@ -101,13 +91,20 @@ vec3 sampleHalfVector(Tilt tilt, vec2 u) {
   return h0;
 }
 
+// The pdf of sampleHalfVector over solid angle.
+float samplerPdf(Tilt tilt, vec3 h) {
+  if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return gltfAnisoVariantMdf(tilt, h) * dot(h, tiltNormal(tilt));
+  return deformedMdf(kSamplerVariant, tilt, h);
+}
+
 vec3 environment(vec3 dir, float lod) {
   vec2 uv = vec2(0.5 + atan(dir.x, -dir.z) / (2.0 * kPi), acos(clamp(dir.y, -1.0, 1.0)) / kPi);
   return textureLod(uEnvironment, uv, lod).rgb;
 }
 
 // ∫ f_s L cos dl by importance sampling the half vector: with pdf_l = pdf_h / (4 v·h)
-// the estimator is L · F · (ñ·l)/max(ñ·l, ñ·v) · D/pdf_h. Filtered importance sampling:
+// the estimator is L · F · (ñ·l)/max(ñ·l, ñ·v) · D/pdf_h (gltf-aniso: L · F · 4 (v·h)
+// (ñ·l) V · D/pdf_h). Filtered importance sampling:
 // the mip level matches the solid angle of one sample.
 vec3 environmentLighting(Tilt tilt, vec3 v, vec3 tm, vec3 bm, vec3 nm) {
   vec3 n = tiltNormal(tilt);
@@ -127,12 +124,17 @@ vec3 environmentLighting(Tilt tilt, vec3 v, vec3 tm, vec3 bm, vec3 nm) {
     vec3 l = 2.0 * vh * h - v;
     float nl = dot(n, l);
     if (!(nl > 0.0)) continue;
-    float pdf = deformedMdf(kSamplerVariant, tilt, h);
+    float pdf = samplerPdf(tilt, h);
     if (!(pdf > 0.0)) continue;
     float weight = kExactWeight ? 1.0 : shadingMdf(tilt, h) / pdf;
     float lod = max(0.5 * log2((4.0 * vh / (float(MDF_ENV_SAMPLES) * pdf)) / uEnvTexelSolidAngle) + 1.0, 0.0);
     vec3 world = l.x * tm + l.y * bm + l.z * nm;
-    sum += environment(world, lod) * schlickFresnel(uF0, vh) * (nl / max(nl, nv) * weight);
+#if MDF_VARIANT == MDF_VARIANT_GLTF_ANISO
+    float cosine = 4.0 * vh * nl * gltfVisibility(tilt, l, v);
+#else
+    float cosine = nl / max(nl, nv);
+#endif
+    sum += environment(world, lod) * schlickFresnel(uF0, vh) * (cosine * weight);
   }
   return sum * (uEnvIntensity / float(MDF_ENV_SAMPLES));
 }
@@ -159,6 +161,15 @@ void main() {
   nt = vec3(uBrushing.x * m.x + uBrushing.y * m.y, -uBrushing.y * m.x + uBrushing.x * m.y, m.z);
 #endif
   Tilt tilt = tiltFromNormal(nt);
+#ifdef MDF_HAS_GLTF_MAP
+  // The texel's material (MATH.md section 11): α = roughness², the direction turned from
+  // tangent space into the material frame as the normal is.
+  vec2 gst = vUv * uTiling;
+  vec4 gm = texture(uGltfMap, vec2(gst.x, -gst.y));
+  vec2 gd = dot(gm.zw, gm.zw) > 0.0 ? normalize(gm.zw) : vec2(1.0, 0.0);
+  gGltfTexel = GltfAnisotropy(gm.x * gm.x, clamp(gm.y, 0.0, 1.0),
+                              vec2(uBrushing.x * gd.x + uBrushing.y * gd.y, -uBrushing.y * gd.x + uBrushing.x * gd.y));
+#endif
 
   vec3 V = normalize(uCameraPosition - vPosition);
   vec3 v = vec3(dot(V, tm), dot(V, bm), dot(V, n));

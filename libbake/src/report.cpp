@@ -813,10 +813,12 @@ std::string colourBarSvg(double scale) {
       "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
       "{1}\" font-family=\"DejaVu Sans, Verdana, sans-serif\"><defs><linearGradient id=\"g\">",
       W, H);
-  const auto stops = infernoStops(11);
-  for (size_t k = 0; k < stops.size(); ++k) {
+  std::vector<float> at(11);
+  for (size_t k = 0; k < at.size(); ++k) at[k] = float(k) / 10;
+  const FloatImage stops = render::colorMap(at, int(at.size()), 1, "inferno");
+  for (size_t k = 0; k < at.size(); ++k) {
     auto c = [&](int i) {
-      return int(std::lround(std::clamp(stops[k][size_t(i)], 0.f, 1.f) * 255));
+      return int(std::lround(std::clamp(stops.pixels[k * 3 + size_t(i)], 0.f, 1.f) * 255));
     };
     s += fmt::format("<stop offset=\"{}\" stop-color=\"rgb({},{},{})\"/>", double(k) / 10, c(0),
                      c(1), c(2));

@@ -11,6 +11,7 @@
 
 #include "mdf/aniso.h"
 #include "render/gl_program.h"
+#include "render/shader_include.h"
 #include "render/shader_sources.h"
 
 namespace render {
@@ -24,6 +25,7 @@ std::string_view techniqueName(Technique t) {
     case Technique::Mdf: return "mdf";
     case Technique::MdfJacobian: return "mdf-jacobian";
     case Technique::Mobius: return "mobius";
+    case Technique::GltfAniso: return "gltf-aniso";
     case Technique::LutMdf: return "lut-mdf";
     case Technique::LutWarp: return "lut-warp";
   }
@@ -45,6 +47,7 @@ std::optional<mdf::Variant> techniqueVariant(Technique t, mdf::Variant lutVarian
     case Technique::Mdf: return mdf::Variant::Mdf;
     case Technique::MdfJacobian: return mdf::Variant::MdfJacobian;
     case Technique::Mobius: return mdf::Variant::Mobius;
+    case Technique::GltfAniso: return mdf::Variant::GltfAniso;
     case Technique::LutMdf:
     case Technique::LutWarp: return lutVariant;
   }
@@ -71,10 +74,10 @@ struct Program {
 struct PreviewRenderer::Impl {
   const GlApi& gl;
   PreviewSetup setup;  // without the image pointers' lifetime (uploaded in the constructor)
-  bool hasNormalMap = false, hasEnvironment = false;
+  bool hasNormalMap = false, hasEnvironment = false, hasGltfMap = false;
   GLuint vao = 0, vbo = 0, ibo = 0, fbo = 0, depth = 0;
   GLuint colorTextures[4] = {0, 0, 0, 0};
-  GLuint normalMap = 0, environment = 0, lutMdf = 0, lutWarp = 0;
+  GLuint normalMap = 0, environment = 0, lutMdf = 0, lutWarp = 0, gltfMap = 0;
   mdf::LutLayout lutMdfLayout, lutWarpLayout;
   float envTexelSolidAngle = 0;
   GLsizei indexCount = 0;
@@ -94,8 +97,8 @@ struct PreviewRenderer::Impl {
     gl.GenTextures(1, &tex);
     gl.BindTexture(GL_TEXTURE_2D, tex);
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    const GLenum internal = wantChannels == 1 ? GL_R32F : GL_RGB32F;
-    const GLenum format = wantChannels == 1 ? GL_RED : GL_RGB;
+    const GLenum internal = wantChannels == 1 ? GL_R32F : wantChannels == 4 ? GL_RGBA32F : GL_RGB32F;
+    const GLenum format = wantChannels == 1 ? GL_RED : wantChannels == 4 ? GL_RGBA : GL_RGB;
     gl.TexImage2D(GL_TEXTURE_2D, 0, GLint(internal), image.width, image.height, 0, format, GL_FLOAT, data.data());
     if (mipmaps) gl.GenerateMipmap(GL_TEXTURE_2D);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
@@ -116,25 +119,17 @@ struct PreviewRenderer::Impl {
   }
 
   std::vector<std::string> defines(Technique t) const {
-    std::vector<std::string> d;
-    const auto variant = techniqueVariant(t, setup.lutVariant);
-    d.push_back(fmt::format("#define MDF_VARIANT {}", variant ? int(*variant) : 0));
+    const bool warp = t == Technique::LutWarp;
+    const bool lut = t == Technique::LutMdf || warp;
+    std::vector<std::string> d =
+        techniqueDefines(t, setup.lutVariant, lut ? (warp ? &lutWarpLayout : &lutMdfLayout) : nullptr);
     d.push_back(fmt::format("#define MDF_NUM_LIGHTS {}", setup.lights.size()));
     if (t == Technique::Gouraud) return d;
     if (hasNormalMap) d.push_back("#define MDF_HAS_NORMAL_MAP");
+    if (hasGltfMap && t == Technique::GltfAniso) d.push_back("#define MDF_HAS_GLTF_MAP");
     if (hasEnvironment) {
       d.push_back("#define MDF_HAS_ENVIRONMENT");
       d.push_back(fmt::format("#define MDF_ENV_SAMPLES {}", std::max(1, setup.environmentSamples)));
-    }
-    if (t == Technique::LutMdf || t == Technique::LutWarp) {
-      const bool warp = t == Technique::LutWarp;
-      const mdf::LutLayout& layout = warp ? lutWarpLayout : lutMdfLayout;
-      d.push_back("#define MDF_HAS_LUT");
-      if (warp) d.push_back("#define MDF_LUT_WARP");
-      d.push_back(fmt::format("#define MDF_LUT_M {}", layout.deltaRes));
-      d.push_back(fmt::format("#define MDF_LUT_N {}", layout.hRes));
-      d.push_back(fmt::format("#define MDF_LUT_CHANNELS {}", warp ? 3 : 1));
-      d.push_back(fmt::format("#define MDF_LUT_TYPE {}", warp ? "vec3" : "float"));
     }
     if (setup.debugOutputs) d.push_back("#define MDF_DEBUG_OUTPUTS");
     return d;
@@ -156,9 +151,7 @@ struct PreviewRenderer::Impl {
       fragment = {{"<defines>", defs}, {"gouraud.frag", std::string(shaderSource("gouraud.frag"))}};
     } else {
       vertex = {{"<defines>", defs}, {"preview.vert", std::string(shaderSource("preview.vert"))}};
-      fragment = {{"<defines>", defs}, {"mdf.glsl", std::string(shaderSource("mdf.glsl"))}};
-      if (t == Technique::LutMdf || t == Technique::LutWarp)
-        fragment.push_back({"lut.glsl", std::string(shaderSource("lut.glsl"))});
+      fragment = techniqueShadingPieces(t, defs);
       fragment.push_back({"preview.frag", std::string(shaderSource("preview.frag"))});
     }
     Program p;
@@ -208,6 +201,12 @@ struct PreviewRenderer::Impl {
       gl.Uniform1i(uniform(p, "uNormalMap"), unit++);
       gl.Uniform2f(uniform(p, "uTiling"), s.tiling.x, s.tiling.y);
       gl.Uniform1f(uniform(p, "uGreenSign"), s.normalMapDirectX ? -1.0f : 1.0f);
+    }
+    if (hasGltfMap && t == Technique::GltfAniso) {
+      gl.ActiveTexture(GL_TEXTURE0 + unit);
+      gl.BindTexture(GL_TEXTURE_2D, gltfMap);
+      gl.Uniform1i(uniform(p, "uGltfMap"), unit++);
+      gl.Uniform2f(uniform(p, "uTiling"), s.tiling.x, s.tiling.y);
     }
     if (hasEnvironment) {
       gl.ActiveTexture(GL_TEXTURE0 + unit);
@@ -275,7 +274,7 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
   if (setup.lights.size() > size_t(kMaxLights))
     throw std::invalid_argument(fmt::format("{} lights: at most {}", setup.lights.size(), kMaxLights));
   if (setup.mesh.indices.empty()) throw std::invalid_argument("preview: empty mesh");
-  m.setup.normalMap = m.setup.environment = nullptr;
+  m.setup.normalMap = m.setup.environment = m.setup.gltfMap = nullptr;
   m.setup.lutMdf = m.setup.lutWarp = nullptr;
 
   // Geometry.
@@ -335,6 +334,12 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
     m.normalMap = m.uploadTexture(*setup.normalMap, 3, true, GL_REPEAT, GL_REPEAT, false);
     m.hasNormalMap = true;
   }
+  if (setup.gltfMap) {
+    if (setup.gltfMap->channels != 4)
+      throw std::invalid_argument("the glTF map needs 4 channels (roughness, strength, direction)");
+    m.gltfMap = m.uploadTexture(*setup.gltfMap, 4, true, GL_REPEAT, GL_REPEAT, false);
+    m.hasGltfMap = true;
+  }
   if (setup.environment) {
     m.environment = m.uploadTexture(*setup.environment, 3, true, GL_REPEAT, GL_CLAMP_TO_EDGE, false);
     m.envTexelSolidAngle = float(4.0 * 3.141592653589793 / (double(setup.environment->width) * setup.environment->height));
@@ -356,7 +361,7 @@ PreviewRenderer::~PreviewRenderer() {
   const GlApi& gl = m.gl;
   for (auto& [t, p] : m.programs) gl.DeleteProgram(p.id);
   GLuint textures[] = {m.colorTextures[0], m.colorTextures[1], m.colorTextures[2], m.colorTextures[3],
-                       m.normalMap, m.environment, m.lutMdf, m.lutWarp};
+                       m.normalMap, m.environment, m.lutMdf, m.lutWarp, m.gltfMap};
   gl.DeleteTextures(GLsizei(std::size(textures)), textures);
   gl.DeleteRenderbuffers(1, &m.depth);
   gl.DeleteFramebuffers(1, &m.fbo);

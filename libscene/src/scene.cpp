@@ -399,7 +399,8 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
                                                          {"exponents", &o.exponents},
                                                          {"normal_ktx2", &o.normalKtx2},
                                                          {"normal_mips", &o.normalMips},
-                                                         {"gltf", &o.gltf}};
+                                                         {"gltf", &o.gltf},
+                                                         {"shader", &o.shader}};
     for (const auto& [key, target] : keys) {
       if (const toml::node* n = r.node(key)) {
         r.string(key, *target);
@@ -410,14 +411,14 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.finish();
     s.outputs = o;
   }
-  for (const char* stage : {"preview", "reference", "report", "export"})
+  for (const char* stage : {"preview", "reference", "report", "export", "shader"})
     if (const toml::table* t = top.subtable(stage))
       s.stageTables[stage] = rawTable(*t, stage, sourceName);
   top.finish();
   for (const std::string& t : s.techniques) {
     static const std::set<std::string> known = {"gouraud", "aniso",   "nmap",
                                                 "frame",   "mdf",     "mdf-jacobian",
-                                                "mobius",  "lut-mdf", "lut-warp"};
+                                                "mobius",  "gltf-aniso", "lut-mdf", "lut-warp"};
     if (!known.count(t))
       top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
   }

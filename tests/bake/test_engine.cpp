@@ -10,6 +10,8 @@
 
 #include "../cli/cli_harness.h"
 #include "bake/engine.h"
+#include "bake/export.h"
+#include "bake/shader.h"
 #include "bake/preview.h"
 #include "bake/reference.h"
 #include "bake/report.h"
@@ -435,6 +437,8 @@ TEST(Engine, EveryTableKeyIsInTheManPage) {
   expectKeysInManPage(bake::previewTable(), man);
   expectKeysInManPage(bake::referenceTable(), man);
   expectKeysInManPage(bake::reportTable(), man);
+  expectKeysInManPage(bake::exportTable(), man);
+  expectKeysInManPage(bake::shaderTable(), man);
 }
 
 }  // namespace

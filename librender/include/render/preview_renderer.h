@@ -26,13 +26,17 @@
 
 namespace render {
 
-enum class Technique { Gouraud, Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius, LutMdf, LutWarp };
+enum class Technique {
+  Gouraud, Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius, GltfAniso, LutMdf, LutWarp
+};
 
-inline constexpr std::array<Technique, 9> kAllTechniques = {
-    Technique::Gouraud, Technique::Aniso,  Technique::Nmap,   Technique::Frame,  Technique::Mdf,
-    Technique::MdfJacobian, Technique::Mobius, Technique::LutMdf, Technique::LutWarp};
+inline constexpr std::array<Technique, 10> kAllTechniques = {
+    Technique::Gouraud,     Technique::Aniso,  Technique::Nmap,      Technique::Frame,
+    Technique::Mdf,         Technique::MdfJacobian, Technique::Mobius, Technique::GltfAniso,
+    Technique::LutMdf,      Technique::LutWarp};
 
-// "gouraud", "aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius", "lut-mdf", "lut-warp"
+// "gouraud", "aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius", "gltf-aniso",
+// "lut-mdf", "lut-warp"
 std::string_view techniqueName(Technique t);
 std::optional<Technique> parseTechnique(std::string_view name);
 // The MDF variant a per-pixel technique evaluates (lut-*: the setup's lutVariant);
@@ -65,6 +69,10 @@ struct PreviewSetup {
   const FloatImage* normalMap = nullptr;  // RGB = (n + 1)/2, tangent space, row 0 on top
   glm::vec2 tiling{1, 1};
   bool normalMapDirectX = false;          // green = -v (DirectX convention)
+  // gltf-aniso's material per texel, 4 channels as scratch::MaterialMaps::gltf (roughness,
+  // anisotropy strength, direction cos and sin in tangent space), with the normal map's
+  // tiling; null: the material's exponents (MATH.md section 11).
+  const FloatImage* gltfMap = nullptr;
   const FloatImage* environment = nullptr;  // lat-long RGB, row 0 = straight up
   float environmentIntensity = 1;
   int environmentSamples = 16;
