@@ -145,17 +145,29 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
 }
 
 // A child bake of bakeMany: dies with its parent (the parent-death signal, checked
-// against a parent that died before it was set).
+// against a parent that died before it was set). It runs in a process group of its own,
+// outside the terminal's foreground group: its lines on standard error must not stop it
+// (SIGTTOU with `stty tostop`).
+// The parent starts it with SIGINT, SIGTERM and SIGHUP blocked, so that one passed on
+// before its handlers were installed waits for them instead of ending it at once.
 void bindToParent() {
   const char* parent = std::getenv(kParentEnv);
   if (!parent) return;
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (std::to_string(::getppid()) != parent) std::_Exit(kExitInterrupted);
+  ::signal(SIGTTOU, SIG_IGN);
+  sigset_t interrupts;
+  sigemptyset(&interrupts);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&interrupts, sig);
+  ::sigprocmask(SIG_UNBLOCK, &interrupts, nullptr);
 }
 
 // Several scenes: one child process per scene (`mdfbake bake SCENE ...`), at most --jobs
 // at a time. Each child's standard output is collected and printed in the order of the
-// scenes, so --json gives one line a scene; an interrupt is passed on to the children.
+// scenes, so --json gives one line a scene. An interrupt is passed on to the children,
+// once: they run in process groups of their own, so that Ctrl-C on a terminal (sent to
+// the foreground group) reaches only this process, and a child is not sent it twice (a
+// second signal ends a bake at once, before its state and manifest are written).
 int bakeMany(const BakeOptions& o) {
   std::vector<std::string> base = {"bake"};
   if (o.force) base.push_back("--force");
@@ -190,9 +202,18 @@ int bakeMany(const BakeOptions& o) {
       posix_spawn_file_actions_t actions;
       posix_spawn_file_actions_init(&actions);
       posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+      posix_spawnattr_t attributes;
+      posix_spawnattr_init(&attributes);
+      posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK);
+      posix_spawnattr_setpgroup(&attributes, 0);  // a group of its own
+      sigset_t interrupts;  // until its handlers are installed (bindToParent)
+      sigemptyset(&interrupts);
+      for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&interrupts, sig);
+      posix_spawnattr_setsigmask(&attributes, &interrupts);
       pid_t pid = 0;
       const int err =
-          ::posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+          ::posix_spawn(&pid, "/proc/self/exe", &actions, &attributes, argv.data(), environ);
+      posix_spawnattr_destroy(&attributes);
       posix_spawn_file_actions_destroy(&actions);
       ::close(fds[1]);
       if (err != 0) {

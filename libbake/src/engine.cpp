@@ -76,12 +76,15 @@ Bake::Bake(BakeJob job, BakeSettings settings)
 }
 
 void Bake::removeStaleTemporaries() const {
-  // The file layer names the temporary of D/S.E ".S.tmp<pid>-<n>.E" (render/atomic_file.h):
-  // such a file whose process is gone was left by a killed bake of the same output.
+  // The file layer names the temporary of D/S.E ".S.tmp<pid>-<n>.E", and the link that
+  // keeps its previous file during a set's commit ".S.old<pid>-<n>.E"
+  // (render/atomic_file.h): such a file whose process is gone was left by a killed bake
+  // of the same output.
   std::map<fs::path, std::vector<std::pair<std::string, std::string>>> byDir;
   for (const PlannedOutput& o : outputs_) {
     const fs::path p = job_.dir / o.path;
-    byDir[p.parent_path()].emplace_back("." + p.stem().string() + ".tmp", p.extension().string());
+    for (const char* kind : {".tmp", ".old"})
+      byDir[p.parent_path()].emplace_back("." + p.stem().string() + kind, p.extension().string());
   }
   for (const auto& [dir, names] : byDir) {
     std::error_code ec;
@@ -200,10 +203,11 @@ std::vector<StageReport> Bake::run(Runner& runner,
     const fs::path& dir_;
   } relative(runner, job_.dir);
   std::vector<StageReport> reports = plan_.execute(relative, settings_.force, progressFor, onStage);
-  // The manifest describes what is on disk now, interrupted or not: the stages that
-  // finished with their new outputs, the others with their earlier ones.
+  // The manifest goes into place after every stage's set, and describes what is on disk
+  // now, interrupted or not: the stages that finished with their new outputs, the others
+  // with their earlier ones. It and the depfile are written even after an interrupt.
   files_.write(kManifestFile, manifest(reports));
-  if (!settings_.depfile.empty()) render::writeTextAtomically(settings_.depfile, depfile());
+  if (!settings_.depfile.empty()) render::writeRecordAtomically(settings_.depfile, depfile());
   return reports;
 }
 

@@ -2,13 +2,13 @@
 #include "bake/lut.h"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 
 #include "render/atomic_file.h"
 #include "render/image_io.h"
+#include "stage_util.h"
 
 namespace bake {
 
@@ -39,12 +39,9 @@ void validate(const LutRequest& r) {
     throw InputError(std::string("-o ") + e.what());
   }
   const scene::ResolvedLut lut = resolve(r);
-  const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
-  if (lut.bytes > 0.5 * physical)
-    throw InputError(fmt::format(
-        "--delta-res {} --h-res {}: needs about {:.1f} GiB, more than half of this "
-        "machine's {:.1f} GiB",
-        lut.layout.deltaRes, lut.layout.hRes, lut.bytes / (1 << 30), physical / (1 << 30)));
+  // Before anything is allocated (scene::ResolvedLut::bytes, from measured peaks).
+  checkMemory(fmt::format("--delta-res {} --h-res {}", lut.layout.deltaRes, lut.layout.hRes),
+              lut.bytes);
 }
 
 StageResult runLut(const LutRequest& r, Progress& progress) {
@@ -82,8 +79,10 @@ StageResult runLut(const LutRequest& r, Progress& progress) {
       {"mdfbake:hRes", std::to_string(lut.layout.hRes)},
       {"mdfbake:version", MDFBAKE_VERSION},
   };
-  render::writeImage(r.output, image,
+  render::OutputSet set;
+  render::writeImage(set, r.output, image,
                      {p.half ? render::PixelType::Half : render::PixelType::Float, p.compression});
+  commitOutputs(set);
   StageResult result;
   result.wrote = {r.output};
   result.summary = {

@@ -15,6 +15,7 @@
 #include "render/image_stream.h"
 #include "render/periodic_lloyd.h"
 #include "scratch/raster.h"
+#include "stage_util.h"
 
 namespace bake {
 
@@ -44,7 +45,7 @@ std::string typeName(render::PixelType t) {
   return "float";
 }
 
-std::string num(double v) {
+std::string valueText(double v) {
   return scene::detail::toText(v == 0 ? 0.0 : v);
 }
 
@@ -133,7 +134,7 @@ std::string recipe(const Job& job) {
   const scene::PitsParams& p = r.params;
   std::string s = fmt::format("mdfbake pits --size {}x{}", r.width, r.height);
   if (r.generate.coverage)
-    s += " --coverage " + num(*r.generate.coverage);
+    s += " --coverage " + valueText(*r.generate.coverage);
   else
     s += fmt::format(" --count {}", r.generate.count);
   const bool brushed = r.distribution.orientation == scratch::Orientation::Brushed;
@@ -167,10 +168,10 @@ render::ImageHeader headerFor(const Output& out, const Job& job, double maxDepth
     h.channels = 1;
     h.channelNames = {"Y"};
     const double scale = maxDepth > 0 ? maxDepth : 1;
-    attributes["mdfbake:heightScale"] = num(scale);
+    attributes["mdfbake:heightScale"] = valueText(scale);
     attributes["mdfbake:encoding"] =
         integer ? fmt::format("Y = 1 + H / {} (H in tile units, <= 0; 1 is the uncarved surface)",
-                              num(scale))
+                              valueText(scale))
                 : "Y = H in tile units (<= 0; 0 is the uncarved surface)";
   } else if (out.map == "mask") {
     h.channels = 1;
@@ -193,7 +194,7 @@ render::ImageHeader headerFor(const Output& out, const Job& job, double maxDepth
         "slope.x = E[sx], slope.y = E[sy], slope.xx = E[sx^2], slope.xy = E[sx sy], slope.yy = "
         "E[sy^2] of the slope s = (n.x / n.z, n.y / n.z) = -grad H over the texel's sub-samples, "
         "|s| limited to {} ({} convention)",
-        num(scratch::kDefaultMaxSlope), job.pits.directx ? "DirectX: y down" : "OpenGL: y up");
+        valueText(scratch::kDefaultMaxSlope), job.pits.directx ? "DirectX: y down" : "OpenGL: y up");
   }
   attributes["mdfbake:map"] = out.map;
   h.attributes = std::move(attributes);
@@ -314,8 +315,8 @@ StageResult runPits(const PitsRequest& request, Progress& progress) {
       {"mdfbake:preset", p.preset == "none" ? "" : p.preset},
       {"mdfbake:size", fmt::format("{}x{}", rp.width, rp.height)},
       {"mdfbake:count", std::to_string(field.size())},
-      {"mdfbake:coverage", num(generated.coverage)},
-      {"mdfbake:coverageTarget", rp.generate.coverage ? num(*rp.generate.coverage) : ""},
+      {"mdfbake:coverage", valueText(generated.coverage)},
+      {"mdfbake:coverageTarget", rp.generate.coverage ? valueText(*rp.generate.coverage) : ""},
       {"mdfbake:radius", rp.radiusText},
       {"mdfbake:radiusDist", p.radiusDist},
       {"mdfbake:depth", rp.depthText},
@@ -354,7 +355,11 @@ StageResult runPits(const PitsRequest& request, Progress& progress) {
     for (size_t k = 0; k < job.outputs.size(); ++k)
       writers[k]->write(y, y1 - y, bandPixels(job.outputs[k], maps, job, field.maxDepth()));
   }
-  for (auto& w : writers) w->finish();
+  // Every map of the run goes into place together, after all are written: a failure or
+  // an interrupt leaves the previous set whole.
+  render::OutputSet set;
+  for (auto& w : writers) w->finish(set);
+  commitOutputs(set);
   const auto t3 = std::chrono::steady_clock::now();
   const auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
 

@@ -73,7 +73,7 @@ std::optional<std::string> DiskFileSystem::read(const fs::path& path) const {
 }
 
 void DiskFileSystem::write(const fs::path& path, const std::string& text) {
-  render::writeTextAtomically((root_ / path).lexically_normal(), text);
+  render::writeRecordAtomically((root_ / path).lexically_normal(), text);
 }
 
 // --- Plan ------------------------------------------------------------------------------

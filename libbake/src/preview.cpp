@@ -203,6 +203,9 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
   for (Technique t : techniques) renderer.prepare(t);
   progress.note(context->description());
 
+  // Every file of the preview (images, sheet, cost table) goes into place together at the
+  // end, after the timing: a failure or an interrupt leaves the previous set whole.
+  render::OutputSet set;
   nlohmann::json images = nlohmann::json::array();
   std::vector<render::FloatImage> display;
   std::vector<std::string> labels;
@@ -226,9 +229,9 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
                            {"mdfbake:version", MDFBAKE_VERSION}};
       const fs::path exr = besideSheet(rq.sheet, suffix, ".exr"),
                      png = besideSheet(rq.sheet, suffix, ".png");
-      render::writeImage(exr, linear);
+      render::writeImage(set, exr, linear);
       render::FloatImage srgb = render::toneMapToSrgb(linear, float(scene.exposure));
-      render::writeImage(png, srgb, {render::PixelType::UInt8, "zip"});
+      render::writeImage(set, png, srgb, {render::PixelType::UInt8, "zip"});
       display.push_back(std::move(srgb));
       labels.push_back(v.label.empty() ? std::string(render::techniqueName(t))
                                        : fmt::format("{} {}", render::techniqueName(t), v.label));
@@ -250,16 +253,18 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
       render::defaultFontPath(), &warning);
   if (!warning.empty()) progress.note(warning);
   render::writeImage(
-      rq.sheet, sheet,
+      set, rq.sheet, sheet,
       {rq.sheet.extension() == ".exr" ? render::PixelType::Float : render::PixelType::UInt8,
        "zip"});
   result.wrote.insert(result.wrote.begin(), rq.sheet);
   const double imageSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  // Timing, after every image is written: Gouraud is always measured, as the baseline.
+  // Timing, after every image is written and flushed: Gouraud is always measured, as the
+  // baseline.
   nlohmann::json timing = nlohmann::json::array();
   if (timed(rq)) {
+    set.close();
     progress.step("timing");
     renderer.setLobe(float(variations[0].ex), float(variations[0].ey));
     std::vector<Technique> list = techniques;
@@ -294,9 +299,10 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
     const nlohmann::json cost = {{"scene", sceneLabel(scene)}, {"gl", s["gl"]},
                                  {"size", scene.size},         {"frames", s["frames"]},
                                  {"warmup", rq.params.warmup}, {"timing", timing}};
-    render::writeTextAtomically(rq.costTable, cost.dump(2) + "\n");
+    set.addText(rq.costTable, cost.dump(2) + "\n");
     result.wrote.push_back(rq.costTable);
   }
+  commitOutputs(set);
   return result;
 }
 

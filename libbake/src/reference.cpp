@@ -9,6 +9,7 @@
 #include "stage_util.h"
 
 #ifdef MDF_HAVE_EMBREE
+#include "render/atomic_file.h"
 #include "render/image_io.h"
 #include "render/reference.h"
 #include "report/scene_reference.h"
@@ -104,8 +105,11 @@ StageResult runReference(const ReferenceRequest& rq, Progress& progress) {
   image.variance.attributes = attributes;
   image.variance.attributes["mdfbake:content"] = "variance of the pixel mean";
   const fs::path variance = variancePath(rq);
-  render::writeImage(variance, image.variance);
-  render::writeImage(rq.output, image.radiance);  // last: its presence marks a complete pair
+  // The pair goes into place together, after both are written.
+  render::OutputSet set;
+  render::writeImage(set, variance, image.variance);
+  render::writeImage(set, rq.output, image.radiance);
+  commitOutputs(set);
 
   StageResult result;
   result.wrote = {rq.output, variance};

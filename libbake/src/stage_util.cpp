@@ -33,4 +33,12 @@ void advance(Progress& progress, double fraction) {
   if (!progress.update(fraction)) throw Interrupted();
 }
 
+void commitOutputs(render::OutputSet& set) {
+  try {
+    set.commit();
+  } catch (const render::CommitInterrupted&) {
+    throw Interrupted();
+  }
+}
+
 }  // namespace bake

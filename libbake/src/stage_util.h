@@ -13,6 +13,10 @@
 #define MDFBAKE_VERSION "unknown"
 #endif
 
+namespace render {
+class OutputSet;
+}
+
 namespace bake {
 
 using scene::loadSceneAssets;
@@ -41,5 +45,9 @@ std::vector<std::string> techniqueList(const std::string& list);
 
 // Progress::update, throwing Interrupted when it returns false.
 void advance(Progress& progress, double fraction);
+
+// Puts a stage's outputs into place together (render::OutputSet::commit). An interrupt
+// found at the commit throws Interrupted: nothing was renamed, the previous set is whole.
+void commitOutputs(render::OutputSet& set);
 
 }  // namespace bake

@@ -99,7 +99,7 @@ void checkDestinationType(const fs::path& path) {
 
 void checkInterrupt(const fs::path& path) {
   if (auto check = gInterruptCheck.load(); check && check())
-    throw std::runtime_error(path.string() + ": interrupted; the previous file is kept");
+    throw CommitInterrupted(path.string() + ": interrupted; the previous file is kept");
 }
 
 // fsync of the directory holding `path`, so that the rename itself is durable. Best
@@ -241,11 +241,19 @@ void AtomicFile::syncByName() {
 }
 
 void AtomicFile::commit() {
+  commitChecked(true);
+}
+
+void AtomicFile::commitEvenIfInterrupted() {
+  commitChecked(false);
+}
+
+void AtomicFile::commitChecked(bool interruptible) {
   if (committed_) return;
   if (slot_ < 0) throw std::logic_error("AtomicFile::commit of a moved-from or discarded file");
   try {
     close();
-    checkInterrupt(path_);
+    if (interruptible) checkInterrupt(path_);
     checkDestinationType(path_);
     {
       CommitGuard guard;
@@ -294,6 +302,10 @@ void OutputSet::adopt(AtomicFile&& file) {
 
 void OutputSet::addText(const fs::path& path, std::string_view text) {
   create(path).write(text);
+}
+
+void OutputSet::close() {
+  for (auto& f : impl_->files) f->close();
 }
 
 size_t OutputSet::size() const {
@@ -397,6 +409,12 @@ void writeTextAtomically(const fs::path& path, std::string_view text) {
   AtomicFile file(path);
   file.write(text);
   file.commit();
+}
+
+void writeRecordAtomically(const fs::path& path, std::string_view text) {
+  AtomicFile file(path);
+  file.write(text);
+  file.commitEvenIfInterrupted();
 }
 
 void setInterruptCheck(bool (*check)()) {

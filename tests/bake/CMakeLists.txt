@@ -9,3 +9,11 @@ mdf_add_test(test_engine SOURCES test_engine.cpp LIBS mdf::bake)
 # mdfbake subcommands built on them.
 mdf_add_test(test_stages SOURCES test_stages.cpp
   LIBS mdf::bake mdf::scene mdf::scratch mdf::render OpenImageIO::OpenImageIO)
+# Faults: a full disk at every write point of a stage's set, signals at random points of
+# a bake, two bakes into one directory, the children of bake --jobs (tests/bake/test_faults).
+mdf_add_test(test_faults SOURCES test_faults.cpp ${PROJECT_SOURCE_DIR}/tests/render/lsan_options.cpp
+             LIBS mdf::bake mdf::scene mdf::render nlohmann_json::nlohmann_json)
+target_compile_definitions(test_faults PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+if(MDF_WITH_EMBREE)
+  target_compile_definitions(test_faults PRIVATE MDF_HAVE_EMBREE)
+endif()

@@ -44,7 +44,8 @@ class FileSystem {
   virtual std::string hash(const fs::path& path) const = 0;
   // The whole file; nullopt when it does not exist or cannot be read.
   virtual std::optional<std::string> read(const fs::path& path) const = 0;
-  // Replaces the file atomically (render/atomic_file.h on disk).
+  // Replaces the file atomically (render/atomic_file.h on disk), even after an interrupt:
+  // the plan writes only its state and the manifest, which describe the files in place.
   virtual void write(const fs::path& path, const std::string& text) = 0;
 };
 

@@ -16,11 +16,19 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace render {
+
+// What a commit throws when the interrupt check (setInterruptCheck) said stop: nothing was
+// renamed, the previous files are in place and the temporaries removed. A stage turns it
+// into its own "interrupted" rather than a failure.
+struct CommitInterrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 // One file being written: a temporary beside `path`, opened on construction and
 // registered for removal on a signal. Nothing touches `path` until commit(); without
@@ -56,9 +64,12 @@ class AtomicFile {
   // commit. Throws std::runtime_error naming `path`.
   void close();
   // close(), then renames the temporary over `path` and fsyncs the directory. Throws
-  // (the temporary removed, `path` untouched) on an error or when the interrupt check
-  // (setInterruptCheck) says so.
+  // (the temporary removed, `path` untouched) on an error, or CommitInterrupted when the
+  // interrupt check (setInterruptCheck) says so.
   void commit();
+  // commit() without the interrupt check: for bookkeeping that describes files already in
+  // place (a bake's state and manifest), which must follow them even after Ctrl-C.
+  void commitEvenIfInterrupted();
   bool committed() const { return committed_; }
 
  private:
@@ -68,6 +79,7 @@ class AtomicFile {
   void discard() noexcept;
   void syncByName();  // for writers that write by name: fsync the file at tmp_
   void closeNoSync();
+  void commitChecked(bool interruptible);
   std::filesystem::path path_, tmp_;
   int fd_ = -1;
   int slot_ = -1;  // registry slot of tmp_
@@ -100,9 +112,13 @@ class OutputSet {
   void adopt(AtomicFile&& file);
   // A member holding `text`.
   void addText(const std::filesystem::path& path, std::string_view text);
+  // Flushes and closes the members so far (AtomicFile::close), paying their fsyncs now
+  // rather than in commit() (e.g. before timing work). Members may still be added.
+  void close();
   // Renames every member over its destination; see above. Throws std::runtime_error
-  // naming the file that failed; the set is then as before commit() (see above), and
-  // every temporary is removed. An empty set commits nothing.
+  // naming the file that failed (CommitInterrupted when the interrupt check says stop);
+  // the set is then as before commit() (see above), and every temporary is removed. An
+  // empty set commits nothing.
   void commit();
   size_t size() const;
   std::vector<std::filesystem::path> paths() const;  // the destinations, in order
@@ -122,10 +138,13 @@ void writeAtomically(const std::filesystem::path& path,
 
 // Writes text to `path` atomically (AtomicFile).
 void writeTextAtomically(const std::filesystem::path& path, std::string_view text);
+// The same, without the interrupt check (AtomicFile::commitEvenIfInterrupted): for a
+// bake's state and manifest, written after an interrupt to describe what is on disk.
+void writeRecordAtomically(const std::filesystem::path& path, std::string_view text);
 
 // A process-wide check consulted before a rename (AtomicFile::commit, OutputSet::commit,
 // writeAtomically): when it returns true (e.g. Ctrl-C was pressed), the temporaries are
-// removed and the call throws, leaving `path` as it was. The CLI installs it; nullptr: none.
+// removed and the call throws CommitInterrupted, leaving `path` as it was. The CLI installs it; nullptr: none.
 void setInterruptCheck(bool (*check)());
 
 // Throws std::runtime_error naming the path when it is not a possible destination: an
