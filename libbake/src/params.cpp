@@ -390,6 +390,11 @@ Scalar overrideValue(const SceneOverride& o, std::string_view text) {
 }
 
 void applyOverrides(const OverrideTable& table, const OverrideValues& given, Scene& s) {
+  // Both set F0: one wins silently otherwise.
+  if (given.count("metal") && given.count("f0"))
+    throw ParamError("--metal " + scene::detail::toText(given.at("metal")) + " and --f0 " +
+                     scene::detail::toText(given.at("f0")) +
+                     ": both set F0; give one (--f0 for F0 itself, --metal for a preset's)");
   for (const SceneOverride& o : table) {
     const auto it = given.find(o.info.name);
     if (it == given.end()) continue;

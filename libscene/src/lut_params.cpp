@@ -51,7 +51,13 @@ ResolvedLut resolveLut(const LutParams& p) {
     throw ParamConflict("delta_res",
                         fmt::format("M x N = {} x {} = {} pixels a side; at most {}",
                                     r.layout.deltaRes, r.layout.hRes, r.layout.side(), kMaxSide));
-  r.bytes = double(r.layout.texels()) * mdf::LutLayout::channels(r.content) * 4.0 * 2.0;
+  // The table as floats and the N² disk points and unit vectors (16 + 24 bytes) that
+  // mdf::tabulate shares across the tiles; the encoder writes from the table in place.
+  // Measured peaks above the program's own 190 MB (2026-12-16): 16384² mdf 1053 MB
+  // (estimate 1074), warp 3174 MB (3221), 1x2048 169 MB (185): the points dominate a
+  // table of few large tiles (tests/io Inputs.TheLutMemoryEstimateCoversTheMeasuredPeak).
+  r.bytes = double(r.layout.texels()) * mdf::LutLayout::channels(r.content) * 4.0 +
+            double(r.layout.hRes) * double(r.layout.hRes) * 40.0;
   return r;
 }
 

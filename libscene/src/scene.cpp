@@ -265,6 +265,21 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.vec3("up", s.cameraUp, -1, 1);
     r.number("fov", s.fovDeg, 1, 170);
     r.finish();
+    // The look-at frame needs a view direction and an up that is not along it.
+    const auto vec = [](const mdf::Vec3<double>& v) {
+      return fmt::format("[{}, {}, {}]", v.x, v.y, v.z);
+    };
+    const mdf::Vec3<double> view = s.cameraTarget - s.cameraPosition;
+    if (glm::length(view) == 0)
+      r.fail(t, fmt::format("camera.position = camera.target = {}: the camera needs a view "
+                            "direction; move one of them",
+                            vec(s.cameraPosition)));
+    if (glm::length(s.cameraUp) == 0)
+      r.fail(t, fmt::format("camera.up = {}: must not be zero", vec(s.cameraUp)));
+    if (glm::length(glm::cross(glm::normalize(view), glm::normalize(s.cameraUp))) < 1e-6)
+      r.fail(t, fmt::format("camera.up = {} is parallel to the view direction camera.target - "
+                            "camera.position = {}: give an up that is not along it",
+                            vec(s.cameraUp), vec(view)));
   }
   if (const toml::array* lights = top.tableArray("light")) {
     for (const toml::node& n : *lights) {
@@ -607,6 +622,19 @@ mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, d
   if (attr("mdfbake:layout") != "v1" || attr("mdfbake:content") != mdf::lutContentName(content))
     throw SceneError(fmt::format("{} {}: not a table of `mdfbake lut --content {}` (layout v1)",
                                  key, file.string(), mdf::lutContentName(content)));
+  // An mdf table holds one material: the variant and lobe of its header (bake/lut.h) must
+  // be the scene's. The warp depends on neither.
+  if (content == mdf::LutContent::Mdf) {
+    const std::string material = fmt::format("variant {}, ex {}, ey {}", scene.lut.variant,
+                                              detail::toText(ex), detail::toText(ey));
+    const std::string baked = fmt::format("variant {}, ex {}, ey {}", attr("mdfbake:variant"),
+                                          attr("mdfbake:ex"), attr("mdfbake:ey"));
+    if (baked != material)
+      throw SceneError(fmt::format(
+          "{} {}: baked for {} (its header), but the scene's material is {} (lut.variant, "
+          "material.ex, material.ey): bake the table again for this material",
+          key, file.string(), baked, material));
+  }
   mdf::LutImage lut;
   lut.content = content;
   lut.channels = mdf::LutLayout::channels(content);

@@ -1,6 +1,8 @@
 // mdfbake as a process: a signal mid-write leaves the earlier file and no temporary and
 // exits 128 + the signal; standard output's errors are errors; eval streams its input in
-// bounded memory, reports read errors, and quotes a huge field cut short.
+// bounded memory, reports read errors, and quotes a huge field cut short; inputs that
+// cannot work (a LUT too large for memory, a degenerate camera, --metal with --f0, a LUT
+// of another material) are bad input before anything is written.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -18,9 +20,11 @@
 #include <vector>
 
 #include "../cli/cli_harness.h"
+#include "signal_harness.h"
 
 namespace fs = std::filesystem;
 using testing_cli::run;
+using testing_signals::catchesSigterm;
 
 namespace {
 
@@ -30,33 +34,7 @@ struct Child {
 
 // Starts mdfbake with `args`, its standard streams on /dev/null.
 Child spawn(const std::vector<std::string>& args) {
-  Child c;
-  c.pid = ::fork();
-  if (c.pid == 0) {
-    const int null = ::open("/dev/null", O_RDWR);
-    ::dup2(null, 0);
-    ::dup2(null, 1);
-    ::dup2(null, 2);
-    std::vector<char*> argv{const_cast<char*>(MDFBAKE_EXE)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(MDFBAKE_EXE, argv.data());
-    ::_exit(127);
-  }
-  return c;
-}
-
-// Waits until the child catches SIGTERM (its handler is installed: SigCgt in /proc).
-bool catchesSigterm(pid_t pid) {
-  for (int k = 0; k < 20000; ++k) {
-    std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-    for (std::string line; std::getline(in, line);)
-      if (line.rfind("SigCgt:", 0) == 0 &&
-          (std::stoull(line.substr(7), nullptr, 16) >> (SIGTERM - 1)) & 1)
-        return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return false;
+  return {testing_signals::spawn(args)};
 }
 
 bool hasTemporary(const fs::path& dir) {
@@ -232,6 +210,113 @@ TEST(EvalInput, ValuesAreTheSameStreamedThroughTheSpoolFile) {
   joined.pop_back();
   EXPECT_NE(b.out.find("\"values\":[" + joined + "]}"), std::string::npos);
   EXPECT_NE(b.out.find("\"count\":60000"), std::string::npos);
+}
+
+// lut's memory estimate (scene::ResolvedLut::bytes) is checked before anything is
+// allocated: --delta-res 1 --h-res 32768 needs tens of GiB (the table and the disk points
+// and unit vectors of its one tile) and is refused with the estimate and the limit.
+TEST(Inputs, ALutTooLargeForTheMachineIsRefusedBeforeAllocating) {
+  const double physical = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+  if (physical > 90.0 * (1 << 30)) GTEST_SKIP() << "this machine would have room for it";
+  const fs::path dir = testing_cli::scratchDir("lut-memory");
+  const auto r = run("lut --delta-res 1 --h-res 32768 -o " + (dir / "l.exr").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("--delta-res 1 --h-res 32768: needs about"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than half of this machine's"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "l.exr"));
+}
+
+// The estimate against the measured peak of a table whose one tile dominates, as in the
+// refused one: not below it, and not more than twice it.
+TEST(Inputs, TheLutMemoryEstimateCoversTheMeasuredPeak) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's shadow and quarantine are not the program's memory";
+#endif
+  const fs::path dir = testing_cli::scratchDir("lut-peak");
+  long peakKiB[2] = {0, 0};
+  const int hRes[2] = {8, 2048};
+  for (int k = 0; k < 2; ++k) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_RDWR);
+      ::dup2(null, 1);
+      ::dup2(null, 2);
+      const std::string h = std::to_string(hRes[k]), out = (dir / "l.exr").string();
+      ::execl(MDFBAKE_EXE, MDFBAKE_EXE, "lut", "--delta-res", "1", "--h-res", h.c_str(), "-o",
+              out.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    int status = 0;
+    rusage usage{};
+    ::wait4(pid, &status, 0, &usage);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << hRes[k];
+    peakKiB[k] = usage.ru_maxrss;
+  }
+  // The program's own memory (libraries, threads) is the peak of the tiny table.
+  const double measured = double(peakKiB[1] - peakKiB[0]) * 1024;
+  const double estimate = 2048.0 * 2048 * (4 + 40);  // scene::resolveLut's bytes
+  EXPECT_GE(estimate, measured) << peakKiB[0] << " KiB, " << peakKiB[1] << " KiB";
+  EXPECT_LE(estimate, 2 * measured) << peakKiB[0] << " KiB, " << peakKiB[1] << " KiB";
+}
+
+// A camera that cannot see: position = target, or up along the view, is bad input naming
+// the keys, before anything is drawn.
+TEST(Inputs, ADegenerateCameraIsRefusedNamingTheKeys) {
+  const fs::path dir = testing_cli::scratchDir("camera");
+  const struct {
+    std::string camera, keys;
+  } cases[] = {{"position = [1, 2, 3]\ntarget = [1, 2, 3]\n", "camera.position = camera.target"},
+               {"position = [0, 5, 0]\n", "camera.up = [0, 1, 0] is parallel"},
+               {"position = [0, 0, 3]\nup = [0, 0, -1]\n", "camera.up = [0, 0, -1] is parallel"},
+               {"up = [0, 0, 0]\n", "camera.up = [0, 0, 0]"}};
+  for (const auto& c : cases) {
+    std::ofstream(dir / "s.toml") << "[camera]\n" << c.camera;
+    const auto r = run("preview " + (dir / "s.toml").string() + " --size 16 --frames 0 -o " +
+                       (dir / "p.png").string());
+    EXPECT_EQ(r.status, 2) << c.camera << r.err;
+    EXPECT_NE(r.err.find(c.keys), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("s.toml:1:"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "p.png"));
+  }
+}
+
+// --metal and --f0 both set F0: giving both is bad input naming both.
+TEST(Inputs, MetalWithF0IsRefused) {
+  const fs::path dir = testing_cli::scratchDir("metal-f0");
+  for (const std::string sub : {"preview", "reference"}) {
+    const auto r = run(sub + " --metal gold --f0 0.5 --size 16 -o " + (dir / "x.exr").string());
+    EXPECT_EQ(r.status, 2) << sub << ": " << r.err;
+    EXPECT_NE(r.err.find("--metal gold and --f0 0.5: both set F0"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x.exr"));
+  }
+  const auto eval = run("eval --brdf --metal gold --f0 0.5", "0,0,1,0,0,1,0,0,1\n");
+  EXPECT_EQ(eval.status, 2) << eval.err;
+}
+
+// A scene that reads an mdf table (lut.mdf_file) is checked against its header: a table
+// baked for another lobe or variant is bad input naming both materials.
+TEST(Inputs, ALutBakedForAnotherMaterialIsRefused) {
+  const fs::path dir = testing_cli::scratchDir("lut-material");
+  const auto baked = run("lut --ex 100 --ey 10 --delta-res 2 --h-res 8 -o " +
+                         (dir / "l.exr").string());
+  ASSERT_EQ(baked.status, 0) << baked.err;
+  const auto scene = [&](const std::string& material) {
+    std::ofstream(dir / "s.toml") << "[render]\ntechniques = [\"lut-mdf\"]\n[material]\n"
+                                  << material << "[lut]\nmdf_file = \"l.exr\"\n";
+    return run("preview " + (dir / "s.toml").string() + " --size 16 --frames 0 -o " +
+               (dir / "p.png").string());
+  };
+  const auto other = scene("ex = 50\ney = 10\n");
+  EXPECT_EQ(other.status, 2) << other.err;
+  EXPECT_NE(other.err.find("baked for variant mdf, ex 100, ey 10"), std::string::npos)
+      << other.err;
+  EXPECT_NE(other.err.find("the scene's material is variant mdf, ex 50, ey 10"),
+            std::string::npos)
+      << other.err;
+  EXPECT_FALSE(fs::exists(dir / "p.png"));
+  const auto same = scene("ex = 100\ney = 10\n");
+  EXPECT_EQ(same.status, 0) << same.err;
+  EXPECT_TRUE(fs::exists(dir / "p.png"));
 }
 
 }  // namespace
