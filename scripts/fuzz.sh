@@ -2,7 +2,9 @@
 # Builds the fuzz preset (clang 14, libFuzzer, ASan + UBSan) and runs each fuzz target
 # for a bounded time on a copy of its seed corpus (tests/fuzz/<target>/). Crashes are
 # written to build/fuzz/crashes/<target>/; add a minimised one to the seed corpus once
-# fixed, so that the ordinary suite's replay keeps it fixed. Not part of scripts/test.sh.
+# fixed, so that the ordinary suite's replay keeps it fixed. Exits 1 when a target
+# crashed (or leaked, or ran out of its memory or time limit). scripts/test.sh, and so
+# CI, runs it with FUZZ_SECONDS=20; only the fuzz targets and what they link are built.
 #
 #   scripts/fuzz.sh                 every target, 30 s each
 #   FUZZ_SECONDS=300 scripts/fuzz.sh eval_csv image_png
@@ -16,8 +18,10 @@ build="${FUZZ_BUILD_DIR:-build/fuzz}"
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(eval_csv image_png image_exr image_tif scene_toml bake_state)
 
+build_start=$(date +%s)
 cmake --preset fuzz -B "$build" >/dev/null
 cmake --build "$build" --target "${targets[@]/#/fuzz_}"
+echo "fuzz: the build took $(( $(date +%s) - build_start )) s" >&2
 
 status=0
 for t in "${targets[@]}"; do
@@ -28,9 +32,13 @@ for t in "${targets[@]}"; do
   # -rss_limit_mb: readImage's limits are lowered in the target, so 2 GB is a finding.
   if ! "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=20 \
       -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" 2>"$build/fuzz_$t.log"; then
-    echo "fuzz: $t FAILED; see $build/fuzz_$t.log and $crashes/" >&2
+    echo "fuzz: $t FAILED; see $build/fuzz_$t.log and $crashes/; its end:" >&2
+    tail -40 "$build/fuzz_$t.log" >&2
     status=1
   fi
-  grep -E "^(stat::number_of_executed_units|stat::peak_rss_mb|#[0-9]+.*DONE)" "$build/fuzz_$t.log" >&2 || true
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$build/fuzz_$t.log" | tail -1)
+  peak=$(sed -n 's/^stat::peak_rss_mb: *//p' "$build/fuzz_$t.log" | tail -1)
+  found=$(find "$crashes" -type f | wc -l)
+  echo "fuzz: $t: ${seconds} s, ${runs:-?} runs, peak ${peak:-?} MB, $found artifact(s) in $crashes" >&2
 done
 exit $status

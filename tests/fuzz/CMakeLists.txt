@@ -37,4 +37,10 @@ endforeach()
 # The scene loader (libscene): TOML text to a checked scene.
 mdf_fuzz_target(scene_toml SOURCES fuzz_scene_toml.cpp CORPUS scene_toml LIBS mdf::scene)
 # The bake's state reader (libbake's Plan): a state file of any bytes costs a rebake.
-mdf_fuzz_target(bake_state SOURCES fuzz_bake_state.cpp CORPUS bake_state LIBS mdf::bake)
+# The plan alone (plan.cpp and the file layer), not all of libbake: the fuzz build in CI
+# (scripts/test.sh) then compiles neither the GL, CGAL nor Embree code.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH_FUZZ REQUIRED IMPORTED_TARGET libxxhash)
+mdf_fuzz_target(bake_state SOURCES fuzz_bake_state.cpp ${PROJECT_SOURCE_DIR}/libbake/src/plan.cpp
+                CORPUS bake_state LIBS mdf::render PkgConfig::XXHASH_FUZZ nlohmann_json::nlohmann_json
+                INCLUDES ${PROJECT_SOURCE_DIR}/libbake/include)
