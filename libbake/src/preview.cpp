@@ -155,6 +155,16 @@ void validate(const PreviewRequest& rq) {
       (!variant || (*variant != mdf::Variant::Mdf && *variant != mdf::Variant::MdfJacobian)))
     throw InputError(
         "lut-warp shades mdf or mdf-jacobian: set lut.variant (or --lut-variant) to one of them");
+  // A table file holds one material (its header, checked by scene::sceneLut when read):
+  // variations of other lobes cannot share it.
+  const std::vector<SceneVariation> variations = variationsOf(s);
+  if (std::count(names.begin(), names.end(), "lut-mdf") > 0 && !s.lutMdfFile.empty())
+    for (const SceneVariation& v : variations)
+      if (v.ex != variations[0].ex || v.ey != variations[0].ey)
+        throw InputError(fmt::format(
+            "{}: lut-mdf reads the one table {}, but the [[variation]] tables ask for other "
+            "lobes: bake the tables in place (no lut.mdf_file / outputs.lut) or drop lut-mdf",
+            s.name, s.lutMdfFile.string()));
   std::set<fs::path> seen;
   for (const fs::path& p : outputsOf(rq)) {
     if (!seen.insert(p.lexically_normal()).second)

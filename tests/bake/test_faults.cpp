@@ -163,7 +163,7 @@ TEST(StageFaults, AFullDiskInThePreviewStageKeepsItsEarlierImagesSheetAndCostTab
         r.costTable = dir / "cost.json";
         bake::runPreview(r, bake::Progress::none());
       },
-      6, {"cost.json"});
+      4, {"cost.json"});
 }
 
 #ifdef MDF_HAVE_EMBREE
@@ -221,23 +221,21 @@ void writeText(const fs::path& p, const std::string& text) {
   std::ofstream(p, std::ios::binary) << text;
 }
 
-// A small scene whose stages write sets of several files: pits (3 maps), two tables, a
-// preview (sheet and 4 images) and a reference (radiance and variance). `version` changes
-// the pits' seed and the lobe, so that every stage but the warp table bakes other bytes.
+// A small scene whose stages write sets of several files: pits (3 maps), two tables and
+// a reference (radiance and variance). `version` changes the pits' seed and the lobe, so
+// that every stage but the warp table bakes other bytes. No preview: its GL context is
+// the slowest part of a bake this small (StageFaults covers its set).
 std::string smallScene(int version) {
-  return "title = \"faults\"\n[render]\nsize = 24\ntechniques = [\"nmap\", \"mdf\"]\n"
-         "[geometry]\nshape = \"plane\"\n[camera]\nposition = [0, 0, 2.6]\n"
+  return "[render]\nsize = 24\n[geometry]\nshape = \"plane\"\n[camera]\nposition = [0, 0, 2.6]\n"
          "[material]\nex = " +
          std::to_string(100 + 50 * version) +
          "\ney = 10\n[[light]]\ndirection = [0, 0.5, 1]\nintensity = 2\n"
          "[normal_map]\ntiling = 2\n[normal_map.pits]\ncount = 40\nradius = 0.05\nsize = 128\n"
          "samples = 2\nseed = " +
          std::to_string(3 + version) +
-         "\n[lut]\ndelta_res = 4\nh_res = 8\n[preview]\nframes = 0\n"
-         "[reference]\nsize = 16\nspp = 2\n"
+         "\n[lut]\ndelta_res = 4\nh_res = 8\n[reference]\nsize = 16\nspp = 2\n"
          "[outputs]\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\nmoments = \"m.exr\"\n"
-         "lut = \"lut.exr\"\nlut_warp = \"warp.exr\"\npreview = \"p.png\"\n"
-         "reference = \"ref.exr\"\n";
+         "lut = \"lut.exr\"\nlut_warp = \"warp.exr\"\nreference = \"ref.exr\"\n";
 }
 
 // The exit status of a process that ended (128 + the signal when killed), or -1 when it
@@ -339,11 +337,13 @@ void copyTree(const fs::path& from, const fs::path& to) {
 TEST(BakeFaults, SignalsAtRandomPointsLeaveWholeSets) {
   const Versions v = bakeBoth("faults-signals");
   ASSERT_FALSE(HasFailure());
-  // How long the second version takes over the first: the signals fall inside it.
+  // How long the second version takes over the first once its handlers are installed:
+  // the signals fall inside that.
   const fs::path timing = v.root / "timing";
   copyTree(v.done[0], timing);
-  const auto t0 = std::chrono::steady_clock::now();
   const pid_t once = spawn({"bake", "--quiet", v.scene[1].string(), "--out-dir", timing.string()});
+  ASSERT_TRUE(catchesSigterm(once));
+  const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(waitExit(once), 0);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

@@ -314,6 +314,13 @@ TEST(Inputs, ALutBakedForAnotherMaterialIsRefused) {
             std::string::npos)
       << other.err;
   EXPECT_FALSE(fs::exists(dir / "p.png"));
+  // Variations of other lobes cannot share the one table.
+  const auto varied = scene(
+      "ex = 100\ney = 10\n[[variation]]\nex = 100\ney = 10\n[[variation]]\nex = 50\ney = 10\n");
+  EXPECT_EQ(varied.status, 2) << varied.err;
+  EXPECT_NE(varied.err.find("[[variation]] tables ask for other lobes"), std::string::npos)
+      << varied.err;
+  EXPECT_FALSE(fs::exists(dir / "p.png"));
   const auto same = scene("ex = 100\ney = 10\n");
   EXPECT_EQ(same.status, 0) << same.err;
   EXPECT_TRUE(fs::exists(dir / "p.png"));
