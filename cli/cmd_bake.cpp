@@ -206,7 +206,8 @@ int bakeMany(const BakeOptions& o) {
       posix_spawnattr_init(&attributes);
       posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK);
       posix_spawnattr_setpgroup(&attributes, 0);  // a group of its own
-      sigset_t interrupts;  // until its handlers are installed (bindToParent)
+      // Interrupts wait until its handlers are installed (bindToParent).
+      sigset_t interrupts;
       sigemptyset(&interrupts);
       for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&interrupts, sig);
       posix_spawnattr_setsigmask(&attributes, &interrupts);

@@ -194,7 +194,8 @@ render::ImageHeader headerFor(const Output& out, const Job& job, double maxDepth
         "slope.x = E[sx], slope.y = E[sy], slope.xx = E[sx^2], slope.xy = E[sx sy], slope.yy = "
         "E[sy^2] of the slope s = (n.x / n.z, n.y / n.z) = -grad H over the texel's sub-samples, "
         "|s| limited to {} ({} convention)",
-        valueText(scratch::kDefaultMaxSlope), job.pits.directx ? "DirectX: y down" : "OpenGL: y up");
+        valueText(scratch::kDefaultMaxSlope),
+        job.pits.directx ? "DirectX: y down" : "OpenGL: y up");
   }
   attributes["mdfbake:map"] = out.map;
   h.attributes = std::move(attributes);

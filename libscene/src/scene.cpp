@@ -626,7 +626,7 @@ mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, d
   // be the scene's. The warp depends on neither.
   if (content == mdf::LutContent::Mdf) {
     const std::string material = fmt::format("variant {}, ex {}, ey {}", scene.lut.variant,
-                                              detail::toText(ex), detail::toText(ey));
+                                             detail::toText(ex), detail::toText(ey));
     const std::string baked = fmt::format("variant {}, ex {}, ey {}", attr("mdfbake:variant"),
                                           attr("mdfbake:ex"), attr("mdfbake:ey"));
     if (baked != material)

@@ -65,8 +65,8 @@ std::vector<std::string> namesOf(const Files& f) {
 // each try must throw naming the full disk and leave the directory as it was.
 // Then version 1 runs whole and every file of the set is the new one.
 void expectEveryFaultKeepsTheSet(const std::string& name,
-                                 const std::function<void(const fs::path&, int)>& run,
-                                 long spread, const std::set<std::string>& timed = {}) {
+                                 const std::function<void(const fs::path&, int)>& run, long spread,
+                                 const std::set<std::string>& timed = {}) {
   const fs::path root = testing_cli::scratchDir("faults-" + name);
   const fs::path dir = root / "set", fresh = root / "fresh";
   run(dir, 0);
@@ -148,22 +148,21 @@ TEST(StageFaults, AFullDiskInTheLutStageKeepsTheEarlierTable) {
 }
 
 TEST(StageFaults, AFullDiskInThePreviewStageKeepsItsEarlierImagesSheetAndCostTable) {
-  expectEveryFaultKeepsTheSet(
-      "preview",
-      [](const fs::path& dir, int version) {
-        bake::PreviewRequest r;
-        r.scene = scene::builtinScene("fig10");
-        r.scene.ex = 100 + 100 * version;
-        r.scene.variations.clear();
-        r.params.size = 24;
-        r.params.techniques = "mdf,aniso";
-        r.params.frames = 2;
-        r.params.warmup = 0;
-        r.sheet = dir / "sheet.png";
-        r.costTable = dir / "cost.json";
-        bake::runPreview(r, bake::Progress::none());
-      },
-      4, {"cost.json"});
+  expectEveryFaultKeepsTheSet("preview",
+                              [](const fs::path& dir, int version) {
+                                bake::PreviewRequest r;
+                                r.scene = scene::builtinScene("fig10");
+                                r.scene.ex = 100 + 100 * version;
+                                r.scene.variations.clear();
+                                r.params.size = 24;
+                                r.params.techniques = "mdf,aniso";
+                                r.params.frames = 2;
+                                r.params.warmup = 0;
+                                r.sheet = dir / "sheet.png";
+                                r.costTable = dir / "cost.json";
+                                bake::runPreview(r, bake::Progress::none());
+                              },
+                              4, {"cost.json"});
 }
 
 #ifdef MDF_HAVE_EMBREE
@@ -280,8 +279,8 @@ Versions bakeBoth(const std::string& name) {
     v.scene[k] = v.root / ("v" + std::to_string(k) + ".toml");
     writeText(v.scene[k], smallScene(k));
     v.done[k] = v.root / ("done" + std::to_string(k));
-    const auto r = testing_cli::run("bake --quiet " + quote(v.scene[k]) + " --out-dir " +
-                                    quote(v.done[k]));
+    const auto r =
+        testing_cli::run("bake --quiet " + quote(v.scene[k]) + " --out-dir " + quote(v.done[k]));
     EXPECT_EQ(r.status, 0) << r.err;
     v.files[k] = filesUnder(v.done[k]);
   }
@@ -311,7 +310,8 @@ void expectWholeSets(const Versions& v, const fs::path& dir, int next, const std
   if (!now.count("manifest.json")) return;
   for (const auto& o : nlohmann::json::parse(now.at("manifest.json"))["outputs"]) {
     const std::string path = o["path"];
-    EXPECT_TRUE(now.count(path) && bake::hashBytes(now.at(path)) == o["xxh3_128"].get<std::string>())
+    EXPECT_TRUE(now.count(path) &&
+                bake::hashBytes(now.at(path)) == o["xxh3_128"].get<std::string>())
         << what << ": the manifest's hash of " << path << " is not the file's";
   }
   const auto plan = testing_cli::run("bake --dry-run --json " + quote(v.scene[next]) +
@@ -345,7 +345,8 @@ TEST(BakeFaults, SignalsAtRandomPointsLeaveWholeSets) {
   ASSERT_TRUE(catchesSigterm(once));
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_EQ(waitExit(once), 0);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> at(0.0, 0.9 * seconds);
@@ -382,11 +383,11 @@ TEST(BakeFaults, TwoBakesIntoOneDirectoryNeverMix) {
     copyTree(v.done[0], dir);
     fs::remove(dir / ".mdfbake-state.json");  // both versions have everything to bake
     const fs::path err[2] = {v.root / "err0", v.root / "err1"};
-    const pid_t a = spawn({"bake", "--quiet", v.scene[1].string(), "--out-dir", dir.string()},
-                          {}, err[0]);
+    const pid_t a =
+        spawn({"bake", "--quiet", v.scene[1].string(), "--out-dir", dir.string()}, {}, err[0]);
     std::this_thread::sleep_for(std::chrono::milliseconds(40 * k));
-    const pid_t b = spawn({"bake", "--quiet", v.scene[0].string(), "--out-dir", dir.string()},
-                          {}, err[1]);
+    const pid_t b =
+        spawn({"bake", "--quiet", v.scene[0].string(), "--out-dir", dir.string()}, {}, err[1]);
     const int status[2] = {waitExit(a), waitExit(b)};
     const pid_t pids[2] = {a, b};
     int refused = -1;
@@ -501,6 +502,29 @@ TEST(BakeFaults, JobsChildrenAreInterruptedWithTheirParent) {
     EXPECT_FALSE(fs::exists(root / ("out" + std::to_string(k)) / "lut.exr"));
     EXPECT_FALSE(anyTemporary(root / ("out" + std::to_string(k))));
   }
+}
+
+// What a SIGKILLed bake leaves (its temporaries, the links of a commit it was in) is
+// removed by the next bake of the same outputs, by exact name and only when its process
+// is gone; a user's file with such words in its name stays.
+TEST(BakeFaults, AKilledBakesLeftoversAreRemovedByTheirNames) {
+  const fs::path root = testing_cli::scratchDir("faults-leftovers");
+  writeText(root / "s.toml",
+            "[normal_map.pits]\ncount = 10\nsize = 32\nsamples = 1\n[outputs]\nnormal_map = "
+            "\"n.png\"\n");
+  const std::string dead = "999999999";  // above pid_max: no such process
+  const std::string live = std::to_string(::getpid());
+  const std::vector<std::string> left = {".n.tmp" + dead + "-0.png", ".n.old" + dead + "-3.png",
+                                         ".n.tmp" + live + "-0.png", "n.old notes.png",
+                                         ".n.tmp.png"};
+  for (const std::string& name : left) writeText(root / "out" / name, "left");
+  const auto r = testing_cli::run("bake --quiet " + quote(root / "s.toml"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> names = namesOf(filesUnder(root / "out"));
+  EXPECT_EQ(
+      std::set<std::string>(names.begin(), names.end()),
+      (std::set<std::string>{".mdfbake-state.json", ".mdfbake.lock", ".n.tmp" + live + "-0.png",
+                             ".n.tmp.png", "manifest.json", "n.old notes.png", "n.png"}));
 }
 
 }  // namespace

@@ -297,8 +297,8 @@ TEST(Inputs, MetalWithF0IsRefused) {
 // baked for another lobe or variant is bad input naming both materials.
 TEST(Inputs, ALutBakedForAnotherMaterialIsRefused) {
   const fs::path dir = testing_cli::scratchDir("lut-material");
-  const auto baked = run("lut --ex 100 --ey 10 --delta-res 2 --h-res 8 -o " +
-                         (dir / "l.exr").string());
+  const auto baked =
+      run("lut --ex 100 --ey 10 --delta-res 2 --h-res 8 -o " + (dir / "l.exr").string());
   ASSERT_EQ(baked.status, 0) << baked.err;
   const auto scene = [&](const std::string& material) {
     std::ofstream(dir / "s.toml") << "[render]\ntechniques = [\"lut-mdf\"]\n[material]\n"
@@ -308,10 +308,8 @@ TEST(Inputs, ALutBakedForAnotherMaterialIsRefused) {
   };
   const auto other = scene("ex = 50\ney = 10\n");
   EXPECT_EQ(other.status, 2) << other.err;
-  EXPECT_NE(other.err.find("baked for variant mdf, ex 100, ey 10"), std::string::npos)
-      << other.err;
-  EXPECT_NE(other.err.find("the scene's material is variant mdf, ex 50, ey 10"),
-            std::string::npos)
+  EXPECT_NE(other.err.find("baked for variant mdf, ex 100, ey 10"), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("the scene's material is variant mdf, ex 50, ey 10"), std::string::npos)
       << other.err;
   EXPECT_FALSE(fs::exists(dir / "p.png"));
   // Variations of other lobes cannot share the one table.

@@ -144,7 +144,8 @@ void writeRecordAtomically(const std::filesystem::path& path, std::string_view t
 
 // A process-wide check consulted before a rename (AtomicFile::commit, OutputSet::commit,
 // writeAtomically): when it returns true (e.g. Ctrl-C was pressed), the temporaries are
-// removed and the call throws CommitInterrupted, leaving `path` as it was. The CLI installs it; nullptr: none.
+// removed and the call throws CommitInterrupted, leaving `path` as it was. The CLI installs it;
+// nullptr: none.
 void setInterruptCheck(bool (*check)());
 
 // Throws std::runtime_error naming the path when it is not a possible destination: an
