@@ -1163,7 +1163,7 @@ StageResult runReport(const ReportRequest& rq, Progress& progress) {
   writeReportStability(d, set, rq.dir / "stability.md");
   writeReportHtml(d, set, rq.dir / "report.html");
   writeReportMarkdown(d, set, rq.dir / "report.md");
-  set.commit();
+  commitOutputs(set);  // an interrupt here is the stage's Interrupted; the old set stays whole
   StageResult result;
   result.wrote = d.wrote;
   for (const fs::path& f : outputsOf(rq)) result.wrote.push_back(f);

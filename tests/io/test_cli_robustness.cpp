@@ -234,7 +234,7 @@ TEST(Inputs, TheLutMemoryEstimateCoversTheMeasuredPeak) {
 #endif
   const fs::path dir = testing_cli::scratchDir("lut-peak");
   long peakKiB[2] = {0, 0};
-  const int hRes[2] = {8, 2048};
+  const int hRes[2] = {8, 4096};
   for (int k = 0; k < 2; ++k) {
     const pid_t pid = ::fork();
     if (pid == 0) {
@@ -252,9 +252,11 @@ TEST(Inputs, TheLutMemoryEstimateCoversTheMeasuredPeak) {
     ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << hRes[k];
     peakKiB[k] = usage.ru_maxrss;
   }
-  // The program's own memory (libraries, threads) is the peak of the tiny table.
+  // The program's own memory (libraries, threads, and the image module loaded to write
+  // the file, librender/src/oiio_backend.h) is the peak of the tiny table; the large one
+  // peaks while it tabulates, before that module is loaded.
   const double measured = double(peakKiB[1] - peakKiB[0]) * 1024;
-  const double estimate = 2048.0 * 2048 * (4 + 40);  // scene::resolveLut's bytes
+  const double estimate = 4096.0 * 4096 * (4 + 40);  // scene::resolveLut's bytes
   EXPECT_GE(estimate, measured) << peakKiB[0] << " KiB, " << peakKiB[1] << " KiB";
   EXPECT_LE(estimate, 2 * measured) << peakKiB[0] << " KiB, " << peakKiB[1] << " KiB";
 }
