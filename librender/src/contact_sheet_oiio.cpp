@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "image_output.h"
 #include "oiio_backend.h"
 
 namespace render {
@@ -163,14 +164,7 @@ FloatImage makeContactSheet(const std::vector<ContactSheetCell>& cells, int colu
     *warning = fontPath.empty()
                    ? "no TrueType font found (install fonts-dejavu-core): the labels are missing"
                    : "could not draw text with " + fontPath.string() + ": " + sheet.geterror();
-  FloatImage out;
-  out.width = width;
-  out.height = height;
-  out.channels = 3;
-  out.pixels.resize(size_t(width) * height * 3);
-  sheet.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT,
-                   out.pixels.data());
-  return out;
+  return detail::rgbOf(sheet);
 }
 
 namespace {
@@ -214,13 +208,7 @@ FloatImage rasterize(const Canvas& canvas, const std::filesystem::path& fontPath
     }
   }
   if (textDrawn) *textDrawn = textOk;
-  FloatImage out;
-  out.width = W;
-  out.height = H;
-  out.channels = 3;
-  out.pixels.resize(size_t(W) * H * 3);
-  img.get_pixels(OIIO::ROI(0, W, 0, H, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-  return out;
+  return detail::rgbOf(img);
 }
 
 }  // namespace oiio

@@ -103,6 +103,18 @@ void throwOutputError(const fs::path& path, const AtomicFileProxy& proxy, OIIO::
   throw std::runtime_error(path.string() + ": " + out.geterror());
 }
 
+FloatImage rgbOf(const OIIO::ImageBuf& buffer) {
+  const OIIO::ImageSpec& spec = buffer.spec();
+  FloatImage out;
+  out.width = spec.width;
+  out.height = spec.height;
+  out.channels = 3;
+  out.pixels.resize(size_t(out.width) * out.height * 3);
+  buffer.get_pixels(OIIO::ROI(0, out.width, 0, out.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT,
+                    out.pixels.data());
+  return out;
+}
+
 }  // namespace detail
 
 namespace {
@@ -446,13 +458,7 @@ FloatImage colorMap(const std::vector<float>& values, int width, int height,
   buf.set_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, values.data());
   const OIIO::ImageBuf c = OIIO::ImageBufAlgo::color_map(buf, 0, map);
   if (c.has_error()) throw std::invalid_argument("colorMap: " + c.geterror());
-  FloatImage out;
-  out.width = width;
-  out.height = height;
-  out.channels = 3;
-  out.pixels.resize(size_t(width) * height * 3);
-  c.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-  return out;
+  return detail::rgbOf(c);
 }
 
 }  // namespace oiio

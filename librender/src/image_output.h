@@ -3,6 +3,7 @@
 #pragma once
 
 #include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
 #include <atomic>
@@ -53,6 +54,9 @@ std::unique_ptr<OIIO::ImageOutput> openOutput(const std::filesystem::path& path,
                                               const std::vector<std::string>& channelNames,
                                               const std::map<std::string, std::string>& attributes,
                                               const WriteOptions& options);
+
+// The first three channels of an OpenImageIO buffer, as float RGB.
+FloatImage rgbOf(const OIIO::ImageBuf& buffer);
 
 // Throws the proxy's error (it names the OS error) or else the encoder's.
 [[noreturn]] void throwOutputError(const std::filesystem::path& path, const AtomicFileProxy& proxy,
