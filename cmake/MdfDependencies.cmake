@@ -22,7 +22,8 @@ mdf_require(nlohmann_json nlohmann-json3-dev)  # every JSON output (libbake, cli
 mdf_require(OpenEXR libopenexr-dev)
 mdf_require(OpenImageIO libopenimageio-dev)
 mdf_require(CGAL libcgal-dev)  # header-only; periodic Lloyd relaxation (librender)
-mdf_require(TinyGLTF libtinygltf-dev)  # glTF 2.0 writer of the export stage (libbake)
+mdf_require(TinyGLTF libtinygltf-dev)  # glTF 2.0: the export stage's writer, the mesh reader (librender)
+mdf_require(tinyobjloader libtinyobjloader-dev)  # Wavefront OBJ meshes (librender/src/mesh_file.cpp)
 # SLEEF: the vector log and exp of libmdf's batch evaluator (libmdf/src/batch_avx2.cpp).
 find_path(MDF_SLEEF_INCLUDE_DIR sleef.h)
 find_library(MDF_SLEEF_LIBRARY sleef)

@@ -64,6 +64,15 @@ if(MDF_WITH_EGL)
   target_link_libraries(render_gl PRIVATE OpenGL::EGL)
 endif()
 
+# Meshes from files (mesh_file.h): OBJ through tinyobjloader, glTF 2.0 through tinygltf,
+# and their MikkTSpace tangents (mesh_tangents.h, pure math). Linked by libscene, used
+# only where a scene's [geometry] names a mesh.
+add_library(render_mesh src/mesh_file.cpp src/mesh_tangents.cpp)
+add_library(mdf::render_mesh ALIAS render_mesh)
+target_include_directories(render_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(render_mesh PRIVATE glm::glm fmt::fmt TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader
+                                          mdf_warnings)
+
 # CGAL: the periodic Lloyd relaxation of blue-noise pit placement (periodic_lloyd.h).
 add_library(render_cgal src/periodic_lloyd.cpp)
 add_library(mdf::render_cgal ALIAS render_cgal)

@@ -19,4 +19,4 @@ add_library(mdf::scene ALIAS scene)
 target_include_directories(scene PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scene PUBLIC mdf::mdf mdf::render mdf::scratch
-                            PRIVATE mdf::render_cgal tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)
+                            PRIVATE mdf::render_cgal mdf::render_mesh tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)

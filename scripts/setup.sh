@@ -11,7 +11,7 @@ packages=(
   libxxhash-dev libsleef-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-14 libclang-rt-14-dev
-  libsquish-dev libtinygltf-dev
+  libsquish-dev libtinygltf-dev libtinyobjloader-dev
   fonts-dejavu-core
 )
 

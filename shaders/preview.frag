@@ -9,6 +9,7 @@
 in vec3 vPosition;
 in vec3 vNormal;
 in vec3 vTangent;
+in float vBitangentSign;  // +1 where n × t is +v, -1 on mirrored UVs
 in vec2 vUv;
 
 layout(location = 0) out vec4 outColor;
@@ -143,7 +144,7 @@ void main() {
   // the material frame (tm = the e_x direction).
   vec3 n = normalize(vNormal);
   vec3 t = normalize(vTangent - dot(vTangent, n) * n);
-  vec3 b = cross(n, t);
+  vec3 b = (vBitangentSign < 0.0 ? -1.0 : 1.0) * cross(n, t);
   vec3 tm = uBrushing.x * t + uBrushing.y * b;
   vec3 bm = -uBrushing.y * t + uBrushing.x * b;
 

@@ -28,4 +28,5 @@ add_subdirectory(bake)  # mdfbake bake
 add_subdirectory(export)  # engine-ready outputs: unit normals, roughness, mips, KTX2, EXR
 add_subdirectory(stages)  # libbake's preview, reference and report stages
 add_subdirectory(io)  # the file layer and inputs: faults at every write point, signals, limits
+add_subdirectory(mesh)  # meshes from files, MikkTSpace tangents, preview on a mesh
 add_subdirectory(fuzz)  # fuzz targets, and the replay of their seed corpora (tests/fuzz/*/)

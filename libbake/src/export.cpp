@@ -309,9 +309,9 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
       lo[size_t(c)] = std::min(lo[size_t(c)], double(v[c]));
       hi[size_t(c)] = std::max(hi[size_t(c)], double(v[c]));
     }
-    tan[4 * i + 3] = 1;
-    uv[2 * i] = float(double(v[9]) * s.tilingU);
-    uv[2 * i + 1] = float(1 - double(v[10]) * s.tilingV);
+    tan[4 * i + 3] = v[render::Mesh::kSign];
+    uv[2 * i] = float(double(v[render::Mesh::kUv]) * s.tilingU);
+    uv[2 * i + 1] = float(1 - double(v[render::Mesh::kUv + 1]) * s.tilingV);
   }
   constexpr int kArray = TINYGLTF_TARGET_ARRAY_BUFFER, kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
   tinygltf::Primitive prim;

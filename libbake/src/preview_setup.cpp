@@ -12,7 +12,9 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
   render::PreviewSetup p;
   p.width = p.height = s.size;
   const int seg = s.segments;
-  if (s.shape == "plane")
+  if (assets.mesh)
+    p.mesh = *assets.mesh;
+  else if (s.shape == "plane")
     p.mesh = render::makePlane(float(s.planeSize), std::max(1, seg / 8));
   else if (s.shape == "torus")
     p.mesh = render::makeTorus(float(s.radius), float(s.minorRadius), seg);
@@ -27,6 +29,23 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
   p.cameraTarget = glm::vec3(s.cameraTarget);
   p.cameraUp = glm::vec3(s.cameraUp);
   p.fovYDegrees = float(s.fovDeg);
+  if (assets.mesh && !s.cameraSet) {
+    // Framed on the turned mesh's bounding sphere, looking along -z as the default camera
+    // does; 1.08 / sin(fov / 2) is the default camera's distance (3.6) for the unit sphere.
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    const std::vector<float>& v = p.mesh.vertices;
+    for (size_t i = 0; i < v.size(); i += render::Mesh::kFloatsPerVertex) {
+      const glm::vec3 w(m * glm::vec4(v[i], v[i + 1], v[i + 2], 1.0f));
+      lo = glm::min(lo, w);
+      hi = glm::max(hi, w);
+    }
+    const glm::vec3 centre = 0.5f * (lo + hi);
+    const float radius = std::max(0.5f * glm::length(hi - lo), 1e-6f);
+    const float distance = 1.08f * radius / std::sin(glm::radians(0.5f * p.fovYDegrees));
+    p.cameraTarget = centre;
+    p.cameraPosition = centre + glm::vec3(0, 0, distance);
+    p.cameraUp = glm::vec3(0, 1, 0);
+  }
   p.background = glm::vec3(s.background);
   for (const scene::SceneLight& l : s.lights)
     p.lights.push_back(

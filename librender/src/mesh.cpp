@@ -10,7 +10,7 @@ constexpr float kPi = 3.14159265358979323846f;
 
 void push(Mesh& m, float px, float py, float pz, float nx, float ny, float nz, float tx, float ty,
           float tz, float u, float v) {
-  m.vertices.insert(m.vertices.end(), {px, py, pz, nx, ny, nz, tx, ty, tz, u, v});
+  m.vertices.insert(m.vertices.end(), {px, py, pz, nx, ny, nz, tx, ty, tz, 1, u, v});
 }
 
 // Indices of a (cols+1) x (rows+1) grid of vertices, row-major.

@@ -290,7 +290,7 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
   gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(setup.mesh.indices.size() * sizeof(uint32_t)),
                 setup.mesh.indices.data(), GL_STATIC_DRAW);
   const GLsizei stride = Mesh::kFloatsPerVertex * sizeof(float);
-  const int sizes[4] = {3, 3, 3, 2};
+  const int sizes[4] = {3, 3, 4, 2};  // Mesh: position, normal, tangent + sign, uv
   size_t offset = 0;
   for (GLuint k = 0; k < 4; ++k) {
     gl.EnableVertexAttribArray(k);

@@ -13,6 +13,7 @@
 
 #include "mdf/metals.h"
 #include "mdf/variants.h"
+#include "render/mesh_file.h"
 #include "scratch/generate.h"
 #include "scratch/raster.h"
 
@@ -256,9 +257,20 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.number("size", s.planeSize, 1e-3, 1e3);
     r.integer("segments", s.segments, 3, 2048);
     r.vec3("rotation", s.rotationDeg, -360, 360);
+    r.path("mesh", s.meshFile, baseDir);
+    r.string("node", s.meshNode);
     r.finish();
+    if (const toml::node* m = t->get("mesh")) {
+      if (s.meshFile.empty()) r.fail(m, "geometry.mesh: expected a file name (.obj, .gltf or .glb)");
+      if (t->get("shape")) r.fail(t->get("shape"), "geometry: give shape or mesh, not both");
+      s.meshSource = fmt::format("{}:{}: geometry.mesh = \"{}\"", sourceName, m->source().begin.line,
+                                 m->value_or(std::string()));
+    } else if (const toml::node* n = t->get("node")) {
+      r.fail(n, "geometry.node: names a node of geometry.mesh, which is not given");
+    }
   }
   if (const toml::table* t = top.subtable("camera")) {
+    s.cameraSet = true;
     TableReader r(*t, "camera", sourceName);
     r.vec3("position", s.cameraPosition, -1e4, 1e4);
     r.vec3("target", s.cameraTarget, -1e4, 1e4);
@@ -585,6 +597,13 @@ SceneAssets loadSceneAssets(const Scene& scene) {
                       scene.environmentFile.string(), a.environment->width, a.environment->height));
   } else if (scene.environmentProcedural == "studio") {
     a.environment = studioEnvironment(512);
+  }
+  if (!scene.meshFile.empty()) {
+    try {
+      a.mesh = render::loadMeshFile(scene.meshFile, scene.meshNode).mesh;
+    } catch (const render::MeshFileError& e) {
+      throw SceneError(fmt::format("{}: {}", scene.meshSource, e.what()));
+    }
   }
   return a;
 }

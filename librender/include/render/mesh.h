@@ -1,6 +1,7 @@
-// Procedural meshes of the preview: plane, sphere, torus, with the tangent frame the
-// shaders need. Texture space follows MATH.md section 1: u to the right, v up, and the
-// tangent is dP/du (the direction of +u on the surface), normalised.
+// The preview's triangle meshes: procedural (plane, sphere, torus) or read from a file
+// (mesh_file.h), with the tangent frame the shaders need. Texture space follows MATH.md
+// section 1: u to the right, v up, and the tangent is dP/du (the direction of +u on the
+// surface), normalised; the bitangent is sign · (n × t), sign = ±1 (MATH.md section 11).
 #pragma once
 
 #include <cstddef>
@@ -10,7 +11,9 @@
 namespace render {
 
 struct Mesh {
-  static constexpr int kFloatsPerVertex = 11;  // position 3, normal 3, tangent 3, uv 2
+  // position 3, normal 3, tangent 3, bitangent sign 1 (+1: n × t is +v), uv 2
+  static constexpr int kFloatsPerVertex = 12;
+  static constexpr int kPosition = 0, kNormal = 3, kTangent = 6, kSign = 9, kUv = 10;
   std::vector<float> vertices;
   std::vector<uint32_t> indices;  // triangles, counter-clockwise seen from outside
   size_t vertexCount() const { return vertices.size() / kFloatsPerVertex; }

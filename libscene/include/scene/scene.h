@@ -20,6 +20,7 @@
 #include "mdf/lut.h"
 #include "mdf/vec.h"
 #include "render/image_io.h"
+#include "render/mesh.h"
 #include "scene/lut_params.h"
 #include "scene/params.h"
 #include "scene/pits_params.h"
@@ -78,12 +79,17 @@ struct Scene {
   std::vector<std::string> techniques;  // empty: all
 
   // [geometry]
-  std::string shape = "sphere";  // plane | sphere | torus
+  std::string shape = "sphere";  // plane | sphere | torus; ignored where meshFile is given
+  // mesh: a .obj, .gltf or .glb file (render/mesh_file.h), its node (or mesh, or OBJ
+  // object) named by meshNode; meshSource is "scene.toml:line: geometry.mesh = ..." for errors.
+  std::filesystem::path meshFile;
+  std::string meshNode, meshSource;
   double radius = 1, minorRadius = 0.4, planeSize = 2;
   int segments = 96;
   mdf::Vec3<double> rotationDeg{0, 0, 0};  // applied x, then y, then z
 
-  // [camera]
+  // [camera]; cameraSet: the scene has a [camera] table (else a mesh is framed on its bounds)
+  bool cameraSet = false;
   mdf::Vec3<double> cameraPosition{0, 0, 3.6}, cameraTarget{0, 0, 0}, cameraUp{0, 1, 0};
   double fovDeg = 35;
 
@@ -144,10 +150,11 @@ Scene builtinScene(std::string_view name);
 struct SceneAssets {
   std::optional<render::FloatImage> normalMap;    // RGB = (n + 1)/2
   std::optional<render::FloatImage> environment;  // lat-long RGB
+  std::optional<render::Mesh> mesh;               // geometry.mesh, read and completed
 };
 
-// Reads or generates the normal map and the environment. Throws SceneError for a file
-// that cannot be read or has the wrong shape, naming the scene key.
+// Reads or generates the normal map and the environment, and reads geometry.mesh. Throws
+// SceneError for a file that cannot be read or has the wrong shape, naming the scene key.
 SceneAssets loadSceneAssets(const Scene& scene);
 
 // [normal_map.pits] resolved (scene/pits_params.h resolvePits). Throws SceneError.

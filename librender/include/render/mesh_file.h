@@ -1,0 +1,48 @@
+// A triangle mesh read from a file: Wavefront OBJ (tinyobjloader) or glTF 2.0, .gltf or
+// .glb (tinygltf), as a render::Mesh in the texture space of MATH.md section 1 (glTF's
+// t = 1 - v). Normals, UVs and tangents are used where the file has them; missing
+// normals are the angle-weighted mean of the face normals, missing tangents MikkTSpace
+// (mesh_tangents.h).
+#pragma once
+
+#include "render/mesh.h"
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace render {
+
+// A file that cannot be used; what() names the file and what is wrong.
+struct MeshFileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct MeshFileLimits {
+  uint64_t maxBytes = uint64_t(512) << 20;  // the file's size, checked before it is read
+  // A triangle is degenerate when its area is at most this times the square of the
+  // bounding box's diagonal; any such triangle refuses the mesh.
+  double degenerateArea = 1e-14;
+};
+// MeshFileLimits' defaults, with MDFBAKE_MAX_MESH_BYTES (a byte count) from the
+// environment when set (a value that does not parse is ignored).
+MeshFileLimits meshFileLimits();
+
+struct LoadedMesh {
+  Mesh mesh;
+  std::string name;        // the node, mesh or OBJ object picked
+  bool hadNormals = false, hadTangents = false;
+  size_t splitVertices = 0;  // vertices MikkTSpace split at UV mirror seams
+};
+
+// Reads the mesh `name` (a glTF node or mesh name, an OBJ object or group name; empty:
+// the file must hold exactly one) from `path`, the format from its extension. A glTF
+// node's world transform is applied. Throws MeshFileError for: an unknown extension, a
+// file over the size limit, contents that are not what the extension says, a name that
+// is not there or is ambiguous (the error lists the names), no triangles, non-finite
+// positions, degenerate triangles, an edge shared by more than two triangles, or no UVs.
+LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name = "",
+                        const MeshFileLimits& limits = meshFileLimits());
+
+}  // namespace render

@@ -1,0 +1,492 @@
+// Meshes from files (mesh_file.h): OBJ through tinyobjloader, glTF 2.0 through tinygltf,
+// both into one RawMesh that is checked, completed (normals, tangents) and packed.
+#include "render/mesh_file.h"
+
+#include "render/mesh_tangents.h"
+
+#include <fmt/format.h>
+#include <tiny_gltf.h>
+#include <tiny_obj_loader.h>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <unordered_map>
+#include <vector>
+
+namespace render {
+
+namespace {
+
+// What a file gives, before the checks: per vertex position, normal (optional), tangent
+// with bitangent sign (optional) and uv in MATH.md section 1's (u, v).
+struct RawMesh {
+  std::vector<glm::vec3> p, n;
+  std::vector<glm::vec4> t;
+  std::vector<glm::vec2> uv;
+  std::vector<uint32_t> idx;
+  bool hasNormals = true, hasTangents = true, hasUvs = true;
+  std::string name;
+};
+
+[[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
+  throw MeshFileError(fmt::format("{}: {}", path.string(), what));
+}
+
+std::string nameList(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "\"" : ", \"") + n + "\"";
+  return s;
+}
+
+// The first bytes of the file, to tell its format before a parser sees it.
+std::string head(const std::filesystem::path& path, size_t n) {
+  std::ifstream in(path, std::ios::binary);
+  std::string s(n, '\0');
+  in.read(s.data(), std::streamsize(n));
+  s.resize(size_t(in.gcount()));
+  return s;
+}
+
+// ---- OBJ ----
+
+RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
+  const std::string start = head(path, 65536);
+  if (start.find('\0') != std::string::npos || start.rfind("glTF", 0) == 0)
+    fail(path, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> materials;
+  std::string warn, err;
+  // Materials are not read (the scene gives the material): no .mtl base directory.
+  if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), nullptr, true))
+    fail(path, "not a readable OBJ file: " + err);
+  if (attrib.vertices.empty())
+    fail(path, "not an OBJ file (no vertex 'v' lines)");
+  std::vector<std::string> names;
+  for (const tinyobj::shape_t& s : shapes)
+    if (!s.mesh.indices.empty()) names.push_back(s.name);
+  const tinyobj::shape_t* pick = nullptr;
+  for (const tinyobj::shape_t& s : shapes)
+    if (!s.mesh.indices.empty() && (name.empty() || s.name == name)) {
+      if (pick)
+        fail(path, name.empty() ? fmt::format("holds several objects ({}): give geometry.node", nameList(names))
+                                : fmt::format("several objects are named \"{}\"", name));
+      pick = &s;
+    }
+  if (!pick) {
+    if (names.empty()) fail(path, "no faces ('f' lines)");
+    fail(path, fmt::format("no object or group named \"{}\" (there are: {})", name, nameList(names)));
+  }
+  RawMesh r;
+  r.name = pick->name;
+  struct Key {
+    int v, n, t;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    size_t operator()(const Key& k) const {
+      return std::hash<uint64_t>()((uint64_t(uint32_t(k.v)) << 32) ^ (uint64_t(uint32_t(k.n)) << 16) ^
+                                   uint64_t(uint32_t(k.t)));
+    }
+  };
+  std::unordered_map<Key, uint32_t, KeyHash> vertexOf;
+  vertexOf.reserve(pick->mesh.indices.size());
+  r.hasTangents = false;
+  for (const tinyobj::index_t& i : pick->mesh.indices) {
+    if (i.texcoord_index < 0) r.hasUvs = false;
+    if (i.normal_index < 0) r.hasNormals = false;
+    const Key k{i.vertex_index, i.normal_index, i.texcoord_index};
+    auto [it, added] = vertexOf.try_emplace(k, uint32_t(r.p.size()));
+    if (added) {
+      const float* p = &attrib.vertices[3 * size_t(i.vertex_index)];
+      r.p.emplace_back(p[0], p[1], p[2]);
+      if (i.normal_index >= 0) {
+        const float* n = &attrib.normals[3 * size_t(i.normal_index)];
+        r.n.emplace_back(n[0], n[1], n[2]);
+      } else {
+        r.n.emplace_back(0.0f);
+      }
+      if (i.texcoord_index >= 0) {
+        const float* t = &attrib.texcoords[2 * size_t(i.texcoord_index)];
+        r.uv.emplace_back(t[0], t[1]);  // OBJ's vt is (u, v) with v up
+      } else {
+        r.uv.emplace_back(0.0f);
+      }
+    }
+    r.idx.push_back(it->second);
+  }
+  r.t.assign(r.p.size(), glm::vec4(0.0f));
+  return r;
+}
+
+// ---- glTF ----
+
+// Element `i` of accessor `a` as floats (float, or normalised unsigned byte / short).
+class AccessorReader {
+ public:
+  AccessorReader(const tinygltf::Model& m, int index, int type, const std::filesystem::path& path,
+                 const char* what)
+      : path_(path), what_(what) {
+    if (index < 0 || size_t(index) >= m.accessors.size()) fail(path, fmt::format("{}: no such accessor", what));
+    const tinygltf::Accessor& a = m.accessors[size_t(index)];
+    if (a.sparse.isSparse) fail(path, fmt::format("{}: sparse accessors are not supported", what));
+    if (a.type != type) fail(path, fmt::format("{}: accessor of the wrong type", what));
+    if (a.bufferView < 0 || size_t(a.bufferView) >= m.bufferViews.size())
+      fail(path, fmt::format("{}: accessor without a buffer view", what));
+    const tinygltf::BufferView& v = m.bufferViews[size_t(a.bufferView)];
+    if (v.buffer < 0 || size_t(v.buffer) >= m.buffers.size())
+      fail(path, fmt::format("{}: buffer view without a buffer", what));
+    const std::vector<unsigned char>& b = m.buffers[size_t(v.buffer)].data;
+    comps_ = tinygltf::GetNumComponentsInType(uint32_t(type));
+    component_ = a.componentType;
+    const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(component_));
+    if (csize <= 0) fail(path, fmt::format("{}: unknown component type {}", what, component_));
+    const size_t elem = size_t(csize) * size_t(comps_);
+    stride_ = v.byteStride ? v.byteStride : elem;
+    count_ = a.count;
+    const size_t begin = v.byteOffset + a.byteOffset;
+    if (count_ > 0 && begin + stride_ * (count_ - 1) + elem > b.size())
+      fail(path, fmt::format("{}: accessor reaches past its buffer", what));
+    if (count_ > 0 && begin + stride_ * (count_ - 1) + elem > v.byteOffset + v.byteLength)
+      fail(path, fmt::format("{}: accessor reaches past its buffer view", what));
+    data_ = b.data() + begin;
+  }
+  size_t count() const { return count_; }
+  float get(size_t i, int c) const {
+    const unsigned char* e = data_ + i * stride_;
+    switch (component_) {
+      case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+        float f;
+        std::memcpy(&f, e + 4 * size_t(c), 4);
+        return f;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return float(e[c]) / 255.0f;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t s;
+        std::memcpy(&s, e + 2 * size_t(c), 2);
+        return float(s) / 65535.0f;
+      }
+      default: fail(path_, fmt::format("{}: component type {} is not float or normalised unsigned", what_, component_));
+    }
+  }
+  uint32_t index(size_t i) const {
+    const unsigned char* e = data_ + i * stride_;
+    switch (component_) {
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return e[0];
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t s;
+        std::memcpy(&s, e, 2);
+        return s;
+      }
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+        uint32_t u;
+        std::memcpy(&u, e, 4);
+        return u;
+      }
+      default: fail(path_, fmt::format("{}: indices must be unsigned integers", what_));
+    }
+  }
+
+ private:
+  std::filesystem::path path_;
+  const char* what_;
+  const unsigned char* data_ = nullptr;
+  size_t stride_ = 0, count_ = 0;
+  int comps_ = 0, component_ = 0;
+};
+
+glm::mat4 localMatrix(const tinygltf::Node& n) {
+  if (n.matrix.size() == 16) {
+    glm::mat4 m;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m[c][r] = float(n.matrix[size_t(4 * c + r)]);  // column-major
+    return m;
+  }
+  glm::mat4 m(1.0f);
+  if (n.translation.size() == 3)
+    m = glm::translate(m, glm::vec3(float(n.translation[0]), float(n.translation[1]), float(n.translation[2])));
+  if (n.rotation.size() == 4)
+    m *= glm::mat4_cast(glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]),
+                                  float(n.rotation[2])));
+  if (n.scale.size() == 3) m = glm::scale(m, glm::vec3(float(n.scale[0]), float(n.scale[1]), float(n.scale[2])));
+  return m;
+}
+
+bool noImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+              void*) {
+  return true;  // textures are not needed: the scene gives the material
+}
+
+RawMesh readGltf(const std::filesystem::path& path, const std::string& name, bool binary) {
+  const std::string start = head(path, 64);
+  if (binary && start.rfind("glTF", 0) != 0) fail(path, "not a glTF binary file (.glb files start with \"glTF\")");
+  if (!binary) {
+    const size_t first = start.find_first_not_of(" \t\r\n\xEF\xBB\xBF");
+    if (first == std::string::npos || start[first] != '{')
+      fail(path, "not a glTF file (.gltf files are JSON, starting with '{')");
+  }
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(noImages, nullptr);
+  std::string err, warn;
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
+  if (!ok) fail(path, "not a readable glTF file: " + (err.empty() ? warn : err));
+
+  // The candidates: every node with a mesh (its world transform), or the meshes themselves
+  // where no node instances them.
+  struct Candidate {
+    int mesh;
+    glm::mat4 world;
+    std::string label, nodeName;
+  };
+  std::vector<Candidate> candidates;
+  std::vector<int> parent(model.nodes.size(), -1);
+  for (size_t i = 0; i < model.nodes.size(); ++i)
+    for (int c : model.nodes[i].children)
+      if (c >= 0 && size_t(c) < parent.size()) parent[size_t(c)] = int(i);
+  for (size_t i = 0; i < model.nodes.size(); ++i) {
+    const tinygltf::Node& n = model.nodes[i];
+    if (n.mesh < 0 || size_t(n.mesh) >= model.meshes.size()) continue;
+    glm::mat4 world = localMatrix(n);
+    int guard = 0;
+    for (int p = parent[i]; p >= 0 && guard < 1000; p = parent[size_t(p)], ++guard)
+      world = localMatrix(model.nodes[size_t(p)]) * world;
+    candidates.push_back({n.mesh, world, n.name.empty() ? fmt::format("node {}", i) : n.name, n.name});
+  }
+  if (candidates.empty())
+    for (size_t i = 0; i < model.meshes.size(); ++i)
+      candidates.push_back({int(i), glm::mat4(1.0f),
+                            model.meshes[i].name.empty() ? fmt::format("mesh {}", i) : model.meshes[i].name, ""});
+  if (candidates.empty()) fail(path, "no meshes, so no faces");
+  std::vector<std::string> labels;
+  for (const Candidate& c : candidates) labels.push_back(c.label);
+  const Candidate* pick = nullptr;
+  for (const Candidate& c : candidates)
+    if (name.empty() || c.nodeName == name || model.meshes[size_t(c.mesh)].name == name) {
+      if (pick)
+        fail(path, name.empty() ? fmt::format("holds several meshes ({}): give geometry.node", nameList(labels))
+                                : fmt::format("several nodes match \"{}\" (there are: {})", name, nameList(labels)));
+      pick = &c;
+    }
+  if (!pick) fail(path, fmt::format("no node or mesh named \"{}\" (there are: {})", name, nameList(labels)));
+
+  RawMesh r;
+  r.name = pick->label;
+  const glm::mat3 m3(pick->world), nm = glm::transpose(glm::inverse(m3));
+  const bool mirror = glm::determinant(m3) < 0;
+  const tinygltf::Mesh& mesh = model.meshes[size_t(pick->mesh)];
+  for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+    const tinygltf::Primitive& prim = mesh.primitives[pi];
+    if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES)
+      fail(path, fmt::format("mesh \"{}\" primitive {}: mode {}; only triangles are read", mesh.name, pi, prim.mode));
+    auto attr = [&](const char* key) {
+      auto it = prim.attributes.find(key);
+      return it == prim.attributes.end() ? -1 : it->second;
+    };
+    if (attr("POSITION") < 0) fail(path, fmt::format("mesh \"{}\" primitive {}: no POSITION", mesh.name, pi));
+    const AccessorReader pos(model, attr("POSITION"), TINYGLTF_TYPE_VEC3, path, "POSITION");
+    const size_t base = r.p.size(), n = pos.count();
+    const bool hasN = attr("NORMAL") >= 0, hasT = hasN && attr("TANGENT") >= 0, hasUv = attr("TEXCOORD_0") >= 0;
+    r.hasNormals &= hasN;
+    r.hasTangents &= hasT;
+    r.hasUvs &= hasUv;
+    for (size_t i = 0; i < n; ++i)
+      r.p.push_back(glm::vec3(pick->world * glm::vec4(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2), 1.0f)));
+    r.n.resize(base + n, glm::vec3(0.0f));
+    r.t.resize(base + n, glm::vec4(0.0f));
+    r.uv.resize(base + n, glm::vec2(0.0f));
+    if (hasN) {
+      const AccessorReader a(model, attr("NORMAL"), TINYGLTF_TYPE_VEC3, path, "NORMAL");
+      if (a.count() != n) fail(path, "NORMAL and POSITION differ in count");
+      for (size_t i = 0; i < n; ++i) r.n[base + i] = nm * glm::vec3(a.get(i, 0), a.get(i, 1), a.get(i, 2));
+    }
+    if (hasT) {
+      const AccessorReader a(model, attr("TANGENT"), TINYGLTF_TYPE_VEC4, path, "TANGENT");
+      if (a.count() != n) fail(path, "TANGENT and POSITION differ in count");
+      // glTF's bitangent is w (n × t) towards +v (its image rows run down, t = 1 - v):
+      // the sign of MATH.md section 11; a mirroring transform turns it.
+      for (size_t i = 0; i < n; ++i)
+        r.t[base + i] = glm::vec4(m3 * glm::vec3(a.get(i, 0), a.get(i, 1), a.get(i, 2)),
+                                  (a.get(i, 3) < 0 ? -1.0f : 1.0f) * (mirror ? -1.0f : 1.0f));
+    }
+    if (hasUv) {
+      const AccessorReader a(model, attr("TEXCOORD_0"), TINYGLTF_TYPE_VEC2, path, "TEXCOORD_0");
+      if (a.count() != n) fail(path, "TEXCOORD_0 and POSITION differ in count");
+      for (size_t i = 0; i < n; ++i) r.uv[base + i] = glm::vec2(a.get(i, 0), 1.0f - a.get(i, 1));
+    }
+    const size_t first = r.idx.size();
+    if (prim.indices >= 0) {
+      const AccessorReader a(model, prim.indices, TINYGLTF_TYPE_SCALAR, path, "indices");
+      if (a.count() % 3 != 0) fail(path, fmt::format("mesh \"{}\" primitive {}: {} indices, not triangles", mesh.name, pi, a.count()));
+      for (size_t i = 0; i < a.count(); ++i) {
+        const uint32_t k = a.index(i);
+        if (k >= n) fail(path, fmt::format("mesh \"{}\" primitive {}: index {} past its {} vertices", mesh.name, pi, k, n));
+        r.idx.push_back(uint32_t(base) + k);
+      }
+    } else {
+      if (n % 3 != 0) fail(path, fmt::format("mesh \"{}\" primitive {}: {} vertices, not triangles", mesh.name, pi, n));
+      for (size_t i = 0; i < n; ++i) r.idx.push_back(uint32_t(base + i));
+    }
+    if (mirror)
+      for (size_t f = first; f < r.idx.size(); f += 3) std::swap(r.idx[f + 1], r.idx[f + 2]);
+  }
+  return r;
+}
+
+// ---- checks and packing ----
+
+// Vertex ids welded by exact position: the edges of the mesh as a surface.
+std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& p) {
+  struct Hash {
+    size_t operator()(const std::array<uint32_t, 3>& k) const {
+      return size_t(k[0]) * 0x9E3779B97F4A7C15ull ^ size_t(k[1]) * 0xC2B2AE3D27D4EB4Full ^ size_t(k[2]);
+    }
+  };
+  std::unordered_map<std::array<uint32_t, 3>, uint32_t, Hash> id;
+  id.reserve(p.size());
+  std::vector<uint32_t> out(p.size());
+  for (size_t i = 0; i < p.size(); ++i) {
+    std::array<uint32_t, 3> k;
+    std::memcpy(k.data(), &p[i], 12);
+    for (uint32_t& c : k)
+      if (c == 0x80000000u) c = 0;  // -0 is 0
+    out[i] = id.try_emplace(k, uint32_t(id.size())).first->second;
+  }
+  return out;
+}
+
+void check(const std::filesystem::path& path, const RawMesh& r, const MeshFileLimits& limits) {
+  const size_t nf = r.idx.size() / 3;
+  if (nf == 0) fail(path, fmt::format("\"{}\" has no faces", r.name));
+  for (size_t i = 0; i < r.p.size(); ++i)
+    if (!std::isfinite(r.p[i].x) || !std::isfinite(r.p[i].y) || !std::isfinite(r.p[i].z))
+      fail(path, fmt::format("vertex {} has a non-finite position ({}, {}, {})", i, r.p[i].x, r.p[i].y, r.p[i].z));
+  if (!r.hasUvs)
+    fail(path, fmt::format("\"{}\" has no texture coordinates (glTF TEXCOORD_0, OBJ vt on every face); "
+                           "generating UVs is not implemented yet: unwrap the mesh in a modelling tool",
+                           r.name));
+  for (size_t i = 0; i < r.uv.size(); ++i)
+    if (!std::isfinite(r.uv[i].x) || !std::isfinite(r.uv[i].y))
+      fail(path, fmt::format("vertex {} has non-finite texture coordinates", i));
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const glm::vec3& p : r.p) {
+    lo = glm::min(lo, glm::dvec3(p));
+    hi = glm::max(hi, glm::dvec3(p));
+  }
+  const double diag2 = glm::dot(hi - lo, hi - lo), minArea = limits.degenerateArea * diag2;
+  size_t degenerate = 0, firstDegenerate = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    const glm::dvec3 a(r.p[r.idx[3 * f]]), b(r.p[r.idx[3 * f + 1]]), c(r.p[r.idx[3 * f + 2]]);
+    const double area = 0.5 * glm::length(glm::cross(b - a, c - a));
+    if (!(area > minArea) && degenerate++ == 0) firstDegenerate = f;
+  }
+  if (degenerate)
+    fail(path, fmt::format("{} degenerate (zero-area) triangle(s), the first is triangle {} (a triangle is "
+                           "degenerate when its area is at most {:g} x the bounding-box diagonal squared)",
+                           degenerate, firstDegenerate, limits.degenerateArea));
+  const std::vector<uint32_t> w = weldPositions(r.p);
+  std::vector<uint64_t> edges;
+  edges.reserve(3 * nf);
+  for (size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = w[r.idx[3 * f + size_t(k)]], b = w[r.idx[3 * f + size_t(k + 1) % 3]];
+      edges.push_back((uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+    }
+  std::sort(edges.begin(), edges.end());
+  size_t bad = 0;
+  uint64_t firstBad = 0;
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j] == edges[i]) ++j;
+    if (j - i > 2 && bad++ == 0) firstBad = edges[i];
+    i = j;
+  }
+  if (bad) {
+    // Positions of the first such edge, by its welded ids.
+    glm::vec3 pa(0.0f), pb(0.0f);
+    for (size_t i = 0; i < w.size(); ++i) {
+      if (w[i] == uint32_t(firstBad >> 32)) pa = r.p[i];
+      if (w[i] == uint32_t(firstBad)) pb = r.p[i];
+    }
+    fail(path, fmt::format("not manifold: {} edge(s) shared by more than two triangles, the first from "
+                           "({}, {}, {}) to ({}, {}, {})",
+                           bad, pa.x, pa.y, pa.z, pb.x, pb.y, pb.z));
+  }
+}
+
+// Missing normals: the area-weighted mean of the face normals around each welded position.
+void smoothNormals(RawMesh& r) {
+  const std::vector<uint32_t> w = weldPositions(r.p);
+  std::vector<glm::dvec3> sum(r.p.size(), glm::dvec3(0.0));
+  for (size_t f = 0; f < r.idx.size(); f += 3) {
+    const glm::dvec3 a(r.p[r.idx[f]]), b(r.p[r.idx[f + 1]]), c(r.p[r.idx[f + 2]]);
+    const glm::dvec3 n = glm::cross(b - a, c - a);  // twice the area, outwards for CCW
+    for (int k = 0; k < 3; ++k) sum[w[r.idx[f + size_t(k)]]] += n;
+  }
+  for (size_t i = 0; i < r.p.size(); ++i) r.n[i] = glm::vec3(glm::normalize(sum[w[i]]));
+}
+
+}  // namespace
+
+MeshFileLimits meshFileLimits() {
+  static const MeshFileLimits fromEnv = [] {
+    MeshFileLimits l;
+    if (const char* s = std::getenv("MDFBAKE_MAX_MESH_BYTES")) {
+      char* end = nullptr;
+      const unsigned long long v = std::strtoull(s, &end, 10);
+      if (end != s && *end == '\0' && v > 0) l.maxBytes = v;
+    }
+    return l;
+  }();
+  return fromEnv;
+}
+
+LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name, const MeshFileLimits& limits) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext != ".obj" && ext != ".gltf" && ext != ".glb")
+    fail(path, "unknown mesh format '" + ext + "' (known: .obj, .gltf, .glb)");
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such file");
+  const uint64_t bytes = std::filesystem::file_size(path, ec);
+  if (ec) fail(path, "cannot read its size: " + ec.message());
+  if (bytes > limits.maxBytes)
+    fail(path, fmt::format("{} bytes, over the limit of {} (MDFBAKE_MAX_MESH_BYTES raises it)", bytes,
+                           limits.maxBytes));
+  RawMesh r = ext == ".obj" ? readObj(path, name) : readGltf(path, name, ext == ".glb");
+  check(path, r, limits);
+  LoadedMesh out;
+  out.name = r.name;
+  out.hadNormals = r.hasNormals;
+  out.hadTangents = r.hasTangents;
+  if (!r.hasNormals) smoothNormals(r);
+  Mesh& m = out.mesh;
+  constexpr int F = Mesh::kFloatsPerVertex;
+  m.vertices.resize(r.p.size() * F);
+  for (size_t i = 0; i < r.p.size(); ++i) {
+    float* v = &m.vertices[i * F];
+    glm::vec3 n = r.n[i];
+    const float len = glm::length(n);
+    n = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0, 0, 1);
+    std::memcpy(v + Mesh::kPosition, glm::value_ptr(r.p[i]), 12);
+    std::memcpy(v + Mesh::kNormal, glm::value_ptr(n), 12);
+    std::memcpy(v + Mesh::kTangent, glm::value_ptr(r.t[i]), 16);  // tangent and sign
+    std::memcpy(v + Mesh::kUv, glm::value_ptr(r.uv[i]), 8);
+  }
+  m.indices = std::move(r.idx);
+  if (!r.hasTangents) out.splitVertices = generateTangents(m).splitVertices;
+  return out;
+}
+
+}  // namespace render

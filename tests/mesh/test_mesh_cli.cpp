@@ -1,0 +1,109 @@
+// mdfbake preview on a scene whose [geometry] mesh is a file the test writes: an OBJ and
+// a glTF render (exit 0, the mesh lit in the frame), each bad mesh exits 2 naming the
+// file, and nothing is written.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include "../cli/cli_harness.h"
+#include "mesh_writers.h"
+#include "render/image_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using testing_mesh::Soup;
+
+void writeScene(const fs::path& scene, const std::string& mesh, const std::string& extra = "") {
+  std::ofstream(scene) << fmt::format(
+      "[render]\nsize = 64\ntechniques = [\"mdf\"]\n[geometry]\nmesh = \"{}\"\n{}"
+      "[[light]]\ndirection = [0.2, 0.3, 1.0]\nintensity = 3\n[environment]\nprocedural = \"studio\"\n",
+      mesh, extra);
+}
+
+testing_cli::Result preview(const fs::path& scene, const fs::path& sheet) {
+  return testing_cli::run(fmt::format("preview {} --frames 0 --quiet -o {}", scene.string(), sheet.string()));
+}
+
+// The share of pixels clearly brighter than the background (sRGB 0.15).
+double litShare(const fs::path& png) {
+  const render::FloatImage im = render::readImage(png);
+  size_t lit = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const float* p = &im.pixels[(size_t(y) * size_t(im.width) + size_t(x)) * size_t(im.channels)];
+      if (std::max({p[0], p[1], p[2]}) > 0.3f) ++lit;
+    }
+  return double(lit) / double(im.width * im.height);
+}
+
+TEST(MeshCli, PreviewRendersAnObjAndAGltfFramedOnTheirBounds) {
+  const fs::path d = testing_cli::scratchDir("mesh-preview");
+  // Off the origin and small: visible only if the camera frames the mesh's bounds.
+  Soup s = testing_mesh::gridPlane(8, 8, 0);
+  for (size_t i = 0; i < s.p.size(); i += 3) s.p[i] = 10 + 0.1f * s.p[i], s.p[i + 1] *= 0.1f;
+  testing_mesh::writeObj(d / "plane.obj", {{"plane", s}});
+  testing_mesh::writeGltf(d / "plane.gltf", {{"plane", s}, {"other", testing_mesh::gridPlane(1, 1)}}, false);
+  writeScene(d / "obj.toml", "plane.obj");
+  writeScene(d / "gltf.toml", "plane.gltf", "node = \"plane\"\n");
+  for (const char* stem : {"obj", "gltf"}) {
+    const testing_cli::Result r = preview(d / fmt::format("{}.toml", stem), d / fmt::format("{}.png", stem));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const double share = litShare(d / fmt::format("{}_mdf.png", stem));
+    std::printf("[mesh] %s: %.1f%% of the pixels lit\n", stem, 100 * share);
+    EXPECT_GT(share, 0.3) << stem;
+  }
+  // With a [camera] the scene's camera is used: at the origin the mesh (at x = 10) is out of view.
+  writeScene(d / "camera.toml", "plane.obj", "[camera]\nposition = [0, 0, 3.6]\n");
+  ASSERT_EQ(preview(d / "camera.toml", d / "camera.png").status, 0);
+  EXPECT_LT(litShare(d / "camera_mdf.png"), 0.01);
+  fs::remove_all(d);
+}
+
+TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
+  const fs::path d = testing_cli::scratchDir("mesh-bad");
+  const Soup good = testing_mesh::gridPlane(2, 2);
+  Soup degenerate = good, noUv = good, nan = good;
+  degenerate.idx.insert(degenerate.idx.end(), {0, 1, 2});
+  noUv.uv.clear();
+  nan.p[0] = std::numeric_limits<float>::quiet_NaN();
+  testing_mesh::writeObj(d / "degenerate.obj", {{"d", degenerate}});
+  testing_mesh::writeObj(d / "nouv.obj", {{"n", noUv}});
+  testing_mesh::writeGltf(d / "nan.glb", {{"n", nan}}, true);
+  testing_mesh::writeObj(d / "text.glb", {{"p", good}});
+  testing_mesh::writeGltf(d / "two.glb", {{"a", good}, {"b", good}}, true);
+  std::ofstream(d / "nofaces.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  Soup fin = good;
+  fin.p.insert(fin.p.end(), {-0.5f, -1, 1});
+  fin.uv.insert(fin.uv.end(), {0.2f, 0.5f});
+  fin.n.insert(fin.n.end(), {0, 1, 0});
+  fin.idx.insert(fin.idx.end(), {0, 1, 9, 1, 0, 9});
+  testing_mesh::writeObj(d / "fin.obj", {{"f", fin}});
+  const std::pair<const char*, const char*> cases[] = {
+      {"degenerate.obj", "degenerate"}, {"nouv.obj", "not implemented yet"}, {"nan.glb", "non-finite"},
+      {"text.glb", "not a glTF binary file"}, {"two.glb", "give geometry.node"}, {"nofaces.obj", "no faces"},
+      {"fin.obj", "not manifold"}, {"absent.obj", "no such file"}};
+  for (const auto& [file, what] : cases) {
+    writeScene(d / "s.toml", file);
+    const testing_cli::Result r = preview(d / "s.toml", d / "sheet.png");
+    EXPECT_EQ(r.status, 2) << file << ": " << r.err;
+    EXPECT_NE(r.err.find("s.toml:5: geometry.mesh"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find((d / file).string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(d / "sheet.png")) << file;
+    EXPECT_FALSE(fs::exists(d / "sheet_mdf.png")) << file;
+  }
+  // A shape and a mesh at once, and a node without a mesh: scene errors with their line.
+  writeScene(d / "s.toml", "nouv.obj", "shape = \"plane\"\n");
+  testing_cli::Result r = preview(d / "s.toml", d / "sheet.png");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("s.toml:6: geometry: give shape or mesh, not both"), std::string::npos) << r.err;
+  std::ofstream(d / "n.toml") << "[geometry]\nnode = \"a\"\n";
+  r = preview(d / "n.toml", d / "sheet.png");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("n.toml:2: geometry.node"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(d / "sheet.png"));
+  fs::remove_all(d);
+}
+
+}  // namespace

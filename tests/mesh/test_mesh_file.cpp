@@ -1,0 +1,197 @@
+// Meshes from files (render/mesh_file.h): what OBJ and glTF give, the pick by name, and
+// each refusal naming the file and what is wrong.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <limits>
+
+#include "mesh_writers.h"
+#include "render/mesh_file.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using render::Mesh;
+using testing_mesh::Soup;
+constexpr int F = Mesh::kFloatsPerVertex;
+
+fs::path tempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("mdfbake-mesh-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+// The error loadMeshFile throws, or "" when it reads the file.
+std::string errorOf(const fs::path& p, const std::string& name = "", render::MeshFileLimits limits = {}) {
+  try {
+    render::loadMeshFile(p, name, limits);
+  } catch (const render::MeshFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void expectError(const fs::path& p, const std::string& part, const std::string& name = "",
+                 render::MeshFileLimits limits = {}) {
+  const std::string e = errorOf(p, name, limits);
+  EXPECT_NE(e.find(p.string()), std::string::npos) << "names the file: " << e;
+  EXPECT_NE(e.find(part), std::string::npos) << "expected '" << part << "' in: " << e;
+}
+
+TEST(MeshFile, ObjGivesPositionsUvsNormalsAndMikkTangents) {
+  const fs::path d = tempDir("obj");
+  Soup s = testing_mesh::gridPlane(4, 3);
+  // Normals tilted towards +x, so that using them (not recomputing) shows.
+  for (size_t i = 0; i < s.n.size(); i += 3) s.n[i] = 0.6f, s.n[i + 2] = 0.8f;
+  testing_mesh::writeObj(d / "plane.obj", {{"plane", s}});
+  const render::LoadedMesh m = render::loadMeshFile(d / "plane.obj");
+  EXPECT_EQ(m.name, "plane");
+  EXPECT_TRUE(m.hadNormals);
+  EXPECT_FALSE(m.hadTangents);
+  EXPECT_EQ(m.mesh.vertexCount(), 20u);
+  EXPECT_EQ(m.mesh.indices.size(), 24u * 3);
+  for (size_t i = 0; i < m.mesh.vertexCount(); ++i) {
+    const float* v = &m.mesh.vertices[i * F];
+    EXPECT_NEAR(v[Mesh::kNormal], 0.6, 1e-6);
+    EXPECT_NEAR(v[Mesh::kNormal + 2], 0.8, 1e-6);
+    // dP/du = +x made orthogonal to n = (0.6, 0, 0.8): (0.8, 0, -0.6).
+    EXPECT_NEAR(v[Mesh::kTangent], 0.8, 1e-5);
+    EXPECT_NEAR(v[Mesh::kTangent + 2], -0.6, 1e-5);
+    EXPECT_EQ(v[Mesh::kSign], 1.0f);
+    EXPECT_NEAR(v[Mesh::kUv], (v[0] + 1) / 2, 1e-6);  // u along +x, v along +y
+    EXPECT_NEAR(v[Mesh::kUv + 1], (v[1] + 1) / 2, 1e-6);
+  }
+  fs::remove_all(d);
+}
+
+TEST(MeshFile, ObjWithoutNormalsGetsFaceNormals) {
+  const fs::path d = tempDir("objnonormals");
+  Soup s = testing_mesh::gridPlane(2, 2);
+  s.n.clear();
+  testing_mesh::writeObj(d / "plane.obj", {{"plane", s}});
+  const render::LoadedMesh m = render::loadMeshFile(d / "plane.obj");
+  EXPECT_FALSE(m.hadNormals);
+  for (size_t i = 0; i < m.mesh.vertexCount(); ++i) EXPECT_NEAR(m.mesh.vertices[i * F + Mesh::kNormal + 2], 1.0, 1e-6);
+  fs::remove_all(d);
+}
+
+TEST(MeshFile, GltfKeepsItsTangentsAndTheirSign) {
+  for (const bool binary : {false, true}) {
+    const fs::path d = tempDir(binary ? "glb" : "gltf");
+    Soup s = testing_mesh::gridPlane(3, 3);
+    for (size_t i = 3; i < s.t.size(); i += 4) s.t[i] = -1;  // a mirrored bitangent
+    const fs::path p = d / (binary ? "plane.glb" : "plane.gltf");
+    testing_mesh::writeGltf(p, {{"plane", s}}, binary);
+    const render::LoadedMesh m = render::loadMeshFile(p);
+    EXPECT_TRUE(m.hadTangents);
+    EXPECT_EQ(m.mesh.vertexCount(), 16u);
+    for (size_t i = 0; i < m.mesh.vertexCount(); ++i) {
+      const float* v = &m.mesh.vertices[i * F];
+      EXPECT_EQ(v[Mesh::kSign], -1.0f);
+      EXPECT_NEAR(v[Mesh::kTangent], 1.0, 1e-6);
+      EXPECT_NEAR(v[Mesh::kUv + 1], (v[1] + 1) / 2, 1e-6) << "glTF's t = 1 - v";
+    }
+    fs::remove_all(d);
+  }
+}
+
+TEST(MeshFile, GltfWithoutTangentsGetsMikkTSpace) {
+  const fs::path d = tempDir("gltfnotan");
+  Soup s = testing_mesh::gridPlane(3, 3);
+  s.t.clear();
+  testing_mesh::writeGltf(d / "plane.gltf", {{"plane", s}}, false);
+  const render::LoadedMesh m = render::loadMeshFile(d / "plane.gltf");
+  EXPECT_FALSE(m.hadTangents);
+  for (size_t i = 0; i < m.mesh.vertexCount(); ++i) {
+    EXPECT_NEAR(m.mesh.vertices[i * F + Mesh::kTangent], 1.0, 1e-6);
+    EXPECT_EQ(m.mesh.vertices[i * F + Mesh::kSign], 1.0f);
+  }
+  fs::remove_all(d);
+}
+
+TEST(MeshFile, ANamePicksOneOfSeveral) {
+  const fs::path d = tempDir("pick");
+  const Soup a = testing_mesh::gridPlane(2, 2, 0), b = testing_mesh::gridPlane(3, 1, 5);
+  testing_mesh::writeGltf(d / "two.glb", {{"left", a}, {"right", b}}, true);
+  testing_mesh::writeObj(d / "two.obj", {{"left", a}, {"right", b}});
+  for (const char* file : {"two.glb", "two.obj"}) {
+    expectError(d / file, "\"left\", \"right\"");  // several and no name: the names listed
+    expectError(d / file, "no ", "middle");
+    const render::LoadedMesh m = render::loadMeshFile(d / file, "right");
+    EXPECT_EQ(m.mesh.vertexCount(), 8u) << file;
+    EXPECT_FLOAT_EQ(m.mesh.vertices[2], 5.0f) << file;
+  }
+  // glTF: the mesh's name picks it too.
+  EXPECT_EQ(render::loadMeshFile(d / "two.glb", "left-mesh").mesh.vertexCount(), 9u);
+  fs::remove_all(d);
+}
+
+TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
+  const fs::path d = tempDir("bad");
+  const Soup good = testing_mesh::gridPlane(2, 2);
+
+  Soup none = good;
+  none.idx.clear();
+  testing_mesh::writeGltf(d / "nofaces.gltf", {{"empty", none}}, false);
+  expectError(d / "nofaces.gltf", "no faces");
+  {
+    std::ofstream(d / "nofaces.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n";
+  }
+  expectError(d / "nofaces.obj", "no faces");
+
+  Soup nan = good;
+  nan.p[4] = std::numeric_limits<float>::quiet_NaN();
+  testing_mesh::writeGltf(d / "nan.glb", {{"nan", nan}}, true);
+  expectError(d / "nan.glb", "non-finite position");
+
+  Soup degenerate = good;
+  degenerate.idx.insert(degenerate.idx.end(), {0, 1, 2});  // three collinear vertices of row 0
+  testing_mesh::writeObj(d / "degenerate.obj", {{"d", degenerate}});
+  expectError(d / "degenerate.obj", "1 degenerate (zero-area) triangle(s), the first is triangle 8");
+
+  Soup fin = good;  // a fin: a third triangle on the edge between vertices 0 and 1
+  fin.p.insert(fin.p.end(), {-0.5f, -1, 1});
+  fin.uv.insert(fin.uv.end(), {0.2f, 0.5f});
+  fin.n.insert(fin.n.end(), {0, 1, 0});
+  fin.t.insert(fin.t.end(), {1, 0, 0, 1});
+  fin.idx.insert(fin.idx.end(), {0, 1, 9, 1, 0, 9});  // with the plane's: 3 on edge 0-1
+  testing_mesh::writeGltf(d / "fin.gltf", {{"fin", fin}}, false);
+  expectError(d / "fin.gltf", "not manifold: 1 edge(s) shared by more than two triangles");
+
+  Soup noUv = good;
+  noUv.uv.clear();
+  testing_mesh::writeObj(d / "nouv.obj", {{"n", noUv}});
+  testing_mesh::writeGltf(d / "nouv.glb", {{"n", noUv}}, true);
+  expectError(d / "nouv.obj", "generating UVs is not implemented yet");
+  expectError(d / "nouv.glb", "no texture coordinates");
+
+  // Contents that are not what the extension says.
+  testing_mesh::writeObj(d / "obj-as.glb", {{"p", good}});
+  expectError(d / "obj-as.glb", "not a glTF binary file");
+  testing_mesh::writeObj(d / "obj-as.gltf", {{"p", good}});
+  expectError(d / "obj-as.gltf", "not a glTF file");
+  testing_mesh::writeGltf(d / "glb-as.obj", {{"p", good}}, true);
+  expectError(d / "glb-as.obj", "not an OBJ file");
+  {
+    std::ofstream(d / "text.obj") << "this is a note, not a mesh\n";
+  }
+  expectError(d / "text.obj", "not an OBJ file");
+  {
+    std::ofstream(d / "broken.gltf") << "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [";
+  }
+  expectError(d / "broken.gltf", "not a readable glTF file");
+  expectError(d / "mesh.fbx", "unknown mesh format '.fbx'");
+  expectError(d / "missing.obj", "no such file");
+
+  // Over the size limit: refused from its size, before it is read.
+  testing_mesh::writeObj(d / "big.obj", {{"p", good}});
+  render::MeshFileLimits small;
+  small.maxBytes = 64;
+  expectError(d / "big.obj", "over the limit of 64 (MDFBAKE_MAX_MESH_BYTES", "", small);
+  EXPECT_EQ(errorOf(d / "big.obj"), "");  // and read under the default limit
+  fs::remove_all(d);
+}
+
+}  // namespace
