@@ -30,8 +30,9 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
   p.cameraUp = glm::vec3(s.cameraUp);
   p.fovYDegrees = float(s.fovDeg);
   if (assets.mesh && !s.cameraSet) {
-    // Framed on the turned mesh's bounding sphere, looking along -z as the default camera
-    // does; 1.08 / sin(fov / 2) is the default camera's distance (3.6) for the unit sphere.
+    // Framed on the sphere about the turned mesh's bounding-box centre that holds it,
+    // looking along -z as the default camera does; 1.08 / sin(fov / 2) is the default
+    // camera's distance (3.6) for the unit sphere.
     glm::vec3 lo(INFINITY), hi(-INFINITY);
     const std::vector<float>& v = p.mesh.vertices;
     for (size_t i = 0; i < v.size(); i += render::Mesh::kFloatsPerVertex) {
@@ -40,7 +41,9 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
       hi = glm::max(hi, w);
     }
     const glm::vec3 centre = 0.5f * (lo + hi);
-    const float radius = std::max(0.5f * glm::length(hi - lo), 1e-6f);
+    float radius = 1e-6f;  // of the sphere about the box's centre holding every vertex
+    for (size_t i = 0; i < v.size(); i += render::Mesh::kFloatsPerVertex)
+      radius = std::max(radius, glm::length(glm::vec3(m * glm::vec4(v[i], v[i + 1], v[i + 2], 1.0f)) - centre));
     const float distance = 1.08f * radius / std::sin(glm::radians(0.5f * p.fovYDegrees));
     p.cameraTarget = centre;
     p.cameraPosition = centre + glm::vec3(0, 0, distance);

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "../cli/cli_harness.h"
 #include "mesh_writers.h"
 #include "render/image_io.h"
@@ -57,6 +59,56 @@ TEST(MeshCli, PreviewRendersAnObjAndAGltfFramedOnTheirBounds) {
   writeScene(d / "camera.toml", "plane.obj", "[camera]\nposition = [0, 0, 3.6]\n");
   ASSERT_EQ(preview(d / "camera.toml", d / "camera.png").status, 0);
   EXPECT_LT(litShare(d / "camera_mdf.png"), 0.01);
+  fs::remove_all(d);
+}
+
+// The default scene on an OBJ of the built-in sphere's vertices (render::makeSphere(1,
+// 96), its zero-area pole triangles left out) with no tangents: MikkTSpace's tangents
+// and the framing (the unit sphere at the default camera's distance) give the built-in
+// sphere's image but for the tessellation's pixels at the silhouette and the u seam.
+TEST(MeshCli, ObjSphereWithMikkTangentsLooksLikeTheBuiltInSphere) {
+  const fs::path d = testing_cli::scratchDir("mesh-sphere");
+  {
+    std::ofstream f(d / "sphere.obj");
+    const int rows = 96, cols = 192;
+    for (int r = 0; r <= rows; ++r)
+      for (int c = 0; c <= cols; ++c) {
+        const double u = double(c) / cols, v = double(r) / rows, th = M_PI * (1 - v), ph = 2 * M_PI * u;
+        const double x = std::sin(th) * std::cos(ph), y = std::cos(th), z = -std::sin(th) * std::sin(ph);
+        f << fmt::format("v {} {} {}\nvn {} {} {}\nvt {} {}\n", x, y, z, x, y, z, u, v);
+      }
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const int a = r * (cols + 1) + c + 1, b = a + 1, dd = a + cols + 1, e = dd + 1;
+        if (r != 0) f << fmt::format("f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2}\n", a, b, e);
+        if (r != rows - 1) f << fmt::format("f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2}\n", a, e, dd);
+      }
+  }
+  testing_cli::Result r = testing_cli::run("preview --scene default --print-scene");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::string text = r.out;
+  const size_t at = text.find("shape = \"sphere\"");
+  ASSERT_NE(at, std::string::npos) << text;
+  ASSERT_EQ(text.find("[camera]"), std::string::npos) << "the default scene frames by its default camera";
+  text.replace(at, std::string("shape = \"sphere\"").size(), "mesh = \"sphere.obj\"");
+  std::ofstream(d / "mesh.toml") << text;
+  const std::string common = " --size 128 --frames 0 --quiet --techniques mdf -o ";
+  ASSERT_EQ(testing_cli::run("preview " + (d / "mesh.toml").string() + common + (d / "mesh.png").string()).status, 0);
+  ASSERT_EQ(testing_cli::run("preview --scene default" + common + (d / "builtin.png").string()).status, 0);
+  const render::FloatImage a = render::readImage(d / "mesh_mdf.png"), b = render::readImage(d / "builtin_mdf.png");
+  ASSERT_EQ(a.pixels.size(), b.pixels.size());
+  double sum = 0;
+  size_t far = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) {
+    const double e = std::abs(double(a.pixels[i]) - double(b.pixels[i]));
+    sum += e;
+    if (e > 0.1) ++far;
+  }
+  const double mean = sum / double(a.pixels.size()), farShare = double(far) / double(a.pixels.size());
+  std::printf("[mesh] sphere.obj against the built-in sphere: mean |diff| %.4f, %.2f%% over 0.1\n", mean,
+              100 * farShare);
+  EXPECT_LT(mean, 0.01);
+  EXPECT_LT(farShare, 0.02);
   fs::remove_all(d);
 }
 
