@@ -41,3 +41,8 @@ target_link_libraries(bench_export PRIVATE mdf::render_export mdf::scratch OpenI
 # The same EXR export as a whole process, to time beside maketx's (bench/export_exr.cpp).
 add_executable(export_exr export_exr.cpp)
 target_link_libraries(export_exr PRIVATE mdf::render_export mdf::scratch OpenImageIO::OpenImageIO mdf_warnings)
+
+# Meshes from files: load plus MikkTSpace tangents of 1 M triangles, OBJ and glb.
+# Results: docs/benchmarks.md, section "meshes".
+add_executable(bench_mesh bench_mesh.cpp)
+target_link_libraries(bench_mesh PRIVATE mdf::render_mesh TinyGLTF::TinyGLTF benchmark::benchmark mdf_warnings)
