@@ -102,7 +102,12 @@ RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
   std::unordered_map<Key, uint32_t, KeyHash> vertexOf;
   vertexOf.reserve(pick->mesh.indices.size());
   r.hasTangents = false;
+  const size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3, nt = attrib.texcoords.size() / 2;
   for (const tinyobj::index_t& i : pick->mesh.indices) {
+    if (i.vertex_index < 0 || size_t(i.vertex_index) >= nv || (i.normal_index >= 0 && size_t(i.normal_index) >= nn) ||
+        (i.texcoord_index >= 0 && size_t(i.texcoord_index) >= nt))
+      fail(path, fmt::format("a face of \"{}\" refers to v/vt/vn {}/{}/{} (1-based) past the file's {} v, {} vt, {} vn",
+                             pick->name, i.vertex_index + 1, i.texcoord_index + 1, i.normal_index + 1, nv, nt, nn));
     if (i.texcoord_index < 0) r.hasUvs = false;
     if (i.normal_index < 0) r.hasNormals = false;
     const Key k{i.vertex_index, i.normal_index, i.texcoord_index};

@@ -182,6 +182,10 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
     std::ofstream(d / "broken.gltf") << "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [";
   }
   expectError(d / "broken.gltf", "not a readable glTF file");
+  {
+    std::ofstream(d / "pastend.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n";
+  }
+  expectError(d / "pastend.obj", "past the file's 3 v");
   expectError(d / "mesh.fbx", "unknown mesh format '.fbx'");
   expectError(d / "missing.obj", "no such file");
 
