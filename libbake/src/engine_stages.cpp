@@ -226,6 +226,7 @@ void Bake::addStages() {
       inputs.push_back(rel(s.lutWarpFile));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
+    if (!s.meshFile.empty()) inputs.push_back(rel(s.meshFile));
     // [lut] reaches the preview only when it bakes a table in place from it.
     const bool lutInPlace = (lutMdfUsed && r.lutMdf.empty() && s.lutMdfFile.empty()) ||
                             (lutWarpUsed && r.lutWarp.empty() && s.lutWarpFile.empty());
@@ -282,6 +283,7 @@ void Bake::addStages() {
       inputs.push_back(rel(referenceVariance));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
+    if (!s.meshFile.empty()) inputs.push_back(rel(s.meshFile));
     validateForScene(job, r, {{"report", o.report, r.dir}});
     const std::vector<fs::path> outs = outputsOf(r);
     for (const fs::path& p : outs) checkedImplicitOutput(p, "report");

@@ -294,8 +294,12 @@ const OverrideTable& previewOverrides() {
       envIntensityOverride(),
       metalOverride(),
       f0Override(),
-      choice("shape", "geometry.shape", {"plane", "sphere", "torus"}, "the shape drawn",
-             [](Scene& s, const std::string& v) { s.shape = v; }),
+      choice("shape", "geometry.shape", {"plane", "sphere", "torus"}, "the shape drawn (in place of geometry.mesh)",
+             [](Scene& s, const std::string& v) {
+               s.shape = v;
+               s.meshFile.clear();
+               s.meshNode.clear();
+             }),
       text("normal_map", "normal_map.file", "a file, or none",
            "RGB = (n + 1)/2 tangent space (from mdfbake pits), or none",
            [](Scene& s, const std::string& v) {

@@ -155,6 +155,28 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("n.toml:2: geometry.node"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(d / "sheet.png"));
+  // --shape replaces the scene's mesh: the bad mesh is then not read at all.
+  writeScene(d / "s.toml", "nouv.obj");
+  r = testing_cli::run(fmt::format("preview {} --shape plane --frames 0 --quiet -o {}", (d / "s.toml").string(),
+                                   (d / "sheet.png").string()));
+  EXPECT_EQ(r.status, 0) << r.err;
+  fs::remove_all(d);
+}
+
+// mdfbake bake: the mesh file is an input of the preview, which reruns when it changes.
+TEST(MeshCli, BakeRerunsThePreviewWhenTheMeshChanges) {
+  const fs::path d = testing_cli::scratchDir("mesh-bake");
+  testing_mesh::writeObj(d / "plane.obj", {{"plane", testing_mesh::gridPlane(2, 2)}});
+  writeScene(d / "s.toml", "plane.obj");
+  std::ofstream(d / "s.toml", std::ios::app) << "[outputs]\ndir = \"out\"\npreview = \"sheet.png\"\n";
+  testing_cli::Result r = testing_cli::run("bake " + (d / "s.toml").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "out" / "sheet.png"));
+  r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
+  EXPECT_EQ(r.out.find("preview would run"), std::string::npos) << r.out;
+  testing_mesh::writeObj(d / "plane.obj", {{"plane", testing_mesh::gridPlane(3, 2)}});
+  r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
+  EXPECT_NE(r.out.find("preview would run"), std::string::npos) << r.out;
   fs::remove_all(d);
 }
 
