@@ -12,6 +12,11 @@ std::string num(double v) {
 }
 
 void checkTraceable(const Scene& s) {
+  if (!s.meshFile.empty())
+    throw InputError(fmt::format(
+        "{}: the reference traces planes only, not a mesh (set geometry.shape = \"plane\" "
+        "in place of geometry.mesh)",
+        s.meshSource));
   if (s.shape != "plane")
     throw InputError(fmt::format(
         "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "

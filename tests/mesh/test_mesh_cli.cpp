@@ -160,6 +160,13 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   r = testing_cli::run(fmt::format("preview {} --shape plane --frames 0 --quiet -o {}", (d / "s.toml").string(),
                                    (d / "sheet.png").string()));
   EXPECT_EQ(r.status, 0) << r.err;
+  // The reference traces planes: a mesh scene is refused before the mesh is read.
+  r = testing_cli::run(fmt::format("reference {} -o {}", (d / "s.toml").string(), (d / "ref.exr").string()));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("s.toml:5: geometry.mesh = \"nouv.obj\": the reference traces planes only"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(d / "ref.exr"));
   fs::remove_all(d);
 }
 
