@@ -124,6 +124,11 @@ std::string relativeUri(const fs::path& file, const fs::path& gltf) {
 Job makeJob(const ExportRequest& r) {
   Job job;
   const scene::Scene& s = r.scene;
+  if (!r.gltf.empty() && !s.meshFile.empty())
+    throw InputError(fmt::format(
+        "{}: --gltf writes the built-in shapes only; a mesh file's geometry in the glTF is not "
+        "implemented yet (the maps alone can be written: leave out --gltf, or give --shape)",
+        s.meshSource));
   if (!s.pits)
     throw InputError(fmt::format(
         "{}: the export draws its surface from [normal_map.pits] (its unit normals and slope "

@@ -167,6 +167,13 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
             std::string::npos)
       << r.err;
   EXPECT_FALSE(fs::exists(d / "ref.exr"));
+  // The export's glTF does not carry a mesh file yet: refused, nothing written.
+  r = testing_cli::run(fmt::format("export {} --gltf {}", (d / "s.toml").string(), (d / "e.gltf").string()));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("s.toml:5: geometry.mesh = \"nouv.obj\": --gltf writes the built-in shapes only"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(d / "e.gltf"));
   fs::remove_all(d);
 }
 
