@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 
 #include "../cli/cli_harness.h"
@@ -160,20 +161,18 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   r = testing_cli::run(fmt::format("preview {} --shape plane --frames 0 --quiet -o {}", (d / "s.toml").string(),
                                    (d / "sheet.png").string()));
   EXPECT_EQ(r.status, 0) << r.err;
-  // The reference traces planes: a mesh scene is refused before the mesh is read.
-  r = testing_cli::run(fmt::format("reference {} -o {}", (d / "s.toml").string(), (d / "ref.exr").string()));
-  EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("s.toml:5: geometry.mesh = \"nouv.obj\": the reference traces planes only"),
-            std::string::npos)
-      << r.err;
-  EXPECT_FALSE(fs::exists(d / "ref.exr"));
-  // The export's glTF does not carry a mesh file yet: refused, nothing written.
-  r = testing_cli::run(fmt::format("export {} --gltf {}", (d / "s.toml").string(), (d / "e.gltf").string()));
-  EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("s.toml:5: geometry.mesh = \"nouv.obj\": --gltf writes the built-in shapes only"),
-            std::string::npos)
-      << r.err;
-  EXPECT_FALSE(fs::exists(d / "e.gltf"));
+  // The reference traces planes, the export's glTF carries no mesh file yet: a mesh scene
+  // is refused by its line, nothing written.
+  const std::array<std::string, 3> refused[] = {
+      {"reference {} -o {}", "ref.exr", "the reference traces planes only"},
+      {"export {} --gltf {}", "e.gltf", "--gltf writes the built-in shapes only"}};
+  for (const auto& [command, file, what] : refused) {
+    const fs::path out = d / file;
+    r = testing_cli::run(fmt::format(fmt::runtime(command), (d / "s.toml").string(), out.string()));
+    EXPECT_EQ(r.status, 2) << command << ": " << r.err;
+    EXPECT_NE(r.err.find("s.toml:5: geometry.mesh = \"nouv.obj\": " + what), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << command;
+  }
   fs::remove_all(d);
 }
 
