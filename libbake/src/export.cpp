@@ -124,6 +124,11 @@ std::string relativeUri(const fs::path& file, const fs::path& gltf) {
 Job makeJob(const ExportRequest& r) {
   Job job;
   const scene::Scene& s = r.scene;
+  if (!r.gltf.empty() && !s.meshFile.empty())
+    throw InputError(fmt::format(
+        "{}: --gltf writes the built-in shapes only; a mesh file's geometry in the glTF is not "
+        "implemented yet (the maps alone can be written: leave out --gltf, or give --shape)",
+        s.meshSource));
   if (!s.pits)
     throw InputError(fmt::format(
         "{}: the export draws its surface from [normal_map.pits] (its unit normals and slope "
@@ -309,9 +314,9 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
       lo[size_t(c)] = std::min(lo[size_t(c)], double(v[c]));
       hi[size_t(c)] = std::max(hi[size_t(c)], double(v[c]));
     }
-    tan[4 * i + 3] = 1;
-    uv[2 * i] = float(double(v[9]) * s.tilingU);
-    uv[2 * i + 1] = float(1 - double(v[10]) * s.tilingV);
+    tan[4 * i + 3] = v[render::Mesh::kSign];
+    uv[2 * i] = float(double(v[render::Mesh::kUv]) * s.tilingU);
+    uv[2 * i + 1] = float(1 - double(v[render::Mesh::kUv + 1]) * s.tilingV);
   }
   constexpr int kArray = TINYGLTF_TARGET_ARRAY_BUFFER, kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
   tinygltf::Primitive prim;
