@@ -260,7 +260,8 @@ std::string quote(const fs::path& p) {
 // The files of each stage, as a finished bake's manifest lists them.
 std::map<std::string, std::vector<std::string>> stageFiles(const fs::path& dir) {
   std::map<std::string, std::vector<std::string>> out;
-  for (const auto& o : nlohmann::json::parse(readFile(dir / "manifest.json"))["outputs"])
+  const nlohmann::json manifest = nlohmann::json::parse(readFile(dir / "manifest.json"));
+  for (const auto& o : manifest["outputs"])
     out[o["stage"].get<std::string>()].push_back(o["path"].get<std::string>());
   return out;
 }
@@ -308,7 +309,8 @@ void expectWholeSets(const Versions& v, const fs::path& dir, int next, const std
     isNext[stage] = same[next] == n;
   }
   if (!now.count("manifest.json")) return;
-  for (const auto& o : nlohmann::json::parse(now.at("manifest.json"))["outputs"]) {
+  const nlohmann::json manifest = nlohmann::json::parse(now.at("manifest.json"));
+  for (const auto& o : manifest["outputs"]) {
     const std::string path = o["path"];
     EXPECT_TRUE(now.count(path) &&
                 bake::hashBytes(now.at(path)) == o["xxh3_128"].get<std::string>())
@@ -317,7 +319,8 @@ void expectWholeSets(const Versions& v, const fs::path& dir, int next, const std
   const auto plan = testing_cli::run("bake --dry-run --json " + quote(v.scene[next]) +
                                      " --out-dir " + quote(dir));
   ASSERT_EQ(plan.status, 0) << plan.err;
-  for (const auto& s : nlohmann::json::parse(plan.out)["plan"]) {
+  const nlohmann::json planned = nlohmann::json::parse(plan.out);
+  for (const auto& s : planned["plan"]) {
     const std::string id = s["stage"];
     if (!isNext.count(id)) continue;
     EXPECT_EQ(s["run"].get<bool>(), !isNext[id])
