@@ -24,10 +24,12 @@ struct Files {
 
 const fs::path& files() {
   static const Files f{[] {
-    const fs::path d = fs::temp_directory_path() / ("mdfbake-bench-mesh-" + std::to_string(::getpid()));
+    const fs::path d =
+        fs::temp_directory_path() / ("mdfbake-bench-mesh-" + std::to_string(::getpid()));
     fs::create_directories(d);
     testing_mesh::Soup s = testing_mesh::gridPlane(708, 707);
-    for (size_t i = 0; i < s.p.size(); i += 3) s.p[i + 2] = 0.05f * std::sin(7 * s.p[i]) * std::cos(5 * s.p[i + 1]);
+    for (size_t i = 0; i < s.p.size(); i += 3)
+      s.p[i + 2] = 0.05f * std::sin(7 * s.p[i]) * std::cos(5 * s.p[i + 1]);
     s.n.clear();  // normals from the faces
     s.t.clear();  // tangents by MikkTSpace
     testing_mesh::writeObj(d / "sheet.obj", {{"sheet", s}});
@@ -59,8 +61,14 @@ void BM_TangentsOnly(benchmark::State& state) {
   }
 }
 
-BENCHMARK_CAPTURE(BM_LoadWithTangents, obj, "sheet.obj")->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(3);
-BENCHMARK_CAPTURE(BM_LoadWithTangents, glb, "sheet.glb")->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(3);
+BENCHMARK_CAPTURE(BM_LoadWithTangents, obj, "sheet.obj")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(3);
+BENCHMARK_CAPTURE(BM_LoadWithTangents, glb, "sheet.glb")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(3);
 BENCHMARK(BM_TangentsOnly)->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(3);
 
 }  // namespace

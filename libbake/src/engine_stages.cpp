@@ -239,7 +239,8 @@ void Bake::addStages() {
     const std::string params = "preview\n" + previewTable().key(r.params) +
                                "cost_table=" + (r.costTable.empty() ? "no" : "yes") + "\n" +
                                sceneText(job, drop);
-    validateForScene(job, r, {{"preview", o.preview, r.sheet}, {"cost_table", o.costTable, r.costTable}});
+    validateForScene(job, r,
+                     {{"preview", o.preview, r.sheet}, {"cost_table", o.costTable, r.costTable}});
     plan_.add({"preview", params, inputs, relAll(outputsOf(r)),
                [r](Progress& p) { return runPreview(r, p); }});
   }
@@ -254,7 +255,8 @@ void Bake::addStages() {
                        {}};
     r.variance = variancePath(r);
     checkedImplicitOutput(r.variance, "reference");
-    validateForScene(job, r, {{"reference", o.reference, r.output}, {"reference", o.reference, r.variance}});
+    validateForScene(
+        job, r, {{"reference", o.reference, r.output}, {"reference", o.reference, r.variance}});
     std::vector<fs::path> inputs;
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
     plan_.add({"reference",

@@ -332,7 +332,8 @@ const OverrideTable& previewOverrides() {
       envIntensityOverride(),
       metalOverride(),
       f0Override(),
-      choice("shape", "geometry.shape", {"plane", "sphere", "torus"}, "the shape drawn (in place of geometry.mesh)",
+      choice("shape", "geometry.shape", {"plane", "sphere", "torus"},
+             "the shape drawn (in place of geometry.mesh)",
              [](Scene& s, const std::string& v) {
                s.shape = v;
                s.meshFile.clear();

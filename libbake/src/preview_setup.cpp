@@ -43,7 +43,8 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
     const glm::vec3 centre = 0.5f * (lo + hi);
     float radius = 1e-6f;  // of the sphere about the box's centre holding every vertex
     for (size_t i = 0; i < v.size(); i += render::Mesh::kFloatsPerVertex)
-      radius = std::max(radius, glm::length(glm::vec3(m * glm::vec4(v[i], v[i + 1], v[i + 2], 1.0f)) - centre));
+      radius = std::max(
+          radius, glm::length(glm::vec3(m * glm::vec4(v[i], v[i + 1], v[i + 2], 1.0f)) - centre));
     const float distance = 1.08f * radius / std::sin(glm::radians(0.5f * p.fovYDegrees));
     p.cameraTarget = centre;
     p.cameraPosition = centre + glm::vec3(0, 0, distance);

@@ -797,7 +797,8 @@ std::string base64(const unsigned char* data, size_t n) {
 
 // A PNG data URI of an sRGB image in [0, 1], encoded in memory (8 bits).
 std::string pngDataUri(const FloatImage& img) {
-  const std::vector<uint8_t> bytes = render::encodeImageToMemory(img, "png", {render::PixelType::UInt8});
+  const std::vector<uint8_t> bytes =
+      render::encodeImageToMemory(img, "png", {render::PixelType::UInt8});
   return "data:image/png;base64," + base64(bytes.data(), bytes.size());
 }
 

@@ -29,7 +29,8 @@ mdf::LutLayout lutLayoutOf(const scene::Scene& s, render::Technique t) {
     return {std::stoi(m->second), std::stoi(n->second)};
   }
   try {
-    return scene::resolveLut(scene::lutParamsOf(s, warp ? mdf::LutContent::Warp : mdf::LutContent::Mdf))
+    return scene::resolveLut(
+               scene::lutParamsOf(s, warp ? mdf::LutContent::Warp : mdf::LutContent::Mdf))
         .layout;
   } catch (const scene::ParamError& e) {
     throw InputError(std::string("lut: ") + e.what());
@@ -79,8 +80,9 @@ std::string shaderTechnique(const ShaderRequest& r) {
   if (perPixel.size() == 1) return perPixel[0];
   throw InputError(fmt::format(
       "shader.technique: the scene's render.techniques {}: set [shader] technique to one of {}",
-      r.scene.techniques.empty() ? std::string("is empty (all techniques)")
-                                 : fmt::format("names {} per-pixel techniques, not one", perPixel.size()),
+      r.scene.techniques.empty()
+          ? std::string("is empty (all techniques)")
+          : fmt::format("names {} per-pixel techniques, not one", perPixel.size()),
       perPixelTechniques()));
 }
 
@@ -95,7 +97,8 @@ void validate(const ShaderRequest& r) {
   if (*t == render::Technique::LutWarp) {
     const auto v = mdf::parseVariant(r.scene.lut.variant);
     if (!v || (*v != mdf::Variant::Mdf && *v != mdf::Variant::MdfJacobian))
-      throw InputError("shader.technique lut-warp shades mdf or mdf-jacobian: set lut.variant to one of them");
+      throw InputError(
+          "shader.technique lut-warp shades mdf or mdf-jacobian: set lut.variant to one of them");
   }
 }
 

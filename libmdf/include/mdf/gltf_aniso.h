@@ -68,9 +68,10 @@ struct GgxFrame {
     const T len2 = np * np + tilt.c;
     const Vec3<T> p(-d.y, d.x, T(0));
     const Vec3<T> t =
-        len2 > T(0) ? (len2 * Vec3<T>(d.x, d.y, T(0)) - na * np * p - Vec3<T>(T(0), T(0), na * n.z)) /
-                          std::sqrt(len2)
-                    : Vec3<T>(T(0), T(0), na > T(0) ? T(-1) : T(1));
+        len2 > T(0)
+            ? (len2 * Vec3<T>(d.x, d.y, T(0)) - na * np * p - Vec3<T>(T(0), T(0), na * n.z)) /
+                  std::sqrt(len2)
+            : Vec3<T>(T(0), T(0), na > T(0) ? T(-1) : T(1));
     return {t, glm::cross(n, t), n};
   }
 };

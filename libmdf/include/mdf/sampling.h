@@ -31,10 +31,18 @@ Vec3<T> sampleAnisoMdf(Lobe<T> lobe, Vec2<T> u) {
   auto firstQuadrant = [&](T s) { return std::atan(ratio * std::tan(kPi<T> / 2 * s)); };
   T phi;
   switch (quadrant) {
-    case 0: phi = firstQuadrant(f); break;
-    case 1: phi = kPi<T> - firstQuadrant(T(1) - f); break;
-    case 2: phi = kPi<T> + firstQuadrant(f); break;
-    default: phi = T(2) * kPi<T> - firstQuadrant(T(1) - f); break;
+    case 0:
+      phi = firstQuadrant(f);
+      break;
+    case 1:
+      phi = kPi<T> - firstQuadrant(T(1) - f);
+      break;
+    case 2:
+      phi = kPi<T> + firstQuadrant(f);
+      break;
+    default:
+      phi = T(2) * kPi<T> - firstQuadrant(T(1) - f);
+      break;
   }
   const T cp = std::cos(phi), sp = std::sin(phi);
   const T e = lobe.ex * cp * cp + lobe.ey * sp * sp;
@@ -54,13 +62,22 @@ std::optional<HalfVectorSample<T>> sampleMdf(Variant v, Lobe<T> lobe, const Tilt
   const Vec3<T> h0 = sampleAnisoMdf(lobe, u);
   Vec3<T> h;
   switch (v) {
-    case Variant::Aniso: h = h0; break;
-    case Variant::Frame: h = glm::normalize(ShadingFrame<T>::fromTilt(tilt).toBase(h0)); break;
-    case Variant::MdfJacobian: h = diskToHemisphere(radialWarp(Vec2<T>(h0.x, h0.y), tilt)); break;
-    case Variant::Mobius: h = diskToHemisphere(mobiusWarp(Vec2<T>(h0.x, h0.y), tilt)); break;
+    case Variant::Aniso:
+      h = h0;
+      break;
+    case Variant::Frame:
+      h = glm::normalize(ShadingFrame<T>::fromTilt(tilt).toBase(h0));
+      break;
+    case Variant::MdfJacobian:
+      h = diskToHemisphere(radialWarp(Vec2<T>(h0.x, h0.y), tilt));
+      break;
+    case Variant::Mobius:
+      h = diskToHemisphere(mobiusWarp(Vec2<T>(h0.x, h0.y), tilt));
+      break;
     case Variant::Nmap:
     case Variant::Mdf:
-    case Variant::GltfAniso: return std::nullopt;
+    case Variant::GltfAniso:
+      return std::nullopt;
   }
   return HalfVectorSample<T>{h, deformedMdf(v, lobe, tilt, h)};
 }
