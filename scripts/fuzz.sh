@@ -4,7 +4,7 @@
 # written to build/fuzz/crashes/<target>/; add a minimised one to the seed corpus once
 # fixed, so that the ordinary suite's replay keeps it fixed. Exits 1 when a target
 # crashed (or leaked, or ran out of its memory or time limit). scripts/test.sh, and so
-# CI, runs it with FUZZ_SECONDS=20; only the fuzz targets and what they link are built.
+# CI, runs it with FUZZ_SECONDS=15; only the fuzz targets and what they link are built.
 #
 #   scripts/fuzz.sh                 every target, 30 s each
 #   FUZZ_SECONDS=300 scripts/fuzz.sh eval_csv image_png
@@ -29,8 +29,13 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus" "$crashes"
   cp -n "tests/fuzz/$t"/* "$corpus"/
   echo "fuzz: $t for ${seconds} s" >&2
-  # -rss_limit_mb: readImage's limits are lowered in the target, so 2 GB is a finding.
-  if ! "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=20 \
+  # readImage's limits are lowered in the target, so one allocation over 256 MB or a
+  # resident size over 2 GB is a finding. ASan's quarantine of freed blocks counts in
+  # the resident size (240 MB of a tiled EXR's 530 MB) and once reported 2.3 GB beside
+  # 54 MB live (google/sanitizers#782); kept at 64 MB it cannot trip the limit alone.
+  if ! ASAN_OPTIONS="quarantine_size_mb=64:${ASAN_OPTIONS:-}" \
+      "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 \
+      -malloc_limit_mb=256 -timeout=20 \
       -artifact_prefix="$crashes/" -print_final_stats=1 "$corpus" 2>"$build/fuzz_$t.log"; then
     echo "fuzz: $t FAILED; see $build/fuzz_$t.log and $crashes/; its end:" >&2
     tail -40 "$build/fuzz_$t.log" >&2

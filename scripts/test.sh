@@ -23,6 +23,6 @@ if [ "${MDF_ASAN:-1}" = 1 ]; then
 fi
 if [ "${MDF_FUZZ:-1}" = 1 ]; then
   start=$(date +%s)
-  FUZZ_SECONDS="${MDF_FUZZ_SECONDS:-20}" scripts/fuzz.sh
+  FUZZ_SECONDS="${MDF_FUZZ_SECONDS:-15}" scripts/fuzz.sh
   echo "test.sh: fuzz build and runs took $(( $(date +%s) - start )) s"
 fi

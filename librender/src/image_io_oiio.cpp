@@ -229,10 +229,30 @@ bool readsThroughProxy(const char* format) {
   return std::strcmp(format, "jpeg") && std::strcmp(format, "hdr");
 }
 
+// The bytes OpenEXR 3.1's reader of a known fixed-size attribute type consumes whatever
+// size the file declares; 0 for the types read by their declared size (string,
+// stringvector, floatvector, unknown types) or by their content (chlist, preview).
+size_t exrFixedSize(const std::string& type) {
+  static const std::pair<const char*, size_t> kSizes[] = {
+      {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+      {"compression", 1}, {"double", 8},   {"envmap", 1},
+      {"float", 4},       {"int", 4},      {"keycode", 28},
+      {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+      {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+      {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+      {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+      {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+  for (const auto& [t, n] : kSizes)
+    if (type == t) return n;
+  return 0;
+}
+
 // OpenEXR 3.1 allocates an attribute's claimed size before reading it: up to 2 GiB from
 // a file of a few bytes. The header is walked here first (OpenEXR file layout: name\0
 // type\0 int32 size, data; a null byte ends a header, an empty header ends a multi-part
-// file's list), and every attribute must fit in the file.
+// file's list), and every attribute must fit in the file. OpenEXR reads fixed-size
+// types, channel lists and previews by their content, not by the declared size; where
+// the two differ, its walk and this one part, so such a header is refused as well.
 void checkExrHeader(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
   const uint64_t fileSize = proxy.size();
   unsigned char version[4] = {};
@@ -240,9 +260,9 @@ void checkExrHeader(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
   const bool multipart = version[1] & 0x10, longNames = version[1] & 0x04;  // bits 12, 10
   const size_t maxName = longNames ? 255 : 31;
   uint64_t at = 8;
-  auto readString = [&](std::string& out) {
+  auto readString = [&](std::string& out, size_t longest) {
     char buf[256];
-    const size_t got = proxy.pread(buf, maxName + 1, int64_t(at));
+    const size_t got = proxy.pread(buf, longest + 1, int64_t(at));
     const void* end = std::memchr(buf, '\0', got);
     if (!end)
       refuse(name, "corrupt OpenEXR header (a name without its end) at byte " + std::to_string(at));
@@ -253,10 +273,10 @@ void checkExrHeader(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
   for (;;) {
     bool empty = true;
     for (std::string attribute, type;;) {
-      readString(attribute);
+      readString(attribute, maxName);
       if (attribute.empty()) break;
       empty = false;
-      readString(type);
+      readString(type, maxName);
       unsigned char b[4] = {};
       if (proxy.pread(b, 4, int64_t(at)) != 4) refuse(name, "truncated OpenEXR header");
       at += 4;
@@ -266,7 +286,38 @@ void checkExrHeader(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
         refuse(name, "corrupt OpenEXR header: attribute '" + attribute + "' claims " +
                          std::to_string(size) + " bytes, the file has " +
                          std::to_string(fileSize - std::min(at, fileSize)) + " left");
-      at += uint64_t(size);
+      const uint64_t start = at;
+      auto mismatch = [&](uint64_t holds) {
+        refuse(name, "corrupt OpenEXR header: attribute '" + attribute + "' of type " + type +
+                         " declares " + std::to_string(size) + " bytes and holds " +
+                         std::to_string(holds));
+      };
+      if (const size_t fixed = exrFixedSize(type); fixed && uint64_t(size) != fixed)
+        mismatch(fixed);
+      if (type == "chlist") {  // entries of name\0 + 16 bytes, then an empty name
+        for (std::string channel;;) {
+          readString(channel, 255);  // OpenEXR reads channel names up to 255 bytes
+          if (channel.empty()) break;
+          at += 16;
+          if (at - start > uint64_t(size)) mismatch(at - start);
+        }
+        if (at - start != uint64_t(size)) mismatch(at - start);
+      }
+      if (type == "preview") {  // uint32 width, height, then 4 bytes a pixel
+        unsigned char wh[8] = {};
+        if (size < 8 || proxy.pread(wh, 8, int64_t(at)) != 8) mismatch(8);
+        auto u32 = [&](int k) {
+          return uint64_t(wh[k]) | uint64_t(wh[k + 1]) << 8 | uint64_t(wh[k + 2]) << 16 |
+                 uint64_t(wh[k + 3]) << 24;
+        };
+        const uint64_t pixels = u32(0) * u32(4);  // < 2^64; 4 * pixels may not be
+        if (pixels > uint64_t(size) / 4)
+          refuse(name, "corrupt OpenEXR header: attribute '" + attribute + "' is a preview of " +
+                           std::to_string(u32(0)) + " x " + std::to_string(u32(4)) + " pixels in " +
+                           std::to_string(size) + " bytes");
+        if (8 + 4 * pixels != uint64_t(size)) mismatch(8 + 4 * pixels);
+      }
+      at = start + uint64_t(size);
       if (++attributes > 100000) refuse(name, "corrupt OpenEXR header: too many attributes");
     }
     if (!multipart || empty) return;

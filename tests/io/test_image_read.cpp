@@ -67,6 +67,16 @@ void writeBytes(const fs::path& p, const std::string& bytes) {
   std::ofstream(p, std::ios::binary) << bytes;
 }
 
+// readImage's refusal of `p`, or "" when it read the file.
+std::string readFailure(const fs::path& p) {
+  try {
+    render::readImage(p);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 render::FloatImage small(int w, int h, int c, float v = 0.25f) {
   render::FloatImage im;
   im.width = w;
@@ -175,6 +185,35 @@ TEST(ImageRead, AnExrAttributeLargerThanTheFileIsRefused) {
   EXPECT_LT(peakKiB() - before, 64 * 1024);
   EXPECT_EQ(render::readImage(dir / "a.exr").attributes.at("mdfbake:note"),
             "an attribute to corrupt");
+}
+
+// OpenEXR reads a channel list by its entries, not by its declared size: one byte less
+// in the list and its walk reads the next attribute's bytes as names and sizes (fuzzing
+// found a file of 829 bytes that made it allocate 1.9 GB for an attribute it misread).
+TEST(ImageRead, AnExrAttributeWhoseContentDisagreesWithItsSizeIsRefused) {
+  const fs::path dir = testing_cli::scratchDir("read-exr-chlist");
+  render::writeImage(dir / "a.exr", small(8, 8, 1));
+  const std::string good = testing_cli::readFile(dir / "a.exr");
+  const std::string chlist("channels\0chlist\0", 16);
+  const size_t at = good.find(chlist);
+  ASSERT_NE(at, std::string::npos);
+  std::string bytes = good;
+  bytes.erase(at + chlist.size() + 4 + 2, 1);  // a byte of the first entry's pixel type
+  writeBytes(dir / "short-chlist.exr", bytes);
+  bytes = good;
+  const std::string box("dataWindow\0box2i\0", 17);
+  const size_t b = bytes.find(box);
+  ASSERT_NE(b, std::string::npos);
+  bytes[b + box.size()] = 15;  // a box2i is 16 bytes
+  writeBytes(dir / "short-box.exr", bytes);
+  for (const auto& [file, message] :
+       {std::pair{"short-chlist.exr", "attribute 'channels' of type chlist declares 19 bytes"},
+        std::pair{"short-box.exr",
+                  "attribute 'dataWindow' of type box2i declares 15 bytes and holds 16"}}) {
+    const std::string got = readFailure(dir / file);
+    EXPECT_NE(got.find(message), std::string::npos) << file << ": " << got;
+  }
+  EXPECT_EQ(render::readImage(dir / "a.exr").width, 8);
 }
 
 TEST(ImageRead, LimitsCanBeSetAndChannelsAreCounted) {
