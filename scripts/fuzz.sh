@@ -30,9 +30,8 @@ for t in "${targets[@]}"; do
   cp -n "tests/fuzz/$t"/* "$corpus"/
   echo "fuzz: $t for ${seconds} s" >&2
   # readImage's limits are lowered in the target, so one allocation over 256 MB or a
-  # resident size over 2 GB is a finding. ASan's quarantine of freed blocks counts in
-  # the resident size (240 MB of a tiled EXR's 530 MB) and once reported 2.3 GB beside
-  # 54 MB live (google/sanitizers#782); kept at 64 MB it cannot trip the limit alone.
+  # resident size over 2 GB is a finding. ASan's quarantine of freed blocks counts in the
+  # resident size (240 MB of a tiled EXR's 530 MB): kept at 64 MB (docs/robustness.md).
   if ! ASAN_OPTIONS="quarantine_size_mb=64:${ASAN_OPTIONS:-}" \
       "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -rss_limit_mb=2048 \
       -malloc_limit_mb=256 -timeout=20 \
