@@ -77,10 +77,10 @@ std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Tec
                                int frames, int warmup, Progress& progress) {
   const int rounds = std::clamp(frames / 2, 1, 64);
   const int perRound = std::max(1, frames / rounds);
-  for (Technique t : techniques) {
-    for (int k = 0; k < warmup; ++k) r.render(t);
-    (void)r.secondsPerFrame(t, 1);
-  }
+  // The warm-up frames go through the timer, so that its first use is warm too; the
+  // image pass has already compiled and drawn every technique once.
+  for (Technique t : techniques)
+    for (int k = 0; k < warmup; ++k) (void)r.secondsPerFrame(t, 1);
   std::vector<std::vector<double>> samples(techniques.size());
   for (int round = 0; round < rounds; ++round)
     for (size_t k = 0; k < techniques.size(); ++k) {
