@@ -138,6 +138,7 @@ void Bake::addStages() {
   }
 
   // export: engine-ready files from the surface of [normal_map.pits] (bake/export.h).
+  GltfMapPaths gltfMaps;
   {
     struct Key {
       const char* key;
@@ -172,6 +173,7 @@ void Bake::addStages() {
       }
       for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
       validate(r);
+      gltfMaps = gltfMapsOf(r);
       plan_.add({"export", exportKey(r), {}, relAll(outputsOf(r)), [r](Progress& p) {
                    return runExport(r, p);
                  }});
@@ -225,6 +227,14 @@ void Bake::addStages() {
       inputs.push_back(rel(lutWarp));
     } else if (lutWarpUsed && !s.lutWarpFile.empty()) {
       inputs.push_back(rel(s.lutWarpFile));
+    }
+    // gltf-aniso shades what an engine loading the glTF shows: the export's maps.
+    if (uses(techniques, "gltf-aniso") && !gltfMaps.roughness.empty() &&
+        !gltfMaps.anisotropy.empty()) {
+      r.roughnessMap = gltfMaps.roughness;
+      r.anisotropyMap = gltfMaps.anisotropy;
+      inputs.push_back(rel(r.roughnessMap));
+      inputs.push_back(rel(r.anisotropyMap));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
     if (!s.meshFile.empty()) inputs.push_back(rel(s.meshFile));

@@ -456,6 +456,16 @@ std::vector<fs::path> implicitOutputsOf(const ExportRequest& r) {
   return out;
 }
 
+GltfMapPaths gltfMapsOf(const ExportRequest& r) {
+  GltfMapPaths m;
+  if (!r.roughnessMap.empty() || !r.gltf.empty())
+    m.roughness =
+        r.roughnessMap.empty() ? beside(r.gltf, "_metallic_roughness.png") : r.roughnessMap;
+  if (!r.anisotropyMap.empty() || !r.gltf.empty())
+    m.anisotropy = r.anisotropyMap.empty() ? beside(r.gltf, "_anisotropy.png") : r.anisotropyMap;
+  return m;
+}
+
 std::vector<fs::path> outputsOf(const ExportRequest& r) {
   std::vector<fs::path> out;
   for (const OutputSpec& o : outputSpecs())
@@ -606,10 +616,10 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
           set, path,
           imageOf(w, h, 3, std::move(px), std::move(a), "anisotropy",
                   fmt::format("KHR_materials_anisotropy texture: RG = (d + 1) / 2, d the unit "
-                              "direction of the rougher axis in tangent space turned by -{} "
-                              "(anisotropyRotation, radians), B = strength (anisotropyStrength "
-                              "1); OpenGL convention (+v up)",
-                              num(job.anisotropyRotation))),
+                              "direction of the rougher axis in tangent space turned by {} "
+                              "radians (minus anisotropyRotation), B = strength "
+                              "(anisotropyStrength 1); OpenGL convention (+v up)",
+                              num(-job.anisotropyRotation))),
           {pngType, "zip"});
       wrote(r.anisotropyMap.empty() ? "gltf" : "anisotropy_map", path);
     }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <set>
 
@@ -40,6 +41,51 @@ std::vector<SceneVariation> variationsOf(const Scene& s) {
   std::vector<SceneVariation> v = s.variations;
   if (v.empty()) v.push_back({"", s.ex, s.ey});
   return v;
+}
+
+// gltf-aniso's per-texel material (render::PreviewSetup::gltfMap: roughness, strength,
+// direction cos and sin in tangent space) from the export's two PNGs as an engine reads
+// them (KHR_materials_anisotropy): roughness = G of metallicRoughness, strength = B of the
+// anisotropy texture times anisotropyStrength, direction = RG * 2 - 1 turned by
+// anisotropyRotation, the two factors from the file's mdfbake: attributes (glTF's
+// defaults, 1 and 0, without them).
+render::FloatImage gltfMapOf(const fs::path& roughnessPng, const fs::path& anisotropyPng) {
+  const render::FloatImage rough = render::readImage(roughnessPng);
+  const render::FloatImage aniso = render::readImage(anisotropyPng);
+  if (rough.channels < 3 || aniso.channels < 3)
+    throw InputError(fmt::format("{}, {}: the glTF maps need 3 channels (RGB)",
+                                 roughnessPng.string(), anisotropyPng.string()));
+  if (rough.width != aniso.width || rough.height != aniso.height)
+    throw InputError(fmt::format("{} is {}x{} and {} is {}x{}: the glTF maps differ in size",
+                                 roughnessPng.string(), rough.width, rough.height,
+                                 anisotropyPng.string(), aniso.width, aniso.height));
+  auto factor = [&](const char* key, double fallback) {
+    const auto it = aniso.attributes.find(key);
+    if (it == aniso.attributes.end()) return fallback;
+    try {
+      return std::stod(it->second);
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("{}: {} = \"{}\" is not a number", anisotropyPng.string(),
+                                   key, it->second));
+    }
+  };
+  const double rotation = factor("mdfbake:anisotropyRotation", 0);
+  const double strength = factor("mdfbake:anisotropyStrength", 1);
+  render::FloatImage m;
+  m.width = rough.width;
+  m.height = rough.height;
+  m.channels = 4;
+  m.pixels.resize(size_t(m.width) * size_t(m.height) * 4);
+  for (size_t t = 0; t < size_t(m.width) * size_t(m.height); ++t) {
+    const float* r = &rough.pixels[t * size_t(rough.channels)];
+    const float* a = &aniso.pixels[t * size_t(aniso.channels)];
+    const double angle = std::atan2(2.0 * a[1] - 1, 2.0 * a[0] - 1) + rotation;
+    m.pixels[4 * t] = r[1];
+    m.pixels[4 * t + 1] = float(strength * a[2]);
+    m.pixels[4 * t + 2] = float(std::cos(angle));
+    m.pixels[4 * t + 3] = float(std::sin(angle));
+  }
+  return m;
 }
 
 std::vector<Technique> techniquesOf(const PreviewRequest& rq) {
@@ -145,6 +191,11 @@ void validate(const PreviewRequest& rq) {
     throw InputError("cost table " + rq.costTable.string() + ": written as JSON (.json)");
   if (!rq.costTable.empty() && rq.params.frames == 0)
     throw InputError("a cost table needs frames > 0 ([preview] frames, --frames)");
+  if (rq.roughnessMap.empty() != rq.anisotropyMap.empty())
+    throw InputError("gltf-aniso reads both glTF maps (roughness and anisotropy) or neither");
+  if (!rq.roughnessMap.empty() &&
+      (rq.roughnessMap.extension() != ".png" || rq.anisotropyMap.extension() != ".png"))
+    throw InputError("the glTF maps gltf-aniso reads are PNG files (.png)");
   if (!render::parseGlBackend(rq.params.gl))
     throw InputError("gl " + rq.params.gl + ": one of osmesa, egl, auto");
   const Scene s = drawnScene(rq);
@@ -197,6 +248,26 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
     setup.lutMdf = &lutMdf;
     if (!scene.lutMdfFile.empty()) result.read.push_back(scene.lutMdfFile);
   }
+  // gltf-aniso from the exported maps, where the bake made them; they hold the scene's
+  // own lobe, so only where no [[variation]] changes it.
+  render::FloatImage gltfMap;
+  const bool wantGltfAniso =
+      std::count(techniques.begin(), techniques.end(), Technique::GltfAniso) > 0;
+  if (wantGltfAniso && !rq.roughnessMap.empty()) {
+    bool ownLobe = true;
+    for (const SceneVariation& v : variations) ownLobe &= v.ex == scene.ex && v.ey == scene.ey;
+    if (ownLobe) {
+      gltfMap = gltfMapOf(rq.roughnessMap, rq.anisotropyMap);
+      setup.gltfMap = &gltfMap;
+      result.read.push_back(rq.roughnessMap);
+      result.read.push_back(rq.anisotropyMap);
+    } else {
+      progress.note(
+          "gltf-aniso: the [[variation]] tables change the lobe, so it shades their exponents, "
+          "not the exported maps (which hold the scene's own lobe)");
+    }
+  }
+  result.summary["gltfMaps"] = setup.gltfMap != nullptr;
   if (wantLutWarp) {
     lutWarp = sceneLut(scene, mdf::LutContent::Warp, 0, 0);
     setup.lutWarp = &lutWarp;

@@ -25,6 +25,7 @@
 #include "bake/reference.h"
 #include "bake/report.h"
 #include "params_cli.h"
+#include "render/image_io.h"
 #include "scene/scene.h"
 
 namespace fs = std::filesystem;
@@ -316,3 +317,76 @@ TEST(ReportStage, ReusesAMatchingReferenceAndTracesOtherwise) {
 }
 
 }  // namespace
+
+// gltf-aniso in a bake that exports the glTF maps shades them per texel (what an engine
+// loading the glTF shows); without them it shades the material's exponents. The pits
+// widen the lobe where they are, so the two images part there and agree on the flat
+// metal between them, where the maps hold the material's own lobe.
+TEST(PreviewStage, GltfAnisoInABakeReadsTheExportedMaps) {
+  const fs::path dir = testing_cli::scratchDir("stages-preview-gltf-maps");
+  const std::string scene = R"(title = "gltf maps"
+[render]
+size = 96
+techniques = ["gltf-aniso"]
+[geometry]
+shape = "plane"
+[camera]
+fov = 40
+[material]
+ex = 200
+ey = 10
+[[light]]
+direction = [0.3, 0.5, 1]
+intensity = 2
+[normal_map]
+tiling = 2
+[normal_map.pits]
+count = 30
+radius = 0.05
+depth = 0.6
+size = 128
+samples = 4
+seed = 5
+[preview]
+frames = 0
+[outputs]
+normal_map = "n.png"
+preview = "p.png"
+)";
+  std::ofstream(dir / "plain.toml") << scene << "dir = \"plain\"\n";
+  std::ofstream(dir / "maps.toml") << scene
+                                   << "dir = \"maps\"\nroughness_map = \"r.png\"\n"
+                                      "anisotropy_map = \"a.png\"\n";
+  auto previewSummary = [&](const char* file) {
+    const auto r = testing_cli::run("bake --json " + (dir / file).string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    const nlohmann::json doc = nlohmann::json::parse(r.out);  // kept alive for the loop
+    for (const nlohmann::json& s : doc["stages"])
+      if (s["stage"] == "preview") return s["summary"];
+    ADD_FAILURE() << "no preview stage in " << r.out;
+    return nlohmann::json();
+  };
+  EXPECT_EQ(previewSummary("plain.toml")["gltfMaps"], false);
+  EXPECT_EQ(previewSummary("maps.toml")["gltfMaps"], true);
+  const render::FloatImage plain = render::readImage(dir / "plain" / "p_gltf-aniso.exr");
+  const render::FloatImage maps = render::readImage(dir / "maps" / "p_gltf-aniso.exr");
+  ASSERT_EQ(plain.pixels.size(), maps.pixels.size());
+  float peak = 0;
+  for (float x : plain.pixels) peak = std::max(peak, x);
+  std::vector<double> rel;
+  for (size_t p = 0; p < plain.pixels.size(); p += size_t(plain.channels)) {
+    double a = 0, b = 0;
+    for (int c = 0; c < 3; ++c) {
+      a += plain.pixels[p + size_t(c)];
+      b += maps.pixels[p + size_t(c)];
+    }
+    rel.push_back(std::abs(a - b) / std::max(a, 1e-3 * peak));
+  }
+  std::sort(rel.begin(), rel.end());
+  auto at = [&](double q) { return rel[size_t(q * double(rel.size() - 1))]; };
+  std::printf("[gltf maps] relative difference: median %.3g, 90th %.3g, 99th %.3g\n", at(0.5),
+              at(0.9), at(0.99));
+  // Measured: median 2.7e-5 (16-bit PNGs round the flat texels' own lobe), 90th 0.41.
+  EXPECT_LE(at(0.5), 1e-3);
+  EXPECT_GE(at(0.9), 0.05);
+}

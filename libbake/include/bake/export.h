@@ -52,6 +52,13 @@ struct ExportRequest {
 // <stem>_anisotropy.png without anisotropyMap (beside the glTF). Empty without gltf.
 std::vector<fs::path> implicitOutputsOf(const ExportRequest& request);
 
+// The glTF maps the request writes, the roughness (metallicRoughness) and the
+// anisotropy PNG, explicit or beside the glTF; empty where it writes none.
+struct GltfMapPaths {
+  fs::path roughness, anisotropy;
+};
+GltfMapPaths gltfMapsOf(const ExportRequest& request);
+
 // What is wrong with `path` as the output `key` (roughness_map, anisotropy_map,
 // exponents, normal_ktx2, normal_mips, gltf): "" when its extension fits, else what to
 // write ("write .png: glTF reads its textures as PNG"). The bake engine names the scene

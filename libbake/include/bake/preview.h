@@ -40,6 +40,10 @@ struct PreviewRequest {
   // Inputs from other stages, in place of the scene's: the normal map (mdfbake pits) and
   // the lut-mdf / lut-warp tables (mdfbake lut). Empty: the scene's own.
   fs::path normalMap, lutMdf, lutWarp;
+  // The export stage's glTF maps (bake/export.h: metallicRoughness and
+  // KHR_materials_anisotropy PNGs, both or neither), which gltf-aniso then reads per texel
+  // as an engine loading the glTF does; empty: gltf-aniso shades the material's exponents.
+  fs::path roughnessMap, anisotropyMap;
 };
 
 // The techniques a request draws, in order (the scene's list, the parameter's, or all).
@@ -54,7 +58,8 @@ std::vector<fs::path> outputsOf(const PreviewRequest& request);
 // outputs of the same name, writable paths, memory. Throws InputError.
 void validate(const PreviewRequest& request);
 
-// Draws and writes. summary: scene, gl, size, frames (0 when not timed), contactSheet,
+// Draws and writes. summary: scene, gl, size, frames (0 when not timed), gltfMaps (true
+// when gltf-aniso read the export's maps), contactSheet,
 // imageSeconds, images [{technique, variation, exr, png}], timing [{technique,
 // msPerFrame, fps, cost, roundsMs}]. Throws InputError, Interrupted, std::runtime_error
 // (GL, files).
