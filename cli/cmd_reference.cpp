@@ -63,8 +63,9 @@ Command registerReference(CLI::App& root) {
   addCommonOptions(*cmd, o->common, kOutput | kThreads | kQuiet | kJson,
                    "the radiance EXR to write (linear RGB)");
   addSceneOptions(*cmd, o->scene,
-                  "a scene file (TOML, as for mdfbake preview); geometry.shape must be plane",
-                  "; sphere scenes get a plane version");
+                  "a scene file (TOML, as for mdfbake preview); geometry.shape plane, sphere or "
+                  "torus, no geometry.mesh",
+                  "; fig3 with its first variation");
   cmd->add_option("--variance", o->variance,
                   "the EXR of the variance of each pixel's mean (default: OUTPUT with "
                   ".variance.exr)");

@@ -73,8 +73,9 @@ Command registerReport(CLI::App& root) {
       *cmd, o->common, kOutput | kThreads | kQuiet | kJson,
       "the directory to write the report into (created; the reference is cached there)");
   addSceneOptions(*cmd, o->scene,
-                  "a scene file (TOML, as for mdfbake preview); geometry.shape must be plane",
-                  "; sphere scenes get a plane version");
+                  "a scene file (TOML, as for mdfbake preview); geometry.shape plane, sphere or "
+                  "torus, no geometry.mesh",
+                  "; fig3 with its first variation");
   cmd->add_option("--reference", o->reference,
                   "a reference EXR from mdfbake reference (its variance beside it), used when its "
                   "parameters are the report's (size, spp, cells, seed, shadows on); else traced");

@@ -82,8 +82,8 @@ StageResult runReference(const ReferenceRequest& rq, Progress& progress) {
   const ReferenceParams& p = rq.params;
   const SceneAssets assets = loadSceneAssets(scene);
   const TracedScene traced = referenceScene(scene, assets, {p.cells});
-  const int cells = traced.scene.surface.cells();
-  const double vertices = std::pow(double(cells) * traced.scene.surface.tilesX + 1, 2);
+  const int cells = referenceCells(traced.scene);
+  const double vertices = referenceVertices(traced.scene);
   // Vertices (12 bytes) plus Embree's grid BVH (measured: about 20 bytes a vertex more).
   checkMemory(fmt::format("cells {}", cells),
               vertices * 40.0 + double(scene.size) * scene.size * 3 * 4 * 4);

@@ -323,8 +323,8 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
 
   const SceneAssets assets = loadSceneAssets(scene);
   const TracedScene traced = referenceScene(scene, assets, {p.cells});
-  checkMemory(fmt::format("the reference's grid ({} cells a tile)", traced.scene.surface.cells()),
-              std::pow(traced.scene.surface.cells() * traced.scene.surface.tilesX + 1, 2) * 40.0 +
+  checkMemory(fmt::format("the reference's grid ({} cells a tile)", referenceCells(traced.scene)),
+              referenceVertices(traced.scene) * 40.0 +
                   double(p.size) * p.size * p.supersample * p.supersample * 16 * 4);
   std::error_code ec;
   fs::create_directories(rq.dir / "images", ec);
@@ -338,12 +338,12 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
   d.params = p;
   d.dir = rq.dir;
   d.exposure = float(scene.exposure);
-  d.cells = traced.scene.surface.cells();
+  d.cells = referenceCells(traced.scene);
   if (!scene.environmentFile.empty()) d.read.push_back(scene.environmentFile);
 
   // --- the reference: given, cached by its key, or traced --------------------------------
   std::unique_ptr<render::RayScene> rays;  // built once, when a trace is needed
-  // shadingOnly: the analytic normals of the pits on the flat plane, no shadow rays (see
+  // shadingOnly: the analytic normals of the pits on the smooth shape, no shadow rays (see
   // report.h): what a perfect normal map would give.
   std::unique_ptr<render::RayScene> flatRays;
   auto obtainReference = [&](int spp, uint64_t seed, bool shadingOnly = false) {
@@ -362,17 +362,15 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
     progress.step(fmt::format("tracing {} spp{}", spp, shadingOnly ? ", shading only" : ""));
     st.progress = [&](double x) { return progress.update(x); };
     ReferenceRun run;
-    run.cells = traced.scene.surface.cells();
+    run.cells = referenceCells(traced.scene);
     render::ReferenceScene flat;
     if (shadingOnly) {
-      flat = traced.scene;
-      flat.surface.field.height = nullptr;  // the plane z = 0; the normals stay
-      flat.surface.cellsPerTile = 1;
+      flat = render::shadingOnlyScene(traced.scene);
       st.shadows = false;
       run.cells = 1;
     }
     std::unique_ptr<render::RayScene>& built = shadingOnly ? flatRays : rays;
-    if (!built) built = render::buildPlaneScene(shadingOnly ? flat.surface : traced.scene.surface);
+    if (!built) built = render::buildReferenceRays(shadingOnly ? flat : traced.scene);
     run.embreeBytes = built->memoryBytes();
     run.image = render::renderReference(shadingOnly ? flat : traced.scene, *built, st);
     if (run.image.cancelled) throw Interrupted();
@@ -382,7 +380,7 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
     auto attrs = referenceAttributes(scene, traced, run, spp, seed, !shadingOnly, key);
     if (shadingOnly)
       attrs["mdfbake:content"] =
-          "shading only: the pits' analytic normals on the flat plane, no shadow rays";
+          "shading only: the pits' analytic normals on the smooth surface, no shadow rays";
     run.image.radiance.attributes = attrs;
     run.image.variance.attributes = attrs;
     run.image.variance.attributes["mdfbake:content"] = "variance of the pixel mean";
@@ -1034,8 +1032,9 @@ void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::
       v.rankedBy);
   if (!d.referenceShadingOnly.empty())
     md += fmt::format(
-        "**Shading only**: rel. RMSE against `{}`, the same scene traced on the flat plane (no "
-        "pits carved, no shadow rays) and shaded with the pits' analytic normals, i.e. what an "
+        "**Shading only**: rel. RMSE against `{}`, the same scene traced on its smooth shape "
+        "(the flat plane, sphere or torus: no pits carved, no shadow rays) and shaded with the "
+        "pits' analytic normals, i.e. what an "
         "exact, unfiltered normal map gives: the error of the shading model and its filtering "
         "alone. The real geometry moves the reference {:.4f} (rel. RMSE) from it: parallax (a pit "
         "wall seen at an angle covers other pixels than its footprint, the near wall hides), "

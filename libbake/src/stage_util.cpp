@@ -14,14 +14,9 @@ std::string num(double v) {
 void checkTraceable(const Scene& s) {
   if (!s.meshFile.empty())
     throw InputError(fmt::format(
-        "{}: the reference traces planes only, not a mesh (set geometry.shape = \"plane\" "
-        "in place of geometry.mesh)",
+        "{}: the reference traces planes, spheres and tori, not a mesh (set geometry.shape = "
+        "\"plane\", \"sphere\" or \"torus\" in place of geometry.mesh)",
         s.meshSource));
-  if (s.shape != "plane")
-    throw InputError(fmt::format(
-        "{}: geometry.shape = \"{}\": the reference traces planes only (set geometry.shape = "
-        "\"plane\"; the built-in scenes have plane versions)",
-        s.name, s.shape));
   if (!s.normalMapFile.empty())
     throw InputError(fmt::format(
         "{}: normal_map.file: the reference traces the analytic field of [normal_map.pits], not "

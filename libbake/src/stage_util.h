@@ -32,8 +32,8 @@ using scene::SceneVariation;
 // Shortest text that reads back to the same double.
 std::string num(double v);
 
-// What the reference can trace: a plane with [normal_map.pits] (or no normal map), the
-// checks that need no assets. Throws InputError naming the key.
+// What the reference can trace: a plane, sphere or torus with [normal_map.pits] (or no
+// normal map), the checks that need no assets. Throws InputError naming the key.
 void checkTraceable(const Scene& s);
 
 // The name of a scene in output files: a built-in's name, or the file name of a scene

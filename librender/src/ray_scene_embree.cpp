@@ -46,9 +46,11 @@ constexpr int kBlockCells = 256;
 
 class EmbreeScene final : public RayScene {
  public:
-  explicit EmbreeScene(const HeightGrid& grid) {
+  explicit EmbreeScene(const VertexGrid& grid) {
     device_ = rtcNewDevice(nullptr);
-    if (!device_) throw std::runtime_error("Embree: rtcNewDevice failed: " + errorName(rtcGetDeviceError(nullptr)));
+    if (!device_)
+      throw std::runtime_error("Embree: rtcNewDevice failed: " +
+                               errorName(rtcGetDeviceError(nullptr)));
     rtcSetDeviceErrorFunction(device_, &EmbreeScene::onError, this);
     rtcSetDeviceMemoryMonitorFunction(device_, &EmbreeScene::onMemory, this);
     try {
@@ -79,7 +81,8 @@ class EmbreeScene final : public RayScene {
   }
 
   void intersect(std::span<const Ray> rays, std::span<RayHit> hits) const override {
-    if (rays.size() != hits.size()) throw std::invalid_argument("RayScene::intersect: rays.size() != hits.size()");
+    if (rays.size() != hits.size())
+      throw std::invalid_argument("RayScene::intersect: rays.size() != hits.size()");
     constexpr size_t kChunk = 64;
     RTCRayHit buffer[kChunk];
     RTCIntersectContext context;
@@ -96,18 +99,10 @@ class EmbreeScene final : public RayScene {
   std::array<float, 6> bounds() const override { return bounds_; }
 
  private:
-  void build(const HeightGrid& g) {
-    constexpr int kMaxVertices = 1 << 20;
-    if (g.verticesX < 2 || g.verticesY < 2 || g.verticesX > kMaxVertices || g.verticesY > kMaxVertices)
-      throw std::invalid_argument("height grid of " + std::to_string(g.verticesX) + " x " +
-                                  std::to_string(g.verticesY) + " vertices: each side needs 2 to 2^20");
-    if (!(g.spacingX > 0) || !(g.spacingY > 0) || !std::isfinite(g.spacingX) || !std::isfinite(g.spacingY) ||
-        !std::isfinite(g.originX) || !std::isfinite(g.originY))
-      throw std::invalid_argument("height grid: origin and spacing must be finite, spacing > 0");
-    if (!g.height) throw std::invalid_argument("height grid: no height function");
+  void build(const VertexGrid& g) {
+    checkSize(g.verticesX, g.verticesY, "vertex grid");
+    if (!g.position) throw std::invalid_argument("vertex grid: no position function");
     const size_t nx = size_t(g.verticesX), ny = size_t(g.verticesY);
-    if (nx * ny > size_t(std::numeric_limits<unsigned>::max()))
-      throw std::invalid_argument("height grid: more than 2^32 vertices");
 
     scene_ = rtcNewScene(device_);
     rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
@@ -115,35 +110,36 @@ class EmbreeScene final : public RayScene {
     RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_GRID);
     check("rtcNewGeometry(GRID)");
 
-    auto* vertices = static_cast<float*>(
-        rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nx * ny));
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nx * ny));
     if (!vertices) {
       rtcReleaseGeometry(geom);
       check("vertex buffer");
-      throw std::runtime_error("Embree: no vertex buffer for " + std::to_string(nx * ny) + " vertices");
+      throw std::runtime_error("Embree: no vertex buffer for " + std::to_string(nx * ny) +
+                               " vertices");
     }
     std::atomic<bool> finite{true};
     tbb::parallel_for(size_t(0), ny, [&](size_t j) {
       float* row = vertices + 3 * j * nx;
-      const float y = float(g.originY + double(j) * g.spacingY);
       for (size_t i = 0; i < nx; ++i) {
-        const float z = g.height(int(i), int(j));
-        if (!std::isfinite(z)) finite = false;
-        row[3 * i + 0] = float(g.originX + double(i) * g.spacingX);
-        row[3 * i + 1] = y;
-        row[3 * i + 2] = z;
+        const std::array<float, 3> p = g.position(int(i), int(j));
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) finite = false;
+        row[3 * i + 0] = p[0];
+        row[3 * i + 1] = p[1];
+        row[3 * i + 2] = p[2];
       }
     });
     if (!finite) {
       rtcReleaseGeometry(geom);
-      throw std::invalid_argument("height grid: a height is not finite");
+      throw std::invalid_argument("vertex grid: a position (or height) is not finite");
     }
 
     const int cellsX = g.verticesX - 1, cellsY = g.verticesY - 1;
     const int blocksX = (cellsX + kBlockCells - 1) / kBlockCells;
     const int blocksY = (cellsY + kBlockCells - 1) / kBlockCells;
-    auto* grids = static_cast<RTCGrid*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_GRID, 0, RTC_FORMAT_GRID,
-                                                                sizeof(RTCGrid), size_t(blocksX) * blocksY));
+    auto* grids = static_cast<RTCGrid*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_GRID, 0,
+                                                                RTC_FORMAT_GRID, sizeof(RTCGrid),
+                                                                size_t(blocksX) * blocksY));
     if (!grids) {
       rtcReleaseGeometry(geom);
       check("grid buffer");
@@ -169,6 +165,35 @@ class EmbreeScene final : public RayScene {
     bounds_ = {b.lower_x, b.lower_y, b.lower_z, b.upper_x, b.upper_y, b.upper_z};
   }
 
+  static void checkSize(int verticesX, int verticesY, const char* what) {
+    constexpr int kMaxVertices = 1 << 20;
+    if (verticesX < 2 || verticesY < 2 || verticesX > kMaxVertices || verticesY > kMaxVertices)
+      throw std::invalid_argument(std::string(what) + " of " + std::to_string(verticesX) + " x " +
+                                  std::to_string(verticesY) +
+                                  " vertices: each side needs 2 to 2^20");
+    if (size_t(verticesX) * size_t(verticesY) > size_t(std::numeric_limits<unsigned>::max()))
+      throw std::invalid_argument(std::string(what) + ": more than 2^32 vertices");
+  }
+
+ public:
+  // A height grid as the vertex grid of its points (x, y, H).
+  static VertexGrid vertexGrid(const HeightGrid& g) {
+    checkSize(g.verticesX, g.verticesY, "height grid");
+    if (!(g.spacingX > 0) || !(g.spacingY > 0) || !std::isfinite(g.spacingX) ||
+        !std::isfinite(g.spacingY) || !std::isfinite(g.originX) || !std::isfinite(g.originY))
+      throw std::invalid_argument("height grid: origin and spacing must be finite, spacing > 0");
+    if (!g.height) throw std::invalid_argument("height grid: no height function");
+    VertexGrid v;
+    v.verticesX = g.verticesX;
+    v.verticesY = g.verticesY;
+    v.position = [&g](int i, int j) {
+      return std::array<float, 3>{float(g.originX + double(i) * g.spacingX),
+                                  float(g.originY + double(j) * g.spacingY), g.height(i, j)};
+    };
+    return v;
+  }
+
+ private:
   static void toEmbree(const Ray& ray, RTCRay& r) {
     r.org_x = ray.org[0];
     r.org_y = ray.org[1];
@@ -203,20 +228,28 @@ class EmbreeScene final : public RayScene {
 
   static std::string errorName(RTCError e) {
     switch (e) {
-      case RTC_ERROR_NONE: return "no error";
-      case RTC_ERROR_UNKNOWN: return "unknown error";
-      case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
-      case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
-      case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
-      case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
-      case RTC_ERROR_CANCELLED: return "cancelled";
+      case RTC_ERROR_NONE:
+        return "no error";
+      case RTC_ERROR_UNKNOWN:
+        return "unknown error";
+      case RTC_ERROR_INVALID_ARGUMENT:
+        return "invalid argument";
+      case RTC_ERROR_INVALID_OPERATION:
+        return "invalid operation";
+      case RTC_ERROR_OUT_OF_MEMORY:
+        return "out of memory";
+      case RTC_ERROR_UNSUPPORTED_CPU:
+        return "unsupported CPU";
+      case RTC_ERROR_CANCELLED:
+        return "cancelled";
     }
     return "error " + std::to_string(int(e));
   }
   static void onError(void* self, RTCError code, const char* str) {
     auto* s = static_cast<EmbreeScene*>(self);
     std::lock_guard<std::mutex> lock(s->errorMutex_);
-    if (s->error_.empty()) s->error_ = errorName(code) + (str ? std::string(": ") + str : std::string());
+    if (s->error_.empty())
+      s->error_ = errorName(code) + (str ? std::string(": ") + str : std::string());
   }
   static bool onMemory(void* self, ssize_t bytes, bool /*post*/) {
     static_cast<EmbreeScene*>(self)->memory_ += int64_t(bytes);
@@ -244,12 +277,16 @@ class EmbreeScene final : public RayScene {
 }  // namespace
 
 std::unique_ptr<RayScene> RayScene::fromHeightGrid(const HeightGrid& grid) {
+  return std::make_unique<EmbreeScene>(EmbreeScene::vertexGrid(grid));
+}
+
+std::unique_ptr<RayScene> RayScene::fromVertexGrid(const VertexGrid& grid) {
   return std::make_unique<EmbreeScene>(grid);
 }
 
 std::string RayScene::backendName() {
-  return "Embree " + std::to_string(RTC_VERSION_MAJOR) + "." + std::to_string(RTC_VERSION_MINOR) + "." +
-         std::to_string(RTC_VERSION_PATCH);
+  return "Embree " + std::to_string(RTC_VERSION_MAJOR) + "." + std::to_string(RTC_VERSION_MINOR) +
+         "." + std::to_string(RTC_VERSION_PATCH);
 }
 
 }  // namespace render

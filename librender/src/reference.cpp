@@ -14,6 +14,7 @@
 #include <string>
 
 #include "mdf/sampling.h"
+#include "reference_curved.h"
 
 namespace render {
 
@@ -31,7 +32,8 @@ uint64_t mix64(uint64_t z) {
 
 struct PixelRng {
   uint64_t state;
-  PixelRng(uint64_t seed, uint64_t pixel) : state(mix64(mix64(seed + 0x9e3779b97f4a7c15ull) ^ pixel)) {}
+  PixelRng(uint64_t seed, uint64_t pixel)
+      : state(mix64(mix64(seed + 0x9e3779b97f4a7c15ull) ^ pixel)) {}
   uint64_t next() { return mix64(state += 0x9e3779b97f4a7c15ull); }
   // In [0, 1): 53 random bits.
   double uniform() { return double(next() >> 11) * 0x1.0p-53; }
@@ -46,8 +48,10 @@ struct Context {
   mdf::Material<double> material;
   double epsilon;  // offset of secondary ray origins along the geometric normal
   bool shadows;
-  std::vector<Vec3d> lightDirections;  // directional lights, unit
-  double brushCos = 1, brushSin = 0;   // the brushing angle
+  std::vector<Vec3d> lightDirections;            // directional lights, unit
+  double brushCos = 1, brushSin = 0;             // the brushing angle
+  std::optional<detail::CurvedGeometry> curved;  // a sphere or torus
+  bool smooth = false;  // curved without a height: hits refined onto the shape
 
   // World (surface frame) to the material frame, whose +x is the lobe's e_x direction:
   // the preview's tm = cos θ t + sin θ b, bm = -sin θ t + cos θ b.
@@ -61,28 +65,40 @@ struct Context {
   Context(const ReferenceScene& s, const RayScene& r, bool withShadows)
       : scene(&s), rays(&r), material{mdf::Variant::Frame, s.lobe, s.f0}, shadows(withShadows) {
     const PlaneSurface& surf = s.surface;
-    const double extent = surf.tileSize * std::max(surf.tilesX, surf.tilesY);
-    const double spacing = surf.tileSize / surf.cells();
+    double extent = surf.tileSize * std::max(surf.tilesX, surf.tilesY);
+    double spacing = surf.tileSize / surf.cells();
+    if (s.curved) {
+      curved.emplace(*s.curved);
+      smooth = !s.curved->field.height;
+      extent = curved->extent();
+      spacing = s.curved->tileLength() / double(s.curved->grid()[1]) * s.curved->tilingV;
+    }
     // Far above float rounding of the coordinates (about 6e-8 of the extent), far below
     // a cell (so that a ray leaving a pit wall does not skip the opposite wall).
     epsilon = std::max(std::min(1e-5 * extent, 0.05 * spacing), 1e-6 * extent);
+    // A smooth shape's hits lie on the shape, up to a sagitta off its flat cells.
+    if (smooth) epsilon = std::max(epsilon, 4 * curved->sagitta());
     if (!std::isfinite(s.brushing)) throw std::invalid_argument("brushing: not finite");
     brushCos = std::cos(s.brushing);
     brushSin = std::sin(s.brushing);
     for (const DirectionalLight& l : s.directionalLights) {
       const double len = glm::length(l.direction);
-      if (!(len > 0) || !std::isfinite(len)) throw std::invalid_argument("directional light: direction is zero or not finite");
+      if (!(len > 0) || !std::isfinite(len))
+        throw std::invalid_argument("directional light: direction is zero or not finite");
       lightDirections.push_back(l.direction / len);
     }
   }
 
-  // The analytic normal at world (x, y), made safe for Tilt (c > 0).
+  // The analytic normal at world (x, y) of the plane, made safe for Tilt (c > 0).
   Vec3d normalAt(double x, double y) const {
     const PlaneSurface& surf = scene->surface;
     if (!surf.field.normal) return Vec3d(0, 0, 1);
     const double u = (x - surf.originX()) / surf.tileSize;
     const double v = (y - surf.originY()) / surf.tileSize;
-    Vec3d n = surf.field.normal(u - std::floor(u), v - std::floor(v));
+    return safeForTilt(surf.field.normal(u - std::floor(u), v - std::floor(v)));
+  }
+
+  static Vec3d safeForTilt(Vec3d n) {
     // A hemisphere's rim has a horizontal normal (|Δ| -> 1, MATH.md section 7): keep
     // ñ.z >= 1e-6 so that Tilt's c = ñ.z² stays positive; the lobe is then half below the
     // horizon, and the BRDF is 0 there, as it should.
@@ -119,27 +135,41 @@ Vec3d trace(const Context& c, const Ray& camera, double u0, double u1, Reference
     if (s.environment && s.environmentVisible) return environmentRadiance(*s.environment, -v);
     return Vec3d(0);
   }
-  const Vec3d p = Vec3d(camera.org[0], camera.org[1], camera.org[2]) + double(hit.t) * dir;
+  const Vec3d org(camera.org[0], camera.org[1], camera.org[2]);
+  const double t = c.smooth ? c.curved->refine(org, dir, hit.t) : double(hit.t);
+  const Vec3d p = org + t * dir;
+  // The frame the BRDF and the field's normal live in: the world's for the plane, the
+  // shape's tangent frame at the hit for a sphere or torus (MATH.md section 13).
+  detail::SurfaceFrame frame;
+  Vec3d n;  // the shading normal, in `frame`
+  if (c.curved) {
+    const auto [u, w] = c.curved->parameters(p);
+    frame = c.curved->frame(u, w);
+    n = Context::safeForTilt(c.curved->normal(u, w));
+  } else {
+    n = c.normalAt(p.x, p.y);
+  }
   Vec3d ng(hit.ng[0], hit.ng[1], hit.ng[2]);
   const double ngLen = glm::length(ng);
-  ng = ngLen > 0 ? ng / ngLen : Vec3d(0, 0, 1);
+  ng = ngLen > 0 ? ng / ngLen : frame.n;
   if (glm::dot(ng, v) < 0) ng = -ng;  // the side the camera sees
   const Vec3d origin = p + c.epsilon * ng;
 
-  const Vec3d n = c.normalAt(p.x, p.y);
-  // The BRDF is evaluated in the material frame (brushing); cosines are frame-free.
-  const Vec3d nm = c.toMaterial(n), vm = c.toMaterial(v);
+  // The BRDF is evaluated in the material frame (brushing) of the local frame.
+  const Vec3d vl = c.curved ? frame.toLocal(v) : v;
+  const Vec3d nm = c.toMaterial(n), vm = c.toMaterial(vl);
   const mdf::Tilt<double> tilt{mdf::Vec2<double>(nm.x, nm.y), n.z * n.z};
   Vec3d sum(0);
 
   auto direct = [&](Vec3d l, Vec3d e, double tFar, Vec3d toLight) {
-    const Vec3d f = mdf::specularBrdf(c.material, tilt, c.toMaterial(l), vm);
+    const Vec3d ll = c.curved ? frame.toLocal(l) : l;
+    const Vec3d f = mdf::specularBrdf(c.material, tilt, c.toMaterial(ll), vm);
     if (!(f.x > 0 || f.y > 0 || f.z > 0)) return;
     if (c.shadows) {
       ++stats.shadowRays;
       if (c.rays->occluded(makeRay(origin, toLight, tFar))) return;
     }
-    sum += f * glm::dot(n, l) * e;
+    sum += f * glm::dot(n, ll) * e;
   };
   for (size_t k = 0; k < s.directionalLights.size(); ++k) {
     const Vec3d l = c.lightDirections[k];
@@ -153,14 +183,16 @@ Vec3d trace(const Context& c, const Ray& camera, double u0, double u1, Reference
   }
 
   if (s.environment) {
-    const auto sample = mdf::sampleMdf(mdf::Variant::Frame, s.lobe, tilt, mdf::Vec2<double>(u0, u1));
+    const auto sample =
+        mdf::sampleMdf(mdf::Variant::Frame, s.lobe, tilt, mdf::Vec2<double>(u0, u1));
     if (sample && sample->pdf > 0) {
-      const Vec3d h = c.fromMaterial(sample->h);
+      const Vec3d hl = c.fromMaterial(sample->h);
+      const Vec3d h = c.curved ? frame.fromLocal(hl) : hl;
       const double hv = glm::dot(h, v);
       if (hv > 0) {
         const Vec3d l = 2 * hv * h - v;
-        const double nl = glm::dot(n, l);
-        const double nv = glm::dot(n, v);
+        const double nl = glm::dot(n, c.curved ? frame.toLocal(l) : l);
+        const double nv = glm::dot(n, vl);
         if (nl > 0 && nv > 0) {
           // f·cos/pdf_l with pdf_l = pdf_h/(4 h·v) (the h -> l Jacobian) and pdf_h = D(h)
           // (the sampler is exact): D F / (4 (h·l) max(ñ·l, ñ·v)) · ñ·l · 4 (h·v) / D
@@ -184,17 +216,20 @@ Vec3d trace(const Context& c, const Ray& camera, double u0, double u1, Reference
 
 void validate(const ReferenceScene& scene, const ReferenceSettings& st) {
   if (st.width < 1 || st.height < 1 || st.width > 32768 || st.height > 32768)
-    throw std::invalid_argument("image size " + std::to_string(st.width) + " x " + std::to_string(st.height) +
-                                ": each side must be 1 to 32768");
-  if (st.spp < 1) throw std::invalid_argument("spp " + std::to_string(st.spp) + ": at least 1 sample per pixel");
+    throw std::invalid_argument("image size " + std::to_string(st.width) + " x " +
+                                std::to_string(st.height) + ": each side must be 1 to 32768");
+  if (st.spp < 1)
+    throw std::invalid_argument("spp " + std::to_string(st.spp) + ": at least 1 sample per pixel");
   if (st.tileSize < 1) throw std::invalid_argument("tileSize: at least 1 pixel");
-  if (!(scene.lobe.ex >= 0) || !(scene.lobe.ey >= 0) || !std::isfinite(scene.lobe.ex) || !std::isfinite(scene.lobe.ey))
+  if (!(scene.lobe.ex >= 0) || !(scene.lobe.ey >= 0) || !std::isfinite(scene.lobe.ex) ||
+      !std::isfinite(scene.lobe.ey))
     throw std::invalid_argument("lobe exponents must be finite and >= 0");
   if (scene.environment) {
     const FloatImage& im = scene.environment->image;
     if (im.width < 1 || im.height < 1 || im.channels < 3 ||
         im.pixels.size() != size_t(im.width) * im.height * im.channels)
-      throw std::invalid_argument("environment: a lat-long image with at least 3 channels is needed");
+      throw std::invalid_argument(
+          "environment: a lat-long image with at least 3 channels is needed");
   }
 }
 
@@ -210,6 +245,22 @@ int PlaneSurface::cells() const {
   return cellsPerTile > 0 ? cellsPerTile : tessellationCells(field.smallestFeature);
 }
 
+std::unique_ptr<RayScene> buildReferenceRays(const ReferenceScene& scene) {
+  return scene.curved ? buildCurvedScene(*scene.curved) : buildPlaneScene(scene.surface);
+}
+
+ReferenceScene shadingOnlyScene(const ReferenceScene& scene) {
+  ReferenceScene flat = scene;
+  if (flat.curved) {
+    flat.curved->field.height = nullptr;  // the smooth shape; the normals stay
+    flat.curved->cellsPerTile = 1;
+  } else {
+    flat.surface.field.height = nullptr;  // the plane z = 0; the normals stay
+    flat.surface.cellsPerTile = 1;
+  }
+  return flat;
+}
+
 std::unique_ptr<RayScene> buildPlaneScene(const PlaneSurface& surface) {
   if (!(surface.tileSize > 0) || !std::isfinite(surface.tileSize))
     throw std::invalid_argument("surface: tileSize must be finite and > 0");
@@ -217,9 +268,11 @@ std::unique_ptr<RayScene> buildPlaneScene(const PlaneSurface& surface) {
   if (cells > kMaxCellsPerTile)
     throw std::invalid_argument("surface: " + std::to_string(cells) + " cells per tile; at most " +
                                 std::to_string(kMaxCellsPerTile));
-  if (!(surface.tilesX * cells >= 1) || !(surface.tilesY * cells >= 1) || !std::isfinite(surface.tilesX) ||
-      !std::isfinite(surface.tilesY) || surface.tilesX > 1e6 || surface.tilesY > 1e6)
-    throw std::invalid_argument("surface: tilesX and tilesY must be finite and cover at least one cell each way");
+  if (!(surface.tilesX * cells >= 1) || !(surface.tilesY * cells >= 1) ||
+      !std::isfinite(surface.tilesX) || !std::isfinite(surface.tilesY) || surface.tilesX > 1e6 ||
+      surface.tilesY > 1e6)
+    throw std::invalid_argument(
+        "surface: tilesX and tilesY must be finite and cover at least one cell each way");
   // A fractional count ends at the next vertex (1e-9: 1.5 tiles of 64 cells is 96 cells, not 97).
   const int64_t vx = int64_t(std::ceil(cells * surface.tilesX - 1e-9)) + 1;
   const int64_t vy = int64_t(std::ceil(cells * surface.tilesY - 1e-9)) + 1;
@@ -236,7 +289,8 @@ std::unique_ptr<RayScene> buildPlaneScene(const PlaneSurface& surface) {
   const double tile = surface.tileSize;
   if (height)
     grid.height = [&height, cells, tile](int i, int j) {
-      // Vertex (i, j) of tile copy (i / cells, j / cells) at the same (u, v) as (i % cells, j % cells).
+      // Vertex (i, j) of tile copy (i / cells, j / cells) at the same (u, v) as (i % cells, j %
+      // cells).
       const double u = double(i % cells) / cells, v = double(j % cells) / cells;
       return float(height(u, v) * tile);
     };
@@ -281,12 +335,13 @@ Ray cameraRay(const Camera& cam, int width, int height, double x, double y) {
     return makeRay(cam.position + right * (sx * halfW) + up * (sy * halfH), forward, 1e30);
   }
   const double tanHalf = std::tan(0.5 * cam.fovY * mdf::kPi<double> / 180);
-  return makeRay(cam.position, glm::normalize(forward + right * (sx * tanHalf * aspect) + up * (sy * tanHalf)),
+  return makeRay(cam.position,
+                 glm::normalize(forward + right * (sx * tanHalf * aspect) + up * (sy * tanHalf)),
                  1e30);
 }
 
-Vec3d traceReferenceRay(const ReferenceScene& scene, const RayScene& rays, const Ray& ray, bool shadows, double u0,
-                        double u1, ReferenceStats* stats) {
+Vec3d traceReferenceRay(const ReferenceScene& scene, const RayScene& rays, const Ray& ray,
+                        bool shadows, double u0, double u1, ReferenceStats* stats) {
   const Context c(scene, rays, shadows);
   ReferenceStats local;
   DenormalsOff ftz;
@@ -299,12 +354,14 @@ Vec3d traceReferenceRay(const ReferenceScene& scene, const RayScene& rays, const
   return L;
 }
 
-ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays, const ReferenceSettings& st) {
+ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays,
+                               const ReferenceSettings& st) {
   validate(scene, st);
   {
     const Vec3d f = scene.camera.target - scene.camera.position;
     if (!(glm::length(f) > 0) || !(glm::length(glm::cross(f, scene.camera.up)) > 0))
-      throw std::invalid_argument("camera: target equals position, or up is parallel to the view direction");
+      throw std::invalid_argument(
+          "camera: target equals position, or up is parallel to the view direction");
   }
   const Context c(scene, rays, st.shadows);
   const int W = st.width, H = st.height, spp = st.spp;
@@ -317,64 +374,68 @@ ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays
   }
   const int n = int(std::lround(std::sqrt(double(spp))));
   const bool square = n * n == spp;
-  const int tilesX = (W + st.tileSize - 1) / st.tileSize, tilesY = (H + st.tileSize - 1) / st.tileSize;
+  const int tilesX = (W + st.tileSize - 1) / st.tileSize,
+            tilesY = (H + st.tileSize - 1) / st.tileSize;
   const int tiles = tilesX * tilesY;
   std::atomic<int> done{0};
   std::atomic<bool> cancel{false};
   std::atomic<uint64_t> cameraRays{0}, shadowRays{0}, envRays{0}, nonFinite{0};
 
   const auto t0 = std::chrono::steady_clock::now();
-  tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
-    DenormalsOff ftz;
-    std::vector<uint32_t> perm(square ? 0 : size_t(spp));
-    ReferenceStats local;
-    for (int tile = range.begin(); tile != range.end(); ++tile) {
-      if (cancel.load(std::memory_order_relaxed)) break;
-      const int tx = tile % tilesX, ty = tile / tilesX;
-      const int xEnd = std::min(W, (tx + 1) * st.tileSize), yEnd = std::min(H, (ty + 1) * st.tileSize);
-      for (int y = ty * st.tileSize; y < yEnd; ++y)
-        for (int x = tx * st.tileSize; x < xEnd; ++x) {
-          const size_t k = size_t(y) * W + x;
-          PixelRng rng(st.seed, k);
-          if (!square) {  // Latin hypercube: x stratum s, y stratum perm[s]
-            for (int s = 0; s < spp; ++s) perm[s] = uint32_t(s);
-            for (int s = spp - 1; s > 0; --s) std::swap(perm[s], perm[rng.below(uint32_t(s + 1))]);
-          }
-          Vec3d mean(0), m2(0);
-          for (int s = 0; s < spp; ++s) {
-            double jx, jy;
-            if (square) {
-              jx = ((s % n) + rng.uniform()) / n;
-              jy = ((s / n) + rng.uniform()) / n;
-            } else {
-              jx = (s + rng.uniform()) / spp;
-              jy = (perm[s] + rng.uniform()) / spp;
+  tbb::parallel_for(
+      tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
+        DenormalsOff ftz;
+        std::vector<uint32_t> perm(square ? 0 : size_t(spp));
+        ReferenceStats local;
+        for (int tile = range.begin(); tile != range.end(); ++tile) {
+          if (cancel.load(std::memory_order_relaxed)) break;
+          const int tx = tile % tilesX, ty = tile / tilesX;
+          const int xEnd = std::min(W, (tx + 1) * st.tileSize),
+                    yEnd = std::min(H, (ty + 1) * st.tileSize);
+          for (int y = ty * st.tileSize; y < yEnd; ++y)
+            for (int x = tx * st.tileSize; x < xEnd; ++x) {
+              const size_t k = size_t(y) * W + x;
+              PixelRng rng(st.seed, k);
+              if (!square) {  // Latin hypercube: x stratum s, y stratum perm[s]
+                for (int s = 0; s < spp; ++s) perm[s] = uint32_t(s);
+                for (int s = spp - 1; s > 0; --s)
+                  std::swap(perm[s], perm[rng.below(uint32_t(s + 1))]);
+              }
+              Vec3d mean(0), m2(0);
+              for (int s = 0; s < spp; ++s) {
+                double jx, jy;
+                if (square) {
+                  jx = ((s % n) + rng.uniform()) / n;
+                  jy = ((s / n) + rng.uniform()) / n;
+                } else {
+                  jx = (s + rng.uniform()) / spp;
+                  jy = (perm[s] + rng.uniform()) / spp;
+                }
+                const double u0 = rng.uniform(), u1 = rng.uniform();
+                Vec3d L = trace(c, cameraRay(scene.camera, W, H, x + jx, y + jy), u0, u1, local);
+                if (!(std::isfinite(L.x) && std::isfinite(L.y) && std::isfinite(L.z))) {
+                  L = Vec3d(0);
+                  ++local.nonFiniteSamples;
+                }
+                // Welford's update: stable for the variance of many samples.
+                const Vec3d delta = L - mean;
+                mean += delta / double(s + 1);
+                m2 += delta * (L - mean);
+              }
+              const Vec3d var = spp > 1 ? m2 / (double(spp - 1) * spp) : Vec3d(0);
+              for (int ch = 0; ch < 3; ++ch) {
+                out.radiance.pixels[3 * k + ch] = float(mean[ch]);
+                out.variance.pixels[3 * k + ch] = float(var[ch]);
+              }
             }
-            const double u0 = rng.uniform(), u1 = rng.uniform();
-            Vec3d L = trace(c, cameraRay(scene.camera, W, H, x + jx, y + jy), u0, u1, local);
-            if (!(std::isfinite(L.x) && std::isfinite(L.y) && std::isfinite(L.z))) {
-              L = Vec3d(0);
-              ++local.nonFiniteSamples;
-            }
-            // Welford's update: stable for the variance of many samples.
-            const Vec3d delta = L - mean;
-            mean += delta / double(s + 1);
-            m2 += delta * (L - mean);
-          }
-          const Vec3d var = spp > 1 ? m2 / (double(spp - 1) * spp) : Vec3d(0);
-          for (int ch = 0; ch < 3; ++ch) {
-            out.radiance.pixels[3 * k + ch] = float(mean[ch]);
-            out.variance.pixels[3 * k + ch] = float(var[ch]);
-          }
+          const int finished = ++done;
+          if (st.progress && !st.progress(double(finished) / tiles)) cancel = true;
         }
-      const int finished = ++done;
-      if (st.progress && !st.progress(double(finished) / tiles)) cancel = true;
-    }
-    cameraRays += local.cameraRays;
-    shadowRays += local.shadowRays;
-    envRays += local.environmentRays;
-    nonFinite += local.nonFiniteSamples;
-  });
+        cameraRays += local.cameraRays;
+        shadowRays += local.shadowRays;
+        envRays += local.environmentRays;
+        nonFinite += local.nonFiniteSamples;
+      });
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.stats.cameraRays = cameraRays;
   out.stats.shadowRays = shadowRays;

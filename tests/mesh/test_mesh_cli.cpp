@@ -161,10 +161,10 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   r = testing_cli::run(fmt::format("preview {} --shape plane --frames 0 --quiet -o {}", (d / "s.toml").string(),
                                    (d / "sheet.png").string()));
   EXPECT_EQ(r.status, 0) << r.err;
-  // The reference traces planes, the export's glTF carries no mesh file yet: a mesh scene
-  // is refused by its line, nothing written.
+  // The reference traces the built-in shapes, the export's glTF carries no mesh file yet: a
+  // mesh scene is refused by its line, nothing written.
   const std::array<std::string, 3> refused[] = {
-      {"reference {} -o {}", "ref.exr", "the reference traces planes only"},
+      {"reference {} -o {}", "ref.exr", "the reference traces planes, spheres and tori"},
       {"export {} --gltf {}", "e.gltf", "--gltf writes the built-in shapes only"}};
   for (const auto& [command, file, what] : refused) {
     const fs::path out = d / file;

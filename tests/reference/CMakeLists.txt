@@ -1,5 +1,6 @@
 # The Embree reference renderer (librender/reference.h).
 if(MDF_WITH_EMBREE)
-  mdf_add_test(test_reference SOURCES test_reference.cpp test_reference_pits.cpp test_cli_reference.cpp
+  mdf_add_test(test_reference SOURCES test_reference.cpp test_reference_curved.cpp test_reference_pits.cpp
+               test_cli_reference.cpp
                LIBS mdf::render_embree mdf::scratch TBB::tbb)
 endif()

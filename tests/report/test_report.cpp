@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -387,6 +388,77 @@ TEST(CliReport, DeepPitsGeometryIsToldApartFromShading) {
     EXPECT_LT(a.rank.at(std::string(t) + "_ss4"), a.rank.at("nmap_ss4")) << t;
 }
 
+// The sphere traced on its own shape (MATH.md section 13): the shading-only reference (the
+// smooth sphere shaded with the pits' analytic normals in its tangent frame) is what
+// `frame` draws from the normal map, supersampled 4 × 4, within the reference's noise.
+// The statistic is the mean square difference over the reference's estimated variance of
+// its pixel means (Σ var, from its variance EXR: an overestimate under stratification):
+// it is about 1 when the two agree and only the reference's noise separates them; the
+// 16 box-filtered samples of `frame` and its 256² map's filtering add their own share.
+// Measured: frame_ss4 1.10, aniso_ss4 (the pits ignored) 31.9, and 137 with the field
+// flipped in v against the map; the bound is 4 (the RMS difference within twice the
+// reference's standard error).
+TEST(CliReport, SphereShadingOnlyReferenceAgreesWithFrameWithinItsNoise) {
+  const auto dir = testing_cli::scratchDir("report-sphere");
+  std::ofstream(dir / "scene.toml") << R"toml(title = "report sphere"
+[geometry]
+shape = "sphere"
+radius = 1
+[camera]
+position = [0, 0, 3.6]
+fov = 35
+[material]
+ex = 200
+ey = 10
+brushing = 20
+[[light]]
+direction = [0.4, 0.5, 0.8]
+intensity = 3.0
+[normal_map]
+tiling = [2, 1]
+[normal_map.pits]
+count = 14
+radius = 0.07
+depth = 0.4
+size = 256
+samples = 2
+seed = 4
+)toml";
+  const auto out = dir / "out";
+  const auto r =
+      testing_cli::run("report " + (dir / "scene.toml").string() + " -o " + out.string() +
+                       " --size 40 --spp 16 --techniques aniso,frame --supersample 4 --frames 1 "
+                       "--no-convergence --no-stability --quiet --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string json = testing_cli::readFile(out / "report.json");
+  const std::string shadingName = jsonField(json, "shadingOnlyFile");
+  ASSERT_FALSE(shadingName.empty()) << json;
+  std::filesystem::path shadingVariance = out / shadingName;
+  shadingVariance.replace_extension();
+  const render::FloatImage ref = render::readImage(out / shadingName);
+  const render::FloatImage var = render::readImage(shadingVariance.string() + ".variance.exr");
+  auto ratio = [&](const std::string& row) {
+    const render::FloatImage img = render::readImage(out / "images" / (row + ".exr"));
+    double se = 0, sv = 0;
+    for (int k = 0; k < ref.width * ref.height; ++k)
+      for (int c = 0; c < 3; ++c) {
+        const double d = img.pixels[size_t(k) * img.channels + c] - ref.pixels[size_t(k) * 3 + c];
+        se += d * d;
+        sv += var.pixels[size_t(k) * 3 + c];
+      }
+    EXPECT_GT(sv, 0);
+    return se / sv;
+  };
+  const double frame = ratio("frame_ss4"), aniso = ratio("aniso_ss4");
+  EXPECT_LT(frame, 4) << "frame: mean square difference / mean variance";
+  EXPECT_GT(aniso, 4) << "aniso: mean square difference / mean variance";
+  std::printf(
+      "sphere: mean square difference / reference variance: frame_ss4 %.3f, aniso_ss4 %.3f\n",
+      frame, aniso);
+  // The report no longer traces a plane in its place.
+  EXPECT_EQ(testing_cli::readFile(out / "report.md").find("plane version"), std::string::npos);
+}
+
 // report.html opened in headless Chromium: every image (the SVG plot, the colour bar, the
 // contact sheet, all data URIs) decoded, as the page's own script reports in its title,
 // and a screenshot taken. Skipped where Debian's chromium is not installed.
@@ -463,14 +535,16 @@ TEST(CliReport, TheTimerIsChosenByTheRendererAndNamed) {
 
 TEST(CliReport, BadInputIsExitTwo) {
   const auto dir = testing_cli::scratchDir("report-bad");
-  const auto sphere = dir / "sphere.toml";
-  std::ofstream(sphere) << "[geometry]\nshape = \"sphere\"\n";
+  // A plane whose tiling stretches the field (a sphere or torus is traced on its shape).
+  const auto stretched = dir / "stretched.toml";
+  std::ofstream(stretched) << "[geometry]\nshape = \"plane\"\n[normal_map]\ntiling = [2, 1]\n"
+                              "[normal_map.pits]\ncount = 4\nradius = 0.1\n";
   const auto out = (dir / "out").string();
   const std::vector<std::string> cases = {" --size 2",
                                           " --lut-resolutions 3y4",
                                           " --techniques mdf,bogus",
                                           " --spp 0",
-                                          " " + sphere.string(),
+                                          " " + stretched.string(),
                                           " " + (dir / "missing.toml").string(),
                                           " --budgets 0,1",
                                           " --budgets 1,x",
@@ -483,8 +557,8 @@ TEST(CliReport, BadInputIsExitTwo) {
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;
     EXPECT_FALSE(r.err.empty()) << args;
   }
-  const auto r = testing_cli::run("report -o " + out + " " + sphere.string());
-  EXPECT_NE(r.err.find("plane"), std::string::npos) << r.err;
+  const auto r = testing_cli::run("report -o " + out + " " + stretched.string());
+  EXPECT_NE(r.err.find("normal_map.tiling"), std::string::npos) << r.err;
 }
 
 }  // namespace

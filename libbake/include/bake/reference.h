@@ -1,9 +1,9 @@
-// The reference stage: the ray-traced ground truth (render/reference.h) of a plane scene on
-// the preview's camera: the real micro-geometry of the scene's libscratch pits traced
-// with Embree, the undeformed Ashikhmin–Shirley BRDF in the frame of the analytic normal,
-// direct light with shadow rays, the environment by importance sampling. Writes the
-// radiance and the variance of each pixel's mean as EXR, with no timings or paths in
-// them: the same inputs give the same bytes (any thread count, any directory).
+// The reference stage: the ray-traced ground truth (render/reference.h) of a plane, sphere
+// or torus scene on the preview's camera: the real micro-geometry of the scene's
+// libscratch pits carved into its shape and traced with Embree, the undeformed Ashikhmin–Shirley
+// BRDF in the frame of the analytic normal, direct light with shadow rays, the environment by
+// importance sampling. Writes the radiance and the variance of each pixel's mean as EXR, with no
+// timings or paths in them: the same inputs give the same bytes (any thread count, any directory).
 #pragma once
 
 #include <cstdint>
@@ -29,14 +29,14 @@ struct ReferenceParams {
 const scene::ParamTable<ReferenceParams>& referenceTable();
 
 struct ReferenceRequest {
-  scene::Scene scene;  // a plane scene (loadReferenceScene for the built-ins)
+  scene::Scene scene;  // a plane, sphere or torus scene (loadReferenceScene for the built-ins)
   ReferenceParams params;
   fs::path output;    // radiance, .exr
   fs::path variance;  // .exr; empty: output with .variance.exr
 };
 
 // The scene of reference and report: the file when given, else the built-in `name`
-// ("default" when empty); a built-in sphere scene gets its plane version. Throws
+// ("default" when empty), on its own shape (fig3: its first variation). Throws
 // SceneError, InputError.
 scene::Scene loadReferenceScene(const std::string& file, const std::string& name);
 
@@ -46,8 +46,8 @@ fs::path variancePath(const ReferenceRequest& request);
 // {output, variance}.
 std::vector<fs::path> outputsOf(const ReferenceRequest& request);
 
-// Extensions, distinct writable outputs, a traceable scene (a plane with pits or none,
-// equal tiling, one material). Throws InputError.
+// Extensions, distinct writable outputs, a traceable scene (a plane, sphere or torus with
+// pits or none, no mesh file or normal-map file). Throws InputError.
 void validate(const ReferenceRequest& request);
 
 // The key a reference is known by (attribute mdfbake:key of its EXRs): the hash of the

@@ -1,5 +1,5 @@
-// The report stage: the reference of a plane scene against the preview's techniques on
-// the same camera. computeReport measures; the writers turn its data into the files
+// The report stage: the reference of a plane, sphere or torus scene against the preview's
+// techniques on the same camera. computeReport measures; the writers turn its data into the files
 // below; runReport does both and puts them in place together (render::OutputSet).
 //
 // What it writes into the output directory:
@@ -75,7 +75,7 @@ std::vector<mdf::LutLayout> reportLutLayouts(const ReportParams& params);
 std::vector<double> reportBudgets(const ReportParams& params);
 
 struct ReportRequest {
-  scene::Scene scene;  // a plane scene (loadReferenceScene for the built-ins)
+  scene::Scene scene;  // a plane, sphere or torus scene (loadReferenceScene for the built-ins)
   ReportParams params;
   fs::path dir;  // created; the report's files and its reference cache
   // A reference from the reference stage (and its variance; empty: beside it with
@@ -119,8 +119,9 @@ struct ReportData {
   render::FloatImage referenceRadiance, referenceVarianceImage;
   double referenceSeconds = 0;  // of the trace; 0 when reused or cached
   double referenceNoise = 0;    // sqrt(Σ var) / sqrt(Σ R²): the reference's own rel. RMSE
-  // For a scene with pits, the shading-only reference: the same scene traced on the flat
-  // plane (no pits carved, no shadow rays) shaded with the pits' analytic normals, i.e.
+  // For a scene with pits, the shading-only reference: the same scene traced on the smooth
+  // shape (the flat plane, sphere or torus: no pits carved, no shadow rays) shaded with the
+  // pits' analytic normals in its tangent frame (render::shadingOnlyScene), i.e.
   // what an exact, unfiltered normal map gives, and its rel. RMSE against the reference:
   // the share of the error that is the real geometry (parallax: a wall seen at an angle
   // covers other pixels than its footprint; masking; shadows), which no per-pixel
@@ -157,7 +158,7 @@ ImageError compareToReference(const render::FloatImage& image, const render::Flo
 // holds those it wrote.
 std::vector<fs::path> outputsOf(const ReportRequest& request);
 
-// The parameters, the scene (a traceable plane; lut-warp's variant), the directory.
+// The parameters, the scene (traceable: checkTraceable; lut-warp's variant), the directory.
 // Throws InputError.
 void validate(const ReportRequest& request);
 

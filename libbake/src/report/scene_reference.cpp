@@ -42,32 +42,22 @@ glm::dmat3 sceneRotation(const Scene& s) {
 
 Scene referenceBuiltinScene(const std::string& name) {
   Scene s = scene::builtinScene(name);
-  if (s.shape == "plane") return s;
-  const Scene fig10 = scene::builtinScene("fig10");
-  s.shape = "plane";
-  s.planeSize = fig10.planeSize;
-  s.rotationDeg = fig10.rotationDeg;
-  s.cameraPosition = fig10.cameraPosition;
-  s.cameraTarget = fig10.cameraTarget;
-  s.cameraUp = fig10.cameraUp;
-  s.fovDeg = fig10.fovDeg;
-  s.tilingU = s.tilingV = 1;
   if (!s.variations.empty()) {
     s.ex = s.variations[0].ex;
     s.ey = s.variations[0].ey;
     s.variations.clear();
+    s.title += " (its first variation for the reference)";
   }
-  s.title += " (plane version for the reference)";
   return s;
 }
 
 TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
                            const ReferenceSceneOptions& options) {
   checkTraceable(s);
-  if (s.tilingU != s.tilingV)
+  if (s.shape == "plane" && s.tilingU != s.tilingV)
     throw InputError(fmt::format(
         "{}: normal_map.tiling = [{}, {}]: the reference needs the same tiling in u and v "
-        "(a stretched field has other normals than its map)",
+        "on a plane (a stretched field has other normals than its map)",
         s.name, s.tilingU, s.tilingV));
   if (!s.variations.empty() &&
       (s.variations.size() > 1 || s.variations[0].ex != s.ex || s.variations[0].ey != s.ey))
@@ -83,6 +73,25 @@ TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
   if (s.pits) {
     out.pits = std::make_shared<const scratch::PitField>(scenePits(*s.pits));
     r.surface.field = render::pitSurface(out.pits);
+  }
+  if (s.shape != "plane") {
+    // The preview's mesh (preview_setup.cpp: makeSphere, makeTorus with its uRepeat 3)
+    // traced on its own shape, the pits at the texture's (u, v) (MATH.md section 13).
+    render::CurvedSurface c;
+    c.shape = s.shape == "torus" ? render::CurvedSurface::Shape::Torus
+                                 : render::CurvedSurface::Shape::Sphere;
+    c.radius = s.radius;
+    c.minorRadius = s.minorRadius;
+    c.tilingU = s.tilingU;
+    c.tilingV = s.tilingV;
+    c.field = r.surface.field;
+    c.cellsPerTile = options.cellsPerTile;
+    if (c.shape == render::CurvedSurface::Shape::Torus && !(c.minorRadius < c.radius))
+      throw InputError(
+          fmt::format("{}: geometry.minor_radius = {}: the reference traces a torus with a hole "
+                      "(minor_radius < radius = {})",
+                      s.name, s.minorRadius, s.radius));
+    r.curved = std::move(c);
   }
   r.lobe = {s.ex, s.ey};
   r.f0 = sceneF0(s);
@@ -122,9 +131,9 @@ Scene loadReferenceScene(const std::string& file, const std::string& name) {
 ReferenceRun runReferenceRender(const TracedScene& traced,
                                 const render::ReferenceSettings& settings) {
   ReferenceRun run;
-  run.cells = traced.scene.surface.cells();
+  run.cells = referenceCells(traced.scene);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto rays = render::buildPlaneScene(traced.scene.surface);
+  const auto rays = render::buildReferenceRays(traced.scene);
   run.buildSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   run.embreeBytes = rays->memoryBytes();
   run.image = render::renderReference(traced.scene, *rays, settings);
@@ -161,6 +170,8 @@ std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, 
   k += fmt::format("shape={};plane={};rotation={};camera={}/{}/{}/{};background={};", s.shape,
                    num(s.planeSize), vec(s.rotationDeg), vec(s.cameraPosition), vec(s.cameraTarget),
                    vec(s.cameraUp), num(s.fovDeg), vec(s.background));
+  if (s.shape != "plane")
+    k += fmt::format("radius={};minor={};", num(s.radius), num(s.minorRadius));
   for (const SceneLight& l : s.lights)
     k += fmt::format("light={},{},{},{};", l.point ? "point" : "dir",
                      vec(l.point ? l.position : l.direction), vec(l.color), num(l.intensity));
@@ -181,6 +192,18 @@ std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, 
     k += fmt::format("env={},{};", s.environmentProcedural, num(s.environmentIntensity));
   }
   return k;
+}
+
+int referenceCells(const render::ReferenceScene& scene) {
+  return scene.curved ? scene.curved->cells() : scene.surface.cells();
+}
+
+double referenceVertices(const render::ReferenceScene& scene) {
+  if (scene.curved) {
+    const auto g = scene.curved->grid();
+    return double(g[0] + 1) * double(g[1] + 1);
+  }
+  return std::pow(double(scene.surface.cells()) * scene.surface.tilesX + 1, 2);
 }
 
 std::string hashHex(const std::string& text) {

@@ -1,14 +1,15 @@
 // A preview scene (scene.h) as the reference renderer's scene (render/reference.h), on
 // the same camera: what `mdfbake reference` and `mdfbake report` trace.
 //
-// Frames. The preview draws the plane in its local xy plane (u along +x, v along +y,
-// facing +z), turned by the model rotation M (geometry.rotation: x, then y, then z) into
-// its world frame, where the camera, the lights and the environment live. The reference
-// works in the plane's local frame (its +z the macro normal), so everything the preview
-// gives in world coordinates is brought back by Mᵀ, and the environment lookup takes
-// directions forward by M (Environment::toEnvironment).
+// Frames. The preview draws its mesh in the mesh's local frame (the plane in its xy
+// plane, u along +x, v along +y, facing +z; the sphere and torus of mesh.h), turned by the
+// model rotation M (geometry.rotation: x, then y, then z) into its world frame, where the
+// camera, the lights and the environment live. The reference works in the mesh's local
+// frame, so everything the preview gives in world coordinates is brought back by Mᵀ, and
+// the environment lookup takes directions forward by M (Environment::toEnvironment).
 //
-// Only plane scenes are traced (the "plane first"); a sphere or torus is refused.
+// Planes, spheres and tori are traced on their own shape, the pits carved into them
+// (MATH.md section 13 for the curved ones); a mesh file is refused.
 #pragma once
 
 #include <glm/mat3x3.hpp>
@@ -25,12 +26,9 @@ namespace bake {
 // The model rotation of the preview (cmd_preview.cpp, makeSetup): Rz · Ry · Rx.
 glm::dmat3 sceneRotation(const Scene& scene);
 
-// The built-in scenes as `reference` and `report` use them: fig10 and fig13 are planes
-// already and are used as they are; a built-in whose figure shows a sphere (default,
-// fig5, fig11, fig12) gets a plane version: the plane, camera and rotation of fig10, the
-// same material, lights, environment and pits, one repeat of the pit tile each way
-// (tiling 1; the sphere repeats it 2 × 1 around its larger surface). fig3 has no pits and
-// three variations; its plane version uses the first variation's exponents.
+// The built-in scenes as `reference` and `report` use them: as they are, on their own
+// shape, except fig3 (no pits, three variations), whose first variation's exponents are
+// traced (the reference renders one material).
 Scene referenceBuiltinScene(const std::string& name);
 
 // Options of the tessellation: 0 cells is the rule of reference.h.
@@ -43,9 +41,10 @@ struct TracedScene {
   std::shared_ptr<const scratch::PitField> pits;  // null: no pits
 };
 
-// Throws InputError naming the scene key when the scene cannot be traced: a shape other
-// than plane, a normal-map file without pits (the reference traces the pits' analytic
-// field, not a map), unequal tiling in u and v (the field would be stretched).
+// Throws InputError naming the scene key when the scene cannot be traced: a mesh file, a
+// normal-map file without pits (the reference traces the pits' analytic field, not a
+// map), unequal tiling in u and v on a plane (the field would be stretched), a torus
+// without a hole.
 TracedScene referenceScene(const Scene& scene, const SceneAssets& assets,
                            const ReferenceSceneOptions& options);
 
@@ -73,6 +72,11 @@ std::map<std::string, std::string> referenceAttributes(const Scene& scene,
 // path): what the reference stage and the report's cache key a reference by.
 std::string referenceCacheKey(const Scene& scene, int size, int spp, uint64_t seed,
                               int cellsPerTile, bool shadows = true);
+
+// Grid cells across one tile of the traced surface, and the vertices of its grid (for
+// the memory check: about 40 bytes each with Embree's BVH).
+int referenceCells(const render::ReferenceScene& scene);
+double referenceVertices(const render::ReferenceScene& scene);
 
 // FNV-1a, 64 bits, as 16 hex digits.
 std::string hashHex(const std::string& text);

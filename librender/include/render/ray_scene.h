@@ -4,8 +4,9 @@
 // its API: rtcIntersect1 lost its context argument, RTCIntersectContext became
 // RTCRayQueryContext, ...) touches that one file. Nothing here names an Embree type.
 //
-// Geometry: z = H(x, y) sampled on a regular grid of vertices, world units, z up,
-// traced as Embree's RTC_GEOMETRY_TYPE_GRID (two triangles per cell, about 12 bytes a
+// Geometry: z = H(x, y) sampled on a regular grid of vertices, world units, z up, or
+// any surface sampled on the regular grid of its parameters (a sphere, a torus), traced
+// as Embree's RTC_GEOMETRY_TYPE_GRID (two triangles per cell, about 12 bytes a
 // vertex plus a compact BVH, far less than a triangle mesh of the same field). The scene
 // is built with RTC_SCENE_FLAG_ROBUST (no cracks or misses between neighbouring cells)
 // and high build quality. The interpolated mesh normal is not provided: the caller shades
@@ -37,6 +38,16 @@ struct HeightGrid {
   std::function<float(int i, int j)> height;
 };
 
+// A regular grid of vertices at any positions: a parametrised surface P(u, v) sampled on
+// its (u, v) grid, vertex (i, j) at position(i, j), world units. Cells may be degenerate
+// (a sphere's poles); a closed surface repeats its seam's vertices with bitwise equal
+// positions, so that the robust traversal leaves no crack there. `position` is called
+// once per vertex, from several threads at once, and must give finite values.
+struct VertexGrid {
+  int verticesX = 2, verticesY = 2;  // at least 2 each; each at most 1 << 20
+  std::function<std::array<float, 3>(int i, int j)> position;
+};
+
 // A ray: origin, direction (need not be unit; t is in units of |direction|), and the
 // interval [tNear, tFar] searched.
 struct Ray {
@@ -48,9 +59,9 @@ struct Ray {
 
 struct RayHit {
   bool hit = false;
-  float t = 0;             // along the ray
+  float t = 0;              // along the ray
   float ng[3] = {0, 0, 0};  // geometric normal of the cell's triangle, not unit, not oriented
-  uint32_t primitive = 0;  // grid block that was hit
+  uint32_t primitive = 0;   // grid block that was hit
 };
 
 // Restores the MXCSR it found on construction; turns flush-to-zero and denormals-are-zero
@@ -71,6 +82,8 @@ class RayScene {
   // Builds the BVH. Throws std::invalid_argument for a grid out of range and
   // std::runtime_error with Embree's message when Embree fails (out of memory, ...).
   static std::unique_ptr<RayScene> fromHeightGrid(const HeightGrid& grid);
+  // The same for a grid of vertices at any positions.
+  static std::unique_ptr<RayScene> fromVertexGrid(const VertexGrid& grid);
   virtual ~RayScene() = default;
 
   // Closest hit in [tNear, tFar].

@@ -1,6 +1,6 @@
 // The reference renderer: a ray-traced ground truth of the real micro-geometry (the
-// height field of the pits, not its normal map), against which the preview's techniques
-// are measured.
+// height field of the pits, not its normal map, carved into a plane, a sphere or a
+// torus), against which the preview's techniques are measured.
 //
 // What it computes, per pixel, is the mean over the pixel's footprint of the radiance
 // reflected once by the surface:
@@ -24,6 +24,9 @@
 // necessarily whole numbers: 1.5 tiles is the preview's tiling 1.5), the whole centred on
 // the origin. Heights are tile units times tileSize. When a scene gives a brushing angle,
 // the e_x direction of the lobe is +x turned by it about +z (the preview's convention).
+// A sphere or torus (CurvedSurface) is traced in its model frame instead, and the same
+// holds in its tangent frame (t, b, n) at each hit: the BRDF, the brushing and the
+// field's normal are taken there (MATH.md section 13).
 //
 // Samples and determinism. Each pixel draws spp samples on its footprint, stratified
 // (an n×n jittered grid when spp = n², else Latin-hypercube strata); the light and
@@ -36,6 +39,7 @@
 // spp = 1). Stratification makes it an overestimate (conservative for z-tests).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -88,6 +92,43 @@ struct PlaneSurface {
 // of range.
 std::unique_ptr<RayScene> buildPlaneScene(const PlaneSurface& surface);
 
+// A sphere or torus of the preview (mesh.h: makeSphere, makeTorus), traced on its own
+// shape in its model frame (the mesh's coordinates): the field's pits carved into it by a
+// displacement along the normal, or, with no height, the smooth shape shaded with the
+// field's normals in its tangent frame, as the preview reads a normal map (MATH.md
+// section 13: parametrisation, tile coordinates, displacement and normal).
+//   sphere: P = R (sin θ cos φ, cos θ, -sin θ sin φ), φ = 2π u, θ = π (1 - v), u, v in [0, 1];
+//   torus:  P = ((R + r cos β) cos α, r sin β, -(R + r cos β) sin α), α = 2π u / U,
+//           β = 2π v, u in [0, U] (U = uRepeat), v in [0, 1].
+// The tangent frame is t = ∂P/∂u / |∂P/∂u|, b = ∂P/∂v / |∂P/∂v| (orthogonal on both
+// shapes), n = t × b, outward; the field's tile coordinates are (tilingU u, tilingV v)
+// modulo 1 (the preview's vUv · uTiling).
+struct CurvedSurface {
+  enum class Shape { Sphere, Torus };
+  Shape shape = Shape::Sphere;
+  double radius = 1;         // the sphere's; the torus's major radius (to the tube's centre)
+  double minorRadius = 0.4;  // the torus's tube
+  int uRepeat = 3;           // the torus's u range [0, U] around the ring (makeTorus's uRepeat)
+  double tilingU = 1, tilingV = 1;  // tiles per unit of u and v
+  // The pits. With a height: carved into the shape (the full reference); without one
+  // (height empty): the smooth shape, shaded with `normal` (the shading-only reference).
+  SurfaceField field;
+  int cellsPerTile = 0;  // grid cells across one tile; 0: tessellationCells(field.smallestFeature)
+
+  int cells() const;  // cellsPerTile, or the rule when 0
+  // The (u, v) grid traced: at least 512 cells around u and 256 along v (the smooth shape
+  // to 5e-5 of its radius), else cells() per tile. {cells along u, cells along v}.
+  std::array<int64_t, 2> grid() const;
+  // World length of one tile along v (|∂P/∂v| / tilingV: πR / tilingV on the sphere,
+  // 2πr / tilingV on the torus): the displacement is H times it (MATH.md section 13).
+  double tileLength() const;
+};
+
+// Samples the displaced (or smooth) shape on CurvedSurface::grid() and builds the ray
+// scene. Throws std::invalid_argument for a surface out of range (radii, tiling, a torus
+// whose pits would cross its axis, more than 2^20 vertices a side).
+std::unique_ptr<RayScene> buildCurvedScene(const CurvedSurface& surface);
+
 struct Camera {
   enum class Projection { Orthographic, Pinhole };
   Projection projection = Projection::Orthographic;
@@ -132,6 +173,9 @@ Vec3d environmentRadiance(const Environment& env, Vec3d d);
 
 struct ReferenceScene {
   PlaneSurface surface;
+  // When set, the surface traced is this sphere or torus and `surface` is not used; the
+  // frame of the scene (camera, lights, environment) is then the shape's model frame.
+  std::optional<CurvedSurface> curved;
   mdf::Lobe<double> lobe{200, 10};
   Vec3d f0{0.913, 0.922, 0.924};  // aluminium (mdf/metals.h)
   Camera camera;
@@ -147,6 +191,15 @@ struct ReferenceScene {
   // and its normals stay where they are.
   double brushing = 0;
 };
+
+// The ray scene of scene.surface, or of scene.curved when set (buildPlaneScene,
+// buildCurvedScene).
+std::unique_ptr<RayScene> buildReferenceRays(const ReferenceScene& scene);
+
+// The shading-only version of a scene: the surface without its height (the plane z = 0,
+// or the smooth sphere or torus), shaded with the field's normals as a perfect normal map
+// would give them. Trace it without shadow rays.
+ReferenceScene shadingOnlyScene(const ReferenceScene& scene);
 
 struct ReferenceSettings {
   int width = 256, height = 256;  // pixels, 1 to 32768
@@ -175,7 +228,7 @@ struct ReferenceImage {
 };
 
 // Throws std::invalid_argument for settings or a scene out of range (the message names
-// the field). `rays` must have been built from scene.surface (buildPlaneScene).
+// the field). `rays` must have been built from the scene's surface (buildReferenceRays).
 ReferenceImage renderReference(const ReferenceScene& scene, const RayScene& rays,
                                const ReferenceSettings& settings);
 
