@@ -67,17 +67,18 @@ endif()
 # Meshes from files (mesh_file.h): OBJ through tinyobjloader, glTF 2.0 through tinygltf,
 # and their MikkTSpace tangents (mesh_tangents.h, pure math). Linked by libscene, used
 # only where a scene's [geometry] names a mesh.
-add_library(render_mesh src/mesh_file.cpp src/mesh_tangents.cpp)
+add_library(render_mesh src/mesh_file.cpp src/mesh_tangents.cpp src/mesh_uv.cpp)
 add_library(mdf::render_mesh ALIAS render_mesh)
 target_include_directories(render_mesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(render_mesh PRIVATE glm::glm fmt::fmt TinyGLTF::TinyGLTF tinyobjloader::tinyobjloader
                                           mdf_warnings)
 
-# CGAL: the periodic Lloyd relaxation of blue-noise pit placement (periodic_lloyd.h).
-add_library(render_cgal src/periodic_lloyd.cpp)
+# CGAL: the periodic Lloyd relaxation of blue-noise pit placement (periodic_lloyd.h) and
+# the LSCM charts of a mesh without UVs (mesh_uv.h; its sparse solver is Eigen's).
+add_library(render_cgal src/periodic_lloyd.cpp src/mesh_uv_cgal.cpp)
 add_library(mdf::render_cgal ALIAS render_cgal)
 target_include_directories(render_cgal PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
-target_link_libraries(render_cgal PRIVATE CGAL::CGAL mdf_warnings)
+target_link_libraries(render_cgal PRIVATE CGAL::CGAL CGAL::Eigen3_support mdf_warnings)
 
 # Embree: the reference renderer (reference.h) on a ray-traced height field
 # (ray_scene.h). Every Embree call is in src/ray_scene_embree.cpp.

@@ -226,11 +226,15 @@ std::string Bake::manifest(const std::vector<StageReport>& reports) const {
   const std::string scene = job_.sceneFile.empty()
                                 ? job_.source
                                 : job_.sceneFile.lexically_relative(job_.dir).generic_string();
-  return dumpJson({{"format", "mdfbake-manifest"},
-                   {"version", 1},
-                   {"scene", scene},
-                   {"outputs", outputs},
-                   {"stages", stages}});
+  nlohmann::json m = {{"format", "mdfbake-manifest"},
+                      {"version", 1},
+                      {"scene", scene},
+                      {"outputs", outputs},
+                      {"stages", stages}};
+  // The stretch of geometry.mesh's UVs, as the preview stage measured it (MATH.md section 13).
+  for (const StageReport& r : reports)
+    if (r.result.summary.contains("uv_stretch")) m["uv_stretch"] = r.result.summary["uv_stretch"];
+  return dumpJson(m);
 }
 
 std::string Bake::depfile() const {

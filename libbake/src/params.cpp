@@ -363,6 +363,7 @@ const OverrideTable& previewOverrides() {
              if (uv.empty() || uv.size() > 2) throw ParamError("give U or U,V in (0, 1e4]");
              s.tilingU = uv[0];
              s.tilingV = uv.back();
+             s.texelDensity = s.tileSize = 0;  // the repeat given replaces a physical size
            }),
       text("env", "environment.file", "a file, studio or none",
            "a lat-long EXR/HDR, studio (procedural) or none",

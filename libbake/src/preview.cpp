@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <set>
 
@@ -175,6 +176,46 @@ void validate(const PreviewRequest& rq) {
   checkMemory(fmt::format("size {}", s.size), double(s.size) * s.size * 4 * 4 * 6.0);
 }
 
+// The stretch of geometry.mesh's UVs (MATH.md section 13): a line for the user, a warning
+// where pits would be distorted by more than scene::kUvAnisotropyWarning, and the figures
+// in the summary (--json, the bake's manifest).
+static void noteUvStretch(const Scene& scene, const SceneAssets& assets, Progress& progress,
+                          nlohmann::json& summary) {
+  const render::UvStretch& u = *assets.uvStretch;
+  const std::string source = assets.generatedUvCharts
+                                 ? fmt::format("made in {} LSCM chart(s)", assets.generatedUvCharts)
+                                 : std::string("the file's");
+  progress.note(fmt::format(
+      "{}: UVs {}: stretch sigma in [{:.3g}, {:.3g}], anisotropy sigma_max/sigma_min "
+      "{:.3g} median, {:.3g} at 90 %, {:.3g} at 99 % of the area, worst {:.3g}; "
+      "map repeat {:.4g} x {:.4g}",
+      scene.meshFile.filename().string(), source, u.sigmaMin, u.sigmaMax, u.anisotropyP50,
+      u.anisotropyP90, u.anisotropyP99, u.anisotropyMax, assets.tilingU, assets.tilingV));
+  if (u.trianglesAboveThreshold)
+    progress.note(
+        fmt::format("warning: {}: {} triangle(s), {:.3g} % of the surface, stretch the UVs "
+                    "anisotropically by more than {:g} (sigma_max/sigma_min): pits there are "
+                    "drawn as ellipses up to {:.3g} times longer than wide",
+                    scene.meshFile.filename().string(), u.trianglesAboveThreshold,
+                    100 * u.areaAboveThreshold, u.threshold, u.anisotropyMax));
+  const auto finite = [](double x) {
+    return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+  };
+  summary["uv_stretch"] = {{"mesh", scene.meshFile.filename().string()},
+                           {"generated_charts", assets.generatedUvCharts},
+                           {"sigma_min", u.sigmaMin},
+                           {"sigma_max", u.sigmaMax},
+                           {"anisotropy_p50", finite(u.anisotropyP50)},
+                           {"anisotropy_p90", finite(u.anisotropyP90)},
+                           {"anisotropy_p99", finite(u.anisotropyP99)},
+                           {"anisotropy_max", finite(u.anisotropyMax)},
+                           {"warning_threshold", u.threshold},
+                           {"area_above_threshold", u.areaAboveThreshold},
+                           {"triangles_above_threshold", u.trianglesAboveThreshold},
+                           {"flipped_triangles", u.flippedTriangles},
+                           {"tiling", {assets.tilingU, assets.tilingV}}};
+}
+
 StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
   validate(rq);
   const Scene scene = drawnScene(rq);
@@ -187,6 +228,7 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
   progress.step("drawing");
   const auto t0 = std::chrono::steady_clock::now();
   const SceneAssets assets = loadSceneAssets(scene);
+  if (assets.uvStretch) noteUvStretch(scene, assets, progress, result.summary);
   render::PreviewSetup setup = makePreviewSetup(scene, assets);
   const std::vector<SceneVariation> variations = variationsOf(scene);
   const bool wantLutMdf = std::count(techniques.begin(), techniques.end(), Technique::LutMdf) > 0;

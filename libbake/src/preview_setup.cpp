@@ -59,7 +59,7 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
   p.f0 = glm::vec3(scene::sceneF0(s));
   p.brushing = float(s.brushingDeg * M_PI / 180);
   if (assets.normalMap) p.normalMap = &*assets.normalMap;
-  p.tiling = {float(s.tilingU), float(s.tilingV)};
+  p.tiling = {float(assets.tilingU), float(assets.tilingV)};
   p.normalMapDirectX = s.normalMapDirectX;
   if (assets.environment) p.environment = &*assets.environment;
   p.environmentIntensity = float(s.environmentIntensity);

@@ -70,8 +70,7 @@ RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
   // Materials are not read (the scene gives the material): no .mtl base directory.
   if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), nullptr, true))
     fail(path, "not a readable OBJ file: " + err);
-  if (attrib.vertices.empty())
-    fail(path, "not an OBJ file (no vertex 'v' lines)");
+  if (attrib.vertices.empty()) fail(path, "not an OBJ file (no vertex 'v' lines)");
   std::vector<std::string> names;
   for (const tinyobj::shape_t& s : shapes)
     if (!s.mesh.indices.empty()) names.push_back(s.name);
@@ -79,13 +78,15 @@ RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
   for (const tinyobj::shape_t& s : shapes)
     if (!s.mesh.indices.empty() && (name.empty() || s.name == name)) {
       if (pick)
-        fail(path, name.empty() ? fmt::format("holds several objects ({}): give geometry.node", nameList(names))
+        fail(path, name.empty() ? fmt::format("holds several objects ({}): give geometry.node",
+                                              nameList(names))
                                 : fmt::format("several objects are named \"{}\"", name));
       pick = &s;
     }
   if (!pick) {
     if (names.empty()) fail(path, "no faces ('f' lines)");
-    fail(path, fmt::format("no object or group named \"{}\" (there are: {})", name, nameList(names)));
+    fail(path,
+         fmt::format("no object or group named \"{}\" (there are: {})", name, nameList(names)));
   }
   RawMesh r;
   r.name = pick->name;
@@ -95,19 +96,23 @@ RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
   };
   struct KeyHash {
     size_t operator()(const Key& k) const {
-      return std::hash<uint64_t>()((uint64_t(uint32_t(k.v)) << 32) ^ (uint64_t(uint32_t(k.n)) << 16) ^
-                                   uint64_t(uint32_t(k.t)));
+      return std::hash<uint64_t>()((uint64_t(uint32_t(k.v)) << 32) ^
+                                   (uint64_t(uint32_t(k.n)) << 16) ^ uint64_t(uint32_t(k.t)));
     }
   };
   std::unordered_map<Key, uint32_t, KeyHash> vertexOf;
   vertexOf.reserve(pick->mesh.indices.size());
   r.hasTangents = false;
-  const size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3, nt = attrib.texcoords.size() / 2;
+  const size_t nv = attrib.vertices.size() / 3, nn = attrib.normals.size() / 3,
+               nt = attrib.texcoords.size() / 2;
   for (const tinyobj::index_t& i : pick->mesh.indices) {
-    if (i.vertex_index < 0 || size_t(i.vertex_index) >= nv || (i.normal_index >= 0 && size_t(i.normal_index) >= nn) ||
+    if (i.vertex_index < 0 || size_t(i.vertex_index) >= nv ||
+        (i.normal_index >= 0 && size_t(i.normal_index) >= nn) ||
         (i.texcoord_index >= 0 && size_t(i.texcoord_index) >= nt))
-      fail(path, fmt::format("a face of \"{}\" refers to v/vt/vn {}/{}/{} (1-based) past the file's {} v, {} vt, {} vn",
-                             pick->name, i.vertex_index + 1, i.texcoord_index + 1, i.normal_index + 1, nv, nt, nn));
+      fail(path, fmt::format("a face of \"{}\" refers to v/vt/vn {}/{}/{} (1-based) past the "
+                             "file's {} v, {} vt, {} vn",
+                             pick->name, i.vertex_index + 1, i.texcoord_index + 1,
+                             i.normal_index + 1, nv, nt, nn));
     if (i.texcoord_index < 0) r.hasUvs = false;
     if (i.normal_index < 0) r.hasNormals = false;
     const Key k{i.vertex_index, i.normal_index, i.texcoord_index};
@@ -142,7 +147,8 @@ class AccessorReader {
   AccessorReader(const tinygltf::Model& m, int index, int type, const std::filesystem::path& path,
                  const char* what)
       : path_(path), what_(what) {
-    if (index < 0 || size_t(index) >= m.accessors.size()) fail(path, fmt::format("{}: no such accessor", what));
+    if (index < 0 || size_t(index) >= m.accessors.size())
+      fail(path, fmt::format("{}: no such accessor", what));
     const tinygltf::Accessor& a = m.accessors[size_t(index)];
     if (a.sparse.isSparse) fail(path, fmt::format("{}: sparse accessors are not supported", what));
     if (a.type != type) fail(path, fmt::format("{}: accessor of the wrong type", what));
@@ -175,19 +181,23 @@ class AccessorReader {
         std::memcpy(&f, e + 4 * size_t(c), 4);
         return f;
       }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return float(e[c]) / 255.0f;
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return float(e[c]) / 255.0f;
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
         uint16_t s;
         std::memcpy(&s, e + 2 * size_t(c), 2);
         return float(s) / 65535.0f;
       }
-      default: fail(path_, fmt::format("{}: component type {} is not float or normalised unsigned", what_, component_));
+      default:
+        fail(path_, fmt::format("{}: component type {} is not float or normalised unsigned", what_,
+                                component_));
     }
   }
   uint32_t index(size_t i) const {
     const unsigned char* e = data_ + i * stride_;
     switch (component_) {
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return e[0];
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return e[0];
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
         uint16_t s;
         std::memcpy(&s, e, 2);
@@ -198,7 +208,8 @@ class AccessorReader {
         std::memcpy(&u, e, 4);
         return u;
       }
-      default: fail(path_, fmt::format("{}: indices must be unsigned integers", what_));
+      default:
+        fail(path_, fmt::format("{}: indices must be unsigned integers", what_));
     }
   }
 
@@ -219,22 +230,25 @@ glm::mat4 localMatrix(const tinygltf::Node& n) {
   }
   glm::mat4 m(1.0f);
   if (n.translation.size() == 3)
-    m = glm::translate(m, glm::vec3(float(n.translation[0]), float(n.translation[1]), float(n.translation[2])));
+    m = glm::translate(
+        m, glm::vec3(float(n.translation[0]), float(n.translation[1]), float(n.translation[2])));
   if (n.rotation.size() == 4)
     m *= glm::mat4_cast(glm::quat(float(n.rotation[3]), float(n.rotation[0]), float(n.rotation[1]),
                                   float(n.rotation[2])));
-  if (n.scale.size() == 3) m = glm::scale(m, glm::vec3(float(n.scale[0]), float(n.scale[1]), float(n.scale[2])));
+  if (n.scale.size() == 3)
+    m = glm::scale(m, glm::vec3(float(n.scale[0]), float(n.scale[1]), float(n.scale[2])));
   return m;
 }
 
-bool noImages(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-              void*) {
+bool noImages(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+              const unsigned char*, int, void*) {
   return true;  // textures are not needed: the scene gives the material
 }
 
 RawMesh readGltf(const std::filesystem::path& path, const std::string& name, bool binary) {
   const std::string start = head(path, 64);
-  if (binary && start.rfind("glTF", 0) != 0) fail(path, "not a glTF binary file (.glb files start with \"glTF\")");
+  if (binary && start.rfind("glTF", 0) != 0)
+    fail(path, "not a glTF binary file (.glb files start with \"glTF\")");
   if (!binary) {
     const size_t first = start.find_first_not_of(" \t\r\n\xEF\xBB\xBF");
     if (first == std::string::npos || start[first] != '{')
@@ -267,12 +281,14 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
     int guard = 0;
     for (int p = parent[i]; p >= 0 && guard < 1000; p = parent[size_t(p)], ++guard)
       world = localMatrix(model.nodes[size_t(p)]) * world;
-    candidates.push_back({n.mesh, world, n.name.empty() ? fmt::format("node {}", i) : n.name, n.name});
+    candidates.push_back(
+        {n.mesh, world, n.name.empty() ? fmt::format("node {}", i) : n.name, n.name});
   }
   if (candidates.empty())
     for (size_t i = 0; i < model.meshes.size(); ++i)
-      candidates.push_back({int(i), glm::mat4(1.0f),
-                            model.meshes[i].name.empty() ? fmt::format("mesh {}", i) : model.meshes[i].name, ""});
+      candidates.push_back(
+          {int(i), glm::mat4(1.0f),
+           model.meshes[i].name.empty() ? fmt::format("mesh {}", i) : model.meshes[i].name, ""});
   if (candidates.empty()) fail(path, "no meshes, so no faces");
   std::vector<std::string> labels;
   for (const Candidate& c : candidates) labels.push_back(c.label);
@@ -280,11 +296,14 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
   for (const Candidate& c : candidates)
     if (name.empty() || c.nodeName == name || model.meshes[size_t(c.mesh)].name == name) {
       if (pick)
-        fail(path, name.empty() ? fmt::format("holds several meshes ({}): give geometry.node", nameList(labels))
-                                : fmt::format("several nodes match \"{}\" (there are: {})", name, nameList(labels)));
+        fail(path, name.empty() ? fmt::format("holds several meshes ({}): give geometry.node",
+                                              nameList(labels))
+                                : fmt::format("several nodes match \"{}\" (there are: {})", name,
+                                              nameList(labels)));
       pick = &c;
     }
-  if (!pick) fail(path, fmt::format("no node or mesh named \"{}\" (there are: {})", name, nameList(labels)));
+  if (!pick)
+    fail(path, fmt::format("no node or mesh named \"{}\" (there are: {})", name, nameList(labels)));
 
   RawMesh r;
   r.name = pick->label;
@@ -294,27 +313,32 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
   for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
     const tinygltf::Primitive& prim = mesh.primitives[pi];
     if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES)
-      fail(path, fmt::format("mesh \"{}\" primitive {}: mode {}; only triangles are read", mesh.name, pi, prim.mode));
+      fail(path, fmt::format("mesh \"{}\" primitive {}: mode {}; only triangles are read",
+                             mesh.name, pi, prim.mode));
     auto attr = [&](const char* key) {
       auto it = prim.attributes.find(key);
       return it == prim.attributes.end() ? -1 : it->second;
     };
-    if (attr("POSITION") < 0) fail(path, fmt::format("mesh \"{}\" primitive {}: no POSITION", mesh.name, pi));
+    if (attr("POSITION") < 0)
+      fail(path, fmt::format("mesh \"{}\" primitive {}: no POSITION", mesh.name, pi));
     const AccessorReader pos(model, attr("POSITION"), TINYGLTF_TYPE_VEC3, path, "POSITION");
     const size_t base = r.p.size(), n = pos.count();
-    const bool hasN = attr("NORMAL") >= 0, hasT = hasN && attr("TANGENT") >= 0, hasUv = attr("TEXCOORD_0") >= 0;
+    const bool hasN = attr("NORMAL") >= 0, hasT = hasN && attr("TANGENT") >= 0,
+               hasUv = attr("TEXCOORD_0") >= 0;
     r.hasNormals &= hasN;
     r.hasTangents &= hasT;
     r.hasUvs &= hasUv;
     for (size_t i = 0; i < n; ++i)
-      r.p.push_back(glm::vec3(pick->world * glm::vec4(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2), 1.0f)));
+      r.p.push_back(
+          glm::vec3(pick->world * glm::vec4(pos.get(i, 0), pos.get(i, 1), pos.get(i, 2), 1.0f)));
     r.n.resize(base + n, glm::vec3(0.0f));
     r.t.resize(base + n, glm::vec4(0.0f));
     r.uv.resize(base + n, glm::vec2(0.0f));
     if (hasN) {
       const AccessorReader a(model, attr("NORMAL"), TINYGLTF_TYPE_VEC3, path, "NORMAL");
       if (a.count() != n) fail(path, "NORMAL and POSITION differ in count");
-      for (size_t i = 0; i < n; ++i) r.n[base + i] = nm * glm::vec3(a.get(i, 0), a.get(i, 1), a.get(i, 2));
+      for (size_t i = 0; i < n; ++i)
+        r.n[base + i] = nm * glm::vec3(a.get(i, 0), a.get(i, 1), a.get(i, 2));
     }
     if (hasT) {
       const AccessorReader a(model, attr("TANGENT"), TINYGLTF_TYPE_VEC4, path, "TANGENT");
@@ -333,14 +357,20 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
     const size_t first = r.idx.size();
     if (prim.indices >= 0) {
       const AccessorReader a(model, prim.indices, TINYGLTF_TYPE_SCALAR, path, "indices");
-      if (a.count() % 3 != 0) fail(path, fmt::format("mesh \"{}\" primitive {}: {} indices, not triangles", mesh.name, pi, a.count()));
+      if (a.count() % 3 != 0)
+        fail(path, fmt::format("mesh \"{}\" primitive {}: {} indices, not triangles", mesh.name, pi,
+                               a.count()));
       for (size_t i = 0; i < a.count(); ++i) {
         const uint32_t k = a.index(i);
-        if (k >= n) fail(path, fmt::format("mesh \"{}\" primitive {}: index {} past its {} vertices", mesh.name, pi, k, n));
+        if (k >= n)
+          fail(path, fmt::format("mesh \"{}\" primitive {}: index {} past its {} vertices",
+                                 mesh.name, pi, k, n));
         r.idx.push_back(uint32_t(base) + k);
       }
     } else {
-      if (n % 3 != 0) fail(path, fmt::format("mesh \"{}\" primitive {}: {} vertices, not triangles", mesh.name, pi, n));
+      if (n % 3 != 0)
+        fail(path,
+             fmt::format("mesh \"{}\" primitive {}: {} vertices, not triangles", mesh.name, pi, n));
       for (size_t i = 0; i < n; ++i) r.idx.push_back(uint32_t(base + i));
     }
     if (mirror)
@@ -355,7 +385,8 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
 std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& p) {
   struct Hash {
     size_t operator()(const std::array<uint32_t, 3>& k) const {
-      return size_t(k[0]) * 0x9E3779B97F4A7C15ull ^ size_t(k[1]) * 0xC2B2AE3D27D4EB4Full ^ size_t(k[2]);
+      return size_t(k[0]) * 0x9E3779B97F4A7C15ull ^ size_t(k[1]) * 0xC2B2AE3D27D4EB4Full ^
+             size_t(k[2]);
     }
   };
   std::unordered_map<std::array<uint32_t, 3>, uint32_t, Hash> id;
@@ -371,16 +402,90 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& p) {
   return out;
 }
 
-void check(const std::filesystem::path& path, const RawMesh& r, const MeshFileLimits& limits) {
+// UV charts of zero area (MATH.md section 13): faces joined across edges whose two ends
+// have the same position and UV; a chart whose UV area per surface area is at most
+// `ratio` times the mesh's (or whose UV area is 0) maps its faces to a point or a line.
+void checkUvCharts(const std::filesystem::path& path, const RawMesh& r, double ratio) {
+  const size_t nf = r.idx.size() / 3;
+  // Corners welded by position and UV: faces sharing such an edge are in one chart.
+  struct Hash {
+    size_t operator()(const std::array<uint32_t, 5>& k) const {
+      size_t h = 0;
+      for (uint32_t c : k) h = h * 0x9E3779B97F4A7C15ull ^ c;
+      return h;
+    }
+  };
+  std::unordered_map<std::array<uint32_t, 5>, uint32_t, Hash> id;
+  id.reserve(r.p.size());
+  std::vector<uint32_t> w(r.p.size());
+  for (size_t i = 0; i < r.p.size(); ++i) {
+    std::array<uint32_t, 5> k;
+    std::memcpy(k.data(), &r.p[i], 12);
+    std::memcpy(k.data() + 3, &r.uv[i], 8);
+    for (uint32_t& c : k)
+      if (c == 0x80000000u) c = 0;
+    w[i] = id.try_emplace(k, uint32_t(id.size())).first->second;
+  }
+  // Union-find over faces by shared welded edges.
+  std::vector<uint32_t> parent(nf);
+  for (size_t f = 0; f < nf; ++f) parent[f] = uint32_t(f);
+  auto root = [&](uint32_t f) {
+    while (parent[f] != f) f = parent[f] = parent[parent[f]];
+    return f;
+  };
+  std::unordered_map<uint64_t, uint32_t> edgeFace;
+  edgeFace.reserve(3 * nf);
+  for (size_t f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = w[r.idx[3 * f + size_t(k)]], b = w[r.idx[3 * f + size_t(k + 1) % 3]];
+      const auto [it, added] =
+          edgeFace.try_emplace((uint64_t(std::min(a, b)) << 32) | std::max(a, b), uint32_t(f));
+      if (!added) parent[root(uint32_t(f))] = root(it->second);
+    }
+  std::unordered_map<uint32_t, std::array<double, 3>>
+      chart;  // root -> surface area, UV area, faces
+  double area = 0, uvArea = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    const glm::dvec3 a(r.p[r.idx[3 * f]]), b(r.p[r.idx[3 * f + 1]]), c(r.p[r.idx[3 * f + 2]]);
+    const glm::dvec2 ta(r.uv[r.idx[3 * f]]), tb(r.uv[r.idx[3 * f + 1]]), tc(r.uv[r.idx[3 * f + 2]]);
+    const double a3 = 0.5 * glm::length(glm::cross(b - a, c - a));
+    const double auv =
+        0.5 * std::abs((tb.x - ta.x) * (tc.y - ta.y) - (tc.x - ta.x) * (tb.y - ta.y));
+    std::array<double, 3>& e =
+        chart.try_emplace(root(uint32_t(f)), std::array<double, 3>{0, 0, 0}).first->second;
+    e[0] += a3;
+    e[1] += auv;
+    e[2] += 1;
+    area += a3;
+    uvArea += auv;
+  }
+  const double meanRatio = area > 0 ? uvArea / area : 0;
+  size_t bad = 0, badFaces = 0;
+  for (const auto& [key, e] : chart)
+    if (!(e[1] > 0) || !(e[1] > ratio * meanRatio * e[0])) {
+      ++bad;
+      badFaces += size_t(e[2]);
+    }
+  if (bad)
+    fail(path, fmt::format(
+                   "{} of its {} UV chart(s) have zero UV area ({} triangle(s) whose texture "
+                   "coordinates collapse to a point or a line, UV area per surface area at most "
+                   "{:g} x the mesh's): unwrap the mesh again, or remove its UVs to have them made",
+                   bad, chart.size(), badFaces, ratio));
+}
+
+void check(const std::filesystem::path& path, const RawMesh& r, const MeshFileLimits& limits,
+           bool makeUvs) {
   const size_t nf = r.idx.size() / 3;
   if (nf == 0) fail(path, fmt::format("\"{}\" has no faces", r.name));
   for (size_t i = 0; i < r.p.size(); ++i)
     if (!std::isfinite(r.p[i].x) || !std::isfinite(r.p[i].y) || !std::isfinite(r.p[i].z))
-      fail(path, fmt::format("vertex {} has a non-finite position ({}, {}, {})", i, r.p[i].x, r.p[i].y, r.p[i].z));
-  if (!r.hasUvs)
-    fail(path, fmt::format("\"{}\" has no texture coordinates (glTF TEXCOORD_0, OBJ vt on every face); "
-                           "generating UVs is not implemented yet: unwrap the mesh in a modelling tool",
-                           r.name));
+      fail(path, fmt::format("vertex {} has a non-finite position ({}, {}, {})", i, r.p[i].x,
+                             r.p[i].y, r.p[i].z));
+  if (!r.hasUvs && !makeUvs)
+    fail(path,
+         fmt::format("\"{}\" has no texture coordinates (glTF TEXCOORD_0, OBJ vt on every face)",
+                     r.name));
   for (size_t i = 0; i < r.uv.size(); ++i)
     if (!std::isfinite(r.uv[i].x) || !std::isfinite(r.uv[i].y))
       fail(path, fmt::format("vertex {} has non-finite texture coordinates", i));
@@ -397,9 +502,10 @@ void check(const std::filesystem::path& path, const RawMesh& r, const MeshFileLi
     if (!(area > minArea) && degenerate++ == 0) firstDegenerate = f;
   }
   if (degenerate)
-    fail(path, fmt::format("{} degenerate (zero-area) triangle(s), the first is triangle {} (a triangle is "
-                           "degenerate when its area is at most {:g} x the bounding-box diagonal squared)",
-                           degenerate, firstDegenerate, limits.degenerateArea));
+    fail(path, fmt::format(
+                   "{} degenerate (zero-area) triangle(s), the first is triangle {} (a triangle is "
+                   "degenerate when its area is at most {:g} x the bounding-box diagonal squared)",
+                   degenerate, firstDegenerate, limits.degenerateArea));
   const std::vector<uint32_t> w = weldPositions(r.p);
   std::vector<uint64_t> edges;
   edges.reserve(3 * nf);
@@ -424,10 +530,12 @@ void check(const std::filesystem::path& path, const RawMesh& r, const MeshFileLi
       if (w[i] == uint32_t(firstBad >> 32)) pa = r.p[i];
       if (w[i] == uint32_t(firstBad)) pb = r.p[i];
     }
-    fail(path, fmt::format("not manifold: {} edge(s) shared by more than two triangles, the first from "
-                           "({}, {}, {}) to ({}, {}, {})",
-                           bad, pa.x, pa.y, pa.z, pb.x, pb.y, pb.z));
+    fail(path,
+         fmt::format("not manifold: {} edge(s) shared by more than two triangles, the first from "
+                     "({}, {}, {}) to ({}, {}, {})",
+                     bad, pa.x, pa.y, pa.z, pb.x, pb.y, pb.z));
   }
+  if (r.hasUvs) checkUvCharts(path, r, limits.zeroUvChartRatio);
 }
 
 // Missing normals: the area-weighted mean of the face normals around each welded position.
@@ -457,9 +565,11 @@ MeshFileLimits meshFileLimits() {
   return fromEnv;
 }
 
-LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name, const MeshFileLimits& limits) {
+LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name,
+                        const MeshFileLimits& limits, const std::function<void(Mesh&)>& makeUvs) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
   if (ext != ".obj" && ext != ".gltf" && ext != ".glb")
     fail(path, "unknown mesh format '" + ext + "' (known: .obj, .gltf, .glb)");
   std::error_code ec;
@@ -467,14 +577,15 @@ LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& na
   const uint64_t bytes = std::filesystem::file_size(path, ec);
   if (ec) fail(path, "cannot read its size: " + ec.message());
   if (bytes > limits.maxBytes)
-    fail(path, fmt::format("{} bytes, over the limit of {} (MDFBAKE_MAX_MESH_BYTES raises it)", bytes,
-                           limits.maxBytes));
+    fail(path, fmt::format("{} bytes, over the limit of {} (MDFBAKE_MAX_MESH_BYTES raises it)",
+                           bytes, limits.maxBytes));
   RawMesh r = ext == ".obj" ? readObj(path, name) : readGltf(path, name, ext == ".glb");
-  check(path, r, limits);
+  check(path, r, limits, bool(makeUvs));
   LoadedMesh out;
   out.name = r.name;
   out.hadNormals = r.hasNormals;
-  out.hadTangents = r.hasTangents;
+  out.hadTangents = r.hasTangents && r.hasUvs;
+  out.hadUvs = r.hasUvs;
   if (!r.hasNormals) smoothNormals(r);
   Mesh& m = out.mesh;
   constexpr int F = Mesh::kFloatsPerVertex;
@@ -490,7 +601,8 @@ LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& na
     std::memcpy(v + Mesh::kUv, glm::value_ptr(r.uv[i]), 8);
   }
   m.indices = std::move(r.idx);
-  if (!r.hasTangents) out.splitVertices = generateTangents(m).splitVertices;
+  if (!r.hasUvs) makeUvs(m);
+  if (!out.hadTangents) out.splitVertices = generateTangents(m).splitVertices;
   return out;
 }
 

@@ -261,10 +261,11 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.string("node", s.meshNode);
     r.finish();
     if (const toml::node* m = t->get("mesh")) {
-      if (s.meshFile.empty()) r.fail(m, "geometry.mesh: expected a file name (.obj, .gltf or .glb)");
+      if (s.meshFile.empty())
+        r.fail(m, "geometry.mesh: expected a file name (.obj, .gltf or .glb)");
       if (t->get("shape")) r.fail(t->get("shape"), "geometry: give shape or mesh, not both");
-      s.meshSource = fmt::format("{}:{}: geometry.mesh = \"{}\"", sourceName, m->source().begin.line,
-                                 m->value_or(std::string()));
+      s.meshSource = fmt::format("{}:{}: geometry.mesh = \"{}\"", sourceName,
+                                 m->source().begin.line, m->value_or(std::string()));
     } else if (const toml::node* n = t->get("node")) {
       r.fail(n, "geometry.node: names a node of geometry.mesh, which is not given");
     }
@@ -354,6 +355,36 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     std::string convention = "opengl";
     r.string("convention", convention, {"opengl", "directx"});
     s.normalMapDirectX = convention == "directx";
+    // Physical size: one of tiling, texel_density, tile_size (MATH.md section 13).
+    {
+      const char* keys[] = {"tiling", "texel_density", "tile_size"};
+      const toml::node* first = nullptr;
+      const char* firstKey = nullptr;
+      for (const char* k : keys)
+        if (const toml::node* n = t->get(k)) {
+          if (first)
+            r.fail(n, fmt::format("normal_map.{} and normal_map.{} (line {}): give one of tiling, "
+                                  "texel_density, tile_size",
+                                  k, firstKey, first->source().begin.line));
+          first = n;
+          firstKey = k;
+        }
+      for (const char* k : {"texel_density", "tile_size"}) {
+        const toml::node* n = r.node(k);
+        if (!n) continue;
+        const bool density = std::string_view(k) == "texel_density";
+        const auto v = n->value<double>();
+        if (!v || !(n->is_integer() || n->is_floating_point()))
+          r.fail(n, fmt::format("normal_map.{}: expected a number", k));
+        if (!std::isfinite(*v) || !(*v > 0))
+          r.fail(n, fmt::format("normal_map.{} = {}: must be a finite number > 0 ({})", k, *v,
+                                density ? "texels of the map per scene unit"
+                                        : "scene units per tile of the map"));
+        (density ? s.texelDensity : s.tileSize) = *v;
+        s.physicalSource =
+            fmt::format("{}:{}: normal_map.{} = {}", sourceName, n->source().begin.line, k, *v);
+      }
+    }
     double tiling = -1;
     if (const toml::node* n = t->get("tiling"); n && n->is_array()) {
       mdf::Vec3<double> tmp{1, 1, 0};
@@ -443,9 +474,9 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
       s.stageTables[stage] = rawTable(*t, stage, sourceName);
   top.finish();
   for (const std::string& t : s.techniques) {
-    static const std::set<std::string> known = {"gouraud", "aniso",   "nmap",
-                                                "frame",   "mdf",     "mdf-jacobian",
-                                                "mobius",  "gltf-aniso", "lut-mdf", "lut-warp"};
+    static const std::set<std::string> known = {"gouraud", "aniso",        "nmap",   "frame",
+                                                "mdf",     "mdf-jacobian", "mobius", "gltf-aniso",
+                                                "lut-mdf", "lut-warp"};
     if (!known.count(t))
       top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
   }
@@ -616,10 +647,52 @@ SceneAssets loadSceneAssets(const Scene& scene) {
   }
   if (!scene.meshFile.empty()) {
     try {
-      a.mesh = render::loadMeshFile(scene.meshFile, scene.meshNode).mesh;
+      a.mesh = render::loadMeshFile(
+                   scene.meshFile, scene.meshNode, render::meshFileLimits(),
+                   [&](render::Mesh& m) { a.generatedUvCharts = render::generateUvs(m).charts; })
+                   .mesh;
     } catch (const render::MeshFileError& e) {
       throw SceneError(fmt::format("{}: {}", scene.meshSource, e.what()));
+    } catch (const std::invalid_argument& e) {
+      throw SceneError(
+          fmt::format("{}: {}: {}", scene.meshSource, scene.meshFile.string(), e.what()));
     }
+    a.uvStretch = render::uvStretch(*a.mesh, kUvAnisotropyWarning);
+  }
+  a.tilingU = scene.tilingU;
+  a.tilingV = scene.tilingV;
+  if (scene.texelDensity > 0 || scene.tileSize > 0) {
+    // MATH.md section 13: L scene units per UV unit, from the surface over the UV area.
+    double length = 0;
+    if (a.uvStretch)
+      length = a.uvStretch->scale > 0 ? 1 / a.uvStretch->scale : 0;
+    else if (scene.shape == "plane")
+      length = scene.planeSize;
+    else if (scene.shape == "torus")
+      length = std::sqrt(4 * M_PI * M_PI * scene.radius * scene.minorRadius / 3);
+    else
+      length = 2 * std::sqrt(M_PI) * scene.radius;  // the sphere: 4 pi r² over UV area 1
+    if (scene.tileSize > 0) {
+      a.tilingU = a.tilingV = length / scene.tileSize;
+    } else {
+      // Texels per tile: the map's size (a file, or [normal_map.pits]' raster).
+      double nu = 0, nv = 0;
+      if (!scene.normalMapFile.empty() && a.normalMap) {
+        nu = a.normalMap->width;
+        nv = a.normalMap->height;
+      } else if (scene.pits) {
+        const ResolvedPits rp = resolveScenePits(*scene.pits);
+        nu = rp.width;
+        nv = rp.height;
+      }
+      a.tilingU = length * scene.texelDensity / nu;
+      a.tilingV = length * scene.texelDensity / nv;
+    }
+    if (!(a.tilingU >= 1e-4 && a.tilingU <= 1e4 && a.tilingV >= 1e-4 && a.tilingV <= 1e4))
+      throw SceneError(
+          fmt::format("{}: gives the map a repeat of {:g} x {:g} over the UVs (the surface spans "
+                      "{:g} scene units per UV unit); the repeat must be in [1e-4, 1e4]",
+                      scene.physicalSource, a.tilingU, a.tilingV, length));
   }
   return a;
 }

@@ -20,12 +20,14 @@ using testing_mesh::Soup;
 void writeScene(const fs::path& scene, const std::string& mesh, const std::string& extra = "") {
   std::ofstream(scene) << fmt::format(
       "[render]\nsize = 64\ntechniques = [\"mdf\"]\n[geometry]\nmesh = \"{}\"\n{}"
-      "[[light]]\ndirection = [0.2, 0.3, 1.0]\nintensity = 3\n[environment]\nprocedural = \"studio\"\n",
+      "[[light]]\ndirection = [0.2, 0.3, 1.0]\nintensity = 3\n[environment]\nprocedural = "
+      "\"studio\"\n",
       mesh, extra);
 }
 
 testing_cli::Result preview(const fs::path& scene, const fs::path& sheet) {
-  return testing_cli::run(fmt::format("preview {} --frames 0 --quiet -o {}", scene.string(), sheet.string()));
+  return testing_cli::run(
+      fmt::format("preview {} --frames 0 --quiet -o {}", scene.string(), sheet.string()));
 }
 
 // The share of pixels clearly brighter than the background (sRGB 0.15).
@@ -46,11 +48,13 @@ TEST(MeshCli, PreviewRendersAnObjAndAGltfFramedOnTheirBounds) {
   Soup s = testing_mesh::gridPlane(8, 8, 0);
   for (size_t i = 0; i < s.p.size(); i += 3) s.p[i] = 10 + 0.1f * s.p[i], s.p[i + 1] *= 0.1f;
   testing_mesh::writeObj(d / "plane.obj", {{"plane", s}});
-  testing_mesh::writeGltf(d / "plane.gltf", {{"plane", s}, {"other", testing_mesh::gridPlane(1, 1)}}, false);
+  testing_mesh::writeGltf(d / "plane.gltf",
+                          {{"plane", s}, {"other", testing_mesh::gridPlane(1, 1)}}, false);
   writeScene(d / "obj.toml", "plane.obj");
   writeScene(d / "gltf.toml", "plane.gltf", "node = \"plane\"\n");
   for (const char* stem : {"obj", "gltf"}) {
-    const testing_cli::Result r = preview(d / fmt::format("{}.toml", stem), d / fmt::format("{}.png", stem));
+    const testing_cli::Result r =
+        preview(d / fmt::format("{}.toml", stem), d / fmt::format("{}.png", stem));
     ASSERT_EQ(r.status, 0) << r.err;
     const double share = litShare(d / fmt::format("{}_mdf.png", stem));
     std::printf("[mesh] %s: %.1f%% of the pixels lit\n", stem, 100 * share);
@@ -74,8 +78,10 @@ TEST(MeshCli, ObjSphereWithMikkTangentsLooksLikeTheBuiltInSphere) {
     const int rows = 96, cols = 192;
     for (int r = 0; r <= rows; ++r)
       for (int c = 0; c <= cols; ++c) {
-        const double u = double(c) / cols, v = double(r) / rows, th = M_PI * (1 - v), ph = 2 * M_PI * u;
-        const double x = std::sin(th) * std::cos(ph), y = std::cos(th), z = -std::sin(th) * std::sin(ph);
+        const double u = double(c) / cols, v = double(r) / rows, th = M_PI * (1 - v),
+                     ph = 2 * M_PI * u;
+        const double x = std::sin(th) * std::cos(ph), y = std::cos(th),
+                     z = -std::sin(th) * std::sin(ph);
         f << fmt::format("v {} {} {}\nvn {} {} {}\nvt {} {}\n", x, y, z, x, y, z, u, v);
       }
     for (int r = 0; r < rows; ++r)
@@ -90,13 +96,20 @@ TEST(MeshCli, ObjSphereWithMikkTangentsLooksLikeTheBuiltInSphere) {
   std::string text = r.out;
   const size_t at = text.find("shape = \"sphere\"");
   ASSERT_NE(at, std::string::npos) << text;
-  ASSERT_EQ(text.find("[camera]"), std::string::npos) << "the default scene frames by its default camera";
+  ASSERT_EQ(text.find("[camera]"), std::string::npos)
+      << "the default scene frames by its default camera";
   text.replace(at, std::string("shape = \"sphere\"").size(), "mesh = \"sphere.obj\"");
   std::ofstream(d / "mesh.toml") << text;
   const std::string common = " --size 128 --frames 0 --quiet --techniques mdf -o ";
-  ASSERT_EQ(testing_cli::run("preview " + (d / "mesh.toml").string() + common + (d / "mesh.png").string()).status, 0);
-  ASSERT_EQ(testing_cli::run("preview --scene default" + common + (d / "builtin.png").string()).status, 0);
-  const render::FloatImage a = render::readImage(d / "mesh_mdf.png"), b = render::readImage(d / "builtin_mdf.png");
+  ASSERT_EQ(
+      testing_cli::run("preview " + (d / "mesh.toml").string() + common + (d / "mesh.png").string())
+          .status,
+      0);
+  ASSERT_EQ(
+      testing_cli::run("preview --scene default" + common + (d / "builtin.png").string()).status,
+      0);
+  const render::FloatImage a = render::readImage(d / "mesh_mdf.png"),
+                           b = render::readImage(d / "builtin_mdf.png");
   ASSERT_EQ(a.pixels.size(), b.pixels.size());
   double sum = 0;
   size_t far = 0;
@@ -105,9 +118,10 @@ TEST(MeshCli, ObjSphereWithMikkTangentsLooksLikeTheBuiltInSphere) {
     sum += e;
     if (e > 0.1) ++far;
   }
-  const double mean = sum / double(a.pixels.size()), farShare = double(far) / double(a.pixels.size());
-  std::printf("[mesh] sphere.obj against the built-in sphere: mean |diff| %.4f, %.2f%% over 0.1\n", mean,
-              100 * farShare);
+  const double mean = sum / double(a.pixels.size()),
+               farShare = double(far) / double(a.pixels.size());
+  std::printf("[mesh] sphere.obj against the built-in sphere: mean |diff| %.4f, %.2f%% over 0.1\n",
+              mean, 100 * farShare);
   EXPECT_LT(mean, 0.01);
   EXPECT_LT(farShare, 0.02);
   fs::remove_all(d);
@@ -116,9 +130,11 @@ TEST(MeshCli, ObjSphereWithMikkTangentsLooksLikeTheBuiltInSphere) {
 TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   const fs::path d = testing_cli::scratchDir("mesh-bad");
   const Soup good = testing_mesh::gridPlane(2, 2);
-  Soup degenerate = good, noUv = good, nan = good;
+  Soup degenerate = good, noUv = good, nan = good, flatUv = good;
   degenerate.idx.insert(degenerate.idx.end(), {0, 1, 2});
   noUv.uv.clear();
+  for (size_t i = 1; i < flatUv.uv.size(); i += 2) flatUv.uv[i] = 0.5f;  // every v equal
+  testing_mesh::writeObj(d / "flatuv.obj", {{"f", flatUv}});
   nan.p[0] = std::numeric_limits<float>::quiet_NaN();
   testing_mesh::writeObj(d / "degenerate.obj", {{"d", degenerate}});
   testing_mesh::writeObj(d / "nouv.obj", {{"n", noUv}});
@@ -133,9 +149,10 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   fin.idx.insert(fin.idx.end(), {0, 1, 9, 1, 0, 9});
   testing_mesh::writeObj(d / "fin.obj", {{"f", fin}});
   const std::pair<const char*, const char*> cases[] = {
-      {"degenerate.obj", "degenerate"}, {"nouv.obj", "not implemented yet"}, {"nan.glb", "non-finite"},
-      {"text.glb", "not a glTF binary file"}, {"two.glb", "give geometry.node"}, {"nofaces.obj", "no faces"},
-      {"fin.obj", "not manifold"}, {"absent.obj", "no such file"}};
+      {"degenerate.obj", "degenerate"},  {"flatuv.obj", "zero UV area"},
+      {"nan.glb", "non-finite"},         {"text.glb", "not a glTF binary file"},
+      {"two.glb", "give geometry.node"}, {"nofaces.obj", "no faces"},
+      {"fin.obj", "not manifold"},       {"absent.obj", "no such file"}};
   for (const auto& [file, what] : cases) {
     writeScene(d / "s.toml", file);
     const testing_cli::Result r = preview(d / "s.toml", d / "sheet.png");
@@ -146,11 +163,21 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
     EXPECT_FALSE(fs::exists(d / "sheet.png")) << file;
     EXPECT_FALSE(fs::exists(d / "sheet_mdf.png")) << file;
   }
+  // texel_density and tile_size together: exit 2 naming the scene's line, nothing written.
+  writeScene(d / "s.toml", "nouv.obj",
+             "[normal_map]\ntexel_density = 512\ntile_size = 0.1\n[normal_map.pits]\ncount = 5\n");
+  testing_cli::Result both = preview(d / "s.toml", d / "sheet.png");
+  EXPECT_EQ(both.status, 2) << both.err;
+  EXPECT_NE(both.err.find("s.toml:8: normal_map.tile_size and normal_map.texel_density"),
+            std::string::npos)
+      << both.err;
+  EXPECT_FALSE(fs::exists(d / "sheet.png"));
   // A shape and a mesh at once, and a node without a mesh: scene errors with their line.
   writeScene(d / "s.toml", "nouv.obj", "shape = \"plane\"\n");
   testing_cli::Result r = preview(d / "s.toml", d / "sheet.png");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("s.toml:6: geometry: give shape or mesh, not both"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("s.toml:6: geometry: give shape or mesh, not both"), std::string::npos)
+      << r.err;
   std::ofstream(d / "n.toml") << "[geometry]\nnode = \"a\"\n";
   r = preview(d / "n.toml", d / "sheet.png");
   EXPECT_EQ(r.status, 2);
@@ -158,8 +185,8 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   EXPECT_FALSE(fs::exists(d / "sheet.png"));
   // --shape replaces the scene's mesh: the bad mesh is then not read at all.
   writeScene(d / "s.toml", "nouv.obj");
-  r = testing_cli::run(fmt::format("preview {} --shape plane --frames 0 --quiet -o {}", (d / "s.toml").string(),
-                                   (d / "sheet.png").string()));
+  r = testing_cli::run(fmt::format("preview {} --shape plane --frames 0 --quiet -o {}",
+                                   (d / "s.toml").string(), (d / "sheet.png").string()));
   EXPECT_EQ(r.status, 0) << r.err;
   // The reference traces planes, the export's glTF carries no mesh file yet: a mesh scene
   // is refused by its line, nothing written.
@@ -170,7 +197,8 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
     const fs::path out = d / file;
     r = testing_cli::run(fmt::format(fmt::runtime(command), (d / "s.toml").string(), out.string()));
     EXPECT_EQ(r.status, 2) << command << ": " << r.err;
-    EXPECT_NE(r.err.find("s.toml:5: geometry.mesh = \"nouv.obj\": " + what), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("s.toml:5: geometry.mesh = \"nouv.obj\": " + what), std::string::npos)
+        << r.err;
     EXPECT_FALSE(fs::exists(out)) << command;
   }
   fs::remove_all(d);
@@ -181,7 +209,8 @@ TEST(MeshCli, BakeRerunsThePreviewWhenTheMeshChanges) {
   const fs::path d = testing_cli::scratchDir("mesh-bake");
   testing_mesh::writeObj(d / "plane.obj", {{"plane", testing_mesh::gridPlane(2, 2)}});
   writeScene(d / "s.toml", "plane.obj");
-  std::ofstream(d / "s.toml", std::ios::app) << "[outputs]\ndir = \"out\"\npreview = \"sheet.png\"\n";
+  std::ofstream(d / "s.toml", std::ios::app)
+      << "[outputs]\ndir = \"out\"\npreview = \"sheet.png\"\n";
   testing_cli::Result r = testing_cli::run("bake " + (d / "s.toml").string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(d / "out" / "sheet.png"));

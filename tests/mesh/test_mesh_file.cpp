@@ -17,14 +17,16 @@ using testing_mesh::Soup;
 constexpr int F = Mesh::kFloatsPerVertex;
 
 fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mdfbake-mesh-" + std::to_string(::getpid()) + "-" + name);
+  const fs::path d =
+      fs::temp_directory_path() / ("mdfbake-mesh-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
 // The error loadMeshFile throws, or "" when it reads the file.
-std::string errorOf(const fs::path& p, const std::string& name = "", render::MeshFileLimits limits = {}) {
+std::string errorOf(const fs::path& p, const std::string& name = "",
+                    render::MeshFileLimits limits = {}) {
   try {
     render::loadMeshFile(p, name, limits);
   } catch (const render::MeshFileError& e) {
@@ -73,7 +75,8 @@ TEST(MeshFile, ObjWithoutNormalsGetsFaceNormals) {
   testing_mesh::writeObj(d / "plane.obj", {{"plane", s}});
   const render::LoadedMesh m = render::loadMeshFile(d / "plane.obj");
   EXPECT_FALSE(m.hadNormals);
-  for (size_t i = 0; i < m.mesh.vertexCount(); ++i) EXPECT_NEAR(m.mesh.vertices[i * F + Mesh::kNormal + 2], 1.0, 1e-6);
+  for (size_t i = 0; i < m.mesh.vertexCount(); ++i)
+    EXPECT_NEAR(m.mesh.vertices[i * F + Mesh::kNormal + 2], 1.0, 1e-6);
   fs::remove_all(d);
 }
 
@@ -136,9 +139,7 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   none.idx.clear();
   testing_mesh::writeGltf(d / "nofaces.gltf", {{"empty", none}}, false);
   expectError(d / "nofaces.gltf", "no faces");
-  {
-    std::ofstream(d / "nofaces.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n";
-  }
+  { std::ofstream(d / "nofaces.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n"; }
   expectError(d / "nofaces.obj", "no faces");
 
   Soup nan = good;
@@ -149,7 +150,8 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   Soup degenerate = good;
   degenerate.idx.insert(degenerate.idx.end(), {0, 1, 2});  // three collinear vertices of row 0
   testing_mesh::writeObj(d / "degenerate.obj", {{"d", degenerate}});
-  expectError(d / "degenerate.obj", "1 degenerate (zero-area) triangle(s), the first is triangle 8");
+  expectError(d / "degenerate.obj",
+              "1 degenerate (zero-area) triangle(s), the first is triangle 8");
 
   Soup fin = good;  // a fin: a third triangle on the edge between vertices 0 and 1
   fin.p.insert(fin.p.end(), {-0.5f, -1, 1});
@@ -164,7 +166,7 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   noUv.uv.clear();
   testing_mesh::writeObj(d / "nouv.obj", {{"n", noUv}});
   testing_mesh::writeGltf(d / "nouv.glb", {{"n", noUv}}, true);
-  expectError(d / "nouv.obj", "generating UVs is not implemented yet");
+  expectError(d / "nouv.obj", "no texture coordinates");
   expectError(d / "nouv.glb", "no texture coordinates");
 
   // Contents that are not what the extension says.
@@ -174,17 +176,11 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   expectError(d / "obj-as.gltf", "not a glTF file");
   testing_mesh::writeGltf(d / "glb-as.obj", {{"p", good}}, true);
   expectError(d / "glb-as.obj", "not an OBJ file");
-  {
-    std::ofstream(d / "text.obj") << "this is a note, not a mesh\n";
-  }
+  { std::ofstream(d / "text.obj") << "this is a note, not a mesh\n"; }
   expectError(d / "text.obj", "not an OBJ file");
-  {
-    std::ofstream(d / "broken.gltf") << "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [";
-  }
+  { std::ofstream(d / "broken.gltf") << "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": ["; }
   expectError(d / "broken.gltf", "not a readable glTF file");
-  {
-    std::ofstream(d / "pastend.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n";
-  }
+  { std::ofstream(d / "pastend.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n"; }
   expectError(d / "pastend.obj", "past the file's 3 v");
   expectError(d / "mesh.fbx", "unknown mesh format '.fbx'");
   expectError(d / "missing.obj", "no such file");

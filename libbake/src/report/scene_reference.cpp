@@ -64,11 +64,11 @@ Scene referenceBuiltinScene(const std::string& name) {
 TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
                            const ReferenceSceneOptions& options) {
   checkTraceable(s);
-  if (s.tilingU != s.tilingV)
+  if (assets.tilingU != assets.tilingV)
     throw InputError(fmt::format(
         "{}: normal_map.tiling = [{}, {}]: the reference needs the same tiling in u and v "
         "(a stretched field has other normals than its map)",
-        s.name, s.tilingU, s.tilingV));
+        s.name, assets.tilingU, assets.tilingV));
   if (!s.variations.empty() &&
       (s.variations.size() > 1 || s.variations[0].ex != s.ex || s.variations[0].ey != s.ey))
     throw InputError(fmt::format(
@@ -77,8 +77,8 @@ TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
   render::ReferenceScene& r = out.scene;
   const glm::dmat3 m = sceneRotation(s), mt = glm::transpose(m);
 
-  r.surface.tileSize = s.planeSize / s.tilingU;
-  r.surface.tilesX = r.surface.tilesY = s.tilingU;
+  r.surface.tileSize = s.planeSize / assets.tilingU;
+  r.surface.tilesX = r.surface.tilesY = assets.tilingU;
   r.surface.cellsPerTile = options.cellsPerTile;
   if (s.pits) {
     out.pits = std::make_shared<const scratch::PitField>(scenePits(*s.pits));
@@ -166,6 +166,8 @@ std::string referenceCacheKey(const Scene& s, int size, int spp, uint64_t seed, 
                      vec(l.point ? l.position : l.direction), vec(l.color), num(l.intensity));
   k += fmt::format("ex={};ey={};f0={};brushing={};tiling={},{};", num(s.ex), num(s.ey),
                    vec(sceneF0(s)), num(s.brushingDeg), num(s.tilingU), num(s.tilingV));
+  if (s.texelDensity > 0 || s.tileSize > 0)
+    k += fmt::format("texel_density={};tile_size={};", num(s.texelDensity), num(s.tileSize));
   if (s.pits) {
     // The pits as resolved (a preset's values filled in), in the table's canonical text.
     std::string pits = scene::pitsTable().key(scene::resolveScenePits(*s.pits).params);

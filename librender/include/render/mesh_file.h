@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -24,6 +25,9 @@ struct MeshFileLimits {
   // A triangle is degenerate when its area is at most this times the square of the
   // bounding box's diagonal; any such triangle refuses the mesh.
   double degenerateArea = 1e-14;
+  // A UV chart (faces joined by edges whose ends share position and UV) has zero area when
+  // its UV area per surface area is at most this times the mesh's (MATH.md section 13).
+  double zeroUvChartRatio = 1e-6;
 };
 // MeshFileLimits' defaults, with MDFBAKE_MAX_MESH_BYTES (a byte count) from the
 // environment when set (a value that does not parse is ignored).
@@ -31,8 +35,8 @@ MeshFileLimits meshFileLimits();
 
 struct LoadedMesh {
   Mesh mesh;
-  std::string name;        // the node, mesh or OBJ object picked
-  bool hadNormals = false, hadTangents = false;
+  std::string name;  // the node, mesh or OBJ object picked
+  bool hadNormals = false, hadTangents = false, hadUvs = false;
   size_t splitVertices = 0;  // vertices MikkTSpace split at UV mirror seams
 };
 
@@ -41,8 +45,12 @@ struct LoadedMesh {
 // node's world transform is applied. Throws MeshFileError for: an unknown extension, a
 // file over the size limit, contents that are not what the extension says, a name that
 // is not there or is ambiguous (the error lists the names), no triangles, non-finite
-// positions, degenerate triangles, an edge shared by more than two triangles, or no UVs.
+// positions, degenerate triangles, an edge shared by more than two triangles, a UV chart
+// of zero UV area, or no UVs where `makeUvs` is empty. A mesh without UVs is given to
+// `makeUvs` with its positions, normals and faces (e.g. render::generateUvs, which may add
+// vertices) before its tangents are made.
 LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name = "",
-                        const MeshFileLimits& limits = meshFileLimits());
+                        const MeshFileLimits& limits = meshFileLimits(),
+                        const std::function<void(Mesh&)>& makeUvs = {});
 
 }  // namespace render

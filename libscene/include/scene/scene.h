@@ -21,6 +21,7 @@
 #include "mdf/vec.h"
 #include "render/image_io.h"
 #include "render/mesh.h"
+#include "render/mesh_uv.h"
 #include "scene/lut_params.h"
 #include "scene/params.h"
 #include "scene/pits_params.h"
@@ -116,6 +117,11 @@ struct Scene {
   std::filesystem::path normalMapFile;
   bool normalMapDirectX = false;
   double tilingU = 1, tilingV = 1;
+  // Physical size (MATH.md section 13), instead of tiling: texels of the map per scene
+  // unit, or scene units per tile of the map; 0 where not given. physicalSource is
+  // "scene.toml:line: normal_map.texel_density = ..." for errors.
+  double texelDensity = 0, tileSize = 0;
+  std::string physicalSource;
   std::optional<ScenePits> pits;
 
   // [lut]: the tables of the lut-mdf and lut-warp techniques, baked in place or read.
@@ -152,10 +158,22 @@ struct SceneAssets {
   std::optional<render::FloatImage> normalMap;    // RGB = (n + 1)/2
   std::optional<render::FloatImage> environment;  // lat-long RGB
   std::optional<render::Mesh> mesh;               // geometry.mesh, read and completed
+  // The normal map's repeat over the geometry's UVs that the preview and the export use:
+  // normal_map.tiling, or what texel_density / tile_size give (MATH.md section 13).
+  double tilingU = 1, tilingV = 1;
+  // geometry.mesh's UVs: their stretch (warning above kUvAnisotropyWarning), and the
+  // charts made where the file had none (0: the file's UVs).
+  std::optional<render::UvStretch> uvStretch;
+  size_t generatedUvCharts = 0;
 };
 
-// Reads or generates the normal map and the environment, and reads geometry.mesh. Throws
-// SceneError for a file that cannot be read or has the wrong shape, naming the scene key.
+// The anisotropic UV stretch σmax/σmin above which round pits visibly turn into ellipses
+// on the surface (a 25 % longer axis): the bake warns where a mesh's UVs exceed it.
+constexpr double kUvAnisotropyWarning = 1.25;
+
+// Reads or generates the normal map and the environment, and reads geometry.mesh (making
+// UVs where it has none, render/mesh_uv.h). Throws SceneError for a file that cannot be
+// read or has the wrong shape, naming the scene key.
 SceneAssets loadSceneAssets(const Scene& scene);
 
 // [normal_map.pits] resolved (scene/pits_params.h resolvePits). Throws SceneError.
