@@ -42,7 +42,8 @@ target_link_libraries(bench_export PRIVATE mdf::render_export mdf::scratch OpenI
 add_executable(export_exr export_exr.cpp)
 target_link_libraries(export_exr PRIVATE mdf::render_export mdf::scratch OpenImageIO::OpenImageIO mdf_warnings)
 
-# Meshes from files: load plus MikkTSpace tangents of 1 M triangles, OBJ and glb.
-# Results: docs/benchmarks.md, section "meshes".
+# Meshes from files: load plus MikkTSpace tangents of 1 M triangles, OBJ and glb; UVs
+# by LSCM charts for 100 k triangles. Results: docs/benchmarks.md, section "meshes".
 add_executable(bench_mesh bench_mesh.cpp)
-target_link_libraries(bench_mesh PRIVATE mdf::render_mesh TinyGLTF::TinyGLTF benchmark::benchmark mdf_warnings)
+target_link_libraries(bench_mesh PRIVATE mdf::render_mesh mdf::render_cgal TinyGLTF::TinyGLTF benchmark::benchmark
+                                         mdf_warnings)

@@ -1,6 +1,9 @@
 // Load plus MikkTSpace tangents of a 1 M-triangle mesh (issue target: <= 1.5 s on 2 cores):
 // a 708 x 707 grid of a wavy sheet (1 000 912 triangles) written once as OBJ and as
 // .glb without tangents, then read by render::loadMeshFile; and generateTangents alone.
+// And UVs made by LSCM charts (render::generateUvs, issue target: <= 5 s for 100 k
+// triangles on 2 cores): a sphere of 100 480 triangles (many charts) and a wavy sheet of
+// 100 352 (one chart, one large solve).
 // Results: docs/benchmarks.md, section "meshes".
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -11,6 +14,7 @@
 #include "../tests/mesh/mesh_writers.h"
 #include "render/mesh_file.h"
 #include "render/mesh_tangents.h"
+#include "render/mesh_uv.h"
 
 namespace {
 
@@ -61,6 +65,76 @@ void BM_TangentsOnly(benchmark::State& state) {
   }
 }
 
+// A latitude-longitude sphere of radius 1 (rows bands, cols sectors, one vertex at each
+// pole) or a wavy sheet of cols x rows quads, without UVs.
+render::Mesh lscmInput(bool sphere, int cols, int rows) {
+  render::Mesh m;
+  auto add = [&](double x, double y, double z, double nx, double ny, double nz) {
+    m.vertices.insert(m.vertices.end(), {float(x), float(y), float(z), float(nx), float(ny),
+                                         float(nz), 0, 0, 0, 1, 0, 0});
+  };
+  if (sphere) {
+    add(0, 1, 0, 0, 1, 0);
+    for (int r = 1; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const double th = M_PI * r / rows, ph = 2 * M_PI * c / cols;
+        const double x = std::sin(th) * std::cos(ph), y = std::cos(th),
+                     z = -std::sin(th) * std::sin(ph);
+        add(x, y, z, x, y, z);
+      }
+    add(0, -1, 0, 0, -1, 0);
+    const uint32_t south = uint32_t(m.vertexCount() - 1);
+    auto at = [&](int r, int c) { return uint32_t(1 + (r - 1) * cols + c % cols); };
+    for (int c = 0; c < cols; ++c) m.indices.insert(m.indices.end(), {0u, at(1, c), at(1, c + 1)});
+    for (int r = 1; r < rows - 1; ++r)
+      for (int c = 0; c < cols; ++c)
+        m.indices.insert(m.indices.end(), {at(r, c), at(r + 1, c), at(r + 1, c + 1), at(r, c),
+                                           at(r + 1, c + 1), at(r, c + 1)});
+    for (int c = 0; c < cols; ++c)
+      m.indices.insert(m.indices.end(), {at(rows - 1, c), south, at(rows - 1, c + 1)});
+  } else {
+    for (int r = 0; r <= rows; ++r)
+      for (int c = 0; c <= cols; ++c) {
+        const double x = 2.0 * c / cols - 1, y = 2.0 * r / rows - 1;
+        add(x, y, 0.05 * std::sin(7 * x) * std::cos(5 * y), 0, 0, 1);
+      }
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const uint32_t a = uint32_t(r * (cols + 1) + c), b = a + 1, d = a + uint32_t(cols + 1),
+                       e = d + 1;
+        m.indices.insert(m.indices.end(), {a, b, e, a, e, d});
+      }
+  }
+  return m;
+}
+
+void BM_Lscm(benchmark::State& state, bool sphere) {
+  const render::Mesh base = sphere ? lscmInput(true, 320, 158) : lscmInput(false, 224, 224);
+  render::UvCharts charts;
+  render::UvStretch stretch;
+  for (auto _ : state) {
+    state.PauseTiming();
+    render::Mesh m = base;
+    state.ResumeTiming();
+    charts = render::generateUvs(m);
+    state.PauseTiming();
+    stretch = render::uvStretch(m);
+    state.ResumeTiming();
+  }
+  state.counters["triangles"] = double(base.indices.size() / 3);
+  state.counters["charts"] = double(charts.charts);
+  state.counters["anisotropy_p99"] = stretch.anisotropyP99;
+  state.counters["anisotropy_max"] = stretch.anisotropyMax;
+}
+
+BENCHMARK_CAPTURE(BM_Lscm, sphere, true)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3);
+BENCHMARK_CAPTURE(BM_Lscm, sheet, false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3);
 BENCHMARK_CAPTURE(BM_LoadWithTangents, obj, "sheet.obj")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
