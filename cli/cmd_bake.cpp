@@ -94,6 +94,13 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
         },
         [&](const bake::StageReport& r) {
           if (bar) bar->finish();
+          // The UVs' stretch warning (MATH.md section 13) is shown off a terminal too, where
+          // the stages' notes are not.
+          if (!lines && !o.common.quiet && !o.common.json && r.ok && r.decision.run &&
+              r.result.summary.contains("uv_stretch") &&
+              r.result.summary["uv_stretch"].contains("warning"))
+            std::fprintf(stderr, "mdfbake bake: %s: %s: %s\n", name.c_str(), r.id.c_str(),
+                         r.result.summary["uv_stretch"]["warning"].get<std::string>().c_str());
           if (!r.ok && !r.interrupted)
             std::fprintf(stderr, "mdfbake bake: %s: stage %s failed: %s\n", name.c_str(),
                          r.id.c_str(), (r.error.empty() ? r.decision.why : r.error).c_str());

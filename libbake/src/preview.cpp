@@ -191,13 +191,16 @@ static void noteUvStretch(const Scene& scene, const SceneAssets& assets, Progres
       "map repeat {:.4g} x {:.4g}",
       scene.meshFile.filename().string(), source, u.sigmaMin, u.sigmaMax, u.anisotropyP50,
       u.anisotropyP90, u.anisotropyP99, u.anisotropyMax, assets.tilingU, assets.tilingV));
-  if (u.trianglesAboveThreshold)
-    progress.note(
-        fmt::format("warning: {}: {} triangle(s), {:.3g} % of the surface, stretch the UVs "
-                    "anisotropically by more than {:g} (sigma_max/sigma_min): pits there are "
-                    "drawn as ellipses up to {:.3g} times longer than wide",
-                    scene.meshFile.filename().string(), u.trianglesAboveThreshold,
-                    100 * u.areaAboveThreshold, u.threshold, u.anisotropyMax));
+  std::string warning;
+  if (u.trianglesAboveThreshold) {
+    warning = fmt::format(
+        "warning: {}: {} triangle(s), {:.3g} % of the surface, stretch the UVs "
+        "anisotropically by more than {:g} (sigma_max/sigma_min): pits there are "
+        "drawn as ellipses up to {:.3g} times longer than wide",
+        scene.meshFile.filename().string(), u.trianglesAboveThreshold, 100 * u.areaAboveThreshold,
+        u.threshold, u.anisotropyMax);
+    progress.note(warning);
+  }
   const auto finite = [](double x) {
     return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
   };
@@ -214,6 +217,7 @@ static void noteUvStretch(const Scene& scene, const SceneAssets& assets, Progres
                            {"triangles_above_threshold", u.trianglesAboveThreshold},
                            {"flipped_triangles", u.flippedTriangles},
                            {"tiling", {assets.tilingU, assets.tilingV}}};
+  if (!warning.empty()) summary["uv_stretch"]["warning"] = warning;
 }
 
 StageResult runPreview(const PreviewRequest& rq, Progress& progress) {

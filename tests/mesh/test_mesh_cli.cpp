@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <array>
 #include <cmath>
@@ -219,6 +220,43 @@ TEST(MeshCli, BakeRerunsThePreviewWhenTheMeshChanges) {
   testing_mesh::writeObj(d / "plane.obj", {{"plane", testing_mesh::gridPlane(3, 2)}});
   r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
   EXPECT_NE(r.out.find("preview would run"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
+
+// A mesh without UVs previews (UVs made by LSCM), and the stretch of a mesh's UVs is
+// stated; anisotropic UVs (v squeezed 4 times) warn, and the bake's manifest holds the
+// figures (MATH.md section 13).
+TEST(MeshCli, MeshUvsAreMadeWhereMissingAndTheirStretchIsStated) {
+  const fs::path d = testing_cli::scratchDir("mesh-uv");
+  Soup noUv = testing_mesh::gridPlane(4, 4), squeezed = noUv;
+  noUv.uv.clear();
+  for (size_t i = 1; i < squeezed.uv.size(); i += 2) squeezed.uv[i] *= 0.25f;
+  testing_mesh::writeObj(d / "nouv.obj", {{"n", noUv}});
+  testing_mesh::writeObj(d / "squeezed.obj", {{"s", squeezed}});
+  writeScene(d / "a.toml", "nouv.obj");
+  testing_cli::Result r = testing_cli::run(
+      fmt::format("preview {} --frames 0 -o {}", (d / "a.toml").string(), (d / "a.png").string()));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string a = r.out + r.err;
+  EXPECT_NE(a.find("nouv.obj: UVs made in 1 LSCM chart(s)"), std::string::npos) << a;
+  EXPECT_EQ(a.find("warning:"), std::string::npos) << a;
+  EXPECT_GT(litShare(d / "a_mdf.png"), 0.3);
+
+  writeScene(d / "b.toml", "squeezed.obj");
+  std::ofstream(d / "b.toml", std::ios::app)
+      << "[outputs]\ndir = \"out\"\npreview = \"sheet.png\"\n";
+  r = testing_cli::run("bake " + (d / "b.toml").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string b = r.out + r.err;
+  EXPECT_NE(b.find("warning: squeezed.obj: 32 triangle(s), 100 % of the surface"),
+            std::string::npos)
+      << b;
+  EXPECT_NE(b.find("by more than 1.25"), std::string::npos) << b;
+  const nlohmann::json m =
+      nlohmann::json::parse(testing_cli::readFile(d / "out" / "manifest.json"));
+  ASSERT_TRUE(m.contains("uv_stretch")) << m.dump();
+  EXPECT_NEAR(m["uv_stretch"]["anisotropy_max"].get<double>(), 4, 1e-3);
+  EXPECT_EQ(m["uv_stretch"]["warning_threshold"].get<double>(), 1.25);
   fs::remove_all(d);
 }
 
