@@ -261,15 +261,20 @@ bool parameterizeChart(const Surface& s, ChartUv& c, ChartMesh& cm,
   auto uvmap = cm.add_property_map<ChartMesh::Vertex_index, Kernel::Point_2>("v:uv").first;
   SMP::LSCM_parameterizer_3<ChartMesh> lscm;
   if (SMP::parameterize(cm, lscm, border, uvmap) != SMP::OK) return false;
-  double area3 = 0, areaUv = 0;
+  double area3 = 0, areaUv = 0, positive = 0, negative = 0;
   for (uint32_t f : c.faces) {
     const Kernel::Point_2 a = uvmap[local[s.corner[3 * size_t(f)]]],
                           b = uvmap[local[s.corner[3 * size_t(f) + 1]]],
                           d = uvmap[local[s.corner[3 * size_t(f) + 2]]];
-    areaUv += 0.5 * ((b.x() - a.x()) * (d.y() - a.y()) - (d.x() - a.x()) * (b.y() - a.y()));
+    const double t = 0.5 * ((b.x() - a.x()) * (d.y() - a.y()) - (d.x() - a.x()) * (b.y() - a.y()));
+    areaUv += t;
+    (t > 0 ? positive : negative) += 1;
     area3 += s.area[f];
   }
   if (!(std::abs(areaUv) > 0) || !std::isfinite(areaUv)) return false;
+  // LSCM is not guaranteed to be one-to-one: a chart with a folded (or flat) triangle is
+  // cut further (MATH.md section 13, step 3).
+  if (c.faces.size() > 1 && (areaUv > 0 ? negative : positive) > 0) return false;
   const double k = std::sqrt(area3 / std::abs(areaUv)), mirror = areaUv < 0 ? -1 : 1;
   // Principal axes of the vertices (the covariance's eigenvectors): the longer along u.
   double mx = 0, my = 0;

@@ -67,6 +67,40 @@ Mesh cylinder(int sectors, int rows) {
   return m;
 }
 
+// A flat ring facing +z, radii 0.5 and 1: one normal cone, but not a disc.
+Mesh annulus(int rings, int sectors) {
+  Mesh m;
+  for (int r = 0; r <= rings; ++r)
+    for (int s = 0; s < sectors; ++s) {
+      const double a = 2 * M_PI * s / sectors, rad = 0.5 + 0.5 * r / rings;
+      addVertex(m, rad * std::cos(a), rad * std::sin(a), 0, 0, 0, 1);
+    }
+  auto at = [&](int r, int s) { return uint32_t(r * sectors + (s % sectors)); };
+  for (int r = 0; r < rings; ++r)
+    for (int s = 0; s < sectors; ++s)
+      m.indices.insert(m.indices.end(), {at(r, s), at(r + 1, s), at(r + 1, s + 1), at(r, s),
+                                         at(r + 1, s + 1), at(r, s + 1)});
+  return m;
+}
+
+// A torus about y, radii 1 and 0.4, closed in both directions (genus 1).
+Mesh torus(int sectors, int rings) {
+  Mesh m;
+  for (int i = 0; i < sectors; ++i)
+    for (int j = 0; j < rings; ++j) {
+      const double a = 2 * M_PI * i / sectors, b = 2 * M_PI * j / rings;
+      const double nx = std::cos(b) * std::cos(a), ny = std::sin(b),
+                   nz = -std::cos(b) * std::sin(a);
+      addVertex(m, std::cos(a) + 0.4 * nx, 0.4 * ny, -std::sin(a) + 0.4 * nz, nx, ny, nz);
+    }
+  auto at = [&](int i, int j) { return uint32_t((i % sectors) * rings + (j % rings)); };
+  for (int i = 0; i < sectors; ++i)
+    for (int j = 0; j < rings; ++j)
+      m.indices.insert(m.indices.end(), {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j),
+                                         at(i + 1, j + 1), at(i, j + 1)});
+  return m;
+}
+
 const float* uvOf(const Mesh& m, uint32_t v) {
   return &m.vertices[size_t(v) * F + Mesh::kUv];
 }
@@ -247,6 +281,26 @@ TEST(MeshUv, CylinderIsCutIntoDevelopableChartsWithBoundedStretch) {
   EXPECT_LT(st.anisotropyMax, 1.001);
   // Seams: a vertical line of 17 vertices per chart border.
   EXPECT_LE(m.vertexCount(), 64u * 17 + charts * 17);
+}
+
+TEST(MeshUv, AnnulusIsCutIntoDiscs) {
+  Mesh m = annulus(4, 64);
+  size_t charts = 0;
+  const render::UvStretch st = checkAtlas(m, "annulus", charts);
+  EXPECT_GE(charts, 2u);  // a ring is no disc: cut at least once
+  EXPECT_GT(st.sigmaMin, 0.999);
+  EXPECT_LT(st.sigmaMax, 1.001);
+}
+
+TEST(MeshUv, TorusIsCutIntoDiscsWithBoundedAnisotropy) {
+  Mesh m = torus(48, 16);
+  size_t charts = 0;
+  const render::UvStretch st = checkAtlas(m, "torus", charts);
+  // Curved both ways: LSCM keeps angles (anisotropy near 1, measured 1.066) but not
+  // areas (sigma measured in [0.92, 1.09]); genus 1, so some regions are cut.
+  EXPECT_LT(st.anisotropyMax, 1.1);
+  EXPECT_GT(st.sigmaMin, 0.85);
+  EXPECT_LT(st.sigmaMax, 1.15);
 }
 
 TEST(MeshUv, StretchOfKnownMaps) {
