@@ -64,6 +64,22 @@ TEST(MeshPhysicalSize, TexelDensityAndTileSizeGiveOneTileSizeWhateverTheUvScale)
   }
 }
 
+TEST(MeshPhysicalSize, BuiltInPlaneUsesItsSide) {
+  const Dir dir;
+  // A plane of side 3 spans 3 scene units per UV unit: 256 texels at 128 per unit is a
+  // tile of 2, a repeat of 1.5; tile_size 0.5 repeats it 6 times.
+  const std::string pits =
+      "\n[normal_map.pits]\ncount = 20\nradius = [0.01, 0.02]\nseed = 3\nsize = 256\n";
+  scene::Scene s = scene::parseScene(
+      "[geometry]\nshape = \"plane\"\nsize = 3\n[normal_map]\ntexel_density = 128" + pits, "s.toml",
+      dir.d);
+  EXPECT_NEAR(scene::loadSceneAssets(s).tilingU, 1.5, 1e-12);
+  s = scene::parseScene(
+      "[geometry]\nshape = \"plane\"\nsize = 3\n[normal_map]\ntile_size = 0.5" + pits, "s.toml",
+      dir.d);
+  EXPECT_NEAR(scene::loadSceneAssets(s).tilingV, 6, 1e-12);
+}
+
 TEST(MeshPhysicalSize, BothKeysOrAValueNotAboveZeroAreSceneErrorsWithTheLine) {
   const Dir dir;
   const std::pair<std::string, std::string> cases[] = {
