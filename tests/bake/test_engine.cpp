@@ -114,8 +114,8 @@ TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
     // One reference per scene and parameters: the report reads the reference stage's.
     bake::Bake engine(bake::loadJob((dir / "s.toml").string()), {});
     for (const bake::Stage& s : engine.plan().stages()) {
-      if (s.id == "report")
-        EXPECT_NE(std::find(s.inputs.begin(), s.inputs.end(), fs::path("ref.exr")), s.inputs.end());
+      if (s.id != "report") continue;
+      EXPECT_NE(std::find(s.inputs.begin(), s.inputs.end(), fs::path("ref.exr")), s.inputs.end());
     }
   }
   struct Case {
