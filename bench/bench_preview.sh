@@ -8,7 +8,8 @@
 # mobius / nmap).
 #
 #   bench/bench_preview.sh [BUILD_DIR] [FRAMES]     (defaults: build/release, 120)
-# Environment: LP_NUM_THREADS (llvmpipe's threads; unset: one per core).
+# Environment: LP_NUM_THREADS (llvmpipe's threads; unset: one per core); BENCH_SCENE and
+# BENCH_SIZE another scene and side (bench/bench_mesh_preview.sh: a 1 M-triangle mesh).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 build="${1:-$here/../build/release}"
@@ -19,7 +20,8 @@ out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 
 for gl in osmesa egl; do
-  json="$("$exe" preview "$here/preview_bench.toml" --gl "$gl" --size 1024 --frames "$frames" \
+  json="$("$exe" preview "${BENCH_SCENE:-$here/preview_bench.toml}" --gl "$gl" \
+            --size "${BENCH_SIZE:-1024}" --frames "$frames" \
             --warmup 5 --json -o "$out/sheet_$gl.png")"
   python3 - "$gl" "$json" <<'PY'
 import json, sys
