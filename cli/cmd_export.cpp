@@ -128,8 +128,9 @@ Command registerExport(CLI::App& root) {
   cmd->add_option("--normal-mips", r.normalMips,
                   "write the unit normals as a tiled, mip-mapped OpenEXR (.exr, as maketx does)");
   cmd->add_option("--gltf", r.gltf,
-                  "write a glTF 2.0 material on the scene's geometry (.gltf or .glb; its "
-                  "textures beside it)");
+                  "write a glTF 2.0 material on the scene's geometry, its shape or "
+                  "geometry.mesh with the mesh's UVs and tangents (.gltf or .glb; its textures "
+                  "beside it)");
   return {cmd, [o] {
             ThreadLimit limit(o->common.threads);
             return runExportCommand(*o);

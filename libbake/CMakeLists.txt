@@ -14,7 +14,7 @@ target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_
 # Written into the files' headers (mdfbake:version).
 target_compile_definitions(bake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::scratch mdf::mdf nlohmann_json::nlohmann_json
-                           PRIVATE mdf::render_gl mdf::render_cgal PkgConfig::XXHASH
+                           PRIVATE mdf::render_gl mdf::render_cgal mdf::render_mesh PkgConfig::XXHASH
                                    tomlplusplus::tomlplusplus fmt::fmt
                                    mdf_warnings)
 # The reference and the report trace with Embree (librender's render_embree); without it

@@ -172,9 +172,10 @@ void Bake::addStages() {
       }
       for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
       validate(r);
-      plan_.add({"export", exportKey(r), {}, relAll(outputsOf(r)), [r](Progress& p) {
-                   return runExport(r, p);
-                 }});
+      std::vector<fs::path> inputs;  // the glTF carries geometry.mesh
+      if (!r.gltf.empty() && !s.meshFile.empty()) inputs.push_back(rel(s.meshFile));
+      plan_.add({"export", exportKey(r), inputs, relAll(outputsOf(r)),
+                 [r](Progress& p) { return runExport(r, p); }});
     }
   }
 

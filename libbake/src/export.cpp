@@ -18,18 +18,21 @@
 #include <cstring>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "render/atomic_file.h"
 #include "render/image_io.h"
 #include "render/ktx2.h"
 #include "render/mesh.h"
+#include "render/mesh_file.h"
 #include "render/texture_export.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
 
 #include "pits_place.h"
+#include "preview_setup.h"
 #include "stage_util.h"
 
 namespace bake {
@@ -124,11 +127,6 @@ std::string relativeUri(const fs::path& file, const fs::path& gltf) {
 Job makeJob(const ExportRequest& r) {
   Job job;
   const scene::Scene& s = r.scene;
-  if (!r.gltf.empty() && !s.meshFile.empty())
-    throw InputError(fmt::format(
-        "{}: --gltf writes the built-in shapes only; a mesh file's geometry in the glTF is not "
-        "implemented yet (the maps alone can be written: leave out --gltf, or give --shape)",
-        s.meshSource));
   if (!s.pits)
     throw InputError(fmt::format(
         "{}: the export draws its surface from [normal_map.pits] (its unit normals and slope "
@@ -283,25 +281,38 @@ int addAccessor(tinygltf::Model& m, int view, int componentType, int type, size_
   return int(m.accessors.size() - 1);
 }
 
-render::Mesh sceneMesh(const scene::Scene& s) {
-  // As the preview draws it (preview_setup.cpp).
-  const int seg = s.segments;
-  if (s.shape == "plane") return render::makePlane(float(s.planeSize), std::max(1, seg / 8));
-  if (s.shape == "torus") return render::makeTorus(float(s.radius), float(s.minorRadius), seg);
-  return render::makeSphere(float(s.radius), seg);
+// geometry.mesh read as the preview reads it, its errors named by the scene's line.
+render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
+  try {
+    return render::loadMeshFile(s.meshFile, s.meshNode);
+  } catch (const render::MeshFileError& e) {
+    throw InputError(fmt::format("{}: {}", s.meshSource, e.what()));
+  }
 }
 
-std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
+// `mesh`: geometry.mesh as read (empty: the scene's built-in shape).
+std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
+                      const std::optional<render::LoadedMesh>& file) {
   const scene::Scene& s = r.scene;
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "mdfbake " MDFBAKE_VERSION;
   m.buffers.emplace_back();
 
-  // Geometry: positions, normals, tangents (w = +1: the bitangent n × t is +v, the
-  // preview's frame), texture coordinates (glTF's t runs down the image: t = 1 - v, the
-  // normal map's tiling applied).
-  const render::Mesh mesh = sceneMesh(s);
+  // What the preview draws, from the camera it draws it with (the mesh framed on its
+  // bounds where the scene has no [camera]): preview_setup.h.
+  scene::SceneAssets assets;
+  if (file) assets.mesh = file->mesh;
+  const render::PreviewSetup setup = makePreviewSetup(s, assets);
+  assets.mesh.reset();
+
+  // Geometry: positions, normals, tangents with the bitangent sign in w (MATH.md section
+  // 12: +1 where n × t is +v; a mesh file's own, or MikkTSpace's where it had none),
+  // texture coordinates (glTF's t runs down the image: t = 1 - v, the normal map's tiling
+  // applied). A mesh file's node transform is already in its positions, normals and
+  // tangents (mesh_file.h bakes the picked node's world transform in): the node written
+  // below carries the preview's [geometry] rotation only, as for the built-in shapes.
+  const render::Mesh& mesh = setup.mesh;
   const size_t n = mesh.vertexCount();
   std::vector<float> pos(3 * n), nrm(3 * n), tan(4 * n), uv(2 * n);
   std::vector<double> lo(3, 1e300), hi(3, -1e300);
@@ -314,6 +325,11 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
       lo[size_t(c)] = std::min(lo[size_t(c)], double(v[c]));
       hi[size_t(c)] = std::max(hi[size_t(c)], double(v[c]));
     }
+    // glTF's TANGENT is unit; a node's scale leaves a file's own tangents longer or
+    // shorter in the mesh. Unit ones are written as they are, bit for bit.
+    const double len = std::sqrt(double(v[6]) * v[6] + double(v[7]) * v[7] + double(v[8]) * v[8]);
+    if (std::abs(len - 1) > 1e-6 && len > 0)
+      for (int c = 0; c < 3; ++c) tan[4 * i + size_t(c)] = float(v[6 + c] / len);
     tan[4 * i + 3] = v[render::Mesh::kSign];
     uv[2 * i] = float(double(v[render::Mesh::kUv]) * s.tilingU);
     uv[2 * i + 1] = float(1 - double(v[render::Mesh::kUv + 1]) * s.tilingV);
@@ -334,7 +350,10 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
                   TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, mesh.indices.size());
   prim.material = 0;
   tinygltf::Mesh gmesh;
-  gmesh.name = sceneLabel(s);
+  // A mesh file's node (or mesh, or OBJ object) keeps its name: geometry.node picks it
+  // again from the glTF.
+  const std::string name = file && !file->name.empty() ? file->name : sceneLabel(s);
+  gmesh.name = name;
   gmesh.primitives.push_back(prim);
   m.meshes.push_back(gmesh);
 
@@ -377,7 +396,7 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
 
   // The shape, turned Rz · Ry · Rx as the preview turns it, and the preview's camera.
   tinygltf::Node shape;
-  shape.name = sceneLabel(s);
+  shape.name = name;
   shape.mesh = 0;
   const auto rad = [](double deg) { return float(deg * kPi / 180); };
   const glm::quat q = glm::angleAxis(rad(s.rotationDeg.z), glm::vec3(0, 0, 1)) *
@@ -397,10 +416,12 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary) {
   tinygltf::Node camera;
   camera.name = "camera";
   camera.camera = 0;
-  const glm::mat4 view =
-      glm::lookAt(glm::vec3(s.cameraPosition), glm::vec3(s.cameraTarget), glm::vec3(s.cameraUp));
+  const glm::mat4 view = glm::lookAt(setup.cameraPosition, setup.cameraTarget, setup.cameraUp);
   const glm::quat cq = glm::normalize(glm::quat_cast(glm::mat3(glm::inverse(view))));
-  camera.translation = {s.cameraPosition.x, s.cameraPosition.y, s.cameraPosition.z};
+  if (file && !s.cameraSet)
+    camera.translation = {setup.cameraPosition.x, setup.cameraPosition.y, setup.cameraPosition.z};
+  else
+    camera.translation = {s.cameraPosition.x, s.cameraPosition.y, s.cameraPosition.z};
   camera.rotation = {cq.x, cq.y, cq.z, cq.w};
   m.nodes.push_back(camera);
 
@@ -479,8 +500,12 @@ std::string exportKey(const ExportRequest& r) {
   if (!r.gltf.empty()) {
     k += fmt::format("f0={},{},{}\nmetal={}\nname={}\n", num(f0.x), num(f0.y), num(f0.z), s.metal,
                      sceneLabel(s));
-    k += fmt::format("shape={}\nradius={}\nminor_radius={}\nplane_size={}\nsegments={}\n", s.shape,
-                     num(s.radius), num(s.minorRadius), num(s.planeSize), s.segments);
+    // A mesh file's contents are the bake's inputs (engine_stages.cpp); its node is here.
+    if (s.meshFile.empty())
+      k += fmt::format("shape={}\nradius={}\nminor_radius={}\nplane_size={}\nsegments={}\n",
+                       s.shape, num(s.radius), num(s.minorRadius), num(s.planeSize), s.segments);
+    else
+      k += fmt::format("mesh_node={}\ncamera_set={}\n", s.meshNode, s.cameraSet);
     k += fmt::format("rotation={},{},{}\ntiling={},{}\n", num(s.rotationDeg.x),
                      num(s.rotationDeg.y), num(s.rotationDeg.z), num(s.tilingU), num(s.tilingV));
     k += fmt::format("camera={},{},{}:{},{},{}:{},{},{}\nfov={}\n", num(s.cameraPosition.x),
@@ -513,6 +538,9 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
   };
   std::vector<std::string> computed = {"surface"};
+  // The glTF's mesh first: a bad mesh fails before any drawing.
+  std::optional<render::LoadedMesh> meshFile;
+  if (!r.gltf.empty() && !r.scene.meshFile.empty()) meshFile = sceneMeshFile(r.scene);
 
   // The surface: the pits stage's pits, drawn in bands with their moments.
   const scratch::PitField field(placeStagePits(rp, progress, nullptr));
@@ -553,6 +581,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   const size_t texels = size_t(w) * size_t(h);
   render::OutputSet set;
   StageResult result;
+  if (meshFile) result.read.push_back(r.scene.meshFile);
   nlohmann::json files = nlohmann::json::array();
   const auto wrote = [&](const char* output, const fs::path& path) {
     result.wrote.push_back(path);
@@ -695,7 +724,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
 
   if (!r.gltf.empty()) {
     const auto tg = std::chrono::steady_clock::now();
-    set.addText(r.gltf, gltfBytes(r, job, lowerExtension(r.gltf) == ".glb"));
+    set.addText(r.gltf, gltfBytes(r, job, lowerExtension(r.gltf) == ".glb", meshFile));
     computed.push_back("gltf");
     wrote("gltf", r.gltf);
     writeSeconds += since(tg);

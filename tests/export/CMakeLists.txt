@@ -17,8 +17,10 @@ mdf_add_export_test(export_files_test
   SOURCES test_ktx2.cpp test_texture_export.cpp
   LIBS mdf::render_export mdf::scratch mdf_squish Imath::Imath OpenImageIO::OpenImageIO TBB::tbb)
 
-# The export stage (bake/export.h) in process and through mdfbake export and bake; the
-# Khronos glTF-Validator runs on its glTF where node and build/npm's gltf-validator are.
+# The export stage (bake/export.h) in process and through mdfbake export and bake, a
+# scene's mesh in its glTF read back by the mesh loader (render_mesh; the source mesh
+# written by tinygltf); the Khronos glTF-Validator runs on its glTF where node and
+# build/npm's gltf-validator are.
 mdf_add_test(test_export_stage SOURCES test_export_stage.cpp
-  LIBS mdf::bake mdf::scene mdf::scratch mdf::render OpenImageIO::OpenImageIO Imath::Imath TBB::tbb
-       nlohmann_json::nlohmann_json)
+  LIBS mdf::bake mdf::scene mdf::scratch mdf::render mdf::render_mesh TinyGLTF::TinyGLTF
+       OpenImageIO::OpenImageIO Imath::Imath TBB::tbb nlohmann_json::nlohmann_json)

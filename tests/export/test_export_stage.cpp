@@ -2,8 +2,9 @@
 // bake: unit normals in every format written (PNG, tiled mip-mapped EXR, KTX2) within the
 // format's quantisation, the glTF maps against libscratch's lobes, the glTF material,
 // byte identity across thread counts, only what is asked computed, [outputs] and flag
-// errors (exit status 2 naming the key), and the Khronos glTF-Validator on the files
-// (where node and the npm package gltf-validator are installed).
+// errors (exit status 2 naming the key), a scene's mesh file in the glTF read back through
+// the mesh loader, and the Khronos glTF-Validator on the files (where node and the npm
+// package gltf-validator are installed).
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -13,8 +14,10 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <regex>
@@ -23,8 +26,10 @@
 #include <vector>
 
 #include "../cli/cli_harness.h"
+#include "../mesh/mesh_writers.h"
 #include "bake/export.h"
 #include "render/image_io.h"
+#include "render/mesh_file.h"
 #include "scene/pits_params.h"
 #include "scene/scene.h"
 #include "scratch/generate.h"
@@ -466,15 +471,22 @@ fs::path gltfValidatorModule() {
   return fs::path(MDF_SOURCE_DIR) / "build/npm/node_modules/gltf-validator";
 }
 
-TEST(Export, GltfPassesTheKhronosValidator) {
+// Why the glTF-Validator cannot run here, or "" when it can.
+std::string validatorMissing() {
   const fs::path module = gltfValidatorModule() / "index.js";
   if (std::system("node --version > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "node is not installed: the glTF-Validator check is skipped";
+    return "node is not installed: the glTF-Validator check is skipped";
   if (!fs::exists(module))
-    GTEST_SKIP() << "gltf-validator is not installed at " << module.parent_path()
-                 << " (scripts/setup.sh installs it when npm can reach its registry): the "
-                    "glTF-Validator check is skipped";
-  const fs::path dir = scratchDir("export-validator");
+    return "gltf-validator is not installed at " + module.parent_path().string() +
+           " (scripts/setup.sh installs it when npm can reach its registry): the glTF-Validator "
+           "check is skipped";
+  return "";
+}
+
+// The glTF-Validator's report on `file`, its external files read beside it (a script
+// written into `dir`).
+nlohmann::json validatorReport(const fs::path& file, const fs::path& dir) {
+  const fs::path module = gltfValidatorModule() / "index.js";
   const fs::path script = dir / "validate.js";
   std::ofstream(script)
       << "const fs = require('fs'), path = require('path');\n"
@@ -489,6 +501,17 @@ TEST(Export, GltfPassesTheKhronosValidator) {
       << "  })\n"
       << "}).then(r => { console.log(JSON.stringify(r)); })\n"
       << "  .catch(e => { console.error(e); process.exit(1); });\n";
+  const fs::path out = dir / "report.json";
+  const std::string cmd =
+      "node " + script.string() + " '" + file.string() + "' > " + out.string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_EQ(status, 0) << readFile(out);
+  return status == 0 ? nlohmann::json::parse(readFile(out)) : nlohmann::json::object();
+}
+
+TEST(Export, GltfPassesTheKhronosValidator) {
+  if (const std::string why = validatorMissing(); !why.empty()) GTEST_SKIP() << why;
+  const fs::path dir = scratchDir("export-validator");
   // Each shape, .gltf and .glb, the glTF's own textures and an explicit roughness map.
   for (const std::string shape : {"sphere", "plane", "torus"}) {
     for (const std::string ext : {".gltf", ".glb"}) {
@@ -499,11 +522,7 @@ TEST(Export, GltfPassesTheKhronosValidator) {
       r.gltf = dir / shape / ("m" + ext);
       if (shape == "plane") r.roughnessMap = dir / "rough.png";
       ASSERT_NO_THROW(exportNow(r));
-      const fs::path out = dir / "report.json";
-      const std::string cmd =
-          "node " + script.string() + " '" + r.gltf.string() + "' > " + out.string() + " 2>&1";
-      ASSERT_EQ(std::system(cmd.c_str()), 0) << readFile(out);
-      const nlohmann::json report = nlohmann::json::parse(readFile(out));
+      const nlohmann::json report = validatorReport(r.gltf, dir);
       const nlohmann::json& issues = report["issues"];
       EXPECT_EQ(issues["numErrors"], 0) << shape << ext << ": " << issues.dump(1);
       EXPECT_EQ(issues["numWarnings"], 0) << shape << ext << ": " << issues.dump(1);
@@ -518,6 +537,130 @@ TEST(Export, GltfPassesTheKhronosValidator) {
     }
   }
   fs::remove_all(dir);
+}
+
+// A 3/4 turn of a cylinder of radius 1 about y, `cols` x `rows` cells, u mirrored about
+// the middle column (u = |2s - 1|) and v = r / rows, no tangents: MikkTSpace makes them
+// and splits the seam's vertices.
+testing_mesh::Soup mirroredCylinder(int cols, int rows) {
+  testing_mesh::Soup s;
+  for (int r = 0; r <= rows; ++r)
+    for (int c = 0; c <= cols; ++c) {
+      const float u = float(c) / float(cols), v = float(r) / float(rows);
+      const float a = 1.5f * std::numbers::pi_v<float> * u;
+      s.p.insert(s.p.end(), {std::cos(a), 2 * v, -std::sin(a)});
+      s.n.insert(s.n.end(), {std::cos(a), 0, -std::sin(a)});
+      s.uv.insert(s.uv.end(), {std::abs(2 * u - 1), v});
+    }
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const uint32_t a = uint32_t(r * (cols + 1) + c), b = a + 1, d = a + uint32_t(cols + 1),
+                     e = d + 1;
+      s.idx.insert(s.idx.end(), {a, b, e, a, e, d});
+    }
+  return s;
+}
+
+void editGltf(const fs::path& p, const std::function<void(nlohmann::json&)>& edit) {
+  nlohmann::json j = nlohmann::json::parse(readFile(p));
+  edit(j);
+  std::ofstream(p) << j.dump();
+}
+
+uint32_t bitsOf(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, 4);
+  return u;
+}
+
+// A scene's mesh file in the glTF, exported with MikkTSpace's tangents and read back
+// through the loader users use (render::loadMeshFile): the same triangles; positions,
+// normals, tangents and bitangent signs equal as float32 (float32 in the mesh and in the
+// file; bit for bit from a glTF source, while an OBJ's -0 reads back +0 through the
+// loader's node transform); UVs within 2^-24 (glTF's t = 1 - v rounds to float32 each
+// way: exact for UVs read from a glTF, not always for an OBJ's v below 0.5). The
+// glTF-Validator passes it. A node's scale is baked into the positions and the file's own
+// tangents are written unit.
+TEST(Export, GltfCarriesTheSceneMeshAndReadsBackIdentical) {
+  const fs::path dir = scratchDir("export-mesh");
+  testing_mesh::writeGltf(dir / "src.glb", {{"Panel", mirroredCylinder(12, 3)}}, true);
+  testing_mesh::writeObj(dir / "src.obj", {{"Panel", mirroredCylinder(12, 3)}});  // 6 digits
+  const std::string pits = "[normal_map.pits]\ncount = 20\nsize = 32\nseed = 3\n";
+  const std::string noValidator = validatorMissing();
+  constexpr int F = render::Mesh::kFloatsPerVertex;
+  const std::pair<std::string, std::string> cases[] = {
+      {"src.glb", ".gltf"}, {"src.glb", ".glb"}, {"src.obj", ".gltf"}};
+  for (const auto& [file, ext] : cases) {
+    const render::LoadedMesh source = render::loadMeshFile(dir / file);
+    ASSERT_FALSE(source.hadTangents);
+    ASSERT_GT(source.splitVertices, 0u) << "no mirror seam: the sign check proves nothing";
+    bake::ExportRequest r = requestFor("[geometry]\nmesh = \"" + file + "\"\n" + pits, dir);
+    r.gltf = dir / "out" / ("rt" + ext);
+    const bake::StageResult result = exportNow(r);
+    EXPECT_EQ(result.read, std::vector<fs::path>{dir / file});
+    const render::LoadedMesh back = render::loadMeshFile(r.gltf, "Panel");
+    EXPECT_TRUE(back.hadTangents) << ext;
+    ASSERT_EQ(back.mesh.vertexCount(), source.mesh.vertexCount()) << ext;
+    EXPECT_EQ(back.mesh.indices, source.mesh.indices) << ext;
+    size_t differ = 0, signedZeros = 0, uvExact = 0, negative = 0;
+    double uvWorst = 0;
+    for (size_t i = 0; i < source.mesh.vertexCount(); ++i) {
+      const float* a = &source.mesh.vertices[i * F];
+      const float* b = &back.mesh.vertices[i * F];
+      for (int k = 0; k < render::Mesh::kUv; ++k) {
+        differ += a[k] != b[k];
+        signedZeros += a[k] == b[k] && bitsOf(a[k]) != bitsOf(b[k]);
+      }
+      for (int k = render::Mesh::kUv; k < F; ++k) {
+        uvWorst = std::max(uvWorst, double(std::abs(a[k] - b[k])));
+        uvExact += a[k] == b[k];
+      }
+      negative += a[render::Mesh::kSign] < 0;
+    }
+    EXPECT_EQ(differ, 0u) << file << ext
+                          << ": position, normal, tangent or sign floats that differ";
+    if (file.ends_with(".glb")) {
+      EXPECT_EQ(signedZeros, 0u) << ext;
+    }
+    EXPECT_GT(negative, 0u) << "no mirrored bitangent: the sign check proves nothing";
+    EXPECT_LE(uvWorst, 0x1p-24) << ext;
+    std::printf(
+        "[export] %s to %s: %zu vertices (%zu split at the mirror seam), positions, normals, "
+        "tangents and signs equal (%zu -0 read back as +0); UVs within %.3g (%zu of %zu "
+        "exact)\n",
+        file.c_str(), ext.c_str(), source.mesh.vertexCount(), source.splitVertices, signedZeros,
+        uvWorst, uvExact, 2 * source.mesh.vertexCount());
+    if (noValidator.empty()) {
+      const nlohmann::json issues = validatorReport(r.gltf, dir)["issues"];
+      EXPECT_EQ(issues["numErrors"], 0) << ext << ": " << issues.dump(1);
+      EXPECT_EQ(issues["numWarnings"], 0) << ext << ": " << issues.dump(1);
+    }
+  }
+
+  // A node scaled 2 along x, with its own unit tangents along +x.
+  testing_mesh::writeGltf(dir / "scaled.gltf", {{"S", testing_mesh::gridPlane(3, 3)}}, false);
+  editGltf(dir / "scaled.gltf", [](nlohmann::json& j) { j["nodes"][0]["scale"] = {2, 1, 1}; });
+  bake::ExportRequest r = requestFor("[geometry]\nmesh = \"scaled.gltf\"\n" + pits, dir);
+  r.gltf = dir / "out" / "scaled.glb";
+  exportNow(r);
+  const render::LoadedMesh scaled = render::loadMeshFile(dir / "scaled.gltf");
+  const render::LoadedMesh back = render::loadMeshFile(r.gltf);
+  ASSERT_EQ(back.mesh.vertexCount(), 16u);
+  for (size_t i = 0; i < 16; ++i) {
+    const float* a = &scaled.mesh.vertices[i * F];
+    const float* b = &back.mesh.vertices[i * F];
+    EXPECT_EQ(a[0], b[0]);
+    EXPECT_FLOAT_EQ(std::abs(b[0]), i % 4 == 0 || i % 4 == 3 ? 2.0f : 2.0f / 3) << "x scaled by 2";
+    EXPECT_EQ(a[render::Mesh::kTangent], 2.0f) << "the loader keeps the scaled tangent";
+    EXPECT_EQ(b[render::Mesh::kTangent], 1.0f) << "written unit";
+  }
+  if (noValidator.empty()) {
+    const nlohmann::json issues = validatorReport(r.gltf, dir)["issues"];
+    EXPECT_EQ(issues["numErrors"], 0) << issues.dump(1);
+    EXPECT_EQ(issues["numWarnings"], 0) << issues.dump(1);
+  }
+  fs::remove_all(dir);
+  if (!noValidator.empty()) GTEST_SKIP() << noValidator << " (the round trip itself ran)";
 }
 
 }  // namespace

@@ -161,11 +161,9 @@ TEST(MeshCli, BadMeshesExitTwoNamingTheFileAndWriteNothing) {
   r = testing_cli::run(fmt::format("preview {} --shape plane --frames 0 --quiet -o {}", (d / "s.toml").string(),
                                    (d / "sheet.png").string()));
   EXPECT_EQ(r.status, 0) << r.err;
-  // The reference traces planes, the export's glTF carries no mesh file yet: a mesh scene
-  // is refused by its line, nothing written.
+  // The reference traces planes: a mesh scene is refused by its line, nothing written.
   const std::array<std::string, 3> refused[] = {
-      {"reference {} -o {}", "ref.exr", "the reference traces planes only"},
-      {"export {} --gltf {}", "e.gltf", "--gltf writes the built-in shapes only"}};
+      {"reference {} -o {}", "ref.exr", "the reference traces planes only"}};
   for (const auto& [command, file, what] : refused) {
     const fs::path out = d / file;
     r = testing_cli::run(fmt::format(fmt::runtime(command), (d / "s.toml").string(), out.string()));

@@ -33,7 +33,8 @@ const scene::ParamTable<ExportParams>& exportTable();
 struct ExportRequest {
   // The surface ([normal_map.pits], required), the lobe ([material] ex, ey, brushing),
   // F0 (metal or f0: the glTF base colour), the geometry ([geometry]: shape, sizes,
-  // segments, rotation) and [normal_map] tiling (the glTF's texture coordinates).
+  // segments, or mesh and node; rotation), [camera] and [normal_map] tiling (the glTF's
+  // texture coordinates).
   scene::Scene scene;
   ExportParams params;
   // The files to write; empty: not written.
@@ -42,8 +43,9 @@ struct ExportRequest {
   //   exponents      .exr: float ex, ey, rotation of the widened lobe
   //   normalKtx2     .ktx2: unit normals, every mip level, in params.normalFormat
   //   normalMips     .exr: unit normals as RGB = (n + 1) / 2, tiled, every mip level
-  //   gltf           .gltf (buffer embedded) or .glb: the material on the geometry; the
-  //                  texture files beside it (implicitOutputsOf)
+  //   gltf           .gltf (buffer embedded) or .glb: the material on the geometry (the
+  //                  built-in shape, or geometry.mesh with its UVs and its own or
+  //                  MikkTSpace tangents); the texture files beside it (implicitOutputsOf)
   fs::path roughnessMap, anisotropyMap, exponents, normalKtx2, normalMips, gltf;
 };
 
@@ -64,7 +66,8 @@ std::vector<fs::path> outputsOf(const ExportRequest& request);
 
 // The canonical text of everything the files' bytes depend on (the parameters, the pits
 // as given, the lobe, F0, the geometry, tiling, and the texture names the glTF
-// references relative to it), for the bake's content key. Paths themselves are not in it.
+// references relative to it), for the bake's content key. Paths themselves are not in it:
+// the contents of geometry.mesh, which the glTF carries, are the bake stage's inputs.
 std::string exportKey(const ExportRequest& request);
 
 // Every check that needs no computing: the scene has [normal_map.pits] and it resolves,
@@ -77,7 +80,9 @@ void validate(const ExportRequest& request);
 // only what the outputs need: the lobe per texel ("lobes"), the mip chain ("mips"), the
 // encoders ("writing"); every file is written into one render::OutputSet and put in place
 // together. The files' bytes depend on the request only (not on the thread count, the
-// directory or the time). Throws InputError (validate's), Interrupted (nothing written),
+// directory or the time). With gltf and geometry.mesh, the mesh is read first
+// (render/mesh_file.h). Throws InputError (validate's, and a mesh file's refusal named by
+// the scene's geometry.mesh line; nothing written), Interrupted (nothing written),
 // std::runtime_error (a file could not be written). summary: command, width, height,
 // pits, mipLevels (0: no mips made), normalFormat, computed (the steps run, of surface,
 // lobes, mips, bc5, gltf), anisotropyRotation (radians: the material's), outputs
