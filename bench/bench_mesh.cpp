@@ -1,6 +1,7 @@
 // Load plus MikkTSpace tangents of a 1 M-triangle mesh (issue target: <= 1.5 s on 2 cores):
 // a 708 x 707 grid of a wavy sheet (1 000 912 triangles) written once as OBJ and as
-// .glb without tangents, then read by render::loadMeshFile; and generateTangents alone.
+// .glb without tangents (and as .gltf, its buffer a data: URI or a .bin beside it), then
+// read by render::loadMeshFile; generateTangents alone; the glTF buffer listing alone.
 // Results: docs/benchmarks.md, section "meshes".
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -34,6 +35,8 @@ const fs::path& files() {
     s.t.clear();  // tangents by MikkTSpace
     testing_mesh::writeObj(d / "sheet.obj", {{"sheet", s}});
     testing_mesh::writeGltf(d / "sheet.glb", {{"sheet", s}}, true);
+    testing_mesh::writeGltf(d / "sheet.gltf", {{"sheet", s}}, false);  // a data: URI
+    testing_mesh::writeGltf(d / "sheet-bin.gltf", {{"sheet", s}}, false, "sheet.bin");
     return d;
   }()};
   return f.dir;
@@ -61,6 +64,14 @@ void BM_TangentsOnly(benchmark::State& state) {
   }
 }
 
+// What listing and checking a glTF's buffer files costs (render::meshFileBuffers): the
+// pass over its JSON that loadMeshFile makes before tinygltf's, and the bake makes when it
+// plans the stages that read the mesh.
+void BM_BufferFiles(benchmark::State& state, const char* file) {
+  const fs::path p = files() / file;
+  for (auto _ : state) benchmark::DoNotOptimize(render::meshFileBuffers(p).size());
+}
+
 BENCHMARK_CAPTURE(BM_LoadWithTangents, obj, "sheet.obj")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
@@ -69,7 +80,23 @@ BENCHMARK_CAPTURE(BM_LoadWithTangents, glb, "sheet.glb")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->Repetitions(3);
+BENCHMARK_CAPTURE(BM_LoadWithTangents, gltf_bin, "sheet-bin.gltf")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(3);
 BENCHMARK(BM_TangentsOnly)->Unit(benchmark::kMillisecond)->Iterations(3)->Repetitions(3);
+BENCHMARK_CAPTURE(BM_BufferFiles, glb, "sheet.glb")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(3);
+BENCHMARK_CAPTURE(BM_BufferFiles, gltf_data_uri, "sheet.gltf")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(3);
+BENCHMARK_CAPTURE(BM_BufferFiles, gltf_bin, "sheet-bin.gltf")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->Repetitions(3);
 
 }  // namespace
 

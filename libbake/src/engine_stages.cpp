@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "bake/engine.h"
@@ -18,6 +19,7 @@
 #include "bake/reference.h"
 #include "bake/report.h"
 #include "bake/shader.h"
+#include "render/mesh_file.h"
 
 namespace bake {
 
@@ -105,6 +107,22 @@ void Bake::addStages() {
     for (const auto& p : ps) out.push_back(rel(p));
     return out;
   };
+  // geometry.mesh and the buffers its glTF names by URI: inputs of every stage that reads
+  // the mesh, so that a changed .bin reruns them. Listed (and the URIs checked) only when
+  // a stage reads it.
+  std::optional<std::vector<fs::path>> meshInputs;
+  const auto addMeshInputs = [&](std::vector<fs::path>& inputs) {
+    if (s.meshFile.empty()) return;
+    if (!meshInputs) {
+      meshInputs.emplace(1, s.meshFile);
+      try {
+        for (const fs::path& b : render::meshFileBuffers(s.meshFile)) meshInputs->push_back(b);
+      } catch (const render::MeshFileError& e) {
+        throw InputError(fmt::format("{}: {}", s.meshSource, e.what()));
+      }
+    }
+    for (const fs::path& p : *meshInputs) inputs.push_back(rel(p));
+  };
 
   // pits: the normal map (and height, ids, moments) from [normal_map.pits].
   fs::path normalMap;
@@ -172,8 +190,8 @@ void Bake::addStages() {
       }
       for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
       validate(r);
-      std::vector<fs::path> inputs;  // the glTF carries geometry.mesh
-      if (!r.gltf.empty() && !s.meshFile.empty()) inputs.push_back(rel(s.meshFile));
+      std::vector<fs::path> inputs;
+      if (!r.gltf.empty()) addMeshInputs(inputs);  // the glTF carries geometry.mesh
       plan_.add({"export", exportKey(r), inputs, relAll(outputsOf(r)),
                  [r](Progress& p) { return runExport(r, p); }});
     }
@@ -228,7 +246,7 @@ void Bake::addStages() {
       inputs.push_back(rel(s.lutWarpFile));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
-    if (!s.meshFile.empty()) inputs.push_back(rel(s.meshFile));
+    addMeshInputs(inputs);
     // [lut] reaches the preview only when it bakes a table in place from it.
     const bool lutInPlace = (lutMdfUsed && r.lutMdf.empty() && s.lutMdfFile.empty()) ||
                             (lutWarpUsed && r.lutWarp.empty() && s.lutWarpFile.empty());
@@ -301,7 +319,7 @@ void Bake::addStages() {
       inputs.push_back(rel(referenceVariance));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
-    if (!s.meshFile.empty()) inputs.push_back(rel(s.meshFile));
+    addMeshInputs(inputs);
     validateForScene(job, r, {{"report", o.report, r.dir}});
     const std::vector<fs::path> outs = outputsOf(r);
     for (const fs::path& p : outs) checkedImplicitOutput(p, "report");

@@ -581,7 +581,10 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   const size_t texels = size_t(w) * size_t(h);
   render::OutputSet set;
   StageResult result;
-  if (meshFile) result.read.push_back(r.scene.meshFile);
+  if (meshFile) {
+    result.read.push_back(r.scene.meshFile);
+    result.read.insert(result.read.end(), meshFile->buffers.begin(), meshFile->buffers.end());
+  }
   nlohmann::json files = nlohmann::json::array();
   const auto wrote = [&](const char* output, const fs::path& path) {
     result.wrote.push_back(path);

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <tiny_gltf.h>
 #include <tiny_obj_loader.h>
+#include <nlohmann/json.hpp>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -20,6 +21,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <optional>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -36,6 +40,7 @@ struct RawMesh {
   std::vector<uint32_t> idx;
   bool hasNormals = true, hasTangents = true, hasUvs = true;
   std::string name;
+  std::vector<std::filesystem::path> buffers;  // glTF buffers read by URI
 };
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what) {
@@ -232,7 +237,9 @@ bool noImages(tinygltf::Image*, const int, std::string*, std::string*, int, int,
   return true;  // textures are not needed: the scene gives the material
 }
 
-RawMesh readGltf(const std::filesystem::path& path, const std::string& name, bool binary) {
+// ---- glTF buffers by URI ----
+
+void checkGltfHead(const std::filesystem::path& path, bool binary) {
   const std::string start = head(path, 64);
   if (binary && start.rfind("glTF", 0) != 0) fail(path, "not a glTF binary file (.glb files start with \"glTF\")");
   if (!binary) {
@@ -240,9 +247,355 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
     if (first == std::string::npos || start[first] != '{')
       fail(path, "not a glTF file (.gltf files are JSON, starting with '{')");
   }
+}
+
+// A URI percent-decoded as tinygltf decodes it (dlib::urldecode, '+' a space), so that the
+// path checked is the path it opens.
+std::string decodeUri(const std::string& uri) {
+  const auto hex = [](char c) {
+    return c >= '0' && c <= '9'   ? c - '0'
+           : c >= 'a' && c <= 'f' ? c - 'a' + 10
+           : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                  : 0;
+  };
+  std::string out;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '+') {
+      out += ' ';
+    } else if (uri[i] == '%' && i + 2 < uri.size()) {
+      out += char((hex(uri[i + 1]) << 4) | hex(uri[i + 2]));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+// The glTF's JSON text: a .gltf whole (its size already checked), a .glb's first chunk.
+std::string gltfJson(const std::filesystem::path& path, bool binary, uint64_t bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string text;
+  if (binary) {
+    unsigned char h[20] = {};
+    in.read(reinterpret_cast<char*>(h), 20);
+    const auto u32 = [&](int at) {
+      return uint32_t(h[at]) | uint32_t(h[at + 1]) << 8 | uint32_t(h[at + 2]) << 16 |
+             uint32_t(h[at + 3]) << 24;
+    };
+    if (in.gcount() != 20 || u32(16) != 0x4E4F534Au)
+      fail(path, "not a readable glTF binary file: no JSON chunk after its 12-byte header");
+    if (uint64_t(u32(12)) > bytes - 20)
+      fail(path, fmt::format("not a readable glTF binary file: its JSON chunk of {} bytes "
+                             "reaches past the file's {} bytes",
+                             u32(12), bytes));
+    text.resize(u32(12));
+  } else {
+    text.resize(size_t(bytes));
+  }
+  in.read(text.data(), std::streamsize(text.size()));
+  if (size_t(in.gcount()) != text.size())
+    fail(path, "not a readable glTF file: shorter than its size");
+  return text;
+}
+
+// The "uri" of each element of the top-level "buffers" array of a glTF's JSON (nullopt
+// where there is none), found without building the document: a string is skipped by
+// scanning for its closing quote, so that a data: URI of many megabytes costs a scan, not
+// a parse (a data: URI is given as "data:"). Keys and URIs are decoded by nlohmann-json,
+// the parser tinygltf uses; a repeated key counts its last value, as there.
+class BufferUriScan {
+ public:
+  BufferUriScan(const std::filesystem::path& path, std::string_view text)
+      : path_(path), begin_(text.data()), p_(text.data()), end_(text.data() + text.size()) {}
+
+  std::vector<std::optional<std::string>> uris() {
+    std::vector<std::optional<std::string>> out;
+    space();
+    expect('{');
+    space();
+    if (peek() == '}') return out;
+    for (;;) {
+      const bool isBuffers = keyIs(string(), "buffers");
+      space();
+      expect(':');
+      space();
+      if (isBuffers && peek() == '[') {
+        out = bufferArray();
+      } else {
+        if (isBuffers) out.clear();
+        skipValue(0);
+      }
+      space();
+      if (peek() == ',') {
+        ++p_;
+        space();
+        continue;
+      }
+      expect('}');
+      return out;
+    }
+  }
+
+ private:
+  [[noreturn]] void bad(const std::string& what) const {
+    fail(path_,
+         fmt::format("not a readable glTF file: {} at byte {} of its JSON", what, p_ - begin_));
+  }
+  char peek() const { return p_ < end_ ? *p_ : '\0'; }
+  void space() {
+    while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\n' || *p_ == '\r')) ++p_;
+  }
+  void expect(char c) {
+    if (peek() != c) bad(fmt::format("expected '{}'", c));
+    ++p_;
+  }
+  // A string token with its quotes, p_ past it.
+  std::string_view string() {
+    const char* begin = p_;
+    expect('"');
+    for (;;) {
+      const void* q = std::memchr(p_, '"', size_t(end_ - p_));
+      if (!q) bad("a string without its closing quote");
+      const char* quote = static_cast<const char*>(q);
+      size_t slashes = 0;
+      while (quote - long(slashes) - 1 >= p_ && quote[-long(slashes) - 1] == '\\') ++slashes;
+      p_ = quote + 1;
+      if (slashes % 2 == 0) return {begin, size_t(p_ - begin)};
+    }
+  }
+  std::string decoded(std::string_view token) const {
+    try {
+      return nlohmann::json::parse(token).get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      fail(path_, std::string("not a readable glTF file: ") + e.what());
+    }
+  }
+  // Whether a key token names `key`; one with escapes is decoded when short enough to be
+  // `key` written as \uXXXX escapes.
+  bool keyIs(std::string_view token, std::string_view key) const {
+    if (token.find('\\') == std::string_view::npos)
+      return token.size() == key.size() + 2 && token.substr(1, key.size()) == key;
+    return token.size() <= 6 * key.size() + 2 && decoded(token) == key;
+  }
+  void skipValue(int depth) {
+    if (depth > 512) bad("nested deeper than 512");
+    const char c = peek();
+    if (c == '"') {
+      string();
+    } else if (c == '{' || c == '[') {
+      const char close = c == '{' ? '}' : ']';
+      ++p_;
+      space();
+      if (peek() == close) {
+        ++p_;
+        return;
+      }
+      for (;;) {
+        if (c == '{') {
+          string();
+          space();
+          expect(':');
+          space();
+        }
+        skipValue(depth + 1);
+        space();
+        if (peek() == ',') {
+          ++p_;
+          space();
+          continue;
+        }
+        expect(close);
+        return;
+      }
+    } else {
+      const char* begin = p_;
+      while (p_ < end_ && !std::strchr(",]} \t\r\n", *p_)) ++p_;
+      if (p_ == begin) bad("expected a value");
+    }
+  }
+  std::vector<std::optional<std::string>> bufferArray() {
+    std::vector<std::optional<std::string>> out;
+    expect('[');
+    space();
+    if (peek() == ']') {
+      ++p_;
+      return out;
+    }
+    for (;;) {
+      std::optional<std::string> uri;
+      if (peek() == '{') {
+        ++p_;
+        space();
+        if (peek() == '}') {
+          ++p_;
+        } else {
+          for (;;) {
+            const bool isUri = keyIs(string(), "uri");
+            space();
+            expect(':');
+            space();
+            if (isUri && peek() == '"') {
+              const std::string_view token = string();
+              uri = token.substr(0, 6) == "\"data:" ? std::string("data:") : decoded(token);
+            } else {
+              if (isUri) uri.reset();
+              skipValue(1);
+            }
+            space();
+            if (peek() == ',') {
+              ++p_;
+              space();
+              continue;
+            }
+            expect('}');
+            break;
+          }
+        }
+      } else {
+        skipValue(1);
+      }
+      out.push_back(std::move(uri));
+      space();
+      if (peek() == ',') {
+        ++p_;
+        space();
+        continue;
+      }
+      expect(']');
+      return out;
+    }
+  }
+
+  std::filesystem::path path_;
+  const char* begin_;
+  const char* p_;
+  const char* end_;
+};
+
+struct BufferFile {
+  std::filesystem::path path;
+  uint64_t bytes;
+};
+
+// The buffers of the glTF at `path` (of `bytes` bytes) that are files, checked: each URI
+// relative and inside the glTF's directory, each file there, and the bytes read, the glTF's
+// and every buffer's, within limits.maxBytes.
+std::vector<BufferFile> bufferFiles(const std::filesystem::path& path, bool binary, uint64_t bytes,
+                                    const MeshFileLimits& limits) {
+  const std::string text = gltfJson(path, binary, bytes);
+  const std::vector<std::optional<std::string>> uris = BufferUriScan(path, text).uris();
+  std::vector<BufferFile> out;
+  uint64_t total = bytes;
+  for (size_t i = 0; i < uris.size(); ++i) {
+    if (!uris[i]) continue;  // a .glb's BIN chunk
+    const std::string& uri = *uris[i];
+    const auto bad = [&](const std::string& why) {
+      fail(path, fmt::format("buffer {} \"{}\": {}", i, uri, why));
+    };
+    // RFC 3986: a scheme is a letter, then letters, digits, '+', '-' or '.', then ':'.
+    const size_t colon = uri.find(':');
+    const bool scheme =
+        colon != std::string::npos && colon > 0 &&
+        std::isalpha(static_cast<unsigned char>(uri[0])) &&
+        std::all_of(uri.begin(), uri.begin() + long(colon), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '-' || c == '.';
+        });
+    if (scheme) {
+      std::string name = uri.substr(0, colon);
+      std::transform(name.begin(), name.end(), name.begin(),
+                     [](unsigned char c) { return char(std::tolower(c)); });
+      if (name == "data") continue;  // inside the file, bounded by its size
+      bad(
+          fmt::format("{}: URIs are not read (a mesh reads only data: URIs and files beside "
+                      "the glTF by relative paths, nothing from the network or from elsewhere "
+                      "on disk)",
+                      name));
+    }
+    const std::string decoded = decodeUri(uri);
+    if (decoded.empty()) bad("an empty URI names no file");
+    if (decoded.find('\0') != std::string::npos) bad("a NUL byte (%00) in a file name");
+    const std::filesystem::path rel(decoded);
+    if (rel.is_absolute() || decoded[0] == '/' || decoded[0] == '\\')
+      bad("an absolute path is not read (glTF names its files relative to itself; an "
+          "absolute one could read any file of the user's)");
+    const std::filesystem::path normal = rel.lexically_normal();
+    if (normal.empty() || *normal.begin() == "..")
+      bad(
+          fmt::format("leaves the glTF's directory {} ('..' is not read: glTF names its "
+                      "files relative to itself, and one that climbs out of its directory "
+                      "could read any file of the user's)",
+                      path.parent_path().string()));
+    const std::filesystem::path file = (path.parent_path() / normal).lexically_normal();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec))
+      bad(fmt::format("no such file {}", file.string()));
+    const uint64_t size = std::filesystem::file_size(file, ec);
+    if (ec) bad(fmt::format("{}: cannot read its size: {}", file.string(), ec.message()));
+    if (size > limits.maxBytes)
+      bad(fmt::format("{}: {} bytes, over the limit of {} (MDFBAKE_MAX_MESH_BYTES raises it)",
+                      file.string(), size, limits.maxBytes));
+    if (size > limits.maxBytes - total)
+      bad(
+          fmt::format("{}: {} bytes, which with the {} bytes of the glTF and its buffers "
+                      "before it pass the limit of {} (MDFBAKE_MAX_MESH_BYTES, the bytes read "
+                      "for a mesh, raises it)",
+                      file.string(), size, total, limits.maxBytes));
+    total += size;
+    if (std::none_of(out.begin(), out.end(), [&](const BufferFile& f) { return f.path == file; }))
+      out.push_back({file, size});
+  }
+  return out;
+}
+
+// tinygltf's file access for one load: only the files listed, each at most the size it had
+// when checked; nothing expanded, nothing written.
+struct AllowedFiles {
+  std::map<std::string, uint64_t> bytes;  // absolute, lexically normal path -> its checked size
+  static std::string key(const std::string& p) {
+    return std::filesystem::absolute(p).lexically_normal().string();
+  }
+};
+bool allowedExists(const std::string& p, void* user) {
+  return static_cast<const AllowedFiles*>(user)->bytes.count(AllowedFiles::key(p)) > 0;
+}
+std::string noExpansion(const std::string& p, void*) {
+  return p;
+}
+bool readAllowed(std::vector<unsigned char>* out, std::string* err, const std::string& p,
+                 void* user) {
+  const auto& allowed = static_cast<const AllowedFiles*>(user)->bytes;
+  const auto it = allowed.find(AllowedFiles::key(p));
+  if (it == allowed.end()) {
+    if (err) *err += "not read (not a checked buffer of the glTF)";
+    return false;
+  }
+  std::ifstream in(p, std::ios::binary);
+  out->resize(size_t(it->second));
+  in.read(reinterpret_cast<char*>(out->data()), std::streamsize(out->size()));
+  if (!in || size_t(in.gcount()) != out->size() || in.peek() != std::ifstream::traits_type::eof()) {
+    if (err) *err += "changed size while it was read";
+    return false;
+  }
+  return true;
+}
+bool noWrite(std::string*, const std::string&, const std::vector<unsigned char>&, void*) {
+  return false;
+}
+
+// ---- glTF: the mesh ----
+
+RawMesh readGltf(const std::filesystem::path& path, const std::string& name, bool binary,
+                 uint64_t bytes, const MeshFileLimits& limits) {
+  checkGltfHead(path, binary);
+  const std::vector<BufferFile> buffers = bufferFiles(path, binary, bytes, limits);
+  AllowedFiles allowed;
+  allowed.bytes[AllowedFiles::key(path.string())] = bytes;
+  for (const BufferFile& b : buffers) allowed.bytes[AllowedFiles::key(b.path.string())] = b.bytes;
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(noImages, nullptr);
+  loader.SetFsCallbacks({allowedExists, noExpansion, readAllowed, noWrite, &allowed});
   std::string err, warn;
   const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path.string())
                          : loader.LoadASCIIFromFile(&model, &err, &warn, path.string());
@@ -288,6 +641,7 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
 
   RawMesh r;
   r.name = pick->label;
+  for (const BufferFile& b : buffers) r.buffers.push_back(b.path);
   const glm::mat3 m3(pick->world), nm = glm::transpose(glm::inverse(m3));
   const bool mirror = glm::determinant(m3) < 0;
   const tinygltf::Mesh& mesh = model.meshes[size_t(pick->mesh)];
@@ -457,7 +811,11 @@ MeshFileLimits meshFileLimits() {
   return fromEnv;
 }
 
-LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name, const MeshFileLimits& limits) {
+namespace {
+
+// The file's extension, lower case, and its size, checked against the limit.
+std::pair<std::string, uint64_t> checkedFile(const std::filesystem::path& path,
+                                             const MeshFileLimits& limits) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext != ".obj" && ext != ".gltf" && ext != ".glb")
@@ -469,10 +827,30 @@ LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& na
   if (bytes > limits.maxBytes)
     fail(path, fmt::format("{} bytes, over the limit of {} (MDFBAKE_MAX_MESH_BYTES raises it)", bytes,
                            limits.maxBytes));
-  RawMesh r = ext == ".obj" ? readObj(path, name) : readGltf(path, name, ext == ".glb");
+  return {ext, bytes};
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> meshFileBuffers(const std::filesystem::path& path,
+                                                   const MeshFileLimits& limits) {
+  const auto [ext, bytes] = checkedFile(path, limits);
+  std::vector<std::filesystem::path> out;
+  if (ext == ".obj") return out;
+  checkGltfHead(path, ext == ".glb");
+  for (const BufferFile& b : bufferFiles(path, ext == ".glb", bytes, limits)) out.push_back(b.path);
+  return out;
+}
+
+LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name,
+                        const MeshFileLimits& limits) {
+  const auto [ext, bytes] = checkedFile(path, limits);
+  RawMesh r =
+      ext == ".obj" ? readObj(path, name) : readGltf(path, name, ext == ".glb", bytes, limits);
   check(path, r, limits);
   LoadedMesh out;
   out.name = r.name;
+  out.buffers = r.buffers;
   out.hadNormals = r.hasNormals;
   out.hadTangents = r.hasTangents;
   if (!r.hasNormals) smoothNormals(r);

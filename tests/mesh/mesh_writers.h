@@ -60,9 +60,11 @@ inline void writeObj(const std::filesystem::path& path, const std::vector<std::p
 }
 
 // glTF: one node and mesh per soup (TEXCOORD_0 with glTF's t = 1 - v), .gltf with the
-// buffer embedded or .glb.
-inline void writeGltf(const std::filesystem::path& path, const std::vector<std::pair<std::string, Soup>>& objects,
-                      bool binary) {
+// buffer embedded or .glb; with binUri, the buffer is the file binUri names (relative to
+// the glTF, written there; the URI as given).
+inline void writeGltf(const std::filesystem::path& path,
+                      const std::vector<std::pair<std::string, Soup>>& objects, bool binary,
+                      const std::string& binUri = "") {
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.buffers.resize(1);
@@ -129,8 +131,9 @@ inline void writeGltf(const std::filesystem::path& path, const std::vector<std::
   }
   m.scenes.push_back(scene);
   m.defaultScene = 0;
+  m.buffers[0].uri = binUri;
   tinygltf::TinyGLTF writer;
-  writer.WriteGltfSceneToFile(&m, path.string(), true, true, true, binary);
+  writer.WriteGltfSceneToFile(&m, path.string(), true, binUri.empty(), true, binary);
 }
 
 }  // namespace testing_mesh

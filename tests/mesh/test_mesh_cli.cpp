@@ -1,12 +1,16 @@
 // mdfbake preview on a scene whose [geometry] mesh is a file the test writes: an OBJ and
 // a glTF render (exit 0, the mesh lit in the frame), each bad mesh exits 2 naming the
-// file, and nothing is written.
+// file, and nothing is written; a glTF's .bin buffer is a bake input, within the size
+// limit and beside the glTF.
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 
 #include "../cli/cli_harness.h"
 #include "mesh_writers.h"
@@ -188,6 +192,87 @@ TEST(MeshCli, BakeRerunsThePreviewWhenTheMeshChanges) {
   testing_mesh::writeObj(d / "plane.obj", {{"plane", testing_mesh::gridPlane(3, 2)}});
   r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
   EXPECT_NE(r.out.find("preview would run"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
+
+// A scene of `mesh` (a .gltf beside its .bin) whose bake writes the preview and the
+// export's glTF, the two stages that read the mesh.
+void writeBakeScene(const fs::path& scene, const std::string& mesh) {
+  writeScene(scene, mesh);
+  std::ofstream(scene, std::ios::app)
+      << "[normal_map.pits]\ncount = 20\nsize = 32\n"
+         "[outputs]\ndir = \"out\"\npreview = \"sheet.png\"\ngltf = \"m.gltf\"\n";
+}
+
+// mdfbake bake: the .bin of a .gltf is an input of the stages that read the mesh; a new
+// time on the same bytes reruns nothing (the plan keys contents), new bytes rerun both.
+TEST(MeshCli, BakeRerunsTheMeshStagesWhenTheGltfBinChanges) {
+  const fs::path d = testing_cli::scratchDir("mesh-bin-bake");
+  testing_mesh::writeGltf(d / "plane.gltf", {{"plane", testing_mesh::gridPlane(4, 4)}}, false,
+                          "plane.bin");
+  ASSERT_TRUE(fs::exists(d / "plane.bin"));
+  writeBakeScene(d / "s.toml", "plane.gltf");
+  testing_cli::Result r = testing_cli::run("bake " + (d / "s.toml").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "out" / "sheet.png"));
+  EXPECT_TRUE(fs::exists(d / "out" / "m.gltf"));
+  EXPECT_NE(testing_cli::readFile(d / "out" / ".mdfbake-state.json").find("../plane.bin"),
+            std::string::npos);
+  r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
+  EXPECT_EQ(r.out.find("would run"), std::string::npos) << r.out;
+  fs::last_write_time(d / "plane.bin",
+                      fs::last_write_time(d / "plane.bin") + std::chrono::hours(1));
+  r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
+  EXPECT_EQ(r.out.find("would run"), std::string::npos) << r.out;
+  // The centre vertex (12 of the 5 x 5) lifted: positions are the buffer's first view.
+  std::string bin = testing_cli::readFile(d / "plane.bin");
+  float z;
+  std::memcpy(&z, bin.data() + 4 * (3 * 12 + 2), 4);
+  z += 0.25f;
+  std::memcpy(bin.data() + 4 * (3 * 12 + 2), &z, 4);
+  std::ofstream(d / "plane.bin", std::ios::binary) << bin;
+  r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
+  EXPECT_NE(r.out.find("preview would run"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("export would run"), std::string::npos) << r.out;
+  fs::remove_all(d);
+}
+
+// A .bin over MDFBAKE_MAX_MESH_BYTES (the .gltf alone within it) and a .bin URI that
+// climbs out of the glTF's directory: exit 2 naming the file, from the bake before any
+// stage runs and from the commands, nothing written.
+TEST(MeshCli, GltfBuffersObeyTheSizeLimitAndStayBesideTheGltf) {
+  const fs::path d = testing_cli::scratchDir("mesh-bin-bad");
+  testing_mesh::writeGltf(d / "big.gltf", {{"big", testing_mesh::gridPlane(16, 16)}}, false,
+                          "big.bin");
+  ASSERT_LT(fs::file_size(d / "big.gltf"), 8000u);
+  ASSERT_GT(fs::file_size(d / "big.bin"), 8000u);
+  fs::create_directories(d / "models");
+  testing_mesh::writeGltf(d / "models" / "up.gltf", {{"up", testing_mesh::gridPlane(2, 2)}}, false,
+                          "../up.bin");
+  ASSERT_TRUE(fs::exists(d / "up.bin"));
+  writeBakeScene(d / "big.toml", "big.gltf");
+  writeBakeScene(d / "up.toml", "models/up.gltf");
+  struct Case {
+    std::string scene, what;
+  };
+  const Case cases[] = {
+      {"big.toml", (d / "big.bin").string() + ": " + std::to_string(fs::file_size(d / "big.bin")) +
+                       " bytes, over the limit of 8000 (MDFBAKE_MAX_MESH_BYTES"},
+      {"up.toml", "buffer 0 \"../up.bin\": leaves the glTF's directory"}};
+  ::setenv("MDFBAKE_MAX_MESH_BYTES", "8000", 1);
+  for (const Case& c : cases)
+    for (const std::string command : {"bake {}", "preview {} --frames 0 --quiet -o {}/sheet.png",
+                                      "export {} --gltf {}/e.gltf"}) {
+      const testing_cli::Result r =
+          testing_cli::run(fmt::format(fmt::runtime(command), (d / c.scene).string(), d.string()));
+      EXPECT_EQ(r.status, 2) << c.scene << ", " << command << ": " << r.err;
+      EXPECT_NE(r.err.find(c.scene + ":5: geometry.mesh"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(c.what), std::string::npos) << r.err;
+    }
+  ::unsetenv("MDFBAKE_MAX_MESH_BYTES");
+  for (const char* f :
+       {"out/sheet.png", "out/m.gltf", "out/m_normal.png", "sheet.png", "e.gltf", "e_normal.png"})
+    EXPECT_FALSE(fs::exists(d / f)) << f;
   fs::remove_all(d);
 }
 

@@ -1,10 +1,12 @@
-// Meshes from files (render/mesh_file.h): what OBJ and glTF give, the pick by name, and
-// each refusal naming the file and what is wrong.
+// Meshes from files (render/mesh_file.h): what OBJ and glTF give, the pick by name, a
+// glTF's buffers by URI, and each refusal naming the file and what is wrong.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "mesh_writers.h"
 #include "render/mesh_file.h"
@@ -195,6 +197,114 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   small.maxBytes = 64;
   expectError(d / "big.obj", "over the limit of 64 (MDFBAKE_MAX_MESH_BYTES", "", small);
   EXPECT_EQ(errorOf(d / "big.obj"), "");  // and read under the default limit
+  fs::remove_all(d);
+}
+
+// A .gltf's JSON rewritten by `edit`.
+void editGltf(const fs::path& p, const std::function<void(nlohmann::json&)>& edit) {
+  std::ifstream in(p);
+  nlohmann::json j = nlohmann::json::parse(in);
+  edit(j);
+  std::ofstream(p) << j.dump();
+}
+
+TEST(MeshFile, GltfBuffersByUriAreReadBesideTheFileWithinTheLimit) {
+  const fs::path d = tempDir("uri");
+  const Soup s = testing_mesh::gridPlane(4, 4);
+  testing_mesh::writeGltf(d / "plane.gltf", {{"plane", s}}, false, "plane data.bin");
+  const fs::path bin = d / "plane data.bin";
+  const uint64_t binBytes = fs::file_size(bin);
+  const render::LoadedMesh m = render::loadMeshFile(d / "plane.gltf");
+  EXPECT_EQ(m.mesh.vertexCount(), 25u);
+  EXPECT_EQ(m.buffers, std::vector<fs::path>{bin});
+  EXPECT_EQ(render::meshFileBuffers(d / "plane.gltf"), std::vector<fs::path>{bin});
+  // Percent-encoded as tinygltf decodes it; an image URI out of the directory is not read.
+  editGltf(d / "plane.gltf", [](nlohmann::json& j) {
+    j["buffers"][0]["uri"] = "plane%20data.bin";
+    j["images"] = {{{"uri", "../../../etc/passwd"}}};
+  });
+  EXPECT_EQ(render::loadMeshFile(d / "plane.gltf").buffers, std::vector<fs::path>{bin});
+
+  // The limit: the .bin alone over it, then the .gltf and the .bin together.
+  render::MeshFileLimits limits;
+  limits.maxBytes = binBytes - 1;
+  ASSERT_GT(limits.maxBytes, fs::file_size(d / "plane.gltf"));
+  expectError(d / "plane.gltf",
+              bin.string() + ": " + std::to_string(binBytes) + " bytes, over the limit of " +
+                  std::to_string(binBytes - 1) + " (MDFBAKE_MAX_MESH_BYTES",
+              "", limits);
+  limits.maxBytes = binBytes + 10;
+  ASSERT_LT(limits.maxBytes, fs::file_size(d / "plane.gltf") + binBytes);
+  expectError(d / "plane.gltf", "pass the limit of " + std::to_string(binBytes + 10), "", limits);
+  EXPECT_THROW(render::meshFileBuffers(d / "plane.gltf", limits), render::MeshFileError);
+  limits.maxBytes = fs::file_size(d / "plane.gltf") + binBytes;
+  EXPECT_EQ(errorOf(d / "plane.gltf", "", limits), "");
+
+  // URIs that leave the directory, absolute, remote or missing: refused, saying why.
+  const std::pair<std::string, std::string> refused[] = {
+      {"../plane data.bin", "leaves the glTF's directory"},
+      {"sub/../../x.bin", "leaves the glTF's directory"},
+      {"%2E%2E/x.bin", "leaves the glTF's directory"},
+      {bin.string(), "an absolute path is not read"},
+      {"https://example.com/plane.bin", "https: URIs are not read"},
+      {"file://" + bin.string(), "file: URIs are not read"},
+      {"gone.bin", "no such file"}};
+  for (const auto& [uri, what] : refused) {
+    editGltf(d / "plane.gltf", [&](nlohmann::json& j) { j["buffers"][0]["uri"] = uri; });
+    expectError(d / "plane.gltf", "buffer 0 \"" + uri + "\": " + what);
+    try {
+      render::meshFileBuffers(d / "plane.gltf");
+      ADD_FAILURE() << uri << ": listed";
+    } catch (const render::MeshFileError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  }
+  // Embedded buffers, a .glb's binary chunk and OBJ: no files beside.
+  testing_mesh::writeGltf(d / "embedded.gltf", {{"plane", s}}, false);
+  testing_mesh::writeGltf(d / "plane.glb", {{"plane", s}}, true);
+  testing_mesh::writeObj(d / "plane.obj", {{"plane", s}});
+  for (const char* f : {"embedded.gltf", "plane.glb", "plane.obj"}) {
+    EXPECT_TRUE(render::meshFileBuffers(d / f).empty()) << f;
+    EXPECT_TRUE(render::loadMeshFile(d / f).buffers.empty()) << f;
+  }
+  fs::remove_all(d);
+}
+
+// The buffer URIs are found as nlohmann-json (tinygltf's parser) reads the JSON, without
+// building it: escapes in keys and URIs decoded, strings that hold JSON-like text and
+// end in escaped backslashes skipped whole, the last of a repeated key counted.
+TEST(MeshFile, GltfBufferUrisAreFoundAsTinygltfReadsThem) {
+  const fs::path d = tempDir("scan");
+  testing_mesh::writeGltf(d / "plane.gltf", {{"plane", testing_mesh::gridPlane(2, 2)}}, false,
+                          "p.bin");
+  editGltf(d / "plane.gltf", [](nlohmann::json&) {});  // compact: {"accessors":...
+  std::string text;
+  {
+    std::ifstream in(d / "plane.gltf");
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const std::string uri = "\"uri\":\"p.bin\"";
+  ASSERT_NE(text.find(uri), std::string::npos);
+  const auto with = [&](const std::string& front, const std::string& uriText) {
+    std::string t = text;
+    t.replace(t.find(uri), uri.size(), uriText);
+    t.insert(1, front);
+    std::ofstream(d / "plane.gltf") << t;
+  };
+  with(R"("extras":{"a":"\"buffers\":[{\"uri\":\"../x.bin\"}] ends \\","b":[1,{"c":"\\\""}]},)",
+       uri);
+  EXPECT_EQ(render::meshFileBuffers(d / "plane.gltf"), std::vector<fs::path>{d / "p.bin"});
+  EXPECT_EQ(errorOf(d / "plane.gltf"), "");
+  with("", R"("\u0075ri":"\u002E\u002E/p.bin")");
+  expectError(d / "plane.gltf", "leaves the glTF's directory");
+  with(R"("buffers":[{"uri":"../x.bin","byteLength":1}],)", uri);  // the later "buffers" counts
+  EXPECT_EQ(render::meshFileBuffers(d / "plane.gltf"), std::vector<fs::path>{d / "p.bin"});
+  with("", R"("uri":"../x.bin","uri":"p.bin")");
+  EXPECT_EQ(render::meshFileBuffers(d / "plane.gltf"), std::vector<fs::path>{d / "p.bin"});
+  std::ofstream(d / "plane.gltf") << text.substr(0, text.find(uri) + 8);
+  expectError(d / "plane.gltf", "not a readable glTF file");
+  std::ofstream(d / "plane.gltf") << "{\"a\":" + std::string(600, '[');
+  expectError(d / "plane.gltf", "nested deeper than 512");
   fs::remove_all(d);
 }
 

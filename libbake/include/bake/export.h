@@ -67,7 +67,8 @@ std::vector<fs::path> outputsOf(const ExportRequest& request);
 // The canonical text of everything the files' bytes depend on (the parameters, the pits
 // as given, the lobe, F0, the geometry, tiling, and the texture names the glTF
 // references relative to it), for the bake's content key. Paths themselves are not in it:
-// the contents of geometry.mesh, which the glTF carries, are the bake stage's inputs.
+// the contents of geometry.mesh and of its buffers, which the glTF carries, are the bake
+// stage's inputs.
 std::string exportKey(const ExportRequest& request);
 
 // Every check that needs no computing: the scene has [normal_map.pits] and it resolves,

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace render {
 
@@ -20,7 +21,9 @@ struct MeshFileError : std::runtime_error {
 };
 
 struct MeshFileLimits {
-  uint64_t maxBytes = uint64_t(512) << 20;  // the file's size, checked before it is read
+  // The bytes read for one mesh: the file and the glTF buffers its URIs name, together;
+  // each size is checked before the file is read.
+  uint64_t maxBytes = uint64_t(512) << 20;
   // A triangle is degenerate when its area is at most this times the square of the
   // bounding box's diagonal; any such triangle refuses the mesh.
   double degenerateArea = 1e-14;
@@ -34,12 +37,28 @@ struct LoadedMesh {
   std::string name;        // the node, mesh or OBJ object picked
   bool hadNormals = false, hadTangents = false;
   size_t splitVertices = 0;  // vertices MikkTSpace split at UV mirror seams
+  std::vector<std::filesystem::path> buffers;  // the files read beside it (meshFileBuffers)
 };
+
+// The files beside `path` that loadMeshFile reads: the buffers of a .gltf or .glb given
+// by URI (percent-decoded as tinygltf decodes them), under the file's directory, each once
+// in the order of the file's buffers. None for OBJ (its .mtl is not read) nor for data:
+// URIs and a .glb's binary chunk, which are inside the file. Image URIs are never read.
+// The bake tracks these files as inputs. Throws MeshFileError naming the file, the buffer
+// and what is wrong for: a URI with a scheme other than data: (http:, file:; only files
+// beside the glTF are read), an absolute path, a path that leaves the glTF's directory
+// (".."; glTF URIs are relative to the file, and one that climbs out of it could read any
+// file of the user's), a buffer file that is missing, or one that takes the bytes read past
+// limits.maxBytes; and for the checks of loadMeshFile that come before its buffers (the
+// extension, the file's size, contents that are not JSON or a binary glTF).
+std::vector<std::filesystem::path> meshFileBuffers(const std::filesystem::path& path,
+                                                   const MeshFileLimits& limits = meshFileLimits());
 
 // Reads the mesh `name` (a glTF node or mesh name, an OBJ object or group name; empty:
 // the file must hold exactly one) from `path`, the format from its extension. A glTF
 // node's world transform is applied. Throws MeshFileError for: an unknown extension, a
-// file over the size limit, contents that are not what the extension says, a name that
+// file over the size limit, a glTF buffer URI that meshFileBuffers refuses (no other file
+// is read), contents that are not what the extension says, a name that
 // is not there or is ambiguous (the error lists the names), no triangles, non-finite
 // positions, degenerate triangles, an edge shared by more than two triangles, or no UVs.
 LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name = "",
