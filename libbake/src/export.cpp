@@ -290,7 +290,7 @@ render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
   }
 }
 
-// `mesh`: geometry.mesh as read (empty: the scene's built-in shape).
+// `file`: geometry.mesh as read (empty: the scene's built-in shape).
 std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
                       const std::optional<render::LoadedMesh>& file) {
   const scene::Scene& s = r.scene;
