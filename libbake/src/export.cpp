@@ -26,6 +26,7 @@
 #include "render/ktx2.h"
 #include "render/mesh.h"
 #include "render/mesh_file.h"
+#include "render/mesh_uv.h"
 #include "render/texture_export.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
@@ -284,7 +285,10 @@ int addAccessor(tinygltf::Model& m, int view, int componentType, int type, size_
 // geometry.mesh read as the preview reads it, its errors named by the scene's line.
 render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
   try {
-    return render::loadMeshFile(s.meshFile, s.meshNode);
+    // UVs made where the file has none (MATH.md section 14), as the preview makes them:
+    // the glTF carries them, so that the baked maps fit the mesh.
+    return render::loadMeshFile(s.meshFile, s.meshNode, render::meshFileLimits(),
+                                [](render::Mesh& m) { render::generateUvs(m); });
   } catch (const render::MeshFileError& e) {
     throw InputError(fmt::format("{}: {}", s.meshSource, e.what()));
   }
@@ -302,7 +306,15 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   // What the preview draws, from the camera it draws it with (the mesh framed on its
   // bounds where the scene has no [camera]): preview_setup.h.
   scene::SceneAssets assets;
-  if (file) assets.mesh = file->mesh;
+  if (file) {
+    assets.mesh = file->mesh;
+    assets.uvStretch = render::uvStretch(file->mesh, scene::kUvAnisotropyWarning);
+  }
+  try {
+    scene::resolveTiling(s, assets);  // the map's repeat: tiling or the physical size
+  } catch (const scene::SceneError& e) {
+    throw InputError(e.what());
+  }
   const render::PreviewSetup setup = makePreviewSetup(s, assets);
   assets.mesh.reset();
 
@@ -331,8 +343,8 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
     if (std::abs(len - 1) > 1e-6 && len > 0)
       for (int c = 0; c < 3; ++c) tan[4 * i + size_t(c)] = float(v[6 + c] / len);
     tan[4 * i + 3] = v[render::Mesh::kSign];
-    uv[2 * i] = float(double(v[render::Mesh::kUv]) * s.tilingU);
-    uv[2 * i + 1] = float(1 - double(v[render::Mesh::kUv + 1]) * s.tilingV);
+    uv[2 * i] = float(double(v[render::Mesh::kUv]) * assets.tilingU);
+    uv[2 * i + 1] = float(1 - double(v[render::Mesh::kUv + 1]) * assets.tilingV);
   }
   constexpr int kArray = TINYGLTF_TARGET_ARRAY_BUFFER, kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
   tinygltf::Primitive prim;
@@ -518,6 +530,8 @@ std::string exportKey(const ExportRequest& r) {
       k += fmt::format("mesh_node={}\ncamera_set={}\n", s.meshNode, s.cameraSet);
     k += fmt::format("rotation={},{},{}\ntiling={},{}\n", num(s.rotationDeg.x),
                      num(s.rotationDeg.y), num(s.rotationDeg.z), num(s.tilingU), num(s.tilingV));
+    if (s.texelDensity > 0 || s.tileSize > 0)
+      k += fmt::format("texel_density={}\ntile_size={}\n", num(s.texelDensity), num(s.tileSize));
     k += fmt::format("camera={},{},{}:{},{},{}:{},{},{}\nfov={}\n", num(s.cameraPosition.x),
                      num(s.cameraPosition.y), num(s.cameraPosition.z), num(s.cameraTarget.x),
                      num(s.cameraTarget.y), num(s.cameraTarget.z), num(s.cameraUp.x),

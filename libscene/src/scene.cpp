@@ -659,6 +659,11 @@ SceneAssets loadSceneAssets(const Scene& scene) {
     }
     a.uvStretch = render::uvStretch(*a.mesh, kUvAnisotropyWarning);
   }
+  resolveTiling(scene, a);
+  return a;
+}
+
+void resolveTiling(const Scene& scene, SceneAssets& a) {
   a.tilingU = scene.tilingU;
   a.tilingV = scene.tilingV;
   if (scene.texelDensity > 0 || scene.tileSize > 0) {
@@ -694,7 +699,6 @@ SceneAssets loadSceneAssets(const Scene& scene) {
                       "{:g} scene units per UV unit); the repeat must be in [1e-4, 1e4]",
                       scene.physicalSource, a.tilingU, a.tilingV, length));
   }
-  return a;
 }
 
 mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, double ey) {

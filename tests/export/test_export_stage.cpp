@@ -5,6 +5,7 @@
 // errors (exit status 2 naming the key), a scene's mesh file in the glTF read back through
 // the mesh loader, and the Khronos glTF-Validator on the files (where node and the npm
 // package gltf-validator are installed).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -18,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <glm/glm.hpp>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <regex>
@@ -661,6 +663,56 @@ TEST(Export, GltfCarriesTheSceneMeshAndReadsBackIdentical) {
   }
   fs::remove_all(dir);
   if (!noValidator.empty()) GTEST_SKIP() << noValidator << " (the round trip itself ran)";
+}
+
+// A mesh without UVs: the glTF carries the UVs made for it (LSCM, MATH.md section 14)
+// with the physical size's repeat, so the baked maps fit the mesh at their size in scene
+// units: over the read-back triangles, UV area / surface area = 1 / tile_size², and every
+// triangle keeps its orientation in UV.
+TEST(Export, GltfOfAMeshWithoutUvsCarriesTheMadeUvsAtThePhysicalSize) {
+  const fs::path dir = scratchDir("export-mesh-uvs");
+  testing_mesh::Soup sheet = testing_mesh::gridPlane(6, 4);
+  sheet.uv.clear();
+  for (size_t i = 0; i < sheet.p.size(); i += 3) sheet.p[i] *= 1.5f;  // 3 x 2 scene units
+  testing_mesh::writeObj(dir / "nouv.obj", {{"Sheet", sheet}});
+  const double tile = 0.25;
+  bake::ExportRequest r =
+      requestFor(fmt::format("[geometry]\nmesh = \"nouv.obj\"\n[normal_map]\ntile_size = {}\n"
+                             "[normal_map.pits]\ncount = 20\nsize = 32\nseed = 3\n",
+                             tile),
+                 dir);
+  r.gltf = dir / "out" / "made.gltf";
+  exportNow(r);
+  const render::LoadedMesh back = render::loadMeshFile(r.gltf);
+  ASSERT_TRUE(back.hadUvs);
+  constexpr int F = render::Mesh::kFloatsPerVertex;
+  double uvArea = 0, area = 0;
+  size_t flipped = 0;
+  for (size_t k = 0; k < back.mesh.indices.size(); k += 3) {
+    const float* a = &back.mesh.vertices[size_t(back.mesh.indices[k]) * F];
+    const float* b = &back.mesh.vertices[size_t(back.mesh.indices[k + 1]) * F];
+    const float* c = &back.mesh.vertices[size_t(back.mesh.indices[k + 2]) * F];
+    const int u = render::Mesh::kUv;
+    const double uv =
+        0.5 * ((b[u] - a[u]) * (c[u + 1] - a[u + 1]) - (c[u] - a[u]) * (b[u + 1] - a[u + 1]));
+    const glm::dvec3 pa(a[0], a[1], a[2]), pb(b[0], b[1], b[2]), pc(c[0], c[1], c[2]);
+    area += 0.5 * glm::length(glm::cross(pb - pa, pc - pa));
+    uvArea += std::abs(uv);
+    flipped += uv < 0;
+  }
+  EXPECT_NEAR(area, 6.0, 1e-5);
+  EXPECT_NEAR(uvArea / area, 1 / (tile * tile), 1e-3 / (tile * tile)) << "UV area per area";
+  EXPECT_TRUE(flipped == 0 || flipped == back.mesh.indices.size() / 3) << flipped << " flipped";
+  std::printf("[export] made UVs: UV area / area %.6g (1 / tile_size² = %.6g)\n", uvArea / area,
+              1 / (tile * tile));
+  const std::string noValidator = validatorMissing();
+  if (noValidator.empty()) {
+    const nlohmann::json issues = validatorReport(r.gltf, dir)["issues"];
+    EXPECT_EQ(issues["numErrors"], 0) << issues.dump(1);
+    EXPECT_EQ(issues["numWarnings"], 0) << issues.dump(1);
+  }
+  fs::remove_all(dir);
+  if (!noValidator.empty()) GTEST_SKIP() << noValidator << " (the UVs were checked)";
 }
 
 }  // namespace

@@ -176,6 +176,11 @@ constexpr double kUvAnisotropyWarning = 1.25;
 // read or has the wrong shape, naming the scene key.
 SceneAssets loadSceneAssets(const Scene& scene);
 
+// Sets a.tilingU, a.tilingV from normal_map.tiling or the physical size (MATH.md section
+// 14), which needs a.uvStretch for a mesh and a.normalMap for texel_density over a map
+// file. Throws SceneError for a repeat outside [1e-4, 1e4]. loadSceneAssets calls it.
+void resolveTiling(const Scene& scene, SceneAssets& a);
+
 // [normal_map.pits] resolved (scene/pits_params.h resolvePits). Throws SceneError.
 ResolvedPits resolveScenePits(const ScenePits& pits);
 
