@@ -291,6 +291,8 @@ render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
                                 [](render::Mesh& m) { render::generateUvs(m); });
   } catch (const render::MeshFileError& e) {
     throw InputError(fmt::format("{}: {}", s.meshSource, e.what()));
+  } catch (const std::invalid_argument& e) {  // UVs that cannot be made (generateUvs)
+    throw InputError(fmt::format("{}: {}: {}", s.meshSource, s.meshFile.string(), e.what()));
   }
 }
 
