@@ -30,3 +30,7 @@ install(TARGETS mdfbake RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 set_target_properties(mdfbake PROPERTIES MDF_OIIO_MODULE ON ENABLE_EXPORTS ON)
 target_sources(mdfbake PRIVATE $<TARGET_OBJECTS:render>)
 add_dependencies(mdfbake mdfbake-oiio)
+# One translation unit for the subcommands: each source includes CLI11, a header-only
+# library whose every inclusion costs about 17 s of compiling under ASan (Debian's CLI11
+# has no precompiled mode), so the program compiles it once instead of eleven times.
+set_target_properties(mdfbake PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
