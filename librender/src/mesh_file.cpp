@@ -761,6 +761,26 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& p) {
 // `ratio` times the mesh's (or whose UV area is 0) maps its faces to a point or a line.
 void checkUvCharts(const std::filesystem::path& path, const RawMesh& r, double ratio) {
   const size_t nf = r.idx.size() / 3;
+  // A chart's ratio is an area-weighted mean of its faces' ratios: where no face is at or
+  // below the limit no chart is, and the charts need not be found (a pass, not three hash
+  // tables, for the usual mesh).
+  {
+    std::vector<std::array<double, 2>> faces(nf);  // surface area, UV area
+    double area = 0, uvArea = 0;
+    for (size_t f = 0; f < nf; ++f) {
+      const glm::dvec3 a(r.p[r.idx[3 * f]]), b(r.p[r.idx[3 * f + 1]]), c(r.p[r.idx[3 * f + 2]]);
+      const glm::dvec2 ta(r.uv[r.idx[3 * f]]), tb(r.uv[r.idx[3 * f + 1]]),
+          tc(r.uv[r.idx[3 * f + 2]]);
+      faces[f] = {0.5 * glm::length(glm::cross(b - a, c - a)),
+                  0.5 * std::abs((tb.x - ta.x) * (tc.y - ta.y) - (tc.x - ta.x) * (tb.y - ta.y))};
+      area += faces[f][0];
+      uvArea += faces[f][1];
+    }
+    const double limit = ratio * (area > 0 ? uvArea / area : 0);
+    bool any = false;
+    for (const auto& [a3, auv] : faces) any |= !(auv > 0) || !(auv > limit * a3);
+    if (!any) return;
+  }
   // Corners welded by position and UV: faces sharing such an edge are in one chart.
   struct Hash {
     size_t operator()(const std::array<uint32_t, 5>& k) const {
@@ -934,8 +954,8 @@ std::pair<std::string, uint64_t> checkedFile(const std::filesystem::path& path,
   const uint64_t bytes = std::filesystem::file_size(path, ec);
   if (ec) fail(path, "cannot read its size: " + ec.message());
   if (bytes > limits.maxBytes)
-    fail(path, fmt::format("{} bytes, over the limit of {} (MDFBAKE_MAX_MESH_BYTES raises it)", bytes,
-                           limits.maxBytes));
+    fail(path, fmt::format("{} bytes, over the limit of {} (MDFBAKE_MAX_MESH_BYTES raises it)",
+                           bytes, limits.maxBytes));
   return {ext, bytes};
 }
 
