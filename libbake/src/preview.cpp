@@ -65,8 +65,8 @@ render::FloatImage gltfMapOf(const fs::path& roughnessPng, const fs::path& aniso
     try {
       return std::stod(it->second);
     } catch (const std::exception&) {
-      throw InputError(fmt::format("{}: {} = \"{}\" is not a number", anisotropyPng.string(),
-                                   key, it->second));
+      throw InputError(
+          fmt::format("{}: {} = \"{}\" is not a number", anisotropyPng.string(), key, it->second));
     }
   };
   const double rotation = factor("mdfbake:anisotropyRotation", 0);

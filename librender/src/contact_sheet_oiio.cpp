@@ -171,9 +171,12 @@ namespace {
 
 OIIO::ImageBufAlgo::TextAlignX textAlign(Canvas::Align a) {
   switch (a) {
-    case Canvas::Align::Center: return OIIO::ImageBufAlgo::TextAlignX::Center;
-    case Canvas::Align::Right: return OIIO::ImageBufAlgo::TextAlignX::Right;
-    case Canvas::Align::Left: break;
+    case Canvas::Align::Center:
+      return OIIO::ImageBufAlgo::TextAlignX::Center;
+    case Canvas::Align::Right:
+      return OIIO::ImageBufAlgo::TextAlignX::Right;
+    case Canvas::Align::Left:
+      break;
   }
   return OIIO::ImageBufAlgo::TextAlignX::Left;
 }

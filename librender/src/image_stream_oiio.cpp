@@ -93,8 +93,8 @@ class OiioRowWriter final : public RowWriter {
     header = h;
     tmp.emplace(p);
     proxy.emplace(*tmp);
-    out = detail::openOutput(p, *proxy, h.width, h.height, h.channels, h.channelNames,
-                             h.attributes, options);
+    out = detail::openOutput(p, *proxy, h.width, h.height, h.channels, h.channelNames, h.attributes,
+                             options);
     encoder = std::thread([this] { encode(); });
   }
 

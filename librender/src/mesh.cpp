@@ -43,8 +43,10 @@ Mesh makeSphere(float radius, int segments) {
     for (int c = 0; c <= cols; ++c) {
       const float u = float(c) / float(cols), v = float(r) / float(rows);
       const float theta = kPi * (1 - v), phi = 2 * kPi * u;
-      const float st = std::sin(theta), ct = std::cos(theta), sp = std::sin(phi), cp = std::cos(phi);
-      push(m, radius * st * cp, radius * ct, -radius * st * sp, st * cp, ct, -st * sp, -sp, 0, -cp, u, v);
+      const float st = std::sin(theta), ct = std::cos(theta), sp = std::sin(phi),
+                  cp = std::cos(phi);
+      push(m, radius * st * cp, radius * ct, -radius * st * sp, st * cp, ct, -st * sp, -sp, 0, -cp,
+           u, v);
     }
   gridIndices(m, cols, rows);
   return m;

@@ -14,11 +14,21 @@ namespace {
 struct V3 {
   double x = 0, y = 0, z = 0;
 };
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator*(double s, V3 a) { return {s * a.x, s * a.y, s * a.z}; }
-double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+V3 operator-(V3 a, V3 b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+V3 operator+(V3 a, V3 b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+V3 operator*(double s, V3 a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+double dot(V3 a, V3 b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+V3 cross(V3 a, V3 b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 // a made orthogonal to the unit n, then unit; zero where nothing is left.
 V3 unitInPlane(V3 a, V3 n) {
   const V3 p = a - dot(a, n) * n;
@@ -69,7 +79,8 @@ TangentStats generateTangents(Mesh& mesh) {
   // Which vertices need a copy for the negative orientation: those with faces of both.
   std::vector<uint8_t> seen(nv, 0);  // bit 0: a positive face, bit 1: a negative face
   for (size_t f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) seen[mesh.indices[3 * f + size_t(k)]] |= uint8_t(faceSign[f] > 0 ? 1 : 2);
+    for (int k = 0; k < 3; ++k)
+      seen[mesh.indices[3 * f + size_t(k)]] |= uint8_t(faceSign[f] > 0 ? 1 : 2);
   std::vector<uint32_t> negCopy(nv, UINT32_MAX);
   size_t next = nv;
   for (size_t i = 0; i < nv; ++i)
@@ -97,7 +108,8 @@ TangentStats generateTangents(Mesh& mesh) {
       sign[i] = faceSign[f];
       if (faceTangent[f].x == 0 && faceTangent[f].y == 0 && faceTangent[f].z == 0) continue;
       const V3 n = nrm(i), p = pos(i);
-      const V3 a = unitInPlane(pos(t[(k + 1) % 3]) - p, n), b = unitInPlane(pos(t[(k + 2) % 3]) - p, n);
+      const V3 a = unitInPlane(pos(t[(k + 1) % 3]) - p, n),
+               b = unitInPlane(pos(t[(k + 2) % 3]) - p, n);
       const double angle = std::acos(std::clamp(dot(a, b), -1.0, 1.0));
       sum[i] = sum[i] + angle * unitInPlane(faceTangent[f], n);
     }

@@ -60,7 +60,8 @@ const Backend& backend();
 FloatImage readImage(const std::filesystem::path&, const ReadOptions&);
 FloatImage readImageFromMemory(const void*, size_t, const std::string&, const ReadOptions&);
 void encodeImage(AtomicFile&, const FloatImage&, const WriteOptions&);
-std::vector<uint8_t> encodeImageToMemory(const FloatImage&, const std::string&, const WriteOptions&);
+std::vector<uint8_t> encodeImageToMemory(const FloatImage&, const std::string&,
+                                         const WriteOptions&);
 ReadLimits readLimits();
 void setReadLimits(const ReadLimits&);
 FloatImage colorMap(const std::vector<float>&, int, int, const std::string&);

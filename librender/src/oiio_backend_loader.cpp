@@ -39,7 +39,8 @@ const Backend* load() {
     }
     // RTLD_NOW: a symbol the program lacks is an error here, not at some later call.
     void* module = ::dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
-    if (!module) throw std::runtime_error(std::string("cannot load the image module: ") + ::dlerror());
+    if (!module)
+      throw std::runtime_error(std::string("cannot load the image module: ") + ::dlerror());
     using Entry = const Backend* (*)();
     auto entry = reinterpret_cast<Entry>(::dlsym(module, "mdfbake_oiio_backend"));
     if (!entry) throw std::runtime_error(p.string() + ": not mdfbake's image module");

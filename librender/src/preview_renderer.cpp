@@ -18,16 +18,26 @@ namespace render {
 
 std::string_view techniqueName(Technique t) {
   switch (t) {
-    case Technique::Gouraud: return "gouraud";
-    case Technique::Aniso: return "aniso";
-    case Technique::Nmap: return "nmap";
-    case Technique::Frame: return "frame";
-    case Technique::Mdf: return "mdf";
-    case Technique::MdfJacobian: return "mdf-jacobian";
-    case Technique::Mobius: return "mobius";
-    case Technique::GltfAniso: return "gltf-aniso";
-    case Technique::LutMdf: return "lut-mdf";
-    case Technique::LutWarp: return "lut-warp";
+    case Technique::Gouraud:
+      return "gouraud";
+    case Technique::Aniso:
+      return "aniso";
+    case Technique::Nmap:
+      return "nmap";
+    case Technique::Frame:
+      return "frame";
+    case Technique::Mdf:
+      return "mdf";
+    case Technique::MdfJacobian:
+      return "mdf-jacobian";
+    case Technique::Mobius:
+      return "mobius";
+    case Technique::GltfAniso:
+      return "gltf-aniso";
+    case Technique::LutMdf:
+      return "lut-mdf";
+    case Technique::LutWarp:
+      return "lut-warp";
   }
   return "?";
 }
@@ -40,16 +50,25 @@ std::optional<Technique> parseTechnique(std::string_view name) {
 
 std::optional<mdf::Variant> techniqueVariant(Technique t, mdf::Variant lutVariant) {
   switch (t) {
-    case Technique::Gouraud: return std::nullopt;
-    case Technique::Aniso: return mdf::Variant::Aniso;
-    case Technique::Nmap: return mdf::Variant::Nmap;
-    case Technique::Frame: return mdf::Variant::Frame;
-    case Technique::Mdf: return mdf::Variant::Mdf;
-    case Technique::MdfJacobian: return mdf::Variant::MdfJacobian;
-    case Technique::Mobius: return mdf::Variant::Mobius;
-    case Technique::GltfAniso: return mdf::Variant::GltfAniso;
+    case Technique::Gouraud:
+      return std::nullopt;
+    case Technique::Aniso:
+      return mdf::Variant::Aniso;
+    case Technique::Nmap:
+      return mdf::Variant::Nmap;
+    case Technique::Frame:
+      return mdf::Variant::Frame;
+    case Technique::Mdf:
+      return mdf::Variant::Mdf;
+    case Technique::MdfJacobian:
+      return mdf::Variant::MdfJacobian;
+    case Technique::Mobius:
+      return mdf::Variant::Mobius;
+    case Technique::GltfAniso:
+      return mdf::Variant::GltfAniso;
     case Technique::LutMdf:
-    case Technique::LutWarp: return lutVariant;
+    case Technique::LutWarp:
+      return lutVariant;
   }
   return std::nullopt;
 }
@@ -60,7 +79,8 @@ constexpr int kMaxLights = 8;
 
 void checkGl(const GlApi& gl, const char* where) {
   const GLenum e = gl.GetError();
-  if (e != GL_NO_ERROR) throw std::runtime_error(fmt::format("OpenGL error 0x{:x} in {}", e, where));
+  if (e != GL_NO_ERROR)
+    throw std::runtime_error(fmt::format("OpenGL error 0x{:x} in {}", e, where));
 }
 
 struct Program {
@@ -85,8 +105,8 @@ struct PreviewRenderer::Impl {
 
   explicit Impl(const GlApi& api) : gl(api) {}
 
-  GLuint uploadTexture(const FloatImage& image, int wantChannels, bool mipmaps, GLenum wrapS, GLenum wrapT,
-                       bool nearest) {
+  GLuint uploadTexture(const FloatImage& image, int wantChannels, bool mipmaps, GLenum wrapS,
+                       GLenum wrapT, bool nearest) {
     // Row 0 of the image becomes texel row 0 (t = 0): shaders address it that way.
     std::vector<float> data(size_t(image.width) * image.height * wantChannels, 0.0f);
     for (size_t p = 0; p < size_t(image.width) * image.height; ++p)
@@ -97,12 +117,17 @@ struct PreviewRenderer::Impl {
     gl.GenTextures(1, &tex);
     gl.BindTexture(GL_TEXTURE_2D, tex);
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    const GLenum internal = wantChannels == 1 ? GL_R32F : wantChannels == 4 ? GL_RGBA32F : GL_RGB32F;
+    const GLenum internal = wantChannels == 1   ? GL_R32F
+                            : wantChannels == 4 ? GL_RGBA32F
+                                                : GL_RGB32F;
     const GLenum format = wantChannels == 1 ? GL_RED : wantChannels == 4 ? GL_RGBA : GL_RGB;
-    gl.TexImage2D(GL_TEXTURE_2D, 0, GLint(internal), image.width, image.height, 0, format, GL_FLOAT, data.data());
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GLint(internal), image.width, image.height, 0, format, GL_FLOAT,
+                  data.data());
     if (mipmaps) gl.GenerateMipmap(GL_TEXTURE_2D);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER,
-                     nearest ? GL_NEAREST : mipmaps ? GL_LINEAR_MIPMAP_LINEAR : GL_LINEAR);
+                     nearest   ? GL_NEAREST
+                     : mipmaps ? GL_LINEAR_MIPMAP_LINEAR
+                               : GL_LINEAR);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, nearest ? GL_NEAREST : GL_LINEAR);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GLint(wrapS));
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GLint(wrapT));
@@ -115,14 +140,15 @@ struct PreviewRenderer::Impl {
     image.width = image.height = int(lut.layout.side());
     image.channels = lut.channels;
     image.pixels = lut.pixels;
-    return uploadTexture(image, lut.channels == 1 ? 1 : 3, false, GL_CLAMP_TO_EDGE, GL_CLAMP_TO_EDGE, true);
+    return uploadTexture(image, lut.channels == 1 ? 1 : 3, false, GL_CLAMP_TO_EDGE,
+                         GL_CLAMP_TO_EDGE, true);
   }
 
   std::vector<std::string> defines(Technique t) const {
     const bool warp = t == Technique::LutWarp;
     const bool lut = t == Technique::LutMdf || warp;
-    std::vector<std::string> d =
-        techniqueDefines(t, setup.lutVariant, lut ? (warp ? &lutWarpLayout : &lutMdfLayout) : nullptr);
+    std::vector<std::string> d = techniqueDefines(
+        t, setup.lutVariant, lut ? (warp ? &lutWarpLayout : &lutMdfLayout) : nullptr);
     d.push_back(fmt::format("#define MDF_NUM_LIGHTS {}", setup.lights.size()));
     if (t == Technique::Gouraud) return d;
     if (hasNormalMap) d.push_back("#define MDF_HAS_NORMAL_MAP");
@@ -171,8 +197,8 @@ struct PreviewRenderer::Impl {
   void setUniforms(Technique t, Program& p) {
     const PreviewSetup& s = setup;
     const glm::mat4 view = glm::lookAt(s.cameraPosition, s.cameraTarget, s.cameraUp);
-    const glm::mat4 proj = glm::perspective(glm::radians(s.fovYDegrees), float(s.width) / float(s.height),
-                                            0.01f, 100.0f);
+    const glm::mat4 proj = glm::perspective(glm::radians(s.fovYDegrees),
+                                            float(s.width) / float(s.height), 0.01f, 100.0f);
     const glm::mat4 viewProj = proj * view;
     const glm::mat3 normalMatrix = glm::inverseTranspose(glm::mat3(s.model));
     gl.UniformMatrix4fv(uniform(p, "uModel"), 1, GL_FALSE, glm::value_ptr(s.model));
@@ -186,7 +212,8 @@ struct PreviewRenderer::Impl {
     gl.Uniform2f(uniform(p, "uBrushing"), std::cos(s.brushing), std::sin(s.brushing));
     std::vector<float> positions, radiances;
     for (const PreviewLight& l : s.lights) {
-      positions.insert(positions.end(), {l.position.x, l.position.y, l.position.z, l.point ? 1.0f : 0.0f});
+      positions.insert(positions.end(),
+                       {l.position.x, l.position.y, l.position.z, l.point ? 1.0f : 0.0f});
       radiances.insert(radiances.end(), {l.radiance.x, l.radiance.y, l.radiance.z});
     }
     if (!s.lights.empty()) {
@@ -272,7 +299,8 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
     throw std::invalid_argument(fmt::format("preview size {}x{}: each side must be in [1, 16384]",
                                             setup.width, setup.height));
   if (setup.lights.size() > size_t(kMaxLights))
-    throw std::invalid_argument(fmt::format("{} lights: at most {}", setup.lights.size(), kMaxLights));
+    throw std::invalid_argument(
+        fmt::format("{} lights: at most {}", setup.lights.size(), kMaxLights));
   if (setup.mesh.indices.empty()) throw std::invalid_argument("preview: empty mesh");
   m.setup.normalMap = m.setup.environment = m.setup.gltfMap = nullptr;
   m.setup.lutMdf = m.setup.lutWarp = nullptr;
@@ -309,10 +337,12 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
   for (int k = 0; k < attachments; ++k) {
     gl.GenTextures(1, &m.colorTextures[k]);
     gl.BindTexture(GL_TEXTURE_2D, m.colorTextures[k]);
-    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, setup.width, setup.height, 0, GL_RGBA, GL_FLOAT, nullptr);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, setup.width, setup.height, 0, GL_RGBA, GL_FLOAT,
+                  nullptr);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    gl.FramebufferTexture2D(GL_FRAMEBUFFER, GLenum(GL_COLOR_ATTACHMENT0 + k), GL_TEXTURE_2D, m.colorTextures[k], 0);
+    gl.FramebufferTexture2D(GL_FRAMEBUFFER, GLenum(GL_COLOR_ATTACHMENT0 + k), GL_TEXTURE_2D,
+                            m.colorTextures[k], 0);
     drawBuffers[k] = GLenum(GL_COLOR_ATTACHMENT0 + k);
   }
   gl.DrawBuffers(attachments, drawBuffers);
@@ -322,7 +352,8 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
   gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, m.depth);
   const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
   if (status != GL_FRAMEBUFFER_COMPLETE)
-    throw std::runtime_error(fmt::format("the RGBA32F framebuffer is incomplete (status 0x{:x})", status));
+    throw std::runtime_error(
+        fmt::format("the RGBA32F framebuffer is incomplete (status 0x{:x})", status));
   gl.Enable(GL_DEPTH_TEST);
   gl.DepthFunc(GL_LESS);
   gl.Disable(GL_CULL_FACE);
@@ -330,7 +361,8 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
 
   // Textures.
   if (setup.normalMap) {
-    if (setup.normalMap->channels < 3) throw std::invalid_argument("the normal map needs 3 channels (RGB)");
+    if (setup.normalMap->channels < 3)
+      throw std::invalid_argument("the normal map needs 3 channels (RGB)");
     m.normalMap = m.uploadTexture(*setup.normalMap, 3, true, GL_REPEAT, GL_REPEAT, false);
     m.hasNormalMap = true;
   }
@@ -341,8 +373,10 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
     m.hasGltfMap = true;
   }
   if (setup.environment) {
-    m.environment = m.uploadTexture(*setup.environment, 3, true, GL_REPEAT, GL_CLAMP_TO_EDGE, false);
-    m.envTexelSolidAngle = float(4.0 * 3.141592653589793 / (double(setup.environment->width) * setup.environment->height));
+    m.environment =
+        m.uploadTexture(*setup.environment, 3, true, GL_REPEAT, GL_CLAMP_TO_EDGE, false);
+    m.envTexelSolidAngle = float(4.0 * 3.141592653589793 /
+                                 (double(setup.environment->width) * setup.environment->height));
     m.hasEnvironment = true;
   }
   if (setup.lutMdf) {
@@ -350,7 +384,8 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
     m.lutMdfLayout = setup.lutMdf->layout;
   }
   if (setup.lutWarp) {
-    if (setup.lutWarp->content != mdf::LutContent::Warp) throw std::invalid_argument("lutWarp: not of content warp");
+    if (setup.lutWarp->content != mdf::LutContent::Warp)
+      throw std::invalid_argument("lutWarp: not of content warp");
     m.lutWarp = m.uploadLut(*setup.lutWarp);
     m.lutWarpLayout = setup.lutWarp->layout;
   }
@@ -360,8 +395,9 @@ PreviewRenderer::~PreviewRenderer() {
   Impl& m = *impl_;
   const GlApi& gl = m.gl;
   for (auto& [t, p] : m.programs) gl.DeleteProgram(p.id);
-  GLuint textures[] = {m.colorTextures[0], m.colorTextures[1], m.colorTextures[2], m.colorTextures[3],
-                       m.normalMap, m.environment, m.lutMdf, m.lutWarp, m.gltfMap};
+  GLuint textures[] = {m.colorTextures[0], m.colorTextures[1], m.colorTextures[2],
+                       m.colorTextures[3], m.normalMap,        m.environment,
+                       m.lutMdf,           m.lutWarp,          m.gltfMap};
   gl.DeleteTextures(GLsizei(std::size(textures)), textures);
   gl.DeleteRenderbuffers(1, &m.depth);
   gl.DeleteFramebuffers(1, &m.fbo);
@@ -370,9 +406,13 @@ PreviewRenderer::~PreviewRenderer() {
   gl.DeleteVertexArrays(1, &m.vao);
 }
 
-void PreviewRenderer::prepare(Technique t) { impl_->program(t); }
+void PreviewRenderer::prepare(Technique t) {
+  impl_->program(t);
+}
 
-std::string PreviewRenderer::fragmentSource(Technique t) const { return impl_->program(t).fragmentSource; }
+std::string PreviewRenderer::fragmentSource(Technique t) const {
+  return impl_->program(t).fragmentSource;
+}
 
 void PreviewRenderer::setLobe(float ex, float ey) {
   impl_->setup.ex = ex;
@@ -382,7 +422,8 @@ void PreviewRenderer::setLobe(float ex, float ey) {
 void PreviewRenderer::setLutMdf(const mdf::LutImage* lut) {
   Impl& m = *impl_;
   if (!lut) return;
-  if (m.lutMdf && lut->layout.deltaRes == m.lutMdfLayout.deltaRes && lut->layout.hRes == m.lutMdfLayout.hRes) {
+  if (m.lutMdf && lut->layout.deltaRes == m.lutMdfLayout.deltaRes &&
+      lut->layout.hRes == m.lutMdfLayout.hRes) {
     m.gl.DeleteTextures(1, &m.lutMdf);
     m.lutMdf = m.uploadLut(*lut);
     return;
@@ -397,12 +438,17 @@ void PreviewRenderer::setLutMdf(const mdf::LutImage* lut) {
   }
 }
 
-void PreviewRenderer::render(Technique t) { impl_->draw(t); }
+void PreviewRenderer::render(Technique t) {
+  impl_->draw(t);
+}
 
-FloatImage PreviewRenderer::readColor() { return impl_->read(0, 3); }
+FloatImage PreviewRenderer::readColor() {
+  return impl_->read(0, 3);
+}
 
 PreviewRenderer::DebugImages PreviewRenderer::readDebug() {
-  if (!impl_->setup.debugOutputs) throw std::logic_error("readDebug: the setup has no debug outputs");
+  if (!impl_->setup.debugOutputs)
+    throw std::logic_error("readDebug: the setup has no debug outputs");
   return {impl_->read(1, 4), impl_->read(2, 4), impl_->read(3, 4)};
 }
 

@@ -19,13 +19,20 @@ namespace render {
 
 std::string_view variantFunctionName(mdf::Variant v) {
   switch (v) {
-    case mdf::Variant::Aniso: return "anisoVariantMdf";
-    case mdf::Variant::Nmap: return "nmapVariantMdf";
-    case mdf::Variant::Frame: return "frameVariantMdf";
-    case mdf::Variant::Mdf: return "mdfVariantMdf";
-    case mdf::Variant::MdfJacobian: return "mdfJacobianVariantMdf";
-    case mdf::Variant::Mobius: return "mobiusVariantMdf";
-    case mdf::Variant::GltfAniso: return "gltfAnisoVariantMdf";
+    case mdf::Variant::Aniso:
+      return "anisoVariantMdf";
+    case mdf::Variant::Nmap:
+      return "nmapVariantMdf";
+    case mdf::Variant::Frame:
+      return "frameVariantMdf";
+    case mdf::Variant::Mdf:
+      return "mdfVariantMdf";
+    case mdf::Variant::MdfJacobian:
+      return "mdfJacobianVariantMdf";
+    case mdf::Variant::Mobius:
+      return "mobiusVariantMdf";
+    case mdf::Variant::GltfAniso:
+      return "gltfAnisoVariantMdf";
   }
   return "?";
 }
@@ -38,7 +45,8 @@ std::vector<std::string> techniqueDefines(Technique t, mdf::Variant lutVariant,
   if (t == Technique::Gouraud) return d;
   d.push_back(fmt::format("#define MDF_VARIANT_FUNCTION {}", variantFunctionName(*variant)));
   if (t == Technique::LutMdf || t == Technique::LutWarp) {
-    if (!lut) throw std::invalid_argument("techniqueDefines: a LUT technique needs the LUT's layout");
+    if (!lut)
+      throw std::invalid_argument("techniqueDefines: a LUT technique needs the LUT's layout");
     const bool warp = t == Technique::LutWarp;
     d.push_back("#define MDF_HAS_LUT");
     if (warp) d.push_back("#define MDF_LUT_WARP");
@@ -53,7 +61,8 @@ std::vector<std::string> techniqueDefines(Technique t, mdf::Variant lutVariant,
 std::vector<ShaderPiece> techniqueShadingPieces(Technique t, const std::string& defines) {
   if (t == Technique::Gouraud)
     throw std::invalid_argument("gouraud shades per vertex: it has no per-pixel shading pieces");
-  std::vector<ShaderPiece> p = {{"<defines>", defines}, {"mdf.glsl", std::string(shaderSource("mdf.glsl"))}};
+  std::vector<ShaderPiece> p = {{"<defines>", defines},
+                                {"mdf.glsl", std::string(shaderSource("mdf.glsl"))}};
   if (t == Technique::LutMdf || t == Technique::LutWarp)
     p.push_back({"lut.glsl", std::string(shaderSource("lut.glsl"))});
   p.push_back({"brdf.glsl", std::string(shaderSource("brdf.glsl"))});
@@ -62,8 +71,12 @@ std::vector<ShaderPiece> techniqueShadingPieces(Technique t, const std::string& 
 
 namespace {
 
-bool isIdentStart(char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; }
-bool isIdentChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+bool isIdentStart(char c) {
+  return std::isalpha(static_cast<unsigned char>(c)) || c == '_';
+}
+bool isIdentChar(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+}
 
 // The identifiers of `code`, in order (numbers and operators skipped).
 std::vector<std::string> identifiers(std::string_view code) {
@@ -92,7 +105,8 @@ class Condition {
   long eval() {
     const long v = orExpr();
     skip();
-    if (k_ != s_.size()) throw std::logic_error(fmt::format("shader include: cannot read #if {}", s_));
+    if (k_ != s_.size())
+      throw std::logic_error(fmt::format("shader include: cannot read #if {}", s_));
     return v;
   }
 
@@ -144,7 +158,8 @@ class Condition {
       const size_t a = k_;
       while (k_ < s_.size() && isIdentChar(s_[k_])) ++k_;
       const bool known = macros_.count(std::string(s_.substr(a, k_ - a))) > 0;
-      if (paren && !eat(")")) throw std::logic_error(fmt::format("shader include: unbalanced #if {}", s_));
+      if (paren && !eat(")"))
+        throw std::logic_error(fmt::format("shader include: unbalanced #if {}", s_));
       return known;
     }
     if (std::isdigit(static_cast<unsigned char>(word[0]))) return std::stol(word);
@@ -167,7 +182,8 @@ std::string trimmed(std::string_view s) {
 
 // The text with the #if/#ifdef/#ifndef/#elif/#else/#endif lines resolved and the lines of
 // the branches not taken dropped; #define lines are kept (and recorded in `macros`).
-std::string resolveConditionals(const std::string& text, std::map<std::string, std::string>& macros) {
+std::string resolveConditionals(const std::string& text,
+                                std::map<std::string, std::string>& macros) {
   struct Level {
     bool parent, active, taken;
   };
@@ -184,19 +200,23 @@ std::string resolveConditionals(const std::string& text, std::map<std::string, s
     const std::string body = trimmed(std::string_view(t).substr(1));
     size_t w = 0;
     while (w < body.size() && isIdentChar(body[w])) ++w;
-    const std::string directive = body.substr(0, w), rest = trimmed(std::string_view(body).substr(w));
+    const std::string directive = body.substr(0, w),
+                      rest = trimmed(std::string_view(body).substr(w));
     if (directive == "if" || directive == "ifdef" || directive == "ifndef") {
       const bool parent = active();
       bool cond = false;
       if (parent) {
-        if (directive == "if") cond = Condition(rest, macros).eval() != 0;
-        else cond = (macros.count(rest) > 0) == (directive == "ifdef");
+        if (directive == "if")
+          cond = Condition(rest, macros).eval() != 0;
+        else
+          cond = (macros.count(rest) > 0) == (directive == "ifdef");
       }
       stack.push_back({parent, parent && cond, cond});
     } else if (directive == "elif" || directive == "else") {
       if (stack.empty()) throw std::logic_error("shader include: #" + directive + " without #if");
       Level& l = stack.back();
-      const bool cond = !l.taken && l.parent && (directive == "else" || Condition(rest, macros).eval() != 0);
+      const bool cond =
+          !l.taken && l.parent && (directive == "else" || Condition(rest, macros).eval() != 0);
       l.active = l.parent && cond;
       l.taken = l.taken || cond;
     } else if (directive == "endif") {
@@ -253,9 +273,12 @@ std::string withoutHeader(const std::string& text) {
   size_t k = 0, lastBlank = std::string::npos;
   while (k < text.size()) {
     const size_t e = text.find('\n', k);
-    const std::string line = trimmed(std::string_view(text).substr(k, (e == std::string::npos ? text.size() : e) - k));
-    if (line.empty()) lastBlank = e == std::string::npos ? text.size() : e + 1;
-    else if (line.rfind("//", 0) != 0) break;
+    const std::string line =
+        trimmed(std::string_view(text).substr(k, (e == std::string::npos ? text.size() : e) - k));
+    if (line.empty())
+      lastBlank = e == std::string::npos ? text.size() : e + 1;
+    else if (line.rfind("//", 0) != 0)
+      break;
     if (e == std::string::npos) break;
     k = e + 1;
   }
@@ -299,8 +322,10 @@ std::vector<Decl> splitDeclarations(const std::string& s) {
       lineStart = true;
       continue;
     }
-    if (c == '\n') lineStart = true;
-    else if (!std::isspace(static_cast<unsigned char>(c))) lineStart = false;
+    if (c == '\n')
+      lineStart = true;
+    else if (!std::isspace(static_cast<unsigned char>(c)))
+      lineStart = false;
     code += c;
     ++k;
     if (c == '(') ++paren;
@@ -338,7 +363,8 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
   const bool lut = t == Technique::LutMdf || t == Technique::LutWarp;
   const bool warp = t == Technique::LutWarp;
   std::string defs;
-  for (const std::string& line : techniqueDefines(t, spec.lutVariant, &spec.lutLayout)) defs += line + "\n";
+  for (const std::string& line : techniqueDefines(t, spec.lutVariant, &spec.lutLayout))
+    defs += line + "\n";
   // Piece by piece (the macros carry over), each piece's header comment dropped.
   std::map<std::string, std::string> macros;
   std::vector<Decl> decls;
@@ -372,10 +398,11 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
   const std::map<std::string, std::string> constants = {
       {"uLobe", fmt::format("const vec2 uLobe = vec2({}, {});  // (e_x, e_y)\n", glslFloat(spec.ex),
                             glslFloat(spec.ey))},
-      {"uLogNorm", fmt::format("const float uLogNorm = {};  // log sqrt((e_x + 1)(e_y + 1)) / (2 pi)\n",
-                               glslFloat(mdf::logNormalization(lobe)))},
-      {"uF0", fmt::format("const vec3 uF0 = vec3({}, {}, {});  // linear RGB F0\n", glslFloat(spec.f0.x),
-                          glslFloat(spec.f0.y), glslFloat(spec.f0.z))},
+      {"uLogNorm",
+       fmt::format("const float uLogNorm = {};  // log sqrt((e_x + 1)(e_y + 1)) / (2 pi)\n",
+                   glslFloat(mdf::logNormalization(lobe)))},
+      {"uF0", fmt::format("const vec3 uF0 = vec3({}, {}, {});  // linear RGB F0\n",
+                          glslFloat(spec.f0.x), glslFloat(spec.f0.y), glslFloat(spec.f0.z))},
       {"uLut", fmt::format("layout(binding = {}) uniform sampler2D uLut;\n", spec.lutBinding)}};
 
   const std::string name(techniqueName(t));
@@ -386,7 +413,8 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
       "//   vec3 f = mdfbakeSpecular(n, l, v);\n"
       "//\n"
       "// n: the unit shading normal (the normal map's), l and v: unit vectors towards the light\n"
-      "// and the eye, all three in the material's tangent frame: x along e_x, the tangent (dP/du)\n"
+      "// and the eye, all three in the material's tangent frame: x along e_x, the tangent "
+      "(dP/du)\n"
       "// turned by kMdfbakeBrushing = (cos, sin) counter-clockwise towards the bitangent; z the\n"
       "// surface normal. f: the specular BRDF f_s in linear RGB, 0 below n's horizon; a light\n"
       "// adds f * radiance * max(dot(n, l), 0).\n"
@@ -395,15 +423,18 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
       glslFloat(spec.f0.z));
   if (lut)
     out += fmt::format(
-        "// The table: the {} LUT of `mdfbake lut` (docs/lut-format.md, layout v1: {} x {} tiles of\n"
-        "// {} x {} texels, {} channel{}, variant {}), as a {} texture of {} x {} texels, row 0 of\n"
+        "// The table: the {} LUT of `mdfbake lut` (docs/lut-format.md, layout v1: {} x {} tiles "
+        "of\n"
+        "// {} x {} texels, {} channel{}, variant {}), as a {} texture of {} x {} texels, row 0 "
+        "of\n"
         "// the EXR at texel row 0, NEAREST filtering (the shader interpolates), bound to texture\n"
         "// unit {} (uLut).\n",
-        warp ? "warp" : "mdf", spec.lutLayout.deltaRes, spec.lutLayout.deltaRes, spec.lutLayout.hRes,
-        spec.lutLayout.hRes, warp ? 3 : 1, warp ? "s" : "", mdf::variantName(spec.lutVariant),
-        warp ? "GL_RGB32F" : "GL_R32F", spec.lutLayout.side(), spec.lutLayout.side(), spec.lutBinding);
-  out += fmt::format("\nconst vec2 kMdfbakeBrushing = vec2({}, {});\n", glslFloat(std::cos(spec.brushing)),
-                     glslFloat(std::sin(spec.brushing)));
+        warp ? "warp" : "mdf", spec.lutLayout.deltaRes, spec.lutLayout.deltaRes,
+        spec.lutLayout.hRes, spec.lutLayout.hRes, warp ? 3 : 1, warp ? "s" : "",
+        mdf::variantName(spec.lutVariant), warp ? "GL_RGB32F" : "GL_R32F", spec.lutLayout.side(),
+        spec.lutLayout.side(), spec.lutBinding);
+  out += fmt::format("\nconst vec2 kMdfbakeBrushing = vec2({}, {});\n",
+                     glslFloat(std::cos(spec.brushing)), glslFloat(std::sin(spec.brushing)));
   for (size_t k : keep) {
     const Decl& d = decls[k];
     const auto c = constants.find(d.name);

@@ -11,10 +11,10 @@
 #include "../cli/cli_harness.h"
 #include "bake/engine.h"
 #include "bake/export.h"
-#include "bake/shader.h"
 #include "bake/preview.h"
 #include "bake/reference.h"
 #include "bake/report.h"
+#include "bake/shader.h"
 #include "scene/lut_params.h"
 #include "scene/pits_params.h"
 

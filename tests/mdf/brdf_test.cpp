@@ -139,8 +139,7 @@ TEST_P(WhiteFurnace, StaysBelowTheMdfIntegral) {
         // At Δ = 0 every Ashikhmin–Shirley variant is the base lobe: aniso covers it, the
         // others repeat only the case with a closed form (below). gltf-aniso is GGX: all.
         const bool ggx = v == Variant::GltfAniso;
-        if (r == 0 && v != Variant::Aniso && !ggx && !(thetaV == 0 && lobe.ex == lobe.ey))
-          continue;
+        if (r == 0 && v != Variant::Aniso && !ggx && !(thetaV == 0 && lobe.ex == lobe.ey)) continue;
         const Tilt<double> tilt = tiltAt(r, deg);
         const Vec3<double> view = aboutNormal(tilt, thetaV, 30);
         // The direct integral where the mirror direction of the lobe axis is well above
@@ -309,11 +308,11 @@ TEST(GltfAniso, IsIsotropicGgxAtZeroAnisotropy) {
         const double d = a2 / (kPi * mdf::sqr(nh * nh * (a2 - 1) + 1));
         const double vis = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) +
                                   nv * std::sqrt(nl * nl * (1 - a2) + a2));
-        const Vec3<double> f =
-            mdf::schlickFresnel(iso.f0, glm::dot(h, l)) * std::min(vis, 1.0) * d;
+        const Vec3<double> f = mdf::schlickFresnel(iso.f0, glm::dot(h, l)) * std::min(vis, 1.0) * d;
         const Vec3<double> fi = mdf::specularBrdf(iso, tilt, l, v);
         const Vec3<double> fa = mdf::specularBrdf(aniso, tilt, l, v);
-        worstIso = std::max(worstIso, std::abs(mdf::deformedMdf(Variant::GltfAniso, iso.lobe, tilt, h) / d - 1));
+        worstIso = std::max(
+            worstIso, std::abs(mdf::deformedMdf(Variant::GltfAniso, iso.lobe, tilt, h) / d - 1));
         for (int ch = 0; ch < 3; ++ch) {
           worstIso = std::max(worstIso, std::abs(fi[ch] / f[ch] - 1));
           mostAniso = std::max(mostAniso, std::abs(fa[ch] / f[ch] - 1));

@@ -312,8 +312,9 @@ TEST(NmapIntegral, AnisotropicLobeMovesMonotonicallyTowardsTheNarrowLobeLimit) {
 // sharp one included, while ∫ D dω itself exceeds 1 (by the lobe's mean 1/cos θ).
 TEST(GltfAnisoIntegral, ProjectedIsOneWithin1e6) {
   double worst = 0;
-  for (const Lobe<double>& lobe : {Lobe<double>{10, 10}, Lobe<double>{200, 10},
-                                   Lobe<double>{1e4, 10}, Lobe<double>{3, 50}, Lobe<double>{0, 1e3}})
+  for (const Lobe<double>& lobe :
+       {Lobe<double>{10, 10}, Lobe<double>{200, 10}, Lobe<double>{1e4, 10}, Lobe<double>{3, 50},
+        Lobe<double>{0, 1e3}})
     for (auto [r, deg] : kDensityTilts) {
       const Tilt<double> tilt = tiltAt(r, deg);
       const Vec3<double> n = tilt.normal();

@@ -488,8 +488,8 @@ TEST(FloatAgainstDouble, WithinTheConditionedBound) {
         std::vector<Vec3<double>> hs = stiffHalfVectors(td, rng);
         // Points of the lobe, where D is large: drawn from the nearest exact sampler.
         const Variant sampler = v == Variant::Nmap || v == Variant::GltfAniso ? Variant::Frame
-                                : v == Variant::Mdf                          ? Variant::MdfJacobian
-                                                                             : v;
+                                : v == Variant::Mdf                           ? Variant::MdfJacobian
+                                                                              : v;
         for (int k = 0; k < 60; ++k)
           hs.push_back(
               mdf::sampleMdf(sampler, lobe, td, Vec2<double>(rng.uniform(), rng.uniform()))->h);

@@ -36,15 +36,19 @@ inline Soup gridPlane(int w, int h, float z = 0) {
 }
 
 // OBJ: one 'o' per soup, 1-based indices into shared v / vt / vn lists.
-inline void writeObj(const std::filesystem::path& path, const std::vector<std::pair<std::string, Soup>>& objects) {
+inline void writeObj(const std::filesystem::path& path,
+                     const std::vector<std::pair<std::string, Soup>>& objects) {
   std::ofstream f(path);
   size_t base = 1;
   for (const auto& [name, s] : objects) {
     f << "o " << name << "\n";
     const size_t n = s.p.size() / 3;
-    for (size_t i = 0; i < n; ++i) f << "v " << s.p[3 * i] << " " << s.p[3 * i + 1] << " " << s.p[3 * i + 2] << "\n";
-    for (size_t i = 0; i < s.uv.size() / 2; ++i) f << "vt " << s.uv[2 * i] << " " << s.uv[2 * i + 1] << "\n";
-    for (size_t i = 0; i < s.n.size() / 3; ++i) f << "vn " << s.n[3 * i] << " " << s.n[3 * i + 1] << " " << s.n[3 * i + 2] << "\n";
+    for (size_t i = 0; i < n; ++i)
+      f << "v " << s.p[3 * i] << " " << s.p[3 * i + 1] << " " << s.p[3 * i + 2] << "\n";
+    for (size_t i = 0; i < s.uv.size() / 2; ++i)
+      f << "vt " << s.uv[2 * i] << " " << s.uv[2 * i + 1] << "\n";
+    for (size_t i = 0; i < s.n.size() / 3; ++i)
+      f << "vn " << s.n[3 * i] << " " << s.n[3 * i + 1] << " " << s.n[3 * i + 2] << "\n";
     for (size_t k = 0; k < s.idx.size(); k += 3) {
       f << "f";
       for (int j = 0; j < 3; ++j) {
@@ -76,7 +80,8 @@ inline void writeGltf(const std::filesystem::path& path,
     v.byteOffset = b.size();
     v.byteLength = bytes;
     v.target = target;
-    b.insert(b.end(), static_cast<const unsigned char*>(data), static_cast<const unsigned char*>(data) + bytes);
+    b.insert(b.end(), static_cast<const unsigned char*>(data),
+             static_cast<const unsigned char*>(data) + bytes);
     m.bufferViews.push_back(v);
     return int(m.bufferViews.size() - 1);
   };
@@ -96,7 +101,8 @@ inline void writeGltf(const std::filesystem::path& path,
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     tinygltf::Accessor pa;
     prim.attributes["POSITION"] =
-        accessor(view(s.p.data(), s.p.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+        accessor(view(s.p.data(), s.p.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                 TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
     std::vector<double> lo(3, 1e30), hi(3, -1e30);
     for (size_t i = 0; i < n; ++i)
       for (int c = 0; c < 3; ++c) {
@@ -106,19 +112,23 @@ inline void writeGltf(const std::filesystem::path& path,
     m.accessors.back().minValues = lo;
     m.accessors.back().maxValues = hi;
     if (!s.n.empty())
-      prim.attributes["NORMAL"] = accessor(view(s.n.data(), s.n.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
-                                           TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
+      prim.attributes["NORMAL"] =
+          accessor(view(s.n.data(), s.n.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, n);
     if (!s.t.empty())
-      prim.attributes["TANGENT"] = accessor(view(s.t.data(), s.t.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
-                                            TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n);
+      prim.attributes["TANGENT"] =
+          accessor(view(s.t.data(), s.t.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, n);
     if (!s.uv.empty()) {
       std::vector<float> st(s.uv);
       for (size_t i = 1; i < st.size(); i += 2) st[i] = 1 - st[i];
-      prim.attributes["TEXCOORD_0"] = accessor(view(st.data(), st.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
-                                               TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
+      prim.attributes["TEXCOORD_0"] =
+          accessor(view(st.data(), st.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, n);
     }
-    prim.indices = accessor(view(s.idx.data(), s.idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, s.idx.size());
+    prim.indices =
+        accessor(view(s.idx.data(), s.idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
+                 TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, s.idx.size());
     tinygltf::Mesh mesh;
     mesh.name = name + "-mesh";
     mesh.primitives.push_back(prim);

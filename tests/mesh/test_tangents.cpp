@@ -20,7 +20,8 @@ constexpr int F = Mesh::kFloatsPerVertex;
 // `interiorFrom`: vertices of grid columns below it or above cols - it are not compared
 // (a border vertex has faces on one side only; the chord of that side, made orthogonal
 // to a tilted normal, leaves the row: a discretisation error, not the algorithm's).
-void expectFramesMatch(Mesh m, double tol, size_t expectSplits, int cols = 0, int interiorFrom = 0) {
+void expectFramesMatch(Mesh m, double tol, size_t expectSplits, int cols = 0,
+                       int interiorFrom = 0) {
   const Mesh expected = m;
   for (size_t i = 0; i < m.vertexCount(); ++i)
     for (int c = 0; c < 4; ++c) m.vertices[i * F + Mesh::kTangent + size_t(c)] = 0;
@@ -34,7 +35,8 @@ void expectFramesMatch(Mesh m, double tol, size_t expectSplits, int cols = 0, in
     size_t j = i;
     if (i >= expected.vertexCount())
       for (j = 0; j < expected.vertexCount(); ++j)
-        if (std::equal(v, v + 3, &expected.vertices[j * F]) && std::equal(v + Mesh::kUv, v + F, &expected.vertices[j * F + Mesh::kUv]))
+        if (std::equal(v, v + 3, &expected.vertices[j * F]) &&
+            std::equal(v + Mesh::kUv, v + F, &expected.vertices[j * F + Mesh::kUv]))
           break;
     ASSERT_LT(j, expected.vertexCount());
     const float* e = &expected.vertices[j * F];
@@ -43,14 +45,18 @@ void expectFramesMatch(Mesh m, double tol, size_t expectSplits, int cols = 0, in
     EXPECT_NEAR(v[6] * v[3] + v[7] * v[4] + v[8] * v[5], 0.0, 1e-6) << "t . n, vertex " << i;
     const int column = cols > 0 ? int(i % size_t(cols + 1)) : 0;
     const bool compared = column >= interiorFrom && column <= cols - interiorFrom;
-    if (compared && i < expected.vertexCount() && (expectSplits == 0 || e[Mesh::kSign] == v[Mesh::kSign])) {
-      for (int c = 0; c < 3; ++c) EXPECT_NEAR(v[6 + c], e[6 + c], tol) << "vertex " << i << " component " << c;
+    if (compared && i < expected.vertexCount() &&
+        (expectSplits == 0 || e[Mesh::kSign] == v[Mesh::kSign])) {
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(v[6 + c], e[6 + c], tol) << "vertex " << i << " component " << c;
       EXPECT_EQ(v[Mesh::kSign], e[Mesh::kSign]) << "vertex " << i;
     }
   }
 }
 
-TEST(Tangents, PlaneMatchesDpDu) { expectFramesMatch(testing_mesh::grid(8, 6, testing_mesh::planeAt), 1e-6, 0); }
+TEST(Tangents, PlaneMatchesDpDu) {
+  expectFramesMatch(testing_mesh::grid(8, 6, testing_mesh::planeAt), 1e-6, 0);
+}
 
 TEST(Tangents, CylinderMatchesTheAnalyticFrame) {
   expectFramesMatch(testing_mesh::grid(24, 4, testing_mesh::cylinderAt), 1e-5, 0);
@@ -75,16 +81,20 @@ double shearedWorst(int cols, int rows) {
   for (int r = 1; r < rows; ++r)
     for (int c = 1; c < cols; ++c) {
       const float* v = &m.vertices[size_t(r * (cols + 1) + c) * F];
-      const double phi = 0.5 * M_PI * c / cols, lat = (double(r) / rows - 0.5) * (80.0 * M_PI / 180);
+      const double phi = 0.5 * M_PI * c / cols,
+                   lat = (double(r) / rows - 0.5) * (80.0 * M_PI / 180);
       const double k = 80.0 * M_PI / 180;
-      const double ps[3] = {-0.5 * M_PI * std::cos(lat) * std::sin(phi), 0, -0.5 * M_PI * std::cos(lat) * std::cos(phi)};
-      const double pr[3] = {-k * std::sin(lat) * std::cos(phi), k * std::cos(lat), k * std::sin(lat) * std::sin(phi)};
+      const double ps[3] = {-0.5 * M_PI * std::cos(lat) * std::sin(phi), 0,
+                            -0.5 * M_PI * std::cos(lat) * std::cos(phi)};
+      const double pr[3] = {-k * std::sin(lat) * std::cos(phi), k * std::cos(lat),
+                            k * std::sin(lat) * std::sin(phi)};
       double t[3], len = 0;
       for (int j = 0; j < 3; ++j) {
         t[j] = ps[j] - pr[j] / 6;
         len += t[j] * t[j];
       }
-      for (int j = 0; j < 3; ++j) worst = std::max(worst, std::abs(v[6 + j] - t[j] / std::sqrt(len)));
+      for (int j = 0; j < 3; ++j)
+        worst = std::max(worst, std::abs(v[6 + j] - t[j] / std::sqrt(len)));
       EXPECT_EQ(v[Mesh::kSign], 1.0f);
     }
   return worst;
@@ -92,7 +102,8 @@ double shearedWorst(int cols, int rows) {
 
 TEST(Tangents, SpherePatchWithShearedUvsConverges) {
   const double coarse = shearedWorst(32, 24), fine = shearedWorst(64, 48);
-  std::printf("[tangents] sheared UVs: worst error %.2e at 32 x 24, %.2e at 64 x 48\n", coarse, fine);
+  std::printf("[tangents] sheared UVs: worst error %.2e at 32 x 24, %.2e at 64 x 48\n", coarse,
+              fine);
   EXPECT_LT(coarse, 1e-4);
   EXPECT_LT(fine, 0.35 * coarse);
 }
@@ -127,7 +138,8 @@ TEST(Tangents, MirroredUvsSplitTheSeamAndFlipTheSign) {
   // Every face uses vertices of one sign only.
   for (size_t f = 0; f < m.indices.size(); f += 3) {
     std::set<float> signs;
-    for (int k = 0; k < 3; ++k) signs.insert(m.vertices[size_t(m.indices[f + size_t(k)]) * F + Mesh::kSign]);
+    for (int k = 0; k < 3; ++k)
+      signs.insert(m.vertices[size_t(m.indices[f + size_t(k)]) * F + Mesh::kSign]);
     EXPECT_EQ(signs.size(), 1u) << "face " << f / 3;
   }
 }
@@ -135,7 +147,8 @@ TEST(Tangents, MirroredUvsSplitTheSeamAndFlipTheSign) {
 TEST(Tangents, ReversedUvWindingGivesNegativeSign) {
   // The plane with v running down: n × t = +y is -v, so the sign is -1 and t stays +x.
   Mesh m = testing_mesh::grid(4, 4, testing_mesh::planeAt);
-  for (size_t i = 0; i < m.vertexCount(); ++i) m.vertices[i * F + Mesh::kUv + 1] = 1 - m.vertices[i * F + Mesh::kUv + 1];
+  for (size_t i = 0; i < m.vertexCount(); ++i)
+    m.vertices[i * F + Mesh::kUv + 1] = 1 - m.vertices[i * F + Mesh::kUv + 1];
   render::generateTangents(m);
   for (size_t i = 0; i < m.vertexCount(); ++i) {
     EXPECT_EQ(m.vertices[i * F + Mesh::kSign], -1.0f);

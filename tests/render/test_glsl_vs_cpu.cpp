@@ -220,8 +220,9 @@ TEST_P(GltfMap, ShadesTheMaterialOfTheMap) {
     plainImage = r.readColor();
   }
   const auto own = mdf::GltfAnisotropy<float>::fromLobe({s.ex, s.ey});
-  const render::FloatImage ownMap = constantGltfMap(
-      std::sqrt(own.alphaRoughness), own.strength, std::atan2(own.direction.y, own.direction.x) + s.brushing);
+  const render::FloatImage ownMap =
+      constantGltfMap(std::sqrt(own.alphaRoughness), own.strength,
+                      std::atan2(own.direction.y, own.direction.x) + s.brushing);
   s.gltfMap = &ownMap;
   {
     render::PreviewRenderer r(*ctx, s);
@@ -258,7 +259,8 @@ TEST_P(GltfMap, ShadesTheMaterialOfTheMap) {
     const float* v = &dbg.view.pixels[p * 4];
     if (l[3] != 1.0f) continue;
     const mdf::Vec3<float> nn(n[0], n[1], n[2]), ll(l[0], l[1], l[2]), vv(v[0], v[1], v[2]);
-    if (vv.z < 0.1f || std::abs(glm::dot(nn, ll)) < 1e-3f || std::abs(glm::dot(nn, vv)) < 1e-3f) continue;
+    if (vv.z < 0.1f || std::abs(glm::dot(nn, ll)) < 1e-3f || std::abs(glm::dot(nn, vv)) < 1e-3f)
+      continue;
     const auto tilt = mdf::Tilt<float>::fromNormal(nn);
     const mdf::Vec3<float> h = glm::normalize(ll + vv);
     use[p] = 1;
@@ -278,12 +280,15 @@ TEST_P(GltfMap, ShadesTheMaterialOfTheMap) {
     statD.add(dbg.normal.pixels[p * 4 + 3], cpu[p].d, 1e-3 * peakD, peakD);
     for (int c = 0; c < 3; ++c) {
       statF.add(color.pixels[p * 3 + c], cpu[p].f[c], 1e-3 * peakF, peakF);
-      differs = std::max(differs, std::abs(double(color.pixels[p * 3 + c]) - plainImage.pixels[p * 3 + c]) / peakF);
+      differs = std::max(
+          differs,
+          std::abs(double(color.pixels[p * 3 + c]) - plainImage.pixels[p * 3 + c]) / peakF);
     }
   }
-  std::printf("[gltf-map] another map against libmdf: D max rel %.3g over %ld px, f_s %.3g; differs from "
-              "the lobe's image by %.3g of the peak\n",
-              statD.maxRel, statD.compared, statF.maxRel, differs);
+  std::printf(
+      "[gltf-map] another map against libmdf: D max rel %.3g over %ld px, f_s %.3g; differs from "
+      "the lobe's image by %.3g of the peak\n",
+      statD.maxRel, statD.compared, statF.maxRel, differs);
   EXPECT_TRUE(statD.finite && statF.finite);
   EXPECT_GT(statD.compared, 500);
   EXPECT_LE(statD.maxRel, kTolerance);

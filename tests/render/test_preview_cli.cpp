@@ -237,11 +237,13 @@ TEST(PreviewCli, EveryOtherBuiltInSceneRenders) {
 TEST(ShaderOutput, WritesTheIncludeOfTheScenesTechnique) {
   const fs::path dir = tempDir("shader_output");
   auto writeScene = [&](const std::string& name, const std::string& extra) {
-    std::ofstream(dir / name) << "[render]\n" << extra << "[material]\nex = 120\ney = 30\n"
+    std::ofstream(dir / name) << "[render]\n"
+                              << extra << "[material]\nex = 120\ney = 30\n"
                               << "[outputs]\ndir = \"out\"\nshader = \"material.glsl\"\n";
     return dir / name;
   };
-  const CliRun one = run(fmt::format("bake --quiet {}", writeScene("one.toml", "techniques = [\"gltf-aniso\"]\n").string()));
+  const CliRun one = run(fmt::format(
+      "bake --quiet {}", writeScene("one.toml", "techniques = [\"gltf-aniso\"]\n").string()));
   ASSERT_EQ(one.status, 0) << one.output;
   std::ifstream in(dir / "out/material.glsl");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

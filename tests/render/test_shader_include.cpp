@@ -107,8 +107,8 @@ render::FloatImage renderBare(const render::GlApi& gl, const render::PreviewSetu
     gl.BindTexture(GL_TEXTURE_2D, lutTex);
     gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
     const bool one = lut->channels == 1;
-    gl.TexImage2D(GL_TEXTURE_2D, 0, GLint(one ? GL_R32F : GL_RGB32F), side, side, 0, one ? GL_RED : GL_RGB,
-                  GL_FLOAT, lut->pixels.data());
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GLint(one ? GL_R32F : GL_RGB32F), side, side, 0,
+                  one ? GL_RED : GL_RGB, GL_FLOAT, lut->pixels.data());
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -124,13 +124,16 @@ render::FloatImage renderBare(const render::GlApi& gl, const render::PreviewSetu
   gl.Disable(GL_CULL_FACE);
   gl.UseProgram(program);
   const glm::mat4 view = glm::lookAt(s.cameraPosition, s.cameraTarget, s.cameraUp);
-  const glm::mat4 proj =
-      glm::perspective(glm::radians(s.fovYDegrees), float(s.width) / float(s.height), 0.01f, 100.0f);
+  const glm::mat4 proj = glm::perspective(glm::radians(s.fovYDegrees),
+                                          float(s.width) / float(s.height), 0.01f, 100.0f);
   const glm::mat4 viewProj = proj * view;
-  gl.UniformMatrix4fv(gl.GetUniformLocation(program, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(viewProj));
+  gl.UniformMatrix4fv(gl.GetUniformLocation(program, "uViewProjection"), 1, GL_FALSE,
+                      glm::value_ptr(viewProj));
   gl.Uniform3fv(gl.GetUniformLocation(program, "uEye"), 1, glm::value_ptr(s.cameraPosition));
-  gl.Uniform3fv(gl.GetUniformLocation(program, "uToLight"), 1, glm::value_ptr(s.lights[0].position));
-  gl.Uniform3fv(gl.GetUniformLocation(program, "uRadiance"), 1, glm::value_ptr(s.lights[0].radiance));
+  gl.Uniform3fv(gl.GetUniformLocation(program, "uToLight"), 1,
+                glm::value_ptr(s.lights[0].position));
+  gl.Uniform3fv(gl.GetUniformLocation(program, "uRadiance"), 1,
+                glm::value_ptr(s.lights[0].radiance));
   gl.DrawElements(GL_TRIANGLES, GLsizei(s.mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
   gl.Finish();
   std::vector<float> rgba(size_t(s.width) * s.height * 4);
@@ -146,7 +149,8 @@ render::FloatImage renderBare(const render::GlApi& gl, const render::PreviewSetu
   for (int y = 0; y < s.height; ++y)
     for (int x = 0; x < s.width; ++x)
       for (int c = 0; c < 3; ++c)
-        out.pixels[(size_t(y) * s.width + x) * 3 + c] = rgba[(size_t(s.height - 1 - y) * s.width + x) * 4 + c];
+        out.pixels[(size_t(y) * s.width + x) * 3 + c] =
+            rgba[(size_t(s.height - 1 - y) * s.width + x) * 4 + c];
   gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
   gl.BindVertexArray(0);
   gl.DeleteProgram(program);
@@ -206,8 +210,10 @@ TEST_P(ShaderInclude, BareProgramRendersThePreviewsImage) {
     worst = std::max(worst, std::abs(a - b) / std::max(std::abs(a), 1e-3 * peak));
     if (a >= 1e-3 * peak) ++lit;
   }
-  std::printf("[shader-include] %s: %zu bytes, max relative difference to the preview %.3g over %ld values\n",
-              std::string(render::techniqueName(t)).c_str(), include.size(), worst, lit);
+  std::printf(
+      "[shader-include] %s: %zu bytes, max relative difference to the preview %.3g over %ld "
+      "values\n",
+      std::string(render::techniqueName(t)).c_str(), include.size(), worst, lit);
   EXPECT_GT(lit, 300);
   EXPECT_LE(worst, 1e-5);
 }
@@ -221,8 +227,9 @@ std::string paramName(const ::testing::TestParamInfo<Technique>& info) {
 
 INSTANTIATE_TEST_SUITE_P(PerPixelTechniques, ShaderInclude,
                          ::testing::Values(Technique::Aniso, Technique::Nmap, Technique::Frame,
-                                           Technique::Mdf, Technique::MdfJacobian, Technique::Mobius,
-                                           Technique::GltfAniso, Technique::LutMdf, Technique::LutWarp),
+                                           Technique::Mdf, Technique::MdfJacobian,
+                                           Technique::Mobius, Technique::GltfAniso,
+                                           Technique::LutMdf, Technique::LutWarp),
                          paramName);
 
 // Only the technique's functions: each include lacks the other variants' (and a non-LUT
@@ -238,19 +245,22 @@ TEST(ShaderInclude, HoldsTheTechniquesFunctionsAndConstantsAlone) {
       {Technique::Mdf, {"radialPreimage("}},
       {Technique::Mobius, {"inverseMobiusWarpWithJacobian(", "mobiusMdf("}},
       {Technique::GltfAniso, {"ggxAnisoD(", "ggxAnisoV(", "gltfAnisoMdf("}}};
-  const std::vector<std::string> others = {"nmapMdf(", "radialJacobianFactor(", "mobiusMdf(", "gltfAnisoMdf(",
+  const std::vector<std::string> others = {"nmapMdf(",   "radialJacobianFactor(",
+                                           "mobiusMdf(", "gltfAnisoMdf(",
                                            "lookupLut(", "frameVariantMdf("};
   for (const auto& [t, mine] : own) {
     spec.technique = t;
     const std::string inc = render::shaderInclude(spec);
-    for (const std::string& f : mine) EXPECT_NE(inc.find(f), std::string::npos) << techniqueName(t) << " " << f;
+    for (const std::string& f : mine)
+      EXPECT_NE(inc.find(f), std::string::npos) << techniqueName(t) << " " << f;
     for (const std::string& f : others) {
       if (std::find(mine.begin(), mine.end(), f) == mine.end()) {
         EXPECT_EQ(inc.find(f), std::string::npos) << techniqueName(t) << " holds " << f;
       }
     }
     EXPECT_NE(inc.find("const vec2 uLobe = vec2(120.0, 30.0);"), std::string::npos) << inc;
-    EXPECT_NE(inc.find("const vec3 uF0 = vec3(0.899999976, 0.600000024, 0.300000012);"), std::string::npos);
+    EXPECT_NE(inc.find("const vec3 uF0 = vec3(0.899999976, 0.600000024, 0.300000012);"),
+              std::string::npos);
     EXPECT_EQ(inc.find("uniform vec2 uLobe"), std::string::npos);
     EXPECT_EQ(inc.find("#if"), std::string::npos) << "a conditional left unresolved";
     EXPECT_NE(inc.find("mdfbakeSpecular(vec3 n, vec3 l, vec3 v)"), std::string::npos);
@@ -263,7 +273,8 @@ TEST(ShaderInclude, HoldsTheTechniquesFunctionsAndConstantsAlone) {
   EXPECT_NE(inc.find("#define MDF_LUT_M 16"), std::string::npos);
   EXPECT_NE(inc.find("#define MDF_LUT_N 64"), std::string::npos);
   EXPECT_NE(inc.find("1024 x 1024 texels"), std::string::npos);
-  EXPECT_EQ(inc.find("radialPreimage("), std::string::npos) << "the LUT's include evaluates no warp";
+  EXPECT_EQ(inc.find("radialPreimage("), std::string::npos)
+      << "the LUT's include evaluates no warp";
   spec.technique = Technique::Gouraud;
   EXPECT_THROW(render::shaderInclude(spec), std::invalid_argument);
 }

@@ -33,7 +33,7 @@ struct Canvas {
     Align align = Align::Left;
   };
   struct Image {
-    int x, y;  // the top-left corner
+    int x, y;          // the top-left corner
     FloatImage image;  // RGB in [0, 1]
   };
   using Op = std::variant<Line, Box, Text, Image>;

@@ -40,7 +40,7 @@ struct LoadedMesh {
   Mesh mesh;
   std::string name;  // the node, mesh or OBJ object picked
   bool hadNormals = false, hadTangents = false, hadUvs = false;
-  size_t splitVertices = 0;  // vertices MikkTSpace split at UV mirror seams
+  size_t splitVertices = 0;                    // vertices MikkTSpace split at UV mirror seams
   std::vector<std::filesystem::path> buffers;  // the files read beside it (meshFileBuffers)
 };
 

@@ -9,7 +9,7 @@
 namespace render {
 
 struct TangentStats {
-  size_t splitVertices = 0;     // vertices duplicated because their faces' UV orientations differ
+  size_t splitVertices = 0;      // vertices duplicated because their faces' UV orientations differ
   size_t degenerateUvFaces = 0;  // faces of zero UV area: no tangent of their own
 };
 

@@ -27,13 +27,22 @@
 namespace render {
 
 enum class Technique {
-  Gouraud, Aniso, Nmap, Frame, Mdf, MdfJacobian, Mobius, GltfAniso, LutMdf, LutWarp
+  Gouraud,
+  Aniso,
+  Nmap,
+  Frame,
+  Mdf,
+  MdfJacobian,
+  Mobius,
+  GltfAniso,
+  LutMdf,
+  LutWarp
 };
 
 inline constexpr std::array<Technique, 10> kAllTechniques = {
-    Technique::Gouraud,     Technique::Aniso,  Technique::Nmap,      Technique::Frame,
-    Technique::Mdf,         Technique::MdfJacobian, Technique::Mobius, Technique::GltfAniso,
-    Technique::LutMdf,      Technique::LutWarp};
+    Technique::Gouraud, Technique::Aniso,       Technique::Nmap,   Technique::Frame,
+    Technique::Mdf,     Technique::MdfJacobian, Technique::Mobius, Technique::GltfAniso,
+    Technique::LutMdf,  Technique::LutWarp};
 
 // "gouraud", "aniso", "nmap", "frame", "mdf", "mdf-jacobian", "mobius", "gltf-aniso",
 // "lut-mdf", "lut-warp"
@@ -68,7 +77,7 @@ struct PreviewSetup {
   // they must outlive the constructor only (they are uploaded there).
   const FloatImage* normalMap = nullptr;  // RGB = (n + 1)/2, tangent space, row 0 on top
   glm::vec2 tiling{1, 1};
-  bool normalMapDirectX = false;          // green = -v (DirectX convention)
+  bool normalMapDirectX = false;  // green = -v (DirectX convention)
   // gltf-aniso's material per texel, 4 channels as scratch::MaterialMaps::gltf (roughness,
   // anisotropy strength, direction cos and sin in tangent space), with the normal map's
   // tiling; null: the material's exponents (MATH.md section 11).
