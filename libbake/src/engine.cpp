@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -269,14 +270,24 @@ DirectoryLock::DirectoryLock(const fs::path& dir) {
     throw std::runtime_error(
         fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    char buf[32] = {};
-    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+    // The holder writes its pid just after taking the lock: read until a live process is
+    // named, for up to a second (a refused bake only; the message names it when it can).
+    std::string holder;
+    for (int tries = 0; tries < 200 && holder.empty(); ++tries) {
+      char buf[32] = {};
+      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+      const long pid = n > 0 ? std::strtol(buf, nullptr, 10) : 0;
+      if (pid > 0 && (::kill(pid_t(pid), 0) == 0 || errno == EPERM))
+        holder = std::to_string(pid);
+      else
+        ::usleep(5000);
+    }
     ::close(fd_);
     fd_ = -1;
     throw std::runtime_error(fmt::format(
         "another bake is writing into {}{}: wait for it to finish, or bake into another "
         "directory",
-        dir.string(), n > 0 ? fmt::format(" (process {})", std::string(buf, size_t(n))) : ""));
+        dir.string(), holder.empty() ? "" : fmt::format(" (process {})", holder)));
   }
   const std::string pid = std::to_string(::getpid());
   if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, pid.data(), pid.size(), 0) < 0) {
@@ -285,7 +296,11 @@ DirectoryLock::DirectoryLock(const fs::path& dir) {
 }
 
 DirectoryLock::~DirectoryLock() {
-  if (fd_ >= 0) ::close(fd_);
+  if (fd_ < 0) return;
+  if (::ftruncate(fd_, 0) != 0) {
+    // A pid left behind names no live process after this one ends: readers check.
+  }
+  ::close(fd_);
 }
 
 }  // namespace bake
