@@ -11,34 +11,15 @@
 #include <numbers>
 
 #include "pit_fixture.h"
+#include "reference_checks.h"
 #include "render/reference.h"
 
 namespace {
 
 using render::Vec3d;
 
-// Ashikhmin–Shirley written out by hand (MATH.md section 2) for a flat surface, so that
-// the flat tests do not lean on mdf::specularBrdf, which the renderer calls.
-Vec3d handAshikhminShirley(double ex, double ey, Vec3d f0, Vec3d l, Vec3d v) {
-  if (l.z <= 0 || v.z <= 0) return Vec3d(0);
-  const Vec3d h = glm::normalize(l + v);
-  const double u = h.x * h.x + h.y * h.y;
-  const double e = u > 0 ? (ex * h.x * h.x + ey * h.y * h.y) / u : 0.5 * (ex + ey);
-  const double D = std::sqrt((ex + 1) * (ey + 1)) / (2 * std::numbers::pi) * std::pow(h.z, e);
-  const double hl = glm::dot(h, l);
-  const Vec3d F = f0 + (Vec3d(1) - f0) * std::pow(1 - hl, 5.0);
-  return F * (D / (4 * hl * std::max(l.z, v.z)));
-}
-
-// The two-sided normal quantile: z with P(|Z| > z) = p.
-double twoSidedZ(double p) {
-  double lo = 0, hi = 40;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (std::erfc(mid / std::numbers::sqrt2) > p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+using reference_test::handAshikhminShirley;
+using reference_test::twoSidedZ;
 
 render::Camera orthoAlong(Vec3d v, double height) {
   render::Camera c;
@@ -59,7 +40,8 @@ render::Environment smoothEnvironment() {
   env.image.pixels.resize(64 * 32 * 3);
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 64; ++x) {
-      const double theta = (y + 0.5) / 32 * std::numbers::pi, phi = (x + 0.5) / 64 * 2 * std::numbers::pi;
+      const double theta = (y + 0.5) / 32 * std::numbers::pi,
+                   phi = (x + 0.5) / 64 * 2 * std::numbers::pi;
       float* p = &env.image.pixels[(size_t(y) * 64 + x) * 3];
       p[0] = float(1.0 + 0.6 * std::sin(phi) * std::sin(theta));
       p[1] = float(0.8 + 0.3 * std::cos(theta));
@@ -168,8 +150,9 @@ TEST_F(ReferenceFlatEnvironment, PixelsPassBonferroniZTest) {
   EXPECT_EQ(rejections(expected_, &pooled), 0);
   // All pixels together, one test at α = 0.01.
   EXPECT_LT(std::abs(pooled), twoSidedZ(0.01)) << "pooled z " << pooled;
-  std::printf("flat environment: expected (%.5f %.5f %.5f), pooled z %.3f, Bonferroni z* %.3f\n", expected_.x,
-              expected_.y, expected_.z, pooled, twoSidedZ(0.01 / double(image_.radiance.pixels.size())));
+  std::printf("flat environment: expected (%.5f %.5f %.5f), pooled z %.3f, Bonferroni z* %.3f\n",
+              expected_.x, expected_.y, expected_.z, pooled,
+              twoSidedZ(0.01 / double(image_.radiance.pixels.size())));
 }
 
 TEST_F(ReferenceFlatEnvironment, ZTestHasPower) {
@@ -262,8 +245,9 @@ TEST(ReferenceShadows, GrazingLightDarkensPitInteriors) {
         EXPECT_EQ(on.radiance.pixels[k], off.radiance.pixels[k]) << x << "," << y;
       }
     }
-  std::printf("shadows: pit interior mean %.4g with shadows, %.4g without; %d of %d pit pixels go black\n",
-              pitOn / pitPixels, pitOff / pitPixels, darkened, pitPixels);
+  std::printf(
+      "shadows: pit interior mean %.4g with shadows, %.4g without; %d of %d pit pixels go black\n",
+      pitOn / pitPixels, pitOff / pitPixels, darkened, pitPixels);
   EXPECT_GT(pitOff, 0);
   EXPECT_LT(pitOn, 0.5 * pitOff);
   EXPECT_GT(darkened, pitPixels / 5);
@@ -284,7 +268,8 @@ TEST(ReferenceShadows, GrazingLightDarkensPitInteriors) {
         highPitOn += highOn.radiance.pixels[3 * (size_t(y) * 64 + x)];
         highPitOff += highOff.radiance.pixels[3 * (size_t(y) * 64 + x)];
       }
-  std::printf("shadows: light at 60 degrees, pit interior keeps %.1f%% of its light\n", 100 * highPitOn / highPitOff);
+  std::printf("shadows: light at 60 degrees, pit interior keeps %.1f%% of its light\n",
+              100 * highPitOn / highPitOff);
   EXPECT_GT(highPitOn, 0.7 * highPitOff);
   EXPECT_LT(highPitOn, highPitOff);  // the rim still shades the far wall's foot
 }
@@ -312,7 +297,8 @@ TEST(ReferenceShading, UsesTheAnalyticNormal) {
       const Vec3d got = render::traceReferenceRay(s, *rays, ray, false, 0.5, 0.5);
       const Vec3d n = field.at(double(ray.org[0]) + 0.5, double(ray.org[1]) + 0.5).normal;
       const mdf::Material<double> m{mdf::Variant::Frame, s.lobe, s.f0};
-      const Vec3d want = mdf::specularBrdf(m, mdf::Tilt<double>::fromNormal(n), l, Vec3d(0, 0, 1)) * glm::dot(n, l);
+      const Vec3d want = mdf::specularBrdf(m, mdf::Tilt<double>::fromNormal(n), l, Vec3d(0, 0, 1)) *
+                         glm::dot(n, l);
       EXPECT_NEAR(got.x, want.x, 1e-9 + 1e-9 * want.x) << x << "," << y;
       checked += want.x > 0;
     }

@@ -10,33 +10,15 @@
 #include <numbers>
 
 #include "pit_fixture.h"
+#include "reference_checks.h"
 #include "render/reference.h"
 
 namespace {
 
 using render::Vec3d;
 
-// Ashikhmin–Shirley written out by hand (MATH.md section 2) in a local frame whose z is
-// the normal, independent of mdf::specularBrdf.
-Vec3d handAshikhminShirley(double ex, double ey, Vec3d f0, Vec3d l, Vec3d v) {
-  if (l.z <= 0 || v.z <= 0) return Vec3d(0);
-  const Vec3d h = glm::normalize(l + v);
-  const double u = h.x * h.x + h.y * h.y;
-  const double e = u > 0 ? (ex * h.x * h.x + ey * h.y * h.y) / u : 0.5 * (ex + ey);
-  const double D = std::sqrt((ex + 1) * (ey + 1)) / (2 * std::numbers::pi) * std::pow(h.z, e);
-  const double hl = glm::dot(h, l);
-  const Vec3d F = f0 + (Vec3d(1) - f0) * std::pow(1 - hl, 5.0);
-  return F * (D / (4 * hl * std::max(l.z, v.z)));
-}
-
-double twoSidedZ(double p) {
-  double lo = 0, hi = 40;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (std::erfc(mid / std::numbers::sqrt2) > p ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+using reference_test::handAshikhminShirley;
+using reference_test::twoSidedZ;
 
 // The radiance of a directional light reflected at p with outward normal n, seen along
 // -v: the tangent t is the direction of +u of mesh.h's sphere and torus, (p.z, 0, -p.x)
