@@ -139,9 +139,9 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     return ok ? kExitOk : kExitFailure;
   } catch (const std::exception& e) {
     // --json reports the failed scene too, with its message; the status says which kind.
-    const bool usage =
-        dynamic_cast<const bake::InputError*>(&e) || dynamic_cast<const scene::SceneError*>(&e) ||
-        dynamic_cast<const scene::ParamError*>(&e) || dynamic_cast<const UsageError*>(&e);
+    const bool usage = dynamic_cast<const render::InputError*>(&e) ||
+                       dynamic_cast<const scene::ParamError*>(&e) ||
+                       dynamic_cast<const UsageError*>(&e);
     if (!o.common.json) throw;
     result["ok"] = false;
     result["error"] = e.what();

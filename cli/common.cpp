@@ -5,14 +5,17 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <thread>
 
 #include "mdf/metals.h"
 #include "render/atomic_file.h"
+#include "render/image_io.h"
 
 namespace cli {
 
@@ -149,6 +152,60 @@ void installInterruptHandler() {
   action.sa_flags = SA_RESTART;
   for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) ::sigaction(sig, &action, nullptr);
   render::setInterruptCheck(&interrupted);
+}
+
+namespace {
+
+// A whole number in [1, max], digits only; nullopt for anything else.
+std::optional<int64_t> positiveCount(std::string_view s, int64_t max) {
+  int64_t v = 0;
+  const auto [end, err] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || err != std::errc() || end != s.data() + s.size() || v < 1 || v > max)
+    return std::nullopt;
+  return v;
+}
+
+[[noreturn]] void badKnob(const char* name, const char* value, const std::string& takes) {
+  throw UsageError(fmt::format("environment variable {}=\"{}\": {}; unset it for the default", name,
+                               value, takes));
+}
+
+}  // namespace
+
+void applyEnvironmentLimits() {
+  constexpr int64_t kMaxSide = int64_t(1) << 30;
+  render::ReadLimits limits;
+  if (const char* v = std::getenv("MDFBAKE_MAX_IMAGE_PIXELS")) {
+    // A pixel count, or WxH: the limit on width x height, and on a side where larger.
+    const std::string_view s(v);
+    const size_t x = s.find_first_of("xX");
+    std::optional<int64_t> n;
+    if (x == std::string_view::npos) {
+      n = positiveCount(s, int64_t(1) << 40);
+    } else if (const auto w = positiveCount(s.substr(0, x), kMaxSide)) {
+      if (const auto h = positiveCount(s.substr(x + 1), kMaxSide)) n = *w * *h;
+    }
+    if (!n || *n > int64_t(1) << 40)
+      badKnob("MDFBAKE_MAX_IMAGE_PIXELS", v,
+              "expected a pixel count or WxH, a whole number from 1 to 2^40");
+    limits.maxPixels = *n;
+    limits.maxValues = std::max(limits.maxValues, *n * 4);
+    limits.maxSide = int(std::max<int64_t>(limits.maxSide, std::min(*n, kMaxSide)));
+  }
+  if (const char* v = std::getenv("MDFBAKE_MAX_IMAGE_CHANNELS")) {
+    const auto n = positiveCount(v, 1024);
+    if (!n) badKnob("MDFBAKE_MAX_IMAGE_CHANNELS", v, "expected a channel count from 1 to 1024");
+    limits.maxChannels = int(*n);
+  }
+  // Only when given: setting them loads the image module, which a bake with nothing to do
+  // never needs.
+  if (std::getenv("MDFBAKE_MAX_IMAGE_PIXELS") || std::getenv("MDFBAKE_MAX_IMAGE_CHANNELS"))
+    render::setReadLimits(limits);
+  // Read by the mesh loader itself (render/mesh_file.h); checked here so that a bad value
+  // is refused rather than ignored.
+  if (const char* v = std::getenv("MDFBAKE_MAX_MESH_BYTES");
+      v && !positiveCount(v, int64_t(1) << 50))
+    badKnob("MDFBAKE_MAX_MESH_BYTES", v, "expected a byte count, a whole number from 1 to 2^50");
 }
 
 Progress::Progress(std::string label, bool quiet)

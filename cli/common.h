@@ -92,6 +92,11 @@ bool interrupted();
 int interruptSignal();
 void installInterruptHandler();
 
+// The environment's knobs (MDFBAKE_MAX_IMAGE_PIXELS, MDFBAKE_MAX_IMAGE_CHANNELS,
+// MDFBAKE_MAX_MESH_BYTES; man/mdfbake.1, INPUT LIMITS) parsed as strictly as flags and put
+// in force; throws UsageError naming the variable and what it takes.
+void applyEnvironmentLimits();
+
 // A progress bar with its ETA on standard error, drawn only when it is a terminal and not
 // --quiet: what the stages report into (bake/stage.h). update() is thread-safe and
 // returns false once Ctrl-C was pressed (cancel); step() ends the bar and starts the

@@ -50,23 +50,21 @@ int runCommandLine(const std::vector<std::string>& args) {
     if (!c.app->parsed()) continue;
     try {
       installInterruptHandler();
+      applyEnvironmentLimits();
       const int status = c.run();
       return status == kExitInterrupted && interruptSignal() ? 128 + interruptSignal() : status;
     } catch (const UsageError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
-    } catch (const scene::SceneError& e) {
-      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
-      return kExitUsage;
     } catch (const scene::ParamError& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
-    } catch (const bake::InputError& e) {
+    } catch (const render::InputError& e) {  // scene, file and stage input errors alike
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return kExitUsage;
     } catch (const bake::Interrupted&) {
       std::fprintf(stderr, "mdfbake %s: interrupted; nothing written\n", c.app->get_name().c_str());
-      return kExitInterrupted;
+      return interruptSignal() ? 128 + interruptSignal() : kExitInterrupted;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
       return interruptSignal() ? 128 + interruptSignal() : kExitFailure;

@@ -1,6 +1,6 @@
 # librender: the adapters to the outside world. Each external library sits behind one
 # small interface here (images: OpenImageIO; GL, Embree, CGAL, squish).
-add_library(render src/atomic_file.cpp src/image_io.cpp src/image_stream.cpp src/contact_sheet.cpp)
+add_library(render src/atomic_file.cpp src/input_file.cpp src/image_io.cpp src/image_stream.cpp src/contact_sheet.cpp)
 add_library(mdf::render ALIAS render)
 target_include_directories(render PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(render PUBLIC mdf::mdf PRIVATE mdf_warnings)

@@ -4,14 +4,17 @@
 #include <fmt/format.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstdlib>
 #include <cstring>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "render/atomic_file.h"
 
@@ -102,8 +105,12 @@ void Bake::removeStaleTemporaries() const {
             mid.find_first_not_of("0123456789-") != std::string::npos ||
             mid.find('-', dash + 1) != std::string::npos)
           continue;
-        const pid_t pid = pid_t(std::stol(mid.substr(0, dash)));
-        if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH && e.is_regular_file(ec))
+        long pid = 0;  // a name whose digits are no pid (too many) is not ours
+        const auto [end, err] = std::from_chars(mid.data(), mid.data() + dash, pid);
+        if (err != std::errc() || end != mid.data() + dash || pid <= 0 || pid_t(pid) != pid)
+          continue;
+        if (pid != ::getpid() && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH &&
+            e.is_regular_file(ec))
           fs::remove(e.path(), ec);
       }
     }
@@ -156,6 +163,20 @@ void Bake::checkAll() {
     outputs_.push_back(
         {fs::absolute(settings_.depfile).lexically_normal().lexically_relative(job_.dir), "bake",
          ""});
+  // The bake's own files are written in place (the lock) or describe the others (state,
+  // manifest, depfile): each is a regular file or absent, never a link to follow.
+  for (auto o = outputs_.end() - (settings_.depfile.empty() ? 3 : 4); o != outputs_.end(); ++o) {
+    struct stat st {};
+    const fs::path p = job_.dir / o->path;
+    if (::lstat(p.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+      throw InputError(
+          fmt::format("{}: {} is {}, not a regular file: the bake writes its own "
+                      "files only as regular files; remove it",
+                      job_.source, p.lexically_normal().string(),
+                      S_ISLNK(st.st_mode)   ? "a symbolic link"
+                      : S_ISDIR(st.st_mode) ? "a directory"
+                                            : "a special file"));
+  }
   // Unique after resolving, and never a file the bake reads.
   std::map<fs::path, const PlannedOutput*> seen;
   for (const PlannedOutput& o : outputs_) {
@@ -165,17 +186,42 @@ void Bake::checkAll() {
           fmt::format("{} and {} name the same file {}", where(*it->second), where(o), r.string()));
     seen[r] = &o;
   }
-  std::vector<fs::path> reads = plan_.externalInputs();
-  for (fs::path& p : reads) p = (job_.dir / p).lexically_normal();
-  if (!job_.sceneFile.empty()) reads.push_back(job_.sceneFile);
-  for (const fs::path& in : reads) {
-    if (const auto it = seen.find(resolved(in)); it != seen.end())
-      throw InputError(fmt::format("{} would overwrite {}, which the bake reads",
-                                   where(*it->second), in.lexically_normal().string()));
-    if (!fs::is_regular_file(in))
-      throw InputError(fmt::format("{}: input file {} does not exist or is not a regular file",
-                                   job_.source, in.lexically_normal().string()));
+  // Never a file the bake reads: every file the scene names (read by this bake's stages
+  // or not), the stages' inputs and the scene itself, told apart by path after resolving
+  // links and by device and inode (a hard link is the same file).
+  struct Read {
+    fs::path path;
+    std::string what;
+  };
+  std::vector<Read> reads;
+  for (const scene::SceneInput& in : job_.scene.inputs)
+    reads.push_back(
+        {in.path.lexically_normal(), fmt::format("{}:{}: {}", job_.source, in.line, in.key)});
+  for (const fs::path& p : plan_.externalInputs())
+    reads.push_back({(job_.dir / p).lexically_normal(), "a stage"});
+  if (!job_.sceneFile.empty()) reads.push_back({job_.sceneFile, "the scene file"});
+  std::map<std::pair<dev_t, ino_t>, const PlannedOutput*> seenIds;
+  for (const PlannedOutput& o : outputs_) {
+    struct stat st {};
+    if (::stat((job_.dir / o.path).c_str(), &st) == 0) seenIds[{st.st_dev, st.st_ino}] = &o;
   }
+  for (const Read& in : reads) {
+    const PlannedOutput* hit = nullptr;
+    if (const auto it = seen.find(resolved(in.path)); it != seen.end()) hit = it->second;
+    struct stat st {};
+    if (!hit && ::stat(in.path.c_str(), &st) == 0)
+      if (const auto it = seenIds.find({st.st_dev, st.st_ino}); it != seenIds.end())
+        hit = it->second;
+    if (hit)
+      throw InputError(
+          fmt::format("{} names {}, which {} names as an input: a bake never "
+                      "overwrites what it reads; give the output another name",
+                      where(*hit), in.path.string(), in.what));
+  }
+  for (const fs::path& p : plan_.externalInputs())  // normal first: the dir may not exist yet
+    if (const fs::path in = (job_.dir / p).lexically_normal(); !fs::is_regular_file(in))
+      throw InputError(fmt::format("{}: input file {} does not exist or is not a regular file",
+                                   job_.source, in.string()));
   try {
     plan_.order();  // a cycle is a scene error, found before anything runs
   } catch (const std::invalid_argument& e) {
@@ -187,6 +233,14 @@ std::vector<StageReport> Bake::run(Runner& runner,
                                    const std::function<Progress&(const Stage&)>& progressFor,
                                    const std::function<void(const StageReport&)>& onStage) {
   removeStaleTemporaries();
+  // The contents of every scene input that a stage about to run reads (pixels, a mesh, a
+  // table's header), checked before the first stage writes anything.
+  std::set<fs::path> read;
+  for (const auto& [stage, decision] : plan_.decide(settings_.force))
+    if (decision.run)
+      for (const fs::path& p : stage->inputs) read.insert((job_.dir / p).lexically_normal());
+  for (const scene::SceneInput& in : job_.scene.inputs)
+    if (read.count(in.path.lexically_normal())) scene::checkSceneInput(job_.scene, in);
   // The stages name their files as the requests do (absolute); the plan, relative.
   class Relative final : public Runner {
    public:
@@ -265,10 +319,18 @@ DirectoryLock::DirectoryLock(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   const fs::path path = dir / kLockFile;
-  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // Not through a symbolic link, and only a regular file: the lock's pid is written in place.
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
   if (fd_ < 0)
-    throw std::runtime_error(
-        fmt::format("{}: cannot open: {}", path.string(), std::strerror(errno)));
+    throw std::runtime_error(fmt::format("{}: cannot open{}: {}", path.string(),
+                                         errno == ELOOP ? " (a symbolic link)" : "",
+                                         std::strerror(errno)));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(fmt::format("{}: not a regular file", path.string()));
+  }
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     // The holder writes its pid just after taking the lock: read until a live process is
     // named, for up to a second (a refused bake only; the message names it when it can).

@@ -312,11 +312,7 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
     assets.mesh = file->mesh;
     assets.uvStretch = render::uvStretch(file->mesh, scene::kUvAnisotropyWarning);
   }
-  try {
-    scene::resolveTiling(s, assets);  // the map's repeat: tiling or the physical size
-  } catch (const scene::SceneError& e) {
-    throw InputError(e.what());
-  }
+  scene::resolveTiling(s, assets);  // the map's repeat: tiling or the physical size
   const render::PreviewSetup setup = makePreviewSetup(s, assets);
   assets.mesh.reset();
 

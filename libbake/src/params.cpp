@@ -23,13 +23,18 @@ using scene::Scalar;
 
 namespace {
 
+// "a,b,c" as its items; an empty list is none, an empty item ("a,,b", "a,") an error.
 std::vector<std::string> splitList(std::string_view list) {
   std::vector<std::string> out;
-  std::stringstream ss{std::string(list)};
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
+  if (list.empty()) return out;
+  for (size_t start = 0;;) {
+    const size_t comma = list.find(',', start);
+    const std::string_view item = list.substr(start, comma - start);
+    if (item.empty()) throw ParamError(fmt::format("'{}': an empty item in the comma list", list));
+    out.emplace_back(item);
+    if (comma == std::string_view::npos) return out;
+    start = comma + 1;
+  }
 }
 
 std::string knownTechniques() {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <set>
+#include <tuple>
 
 #include "mdf/lut.h"
 #include "preview_setup.h"
@@ -224,6 +225,17 @@ void validate(const PreviewRequest& rq) {
     checkOutputPath(p == rq.sheet ? "-o" : "output", p);
   }
   checkMemory(fmt::format("size {}", s.size), double(s.size) * s.size * 4 * 4 * 6.0);
+  // The tables baked in place (scene::ResolvedLut::bytes) and their GL textures.
+  double lutBytes = 0;
+  for (const auto& [name, content, file] : {std::tuple{"lut-mdf", "mdf", s.lutMdfFile},
+                                            std::tuple{"lut-warp", "warp", s.lutWarpFile}}) {
+    if (!file.empty() || std::count(names.begin(), names.end(), name) == 0) continue;
+    scene::LutParams p = s.lut;
+    p.content = content;
+    lutBytes += 2 * scene::resolveLut(p).bytes;
+  }
+  checkMemory(fmt::format("lut.delta_res x lut.h_res = {}x{}", s.lut.deltaRes, s.lut.hRes),
+              lutBytes);
 }
 
 // The stretch of geometry.mesh's UVs (MATH.md section 14): a line for the user, a warning

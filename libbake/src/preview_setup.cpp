@@ -62,6 +62,9 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
   p.tiling = {float(assets.tilingU), float(assets.tilingV)};
   p.normalMapDirectX = s.normalMapDirectX;
   if (assets.environment) p.environment = &*assets.environment;
+  if (!s.normalMapFile.empty()) p.normalMapName = "normal_map.file " + s.normalMapFile.string();
+  if (!s.environmentFile.empty())
+    p.environmentName = "environment.file " + s.environmentFile.string();
   p.environmentIntensity = float(s.environmentIntensity);
   p.environmentSamples = s.environmentSamples;
   p.lutVariant = *mdf::parseVariant(s.lut.variant);

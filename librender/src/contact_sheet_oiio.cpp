@@ -96,6 +96,25 @@ std::vector<TextBlock> fitTexts(const std::vector<std::string>& texts, int font,
   return *tryAll(kMinFont, true, true);
 }
 
+// A title is cut to kMaxTitleBytes (at a UTF-8 boundary) before it is measured, so that
+// fitting stays quick whatever a scene holds, and to kMaxTitleLines once wrapped.
+constexpr size_t kMaxTitleBytes = 240;
+constexpr size_t kMaxTitleLines = 2;
+const char* const kEllipsis = "...";
+
+// Removes the last UTF-8 code point of a non-empty string.
+void popCodePoint(std::string& s) {
+  while (s.size() > 1 && (static_cast<unsigned char>(s.back()) & 0xC0) == 0x80) s.pop_back();
+  s.pop_back();
+}
+
+std::string cutTitle(const std::string& title) {
+  if (title.size() <= kMaxTitleBytes) return title;
+  size_t n = kMaxTitleBytes;
+  while (n > 0 && (static_cast<unsigned char>(title[n]) & 0xC0) == 0x80) --n;
+  return title.substr(0, n) + kEllipsis;
+}
+
 }  // namespace
 
 FloatImage makeContactSheet(const std::vector<ContactSheetCell>& cells, int columns,
@@ -122,7 +141,16 @@ FloatImage makeContactSheet(const std::vector<ContactSheetCell>& cells, int colu
   TextBlock titleBlock{baseFont, {}};
   if (!font.empty()) {
     labelBlocks = fitTexts(labels, baseFont, w, font);
-    if (!title.empty()) titleBlock = fitTexts({title}, baseFont, width - 2 * gap, font)[0];
+    if (!title.empty()) {
+      titleBlock = fitTexts({cutTitle(title)}, baseFont, width - 2 * gap, font)[0];
+      if (titleBlock.lines.size() > kMaxTitleLines) {
+        titleBlock.lines.resize(kMaxTitleLines);
+        std::string& last = titleBlock.lines.back();
+        while (!last.empty() && inkWidth(last + kEllipsis, titleBlock.font, font) > width - 2 * gap)
+          popCodePoint(last);
+        last += kEllipsis;
+      }
+    }
   }
   // A line is font + font/2 high (room for descenders); the strip is its lines and a gap.
   auto lineHeight = [](int f) { return f + f / 2; };

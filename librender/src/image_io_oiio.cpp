@@ -20,6 +20,7 @@
 #include "image_output.h"
 #include "oiio_backend.h"
 #include "render/atomic_file.h"
+#include "render/input_file.h"
 
 namespace render {
 
@@ -184,8 +185,9 @@ ReadLimits limitsInForce() {
   return gLimits;
 }
 
+// A file that is not an image mdfbake reads, or over the limits: bad input (exit 2).
 [[noreturn]] void refuse(const std::string& name, const std::string& why) {
-  throw std::runtime_error(name + ": " + why);
+  throw render::InputError(name + ": " + why);
 }
 
 void checkSpec(const std::string& name, const OIIO::ImageSpec& spec, const ReadLimits& l) {
@@ -456,25 +458,7 @@ void setReadLimits(const ReadLimits& limits) {
 }
 
 FloatImage readImage(const fs::path& path, const ReadOptions& options) {
-  // Opened without blocking (a FIFO would wait for a writer) and checked to be a regular
-  // file on the open descriptor, so nothing can swap the file in between.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) refuse(path.string(), std::strerror(errno));
-  struct stat st;
-  if (::fstat(fd, &st) != 0) {
-    const int err = errno;
-    ::close(fd);
-    refuse(path.string(), std::strerror(err));
-  }
-  if (!S_ISREG(st.st_mode)) {
-    ::close(fd);
-    refuse(path.string(), S_ISDIR(st.st_mode)    ? "is a directory, not an image file"
-                          : S_ISFIFO(st.st_mode) ? "is a FIFO; an input must be a regular file"
-                          : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)
-                              ? "is a device; an input must be a regular file"
-                              : "is not a regular file");
-  }
-  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  const int fd = render::openRegularFile(path);  // a FIFO or device refused without blocking
   FILE* f = ::fdopen(fd, "rb");
   if (!f) {
     const int err = errno;

@@ -11,6 +11,7 @@
 
 #include "mdf/aniso.h"
 #include "render/gl_program.h"
+#include "render/input_file.h"
 #include "render/shader_include.h"
 #include "render/shader_sources.h"
 
@@ -105,8 +106,16 @@ struct PreviewRenderer::Impl {
 
   explicit Impl(const GlApi& api) : gl(api) {}
 
+  // `what` names the image in the error of one larger than the GL's largest texture.
   GLuint uploadTexture(const FloatImage& image, int wantChannels, bool mipmaps, GLenum wrapS,
-                       GLenum wrapT, bool nearest) {
+                       GLenum wrapT, bool nearest, const std::string& what) {
+    GLint maxSide = 0;
+    gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSide);
+    if (image.width > maxSide || image.height > maxSide)
+      throw render::InputError(
+          fmt::format("{}: {}x{} is larger than this GL's largest texture, {} texels "
+                      "a side: the preview cannot draw it",
+                      what, image.width, image.height, maxSide));
     // Row 0 of the image becomes texel row 0 (t = 0): shaders address it that way.
     std::vector<float> data(size_t(image.width) * image.height * wantChannels, 0.0f);
     for (size_t p = 0; p < size_t(image.width) * image.height; ++p)
@@ -141,7 +150,7 @@ struct PreviewRenderer::Impl {
     image.channels = lut.channels;
     image.pixels = lut.pixels;
     return uploadTexture(image, lut.channels == 1 ? 1 : 3, false, GL_CLAMP_TO_EDGE,
-                         GL_CLAMP_TO_EDGE, true);
+                         GL_CLAMP_TO_EDGE, true, "the LUT");
   }
 
   std::vector<std::string> defines(Technique t) const {
@@ -363,18 +372,20 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
   if (setup.normalMap) {
     if (setup.normalMap->channels < 3)
       throw std::invalid_argument("the normal map needs 3 channels (RGB)");
-    m.normalMap = m.uploadTexture(*setup.normalMap, 3, true, GL_REPEAT, GL_REPEAT, false);
+    m.normalMap = m.uploadTexture(*setup.normalMap, 3, true, GL_REPEAT, GL_REPEAT, false,
+                                  setup.normalMapName);
     m.hasNormalMap = true;
   }
   if (setup.gltfMap) {
     if (setup.gltfMap->channels != 4)
       throw std::invalid_argument("the glTF map needs 4 channels (roughness, strength, direction)");
-    m.gltfMap = m.uploadTexture(*setup.gltfMap, 4, true, GL_REPEAT, GL_REPEAT, false);
+    m.gltfMap =
+        m.uploadTexture(*setup.gltfMap, 4, true, GL_REPEAT, GL_REPEAT, false, "the glTF maps");
     m.hasGltfMap = true;
   }
   if (setup.environment) {
-    m.environment =
-        m.uploadTexture(*setup.environment, 3, true, GL_REPEAT, GL_CLAMP_TO_EDGE, false);
+    m.environment = m.uploadTexture(*setup.environment, 3, true, GL_REPEAT, GL_CLAMP_TO_EDGE, false,
+                                    setup.environmentName);
     m.envTexelSolidAngle = float(4.0 * 3.141592653589793 /
                                  (double(setup.environment->width) * setup.environment->height));
     m.hasEnvironment = true;

@@ -93,10 +93,17 @@ void checkDepth(const scratch::Range& r) {
 void checkStretch(const scratch::Range& r) {
   if (!(r.lo >= 1)) throw ParamError("must be >= 1 (1 is a round pit)");
 }
+// Degrees, within ten turns either way: any direction, and finite once in radians.
+constexpr double kMaxDegrees = 3600;
+void checkAngle(const scratch::Range& r) {
+  if (!(r.lo >= -kMaxDegrees && r.hi <= kMaxDegrees))
+    throw ParamError(
+        fmt::format("an angle must be in [{}, {}] degrees", -kMaxDegrees, kMaxDegrees));
+}
 void checkJitter(const scratch::Range& r, bool single) {
   if (single && r.lo < 0) throw ParamError("a single jitter is a half-width, >= 0");
+  checkAngle(r);
 }
-void checkNothing(const scratch::Range&) {}
 
 template <void (*check)(const scratch::Range&)>
 std::string canonicalRange(std::string_view text) {
@@ -195,7 +202,7 @@ const ParamTable<PitsParams>& pitsTable() {
               "length / width of the footprint (large: a scratch)")
         .choice("orientation", &P::orientation, {"random", "brushed"},
                 "random (angle uniform) or brushed (angle plus jitter)")
-        .text("angle", &P::angle, "A or a range A:B (degrees)", canonicalRange<checkNothing>,
+        .text("angle", &P::angle, "A or a range A:B (degrees)", canonicalRange<checkAngle>,
               "brushed: direction of the long axis, degrees from +u (the tangent); write "
               "--angle=-10:10 for a negative start")
         .text("jitter", &P::jitter, "J >= 0 or a range A:B (degrees)", canonicalJitter,
@@ -285,8 +292,8 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
   if (angled && !has("orientation")) p.orientation = "brushed";
   const bool brushed = p.orientation == "brushed";
   d.orientation = brushed ? scratch::Orientation::Brushed : scratch::Orientation::Random;
-  const scratch::Range angleDeg = rangeOf("angle", p.angle, checkNothing);
-  scratch::Range jitterDeg = rangeOf("jitter", p.jitter, checkNothing);
+  const scratch::Range angleDeg = rangeOf("angle", p.angle, checkAngle);
+  scratch::Range jitterDeg = rangeOf("jitter", p.jitter, checkAngle);
   const bool singleJitter = p.jitter.find_first_of(":,") == std::string::npos;
   keyed("jitter", [&] {
     checkJitter(jitterDeg, singleJitter);

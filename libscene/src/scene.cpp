@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -80,12 +81,16 @@ class TableReader {
     }
     out = v;
   }
-  void path(std::string_view key, std::filesystem::path& out, const std::filesystem::path& base) {
+  // A file the scene reads; its key and line go into `inputs` for the bake's check that no
+  // output is one of them.
+  void path(std::string_view key, std::filesystem::path& out, const std::filesystem::path& base,
+            std::vector<SceneInput>& inputs) {
     std::string s;
     string(key, s);
     if (s.empty()) return;
     std::filesystem::path p(s);
     out = p.is_absolute() ? p : base / p;
+    inputs.push_back({where(key), int(table_.get(key)->source().begin.line), out});
   }
   void vec3(std::string_view key, mdf::Vec3<double>& out, double lo, double hi) {
     const toml::node* n = node(key);
@@ -203,8 +208,9 @@ void readLut(const toml::table& t, Scene& s, const std::string& source,
       if (!text || text->empty())
         throw SceneError(fmt::format("{}:{}: lut.{}: expected a file name", source, e.line, e.key));
       const std::filesystem::path path(*text);
-      (e.key == "mdf_file" ? s.lutMdfFile : s.lutWarpFile) =
-          path.is_absolute() ? path : baseDir / path;
+      std::filesystem::path& file = e.key == "mdf_file" ? s.lutMdfFile : s.lutWarpFile;
+      file = path.is_absolute() ? path : baseDir / path;
+      s.inputs.push_back({"lut." + e.key, e.line, file});
     } else if (const std::string elsewhere = lutKeyElsewhere(e.key); !elsewhere.empty()) {
       throw SceneError(fmt::format("{}:{}: lut.{}: in a scene it comes from {}", source, e.line,
                                    e.key, elsewhere));
@@ -257,7 +263,7 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.number("size", s.planeSize, 1e-3, 1e3);
     r.integer("segments", s.segments, 3, 2048);
     r.vec3("rotation", s.rotationDeg, -360, 360);
-    r.path("mesh", s.meshFile, baseDir);
+    r.path("mesh", s.meshFile, baseDir, s.inputs);
     r.string("node", s.meshNode);
     r.finish();
     if (const toml::node* m = t->get("mesh")) {
@@ -314,7 +320,7 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
   }
   if (const toml::table* t = top.subtable("environment")) {
     TableReader r(*t, "environment", sourceName);
-    r.path("file", s.environmentFile, baseDir);
+    r.path("file", s.environmentFile, baseDir, s.inputs);
     r.string("procedural", s.environmentProcedural, {"studio"});
     r.number("intensity", s.environmentIntensity, 0, 1e6);
     r.integer("samples", s.environmentSamples, 1, 256);
@@ -351,7 +357,7 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
   }
   if (const toml::table* t = top.subtable("normal_map")) {
     TableReader r(*t, "normal_map", sourceName);
-    r.path("file", s.normalMapFile, baseDir);
+    r.path("file", s.normalMapFile, baseDir, s.inputs);
     std::string convention = "opengl";
     r.string("convention", convention, {"opengl", "directx"});
     s.normalMapDirectX = convention == "directx";
@@ -484,11 +490,13 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
 }
 
 Scene loadScene(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(fmt::format("{}: cannot read the scene file", path.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseScene(ss.str(), path.string(), path.parent_path());
+  std::string text;
+  try {
+    text = render::readRegularFile(path, kMaxSceneBytes);
+  } catch (const render::InputError& e) {
+    throw SceneError(fmt::format("cannot read the scene file {}", e.what()));
+  }
+  return parseScene(text, path.string(), path.parent_path());
 }
 
 // --- built-in scenes -------------------------------------------------------------------
@@ -615,52 +623,90 @@ render::FloatImage pitNormalMap(const ScenePits& p) {
 
 }  // namespace
 
+namespace {
+
+render::FloatImage readNormalMapFile(const Scene& scene) {
+  render::FloatImage map;
+  try {
+    map = render::readImage(scene.normalMapFile);
+  } catch (const std::exception& e) {
+    throw SceneError(fmt::format("normal_map.file {}: {}", scene.normalMapFile.string(), e.what()));
+  }
+  if (map.channels < 3)
+    throw SceneError(
+        fmt::format("normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2",
+                    scene.normalMapFile.string(), map.channels));
+  return map;
+}
+
+render::FloatImage readEnvironmentFile(const Scene& scene) {
+  render::FloatImage env;
+  try {
+    env = render::readImage(scene.environmentFile);
+  } catch (const std::exception& e) {
+    throw SceneError(
+        fmt::format("environment.file {}: {}", scene.environmentFile.string(), e.what()));
+  }
+  if (env.width != 2 * env.height)
+    throw SceneError(
+        fmt::format("environment.file {}: {}x{} is not a lat-long map (width = 2 x height)",
+                    scene.environmentFile.string(), env.width, env.height));
+  return env;
+}
+
+// geometry.mesh; `onNoUvs` makes the UVs of a mesh that has none (may be empty).
+render::Mesh readMeshFile(const Scene& scene, const std::function<void(render::Mesh&)>& onNoUvs) {
+  try {
+    return render::loadMeshFile(scene.meshFile, scene.meshNode, render::meshFileLimits(), onNoUvs)
+        .mesh;
+  } catch (const render::MeshFileError& e) {
+    throw SceneError(fmt::format("{}: {}", scene.meshSource, e.what()));
+  } catch (const std::invalid_argument& e) {
+    throw SceneError(
+        fmt::format("{}: {}: {}", scene.meshSource, scene.meshFile.string(), e.what()));
+  }
+}
+
+}  // namespace
+
 SceneAssets loadSceneAssets(const Scene& scene) {
   SceneAssets a;
-  if (!scene.normalMapFile.empty()) {
-    try {
-      a.normalMap = render::readImage(scene.normalMapFile);
-    } catch (const std::exception& e) {
-      throw SceneError(
-          fmt::format("normal_map.file {}: {}", scene.normalMapFile.string(), e.what()));
-    }
-    if (a.normalMap->channels < 3)
-      throw SceneError(
-          fmt::format("normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2",
-                      scene.normalMapFile.string(), a.normalMap->channels));
-  } else if (scene.pits) {
+  if (!scene.normalMapFile.empty())
+    a.normalMap = readNormalMapFile(scene);
+  else if (scene.pits)
     a.normalMap = pitNormalMap(*scene.pits);
-  }
-  if (!scene.environmentFile.empty()) {
-    try {
-      a.environment = render::readImage(scene.environmentFile);
-    } catch (const std::exception& e) {
-      throw SceneError(
-          fmt::format("environment.file {}: {}", scene.environmentFile.string(), e.what()));
-    }
-    if (a.environment->width != 2 * a.environment->height)
-      throw SceneError(
-          fmt::format("environment.file {}: {}x{} is not a lat-long map (width = 2 x height)",
-                      scene.environmentFile.string(), a.environment->width, a.environment->height));
-  } else if (scene.environmentProcedural == "studio") {
+  if (!scene.environmentFile.empty())
+    a.environment = readEnvironmentFile(scene);
+  else if (scene.environmentProcedural == "studio")
     a.environment = studioEnvironment(512);
-  }
   if (!scene.meshFile.empty()) {
-    try {
-      a.mesh = render::loadMeshFile(
-                   scene.meshFile, scene.meshNode, render::meshFileLimits(),
-                   [&](render::Mesh& m) { a.generatedUvCharts = render::generateUvs(m).charts; })
-                   .mesh;
-    } catch (const render::MeshFileError& e) {
-      throw SceneError(fmt::format("{}: {}", scene.meshSource, e.what()));
-    } catch (const std::invalid_argument& e) {
-      throw SceneError(
-          fmt::format("{}: {}: {}", scene.meshSource, scene.meshFile.string(), e.what()));
-    }
+    a.mesh = readMeshFile(
+        scene, [&](render::Mesh& m) { a.generatedUvCharts = render::generateUvs(m).charts; });
     a.uvStretch = render::uvStretch(*a.mesh, kUvAnisotropyWarning);
   }
   resolveTiling(scene, a);
   return a;
+}
+
+void checkSceneInput(const Scene& scene, const SceneInput& in) {
+  try {
+    if (in.key == "normal_map.file") {
+      readNormalMapFile(scene);
+    } else if (in.key == "environment.file") {
+      readEnvironmentFile(scene);
+    } else if (in.key == "geometry.mesh") {
+      readMeshFile(scene, {});
+    } else if (in.key == "lut.mdf_file") {
+      // The one table of the material (or of the first [[variation]], as the preview reads).
+      const bool varied = !scene.variations.empty();
+      sceneLut(scene, mdf::LutContent::Mdf, varied ? scene.variations[0].ex : scene.ex,
+               varied ? scene.variations[0].ey : scene.ey);
+    } else if (in.key == "lut.warp_file") {
+      sceneLut(scene, mdf::LutContent::Warp, 0, 0);
+    }
+  } catch (const SceneError& e) {
+    throw SceneError(fmt::format("{}:{}: {}", scene.name, in.line, e.what()));
+  }
 }
 
 void resolveTiling(const Scene& scene, SceneAssets& a) {

@@ -138,7 +138,7 @@ TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
       {"[normal_map]\nfile = \"missing.png\"\n[outputs]\npreview = \"p.png\"\n",
        "missing.png does not exist"},
       {"[normal_map]\nfile = \"out/p.png\"\n[outputs]\npreview = \"p.png\"\n",
-       "the stages form a cycle: preview -> preview"},
+       "s.toml:4: outputs.preview names"},
       {"[outputs]\nlut = \"a.exr\"\nlut_warp = \"a.exr\"\n",
        "is written by both 'lut' and 'lut-warp'"},
       {"title = \"no outputs\"\n", "has no [outputs] table"},

@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include "render/input_file.h"
+
 namespace bake {
 
 namespace fs = std::filesystem;
@@ -32,9 +34,7 @@ class Progress {
 
 // Bad input found by a stage (a value, a file it reads, an output path): the CLI exits
 // with status 2. Nothing was written.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using InputError = render::InputError;
 
 // The stage stopped because Progress::update returned false; nothing was written.
 struct Interrupted : std::runtime_error {

@@ -83,6 +83,9 @@ struct PreviewSetup {
   // tiling; null: the material's exponents (MATH.md section 11).
   const FloatImage* gltfMap = nullptr;
   const FloatImage* environment = nullptr;  // lat-long RGB, row 0 = straight up
+  // What errors call the two maps (a scene key and its file), e.g. one over the GL's
+  // largest texture.
+  std::string normalMapName = "the normal map", environmentName = "the environment map";
   float environmentIntensity = 1;
   int environmentSamples = 16;
   const mdf::LutImage* lutMdf = nullptr;   // content mdf, baked for lutVariant and (ex, ey)

@@ -20,6 +20,7 @@
 #include "mdf/lut.h"
 #include "mdf/vec.h"
 #include "render/image_io.h"
+#include "render/input_file.h"
 #include "render/mesh.h"
 #include "render/mesh_uv.h"
 #include "scene/lut_params.h"
@@ -30,9 +31,12 @@
 namespace scene {
 
 // Bad scene input: a key, a value, a file the scene names.
-struct SceneError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+struct SceneError : render::InputError {
+  using render::InputError::InputError;
 };
+
+// A scene file is text of a few kilobytes; past this it is refused unread.
+inline constexpr uint64_t kMaxSceneBytes = uint64_t(1) << 20;
 
 struct SceneLight {
   bool point = false;
@@ -68,6 +72,13 @@ struct SceneOutputs {
   std::string gltf;                                // glTF 2.0, its textures beside it
   std::string shader;                              // the GLSL include (bake/shader.h)
   std::map<std::string, int> lines;                // key -> line in the scene file
+};
+
+// A file the scene names as an input, with the key and line that name it.
+struct SceneInput {
+  std::string key;  // "environment.file", "lut.mdf_file", ...
+  int line = 0;
+  std::filesystem::path path;
 };
 
 struct Scene {
@@ -130,6 +141,9 @@ struct Scene {
   LutParams lut;
   std::filesystem::path lutMdfFile, lutWarpFile;
 
+  // Every file named by the keys above, in the order given.
+  std::vector<SceneInput> inputs;
+
   // [outputs]: empty when the scene has no such table.
   std::optional<SceneOutputs> outputs;
 
@@ -175,6 +189,12 @@ constexpr double kUvAnisotropyWarning = 1.25;
 // UVs where it has none, render/mesh_uv.h). Throws SceneError for a file that cannot be
 // read or has the wrong shape, naming the scene key.
 SceneAssets loadSceneAssets(const Scene& scene);
+
+// Reads the file of one of scene.inputs as the stages will and checks its contents (a map's
+// pixels and shape, a mesh, a table's header against the material), discarding what was
+// read: how a bake checks every input before its first write. Throws SceneError
+// "scene:line: key file: what is wrong".
+void checkSceneInput(const Scene& scene, const SceneInput& in);
 
 // Sets a.tilingU, a.tilingV from normal_map.tiling or the physical size (MATH.md section
 // 14), which needs a.uvStretch for a mesh and a.normalMap for texel_density over a map
