@@ -1,4 +1,4 @@
-// Engine-ready exports (issue 14 "Performance"): a 4096² normal map to a BC5 KTX2 with
+// Engine-ready exports against their targets: a 4096² normal map to a BC5 KTX2 with
 // every mip level in at most 2 s on the 2 cores, and its tiled mip-mapped OpenEXR in at
 // most 1.2× the time of `maketx` (Debian openimageio-tools) on the same image, timed
 // side by side in this one program. Results: docs/benchmarks.md, section "export".

@@ -18,7 +18,7 @@ namespace mdfbench {
 inline constexpr size_t kInputCount = 4096;
 inline constexpr double kMaxTilt = 0.9;
 
-// The lobe of the brushed-metal cases the issue names (e_x = 200, e_y = 10).
+// The lobe of the brushed-metal cases (e_x = 200, e_y = 10).
 template <class T>
 inline const mdf::Lobe<T> kBenchLobe{T(200), T(10)};
 

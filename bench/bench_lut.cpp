@@ -1,6 +1,5 @@
-// LUT bake throughput and lookup cost (libmdf/include/mdf/lut.h). Issue 2,
-// "Performance": 64⁴ entries (M = N = 64) in at most 0.5 s on the 2 cores, the written
-// file excluded.
+// LUT bake throughput and lookup cost (libmdf/include/mdf/lut.h). Target: 64⁴ entries
+// (M = N = 64) in at most 0.5 s on the 2 cores, the written file excluded.
 //
 // Families:
 //   bake/<content>/<variant>/threads:<n>  tabulate() of M = N = 64 on a tbb::task_arena

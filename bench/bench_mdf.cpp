@@ -1,7 +1,7 @@
 // ns per evaluation of deformedMdf (libmdf/include/mdf/variants.h) for every variant,
 // in float and in double, over a fixed pre-generated set of realistic inputs
-// (bench_inputs.h). Issue 2, "Performance": mdf <= 1.3x nmap, mdf-jacobian and
-// mobius <= 1.5x nmap.
+// (bench_inputs.h). Targets: mdf <= 1.3x nmap, mdf-jacobian and mobius
+// <= 1.5x nmap.
 //
 // One benchmark iteration is one evaluation, so the reported time is ns per evaluation.
 // The inputs are cycled through with a mask, consecutive evaluations are independent

@@ -1,8 +1,8 @@
-// Load plus MikkTSpace tangents of a 1 M-triangle mesh (issue target: <= 1.5 s on 2 cores):
+// Load plus MikkTSpace tangents of a 1 M-triangle mesh (target: <= 1.5 s on 2 cores):
 // a 708 x 707 grid of a wavy sheet (1 000 912 triangles) written once as OBJ and as
 // .glb without tangents (and as .gltf, its buffer a data: URI or a .bin beside it), then
 // read by render::loadMeshFile; generateTangents alone; the glTF buffer listing alone.
-// And UVs made by LSCM charts (render::generateUvs, issue target: <= 5 s for 100 k
+// And UVs made by LSCM charts (render::generateUvs, target: <= 5 s for 100 k
 // triangles on 2 cores): a sphere of 100 480 triangles (many charts) and a wavy sheet of
 // 100 352 (one chart, one large solve).
 // Results: docs/benchmarks.md, section "meshes".

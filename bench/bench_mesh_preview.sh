@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The mesh preview benchmark of docs/benchmarks.md ("meshes"): issue 15's preview of a
+# The mesh preview benchmark of docs/benchmarks.md ("meshes"): the preview of a
 # 1 M-triangle mesh at 512² on llvmpipe, every technique's cost per frame against nmap's
 # as bench/bench_preview.sh measures them on the plane. The mesh is a wavy sheet of
 # 708 x 707 quads (1 001 112 triangles) with UVs, written here as OBJ; its tangents come

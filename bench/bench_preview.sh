@@ -4,7 +4,7 @@
 # frame) at 1024² with every technique, all measured in one run (round-robin rounds,
 # median per technique, CPU clock around glFinish; the ratios are medians of the
 # ratios within each round), once per GL backend, and prints the
-# tables with the ratios the issue asks about (mdf / nmap, mdf-jacobian / nmap,
+# tables with the ratios that have targets (mdf / nmap, mdf-jacobian / nmap,
 # mobius / nmap).
 #
 #   bench/bench_preview.sh [BUILD_DIR] [FRAMES]     (defaults: build/release, 120)

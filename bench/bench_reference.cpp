@@ -3,7 +3,7 @@
 //     (one rtcIntersect1 each, behind the interface's virtual call), the same TBB tiles;
 //   - BM_ReferenceRays: the reference's own rays (camera + shadow + environment) per
 //     second, same geometry, same view; the ratio of the two is the shading's overhead;
-//   - BM_Reference512x64: 512² at 64 spp, the time target (<= 60 s on 2 cores);
+//   - BM_Reference512x64: 512² at 64 spp, the time target (<= 60 s on 2 cores);
 //   - BM_HeightGridMemory: Embree's bytes and the process's peak RSS for a 4096² grid.
 // Run: build/<dir>/bench/bench_reference [--benchmark_filter=...]
 #include <benchmark/benchmark.h>

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Builds the Release benchmarks and runs them; prints the ratios of issue 2's
-# "Performance" targets (docs/benchmarks.md explains the numbers).
+# Builds the Release benchmarks and runs them; prints the ratios that
+# have targets (docs/benchmarks.md explains the numbers).
 #
 #   scripts/bench.sh [--quick] [--proto] [build-dir]
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Pit maps (issue 3, "Performance"; results in docs/benchmarks.md, section "pits"):
+# Pit maps (results in docs/benchmarks.md, section "pits"):
 #   1. bench/bench_pits (Google Benchmark): the field alone, 1024² to 4096², 1 000 to
 #      1 000 000 pits, and the placement;
 #   2. end to end: `mdfbake pits` writing a 4096² normal map (10 000 pits, 4×4 samples)
