@@ -98,7 +98,7 @@ LutImage tabulate(LutContent content, Variant v, Lobe<double> lobe, const LutLay
             const RadialPreimage<double> pre = inverseRadialWarp(q[a], tilt);
             row[3 * a + 0] = float(pre.p.x);
             row[3 * a + 1] = float(pre.p.y);
-            row[3 * a + 2] = float(radialJacobianFactor(q[a], pre));
+            row[3 * a + 2] = float(radialJacobianFactor(pre));
           }
         }
       }

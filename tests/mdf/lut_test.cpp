@@ -159,7 +159,7 @@ TEST(LutTabulate, StoresTheVariantAtEveryNode) {
           const int64_t x = i * 6 + a, y = j * 6 + b;
           EXPECT_EQ(warp.at(x, y, 0), float(pre.p.x));
           EXPECT_EQ(warp.at(x, y, 1), float(pre.p.y));
-          EXPECT_EQ(warp.at(x, y, 2), float(mdf::radialJacobianFactor(q, pre)));
+          EXPECT_EQ(warp.at(x, y, 2), float(mdf::radialJacobianFactor(pre)));
         }
     }
 }

@@ -330,7 +330,7 @@ TEST(RadialWarpJacobian, MatchesFiniteDifferences) {
       const double relDet = std::abs(pre.det / detFd - 1);
       // D_J = D(p) · (q.z / p.z) / det: the factor that keeps ∫ D dω (dω = dq / z).
       const double factorFd = mdftest::overDisk(q).z / (mdftest::overDisk(p).z * detFd);
-      const double relFactor = std::abs(mdf::radialJacobianFactor(q, pre) / factorFd - 1);
+      const double relFactor = std::abs(mdf::radialJacobianFactor(pre) / factorFd - 1);
       worstDet = std::max(worstDet, relDet);
       worstFactor = std::max(worstFactor, relFactor);
       // Central differences with h = 1e-6: truncation ~h²·|T'''| and rounding ~1e-16/h.
@@ -351,7 +351,7 @@ TYPED_TEST(RadialWarpTest, JacobianAtAndBesideDelta) {
   for (auto [r, a] : stiffTiltParams()) {
     const Tilt<T> tilt = makeTilt<T>(r, a);
     const mdf::RadialPreimage<T> atDelta = mdf::inverseRadialWarp(tilt.delta, tilt);
-    EXPECT_NEAR(double(mdf::radialJacobianFactor(tilt.delta, atDelta)), std::sqrt(double(tilt.c)),
+    EXPECT_NEAR(double(mdf::radialJacobianFactor(atDelta)), std::sqrt(double(tilt.c)),
                 4 * kEps<T> * std::sqrt(double(tilt.c)));
     for (double e : {1e-6, 1e-12, 1e-20, 1e-30, 1e-37, 1e-100, 1e-200, 1e-300})
       for (double b : {0.0, 1.0, 2.0, 4.0}) {
@@ -361,7 +361,7 @@ TYPED_TEST(RadialWarpTest, JacobianAtAndBesideDelta) {
         if (q == tilt.delta || std::hypot(q.x, q.y) > T(1)) continue;
         const mdf::RadialPreimage<T> pre = mdf::inverseRadialWarp(q, tilt);
         const Reference ref = referenceInverse(toDouble(q), toDouble(tilt.delta));
-        const double j = double(mdf::radialJacobianFactor(q, pre));
+        const double j = double(mdf::radialJacobianFactor(pre));
         ASSERT_TRUE(std::isfinite(double(pre.det)) && std::isfinite(j)) << "ε=" << e;
         // As in InverseAndDeterminantMatchLongDoubleReference (the reference's own error is
         // ~1e-19 / det).
@@ -386,7 +386,7 @@ TYPED_TEST(RadialWarpTest, OneDivisionJacobianFactorMatchesTheDeterminantForm) {
   for (auto [r, a] : stiffTiltParams()) {
     const Tilt<T> tilt = makeTilt<T>(r, a);
     for (Vec2<T> q : roundedProbePoints(tilt, rng)) {
-      const double viaDet = double(mdf::radialJacobianFactor(q, mdf::inverseRadialWarp(q, tilt)));
+      const double viaDet = double(mdf::radialJacobianFactor(mdf::inverseRadialWarp(q, tilt)));
       const double fast = double(mdf::radialJacobianFactor(mdf::radialPreimage(q, tilt), tilt));
       ASSERT_TRUE(std::isfinite(fast) && fast > 0) << "q=(" << q.x << "," << q.y << ")";
       const double rel = std::abs(fast / viaDet - 1);
@@ -407,11 +407,11 @@ TEST(RadialWarpJacobian, FactorIsContinuousAtTheRim) {
     for (double b : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}) {
       const Vec2<double> rim(std::cos(b), std::sin(b));
       const mdf::RadialPreimage<double> onRim = mdf::inverseRadialWarp(rim, tilt);
-      const double atRim = mdf::radialJacobianFactor(rim, onRim);
+      const double atRim = mdf::radialJacobianFactor(onRim);
       // An ulp inside: T⁻¹ stretches the distance to the rim by up to 1/det, and J varies
       // by (1 - t)·c / (4 det) relative: 1e-9 at |Δ| = 1 - 1e-7.
       const Vec2<double> inside = (1 - 2e-16) * rim;
-      const double near = mdf::radialJacobianFactor(inside, mdf::inverseRadialWarp(inside, tilt));
+      const double near = mdf::radialJacobianFactor(mdf::inverseRadialWarp(inside, tilt));
       EXPECT_TRUE(std::isfinite(atRim));
       EXPECT_NEAR(atRim, 1 / std::sqrt(onRim.det), 1e-12 * atRim);
       EXPECT_NEAR(near, atRim, 1e-8 * atRim) << "|Δ|=" << r << " b=" << b;

@@ -166,11 +166,10 @@ RadialPreimage<T> inverseRadialWarp(Vec2<T> q, const Tilt<T>& tilt) {
 // R'·Δ = 1 - det:
 //   1 - |q|² = (1 - t)(2t·det + (1 - t)c),   1 - |p|² = (1 - t)(1 + t),
 // so (q.z/p.z)² = (2t·det + (1 - t)c)/(1 + t), a sum of terms >= 0 that tends to det at
-// the rim (J → 1/sqrt(det)) and to c at q = Δ. Taking q.z and p.z apart instead gave 0/0
-// near the rim, and J = 0 on it where rounding left t just under 1 and |q| at 1.
-// q is not needed any more; the parameter stays for the callers.
+// the rim (J → 1/sqrt(det)) and to c at q = Δ. q.z and p.z taken apart would give 0/0
+// near the rim, and J = 0 on it where rounding leaves t just under 1 and |q| at 1.
 template <class T>
-T radialJacobianFactor([[maybe_unused]] Vec2<T> q, const RadialPreimage<T>& pre) {
+T radialJacobianFactor(const RadialPreimage<T>& pre) {
   const T ratio2 = (T(2) * pre.t * pre.det + (T(1) - pre.t) * pre.c) / (T(1) + pre.t);
   return std::sqrt(ratio2) / pre.det;
 }
