@@ -455,7 +455,7 @@ seed = 4
   std::printf(
       "sphere: mean square difference / reference variance: frame_ss4 %.3f, aniso_ss4 %.3f\n",
       frame, aniso);
-  // The report no longer traces a plane in its place.
+  // The sphere is traced on its own shape: report.md names no plane version of it.
   EXPECT_EQ(testing_cli::readFile(out / "report.md").find("plane version"), std::string::npos);
 }
 

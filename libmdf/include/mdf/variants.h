@@ -65,7 +65,7 @@ constexpr bool isDensity(Variant v) {
 // The orthonormal frame (t', b', ñ) of the `frame` variant: t' is the tangent x made
 // orthogonal to ñ (Gram–Schmidt), b' = ñ × t'. |x - (x·ñ)ñ|² = 1 - ñx² is written
 // ñy² + ñz² so that it keeps its digits when ñ leans towards x. For ñ = (±1, 0, 0)
-// exactly (a Tilt built with c = 0, which Tilt::fromNormal no longer gives) x has no part
+// exactly (a Tilt built with c = 0, which Tilt::fromNormal does not give) x has no part
 // orthogonal to ñ; t' is then the limit of the frames of ñ → (±1, 0, 0) in the xz plane,
 // (0, 0, ∓1), so that the frame stays orthonormal instead of NaN.
 template <class T>
