@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 
 #include "../tests/mesh/mesh_writers.h"
 #include "render/mesh_file.h"
@@ -80,7 +81,7 @@ render::Mesh lscmInput(bool sphere, int cols, int rows) {
     add(0, 1, 0, 0, 1, 0);
     for (int r = 1; r < rows; ++r)
       for (int c = 0; c < cols; ++c) {
-        const double th = M_PI * r / rows, ph = 2 * M_PI * c / cols;
+        const double th = std::numbers::pi * r / rows, ph = 2 * std::numbers::pi * c / cols;
         const double x = std::sin(th) * std::cos(ph), y = std::cos(th),
                      z = -std::sin(th) * std::sin(ph);
         add(x, y, z, x, y, z);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace bake {
 
@@ -57,7 +58,7 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
   p.ex = float(s.ex);
   p.ey = float(s.ey);
   p.f0 = glm::vec3(scene::sceneF0(s));
-  p.brushing = float(s.brushingDeg * M_PI / 180);
+  p.brushing = float(s.brushingDeg * std::numbers::pi / 180);
   if (assets.normalMap) p.normalMap = &*assets.normalMap;
   p.tiling = {float(assets.tilingU), float(assets.tilingV)};
   p.normalMapDirectX = s.normalMapDirectX;

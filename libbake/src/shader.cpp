@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "render/atomic_file.h"
 #include "render/image_io.h"
@@ -111,7 +112,7 @@ StageResult runShader(const ShaderRequest& r, Progress& progress) {
   spec.ex = float(s.ex);
   spec.ey = float(s.ey);
   spec.f0 = glm::vec3(scene::sceneF0(s));
-  spec.brushing = float(s.brushingDeg * M_PI / 180);
+  spec.brushing = float(s.brushingDeg * std::numbers::pi / 180);
   spec.lutVariant = *mdf::parseVariant(s.lut.variant);
   if (spec.technique == render::Technique::LutMdf || spec.technique == render::Technique::LutWarp)
     spec.lutLayout = lutLayoutOf(s, spec.technique);

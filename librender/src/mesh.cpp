@@ -1,12 +1,13 @@
 #include "render/mesh.h"
 
 #include <cmath>
+#include <numbers>
 
 namespace render {
 
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
+constexpr float kPi = std::numbers::pi_v<float>;
 
 void push(Mesh& m, float px, float py, float pz, float nx, float ny, float nz, float tx, float ty,
           float tz, float u, float v) {

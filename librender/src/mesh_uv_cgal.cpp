@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <numbers>
 #include <stdexcept>
 #include <unordered_map>
 #include <vector>
@@ -132,7 +133,7 @@ Surface surfaceOf(const Mesh& m) {
 // Step 1: region growing. Faces join their neighbour's chart while their normal is within
 // the cone about the chart's first face's normal.
 std::vector<uint32_t> growCharts(const Surface& s, double coneDeg, uint32_t& charts) {
-  const double cosCone = std::cos(coneDeg * M_PI / 180);
+  const double cosCone = std::cos(coneDeg * std::numbers::pi / 180);
   std::vector<uint32_t> chart(s.faces(), kNone);
   charts = 0;
   std::deque<uint32_t> queue;

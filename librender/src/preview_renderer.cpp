@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "mdf/aniso.h"
@@ -375,7 +376,7 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
   if (setup.environment) {
     m.environment =
         m.uploadTexture(*setup.environment, 3, true, GL_REPEAT, GL_CLAMP_TO_EDGE, false);
-    m.envTexelSolidAngle = float(4.0 * 3.141592653589793 /
+    m.envTexelSolidAngle = float(4.0 * std::numbers::pi /
                                  (double(setup.environment->width) * setup.environment->height));
     m.hasEnvironment = true;
   }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -15,7 +16,7 @@ namespace scene {
 
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
+constexpr double kPi = std::numbers::pi;
 constexpr int64_t kMaxCount = 10'000'000;
 constexpr int kMaxSide = 32768;
 

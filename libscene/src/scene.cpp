@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -674,9 +675,11 @@ void resolveTiling(const Scene& scene, SceneAssets& a) {
     else if (scene.shape == "plane")
       length = scene.planeSize;
     else if (scene.shape == "torus")
-      length = std::sqrt(4 * M_PI * M_PI * scene.radius * scene.minorRadius / 3);
+      length =
+          std::sqrt(4 * std::numbers::pi * std::numbers::pi * scene.radius * scene.minorRadius / 3);
     else
-      length = 2 * std::sqrt(M_PI) * scene.radius;  // the sphere: 4 pi r² over UV area 1
+      length =
+          2 * std::sqrt(std::numbers::pi) * scene.radius;  // the sphere: 4 pi r² over UV area 1
     if (scene.tileSize > 0) {
       a.tilingU = a.tilingV = length / scene.tileSize;
     } else {

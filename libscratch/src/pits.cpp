@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 namespace scratch {
@@ -51,7 +52,7 @@ PitShape::PitShape(const Pit& p)
   halfExtent = {std::hypot(a * cosA, b * sinA), std::hypot(a * sinA, b * cosA)};
 }
 
-double PitShape::area() const { return 3.141592653589793 * stretch * radius * radius; }
+double PitShape::area() const { return std::numbers::pi * stretch * radius * radius; }
 
 FieldSample samplePit(const PitShape& pit, Vec2 w, double maxSlope) {
   const Vec2 q = pit.q(w);

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <sstream>
 #include <vector>
 
@@ -38,7 +39,7 @@ TEST(Eval, DiskPointsMatchLibmdfInDouble) {
 TEST(Eval, PeakOfTheBaseMdfIsItsNormalisation) {
   const auto r = run("eval --variant aniso --ex 200 --ey 10", "0,0,0,0\n");
   ASSERT_EQ(r.status, 0);
-  EXPECT_DOUBLE_EQ(std::stod(r.out), std::sqrt(201.0 * 11.0) / (2 * M_PI));
+  EXPECT_DOUBLE_EQ(std::stod(r.out), std::sqrt(201.0 * 11.0) / (2 * std::numbers::pi));
 }
 
 TEST(Eval, FloatPathDiffersFromDoubleOnlyByRounding) {

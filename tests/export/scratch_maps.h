@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <numbers>
 
 #include "scratch/generate.h"
 #include "scratch/mips.h"
@@ -46,7 +47,7 @@ inline scratch::SurfaceMap fig4Brushed(int side = 1024, uint64_t seed = 1) {
   d.depth = {0.5, 1, false};
   d.stretch = {25, 60, false};
   d.orientation = scratch::Orientation::Brushed;
-  d.jitter = {-2 * 3.14159265358979 / 180, 2 * 3.14159265358979 / 180, false};
+  d.jitter = {-2 * std::numbers::pi / 180, 2 * std::numbers::pi / 180, false};
   return surfaceOf(d, 500, seed, side);
 }
 

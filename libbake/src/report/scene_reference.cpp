@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <numbers>
 
 #include "bake/reference.h"
 #include "render/reference_pits.h"
@@ -18,7 +19,7 @@ namespace bake {
 namespace {
 
 glm::dmat3 rotationAbout(int axis, double degrees) {
-  const double a = degrees * M_PI / 180, c = std::cos(a), s = std::sin(a);
+  const double a = degrees * std::numbers::pi / 180, c = std::cos(a), s = std::sin(a);
   glm::dmat3 m(1.0);
   const int i = (axis + 1) % 3, j = (axis + 2) % 3;
   // Column-major: m[col][row]. Counter-clockwise about `axis` (glm::rotate's sense).
@@ -95,7 +96,7 @@ TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
   }
   r.lobe = {s.ex, s.ey};
   r.f0 = sceneF0(s);
-  r.brushing = s.brushingDeg * M_PI / 180;
+  r.brushing = s.brushingDeg * std::numbers::pi / 180;
 
   r.camera.projection = render::Camera::Projection::Pinhole;
   r.camera.position = mt * s.cameraPosition;

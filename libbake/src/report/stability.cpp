@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 #include "mdf/brdf.h"
 #include "mdf/variants.h"
@@ -19,7 +20,7 @@ using Case = SweepCase;
 
 const double kExponents[] = {0, 1, 10, 100, 1e3, 1e4, 1e6};
 const double kRadii[] = {0, 1e-7, 0.3, 0.7, 0.99, 1 - 1e-4, 1 - 1e-7};
-const double kAngles[] = {0, 0.7, M_PI / 2, 2.5};
+const double kAngles[] = {0, 0.7, std::numbers::pi / 2, 2.5};
 
 // The disk points of one Δ: at Δ, beside it, on and next to the rim, a grid.
 std::vector<std::pair<float, float>> diskPoints(float dx, float dy) {
@@ -30,7 +31,7 @@ std::vector<std::pair<float, float>> diskPoints(float dx, float dy) {
     q.push_back({dx, float(dy - e)});
   }
   for (int k = 0; k < 8; ++k) {
-    const double a = 2 * M_PI * k / 8 + 0.1;
+    const double a = 2 * std::numbers::pi * k / 8 + 0.1;
     for (double r : {1.0, 1 - 1e-7, 1 - 1e-4, 0.999}) {
       const float x = float(r * std::cos(a)), y = float(r * std::sin(a));
       if (double(x) * x + double(y) * y <= 1) q.push_back({x, y});

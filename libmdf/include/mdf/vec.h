@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <numbers>
 
 namespace mdf {
 
@@ -14,7 +15,7 @@ template <class T>
 using Vec3 = glm::vec<3, T, glm::defaultp>;
 
 template <class T>
-inline constexpr T kPi = T(3.141592653589793238462643383279502884);
+inline constexpr T kPi = std::numbers::pi_v<T>;
 
 template <class T>
 constexpr T sqr(T x) {
