@@ -6,8 +6,12 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(bake src/stage.cpp src/stage_util.cpp src/params.cpp src/plan.cpp src/engine.cpp
                  src/engine_stages.cpp src/pits.cpp src/lut.cpp src/preview_setup.cpp src/preview.cpp
-                 src/reference.cpp src/report.cpp src/report/plot.cpp src/report/verdict.cpp
-                 src/pits_place.cpp src/shader.cpp)
+                 src/reference.cpp src/pits_place.cpp src/shader.cpp)
+# The report: report.cpp computes; report/ holds its parts and its writers, one a file.
+target_sources(bake PRIVATE src/report.cpp src/report/common.cpp src/report/plot.cpp
+                            src/report/verdict.cpp src/report/markdown.cpp src/report/csv.cpp
+                            src/report/json.cpp src/report/html.cpp src/report/plot_writer.cpp
+                            src/report/contact_sheet.cpp)
 add_library(mdf::bake ALIAS bake)
 target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -21,7 +25,8 @@ target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::scratch mdf::mdf n
 # runReference and computeReport say how to get it.
 if(MDF_WITH_EMBREE)
   target_sources(bake PRIVATE src/report/scene_reference.cpp src/report/stability.cpp
-                              src/report/glsl_sweep.cpp)
+                              src/report/glsl_sweep.cpp src/report/reference_cache.cpp
+                              src/report/rows.cpp src/report/stability_section.cpp)
   target_compile_definitions(bake PRIVATE MDF_HAVE_EMBREE)
   target_link_libraries(bake PRIVATE mdf::render_embree)
 endif()

@@ -1,0 +1,119 @@
+#include "report/reference_cache.h"
+
+#include <fmt/format.h>
+
+#include <utility>
+
+#include "render/image_io.h"
+#include "stage_util.h"
+
+namespace bake {
+
+std::optional<ReferenceFiles> readReference(const fs::path& path, const fs::path& variancePath,
+                                            const std::string& key, int size, std::string* why) {
+  auto fail = [&](std::string w) -> std::optional<ReferenceFiles> {
+    if (why) *why = std::move(w);
+    return std::nullopt;
+  };
+  if (!fs::exists(path) || !fs::exists(variancePath)) return fail("no such file");
+  try {
+    render::FloatImage a = render::readImage(path), v = render::readImage(variancePath);
+    const auto it = a.attributes.find("mdfbake:key");
+    const auto iv = v.attributes.find("mdfbake:key");
+    if (it == a.attributes.end() || iv == v.attributes.end()) return fail("it has no mdfbake:key");
+    if (it->second != key || iv->second != key)
+      return fail(
+          fmt::format("its parameters differ (spp {}, seed {}, cells {}, {}x{})",
+                      a.attributes.count("mdfbake:spp") ? a.attributes.at("mdfbake:spp") : "?",
+                      a.attributes.count("mdfbake:seed") ? a.attributes.at("mdfbake:seed") : "?",
+                      a.attributes.count("mdfbake:cells") ? a.attributes.at("mdfbake:cells") : "?",
+                      a.width, a.height));
+    if (a.width != size || a.height != size || v.width != size || v.height != size)
+      return fail(fmt::format("its size is {}x{}", a.width, a.height));
+    ReferenceFiles f;
+    f.radiance = std::move(a);
+    f.variance = std::move(v);
+    f.path = path;
+    f.variancePath = variancePath;
+    f.cached = true;
+    return f;
+  } catch (const std::exception& e) {
+    return fail(e.what());
+  }
+}
+
+std::optional<ReferenceFiles> readGivenReference(const ReportRequest& rq, Progress& progress) {
+  fs::path variance = rq.referenceVariance;
+  if (variance.empty()) {
+    variance = rq.referenceExr;
+    variance.replace_extension();
+    variance = variance.string() + ".variance.exr";
+  }
+  const std::string key = referenceKey(rq.scene, reportReference(rq.params));
+  std::string why;
+  std::optional<ReferenceFiles> given =
+      readReference(rq.referenceExr, variance, key, rq.params.size, &why);
+  if (!given)
+    progress.note(fmt::format("reference {} not used: {}; tracing the report's own",
+                              rq.referenceExr.string(), why));
+  return given;
+}
+
+ReferenceCache::ReferenceCache(const Scene& scene, const TracedScene& traced,
+                               const ReportParams& params, const fs::path& dir, Progress& progress)
+    : scene_(scene), traced_(traced), params_(params), dir_(dir), progress_(progress) {}
+
+ReferenceFiles ReferenceCache::obtain(int spp, uint64_t seed, bool shadingOnly) {
+  const std::string key = referenceCacheKey(scene_, params_.size, spp, seed, params_.cells) +
+                          (shadingOnly ? "shading-only;" : "");
+  const std::string stem = (shadingOnly ? "reference-shading-" : "reference-") + hashHex(key);
+  const fs::path path = dir_ / (stem + ".exr"), variance = dir_ / (stem + ".variance.exr");
+  if (auto cached = readReference(path, variance, hashHex(key), params_.size)) return *cached;
+  ReferenceFiles f;
+  f.path = path;
+  f.variancePath = variance;
+  return trace(key, spp, seed, shadingOnly, std::move(f));
+}
+
+ReferenceFiles ReferenceCache::trace(const std::string& key, int spp, uint64_t seed,
+                                     bool shadingOnly, ReferenceFiles f) {
+  render::ReferenceSettings st;
+  st.width = st.height = params_.size;
+  st.spp = spp;
+  st.seed = seed;
+  progress_.step(fmt::format("tracing {} spp{}", spp, shadingOnly ? ", shading only" : ""));
+  st.progress = [this](double x) { return progress_.update(x); };
+  ReferenceRun run;
+  run.cells = referenceCells(traced_.scene);
+  render::ReferenceScene flat;
+  if (shadingOnly) {
+    flat = render::shadingOnlyScene(traced_.scene);
+    st.shadows = false;
+    run.cells = 1;
+  }
+  std::unique_ptr<render::RayScene>& built = shadingOnly ? flatRays_ : rays_;
+  if (!built) built = render::buildReferenceRays(shadingOnly ? flat : traced_.scene);
+  run.embreeBytes = built->memoryBytes();
+  run.image = render::renderReference(shadingOnly ? flat : traced_.scene, *built, st);
+  if (run.image.cancelled) throw Interrupted();
+  if (run.image.stats.nonFiniteSamples > 0)
+    progress_.note(fmt::format("warning: {} reference samples were not finite (a bug)",
+                               run.image.stats.nonFiniteSamples));
+  auto attrs = referenceAttributes(scene_, traced_, run, spp, seed, !shadingOnly, key);
+  if (shadingOnly)
+    attrs["mdfbake:content"] =
+        "shading only: the pits' analytic normals on the smooth surface, no shadow rays";
+  run.image.radiance.attributes = attrs;
+  run.image.variance.attributes = attrs;
+  run.image.variance.attributes["mdfbake:content"] = "variance of the pixel mean";
+  render::writeImage(f.variancePath, run.image.variance);
+  render::writeImage(f.path, run.image.radiance);  // last: its presence marks a complete pair
+  wrote_.push_back(f.variancePath);
+  wrote_.push_back(f.path);
+  f.radiance = std::move(run.image.radiance);
+  f.variance = std::move(run.image.variance);
+  f.seconds = run.image.stats.seconds;
+  return f;
+}
+
+}  // namespace bake

@@ -1,0 +1,68 @@
+// The report's references (report.h): each a pair of OpenEXR files, radiance and the
+// variance of its pixel mean, named by the hash of its key (referenceCacheKey) in the
+// report's directory. A pair whose mdfbake:key and size match is read; else the scene is
+// traced and the pair written, the radiance last (its presence marks a complete pair).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bake/report.h"
+#include "render/reference.h"
+#include "report/scene_reference.h"
+
+namespace bake {
+
+struct ReferenceFiles {
+  render::FloatImage radiance, variance;
+  std::filesystem::path path, variancePath;
+  double seconds = 0;   // of the trace; 0 when read
+  bool cached = false;  // read from the files, not traced
+};
+
+// The pair at `path` and `variancePath` when both carry mdfbake:key `key` (hash) and are
+// `size` pixels square; else nothing, and `why` (when not null) says why not.
+std::optional<ReferenceFiles> readReference(const std::filesystem::path& path,
+                                            const std::filesystem::path& variancePath,
+                                            const std::string& key, int size,
+                                            std::string* why = nullptr);
+
+// The reference given by the request (ReportRequest::referenceExr, its variance beside it
+// unless named) when its key is the report's (reportReference); else nothing, and a note
+// on `progress` says why.
+std::optional<ReferenceFiles> readGivenReference(const ReportRequest& request, Progress& progress);
+
+class ReferenceCache {
+ public:
+  // The scene as traced (`traced`, from `scene`) at params.size and params.cells; the
+  // files in `dir`. Tracing shows as step "tracing" on `progress`.
+  ReferenceCache(const Scene& scene, const TracedScene& traced, const ReportParams& params,
+                 const std::filesystem::path& dir, Progress& progress);
+
+  // The reference at `spp` and `seed`, read or traced. shadingOnly: the pits' analytic
+  // normals on the smooth shape, no shadow rays (ReportData::referenceShadingOnly).
+  // Throws Interrupted when the trace is cancelled.
+  ReferenceFiles obtain(int spp, uint64_t seed, bool shadingOnly = false);
+
+  // The files traced and written so far, each pair variance first.
+  const std::vector<std::filesystem::path>& wrote() const { return wrote_; }
+
+ private:
+  ReferenceFiles trace(const std::string& key, int spp, uint64_t seed, bool shadingOnly,
+                       ReferenceFiles f);
+
+  const Scene& scene_;
+  const TracedScene& traced_;
+  const ReportParams& params_;
+  std::filesystem::path dir_;
+  Progress& progress_;
+  // The ray scenes, each built once, when a trace of its kind is first needed.
+  std::unique_ptr<render::RayScene> rays_, flatRays_;
+  std::vector<std::filesystem::path> wrote_;
+};
+
+}  // namespace bake
