@@ -9,25 +9,23 @@
 #include "report/common.h"
 #include "report/figures.h"
 
+// tinygltf's base64 encoder (René Nyffenegger's, padded with '='), exported by libtinygltf,
+// which the export stage links; tiny_gltf.h declares it only in its implementation part.
+// Not OpenImageIO's Strutil::base64_encode: the program loads OpenImageIO only on first
+// use (librender/src/oiio_backend.h), and linking OpenImageIO_Util would load it and what
+// it pulls in at every start.
+namespace tinygltf {
+std::string base64_encode(unsigned char const* bytes, unsigned int length);
+}
+
 namespace bake {
 
 namespace {
 
 using render::FloatImage;
 
-std::string base64(const unsigned char* data, size_t n) {
-  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string o;
-  o.reserve((n + 2) / 3 * 4);
-  for (size_t i = 0; i < n; i += 3) {
-    const uint32_t a = data[i], b = i + 1 < n ? data[i + 1] : 0, c = i + 2 < n ? data[i + 2] : 0;
-    const uint32_t t = (a << 16) | (b << 8) | c;
-    o += k[(t >> 18) & 63];
-    o += k[(t >> 12) & 63];
-    o += i + 1 < n ? k[(t >> 6) & 63] : '=';
-    o += i + 2 < n ? k[t & 63] : '=';
-  }
-  return o;
+std::string base64(const void* data, size_t size) {
+  return tinygltf::base64_encode(static_cast<const unsigned char*>(data), unsigned(size));
 }
 
 // A PNG data URI of an sRGB image in [0, 1], encoded in memory (8 bits).
@@ -38,8 +36,7 @@ std::string pngDataUri(const FloatImage& img) {
 }
 
 std::string svgDataUri(const std::string& svg) {
-  return "data:image/svg+xml;base64," +
-         base64(reinterpret_cast<const unsigned char*>(svg.data()), svg.size());
+  return "data:image/svg+xml;base64," + base64(svg.data(), svg.size());
 }
 
 // The heat maps' colour bar as SVG: the inferno ramp and five ticks of its scale.
