@@ -27,29 +27,9 @@ std::string stabilityLine(const ReportData& d) {
       d.stabilityCases, d.stabilityNonFinite, d.stabilityWorst, d.stabilityWorstAt);
 }
 
-}  // namespace
-
-void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::path& path) {
-  const ReportParams& p = d.params;
-  const double gouraud = gouraudSeconds(d);
-  const Verdict v = reportVerdict(d);
-  const std::string how = d.referenceReused ? "reused"
-                          : d.referenceCached
-                              ? "cached"
-                              : fmt::format("traced in {:.2f} s", d.referenceSeconds);
-  std::string md = fmt::format("# mdfbake report: {}\n\n{}\n\n", d.sceneName, d.sceneTitle);
-  md += verdictMarkdown(v);
-  md += stabilityLine(d);
-  md += fmt::format(
-      "- image {}x{}; reference {} spp, seed {}, {} grid cells a tile, `{}` ({})\n"
-      "- preview: {}; frame times: the median over {} rounds of {} frames each (the techniques "
-      "interleaved within a round) by {}, at the size drawn (supersampled rows draw {}x{})\n"
-      "- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): {:.4g}\n\n",
-      p.size, p.size, p.spp, p.seed, d.cells, inDir(d, d.reference), how, d.gl,
-      timingRounds(p.frames).rounds, timingRounds(p.frames).perRound,
-      d.gpuTimer ? "GL timer queries (GL_TIME_ELAPSED)" : "the CPU clock around glFinish",
-      p.size * p.supersample, p.size * p.supersample, d.referenceNoise);
-  md +=
+// The rows against the reference, and what the measures mean.
+std::string errorTable(const ReportData& d, const Verdict& v) {
+  std::string md =
       "## Error against the reference\n\n"
       "| row | technique | LUT | spp | frame ms | vs nmap | bake ms | rel. RMSE | max error | "
       "highlight rel. RMSE | PSNR dB | rel. RMSE, shading only | Pareto | rank |\n"
@@ -70,17 +50,13 @@ void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::
       "pixel, box-filtered. Pareto and rank: by {} (the verdict). The images are in "
       "`images/`.\n\n",
       v.rankedBy);
-  if (!d.referenceShadingOnly.empty())
-    md += fmt::format(
-        "**Shading only**: rel. RMSE against `{}`, the same scene traced on its smooth shape "
-        "(the flat plane, sphere or torus: no pits carved, no shadow rays) and shaded with the "
-        "pits' analytic normals, i.e. what an "
-        "exact, unfiltered normal map gives: the error of the shading model and its filtering "
-        "alone. The real geometry moves the reference {:.4f} (rel. RMSE) from it: parallax (a pit "
-        "wall seen at an angle covers other pixels than its footprint, the near wall hides), "
-        "masking and shadows, which no per-pixel normal-map technique models.\n\n",
-        d.referenceShadingOnly.filename().string(), d.geometryRelRmse);
-  md +=
+  return md;
+}
+
+// The cost table of Kang 2010, figure 14: the 1-spp rows.
+std::string costTable(const ReportData& d, const Verdict& v) {
+  const double gouraud = gouraudSeconds(d);
+  std::string md =
       "## Cost (Kang 2010, figure 14), 1 sample per pixel\n\n| technique | ms/frame | cost vs "
       "Gouraud | cost vs nmap | FPS |\n|---|---|---|---|---|\n";
   for (size_t k = 0; k < d.rows.size(); ++k) {
@@ -91,6 +67,42 @@ void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::
                         gouraud > 0 ? r.frameSeconds / gouraud : NAN, fmtRatio(v.vsBaseline[k]),
                         1 / r.frameSeconds);
   }
+  return md;
+}
+
+}  // namespace
+
+void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::path& path) {
+  const ReportParams& p = d.params;
+  const Verdict v = reportVerdict(d);
+  const std::string how = d.referenceReused ? "reused"
+                          : d.referenceCached
+                              ? "cached"
+                              : fmt::format("traced in {:.2f} s", d.referenceSeconds);
+  std::string md = fmt::format("# mdfbake report: {}\n\n{}\n\n", d.sceneName, d.sceneTitle);
+  md += verdictMarkdown(v);
+  md += stabilityLine(d);
+  md += fmt::format(
+      "- image {}x{}; reference {} spp, seed {}, {} grid cells a tile, `{}` ({})\n"
+      "- preview: {}; frame times: the median over {} rounds of {} frames each (the techniques "
+      "interleaved within a round) by {}, at the size drawn (supersampled rows draw {}x{})\n"
+      "- reference noise (its own rel. RMSE, sqrt(Σ var)/sqrt(Σ R²)): {:.4g}\n\n",
+      p.size, p.size, p.spp, p.seed, d.cells, inDir(d, d.reference), how, d.gl,
+      timingRounds(p.frames).rounds, timingRounds(p.frames).perRound,
+      d.gpuTimer ? "GL timer queries (GL_TIME_ELAPSED)" : "the CPU clock around glFinish",
+      p.size * p.supersample, p.size * p.supersample, d.referenceNoise);
+  md += errorTable(d, v);
+  if (!d.referenceShadingOnly.empty())
+    md += fmt::format(
+        "**Shading only**: rel. RMSE against `{}`, the same scene traced on its smooth shape "
+        "(the flat plane, sphere or torus: no pits carved, no shadow rays) and shaded with the "
+        "pits' analytic normals, i.e. what an "
+        "exact, unfiltered normal map gives: the error of the shading model and its filtering "
+        "alone. The real geometry moves the reference {:.4f} (rel. RMSE) from it: parallax (a pit "
+        "wall seen at an angle covers other pixels than its footprint, the near wall hides), "
+        "masking and shadows, which no per-pixel normal-map technique models.\n\n",
+        d.referenceShadingOnly.filename().string(), d.geometryRelRmse);
+  md += costTable(d, v);
   if (!d.convergence.empty()) {
     md +=
         "\n## The reference's convergence\n\nAgainst the final reference (whose own noise, "
