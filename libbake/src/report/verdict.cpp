@@ -32,14 +32,9 @@ std::string ratio(double x) {
   return std::isfinite(x) ? fmt::format("{:.2f}× nmap", x) : std::string("nmap not timed");
 }
 
-}  // namespace
-
-Verdict computeVerdict(const VerdictInput& in) {
-  const size_t n = in.rows.size();
-  Verdict v;
-  v.timer = in.gpuTimer ? "gl-timer-query" : "cpu-clock";
-
-  // What ranks: see verdict.h.
+// What ranks (verdict.h): the shading-only error when twice the geometry term exceeds the
+// spread of the rows' shading errors. Sets shadingSpread, geometryDominates, rankedBy.
+void chooseRanking(const VerdictInput& in, Verdict& v) {
   double lo = INFINITY, hi = -INFINITY;
   for (const VerdictRow& r : in.rows)
     if (std::isfinite(r.shadingRelRmse)) {
@@ -50,78 +45,86 @@ Verdict computeVerdict(const VerdictInput& in) {
   v.geometryDominates = in.hasShadingReference && std::isfinite(in.geometryRelRmse) &&
                         2 * in.geometryRelRmse > v.shadingSpread;
   v.rankedBy = v.geometryDominates ? "shading_rel_rmse" : "rel_rmse";
-  std::vector<double> error(n), seconds(n);
-  for (size_t k = 0; k < n; ++k) {
-    error[k] = v.geometryDominates ? in.rows[k].shadingRelRmse : in.rows[k].relRmse;
-    seconds[k] = in.rows[k].frameSeconds;
-  }
-  auto errorOrInf = [&](size_t k) { return std::isfinite(error[k]) ? error[k] : INFINITY; };
+}
 
-  // Rank: by the ranked error, ties by frame time, then by row order.
+// Each row's ranked error and frame time, and the error's name in the sentences.
+struct RowMeasures {
+  std::vector<double> error, seconds;
+  std::string errorName;
+};
+
+RowMeasures rowMeasures(const VerdictInput& in, const Verdict& v) {
+  const size_t n = in.rows.size();
+  RowMeasures m{std::vector<double>(n), std::vector<double>(n),
+                v.geometryDominates ? "shading-only rel. RMSE" : "rel. RMSE"};
+  for (size_t k = 0; k < n; ++k) {
+    m.error[k] = v.geometryDominates ? in.rows[k].shadingRelRmse : in.rows[k].relRmse;
+    m.seconds[k] = in.rows[k].frameSeconds;
+  }
+  return m;
+}
+
+// Rank: by the ranked error, ties by frame time, then by row order.
+std::vector<int> ranks(const RowMeasures& m) {
+  const size_t n = m.error.size();
+  auto errorOrInf = [&](size_t k) { return std::isfinite(m.error[k]) ? m.error[k] : INFINITY; };
   std::vector<size_t> order(n);
   std::iota(order.begin(), order.end(), size_t(0));
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
     if (errorOrInf(a) != errorOrInf(b)) return errorOrInf(a) < errorOrInf(b);
-    return seconds[a] < seconds[b];
+    return m.seconds[a] < m.seconds[b];
   });
-  v.rank.assign(n, 0);
-  for (size_t k = 0; k < n; ++k) v.rank[order[k]] = int(k + 1);
+  std::vector<int> rank(n, 0);
+  for (size_t k = 0; k < n; ++k) rank[order[k]] = int(k + 1);
+  return rank;
+}
 
-  v.pareto = paretoFlags(seconds, error);
-  for (size_t k = 0; k < n; ++k)
-    if (v.pareto[k]) v.front.push_back(k);
-  std::stable_sort(v.front.begin(), v.front.end(),
-                   [&](size_t a, size_t b) { return seconds[a] < seconds[b]; });
+// A row in a sentence: its id, error, frame time and ratio to nmap.
+std::string describe(const VerdictInput& in, const Verdict& v, const RowMeasures& m, size_t k) {
+  return fmt::format("{} ({} {:.4f}, {:.3f} ms, {})", in.rows[k].id, m.errorName, m.error[k],
+                     1e3 * m.seconds[k], ratio(v.vsBaseline[k]));
+}
 
-  for (size_t k = 0; k < n; ++k)
-    if (in.rows[k].technique == "nmap" && in.rows[k].samples == 1) v.baseline = int(k);
-  const double base = v.baseline >= 0 ? seconds[size_t(v.baseline)] : NAN;
-  for (size_t k = 0; k < n; ++k) v.vsBaseline.push_back(base > 0 ? seconds[k] / base : NAN);
-
-  const std::string errorName = v.geometryDominates ? "shading-only rel. RMSE" : "rel. RMSE";
-  auto describe = [&](size_t k) {
-    return fmt::format("{} ({} {:.4f}, {:.3f} ms, {})", in.rows[k].id, errorName, error[k],
-                       1e3 * seconds[k], ratio(v.vsBaseline[k]));
-  };
-
-  // The sentences.
+std::string rankingSentence(const VerdictInput& in, const Verdict& v) {
   if (!in.hasShadingReference)
-    v.rankingSentence =
-        "Ranked by rel. RMSE against the reference (rel_rmse): the scene has no pits, so there "
-        "is no geometry term to set apart.";
-  else if (v.geometryDominates)
-    v.rankingSentence = fmt::format(
+    return "Ranked by rel. RMSE against the reference (rel_rmse): the scene has no pits, so there "
+           "is no geometry term to set apart.";
+  if (v.geometryDominates)
+    return fmt::format(
         "Ranked by the shading-only rel. RMSE (shading_rel_rmse), the error a shading technique "
         "can fix: the real geometry moves the reference {:.4f} from what an exact normal map "
         "gives, and twice that exceeds the {:.4f} spread of the rows' shading errors, so the "
         "full rel. RMSE would order them by parallax, masking and shadows that no normal-map "
         "technique models (both errors are in the table).",
         in.geometryRelRmse, v.shadingSpread);
-  else
-    v.rankingSentence = fmt::format(
-        "Ranked by rel. RMSE against the full reference (rel_rmse): the real geometry moves it "
-        "only {:.4f} from the shading-only reference, under half the {:.4f} spread of the rows' "
-        "shading errors, so the full error judges the shading.",
-        in.geometryRelRmse, v.shadingSpread);
+  return fmt::format(
+      "Ranked by rel. RMSE against the full reference (rel_rmse): the real geometry moves it "
+      "only {:.4f} from the shading-only reference, under half the {:.4f} spread of the rows' "
+      "shading errors, so the full error judges the shading.",
+      in.geometryRelRmse, v.shadingSpread);
+}
 
-  if (v.front.empty()) {
-    v.frontSentence = "Pareto front: no row has a positive frame time and a finite error.";
-  } else {
-    std::string list;
-    for (size_t k : v.front) list += (list.empty() ? "" : ", ") + describe(k);
-    v.frontSentence = fmt::format(
-        "Pareto front of {} against frame time (no other row both as fast and as accurate, one "
-        "strictly), fastest first: {}.",
-        errorName, list);
-  }
+std::string frontSentence(const VerdictInput& in, const Verdict& v, const RowMeasures& m) {
+  if (v.front.empty()) return "Pareto front: no row has a positive frame time and a finite error.";
+  std::string list;
+  for (size_t k : v.front) list += (list.empty() ? "" : ", ") + describe(in, v, m, k);
+  return fmt::format(
+      "Pareto front of {} against frame time (no other row both as fast and as accurate, one "
+      "strictly), fastest first: {}.",
+      m.errorName, list);
+}
 
+// Each budget's most accurate row within it (by rank) and its sentence; `base` is nmap's
+// 1-spp frame time (NaN without it).
+void addBudgets(const VerdictInput& in, const RowMeasures& m, double base, Verdict& v) {
+  const size_t n = in.rows.size();
   for (double b : in.budgets) {
     BudgetChoice c;
     c.budget = b;
     c.limitSeconds = b * base;
     if (base > 0)
       for (size_t k = 0; k < n; ++k)
-        if (std::isfinite(error[k]) && seconds[k] <= c.limitSeconds * (1 + 1e-12) &&
+        if (std::isfinite(m.error[k]) && m.seconds[k] <= c.limitSeconds * (1 + 1e-12) &&
             (c.row < 0 || v.rank[k] < v.rank[size_t(c.row)]))
           c.row = int(k);
     std::string s;
@@ -132,14 +135,16 @@ Verdict computeVerdict(const VerdictInput& in) {
                       1e3 * c.limitSeconds);
     else
       s = fmt::format("Within {:g}× nmap's frame ({:.3f} ms) the most accurate is {}.", b,
-                      1e3 * c.limitSeconds, describe(size_t(c.row)));
+                      1e3 * c.limitSeconds, describe(in, v, m, size_t(c.row)));
     v.budgets.push_back(c);
     v.budgetSentences.push_back(std::move(s));
   }
+}
 
+std::string timerSentence(const VerdictInput& in) {
   const bool software =
       in.gl.find("llvmpipe") != std::string::npos || in.gl.find("softpipe") != std::string::npos;
-  v.timerSentence = fmt::format(
+  return fmt::format(
       "Frame times by {} ({}){}",
       in.gpuTimer ? "GL timer queries (GL_TIME_ELAPSED around the "
                     "frames)"
@@ -149,6 +154,30 @@ Verdict computeVerdict(const VerdictInput& in) {
                  "do not carry over to a GPU; the ratio to nmap, given with each row, is the "
                  "figure that carries over best."
                : ".");
+}
+
+}  // namespace
+
+Verdict computeVerdict(const VerdictInput& in) {
+  const size_t n = in.rows.size();
+  Verdict v;
+  v.timer = in.gpuTimer ? "gl-timer-query" : "cpu-clock";
+  chooseRanking(in, v);
+  const RowMeasures m = rowMeasures(in, v);
+  v.rank = ranks(m);
+  v.pareto = paretoFlags(m.seconds, m.error);
+  for (size_t k = 0; k < n; ++k)
+    if (v.pareto[k]) v.front.push_back(k);
+  std::stable_sort(v.front.begin(), v.front.end(),
+                   [&](size_t a, size_t b) { return m.seconds[a] < m.seconds[b]; });
+  for (size_t k = 0; k < n; ++k)
+    if (in.rows[k].technique == "nmap" && in.rows[k].samples == 1) v.baseline = int(k);
+  const double base = v.baseline >= 0 ? m.seconds[size_t(v.baseline)] : NAN;
+  for (size_t k = 0; k < n; ++k) v.vsBaseline.push_back(base > 0 ? m.seconds[k] / base : NAN);
+  v.rankingSentence = rankingSentence(in, v);
+  v.frontSentence = frontSentence(in, v, m);
+  addBudgets(in, m, base, v);
+  v.timerSentence = timerSentence(in);
   return v;
 }
 
