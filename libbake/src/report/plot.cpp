@@ -121,9 +121,8 @@ std::string xmlEscape(const std::string& text) {
 
 namespace {
 
-PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
-  PlotLayout l;
-  l.right = right;
+// The points shown (positive, finite coordinates) and the axes around them.
+void layoutAxes(const std::vector<PlotPoint>& points, PlotLayout& l) {
   for (size_t k = 0; k < points.size(); ++k)
     if (points[k].time > 0 && points[k].error > 0 && std::isfinite(points[k].time) &&
         std::isfinite(points[k].error))
@@ -140,29 +139,82 @@ PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
   // decade mark then in the range), a 0.03-decade margin keeping points off the frame.
   l.x0 = snapLog(x0 - 0.03, true), l.x1 = std::max(snapLog(x1 + 0.03, false), l.x0 + 1);
   l.y0 = snapLog(y0 - 0.03, true), l.y1 = std::max(snapLog(y1 + 0.03, false), l.y0 + 1);
+}
 
-  // Obstacles: every marker; the labels as they are placed. Candidates: a ring of
-  // offsets at growing distance, right of the point first.
-  const Box frame{double(l.left), double(l.top), double(l.width - l.right),
-                  double(l.height - l.bottom)};
+// What a label must not cover: every marker, and the front's line as small boxes along it.
+std::vector<Box> obstacles(const std::vector<PlotPoint>& points, const PlotLayout& l) {
   std::vector<Box> taken;
   for (size_t k : l.shown) {
     const double x = l.px(points[k].time), y = l.py(points[k].error);
     taken.push_back({x - kRing, y - kRing, x + kRing, y + kRing});
   }
-  // The front's line too, as small boxes along it.
-  {
-    const std::vector<size_t> front = frontOf(points, l);
-    for (size_t k = 1; k < front.size(); ++k) {
-      const double ax = l.px(points[front[k - 1]].time), ay = l.py(points[front[k - 1]].error),
-                   bx = l.px(points[front[k]].time), by = l.py(points[front[k]].error);
-      const int steps = int(std::hypot(bx - ax, by - ay) / 4) + 1;
-      for (int i = 0; i <= steps; ++i) {
-        const double x = ax + (bx - ax) * i / steps, y = ay + (by - ay) * i / steps;
-        taken.push_back({x - 1.5, y - 1.5, x + 1.5, y + 1.5});
-      }
+  const std::vector<size_t> front = frontOf(points, l);
+  for (size_t k = 1; k < front.size(); ++k) {
+    const double ax = l.px(points[front[k - 1]].time), ay = l.py(points[front[k - 1]].error),
+                 bx = l.px(points[front[k]].time), by = l.py(points[front[k]].error);
+    const int steps = int(std::hypot(bx - ax, by - ay) / 4) + 1;
+    for (int i = 0; i <= steps; ++i) {
+      const double x = ax + (bx - ax) * i / steps, y = ay + (by - ay) * i / steps;
+      taken.push_back({x - 1.5, y - 1.5, x + 1.5, y + 1.5});
     }
   }
+  return taken;
+}
+
+// The first w × h box inside `frame` that overlaps nothing in `taken`, among a ring of
+// offsets around the point (x, y) at growing distance, right of the point first. `ring`:
+// the distance's factor (1: next to the point).
+bool freeBox(double x, double y, double w, double h, const Box& frame,
+             const std::vector<Box>& taken, Box* out, double* ring) {
+  for (double r : {1.0, 2.0, 3.5, 5.0})
+    for (int side = 0; side < 8; ++side) {
+      const double gap = kRing * r;
+      double bx = 0, by = 0;
+      switch (side) {
+        case 0:
+          bx = x + gap, by = y - h / 2;
+          break;  // right
+        case 1:
+          bx = x - gap - w, by = y - h / 2;
+          break;  // left
+        case 2:
+          bx = x + gap / 2, by = y - gap - h;
+          break;  // above right
+        case 3:
+          bx = x + gap / 2, by = y + gap;
+          break;  // below right
+        case 4:
+          bx = x - gap / 2 - w, by = y - gap - h;
+          break;  // above left
+        case 5:
+          bx = x - gap / 2 - w, by = y + gap;
+          break;  // below left
+        case 6:
+          bx = x - w / 2, by = y - gap - h;
+          break;  // above
+        default:
+          bx = x - w / 2, by = y + gap;
+          break;  // below
+      }
+      const Box b{bx, by, bx + w, by + h};
+      if (b.x0 < frame.x0 + 2 || b.x1 > frame.x1 - 2 || b.y0 < frame.y0 + 2 || b.y1 > frame.y1 - 2)
+        continue;
+      if (std::any_of(taken.begin(), taken.end(), [&](const Box& t) { return t.overlaps(b); }))
+        continue;
+      *out = b;
+      *ring = r;
+      return true;
+    }
+  return false;
+}
+
+PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
+  PlotLayout l;
+  l.right = right;
+  layoutAxes(points, l);
+  const Box frame{double(l.left), double(l.top), double(l.width - l.right),
+                  double(l.height - l.bottom)};
+  std::vector<Box> taken = obstacles(points, l);
   // Place the Pareto points' labels first (they matter most), then the others by time.
   std::vector<size_t> order = l.shown;
   std::stable_sort(order.begin(), order.end(),
@@ -172,47 +224,12 @@ PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
     const double x = l.px(points[k].time), y = l.py(points[k].error);
     auto tryPlace = [&](const std::string& text, PlotLabel* out) {
       const double w = kCharWidth * double(text.size()) + 2, h = kLabelSize + 2;
-      for (double r : {1.0, 2.0, 3.5, 5.0})
-        for (int side = 0; side < 8; ++side) {
-          const double gap = kRing * r;
-          double bx = 0, by = 0;
-          switch (side) {
-            case 0:
-              bx = x + gap, by = y - h / 2;
-              break;  // right
-            case 1:
-              bx = x - gap - w, by = y - h / 2;
-              break;  // left
-            case 2:
-              bx = x + gap / 2, by = y - gap - h;
-              break;  // above right
-            case 3:
-              bx = x + gap / 2, by = y + gap;
-              break;  // below right
-            case 4:
-              bx = x - gap / 2 - w, by = y - gap - h;
-              break;  // above left
-            case 5:
-              bx = x - gap / 2 - w, by = y + gap;
-              break;  // below left
-            case 6:
-              bx = x - w / 2, by = y - gap - h;
-              break;  // above
-            default:
-              bx = x - w / 2, by = y + gap;
-              break;  // below
-          }
-          const Box b{bx, by, bx + w, by + h};
-          if (b.x0 < frame.x0 + 2 || b.x1 > frame.x1 - 2 || b.y0 < frame.y0 + 2 ||
-              b.y1 > frame.y1 - 2)
-            continue;
-          if (std::any_of(taken.begin(), taken.end(), [&](const Box& t) { return t.overlaps(b); }))
-            continue;
-          taken.push_back(b);
-          *out = {k, text, bx, by, w, h, false, r > 1};
-          return true;
-        }
-      return false;
+      Box b{};
+      double r = 0;
+      if (!freeBox(x, y, w, h, frame, taken, &b, &r)) return false;
+      taken.push_back(b);
+      *out = {k, text, b.x0, b.y0, w, h, false, r > 1};
+      return true;
     };
     PlotLabel label;
     if (tryPlace(points[k].label, &label)) {
@@ -247,14 +264,12 @@ PlotLayout layoutErrorTimePlot(const std::vector<PlotPoint>& points) {
   return l;
 }
 
-std::string errorTimePlotSvg(const std::vector<PlotPoint>& points, const PlotText& text) {
-  const PlotLayout l = layoutErrorTimePlot(points);
+namespace {
+
+// The grid lines and tick labels of both axes, and the frame.
+std::string svgGrid(const PlotLayout& l) {
   const int pw = l.width - l.left - l.right, ph = l.height - l.top - l.bottom;
-  std::string s = fmt::format(
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
-      "{1}\" font-family=\"DejaVu Sans, Verdana, sans-serif\">\n<rect width=\"{0}\" "
-      "height=\"{1}\" fill=\"white\"/>\n",
-      l.width, l.height);
+  std::string s;
   for (const Tick& t : ticksOf(l.x0, l.x1)) {
     const double x = l.px(t.value);
     s += fmt::format("<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2}\" stroke=\"{3}\"/>\n",
@@ -276,34 +291,13 @@ std::string errorTimePlotSvg(const std::vector<PlotPoint>& points, const PlotTex
   s += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#1a1a1a\"/>\n",
       l.left, l.top, pw, ph);
-  s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"18\">{}</text>\n", l.left, l.top - 25,
-                   xmlEscape(text.title));
-  s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n",
-                   l.left + pw / 2, l.height - 30, xmlEscape(text.xLabel));
-  s += fmt::format(
-      "<text transform=\"translate(24 {}) rotate(-90)\" font-size=\"15\" "
-      "text-anchor=\"middle\">{}</text>\n",
-      l.top + ph / 2, xmlEscape(text.yLabel));
-  const std::vector<size_t> front = frontOf(points, l);
-  if (front.size() > 1) {
-    s += "<polyline fill=\"none\" stroke=\"#d9331a\" stroke-width=\"1.5\" points=\"";
-    for (size_t k : front)
-      s += fmt::format("{:.1f},{:.1f} ", l.px(points[k].time), l.py(points[k].error));
-    s += "\"/>\n";
-  }
-  for (size_t k : l.shown) {
-    const double x = l.px(points[k].time), y = l.py(points[k].error);
-    s += fmt::format(
-        "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{}\" height=\"{}\" fill=\"#2659cc\"><title>{}: "
-        "{:.4g}, {:.4g}</title></rect>\n",
-        x - kMarker, y - kMarker, 2 * kMarker, 2 * kMarker, xmlEscape(points[k].label),
-        points[k].time, points[k].error);
-    if (points[k].pareto)
-      s += fmt::format(
-          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{}\" height=\"{}\" fill=\"none\" "
-          "stroke=\"#d9331a\" stroke-width=\"1.5\"/>\n",
-          x - kRing + 1, y - kRing + 1, 2 * kRing - 2, 2 * kRing - 2);
-  }
+  return s;
+}
+
+// The labels (with their leader lines), the legend, and the numbered labels' ids beside
+// the frame.
+std::string svgLabels(const std::vector<PlotPoint>& points, const PlotLayout& l) {
+  std::string s;
   for (const PlotLabel& lb : l.labels)
     if (lb.leader) {
       const auto [ax, ay, bx, by] =
@@ -332,6 +326,49 @@ std::string errorTimePlotSvg(const std::vector<PlotPoint>& points, const PlotTex
                       xmlEscape(points[lb.point].label));
       ly += 18;
     }
+  return s;
+}
+
+}  // namespace
+
+std::string errorTimePlotSvg(const std::vector<PlotPoint>& points, const PlotText& text) {
+  const PlotLayout l = layoutErrorTimePlot(points);
+  const int pw = l.width - l.left - l.right, ph = l.height - l.top - l.bottom;
+  std::string s = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} "
+      "{1}\" font-family=\"DejaVu Sans, Verdana, sans-serif\">\n<rect width=\"{0}\" "
+      "height=\"{1}\" fill=\"white\"/>\n",
+      l.width, l.height);
+  s += svgGrid(l);
+  s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"18\">{}</text>\n", l.left, l.top - 25,
+                   xmlEscape(text.title));
+  s += fmt::format("<text x=\"{}\" y=\"{}\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n",
+                   l.left + pw / 2, l.height - 30, xmlEscape(text.xLabel));
+  s += fmt::format(
+      "<text transform=\"translate(24 {}) rotate(-90)\" font-size=\"15\" "
+      "text-anchor=\"middle\">{}</text>\n",
+      l.top + ph / 2, xmlEscape(text.yLabel));
+  const std::vector<size_t> front = frontOf(points, l);
+  if (front.size() > 1) {
+    s += "<polyline fill=\"none\" stroke=\"#d9331a\" stroke-width=\"1.5\" points=\"";
+    for (size_t k : front)
+      s += fmt::format("{:.1f},{:.1f} ", l.px(points[k].time), l.py(points[k].error));
+    s += "\"/>\n";
+  }
+  for (size_t k : l.shown) {
+    const double x = l.px(points[k].time), y = l.py(points[k].error);
+    s += fmt::format(
+        "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{}\" height=\"{}\" fill=\"#2659cc\"><title>{}: "
+        "{:.4g}, {:.4g}</title></rect>\n",
+        x - kMarker, y - kMarker, 2 * kMarker, 2 * kMarker, xmlEscape(points[k].label),
+        points[k].time, points[k].error);
+    if (points[k].pareto)
+      s += fmt::format(
+          "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{}\" height=\"{}\" fill=\"none\" "
+          "stroke=\"#d9331a\" stroke-width=\"1.5\"/>\n",
+          x - kRing + 1, y - kRing + 1, 2 * kRing - 2, 2 * kRing - 2);
+  }
+  s += svgLabels(points, l);
   s += "</svg>\n";
   return s;
 }
