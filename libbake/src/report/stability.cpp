@@ -119,77 +119,77 @@ double ulpsOfFloat(double f, double d) {
   return std::abs(f - d) / spacing;
 }
 
-StabilityReport runStabilitySweep() {
-  const auto t0 = std::chrono::steady_clock::now();
-  StabilityReport out;
-  const std::vector<Case> cases = stabilitySweepCases();
-  const size_t groups = cases.empty() ? 0 : cases.back().group + 1;
-  for (mdf::Variant v : mdf::kAllVariants) {
-    VariantStability s;
-    s.variant = std::string(mdf::variantName(v));
-    std::vector<double> values(cases.size());
-    std::vector<double> peak(groups, 0.0);
-    for (size_t k = 0; k < cases.size(); ++k) {
-      values[k] = evaluate<double>(v, cases[k]);
-      if (std::isfinite(values[k]))
-        peak[cases[k].group] = std::max(peak[cases[k].group], values[k]);
-    }
-    for (size_t k = 0; k < cases.size(); ++k) {
-      const Case& c = cases[k];
-      ++s.cases;
-      const double d = values[k];
-      const float f = evaluate<float>(v, c);
-      if (!std::isfinite(d)) ++s.nonFiniteDouble;
-      if (!std::isfinite(f)) ++s.nonFiniteFloat;
-      if (!std::isfinite(d) || !std::isfinite(f) || !(peak[c.group] > 0)) continue;
-      const double floor = kStabilityFloor * peak[c.group];
-      if (std::abs(d) < floor) ++s.belowFloor;
-      const double rel = flooredRelativeError(f, d, peak[c.group]);
-      // The rim: h.z of q (in double, from the float q) under kRimZ.
-      const double qz2 = 1 - (double(c.qx) * c.qx + double(c.qy) * c.qy);
-      if (qz2 < kRimZ * kRimZ) {
-        if (rel > s.worstRelativeRim) {
-          s.worstRelativeRim = rel;
-          s.worstCaseRim = describe(c) + fmt::format(" D={:.3g} peak={:.3g}", d, peak[c.group]);
-        }
-        continue;
-      }
-      if (std::abs(d) >= floor) {
-        if (f == 0) ++s.floatUnderflow;
-        s.worstUlps = std::max(s.worstUlps, ulpsOfFloat(f, d));
-      }
-      if (rel > s.worstRelative) {
-        s.worstRelative = rel;
-        s.worstCase = describe(c) + fmt::format(" D={:.3g} peak={:.3g}", d, peak[c.group]);
-      }
-    }
-    out.variants.push_back(s);
+namespace {
+
+// One variant over the cases: float against double, floored by the peak of each group.
+VariantStability variantStability(mdf::Variant v, const std::vector<Case>& cases, size_t groups) {
+  VariantStability s;
+  s.variant = std::string(mdf::variantName(v));
+  std::vector<double> values(cases.size());
+  std::vector<double> peak(groups, 0.0);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    values[k] = evaluate<double>(v, cases[k]);
+    if (std::isfinite(values[k])) peak[cases[k].group] = std::max(peak[cases[k].group], values[k]);
   }
-  for (bool mobius : {false, true}) {
-    WarpStability w;
-    w.warp = mobius ? "mobius M" : "radial T";
-    double worst = -1;
-    for (const Case& c : cases) {
-      if (c.ex != 0 || c.ey != 0) continue;  // the warps do not depend on the lobe
-      // The points beside Δ that fall outside the disk (Δ + 1e-2 at |Δ| near 1) are inputs
-      // to the variants' guards, not to the warps, which map the disk onto itself (and
-      // clamp): not counted either.
-      if (double(c.qx) * c.qx + double(c.qy) * c.qy > 1) continue;
-      ++w.cases;
-      double fi = 0, iof = 0;
-      roundTrips<double>(c, mobius, w.forwardOfInverseDouble, w.inverseOfForwardDouble,
-                         w.nonFinite);
-      roundTrips<float>(c, mobius, fi, iof, w.nonFinite);
-      w.forwardOfInverseFloat = std::max(w.forwardOfInverseFloat, fi);
-      w.inverseOfForwardFloat = std::max(w.inverseOfForwardFloat, iof);
-      if (iof > worst) {
-        worst = iof;
-        w.worstCase = describe(c);
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    ++s.cases;
+    const double d = values[k];
+    const float f = evaluate<float>(v, c);
+    if (!std::isfinite(d)) ++s.nonFiniteDouble;
+    if (!std::isfinite(f)) ++s.nonFiniteFloat;
+    if (!std::isfinite(d) || !std::isfinite(f) || !(peak[c.group] > 0)) continue;
+    const double floor = kStabilityFloor * peak[c.group];
+    if (std::abs(d) < floor) ++s.belowFloor;
+    const double rel = flooredRelativeError(f, d, peak[c.group]);
+    // The rim: h.z of q (in double, from the float q) under kRimZ.
+    const double qz2 = 1 - (double(c.qx) * c.qx + double(c.qy) * c.qy);
+    if (qz2 < kRimZ * kRimZ) {
+      if (rel > s.worstRelativeRim) {
+        s.worstRelativeRim = rel;
+        s.worstCaseRim = describe(c) + fmt::format(" D={:.3g} peak={:.3g}", d, peak[c.group]);
       }
+      continue;
     }
-    out.warps.push_back(w);
+    if (std::abs(d) >= floor) {
+      if (f == 0) ++s.floatUnderflow;
+      s.worstUlps = std::max(s.worstUlps, ulpsOfFloat(f, d));
+    }
+    if (rel > s.worstRelative) {
+      s.worstRelative = rel;
+      s.worstCase = describe(c) + fmt::format(" D={:.3g} peak={:.3g}", d, peak[c.group]);
+    }
   }
-  // The BRDF with l or v at and below the horizon: 0, never NaN.
+  return s;
+}
+
+// The round trips of one warp (radial T, or mobius M) over the lobe-free cases.
+WarpStability warpStability(bool mobius, const std::vector<Case>& cases) {
+  WarpStability w;
+  w.warp = mobius ? "mobius M" : "radial T";
+  double worst = -1;
+  for (const Case& c : cases) {
+    if (c.ex != 0 || c.ey != 0) continue;  // the warps do not depend on the lobe
+    // The points beside Δ that fall outside the disk (Δ + 1e-2 at |Δ| near 1) are inputs
+    // to the variants' guards, not to the warps, which map the disk onto itself (and
+    // clamp): not counted either.
+    if (double(c.qx) * c.qx + double(c.qy) * c.qy > 1) continue;
+    ++w.cases;
+    double fi = 0, iof = 0;
+    roundTrips<double>(c, mobius, w.forwardOfInverseDouble, w.inverseOfForwardDouble, w.nonFinite);
+    roundTrips<float>(c, mobius, fi, iof, w.nonFinite);
+    w.forwardOfInverseFloat = std::max(w.forwardOfInverseFloat, fi);
+    w.inverseOfForwardFloat = std::max(w.inverseOfForwardFloat, iof);
+    if (iof > worst) {
+      worst = iof;
+      w.worstCase = describe(c);
+    }
+  }
+  return w;
+}
+
+// The BRDF with l or v at and below the horizon: 0, never NaN.
+void brdfHorizon(const std::vector<Case>& cases, StabilityReport& out) {
   for (const Case& c : cases) {
     if (c.qx != c.dx || c.qy != c.dy) continue;  // one q per (lobe, Δ)
     for (mdf::Variant v : mdf::kAllVariants) {
@@ -209,6 +209,19 @@ StabilityReport runStabilitySweep() {
         }
     }
   }
+}
+
+}  // namespace
+
+StabilityReport runStabilitySweep() {
+  const auto t0 = std::chrono::steady_clock::now();
+  StabilityReport out;
+  const std::vector<Case> cases = stabilitySweepCases();
+  const size_t groups = cases.empty() ? 0 : cases.back().group + 1;
+  for (mdf::Variant v : mdf::kAllVariants)
+    out.variants.push_back(variantStability(v, cases, groups));
+  for (bool mobius : {false, true}) out.warps.push_back(warpStability(mobius, cases));
+  brdfHorizon(cases, out);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.description = fmt::format(
       "{} cases per variant: exponents e_x, e_y in {{0, 1, 10, 100, 1e3, 1e4, 1e6}} (all pairs: "
