@@ -13,6 +13,26 @@
 
 namespace bake {
 
+namespace {
+
+// The peak of the floor for each of the first d.size() cases: the largest finite d over
+// its (lobe, Δ) group, as in the CPU sweep.
+std::vector<double> groupPeaks(const std::vector<SweepCase>& cases, const std::vector<double>& d) {
+  const size_t n = d.size();
+  std::vector<double> peak(n, 0.0);
+  for (size_t k = 0; k < n;) {
+    size_t e = k;
+    double p = 0;
+    while (e < n && cases[e].group == cases[k].group)
+      p = std::max(p, std::isfinite(d[e]) ? d[e] : 0), ++e;
+    std::fill(peak.begin() + long(k), peak.begin() + long(e), p);
+    k = e;
+  }
+  return peak;
+}
+
+}  // namespace
+
 GlslStabilityReport runGlslStabilitySweep(render::GlContext& context) {
   const render::GlApi& gl = context.gl();
   GlslStabilityReport out;
@@ -43,19 +63,10 @@ GlslStabilityReport runGlslStabilitySweep(render::GlContext& context) {
       const mdf::Lobe<double> ld(first.ex, first.ey);
       const mdf::Lobe<float> lf(first.ex, first.ey);
       std::vector<double> d(perLobe);
-      // The peak of the floor: per (lobe, Δ) group, as in the CPU sweep.
-      std::vector<double> peak(perLobe, 0.0);
       for (size_t k = 0; k < perLobe; ++k)
         d[k] = mdf::deformedMdf(v, ld, mdf::Tilt<double>::fromNormal(mdf::Vec3<double>(nf[k])),
                                 mdf::Vec3<double>(hf[k]));
-      for (size_t k = 0; k < perLobe;) {
-        size_t e = k;
-        double p = 0;
-        while (e < perLobe && cases[e].group == cases[k].group)
-          p = std::max(p, std::isfinite(d[e]) ? d[e] : 0), ++e;
-        std::fill(peak.begin() + long(k), peak.begin() + long(e), p);
-        k = e;
-      }
+      const std::vector<double> peak = groupPeaks(cases, d);
       for (size_t k = 0; k < perLobe; ++k) {
         ++s.cases;
         const SweepCase& c = cases[j * perLobe + k];
