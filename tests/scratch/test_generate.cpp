@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "render/periodic_lloyd.h"
@@ -15,7 +16,7 @@ using scratch::GenerateOptions;
 using scratch::PitDistribution;
 using scratch::Range;
 
-constexpr double kPi = 3.141592653589793;
+constexpr double kPi = std::numbers::pi;
 
 scratch::Relaxation cgalRelax(int iterations = 8) {
   return [iterations](std::vector<scratch::Vec2>& c) {
