@@ -1,8 +1,8 @@
-// Load plus MikkTSpace tangents of a 1 M-triangle mesh (issue target: <= 1.5 s on 2 cores):
+// Load plus MikkTSpace tangents of a 1 M-triangle mesh (target: <= 1.5 s on 2 cores):
 // a 708 x 707 grid of a wavy sheet (1 000 912 triangles) written once as OBJ and as
 // .glb without tangents (and as .gltf, its buffer a data: URI or a .bin beside it), then
 // read by render::loadMeshFile; generateTangents alone; the glTF buffer listing alone.
-// And UVs made by LSCM charts (render::generateUvs, issue target: <= 5 s for 100 k
+// And UVs made by LSCM charts (render::generateUvs, target: <= 5 s for 100 k
 // triangles on 2 cores): a sphere of 100 480 triangles (many charts) and a wavy sheet of
 // 100 352 (one chart, one large solve).
 // Results: docs/benchmarks.md, section "meshes".
@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numbers>
 
 #include "../tests/mesh/mesh_writers.h"
 #include "render/mesh_file.h"
@@ -80,7 +81,7 @@ render::Mesh lscmInput(bool sphere, int cols, int rows) {
     add(0, 1, 0, 0, 1, 0);
     for (int r = 1; r < rows; ++r)
       for (int c = 0; c < cols; ++c) {
-        const double th = M_PI * r / rows, ph = 2 * M_PI * c / cols;
+        const double th = std::numbers::pi * r / rows, ph = 2 * std::numbers::pi * c / cols;
         const double x = std::sin(th) * std::cos(ph), y = std::cos(th),
                      z = -std::sin(th) * std::sin(ph);
         add(x, y, z, x, y, z);
