@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cfloat>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -64,16 +66,183 @@ std::string head(const std::filesystem::path& path, size_t n) {
 
 // ---- OBJ ----
 
-RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
-  const std::string start = head(path, 65536);
-  if (start.find('\0') != std::string::npos || start.rfind("glTF", 0) == 0)
+// A token of the file for a message: quoted, cut to 40 bytes, control bytes as '?'.
+std::string quoted(std::string_view token) {
+  std::string s = "\"";
+  for (const char c : token.substr(0, 40)) s += static_cast<unsigned char>(c) < 0x20 ? '?' : c;
+  return s + (token.size() > 40 ? "...\"" : "\"");
+}
+
+// The numbers and face references of an OBJ's v, vt, vn and f lines checked as
+// tinyobjloader will read them, each refusal naming its line: tinyobjloader reads "nan",
+// "inf", a number past a float's range or any text as a value (0, inf, nan) and a face
+// index past a 64-bit integer as a wrapped one, without a word. Lines end as there ('\n',
+// "\r\n" or '\r'); a '#' starts a comment; lines of other kinds are left to it.
+class ObjTextCheck {
+ public:
+  ObjTextCheck(const std::filesystem::path& path, std::string_view text)
+      : path_(path), text_(text) {}
+
+  void run() {
+    size_t at = 0;
+    while (at < text_.size()) {
+      size_t end = at;
+      while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
+      ++line_;
+      checkLine(text_.substr(at, end - at));
+      at = end + (end + 1 < text_.size() && text_[end] == '\r' && text_[end + 1] == '\n' ? 2 : 1);
+    }
+    // Positive indices may point forward (tinyobjloader allows it): checked at the end.
+    for (Kind& k : kinds_)
+      if (k.maxIndex > k.count)
+        bad(k.maxLine, fmt::format("f refers to {} {}, past the file's {} {}", k.name, k.maxIndex,
+                                   k.count, k.name));
+  }
+
+ private:
+  struct Kind {
+    const char* name;
+    int64_t count = 0, maxIndex = 0;
+    size_t maxLine = 0;
+  };
+
+  [[noreturn]] void bad(size_t line, const std::string& what) const {
+    fail(path_, fmt::format("line {}: {}", line, what));
+  }
+
+  // The line's words into words_: separated by spaces and tabs, up to a '#'.
+  void split(std::string_view line) {
+    words_.clear();
+    size_t at = 0;
+    for (;;) {
+      at = line.find_first_not_of(" \t", at);
+      if (at == std::string_view::npos || line[at] == '#') return;
+      const size_t end = std::min(line.find_first_of(" \t#", at), line.size());
+      words_.push_back(line.substr(at, end - at));
+      at = end;
+    }
+  }
+
+  void checkLine(std::string_view line) {
+    split(line);
+    const std::vector<std::string_view>& w = words_;
+    if (w.empty()) return;
+    if (w[0] == "v") {
+      numbers(w, 3, 7, "v takes x y z, then w or r g b");
+      ++kinds_[0].count;
+    } else if (w[0] == "vt") {
+      numbers(w, 1, 3, "vt takes u, then v and w");
+      ++kinds_[1].count;
+    } else if (w[0] == "vn") {
+      numbers(w, 3, 3, "vn takes x y z");
+      ++kinds_[2].count;
+    } else if (w[0] == "f") {
+      if (w.size() < 4)
+        bad(line_, fmt::format("f has {} corner(s); a face has at least 3", w.size() - 1));
+      for (size_t i = 1; i < w.size(); ++i) corner(w[i]);
+    }
+  }
+
+  // Words 1.. of `w`, from `least` to `most` of them, each a finite 32-bit float.
+  void numbers(const std::vector<std::string_view>& w, size_t least, size_t most,
+               const char* usage) const {
+    const size_t n = w.size() - 1;
+    if (n < least || n > most) bad(line_, fmt::format("{} numbers; {}", n, usage));
+    for (size_t i = 1; i < w.size(); ++i) {
+      std::string_view t = w[i];
+      if (t.size() > 1 && t[0] == '+' && t[1] != '-') t.remove_prefix(1);
+      double v = 0;
+      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (end != t.data() + t.size() || (ec != std::errc() && ec != std::errc::result_out_of_range))
+        bad(line_, fmt::format("{} {} is not a number", w[0], quoted(w[i])));
+      // Out of range: an overflow, or an underflow that reads as 0 as tinyobjloader reads it.
+      const bool overflow = ec == std::errc::result_out_of_range
+                                ? std::abs(std::strtod(std::string(t).c_str(), nullptr)) > 1
+                                : std::isfinite(v) && std::abs(v) > FLT_MAX;
+      if (overflow) bad(line_, fmt::format("{} {} overflows a 32-bit float", w[0], quoted(w[i])));
+      if (ec == std::errc() && !std::isfinite(v))
+        bad(line_, fmt::format("{} {} is not a finite number", w[0], quoted(w[i])));
+    }
+  }
+
+  // One corner of a face: v, v/vt, v//vn or v/vt/vn, each a 1-based index or a negative
+  // one counting back from the last of its kind read so far.
+  void corner(std::string_view word) {
+    std::array<std::string_view, 3> part{};
+    size_t parts = 0;
+    for (size_t at = 0;; ++parts) {
+      const size_t slash = word.find('/', at);
+      if (parts == 3) bad(line_, fmt::format("f {}: more than v/vt/vn", quoted(word)));
+      part[parts] = word.substr(at, slash == std::string_view::npos ? slash : slash - at);
+      if (slash == std::string_view::npos) break;
+      at = slash + 1;
+    }
+    ++parts;
+    const bool shape = !part[0].empty() && (parts < 2 || !part[1].empty() || parts == 3) &&
+                       (parts < 3 || !part[2].empty());
+    if (!shape)
+      bad(line_, fmt::format("f {} is not a corner (v, v/vt, v//vn or v/vt/vn)", quoted(word)));
+    for (size_t i = 0; i < parts; ++i)
+      if (!part[i].empty()) index(word, part[i], kinds_[i]);
+  }
+
+  void index(std::string_view word, std::string_view t, Kind& kind) {
+    if (t.size() > 1 && t[0] == '+' && t[1] != '-') t.remove_prefix(1);
+    int64_t i = 0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), i);
+    if (ec == std::errc::result_out_of_range)
+      bad(line_, fmt::format("f {}: {} index {} overflows a 64-bit integer", quoted(word),
+                             kind.name, quoted(t)));
+    if (ec != std::errc() || end != t.data() + t.size())
+      bad(line_,
+          fmt::format("f {}: {} index {} is not an integer", quoted(word), kind.name, quoted(t)));
+    if (i == 0)
+      bad(line_, fmt::format("f {}: {} index 0 (OBJ counts from 1, or back from -1)", quoted(word),
+                             kind.name));
+    if (i < 0 && -i > kind.count)
+      bad(line_, fmt::format("f {}: {} {} counts back past the {} {} before it", quoted(word),
+                             kind.name, i, kind.count, kind.name));
+    if (i > kind.maxIndex) {
+      kind.maxIndex = i;
+      kind.maxLine = line_;
+    }
+  }
+
+  std::filesystem::path path_;
+  std::string_view text_;
+  size_t line_ = 0;
+  std::vector<std::string_view> words_;
+  std::array<Kind, 3> kinds_{{{"v"}, {"vt"}, {"vn"}}};
+};
+
+// An input stream over bytes in memory, not copied.
+class MemoryBuffer : public std::streambuf {
+ public:
+  explicit MemoryBuffer(std::string& bytes) {
+    setg(bytes.data(), bytes.data(), bytes.data() + bytes.size());
+  }
+};
+
+RawMesh readObj(const std::filesystem::path& path, const std::string& name, uint64_t bytes) {
+  std::string text(size_t(bytes), '\0');
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(text.data(), std::streamsize(text.size()));
+    if (size_t(in.gcount()) != text.size() || in.peek() != std::ifstream::traits_type::eof())
+      fail(path, "changed size while it was read");
+  }
+  if (text.find('\0') != std::string::npos || text.rfind("glTF", 0) == 0)
     fail(path, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
+  ObjTextCheck(path, text).run();
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
-  // Materials are not read (the scene gives the material): no .mtl base directory.
-  if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), nullptr, true))
+  // Materials are not read (the scene gives the material): no material reader. The text
+  // checked above is the text parsed.
+  MemoryBuffer buffer(text);
+  std::istream in(&buffer);
+  if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, nullptr, true))
     fail(path, "not a readable OBJ file: " + err);
   if (attrib.vertices.empty()) fail(path, "not an OBJ file (no vertex 'v' lines)");
   std::vector<std::string> names;
@@ -974,8 +1143,8 @@ std::vector<std::filesystem::path> meshFileBuffers(const std::filesystem::path& 
 LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name,
                         const MeshFileLimits& limits, const std::function<void(Mesh&)>& makeUvs) {
   const auto [ext, bytes] = checkedFile(path, limits);
-  RawMesh r =
-      ext == ".obj" ? readObj(path, name) : readGltf(path, name, ext == ".glb", bytes, limits);
+  RawMesh r = ext == ".obj" ? readObj(path, name, bytes)
+                            : readGltf(path, name, ext == ".glb", bytes, limits);
   check(path, r, limits, bool(makeUvs));
   LoadedMesh out;
   out.name = r.name;

@@ -4,9 +4,11 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "mesh_writers.h"
 #include "render/mesh_file.h"
@@ -193,6 +195,60 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   small.maxBytes = 64;
   expectError(d / "big.obj", "over the limit of 64 (MDFBAKE_MAX_MESH_BYTES", "", small);
   EXPECT_EQ(errorOf(d / "big.obj"), "");  // and read under the default limit
+  fs::remove_all(d);
+}
+
+// An OBJ's numbers are read strictly, each refusal naming the file and the line:
+// tinyobjloader alone reads "nan", "inf", an overflowed number or any text as a value,
+// and a face index past 64 bits as a wrapped one.
+TEST(MeshFile, ObjNumbersAreReadStrictlyAndRefusedByTheirLine) {
+  const fs::path d = tempDir("objnumbers");
+  const std::vector<std::string> good = {"v 0 0 0", "v 1 0 0", "v 0 1 0",  "vt 0 0",
+                                         "vt 1 0",  "vt 0 1",  "vn 0 0 1", "f 1/1/1 2/2/1 3/3/1"};
+  // The file with line `line` (1-based) replaced by `text`, lines ending in `eol`.
+  const auto write = [&](size_t line, const std::string& text, const std::string& eol = "\n") {
+    std::ofstream f(d / "m.obj", std::ios::binary);
+    for (size_t i = 0; i < good.size(); ++i) f << (i + 1 == line ? text : good[i]) << eol;
+    return d / "m.obj";
+  };
+  const std::tuple<size_t, std::string, std::string> refused[] = {
+      {2, "v nan 0 0", "line 2: v \"nan\" is not a finite number"},
+      {2, "v 1 inf 0", "line 2: v \"inf\" is not a finite number"},
+      {2, "v 1 0 -infinity", "line 2: v \"-infinity\" is not a finite number"},
+      {2, "v 1e39 0 0", "line 2: v \"1e39\" overflows a 32-bit float"},
+      {2, "v 1e999 0 0", "line 2: v \"1e999\" overflows a 32-bit float"},
+      {2, "v 1x 0 0", "line 2: v \"1x\" is not a number"},
+      {2, "v 0x10 0 0", "line 2: v \"0x10\" is not a number"},
+      {2, "v 1 0", "line 2: 2 numbers; v takes x y z"},
+      {5, "vt nan 0", "line 5: vt \"nan\" is not a finite number"},
+      {7, "vn 0 0 1e40", "line 7: vn \"1e40\" overflows a 32-bit float"},
+      {8, "f 1/1/1 2/2/1 9223372036854775808/3/1",
+       "line 8: f \"9223372036854775808/3/1\": v index \"9223372036854775808\" overflows a "
+       "64-bit integer"},
+      {8, "f 1/1/1 2/2/1 3/-18446744073709551617/1",
+       "vt index \"-18446744073709551617\" overflows"},
+      {8, "f 1/1/1 2/2/1 9223372036854775807/3/1",
+       "line 8: f refers to v 9223372036854775807, past the file's 3 v"},
+      {8, "f 1/1/1 2/2/1 3/3/2", "line 8: f refers to vn 2, past the file's 1 vn"},
+      {8, "f 1/1/1 2/2/1 0/3/1", "line 8: f \"0/3/1\": v index 0"},
+      {8, "f 1/1/1 2/2/1 -4/3/1", "line 8: f \"-4/3/1\": v -4 counts back past the 3 v"},
+      {8, "f 1/1/1 2/2/1 3/x/1", "line 8: f \"3/x/1\": vt index \"x\" is not an integer"},
+      {8, "f 1/1/1 2/2/1 3/", "line 8: f \"3/\" is not a corner"},
+      {8, "f 1/1/1 2/2/1 3/3/1/1", "more than v/vt/vn"},
+      {8, "f 1/1/1 2/2/1", "line 8: f has 2 corner(s)"},
+  };
+  for (const auto& [line, text, what] : refused) {
+    expectError(write(line, text), what);
+    expectError(write(line, text, "\r\n"), what);  // the same line with CRLF endings
+  }
+  // Read as they are written: a '+', an underflow to 0, a trailing comment, CR endings,
+  // indices counting back.
+  for (const auto& [line, text] : std::vector<std::pair<size_t, std::string>>{
+           {1, "v +0 1e-60 -0"}, {2, "v 1.0 0 0 # right"}, {8, "f -3/-3/-1 -2/-2/-1 -1/-1/-1"}}) {
+    EXPECT_EQ(errorOf(write(line, text)), "") << text;
+    EXPECT_EQ(errorOf(write(line, text, "\r")), "") << text;
+  }
+  EXPECT_FLOAT_EQ(render::loadMeshFile(write(2, "v 0.5e1 0 0")).mesh.vertices[F], 5.0f);
   fs::remove_all(d);
 }
 
