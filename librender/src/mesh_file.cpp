@@ -315,7 +315,104 @@ RawMesh readObj(const std::filesystem::path& path, const std::string& name, uint
 
 // ---- glTF ----
 
-// Element `i` of accessor `a` as floats (float, or normalised unsigned byte / short).
+// Whether `count` elements of `elem` bytes, `stride` apart from byte `offset`, lie within
+// `length` bytes, in 64 bits without overflow (the counts are the file's).
+bool fits(uint64_t offset, uint64_t stride, uint64_t count, uint64_t elem, uint64_t length) {
+  if (offset > length) return false;
+  if (count == 0) return true;
+  if (elem > length - offset) return false;
+  return stride > 0 && count - 1 <= (length - offset - elem) / stride;
+}
+
+// The bytes of one element of accessor `a`, 0 for an unknown component type or type.
+uint64_t elementBytes(const tinygltf::Accessor& a) {
+  const int size = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType)),
+            comps = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+  return size > 0 && comps > 0 ? uint64_t(size) * uint64_t(comps) : 0;
+}
+
+// Every buffer view within its buffer and every accessor within its view, by the
+// offsets, lengths, strides and counts the file states (glTF 2.0 sections 3.6.2 and
+// 3.6.2.4): tinygltf checks a stride (4 to 252, a multiple of 4) but loads these
+// unchecked, and a view or accessor past the bytes read would have the mesh read memory
+// that is not the file's.
+void checkGltfViews(const std::filesystem::path& path, const tinygltf::Model& m) {
+  for (size_t i = 0; i < m.bufferViews.size(); ++i) {
+    const tinygltf::BufferView& v = m.bufferViews[i];
+    if (v.buffer < 0 || size_t(v.buffer) >= m.buffers.size())
+      fail(path, fmt::format("buffer view {}: buffer {} is not one of the file's {}", i, v.buffer,
+                             m.buffers.size()));
+    const uint64_t have = m.buffers[size_t(v.buffer)].data.size();
+    if (!fits(v.byteOffset, 1, v.byteLength, 1, have))
+      fail(path, fmt::format("buffer view {}: {} bytes from byte {} reach past the {} bytes of "
+                             "buffer {}",
+                             i, v.byteLength, v.byteOffset, have, v.buffer));
+  }
+  for (size_t i = 0; i < m.accessors.size(); ++i) {
+    const tinygltf::Accessor& a = m.accessors[i];
+    if (a.bufferView < 0) continue;  // zeros, or sparse: refused where a mesh reads it
+    if (size_t(a.bufferView) >= m.bufferViews.size())
+      fail(path, fmt::format("accessor {}: buffer view {} is not one of the file's {}", i,
+                             a.bufferView, m.bufferViews.size()));
+    const tinygltf::BufferView& v = m.bufferViews[size_t(a.bufferView)];
+    const uint64_t elem = elementBytes(a);
+    if (elem == 0)
+      fail(path, fmt::format("accessor {}: component type {} or type {} is not glTF's", i,
+                             a.componentType, a.type));
+    if (!fits(a.byteOffset, v.byteStride ? v.byteStride : elem, a.count, elem, v.byteLength))
+      fail(path, fmt::format("accessor {}: {} elements of {} bytes, {} apart from byte {}, reach "
+                             "past the {} bytes of buffer view {}",
+                             i, a.count, elem, v.byteStride ? v.byteStride : elem, a.byteOffset,
+                             v.byteLength, a.bufferView));
+  }
+}
+
+// The parent of each node, checked: glTF's nodes form disjoint trees (glTF 2.0 section
+// 3.5.3), and a child index past the nodes, a node that is the child of two, or a cycle
+// (a node its own child or ancestor) refuses the file, whose world transforms walk up
+// the parents.
+std::vector<int> gltfParents(const std::filesystem::path& path, const tinygltf::Model& m) {
+  const auto label = [&](size_t i) {
+    return m.nodes[i].name.empty() ? fmt::format("node {}", i)
+                                   : fmt::format("node {} (\"{}\")", i, m.nodes[i].name);
+  };
+  std::vector<int> parent(m.nodes.size(), -1);
+  for (size_t i = 0; i < m.nodes.size(); ++i)
+    for (const int c : m.nodes[i].children) {
+      if (c < 0 || size_t(c) >= m.nodes.size())
+        fail(path, fmt::format("{}: child {} is not one of the file's {} nodes", label(i), c,
+                               m.nodes.size()));
+      if (size_t(c) == i) fail(path, fmt::format("{} is its own child", label(i)));
+      if (parent[size_t(c)] >= 0)
+        fail(path, fmt::format("{} is a child of both {} and {} (glTF's nodes form trees)",
+                               label(size_t(c)), label(size_t(parent[size_t(c)])), label(i)));
+      parent[size_t(c)] = int(i);
+    }
+  // One parent each: a cycle is a walk up the parents that comes back. 0 unseen, 1 on
+  // the walk from the node that started it, 2 leads to a root.
+  std::vector<uint8_t> state(m.nodes.size(), 0);
+  for (size_t start = 0; start < m.nodes.size(); ++start) {
+    int n = int(start);
+    while (n >= 0 && state[size_t(n)] == 0) {
+      state[size_t(n)] = 1;
+      n = parent[size_t(n)];
+    }
+    if (n >= 0 && state[size_t(n)] == 1) {
+      std::string cycle = label(size_t(n));
+      for (int k = parent[size_t(n)]; k != n; k = parent[size_t(k)])
+        cycle += " -> " + label(size_t(k));
+      fail(path, fmt::format("{} is its own ancestor: {} -> {} (each a child of the next; "
+                             "glTF's nodes form trees)",
+                             label(size_t(n)), cycle, label(size_t(n))));
+    }
+    for (int k = int(start); k >= 0 && state[size_t(k)] == 1; k = parent[size_t(k)])
+      state[size_t(k)] = 2;
+  }
+  return parent;
+}
+
+// Element `i` of accessor `a` as floats (float, or normalised unsigned byte / short);
+// the accessor is within its view, and the view within its buffer (checkGltfViews).
 class AccessorReader {
  public:
   AccessorReader(const tinygltf::Model& m, int index, int type, const std::filesystem::path& path,
@@ -329,22 +426,14 @@ class AccessorReader {
     if (a.bufferView < 0 || size_t(a.bufferView) >= m.bufferViews.size())
       fail(path, fmt::format("{}: accessor without a buffer view", what));
     const tinygltf::BufferView& v = m.bufferViews[size_t(a.bufferView)];
-    if (v.buffer < 0 || size_t(v.buffer) >= m.buffers.size())
-      fail(path, fmt::format("{}: buffer view without a buffer", what));
     const std::vector<unsigned char>& b = m.buffers[size_t(v.buffer)].data;
-    comps_ = tinygltf::GetNumComponentsInType(uint32_t(type));
     component_ = a.componentType;
-    const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(component_));
-    if (csize <= 0) fail(path, fmt::format("{}: unknown component type {}", what, component_));
-    const size_t elem = size_t(csize) * size_t(comps_);
+    const uint64_t elem = elementBytes(a);
     stride_ = v.byteStride ? v.byteStride : elem;
     count_ = a.count;
-    const size_t begin = v.byteOffset + a.byteOffset;
-    if (count_ > 0 && begin + stride_ * (count_ - 1) + elem > b.size())
+    if (!fits(v.byteOffset + a.byteOffset, stride_, count_, elem, b.size()))
       fail(path, fmt::format("{}: accessor reaches past its buffer", what));
-    if (count_ > 0 && begin + stride_ * (count_ - 1) + elem > v.byteOffset + v.byteLength)
-      fail(path, fmt::format("{}: accessor reaches past its buffer view", what));
-    data_ = b.data() + begin;
+    data_ = b.data() + v.byteOffset + a.byteOffset;
   }
   size_t count() const { return count_; }
   float get(size_t i, int c) const {
@@ -392,7 +481,7 @@ class AccessorReader {
   const char* what_;
   const unsigned char* data_ = nullptr;
   size_t stride_ = 0, count_ = 0;
-  int comps_ = 0, component_ = 0;
+  int component_ = 0;
 };
 
 glm::mat4 localMatrix(const tinygltf::Node& n) {
@@ -791,17 +880,14 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
     glm::mat4 world;
     std::string label, nodeName;
   };
+  checkGltfViews(path, model);
   std::vector<Candidate> candidates;
-  std::vector<int> parent(model.nodes.size(), -1);
-  for (size_t i = 0; i < model.nodes.size(); ++i)
-    for (int c : model.nodes[i].children)
-      if (c >= 0 && size_t(c) < parent.size()) parent[size_t(c)] = int(i);
+  const std::vector<int> parent = gltfParents(path, model);
   for (size_t i = 0; i < model.nodes.size(); ++i) {
     const tinygltf::Node& n = model.nodes[i];
     if (n.mesh < 0 || size_t(n.mesh) >= model.meshes.size()) continue;
     glm::mat4 world = localMatrix(n);
-    int guard = 0;
-    for (int p = parent[i]; p >= 0 && guard < 1000; p = parent[size_t(p)], ++guard)
+    for (int p = parent[i]; p >= 0; p = parent[size_t(p)])
       world = localMatrix(model.nodes[size_t(p)]) * world;
     candidates.push_back(
         {n.mesh, world, n.name.empty() ? fmt::format("node {}", i) : n.name, n.name});
@@ -846,6 +932,15 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
       fail(path, fmt::format("mesh \"{}\" primitive {}: no POSITION", mesh.name, pi));
     const AccessorReader pos(model, attr("POSITION"), TINYGLTF_TYPE_VEC3, path, "POSITION");
     const size_t base = r.p.size(), n = pos.count();
+    // A vertex read takes at least 3 bytes of a buffer (a normalised byte vec3), an index
+    // 1: a file within the byte limit is within these unless its primitives repeat an
+    // accessor, whose copies are refused before they take memory.
+    const uint64_t most = std::min<uint64_t>(limits.maxBytes / 3, UINT32_MAX);
+    if (n > most - std::min<uint64_t>(base, most))
+      fail(path, fmt::format("mesh \"{}\" primitive {}: {} vertices with the primitives before "
+                             "it, more than the {} that the limit of {} bytes allows "
+                             "(MDFBAKE_MAX_MESH_BYTES raises it)",
+                             mesh.name, pi, base + n, most, limits.maxBytes));
     const bool hasN = attr("NORMAL") >= 0, hasT = hasN && attr("TANGENT") >= 0,
                hasUv = attr("TEXCOORD_0") >= 0;
     r.hasNormals &= hasN;
@@ -880,6 +975,11 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
     const size_t first = r.idx.size();
     if (prim.indices >= 0) {
       const AccessorReader a(model, prim.indices, TINYGLTF_TYPE_SCALAR, path, "indices");
+      if (a.count() > limits.maxBytes - std::min<uint64_t>(first, limits.maxBytes))
+        fail(path, fmt::format("mesh \"{}\" primitive {}: {} indices with the primitives before "
+                               "it, more than the limit of {} bytes allows "
+                               "(MDFBAKE_MAX_MESH_BYTES raises it)",
+                               mesh.name, pi, first + a.count(), limits.maxBytes));
       if (a.count() % 3 != 0)
         fail(path, fmt::format("mesh \"{}\" primitive {}: {} indices, not triangles", mesh.name, pi,
                                a.count()));

@@ -360,4 +360,88 @@ TEST(MeshFile, GltfBufferUrisAreFoundAsTinygltfReadsThem) {
   fs::remove_all(d);
 }
 
+// Buffer views within their buffers and accessors within their views, by the lengths
+// and counts the file states (counts near 2^64 included); a primitive list repeating one
+// accessor is refused by the byte limit (its vertices or indices) before it takes memory.
+TEST(MeshFile, GltfViewsAndAccessorsPastTheirBuffersAreRefused) {
+  const fs::path d = tempDir("views");
+  const fs::path p = d / "plane.gltf";
+  const auto fresh = [&] {
+    testing_mesh::writeGltf(p, {{"plane", testing_mesh::gridPlane(2, 2)}}, false);
+  };
+  fresh();
+  nlohmann::json j;
+  editGltf(p, [&](nlohmann::json& doc) { j = doc; });
+  const uint64_t bufferBytes = j["buffers"][0]["byteLength"].get<uint64_t>();
+  ASSERT_EQ(errorOf(p), "");
+  const std::pair<std::function<void(nlohmann::json&)>, std::string> refused[] = {
+      {[&](nlohmann::json& g) { g["bufferViews"][0]["byteLength"] = bufferBytes + 4; },
+       "buffer view 0: " + std::to_string(bufferBytes + 4) + " bytes from byte 0 reach past the " +
+           std::to_string(bufferBytes) + " bytes of buffer 0"},
+      {[](nlohmann::json& g) { g["bufferViews"][1]["byteOffset"] = uint64_t(1) << 63; },
+       "buffer view 1: "},
+      {[](nlohmann::json& g) { g["bufferViews"][0]["buffer"] = 3; },
+       "buffer view 0: buffer 3 is not one of the file's 1"},
+      // 12 x 2^62 wraps to 0 in 64 bits.
+      {[](nlohmann::json& g) { g["accessors"][0]["count"] = uint64_t(1) << 62; },
+       "accessor 0: 4611686018427387904 elements of 12 bytes"},
+      {[](nlohmann::json& g) { g["accessors"][1]["byteOffset"] = 1 << 20; }, "accessor 1: "},
+      {[](nlohmann::json& g) { g["accessors"][2]["bufferView"] = 40; },
+       "accessor 2: buffer view 40 is not one of the file's"},
+  };
+  for (const auto& [edit, what] : refused) {
+    fresh();
+    editGltf(p, edit);
+    expectError(p, what);
+  }
+  // One primitive of 441 vertices 200 times over: more than a limit of the file's size
+  // allows.
+  testing_mesh::writeGltf(p, {{"plane", testing_mesh::gridPlane(20, 20)}}, false);
+  editGltf(p, [](nlohmann::json& g) {
+    const nlohmann::json prim = g["meshes"][0]["primitives"][0];
+    for (int i = 0; i < 199; ++i) g["meshes"][0]["primitives"].push_back(prim);
+  });
+  render::MeshFileLimits limits;
+  limits.maxBytes = fs::file_size(p) + 10;
+  ASSERT_LT(limits.maxBytes, 441 * 200 * 3);
+  expectError(p, "with the primitives before it, more than the", "", limits);
+  fs::remove_all(d);
+}
+
+// Nodes form trees: a node that is its own child, a longer cycle, a child of two nodes or
+// a child past the nodes refuses the file, naming the nodes.
+TEST(MeshFile, GltfNodeGraphsThatAreNotTreesAreRefused) {
+  const fs::path d = tempDir("nodes");
+  const fs::path p = d / "three.gltf";
+  const auto plane = testing_mesh::gridPlane(1, 1);
+  const std::pair<std::vector<std::vector<int>>, std::string> refused[] = {
+      {{{0}, {}, {}}, "node 0 (\"a\") is its own child"},
+      {{{1}, {0}, {}},
+       "node 0 (\"a\") is its own ancestor: node 0 (\"a\") -> node 1 (\"b\") -> "
+       "node 0 (\"a\")"},
+      {{{1}, {2}, {0}}, "is its own ancestor"},
+      {{{1}, {}, {1}}, "node 1 (\"b\") is a child of both node 0 (\"a\") and node 2 (\"c\")"},
+      {{{}, {7}, {}}, "node 1 (\"b\"): child 7 is not one of the file's 3 nodes"},
+      {{{}, {-1}, {}}, "child -1 is not one of"},
+  };
+  for (const auto& [children, what] : refused) {
+    testing_mesh::writeGltf(p, {{"a", plane}, {"b", plane}, {"c", plane}}, false);
+    editGltf(p, [&](nlohmann::json& g) {
+      for (size_t i = 0; i < 3; ++i)
+        if (!children[i].empty()) g["nodes"][i]["children"] = children[i];
+    });
+    expectError(p, what, "a");
+  }
+  // A tree: the child's world transform is its parent's times its own.
+  testing_mesh::writeGltf(p, {{"a", plane}, {"b", plane}, {"c", plane}}, false);
+  editGltf(p, [](nlohmann::json& g) {
+    g["nodes"][0]["children"] = {1};
+    g["nodes"][1]["children"] = {2};
+    g["nodes"][0]["translation"] = {0, 0, 1};
+    g["nodes"][1]["translation"] = {0, 0, 2};
+  });
+  EXPECT_FLOAT_EQ(render::loadMeshFile(p, "c").mesh.vertices[2], 3.0f);
+  fs::remove_all(d);
+}
+
 }  // namespace
