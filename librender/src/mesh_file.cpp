@@ -572,178 +572,44 @@ std::string gltfJson(const std::filesystem::path& path, bool binary, uint64_t by
 }
 
 // The "uri" of each element of the top-level "buffers" array of a glTF's JSON (nullopt
-// where there is none), found without building the document: a string is skipped by
-// scanning for its closing quote, so that a data: URI of many megabytes costs a scan, not
-// a parse (a data: URI is given as "data:"). Keys and URIs are decoded by nlohmann-json,
-// the parser tinygltf uses; a repeated key counts its last value, as there.
-class BufferUriScan {
- public:
-  BufferUriScan(const std::filesystem::path& path, std::string_view text)
-      : path_(path), begin_(text.data()), p_(text.data()), end_(text.data() + text.size()) {}
-
-  std::vector<std::optional<std::string>> uris() {
-    std::vector<std::optional<std::string>> out;
-    space();
-    expect('{');
-    space();
-    if (peek() == '}') return out;
-    for (;;) {
-      const bool isBuffers = keyIs(string(), "buffers");
-      space();
-      expect(':');
-      space();
-      if (isBuffers && peek() == '[') {
-        out = bufferArray();
-      } else {
-        if (isBuffers) out.clear();
-        skipValue(0);
-      }
-      space();
-      if (peek() == ',') {
-        ++p_;
-        space();
-        continue;
-      }
-      expect('}');
-      return out;
-    }
+// where there is none), parsed by nlohmann-json, the parser tinygltf uses, so that the
+// URIs checked are the URIs it reads: escapes decoded, a repeated key counting its last
+// value. Only "buffers" and its elements' "uri" are kept; a data: URI is kept as "data:".
+// Nesting deeper than 512 is refused (tinygltf walks "extras" recursively).
+std::vector<std::optional<std::string>> bufferUris(const std::filesystem::path& path,
+                                                   const std::string& text) {
+  using Json = nlohmann::json;
+  constexpr int kMaxDepth = 512;
+  struct TooDeep {};
+  const Json::parser_callback_t keep = [](int depth, Json::parse_event_t event, Json& parsed) {
+    if (depth > kMaxDepth) throw TooDeep{};
+    if (event == Json::parse_event_t::key)  // depth 1: the document's keys; 3: a buffer's
+      return depth == 1 ? parsed == "buffers" : depth != 3 || parsed == "uri";
+    if (event == Json::parse_event_t::value && depth == 3 && parsed.is_string() &&
+        parsed.get_ref<const std::string&>().rfind("data:", 0) == 0)
+      parsed = "data:";
+    return true;
+  };
+  Json doc;
+  try {
+    doc = Json::parse(text, keep);
+  } catch (const TooDeep&) {
+    fail(path, fmt::format("not a readable glTF file: nested deeper than {}", kMaxDepth));
+  } catch (const Json::exception& e) {
+    fail(path, std::string("not a readable glTF file: ") + e.what());
   }
-
- private:
-  [[noreturn]] void bad(const std::string& what) const {
-    fail(path_,
-         fmt::format("not a readable glTF file: {} at byte {} of its JSON", what, p_ - begin_));
+  if (!doc.is_object()) fail(path, "not a readable glTF file: its JSON is not an object");
+  std::vector<std::optional<std::string>> out;
+  const auto buffers = doc.find("buffers");
+  if (buffers == doc.end() || !buffers->is_array()) return out;
+  for (const Json& b : *buffers) {
+    const auto uri = b.is_object() ? b.find("uri") : b.end();
+    out.push_back(b.is_object() && uri != b.end() && uri->is_string()
+                      ? std::optional<std::string>(uri->get<std::string>())
+                      : std::nullopt);
   }
-  char peek() const { return p_ < end_ ? *p_ : '\0'; }
-  void space() {
-    while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\n' || *p_ == '\r')) ++p_;
-  }
-  void expect(char c) {
-    if (peek() != c) bad(fmt::format("expected '{}'", c));
-    ++p_;
-  }
-  // A string token with its quotes, p_ past it.
-  std::string_view string() {
-    const char* begin = p_;
-    expect('"');
-    for (;;) {
-      const void* q = std::memchr(p_, '"', size_t(end_ - p_));
-      if (!q) bad("a string without its closing quote");
-      const char* quote = static_cast<const char*>(q);
-      size_t slashes = 0;
-      while (quote - long(slashes) - 1 >= p_ && quote[-long(slashes) - 1] == '\\') ++slashes;
-      p_ = quote + 1;
-      if (slashes % 2 == 0) return {begin, size_t(p_ - begin)};
-    }
-  }
-  std::string decoded(std::string_view token) const {
-    try {
-      return nlohmann::json::parse(token).get<std::string>();
-    } catch (const nlohmann::json::exception& e) {
-      fail(path_, std::string("not a readable glTF file: ") + e.what());
-    }
-  }
-  // Whether a key token names `key`; one with escapes is decoded when short enough to be
-  // `key` written as \uXXXX escapes.
-  bool keyIs(std::string_view token, std::string_view key) const {
-    if (token.find('\\') == std::string_view::npos)
-      return token.size() == key.size() + 2 && token.substr(1, key.size()) == key;
-    return token.size() <= 6 * key.size() + 2 && decoded(token) == key;
-  }
-  void skipValue(int depth) {
-    if (depth > 512) bad("nested deeper than 512");
-    const char c = peek();
-    if (c == '"') {
-      string();
-    } else if (c == '{' || c == '[') {
-      const char close = c == '{' ? '}' : ']';
-      ++p_;
-      space();
-      if (peek() == close) {
-        ++p_;
-        return;
-      }
-      for (;;) {
-        if (c == '{') {
-          string();
-          space();
-          expect(':');
-          space();
-        }
-        skipValue(depth + 1);
-        space();
-        if (peek() == ',') {
-          ++p_;
-          space();
-          continue;
-        }
-        expect(close);
-        return;
-      }
-    } else {
-      const char* begin = p_;
-      while (p_ < end_ && !std::strchr(",]} \t\r\n", *p_)) ++p_;
-      if (p_ == begin) bad("expected a value");
-    }
-  }
-  std::vector<std::optional<std::string>> bufferArray() {
-    std::vector<std::optional<std::string>> out;
-    expect('[');
-    space();
-    if (peek() == ']') {
-      ++p_;
-      return out;
-    }
-    for (;;) {
-      std::optional<std::string> uri;
-      if (peek() == '{') {
-        ++p_;
-        space();
-        if (peek() == '}') {
-          ++p_;
-        } else {
-          for (;;) {
-            const bool isUri = keyIs(string(), "uri");
-            space();
-            expect(':');
-            space();
-            if (isUri && peek() == '"') {
-              const std::string_view token = string();
-              uri = token.substr(0, 6) == "\"data:" ? std::string("data:") : decoded(token);
-            } else {
-              if (isUri) uri.reset();
-              skipValue(1);
-            }
-            space();
-            if (peek() == ',') {
-              ++p_;
-              space();
-              continue;
-            }
-            expect('}');
-            break;
-          }
-        }
-      } else {
-        skipValue(1);
-      }
-      out.push_back(std::move(uri));
-      space();
-      if (peek() == ',') {
-        ++p_;
-        space();
-        continue;
-      }
-      expect(']');
-      return out;
-    }
-  }
-
-  std::filesystem::path path_;
-  const char* begin_;
-  const char* p_;
-  const char* end_;
-};
+  return out;
+}
 
 struct BufferFile {
   std::filesystem::path path;
@@ -756,7 +622,7 @@ struct BufferFile {
 std::vector<BufferFile> bufferFiles(const std::filesystem::path& path, bool binary, uint64_t bytes,
                                     const MeshFileLimits& limits) {
   const std::string text = gltfJson(path, binary, bytes);
-  const std::vector<std::optional<std::string>> uris = BufferUriScan(path, text).uris();
+  const std::vector<std::optional<std::string>> uris = bufferUris(path, text);
   std::vector<BufferFile> out;
   uint64_t total = bytes;
   for (size_t i = 0; i < uris.size(); ++i) {
