@@ -80,20 +80,24 @@ std::string quoted(std::string_view token) {
 // "\r\n" or '\r'); a '#' starts a comment; lines of other kinds are left to it.
 class ObjTextCheck {
  public:
-  ObjTextCheck(const std::filesystem::path& path, std::string_view text)
-      : path_(path), text_(text) {}
+  explicit ObjTextCheck(const std::filesystem::path& path) : path_(path) {}
 
-  void run() {
+  // The next lines of the file: whole lines, the last one ended (but at the file's end),
+  // a "\r\n" never split between two calls.
+  void lines(std::string_view text) {
     size_t at = 0;
-    while (at < text_.size()) {
+    while (at < text.size()) {
       size_t end = at;
-      while (end < text_.size() && text_[end] != '\n' && text_[end] != '\r') ++end;
+      while (end < text.size() && text[end] != '\n' && text[end] != '\r') ++end;
       ++line_;
-      checkLine(text_.substr(at, end - at));
-      at = end + (end + 1 < text_.size() && text_[end] == '\r' && text_[end + 1] == '\n' ? 2 : 1);
+      checkLine(text.substr(at, end - at));
+      at = end + (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n' ? 2 : 1);
     }
-    // Positive indices may point forward (tinyobjloader allows it): checked at the end.
-    for (Kind& k : kinds_)
+  }
+
+  // After the last line: positive indices may point forward (tinyobjloader allows it).
+  void finish() const {
+    for (const Kind& k : kinds_)
       if (k.maxIndex > k.count)
         bad(k.maxLine, fmt::format("f refers to {} {}, past the file's {} {}", k.name, k.maxIndex,
                                    k.count, k.name));
@@ -113,13 +117,14 @@ class ObjTextCheck {
   // The line's words into words_: separated by spaces and tabs, up to a '#'.
   void split(std::string_view line) {
     words_.clear();
-    size_t at = 0;
+    const char* p = line.data();
+    const char* const end = p + line.size();
     for (;;) {
-      at = line.find_first_not_of(" \t", at);
-      if (at == std::string_view::npos || line[at] == '#') return;
-      const size_t end = std::min(line.find_first_of(" \t#", at), line.size());
-      words_.push_back(line.substr(at, end - at));
-      at = end;
+      while (p < end && (*p == ' ' || *p == '\t')) ++p;
+      if (p == end || *p == '#') return;
+      const char* const word = p;
+      while (p < end && *p != ' ' && *p != '\t' && *p != '#') ++p;
+      words_.emplace_back(word, size_t(p - word));
     }
   }
 
@@ -209,41 +214,76 @@ class ObjTextCheck {
   }
 
   std::filesystem::path path_;
-  std::string_view text_;
   size_t line_ = 0;
   std::vector<std::string_view> words_;
   std::array<Kind, 3> kinds_{{{"v"}, {"vt"}, {"vn"}}};
 };
 
-// An input stream over bytes in memory, not copied.
-class MemoryBuffer : public std::streambuf {
+// An OBJ file for tinyobjloader, read in chunks whose whole lines are checked
+// (ObjTextCheck) before it sees them: the text checked is the text parsed, one read of
+// the file, and a refusal (MeshFileError, from underflow) stops the parse at its line.
+class CheckedObjFile : public std::streambuf {
  public:
-  explicit MemoryBuffer(std::string& bytes) {
-    setg(bytes.data(), bytes.data(), bytes.data() + bytes.size());
+  CheckedObjFile(const std::filesystem::path& path, uint64_t bytes)
+      : path_(path), bytes_(bytes), in_(path, std::ios::binary), check_(path), buf_(1 << 20) {}
+  const ObjTextCheck& check() const { return check_; }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    // What was handed out is dropped; a line not yet ended goes to the front.
+    std::memmove(buf_.data(), buf_.data() + given_, have_ - given_);
+    have_ -= given_;
+    given_ = 0;
+    for (;;) {
+      if (have_ == buf_.size()) buf_.resize(2 * buf_.size());  // a line longer than a chunk
+      in_.read(buf_.data() + have_, std::streamsize(buf_.size() - have_));
+      const size_t got = size_t(in_.gcount());
+      const std::string_view fresh(buf_.data() + have_, got);
+      if (read_ == 0 && (fresh.rfind("glTF", 0) == 0))
+        fail(path_, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
+      if (fresh.find('\0') != std::string_view::npos)
+        fail(path_, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
+      read_ += got;
+      have_ += got;
+      if (read_ > bytes_) fail(path_, "changed size while it was read");
+      const bool end = got == 0;
+      // Up to the last line end, a '\r' at the very end held back (a "\r\n" may follow).
+      size_t whole = have_;
+      if (!end) {
+        while (whole > 0 && buf_[whole - 1] != '\n' && !(buf_[whole - 1] == '\r' && whole < have_))
+          --whole;
+        if (whole == 0) continue;
+      }
+      check_.lines(std::string_view(buf_.data(), whole));
+      given_ = whole;
+      setg(buf_.data(), buf_.data(), buf_.data() + whole);
+      return whole == 0 ? traits_type::eof() : traits_type::to_int_type(buf_[0]);
+    }
   }
+
+ private:
+  std::filesystem::path path_;
+  uint64_t bytes_, read_ = 0;
+  std::ifstream in_;
+  ObjTextCheck check_;
+  std::vector<char> buf_;
+  size_t have_ = 0, given_ = 0;
 };
 
 RawMesh readObj(const std::filesystem::path& path, const std::string& name, uint64_t bytes) {
-  std::string text(size_t(bytes), '\0');
-  {
-    std::ifstream in(path, std::ios::binary);
-    in.read(text.data(), std::streamsize(text.size()));
-    if (size_t(in.gcount()) != text.size() || in.peek() != std::ifstream::traits_type::eof())
-      fail(path, "changed size while it was read");
-  }
-  if (text.find('\0') != std::string::npos || text.rfind("glTF", 0) == 0)
-    fail(path, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
-  ObjTextCheck(path, text).run();
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
-  // Materials are not read (the scene gives the material): no material reader. The text
-  // checked above is the text parsed.
-  MemoryBuffer buffer(text);
-  std::istream in(&buffer);
+  // Materials are not read (the scene gives the material): no material reader. A check's
+  // refusal from the stream's buffer is passed on by the stream (badbit), not swallowed.
+  CheckedObjFile file(path, bytes);
+  std::istream in(&file);
+  in.exceptions(std::ios::badbit);
   if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, nullptr, true))
     fail(path, "not a readable OBJ file: " + err);
+  file.check().finish();
   if (attrib.vertices.empty()) fail(path, "not an OBJ file (no vertex 'v' lines)");
   std::vector<std::string> names;
   for (const tinyobj::shape_t& s : shapes)

@@ -249,6 +249,16 @@ TEST(MeshFile, ObjNumbersAreReadStrictlyAndRefusedByTheirLine) {
     EXPECT_EQ(errorOf(write(line, text, "\r")), "") << text;
   }
   EXPECT_FLOAT_EQ(render::loadMeshFile(write(2, "v 0.5e1 0 0")).mesh.vertices[F], 5.0f);
+
+  // Past the first MiB the reader reads: a 9-byte comment, then 8-byte vt lines put the
+  // "\r\n" of vt line 131071 across byte 1048576; the bad line is still named exactly.
+  {
+    std::ofstream f(d / "long.obj", std::ios::binary);
+    f << "# abcde\r\n";
+    for (int i = 0; i < 160000; ++i) f << "vt 0 0\r\n";
+    for (const std::string& line : good) f << (line == "v 1 0 0" ? "v 1 nan 0" : line) << "\r\n";
+  }
+  expectError(d / "long.obj", "long.obj: line 160003: v \"nan\" is not a finite number");
   fs::remove_all(d);
 }
 
