@@ -136,12 +136,13 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
                    name.c_str());
       return kExitInterrupted;
     }
-    return ok ? kExitOk : kExitFailure;
+    // A stage that refused its input (a mesh, a map, a value) gives 2, as its command does.
+    const bool badInput = std::any_of(reports.begin(), reports.end(),
+                                      [](const auto& r) { return bake::isInputError(r.failure); });
+    return ok ? kExitOk : badInput ? kExitUsage : kExitFailure;
   } catch (const std::exception& e) {
     // --json reports the failed scene too, with its message; the status says which kind.
-    const bool usage =
-        dynamic_cast<const bake::InputError*>(&e) || dynamic_cast<const scene::SceneError*>(&e) ||
-        dynamic_cast<const scene::ParamError*>(&e) || dynamic_cast<const UsageError*>(&e);
+    const bool usage = bake::isInputError(e) || dynamic_cast<const UsageError*>(&e);
     if (!o.common.json) throw;
     result["ok"] = false;
     result["error"] = e.what();
@@ -309,11 +310,8 @@ int runBake(const BakeOptions& o) {
       try {
         status = bakeOne(o, s);
       } catch (const std::exception& e) {
-        const bool usage = dynamic_cast<const bake::InputError*>(&e) ||
-                           dynamic_cast<const scene::SceneError*>(&e) ||
-                           dynamic_cast<const scene::ParamError*>(&e);
         std::fprintf(stderr, "mdfbake bake: %s\n", e.what());
-        status = usage ? kExitUsage : kExitFailure;
+        status = bake::isInputError(e) ? kExitUsage : kExitFailure;
       }
       worst = std::max(worst, status);
     }

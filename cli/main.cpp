@@ -69,6 +69,7 @@ int runCommandLine(const std::vector<std::string>& args) {
       return kExitInterrupted;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(), e.what());
+      if (bake::isInputError(e)) return kExitUsage;  // a mesh file refused, as any bad input
       return interruptSignal() ? 128 + interruptSignal() : kExitFailure;
     }
   }

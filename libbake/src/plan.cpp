@@ -265,6 +265,7 @@ std::vector<StageReport> Plan::execute(Runner& runner, bool force,
       } catch (const std::exception& e) {
         r.ok = false;
         r.error = e.what();
+        r.failure = std::current_exception();
         failed.insert(s->id);
         // A failed stage's earlier record no longer describes its outputs' inputs.
         if (state_.erase(s->id)) saveState();

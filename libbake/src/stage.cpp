@@ -4,6 +4,9 @@
 #include <unistd.h>
 
 #include "render/atomic_file.h"
+#include "render/mesh_file.h"
+#include "scene/params.h"
+#include "scene/scene.h"
 
 namespace bake {
 
@@ -29,6 +32,23 @@ void checkOutputPath(const std::string& what, const fs::path& path) {
     render::checkWritable(path);
   } catch (const std::runtime_error& e) {
     throw InputError(what + " " + e.what());
+  }
+}
+
+bool isInputError(const std::exception& e) {
+  return dynamic_cast<const InputError*>(&e) || dynamic_cast<const scene::SceneError*>(&e) ||
+         dynamic_cast<const scene::ParamError*>(&e) ||
+         dynamic_cast<const render::MeshFileError*>(&e);
+}
+
+bool isInputError(const std::exception_ptr& e) {
+  if (!e) return false;
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::exception& x) {
+    return isInputError(x);
+  } catch (...) {
+    return false;
   }
 }
 

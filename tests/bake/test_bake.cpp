@@ -156,6 +156,60 @@ TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
   EXPECT_EQ(run("bake --allow-outside --dry-run " + (dir / "s.toml").string()).status, 2);
 }
 
+// A little-endian 32-bit word, for a .glb's header.
+std::string u32(uint32_t v) {
+  return {char(v & 0xFF), char(v >> 8 & 0xFF), char(v >> 16 & 0xFF), char(v >> 24)};
+}
+
+// Every mesh refusal is exit 2 through bake as through preview, whether the plan finds it
+// (the glTF's buffer URIs) or the stage that reads the mesh (the rest).
+TEST(Bake, MeshRefusalsExitTwoAsInPreview) {
+  const auto dir = testing_cli::scratchDir("bake-mesh");
+  const std::string vts = "vt 0 0\nvt 1 0\nvt 0 1\n";
+  const std::string json = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":)";
+  const std::string glbJson = R"({"asset":{"version":"2.0"}})";
+  struct Case {
+    std::string file, bytes, what;
+  };
+  const Case cases[] = {
+      {"up.gltf", json + R"("../x.bin"}]})", "leaves the glTF's directory"},
+      {"empty.obj", "", "no vertex 'v' lines"},
+      {"nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n" + vts, "no faces"},
+      {"degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\n" + vts + "f 1/1 2/2 3/3\n", "degenerate"},
+      {"fin.obj",
+       "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\n" + vts +
+           "f 1/1 2/2 3/3\nf 2/2 1/1 4/3\nf 1/1 2/2 5/3\n",
+       "not manifold"},
+      {"index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n" + vts + "f 1/1 2/2 7/3\n",
+       "line 7: f refers to v 7, past the file's 3 v"},
+      {"nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\n" + vts + "f 1/1 2/2 3/3\n",
+       "line 2: v \"nan\" is not a finite number"},
+      {"data.gltf", json + R"("data:application/octet-stream;base64,@@@@"}]})",
+       "not a readable glTF file"},
+      {"length.glb", "glTF" + u32(2) + u32(4096) + u32(uint32_t(glbJson.size())) + "JSON" + glbJson,
+       "not a readable glTF file"},
+  };
+  for (const Case& c : cases) {
+    write(dir / c.file, c.bytes);
+    write(dir / "s.toml", "[render]\nsize = 32\ntechniques = [\"mdf\"]\n[geometry]\nmesh = \"" +
+                              c.file + "\"\n[outputs]\ndir = \"out\"\npreview = \"p.png\"\n");
+    for (const std::string& command : {std::string("bake "), "preview --frames 0 --quiet -o " +
+                                                                 (dir / "p.png").string() + " "}) {
+      const auto r = run(command + (dir / "s.toml").string());
+      EXPECT_EQ(r.status, 2) << c.file << ": " << command << ": " << r.err;
+      EXPECT_NE(r.err.find("s.toml:5: geometry.mesh"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find((dir / c.file).string()), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(c.what), std::string::npos) << c.file << ": " << r.err;
+    }
+    EXPECT_FALSE(fs::exists(dir / "out" / "p.png")) << c.file;
+    EXPECT_FALSE(fs::exists(dir / "p.png")) << c.file;
+  }
+  // --json: the failed stage in the report (the last case's: length.glb), the same status.
+  const auto r = run("bake --json " + (dir / "s.toml").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["ok"], false) << r.out;
+}
+
 // Starts `mdfbake bake` and stops it with `sig` once a temporary output file appears.
 int interruptDuringWrite(const fs::path& scene, const fs::path& out, int sig) {
   const pid_t pid = ::fork();

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "bake/plan.h"
+#include "render/mesh_file.h"
+#include "scene/scene.h"
 
 namespace bake {
 namespace {
@@ -54,6 +56,7 @@ class FakeRunner final : public Runner {
   StageResult run(const Stage& s, Progress&) override {
     ran.push_back(s.id);
     if (failing.count(s.id)) throw std::runtime_error(s.id + " failed");
+    if (refusing.count(s.id)) throw InputError(s.id + " refused its input");
     if (s.id == interruptAt) throw Interrupted();
     std::string text = s.id + "|" + s.params;
     for (const auto& in : s.inputs) text += "|" + fs_.read(in).value_or("?");
@@ -65,7 +68,7 @@ class FakeRunner final : public Runner {
     return r;
   }
   std::vector<std::string> ran;
-  std::set<std::string> failing;
+  std::set<std::string> failing, refusing;
   std::string interruptAt;
 
  private:
@@ -198,6 +201,31 @@ TEST(Plan, FailedStageSkipsItsReadersAndRunsAgainNextTime) {
   EXPECT_FALSE(reports[2].ok);
   EXPECT_NE(reports[2].decision.why.find("'pits' failed"), std::string::npos);
   EXPECT_EQ(f.bake(), (Fixture::Ran{"pits", "preview"}));
+}
+
+// What a failed stage threw is kept, so that the bake tells bad input (exit 2) from a
+// runtime failure (exit 1) as the stage's own command does; bad input is that of any
+// layer (a scene value, a mesh file).
+TEST(Plan, AFailedStageKeepsWhatItThrew) {
+  Fixture f;
+  Plan p = f.plan();
+  FakeRunner runner(f.fs);
+  runner.failing = {"pits"};
+  runner.refusing = {"lut"};
+  const auto reports =
+      p.execute(runner, false, [](const Stage&) -> Progress& { return Progress::none(); });
+  ASSERT_EQ(reports.size(), 3u);
+  EXPECT_EQ(reports[0].id, "pits");
+  EXPECT_TRUE(reports[0].failure);
+  EXPECT_FALSE(isInputError(reports[0].failure));
+  EXPECT_EQ(reports[1].error, "lut refused its input");
+  EXPECT_TRUE(isInputError(reports[1].failure));
+  EXPECT_FALSE(reports[2].ok);
+  EXPECT_FALSE(reports[2].failure) << "not run: it threw nothing";
+  EXPECT_FALSE(isInputError(reports[2].failure));
+  EXPECT_TRUE(isInputError(render::MeshFileError("m.obj: line 2: v \"nan\"")));
+  EXPECT_TRUE(isInputError(scene::SceneError("s.toml:5: geometry.mesh")));
+  EXPECT_FALSE(isInputError(std::runtime_error("disk full")));
 }
 
 TEST(Plan, InterruptKeepsTheWorkDoneAndRunsNothingAfter) {

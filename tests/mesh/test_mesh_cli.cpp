@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 #include "../cli/cli_harness.h"
 #include "mesh_writers.h"
@@ -340,6 +341,43 @@ TEST(MeshCli, GltfBuffersObeyTheSizeLimitAndStayBesideTheGltf) {
   for (const char* f :
        {"out/sheet.png", "out/m.gltf", "out/m_normal.png", "sheet.png", "e.gltf", "e_normal.png"})
     EXPECT_FALSE(fs::exists(d / f)) << f;
+  fs::remove_all(d);
+}
+
+// A vertex at nan or inf, in an OBJ's text or a .glb's floats, is refused by every command
+// that reads the mesh, with exit 2 naming the scene's line, the file (and the OBJ's line),
+// and the stage that reads it writes nothing.
+TEST(MeshCli, ANonFiniteVertexIsRefusedByEveryCommand) {
+  const fs::path d = testing_cli::scratchDir("mesh-nonfinite");
+  Soup nan = testing_mesh::gridPlane(2, 2);
+  nan.p[3] = std::numeric_limits<float>::infinity();
+  testing_mesh::writeGltf(d / "inf.glb", {{"inf", nan}}, true);
+  const Soup good = testing_mesh::gridPlane(2, 2);
+  testing_mesh::writeObj(d / "good.obj", {{"p", good}});
+  const std::string text = testing_cli::readFile(d / "good.obj");
+  const size_t v2 = text.find("\nv ") + 1;  // the second line, the first vertex
+  for (const char* value : {"nan", "inf"}) {
+    std::string t = text;
+    t.replace(v2, t.find('\n', v2) - v2, fmt::format("v {} -1 0", value));
+    std::ofstream(d / fmt::format("{}.obj", value)) << t;
+  }
+  const std::pair<std::string, std::string> meshes[] = {
+      {"nan.obj", "nan.obj: line 2: v \"nan\" is not a finite number"},
+      {"inf.obj", "inf.obj: line 2: v \"inf\" is not a finite number"},
+      {"inf.glb", "inf.glb: vertex 1 has a non-finite position (inf"}};
+  for (const auto& [mesh, what] : meshes) {
+    writeBakeScene(d / "s.toml", mesh);
+    for (const std::string command : {"bake {}", "preview {} --frames 0 --quiet -o {}/sheet.png",
+                                      "export {} --gltf {}/e.gltf"}) {
+      const testing_cli::Result r =
+          testing_cli::run(fmt::format(fmt::runtime(command), (d / "s.toml").string(), d.string()));
+      EXPECT_EQ(r.status, 2) << mesh << ", " << command << ": " << r.err;
+      EXPECT_NE(r.err.find("s.toml:5: geometry.mesh"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+    }
+    for (const char* f : {"out/sheet.png", "out/m.gltf", "sheet.png", "e.gltf", "e_normal.png"})
+      EXPECT_FALSE(fs::exists(d / f)) << mesh << ": " << f;
+  }
   fs::remove_all(d);
 }
 

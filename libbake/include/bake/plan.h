@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -94,6 +95,9 @@ struct StageReport {
   bool ok = true;
   bool interrupted = false;
   std::string error;  // the failure (ok false)
+  // What the stage threw (ok false, not interrupted): bake::isInputError tells bad input
+  // (exit 2) from a runtime failure (exit 1).
+  std::exception_ptr failure;
   double seconds = 0;
   StageResult result;  // of a stage that ran
 };

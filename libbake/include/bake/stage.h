@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <exception>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,13 @@ class Progress {
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+// Whether `e` is bad input, whichever layer found it: InputError, scene::SceneError,
+// scene::ParamError or render::MeshFileError (a mesh file refused). Every command, and
+// the bake for each stage, exits 2 for these and 1 for any other failure.
+bool isInputError(const std::exception& e);
+// The same for what a stage threw (StageReport::failure); false for none.
+bool isInputError(const std::exception_ptr& e);
 
 // The stage stopped because Progress::update returned false; nothing was written.
 struct Interrupted : std::runtime_error {
