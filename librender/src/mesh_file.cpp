@@ -225,7 +225,7 @@ class ObjTextCheck {
 class CheckedObjFile : public std::streambuf {
  public:
   CheckedObjFile(const std::filesystem::path& path, uint64_t bytes)
-      : path_(path), bytes_(bytes), in_(path, std::ios::binary), check_(path), buf_(1 << 20) {}
+      : path_(path), bytes_(bytes), in_(path, std::ios::binary), check_(path), buf_(1 << 16) {}
   const ObjTextCheck& check() const { return check_; }
 
  protected:

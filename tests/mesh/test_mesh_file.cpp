@@ -250,8 +250,8 @@ TEST(MeshFile, ObjNumbersAreReadStrictlyAndRefusedByTheirLine) {
   }
   EXPECT_FLOAT_EQ(render::loadMeshFile(write(2, "v 0.5e1 0 0")).mesh.vertices[F], 5.0f);
 
-  // Past the first MiB the reader reads: a 9-byte comment, then 8-byte vt lines put the
-  // "\r\n" of vt line 131071 across byte 1048576; the bad line is still named exactly.
+  // Past the reader's first chunk (64 KiB) and many more: a 9-byte comment, then 8-byte vt
+  // lines put the "\r\n" of vt line 8191 across byte 65536; the bad line is named exactly.
   {
     std::ofstream f(d / "long.obj", std::ios::binary);
     f << "# abcde\r\n";

@@ -16,7 +16,8 @@
 
 namespace render {
 
-// A file that cannot be used; what() names the file and what is wrong.
+// A file that cannot be used; what() names the file and what is wrong (and the line, for
+// an OBJ's text). It is bad input: every command exits 2 for it (bake::isInputError).
 struct MeshFileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -62,10 +63,15 @@ std::vector<std::filesystem::path> meshFileBuffers(const std::filesystem::path& 
 // the file must hold exactly one) from `path`, the format from its extension. A glTF
 // node's world transform is applied. Throws MeshFileError for: an unknown extension, a
 // file over the size limit, a glTF buffer URI that meshFileBuffers refuses (no other file
-// is read), contents that are not what the extension says, a name that
-// is not there or is ambiguous (the error lists the names), no triangles, non-finite
-// positions, degenerate triangles, an edge shared by more than two triangles, a UV chart
-// of zero UV area, or no UVs where `makeUvs` is empty. A mesh without UVs is given to
+// is read), contents that are not what the extension says, an OBJ line whose numbers are
+// not finite 32-bit floats (nan, inf, an overflow, text) or whose face indices are not
+// integers, are 0, overflow 64 bits or point past the vertices (the error names the
+// line), a glTF buffer view past its buffer or accessor past its view, glTF nodes that
+// are not trees (a cycle, a child of two nodes), more vertices or indices than the byte
+// limit allows (primitives repeating an accessor), a name that is not there or is
+// ambiguous (the error lists the names), no triangles, non-finite positions, degenerate
+// triangles, an edge shared by more than two triangles, a UV chart of zero UV area, or no
+// UVs where `makeUvs` is empty. A mesh without UVs is given to
 // `makeUvs` with its positions, normals and faces (e.g. render::generateUvs, which may add
 // vertices) before its tangents are made.
 LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name = "",
