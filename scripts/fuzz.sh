@@ -16,7 +16,7 @@ scripts/setup.sh
 seconds="${FUZZ_SECONDS:-30}"
 build="${FUZZ_BUILD_DIR:-build/fuzz}"
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(eval_csv image_png image_exr image_tif scene_toml bake_state)
+[ ${#targets[@]} -eq 0 ] && targets=(eval_csv image_png image_exr image_tif mesh_obj mesh_gltf scene_toml bake_state)
 
 build_start=$(date +%s)
 cmake --preset fuzz -B "$build" >/dev/null

@@ -34,6 +34,12 @@ foreach(format png exr tif)
   mdf_fuzz_target(image_${format} SOURCES fuzz_image_read.cpp CORPUS image_${format}
                   LIBS mdf::render DEFINITIONS MDF_FUZZ_FORMAT="${format}")
 endforeach()
+# loadMeshFile's readers, one target per format mdfbake reads as geometry.mesh: OBJ, and
+# glTF (.gltf, or .glb for bytes that start with "glTF").
+foreach(format obj gltf)
+  mdf_fuzz_target(mesh_${format} SOURCES fuzz_mesh_read.cpp CORPUS mesh_${format}
+                  LIBS mdf::render_mesh DEFINITIONS MDF_FUZZ_FORMAT="${format}")
+endforeach()
 # The scene loader (libscene): TOML text to a checked scene.
 mdf_fuzz_target(scene_toml SOURCES fuzz_scene_toml.cpp CORPUS scene_toml LIBS mdf::scene)
 # The bake's state reader (libbake's Plan): a state file of any bytes costs a rebake.
