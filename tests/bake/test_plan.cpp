@@ -59,7 +59,7 @@ class FakeRunner final : public Runner {
     if (refusing.count(s.id)) throw InputError(s.id + " refused its input");
     if (s.id == interruptAt) throw Interrupted();
     std::string text = s.id + "|" + s.params;
-    for (const auto& in : s.inputs) text += "|" + fs_.read(in).value_or("?");
+    for (const auto& in : s.inputs) text += '|' + fs_.read(in).value_or("?");
     StageResult r;
     for (const auto& o : s.outputs) {
       fs_.write(o, text + "|" + o.generic_string());
