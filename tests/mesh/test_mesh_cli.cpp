@@ -355,10 +355,11 @@ TEST(MeshCli, ANonFiniteVertexIsRefusedByEveryCommand) {
   const Soup good = testing_mesh::gridPlane(2, 2);
   testing_mesh::writeObj(d / "good.obj", {{"p", good}});
   const std::string text = testing_cli::readFile(d / "good.obj");
-  const size_t v2 = text.find("\nv ") + 1;  // the second line, the first vertex
+  // The second line, the first vertex: z read as 0 (where it is) by tinyobjloader alone.
+  const size_t v2 = text.find("\nv ") + 1;
   for (const char* value : {"nan", "inf"}) {
     std::string t = text;
-    t.replace(v2, t.find('\n', v2) - v2, fmt::format("v {} -1 0", value));
+    t.replace(v2, t.find('\n', v2) - v2, fmt::format("v -1 -1 {}", value));
     std::ofstream(d / fmt::format("{}.obj", value)) << t;
   }
   const std::pair<std::string, std::string> meshes[] = {
