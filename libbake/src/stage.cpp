@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include "render/atomic_file.h"
+#include "scene/params.h"
 
 namespace bake {
 
@@ -29,6 +30,22 @@ void checkOutputPath(const std::string& what, const fs::path& path) {
     render::checkWritable(path);
   } catch (const std::runtime_error& e) {
     throw InputError(what + " " + e.what());
+  }
+}
+
+bool isInputError(const std::exception& e) {
+  // InputError covers scene::SceneError and render::MeshFileError.
+  return dynamic_cast<const InputError*>(&e) || dynamic_cast<const scene::ParamError*>(&e);
+}
+
+bool isInputError(const std::exception_ptr& e) {
+  if (!e) return false;
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::exception& x) {
+    return isInputError(x);
+  } catch (...) {
+    return false;
   }
 }
 

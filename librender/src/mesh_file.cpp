@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cfloat>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -64,17 +66,224 @@ std::string head(const std::filesystem::path& path, size_t n) {
 
 // ---- OBJ ----
 
-RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
-  const std::string start = head(path, 65536);
-  if (start.find('\0') != std::string::npos || start.rfind("glTF", 0) == 0)
-    fail(path, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
+// A token of the file for a message: quoted, cut to 40 bytes, control bytes as '?'.
+std::string quoted(std::string_view token) {
+  std::string s = "\"";
+  for (const char c : token.substr(0, 40)) s += static_cast<unsigned char>(c) < 0x20 ? '?' : c;
+  return s + (token.size() > 40 ? "...\"" : "\"");
+}
+
+// The numbers and face references of an OBJ's v, vt, vn and f lines checked as
+// tinyobjloader will read them, each refusal naming its line: tinyobjloader reads "nan",
+// "inf", a number past a float's range or any text as a value (0, inf, nan) and a face
+// index past a 64-bit integer as a wrapped one, without a word. Lines end as there ('\n',
+// "\r\n" or '\r'); a '#' starts a comment; lines of other kinds are left to it.
+class ObjTextCheck {
+ public:
+  explicit ObjTextCheck(const std::filesystem::path& path) : path_(path) {}
+
+  // The next lines of the file: whole lines, the last one ended (but at the file's end),
+  // a "\r\n" never split between two calls.
+  void lines(std::string_view text) {
+    size_t at = 0;
+    while (at < text.size()) {
+      size_t end = at;
+      while (end < text.size() && text[end] != '\n' && text[end] != '\r') ++end;
+      ++line_;
+      checkLine(text.substr(at, end - at));
+      at = end + (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n' ? 2 : 1);
+    }
+  }
+
+  // After the last line: positive indices may point forward (tinyobjloader allows it).
+  void finish() const {
+    for (const Kind& k : kinds_)
+      if (k.maxIndex > k.count)
+        bad(k.maxLine, fmt::format("f refers to {} {}, past the file's {} {}", k.name, k.maxIndex,
+                                   k.count, k.name));
+  }
+
+ private:
+  struct Kind {
+    const char* name;
+    int64_t count = 0, maxIndex = 0;
+    size_t maxLine = 0;
+  };
+
+  [[noreturn]] void bad(size_t line, const std::string& what) const {
+    fail(path_, fmt::format("line {}: {}", line, what));
+  }
+
+  // The line's words into words_: separated by spaces and tabs, up to a '#'.
+  void split(std::string_view line) {
+    words_.clear();
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    for (;;) {
+      while (p < end && (*p == ' ' || *p == '\t')) ++p;
+      if (p == end || *p == '#') return;
+      const char* const word = p;
+      while (p < end && *p != ' ' && *p != '\t' && *p != '#') ++p;
+      words_.emplace_back(word, size_t(p - word));
+    }
+  }
+
+  void checkLine(std::string_view line) {
+    split(line);
+    const std::vector<std::string_view>& w = words_;
+    if (w.empty()) return;
+    if (w[0] == "v") {
+      numbers(w, 3, 7, "v takes x y z, then w or r g b");
+      ++kinds_[0].count;
+    } else if (w[0] == "vt") {
+      numbers(w, 1, 3, "vt takes u, then v and w");
+      ++kinds_[1].count;
+    } else if (w[0] == "vn") {
+      numbers(w, 3, 3, "vn takes x y z");
+      ++kinds_[2].count;
+    } else if (w[0] == "f") {
+      if (w.size() < 4)
+        bad(line_, fmt::format("f has {} corner(s); a face has at least 3", w.size() - 1));
+      for (size_t i = 1; i < w.size(); ++i) corner(w[i]);
+    }
+  }
+
+  // Words 1.. of `w`, from `least` to `most` of them, each a finite 32-bit float.
+  void numbers(const std::vector<std::string_view>& w, size_t least, size_t most,
+               const char* usage) const {
+    const size_t n = w.size() - 1;
+    if (n < least || n > most) bad(line_, fmt::format("{} numbers; {}", n, usage));
+    for (size_t i = 1; i < w.size(); ++i) {
+      std::string_view t = w[i];
+      if (t.size() > 1 && t[0] == '+' && t[1] != '-') t.remove_prefix(1);
+      double v = 0;
+      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (end != t.data() + t.size() || (ec != std::errc() && ec != std::errc::result_out_of_range))
+        bad(line_, fmt::format("{} {} is not a number", w[0], quoted(w[i])));
+      // Out of range: an overflow, or an underflow that reads as 0 as tinyobjloader reads it.
+      const bool overflow = ec == std::errc::result_out_of_range
+                                ? std::abs(std::strtod(std::string(t).c_str(), nullptr)) > 1
+                                : std::isfinite(v) && std::abs(v) > FLT_MAX;
+      if (overflow) bad(line_, fmt::format("{} {} overflows a 32-bit float", w[0], quoted(w[i])));
+      if (ec == std::errc() && !std::isfinite(v))
+        bad(line_, fmt::format("{} {} is not a finite number", w[0], quoted(w[i])));
+    }
+  }
+
+  // One corner of a face: v, v/vt, v//vn or v/vt/vn, each a 1-based index or a negative
+  // one counting back from the last of its kind read so far.
+  void corner(std::string_view word) {
+    std::array<std::string_view, 3> part{};
+    size_t parts = 0;
+    for (size_t at = 0;; ++parts) {
+      const size_t slash = word.find('/', at);
+      if (parts == 3) bad(line_, fmt::format("f {}: more than v/vt/vn", quoted(word)));
+      part[parts] = word.substr(at, slash == std::string_view::npos ? slash : slash - at);
+      if (slash == std::string_view::npos) break;
+      at = slash + 1;
+    }
+    ++parts;
+    const bool shape = !part[0].empty() && (parts < 2 || !part[1].empty() || parts == 3) &&
+                       (parts < 3 || !part[2].empty());
+    if (!shape)
+      bad(line_, fmt::format("f {} is not a corner (v, v/vt, v//vn or v/vt/vn)", quoted(word)));
+    for (size_t i = 0; i < parts; ++i)
+      if (!part[i].empty()) index(word, part[i], kinds_[i]);
+  }
+
+  void index(std::string_view word, std::string_view t, Kind& kind) {
+    if (t.size() > 1 && t[0] == '+' && t[1] != '-') t.remove_prefix(1);
+    int64_t i = 0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), i);
+    if (ec == std::errc::result_out_of_range)
+      bad(line_, fmt::format("f {}: {} index {} overflows a 64-bit integer", quoted(word),
+                             kind.name, quoted(t)));
+    if (ec != std::errc() || end != t.data() + t.size())
+      bad(line_,
+          fmt::format("f {}: {} index {} is not an integer", quoted(word), kind.name, quoted(t)));
+    if (i == 0)
+      bad(line_, fmt::format("f {}: {} index 0 (OBJ counts from 1, or back from -1)", quoted(word),
+                             kind.name));
+    if (i < 0 && -i > kind.count)
+      bad(line_, fmt::format("f {}: {} {} counts back past the {} {} before it", quoted(word),
+                             kind.name, i, kind.count, kind.name));
+    if (i > kind.maxIndex) {
+      kind.maxIndex = i;
+      kind.maxLine = line_;
+    }
+  }
+
+  std::filesystem::path path_;
+  size_t line_ = 0;
+  std::vector<std::string_view> words_;
+  std::array<Kind, 3> kinds_{{{"v"}, {"vt"}, {"vn"}}};
+};
+
+// An OBJ file for tinyobjloader, read in chunks whose whole lines are checked
+// (ObjTextCheck) before it sees them: the text checked is the text parsed, one read of
+// the file, and a refusal (MeshFileError, from underflow) stops the parse at its line.
+class CheckedObjFile : public std::streambuf {
+ public:
+  CheckedObjFile(const std::filesystem::path& path, uint64_t bytes)
+      : path_(path), bytes_(bytes), in_(path, std::ios::binary), check_(path), buf_(1 << 16) {}
+  const ObjTextCheck& check() const { return check_; }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    // What was handed out is dropped; a line not yet ended goes to the front.
+    std::memmove(buf_.data(), buf_.data() + given_, have_ - given_);
+    have_ -= given_;
+    given_ = 0;
+    for (;;) {
+      if (have_ == buf_.size()) buf_.resize(2 * buf_.size());  // a line longer than a chunk
+      in_.read(buf_.data() + have_, std::streamsize(buf_.size() - have_));
+      const size_t got = size_t(in_.gcount());
+      const std::string_view fresh(buf_.data() + have_, got);
+      if (read_ == 0 && (fresh.rfind("glTF", 0) == 0))
+        fail(path_, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
+      if (fresh.find('\0') != std::string_view::npos)
+        fail(path_, "not an OBJ file (binary data; an OBJ is text of v, vt, vn and f lines)");
+      read_ += got;
+      have_ += got;
+      if (read_ > bytes_) fail(path_, "changed size while it was read");
+      const bool end = got == 0;
+      // Up to the last line end, a '\r' at the very end held back (a "\r\n" may follow).
+      size_t whole = have_;
+      if (!end) {
+        while (whole > 0 && buf_[whole - 1] != '\n' && !(buf_[whole - 1] == '\r' && whole < have_))
+          --whole;
+        if (whole == 0) continue;
+      }
+      check_.lines(std::string_view(buf_.data(), whole));
+      given_ = whole;
+      setg(buf_.data(), buf_.data(), buf_.data() + whole);
+      return whole == 0 ? traits_type::eof() : traits_type::to_int_type(buf_[0]);
+    }
+  }
+
+ private:
+  std::filesystem::path path_;
+  uint64_t bytes_, read_ = 0;
+  std::ifstream in_;
+  ObjTextCheck check_;
+  std::vector<char> buf_;
+  size_t have_ = 0, given_ = 0;
+};
+
+RawMesh readObj(const std::filesystem::path& path, const std::string& name, uint64_t bytes) {
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
-  // Materials are not read (the scene gives the material): no .mtl base directory.
-  if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), nullptr, true))
+  // Materials are not read (the scene gives the material): no material reader. A check's
+  // refusal from the stream's buffer is passed on by the stream (badbit), not swallowed.
+  CheckedObjFile file(path, bytes);
+  std::istream in(&file);
+  in.exceptions(std::ios::badbit);
+  if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, nullptr, true))
     fail(path, "not a readable OBJ file: " + err);
+  file.check().finish();
   if (attrib.vertices.empty()) fail(path, "not an OBJ file (no vertex 'v' lines)");
   std::vector<std::string> names;
   for (const tinyobj::shape_t& s : shapes)
@@ -146,7 +355,104 @@ RawMesh readObj(const std::filesystem::path& path, const std::string& name) {
 
 // ---- glTF ----
 
-// Element `i` of accessor `a` as floats (float, or normalised unsigned byte / short).
+// Whether `count` elements of `elem` bytes, `stride` apart from byte `offset`, lie within
+// `length` bytes, in 64 bits without overflow (the counts are the file's).
+bool fits(uint64_t offset, uint64_t stride, uint64_t count, uint64_t elem, uint64_t length) {
+  if (offset > length) return false;
+  if (count == 0) return true;
+  if (elem > length - offset) return false;
+  return stride > 0 && count - 1 <= (length - offset - elem) / stride;
+}
+
+// The bytes of one element of accessor `a`, 0 for an unknown component type or type.
+uint64_t elementBytes(const tinygltf::Accessor& a) {
+  const int size = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType)),
+            comps = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+  return size > 0 && comps > 0 ? uint64_t(size) * uint64_t(comps) : 0;
+}
+
+// Every buffer view within its buffer and every accessor within its view, by the
+// offsets, lengths, strides and counts the file states (glTF 2.0 sections 3.6.2 and
+// 3.6.2.4): tinygltf checks a stride (4 to 252, a multiple of 4) but loads these
+// unchecked, and a view or accessor past the bytes read would have the mesh read memory
+// that is not the file's.
+void checkGltfViews(const std::filesystem::path& path, const tinygltf::Model& m) {
+  for (size_t i = 0; i < m.bufferViews.size(); ++i) {
+    const tinygltf::BufferView& v = m.bufferViews[i];
+    if (v.buffer < 0 || size_t(v.buffer) >= m.buffers.size())
+      fail(path, fmt::format("buffer view {}: buffer {} is not one of the file's {}", i, v.buffer,
+                             m.buffers.size()));
+    const uint64_t have = m.buffers[size_t(v.buffer)].data.size();
+    if (!fits(v.byteOffset, 1, v.byteLength, 1, have))
+      fail(path, fmt::format("buffer view {}: {} bytes from byte {} reach past the {} bytes of "
+                             "buffer {}",
+                             i, v.byteLength, v.byteOffset, have, v.buffer));
+  }
+  for (size_t i = 0; i < m.accessors.size(); ++i) {
+    const tinygltf::Accessor& a = m.accessors[i];
+    if (a.bufferView < 0) continue;  // zeros, or sparse: refused where a mesh reads it
+    if (size_t(a.bufferView) >= m.bufferViews.size())
+      fail(path, fmt::format("accessor {}: buffer view {} is not one of the file's {}", i,
+                             a.bufferView, m.bufferViews.size()));
+    const tinygltf::BufferView& v = m.bufferViews[size_t(a.bufferView)];
+    const uint64_t elem = elementBytes(a);
+    if (elem == 0)
+      fail(path, fmt::format("accessor {}: component type {} or type {} is not glTF's", i,
+                             a.componentType, a.type));
+    if (!fits(a.byteOffset, v.byteStride ? v.byteStride : elem, a.count, elem, v.byteLength))
+      fail(path, fmt::format("accessor {}: {} elements of {} bytes, {} apart from byte {}, reach "
+                             "past the {} bytes of buffer view {}",
+                             i, a.count, elem, v.byteStride ? v.byteStride : elem, a.byteOffset,
+                             v.byteLength, a.bufferView));
+  }
+}
+
+// The parent of each node, checked: glTF's nodes form disjoint trees (glTF 2.0 section
+// 3.5.3), and a child index past the nodes, a node that is the child of two, or a cycle
+// (a node its own child or ancestor) refuses the file, whose world transforms walk up
+// the parents.
+std::vector<int> gltfParents(const std::filesystem::path& path, const tinygltf::Model& m) {
+  const auto label = [&](size_t i) {
+    return m.nodes[i].name.empty() ? fmt::format("node {}", i)
+                                   : fmt::format("node {} (\"{}\")", i, m.nodes[i].name);
+  };
+  std::vector<int> parent(m.nodes.size(), -1);
+  for (size_t i = 0; i < m.nodes.size(); ++i)
+    for (const int c : m.nodes[i].children) {
+      if (c < 0 || size_t(c) >= m.nodes.size())
+        fail(path, fmt::format("{}: child {} is not one of the file's {} nodes", label(i), c,
+                               m.nodes.size()));
+      if (size_t(c) == i) fail(path, fmt::format("{} is its own child", label(i)));
+      if (parent[size_t(c)] >= 0)
+        fail(path, fmt::format("{} is a child of both {} and {} (glTF's nodes form trees)",
+                               label(size_t(c)), label(size_t(parent[size_t(c)])), label(i)));
+      parent[size_t(c)] = int(i);
+    }
+  // One parent each: a cycle is a walk up the parents that comes back. 0 unseen, 1 on
+  // the walk from the node that started it, 2 leads to a root.
+  std::vector<uint8_t> state(m.nodes.size(), 0);
+  for (size_t start = 0; start < m.nodes.size(); ++start) {
+    int n = int(start);
+    while (n >= 0 && state[size_t(n)] == 0) {
+      state[size_t(n)] = 1;
+      n = parent[size_t(n)];
+    }
+    if (n >= 0 && state[size_t(n)] == 1) {
+      std::string cycle = label(size_t(n));
+      for (int k = parent[size_t(n)]; k != n; k = parent[size_t(k)])
+        cycle += " -> " + label(size_t(k));
+      fail(path, fmt::format("{} is its own ancestor: {} -> {} (each a child of the next; "
+                             "glTF's nodes form trees)",
+                             label(size_t(n)), cycle, label(size_t(n))));
+    }
+    for (int k = int(start); k >= 0 && state[size_t(k)] == 1; k = parent[size_t(k)])
+      state[size_t(k)] = 2;
+  }
+  return parent;
+}
+
+// Element `i` of accessor `a` as floats (float, or normalised unsigned byte / short);
+// the accessor is within its view, and the view within its buffer (checkGltfViews).
 class AccessorReader {
  public:
   AccessorReader(const tinygltf::Model& m, int index, int type, const std::filesystem::path& path,
@@ -160,22 +466,14 @@ class AccessorReader {
     if (a.bufferView < 0 || size_t(a.bufferView) >= m.bufferViews.size())
       fail(path, fmt::format("{}: accessor without a buffer view", what));
     const tinygltf::BufferView& v = m.bufferViews[size_t(a.bufferView)];
-    if (v.buffer < 0 || size_t(v.buffer) >= m.buffers.size())
-      fail(path, fmt::format("{}: buffer view without a buffer", what));
     const std::vector<unsigned char>& b = m.buffers[size_t(v.buffer)].data;
-    comps_ = tinygltf::GetNumComponentsInType(uint32_t(type));
     component_ = a.componentType;
-    const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(component_));
-    if (csize <= 0) fail(path, fmt::format("{}: unknown component type {}", what, component_));
-    const size_t elem = size_t(csize) * size_t(comps_);
+    const uint64_t elem = elementBytes(a);
     stride_ = v.byteStride ? v.byteStride : elem;
     count_ = a.count;
-    const size_t begin = v.byteOffset + a.byteOffset;
-    if (count_ > 0 && begin + stride_ * (count_ - 1) + elem > b.size())
+    if (!fits(v.byteOffset + a.byteOffset, stride_, count_, elem, b.size()))
       fail(path, fmt::format("{}: accessor reaches past its buffer", what));
-    if (count_ > 0 && begin + stride_ * (count_ - 1) + elem > v.byteOffset + v.byteLength)
-      fail(path, fmt::format("{}: accessor reaches past its buffer view", what));
-    data_ = b.data() + begin;
+    data_ = b.data() + v.byteOffset + a.byteOffset;
   }
   size_t count() const { return count_; }
   float get(size_t i, int c) const {
@@ -223,7 +521,7 @@ class AccessorReader {
   const char* what_;
   const unsigned char* data_ = nullptr;
   size_t stride_ = 0, count_ = 0;
-  int comps_ = 0, component_ = 0;
+  int component_ = 0;
 };
 
 glm::mat4 localMatrix(const tinygltf::Node& n) {
@@ -314,178 +612,44 @@ std::string gltfJson(const std::filesystem::path& path, bool binary, uint64_t by
 }
 
 // The "uri" of each element of the top-level "buffers" array of a glTF's JSON (nullopt
-// where there is none), found without building the document: a string is skipped by
-// scanning for its closing quote, so that a data: URI of many megabytes costs a scan, not
-// a parse (a data: URI is given as "data:"). Keys and URIs are decoded by nlohmann-json,
-// the parser tinygltf uses; a repeated key counts its last value, as there.
-class BufferUriScan {
- public:
-  BufferUriScan(const std::filesystem::path& path, std::string_view text)
-      : path_(path), begin_(text.data()), p_(text.data()), end_(text.data() + text.size()) {}
-
-  std::vector<std::optional<std::string>> uris() {
-    std::vector<std::optional<std::string>> out;
-    space();
-    expect('{');
-    space();
-    if (peek() == '}') return out;
-    for (;;) {
-      const bool isBuffers = keyIs(string(), "buffers");
-      space();
-      expect(':');
-      space();
-      if (isBuffers && peek() == '[') {
-        out = bufferArray();
-      } else {
-        if (isBuffers) out.clear();
-        skipValue(0);
-      }
-      space();
-      if (peek() == ',') {
-        ++p_;
-        space();
-        continue;
-      }
-      expect('}');
-      return out;
-    }
+// where there is none), parsed by nlohmann-json, the parser tinygltf uses, so that the
+// URIs checked are the URIs it reads: escapes decoded, a repeated key counting its last
+// value. Only "buffers" and its elements' "uri" are kept; a data: URI is kept as "data:".
+// Nesting deeper than 512 is refused (tinygltf walks "extras" recursively).
+std::vector<std::optional<std::string>> bufferUris(const std::filesystem::path& path,
+                                                   const std::string& text) {
+  using Json = nlohmann::json;
+  constexpr int kMaxDepth = 512;
+  struct TooDeep {};
+  const Json::parser_callback_t keep = [](int depth, Json::parse_event_t event, Json& parsed) {
+    if (depth > kMaxDepth) throw TooDeep{};
+    if (event == Json::parse_event_t::key)  // depth 1: the document's keys; 3: a buffer's
+      return depth == 1 ? parsed == "buffers" : depth != 3 || parsed == "uri";
+    if (event == Json::parse_event_t::value && depth == 3 && parsed.is_string() &&
+        parsed.get_ref<const std::string&>().rfind("data:", 0) == 0)
+      parsed = "data:";
+    return true;
+  };
+  Json doc;
+  try {
+    doc = Json::parse(text, keep);
+  } catch (const TooDeep&) {
+    fail(path, fmt::format("not a readable glTF file: nested deeper than {}", kMaxDepth));
+  } catch (const Json::exception& e) {
+    fail(path, std::string("not a readable glTF file: ") + e.what());
   }
-
- private:
-  [[noreturn]] void bad(const std::string& what) const {
-    fail(path_,
-         fmt::format("not a readable glTF file: {} at byte {} of its JSON", what, p_ - begin_));
+  if (!doc.is_object()) fail(path, "not a readable glTF file: its JSON is not an object");
+  std::vector<std::optional<std::string>> out;
+  const auto buffers = doc.find("buffers");
+  if (buffers == doc.end() || !buffers->is_array()) return out;
+  for (const Json& b : *buffers) {
+    const auto uri = b.is_object() ? b.find("uri") : b.end();
+    out.push_back(b.is_object() && uri != b.end() && uri->is_string()
+                      ? std::optional<std::string>(uri->get<std::string>())
+                      : std::nullopt);
   }
-  char peek() const { return p_ < end_ ? *p_ : '\0'; }
-  void space() {
-    while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\n' || *p_ == '\r')) ++p_;
-  }
-  void expect(char c) {
-    if (peek() != c) bad(fmt::format("expected '{}'", c));
-    ++p_;
-  }
-  // A string token with its quotes, p_ past it.
-  std::string_view string() {
-    const char* begin = p_;
-    expect('"');
-    for (;;) {
-      const void* q = std::memchr(p_, '"', size_t(end_ - p_));
-      if (!q) bad("a string without its closing quote");
-      const char* quote = static_cast<const char*>(q);
-      size_t slashes = 0;
-      while (quote - long(slashes) - 1 >= p_ && quote[-long(slashes) - 1] == '\\') ++slashes;
-      p_ = quote + 1;
-      if (slashes % 2 == 0) return {begin, size_t(p_ - begin)};
-    }
-  }
-  std::string decoded(std::string_view token) const {
-    try {
-      return nlohmann::json::parse(token).get<std::string>();
-    } catch (const nlohmann::json::exception& e) {
-      fail(path_, std::string("not a readable glTF file: ") + e.what());
-    }
-  }
-  // Whether a key token names `key`; one with escapes is decoded when short enough to be
-  // `key` written as \uXXXX escapes.
-  bool keyIs(std::string_view token, std::string_view key) const {
-    if (token.find('\\') == std::string_view::npos)
-      return token.size() == key.size() + 2 && token.substr(1, key.size()) == key;
-    return token.size() <= 6 * key.size() + 2 && decoded(token) == key;
-  }
-  void skipValue(int depth) {
-    if (depth > 512) bad("nested deeper than 512");
-    const char c = peek();
-    if (c == '"') {
-      string();
-    } else if (c == '{' || c == '[') {
-      const char close = c == '{' ? '}' : ']';
-      ++p_;
-      space();
-      if (peek() == close) {
-        ++p_;
-        return;
-      }
-      for (;;) {
-        if (c == '{') {
-          string();
-          space();
-          expect(':');
-          space();
-        }
-        skipValue(depth + 1);
-        space();
-        if (peek() == ',') {
-          ++p_;
-          space();
-          continue;
-        }
-        expect(close);
-        return;
-      }
-    } else {
-      const char* begin = p_;
-      while (p_ < end_ && !std::strchr(",]} \t\r\n", *p_)) ++p_;
-      if (p_ == begin) bad("expected a value");
-    }
-  }
-  std::vector<std::optional<std::string>> bufferArray() {
-    std::vector<std::optional<std::string>> out;
-    expect('[');
-    space();
-    if (peek() == ']') {
-      ++p_;
-      return out;
-    }
-    for (;;) {
-      std::optional<std::string> uri;
-      if (peek() == '{') {
-        ++p_;
-        space();
-        if (peek() == '}') {
-          ++p_;
-        } else {
-          for (;;) {
-            const bool isUri = keyIs(string(), "uri");
-            space();
-            expect(':');
-            space();
-            if (isUri && peek() == '"') {
-              const std::string_view token = string();
-              uri = token.substr(0, 6) == "\"data:" ? std::string("data:") : decoded(token);
-            } else {
-              if (isUri) uri.reset();
-              skipValue(1);
-            }
-            space();
-            if (peek() == ',') {
-              ++p_;
-              space();
-              continue;
-            }
-            expect('}');
-            break;
-          }
-        }
-      } else {
-        skipValue(1);
-      }
-      out.push_back(std::move(uri));
-      space();
-      if (peek() == ',') {
-        ++p_;
-        space();
-        continue;
-      }
-      expect(']');
-      return out;
-    }
-  }
-
-  std::filesystem::path path_;
-  const char* begin_;
-  const char* p_;
-  const char* end_;
-};
+  return out;
+}
 
 struct BufferFile {
   std::filesystem::path path;
@@ -498,7 +662,7 @@ struct BufferFile {
 std::vector<BufferFile> bufferFiles(const std::filesystem::path& path, bool binary, uint64_t bytes,
                                     const MeshFileLimits& limits) {
   const std::string text = gltfJson(path, binary, bytes);
-  const std::vector<std::optional<std::string>> uris = BufferUriScan(path, text).uris();
+  const std::vector<std::optional<std::string>> uris = bufferUris(path, text);
   std::vector<BufferFile> out;
   uint64_t total = bytes;
   for (size_t i = 0; i < uris.size(); ++i) {
@@ -622,17 +786,14 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
     glm::mat4 world;
     std::string label, nodeName;
   };
+  checkGltfViews(path, model);
   std::vector<Candidate> candidates;
-  std::vector<int> parent(model.nodes.size(), -1);
-  for (size_t i = 0; i < model.nodes.size(); ++i)
-    for (int c : model.nodes[i].children)
-      if (c >= 0 && size_t(c) < parent.size()) parent[size_t(c)] = int(i);
+  const std::vector<int> parent = gltfParents(path, model);
   for (size_t i = 0; i < model.nodes.size(); ++i) {
     const tinygltf::Node& n = model.nodes[i];
     if (n.mesh < 0 || size_t(n.mesh) >= model.meshes.size()) continue;
     glm::mat4 world = localMatrix(n);
-    int guard = 0;
-    for (int p = parent[i]; p >= 0 && guard < 1000; p = parent[size_t(p)], ++guard)
+    for (int p = parent[i]; p >= 0; p = parent[size_t(p)])
       world = localMatrix(model.nodes[size_t(p)]) * world;
     candidates.push_back(
         {n.mesh, world, n.name.empty() ? fmt::format("node {}", i) : n.name, n.name});
@@ -677,6 +838,15 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
       fail(path, fmt::format("mesh \"{}\" primitive {}: no POSITION", mesh.name, pi));
     const AccessorReader pos(model, attr("POSITION"), TINYGLTF_TYPE_VEC3, path, "POSITION");
     const size_t base = r.p.size(), n = pos.count();
+    // A vertex read takes at least 3 bytes of a buffer (a normalised byte vec3), an index
+    // 1: a file within the byte limit is within these unless its primitives repeat an
+    // accessor, whose copies are refused before they take memory.
+    const uint64_t most = std::min<uint64_t>(limits.maxBytes / 3, UINT32_MAX);
+    if (n > most - std::min<uint64_t>(base, most))
+      fail(path, fmt::format("mesh \"{}\" primitive {}: {} vertices with the primitives before "
+                             "it, more than the {} that the limit of {} bytes allows "
+                             "(MDFBAKE_MAX_MESH_BYTES raises it)",
+                             mesh.name, pi, base + n, most, limits.maxBytes));
     const bool hasN = attr("NORMAL") >= 0, hasT = hasN && attr("TANGENT") >= 0,
                hasUv = attr("TEXCOORD_0") >= 0;
     r.hasNormals &= hasN;
@@ -711,6 +881,11 @@ RawMesh readGltf(const std::filesystem::path& path, const std::string& name, boo
     const size_t first = r.idx.size();
     if (prim.indices >= 0) {
       const AccessorReader a(model, prim.indices, TINYGLTF_TYPE_SCALAR, path, "indices");
+      if (a.count() > limits.maxBytes - std::min<uint64_t>(first, limits.maxBytes))
+        fail(path, fmt::format("mesh \"{}\" primitive {}: {} indices with the primitives before "
+                               "it, more than the limit of {} bytes allows "
+                               "(MDFBAKE_MAX_MESH_BYTES raises it)",
+                               mesh.name, pi, first + a.count(), limits.maxBytes));
       if (a.count() % 3 != 0)
         fail(path, fmt::format("mesh \"{}\" primitive {}: {} indices, not triangles", mesh.name, pi,
                                a.count()));
@@ -974,8 +1149,8 @@ std::vector<std::filesystem::path> meshFileBuffers(const std::filesystem::path& 
 LoadedMesh loadMeshFile(const std::filesystem::path& path, const std::string& name,
                         const MeshFileLimits& limits, const std::function<void(Mesh&)>& makeUvs) {
   const auto [ext, bytes] = checkedFile(path, limits);
-  RawMesh r =
-      ext == ".obj" ? readObj(path, name) : readGltf(path, name, ext == ".glb", bytes, limits);
+  RawMesh r = ext == ".obj" ? readObj(path, name, bytes)
+                            : readGltf(path, name, ext == ".glb", bytes, limits);
   check(path, r, limits, bool(makeUvs));
   LoadedMesh out;
   out.name = r.name;

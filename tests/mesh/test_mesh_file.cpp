@@ -4,9 +4,11 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "mesh_writers.h"
 #include "render/mesh_file.h"
@@ -196,6 +198,70 @@ TEST(MeshFile, BadMeshesAreRefusedNamingTheFileAndTheFault) {
   fs::remove_all(d);
 }
 
+// An OBJ's numbers are read strictly, each refusal naming the file and the line:
+// tinyobjloader alone reads "nan", "inf", an overflowed number or any text as a value,
+// and a face index past 64 bits as a wrapped one.
+TEST(MeshFile, ObjNumbersAreReadStrictlyAndRefusedByTheirLine) {
+  const fs::path d = tempDir("objnumbers");
+  const std::vector<std::string> good = {"v 0 0 0", "v 1 0 0", "v 0 1 0",  "vt 0 0",
+                                         "vt 1 0",  "vt 0 1",  "vn 0 0 1", "f 1/1/1 2/2/1 3/3/1"};
+  // The file with line `line` (1-based) replaced by `text`, lines ending in `eol`.
+  const auto write = [&](size_t line, const std::string& text, const std::string& eol = "\n") {
+    std::ofstream f(d / "m.obj", std::ios::binary);
+    for (size_t i = 0; i < good.size(); ++i) f << (i + 1 == line ? text : good[i]) << eol;
+    return d / "m.obj";
+  };
+  const std::tuple<size_t, std::string, std::string> refused[] = {
+      {2, "v nan 0 0", "line 2: v \"nan\" is not a finite number"},
+      {2, "v 1 inf 0", "line 2: v \"inf\" is not a finite number"},
+      {2, "v 1 0 -infinity", "line 2: v \"-infinity\" is not a finite number"},
+      {2, "v 1e39 0 0", "line 2: v \"1e39\" overflows a 32-bit float"},
+      {2, "v 1e999 0 0", "line 2: v \"1e999\" overflows a 32-bit float"},
+      {2, "v 1x 0 0", "line 2: v \"1x\" is not a number"},
+      {2, "v 0x10 0 0", "line 2: v \"0x10\" is not a number"},
+      {2, "v 1 0", "line 2: 2 numbers; v takes x y z"},
+      {5, "vt nan 0", "line 5: vt \"nan\" is not a finite number"},
+      {7, "vn 0 0 1e40", "line 7: vn \"1e40\" overflows a 32-bit float"},
+      {8, "f 1/1/1 2/2/1 9223372036854775808/3/1",
+       "line 8: f \"9223372036854775808/3/1\": v index \"9223372036854775808\" overflows a "
+       "64-bit integer"},
+      {8, "f 1/1/1 2/2/1 3/-18446744073709551617/1",
+       "vt index \"-18446744073709551617\" overflows"},
+      {8, "f 1/1/1 2/2/1 9223372036854775807/3/1",
+       "line 8: f refers to v 9223372036854775807, past the file's 3 v"},
+      {8, "f 1/1/1 2/2/1 3/3/2", "line 8: f refers to vn 2, past the file's 1 vn"},
+      {8, "f 1/1/1 2/2/1 0/3/1", "line 8: f \"0/3/1\": v index 0"},
+      {8, "f 1/1/1 2/2/1 -4/3/1", "line 8: f \"-4/3/1\": v -4 counts back past the 3 v"},
+      {8, "f 1/1/1 2/2/1 3/x/1", "line 8: f \"3/x/1\": vt index \"x\" is not an integer"},
+      {8, "f 1/1/1 2/2/1 3/", "line 8: f \"3/\" is not a corner"},
+      {8, "f 1/1/1 2/2/1 3/3/1/1", "more than v/vt/vn"},
+      {8, "f 1/1/1 2/2/1", "line 8: f has 2 corner(s)"},
+  };
+  for (const auto& [line, text, what] : refused) {
+    expectError(write(line, text), what);
+    expectError(write(line, text, "\r\n"), what);  // the same line with CRLF endings
+  }
+  // Read as they are written: a '+', an underflow to 0, a trailing comment, CR endings,
+  // indices counting back.
+  for (const auto& [line, text] : std::vector<std::pair<size_t, std::string>>{
+           {1, "v +0 1e-60 -0"}, {2, "v 1.0 0 0 # right"}, {8, "f -3/-3/-1 -2/-2/-1 -1/-1/-1"}}) {
+    EXPECT_EQ(errorOf(write(line, text)), "") << text;
+    EXPECT_EQ(errorOf(write(line, text, "\r")), "") << text;
+  }
+  EXPECT_FLOAT_EQ(render::loadMeshFile(write(2, "v 0.5e1 0 0")).mesh.vertices[F], 5.0f);
+
+  // Past the reader's first chunk (64 KiB) and many more: a 9-byte comment, then 8-byte vt
+  // lines put the "\r\n" of vt line 8191 across byte 65536; the bad line is named exactly.
+  {
+    std::ofstream f(d / "long.obj", std::ios::binary);
+    f << "# abcde\r\n";
+    for (int i = 0; i < 160000; ++i) f << "vt 0 0\r\n";
+    for (const std::string& line : good) f << (line == "v 1 0 0" ? "v 1 nan 0" : line) << "\r\n";
+  }
+  expectError(d / "long.obj", "long.obj: line 160003: v \"nan\" is not a finite number");
+  fs::remove_all(d);
+}
+
 // A .gltf's JSON rewritten by `edit`.
 void editGltf(const fs::path& p, const std::function<void(nlohmann::json&)>& edit) {
   std::ifstream in(p);
@@ -301,6 +367,90 @@ TEST(MeshFile, GltfBufferUrisAreFoundAsTinygltfReadsThem) {
   expectError(d / "plane.gltf", "not a readable glTF file");
   std::ofstream(d / "plane.gltf") << "{\"a\":" + std::string(600, '[');
   expectError(d / "plane.gltf", "nested deeper than 512");
+  fs::remove_all(d);
+}
+
+// Buffer views within their buffers and accessors within their views, by the lengths
+// and counts the file states (counts near 2^64 included); a primitive list repeating one
+// accessor is refused by the byte limit (its vertices or indices) before it takes memory.
+TEST(MeshFile, GltfViewsAndAccessorsPastTheirBuffersAreRefused) {
+  const fs::path d = tempDir("views");
+  const fs::path p = d / "plane.gltf";
+  const auto fresh = [&] {
+    testing_mesh::writeGltf(p, {{"plane", testing_mesh::gridPlane(2, 2)}}, false);
+  };
+  fresh();
+  nlohmann::json j;
+  editGltf(p, [&](nlohmann::json& doc) { j = doc; });
+  const uint64_t bufferBytes = j["buffers"][0]["byteLength"].get<uint64_t>();
+  ASSERT_EQ(errorOf(p), "");
+  const std::pair<std::function<void(nlohmann::json&)>, std::string> refused[] = {
+      {[&](nlohmann::json& g) { g["bufferViews"][0]["byteLength"] = bufferBytes + 4; },
+       "buffer view 0: " + std::to_string(bufferBytes + 4) + " bytes from byte 0 reach past the " +
+           std::to_string(bufferBytes) + " bytes of buffer 0"},
+      {[](nlohmann::json& g) { g["bufferViews"][1]["byteOffset"] = uint64_t(1) << 63; },
+       "buffer view 1: "},
+      {[](nlohmann::json& g) { g["bufferViews"][0]["buffer"] = 3; },
+       "buffer view 0: buffer 3 is not one of the file's 1"},
+      // 12 x 2^62 wraps to 0 in 64 bits.
+      {[](nlohmann::json& g) { g["accessors"][0]["count"] = uint64_t(1) << 62; },
+       "accessor 0: 4611686018427387904 elements of 12 bytes"},
+      {[](nlohmann::json& g) { g["accessors"][1]["byteOffset"] = 1 << 20; }, "accessor 1: "},
+      {[](nlohmann::json& g) { g["accessors"][2]["bufferView"] = 40; },
+       "accessor 2: buffer view 40 is not one of the file's"},
+  };
+  for (const auto& [edit, what] : refused) {
+    fresh();
+    editGltf(p, edit);
+    expectError(p, what);
+  }
+  // One primitive of 441 vertices 200 times over: more than a limit of the file's size
+  // allows.
+  testing_mesh::writeGltf(p, {{"plane", testing_mesh::gridPlane(20, 20)}}, false);
+  editGltf(p, [](nlohmann::json& g) {
+    const nlohmann::json prim = g["meshes"][0]["primitives"][0];
+    for (int i = 0; i < 199; ++i) g["meshes"][0]["primitives"].push_back(prim);
+  });
+  render::MeshFileLimits limits;
+  limits.maxBytes = fs::file_size(p) + 10;
+  ASSERT_LT(limits.maxBytes, 441 * 200 * 3);
+  expectError(p, "with the primitives before it, more than the", "", limits);
+  fs::remove_all(d);
+}
+
+// Nodes form trees: a node that is its own child, a longer cycle, a child of two nodes or
+// a child past the nodes refuses the file, naming the nodes.
+TEST(MeshFile, GltfNodeGraphsThatAreNotTreesAreRefused) {
+  const fs::path d = tempDir("nodes");
+  const fs::path p = d / "three.gltf";
+  const auto plane = testing_mesh::gridPlane(1, 1);
+  const std::pair<std::vector<std::vector<int>>, std::string> refused[] = {
+      {{{0}, {}, {}}, "node 0 (\"a\") is its own child"},
+      {{{1}, {0}, {}},
+       "node 0 (\"a\") is its own ancestor: node 0 (\"a\") -> node 1 (\"b\") -> "
+       "node 0 (\"a\")"},
+      {{{1}, {2}, {0}}, "is its own ancestor"},
+      {{{1}, {}, {1}}, "node 1 (\"b\") is a child of both node 0 (\"a\") and node 2 (\"c\")"},
+      {{{}, {7}, {}}, "node 1 (\"b\"): child 7 is not one of the file's 3 nodes"},
+      {{{}, {-1}, {}}, "child -1 is not one of"},
+  };
+  for (const auto& [children, what] : refused) {
+    testing_mesh::writeGltf(p, {{"a", plane}, {"b", plane}, {"c", plane}}, false);
+    editGltf(p, [&](nlohmann::json& g) {
+      for (size_t i = 0; i < 3; ++i)
+        if (!children[i].empty()) g["nodes"][i]["children"] = children[i];
+    });
+    expectError(p, what, "a");
+  }
+  // A tree: the child's world transform is its parent's times its own.
+  testing_mesh::writeGltf(p, {{"a", plane}, {"b", plane}, {"c", plane}}, false);
+  editGltf(p, [](nlohmann::json& g) {
+    g["nodes"][0]["children"] = {1};
+    g["nodes"][1]["children"] = {2};
+    g["nodes"][0]["translation"] = {0, 0, 1};
+    g["nodes"][1]["translation"] = {0, 0, 2};
+  });
+  EXPECT_FLOAT_EQ(render::loadMeshFile(p, "c").mesh.vertices[2], 3.0f);
   fs::remove_all(d);
 }
 
