@@ -322,16 +322,11 @@ GltfAnisotropy gltfMaterial() { return gltfAnisotropyFromLobe(); }
 
 float gltfAlphaT(GltfAnisotropy g) { return g.alphaRoughness + (1.0 - g.alphaRoughness) * (g.strength * g.strength); }
 
-// mdf::GgxFrame::fromTilt (gltf_aniso.h): t = the direction d made orthogonal to ñ, with
-// |d - n_a ñ|² = n_p² + c, b = ñ × t.
+// mdf::GgxFrame::fromTilt (gltf_aniso.h): the extension's frame (MATH.md section 11),
+// t = (d, 0) in the geometric tangent plane, b = n_geometric × t, n = ñ (not orthonormal).
 ShadingFrame ggxFrameFromTilt(Tilt tilt, vec2 d) {
-  vec3 n = tiltNormal(tilt);
-  float na = d.x * n.x + d.y * n.y, np = d.x * n.y - d.y * n.x;
-  float len2 = np * np + tilt.c;
-  vec3 t = len2 > 0.0 ? (len2 * vec3(d, 0.0) - na * np * vec3(-d.y, d.x, 0.0) - vec3(0.0, 0.0, na * n.z)) *
-                            inversesqrt(len2)
-                      : vec3(0.0, 0.0, na > 0.0 ? -1.0 : 1.0);
-  return ShadingFrame(t, cross(n, t), n);
+  vec2 u = dot(d, d) > 0.0 ? normalize(d) : vec2(1.0, 0.0);
+  return ShadingFrame(vec3(u, 0.0), vec3(-u.y, u.x, 0.0), tiltNormal(tilt));
 }
 
 // mdf::ggxAnisoD (gltf_aniso.h): the extension's D_GGX_anisotropic.
@@ -350,7 +345,7 @@ float ggxAnisoV(float at, float ab, ShadingFrame fr, vec3 l, vec3 v) {
   return clamp(0.5 / (gv + gl), 0.0, 1.0);
 }
 
-// mdf::gltfAnisoMdf (gltf_aniso.h): D about ñ, 0 where h·ñ <= 0.
+// mdf::gltfAnisoMdf (gltf_aniso.h): D in the extension's frame, 0 where h·ñ <= 0.
 float gltfAnisoMdf(GltfAnisotropy g, Tilt tilt, vec3 h) {
   ShadingFrame fr = ggxFrameFromTilt(tilt, g.direction);
   float nh = dot(h, fr.n);

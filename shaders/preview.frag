@@ -52,7 +52,7 @@ uniform float uEnvTexelSolidAngle;  // 4π / (width · height)
 #ifdef MDF_HAS_ENVIRONMENT
 // The sampler whose pdf is closest to the shading MDF: the variant itself when it is a
 // density (mdf::isDensity), else frame for nmap and mdf-jacobian for mdf; gltf-aniso
-// samples GGX's slopes (sampleGgxHalfVector), whose pdf is D (ñ·h), not D.
+// samples GGX's slopes (sampleGgxHalfVector), whose pdf is D (ñ·h) ñ.z, not D.
 const int kSamplerVariant = MDF_VARIANT == MDF_VARIANT_NMAP  ? MDF_VARIANT_FRAME
                             : MDF_VARIANT == MDF_VARIANT_MDF ? MDF_VARIANT_MDF_JACOBIAN
                                                              : MDF_VARIANT;
@@ -63,17 +63,18 @@ const bool kExactWeight = false;  // the table's MDF is close to, not equal to, 
 const bool kExactWeight = kSamplerVariant == MDF_VARIANT && MDF_VARIANT != MDF_VARIANT_GLTF_ANISO;  // D / pdf = 1
 #endif
 
-// GGX's half vector with pdf D (ñ·h) over solid angle (MATH.md section 11): the slope
-// (α_t r cos φ, α_b r sin φ) in the lobe's frame, φ = 2π u.x and r² = u.y / (1 - u.y)
-// (the inverse of GGX's radial slope CDF r² / (1 + r²)). The AS lobe's sampler would leave
-// GGX's longer tail with unbounded weights D / pdf.
+// GGX's half vector in the extension's frame (t, b, ñ), with pdf D (ñ·h) ñ.z over solid
+// angle (MATH.md section 11): the slope (α_t r cos φ, α_b r sin φ), φ = 2π u.x and
+// r² = u.y / (1 - u.y) (the inverse of GGX's radial slope CDF r² / (1 + r²)), taken along
+// the dual basis (b × ñ, ñ × t, z) of the frame. The AS lobe's sampler would leave GGX's
+// longer tail with unbounded weights D / pdf.
 vec3 sampleGgxHalfVector(Tilt tilt, vec2 u) {
   GltfAnisotropy g = gltfMaterial();
   ShadingFrame fr = ggxFrameFromTilt(tilt, g.direction);
   float phi = 2.0 * kPi * u.x;
   float r = sqrt(u.y / (1.0 - u.y));
   vec2 slope = r * vec2(gltfAlphaT(g) * cos(phi), g.alphaRoughness * sin(phi));
-  return normalize(frameToBase(fr, normalize(vec3(slope, 1.0))));
+  return normalize(slope.x * cross(fr.b, fr.n) + slope.y * cross(fr.n, fr.t) + vec3(0.0, 0.0, 1.0));
 }
 
 // mdf::sampleMdf (sampling.h) for kSamplerVariant.
@@ -94,7 +95,7 @@ vec3 sampleHalfVector(Tilt tilt, vec2 u) {
 
 // The pdf of sampleHalfVector over solid angle.
 float samplerPdf(Tilt tilt, vec3 h) {
-  if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return gltfAnisoVariantMdf(tilt, h) * dot(h, tiltNormal(tilt));
+  if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return gltfAnisoVariantMdf(tilt, h) * dot(h, tiltNormal(tilt)) * tilt.nz;
   return deformedMdf(kSamplerVariant, tilt, h);
 }
 

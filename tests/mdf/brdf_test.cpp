@@ -69,8 +69,19 @@ double integrateOverMdfDomain(Variant v, Lobe<double> lobe, const Tilt<double>& 
       }
       return mdftest::integrateHemisphereAbout(g, tilt.normal(), o).value;
     case Variant::Frame:
-    case Variant::GltfAniso:
       return mdftest::integrateHemisphereAbout(g, tilt.normal(), o).value;
+    case Variant::GltfAniso: {
+      // Over ñ's hemisphere, about the geometric normal z, where the lobe of the
+      // extension's frame peaks (MATH.md section 11).
+      const mdftest::Basis basis(tilt.normal());
+      return mdftest::integrateDisk(
+                 g, Vec2<double>(basis.e1.z, basis.e2.z), mdf::sqr(basis.m.z),
+                 [&](Vec2<double> q, double z) {
+                   return q.x * basis.e1 + q.y * basis.e2 + z * basis.m;
+                 },
+                 o)
+          .value;
+    }
     default:
       return mdftest::integrateBaseHemisphere(g, tilt.delta, tilt.c, o).value;
   }
@@ -80,6 +91,7 @@ struct Furnace {
   double viaHalfVector = 0;  // ∫ f (ñ·l) 4 (v·h) dω_h, f from specularBrdf
   double direct = -1;  // ∫ f (ñ·l) dω_l, when the mirror direction is well above ñ's horizon
   double mdfIntegral = 0;  // ∫ D dω_h over the same domain
+  double visibleBound = 0;  // gltf-aniso: ∫ D (v·h)⁺ dω_h / (ñ·v), the bound of V <= 1/(4 ñ·l ñ·v)
 };
 
 Furnace whiteFurnace(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, Vec3<double> view,
@@ -98,10 +110,19 @@ Furnace whiteFurnace(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, Vec
       mdf::isDensity(v) ? 1.0 : integrateOverMdfDomain(v, lobe, tilt, [&](Vec3<double> h) {
         return mdf::deformedMdf(v, lobe, tilt, h);
       });
+  if (v == Variant::GltfAniso)
+    out.visibleBound = integrateOverMdfDomain(v, lobe, tilt,
+                                              [&](Vec3<double> h) {
+                                                return mdf::deformedMdf(v, lobe, tilt, h) *
+                                                       std::max(glm::dot(view, h), 0.0);
+                                              }) /
+                       glm::dot(n, view);
   if (direct) {
     // Over ñ's hemisphere of l, in polar coordinates about the mirror direction of the
     // lobe's axis (where the BRDF lobe peaks).
-    const Vec3<double> axis = v == Variant::Aniso ? Vec3<double>(0, 0, 1) : n;
+    // gltf-aniso's lobe peaks about z (the extension's frame), like aniso's.
+    const Vec3<double> axis =
+        v == Variant::Aniso || v == Variant::GltfAniso ? Vec3<double>(0, 0, 1) : n;
     const Vec3<double> mirror = 2 * glm::dot(view, axis) * axis - view;
     const mdftest::Basis basis(n);
     const Vec2<double> centre(glm::dot(mirror, basis.e1), glm::dot(mirror, basis.e2));
@@ -151,16 +172,26 @@ TEST_P(WhiteFurnace, StaysBelowTheMdfIntegral) {
         std::cout << std::setprecision(7) << "furnace " << what << ": W = " << f.viaHalfVector
                   << " (direct " << f.direct << "), ∫D = " << f.mdfIntegral
                   << ", W/∫D = " << f.viaHalfVector / f.mdfIntegral << "\n";
-        // The exact inequality W <= ∫ D dω, with the quadrature's 1e-6 as the margin.
-        EXPECT_LE(f.viaHalfVector, f.mdfIntegral * (1 + 1e-6)) << what;
+        // The exact inequality W <= ∫ D dω, with the quadrature's 1e-6 as the margin
+        // (gltf-aniso on a tilt: its V does not give it, below).
+        if (!ggx || r == 0) {
+          EXPECT_LE(f.viaHalfVector, f.mdfIntegral * (1 + 1e-6)) << what;
+        }
         if (mdf::isDensity(v)) {
           EXPECT_LE(f.viaHalfVector, 1.01) << what;
         }
-        // GGX with Smith's height-correlated V: W <= ∫ D G1(v) (v·h)⁺ / (ñ·v) dω = 1 (the
-        // visible normals' density), with the quadrature's 1e-6 as the margin (measured:
-        // 0.27 to 0.91, single scattering alone).
+        // GGX with Smith's height-correlated V in an orthonormal frame (Δ = 0, where the
+        // extension's frame is one): W <= ∫ D G1(v) (v·h)⁺ / (ñ·v) dω = 1 (the visible
+        // normals' density), with the quadrature's 1e-6 as the margin (measured: 0.31 to
+        // 0.91, single scattering alone). On a tilt the extension's frame is not about ñ
+        // and W is not bounded by 1 (MATH.md section 11); V <= 1 / (4 ñ·l ñ·v) bounds it
+        // by ∫ D (v·h)⁺ dω / (ñ·v).
         if (ggx) {
-          EXPECT_LE(f.viaHalfVector, 1 + 1e-6) << what;
+          if (r == 0) {
+            EXPECT_LE(f.viaHalfVector, 1 + 1e-6) << what;
+          }
+          EXPECT_LE(f.viaHalfVector, f.visibleBound * (1 + 1e-6)) << what;
+          std::cout << "  bound ∫D (v·h)⁺/(ñ·v) = " << f.visibleBound << "\n";
         }
         // Not vacuous. At Δ = 0 every variant is the base lobe, and at normal incidence
         // W = ∫ D(h) (2 (h·ñ)² - 1) dω over 2 (h·ñ)² > 1, which for the isotropic lobe is
@@ -174,7 +205,9 @@ TEST_P(WhiteFurnace, StaysBelowTheMdfIntegral) {
         // Elsewhere at least a tenth of the lobe reflects above ñ's horizon (the least
         // measured: 0.18 of ∫D, nmap at θv = 80°), except aniso on a tilt, whose lobe stays
         // at the pole while the cosines follow ñ.
-        if (v != Variant::Aniso || r == 0) {
+        // gltf-aniso on a tilt is bounded above; its lobe about z may reflect mostly below
+        // ñ's horizon (measured: W = 0.015 at Δ = 0.5, θv = 80°).
+        if ((v != Variant::Aniso || r == 0) && (!ggx || r == 0)) {
           EXPECT_GE(f.viaHalfVector, 0.1 * f.mdfIntegral) << what;
         }
         if (direct) {
@@ -194,6 +227,20 @@ INSTANTIATE_TEST_SUITE_P(AllVariants, WhiteFurnace, ::testing::ValuesIn(mdf::kAl
                              if (ch == '-') ch = '_';
                            return n;
                          });
+
+// In the extension's frame a narrow lobe stays about z while the cosines follow ñ, and the
+// white furnace exceeds 1 (MATH.md section 11): seen along ñ, W tends to
+// (v·z) / ((ñ·v) ñ.z²) = 1 / ñ.z as the lobe narrows (the mirror of ñ about z above ñ's
+// horizon, V -> 1 / (4 ñ·l ñ·v)). Frame-orthogonal GGX would give W <= 1.
+TEST(GltfAniso, FurnaceOfANarrowLobeOnATiltIsOneOverNz) {
+  const Tilt<double> tilt = tiltAt(0.5, 30);
+  const Furnace f = whiteFurnace(Variant::GltfAniso, {1e4, 1e4}, tilt, tilt.normal(), false);
+  std::cout << "measured: gltf-aniso e = 1e4, Δ = 0.5, v = ñ: W = " << f.viaHalfVector
+            << ", 1 / ñ.z = " << 1 / tilt.nz << ", bound " << f.visibleBound << "\n";
+  EXPECT_GT(f.viaHalfVector, 1.1);
+  EXPECT_NEAR(f.viaHalfVector * tilt.nz, 1.0, 0.01);
+  EXPECT_LE(f.viaHalfVector, f.visibleBound * (1 + 1e-6));
+}
 
 template <class T>
 class BrdfTest : public ::testing::Test {};
@@ -283,14 +330,16 @@ TEST(SchlickFresnel, IsOneForWhiteAndInterpolatesForMetals) {
   }
 }
 
-// gltf-aniso at zero anisotropy (e_x = e_y: strength 0) is glTF 2.0's isotropic GGX
-// about ñ: D = α² / (π ((ñ·h)² (α² - 1) + 1)²) and V = ½ / (ñ·l sqrt((ñ·v)² (1 - α²) + α²) +
-// ñ·v sqrt((ñ·l)² (1 - α²) + α²)) (the core specification's metallic BRDF), α from the
-// exponent (MATH.md section 10.2), on tilts to |Δ| = 0.95. With e_x ≠ e_y it is not: the
-// comparison can fail.
-TEST(GltfAniso, IsIsotropicGgxAtZeroAnisotropy) {
+// gltf-aniso at zero anisotropy (e_x = e_y: strength 0) in the extension's frame (t, b in
+// the geometric plane, ñ for the n·x terms; MATH.md section 11), where t·h² + b·h² =
+// h.x² + h.y²: D = α² / (π (h.x² + h.y² + α² (ñ·h)²)²) and V = ½ / (ñ·l sqrt(α² (v.x² + v.y²)
+// + (ñ·v)²) + ñ·v sqrt(α² (l.x² + l.y²) + (ñ·l)²)), α from the exponent (MATH.md section
+// 10.2), on tilts to |Δ| = 0.95. At Δ = 0 that is glTF 2.0's isotropic GGX (the core
+// specification's metallic BRDF); on a tilt GGX about ñ differs from it, and with
+// e_x ≠ e_y the closed form does: the comparisons can fail.
+TEST(GltfAniso, IsTheExtensionsIsotropicFormAtZeroAnisotropy) {
   mdftest::Rng rng(14);
-  double worstIso = 0, mostAniso = 0;
+  double worstIso = 0, mostAniso = 0, worstCore = 0, mostCoreOnTilt = 0;
   for (double e : {1.0, 3.0, 10.0, 200.0, 1e4})
     for (auto [r, deg] : {std::pair{0.0, 0.0}, std::pair{0.5, 30.0}, std::pair{0.95, 250.0}}) {
       const Tilt<double> tilt = tiltAt(r, deg);
@@ -305,10 +354,17 @@ TEST(GltfAniso, IsIsotropicGgxAtZeroAnisotropy) {
         const Vec3<double> v = basis.dir(rng.uniform(0, 1.5), rng.uniform(0, 2 * kPi));
         const Vec3<double> h = glm::normalize(l + v);
         const double nh = glm::dot(n, h), nl = glm::dot(n, l), nv = glm::dot(n, v);
-        const double d = a2 / (kPi * mdf::sqr(nh * nh * (a2 - 1) + 1));
-        const double vis = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) +
-                                  nv * std::sqrt(nl * nl * (1 - a2) + a2));
+        const auto plane = [](Vec3<double> x) { return x.x * x.x + x.y * x.y; };
+        const double d = a2 / (kPi * mdf::sqr(plane(h) + a2 * nh * nh));
+        const double vis = 0.5 / (nl * std::sqrt(a2 * plane(v) + nv * nv) +
+                                  nv * std::sqrt(a2 * plane(l) + nl * nl));
         const Vec3<double> f = mdf::schlickFresnel(iso.f0, glm::dot(h, l)) * std::min(vis, 1.0) * d;
+        // The core specification's GGX about ñ.
+        const double dCore = a2 / (kPi * mdf::sqr(nh * nh * (a2 - 1) + 1));
+        const double visCore = 0.5 / (nl * std::sqrt(nv * nv * (1 - a2) + a2) +
+                                      nv * std::sqrt(nl * nl * (1 - a2) + a2));
+        const Vec3<double> core =
+            mdf::schlickFresnel(iso.f0, glm::dot(h, l)) * std::min(visCore, 1.0) * dCore;
         const Vec3<double> fi = mdf::specularBrdf(iso, tilt, l, v);
         const Vec3<double> fa = mdf::specularBrdf(aniso, tilt, l, v);
         worstIso = std::max(
@@ -316,16 +372,43 @@ TEST(GltfAniso, IsIsotropicGgxAtZeroAnisotropy) {
         for (int ch = 0; ch < 3; ++ch) {
           worstIso = std::max(worstIso, std::abs(fi[ch] / f[ch] - 1));
           mostAniso = std::max(mostAniso, std::abs(fa[ch] / f[ch] - 1));
+          if (r == 0)
+            worstCore = std::max(worstCore, std::abs(fi[ch] / core[ch] - 1));
+          else
+            mostCoreOnTilt = std::max(mostCoreOnTilt, std::abs(fi[ch] / core[ch] - 1));
         }
       }
     }
-  std::cout << "measured: gltf-aniso at zero anisotropy against isotropic GGX, worst relative "
-            << worstIso << "\n";
-  // The closed form rounds (ñ·h)² (α² - 1) + 1 ≈ α² + sin²θ with an absolute error eps:
-  // relative eps / α², 1e-12 at α = 0.014 (e = 1e4).
+  std::cout << "measured: gltf-aniso at zero anisotropy against the extension's isotropic form, "
+               "worst relative "
+            << worstIso << "; against the core GGX at Δ = 0 " << worstCore
+            << "; the core GGX about ñ on a tilt differs by up to " << mostCoreOnTilt << "\n";
   EXPECT_LE(worstIso, 1e-10);
-  // Not vacuous: the anisotropic lobe (e_y = 4 e_x + 8) differs by far more.
+  // The core form rounds (ñ·h)² (α² - 1) + 1 ≈ α² + sin²θ with an absolute error eps:
+  // relative eps / α², 1e-12 at α = 0.014 (e = 1e4).
+  EXPECT_LE(worstCore, 1e-10);
+  // Not vacuous: the anisotropic lobe (e_y = 4 e_x + 8) differs by far more, and so does
+  // GGX about ñ on a tilt (the frame of the extension is not ñ's).
   EXPECT_GT(mostAniso, 0.1);
+  EXPECT_GT(mostCoreOnTilt, 0.1);
+}
+
+// At Δ = 0 the extension's frame is the orthonormal (d, z × d, z); on a tilt t and b stay
+// in the geometric plane and ñ is the tilted normal (MATH.md section 11).
+TEST(GltfAniso, FrameIsTheExtensionsGeometricOne) {
+  for (const Vec2<double> d : {Vec2<double>(1, 0), Vec2<double>(0, 1), Vec2<double>(0.6, -0.8)})
+    for (auto [r, deg] : {std::pair{0.0, 0.0}, std::pair{0.7, 40.0}, std::pair{0.999, 200.0}}) {
+      const Tilt<double> tilt = tiltAt(r, deg);
+      const auto fr = mdf::GgxFrame<double>::fromTilt(tilt, d);
+      EXPECT_EQ(fr.t, Vec3<double>(d.x, d.y, 0));
+      EXPECT_EQ(fr.b, Vec3<double>(-d.y, d.x, 0));
+      EXPECT_NEAR(glm::length(fr.n - tilt.normal()), 0.0, 1e-15);
+      // b = n_geometric × t.
+      EXPECT_NEAR(glm::length(fr.b - glm::cross(Vec3<double>(0, 0, 1), fr.t)), 0.0, 1e-15);
+      if (r > 0) {
+        EXPECT_GT(std::abs(glm::dot(fr.t, fr.n)) + std::abs(glm::dot(fr.b, fr.n)), 0.1);
+      }
+    }
 }
 
 // The mapping of MATH.md section 10.2 as the extension reads it back: α_t = mix(α, 1, s²)

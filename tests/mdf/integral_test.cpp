@@ -2,8 +2,8 @@
 //
 // The densities (aniso, frame, mdf-jacobian, mobius) must integrate to 1; the two
 // variants that are not densities (mdf, nmap) are integrated and their values checked
-// against what can be derived or what MATH.md section 5 states; gltf-aniso (GGX) must
-// integrate to 1 projected on ñ.
+// against what can be derived or what MATH.md section 5 states; gltf-aniso (GGX in the
+// extension's frame) must integrate to 1 / ñ.z projected on ñ (MATH.md section 11).
 //
 // Quadrature (test_support.h): polar coordinates about the peak of the lobe on the disk
 // of the hemisphere it lives on, with geometric panels towards the peak and adaptive
@@ -48,6 +48,17 @@ Tilt<double> tiltAt(double r, double degrees) {
   return Tilt<double>::fromDelta(Vec2<double>(r * std::cos(a), r * std::sin(a)));
 }
 
+// ∫ f dω over ñ's hemisphere in polar coordinates about the geometric normal z, where
+// gltf-aniso's lobe in the extension's frame peaks (MATH.md section 11).
+template <class F>
+mdftest::QuadEstimate integrateGltfDomain(const F& f, const Tilt<double>& tilt,
+                                          const mdftest::DiskQuadOptions& o) {
+  const mdftest::Basis basis(tilt.normal());
+  return mdftest::integrateDisk(
+      f, Vec2<double>(basis.e1.z, basis.e2.z), mdf::sqr(basis.m.z),
+      [&](Vec2<double> q, double z) { return q.x * basis.e1 + q.y * basis.e2 + z * basis.m; }, o);
+}
+
 // ∫ D̃ dω of variant v over the hemisphere it is defined on: the base hemisphere about Δ
 // for the warped variants, ñ's hemisphere about ñ for frame and nmap, the base hemisphere
 // about the pole for aniso. nmap's exponent jumps across the base pole (φ_h is undefined
@@ -59,8 +70,9 @@ mdftest::QuadEstimate integrateVariant(Variant v, Lobe<double> lobe, const Tilt<
     case Variant::Aniso:
       return mdftest::integrateBaseHemisphere(f, Vec2<double>(0, 0), 1.0, o);
     case Variant::Frame:
-    case Variant::GltfAniso:
       return mdftest::integrateHemisphereAbout(f, tilt.normal(), o);
+    case Variant::GltfAniso:
+      return integrateGltfDomain(f, tilt, o);
     case Variant::Nmap: {
       if (lobe.ex == lobe.ey) return mdftest::integrateHemisphereAbout(f, tilt.normal(), o);
       const mdftest::Basis basis(tilt.normal());
@@ -307,10 +319,12 @@ TEST(NmapIntegral, AnisotropicLobeMovesMonotonicallyTowardsTheNarrowLobeLimit) {
   }
 }
 
-// gltf-aniso is GGX's normalisation, over the solid angle projected on ñ (MATH.md
-// section 11): ∫ D (ñ·h) dω = 1 on every tilt and lobe, its rough end (α = 1) and its
-// sharp one included, while ∫ D dω itself exceeds 1 (by the lobe's mean 1/cos θ).
-TEST(GltfAnisoIntegral, ProjectedIsOneWithin1e6) {
+// gltf-aniso in the extension's frame (MATH.md section 11): D = 1 / (π a |A h|⁴) with A's
+// rows t / α_t, b / α_b, ñ, so that ∫ D (c·h) dω = (A⁻ᵀ c).z / (a det A) for any c: the
+// projected integral ∫ D (ñ·h) dω is 1 / ñ.z and the mean normal ∫ D h dω is z / ñ.z²,
+// on every tilt and lobe, its rough end (α = 1) and its sharp one included. At Δ = 0 the
+// first is GGX's normalisation, 1.
+TEST(GltfAnisoIntegral, ProjectedIsOneOverNzWithin1e6) {
   double worst = 0;
   for (const Lobe<double>& lobe :
        {Lobe<double>{10, 10}, Lobe<double>{200, 10}, Lobe<double>{1e4, 10}, Lobe<double>{3, 50},
@@ -318,21 +332,26 @@ TEST(GltfAnisoIntegral, ProjectedIsOneWithin1e6) {
     for (auto [r, deg] : kDensityTilts) {
       const Tilt<double> tilt = tiltAt(r, deg);
       const Vec3<double> n = tilt.normal();
+      const auto o = standardOptions();
+      const auto d = [&](Vec3<double> h) {
+        return mdf::deformedMdf(Variant::GltfAniso, lobe, tilt, h);
+      };
       const double projected =
-          mdftest::integrateHemisphereAbout(
-              [&](Vec3<double> h) {
-                return mdf::deformedMdf(Variant::GltfAniso, lobe, tilt, h) * glm::dot(h, n);
-              },
-              n, standardOptions())
-              .value;
-      const double plain = integrateVariant(Variant::GltfAniso, lobe, tilt).value;
+          integrateGltfDomain([&](Vec3<double> h) { return d(h) * glm::dot(h, n); }, tilt, o).value;
+      Vec3<double> mean;
+      for (int k = 0; k < 3; ++k)
+        mean[k] = integrateGltfDomain([&](Vec3<double> h) { return d(h) * h[k]; }, tilt, o).value;
+      const double nz2 = tilt.c;
       std::cout << std::setprecision(10) << "integral " << describe(Variant::GltfAniso, lobe, tilt)
-                << ": projected " << projected << ", over solid angle " << plain << "\n";
-      EXPECT_NEAR(projected, 1.0, 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
-      EXPECT_GT(plain, 1.0 + 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
-      worst = std::max(worst, std::abs(projected - 1));
+                << ": projected " << projected << " (1/ñ.z = " << 1 / tilt.nz << "), mean normal ("
+                << mean.x << ", " << mean.y << ", " << mean.z << ")\n";
+      EXPECT_NEAR(projected * tilt.nz, 1.0, 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
+      EXPECT_NEAR(mean.x * nz2, 0.0, 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
+      EXPECT_NEAR(mean.y * nz2, 0.0, 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
+      EXPECT_NEAR(mean.z * nz2, 1.0, 1e-6) << describe(Variant::GltfAniso, lobe, tilt);
+      worst = std::max(worst, std::abs(projected * tilt.nz - 1));
     }
-  std::cout << "measured: worst |∫ D ñ·h dω - 1| for gltf-aniso = " << worst << "\n";
+  std::cout << "measured: worst |ñ.z ∫ D ñ·h dω - 1| for gltf-aniso = " << worst << "\n";
 }
 
 }  // namespace

@@ -420,7 +420,8 @@ TEST(Batch, RefusesMismatchedSizes) {
 double conditionNumber(Variant v, Lobe<double> lobe, const Tilt<double>& tilt, Vec3<double> h,
                        double value) {
   if (v == Variant::GltfAniso) {
-    // D = 1/(π α_t α_b Q²), Q = (t·h/α_t)² + (b·h/α_b)² + (ñ·h)²: an absolute error eps in
+    // D = 1/(π α_t α_b Q²), Q = (t·h/α_t)² + (b·h/α_b)² + (ñ·h)² (t, b in the geometric
+    // plane, MATH.md section 11): an absolute error eps in
     // t·h, b·h or ñ·h moves log D by at most 4 eps (|t·h|/α_t² + |b·h|/α_b² + ñ·h)/Q, which
     // is at most 2 eps (1/α_t + 1/α_b)/(ñ·h) + 4 eps.
     const auto g = mdf::GltfAnisotropy<double>::fromLobe(lobe);
@@ -487,9 +488,11 @@ TEST(FloatAgainstDouble, WithinTheConditionedBound) {
         const Lobe<float> lobeF{float(ex), float(ey)};
         std::vector<Vec3<double>> hs = stiffHalfVectors(td, rng);
         // Points of the lobe, where D is large: drawn from the nearest exact sampler.
-        const Variant sampler = v == Variant::Nmap || v == Variant::GltfAniso ? Variant::Frame
-                                : v == Variant::Mdf                           ? Variant::MdfJacobian
-                                                                              : v;
+        // gltf-aniso's lobe in the extension's frame lies about z, as aniso's does.
+        const Variant sampler = v == Variant::Nmap        ? Variant::Frame
+                                : v == Variant::GltfAniso ? Variant::Aniso
+                                : v == Variant::Mdf       ? Variant::MdfJacobian
+                                                          : v;
         for (int k = 0; k < 60; ++k)
           hs.push_back(
               mdf::sampleMdf(sampler, lobe, td, Vec2<double>(rng.uniform(), rng.uniform()))->h);

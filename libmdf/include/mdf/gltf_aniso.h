@@ -2,12 +2,13 @@
 // an Ashikhmin–Shirley lobe through the α of equal slope variance (MATH.md section 10.2):
 //
 //   α_t = mix(α, 1, strength²) along the anisotropy direction, α_b = α across it,
-//   D = a² w² / π,  a = α_t α_b,  w = a / |(α_b t·h, α_t b·h, a ñ·h)|²,
+//   D = a w² / π,  a = α_t α_b,  w = a / |(α_b t·h, α_t b·h, a ñ·h)|²,
 //   V = ½ / (ñ·l |(α_t t·v, α_b b·v, ñ·v)| + ñ·v |(α_t t·l, α_b b·l, ñ·l)|), clamped to [0, 1],
 //   f_s = F · V · D.
 //
-// The frame (t, b, ñ): t is the anisotropy direction of tangent space made orthogonal to
-// ñ, b = ñ × t (MATH.md section 11 says why not the geometric plane).
+// The frame is the extension's (MATH.md section 11): t = the anisotropy direction in the
+// geometric tangent plane, b = n_geometric × t, and ñ for the n·x terms; (t, b, ñ) is not
+// orthonormal where ñ tilts.
 #pragma once
 
 #include <algorithm>
@@ -55,24 +56,16 @@ struct GltfAnisotropy {
   T alphaB() const { return alphaRoughness; }
 };
 
-// The frame (t, b, ñ) of the lobe: t the direction d = (d.x, d.y, 0) made orthogonal to ñ,
-// b = ñ × t. With ñ = n_a d + n_p p + n_z z (p = (-d.y, d.x, 0)), |d - n_a ñ|² = n_p² + n_z²:
-// written with c = n_z² it keeps its digits where ñ leans towards d (as ShadingFrame).
+// The extension's frame in tangent space (MATH.md section 11): t = normalize(TBN · (d, 0))
+// = (d, 0), b = n_geometric × t = (-d.y, d.x, 0), n = ñ. For ñ = z it is orthonormal.
 template <class T>
 struct GgxFrame {
   Vec3<T> t, b, n;
 
   static GgxFrame fromTilt(const Tilt<T>& tilt, Vec2<T> d) {
-    const Vec3<T> n = tilt.normal();
-    const T na = d.x * n.x + d.y * n.y, np = d.x * n.y - d.y * n.x;
-    const T len2 = np * np + tilt.c;
-    const Vec3<T> p(-d.y, d.x, T(0));
-    const Vec3<T> t =
-        len2 > T(0)
-            ? (len2 * Vec3<T>(d.x, d.y, T(0)) - na * np * p - Vec3<T>(T(0), T(0), na * n.z)) /
-                  std::sqrt(len2)
-            : Vec3<T>(T(0), T(0), na > T(0) ? T(-1) : T(1));
-    return {t, glm::cross(n, t), n};
+    const T len = std::sqrt(d.x * d.x + d.y * d.y);
+    const Vec2<T> u = len > T(0) ? d / len : Vec2<T>(T(1), T(0));
+    return {Vec3<T>(u.x, u.y, T(0)), Vec3<T>(-u.y, u.x, T(0)), tilt.normal()};
   }
 };
 
@@ -94,8 +87,8 @@ T ggxAnisoV(T at, T ab, const GgxFrame<T>& fr, Vec3<T> l, Vec3<T> v) {
   return std::clamp(T(0.5) / (gv + gl), T(0), T(1));
 }
 
-// D of the material g about ñ for a unit half vector h in the base tangent frame; 0 where
-// h·ñ <= 0.
+// D of the material g in the extension's frame for a unit half vector h in the base tangent
+// frame; 0 where h·ñ <= 0.
 template <class T>
 T gltfAnisoMdf(const GltfAnisotropy<T>& g, const Tilt<T>& tilt, Vec3<T> h) {
   const GgxFrame<T> fr = GgxFrame<T>::fromTilt(tilt, g.direction);

@@ -7,7 +7,7 @@
 //   mdf           D(T⁻¹(h; Δ)), the paper's deformation (eq. 5)
 //   mdf-jacobian  D pushed forward through T: a density again (MATH.md section 5)
 //   mobius        D pushed forward through the Möbius warp (MATH.md section 6)
-//   gltf-aniso    glTF's anisotropic GGX about ñ from the lobe (MATH.md section 11)
+//   gltf-aniso    glTF's anisotropic GGX from the lobe, the extension's frame (MATH.md 11)
 #pragma once
 
 #include <array>
@@ -55,8 +55,8 @@ constexpr std::optional<Variant> parseVariant(std::string_view name) {
 }
 
 // True for the variants that integrate to 1 over solid angle and have an exact sampler
-// (sampling.h). nmap and mdf are not densities; gltf-aniso integrates to 1 projected on ñ
-// (∫ D ñ·h dω = 1, GGX's normalisation), not over solid angle.
+// (sampling.h). nmap and mdf are not densities; gltf-aniso, in the extension's frame,
+// integrates to 1 / ñ.z projected on ñ (∫ D ñ·h dω, MATH.md section 11), not 1.
 constexpr bool isDensity(Variant v) {
   return v == Variant::Aniso || v == Variant::Frame || v == Variant::MdfJacobian ||
          v == Variant::Mobius;
