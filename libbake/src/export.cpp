@@ -116,6 +116,14 @@ struct Job {
   std::string normalUri, roughnessUri, anisotropyUri;
 };
 
+// The name of the glTF's mesh, material, node and scene: the scene's title, else the
+// scene file's stem (a built-in scene's name), never a file name with its extension.
+std::string gltfName(const scene::Scene& s) {
+  if (!s.title.empty()) return s.title;
+  const std::string stem = fs::path(s.name).stem().string();
+  return stem.empty() ? s.name : stem;
+}
+
 fs::path beside(const fs::path& gltf, const std::string& suffix) {
   return gltf.parent_path() / (gltf.stem().string() + suffix);
 }
@@ -147,6 +155,9 @@ Job makeJob(const ExportRequest& r) {
                  : p.normalFormat == "rgba16f" ? render::NormalEncoding::Rgba16f
                                                : render::NormalEncoding::Bc5;
   job.filter = p.mipFilter == "tent" ? scratch::MipFilter::Tent : scratch::MipFilter::Box;
+  if (p.gltfBits != 8 && p.gltfBits != 16)
+    throw InputError(
+        exportTable().flagMessage(p, scene::ParamConflict("gltf_bits", "must be 8 or 16")));
 
   std::vector<std::pair<const char*, fs::path>> named;
   for (const OutputSpec& o : outputSpecs()) {
@@ -296,9 +307,12 @@ render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
   }
 }
 
-// `file`: geometry.mesh as read (empty: the scene's built-in shape).
+// `file`: geometry.mesh as read (empty: the scene's built-in shape). `embedded`: the PNG
+// bytes of the normal, metallicRoughness and anisotropy textures for a .glb's binary
+// chunk (bufferView images); empty: the textures are referenced by URI.
 std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
-                      const std::optional<render::LoadedMesh>& file) {
+                      const std::optional<render::LoadedMesh>& file,
+                      const std::vector<std::vector<uint8_t>>& embedded) {
   const scene::Scene& s = r.scene;
   tinygltf::Model m;
   m.asset.version = "2.0";
@@ -366,7 +380,8 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   tinygltf::Mesh gmesh;
   // A mesh file's node (or mesh, or OBJ object) keeps its name: geometry.node picks it
   // again from the glTF.
-  const std::string name = file && !file->name.empty() ? file->name : sceneLabel(s);
+  const std::string label = gltfName(s);
+  const std::string name = file && !file->name.empty() ? file->name : label;
   gmesh.name = name;
   gmesh.primitives.push_back(prim);
   m.meshes.push_back(gmesh);
@@ -377,10 +392,19 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
   sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
   m.samplers.push_back(sampler);
-  for (const std::string* uri : {&job.normalUri, &job.roughnessUri, &job.anisotropyUri}) {
+  const std::string* uris[] = {&job.normalUri, &job.roughnessUri, &job.anisotropyUri};
+  for (size_t k = 0; k < 3; ++k) {
     tinygltf::Image img;
-    img.uri = *uri;
     img.mimeType = "image/png";
+    if (embedded.empty()) {
+      img.uri = *uris[k];
+    } else {
+      // A view of the binary chunk without a target; the buffer is padded back to 4
+      // bytes for whatever follows (glTF 2.0 section 3.6.2.4, data alignment).
+      img.bufferView = addView(m, embedded[k], 0);
+      tinygltf::Buffer& b = m.buffers[0];
+      b.data.resize((b.data.size() + 3) & ~size_t(3), 0);
+    }
     m.images.push_back(img);
     tinygltf::Texture t;
     t.source = int(m.images.size() - 1);
@@ -392,7 +416,7 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   // anisotropy per texel from the widened lobe (MATH.md section 10.2).
   const mdf::Vec3<double> f0 = scene::sceneF0(s);
   tinygltf::Material mat;
-  mat.name = s.metal;
+  mat.name = label;
   mat.pbrMetallicRoughness.baseColorFactor = {f0.x, f0.y, f0.z, 1.0};
   mat.pbrMetallicRoughness.metallicFactor = 1;
   mat.pbrMetallicRoughness.roughnessFactor = 1;
@@ -440,7 +464,7 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   m.nodes.push_back(camera);
 
   tinygltf::Scene sc;
-  sc.name = sceneLabel(s);
+  sc.name = label;
   sc.nodes = {0, 1};
   m.scenes.push_back(sc);
   m.defaultScene = 0;
@@ -467,6 +491,10 @@ const scene::ParamTable<ExportParams>& exportTable() {
     t.choice("mip_filter", &ExportParams::mipFilter, {"box", "tent"},
              "the mip filter of normal_ktx2 and normal_mips: box (exact footprint, any size) or "
              "tent (1 3 3 1, power-of-two sides)");
+    t.integer("gltf_bits", &ExportParams::gltfBits, 8, 16,
+              "bits a channel of the glTF's PNG textures (normal, metallicRoughness, "
+              "anisotropy; roughness_map and anisotropy_map too): 8 (what engines read; a "
+              "normal within 0.39 degrees, MATH.md section 10.6) or 16");
     return t;
   }();
   return table;
@@ -523,7 +551,7 @@ std::string exportKey(const ExportRequest& r) {
     k += fmt::format("{}={}\n", o.key, (r.*o.member).empty() ? "no" : "yes");
   if (!r.gltf.empty()) {
     k += fmt::format("f0={},{},{}\nmetal={}\nname={}\n", num(f0.x), num(f0.y), num(f0.z), s.metal,
-                     sceneLabel(s));
+                     gltfName(s));
     // A mesh file's contents are the bake's inputs (engine_stages.cpp); its node is here.
     if (s.meshFile.empty())
       k += fmt::format("shape={}\nradius={}\nminor_radius={}\nplane_size={}\nsegments={}\n",
@@ -602,10 +630,23 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
 
   const std::map<std::string, std::string> attributes = attributesOf(r, job);
   const bool directx = rp.directx;
+  // The glTF's textures at [export] gltf_bits (MATH.md section 10.6); a .glb also carries
+  // their bytes in its binary chunk, in the order of gltfBytes' images.
   const render::PixelType pngType =
-      rp.params.bits == 8 ? render::PixelType::UInt8 : render::PixelType::UInt16;
+      r.params.gltfBits == 16 ? render::PixelType::UInt16 : render::PixelType::UInt8;
   const size_t texels = size_t(w) * size_t(h);
   render::OutputSet set;
+  const bool glb = !r.gltf.empty() && lowerExtension(r.gltf) == ".glb";
+  std::vector<std::vector<uint8_t>> embedded(glb ? 3 : 0);
+  const auto writeTexture = [&](const fs::path& path, const render::FloatImage& img, size_t slot) {
+    if (!glb) {
+      render::writeImage(set, path, img, {pngType, "zip"});
+      return;
+    }
+    embedded[slot] = render::encodeImageToMemory(img, "png", {pngType, "zip"});
+    set.addText(path, std::string_view(reinterpret_cast<const char*>(embedded[slot].data()),
+                                       embedded[slot].size()));
+  };
   StageResult result;
   if (meshFile) {
     result.read.push_back(r.scene.meshFile);
@@ -638,12 +679,11 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
         px[3 * t + 2] = 1;
       }
       const fs::path path = r.roughnessMap.empty() ? job.gltfRoughness : r.roughnessMap;
-      render::writeImage(
-          set, path,
-          imageOf(w, h, 3, std::move(px), attributes, "roughness",
-                  "glTF metallicRoughness: G = roughness (sqrt of GGX alpha across the "
-                  "anisotropy direction, MATH.md section 10.2), B = metallic = 1, R = 1"),
-          {pngType, "zip"});
+      writeTexture(path,
+                   imageOf(w, h, 3, std::move(px), attributes, "roughness",
+                           "glTF metallicRoughness: G = roughness (sqrt of GGX alpha across the "
+                           "anisotropy direction, MATH.md section 10.2), B = metallic = 1, R = 1"),
+                   1);
       wrote(r.roughnessMap.empty() ? "gltf" : "roughness_map", path);
     }
     if (!r.anisotropyMap.empty() || !r.gltf.empty()) {
@@ -660,15 +700,14 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
       a["mdfbake:anisotropyRotation"] = num(job.anisotropyRotation);
       a["mdfbake:anisotropyStrength"] = "1";
       const fs::path path = r.anisotropyMap.empty() ? job.gltfAnisotropy : r.anisotropyMap;
-      render::writeImage(
-          set, path,
-          imageOf(w, h, 3, std::move(px), std::move(a), "anisotropy",
-                  fmt::format("KHR_materials_anisotropy texture: RG = (d + 1) / 2, d the unit "
-                              "direction of the rougher axis in tangent space turned by {} "
-                              "radians (minus anisotropyRotation), B = strength "
-                              "(anisotropyStrength 1); OpenGL convention (+v up)",
-                              num(-job.anisotropyRotation))),
-          {pngType, "zip"});
+      writeTexture(path,
+                   imageOf(w, h, 3, std::move(px), std::move(a), "anisotropy",
+                           fmt::format("KHR_materials_anisotropy texture: RG = (d + 1) / 2, d the "
+                                       "unit direction of the rougher axis in tangent space "
+                                       "turned by {} radians (minus anisotropyRotation), B = "
+                                       "strength (anisotropyStrength 1); OpenGL convention (+v up)",
+                                       num(-job.anisotropyRotation))),
+                   2);
       wrote(r.anisotropyMap.empty() ? "gltf" : "anisotropy_map", path);
     }
     if (!r.exponents.empty()) {
@@ -687,11 +726,11 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
 
   const auto tn = std::chrono::steady_clock::now();
   if (!r.gltf.empty()) {
-    render::writeImage(set, job.gltfNormal,
-                       imageOf(w, h, 3, encodedNormals(surface, false), attributes, "normal",
-                               "RGB = (n + 1) / 2, n the unit normal, tangent space, OpenGL "
-                               "(glTF: green up)"),
-                       {pngType, "zip"});
+    writeTexture(job.gltfNormal,
+                 imageOf(w, h, 3, encodedNormals(surface, false), attributes, "normal",
+                         "RGB = (n + 1) / 2, n the unit normal, tangent space, OpenGL "
+                         "(glTF: green up)"),
+                 0);
     wrote("gltf", job.gltfNormal);
   }
   writeSeconds += since(tn);
@@ -753,7 +792,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
 
   if (!r.gltf.empty()) {
     const auto tg = std::chrono::steady_clock::now();
-    set.addText(r.gltf, gltfBytes(r, job, lowerExtension(r.gltf) == ".glb", meshFile));
+    set.addText(r.gltf, gltfBytes(r, job, glb, meshFile, embedded));
     computed.push_back("gltf");
     wrote("gltf", r.gltf);
     writeSeconds += since(tg);

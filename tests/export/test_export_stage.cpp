@@ -137,7 +137,8 @@ UnitCheck unitCheck(const std::vector<float>& rgb) {
 TEST(Export, EveryWrittenNormalIsUnitWithinItsQuantisation) {
   const fs::path dir = scratchDir("export-unit");
   for (const int bits : {8, 16}) {
-    bake::ExportRequest r = requestFor(sceneText(bits), dir);
+    bake::ExportRequest r =
+        requestFor(sceneText(8, "[export]\ngltf_bits = " + std::to_string(bits) + "\n"), dir);
     r.gltf = dir / ("m" + std::to_string(bits) + ".gltf");
     r.normalMips = dir / ("mips" + std::to_string(bits) + ".exr");
     ASSERT_NO_THROW(exportNow(r));
@@ -223,7 +224,7 @@ TEST(Export, EveryWrittenNormalIsUnitWithinItsQuantisation) {
 // The glTF maps hold libscratch's lobes of the same surface (placed and drawn here).
 TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
   const fs::path dir = scratchDir("export-lobes");
-  bake::ExportRequest r = requestFor(sceneText(16), dir);
+  bake::ExportRequest r = requestFor(sceneText(8, "[export]\ngltf_bits = 16\n"), dir);
   r.roughnessMap = dir / "rough.png";
   r.anisotropyMap = dir / "aniso.png";
   r.exponents = dir / "lobe.exr";
@@ -293,6 +294,120 @@ TEST(Export, GltfHoldsTheSceneGeometryAndItsMaterial) {
   EXPECT_TRUE(prim["attributes"].contains("TANGENT"));
   EXPECT_EQ(g["nodes"].size(), 2u);
   EXPECT_EQ(result.summary["computed"], nlohmann::json::array({"surface", "lobes", "gltf"}));
+  fs::remove_all(dir);
+}
+
+// The bits a channel of a PNG as its header holds them.
+int pngBits(const fs::path& file) {
+  auto in = OIIO::ImageInput::open(file.string());
+  EXPECT_TRUE(in) << file;
+  return in ? int(in->spec().format.size() * 8) : 0;
+}
+
+// The glTF's textures are 8-bit PNGs by default (what engines read) and 16-bit with
+// [export] gltf_bits = 16, whatever the pits table's bits; roughness_map and
+// anisotropy_map are glTF textures too. Other values are refused, naming the key.
+TEST(Export, GltfTexturesAre8BitsUnlessAskedFor16) {
+  const fs::path dir = scratchDir("export-bits");
+  for (const int bits : {8, 16}) {
+    const std::string b = std::to_string(bits);
+    // The pits table asks the other depth: the glTF's textures do not follow it.
+    bake::ExportRequest r = requestFor(
+        sceneText(bits == 8 ? 16 : 8, bits == 8 ? "" : "[export]\ngltf_bits = 16\n"), dir);
+    r.gltf = dir / ("g" + b + ".gltf");
+    r.anisotropyMap = dir / ("a" + b + ".png");
+    ASSERT_NO_THROW(exportNow(r));
+    for (const std::string f :
+         {"g" + b + "_normal.png", "g" + b + "_metallic_roughness.png", "a" + b + ".png"})
+      EXPECT_EQ(pngBits(dir / f), bits) << f;
+    bake::ExportRequest alone =
+        requestFor(sceneText(16, bits == 8 ? "" : "[export]\ngltf_bits = 16\n"), dir);
+    alone.roughnessMap = dir / ("r" + b + ".png");
+    ASSERT_NO_THROW(exportNow(alone));
+    EXPECT_EQ(pngBits(alone.roughnessMap), bits);
+  }
+  bake::ExportRequest bad = requestFor(sceneText(8, "[export]\ngltf_bits = 12\n"), dir);
+  bad.gltf = dir / "bad.gltf";
+  try {
+    exportNow(bad);
+    ADD_FAILURE() << "gltf_bits = 12 was accepted";
+  } catch (const bake::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--gltf-bits 12: must be 8 or 16"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// The JSON chunk of a .glb (glTF 2.0 section 4.4: header, then the JSON chunk first).
+nlohmann::json glbJson(const std::vector<uint8_t>& b) {
+  EXPECT_EQ(u32(b, 0), 0x46546C67u);   // "glTF"
+  EXPECT_EQ(u32(b, 16), 0x4E4F534Au);  // "JSON"
+  return nlohmann::json::parse(b.begin() + 20, b.begin() + 20 + u32(b, 12));
+}
+
+// A .glb is one self-contained file: its buffer and its three textures in the binary
+// chunk (images by bufferView and mimeType, no URI anywhere), the bytes those of the PNGs
+// written beside it; each embedded PNG decodes to the map.
+TEST(Export, GlbCarriesItsTexturesInItsBinaryChunk) {
+  const fs::path dir = scratchDir("export-glb");
+  bake::ExportRequest r = requestFor(sceneText(8), dir);
+  r.gltf = dir / "m.glb";
+  r.roughnessMap = dir / "rough.png";
+  ASSERT_NO_THROW(exportNow(r));
+  const std::vector<uint8_t> b = bytesOf(r.gltf);
+  const nlohmann::json g = glbJson(b);
+  ASSERT_EQ(g["buffers"].size(), 1u);
+  EXPECT_FALSE(g["buffers"][0].contains("uri"));
+  const size_t jsonEnd = 20 + u32(b, 12);
+  ASSERT_EQ(u32(b, jsonEnd + 4), 0x004E4942u);  // "BIN\0"
+  const size_t bin = jsonEnd + 8;
+  ASSERT_EQ(g["images"].size(), 3u);
+  const std::vector<std::string> beside = {"m_normal.png", "rough.png", "m_anisotropy.png"};
+  for (size_t k = 0; k < 3; ++k) {
+    const nlohmann::json& img = g["images"][k];
+    EXPECT_FALSE(img.contains("uri")) << img.dump();
+    EXPECT_EQ(img["mimeType"], "image/png");
+    const nlohmann::json& view = g["bufferViews"][img["bufferView"].get<size_t>()];
+    EXPECT_FALSE(view.contains("target")) << view.dump();
+    const size_t at = bin + view.value("byteOffset", size_t(0)), n = view["byteLength"];
+    const std::vector<uint8_t> png(b.begin() + long(at), b.begin() + long(at + n));
+    EXPECT_TRUE(png == bytesOf(dir / beside[k])) << beside[k];
+    const render::FloatImage decoded =
+        render::readImageFromMemory(png.data(), png.size(), beside[k]);
+    EXPECT_EQ(decoded.width, 64);
+    EXPECT_EQ(decoded.channels, 3);
+  }
+  // Every view of geometry still starts on a 4-byte boundary.
+  for (const auto& v : g["bufferViews"]) EXPECT_EQ(v.value("byteOffset", size_t(0)) % 4, 0u);
+  // The .gltf beside it references its textures by URI, as before.
+  r.gltf = dir / "m.gltf";
+  ASSERT_NO_THROW(exportNow(r));
+  const nlohmann::json j = nlohmann::json::parse(readFile(r.gltf));
+  for (const auto& img : j["images"]) EXPECT_TRUE(img.contains("uri")) << img.dump();
+  fs::remove_all(dir);
+}
+
+// The glTF's mesh, material, node and scene are named by the scene's title, else by the
+// scene file's stem; never by a file name with its extension.
+TEST(Export, GltfNamesComeFromTheTitleOrTheSceneFileStem) {
+  const fs::path dir = scratchDir("export-names");
+  const auto names = [&](const std::string& text, const std::string& file) {
+    bake::ExportRequest r;
+    r.scene = scene::parseScene(text, file, dir);
+    r.gltf = dir / "out.gltf";
+    EXPECT_NO_THROW(exportNow(r));
+    const nlohmann::json g = nlohmann::json::parse(readFile(r.gltf));
+    return std::vector<std::string>{g["meshes"][0]["name"], g["materials"][0]["name"],
+                                    g["nodes"][0]["name"], g["scenes"][0]["name"]};
+  };
+  const std::string titled = sceneText(8);
+  EXPECT_EQ(names(titled, (dir / "brushed.toml").string()),
+            std::vector<std::string>(4, "export test"));
+  const std::string untitled =
+      std::regex_replace(titled, std::regex("title = \"export test\"\n"), "");
+  ASSERT_EQ(untitled.find("title"), std::string::npos);
+  EXPECT_EQ(names(untitled, (dir / "brushed copper.v2.toml").string()),
+            std::vector<std::string>(4, "brushed copper.v2"));
   fs::remove_all(dir);
 }
 
@@ -528,6 +643,12 @@ TEST(Export, GltfPassesTheKhronosValidator) {
       const nlohmann::json& issues = report["issues"];
       EXPECT_EQ(issues["numErrors"], 0) << shape << ext << ": " << issues.dump(1);
       EXPECT_EQ(issues["numWarnings"], 0) << shape << ext << ": " << issues.dump(1);
+      // A .glb needs no file beside it: no URI_GLB ("URI is used in GLB container").
+      for (const auto& msg : issues["messages"])
+        EXPECT_NE(msg["code"], "URI_GLB") << shape << ext << ": " << msg.dump();
+      if (ext == ".glb") {
+        EXPECT_EQ(issues["numInfos"], 0) << shape << ext << ": " << issues.dump(1);
+      }
       // The three images read and recognised.
       int images = 0;
       for (const auto& res : report["info"]["resources"])

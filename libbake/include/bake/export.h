@@ -27,6 +27,7 @@ namespace bake {
 struct ExportParams {
   std::string normalFormat = "bc5";  // normal_ktx2: bc5 | rg8 | rg16 | rgba16f
   std::string mipFilter = "box";     // box | tent (scratch/mips.h)
+  int64_t gltfBits = 8;              // the glTF's PNG textures: 8 or 16 bits a channel
 };
 const scene::ParamTable<ExportParams>& exportTable();
 
