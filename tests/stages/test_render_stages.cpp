@@ -321,7 +321,8 @@ TEST(ReportStage, ReusesAMatchingReferenceAndTracesOtherwise) {
 // gltf-aniso in a bake that exports the glTF maps shades them per texel (what an engine
 // loading the glTF shows); without them it shades the material's exponents. The pits
 // widen the lobe where they are, so the two images part there and agree on the flat
-// metal between them, where the maps hold the material's own lobe.
+// metal between them, where the maps hold the material's own lobe (to the rounding of
+// 16-bit PNGs, gltf_bits = 16; 8 bits round α by up to 1.2% at this lobe, MATH.md 10.6).
 TEST(PreviewStage, GltfAnisoInABakeReadsTheExportedMaps) {
   const fs::path dir = testing_cli::scratchDir("stages-preview-gltf-maps");
   const std::string scene = R"(title = "gltf maps"
@@ -349,6 +350,8 @@ samples = 4
 seed = 5
 [preview]
 frames = 0
+[export]
+gltf_bits = 16
 [outputs]
 normal_map = "n.png"
 preview = "p.png"
@@ -386,7 +389,7 @@ preview = "p.png"
   auto at = [&](double q) { return rel[size_t(q * double(rel.size() - 1))]; };
   std::printf("[gltf maps] relative difference: median %.3g, 90th %.3g, 99th %.3g\n", at(0.5),
               at(0.9), at(0.99));
-  // Measured: median 2.7e-5 (16-bit PNGs round the flat texels' own lobe), 90th 0.41.
+  // Measured: median 2.7e-5 (16-bit PNGs round the flat texels' own lobe), 90th 0.30.
   EXPECT_LE(at(0.5), 1e-3);
   EXPECT_GE(at(0.9), 0.05);
 }
