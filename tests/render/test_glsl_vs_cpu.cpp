@@ -300,4 +300,91 @@ TEST_P(GltfMap, ShadesTheMaterialOfTheMap) {
 INSTANTIATE_TEST_SUITE_P(Backends, GltfMap, ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
                          [](const auto& p) { return std::string(render::glBackendName(p.param)); });
 
+// gltf-aniso's environment sampler (preview.frag sampleGgxHalfVector, MATH.md section 11:
+// the dual basis of the extension's frame, pdf D (ñ·h) ñ.z) under a uniform white
+// environment with F0 = 1: each pixel is the white furnace W(v) = ∫ f_s (ñ·l) dω_l of its
+// ñ and v, which the CPU integrates on a grid over ñ's hemisphere from libmdf's BRDF,
+// with no sampler at all. A pdf without the factor ñ.z would be off by 1/ñ.z (the bump
+// map's tilts reach ñ.z = 0.53); only tilted texels are compared.
+class GltfEnvironment : public ::testing::TestWithParam<GlBackend> {};
+
+TEST_P(GltfEnvironment, UniformWhiteEnvironmentGivesTheFurnace) {
+  MDF_GL_CONTEXT_OR_SKIP(ctx, GetParam());
+  constexpr int kSide = 48;
+  const render::FloatImage nmap = testgl::bumpNormalMap(64);
+  render::FloatImage env;
+  env.width = 16;
+  env.height = 8;
+  env.channels = 3;
+  env.pixels.assign(16 * 8 * 3, 1.0f);
+  render::PreviewSetup s = testgl::sphereSetup(kSide);
+  s.lights.clear();
+  s.ex = 30;
+  s.ey = 8;
+  s.f0 = {1, 1, 1};
+  s.normalMap = &nmap;
+  s.environment = &env;
+  s.environmentSamples = 1024;
+  render::FloatImage color;
+  {
+    render::PreviewRenderer r(*ctx, s);
+    r.render(Technique::GltfAniso);
+    color = r.readColor();
+  }
+  s.debugOutputs = true;
+  render::PreviewRenderer r(*ctx, s);
+  r.render(Technique::GltfAniso);
+  const auto dbg = r.readDebug();
+  const mdf::Material<double> m{mdf::Variant::GltfAniso, {30, 8}, mdf::Vec3<double>(1)};
+  // W(v) on a midpoint grid in (cos θ, φ) about ñ: dω = d(cos θ) dφ.
+  const auto furnace = [&](mdf::Vec3<double> n, mdf::Vec3<double> v) {
+    const auto tilt = mdf::Tilt<double>::fromNormal(n);
+    const mdf::Vec3<double> nn = tilt.normal();
+    const mdf::Vec3<double> a =
+        std::abs(nn.x) < 0.9 ? mdf::Vec3<double>(1, 0, 0) : mdf::Vec3<double>(0, 1, 0);
+    const mdf::Vec3<double> e1 = glm::normalize(glm::cross(a, nn)), e2 = glm::cross(nn, e1);
+    constexpr int kU = 768, kPhi = 1536;
+    double sum = 0;
+    for (int i = 0; i < kU; ++i) {
+      const double c = (i + 0.5) / kU, sn = std::sqrt((1 - c) * (1 + c));
+      for (int j = 0; j < kPhi; ++j) {
+        const double phi = 2 * M_PI * (j + 0.5) / kPhi;
+        const mdf::Vec3<double> l = sn * std::cos(phi) * e1 + sn * std::sin(phi) * e2 + c * nn;
+        sum += mdf::specularBrdf(m, tilt, l, v).x * c;
+      }
+    }
+    return sum * (2 * M_PI) / (double(kU) * kPhi);
+  };
+  double worst = 0, meanRel = 0;
+  int compared = 0;
+  const size_t pixels = size_t(kSide) * kSide;
+  for (size_t p = 0; p < pixels && compared < 40; p += 7) {
+    const float* n = &dbg.normal.pixels[p * 4];
+    const float* v = &dbg.view.pixels[p * 4];
+    const mdf::Vec3<double> nn(n[0], n[1], n[2]), vv(v[0], v[1], v[2]);
+    if (glm::length(nn) < 0.5 || nn.z > 0.9 || vv.z < 0.3 || glm::dot(nn, vv) < 0.3) continue;
+    const double cpu = furnace(glm::normalize(nn), glm::normalize(vv));
+    if (cpu < 0.05) continue;
+    const double gpu = color.pixels[p * 3];
+    const double rel = std::abs(gpu / cpu - 1);
+    worst = std::max(worst, rel);
+    meanRel += rel;
+    ++compared;
+  }
+  meanRel /= std::max(compared, 1);
+  std::printf(
+      "[gltf-env] backend=%s: uniform environment against the CPU furnace over %d tilted "
+      "pixels: max rel %.3g, mean %.3g\n",
+      std::string(render::glBackendName(GetParam())).c_str(), compared, worst, meanRel);
+  EXPECT_GE(compared, 20);
+  // Measured: max 1.5e-3, mean 6.3e-4 (1024 quasi-random samples a pixel); without the
+  // pdf's ñ.z, max 0.33, mean 0.20.
+  EXPECT_LE(worst, 1e-2);
+  EXPECT_LE(meanRel, 3e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, GltfEnvironment,
+                         ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
+                         [](const auto& p) { return std::string(render::glBackendName(p.param)); });
+
 }  // namespace
