@@ -29,4 +29,5 @@ add_subdirectory(export)  # engine-ready outputs: unit normals, roughness, mips,
 add_subdirectory(stages)  # libbake's preview, reference and report stages
 add_subdirectory(io)  # the file layer and inputs: faults at every write point, signals, limits
 add_subdirectory(mesh)  # meshes from files, MikkTSpace tangents, preview on a mesh
+add_subdirectory(engine)  # three.js in headless Chromium on the exported glTF, against gltf-aniso
 add_subdirectory(fuzz)  # fuzz targets, and the replay of their seed corpora (tests/fuzz/*/)
