@@ -44,9 +44,10 @@ const origin = `http://127.0.0.1:${server.address().port}`;
 const t0 = Date.now();
 const browser = await puppeteer.launch({
   executablePath: job.chromium,
-  headless: true,
+  headless: true,  // --headless=new
+  timeout: 90000,  // a start on a loaded 2-core machine takes several seconds
   // WebGL2 through ANGLE on SwiftShader: no GPU needed. No sandbox: the tests run as root.
-  args: ['--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-sandbox',
+  args: ['--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-sandbox',
          '--disable-dev-shm-usage'],
 });
 let failed = false;

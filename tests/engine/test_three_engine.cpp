@@ -98,7 +98,9 @@ struct Case {
 
 // Uniform maps: the perturbed normal is the geometric one, so a tangent built in either's
 // frame is the same. Pitted maps: the two frames part, and the comparison holds where
-// gltf-aniso builds its tangent in the geometric frame as the extension does.
+// gltf-aniso builds its tangent in the geometric frame as the extension does, and lights
+// what three.js lights where the perturbed normal faces away from the eye (three.js takes
+// n·v as 0 there and shades on; the extension's sample code leaves the case open).
 const Case kUniform[] = {{"uniform-b0", false, 200, 10, 0},
                          {"uniform-b30", false, 200, 10, 30},
                          {"uniform-b90", false, 200, 10, 90},
