@@ -111,7 +111,8 @@ const Case kPitted[] = {{"pitted-b0", true, 200, 10, 0},
                         {"pitted-iso", true, 100, 100, 0}};
 
 // A sphere of aluminium under the two lights, no environment, a black background, its
-// glTF and gltf-aniso's image baked into dir/name. Uniform maps are pits with none at
+// glTF and gltf-aniso's image baked into dir/name; 64 segments rather than 96 halve the
+// glTF the browser loads, and both draw the same mesh. Uniform maps are pits with none at
 // 16 bits: 8 bits cannot hold the flat normal's 0.5 ((128, 128, 255) tilts it by 0.32°,
 // half a pixel of highlight on this sphere, so the map would not be uniform), at 16 bits
 // it is flat to 2e-5, and the browser's 8-bit reading of the file stays in the figure.
@@ -122,7 +123,7 @@ fs::path bake(const fs::path& dir, const Case& c) {
   std::ostringstream s;
   s << "title = \"engine " << c.name << "\"\n"
     << "[render]\nsize = " << kSize << "\ntechniques = [\"gltf-aniso\"]\nbackground = [0, 0, 0]\n"
-    << "[geometry]\nshape = \"sphere\"\n"
+    << "[geometry]\nshape = \"sphere\"\nsegments = 64\n"
     << "[material]\nex = " << c.ex << "\ney = " << c.ey
     << "\nmetal = \"aluminium\"\nbrushing = " << c.brushingDeg << "\n";
   for (const Light& l : kLights) {
