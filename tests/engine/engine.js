@@ -92,7 +92,7 @@ window.renderCase = async (url, models, size, lights) => {
   }
   if (gltf.cameras.length === 0) throw new Error(`${url}: no camera`);
   const camera = gltf.cameras[0];
-  camera.aspect = 1;
+  camera.aspect = 1;  // the square target
   camera.updateProjectionMatrix();
   scene.updateMatrixWorld(true);
 
