@@ -114,7 +114,7 @@ void validate(const ReportRequest& rq) {
 }
 
 #ifndef MDF_HAVE_EMBREE
-ReportData computeReport(const ReportRequest&, Progress&) {
+ReportData computeReport(const ReportRequest&, Progress&, render::OutputSet*) {
   throw std::runtime_error(
       "built without Embree: reconfigure with -DMDF_WITH_EMBREE=ON (Debian package "
       "libembree-dev)");
@@ -177,7 +177,8 @@ std::unique_ptr<render::GlContext> reportGlContext(const ReportParams& p) {
 
 }  // namespace
 
-ReportData computeReport(const ReportRequest& rq, Progress& progress) {
+ReportData computeReport(const ReportRequest& rq, Progress& progress,
+                         render::OutputSet* references) {
   validate(rq);
   const Scene& scene = rq.scene;
   const ReportParams& p = rq.params;
@@ -194,7 +195,9 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
   ReportData d = reportData(rq, traced);
 
   // The reference: given, cached by its key, or traced.
-  ReferenceCache cache(scene, traced, p, rq.dir, progress);
+  render::OutputSet ownReferences;
+  ReferenceCache cache(scene, traced, p, rq.dir, references ? *references : ownReferences,
+                       progress);
   std::optional<ReferenceFiles> given;
   if (!rq.referenceExr.empty()) given = readGivenReference(rq, progress);
   if (given) {
@@ -231,6 +234,7 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress) {
   d.referenceRadiance = std::move(ref.radiance);
   d.referenceVarianceImage = std::move(ref.variance);
   if (shadingRef) d.referenceShadingOnlyRadiance = std::move(shadingRef->radiance);
+  if (!references) commitOutputs(ownReferences);
   return d;
 }
 
@@ -241,9 +245,9 @@ void writeReportImages(const ReportData& d, render::OutputSet& set) {
 }
 
 StageResult runReport(const ReportRequest& rq, Progress& progress) {
-  const ReportData d = computeReport(rq, progress);
+  render::OutputSet set;  // the references traced, then the report's files
+  const ReportData d = computeReport(rq, progress, &set);
   progress.step("writing");
-  render::OutputSet set;
   writeReportImages(d, set);
   writeReportCsv(d, set, rq.dir / "report.csv");
   writeReportJson(d, set, rq.dir / "report.json");

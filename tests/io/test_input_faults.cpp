@@ -234,3 +234,46 @@ TEST(InputFaults, ATemporaryNameWithoutAPidIsLeftAlone) {
   EXPECT_TRUE(fs::exists(dir / "out/n.png"));
   EXPECT_EQ(readFile(odd), "not ours");
 }
+
+// A reference the user names that is missing, a FIFO or truncated is bad input; one of
+// other parameters is traced anew (its own test in tests/stages).
+TEST(InputFaults, AGivenReferenceThatCannotBeReadIsBadInput) {
+  const fs::path dir = testing_cli::scratchDir("inputs-reference");
+  ASSERT_EQ(run("reference --quiet --size 16 --spp 1 -o " + quote(dir / "r.exr")).status, 0);
+  const std::string bytes = readFile(dir / "r.exr");
+  write(dir / "cut.exr", bytes.substr(0, bytes.size() / 2));
+  fs::copy_file(dir / "r.variance.exr", dir / "cut.variance.exr");
+  ASSERT_EQ(::mkfifo((dir / "fifo.exr").c_str(), 0644), 0);
+  for (const std::string given : {"missing.exr", "fifo.exr", "cut.exr"}) {
+    const auto r = run("report --quiet --size 16 --spp 1 --reference " + quote(dir / given) +
+                       " -o " + quote(dir / "report"));
+    EXPECT_EQ(r.status, 2) << given << ": " << r.err;
+    EXPECT_NE(r.err.find("--reference"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "report/report.md")) << given;
+  }
+}
+
+// A report interrupted after its reference was traced leaves no reference behind: the
+// references go into place with the report's files, or not at all.
+TEST(InputFaults, AnInterruptedReportAddsNothingToItsReferenceCache) {
+  const fs::path dir = testing_cli::scratchDir("inputs-report-cache");
+  const pid_t pid = testing_signals::spawn({"report", "--quiet", "--size", "32", "--spp", "2",
+                                            "--frames", "100000", "-o", dir.string()});
+  // The traced reference's temporary, ".reference-<hash>.tmp<pid>-<n>.exr", marks the end of
+  // the trace; the frames of the rows take far longer.
+  bool traced = false;
+  for (int k = 0; k < 60000 && !traced; ++k) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.path().filename().string().rfind(".reference-", 0) == 0) traced = true;
+    if (!traced) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(traced) << "no reference was traced";
+  ::kill(pid, SIGTERM);
+  int raw = 0;
+  ASSERT_EQ(::waitpid(pid, &raw, 0), pid);
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 128 + SIGTERM);
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_TRUE(e.is_directory()) << e.path() << " left by an interrupted report";
+}

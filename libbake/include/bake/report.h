@@ -164,8 +164,11 @@ void validate(const ReportRequest& request);
 
 // Traces (step "tracing") or reuses the reference, draws and times every row (step
 // "drawing"), the convergence and the stability sweep. Writes only the reference cache
-// in request.dir. Throws InputError, Interrupted, std::runtime_error.
-ReportData computeReport(const ReportRequest& request, Progress& progress);
+// in request.dir: the references it traces go into `references` when given (in place when
+// that set commits), else into a set of its own committed at the end, so that an
+// interrupted report adds nothing. Throws InputError, Interrupted, std::runtime_error.
+ReportData computeReport(const ReportRequest& request, Progress& progress,
+                         render::OutputSet* references = nullptr);
 
 // The writers, one file each, as members of `set` (in place together at set.commit()).
 // Each recomputes the verdict (report/verdict.h) from the data: Pareto flags and ranks
@@ -187,7 +190,8 @@ std::string writeReportPlot(const ReportData& data, render::OutputSet& set, cons
 std::string writeReportContactSheet(const ReportData& data, render::OutputSet& set,
                                     const fs::path& path);
 
-// computeReport, then every writer into request.dir, one OutputSet. summary: scene,
+// computeReport, then every writer into request.dir, one OutputSet with the references
+// traced. summary: scene,
 // referenceCached, referenceReused, reference, markdown, csv, json, html, plot, plotSvg,
 // contactSheet, stability, rows, gl, verdict (rankedBy, geometryDominates, timer,
 // sentences).

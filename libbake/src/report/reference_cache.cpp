@@ -2,21 +2,27 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <utility>
 
 #include "render/image_io.h"
+#include "render/input_file.h"
 #include "stage_util.h"
 
 namespace bake {
 
 std::optional<ReferenceFiles> readReference(const fs::path& path, const fs::path& variancePath,
-                                            const std::string& key, int size, std::string* why) {
+                                            const std::string& key, int size, std::string* why,
+                                            bool given) {
   auto fail = [&](std::string w) -> std::optional<ReferenceFiles> {
     if (why) *why = std::move(w);
     return std::nullopt;
   };
-  if (!fs::exists(path) || !fs::exists(variancePath)) return fail("no such file");
+  if (!given && (!fs::exists(path) || !fs::exists(variancePath))) return fail("no such file");
   try {
+    if (given)  // files the user named: missing, special or unreadable is bad input
+      for (const fs::path& f : {path, variancePath}) ::close(render::openRegularFile(f));
     render::FloatImage a = render::readImage(path), v = render::readImage(variancePath);
     const auto it = a.attributes.find("mdfbake:key");
     const auto iv = v.attributes.find("mdfbake:key");
@@ -37,6 +43,9 @@ std::optional<ReferenceFiles> readReference(const fs::path& path, const fs::path
     f.variancePath = variancePath;
     f.cached = true;
     return f;
+  } catch (const render::InputError& e) {
+    if (given) throw InputError(std::string("--reference ") + e.what());
+    return fail(e.what());
   } catch (const std::exception& e) {
     return fail(e.what());
   }
@@ -52,7 +61,7 @@ std::optional<ReferenceFiles> readGivenReference(const ReportRequest& rq, Progre
   const std::string key = referenceKey(rq.scene, reportReference(rq.params));
   std::string why;
   std::optional<ReferenceFiles> given =
-      readReference(rq.referenceExr, variance, key, rq.params.size, &why);
+      readReference(rq.referenceExr, variance, key, rq.params.size, &why, true);
   if (!given)
     progress.note(fmt::format("reference {} not used: {}; tracing the report's own",
                               rq.referenceExr.string(), why));
@@ -60,8 +69,9 @@ std::optional<ReferenceFiles> readGivenReference(const ReportRequest& rq, Progre
 }
 
 ReferenceCache::ReferenceCache(const Scene& scene, const TracedScene& traced,
-                               const ReportParams& params, const fs::path& dir, Progress& progress)
-    : scene_(scene), traced_(traced), params_(params), dir_(dir), progress_(progress) {}
+                               const ReportParams& params, const fs::path& dir,
+                               render::OutputSet& set, Progress& progress)
+    : scene_(scene), traced_(traced), params_(params), dir_(dir), set_(set), progress_(progress) {}
 
 ReferenceFiles ReferenceCache::obtain(int spp, uint64_t seed, bool shadingOnly) {
   const std::string key = referenceCacheKey(scene_, params_.size, spp, seed, params_.cells) +
@@ -106,8 +116,8 @@ ReferenceFiles ReferenceCache::trace(const std::string& key, int spp, uint64_t s
   run.image.radiance.attributes = attrs;
   run.image.variance.attributes = attrs;
   run.image.variance.attributes["mdfbake:content"] = "variance of the pixel mean";
-  render::writeImage(f.variancePath, run.image.variance);
-  render::writeImage(f.path, run.image.radiance);  // last: its presence marks a complete pair
+  render::writeImage(set_, f.variancePath, run.image.variance);
+  render::writeImage(set_, f.path, run.image.radiance);  // last: its presence marks a whole pair
   wrote_.push_back(f.variancePath);
   wrote_.push_back(f.path);
   f.radiance = std::move(run.image.radiance);

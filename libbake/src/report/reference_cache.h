@@ -1,7 +1,8 @@
 // The report's references (report.h): each a pair of OpenEXR files, radiance and the
 // variance of its pixel mean, named by the hash of its key (referenceCacheKey) in the
 // report's directory. A pair whose mdfbake:key and size match is read; else the scene is
-// traced and the pair written, the radiance last (its presence marks a complete pair).
+// traced and the pair added to an output set, the radiance last (its presence marks a
+// whole pair), in place when the set commits.
 #pragma once
 
 #include <cstdint>
@@ -25,30 +26,33 @@ struct ReferenceFiles {
 };
 
 // The pair at `path` and `variancePath` when both carry mdfbake:key `key` (hash) and are
-// `size` pixels square; else nothing, and `why` (when not null) says why not.
+// `size` pixels square; else nothing, and `why` (when not null) says why not. `given`: the
+// user named the files, and one that is missing, not a regular file or unreadable
+// (truncated) throws InputError instead.
 std::optional<ReferenceFiles> readReference(const std::filesystem::path& path,
                                             const std::filesystem::path& variancePath,
                                             const std::string& key, int size,
-                                            std::string* why = nullptr);
+                                            std::string* why = nullptr, bool given = false);
 
 // The reference given by the request (ReportRequest::referenceExr, its variance beside it
 // unless named) when its key is the report's (reportReference); else nothing, and a note
-// on `progress` says why.
+// on `progress` says why. Throws InputError for files that cannot be read.
 std::optional<ReferenceFiles> readGivenReference(const ReportRequest& request, Progress& progress);
 
 class ReferenceCache {
  public:
   // The scene as traced (`traced`, from `scene`) at params.size and params.cells; the
-  // files in `dir`. Tracing shows as step "tracing" on `progress`.
+  // files in `dir`, those traced added to `set`. Tracing shows as step "tracing" on
+  // `progress`.
   ReferenceCache(const Scene& scene, const TracedScene& traced, const ReportParams& params,
-                 const std::filesystem::path& dir, Progress& progress);
+                 const std::filesystem::path& dir, render::OutputSet& set, Progress& progress);
 
   // The reference at `spp` and `seed`, read or traced. shadingOnly: the pits' analytic
   // normals on the smooth shape, no shadow rays (ReportData::referenceShadingOnly).
   // Throws Interrupted when the trace is cancelled.
   ReferenceFiles obtain(int spp, uint64_t seed, bool shadingOnly = false);
 
-  // The files traced and written so far, each pair variance first.
+  // The files traced and added to the set so far, each pair variance first.
   const std::vector<std::filesystem::path>& wrote() const { return wrote_; }
 
  private:
@@ -59,6 +63,7 @@ class ReferenceCache {
   const TracedScene& traced_;
   const ReportParams& params_;
   std::filesystem::path dir_;
+  render::OutputSet& set_;
   Progress& progress_;
   // The ray scenes, each built once, when a trace of its kind is first needed.
   std::unique_ptr<render::RayScene> rays_, flatRays_;
