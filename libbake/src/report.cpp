@@ -9,6 +9,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <tuple>
 
 #include "bake/reference.h"
 #include "render/atomic_file.h"
@@ -110,6 +111,25 @@ void validate(const ReportRequest& rq) {
     throw InputError("lut-warp shades mdf or mdf-jacobian: set lut.variant to one of them");
   if (!rq.referenceExr.empty() && rq.referenceExr.extension() != ".exr")
     throw InputError("reference " + rq.referenceExr.string() + ": an .exr");
+  // Each resolution's tables as baked (scene::ResolvedLut::bytes) and their GL textures,
+  // one resolution at a time; a table file of the scene is not baked.
+  for (const mdf::LutLayout& l : lutLayoutsOf(rq)) {
+    double bytes = 0;
+    for (const auto& [t, content, file] : {std::tuple{Technique::LutMdf, "mdf", s.lutMdfFile},
+                                           std::tuple{Technique::LutWarp, "warp", s.lutWarpFile}}) {
+      if (!file.empty() || std::count(techniques.begin(), techniques.end(), t) == 0) continue;
+      scene::LutParams lp = s.lut;
+      lp.content = content;
+      lp.deltaRes = l.deltaRes;
+      lp.hRes = l.hRes;
+      try {
+        bytes += 2 * scene::resolveLut(lp).bytes;
+      } catch (const scene::ParamError& e) {
+        throw InputError(fmt::format("lut_resolutions {}x{}: {}", l.deltaRes, l.hRes, e.what()));
+      }
+    }
+    checkMemory(fmt::format("lut_resolutions {}x{}", l.deltaRes, l.hRes), bytes);
+  }
   checkOutputPath("-o", rq.dir / "report.md");
 }
 

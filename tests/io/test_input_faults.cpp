@@ -124,6 +124,17 @@ TEST(InputFaults, AnInputsContentsAreCheckedBeforeTheFirstWrite) {
   EXPECT_NE(r.err.find("environment.file"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out/n.png"));
 
+  write(dir / "nan.obj", "v 0 0 0\nv 1 0 0\nv 0 1 nan\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  write(dir / "s.toml",
+        "[render]\nsize = 32\ntechniques = [\"mdf\"]\n[geometry]\n"
+        "mesh = \"nan.obj\"\n[normal_map.pits]\ncount = 6\nradius = [0.05, 0.08]\n"
+        "size = 32\n[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\n"
+        "preview = \"p.png\"\n");
+  r = run("bake " + quote(dir / "s.toml"));
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("geometry.mesh"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out/n.png"));
+
   ASSERT_EQ(
       run("lut --quiet --ex 50 --ey 5 --delta-res 2 --h-res 8 -o " + quote(dir / "t.exr")).status,
       0);
@@ -276,4 +287,49 @@ TEST(InputFaults, AnInterruptedReportAddsNothingToItsReferenceCache) {
   EXPECT_EQ(WEXITSTATUS(raw), 128 + SIGTERM);
   for (const auto& e : fs::recursive_directory_iterator(dir))
     EXPECT_TRUE(e.is_directory()) << e.path() << " left by an interrupted report";
+}
+
+// Tables whose memory the machine does not have are refused up front, with the estimate,
+// by every command that bakes them; a side over the layout's limit is refused as such.
+TEST(InputFaults, LutResolutionsAreCheckedAgainstMemoryInEveryCommand) {
+  const fs::path dir = testing_cli::scratchDir("inputs-lut-memory");
+  for (const std::string cmd : {"preview --lut-res 512x1024 -o " + quote(dir / "p.png"),
+                                "report --lut-resolutions 512x1024 -o " + quote(dir / "r")}) {
+    const auto r = run(cmd);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("pixels a side; at most 32768"), std::string::npos) << r.err;
+  }
+  // 32 x 1024: 32768 a side, allowed by the layout, about 32 GiB with the GL's copies.
+  for (const std::string cmd : {"preview --lut-res 32x1024 -o " + quote(dir / "p.png"),
+                                "report --lut-resolutions 32x1024 -o " + quote(dir / "r")}) {
+    const auto r = run(cmd);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("needs about"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "p.png"));
+  EXPECT_FALSE(fs::exists(dir / "r/report.md"));
+}
+
+// Maps a GL cannot hold (a real 1 x 65536 map, over llvmpipe's 16384) and headers of
+// maps no machine can hold are input errors naming the file.
+TEST(InputFaults, MapsOverTheLimitsAreInputErrorsNamingTheFile) {
+  const fs::path dir = testing_cli::scratchDir("inputs-map-limits");
+  render::FloatImage thin;
+  thin.width = 1;
+  thin.height = 65536;
+  thin.channels = 3;
+  thin.pixels.assign(65536 * 3, 0.5f);
+  render::writeImage(dir / "thin.png", thin);
+  // A PNG signature and an IHDR chunk of 100000 x 100000 (its CRC included), nothing more.
+  const unsigned char bomb[] = {0x89, 'P',  'N', 'G', '\r', '\n', 0x1a, '\n', 0,    0,    0,
+                                13,   'I',  'H', 'D', 'R',  0,    1,    0x86, 0xa0, 0,    1,
+                                0x86, 0xa0, 8,   2,   0,    0,    0,    0x27, 0x30, 0x9c, 0x9f};
+  write(dir / "bomb.png", std::string(reinterpret_cast<const char*>(bomb), sizeof bomb));
+  for (const std::string map : {"thin.png", "bomb.png"}) {
+    const auto r = run("preview --size 16 --techniques nmap --normal-map " + quote(dir / map) +
+                       " -o " + quote(dir / "p.png"));
+    EXPECT_EQ(r.status, 2) << map << ": " << r.err;
+    EXPECT_NE(r.err.find(map), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "p.png"));
+  }
 }

@@ -106,3 +106,26 @@ TEST(ContactSheet, TinyTilesBreakWords) {
 }
 
 }  // namespace
+
+// A title of any length takes at most two lines of the sheet: the sheets of 20 KB titles
+// are no taller than an untitled one plus two lines of the base font (12 px at 64² tiles,
+// a line 1.5 font high) and the gap.
+TEST(ContactSheet, ALongTitleIsCutToTwoLines) {
+  const std::filesystem::path font = render::defaultFontPath();
+  if (font.empty()) GTEST_SKIP() << "no TrueType font (fonts-dejavu-core)";
+  render::FloatImage black;
+  black.width = black.height = 64;
+  black.channels = 3;
+  black.pixels.assign(64 * 64 * 3, 0.0f);
+  const std::vector<render::ContactSheetCell> cells(2, {&black, "mdf"});
+  const auto heightFor = [&](const std::string& title) {
+    return render::makeContactSheet(cells, 2, title, font, nullptr).height;
+  };
+  std::string words;
+  while (words.size() < 20000) words += "lorem ipsum dolor ";
+  const int untitled = heightFor(""), bound = untitled + 2 * 18 + 4;
+  for (const std::string& title : {words, std::string(20000, 'x')}) {
+    EXPECT_GT(heightFor(title), untitled);
+    EXPECT_LE(heightFor(title), bound);
+  }
+}
