@@ -22,9 +22,13 @@ namespace bake {
 
 namespace {
 
-constexpr const char* kStateFile = ".mdfbake-state.json";
+// The bake's own files, in one hidden folder of the output directory; the manifest is a
+// deliverable beside the outputs and holds no time.
+constexpr const char* kOwnDir = ".mdfbake";
+constexpr const char* kStateFile = ".mdfbake/state.json";
+constexpr const char* kLockFile = ".mdfbake/lock";
+constexpr const char* kLogFile = ".mdfbake/log.json";  // what ran, why, in how many seconds
 constexpr const char* kManifestFile = "manifest.json";
-constexpr const char* kLockFile = ".mdfbake.lock";
 
 // JSON text that is valid whatever bytes a path holds (non-UTF-8 replaced by U+FFFD).
 std::string dumpJson(const nlohmann::json& j) {
@@ -159,13 +163,19 @@ void Bake::checkAll() {
   outputs_.push_back({kManifestFile, "bake", ""});
   outputs_.push_back({kStateFile, "bake", ""});
   outputs_.push_back({kLockFile, "bake", ""});
+  outputs_.push_back({kLogFile, "bake", ""});
   if (!settings_.depfile.empty())
     outputs_.push_back(
         {fs::absolute(settings_.depfile).lexically_normal().lexically_relative(job_.dir), "bake",
          ""});
   // The bake's own files are written in place (the lock) or describe the others (state,
   // manifest, depfile): each is a regular file or absent, never a link to follow.
-  for (auto o = outputs_.end() - (settings_.depfile.empty() ? 3 : 4); o != outputs_.end(); ++o) {
+  if (struct stat st{}; ::lstat((job_.dir / kOwnDir).c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+    throw InputError(
+        fmt::format("{}: {} is not a directory: the bake keeps its own files there; "
+                    "remove it",
+                    job_.source, (job_.dir / kOwnDir).lexically_normal().string()));
+  for (auto o = outputs_.end() - (settings_.depfile.empty() ? 4 : 5); o != outputs_.end(); ++o) {
     struct stat st {};
     const fs::path p = job_.dir / o->path;
     if (::lstat(p.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
@@ -262,6 +272,7 @@ std::vector<StageReport> Bake::run(Runner& runner,
   // now, interrupted or not: the stages that finished with their new outputs, the others
   // with their earlier ones. It and the depfile are written even after an interrupt.
   files_.write(kManifestFile, manifest(reports));
+  files_.write(kLogFile, log(reports));
   if (!settings_.depfile.empty()) render::writeRecordAtomically(settings_.depfile, depfile());
   return reports;
 }
@@ -272,12 +283,7 @@ std::string Bake::manifest(const std::vector<StageReport>& reports) const {
     outputs.push_back(
         {{"path", path.generic_string()}, {"stage", rec.first}, {"xxh3_128", rec.second}});
   nlohmann::json stages = nlohmann::json::array();
-  for (const StageReport& r : reports)
-    stages.push_back({{"stage", r.id},
-                      {"ran", r.decision.run && r.ok},
-                      {"ok", r.ok},
-                      {"why", r.ok ? r.decision.why : (r.error.empty() ? r.decision.why : r.error)},
-                      {"seconds", r.seconds}});
+  for (const StageReport& r : reports) stages.push_back({{"stage", r.id}, {"ok", r.ok}});
   const std::string scene = job_.sceneFile.empty()
                                 ? job_.source
                                 : job_.sceneFile.lexically_relative(job_.dir).generic_string();
@@ -290,6 +296,17 @@ std::string Bake::manifest(const std::vector<StageReport>& reports) const {
   for (const StageReport& r : reports)
     if (r.result.summary.contains("uv_stretch")) m["uv_stretch"] = r.result.summary["uv_stretch"];
   return dumpJson(m);
+}
+
+std::string Bake::log(const std::vector<StageReport>& reports) const {
+  nlohmann::json stages = nlohmann::json::array();
+  for (const StageReport& r : reports)
+    stages.push_back({{"stage", r.id},
+                      {"ran", r.decision.run && r.ok},
+                      {"ok", r.ok},
+                      {"why", r.ok ? r.decision.why : (r.error.empty() ? r.decision.why : r.error)},
+                      {"seconds", r.seconds}});
+  return dumpJson({{"format", "mdfbake-log"}, {"version", 1}, {"stages", stages}});
 }
 
 std::string Bake::depfile() const {
@@ -317,7 +334,7 @@ std::string makeEscape(const std::string& path) {
 
 DirectoryLock::DirectoryLock(const fs::path& dir) {
   std::error_code ec;
-  fs::create_directories(dir, ec);
+  fs::create_directories(dir / kOwnDir, ec);
   const fs::path path = dir / kLockFile;
   // Not through a symbolic link, and only a regular file: the lock's pid is written in place.
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);

@@ -55,8 +55,7 @@ TEST(Bake, OneOutputRunsOneStageThenNothing) {
   std::set<std::string> files;
   for (const auto& e : fs::directory_iterator(dir / "out"))
     files.insert(e.path().filename().string());
-  EXPECT_EQ(files, (std::set<std::string>{"lut.exr", "manifest.json", ".mdfbake-state.json",
-                                          ".mdfbake.lock"}));
+  EXPECT_EQ(files, (std::set<std::string>{"lut.exr", "manifest.json", ".mdfbake"}));
 
   const auto second = run("bake --progress " + (dir / "s.toml").string());
   ASSERT_EQ(second.status, 0) << second.err;

@@ -197,7 +197,7 @@ TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
   EXPECT_EQ(plan.out.find("would run"), std::string::npos) << plan.out;
   const std::string manifest = readFile(b / "scenes/out/manifest.json");
   EXPECT_EQ(manifest.find(a.string()), std::string::npos) << "an absolute path in the manifest";
-  EXPECT_EQ(readFile(b / "scenes/out/.mdfbake-state.json").find(a.string()), std::string::npos);
+  EXPECT_EQ(readFile(b / "scenes/out/.mdfbake/state.json").find(a.string()), std::string::npos);
   const auto rebake = run("bake --progress " + quote(b / "scenes/s.toml"));
   ASSERT_EQ(rebake.status, 0) << rebake.err;
   EXPECT_EQ(rebake.err.find(" ran "), std::string::npos) << rebake.err;
@@ -228,11 +228,13 @@ TEST(Engine, SameBytesAcrossThreadCountsAndDirectories) {
   ASSERT_EQ(run("bake --quiet --threads 2 " + quote(b / "deeper/s.toml")).status, 0);
   auto fa = filesUnder(a / "out"), fb = filesUnder(b / "deeper/out");
   for (auto* f : {&fa, &fb}) {
-    f->erase("manifest.json");        // holds the stages' times
-    f->erase(".mdfbake-state.json");  // holds modification times
-    f->erase(".mdfbake.lock");
+    // The bake's own folder holds modification times, the lock's pid and the stages'
+    // seconds; every deliverable, manifest.json included, is byte-identical.
+    f->erase(".mdfbake/state.json");
+    f->erase(".mdfbake/lock");
+    f->erase(".mdfbake/log.json");
   }
-  ASSERT_EQ(fa.size(), 5u);
+  ASSERT_EQ(fa.size(), 6u);
   for (const auto& [name, bytes] : fa) {
     ASSERT_TRUE(fb.count(name)) << name;
     EXPECT_TRUE(bytes == fb.at(name)) << name << " differs between the two bakes";
@@ -301,7 +303,7 @@ TEST(Engine, HostilePathsGiveValidJsonEverywhere) {
   EXPECT_TRUE(j.at("ok").get<bool>());
   const auto manifest = nlohmann::json::parse(readFile(dir / "out/manifest.json"));
   EXPECT_EQ(manifest.at("outputs").size(), 5u);
-  EXPECT_NO_THROW(nlohmann::json::parse(readFile(dir / "out/.mdfbake-state.json")));
+  EXPECT_NO_THROW(nlohmann::json::parse(readFile(dir / "out/.mdfbake/state.json")));
   const auto plan = run("bake --dry-run --json " + quote(dir / "s.toml"));
   EXPECT_NO_THROW(nlohmann::json::parse(plan.out)) << plan.out;
 }

@@ -384,7 +384,7 @@ TEST(BakeFaults, TwoBakesIntoOneDirectoryNeverMix) {
   for (int k = 0; k < 3; ++k) {
     const fs::path dir = v.root / ("both" + std::to_string(k));
     copyTree(v.done[0], dir);
-    fs::remove(dir / ".mdfbake-state.json");  // both versions have everything to bake
+    fs::remove(dir / ".mdfbake/state.json");  // both versions have everything to bake
     const fs::path err[2] = {v.root / "err0", v.root / "err1"};
     const pid_t a =
         spawn({"bake", "--quiet", v.scene[1].string(), "--out-dir", dir.string()}, {}, err[0]);
@@ -524,10 +524,10 @@ TEST(BakeFaults, AKilledBakesLeftoversAreRemovedByTheirNames) {
   const auto r = testing_cli::run("bake --quiet " + quote(root / "s.toml"));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> names = namesOf(filesUnder(root / "out"));
-  EXPECT_EQ(
-      std::set<std::string>(names.begin(), names.end()),
-      (std::set<std::string>{".mdfbake-state.json", ".mdfbake.lock", ".n.tmp" + live + "-0.png",
-                             ".n.tmp.png", "manifest.json", "n.old notes.png", "n.png"}));
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()),
+            (std::set<std::string>{".mdfbake/state.json", ".mdfbake/lock", ".mdfbake/log.json",
+                                   ".n.tmp" + live + "-0.png", ".n.tmp.png", "manifest.json",
+                                   "n.old notes.png", "n.png"}));
 }
 
 }  // namespace

@@ -84,7 +84,7 @@ struct Fixture {
   Fixture() { fs.write("../env.exr", "sky"); }
 
   Plan plan() {
-    Plan p(fs, ".mdfbake-state.json");
+    Plan p(fs, ".mdfbake/state.json");
     p.add({"preview", previewParams, {"normal.png", "lut.exr", "../env.exr"}, {"preview.png"}, {}});
     p.add({"pits", pitsParams, {}, {"normal.png"}, {}});
     p.add({"lut", lutParams, {}, {"lut.exr"}, {}});
@@ -177,10 +177,10 @@ TEST(Plan, CorruptStateRebakesWithANote) {
                                 std::string("\0\xff\xfe", 3)}) {
     Fixture f;
     f.bake();
-    f.fs.write(".mdfbake-state.json", junk);
+    f.fs.write(".mdfbake/state.json", junk);
     Plan p = f.plan();
     ASSERT_EQ(p.notes().size(), 1u) << junk;
-    EXPECT_NE(p.notes()[0].find(".mdfbake-state.json"), std::string::npos);
+    EXPECT_NE(p.notes()[0].find(".mdfbake/state.json"), std::string::npos);
     EXPECT_EQ(f.bake(), (Fixture::Ran{"pits", "lut", "preview"})) << junk;
     EXPECT_EQ(f.bake(), Fixture::Ran{}) << "the state is whole again";
   }

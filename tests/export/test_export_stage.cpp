@@ -471,8 +471,7 @@ TEST(Export, OnlyWhatIsAskedIsComputed) {
   files.clear();
   for (const auto& e : fs::directory_iterator(bakeDir / "out"))
     files.insert(e.path().filename().string());
-  EXPECT_EQ(files, (std::set<std::string>{"r.png", "manifest.json", ".mdfbake-state.json",
-                                          ".mdfbake.lock"}));
+  EXPECT_EQ(files, (std::set<std::string>{"r.png", "manifest.json", ".mdfbake"}));
   const auto again = run("bake --progress " + (bakeDir / "s.toml").string());
   EXPECT_NE(again.err.find("export skipped (unchanged"), std::string::npos) << again.err;
   fs::remove_all(dir);

@@ -95,18 +95,26 @@ TEST(InputFaults, TheBakesOwnFilesAreNeverFollowedThroughALink) {
   const fs::path dir = testing_cli::scratchDir("inputs-links");
   write(dir / "outside/precious.txt", "precious");
   write(dir / "s.toml", scene("", "normal_map = \"n.png\"\n"));
-  for (const std::string name : {".mdfbake.lock", ".mdfbake-state.json", "manifest.json", "s.d"}) {
+  for (const std::string name : {".mdfbake/lock", ".mdfbake/state.json", "manifest.json", "s.d"}) {
     fs::remove_all(dir / "out");
-    fs::create_directories(dir / "out");
-    fs::create_symlink("../outside/precious.txt", dir / "out" / name);
+    fs::create_directories(dir / "out/.mdfbake");
+    fs::create_symlink(dir / "outside/precious.txt", dir / "out" / name);
     const auto r = run("bake --depfile " + quote(dir / "out/s.d") + " " + quote(dir / "s.toml"));
     EXPECT_EQ(r.status, 2) << name << ": " << r.err;
     EXPECT_NE(r.err.find("is a symbolic link, not a regular file"), std::string::npos) << r.err;
     EXPECT_EQ(readFile(dir / "outside/precious.txt"), "precious") << name;
     EXPECT_FALSE(fs::exists(dir / "out/n.png")) << name;
   }
+  // The folder itself as a link to a directory outside: refused, nothing written there.
   fs::remove_all(dir / "out");
-  fs::create_directories(dir / "out/.mdfbake.lock");
+  fs::create_directories(dir / "out");
+  fs::create_directories(dir / "elsewhere");
+  fs::create_directory_symlink(dir / "elsewhere", dir / "out/.mdfbake");
+  const auto linked = run("bake " + quote(dir / "s.toml"));
+  EXPECT_EQ(linked.status, 2) << linked.err;
+  EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
+  fs::remove_all(dir / "out");
+  fs::create_directories(dir / "out/.mdfbake/lock");
   const auto r = run("bake " + quote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("is a directory, not a regular file"), std::string::npos) << r.err;

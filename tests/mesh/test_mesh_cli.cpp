@@ -284,7 +284,7 @@ TEST(MeshCli, BakeRerunsTheMeshStagesWhenTheGltfBinChanges) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(d / "out" / "sheet.png"));
   EXPECT_TRUE(fs::exists(d / "out" / "m.gltf"));
-  EXPECT_NE(testing_cli::readFile(d / "out" / ".mdfbake-state.json").find("../plane.bin"),
+  EXPECT_NE(testing_cli::readFile(d / "out" / ".mdfbake/state.json").find("../plane.bin"),
             std::string::npos);
   r = testing_cli::run("bake --dry-run " + (d / "s.toml").string());
   EXPECT_EQ(r.out.find("would run"), std::string::npos) << r.out;

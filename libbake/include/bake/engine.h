@@ -68,8 +68,11 @@ class Bake {
                                const std::function<Progress&(const Stage&)>& progressFor,
                                const std::function<void(const StageReport&)>& onStage = {});
 
-  // The manifest's text for the plan's recorded outputs and the reports of this run.
+  // The manifest's text: the plan's recorded outputs and whether each stage's are whole;
+  // no time, so identical inputs give identical bytes.
   std::string manifest(const std::vector<StageReport>& reports) const;
+  // The run's log (.mdfbake/log.json): each stage, whether it ran, why, its seconds.
+  std::string log(const std::vector<StageReport>& reports) const;
   // The depfile's text: "target: scene inputs...", paths relative to the working directory.
   std::string depfile() const;
 
@@ -92,7 +95,7 @@ class Bake {
   std::vector<PlannedOutput> outputs_;
 };
 
-// An exclusive lock on an output directory (flock on DIR/.mdfbake.lock), held for the
+// An exclusive lock on an output directory (flock on DIR/.mdfbake/lock), held for the
 // life of the object. Throws std::runtime_error saying which process holds it when
 // another bake writes into the same directory.
 class DirectoryLock {
