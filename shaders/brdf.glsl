@@ -31,24 +31,32 @@ vec3 specularBrdf(Tilt tilt, vec3 l, vec3 v, out float d) {
   vec3 n = tiltNormal(tilt);
   float nl = dot(n, l);
   float nv = dot(n, v);
+#if MDF_VARIANT == MDF_VARIANT_GLTF_ANISO
+  // The extension's sample implementation: 0 only below ñ's horizon of l, ñ·v and ñ·h
+  // clamped at 0 (mdf::gltfAnisoBrdf, MATH.md section 11).
+  if (!(nl > 0.0)) return vec3(0.0);
+#else
   if (!(nl > 0.0) || !(nv > 0.0)) return vec3(0.0);
+#endif
   vec3 sum = l + v;
   float len = length(sum);
   if (!(len > 0.0)) return vec3(0.0);
   vec3 h = sum / len;
   float hk = dot(h, l);
   if (!(hk > 0.0)) return vec3(0.0);
-  d = shadingMdf(tilt, h);
 #if MDF_VARIANT == MDF_VARIANT_GLTF_ANISO
-  // glTF's F · V · D (mdf::specularBrdf's gltf-aniso case).
+  // glTF's F · V · D (mdf::gltfAnisoBrdf).
+  d = gltfBrdfD(tilt, h);
   return schlickFresnel(uF0, hk) * (d * gltfVisibility(tilt, l, v));
 #else
+  d = shadingMdf(tilt, h);
   return schlickFresnel(uF0, hk) * (d / (4.0 * hk * max(nl, nv)));
 #endif
 }
 
 // f_s for a unit shading normal n and unit l, v (towards the light and the eye), all in
-// the material's tangent frame (x along e_x, z the surface normal); 0 below n's horizon.
+// the material's tangent frame (x along e_x, z the surface normal); 0 below n's horizon
+// (gltf-aniso: below n's horizon of l).
 vec3 mdfbakeSpecular(vec3 n, vec3 l, vec3 v) {
   float d;
   return specularBrdf(tiltFromNormal(n), l, v, d);

@@ -337,9 +337,13 @@ float ggxAnisoD(float at, float ab, float th, float bh, float nh) {
   return a2 * w2 * w2 / kPi;
 }
 
-// mdf::ggxAnisoV (gltf_aniso.h): the extension's V_GGX_anisotropic.
+// mdf::clampedCosine (gltf_aniso.h): a cosine clamped to [0, 1], as the extension's
+// sample implementation takes ñ·l, ñ·v and ñ·h (MATH.md section 11, the horizon).
+float clampedCosine(vec3 a, vec3 b) { return clamp(dot(a, b), 0.0, 1.0); }
+
+// mdf::ggxAnisoV (gltf_aniso.h): the extension's V_GGX_anisotropic, ñ·l and ñ·v clamped.
 float ggxAnisoV(float at, float ab, ShadingFrame fr, vec3 l, vec3 v) {
-  float nl = dot(fr.n, l), nv = dot(fr.n, v);
+  float nl = clampedCosine(fr.n, l), nv = clampedCosine(fr.n, v);
   float gv = nl * length(vec3(at * dot(fr.t, v), ab * dot(fr.b, v), nv));
   float gl = nv * length(vec3(at * dot(fr.t, l), ab * dot(fr.b, l), nl));
   return clamp(0.5 / (gv + gl), 0.0, 1.0);
@@ -351,6 +355,14 @@ float gltfAnisoMdf(GltfAnisotropy g, Tilt tilt, vec3 h) {
   float nh = dot(h, fr.n);
   if (!(nh > 0.0)) return 0.0;
   return ggxAnisoD(gltfAlphaT(g), g.alphaRoughness, dot(h, fr.t), dot(h, fr.b), nh);
+}
+
+// D of the material as the BRDF takes it, at the clamped ñ·h (mdf::gltfAnisoVD's d): > 0
+// where ñ·h <= 0, which only a v below ñ's horizon reaches.
+float gltfBrdfD(Tilt tilt, vec3 h) {
+  GltfAnisotropy g = gltfMaterial();
+  ShadingFrame fr = ggxFrameFromTilt(tilt, g.direction);
+  return ggxAnisoD(gltfAlphaT(g), g.alphaRoughness, dot(h, fr.t), dot(h, fr.b), clampedCosine(h, fr.n));
 }
 
 // V of the material for l and v (mdf::gltfAnisoVD without D).

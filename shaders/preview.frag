@@ -107,11 +107,15 @@ vec3 environment(vec3 dir, float lod) {
 // ∫ f_s L cos dl by importance sampling the half vector: with pdf_l = pdf_h / (4 v·h)
 // the estimator is L · F · (ñ·l)/max(ñ·l, ñ·v) · D/pdf_h (gltf-aniso: L · F · 4 (v·h)
 // (ñ·l) V · D/pdf_h). Filtered importance sampling:
-// the mip level matches the solid angle of one sample.
+// the mip level matches the solid angle of one sample. gltf-aniso shades a v below ñ's
+// horizon as the BRDF does (ñ·v clamped at 0, MATH.md section 11), over the half vectors
+// its sampler draws (ñ·h > 0).
 vec3 environmentLighting(Tilt tilt, vec3 v, vec3 tm, vec3 bm, vec3 nm) {
   vec3 n = tiltNormal(tilt);
   float nv = dot(n, v);
+#if MDF_VARIANT != MDF_VARIANT_GLTF_ANISO
   if (!(nv > 0.0)) return vec3(0.0);
+#endif
   // Cranley-Patterson rotation per pixel (deterministic: a hash of the pixel).
   vec2 shift = fract(sin(vec2(dot(gl_FragCoord.xy, vec2(12.9898, 78.233)),
                               dot(gl_FragCoord.xy, vec2(39.3468, 11.135)))) * 43758.5453);

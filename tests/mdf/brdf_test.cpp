@@ -287,7 +287,9 @@ TYPED_TEST(BrdfTest, IsReciprocal) {
   std::cout << "measured: worst relative |f(l,v) - f(v,l)| = " << worst << "\n";
 }
 
-// l or v at or below ñ's horizon, or l = -v: the BRDF is 0, not NaN.
+// l or v at or below ñ's horizon, or l = -v: the BRDF is 0, not NaN. gltf-aniso is 0 for
+// l there and finite for v (it shades v below ñ's horizon, MATH.md section 11; the test
+// below holds its value).
 TYPED_TEST(BrdfTest, IsZeroBelowTheHorizon) {
   using T = TypeParam;
   for (Variant v : mdf::kAllVariants)
@@ -301,7 +303,15 @@ TYPED_TEST(BrdfTest, IsZeroBelowTheHorizon) {
       for (double theta : {kPi / 2 + 1e-6, 2.0, kPi}) {
         const Vec3<T> below = toT(basis.dir(theta, 2.5));
         EXPECT_EQ(mdf::specularBrdf(m, tilt, below, up), Vec3<T>(0)) << mdf::variantName(v);
-        EXPECT_EQ(mdf::specularBrdf(m, tilt, up, below), Vec3<T>(0)) << mdf::variantName(v);
+        const Vec3<T> f = mdf::specularBrdf(m, tilt, up, below);
+        if (v != Variant::GltfAniso) {
+          EXPECT_EQ(f, Vec3<T>(0)) << mdf::variantName(v);
+        } else {
+          for (int ch = 0; ch < 3; ++ch) {
+            EXPECT_TRUE(std::isfinite(double(f[ch])));
+            EXPECT_GE(f[ch], T(0));
+          }
+        }
       }
       EXPECT_EQ(mdf::specularBrdf(m, tilt, up, -up), Vec3<T>(0));
       // Exactly on ñ's horizon (n·l = 0 up to rounding) and exactly grazing both ways.
@@ -391,6 +401,59 @@ TEST(GltfAniso, IsTheExtensionsIsotropicFormAtZeroAnisotropy) {
   // GGX about ñ on a tilt (the frame of the extension is not ñ's).
   EXPECT_GT(mostAniso, 0.1);
   EXPECT_GT(mostCoreOnTilt, 0.1);
+}
+
+// The horizon of the extension's sample implementation (MATH.md section 11): with l above
+// ñ's horizon and v below it, f_s = F · V · D with ñ·v and ñ·h clamped at 0, written out
+// here from the extension's D and V in its frame (t = x, b = y for e_x < e_y); f_s is
+// continuous as v crosses ñ's horizon, and a v far enough below it for ñ·h < 0 is still
+// lit. A BRDF that is 0 for v below the horizon fails every comparison.
+TEST(GltfAniso, ShadesAViewBelowTheHorizonWithClampedCosines) {
+  const Material<double> m{Variant::GltfAniso, {10, 100}, Vec3<double>(0.9, 0.6, 0.3)};
+  const auto g = mdf::GltfAnisotropy<double>::fromLobe(m.lobe);
+  ASSERT_EQ(g.direction, Vec2<double>(1, 0));
+  const double at = g.alphaT(), ab = g.alphaB(), a2 = at * ab;
+  double worst = 0, worstStep = 0;
+  int clampedH = 0;
+  for (auto [r, deg] : {std::pair{0.0, 0.0}, std::pair{0.5, 30.0}, std::pair{0.9, 200.0}}) {
+    const Tilt<double> tilt = tiltAt(r, deg);
+    const Vec3<double> n = tilt.normal();
+    for (double thetaL : {10.0, 60.0, 89.0})
+      for (double thetaV : {90.5, 100.0, 135.0, 170.0})
+        for (double phi : {0.0, 120.0, 250.0}) {
+          const Vec3<double> l = aboutNormal(tilt, thetaL, 40);
+          const Vec3<double> v = aboutNormal(tilt, thetaV, phi);
+          const Vec3<double> h = glm::normalize(l + v);
+          const double nl = glm::dot(n, l), nh = std::max(glm::dot(n, h), 0.0);
+          if (glm::dot(n, h) < 0) ++clampedH;
+          const double w2 = a2 / (mdf::sqr(ab * h.x) + mdf::sqr(at * h.y) + mdf::sqr(a2 * nh));
+          const double d = a2 * w2 * w2 / kPi;
+          const double vis =
+              std::min(0.5 / (nl * std::hypot(at * v.x, ab * v.y)), 1.0);  // ñ·v clamped to 0
+          const Vec3<double> want = mdf::schlickFresnel(m.f0, glm::dot(h, l)) * (vis * d);
+          const Vec3<double> got = mdf::specularBrdf(m, tilt, l, v);
+          for (int ch = 0; ch < 3; ++ch) {
+            ASSERT_GT(want[ch], 0);
+            worst = std::max(worst, std::abs(got[ch] / want[ch] - 1));
+          }
+        }
+    // Continuous across ñ's horizon of v.
+    for (double thetaL : {10.0, 60.0})
+      for (double phi : {0.0, 120.0, 250.0}) {
+        const Vec3<double> l = aboutNormal(tilt, thetaL, 40);
+        const Vec3<double> above = mdf::specularBrdf(m, tilt, l, aboutNormal(tilt, 90 - 1e-6, phi));
+        const Vec3<double> below = mdf::specularBrdf(m, tilt, l, aboutNormal(tilt, 90 + 1e-6, phi));
+        ASSERT_GT(above.x, 0);
+        worstStep = std::max(worstStep, std::abs(below.x / above.x - 1));
+      }
+  }
+  std::cout << "measured: gltf-aniso with v below ñ's horizon against the clamped formula, worst "
+               "relative "
+            << worst << " (" << clampedH << " cases with ñ·h < 0); step across the horizon "
+            << worstStep << "\n";
+  EXPECT_LE(worst, 1e-12);
+  EXPECT_GT(clampedH, 0) << "no case reaches ñ·h < 0";
+  EXPECT_LE(worstStep, 1e-4);
 }
 
 // At Δ = 0 the extension's frame is the orthonormal (d, z × d, z); on a tilt t and b stay

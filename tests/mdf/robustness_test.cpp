@@ -218,7 +218,10 @@ TYPED_TEST(Robustness, BrdfIsFiniteAndZeroBelowTheHorizon) {
             for (int ch = 0; ch < 3; ++ch)
               ASSERT_TRUE(std::isfinite(double(f[ch])) && f[ch] >= T(0))
                   << mdf::variantName(v) << " ex=" << ex << " ey=" << ey;
-            const bool below = glm::dot(l, aboutN.m) < -1e-6 || glm::dot(w, aboutN.m) < -1e-6;
+            // gltf-aniso shades a view below ñ's horizon, as the extension's sample
+            // implementation does (MATH.md section 11): only l below makes it 0.
+            const bool lBelow = glm::dot(l, aboutN.m) < -1e-6;
+            const bool below = lBelow || (v != Variant::GltfAniso && glm::dot(w, aboutN.m) < -1e-6);
             if (below) {
               EXPECT_EQ(f, Vec3<T>(0)) << mdf::variantName(v);
             }

@@ -34,6 +34,11 @@ CpuShade cpuShade(Technique t, const render::PreviewSetup& s, const mdf::LutImag
   const mdf::Lobe<float> lobe{s.ex, s.ey};
   const mdf::Vec3<float> f0(s.f0.x, s.f0.y, s.f0.z);
   CpuShade out;
+  if (t == Technique::GltfAniso) {
+    // The D the BRDF takes (at the clamped ñ·h), lit wherever ñ·l > 0 (MATH.md section 11).
+    out.f = mdf::gltfAnisoBrdf(mdf::GltfAnisotropy<float>::fromLobe(lobe), f0, tilt, l, v, &out.d);
+    return out;
+  }
   if (t != Technique::LutMdf && t != Technique::LutWarp) {
     const mdf::Material<float> m{*render::techniqueVariant(t, s.lutVariant), lobe, f0};
     out.f = mdf::specularBrdf(m, tilt, l, v);
@@ -95,6 +100,7 @@ TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
   std::vector<CpuShade> cpu(pixels);
   std::vector<char> use(pixels, 0);
   double peakD = 0, peakF = 0;
+  long litBelowView = 0;  // pixels lit with v below ñ's horizon (gltf-aniso, MATH.md 11)
   for (size_t p = 0; p < pixels; ++p) {
     const float* n = &dbg.normal.pixels[p * 4];
     const float* l = &dbg.light.pixels[p * 4];
@@ -107,6 +113,7 @@ TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
       continue;
     use[p] = 1;
     cpu[p] = cpuShade(technique, s, s.lutMdf, s.lutWarp, nn, ll, vv);
+    if (glm::dot(nn, vv) < 0 && cpu[p].f.x > 0) ++litBelowView;
     peakD = std::max(peakD, double(cpu[p].d));
     peakF = std::max({peakF, double(cpu[p].f.x), double(cpu[p].f.y), double(cpu[p].f.z)});
   }
@@ -120,15 +127,22 @@ TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
   }
   std::printf(
       "[glsl-vs-cpu] backend=%s technique=%s D: max rel %.3g over %ld px (small: %.3g of peak); "
-      "f_s: max rel %.3g over %ld values\n",
+      "f_s: max rel %.3g over %ld values; %ld px lit with v below ñ's horizon\n",
       std::string(render::glBackendName(backend)).c_str(),
       std::string(render::techniqueName(technique)).c_str(), statD.maxRel, statD.compared,
-      statD.maxAbsSmall, statF.maxRel, statF.compared);
+      statD.maxAbsSmall, statF.maxRel, statF.compared, litBelowView);
   EXPECT_TRUE(statD.finite && statF.finite) << "a NaN or inf in the GPU output";
   EXPECT_GT(statD.compared, 500) << "too few pixels to compare";
   EXPECT_LE(statD.maxRel, kTolerance);
   EXPECT_LE(statF.maxRel, kTolerance);
   EXPECT_LE(statD.maxAbsSmall, kTolerance);
+  // gltf-aniso lights a v below ñ's horizon (the bump map's walls facing away from the eye;
+  // measured: 483 px), the other techniques never do.
+  if (technique == Technique::GltfAniso) {
+    EXPECT_GT(litBelowView, 100);
+  } else {
+    EXPECT_EQ(litBelowView, 0);
+  }
 }
 
 std::string paramName(const ::testing::TestParamInfo<std::tuple<GlBackend, Technique>>& info) {
@@ -262,14 +276,8 @@ TEST_P(GltfMap, ShadesTheMaterialOfTheMap) {
     if (vv.z < 0.1f || std::abs(glm::dot(nn, ll)) < 1e-3f || std::abs(glm::dot(nn, vv)) < 1e-3f)
       continue;
     const auto tilt = mdf::Tilt<float>::fromNormal(nn);
-    const mdf::Vec3<float> h = glm::normalize(ll + vv);
     use[p] = 1;
-    if (glm::dot(tilt.normal(), ll) > 0 && glm::dot(tilt.normal(), vv) > 0 && glm::dot(h, ll) > 0) {
-      float d = 0;
-      const float vd = mdf::gltfAnisoVD(g, tilt, ll, vv, h, d);
-      cpu[p].d = d;
-      cpu[p].f = mdf::schlickFresnel(f0, glm::dot(h, ll)) * vd;
-    }
+    cpu[p].f = mdf::gltfAnisoBrdf(g, f0, tilt, ll, vv, &cpu[p].d);
     peakD = std::max(peakD, double(cpu[p].d));
     peakF = std::max({peakF, double(cpu[p].f.x), double(cpu[p].f.y), double(cpu[p].f.z)});
   }

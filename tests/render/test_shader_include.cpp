@@ -244,7 +244,7 @@ TEST(ShaderInclude, HoldsTheTechniquesFunctionsAndConstantsAlone) {
       {Technique::Frame, {"shadingFrameFromTilt(", "frameVariantMdf("}},
       {Technique::Mdf, {"radialPreimage("}},
       {Technique::Mobius, {"inverseMobiusWarpWithJacobian(", "mobiusMdf("}},
-      {Technique::GltfAniso, {"ggxAnisoD(", "ggxAnisoV(", "gltfAnisoMdf("}}};
+      {Technique::GltfAniso, {"ggxAnisoD(", "ggxAnisoV(", "gltfBrdfD(", "clampedCosine("}}};
   const std::vector<std::string> others = {"nmapMdf(",   "radialJacobianFactor(",
                                            "mobiusMdf(", "gltfAnisoMdf(",
                                            "lookupLut(", "frameVariantMdf("};

@@ -8,7 +8,8 @@
 //
 // The frame is the extension's (MATH.md section 11): t = the anisotropy direction in the
 // geometric tangent plane, b = n_geometric × t, and ñ for the n·x terms; (t, b, ñ) is not
-// orthonormal where ñ tilts.
+// orthonormal where ñ tilts. The BRDF takes ñ·l, ñ·v and ñ·h clamped to [0, 1], as the
+// extension's sample implementation does (MATH.md section 11, the horizon).
 #pragma once
 
 #include <algorithm>
@@ -78,10 +79,18 @@ T ggxAnisoD(T at, T ab, T th, T bh, T nh) {
   return a2 * w2 * w2 / kPi<T>;
 }
 
-// The extension's V_GGX_anisotropic (the height-correlated Smith term over 4 ñ·l ñ·v).
+// A cosine as the extension's sample implementation takes it (glTF-Sample-Viewer's
+// clampedDot, three.js's saturate): clamped to [0, 1] (MATH.md section 11, the horizon).
+template <class T>
+T clampedCosine(Vec3<T> a, Vec3<T> b) {
+  return std::clamp(glm::dot(a, b), T(0), T(1));
+}
+
+// The extension's V_GGX_anisotropic (the height-correlated Smith term over 4 ñ·l ñ·v),
+// with ñ·l and ñ·v clamped; in [0, 1] also where both are 0 (½ / 0 clamps to 1).
 template <class T>
 T ggxAnisoV(T at, T ab, const GgxFrame<T>& fr, Vec3<T> l, Vec3<T> v) {
-  const T nl = glm::dot(fr.n, l), nv = glm::dot(fr.n, v);
+  const T nl = clampedCosine(fr.n, l), nv = clampedCosine(fr.n, v);
   const T gv = nl * glm::length(Vec3<T>(at * glm::dot(fr.t, v), ab * glm::dot(fr.b, v), nv));
   const T gl = nv * glm::length(Vec3<T>(at * glm::dot(fr.t, l), ab * glm::dot(fr.b, l), nl));
   return std::clamp(T(0.5) / (gv + gl), T(0), T(1));
@@ -97,14 +106,15 @@ T gltfAnisoMdf(const GltfAnisotropy<T>& g, const Tilt<T>& tilt, Vec3<T> h) {
   return ggxAnisoD(g.alphaT(), g.alphaB(), glm::dot(h, fr.t), glm::dot(h, fr.b), nh);
 }
 
-// V · D (f_s without F) for l and v above ñ's horizon, h = normalize(l + v).
+// V · D (f_s without F) for l above ñ's horizon and any v, h = normalize(l + v); d
+// receives D at the clamped ñ·h, which is > 0 where ñ·h <= 0 (only for v below ñ's
+// horizon), unlike gltfAnisoMdf (MATH.md section 11, the horizon).
 template <class T>
 T gltfAnisoVD(const GltfAnisotropy<T>& g, const Tilt<T>& tilt, Vec3<T> l, Vec3<T> v, Vec3<T> h,
               T& d) {
   const GgxFrame<T> fr = GgxFrame<T>::fromTilt(tilt, g.direction);
   const T at = g.alphaT(), ab = g.alphaB();
-  const T nh = glm::dot(h, fr.n);
-  d = nh > T(0) ? ggxAnisoD(at, ab, glm::dot(h, fr.t), glm::dot(h, fr.b), nh) : T(0);
+  d = ggxAnisoD(at, ab, glm::dot(h, fr.t), glm::dot(h, fr.b), clampedCosine(h, fr.n));
   return d * ggxAnisoV(at, ab, fr, l, v);
 }
 
