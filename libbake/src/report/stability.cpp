@@ -188,7 +188,8 @@ WarpStability warpStability(bool mobius, const std::vector<Case>& cases) {
   return w;
 }
 
-// The BRDF with l or v at and below the horizon: 0, never NaN.
+// The BRDF with l or v at and below the horizon: 0, never NaN (gltf-aniso: 0 for l there;
+// it shades v there as the extension's sample implementation does, MATH.md section 11).
 void brdfHorizon(const std::vector<Case>& cases, StabilityReport& out) {
   for (const Case& c : cases) {
     if (c.qx != c.dx || c.qy != c.dy) continue;  // one q per (lobe, Δ)
@@ -204,7 +205,8 @@ void brdfHorizon(const std::vector<Case>& cases, StabilityReport& out) {
           if (!std::isfinite(f.x) || !std::isfinite(f.y) || !std::isfinite(f.z))
             ++out.brdfNonFinite;
           const mdf::Vec3<double> n = tilt.normal();
-          const bool below = glm::dot(n, l) <= 0 || glm::dot(n, vv) <= 0;
+          const bool below =
+              glm::dot(n, l) <= 0 || (v != mdf::Variant::GltfAniso && glm::dot(n, vv) <= 0);
           if (below && (f.x != 0 || f.y != 0 || f.z != 0)) ++out.brdfBelowHorizonNonZero;
         }
     }
