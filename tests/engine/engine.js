@@ -14,7 +14,9 @@
 //     (lights_physical_fragment's geometryRoughness);
 //   - Schlick's Fresnel with the fifth power as glTF defines it (common's F_Schlick has
 //     Epic's exp2 fit of it).
-// three.js's roughness floor of 0.045 stays: the files of the test are rougher.
+// three.js's roughness floor of 0.045 stays: the files of the test are rougher. Its
+// horizon stays too: ñ·l, ñ·v and ñ·h saturated to [0, 1] are the sample implementation's
+// clampedDot, which gltf-aniso takes (MATH.md section 11).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 

@@ -46,9 +46,8 @@ namespace {
 
 // In 1/255 of the tone-mapped value. Both draw the same mesh from the same camera under
 // the same lights with the same texels; besides the model they differ in the rasteriser
-// (SwiftShader, the preview's GL), in filtering and mips (of 8-bit texels in the browser,
-// of float ones in the preview) and, for the 16-bit uniform maps, in the browser's
-// 8-bit reading of the file.
+// (SwiftShader, the preview's GL) and in filtering and mips (of 8-bit texels in the
+// browser, of float ones in the preview).
 constexpr double kTolerance = 1.0;
 // A wrong file must miss by at least this many tolerances.
 constexpr double kWrongMargin = 4.0;
@@ -96,11 +95,11 @@ struct Case {
   double ex, ey, brushingDeg;
 };
 
-// Uniform maps: the perturbed normal is the geometric one, so a tangent built in either's
-// frame is the same. Pitted maps: the two frames part, and the comparison holds where
-// gltf-aniso builds its tangent in the geometric frame as the extension does, and lights
-// what three.js lights where the perturbed normal faces away from the eye (three.js takes
-// n·v as 0 there and shades on; the extension's sample code leaves the case open).
+// Uniform maps: the perturbed normal is (nearly) the geometric one, so a tangent built in
+// either's frame is the same. Pitted maps: the two frames part, and the comparison holds
+// where gltf-aniso builds its tangent in the geometric frame as the extension does, and
+// shades where the perturbed normal faces away from the eye as the extension's sample
+// implementation and three.js do, with ñ·v and ñ·h clamped at 0 (MATH.md section 11).
 const Case kUniform[] = {{"uniform-b0", false, 200, 10, 0},
                          {"uniform-b30", false, 200, 10, 30},
                          {"uniform-b90", false, 200, 10, 90},
@@ -112,13 +111,12 @@ const Case kPitted[] = {{"pitted-b0", true, 200, 10, 0},
 
 // A sphere of aluminium under the two lights, no environment, a black background, its
 // glTF and gltf-aniso's image baked into dir/name; 64 segments rather than 96 halve the
-// glTF the browser loads, and both draw the same mesh. Uniform maps are pits with none at
-// 16 bits: 8 bits cannot hold the flat normal's 0.5 ((128, 128, 255) tilts it by 0.32°,
-// half a pixel of highlight on this sphere, so the map would not be uniform), at 16 bits
-// it is flat to 2e-5, and the browser's 8-bit reading of the file stays in the figure.
-// Pitted maps are fig4-pits at 256² over 2 x 1 tiles (texels about the size of the
-// pixels, so that mip selection plays little part) at 8 bits, so that the preview and the
-// browser (which reads a 16-bit PNG as 8 bits) shade the same texels.
+// glTF the browser loads, and both draw the same mesh. Every map is 8 bits, as the glTF's
+// textures are by default and as a browser reads them, so that the preview and three.js
+// shade the same texels. Uniform maps are pits with none: 8 bits hold the flat normal as
+// (128, 128, 255), tilted by 0.32°, the same in both. Pitted maps are fig4-pits at 256²
+// over 2 x 1 tiles (texels about the size of the pixels, so that mip selection plays
+// little part).
 fs::path bake(const fs::path& dir, const Case& c) {
   std::ostringstream s;
   s << "title = \"engine " << c.name << "\"\n"
@@ -136,7 +134,7 @@ fs::path bake(const fs::path& dir, const Case& c) {
   }
   s << "[normal_map]\ntiling = [2, 1]\n[normal_map.pits]\n"
     << (c.pitted ? "preset = \"fig4-pits\"\nsize = 256\nseed = 7\nbits = 8\n"
-                 : "count = 0\nsize = 64\nbits = 16\n")
+                 : "count = 0\nsize = 64\nbits = 8\n")
     << "[preview]\nframes = 0\n"
     << "[outputs]\ndir = \"" << c.name << "\"\nnormal_map = \"normal.png\"\npreview = \"p.png\"\n"
     << "gltf = \"s.gltf\"\n";
