@@ -2,6 +2,7 @@
 // encoder, writing through the file layer.
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -48,13 +49,25 @@ void writeMipmappedExr(AtomicFile& file, const MipChainView& levels, const ExrOp
   for (const auto& [k, v] : o.attributes) spec.attribute(k, v);
   if (!out->set_ioproxy(&proxy)) fail();
   for (size_t l = 0; l < levels.size(); ++l) {
+    const ImageView& level = levels[l];
     OIIO::ImageSpec ls = spec;
-    ls.width = ls.full_width = levels[l].width;
-    ls.height = ls.full_height = levels[l].height;
+    ls.width = ls.full_width = level.width;
+    ls.height = ls.full_height = level.height;
     const auto mode = l == 0 ? OIIO::ImageOutput::Create : OIIO::ImageOutput::AppendMIPLevel;
-    if (!out->open(proxy.filename(), ls, mode) ||
-        !out->write_image(OIIO::TypeDesc::FLOAT, levels[l].pixels))
-      fail();
+    if (!out->open(proxy.filename(), ls, mode)) fail();
+    // One row of tiles a call, stopping at the first error. OpenEXR's TiledOutputFile
+    // keeps a tile buffer locked when a write of it throws, so the next writeTiles call
+    // waits for it forever; ImageOutput::write_image would make that call after a failed
+    // one (a full disk hung there).
+    const auto rowBytes = OIIO::stride_t(sizeof(float)) * level.width * nc;
+    for (int y = 0; y < level.height; y += o.tileSize) {
+      const int yEnd = std::min(level.height, y + o.tileSize);
+      if (!out->write_tiles(0, level.width, y, yEnd, 0, 1, OIIO::TypeDesc::FLOAT,
+                            level.pixels + size_t(y) * size_t(level.width) * size_t(nc),
+                            OIIO::AutoStride, rowBytes) ||
+          proxy.failed())
+        fail();
+    }
   }
   if (!out->close()) fail();
   out.reset();

@@ -1,14 +1,23 @@
 // Tiled, mip-mapped OpenEXR (librender/texture_export.h) read back with OpenImageIO:
 // every level, its size and tiles, its pixels within half precision, unit normals; and
-// the KTX2 and EXR writers under a full disk at every write point.
+// the KTX2 and EXR writers under a full disk at every write point, the earlier file kept.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <mutex>
+#include <sstream>
 #include <string>
+#include <thread>
 
 #include "export_test_support.h"
 #include "render/atomic_file.h"
@@ -124,6 +133,118 @@ TEST(ExportWrites, AFullDiskAtAnyWritePointLeavesNoFile) {
       for (const auto& entry : fs::directory_iterator(dir)) left += entry.path() != file;
       EXPECT_EQ(left, 0u) << w.name << ": a temporary was left at point " << nth;
     }
+  }
+  render::setWriteFaultForTesting(0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+std::string bytesOf(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Ends the test program when `seconds` pass before the guard is destroyed: a writer that
+// deadlocks cannot be joined, and a failing test beats ctest's timeout.
+class Watchdog {
+ public:
+  Watchdog(std::string what, int seconds)
+      : thread_([this, what = std::move(what), seconds] {
+          std::unique_lock lock(mutex_);
+          if (!done_.wait_for(lock, std::chrono::seconds(seconds), [this] { return stop_; })) {
+            std::fprintf(stderr, "%s: no answer after %d s (a hang)\n", what.c_str(), seconds);
+            std::_Exit(1);
+          }
+        }) {}
+  ~Watchdog() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    done_.notify_all();
+    thread_.join();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable done_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+// Several rows of tiles a level (128² in 64² tiles, and in 32² ones), so that OpenEXR writes a
+// level in several calls and a failed one could be followed by the next. Every write point of one
+// write (render/atomic_file.h) failed in turn as a full disk: each throws the OS error
+// naming the file, at once; the earlier file stays byte for byte and no temporary is left.
+TEST(ExportWrites, AFullDiskAtEveryWritePointKeepsTheEarlierFile) {
+  const auto oldLevels = scratch::surfaceMips(export_test::brushedMap(128, 7));
+  const auto newLevels = scratch::surfaceMips(export_test::brushedMap(128, 8));
+  const fs::path dir =
+      fs::temp_directory_path() / ("mdf_export_keep_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  struct Writer {
+    const char* name;
+    std::function<void(const fs::path&, const render::MipChainView&)> write;
+  };
+  const Writer writers[] = {
+      {"ktx2",
+       [](const fs::path& p, const render::MipChainView& v) {
+         render::ktx2::write(p, render::normalTexture(v, render::NormalEncoding::Bc5));
+       }},
+      {"exr",
+       [](const fs::path& p, const render::MipChainView& v) { render::writeMipmappedExr(p, v); }},
+      {"float.exr",
+       [](const fs::path& p, const render::MipChainView& v) {
+         render::ExrOptions o;
+         o.half = false;
+         o.tileSize = 32;
+         render::writeMipmappedExr(p, v, o);
+       }},
+  };
+  for (const Writer& w : writers) {
+    const fs::path file = dir / (std::string("n.") + w.name);
+    w.write(file, export_test::normalViews(oldLevels));
+    const std::string before = bytesOf(file);
+    ASSERT_FALSE(before.empty()) << w.name;
+
+    render::setWriteFaultForTesting(0);
+    {
+      const fs::path other = dir / (std::string("count.") + w.name);
+      w.write(other, export_test::normalViews(newLevels));
+      EXPECT_NE(bytesOf(other), before) << w.name << ": the two versions are the same";
+      fs::remove(other);
+    }
+    const long points = render::writePointsForTesting();
+    ASSERT_GE(points, 4) << w.name;  // the bytes, fsync, close, rename
+    for (long nth = 1; nth <= points; ++nth) {
+      std::string error;
+      render::setWriteFaultForTesting(nth, ENOSPC);
+      try {
+        Watchdog guard(std::string(w.name) + " write point " + std::to_string(nth), 60);
+        w.write(file, export_test::normalViews(newLevels));
+      } catch (const std::runtime_error& e) {
+        error = e.what();
+      }
+      render::setWriteFaultForTesting(0);
+      const std::string at = std::string(w.name) + ": write point " + std::to_string(nth) + " of " +
+                             std::to_string(points);
+      EXPECT_NE(error.find("cannot write " + file.string()), std::string::npos)
+          << at << ": " << error;
+      EXPECT_NE(error.find(std::strerror(ENOSPC)), std::string::npos) << at << ": " << error;
+      EXPECT_EQ(bytesOf(file), before) << at << ": the earlier file changed";
+      std::vector<std::string> left;
+      for (const auto& entry : fs::directory_iterator(dir))
+        if (entry.path() != file) left.push_back(entry.path().filename().string());
+      EXPECT_TRUE(left.empty()) << at << ": left " << left.front();
+      if (::testing::Test::HasFailure()) break;  // one point's report is enough
+    }
+    fs::remove(file);
   }
   render::setWriteFaultForTesting(0);
   fs::remove_all(dir);
