@@ -328,12 +328,16 @@ void checkExrHeader(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
 
 // libpng (as Debian builds it, with no chunk allocation limit) allocates a chunk's
 // claimed length before reading it: 1.5 GiB for a tEXt chunk in a file of 359 bytes.
-// The chunks are walked here first (length, type, data, CRC) and each must fit.
+// The chunks are walked here first (length, type, data, CRC) and each must fit; the walk
+// must end at IEND, which libpng does not read when the image data came before it (a
+// file cut short in its last chunk would be read).
 void checkPngChunks(const std::string& name, OIIO::Filesystem::IOProxy& proxy) {
   const uint64_t fileSize = proxy.size();
-  for (uint64_t at = 8; at < fileSize;) {
+  for (uint64_t at = 8;;) {
     unsigned char b[8] = {};
-    if (proxy.pread(b, 8, int64_t(at)) != 8) return;  // a truncated file: libpng says so
+    if (at >= fileSize || proxy.pread(b, 8, int64_t(at)) != 8)
+      refuse(name, "truncated PNG: the file ends at byte " + std::to_string(fileSize) +
+                       " before its IEND chunk");
     const uint64_t length =
         uint64_t(b[0]) << 24 | uint64_t(b[1]) << 16 | uint64_t(b[2]) << 8 | uint64_t(b[3]);
     const std::string type(reinterpret_cast<const char*>(b + 4), 4);
@@ -400,6 +404,9 @@ FloatImage decode(const std::string& name, std::unique_ptr<OIIO::ImageInput> in,
   image.pixels.resize(size_t(image.width) * image.height * image.channels);
   if (!in->read_image(0, 0, 0, image.channels, OIIO::TypeDesc::FLOAT, image.pixels.data()))
     refuse(name, in->geterror());
+  // OpenImageIO's TIFF reader fills the strips that a truncated file lacks with zeros and
+  // returns true, leaving libtiff's "got N bytes, expected M" as a pending error.
+  if (in->has_error()) refuse(name, "truncated or corrupt image data: " + in->geterror());
   for (const OIIO::ParamValue& p : spec.extra_attribs)
     if (p.type() == OIIO::TypeDesc::STRING) image.attributes[p.name().string()] = p.get_string();
   in->close();

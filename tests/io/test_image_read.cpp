@@ -1,6 +1,6 @@
 // librender/image_io.h reads: limits checked from the header before decoding (without a
 // large allocation), non-regular files refused without blocking, non-finite pixels
-// refused naming the file.
+// refused naming the file, a file cut short anywhere refused as bad input.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -19,6 +19,7 @@
 
 #include "../cli/cli_harness.h"
 #include "render/image_io.h"
+#include "render/input_file.h"
 
 namespace fs = std::filesystem;
 
@@ -309,6 +310,61 @@ TEST(ImageRead, FromMemoryDecodesWhatReadImageDecodes) {
     EXPECT_THROW(render::readImageFromMemory(bytes.data(), bytes.size() / 3, name),
                  std::runtime_error)
         << name;
+  }
+}
+
+// A smooth, varied image: a truncation that drops data always drops pixels that are not
+// zero (a reader that fills the missing part with zeros would read a different image).
+render::FloatImage varied(int w, int h, int c) {
+  render::FloatImage im = small(w, h, c);
+  for (size_t k = 0; k < im.pixels.size(); ++k)
+    im.pixels[k] = 0.2f + 0.6f * float((k * 7919) % 997) / 996.0f;
+  return im;
+}
+
+// A file cut short anywhere (within its header, its strips or tiles, its last bytes) is
+// bad input naming the file (InputError: exit 2 in every command), never an image with
+// zeros where the data was. The encodings are mdfbake's own and common ones of other tools.
+TEST(ImageRead, ATruncatedFileIsAnInputErrorNamingIt) {
+  const fs::path dir = testing_cli::scratchDir("read-truncated");
+  const render::FloatImage im = varied(67, 45, 3);
+  struct Case {
+    const char* name;
+    render::WriteOptions options;
+  };
+  const Case cases[] = {
+      {"a.png", {render::PixelType::UInt8, "zip"}},  {"b.png", {render::PixelType::UInt16, "zip"}},
+      {"a.tif", {render::PixelType::UInt16, "zip"}}, {"b.tif", {render::PixelType::UInt8, "none"}},
+      {"c.tif", {render::PixelType::UInt8, "lzw"}},  {"d.tif", {render::PixelType::Float, "none"}},
+      {"a.exr", {render::PixelType::Half, "zip"}},   {"b.exr", {render::PixelType::Float, "none"}},
+      {"c.exr", {render::PixelType::Half, "piz"}},
+  };
+  for (const Case& c : cases) {
+    render::writeImage(dir / c.name, im, c.options);
+    const std::string bytes = testing_cli::readFile(dir / c.name);
+    ASSERT_NO_THROW(render::readImage(dir / c.name)) << c.name;
+    std::vector<size_t> cuts = {8,
+                                16,
+                                100,
+                                bytes.size() / 4,
+                                bytes.size() / 2,
+                                bytes.size() * 3 / 4,
+                                bytes.size() - 16,
+                                bytes.size() - 1};
+    for (size_t cut = 0; cut < bytes.size(); cut += 1 + bytes.size() / 40) cuts.push_back(cut);
+    for (size_t cut : cuts) {
+      const fs::path cutFile = dir / ("cut-" + std::to_string(cut) + "-" + c.name);
+      writeBytes(cutFile, bytes.substr(0, cut));
+      try {
+        render::readImage(cutFile);
+        ADD_FAILURE() << c.name << " cut to " << cut << " of " << bytes.size() << " bytes was read";
+      } catch (const render::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(cutFile.string()), std::string::npos) << e.what();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << c.name << " cut to " << cut << ": not an input error: " << e.what();
+      }
+      fs::remove(cutFile);
+    }
   }
 }
 

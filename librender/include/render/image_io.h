@@ -62,8 +62,10 @@ struct ReadOptions {
 // extension). Refuses, before decoding: a path that is not a regular file (FIFO, device,
 // directory; opened without blocking), another format, a deep or volume image, and an
 // image over readLimits(). OpenImageIO's "limits:imagesize_MB" and
-// OpenEXR's maximum image and tile sizes are set to match. Refuses non-finite pixels
-// unless options allow them. Throws std::runtime_error naming `path` and what is wrong.
+// OpenEXR's maximum image and tile sizes are set to match. Refuses a file cut short (a
+// decoder's error, a short strip, a PNG without its IEND) and non-finite pixels unless
+// options allow them. Throws InputError (render/input_file.h; a std::runtime_error)
+// naming `path` and what is wrong.
 FloatImage readImage(const std::filesystem::path& path, const ReadOptions& options = {});
 
 // readImage's decoder on bytes in memory (the fuzz targets): PNG, OpenEXR or TIFF;
