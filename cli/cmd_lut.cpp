@@ -50,7 +50,7 @@ int runBake(LutOptions& o) {
   progress.finish();
   const nlohmann::json& s = result.summary;
   if (o.common.json)
-    std::cout << s.dump() << "\n";
+    std::cout << s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   else if (!o.common.quiet)
     progress.note(fmt::format("mdfbake lut: wrote {} ({}x{}, {}, {:.3f} s to bake)",
                               o.request.output.string(), s["width"].get<int>(),
@@ -219,11 +219,15 @@ int runReport(LutOptions& o) {
   const mdf::LutContent content = lut.content;
   const auto rows = runReportRows(o, v, content);
   if (!o.common.output.empty())
-    render::writeTextAtomically(o.common.output, o.common.output.extension() == ".json"
-                                                     ? reportJson(o, rows).dump() + "\n"
-                                                     : reportCsv(rows));
+    render::writeTextAtomically(
+        o.common.output,
+        o.common.output.extension() == ".json"
+            ? reportJson(o, rows).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+                  "\n"
+            : reportCsv(rows));
   if (o.common.json) {
-    std::cout << reportJson(o, rows).dump() << "\n";
+    std::cout << reportJson(o, rows).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+              << "\n";
     return kExitOk;
   }
   std::cout << fmt::format(

@@ -39,7 +39,7 @@ int runPits(PitsOptions& o) {
   progress.finish();
   const nlohmann::json& s = result.summary;
   if (o.common.json) {
-    std::cout << s.dump() << "\n";
+    std::cout << s.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   } else if (!o.common.quiet) {
     for (const auto& out : s["outputs"])
       progress.note(fmt::format("mdfbake pits: wrote {} ({}, {}x{}, {})",

@@ -47,12 +47,13 @@ inline void addSceneOptions(CLI::App& cmd, SceneChoice& s, const std::string& fi
       ->check(CLI::IsMember(scene::builtinSceneNames()));
 }
 
-// The --json line of a stage: its summary with "command" first.
+// The --json line of a stage: its summary with "command" first. Paths are bytes and need
+// not be UTF-8: an invalid byte is written as U+FFFD, so that the line stays valid JSON.
 inline void printJson(const std::string& command, const nlohmann::json& summary) {
   nlohmann::ordered_json j;
   j["command"] = command;
   for (const auto& [k, v] : summary.items()) j[k] = v;
-  std::cout << j.dump() << "\n";
+  std::cout << j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
 }
 
 }  // namespace cli

@@ -1,6 +1,7 @@
 // librender/atomic_file.h and the image writers on it: a fault injected at every write
 // point leaves the earlier file byte-identical and no temporary; special files are
-// refused; an OutputSet goes into place whole or not at all.
+// refused; an OutputSet goes into place whole or not at all; a real full tmpfs; paths that
+// are not UTF-8.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -13,6 +14,8 @@
 #include <map>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "../cli/cli_harness.h"
 #include "render/atomic_file.h"
@@ -282,6 +285,73 @@ TEST(FileLayer, ARealFullTmpfsKeepsTheEarlierPng) {
       << testing_cli::readFile(dir / "err");
   EXPECT_EQ(testing_cli::readFile(dir / "cmp"), "");  // byte-identical
   EXPECT_EQ(testing_cli::readFile(dir / "ls"), ".\n..\nn.png\n");
+}
+
+// The same for the tiled, mip-mapped EXR of mdfbake export, whose levels span several rows
+// of tiles: the write fails at once (it hung in OpenEXR when a failed tile write was
+// followed by the next), exit 1 naming the file and the OS error, the earlier file kept.
+TEST(FileLayer, ARealFullTmpfsFailsTheMipmappedExrAtOnce) {
+  const fs::path dir = testing_cli::scratchDir("tmpfs-mips");
+  const fs::path mnt = dir / "mnt";
+  fs::create_directory(mnt);
+  const std::string earlier = (dir / "earlier.exr").string();
+  const std::string exe = MDFBAKE_EXE;
+  ASSERT_EQ(testing_cli::run("export --quiet --size 64 --count 5 --normal-mips " + earlier).status,
+            0);
+  const std::string script =
+      "mount -t tmpfs -o size=256k tmpfs " + mnt.string() + " 2>/dev/null || exit 77; cp " +
+      earlier + " " + mnt.string() + "/n.exr && timeout 60 " + exe +
+      " export --size 1024 --count 300 --normal-mips " + mnt.string() + "/n.exr >" + dir.string() +
+      "/out 2>" + dir.string() + "/err; echo $? > " + dir.string() + "/status; cmp " + earlier +
+      " " + mnt.string() + "/n.exr > " + dir.string() + "/cmp; ls -a " + mnt.string() + " > " +
+      dir.string() + "/ls";
+  const int raw = std::system(("unshare -rm sh -c '" + script + "' 2>/dev/null").c_str());
+  if (!WIFEXITED(raw) || WEXITSTATUS(raw) == 77 || !fs::exists(dir / "status"))
+    GTEST_SKIP() << "cannot mount a tmpfs here";
+  const std::string err = testing_cli::readFile(dir / "err");
+  EXPECT_EQ(testing_cli::readFile(dir / "status"), "1\n") << err;  // 124: it hung
+  EXPECT_NE(err.find("cannot write " + mnt.string() + "/n.exr: No space left on device"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(testing_cli::readFile(dir / "cmp"), "");  // byte-identical
+  EXPECT_EQ(testing_cli::readFile(dir / "ls"), ".\n..\nn.exr\n");
+}
+
+// Paths are bytes: a name that is not UTF-8 (byte 0xff) is written and read like any
+// other, and --json stays valid JSON (the byte written as U+FFFD).
+TEST(FileLayer, APathThatIsNotUtf8IsWrittenReadAndReportedInValidJson) {
+  const fs::path dir = testing_cli::scratchDir("bytes");
+  const std::string bad = "\xff", replaced = "\xef\xbf\xbd";  // U+FFFD in UTF-8
+  const fs::path map = dir / ("n" + bad + ".png");
+  render::writeImage(map, gradient(16, 16, 3, 0.5f), {render::PixelType::UInt8, "zip"});
+  EXPECT_EQ(render::readImage(map).width, 16);
+
+  const fs::path pits = dir / ("o" + bad + ".png");
+  const testing_cli::Result p =
+      testing_cli::run("pits --quiet --json --size 32 --count 3 -o '" + pits.string() + "'");
+  EXPECT_EQ(p.status, 0) << p.err;
+  EXPECT_TRUE(fs::exists(pits));
+  try {
+    const nlohmann::json j = nlohmann::json::parse(p.out);
+    EXPECT_EQ(j.at("outputs").at(0).at("path").get<std::string>(),
+              dir.string() + "/o" + replaced + ".png");
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "pits --json: " << e.what() << ": " << p.out;
+  }
+
+  const fs::path sheet = dir / ("p" + bad + ".png");
+  const testing_cli::Result v = testing_cli::run(
+      "preview --quiet --json --size 16 --techniques nmap --frames 0 --warmup 0 --normal-map '" +
+      map.string() + "' -o '" + sheet.string() + "'");
+  EXPECT_EQ(v.status, 0) << v.err;
+  EXPECT_TRUE(fs::exists(sheet));
+  EXPECT_TRUE(fs::exists(dir / ("p" + bad + "_nmap.exr")));
+  try {
+    const nlohmann::json j = nlohmann::json::parse(v.out);
+    EXPECT_EQ(j.at("contactSheet").get<std::string>(), dir.string() + "/p" + replaced + ".png");
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "preview --json: " << e.what() << ": " << v.out;
+  }
 }
 
 }  // namespace
