@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <iostream>
 #include <map>
@@ -55,6 +56,27 @@ nlohmann::json sceneJson(const std::string& source) {
   return {{"scene", source.empty() ? "built-in default" : source}};
 }
 
+// The line that ends every bake on standard error, as ninja's: "mdfbake bake: s.toml: 3
+// stages ran, 1 up to date, 0 failed, 4.2 s", or "... no work to do" when every stage was
+// up to date.
+std::string summaryLine(const std::string& name, const std::vector<bake::StageReport>& reports,
+                        std::chrono::steady_clock::time_point start) {
+  int ran = 0, upToDate = 0, failed = 0;
+  for (const auto& r : reports) {
+    if (!r.ok)
+      ++failed;
+    else if (r.decision.run)
+      ++ran;
+    else
+      ++upToDate;
+  }
+  if (ran == 0 && failed == 0) return fmt::format("mdfbake bake: {}: no work to do", name);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return fmt::format("mdfbake bake: {}: {} stage{} ran, {} up to date, {} failed, {:.1f} s", name,
+                     ran, ran == 1 ? "" : "s", upToDate, failed, seconds);
+}
+
 int bakeOne(const BakeOptions& o, const std::string& source) {
   const bool lines = !o.common.quiet && !o.common.json && (o.progress || ::isatty(STDERR_FILENO));
   nlohmann::json result = sceneJson(source);
@@ -77,19 +99,26 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
           std::cout << fmt::format("{}: {} {} ({}) -> {}\n", name, stage->id,
                                    d.run ? "would run" : "would skip", d.why, outs);
       }
+      if (!o.common.quiet) {
+        const size_t wouldRun = std::count_if(
+            plan.begin(), plan.end(), [](const nlohmann::json& p) { return bool(p["run"]); });
+        std::fprintf(stderr, "mdfbake bake: %s: dry run: %zu of %zu stages would run\n",
+                     name.c_str(), wouldRun, plan.size());
+      }
       result["plan"] = plan;
       result["ok"] = true;
       if (o.common.json) std::cout << dump(result) << "\n";
       return kExitOk;
     }
 
+    const auto start = std::chrono::steady_clock::now();
     bake::DirectoryLock lock(engine.job().dir);
     std::unique_ptr<Progress> bar;
     bake::FunctionRunner runner;
     const auto reports = engine.run(
         runner,
         [&](const bake::Stage& s) -> bake::Progress& {
-          bar = std::make_unique<Progress>(fmt::format("{}: {}", name, s.id), !lines);
+          bar = std::make_unique<Progress>(fmt::format("bake: {}: {}", name, s.id), !lines);
           return *bar;
         },
         [&](const bake::StageReport& r) {
@@ -134,8 +163,10 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
                    "mdfbake bake: %s: interrupted; the stages that did not finish kept their "
                    "earlier outputs (manifest.json lists what is there)\n",
                    name.c_str());
+      if (!o.common.quiet) std::fprintf(stderr, "%s\n", summaryLine(name, reports, start).c_str());
       return kExitInterrupted;
     }
+    if (!o.common.quiet) std::fprintf(stderr, "%s\n", summaryLine(name, reports, start).c_str());
     // A stage that refused its input (a mesh, a map, a value) gives 2, as its command does.
     const bool badInput = std::any_of(reports.begin(), reports.end(),
                                       [](const auto& r) { return bake::isInputError(r.failure); });
@@ -344,10 +375,10 @@ Command registerBake(CLI::App& root) {
                   "path relative to the working directory)");
   cmd->add_flag("--allow-outside", o->allowOutside,
                 "let outputs (and an absolute [outputs] dir) leave the output directory");
-  cmd->add_option("--jobs", o->jobs, "scenes baked in parallel (one process each)")
+  cmd->add_option("-j,--jobs", o->jobs, "scenes baked in parallel (one process each)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
-  cmd->add_option("--out-dir", o->outDir,
+  cmd->add_option("-o,--out-dir", o->outDir,
                   "write into this directory instead of [outputs] dir (one scene only)");
   return {cmd, [o] { return runBake(*o); }};
 }

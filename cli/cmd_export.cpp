@@ -84,10 +84,10 @@ int runExportCommand(ExportOptions& o) {
   }
   if (!o.common.quiet) {
     for (const auto& out : s["outputs"])
-      progress.note(fmt::format("mdfbake export: wrote {} ({})", out["path"].get<std::string>(),
+      progress.note(fmt::format("wrote {} ({})", out["path"].get<std::string>(),
                                 out["output"].get<std::string>()));
     progress.note(fmt::format(
-        "mdfbake export: {}x{}, {} pits, {} mip levels; {:.3f} s to place, {:.3f} s to draw, "
+        "{}x{}, {} pits, {} mip levels; {:.3f} s to place, {:.3f} s to draw, "
         "{:.3f} s for the lobes, {:.3f} s for the mips, {:.3f} s to encode and write, {:.3f} s "
         "in all",
         s["width"].get<int>(), s["height"].get<int>(), s["pits"].get<uint64_t>(),

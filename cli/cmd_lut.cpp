@@ -52,10 +52,9 @@ int runBake(LutOptions& o) {
   if (o.common.json)
     std::cout << s.dump() << "\n";
   else if (!o.common.quiet)
-    progress.note(fmt::format("mdfbake lut: wrote {} ({}x{}, {}, {:.3f} s to bake)",
-                              o.request.output.string(), s["width"].get<int>(),
-                              s["height"].get<int>(), s["content"].get<std::string>(),
-                              s["bakeSeconds"].get<double>()));
+    progress.note(fmt::format("wrote {} ({}x{}, {}, {:.3f} s to bake)", o.request.output.string(),
+                              s["width"].get<int>(), s["height"].get<int>(),
+                              s["content"].get<std::string>(), s["bakeSeconds"].get<double>()));
   return kExitOk;
 }
 
@@ -136,7 +135,7 @@ std::vector<ReportRow> runReportRows(const LutOptions& o, mdf::Variant v, mdf::L
   }
 
   std::vector<ReportRow> rows;
-  Progress progress("lut --report", o.common.quiet);
+  Progress progress("lut", o.common.quiet);
   for (size_t r = 0; r < resolutions.size(); ++r) {
     const mdf::LutLayout layout =
         reportLayout(o, resolutions[r].first, resolutions[r].second).layout;

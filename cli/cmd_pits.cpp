@@ -42,16 +42,15 @@ int runPits(PitsOptions& o) {
     std::cout << s.dump() << "\n";
   } else if (!o.common.quiet) {
     for (const auto& out : s["outputs"])
-      progress.note(fmt::format("mdfbake pits: wrote {} ({}, {}x{}, {})",
-                                out["path"].get<std::string>(), out["map"].get<std::string>(),
-                                s["width"].get<int>(), s["height"].get<int>(),
-                                out["type"].get<std::string>()));
-    progress.note(fmt::format(
-        "mdfbake pits: {} pits, {:.1f}% of the tile carved; {:.3f} s to place, {:.3f} s to draw "
-        "(the encoding overlaps it), {:.3f} s in all",
-        s["pits"].get<uint64_t>(), 100 * s["coverage"].get<double>(),
-        s["placeSeconds"].get<double>(), s["rasterSeconds"].get<double>(),
-        s["totalSeconds"].get<double>()));
+      progress.note(fmt::format("wrote {} ({}, {}x{}, {})", out["path"].get<std::string>(),
+                                out["map"].get<std::string>(), s["width"].get<int>(),
+                                s["height"].get<int>(), out["type"].get<std::string>()));
+    progress.note(
+        fmt::format("{} pits, {:.1f}% of the tile carved; {:.3f} s to place, {:.3f} s to draw "
+                    "(the encoding overlaps it), {:.3f} s in all",
+                    s["pits"].get<uint64_t>(), 100 * s["coverage"].get<double>(),
+                    s["placeSeconds"].get<double>(), s["rasterSeconds"].get<double>(),
+                    s["totalSeconds"].get<double>()));
   }
   return kExitOk;
 }

@@ -48,10 +48,11 @@ int runReportCommand(const ReportOptions& o) {
                  s["json"].get<std::string>().c_str(), s["plotSvg"].get<std::string>().c_str(),
                  s["contactSheet"].get<std::string>().c_str(), s["rows"].get<size_t>());
     const nlohmann::json& v = s["verdict"]["sentences"];
-    std::fprintf(stderr, "  %s\n  %s\n", v["ranking"].get<std::string>().c_str(),
-                 v["front"].get<std::string>().c_str());
-    for (const auto& b : v["budgets"]) std::fprintf(stderr, "  %s\n", b.get<std::string>().c_str());
-    std::fprintf(stderr, "  %s\n", v["timer"].get<std::string>().c_str());
+    std::fprintf(stderr, "mdfbake report: %s\nmdfbake report: %s\n",
+                 v["ranking"].get<std::string>().c_str(), v["front"].get<std::string>().c_str());
+    for (const auto& b : v["budgets"])
+      std::fprintf(stderr, "mdfbake report: %s\n", b.get<std::string>().c_str());
+    std::fprintf(stderr, "mdfbake report: %s\n", v["timer"].get<std::string>().c_str());
   }
   return kExitOk;
 }

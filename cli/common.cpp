@@ -25,7 +25,8 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o, unsigned which,
   if (which & kThreads)
     cmd.add_option("--threads", o.threads, "worker threads (default: all cores)")
         ->check(CLI::Range(1, 1024));
-  if (which & kQuiet) cmd.add_flag("--quiet", o.quiet, "no progress or notes on standard error");
+  if (which & kQuiet)
+    cmd.add_flag("-q,--quiet", o.quiet, "no progress, notes or summary on standard error");
   if (which & kJson)
     cmd.add_flag("--json", o.json, "print a machine-readable result (JSON) on standard output");
   if (which & kSeed)
@@ -228,7 +229,7 @@ void Progress::note(std::string_view message) {
   std::lock_guard lock(mutex_);
   if (enabled_ && lastPercent_ >= 0) std::fprintf(stderr, "\r\033[K");
   lastPercent_ = -1;
-  std::fprintf(stderr, "%.*s\n", int(message.size()), message.data());
+  std::fprintf(stderr, "mdfbake %s: %.*s\n", base_.c_str(), int(message.size()), message.data());
 }
 
 Progress::~Progress() {
@@ -246,7 +247,8 @@ bool Progress::update(double fraction) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double left = fraction > 0 ? elapsed * (1 - fraction) / fraction : 0;
   const int width = 30, filled = int(fraction * width);
-  std::fprintf(stderr, "\r%s [%s%s] %3d%% %5.1f s left", label_.c_str(),
+  // \033[K clears what a longer earlier line left to the right of this one.
+  std::fprintf(stderr, "\rmdfbake %s [%s%s] %3d%% %5.1f s left\033[K", label_.c_str(),
                std::string(size_t(filled), '#').c_str(),
                std::string(size_t(width - filled), ' ').c_str(), percent, left);
   std::fflush(stderr);

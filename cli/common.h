@@ -98,9 +98,11 @@ void installInterruptHandler();
 void applyEnvironmentLimits();
 
 // A progress bar with its ETA on standard error, drawn only when it is a terminal and not
-// --quiet: what the stages report into (bake/stage.h). update() is thread-safe and
-// returns false once Ctrl-C was pressed (cancel); step() ends the bar and starts the
-// next one under "label: step"; note() prints a line unless quiet.
+// --quiet: what the stages report into (bake/stage.h). `label` begins with the command's
+// name ("preview", "bake: s.toml: pits"): the bar and every note are prefixed with
+// "mdfbake <label>" (a note: with the label given, not the step). update() is thread-safe and
+// returns false once Ctrl-C was pressed (cancel); step() ends the bar and starts the next one under
+// "label: step"; note() prints "mdfbake <label>: message" unless quiet.
 class Progress final : public ::bake::Progress {
  public:
   Progress(std::string label, bool quiet);

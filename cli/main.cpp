@@ -2,6 +2,7 @@
 // rendering. This file only dispatches; each subcommand lives in cmd_<name>.cpp.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -36,6 +37,41 @@ int runCommandLine(const std::vector<std::string>& args) {
   app.fallthrough(false);
 
   std::vector<Command> commands = registerAll(app);
+  std::string names;
+  for (const Command& c : commands) {
+    c.app->set_version_flag("--version", MDFBAKE_VERSION);
+    names += (names.empty() ? "" : ", ") + c.app->get_name();
+  }
+  const auto known = [&](const std::string& name) {
+    return std::any_of(commands.begin(), commands.end(),
+                       [&](const Command& c) { return c.app->get_name() == name; });
+  };
+  const auto unknown = [&](const std::string& name) {
+    std::fprintf(stderr, "mdfbake: unknown command '%s'; the commands are %s (mdfbake --help)\n",
+                 name.c_str(), names.c_str());
+    return kExitUsage;
+  };
+
+  // `mdfbake help [command]` prints the help as --help does; the first word, when not an
+  // option, must name a command.
+  if (args.size() >= 2 && args[1] == "help") {
+    if (args.size() > 3) {
+      std::fprintf(stderr, "mdfbake help: give at most one command\n");
+      return kExitUsage;
+    }
+    if (args.size() == 2) {
+      std::cout << app.help();
+      return kExitOk;
+    }
+    if (!known(args[2])) return unknown(args[2]);
+    std::cout << app.get_subcommand(args[2])->help("mdfbake");
+    return kExitOk;
+  }
+  if (args.size() < 2) {
+    std::fprintf(stderr, "mdfbake: give a command: %s (mdfbake help COMMAND)\n", names.c_str());
+    return kExitUsage;
+  }
+  if (!args[1].empty() && args[1][0] != '-' && !known(args[1])) return unknown(args[1]);
 
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));

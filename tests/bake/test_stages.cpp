@@ -55,15 +55,15 @@ std::set<std::string> minus(std::set<std::string> a, const std::set<std::string>
 }
 
 TEST(Stages, EveryParameterFlagIsATableKeyAndTheOtherWayRound) {
-  const std::set<std::string> pitsCliOnly = {"--help",    "--output", "--height",
-                                             "--ids",     "--mask",   "--moments",
-                                             "--threads", "--quiet",  "--json"};
+  const std::set<std::string> pitsCliOnly = {"--help",  "--version", "--output",  "--height",
+                                             "--ids",   "--mask",    "--moments", "--threads",
+                                             "--quiet", "--json"};
   const auto pits = helpOptions("pits");
   ASSERT_GT(pits.size(), 20u);
   EXPECT_EQ(minus(pits, pitsCliOnly), tableFlags(scene::pitsTable()));
   const std::set<std::string> lutCliOnly = {
-      "--help", "--output", "--threads",     "--quiet",         "--json",
-      "--seed", "--report", "--resolutions", "--report-points", "--report-max-tilt"};
+      "--help", "--version", "--output",      "--threads",       "--quiet",          "--json",
+      "--seed", "--report",  "--resolutions", "--report-points", "--report-max-tilt"};
   const auto lut = helpOptions("lut");
   EXPECT_EQ(minus(lut, lutCliOnly), tableFlags(scene::lutTable()));
   EXPECT_EQ(scene::pitsTable().table(), "normal_map.pits");

@@ -48,9 +48,9 @@ class RecordingProgress final : public bake::Progress {
 
 // The options that are not parameters: output and input paths, the scene choice, output
 // style, threads.
-const std::set<std::string> kNotParameters = {"--help",        "--output",   "--quiet",
-                                              "--json",        "--threads",  "--scene",
-                                              "--print-scene", "--variance", "--reference"};
+const std::set<std::string> kNotParameters = {
+    "--help",    "--version", "--output",      "--quiet",    "--json",
+    "--threads", "--scene",   "--print-scene", "--variance", "--reference"};
 
 // "--flag" -> what its help names after "scene: " ("[preview] size", "material.ex").
 std::map<std::string, std::string> flagsOf(const std::string& command) {

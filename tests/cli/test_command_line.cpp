@@ -1,0 +1,235 @@
+// The command line as a build pipeline sees it: the summary line that ends every bake, the
+// "mdfbake <command>:" prefix on every line of standard error, on a pipe and on a
+// pseudo-terminal, and the conventions of the command word (help, --version, unknown).
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "cli_harness.h"
+
+namespace fs = std::filesystem;
+using testing_cli::run;
+
+namespace {
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
+
+// A LUT and a tiny GL preview: two stages, the second with the GL's note.
+const char* kScene = R"([material]
+ex = 100
+ey = 10
+[lut]
+delta_res = 4
+h_res = 8
+[preview]
+size = 32
+techniques = "gouraud"
+[outputs]
+dir = "out"
+lut = "lut.exr"
+preview = "p.png"
+)";
+
+// The lines of `text`, split at '\n' and at '\r' (a progress bar's redraws), the terminal's
+// clear-to-end-of-line removed; empty ones left out.
+std::vector<std::string> lines(std::string text) {
+  text = std::regex_replace(text, std::regex("\x1b\\[K"), "");
+  std::vector<std::string> out;
+  std::string line;
+  for (char c : text) {
+    if (c == '\n' || c == '\r') {
+      if (!line.empty()) out.push_back(line);
+      line.clear();
+    } else {
+      line += c;
+    }
+  }
+  if (!line.empty()) out.push_back(line);
+  return out;
+}
+
+void expectPrefixed(const std::string& err, const std::string& prefix) {
+  for (const std::string& l : lines(err)) EXPECT_EQ(l.rfind(prefix, 0), 0u) << l << "\n" << err;
+}
+
+// Runs mdfbake with standard output and error on a pseudo-terminal; what it printed, with
+// its exit status.
+testing_cli::Result runOnTerminal(const std::vector<std::string>& args, const fs::path& dir) {
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid == 0) {
+    if (::chdir(dir.c_str()) != 0) ::_exit(127);
+    std::vector<char*> argv{const_cast<char*>(MDFBAKE_EXE)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(MDFBAKE_EXE, argv.data());
+    ::_exit(127);
+  }
+  testing_cli::Result r;
+  if (pid < 0) return r;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(master, buf, sizeof buf);
+    if (n > 0) {
+      r.err.append(buf, size_t(n));
+    } else if (n < 0 && errno == EINTR) {
+      continue;
+    } else {
+      break;  // EIO once the child closed the terminal
+    }
+  }
+  ::close(master);
+  int st = 0;
+  ::waitpid(pid, &st, 0);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+TEST(CliSummary, EveryBakeEndsWithOneSummaryLineOffATerminal) {
+  const auto dir = testing_cli::scratchDir("summary-pipe");
+  write(dir / "s.toml", kScene);
+  const std::string scene = (dir / "s.toml").string();
+  const auto first = run("bake " + scene);
+  ASSERT_EQ(first.status, 0) << first.err;
+  const auto l = lines(first.err);
+  ASSERT_EQ(l.size(), 1u) << first.err;  // the summary alone: no progress off a terminal
+  const std::string prefix = "mdfbake bake: " + scene + ": ";
+  ASSERT_EQ(l.back().rfind(prefix, 0), 0u) << l.back();
+  EXPECT_TRUE(
+      std::regex_match(l.back().substr(prefix.size()),
+                       std::regex("2 stages ran, 0 up to date, 0 failed, [0-9]+\\.[0-9] s")))
+      << l.back();
+
+  const auto again = run("bake " + scene);
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_EQ(again.err, prefix + "no work to do\n");
+
+  const auto quiet = run("bake -q " + scene);
+  EXPECT_EQ(quiet.status, 0);
+  EXPECT_EQ(quiet.err, "");
+  const auto quietLong = run("bake --quiet --force " + scene);
+  EXPECT_EQ(quietLong.status, 0);
+  EXPECT_EQ(quietLong.err, "");
+
+  // --progress: a line per stage, the GL's note among them, every one prefixed.
+  write(dir / "s.toml", "title = \"changed\"\n" + std::string(kScene));
+  const auto shown = run("bake --progress --force " + scene);
+  ASSERT_EQ(shown.status, 0) << shown.err;
+  expectPrefixed(shown.err, prefix);
+  EXPECT_TRUE(std::regex_search(shown.err, std::regex("\\.toml: preview: (egl|osmesa): ")))
+      << shown.err;
+  EXPECT_NE(lines(shown.err).back().find("2 stages ran, 0 up to date, 0 failed"), std::string::npos)
+      << shown.err;
+}
+
+TEST(CliSummary, AFailedStageIsCountedInTheSummary) {
+  const auto dir = testing_cli::scratchDir("summary-fail");
+  // The preview reads the baked LUT, which is over the image limit: the LUT's stage runs,
+  // the preview's fails.
+  write(dir / "s.toml", std::regex_replace(kScene, std::regex("\"gouraud\""), "\"lut-mdf\""));
+  ::setenv("MDFBAKE_MAX_IMAGE_PIXELS", "10", 1);
+  const auto r = run("bake " + (dir / "s.toml").string());
+  ::unsetenv("MDFBAKE_MAX_IMAGE_PIXELS");
+  EXPECT_EQ(r.status, 2) << r.err;
+  expectPrefixed(r.err, "mdfbake bake: ");
+  EXPECT_NE(r.err.find("stage preview failed"), std::string::npos) << r.err;
+  EXPECT_NE(lines(r.err).back().find("s.toml: 1 stage ran, 0 up to date, 1 failed, "),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(CliSummary, OnATerminalTheBarRedrawsCleanlyAndEveryLineIsPrefixed) {
+  const auto dir = testing_cli::scratchDir("summary-pty");
+  write(dir / "s.toml", kScene);
+  const auto r = runOnTerminal({"bake", "s.toml"}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  expectPrefixed(r.err, "mdfbake bake: s.toml: ");
+  const auto l = lines(r.err);
+  ASSERT_FALSE(l.empty());
+  EXPECT_NE(l.back().find("2 stages ran, 0 up to date, 0 failed, "), std::string::npos) << r.err;
+  // Every redraw of a bar ends by clearing the rest of the line.
+  const std::regex bar("\r[^\r\n]* s left(\x1b\\[K)?");
+  int bars = 0;
+  for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), bar);
+       it != std::sregex_iterator(); ++it, ++bars)
+    EXPECT_TRUE((*it)[1].matched) << "a redraw without \\033[K: " << it->str();
+  EXPECT_GT(bars, 0) << r.err;
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("preview: (egl|osmesa): "))) << r.err;
+
+  const auto again = runOnTerminal({"bake", "s.toml"}, dir);
+  EXPECT_EQ(again.status, 0);
+  EXPECT_NE(again.err.find("mdfbake bake: s.toml: no work to do"), std::string::npos) << again.err;
+  const auto quiet = runOnTerminal({"bake", "--quiet", "--force", "s.toml"}, dir);
+  EXPECT_EQ(quiet.status, 0);
+  EXPECT_EQ(quiet.err, "");
+}
+
+TEST(CliCommands, VersionOnEverySubcommand) {
+  const auto top = run("--version");
+  ASSERT_EQ(top.status, 0);
+  ASSERT_FALSE(top.out.empty());
+  for (const char* sub :
+       {"eval", "lut", "pits", "preview", "reference", "report", "export", "bake"}) {
+    const auto r = run(std::string(sub) + " --version");
+    EXPECT_EQ(r.status, 0) << sub << ": " << r.err;
+    EXPECT_EQ(r.out, top.out) << sub;
+  }
+}
+
+TEST(CliCommands, HelpAndHelpOfACommand) {
+  const auto help = run("help");
+  EXPECT_EQ(help.status, 0) << help.err;
+  EXPECT_EQ(help.out, run("--help").out);
+  const auto bake = run("help bake");
+  EXPECT_EQ(bake.status, 0) << bake.err;
+  EXPECT_EQ(bake.out, run("bake --help").out);
+  EXPECT_NE(bake.out.find("--jobs"), std::string::npos);
+  const auto bad = run("help bogus");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("unknown command 'bogus'"), std::string::npos) << bad.err;
+}
+
+TEST(CliCommands, AnUnknownCommandListsTheCommands) {
+  const auto r = run("bogus");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_NE(r.err.find("mdfbake: unknown command 'bogus'"), std::string::npos) << r.err;
+  for (const char* sub :
+       {"eval", "lut", "pits", "preview", "reference", "report", "export", "bake"})
+    EXPECT_NE(r.err.find(sub), std::string::npos) << sub << " not listed: " << r.err;
+  const auto none = run("");
+  EXPECT_EQ(none.status, 2);
+  EXPECT_NE(none.err.find("bake"), std::string::npos) << none.err;
+}
+
+TEST(CliCommands, ShortFlags) {
+  const auto dir = testing_cli::scratchDir("short-flags");
+  write(dir / "s.toml", kScene);
+  fs::create_directories(dir / "t");
+  write(dir / "t" / "t.toml", kScene);
+  const auto help = run("bake --help");
+  for (const char* f : {"-j,", "-q,", "-o,"})
+    EXPECT_NE(help.out.find(f), std::string::npos) << f << " missing:\n" << help.out;
+  // -o: the output directory of one scene; -j: scenes in parallel.
+  const auto o =
+      run("bake -q -o " + (dir / "elsewhere").string() + " " + (dir / "s.toml").string());
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_TRUE(fs::exists(dir / "elsewhere" / "lut.exr"));
+  const auto j =
+      run("bake -j 2 " + (dir / "s.toml").string() + " " + (dir / "t" / "t.toml").string());
+  EXPECT_EQ(j.status, 0) << j.err;
+  EXPECT_NE(j.err.find("t.toml: 2 stages ran"), std::string::npos) << j.err;
+  const auto badJ = run("bake -j 0 " + (dir / "s.toml").string());
+  EXPECT_EQ(badJ.status, 2);
+  for (const char* sub : {"lut", "pits", "preview", "reference", "report", "export"})
+    EXPECT_NE(run(std::string(sub) + " --help").out.find("-q,--quiet"), std::string::npos) << sub;
+}
+
+}  // namespace
