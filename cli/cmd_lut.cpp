@@ -76,11 +76,11 @@ std::vector<std::pair<int, int>> parseResolutions(const std::string& text) {
     char x = 0, extra = 0;
     std::istringstream in(item);
     if (!(in >> m >> x >> n) || x != 'x' || (in >> extra) || m < 1 || n < 2 || m > 512 || n > 1024)
-      throw UsageError("--resolutions " + text + ": '" + item +
+      throw UsageError("--lut-resolutions " + text + ": '" + item +
                        "' is not MxN with 1 <= M <= 512 and 2 <= N <= 1024");
     out.emplace_back(m, n);
   }
-  if (out.empty()) throw UsageError("--resolutions: give at least one MxN");
+  if (out.empty()) throw UsageError("--lut-resolutions: give at least one MxN");
   return out;
 }
 
@@ -95,7 +95,7 @@ scene::ResolvedLut reportLayout(const LutOptions& o, int deltaRes, int hRes) {
   } catch (const scene::ParamConflict& e) {
     throw UsageError(scene::lutTable().flagMessage(p, e));
   }
-  checkMemory(fmt::format("--resolutions {}x{}", deltaRes, hRes), lut.bytes);
+  checkMemory(fmt::format("--lut-resolutions {}x{}", deltaRes, hRes), lut.bytes);
   return lut;
 }
 
@@ -255,8 +255,8 @@ Command registerLut(CLI::App& root) {
                    "the EXR file to write (with --report: a .csv or .json copy of the table)");
   addParams(*cmd, scene::lutTable(), o->request.params);
   cmd->add_flag("--report", o->report,
-                "measure bake time, lookup time and error for --resolutions");
-  cmd->add_option("--resolutions", o->resolutions, "--report: comma list of MxN table sizes")
+                "measure bake time, lookup time and error for --lut-resolutions");
+  cmd->add_option("--lut-resolutions", o->resolutions, "--report: comma list of MxN table sizes")
       ->capture_default_str();
   cmd->add_option("--report-points", o->reportPoints, "--report: random points per resolution")
       ->check(CLI::Range(1, 100000000))

@@ -27,6 +27,40 @@ std::vector<Command> registerAll(CLI::App& app) {
           cli::registerExport(app),  cli::registerBake(app)};
 }
 
+namespace {
+
+// Flags that were renamed so that one concept has one name in every subcommand: refused
+// with the new name, never taken silently.
+struct RenamedFlag {
+  const char* command;  // nullptr: every subcommand
+  const char* flag;
+  const char* hint;
+};
+constexpr RenamedFlag kRenamedFlags[] = {
+    {"preview", "--env", "--env was renamed --environment (scene: environment.file)"},
+    {nullptr, "--env-intensity",
+     "--env-intensity was renamed --environment-intensity (scene: environment.intensity)"},
+    {"preview", "--normal-convention",
+     "--normal-convention was renamed --convention (scene: normal_map.convention)"},
+    {"preview", "--lut-res",
+     "--lut-res was replaced by --delta-res and --h-res (scene: lut.delta_res, lut.h_res)"},
+    {"reference", "--pits", "--pits was renamed --count (scene: normal_map.pits.count)"},
+    {"lut", "--resolutions",
+     "--resolutions was renamed --lut-resolutions (as report's; scene: report.lut_resolutions)"},
+};
+
+// The hint for a renamed flag among args (after the subcommand, before "--"), or nullptr.
+const char* renamedFlag(const std::vector<std::string>& args) {
+  for (size_t k = 2; k < args.size() && args[k] != "--"; ++k) {
+    const std::string flag = args[k].substr(0, args[k].find('='));
+    for (const RenamedFlag& r : kRenamedFlags)
+      if (flag == r.flag && (!r.command || args[1] == r.command)) return r.hint;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 int runCommandLine(const std::vector<std::string>& args) {
   CLI::App app{
       "mdfbake: bakes scratched and brushed metal materials for real-time rendering\n"
@@ -72,6 +106,10 @@ int runCommandLine(const std::vector<std::string>& args) {
     return kExitUsage;
   }
   if (!args[1].empty() && args[1][0] != '-' && !known(args[1])) return unknown(args[1]);
+  if (const char* hint = renamedFlag(args)) {
+    std::fprintf(stderr, "mdfbake %s: %s\n", args[1].c_str(), hint);
+    return kExitUsage;
+  }
 
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));

@@ -216,6 +216,18 @@ SceneOverride real(std::string name, std::string key, double lo, double hi, std:
           [set](Scene& s, const Scalar& v) { set(s, std::get<double>(v)); }};
 }
 
+SceneOverride integer(std::string name, std::string key, int64_t lo, int64_t hi, std::string help,
+                      std::function<void(Scene&, int64_t)> set) {
+  return {
+      {std::move(name), ParamKind::Integer,
+       "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", std::move(help)},
+      std::move(key),
+      double(lo),
+      double(hi),
+      {},
+      [set](Scene& s, const Scalar& v) { set(s, std::get<int64_t>(v)); }};
+}
+
 SceneOverride choice(std::string name, std::string key, std::vector<std::string> choices,
                      std::string help, std::function<void(Scene&, const std::string&)> set) {
   std::string list;
@@ -291,7 +303,7 @@ SceneOverride f0Override() {
               [](Scene& s, const std::string& v) { s.f0 = parseF0(v); });
 }
 SceneOverride envIntensityOverride() {
-  return real("env_intensity", "environment.intensity", 0, 1e6,
+  return real("environment_intensity", "environment.intensity", 0, 1e6,
               "scale of the environment's radiance",
               [](Scene& s, double v) { s.environmentIntensity = v; });
 }
@@ -350,7 +362,7 @@ const OverrideTable& previewOverrides() {
              s.normalMapFile = v == "none" ? fs::path() : fs::path(v);
              s.pits.reset();
            }),
-      choice("normal_convention", "normal_map.convention", {"opengl", "directx"},
+      choice("convention", "normal_map.convention", {"opengl", "directx"},
              "opengl (green = +v) or directx",
              [](Scene& s, const std::string& v) { s.normalMapDirectX = v == "directx"; }),
       text("tiling", "normal_map.tiling", "U or U,V, numbers in (0, 1e4]",
@@ -370,19 +382,18 @@ const OverrideTable& previewOverrides() {
              s.tilingV = uv.back();
              s.texelDensity = s.tileSize = 0;  // the repeat given replaces a physical size
            }),
-      text("env", "environment.file", "a file, studio or none",
+      text("environment", "environment.file", "a file, studio or none",
            "a lat-long EXR/HDR, studio (procedural) or none",
            [](Scene& s, const std::string& v) { setEnvironment(s, v, false); }),
       choice("lut_variant", "lut.variant", variantNames(),
              "the variant the lut techniques tabulate",
              [](Scene& s, const std::string& v) { s.lut.variant = v; }),
-      text("lut_res", "lut.delta_res", "MxN with 1 <= M <= 512 and 2 <= N <= 1024",
-           "lut.delta_res x lut.h_res of the tables baked in place",
-           [](Scene& s, const std::string& v) {
-             const auto [m, n] = parseLutLayout(v);
-             s.lut.deltaRes = m;
-             s.lut.hRes = n;
-           }),
+      integer("delta_res", "lut.delta_res", 1, 512,
+              "the tables' resolution in the tilt (as mdfbake lut --delta-res)",
+              [](Scene& s, int64_t v) { s.lut.deltaRes = v; }),
+      integer("h_res", "lut.h_res", 2, 1024,
+              "the tables' resolution in the half vector (as mdfbake lut --h-res)",
+              [](Scene& s, int64_t v) { s.lut.hRes = v; }),
       text("lut_mdf_file", "lut.mdf_file", "an EXR file",
            "the lut-mdf table (from mdfbake lut) instead of baking it",
            [](Scene& s, const std::string& v) { s.lutMdfFile = v; }),
@@ -396,7 +407,7 @@ const OverrideTable& previewOverrides() {
 const OverrideTable& referenceOverrides() {
   static const OverrideTable table = [] {
     OverrideTable t = {exOverride(), eyOverride(), metalOverride(), f0Override()};
-    SceneOverride pits{{"pits", ParamKind::Integer, "an integer in [0, 5000000]",
+    SceneOverride pits{{"count", ParamKind::Integer, "an integer in [0, 5000000]",
                         "number of pits (0: a flat plane)"},
                        "normal_map.pits.count",
                        0,

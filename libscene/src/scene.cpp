@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -191,6 +192,32 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
     raw.entries.push_back({key, v, int(node.source().begin.line)});
   }
   return raw;
+}
+
+// radius_min and radius_max, the keys of an older scene format, were replaced by one key,
+// radius = [A, B]: refused naming each of them that is there and the key to write instead.
+void refuseOldRadiusKeys(const RawTable& raw, const std::string& source) {
+  std::vector<const RawEntry*> old;
+  for (const RawEntry& e : raw.entries)
+    if (e.key == "radius_min" || e.key == "radius_max") old.push_back(&e);
+  if (old.empty()) return;
+  std::sort(old.begin(), old.end(),
+            [](const RawEntry* a, const RawEntry* b) { return a->line < b->line; });
+  std::string keys, lines;
+  for (const RawEntry* e : old) {
+    keys += fmt::format("{}{}.{} = {}", keys.empty() ? "" : " and ", raw.path, e->key,
+                        detail::toText(e->value));
+    lines += fmt::format("{}{}", lines.empty() ? "" : ",", e->line);
+  }
+  const auto value = [&](const char* key, const char* otherwise) {
+    for (const RawEntry* e : old)
+      if (e->key == key) return detail::toText(e->value);
+    return std::string(otherwise);
+  };
+  throw SceneError(
+      fmt::format("{}:{}: {}: replaced by one key, radius = [A, B] (here: radius = "
+                  "[{}, {}])",
+                  source, lines, keys, value("radius_min", "A"), value("radius_max", "B")));
 }
 
 // [lut]: lutTable() but for the keys that come from elsewhere in a scene (ex, ey,
@@ -411,6 +438,7 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     }
     if (const toml::table* p = r.subtable("pits")) {
       const RawTable raw = rawTable(*p, "normal_map.pits", sourceName);
+      refuseOldRadiusKeys(raw, sourceName);
       ScenePits pits;
       try {
         pits.given = pitsTable().apply(pits.params, raw, sourceName);

@@ -62,8 +62,8 @@ TEST(Stages, EveryParameterFlagIsATableKeyAndTheOtherWayRound) {
   ASSERT_GT(pits.size(), 20u);
   EXPECT_EQ(minus(pits, pitsCliOnly), tableFlags(scene::pitsTable()));
   const std::set<std::string> lutCliOnly = {
-      "--help", "--version", "--output",      "--threads",       "--quiet",          "--json",
-      "--seed", "--report",  "--resolutions", "--report-points", "--report-max-tilt"};
+      "--help", "--version", "--output",          "--threads",       "--quiet",          "--json",
+      "--seed", "--report",  "--lut-resolutions", "--report-points", "--report-max-tilt"};
   const auto lut = helpOptions("lut");
   EXPECT_EQ(minus(lut, lutCliOnly), tableFlags(scene::lutTable()));
   EXPECT_EQ(scene::pitsTable().table(), "normal_map.pits");
@@ -212,13 +212,19 @@ TEST(Stages, BadSceneValuesNameFileLineKeyAndWhatIsAllowed) {
     EXPECT_NE(e.find(c.says), std::string::npos) << c.body << ": " << e;
   }
   // An unknown key lists the table's real keys.
-  const std::string unknown = sceneError(head + "radius_min = 0.01\n");
-  EXPECT_NE(unknown.find("s.toml:5: unknown key 'normal_map.pits.radius_min'"), std::string::npos)
+  const std::string unknown = sceneError(head + "radius_mean = 0.01\n");
+  EXPECT_NE(unknown.find("s.toml:5: unknown key 'normal_map.pits.radius_mean'"), std::string::npos)
       << unknown;
   EXPECT_NE(unknown.find("known keys of [normal_map.pits]: " + scene::pitsTable().knownKeys()),
             std::string::npos)
       << unknown;
   EXPECT_NE(unknown.find("relax_iterations"), std::string::npos) << unknown;
+  // The keys that radius = [A, B] replaced are refused naming it.
+  const std::string old = sceneError(head + "radius_min = 0.01\n");
+  EXPECT_NE(old.find("s.toml:5: normal_map.pits.radius_min = 0.01: replaced by one key, radius = "
+                     "[A, B]"),
+            std::string::npos)
+      << old;
   // [lut]: the table's keys but ex, ey and content, and the files.
   const std::string lutUnknown = sceneError("[lut]\nresolution = 4\n");
   EXPECT_NE(lutUnknown.find("s.toml:2: unknown key 'lut.resolution' (known keys of [lut]: "

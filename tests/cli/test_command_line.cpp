@@ -233,3 +233,69 @@ TEST(CliCommands, ShortFlags) {
 }
 
 }  // namespace
+
+namespace {
+
+// Every renamed flag is refused, before anything runs, with the name that replaced it; the
+// new name is one the subcommand takes.
+TEST(CliRenamed, OldFlagsAreRefusedWithTheNewName) {
+  struct Case {
+    std::string command, args, old, now;
+  };
+  const Case cases[] = {
+      {"preview", "--env studio", "--env", "--environment"},
+      {"preview", "--env=studio", "--env", "--environment"},
+      {"preview", "--env-intensity 2", "--env-intensity", "--environment-intensity"},
+      {"reference", "--env-intensity 2", "--env-intensity", "--environment-intensity"},
+      {"preview", "--normal-convention directx", "--normal-convention", "--convention"},
+      {"preview", "--lut-res 4x8", "--lut-res", "--delta-res and --h-res"},
+      {"reference", "--pits 20", "--pits", "--count"},
+      {"lut", "--report --resolutions 4x8", "--resolutions", "--lut-resolutions"},
+  };
+  for (const Case& c : cases) {
+    const auto r = run(c.command + " " + c.args + " -o /nonexistent/x.png");
+    EXPECT_EQ(r.status, 2) << c.command << " " << c.args << ": " << r.err;
+    EXPECT_NE(r.err.find("mdfbake " + c.command + ": " + c.old + " was "), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find(c.now), std::string::npos) << r.err;
+    const std::string now = c.now.substr(0, c.now.find(' '));
+    EXPECT_NE(run(c.command + " --help").out.find(now), std::string::npos)
+        << c.command << " has no " << now;
+  }
+}
+
+TEST(CliRenamed, TheNewNamesWork) {
+  const auto dir = testing_cli::scratchDir("renamed-new");
+  const auto lut = run("lut --report --json --lut-resolutions 4x8 --report-points 1000");
+  EXPECT_EQ(lut.status, 0) << lut.err;
+  const auto preview =
+      run("preview --quiet --size 16 --techniques gouraud --environment none "
+          "--environment-intensity 2 --convention directx --delta-res 4 --h-res 8 -o " +
+          (dir / "p.png").string());
+  EXPECT_EQ(preview.status, 0) << preview.err;
+  EXPECT_TRUE(fs::exists(dir / "p.png"));
+}
+
+TEST(CliRenamed, OldRadiusKeysAreRefusedBothNamed) {
+  const auto dir = testing_cli::scratchDir("renamed-radius");
+  write(dir / "s.toml",
+        "[normal_map.pits]\ncount = 10\nradius_min = 0.01\nradius_max = 0.03\n"
+        "[outputs]\nnormal_map = \"n.png\"\n");
+  const auto r = run("bake " + (dir / "s.toml").string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("s.toml:3,4: normal_map.pits.radius_min = 0.01 and "
+                       "normal_map.pits.radius_max = 0.03: replaced by one key, radius = [A, B] "
+                       "(here: radius = [0.01, 0.03])"),
+            std::string::npos)
+      << r.err;
+  write(dir / "t.toml",
+        "[normal_map.pits]\ncount = 10\nradius_max = 0.03\n[outputs]\nnormal_map = \"n.png\"\n");
+  const auto one = run("bake " + (dir / "t.toml").string());
+  EXPECT_EQ(one.status, 2) << one.err;
+  EXPECT_NE(one.err.find("t.toml:3: normal_map.pits.radius_max = 0.03: replaced by one key"),
+            std::string::npos)
+      << one.err;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+}  // namespace

@@ -131,7 +131,7 @@ TEST(Lut, ReportErrorFallsAsResolutionRises) {
   for (const char* content : {"mdf", "warp"}) {
     const auto csv = dir / (std::string(content) + ".csv");
     const auto r = run(std::string("lut --report --quiet --content ") + content +
-                       " --variant mdf --ex 20 --ey 20 --resolutions 4x8,8x16,16x32,32x64 --report-points 20000 -o " +
+                       " --variant mdf --ex 20 --ey 20 --lut-resolutions 4x8,8x16,16x32,32x64 --report-points 20000 -o " +
                        csv.string());
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("RMS rel"), std::string::npos);
@@ -140,10 +140,10 @@ TEST(Lut, ReportErrorFallsAsResolutionRises) {
     for (size_t k = 1; k < rows.size(); ++k) EXPECT_LT(rows[k].rms, rows[k - 1].rms) << content << " row " << k;
     EXPECT_LT(rows.back().rms, 0.25 * rows.front().rms) << content;
   }
-  const auto j = run("lut --report --json --resolutions 4x8 --report-points 1000");
+  const auto j = run("lut --report --json --lut-resolutions 4x8 --report-points 1000");
   ASSERT_EQ(j.status, 0) << j.err;
   EXPECT_EQ(j.out.rfind("{\"command\":\"lut --report\"", 0), 0u) << j.out;
-  EXPECT_EQ(run("lut --report --resolutions 4x").status, 2);
+  EXPECT_EQ(run("lut --report --lut-resolutions 4x").status, 2);
 }
 
 }  // namespace

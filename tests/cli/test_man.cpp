@@ -1,8 +1,9 @@
-// The man page documents every option that --help prints, for every subcommand.
+// The man page documents every option that --help prints, and no other, for every
+// subcommand.
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <algorithm>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -13,7 +14,8 @@ namespace {
 std::set<std::string> optionsIn(const std::string& help) {
   std::set<std::string> names;
   const std::regex re("(^|[ ,])(--[a-z][a-z0-9-]*)");
-  for (auto it = std::sregex_iterator(help.begin(), help.end(), re); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(help.begin(), help.end(), re); it != std::sregex_iterator();
+       ++it)
     names.insert((*it)[2]);
   return names;
 }
@@ -32,6 +34,30 @@ std::vector<std::string> subcommands(const std::string& help) {
   return subs;
 }
 
+// The options a man page section documents as its own: those of its .TP items (the
+// option lines, ".B --x", ".BI --x ...", ".BR -h \", \" --help ..."); the text around
+// them may name options of other subcommands and tools.
+std::set<std::string> documentedOptions(const std::string& section) {
+  std::set<std::string> names;
+  std::istringstream in(section);
+  std::string line;
+  bool item = false;
+  while (std::getline(in, line)) {
+    if (line.rfind(".TP", 0) == 0) {
+      item = true;
+      continue;
+    }
+    if (item && (line.rfind(".B", 0) == 0 || line.rfind(".I", 0) == 0)) {
+      const std::regex re("(^|[ \"])(--[a-z][a-z0-9-]*)");
+      for (auto it = std::sregex_iterator(line.begin(), line.end(), re);
+           it != std::sregex_iterator(); ++it)
+        names.insert((*it)[2]);
+    }
+    item = false;
+  }
+  return names;
+}
+
 TEST(ManPage, NamesEverySubcommandAndOption) {
   const std::string man = testing_cli::readFile(std::string(MDF_SOURCE_DIR) + "/man/mdfbake.1");
   ASSERT_FALSE(man.empty());
@@ -45,11 +71,19 @@ TEST(ManPage, NamesEverySubcommandAndOption) {
     const auto start = text.find(".SS " + sub);
     ASSERT_NE(start, std::string::npos) << "no section for " << sub;
     const auto end = std::min(text.find(".SS ", start + 4), text.find(".SH ", start + 4));
-    const std::string section = text.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string section =
+        text.substr(start, end == std::string::npos ? std::string::npos : end - start);
     const auto help = testing_cli::run(sub + " --help");
     ASSERT_EQ(help.status, 0) << sub;
-    for (const auto& opt : optionsIn(help.out))
-      EXPECT_NE(section.find(opt), std::string::npos) << sub << " " << opt << " is not in its section of man/mdfbake.1";
+    const std::set<std::string> helpOptions = optionsIn(help.out);
+    for (const auto& opt : helpOptions)
+      EXPECT_NE(section.find(opt), std::string::npos)
+          << sub << " " << opt << " is not in its section of man/mdfbake.1";
+    // The other way round: every option the section documents is one --help names (a
+    // renamed option left in the page would be documented, and refused).
+    for (const auto& opt : documentedOptions(section))
+      EXPECT_TRUE(helpOptions.count(opt))
+          << sub << " " << opt << " is documented in man/mdfbake.1 but not in --help";
   }
 }
 

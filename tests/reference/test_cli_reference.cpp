@@ -12,7 +12,7 @@ namespace {
 TEST(CliReference, WritesRadianceAndVarianceDeterministically) {
   const auto dir = testing_cli::scratchDir("reference");
   const auto one = dir / "one.exr", two = dir / "two.exr";
-  const std::string common = " --size 24 --spp 4 --pits 20 --radius 0.08 --quiet --seed 3";
+  const std::string common = " --size 24 --spp 4 --count 20 --radius 0.08 --quiet --seed 3";
   const auto r1 = testing_cli::run("reference -o " + one.string() + common + " --threads 1 --json");
   ASSERT_EQ(r1.status, 0) << r1.err;
   EXPECT_NE(r1.out.find("\"command\":\"reference\""), std::string::npos) << r1.out;

@@ -17,7 +17,7 @@
 namespace bake {
 
 struct SceneOverride {
-  scene::ParamInfo info;             // name: the flag's ("env_intensity" is --env-intensity); help
+  scene::ParamInfo info;             // name: the flag's ("delta_res" is --delta-res); help
   std::string key;                   // the scene key it sets: "environment.intensity"
   double lo = 0, hi = 0;             // Integer and Real
   std::vector<std::string> choices;  // Choice
