@@ -1,2 +1,8 @@
 mdf_add_test(test_cli SOURCES test_eval.cpp test_lut.cpp test_man.cpp test_command_line.cpp LIBS mdf::mdf mdf::render)
 target_link_libraries(test_cli PRIVATE util)  # forkpty
+
+# cmake --install puts the program and the man page where `man mdfbake` finds them.
+add_test(NAME Cli.InstallPutsTheProgramAndTheManPageWhereManFindsThem
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install-test -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/install.cmake)
