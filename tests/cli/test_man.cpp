@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -85,6 +86,27 @@ TEST(ManPage, NamesEverySubcommandAndOption) {
       EXPECT_TRUE(helpOptions.count(opt))
           << sub << " " << opt << " is documented in man/mdfbake.1 but not in --help";
   }
+}
+
+// A message that sends the reader to "man mdfbake, SECTION" names a section the page has.
+TEST(ManPage, EverySectionAMessageNamesExists) {
+  const std::string man = testing_cli::readFile(std::string(MDF_SOURCE_DIR) + "/man/mdfbake.1");
+  int references = 0;
+  for (const char* dir : {"cli", "libbake/src", "libscene/src", "librender/src"}) {
+    for (const auto& e :
+         std::filesystem::recursive_directory_iterator(std::string(MDF_SOURCE_DIR) + "/" + dir)) {
+      if (e.path().extension() != ".cpp" && e.path().extension() != ".h") continue;
+      // Adjacent string literals joined, as the compiler joins them.
+      const std::string code =
+          std::regex_replace(testing_cli::readFile(e.path()), std::regex("\"\\s*\""), "");
+      const std::regex ref("man mdfbake, ([A-Z][A-Z ]*[A-Z])");
+      for (auto it = std::sregex_iterator(code.begin(), code.end(), ref);
+           it != std::sregex_iterator(); ++it, ++references)
+        EXPECT_NE(man.find(".SH " + (*it)[1].str() + "\n"), std::string::npos)
+            << e.path() << " names the section " << (*it)[1] << ", which man/mdfbake.1 lacks";
+    }
+  }
+  EXPECT_GT(references, 0);
 }
 
 }  // namespace
