@@ -174,11 +174,14 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
   } catch (const std::exception& e) {
     // --json reports the failed scene too, with its message; the status says which kind.
     const bool usage = bake::isInputError(e) || dynamic_cast<const UsageError*>(&e);
-    if (!o.common.json) throw;
-    result["ok"] = false;
-    result["error"] = e.what();
-    std::cout << dump(result) << "\n";
-    std::fprintf(stderr, "mdfbake bake: %s\n", e.what());
+    if (!o.common.json && !usage) throw;
+    const std::string message = oneLocation(e.what(), source);
+    if (o.common.json) {
+      result["ok"] = false;
+      result["error"] = message;
+      std::cout << dump(result) << "\n";
+    }
+    std::fprintf(stderr, "mdfbake bake: %s\n", message.c_str());
     return usage ? kExitUsage : kExitFailure;
   }
 }
@@ -341,7 +344,7 @@ int runBake(const BakeOptions& o) {
       try {
         status = bakeOne(o, s);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "mdfbake bake: %s\n", e.what());
+        std::fprintf(stderr, "mdfbake bake: %s\n", oneLocation(e.what(), s).c_str());
         status = bake::isInputError(e) ? kExitUsage : kExitFailure;
       }
       worst = std::max(worst, status);

@@ -262,6 +262,36 @@ void Progress::finish() {
   enabled_ = false;
 }
 
+std::string oneLocation(std::string message, const std::string& given) {
+  if (!given.empty()) {
+    std::error_code ec;
+    const std::string absolute = std::filesystem::absolute(given, ec).lexically_normal().string();
+    if (!ec && absolute != given) {
+      const std::string both = given + ": " + absolute + ":";
+      if (message.rfind(both, 0) == 0)
+        message = given + message.substr(both.size() - 1);
+      else if (message.rfind(absolute + ":", 0) == 0)
+        message = given + message.substr(absolute.size());
+    }
+  }
+  // "P: P: what" -> "P: what" and "P: P:4: what" -> "P:4: what", for a P without spaces
+  // (a path).
+  for (size_t at = 0;;) {
+    const size_t colon = message.find(": ", at);
+    if (colon == std::string::npos) break;
+    const size_t space = message.rfind(' ', colon);
+    const size_t start = space == std::string::npos ? 0 : space + 1;
+    const std::string word = message.substr(start, colon - start);
+    if (word.size() > 1 && message.compare(colon + 2, word.size() + 1, word + ":") == 0) {
+      message.erase(start, colon + 2 - start);
+      at = start;
+    } else {
+      at = colon + 2;
+    }
+  }
+  return message;
+}
+
 std::string formatNumber(double v) {
   return fmt::format("{}", v);
 }

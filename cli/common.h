@@ -120,6 +120,12 @@ class Progress final : public ::bake::Progress {
   int lastPercent_ = -1;
 };
 
+// An error message with no path printed twice: "a.png: a.png: not a PNG" loses the
+// repeat, and, for the file `given` (a scene named on the command line, may be empty), its
+// absolute form is written as given ("s.toml: /abs/s.toml:4: ..." and "/abs/s.toml:4: ..."
+// are "s.toml:4: ...").
+std::string oneLocation(std::string message, const std::string& given = "");
+
 // Shortest text that reads back to the same float / double.
 std::string formatNumber(double v);
 std::string formatNumber(float v);

@@ -69,11 +69,19 @@ double parseNumber(const std::string& part) {
   return v;
 }
 
+// A number computed from the values given (a product), to 12 significant digits: what
+// was written as 0.3 and 3 gives 0.9, not its binary neighbour 0.8999999999999999.
+std::string computed(double v) {
+  return fmt::format("{:.12g}", v == 0 ? 0.0 : v);
+}
+
 // "V" (fixed) or "A:B" ("A,B": a scene's array [A, B]).
 scratch::Range parseRange(std::string_view text) {
   const std::string s(text);
   const auto sep = s.find_first_of(":,");
   if (sep == std::string::npos) return scratch::Range::fixed(parseNumber(s));
+  if (s.find_first_of(":,", sep + 1) != std::string::npos)
+    throw ParamError("give one value, or two for a range (lo:hi; in a scene, [lo, hi])");
   const double lo = parseNumber(s.substr(0, sep)), hi = parseNumber(s.substr(sep + 1));
   if (lo > hi) throw ParamError("the range is reversed (give lo:hi)");
   return {lo, hi, false};
@@ -282,7 +290,7 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
         "radius",
         fmt::format(
             "a pit must fit in half a tile (radius * stretch = {} * {} = {}; must be < 0.5)",
-            num(d.radius.hi), num(d.stretch.hi), num(d.radius.hi * d.stretch.hi)));
+            num(d.radius.hi), num(d.stretch.hi), computed(d.radius.hi * d.stretch.hi)));
 
   // Orientation: angle or jitter alone mean brushed; with an explicit random, an error.
   const bool angled = has("angle") || has("jitter");

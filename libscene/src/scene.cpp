@@ -172,9 +172,15 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
         fmt::format("{}:{}: {}.{}: expected a number, a string, true or false, or an array of them",
                     source, n.source().begin.line, path, key));
   };
+  // A value as the file writes it: strings quoted, numbers as toText gives them.
+  const auto written = [](const Scalar& v) {
+    const std::string* s = std::get_if<std::string>(&v);
+    return s ? "\"" + *s + "\"" : detail::toText(v);
+  };
   for (const auto& [k, node] : t) {
     const std::string key(k.str());
     Scalar v;
+    std::string text;
     if (const toml::array* a = node.as_array()) {
       std::string joined;
       for (const toml::node& e : *a) {
@@ -184,12 +190,15 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
                                        node.source().begin.line, path, key));
         if (!joined.empty()) joined += ',';  // appended: GCC 12 -Wrestrict false positive on +
         joined += detail::toText(one);
+        text += (text.empty() ? "[" : ", ") + written(one);
       }
       v = joined;
+      text += text.empty() ? "[]" : "]";
     } else {
       v = scalar(node, key);
+      text = written(v);
     }
-    raw.entries.push_back({key, v, int(node.source().begin.line)});
+    raw.entries.push_back({key, v, int(node.source().begin.line), text});
   }
   return raw;
 }
@@ -509,11 +518,16 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
       s.stageTables[stage] = rawTable(*t, stage, sourceName);
   top.finish();
   for (const std::string& t : s.techniques) {
-    static const std::set<std::string> known = {"gouraud", "aniso",        "nmap",   "frame",
-                                                "mdf",     "mdf-jacobian", "mobius", "gltf-aniso",
-                                                "lut-mdf", "lut-warp"};
-    if (!known.count(t))
-      top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
+    static const std::vector<std::string> known = {
+        "gouraud",      "aniso",  "nmap",       "frame",   "mdf",
+        "mdf-jacobian", "mobius", "gltf-aniso", "lut-mdf", "lut-warp"};
+    if (std::find(known.begin(), known.end(), t) == known.end()) {
+      std::string names;
+      for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
+      const toml::node* at = root.at_path("render.techniques").node();
+      top.fail(at ? at : root.get("render"),
+               fmt::format("render.techniques: unknown technique \"{}\" (known: {})", t, names));
+    }
   }
   return s;
 }

@@ -193,9 +193,9 @@ TEST(Stages, BadSceneValuesNameFileLineKeyAndWhatIsAllowed) {
        "s.toml:5: normal_map.pits.radius = 0.3: a pit must fit in half a tile (radius * stretch = "
        "0.3 * 2 = 0.6; must be < 0.5)"},
       {"orientation = \"sideways\"\n",
-       "s.toml:5: normal_map.pits.orientation = sideways: must be one of random, brushed"},
+       "s.toml:5: normal_map.pits.orientation = \"sideways\": must be one of random, brushed"},
       {"radius = [0.04, 0.01]\n",
-       "s.toml:5: normal_map.pits.radius = 0.04,0.01: the range is "
+       "s.toml:5: normal_map.pits.radius = [0.04, 0.01]: the range is "
        "reversed"},
       {"samples = 20\n", "s.toml:5: normal_map.pits.samples = 20: give N or NxN"},
       {"bits = 12\n", "s.toml:5: normal_map.pits.bits = 12: must be 8 or 16"},

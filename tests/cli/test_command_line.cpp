@@ -299,3 +299,43 @@ TEST(CliRenamed, OldRadiusKeysAreRefusedBothNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+// Scene and flag errors: values as the file writes them, computed numbers without binary
+// noise, the names allowed, one location.
+TEST(CliMessages, ValuesAsWrittenNamesAllowedAndOneLocation) {
+  const auto dir = testing_cli::scratchDir("messages");
+  struct Case {
+    std::string file, text, says;
+  };
+  const Case cases[] = {
+      {"q.toml", "[normal_map.pits]\ncount = \"100\"\n[outputs]\nnormal_map = \"n.png\"\n",
+       "q.toml:2: normal_map.pits.count = \"100\": expected an integer"},
+      {"r.toml",
+       "[normal_map.pits]\nradius = [0.02, 0.03, 0.04]\n[outputs]\nnormal_map = \"n.png\"\n",
+       "r.toml:2: normal_map.pits.radius = [0.02, 0.03, 0.04]: give one value, or two for a range"},
+      {"t.toml", "[render]\ntechniques = [\"mdf\", \"bogus\"]\n[outputs]\npreview = \"p.png\"\n",
+       "t.toml:2: render.techniques: unknown technique \"bogus\" (known: gouraud, aniso, nmap, "
+       "frame, mdf, mdf-jacobian, mobius, gltf-aniso, lut-mdf, lut-warp)"},
+      {"u.toml", "[preview]\ntechniques = \"mdf,bogus\"\n[outputs]\npreview = \"p.png\"\n",
+       "u.toml:2: preview.techniques = \"mdf,bogus\": unknown technique 'bogus' (known: "},
+  };
+  for (const Case& c : cases) {
+    write(dir / c.file, c.text);
+    const std::string path = (dir / c.file).string();
+    const auto r = run("bake " + path);
+    EXPECT_EQ(r.status, 2) << c.file << ": " << r.err;
+    EXPECT_NE(r.err.find("mdfbake bake: " + path.substr(0, path.size() - c.file.size()) + c.says),
+              std::string::npos)
+        << r.err;
+    // The scene's path once, however it was named.
+    EXPECT_EQ(r.err.find(c.file), r.err.rfind(c.file)) << r.err;
+  }
+  const auto pits = run("pits --radius 0.3 --stretch 3 -o " + (dir / "x.png").string());
+  EXPECT_EQ(pits.status, 2);
+  EXPECT_NE(pits.err.find("radius * stretch = 0.3 * 3 = 0.9; must be < 0.5"), std::string::npos)
+      << pits.err;
+}
+
+}  // namespace

@@ -24,6 +24,7 @@ struct RawEntry {
   std::string key;
   Scalar value;
   int line = 0;
+  std::string written;  // the value as the file writes it ("\"100\"", "[0.02, 0.03]"); may be empty
 };
 
 // A scene table kept for a stage to read with its own ParamTable ([normal_map.pits],
@@ -174,7 +175,8 @@ class ParamTable {
         set(r, *p, e.value);
       } catch (const ParamError& err) {
         throw ParamError(source + ":" + std::to_string(e.line) + ": " + raw.path + "." + e.key +
-                         " = " + detail::toText(e.value) + ": " + err.what());
+                         " = " + (e.written.empty() ? detail::toText(e.value) : e.written) + ": " +
+                         err.what());
       }
       given.insert(e.key);
     }
