@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -171,9 +172,15 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
         fmt::format("{}:{}: {}.{}: expected a number, a string, true or false, or an array of them",
                     source, n.source().begin.line, path, key));
   };
+  // A value as the file writes it: strings quoted, numbers as toText gives them.
+  const auto written = [](const Scalar& v) {
+    const std::string* s = std::get_if<std::string>(&v);
+    return s ? "\"" + *s + "\"" : detail::toText(v);
+  };
   for (const auto& [k, node] : t) {
     const std::string key(k.str());
     Scalar v;
+    std::string text;
     if (const toml::array* a = node.as_array()) {
       std::string joined;
       for (const toml::node& e : *a) {
@@ -183,14 +190,43 @@ RawTable rawTable(const toml::table& t, const std::string& path, const std::stri
                                        node.source().begin.line, path, key));
         if (!joined.empty()) joined += ',';  // appended: GCC 12 -Wrestrict false positive on +
         joined += detail::toText(one);
+        text += (text.empty() ? "[" : ", ") + written(one);
       }
       v = joined;
+      text += text.empty() ? "[]" : "]";
     } else {
       v = scalar(node, key);
+      text = written(v);
     }
-    raw.entries.push_back({key, v, int(node.source().begin.line)});
+    raw.entries.push_back({key, v, int(node.source().begin.line), text});
   }
   return raw;
+}
+
+// radius_min and radius_max, the keys of an older scene format, were replaced by one key,
+// radius = [A, B]: refused naming each of them that is there and the key to write instead.
+void refuseOldRadiusKeys(const RawTable& raw, const std::string& source) {
+  std::vector<const RawEntry*> old;
+  for (const RawEntry& e : raw.entries)
+    if (e.key == "radius_min" || e.key == "radius_max") old.push_back(&e);
+  if (old.empty()) return;
+  std::sort(old.begin(), old.end(),
+            [](const RawEntry* a, const RawEntry* b) { return a->line < b->line; });
+  std::string keys, lines;
+  for (const RawEntry* e : old) {
+    keys += fmt::format("{}{}.{} = {}", keys.empty() ? "" : " and ", raw.path, e->key,
+                        detail::toText(e->value));
+    lines += fmt::format("{}{}", lines.empty() ? "" : ",", e->line);
+  }
+  const auto value = [&](const char* key, const char* otherwise) {
+    for (const RawEntry* e : old)
+      if (e->key == key) return detail::toText(e->value);
+    return std::string(otherwise);
+  };
+  throw SceneError(
+      fmt::format("{}:{}: {}: replaced by one key, radius = [A, B] (here: radius = "
+                  "[{}, {}])",
+                  source, lines, keys, value("radius_min", "A"), value("radius_max", "B")));
 }
 
 // [lut]: lutTable() but for the keys that come from elsewhere in a scene (ex, ey,
@@ -411,6 +447,7 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     }
     if (const toml::table* p = r.subtable("pits")) {
       const RawTable raw = rawTable(*p, "normal_map.pits", sourceName);
+      refuseOldRadiusKeys(raw, sourceName);
       ScenePits pits;
       try {
         pits.given = pitsTable().apply(pits.params, raw, sourceName);
@@ -481,11 +518,16 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
       s.stageTables[stage] = rawTable(*t, stage, sourceName);
   top.finish();
   for (const std::string& t : s.techniques) {
-    static const std::set<std::string> known = {"gouraud", "aniso",        "nmap",   "frame",
-                                                "mdf",     "mdf-jacobian", "mobius", "gltf-aniso",
-                                                "lut-mdf", "lut-warp"};
-    if (!known.count(t))
-      top.fail(root.get("render"), fmt::format("render.techniques: unknown technique '{}'", t));
+    static const std::vector<std::string> known = {
+        "gouraud",      "aniso",  "nmap",       "frame",   "mdf",
+        "mdf-jacobian", "mobius", "gltf-aniso", "lut-mdf", "lut-warp"};
+    if (std::find(known.begin(), known.end(), t) == known.end()) {
+      std::string names;
+      for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
+      const toml::node* at = root.at_path("render.techniques").node();
+      top.fail(at ? at : root.get("render"),
+               fmt::format("render.techniques: unknown technique \"{}\" (known: {})", t, names));
+    }
   }
   return s;
 }
