@@ -317,7 +317,7 @@ TEST(Export, GltfTexturesAre8BitsUnlessAskedFor16) {
     r.gltf = dir / ("g" + b + ".gltf");
     r.anisotropyMap = dir / ("a" + b + ".png");
     ASSERT_NO_THROW(exportNow(r));
-    for (const std::string f :
+    for (const std::string& f :
          {"g" + b + "_normal.png", "g" + b + "_metallic_roughness.png", "a" + b + ".png"})
       EXPECT_EQ(pngBits(dir / f), bits) << f;
     bake::ExportRequest alone =
@@ -492,7 +492,7 @@ TEST(Export, OutputKeyErrorsExitTwoNamingTheKey) {
       {"[outputs]\nroughnes_map = \"r.png\"\n", "unknown key 'outputs.roughnes_map'"},
       {"[outputs]\ngltf = \"m.gltf\"\nroughness_map = \"m_normal.png\"\n", "m_normal.png"},
       {"[export]\nnormal_format = \"bc7\"\n[outputs]\nnormal_ktx2 = \"n.ktx2\"\n",
-       "export.normal_format = bc7: must be one of bc5, rg8, rg16, rgba16f"},
+       "export.normal_format = \"bc7\": must be one of bc5, rg8, rg16, rgba16f"},
       {"[export]\nmip_filter = \"tent\"\n[outputs]\nnormal_mips = \"m.exr\"\n", ""},
   };
   for (const Case& c : cases) {

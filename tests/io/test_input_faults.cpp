@@ -167,8 +167,8 @@ TEST(InputFaults, SpecialFilesAsTheSceneAreRefusedWithoutBlocking) {
   fs::create_symlink("/dev/zero", dir / "zero.toml");
   write(dir / "big.toml", std::string(2 << 20, '\0'));
   for (const std::string f : {"fifo.toml", "dir.toml", "zero.toml", "big.toml"})
-    for (const std::string cmd : {std::string("bake"), "preview -o " + quote(dir / "p.png"),
-                                  "reference -o " + quote(dir / "r.exr")}) {
+    for (const std::string& cmd : {std::string("bake"), "preview -o " + quote(dir / "p.png"),
+                                   "reference -o " + quote(dir / "r.exr")}) {
       const auto s = run(cmd + " " + quote(dir / f));
       EXPECT_EQ(s.status, 2) << cmd << " " << f << ": " << s.err;
       EXPECT_NE(s.err.find("cannot read the scene file"), std::string::npos) << s.err;
@@ -301,15 +301,15 @@ TEST(InputFaults, AnInterruptedReportAddsNothingToItsReferenceCache) {
 // by every command that bakes them; a side over the layout's limit is refused as such.
 TEST(InputFaults, LutResolutionsAreCheckedAgainstMemoryInEveryCommand) {
   const fs::path dir = testing_cli::scratchDir("inputs-lut-memory");
-  for (const std::string cmd : {"preview --lut-res 512x1024 -o " + quote(dir / "p.png"),
-                                "report --lut-resolutions 512x1024 -o " + quote(dir / "r")}) {
+  for (const std::string& cmd : {"preview --delta-res 512 --h-res 1024 -o " + quote(dir / "p.png"),
+                                 "report --lut-resolutions 512x1024 -o " + quote(dir / "r")}) {
     const auto r = run(cmd);
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("pixels a side; at most 32768"), std::string::npos) << r.err;
   }
   // 32 x 1024: 32768 a side, allowed by the layout, about 32 GiB with the GL's copies.
-  for (const std::string cmd : {"preview --lut-res 32x1024 -o " + quote(dir / "p.png"),
-                                "report --lut-resolutions 32x1024 -o " + quote(dir / "r")}) {
+  for (const std::string& cmd : {"preview --delta-res 32 --h-res 1024 -o " + quote(dir / "p.png"),
+                                 "report --lut-resolutions 32x1024 -o " + quote(dir / "r")}) {
     const auto r = run(cmd);
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("needs about"), std::string::npos) << r.err;
