@@ -1125,7 +1125,12 @@ std::pair<std::string, uint64_t> checkedFile(const std::filesystem::path& path,
   if (ext != ".obj" && ext != ".gltf" && ext != ".glb")
     fail(path, "unknown mesh format '" + ext + "' (known: .obj, .gltf, .glb)");
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) fail(path, "no such file");
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) fail(path, "no such file");
+  if (!std::filesystem::is_regular_file(st))
+    fail(path, std::filesystem::is_directory(st) ? "is a directory; a mesh must be a regular file"
+                                                 : "is not a regular file (a FIFO or a device); a "
+                                                   "mesh must be a regular file");
   const uint64_t bytes = std::filesystem::file_size(path, ec);
   if (ec) fail(path, "cannot read its size: " + ec.message());
   if (bytes > limits.maxBytes)

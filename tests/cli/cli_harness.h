@@ -25,11 +25,24 @@ inline std::string readFile(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// Writes `text` to `p`, creating its directories.
+inline void writeFile(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << text;
+}
+
+// `p` as one shell word (single quotes, a quote inside escaped).
+inline std::string shellQuote(const std::filesystem::path& p) {
+  std::string s = "'";
+  for (char c : p.string()) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return s + "'";
+}
+
 // Runs `mdfbake <args>` through the shell (args are shell words), feeding `input` on stdin.
 inline Result run(const std::string& args, const std::string& input = "") {
   static int counter = 0;
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("mdfbake-cli-" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("mdfbake-cli-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto in = dir / ("in" + std::to_string(counter));
   const auto out = dir / ("out" + std::to_string(counter));

@@ -23,16 +23,10 @@ namespace fs = std::filesystem;
 using testing_cli::readFile;
 using testing_cli::run;
 
+using testing_cli::shellQuote;
+using testing_cli::writeFile;
+
 namespace {
-
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
-
-std::string quote(const fs::path& p) {
-  return "'" + p.string() + "'";
-}
 
 // A small scene of pits (32²) with `tables` and the [outputs] keys `outputs`.
 std::string scene(const std::string& tables, const std::string& outputs) {
@@ -59,8 +53,8 @@ void environment(const fs::path& p, bool nan) {
 // the output is a hard link to the input under another name.
 TEST(InputFaults, AnOutputThatIsAnInputIsRefusedNamingBothKeys) {
   const fs::path dir = testing_cli::scratchDir("inputs-overwrite");
-  ASSERT_EQ(run("lut --quiet --delta-res 2 --h-res 8 -o " + quote(dir / "out/table.exr")).status,
-            0);
+  ASSERT_EQ(
+      run("lut --quiet --delta-res 2 --h-res 8 -o " + shellQuote(dir / "out/table.exr")).status, 0);
   const std::string table = readFile(dir / "out/table.exr");
   struct Case {
     std::string tables, outputs, expect;
@@ -72,8 +66,8 @@ TEST(InputFaults, AnOutputThatIsAnInputIsRefusedNamingBothKeys) {
       {"[environment]\nfile = \"out/table.exr\"\n", "lut = \"table.exr\"\n", "environment.file"},
   };
   for (const Case& c : cases) {
-    write(dir / "s.toml", scene(c.tables, c.outputs));
-    const auto r = run("bake " + quote(dir / "s.toml"));
+    writeFile(dir / "s.toml", scene(c.tables, c.outputs));
+    const auto r = run("bake " + shellQuote(dir / "s.toml"));
     EXPECT_EQ(r.status, 2) << c.outputs << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
     EXPECT_EQ(readFile(dir / "out/table.exr"), table) << "the input was overwritten";
@@ -81,8 +75,9 @@ TEST(InputFaults, AnOutputThatIsAnInputIsRefusedNamingBothKeys) {
   }
   // A hard link: another name, the same file.
   fs::create_hard_link(dir / "out/table.exr", dir / "out/linked.exr");
-  write(dir / "s.toml", scene("[lut]\nmdf_file = \"out/table.exr\"\n", "lut = \"linked.exr\"\n"));
-  const auto r = run("bake " + quote(dir / "s.toml"));
+  writeFile(dir / "s.toml",
+            scene("[lut]\nmdf_file = \"out/table.exr\"\n", "lut = \"linked.exr\"\n"));
+  const auto r = run("bake " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("s.toml:11: lut.mdf_file names as an input"), std::string::npos) << r.err;
   EXPECT_EQ(readFile(dir / "out/table.exr"), table);
@@ -93,13 +88,14 @@ TEST(InputFaults, AnOutputThatIsAnInputIsRefusedNamingBothKeys) {
 // regular file.
 TEST(InputFaults, TheBakesOwnFilesAreNeverFollowedThroughALink) {
   const fs::path dir = testing_cli::scratchDir("inputs-links");
-  write(dir / "outside/precious.txt", "precious");
-  write(dir / "s.toml", scene("", "normal_map = \"n.png\"\n"));
+  writeFile(dir / "outside/precious.txt", "precious");
+  writeFile(dir / "s.toml", scene("", "normal_map = \"n.png\"\n"));
   for (const std::string name : {".mdfbake/lock", ".mdfbake/state.json", "manifest.json", "s.d"}) {
     fs::remove_all(dir / "out");
     fs::create_directories(dir / "out/.mdfbake");
     fs::create_symlink(dir / "outside/precious.txt", dir / "out" / name);
-    const auto r = run("bake --depfile " + quote(dir / "out/s.d") + " " + quote(dir / "s.toml"));
+    const auto r =
+        run("bake --depfile " + shellQuote(dir / "out/s.d") + " " + shellQuote(dir / "s.toml"));
     EXPECT_EQ(r.status, 2) << name << ": " << r.err;
     EXPECT_NE(r.err.find("is a symbolic link, not a regular file"), std::string::npos) << r.err;
     EXPECT_EQ(readFile(dir / "outside/precious.txt"), "precious") << name;
@@ -110,12 +106,12 @@ TEST(InputFaults, TheBakesOwnFilesAreNeverFollowedThroughALink) {
   fs::create_directories(dir / "out");
   fs::create_directories(dir / "elsewhere");
   fs::create_directory_symlink(dir / "elsewhere", dir / "out/.mdfbake");
-  const auto linked = run("bake " + quote(dir / "s.toml"));
+  const auto linked = run("bake " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(linked.status, 2) << linked.err;
   EXPECT_TRUE(fs::is_empty(dir / "elsewhere"));
   fs::remove_all(dir / "out");
   fs::create_directories(dir / "out/.mdfbake/lock");
-  const auto r = run("bake " + quote(dir / "s.toml"));
+  const auto r = run("bake " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("is a directory, not a regular file"), std::string::npos) << r.err;
 }
@@ -125,33 +121,35 @@ TEST(InputFaults, TheBakesOwnFilesAreNeverFollowedThroughALink) {
 TEST(InputFaults, AnInputsContentsAreCheckedBeforeTheFirstWrite) {
   const fs::path dir = testing_cli::scratchDir("inputs-early");
   environment(dir / "env.exr", true);
-  write(dir / "s.toml", scene("[environment]\nfile = \"env.exr\"\n",
-                              "normal_map = \"n.png\"\npreview = \"p.png\"\n"));
-  auto r = run("bake " + quote(dir / "s.toml"));
+  writeFile(dir / "s.toml", scene("[environment]\nfile = \"env.exr\"\n",
+                                  "normal_map = \"n.png\"\npreview = \"p.png\"\n"));
+  auto r = run("bake " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("environment.file"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out/n.png"));
 
-  write(dir / "nan.obj", "v 0 0 0\nv 1 0 0\nv 0 1 nan\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
-  write(dir / "s.toml",
-        "[render]\nsize = 32\ntechniques = [\"mdf\"]\n[geometry]\n"
-        "mesh = \"nan.obj\"\n[normal_map.pits]\ncount = 6\nradius = [0.05, 0.08]\n"
-        "size = 32\n[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\n"
-        "preview = \"p.png\"\n");
-  r = run("bake " + quote(dir / "s.toml"));
+  writeFile(dir / "nan.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 nan\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  writeFile(dir / "s.toml",
+            "[render]\nsize = 32\ntechniques = [\"mdf\"]\n[geometry]\n"
+            "mesh = \"nan.obj\"\n[normal_map.pits]\ncount = 6\nradius = [0.05, 0.08]\n"
+            "size = 32\n[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\n"
+            "preview = \"p.png\"\n");
+  r = run("bake " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("geometry.mesh"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "out/n.png"));
 
   ASSERT_EQ(
-      run("lut --quiet --ex 50 --ey 5 --delta-res 2 --h-res 8 -o " + quote(dir / "t.exr")).status,
+      run("lut --quiet --ex 50 --ey 5 --delta-res 2 --h-res 8 -o " + shellQuote(dir / "t.exr"))
+          .status,
       0);
-  write(dir / "s.toml",
-        "[render]\nsize = 32\ntechniques = [\"lut-mdf\"]\n[geometry]\n"
-        "shape = \"plane\"\n[normal_map.pits]\ncount = 6\nradius = [0.05, 0.08]\n"
-        "size = 32\n[lut]\nmdf_file = \"t.exr\"\n[outputs]\ndir = \"out\"\n"
-        "normal_map = \"n.png\"\npreview = \"p.png\"\n");
-  r = run("bake " + quote(dir / "s.toml"));
+  writeFile(dir / "s.toml",
+            "[render]\nsize = 32\ntechniques = [\"lut-mdf\"]\n[geometry]\n"
+            "shape = \"plane\"\n[normal_map.pits]\ncount = 6\nradius = [0.05, 0.08]\n"
+            "size = 32\n[lut]\nmdf_file = \"t.exr\"\n[outputs]\ndir = \"out\"\n"
+            "normal_map = \"n.png\"\npreview = \"p.png\"\n");
+  r = run("bake " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("s.toml:11: lut.mdf_file"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("bake the table again"), std::string::npos) << r.err;
@@ -165,16 +163,23 @@ TEST(InputFaults, SpecialFilesAsTheSceneAreRefusedWithoutBlocking) {
   ASSERT_EQ(::mkfifo((dir / "fifo.toml").c_str(), 0644), 0);
   fs::create_directories(dir / "dir.toml");
   fs::create_symlink("/dev/zero", dir / "zero.toml");
-  write(dir / "big.toml", std::string(2 << 20, '\0'));
+  writeFile(dir / "big.toml", std::string(2 << 20, '\0'));
   for (const std::string f : {"fifo.toml", "dir.toml", "zero.toml", "big.toml"})
-    for (const std::string& cmd : {std::string("bake"), "preview -o " + quote(dir / "p.png"),
-                                   "reference -o " + quote(dir / "r.exr")}) {
-      const auto s = run(cmd + " " + quote(dir / f));
+    for (const std::string& cmd : {std::string("bake"), "preview -o " + shellQuote(dir / "p.png"),
+                                   "reference -o " + shellQuote(dir / "r.exr")}) {
+      const auto s = run(cmd + " " + shellQuote(dir / f));
       EXPECT_EQ(s.status, 2) << cmd << " " << f << ": " << s.err;
       EXPECT_NE(s.err.find("cannot read the scene file"), std::string::npos) << s.err;
     }
   EXPECT_FALSE(fs::exists(dir / "p.png"));
   EXPECT_FALSE(fs::exists(dir / "r.exr"));
+  // A FIFO as geometry.mesh: refused as such, not waited on.
+  ASSERT_EQ(::mkfifo((dir / "m.obj").c_str(), 0644), 0);
+  writeFile(dir / "s.toml", "[render]\nsize = 16\n[geometry]\nmesh = \"m.obj\"\n");
+  const auto m = run("preview -o " + shellQuote(dir / "p.png") + " " + shellQuote(dir / "s.toml"));
+  EXPECT_EQ(m.status, 2) << m.err;
+  EXPECT_NE(m.err.find("is not a regular file"), std::string::npos) << m.err;
+  EXPECT_FALSE(fs::exists(dir / "p.png"));
 }
 
 // The environment's knobs are flags by another name: a value that does not parse, zero,
@@ -187,14 +192,14 @@ TEST(InputFaults, EnvironmentKnobsAreParsedLikeFlags) {
                               "MDFBAKE_MAX_IMAGE_CHANNELS=0", "MDFBAKE_MAX_MESH_BYTES=12k"}) {
     const std::string name = v.substr(0, v.find('=')), value = v.substr(v.find('=') + 1);
     ::setenv(name.c_str(), value.c_str(), 1);
-    const auto r = run("lut --quiet -o " + quote(dir / "t.exr"));
+    const auto r = run("lut --quiet -o " + shellQuote(dir / "t.exr"));
     ::unsetenv(name.c_str());
     EXPECT_EQ(r.status, 2) << v << ": " << r.err;
     EXPECT_NE(r.err.find("environment variable " + name), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "t.exr")) << v;
   }
   ::setenv("MDFBAKE_MAX_IMAGE_PIXELS", "4096x4096", 1);
-  const auto ok = run("lut --quiet -o " + quote(dir / "t.exr"));
+  const auto ok = run("lut --quiet -o " + shellQuote(dir / "t.exr"));
   ::unsetenv("MDFBAKE_MAX_IMAGE_PIXELS");
   EXPECT_EQ(ok.status, 0) << ok.err;
 }
@@ -230,11 +235,11 @@ TEST(InputFaults, SigtermAndSighupGiveTheirStatusInPreviewAndReport) {
 TEST(InputFaults, EmptyListItemsAndAbsurdAnglesAreRefused) {
   const fs::path dir = testing_cli::scratchDir("inputs-text");
   for (const std::string b : {"1,,2", "1,2,", ",1"}) {
-    const auto r = run("report --budgets " + b + " -o " + quote(dir / "r"));
+    const auto r = run("report --budgets " + b + " -o " + shellQuote(dir / "r"));
     EXPECT_EQ(r.status, 2) << b << ": " << r.err;
     EXPECT_NE(r.err.find("an empty item"), std::string::npos) << r.err;
   }
-  const auto a = run("pits --angle 1e308 -o " + quote(dir / "p.png"));
+  const auto a = run("pits --angle 1e308 -o " + shellQuote(dir / "p.png"));
   EXPECT_EQ(a.status, 2) << a.err;
   EXPECT_NE(a.err.find("an angle must be in [-3600, 3600] degrees"), std::string::npos) << a.err;
   EXPECT_FALSE(fs::exists(dir / "p.png"));
@@ -245,10 +250,10 @@ TEST(InputFaults, EmptyListItemsAndAbsurdAnglesAreRefused) {
 // alone by the clean-up of a killed bake's temporaries, and the bake goes on.
 TEST(InputFaults, ATemporaryNameWithoutAPidIsLeftAlone) {
   const fs::path dir = testing_cli::scratchDir("inputs-tmpname");
-  write(dir / "s.toml", scene("", "normal_map = \"n.png\"\n"));
+  writeFile(dir / "s.toml", scene("", "normal_map = \"n.png\"\n"));
   const fs::path odd = dir / "out/.n.tmp99999999999999999999-1.png";
-  write(odd, "not ours");
-  const auto r = run("bake --quiet " + quote(dir / "s.toml"));
+  writeFile(odd, "not ours");
+  const auto r = run("bake --quiet " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "out/n.png"));
   EXPECT_EQ(readFile(odd), "not ours");
@@ -258,14 +263,14 @@ TEST(InputFaults, ATemporaryNameWithoutAPidIsLeftAlone) {
 // other parameters is traced anew (its own test in tests/stages).
 TEST(InputFaults, AGivenReferenceThatCannotBeReadIsBadInput) {
   const fs::path dir = testing_cli::scratchDir("inputs-reference");
-  ASSERT_EQ(run("reference --quiet --size 16 --spp 1 -o " + quote(dir / "r.exr")).status, 0);
+  ASSERT_EQ(run("reference --quiet --size 16 --spp 1 -o " + shellQuote(dir / "r.exr")).status, 0);
   const std::string bytes = readFile(dir / "r.exr");
-  write(dir / "cut.exr", bytes.substr(0, bytes.size() / 2));
+  writeFile(dir / "cut.exr", bytes.substr(0, bytes.size() / 2));
   fs::copy_file(dir / "r.variance.exr", dir / "cut.variance.exr");
   ASSERT_EQ(::mkfifo((dir / "fifo.exr").c_str(), 0644), 0);
   for (const std::string given : {"missing.exr", "fifo.exr", "cut.exr"}) {
-    const auto r = run("report --quiet --size 16 --spp 1 --reference " + quote(dir / given) +
-                       " -o " + quote(dir / "report"));
+    const auto r = run("report --quiet --size 16 --spp 1 --reference " + shellQuote(dir / given) +
+                       " -o " + shellQuote(dir / "report"));
     EXPECT_EQ(r.status, 2) << given << ": " << r.err;
     EXPECT_NE(r.err.find("--reference"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "report/report.md")) << given;
@@ -301,15 +306,17 @@ TEST(InputFaults, AnInterruptedReportAddsNothingToItsReferenceCache) {
 // by every command that bakes them; a side over the layout's limit is refused as such.
 TEST(InputFaults, LutResolutionsAreCheckedAgainstMemoryInEveryCommand) {
   const fs::path dir = testing_cli::scratchDir("inputs-lut-memory");
-  for (const std::string& cmd : {"preview --delta-res 512 --h-res 1024 -o " + quote(dir / "p.png"),
-                                 "report --lut-resolutions 512x1024 -o " + quote(dir / "r")}) {
+  for (const std::string& cmd :
+       {"preview --delta-res 512 --h-res 1024 -o " + shellQuote(dir / "p.png"),
+        "report --lut-resolutions 512x1024 -o " + shellQuote(dir / "r")}) {
     const auto r = run(cmd);
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("pixels a side; at most 32768"), std::string::npos) << r.err;
   }
   // 32 x 1024: 32768 a side, allowed by the layout, about 32 GiB with the GL's copies.
-  for (const std::string& cmd : {"preview --delta-res 32 --h-res 1024 -o " + quote(dir / "p.png"),
-                                 "report --lut-resolutions 32x1024 -o " + quote(dir / "r")}) {
+  for (const std::string& cmd :
+       {"preview --delta-res 32 --h-res 1024 -o " + shellQuote(dir / "p.png"),
+        "report --lut-resolutions 32x1024 -o " + shellQuote(dir / "r")}) {
     const auto r = run(cmd);
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("needs about"), std::string::npos) << r.err;
@@ -332,10 +339,10 @@ TEST(InputFaults, MapsOverTheLimitsAreInputErrorsNamingTheFile) {
   const unsigned char bomb[] = {0x89, 'P',  'N', 'G', '\r', '\n', 0x1a, '\n', 0,    0,    0,
                                 13,   'I',  'H', 'D', 'R',  0,    1,    0x86, 0xa0, 0,    1,
                                 0x86, 0xa0, 8,   2,   0,    0,    0,    0x27, 0x30, 0x9c, 0x9f};
-  write(dir / "bomb.png", std::string(reinterpret_cast<const char*>(bomb), sizeof bomb));
+  writeFile(dir / "bomb.png", std::string(reinterpret_cast<const char*>(bomb), sizeof bomb));
   for (const std::string map : {"thin.png", "bomb.png"}) {
-    const auto r = run("preview --size 16 --techniques nmap --normal-map " + quote(dir / map) +
-                       " -o " + quote(dir / "p.png"));
+    const auto r = run("preview --size 16 --techniques nmap --normal-map " + shellQuote(dir / map) +
+                       " -o " + shellQuote(dir / "p.png"));
     EXPECT_EQ(r.status, 2) << map << ": " << r.err;
     EXPECT_NE(r.err.find(map), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "p.png"));
