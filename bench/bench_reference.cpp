@@ -13,8 +13,8 @@
 
 #include <atomic>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <numbers>
 
@@ -49,9 +49,9 @@ struct PittedPlane {
     for (int y = 0; y < 128; ++y)
       for (int x = 0; x < 256; ++x)
         for (int c = 0; c < 3; ++c)
-          env.image.pixels[(size_t(y) * 256 + x) * 3 + c] =
-              float(0.2 + 0.8 * std::pow(std::max(0.0, std::cos(std::numbers::pi * (y + 0.5) / 128)), 2) +
-                    0.3 * ((x / 16 + y / 16) % 2) * (c == 0 ? 1.0 : 0.5));
+          env.image.pixels[(size_t(y) * 256 + x) * 3 + c] = float(
+              0.2 + 0.8 * std::pow(std::max(0.0, std::cos(std::numbers::pi * (y + 0.5) / 128)), 2) +
+              0.3 * ((x / 16 + y / 16) % 2) * (c == 0 ? 1.0 : 0.5));
     scene.environment = std::move(env);
     rays = render::buildPlaneScene(scene.surface);
   }
@@ -76,20 +76,24 @@ void BM_BareIntersect1(benchmark::State& state) {
   const double cpu0 = processCpuSeconds();
   for (auto _ : state) {
     std::atomic<uint64_t> hits{0};
-    tbb::parallel_for(tbb::blocked_range2d<int>(0, size, 16, 0, size, 16), [&](const tbb::blocked_range2d<int>& r) {
-      render::DenormalsOff ftz;
-      uint64_t local = 0;
-      for (int y = r.rows().begin(); y != r.rows().end(); ++y)
-        for (int x = r.cols().begin(); x != r.cols().end(); ++x) {
-          const render::Ray ray = render::cameraRay(p.scene.camera, size, size, x + 0.5, y + 0.5);
-          local += p.rays->intersect(ray).hit;
-        }
-      hits += local;
-    });
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, size, 16, 0, size, 16),
+                      [&](const tbb::blocked_range2d<int>& r) {
+                        render::DenormalsOff ftz;
+                        uint64_t local = 0;
+                        for (int y = r.rows().begin(); y != r.rows().end(); ++y)
+                          for (int x = r.cols().begin(); x != r.cols().end(); ++x) {
+                            const render::Ray ray =
+                                render::cameraRay(p.scene.camera, size, size, x + 0.5, y + 0.5);
+                            local += p.rays->intersect(ray).hit;
+                          }
+                        hits += local;
+                      });
     benchmark::DoNotOptimize(hits.load());
   }
-  state.counters["rays/s"] = benchmark::Counter(double(size) * size, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["rays/cpu-s"] = double(size) * size * double(state.iterations()) / (processCpuSeconds() - cpu0);
+  state.counters["rays/s"] =
+      benchmark::Counter(double(size) * size, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["rays/cpu-s"] =
+      double(size) * size * double(state.iterations()) / (processCpuSeconds() - cpu0);
 }
 BENCHMARK(BM_BareIntersect1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
@@ -155,10 +159,12 @@ void BM_HeightGridMemory(benchmark::State& state) {
     const double before = peakRssMiB();
     const auto t0 = std::chrono::steady_clock::now();
     auto rays = render::buildPlaneScene(surface);
-    state.counters["buildSeconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    state.counters["buildSeconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     state.counters["embreeMiB"] = double(rays->memoryBytes()) / (1 << 20);
     state.counters["peakRssGrowthMiB"] = peakRssMiB() - before;
-    state.counters["bytesPerVertex"] = double(rays->memoryBytes()) / (double(cells + 1) * (cells + 1));
+    state.counters["bytesPerVertex"] =
+        double(rays->memoryBytes()) / (double(cells + 1) * (cells + 1));
   }
 }
 BENCHMARK(BM_HeightGridMemory)->Arg(4096)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);

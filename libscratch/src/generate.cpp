@@ -100,7 +100,8 @@ void validateDistribution(const PitDistribution& d) {
   checkRange("stretch", d.stretch);
   checkRange("angle", d.angle);
   checkRange("jitter", d.jitter);
-  if (!(d.radius.lo > 0)) throw std::invalid_argument("radius " + num(d.radius.lo) + ": must be > 0");
+  if (!(d.radius.lo > 0))
+    throw std::invalid_argument("radius " + num(d.radius.lo) + ": must be > 0");
   if (!(d.depth.lo > 0 && d.depth.hi <= 1))
     throw std::invalid_argument("depth ratio " + num(d.depth.lo) + ":" + num(d.depth.hi) +
                                 ": must be in (0, 1]");
@@ -121,7 +122,8 @@ Pit drawPit(const PitDistribution& d, uint64_t seed, uint64_t index) {
   if (d.orientation == Orientation::Random)
     p.angle = kPi * uniform01(seed, index, kAngle);  // an ellipse repeats after π
   else
-    p.angle = d.angle.at(uniform01(seed, index, kAngle)) + d.jitter.at(uniform01(seed, index, kJitter));
+    p.angle =
+        d.angle.at(uniform01(seed, index, kAngle)) + d.jitter.at(uniform01(seed, index, kJitter));
   return p;
 }
 
@@ -130,7 +132,8 @@ double expectedArea(const PitDistribution& d) {
 }
 
 CoverageGrid::CoverageGrid(int side) : side_(side) {
-  if (side < 1 || side > 16384) throw std::invalid_argument("coverage grid side must be in [1, 16384]");
+  if (side < 1 || side > 16384)
+    throw std::invalid_argument("coverage grid side must be in [1, 16384]");
   cells_.assign(size_t(side) * size_t(side), 0);
 }
 
@@ -222,7 +225,8 @@ std::vector<Pit> generatePits(const PitDistribution& d, const GenerateOptions& o
       constexpr int kMaxRounds = 16;
       for (int round = 0; round < kMaxRounds; ++round) {
         if (n > o.maxCount) {
-          if (!trials.empty() && trials.back().n == o.maxCount) throw tooMany(trials.back().coverage);
+          if (!trials.empty() && trials.back().n == o.maxCount)
+            throw tooMany(trials.back().coverage);
           n = o.maxCount;
         }
         std::vector<Pit> set = firstPits(d, o.seed, n);

@@ -28,9 +28,9 @@ void validatePit(const Pit& p, size_t index) {
     throw InvalidPit(who + "depth ratio " + num(p.depth) + " must be in (0, 1]");
   if (!(p.stretch >= 1)) throw InvalidPit(who + "stretch " + num(p.stretch) + " must be >= 1");
   if (!(p.stretch * p.radius < kMaxFootprint))
-    throw InvalidPit(who + "a pit must fit in half a tile (radius * stretch = " +
-                     num(p.radius) + " * " + num(p.stretch) + " = " +
-                     num(p.radius * p.stretch) + "; must be < 0.5)");
+    throw InvalidPit(who + "a pit must fit in half a tile (radius * stretch = " + num(p.radius) +
+                     " * " + num(p.stretch) + " = " + num(p.radius * p.stretch) +
+                     "; must be < 0.5)");
 }
 
 Vec2 wrapDelta(Vec2 x, Vec2 c) {
@@ -52,7 +52,9 @@ PitShape::PitShape(const Pit& p)
   halfExtent = {std::hypot(a * cosA, b * sinA), std::hypot(a * sinA, b * cosA)};
 }
 
-double PitShape::area() const { return std::numbers::pi * stretch * radius * radius; }
+double PitShape::area() const {
+  return std::numbers::pi * stretch * radius * radius;
+}
 
 FieldSample samplePit(const PitShape& pit, Vec2 w, double maxSlope) {
   const Vec2 q = pit.q(w);

@@ -23,14 +23,17 @@ std::vector<double> lines(const std::string& text) {
 TEST(Eval, DiskPointsMatchLibmdfInDouble) {
   const std::string input = "0,0,0,0\n0.1,0.05,0.2,0.1\n-0.7,0.3,0.5,-0.4\n0.999,0,0.9,0\n";
   for (mdf::Variant v : mdf::kAllVariants) {
-    const auto r = run(std::string("eval --ex 200 --ey 10 --variant ") + std::string(mdf::variantName(v)), input);
+    const auto r = run(
+        std::string("eval --ex 200 --ey 10 --variant ") + std::string(mdf::variantName(v)), input);
     ASSERT_EQ(r.status, 0) << r.err;
     const auto got = lines(r.out);
     ASSERT_EQ(got.size(), 4u);
-    const double pts[4][4] = {{0, 0, 0, 0}, {0.1, 0.05, 0.2, 0.1}, {-0.7, 0.3, 0.5, -0.4}, {0.999, 0, 0.9, 0}};
+    const double pts[4][4] = {
+        {0, 0, 0, 0}, {0.1, 0.05, 0.2, 0.1}, {-0.7, 0.3, 0.5, -0.4}, {0.999, 0, 0.9, 0}};
     for (int k = 0; k < 4; ++k) {
       const auto tilt = mdf::Tilt<double>::fromDelta({pts[k][2], pts[k][3]});
-      const double want = mdf::deformedMdf(v, mdf::Lobe<double>{200, 10}, tilt, mdf::Vec2<double>(pts[k][0], pts[k][1]));
+      const double want = mdf::deformedMdf(v, mdf::Lobe<double>{200, 10}, tilt,
+                                           mdf::Vec2<double>(pts[k][0], pts[k][1]));
       EXPECT_EQ(got[k], want) << mdf::variantName(v) << " line " << k + 1;  // full precision
     }
   }
@@ -57,7 +60,8 @@ TEST(Eval, FloatPathDiffersFromDoubleOnlyByRounding) {
 }
 
 TEST(Eval, BrdfOfDirections) {
-  const auto r = run("eval --brdf --metal gold --variant frame", "0.3,0.1,1,-0.4,0.2,1,0.2,0.1,1\n0,0,-1,0,0,1,0,0,1\n");
+  const auto r = run("eval --brdf --metal gold --variant frame",
+                     "0.3,0.1,1,-0.4,0.2,1,0.2,0.1,1\n0,0,-1,0,0,1,0,0,1\n");
   ASSERT_EQ(r.status, 0) << r.err;
   std::istringstream in(r.out);
   std::string first, second;
@@ -66,21 +70,24 @@ TEST(Eval, BrdfOfDirections) {
   double rr, g, b;
   char c1, c2;
   std::istringstream(first) >> rr >> c1 >> g >> c2 >> b;
-  const auto l = glm::normalize(mdf::Vec3<double>(0.3, 0.1, 1)), v = glm::normalize(mdf::Vec3<double>(-0.4, 0.2, 1));
+  const auto l = glm::normalize(mdf::Vec3<double>(0.3, 0.1, 1)),
+             v = glm::normalize(mdf::Vec3<double>(-0.4, 0.2, 1));
   const auto tilt = mdf::Tilt<double>::fromNormal(glm::normalize(mdf::Vec3<double>(0.2, 0.1, 1)));
   const mdf::Material<double> m{mdf::Variant::Frame, {200, 10}, {1.0, 0.766, 0.336}};
   const auto want = mdf::specularBrdf(m, tilt, l, v);
   EXPECT_DOUBLE_EQ(rr, want.x);
   EXPECT_DOUBLE_EQ(g, want.y);
   EXPECT_DOUBLE_EQ(b, want.z);
-  EXPECT_GT(rr, g);         // gold is red-yellow
+  EXPECT_GT(rr, g);            // gold is red-yellow
   EXPECT_EQ(second, "0,0,0");  // light below the horizon: 0, not NaN
 }
 
 TEST(Eval, BadLinesAreReportedWithTheirNumbersAndNothingIsWritten) {
   const auto dir = testing_cli::scratchDir("eval-bad");
   const auto out = dir / "values.txt";
-  const auto r = run("eval -o " + out.string(), "0,0,0,0\n\n# comment\n1.2,0,0,0\n0,0,nan,0\nfoo,1,2,3\n0.1,0.1,0.999999,0.1\n1,2,3\n");
+  const auto r =
+      run("eval -o " + out.string(),
+          "0,0,0,0\n\n# comment\n1.2,0,0,0\n0,0,nan,0\nfoo,1,2,3\n0.1,0.1,0.999999,0.1\n1,2,3\n");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.out, "");
   EXPECT_NE(r.err.find("<stdin>:4: q is outside the unit disk"), std::string::npos) << r.err;

@@ -16,15 +16,19 @@ namespace {
 TEST(Lut, FileEqualsTheTableInMemoryAndCarriesTheLayout) {
   const auto dir = testing_cli::scratchDir("lut-roundtrip");
   const auto path = dir / "t.exr";
-  const auto r = run("lut --quiet --variant mdf-jacobian --ex 150 --ey 12 --delta-res 6 --h-res 10 -o " + path.string());
+  const auto r =
+      run("lut --quiet --variant mdf-jacobian --ex 150 --ey 12 --delta-res 6 --h-res 10 -o " +
+          path.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const render::FloatImage img = render::readImage(path);
-  const mdf::LutImage mem = mdf::tabulate(mdf::LutContent::Mdf, mdf::Variant::MdfJacobian, {150, 12}, {6, 10});
+  const mdf::LutImage mem =
+      mdf::tabulate(mdf::LutContent::Mdf, mdf::Variant::MdfJacobian, {150, 12}, {6, 10});
   ASSERT_EQ(img.width, 60);
   ASSERT_EQ(img.height, 60);
   ASSERT_EQ(img.channels, 1);
   ASSERT_EQ(img.pixels.size(), mem.pixels.size());
-  for (size_t k = 0; k < mem.pixels.size(); ++k) ASSERT_EQ(img.pixels[k], mem.pixels[k]) << "texel " << k;
+  for (size_t k = 0; k < mem.pixels.size(); ++k)
+    ASSERT_EQ(img.pixels[k], mem.pixels[k]) << "texel " << k;
   EXPECT_EQ(img.attributes.at("mdfbake:layout"), "v1");
   EXPECT_EQ(img.attributes.at("mdfbake:variant"), "mdf-jacobian");
   EXPECT_EQ(img.attributes.at("mdfbake:content"), "mdf");
@@ -59,13 +63,17 @@ TEST(Lut, LayoutV1PlacesTileAndTexelAsDocumented) {
 
 TEST(Lut, WarpContentHalfAndBaseTable) {
   const auto dir = testing_cli::scratchDir("lut-contents");
-  ASSERT_EQ(run("lut --quiet --content warp --delta-res 4 --h-res 8 --half --compression piz -o " + (dir / "w.exr").string()).status, 0);
+  ASSERT_EQ(run("lut --quiet --content warp --delta-res 4 --h-res 8 --half --compression piz -o " +
+                (dir / "w.exr").string())
+                .status,
+            0);
   const auto w = render::readImage(dir / "w.exr");
   EXPECT_EQ(w.channels, 3);
   EXPECT_EQ(w.attributes.at("mdfbake:content"), "warp");
   const auto mem = mdf::tabulate(mdf::LutContent::Warp, mdf::Variant::Mdf, {0, 0}, {4, 8});
   for (size_t k = 0; k < mem.pixels.size(); ++k)
-    ASSERT_NEAR(w.pixels[k], mem.pixels[k], 1e-3 * std::max(1.0f, std::abs(mem.pixels[k])));  // half
+    ASSERT_NEAR(w.pixels[k], mem.pixels[k],
+                1e-3 * std::max(1.0f, std::abs(mem.pixels[k])));  // half
   ASSERT_EQ(run("lut --quiet --variant aniso --h-res 16 -o " + (dir / "a.exr").string()).status, 0);
   const auto a = render::readImage(dir / "a.exr");
   EXPECT_EQ(a.width, 16);  // the base table: N×N whatever --delta-res says
@@ -74,8 +82,12 @@ TEST(Lut, WarpContentHalfAndBaseTable) {
 
 TEST(Lut, ByteIdenticalWhateverTheThreadCount) {
   const auto dir = testing_cli::scratchDir("lut-threads");
-  ASSERT_EQ(run("lut --quiet --threads 1 --delta-res 8 --h-res 16 -o " + (dir / "1.exr").string()).status, 0);
-  ASSERT_EQ(run("lut --quiet --threads 2 --delta-res 8 --h-res 16 -o " + (dir / "2.exr").string()).status, 0);
+  ASSERT_EQ(
+      run("lut --quiet --threads 1 --delta-res 8 --h-res 16 -o " + (dir / "1.exr").string()).status,
+      0);
+  ASSERT_EQ(
+      run("lut --quiet --threads 2 --delta-res 8 --h-res 16 -o " + (dir / "2.exr").string()).status,
+      0);
   EXPECT_EQ(readFile(dir / "1.exr"), readFile(dir / "2.exr"));
 }
 
@@ -84,17 +96,20 @@ TEST(Lut, BadInputExitsTwoAndLeavesTheOldFile) {
   const auto path = dir / "keep.exr";
   ASSERT_EQ(run("lut --quiet --delta-res 2 --h-res 4 -o " + path.string()).status, 0);
   const std::string before = readFile(path);
-  for (const std::string args : {"--ex -3", "--ey nan", "--delta-res 0", "--h-res 1", "--variant phong",
-                                 "--content both", "--compression dwaa", "--delta-res 4096 --h-res 16",
-                                 "--content warp --delta-res 1024 --h-res 32"}) {
+  for (const std::string args :
+       {"--ex -3", "--ey nan", "--delta-res 0", "--h-res 1", "--variant phong", "--content both",
+        "--compression dwaa", "--delta-res 4096 --h-res 16",
+        "--content warp --delta-res 1024 --h-res 32"}) {
     const auto r = run("lut --quiet " + args + " -o " + path.string());
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;
     EXPECT_FALSE(r.err.empty()) << args;
     EXPECT_EQ(readFile(path), before) << args;
   }
-  const auto big = run("lut --quiet --content warp --delta-res 1024 --h-res 32 -o " + path.string());
+  const auto big =
+      run("lut --quiet --content warp --delta-res 1024 --h-res 32 -o " + path.string());
   EXPECT_NE(big.err.find("GiB"), std::string::npos) << big.err;  // refused with the figure
-  for (const std::string& out : std::vector<std::string>{"", "-o " + (dir / "t.png").string(), "-o /etc/passwd/t.exr", "-o " + dir.string()}) {
+  for (const std::string& out : std::vector<std::string>{
+           "", "-o " + (dir / "t.png").string(), "-o /etc/passwd/t.exr", "-o " + dir.string()}) {
     const auto r = run("lut --quiet " + out);
     EXPECT_EQ(r.status, 2) << out << ": " << r.err;
   }
@@ -120,7 +135,8 @@ std::vector<Row> readReport(const std::string& csv) {
     long points;
     char c;
     std::istringstream f(line);
-    f >> r.m >> c >> r.n >> c >> bake >> c >> ns >> c >> r.rms >> c >> r.maxRel >> c >> share >> c >> points;
+    f >> r.m >> c >> r.n >> c >> bake >> c >> ns >> c >> r.rms >> c >> r.maxRel >> c >> share >>
+        c >> points;
     rows.push_back(r);
   }
   return rows;
@@ -131,13 +147,15 @@ TEST(Lut, ReportErrorFallsAsResolutionRises) {
   for (const char* content : {"mdf", "warp"}) {
     const auto csv = dir / (std::string(content) + ".csv");
     const auto r = run(std::string("lut --report --quiet --content ") + content +
-                       " --variant mdf --ex 20 --ey 20 --lut-resolutions 4x8,8x16,16x32,32x64 --report-points 20000 -o " +
+                       " --variant mdf --ex 20 --ey 20 --lut-resolutions 4x8,8x16,16x32,32x64 "
+                       "--report-points 20000 -o " +
                        csv.string());
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("RMS rel"), std::string::npos);
     const auto rows = readReport(readFile(csv));
     ASSERT_EQ(rows.size(), 4u);
-    for (size_t k = 1; k < rows.size(); ++k) EXPECT_LT(rows[k].rms, rows[k - 1].rms) << content << " row " << k;
+    for (size_t k = 1; k < rows.size(); ++k)
+      EXPECT_LT(rows[k].rms, rows[k - 1].rms) << content << " row " << k;
     EXPECT_LT(rows.back().rms, 0.25 * rows.front().rms) << content;
   }
   const auto j = run("lut --report --json --lut-resolutions 4x8 --report-points 1000");

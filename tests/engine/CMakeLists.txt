@@ -1,7 +1,7 @@
 # three.js in headless Chromium on the glTF that mdfbake bake exports, against the
 # preview's gltf-aniso (test_three_engine.cpp; the page and its driver are engine.html,
 # engine.js and render.mjs here). One CTest test runs the whole program, so that its tests
-# share one set of bakes and one browser session. Skipped where node, Chromium or
+# share one set of bakes and one browser process. Skipped where node, Chromium or
 # build/npm's three and puppeteer-core are missing. Not built under the sanitizers: the
 # program only drives mdfbake and the browser, which the Release run covers, and a second
 # run would double its share of the time of CI.

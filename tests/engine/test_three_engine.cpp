@@ -187,7 +187,7 @@ fs::path greenFlippedCopy(const fs::path& dir) {
   return "flipped.gltf";
 }
 
-// Draws each glTF with three.js, all in one browser session (render.mjs): "gltf" relative
+// Draws each glTF with three.js, all in one browser process (render.mjs): "gltf" relative
 // to dir, "out" {model: raw float32 RGBA file}.
 void renderWithThree(const fs::path& dir, const nlohmann::json& cases) {
   nlohmann::json job = {{"npm", npmModules().string()},

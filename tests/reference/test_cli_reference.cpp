@@ -46,10 +46,12 @@ TEST(CliReference, BadInputIsExitTwoAndWritesNothing) {
     EXPECT_EQ(r.status, 2) << args << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(out)) << args;
   }
-  const auto png = testing_cli::run("reference -o " + (dir / "x.png").string() + " --size 4 --spp 1");
+  const auto png =
+      testing_cli::run("reference -o " + (dir / "x.png").string() + " --size 4 --spp 1");
   EXPECT_EQ(png.status, 2);
   EXPECT_NE(png.err.find(".exr"), std::string::npos) << png.err;
-  const auto env = testing_cli::run("reference -o " + out.string() + " --environment " + (dir / "none.exr").string());
+  const auto env = testing_cli::run("reference -o " + out.string() + " --environment " +
+                                    (dir / "none.exr").string());
   EXPECT_EQ(env.status, 2);
   EXPECT_NE(env.err.find("--environment"), std::string::npos) << env.err;
   EXPECT_FALSE(std::filesystem::exists(out));
