@@ -25,25 +25,25 @@ target_link_libraries(proto_count PRIVATE mdf::mdf benchmark::benchmark mdf_warn
 # memory of a 4096² height grid. Results: docs/benchmarks.md, section "reference".
 if(MDF_WITH_EMBREE)
   add_executable(bench_reference bench_reference.cpp)
-  target_link_libraries(bench_reference PRIVATE mdf::render_embree benchmark::benchmark TBB::tbb mdf_warnings)
+  target_link_libraries(bench_reference PRIVATE mdf::reference benchmark::benchmark TBB::tbb mdf_warnings)
 endif()
 
 # Pit maps (libscratch): the field at 1024² to 4096², 1 000 to 1 000 000 pits, and the
 # placement (random, blue noise through CGAL). Results: docs/benchmarks.md, section "pits".
 add_executable(bench_pits bench_pits.cpp)
-target_link_libraries(bench_pits PRIVATE mdf::scratch mdf::render_cgal benchmark::benchmark TBB::tbb mdf_warnings)
+target_link_libraries(bench_pits PRIVATE mdf::scratch mdf::cgal benchmark::benchmark TBB::tbb mdf_warnings)
 
 # Engine-ready exports: a 4096² normal map to BC5 KTX2 with every mip, and its tiled
 # mip-mapped EXR beside maketx's. Results: docs/benchmarks.md, section "export".
 add_executable(bench_export bench_export.cpp)
-target_link_libraries(bench_export PRIVATE mdf::render_export mdf::scratch OpenImageIO::OpenImageIO benchmark::benchmark
+target_link_libraries(bench_export PRIVATE mdf::texture mdf::scratch OpenImageIO::OpenImageIO benchmark::benchmark
                                            mdf_warnings)
 # The same EXR export as a whole process, to time beside maketx's (bench/export_exr.cpp).
 add_executable(export_exr export_exr.cpp)
-target_link_libraries(export_exr PRIVATE mdf::render_export mdf::scratch OpenImageIO::OpenImageIO mdf_warnings)
+target_link_libraries(export_exr PRIVATE mdf::texture mdf::scratch OpenImageIO::OpenImageIO mdf_warnings)
 
 # Meshes from files: load plus MikkTSpace tangents of 1 M triangles, OBJ and glb; UVs
 # by LSCM charts for 100 k triangles. Results: docs/benchmarks.md, section "meshes".
 add_executable(bench_mesh bench_mesh.cpp)
-target_link_libraries(bench_mesh PRIVATE mdf::render_mesh mdf::render_cgal TinyGLTF::TinyGLTF benchmark::benchmark
+target_link_libraries(bench_mesh PRIVATE mdf::meshio mdf::cgal TinyGLTF::TinyGLTF benchmark::benchmark
                                          mdf_warnings)

@@ -30,11 +30,11 @@
 #include <string>
 #include <vector>
 
-#include "render/ktx2.h"
-#include "render/texture_export.h"
 #include "scratch/generate.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
+#include "texture/ktx2.h"
+#include "texture/texture_export.h"
 
 namespace {
 

@@ -14,9 +14,10 @@
 #include <numbers>
 
 #include "../tests/mesh/mesh_writers.h"
-#include "render/mesh_file.h"
-#include "render/mesh_tangents.h"
-#include "render/mesh_uv.h"
+#include "cgal/uv_charts.h"
+#include "geom/mesh_tangents.h"
+#include "geom/mesh_uv.h"
+#include "meshio/mesh_file.h"
 
 namespace {
 

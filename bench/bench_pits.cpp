@@ -26,7 +26,7 @@
 #include <cmath>
 #include <vector>
 
-#include "render/periodic_lloyd.h"
+#include "cgal/periodic_lloyd.h"
 #include "scratch/generate.h"
 #include "scratch/raster.h"
 

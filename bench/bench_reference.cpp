@@ -19,7 +19,7 @@
 #include <numbers>
 
 #include "../tests/reference/pit_fixture.h"
-#include "render/reference.h"
+#include "reference/reference.h"
 
 namespace {
 

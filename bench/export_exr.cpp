@@ -12,10 +12,10 @@
 #include <numbers>
 #include <string>
 
-#include "render/texture_export.h"
 #include "scratch/generate.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
+#include "texture/texture_export.h"
 
 namespace {
 

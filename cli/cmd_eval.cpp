@@ -29,8 +29,8 @@
 #include "commands.h"
 #include "common.h"
 #include "eval_input.h"
+#include "files/atomic_file.h"
 #include "mdf/brdf.h"
-#include "render/atomic_file.h"
 
 namespace cli {
 

@@ -16,10 +16,10 @@
 #include "bake/lut.h"
 #include "commands.h"
 #include "common.h"
+#include "files/atomic_file.h"
 #include "mdf/lut.h"
+#include "oiio/image_io.h"
 #include "params_cli.h"
-#include "render/atomic_file.h"
-#include "render/image_io.h"
 
 namespace cli {
 

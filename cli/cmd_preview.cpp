@@ -9,8 +9,8 @@
 #include "bake/preview.h"
 #include "commands.h"
 #include "common.h"
+#include "gl/preview_renderer.h"
 #include "params_cli.h"
-#include "render/preview_renderer.h"
 #include "scene/scene.h"
 #include "stage_cli.h"
 

@@ -13,9 +13,9 @@
 #include <sstream>
 #include <thread>
 
+#include "files/atomic_file.h"
 #include "mdf/metals.h"
-#include "render/atomic_file.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace cli {
 

@@ -21,11 +21,11 @@ mdf_require(tomlplusplus libtomlplusplus-dev)
 mdf_require(nlohmann_json nlohmann-json3-dev)  # every JSON output (libbake, cli)
 mdf_require(OpenEXR libopenexr-dev)
 mdf_require(OpenImageIO libopenimageio-dev)
-mdf_require(CGAL libcgal-dev)  # header-only; periodic Lloyd relaxation, LSCM UVs (librender)
-mdf_require(Eigen3 libeigen3-dev)  # CGAL's sparse solver of the LSCM UVs (librender)
+mdf_require(CGAL libcgal-dev)  # header-only; periodic Lloyd relaxation, LSCM UVs (adapters/cgal)
+mdf_require(Eigen3 libeigen3-dev)  # CGAL's sparse solver of the LSCM UVs (adapters/cgal)
 include(CGAL_Eigen3_support)
-mdf_require(TinyGLTF libtinygltf-dev)  # glTF 2.0: the export stage's writer, the mesh reader (librender)
-mdf_require(tinyobjloader libtinyobjloader-dev)  # Wavefront OBJ meshes (librender/src/mesh_file.cpp)
+mdf_require(TinyGLTF libtinygltf-dev)  # glTF 2.0: the export stage's writer, the mesh reader (adapters/meshio)
+mdf_require(tinyobjloader libtinyobjloader-dev)  # Wavefront OBJ meshes (adapters/meshio/src/mesh_file.cpp)
 # SLEEF: the vector log and exp of libmdf's batch evaluator (libmdf/src/batch_avx2.cpp).
 find_path(MDF_SLEEF_INCLUDE_DIR sleef.h)
 find_library(MDF_SLEEF_LIBRARY sleef)
@@ -36,7 +36,7 @@ endif()
 add_library(mdf_sleef INTERFACE)
 target_include_directories(mdf_sleef INTERFACE ${MDF_SLEEF_INCLUDE_DIR})
 target_link_libraries(mdf_sleef INTERFACE ${MDF_SLEEF_LIBRARY})
-# libsquish: BC4 and BC5 block compression of KTX2 textures (librender/src/texture_export.cpp).
+# libsquish: BC4 and BC5 block compression of KTX2 textures (adapters/texture/src/texture_export.cpp).
 find_path(MDF_SQUISH_INCLUDE_DIR squish.h)
 find_library(MDF_SQUISH_LIBRARY squish)
 if(NOT MDF_SQUISH_INCLUDE_DIR OR NOT MDF_SQUISH_LIBRARY)
@@ -71,7 +71,7 @@ foreach(target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
   endif()
 endforeach()
 
-# The GL preview (librender/src/gl_*.cpp): OpenGL 4.5 core through OSMesa and/or EGL.
+# The GL preview (adapters/gl/src/gl_*.cpp): OpenGL 4.5 core through OSMesa and/or EGL.
 # Each backend is optional so that a Mesa without OSMesa (Mesa >= 25.1 removed it) builds
 # with EGL alone; at least one is required. GL entry points are loaded at run time
 # through the backend's GetProcAddress, so neither libGL nor libOpenGL is linked: only
@@ -110,7 +110,7 @@ if(MDF_WITH_EGL)
   endif()
 endif()
 
-# The reference renderer (librender/src/ray_scene_embree.cpp, the one file that calls
+# The reference renderer (adapters/embree/src/ray_scene_embree.cpp, the one file that calls
 # Embree): Embree 3 (Embree 4 renamed its API; porting touches that file only).
 option(MDF_WITH_EMBREE "Build the Embree reference renderer (mdfbake reference)" ON)
 if(MDF_WITH_EMBREE)

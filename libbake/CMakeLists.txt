@@ -17,20 +17,20 @@ target_include_directories(bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_
                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Written into the files' headers (mdfbake:version).
 target_compile_definitions(bake PRIVATE MDFBAKE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(bake PUBLIC mdf::scene mdf::render mdf::scratch mdf::mdf nlohmann_json::nlohmann_json
-                           PRIVATE mdf::render_gl mdf::render_cgal mdf::render_mesh PkgConfig::XXHASH
+target_link_libraries(bake PUBLIC mdf::scene mdf::oiio mdf::scratch mdf::mdf nlohmann_json::nlohmann_json
+                           PRIVATE mdf::gl mdf::cgal mdf::meshio PkgConfig::XXHASH
                                    tomlplusplus::tomlplusplus fmt::fmt
                                    mdf_warnings)
-# The reference and the report trace with Embree (librender's render_embree); without it
+# The reference and the report trace with Embree (libreference); without it
 # runReference and computeReport say how to get it.
 if(MDF_WITH_EMBREE)
   target_sources(bake PRIVATE src/report/scene_reference.cpp src/report/stability.cpp
                               src/report/glsl_sweep.cpp src/report/reference_cache.cpp
                               src/report/rows.cpp src/report/stability_section.cpp)
   target_compile_definitions(bake PRIVATE MDF_HAVE_EMBREE)
-  target_link_libraries(bake PRIVATE mdf::render_embree)
+  target_link_libraries(bake PRIVATE mdf::reference)
 endif()
-# The export stage (bake/export.h): libscratch's lobes and mips through librender's
+# The export stage (bake/export.h): libscratch's lobes and mips through the adapters'
 # encoders (KTX2, BC5, tiled mip-mapped EXR) and tinygltf (glTF 2.0).
 target_sources(bake PRIVATE src/export.cpp)
-target_link_libraries(bake PRIVATE mdf::render_export TinyGLTF::TinyGLTF)
+target_link_libraries(bake PRIVATE mdf::texture TinyGLTF::TinyGLTF)

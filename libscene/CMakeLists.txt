@@ -18,5 +18,5 @@ add_library(scene src/scene.cpp src/params.cpp src/pits_params.cpp src/lut_param
 add_library(mdf::scene ALIAS scene)
 target_include_directories(scene PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(scene PUBLIC mdf::mdf mdf::render mdf::scratch
-                            PRIVATE mdf::render_cgal mdf::render_mesh tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)
+target_link_libraries(scene PUBLIC mdf::mdf mdf::oiio mdf::geom mdf::scratch
+                            PRIVATE mdf::cgal mdf::meshio tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)

@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "render/atomic_file.h"
+#include "files/atomic_file.h"
 
 namespace bake {
 

@@ -19,7 +19,7 @@
 #include "bake/reference.h"
 #include "bake/report.h"
 #include "bake/shader.h"
-#include "render/mesh_file.h"
+#include "meshio/mesh_file.h"
 
 namespace bake {
 

@@ -1,5 +1,5 @@
 // The export stage (bake/export.h): libscratch's surface, widened lobes and normal-aware
-// mip chains (roughness.h, mips.h; MATH.md section 10) through librender's encoders
+// mip chains (roughness.h, mips.h; MATH.md section 10) through the adapters' encoders
 // (texture_export.h: KTX2, BC5 by libsquish, tiled mip-mapped OpenEXR; image_io.h: PNG
 // and EXR) and tinygltf (glTF 2.0 with KHR_materials_anisotropy).
 #include "bake/export.h"
@@ -21,16 +21,17 @@
 #include <optional>
 #include <sstream>
 
-#include "render/atomic_file.h"
-#include "render/image_io.h"
-#include "render/ktx2.h"
-#include "render/mesh.h"
-#include "render/mesh_file.h"
-#include "render/mesh_uv.h"
-#include "render/texture_export.h"
+#include "cgal/uv_charts.h"
+#include "files/atomic_file.h"
+#include "geom/mesh.h"
+#include "geom/mesh_uv.h"
+#include "meshio/mesh_file.h"
+#include "oiio/image_io.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
+#include "texture/ktx2.h"
+#include "texture/texture_export.h"
 
 #include "pits_place.h"
 #include "preview_setup.h"

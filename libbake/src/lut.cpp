@@ -6,8 +6,8 @@
 #include <atomic>
 #include <chrono>
 
-#include "render/atomic_file.h"
-#include "render/image_io.h"
+#include "files/atomic_file.h"
+#include "oiio/image_io.h"
 #include "stage_util.h"
 
 namespace bake {

@@ -9,10 +9,10 @@
 #include "bake/preview.h"
 #include "bake/reference.h"
 #include "bake/report.h"
+#include "gl/gl_context.h"
+#include "gl/preview_renderer.h"
 #include "mdf/metals.h"
 #include "mdf/variants.h"
-#include "render/gl_context.h"
-#include "render/preview_renderer.h"
 
 namespace bake {
 

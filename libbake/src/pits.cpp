@@ -10,9 +10,9 @@
 #include <map>
 #include <memory>
 
-#include "render/atomic_file.h"
-#include "render/image_io.h"
-#include "render/image_stream.h"
+#include "files/atomic_file.h"
+#include "oiio/image_io.h"
+#include "oiio/image_stream.h"
 #include "scratch/raster.h"
 #include "stage_util.h"
 

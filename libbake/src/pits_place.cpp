@@ -3,7 +3,7 @@
 
 #include <atomic>
 
-#include "render/periodic_lloyd.h"
+#include "cgal/periodic_lloyd.h"
 
 namespace bake {
 

@@ -12,7 +12,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "render/atomic_file.h"
+#include "files/atomic_file.h"
 
 namespace bake {
 

@@ -10,13 +10,13 @@
 #include <set>
 #include <tuple>
 
+#include "files/atomic_file.h"
+#include "gl/gl_context.h"
+#include "gl/preview_renderer.h"
 #include "mdf/lut.h"
+#include "oiio/contact_sheet.h"
+#include "oiio/image_io.h"
 #include "preview_setup.h"
-#include "render/atomic_file.h"
-#include "render/contact_sheet.h"
-#include "render/gl_context.h"
-#include "render/image_io.h"
-#include "render/preview_renderer.h"
 #include "stage_util.h"
 
 namespace bake {

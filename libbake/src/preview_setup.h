@@ -3,7 +3,7 @@
 // the same camera. One function, so that the two cannot drift apart.
 #pragma once
 
-#include "render/preview_renderer.h"
+#include "gl/preview_renderer.h"
 #include "scene/scene.h"
 
 namespace bake {

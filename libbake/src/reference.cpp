@@ -9,9 +9,9 @@
 #include "stage_util.h"
 
 #ifdef MDF_HAVE_EMBREE
-#include "render/atomic_file.h"
-#include "render/image_io.h"
-#include "render/reference.h"
+#include "files/atomic_file.h"
+#include "oiio/image_io.h"
+#include "reference/reference.h"
 #include "report/scene_reference.h"
 #endif
 

@@ -12,17 +12,17 @@
 #include <tuple>
 
 #include "bake/reference.h"
-#include "render/atomic_file.h"
-#include "render/contact_sheet.h"
-#include "render/gl_context.h"
-#include "render/image_io.h"
-#include "render/preview_renderer.h"
+#include "files/atomic_file.h"
+#include "gl/gl_context.h"
+#include "gl/preview_renderer.h"
+#include "oiio/contact_sheet.h"
+#include "oiio/image_io.h"
 #include "report/common.h"
 #include "report/verdict.h"
 #include "stage_util.h"
 
 #ifdef MDF_HAVE_EMBREE
-#include "render/reference.h"
+#include "reference/reference.h"
 #include "report/reference_cache.h"
 #include "report/rows.h"
 #include "report/scene_reference.h"

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "render/atomic_file.h"
-#include "render/image_io.h"
-#include "render/shader_include.h"
+#include "files/atomic_file.h"
+#include "gl/shader_include.h"
+#include "oiio/image_io.h"
 #include "scene/lut_params.h"
 
 namespace bake {

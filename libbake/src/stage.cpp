@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include "render/atomic_file.h"
+#include "files/atomic_file.h"
 #include "scene/params.h"
 
 namespace bake {

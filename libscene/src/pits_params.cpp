@@ -10,7 +10,7 @@
 #include <sstream>
 #include <tuple>
 
-#include "render/periodic_lloyd.h"
+#include "cgal/periodic_lloyd.h"
 
 namespace scene {
 

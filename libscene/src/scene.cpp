@@ -14,9 +14,10 @@
 #include <set>
 #include <sstream>
 
+#include "cgal/uv_charts.h"
 #include "mdf/metals.h"
 #include "mdf/variants.h"
-#include "render/mesh_file.h"
+#include "meshio/mesh_file.h"
 #include "scratch/generate.h"
 #include "scratch/raster.h"
 

@@ -203,7 +203,7 @@ TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
   EXPECT_EQ(rebake.err.find(" ran "), std::string::npos) << rebake.err;
 }
 
-// A bake with nothing to do never loads OpenImageIO (librender/src/oiio_backend.h): the
+// A bake with nothing to do never loads OpenImageIO (adapters/oiio/src/oiio_backend.h): the
 // dynamic loader's log shows the image module in the first bake and not in the second.
 TEST(Engine, ARebakeWithNothingToDoDoesNotLoadTheImageModule) {
   const fs::path dir = testing_cli::scratchDir("engine-lazy-oiio");

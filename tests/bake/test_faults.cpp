@@ -31,7 +31,7 @@
 #include "bake/plan.h"
 #include "bake/preview.h"
 #include "bake/reference.h"
-#include "render/atomic_file.h"
+#include "files/atomic_file.h"
 #include "scene/scene.h"
 
 namespace fs = std::filesystem;

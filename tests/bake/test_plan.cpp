@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "bake/plan.h"
-#include "render/mesh_file.h"
+#include "meshio/mesh_file.h"
 #include "scene/scene.h"
 
 namespace bake {

@@ -17,7 +17,7 @@
 #include "../cli/cli_harness.h"
 #include "bake/lut.h"
 #include "bake/pits.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 #include "scene/scene.h"
 #include "scratch/raster.h"
 

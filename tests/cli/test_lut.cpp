@@ -6,7 +6,7 @@
 
 #include "cli_harness.h"
 #include "mdf/lut.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 using testing_cli::readFile;
 using testing_cli::run;

@@ -92,7 +92,8 @@ TEST(ManPage, NamesEverySubcommandAndOption) {
 TEST(ManPage, EverySectionAMessageNamesExists) {
   const std::string man = testing_cli::readFile(std::string(MDF_SOURCE_DIR) + "/man/mdfbake.1");
   int references = 0;
-  for (const char* dir : {"cli", "libbake/src", "libscene/src", "librender/src"}) {
+  for (const char* dir : {"cli", "libbake/src", "libscene/src", "libfiles/src", "libgeom/src",
+                          "libreference/src", "adapters"}) {
     for (const auto& e :
          std::filesystem::recursive_directory_iterator(std::string(MDF_SOURCE_DIR) + "/" + dir)) {
       if (e.path().extension() != ".cpp" && e.path().extension() != ".h") continue;

@@ -9,7 +9,7 @@ if(MDF_SANITIZE)
   return()
 endif()
 add_executable(test_three_engine test_three_engine.cpp)
-target_link_libraries(test_three_engine PRIVATE GTest::gtest_main mdf::render
+target_link_libraries(test_three_engine PRIVATE GTest::gtest_main mdf::oiio
                       OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json mdf_warnings)
 target_compile_definitions(test_three_engine PRIVATE MDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                      MDFBAKE_EXE="$<TARGET_FILE:mdfbake>")

@@ -35,8 +35,8 @@
 #include <vector>
 
 #include "../cli/cli_harness.h"
-#include "render/contact_sheet.h"
-#include "render/image_io.h"
+#include "oiio/contact_sheet.h"
+#include "oiio/image_io.h"
 
 namespace fs = std::filesystem;
 using testing_cli::readFile;

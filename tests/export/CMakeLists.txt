@@ -1,5 +1,5 @@
 # Engine-ready outputs: unit normals with the widened lobe, mip chains filtered for
-# normals (libscratch), and their encoders (librender's render_export: KTX2, BC4/BC5,
+# normals (libscratch), and their encoders (adapters/texture: KTX2, BC4/BC5,
 # tiled mip-mapped EXR). These programs test libraries only and do not need mdfbake.
 function(mdf_add_export_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -15,12 +15,12 @@ mdf_add_export_test(export_maps_test
 
 mdf_add_export_test(export_files_test
   SOURCES test_ktx2.cpp test_texture_export.cpp
-  LIBS mdf::render_export mdf::scratch mdf_squish Imath::Imath OpenImageIO::OpenImageIO TBB::tbb)
+  LIBS mdf::texture mdf::scratch mdf_squish Imath::Imath OpenImageIO::OpenImageIO TBB::tbb)
 
 # The export stage (bake/export.h) in process and through mdfbake export and bake, a
-# scene's mesh in its glTF read back by the mesh loader (render_mesh; the source mesh
+# scene's mesh in its glTF read back by the mesh loader (adapters/meshio; the source mesh
 # written by tinygltf); the Khronos glTF-Validator runs on its glTF where node and
 # build/npm's gltf-validator are.
 mdf_add_test(test_export_stage SOURCES test_export_stage.cpp
-  LIBS mdf::bake mdf::scene mdf::scratch mdf::render mdf::render_mesh TinyGLTF::TinyGLTF
+  LIBS mdf::bake mdf::scene mdf::scratch mdf::oiio mdf::meshio TinyGLTF::TinyGLTF
        OpenImageIO::OpenImageIO Imath::Imath TBB::tbb nlohmann_json::nlohmann_json)

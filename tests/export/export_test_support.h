@@ -1,12 +1,12 @@
 // Shared by the export tests: a periodic brushed map with its moments and mip chain, and
-// views of the chain for librender's encoders.
+// views of the chain for the texture encoders.
 #pragma once
 
 #include <vector>
 
-#include "render/texture_export.h"
 #include "scratch/mips.h"
 #include "scratch_maps.h"
+#include "texture/texture_export.h"
 
 namespace export_test {
 

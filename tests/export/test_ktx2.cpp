@@ -1,4 +1,4 @@
-// KTX2 files (librender/ktx2.h, texture_export.h) read back by a reader written here
+// KTX2 files (texture/ktx2.h, texture/texture_export.h) read back by a reader written here
 // from the specification (header, level index, DFD, key/value data, alignment), the
 // normals decoded (BC5 by libsquish) with their angle error per level, and the file read
 // by an independent parser, ktx-parse, where node and the module are installed.
@@ -21,9 +21,9 @@
 #include <tbb/task_arena.h>
 
 #include "export_test_support.h"
-#include "render/ktx2.h"
-#include "render/texture_export.h"
 #include "scratch/roughness.h"
+#include "texture/ktx2.h"
+#include "texture/texture_export.h"
 
 namespace {
 

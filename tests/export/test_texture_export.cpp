@@ -1,4 +1,4 @@
-// Tiled, mip-mapped OpenEXR (librender/texture_export.h) read back with OpenImageIO:
+// Tiled, mip-mapped OpenEXR (oiio/mipmapped_exr.h) read back with OpenImageIO:
 // every level, its size and tiles, its pixels within half precision, unit normals; and
 // the KTX2 and EXR writers under a full disk at every write point, the earlier file kept.
 #include <gtest/gtest.h>
@@ -20,9 +20,9 @@
 #include <thread>
 
 #include "export_test_support.h"
-#include "render/atomic_file.h"
-#include "render/ktx2.h"
-#include "render/texture_export.h"
+#include "files/atomic_file.h"
+#include "texture/ktx2.h"
+#include "texture/texture_export.h"
 
 namespace {
 

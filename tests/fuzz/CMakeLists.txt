@@ -32,13 +32,13 @@ mdf_fuzz_target(eval_csv SOURCES fuzz_eval_csv.cpp ${PROJECT_SOURCE_DIR}/cli/eva
 # maps, LUTs).
 foreach(format png exr tif)
   mdf_fuzz_target(image_${format} SOURCES fuzz_image_read.cpp CORPUS image_${format}
-                  LIBS mdf::render DEFINITIONS MDF_FUZZ_FORMAT="${format}")
+                  LIBS mdf::oiio DEFINITIONS MDF_FUZZ_FORMAT="${format}")
 endforeach()
 # loadMeshFile's readers, one target per format mdfbake reads as geometry.mesh: OBJ, and
 # glTF (.gltf, or .glb for bytes that start with "glTF").
 foreach(format obj gltf)
   mdf_fuzz_target(mesh_${format} SOURCES fuzz_mesh_read.cpp CORPUS mesh_${format}
-                  LIBS mdf::render_mesh DEFINITIONS MDF_FUZZ_FORMAT="${format}")
+                  LIBS mdf::meshio DEFINITIONS MDF_FUZZ_FORMAT="${format}")
 endforeach()
 # The scene loader (libscene): TOML text to a checked scene.
 mdf_fuzz_target(scene_toml SOURCES fuzz_scene_toml.cpp CORPUS scene_toml LIBS mdf::scene)
@@ -48,5 +48,5 @@ mdf_fuzz_target(scene_toml SOURCES fuzz_scene_toml.cpp CORPUS scene_toml LIBS md
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH_FUZZ REQUIRED IMPORTED_TARGET libxxhash)
 mdf_fuzz_target(bake_state SOURCES fuzz_bake_state.cpp ${PROJECT_SOURCE_DIR}/libbake/src/plan.cpp
-                CORPUS bake_state LIBS mdf::render PkgConfig::XXHASH_FUZZ nlohmann_json::nlohmann_json
+                CORPUS bake_state LIBS mdf::oiio PkgConfig::XXHASH_FUZZ nlohmann_json::nlohmann_json
                 INCLUDES ${PROJECT_SOURCE_DIR}/libbake/include)

@@ -1,4 +1,4 @@
-// libFuzzer target: readImage's decoder (librender/image_io.h), through which mdfbake
+// libFuzzer target: readImage's decoder (oiio/image_io.h), through which mdfbake
 // reads normal maps, environment maps and LUTs, on bytes of the format MDF_FUZZ_FORMAT
 // (the extension the name gives; OpenImageIO falls back to the other formats).
 // Limits are set low so that a claimed size is refused, never allocated.
@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <stdexcept>
 
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace {
 const bool kLimitsSet = [] {

@@ -1,4 +1,4 @@
-// libFuzzer target: loadMeshFile (librender/mesh_file.h), through which mdfbake reads a
+// libFuzzer target: loadMeshFile (meshio/mesh_file.h), through which mdfbake reads a
 // scene's geometry.mesh, on bytes of the format MDF_FUZZ_FORMAT: "obj" (the strict number
 // check, then tinyobjloader) or "gltf" (bytes that start with "glTF" as a .glb, any
 // other as a .gltf: the buffer URI check, tinygltf, the view, accessor and node checks).
@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "render/mesh_file.h"
+#include "meshio/mesh_file.h"
 
 namespace {
 

@@ -253,7 +253,7 @@ TEST(Inputs, TheLutMemoryEstimateCoversTheMeasuredPeak) {
     peakKiB[k] = usage.ru_maxrss;
   }
   // The program's own memory (libraries, threads, and the image module loaded to write
-  // the file, librender/src/oiio_backend.h) is the peak of the tiny table; the large one
+  // the file, adapters/oiio/src/oiio_backend.h) is the peak of the tiny table; the large one
   // peaks while it tabulates, before that module is loaded.
   const double measured = double(peakKiB[1] - peakKiB[0]) * 1024;
   const double estimate = 4096.0 * 4096 * (4 + 40);  // scene::resolveLut's bytes

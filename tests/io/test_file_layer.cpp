@@ -1,4 +1,4 @@
-// librender/atomic_file.h and the image writers on it: a fault injected at every write
+// files/atomic_file.h and the image writers on it: a fault injected at every write
 // point leaves the earlier file byte-identical and no temporary; special files are
 // refused; an OutputSet goes into place whole or not at all; a real full tmpfs; paths that
 // are not UTF-8.
@@ -18,9 +18,9 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli/cli_harness.h"
-#include "render/atomic_file.h"
-#include "render/image_io.h"
-#include "render/image_stream.h"
+#include "files/atomic_file.h"
+#include "oiio/image_io.h"
+#include "oiio/image_stream.h"
 
 namespace fs = std::filesystem;
 

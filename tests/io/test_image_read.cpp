@@ -1,4 +1,4 @@
-// librender/image_io.h reads: limits checked from the header before decoding (without a
+// oiio/image_io.h reads: limits checked from the header before decoding (without a
 // large allocation), non-regular files refused without blocking, non-finite pixels
 // refused naming the file, a file cut short anywhere refused as bad input.
 #include <gtest/gtest.h>
@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "../cli/cli_harness.h"
-#include "render/image_io.h"
-#include "render/input_file.h"
+#include "files/input_file.h"
+#include "oiio/image_io.h"
 
 namespace fs = std::filesystem;
 

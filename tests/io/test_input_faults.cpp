@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "../cli/cli_harness.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 #include "signal_harness.h"
 
 namespace fs = std::filesystem;

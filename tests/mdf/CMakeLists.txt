@@ -1,4 +1,4 @@
-# libmdf's GoogleTest suite (MATH.md; issue 2, "Tests"). Each program holds one subject;
+# libmdf's GoogleTest suite (MATH.md). Each program holds one subject;
 # test_support.h has the quadrature and the chi-square machinery they share.
 mdf_add_test(mdf_warp_test SOURCES warp_test.cpp LIBS mdf::mdf)
 mdf_add_test(mdf_integral_test SOURCES integral_test.cpp LIBS mdf::mdf)

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <functional>
 
-#include "render/mesh.h"
+#include "geom/mesh.h"
 
 namespace testing_mesh {
 

@@ -16,7 +16,7 @@
 
 #include "../cli/cli_harness.h"
 #include "mesh_writers.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace {
 

@@ -11,7 +11,7 @@
 #include <tuple>
 
 #include "mesh_writers.h"
-#include "render/mesh_file.h"
+#include "meshio/mesh_file.h"
 
 namespace {
 

@@ -13,10 +13,11 @@
 #include <map>
 #include <vector>
 
+#include "cgal/uv_charts.h"
+#include "geom/mesh_tangents.h"
+#include "geom/mesh_uv.h"
 #include "mesh_writers.h"
-#include "render/mesh_file.h"
-#include "render/mesh_tangents.h"
-#include "render/mesh_uv.h"
+#include "meshio/mesh_file.h"
 #include "scratch/pits.h"
 
 namespace {

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <set>
 
+#include "geom/mesh_tangents.h"
 #include "mesh_builders.h"
-#include "render/mesh_tangents.h"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "render/reference.h"
+#include "reference/reference.h"
 
 namespace reference_test {
 
@@ -21,12 +21,15 @@ struct RoundPit {
 // bounding box meets it): point queries cost O(pits per bin), the deepest pit wins.
 class RoundPitField {
  public:
-  explicit RoundPitField(std::vector<RoundPit> pits, int bins = 1) : pits_(std::move(pits)), bins_(bins) {
+  explicit RoundPitField(std::vector<RoundPit> pits, int bins = 1)
+      : pits_(std::move(pits)), bins_(bins) {
     cells_.resize(size_t(bins_) * bins_);
     for (size_t k = 0; k < pits_.size(); ++k) {
       const RoundPit& p = pits_[k];
-      const int lo_x = int(std::floor((p.cx - p.r) * bins_)), hi_x = int(std::floor((p.cx + p.r) * bins_));
-      const int lo_y = int(std::floor((p.cy - p.r) * bins_)), hi_y = int(std::floor((p.cy + p.r) * bins_));
+      const int lo_x = int(std::floor((p.cx - p.r) * bins_)),
+                hi_x = int(std::floor((p.cx + p.r) * bins_));
+      const int lo_y = int(std::floor((p.cy - p.r) * bins_)),
+                hi_y = int(std::floor((p.cy + p.r) * bins_));
       for (int by = lo_y; by <= std::min(hi_y, lo_y + bins_ - 1); ++by)
         for (int bx = lo_x; bx <= std::min(hi_x, lo_x + bins_ - 1); ++bx)
           cells_[size_t(wrap(by)) * bins_ + size_t(wrap(bx))].push_back(uint32_t(k));

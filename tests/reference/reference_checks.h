@@ -9,7 +9,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "render/reference.h"
+#include "reference/reference.h"
 
 namespace reference_test {
 

@@ -5,7 +5,7 @@
 #include <filesystem>
 
 #include "../cli/cli_harness.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace {
 

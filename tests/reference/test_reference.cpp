@@ -11,8 +11,8 @@
 #include <numbers>
 
 #include "pit_fixture.h"
+#include "reference/reference.h"
 #include "reference_checks.h"
-#include "render/reference.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <memory>
 
-#include "render/reference_pits.h"
+#include "reference/reference_pits.h"
 #include "scratch/generate.h"
 
 namespace {

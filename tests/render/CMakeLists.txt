@@ -1,4 +1,4 @@
-# The GL preview (librender's render_gl, mdfbake preview). Each test makes its own
+# The GL preview (adapters/gl, mdfbake preview). Each test makes its own
 # context; CTest runs each in its own process, so OSMesa and EGL never share one.
 # Mesa's llvmpipe keeps some allocations for the life of the process: lsan.supp names
 # them for the AddressSanitizer build: lsan_options.cpp points the leak checker of these
@@ -7,10 +7,10 @@ mdf_add_test(render_gl_test
   SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp test_shader_include.cpp test_normal_map_orientation.cpp test_glsl_stiff.cpp
           test_contact_sheet.cpp
           lsan_options.cpp
-  LIBS mdf::render_gl mdf::render mdf::mdf fmt::fmt)
+  LIBS mdf::gl mdf::oiio mdf::mdf fmt::fmt)
 mdf_add_test(render_preview_cli_test
   SOURCES test_preview_cli.cpp lsan_options.cpp
-  LIBS mdf::render fmt::fmt nlohmann_json::nlohmann_json)
+  LIBS mdf::oiio fmt::fmt nlohmann_json::nlohmann_json)
 foreach(t render_gl_test render_preview_cli_test)
   target_compile_definitions(${t} PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
 endforeach()

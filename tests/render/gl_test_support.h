@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "render/gl_context.h"
-#include "render/preview_renderer.h"
+#include "gl/gl_context.h"
+#include "gl/preview_renderer.h"
 
 namespace testgl {
 
@@ -20,11 +20,12 @@ inline std::unique_ptr<render::GlContext> contextOrSkip(render::GlBackend backen
   return render::createGlContext(backend);
 }
 
-#define MDF_GL_CONTEXT_OR_SKIP(var, backend)                                                      \
-  if (!render::glBackendCompiled(backend)) GTEST_SKIP() << render::glBackendName(backend)          \
-                                                        << " is not compiled in";                   \
-  std::unique_ptr<render::GlContext> var;                                                          \
-  ASSERT_NO_THROW(var = render::createGlContext(backend)) << "no context for " << render::glBackendName(backend);
+#define MDF_GL_CONTEXT_OR_SKIP(var, backend)                                 \
+  if (!render::glBackendCompiled(backend))                                   \
+    GTEST_SKIP() << render::glBackendName(backend) << " is not compiled in"; \
+  std::unique_ptr<render::GlContext> var;                                    \
+  ASSERT_NO_THROW(var = render::createGlContext(backend))                    \
+      << "no context for " << render::glBackendName(backend);
 
 // A tangent-space normal map of bumps with tilts |Δ| from 0 up to about 0.9, as
 // RGB = (n + 1)/2 in float (no 8-bit rounding).
@@ -40,7 +41,8 @@ inline render::FloatImage bumpNormalMap(int side) {
       const double gy = 1.6 * std::sin(2 * M_PI * 3 * v + 0.7) * std::cos(2 * M_PI * u);
       const double len = std::sqrt(gx * gx + gy * gy + 1);
       const double n[3] = {gx / len, gy / len, 1 / len};
-      for (int c = 0; c < 3; ++c) img.pixels[(size_t(y) * side + x) * 3 + c] = float((n[c] + 1) / 2);
+      for (int c = 0; c < 3; ++c)
+        img.pixels[(size_t(y) * side + x) * 3 + c] = float((n[c] + 1) / 2);
     }
   return img;
 }
@@ -60,7 +62,7 @@ inline render::PreviewSetup sphereSetup(int size) {
 }
 
 struct ErrorStats {
-  double maxRel = 0;     // over values >= floor
+  double maxRel = 0;       // over values >= floor
   double maxAbsSmall = 0;  // |g - c| / peak over values below floor
   long compared = 0;
   bool finite = true;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "render/contact_sheet.h"
+#include "oiio/contact_sheet.h"
 
 namespace {
 

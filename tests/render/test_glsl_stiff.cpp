@@ -24,9 +24,9 @@
 #include <string>
 #include <vector>
 
+#include "gl/glsl_points.h"
 #include "gl_test_support.h"
 #include "mdf/variants.h"
-#include "render/glsl_points.h"
 
 namespace {
 

@@ -18,7 +18,7 @@
 #include <fstream>
 #include <string>
 
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace fs = std::filesystem;
 

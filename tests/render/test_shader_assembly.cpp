@@ -2,9 +2,9 @@
 // is reported against the piece and line it names, with that line.
 #include <gtest/gtest.h>
 
+#include "gl/gl_program.h"
+#include "gl/shader_sources.h"
 #include "gl_test_support.h"
-#include "render/gl_program.h"
-#include "render/shader_sources.h"
 
 namespace {
 
@@ -20,14 +20,16 @@ TEST(ShaderAssembly, LeavesOutWhatTheSceneDoesNotUse) {
   const render::FloatImage nmap = testgl::bumpNormalMap(8);
   s.normalMap = &nmap;
   render::PreviewRenderer mapped(*ctx, s);
-  EXPECT_NE(mapped.fragmentSource(render::Technique::Mdf).find("#define MDF_HAS_NORMAL_MAP"), std::string::npos);
+  EXPECT_NE(mapped.fragmentSource(render::Technique::Mdf).find("#define MDF_HAS_NORMAL_MAP"),
+            std::string::npos);
   EXPECT_THROW(mapped.prepare(render::Technique::LutMdf), std::invalid_argument);  // no LUT given
 }
 
 TEST(ShaderAssembly, CompileErrorsNameThePieceAndShowTheLine) {
   auto ctx = render::createGlContext(render::GlBackend::Auto);
   const std::vector<render::ShaderPiece> vs = {
-      {"ok.vert", "layout(location = 0) in vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n"}};
+      {"ok.vert",
+       "layout(location = 0) in vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n"}};
   const std::vector<render::ShaderPiece> fs = {
       {"<defines>", "#define X 1\n"},
       {"broken.frag", "out vec4 c;\nvoid main() {\n  c = vec4(undefinedThing, 1.0);\n}\n"}};
@@ -43,7 +45,8 @@ TEST(ShaderAssembly, CompileErrorsNameThePieceAndShowTheLine) {
 }
 
 TEST(ShaderAssembly, EmbedsEveryShader) {
-  for (const char* name : {"mdf.glsl", "lut.glsl", "preview.vert", "preview.frag", "gouraud.vert", "gouraud.frag"})
+  for (const char* name :
+       {"mdf.glsl", "lut.glsl", "preview.vert", "preview.frag", "gouraud.vert", "gouraud.frag"})
     EXPECT_FALSE(render::shaderSource(name).empty()) << name;
   EXPECT_THROW(render::shaderSource("missing.frag"), std::logic_error);
 }

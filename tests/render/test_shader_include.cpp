@@ -12,9 +12,9 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "gl/gl_program.h"
+#include "gl/shader_include.h"
 #include "gl_test_support.h"
-#include "render/gl_program.h"
-#include "render/shader_include.h"
 
 namespace {
 

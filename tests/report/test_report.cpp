@@ -17,7 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli/cli_harness.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <numbers>
 #include <vector>
 
-#include "render/periodic_lloyd.h"
+#include "cgal/periodic_lloyd.h"
 #include "scratch/generate.h"
 
 namespace {

@@ -1,12 +1,12 @@
-// librender/image_stream.h: band-by-band writing gives writeImage's bytes, and an
+// oiio/image_stream.h: band-by-band writing gives writeImage's bytes, and an
 // abandoned writer leaves nothing behind.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "cli_harness.h"
-#include "render/image_io.h"
-#include "render/image_stream.h"
+#include "oiio/image_io.h"
+#include "oiio/image_stream.h"
 
 namespace {
 
@@ -26,8 +26,10 @@ render::FloatImage gradient(int w, int h, int c) {
 TEST(ImageStream, BandsGiveTheBytesOfWriteImage) {
   const fs::path dir = testing_cli::scratchDir("image-stream");
   const render::FloatImage im = gradient(70, 53, 3);
-  for (const auto& [name, type] : {std::pair{"a.png", render::PixelType::UInt16}, {"a.tif", render::PixelType::UInt16},
-                                   {"a.exr", render::PixelType::Half}, {"b.png", render::PixelType::UInt8}}) {
+  for (const auto& [name, type] : {std::pair{"a.png", render::PixelType::UInt16},
+                                   {"a.tif", render::PixelType::UInt16},
+                                   {"a.exr", render::PixelType::Half},
+                                   {"b.png", render::PixelType::UInt8}}) {
     render::writeImage(dir / ("whole-" + std::string(name)), im, {type, "zip"});
     render::ImageHeader h{im.width, im.height, im.channels, {}, im.attributes};
     render::ImageRowWriter w(dir / ("bands-" + std::string(name)), h, {type, "zip"});
@@ -47,14 +49,16 @@ TEST(ImageStream, AnAbandonedWriterLeavesNoFile) {
   const fs::path dir = testing_cli::scratchDir("image-stream-abort");
   const render::FloatImage im = gradient(40, 40, 1);
   {
-    render::ImageRowWriter w(dir / "x.exr", {40, 40, 1, {"Y"}, {}}, {render::PixelType::Float, "zip"});
+    render::ImageRowWriter w(dir / "x.exr", {40, 40, 1, {"Y"}, {}},
+                             {render::PixelType::Float, "zip"});
     w.write(0, 10, std::vector<float>(im.pixels.begin(), im.pixels.begin() + 400));
   }
   EXPECT_TRUE(fs::is_empty(dir));
-  render::ImageRowWriter w(dir / "y.exr", {40, 40, 1, {"Y"}, {}}, {render::PixelType::Float, "zip"});
+  render::ImageRowWriter w(dir / "y.exr", {40, 40, 1, {"Y"}, {}},
+                           {render::PixelType::Float, "zip"});
   w.write(0, 10, std::vector<float>(400, 0.5f));
   EXPECT_THROW(w.write(20, 10, std::vector<float>(400, 0.5f)), std::logic_error);  // out of order
-  EXPECT_THROW(w.finish(), std::logic_error);                                       // rows missing
+  EXPECT_THROW(w.finish(), std::logic_error);                                      // rows missing
   EXPECT_FALSE(fs::exists(dir / "y.exr"));
 }
 

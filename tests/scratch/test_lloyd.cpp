@@ -1,11 +1,11 @@
-// Lloyd relaxation on the torus (librender/periodic_lloyd.h, CGAL's
+// Lloyd relaxation on the torus (cgal/periodic_lloyd.h, CGAL's
 // Periodic_2_Delaunay_triangulation_2).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "render/periodic_lloyd.h"
+#include "cgal/periodic_lloyd.h"
 
 namespace {
 

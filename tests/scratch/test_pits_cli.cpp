@@ -10,7 +10,7 @@
 #include <filesystem>
 
 #include "cli_harness.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace {
 

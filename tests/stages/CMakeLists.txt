@@ -5,7 +5,7 @@
 # tests/render).
 if(MDF_WITH_EMBREE)
   mdf_add_test(test_render_stages SOURCES test_render_stages.cpp ${PROJECT_SOURCE_DIR}/tests/render/lsan_options.cpp
-               LIBS mdf::bake mdf::scene mdf::render CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+               LIBS mdf::bake mdf::scene mdf::oiio CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
   target_include_directories(test_render_stages PRIVATE ${PROJECT_SOURCE_DIR}/cli)
   target_compile_definitions(test_render_stages PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
 endif()

@@ -24,8 +24,8 @@
 #include "bake/preview.h"
 #include "bake/reference.h"
 #include "bake/report.h"
+#include "oiio/image_io.h"
 #include "params_cli.h"
-#include "render/image_io.h"
 #include "scene/scene.h"
 
 namespace fs = std::filesystem;

@@ -37,9 +37,9 @@
 
 #include "bake/reference.h"
 #include "bake/stage.h"
+#include "files/atomic_file.h"
 #include "mdf/lut.h"
-#include "render/atomic_file.h"
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 #include "scene/params.h"
 #include "scene/scene.h"
 

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-#include "render/input_file.h"
+#include "files/input_file.h"
 
 namespace bake {
 

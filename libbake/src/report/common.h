@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "bake/report.h"
+#include "gl/preview_renderer.h"
 #include "mdf/lut.h"
-#include "render/preview_renderer.h"
 #include "report/verdict.h"
 
 namespace bake {

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <utility>
 
-#include "render/canvas.h"
-#include "render/contact_sheet.h"
-#include "render/image_io.h"
+#include "oiio/canvas.h"
+#include "oiio/contact_sheet.h"
+#include "oiio/image_io.h"
 #include "report/common.h"
 #include "report/figures.h"
 

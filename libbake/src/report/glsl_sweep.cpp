@@ -7,8 +7,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "gl/glsl_points.h"
 #include "mdf/variants.h"
-#include "render/glsl_points.h"
 #include "report/stability.h"
 
 namespace bake {

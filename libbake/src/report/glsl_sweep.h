@@ -3,7 +3,7 @@
 // shader at the sweep's points, one texel a point, one draw per lobe, and compared with
 // libmdf in double and in float on the same float inputs.
 //
-// The evaluation is librender's GlslPointEvaluator (render/glsl_points.h), which the GLSL
+// The evaluation is adapters/gl's GlslPointEvaluator (gl/glsl_points.h), which the GLSL
 // tests of tests/render use too.
 #pragma once
 
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "render/gl_context.h"
+#include "gl/gl_context.h"
 
 namespace bake {
 

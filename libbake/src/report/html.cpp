@@ -5,14 +5,14 @@
 #include <algorithm>
 #include <cmath>
 
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 #include "report/common.h"
 #include "report/figures.h"
 
 // tinygltf's base64 encoder (René Nyffenegger's, padded with '='), exported by libtinygltf,
 // which the export stage links; tiny_gltf.h declares it only in its implementation part.
 // Not OpenImageIO's Strutil::base64_encode: the program loads OpenImageIO only on first
-// use (librender/src/oiio_backend.h), and linking OpenImageIO_Util would load it and what
+// use (adapters/oiio/src/oiio_backend.h), and linking OpenImageIO_Util would load it and what
 // it pulls in at every start.
 namespace tinygltf {
 std::string base64_encode(unsigned char const* bytes, unsigned int length);

@@ -6,7 +6,7 @@
 #include <array>
 #include <cmath>
 
-#include "render/canvas.h"
+#include "oiio/canvas.h"
 
 namespace bake {
 

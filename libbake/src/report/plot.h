@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "render/image_io.h"
+#include "oiio/image_io.h"
 
 namespace bake {
 

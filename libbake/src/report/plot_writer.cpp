@@ -2,8 +2,8 @@
 // the report's data.
 #include <fmt/format.h>
 
-#include "render/contact_sheet.h"
-#include "render/image_io.h"
+#include "oiio/contact_sheet.h"
+#include "oiio/image_io.h"
 #include "report/common.h"
 #include "report/figures.h"
 

@@ -6,8 +6,8 @@
 
 #include <utility>
 
-#include "render/image_io.h"
-#include "render/input_file.h"
+#include "files/input_file.h"
+#include "oiio/image_io.h"
 #include "stage_util.h"
 
 namespace bake {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "bake/report.h"
-#include "render/reference.h"
+#include "reference/reference.h"
 #include "report/scene_reference.h"
 
 namespace bake {

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "gl/preview_renderer.h"
 #include "preview_setup.h"
-#include "render/preview_renderer.h"
 #include "report/common.h"
 
 namespace bake {

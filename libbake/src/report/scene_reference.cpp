@@ -11,7 +11,7 @@
 #include <numbers>
 
 #include "bake/reference.h"
-#include "render/reference_pits.h"
+#include "reference/reference_pits.h"
 #include "stage_util.h"
 
 namespace bake {

@@ -18,7 +18,7 @@
 #include <memory>
 #include <string>
 
-#include "render/reference.h"
+#include "reference/reference.h"
 #include "stage_util.h"
 
 namespace bake {

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "bake/report.h"
-#include "render/gl_context.h"
+#include "gl/gl_context.h"
 
 namespace bake {
 

@@ -6,7 +6,8 @@
 // point q = concentric(2(a+0.5)/N - 1, 1 - 2(b+0.5)/N). Column X = i·N + a, row
 // Y = j·N + b, row 0 at the top. The aniso base table is a single N×N tile.
 //
-// Pure math: the table is an in-memory image; writing it is librender's business.
+// Pure math: the table is an in-memory image; writing it is the adapters' business
+// (oiio/image_io.h).
 #pragma once
 
 #include <cstdint>

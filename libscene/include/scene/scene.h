@@ -17,12 +17,12 @@
 #include <string_view>
 #include <vector>
 
+#include "files/input_file.h"
+#include "geom/mesh.h"
+#include "geom/mesh_uv.h"
 #include "mdf/lut.h"
 #include "mdf/vec.h"
-#include "render/image_io.h"
-#include "render/input_file.h"
-#include "render/mesh.h"
-#include "render/mesh_uv.h"
+#include "oiio/image_io.h"
 #include "scene/lut_params.h"
 #include "scene/params.h"
 #include "scene/pits_params.h"

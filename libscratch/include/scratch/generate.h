@@ -63,7 +63,7 @@ Pit drawPit(const PitDistribution& d, uint64_t seed, uint64_t index);
 double expectedArea(const PitDistribution& d);
 
 // Moves centres on the unit torus (a blue-noise relaxation) in place; may throw
-// Cancelled. librender/periodic_lloyd.h provides the CGAL one (Lloyd iterations).
+// Cancelled. cgal/periodic_lloyd.h provides the CGAL one (Lloyd iterations).
 using Relaxation = std::function<void(std::vector<Vec2>& centres)>;
 
 // The fraction of a grid of G×G cell centres ((i + 0.5)/G, (j + 0.5)/G) that the pits

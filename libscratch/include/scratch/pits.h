@@ -17,6 +17,9 @@
 // Pure math: no I/O, no CGAL (blue-noise relaxation is passed in, see generate.h).
 #pragma once
 
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -24,19 +27,16 @@
 
 namespace scratch {
 
-struct Vec2 {
-  double x = 0, y = 0;
-};
-struct Vec3 {
-  double x = 0, y = 0, z = 0;
-};
+// glm's double vectors: tile coordinates (x along u, y along v) and slopes.
+using Vec2 = glm::dvec2;
+using Vec3 = glm::dvec3;
 
 // One pit (MATH.md section 7). Its footprint is the ellipse with semi-axes
 // stretch·radius along `angle` and radius across; it carves
 //     H(x) = -depth · radius · sqrt(1 - |q|²),   q = diag(1/(s r), 1/r) · Rot(-θ) · w,
 // w = x - c - round(x - c), for |q| < 1.
 struct Pit {
-  Vec2 centre;           // in [0, 1)²
+  Vec2 centre{};         // in [0, 1)²
   double radius = 0.01;  // r > 0, the semi-axis across
   double depth = 1;      // d in (0, 1]: the depth ratio, 1 is a hemisphere (depth d·r)
   double angle = 0;      // θ, radians: the direction of the long axis
@@ -61,12 +61,12 @@ Vec2 wrapDelta(Vec2 x, Vec2 c);
 
 // A pit prepared for evaluation: the linear map from w to q and the gradient factors.
 struct PitShape {
-  Vec2 centre;
+  Vec2 centre{};
   double radius, depth;
-  double cosA, sinA;      // of the angle
+  double cosA, sinA;         // of the angle
   double invLong, invCross;  // 1/(s r), 1/r
   double stretch;
-  Vec2 halfExtent;        // of the footprint's axis-aligned bounding box, tile units
+  Vec2 halfExtent{};  // of the footprint's axis-aligned bounding box, tile units
 
   explicit PitShape(const Pit& p);
   // q of a wrapped displacement w.
@@ -79,10 +79,10 @@ struct PitShape {
 
 // What the field holds at one point.
 struct FieldSample {
-  int64_t id = -1;      // the winning (deepest) pit, -1 where no pit carves
-  double height = 0;    // H, tile units, <= 0
+  int64_t id = -1;       // the winning (deepest) pit, -1 where no pit carves
+  double height = 0;     // H, tile units, <= 0
   Vec3 normal{0, 0, 1};  // unit, tangent space, OpenGL
-  Vec2 slope;           // -∇H, its length limited to maxSlope (see samplePit)
+  Vec2 slope{};          // -∇H, its length limited to maxSlope (see samplePit)
 };
 
 // The default limit of slope lengths: 100 is 89.4° from the macro normal. A hemisphere's
