@@ -2,10 +2,21 @@ include(GoogleTest)
 
 # mdf_add_test(NAME SOURCES a.cpp b.cpp LIBS mdf::mdf ...): one GoogleTest program,
 # its tests discovered by CTest.
+#
+# Like the program, a test loads OpenImageIO from the module mdfbake-oiio.so on its first
+# image (adapters/oiio/src/oiio_backend.h), linked beside it: CTest starts a process per
+# test, and OpenImageIO's 260 shared libraries would otherwise cost every one of them
+# about 0.3 s before its first line (1 s under ASan).
 function(mdf_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS} mdf_warnings)
+  target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS} mdf::oiio mdf_warnings)
+  set_target_properties(${name} PROPERTIES MDF_OIIO_MODULE ON ENABLE_EXPORTS ON)
+  target_sources(${name} PRIVATE $<TARGET_OBJECTS:mdf_files> $<TARGET_OBJECTS:mdf_oiio>)
+  add_dependencies(${name} mdfbake-oiio)
+  add_custom_command(TARGET ${name} POST_BUILD
+                     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:mdfbake-oiio>
+                             $<TARGET_FILE_DIR:${name}>/mdfbake-oiio.so VERBATIM)
   target_compile_definitions(${name} PRIVATE MDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              MDFBAKE_EXE="$<TARGET_FILE:mdfbake>")
   add_dependencies(${name} mdfbake)

@@ -24,7 +24,18 @@
 namespace fs = std::filesystem;
 
 // Peak resident memory of this process so far, in KiB (getrusage).
+// The peak resident size, with the image module (OpenImageIO, loaded on the first image:
+// adapters/oiio/src/oiio_backend.h) already in, so that only the read is measured.
 long peakKiB() {
+  static const bool loaded = [] {
+    const unsigned char junk[8] = {};
+    try {
+      render::readImageFromMemory(junk, sizeof junk, "junk.png");
+    } catch (const std::exception&) {
+    }
+    return true;
+  }();
+  (void)loaded;
   rusage u{};
   ::getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss;
