@@ -377,7 +377,8 @@ Command registerBake(CLI::App& root) {
                   "the depfile's target as the build system names it (default: the manifest's "
                   "path relative to the working directory)");
   cmd->add_flag("--allow-outside", o->allowOutside,
-                "let outputs (and an absolute [outputs] dir) leave the output directory");
+                "let [outputs] paths leave the output directory (the directory itself, -o or "
+                "[outputs] dir, may be anywhere without it)");
   cmd->add_option("-j,--jobs", o->jobs, "scenes baked in parallel (one process each)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();

@@ -151,15 +151,9 @@ void Bake::checkAll() {
     return o.key.empty() ? fmt::format("{} (written by {})", o.path.string(), o.stage)
                          : fmt::format("{}:{}: outputs.{}", job_.source, line, o.key);
   };
-  // An absolute or climbing [outputs] dir writes outside the scene's tree.
-  if (!settings_.allowOutside && !job_.sceneFile.empty() && job_.outputs.lines.count("dir")) {
-    const fs::path d(job_.outputs.dir);
-    if (d.is_absolute() || !inside(resolved(job_.dir), resolved(job_.sceneFile.parent_path())))
-      throw InputError(fmt::format(
-          "{}:{}: outputs.dir = \"{}\" is outside the scene's directory (--allow-outside "
-          "permits it, or --out-dir names the directory)",
-          job_.source, job_.outputs.lines.at("dir"), job_.outputs.dir));
-  }
+  // The output directory itself is named explicitly (--out-dir, or [outputs] dir, absolute
+  // or relative to the scene file, "../build/a" included) and may be anywhere; what the
+  // scene implies (its [outputs] paths, a stage's files beside them) stays inside it.
   outputs_.push_back({kManifestFile, "bake", ""});
   outputs_.push_back({kStateFile, "bake", ""});
   outputs_.push_back({kLockFile, "bake", ""});

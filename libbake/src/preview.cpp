@@ -387,8 +387,10 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
   for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
   std::string warning;
   const render::FloatImage sheet = render::makeContactSheet(
-      cells, int(techniques.size() == 1 ? variations.size() : techniques.size()), scene.title,
-      render::defaultFontPath(), &warning);
+      cells,
+      techniques.size() == 1 || variations.size() == 1 ? render::autoColumns()
+                                                       : int(techniques.size()),
+      scene.title, render::defaultFontPath(), &warning);
   if (!warning.empty()) progress.note(warning);
   render::writeImage(
       set, rq.sheet, sheet,

@@ -1,6 +1,8 @@
 // The preview's setup of a scene (preview_setup.h).
 #include "preview_setup.h"
 
+#include "bake/framing.h"
+
 #include <glm/gtc/matrix_transform.hpp>
 
 #include <algorithm>
@@ -31,9 +33,7 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
   p.cameraUp = glm::vec3(s.cameraUp);
   p.fovYDegrees = float(s.fovDeg);
   if (assets.mesh && !s.cameraSet) {
-    // Framed on the sphere about the turned mesh's bounding-box centre that holds it,
-    // looking along -z as the default camera does; 1.08 / sin(fov / 2) is the default
-    // camera's distance (3.6) for the unit sphere.
+    // A three-quarter view framed on the turned mesh's bounding box (bake/framing.h).
     glm::vec3 lo(INFINITY), hi(-INFINITY);
     const std::vector<float>& v = p.mesh.vertices;
     for (size_t i = 0; i < v.size(); i += render::Mesh::kFloatsPerVertex) {
@@ -41,15 +41,10 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneA
       lo = glm::min(lo, w);
       hi = glm::max(hi, w);
     }
-    const glm::vec3 centre = 0.5f * (lo + hi);
-    float radius = 1e-6f;  // of the sphere about the box's centre holding every vertex
-    for (size_t i = 0; i < v.size(); i += render::Mesh::kFloatsPerVertex)
-      radius = std::max(
-          radius, glm::length(glm::vec3(m * glm::vec4(v[i], v[i + 1], v[i + 2], 1.0f)) - centre));
-    const float distance = 1.08f * radius / std::sin(glm::radians(0.5f * p.fovYDegrees));
-    p.cameraTarget = centre;
-    p.cameraPosition = centre + glm::vec3(0, 0, distance);
-    p.cameraUp = glm::vec3(0, 1, 0);
+    const Framing f = threeQuarterFraming(lo, hi, p.fovYDegrees, float(p.width) / float(p.height));
+    p.cameraPosition = f.position;
+    p.cameraTarget = f.target;
+    p.cameraUp = f.up;
   }
   p.background = glm::vec3(s.background);
   for (const scene::SceneLight& l : s.lights)

@@ -11,9 +11,9 @@ namespace bake {
 // The preview's setup of `scene` at scene.size × scene.size pixels: the assets' mesh
 // (geometry.mesh) or the mesh of geometry.shape (plane: geometry.segments / 8 quads a
 // side), the model rotation Rz · Ry · Rx of geometry.rotation (degrees), the camera (for
-// geometry.mesh without [camera]: framed on the turned mesh's bounds), the lights (colour ×
-// intensity), the material, and the assets' normal map and environment. The setup points
-// into `assets` (normal map, environment), which must outlive it.
+// geometry.mesh without [camera]: a three-quarter view framed on the turned mesh's bounds), the
+// lights (colour × intensity), the material, and the assets' normal map and environment. The setup
+// points into `assets` (normal map, environment), which must outlive it.
 render::PreviewSetup makePreviewSetup(const scene::Scene& scene, const scene::SceneAssets& assets);
 
 }  // namespace bake

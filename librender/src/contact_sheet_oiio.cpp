@@ -125,10 +125,7 @@ FloatImage makeContactSheet(const std::vector<ContactSheetCell>& cells, int colu
   for (const auto& c : cells)
     if (c.image->width != w || c.image->height != h)
       throw std::invalid_argument("contact sheet: the images differ in size");
-  columns = std::clamp(columns, 1, int(cells.size()));
-  const int rows = int((cells.size() + size_t(columns) - 1) / size_t(columns));
   const int gap = std::max(4, w / 64);
-  const int width = columns * w + (columns + 1) * gap;
 
   // The labels fit their tile's width (a smaller font, then wrapped lines: at --size 64,
   // "mdf-jacobian" at the usual 12 px ran into the next tile); the title fits the sheet.
@@ -138,31 +135,57 @@ FloatImage makeContactSheet(const std::vector<ContactSheetCell>& cells, int colu
   for (const auto& c : cells) labels.push_back(c.label);
   const int baseFont = std::clamp(w / 14, 12, 40);
   std::vector<TextBlock> labelBlocks(cells.size(), TextBlock{baseFont, {}});
-  TextBlock titleBlock{baseFont, {}};
-  if (!font.empty()) {
-    labelBlocks = fitTexts(labels, baseFont, w, font);
-    if (!title.empty()) {
-      titleBlock = fitTexts({cutTitle(title)}, baseFont, width - 2 * gap, font)[0];
-      if (titleBlock.lines.size() > kMaxTitleLines) {
-        titleBlock.lines.resize(kMaxTitleLines);
-        std::string& last = titleBlock.lines.back();
-        while (!last.empty() && inkWidth(last + kEllipsis, titleBlock.font, font) > width - 2 * gap)
-          popCodePoint(last);
-        last += kEllipsis;
-      }
-    }
-  }
+  if (!font.empty()) labelBlocks = fitTexts(labels, baseFont, w, font);
   // A line is font + font/2 high (room for descenders); the strip is its lines and a gap.
   auto lineHeight = [](int f) { return f + f / 2; };
   size_t labelLines = 1;
   for (const auto& b : labelBlocks) labelLines = std::max(labelLines, b.lines.size());
   const int labelFont = labelBlocks[0].font;
   const int strip = int(labelLines) * lineHeight(labelFont) + gap;
-  const int titleStrip =
-      title.empty()
-          ? 0
-          : int(std::max<size_t>(1, titleBlock.lines.size())) * lineHeight(titleBlock.font) + gap;
-  const int height = titleStrip + rows * (h + strip) + gap;
+
+  // The sheet's size for a column count: the title's lines depend on its width.
+  struct Layout {
+    int columns, rows, width, height, titleStrip;
+    TextBlock title;
+  };
+  const auto layout = [&](int cols) {
+    Layout l{cols, int((cells.size() + size_t(cols) - 1) / size_t(cols)), 0, 0, 0, {baseFont, {}}};
+    l.width = cols * w + (cols + 1) * gap;
+    if (!font.empty() && !title.empty()) {
+      l.title = fitTexts({cutTitle(title)}, baseFont, l.width - 2 * gap, font)[0];
+      if (l.title.lines.size() > kMaxTitleLines) {
+        l.title.lines.resize(kMaxTitleLines);
+        std::string& last = l.title.lines.back();
+        while (!last.empty() && inkWidth(last + kEllipsis, l.title.font, font) > l.width - 2 * gap)
+          popCodePoint(last);
+        last += kEllipsis;
+      }
+    }
+    l.titleStrip =
+        title.empty()
+            ? 0
+            : int(std::max<size_t>(1, l.title.lines.size())) * lineHeight(l.title.font) + gap;
+    l.height = l.titleStrip + l.rows * (h + strip) + gap;
+    return l;
+  };
+  // Automatic columns: the multiple of the step whose sheet's aspect is nearest 16:9 (in
+  // log ratio), the fewer columns on a tie.
+  Layout chosen = layout(std::clamp(columns, 1, int(cells.size())));
+  if (columns <= 0) {
+    const int step = std::max(1, -columns);
+    double best = INFINITY;
+    for (int c = step; c < int(cells.size()) + step; c += step) {
+      const Layout l = layout(std::min(c, int(cells.size())));
+      const double miss = std::abs(std::log(double(l.width) / l.height / (16.0 / 9.0)));
+      if (miss < best - 1e-12) {
+        best = miss;
+        chosen = l;
+      }
+    }
+  }
+  columns = chosen.columns;
+  const int width = chosen.width, height = chosen.height, titleStrip = chosen.titleStrip;
+  const TextBlock& titleBlock = chosen.title;
 
   OIIO::ImageBuf sheet(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::FLOAT));
   const float bg[3] = {0.08f, 0.08f, 0.08f};

@@ -17,3 +17,5 @@ target_compile_definitions(test_faults PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_
 if(MDF_WITH_EMBREE)
   target_compile_definitions(test_faults PRIVATE MDF_HAVE_EMBREE)
 endif()
+# A mesh's default camera: three-quarters, framed on its bounds.
+mdf_add_test(test_framing SOURCES test_framing.cpp LIBS mdf::bake)

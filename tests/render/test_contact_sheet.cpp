@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -127,5 +128,37 @@ TEST(ContactSheet, ALongTitleIsCutToTwoLines) {
   for (const std::string& title : {words, std::string(20000, 'x')}) {
     EXPECT_GT(heightFor(title), untitled);
     EXPECT_LE(heightFor(title), bound);
+  }
+}
+
+// Automatic columns: for 4 to 12 cells of 64² with labels and a title, the sheet's aspect
+// is within a factor 1.5 of 16:9 (4 cells: 4 x 1 is 2.6:1, 3 x 2 is 1.1:1; one row of 8 would
+// be about 5:1), and no explicit column
+// count gives one nearer; with pairs (autoColumns(2)) the count is even. Without a font the
+// strips still take their height, so the bound holds either way.
+TEST(ContactSheet, AutomaticColumnsMakeASheetNearSixteenByNine) {
+  const std::filesystem::path font = render::defaultFontPath();
+  render::FloatImage black;
+  black.width = black.height = 64;
+  black.channels = 3;
+  black.pixels.assign(64 * 64 * 3, 0.0f);
+  const auto miss = [](const render::FloatImage& s) {
+    return std::abs(std::log(double(s.width) / s.height / (16.0 / 9.0)));
+  };
+  for (size_t n = 4; n <= 12; ++n) {
+    const std::vector<render::ContactSheetCell> cells(n, {&black, "mdf-jacobian"});
+    const render::FloatImage sheet =
+        render::makeContactSheet(cells, render::autoColumns(), "a title", font, nullptr);
+    EXPECT_LT(miss(sheet), std::log(1.5)) << n << " cells: " << sheet.width << "x" << sheet.height;
+    for (int c = 1; c <= int(n); ++c)
+      EXPECT_GE(miss(render::makeContactSheet(cells, c, "a title", font, nullptr)),
+                miss(sheet) - 1e-12)
+          << n << " cells, " << c << " columns";
+    if (n % 2 == 0) {
+      const render::FloatImage pairs =
+          render::makeContactSheet(cells, render::autoColumns(2), "a title", font, nullptr);
+      const int gap = 4, columns = (pairs.width - gap) / (64 + gap);
+      EXPECT_EQ(columns % 2, 0) << n << " cells: " << pairs.width;
+    }
   }
 }

@@ -4,7 +4,8 @@
 // manifest and the depfile. `mdfbake bake` is a thin shell over it.
 //
 // Paths: every output is resolved (symlinks included) and checked before any stage
-// runs: inside the output directory unless allowed, unique across the explicit and the
+// runs: inside the output directory unless allowed (the directory itself, --out-dir or
+// [outputs] dir, may be anywhere), unique across the explicit and the
 // implicit outputs (a preview's per-technique images, the manifest, the state file, the
 // depfile), never a file the bake reads. State, manifest and depfile name files relative
 // to the output directory (the depfile's target as the build system names it), so a scene
@@ -38,7 +39,7 @@ BakeJob loadJob(const std::string& source, const fs::path& outDir = {});
 
 struct BakeSettings {
   bool force = false;
-  bool allowOutside = false;  // outputs may leave the output directory
+  bool allowOutside = false;  // [outputs] paths may leave the output directory
   fs::path depfile;           // empty: none; relative to the working directory
   std::string depfileTarget;  // empty: the manifest's path relative to the working directory
 };

@@ -107,7 +107,7 @@ FloatImage contactSheet(const ReportData& d, std::string* warning) {
   std::vector<render::ContactSheetCell> cells;
   for (size_t k = 0; k < display.size(); ++k) cells.push_back({&display[k], labels[k]});
   return render::makeContactSheet(
-      cells, 4,
+      cells, render::autoColumns(2),  // an image beside its heat map
       fmt::format("{}: heat maps |L - L_ref| (luminance) against the {}reference, inferno, 0 to "
                   "{:.3g} (10% of the reference's peak)",
                   d.sceneName, shading ? "shading-only " : "", scale),

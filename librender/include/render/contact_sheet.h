@@ -21,11 +21,16 @@ struct ContactSheetCell {
 };
 
 // The cells in a grid of `columns` columns, each with its label in a strip above it, on a
-// dark background; `title` (may be empty) above everything. All cells must have the same
-// size. fontPath: a TrueType font (DejaVu Sans on Debian); when the font cannot be
-// loaded the sheet is made without text and `warning` says why.
-FloatImage makeContactSheet(const std::vector<ContactSheetCell>& cells, int columns, const std::string& title,
-                            const std::filesystem::path& fontPath, std::string* warning);
+// dark background; `title` (may be empty) above everything. columns <= 0 (autoColumns):
+// the count, a multiple of -columns (1 for 0), whose sheet is nearest 16:9 in aspect. All
+// cells must have the same size. fontPath: a TrueType font (DejaVu Sans on Debian); when the font
+// cannot be loaded the sheet is made without text and `warning` says why.
+constexpr int autoColumns(int multipleOf = 1) {
+  return -multipleOf;
+}
+FloatImage makeContactSheet(const std::vector<ContactSheetCell>& cells, int columns,
+                            const std::string& title, const std::filesystem::path& fontPath,
+                            std::string* warning);
 
 // DejaVu Sans from fonts-dejavu-core, or the first of a few usual places; empty if none.
 std::filesystem::path defaultFontPath();
