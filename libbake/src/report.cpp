@@ -253,7 +253,10 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress,
   d.wrote = cache.wrote();
   d.referenceRadiance = std::move(ref.radiance);
   d.referenceVarianceImage = std::move(ref.variance);
-  if (shadingRef) d.referenceShadingOnlyRadiance = std::move(shadingRef->radiance);
+  if (shadingRef) {
+    d.referenceShadingOnlyRadiance = std::move(shadingRef->radiance);
+    d.referenceShadingOnlyVarianceImage = std::move(shadingRef->variance);
+  }
   if (!references) commitOutputs(ownReferences);
   return d;
 }

@@ -1,5 +1,5 @@
-// The report's plot layout (libbake/src/report/plot.h): labels that overlap no other
-// label, no point and stay inside the frame, however crowded the points; the SVG names
+// The report's plot layout (libbake/src/report/plot.h): labels (ids or numbers) that overlap
+// no other label, no point and stay inside the frame, however crowded the points; the SVG names
 // every point and marks the Pareto front.
 #include <gtest/gtest.h>
 
@@ -29,7 +29,9 @@ std::vector<PlotPoint> crowd(size_t n, unsigned seed) {
 }
 
 TEST(ReportPlot, LabelsOverlapNothingAndStayInTheFrame) {
-  for (size_t n : {3u, 12u, 18u, 40u}) {
+  // Up to 120 points in one cluster: most labels are numbers, every box still disjoint from
+  // every other (numbers included) and from every point.
+  for (size_t n : {3u, 12u, 18u, 40u, 80u, 120u}) {
     const std::vector<PlotPoint> points = crowd(n, unsigned(n));
     const bake::PlotLayout l = bake::layoutErrorTimePlot(points);
     ASSERT_EQ(l.labels.size(), n);
@@ -44,18 +46,14 @@ TEST(ReportPlot, LabelsOverlapNothingAndStayInTheFrame) {
       EXPECT_LE(a.y + a.height, fy1) << a.text;
       for (size_t j = i + 1; j < l.labels.size(); ++j) {
         const bake::PlotLabel& b = l.labels[j];
-        if (a.numbered && b.numbered) continue;  // the fallback of a full plot: listed beside
         EXPECT_FALSE(overlaps(a.x, a.y, a.x + a.width, a.y + a.height, b.x, b.y, b.x + b.width,
                               b.y + b.height))
             << n << " points: " << a.text << " / " << b.text;
       }
       for (size_t k : l.shown) {
         const double x = l.px(points[k].time), y = l.py(points[k].error);
-        if (!a.numbered) {
-          EXPECT_FALSE(
-              overlaps(a.x, a.y, a.x + a.width, a.y + a.height, x - 4, y - 4, x + 4, y + 4))
-              << a.text << " covers point " << k;
-        }
+        EXPECT_FALSE(overlaps(a.x, a.y, a.x + a.width, a.y + a.height, x - 4, y - 4, x + 4, y + 4))
+            << a.text << " covers point " << k;
       }
     }
     // With room enough, every label is its id.

@@ -134,14 +134,24 @@ void checkVerdictColumns(const std::vector<std::map<std::string, std::string>>& 
   const nlohmann::json& v = j.at("verdict");
   const std::string by = v.at("rankedBy");
   ASSERT_TRUE(by == "rel_rmse" || by == "shading_rel_rmse") << by;
+  // A row no better than a flat image (the verdict's flatRelRmse) is on no front and
+  // dominates none.
+  const double flat = v.at("noise").at("flatRelRmse");
+  ASSERT_GT(flat, 0);
+  ASSERT_LE(flat, 1);
+  const auto isFlat = [&](const std::map<std::string, std::string>& r) {
+    return std::stod(r.at(by)) >= flat;
+  };
   std::vector<int> ranks;
   for (const auto& a : rows) {
     const double ta = std::stod(a.at("frame_ms")), ea = std::stod(a.at(by));
-    bool dominated = false;
+    bool dominated = isFlat(a);
     for (const auto& b : rows) {
       const double tb = std::stod(b.at("frame_ms")), eb = std::stod(b.at(by));
-      if (&a != &b && tb <= ta && eb <= ea && (tb < ta || eb < ea)) dominated = true;
+      if (&a != &b && !isFlat(b) && tb <= ta && eb <= ea && (tb < ta || eb < ea)) dominated = true;
     }
+    EXPECT_EQ(std::count(v.at("flat").begin(), v.at("flat").end(), a.at("id")) > 0, isFlat(a))
+        << a.at("id");
     EXPECT_EQ(a.at("pareto"), dominated ? "false" : "true") << a.at("id");
     const bool inFront = std::count(v.at("front").begin(), v.at("front").end(), a.at("id")) > 0;
     EXPECT_EQ(inFront, !dominated) << a.at("id");
@@ -225,11 +235,40 @@ TEST(CliReport, NumbersRecomputeFromItsExrsAndTheCacheIsUsed) {
   }
   EXPECT_TRUE(sawLut);
   checkVerdictColumns(rows, nlohmann::json::parse(json));
+  // The noise figures from the EXRs: the reference's own rel. RMSE sqrt(Σ var / Σ R²) and
+  // the flat image of its mean colour, against the reference the verdict ranks with.
+  {
+    const nlohmann::json verdict = nlohmann::json::parse(json).at("verdict");
+    const bool shadingRanks = verdict.at("rankedBy") == "shading_rel_rmse";
+    const render::FloatImage& against = shadingRanks ? shadingRef : ref;
+    const std::string varName =
+        shadingRanks
+            ? shadingName.substr(0, shadingName.size() - 4) + ".variance.exr"
+            : nlohmann::json::parse(json).at("reference").at("variance").get<std::string>();
+    const render::FloatImage var = render::readImage(out / varName);
+    double sv = 0, sr = 0, mean[3] = {0, 0, 0}, flat = 0;
+    const size_t n = size_t(against.width) * against.height;
+    for (size_t k = 0; k < n; ++k)
+      for (int c = 0; c < 3; ++c) {
+        sv += var.pixels[k * var.channels + c];
+        sr += std::pow(against.pixels[k * against.channels + c], 2);
+        mean[c] += against.pixels[k * against.channels + c] / double(n);
+      }
+    for (size_t k = 0; k < n; ++k)
+      for (int c = 0; c < 3; ++c)
+        flat += std::pow(against.pixels[k * against.channels + c] - mean[c], 2);
+    EXPECT_NEAR(verdict.at("noise").at("referenceRelRmse").get<double>(), std::sqrt(sv / sr), 1e-6);
+    EXPECT_NEAR(verdict.at("noise").at("flatRelRmse").get<double>(), std::sqrt(flat / sr), 1e-6);
+    EXPECT_EQ(verdict.at("noise").at("sigma").size(), rows.size());
+  }
 
-  // The verdict at the top of report.md, the stability sweep in its own file with a
-  // one-line summary here.
+  // The verdict at the top of report.md, in plain words before how it was reached, the stability
+  // sweep in its own file with a one-line summary here.
   const std::string md = testing_cli::readFile(out / "report.md");
   EXPECT_LT(md.find("## Verdict"), md.find("## Error against the reference")) << md;
+  EXPECT_LT(md.find("## Verdict\n\n- Within "), md.find("### How the verdict was reached")) << md;
+  EXPECT_LT(md.find("The reference's own noise"), md.find("### How the verdict was reached")) << md;
+  EXPECT_NE(md.find(", ship "), std::string::npos) << md;
   EXPECT_NE(md.find("[stability.md](stability.md)"), std::string::npos) << md;
   EXPECT_EQ(md.find("| variant | cases |"), std::string::npos) << md;
   EXPECT_NE(testing_cli::readFile(out / "stability.md").find("| variant | cases |"),

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <random>
 
+#include "render/image_io.h"
 #include "report/verdict.h"
 
 namespace {
@@ -142,6 +143,155 @@ TEST(ReportVerdict, TheTimerIsNamed) {
   EXPECT_EQ(v.timer, "gl-timer-query");
   EXPECT_NE(v.timerSentence.find("GL timer queries"), std::string::npos) << v.timerSentence;
   EXPECT_EQ(v.timerSentence.find("software"), std::string::npos) << v.timerSentence;
+}
+
+}  // namespace
+
+namespace {
+
+render::FloatImage image(int w, int h, std::vector<float> px) {
+  render::FloatImage im;
+  im.width = w;
+  im.height = h;
+  im.channels = 3;
+  im.pixels = std::move(px);
+  return im;
+}
+
+// errorNoise against Monte Carlo: a true image T, two rows A and B near it, and 4000
+// references R = T + ε with ε normal of the per-value variance given. The measured
+// standard deviations of rel(A), rel(B) and rel(A) - rel(B) over the references match
+// the delta-method figures (computed from one R and the variance) within 8 %; the
+// reference's own rel. RMSE is sqrt(Σ var / Σ T²) within 2 %; the mean of rel(A)² exceeds
+// rel_T(A)² by that own rel. RMSE squared (the quadrature bias) within 5 %.
+TEST(ReportNoise, TheDeltaMethodMatchesMonteCarlo) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.2f, 1.0f);
+  const int w = 24, h = 16;
+  const size_t n = size_t(w) * h * 3;
+  std::vector<float> t(n), a(n), b(n), var(n);
+  for (size_t i = 0; i < n; ++i) {
+    t[i] = u(rng);
+    a[i] = t[i] * (1 + 0.2f * (u(rng) - 0.6f));
+    b[i] = t[i] * (1 + 0.25f * (u(rng) - 0.6f));
+    var[i] = 0.01f * u(rng) * t[i];
+  }
+  const render::FloatImage A = image(w, h, a), B = image(w, h, b), V = image(w, h, var);
+  const auto rel = [&](const std::vector<float>& x, const std::vector<float>& r) {
+    double e = 0, s = 0;
+    for (size_t i = 0; i < n; ++i) {
+      e += std::pow(double(x[i]) - r[i], 2);
+      s += double(r[i]) * r[i];
+    }
+    return std::sqrt(e / s);
+  };
+  const int trials = 4000;
+  std::vector<double> ra, rb;
+  std::vector<float> r(n);
+  bake::ErrorNoise predicted;
+  for (int k = 0; k < trials; ++k) {
+    for (size_t i = 0; i < n; ++i)
+      r[i] = t[i] + std::sqrt(var[i]) * std::normal_distribution<float>(0, 1)(rng);
+    ra.push_back(rel(a, r));
+    rb.push_back(rel(b, r));
+    if (k == 0) predicted = bake::errorNoise({&A, &B}, image(w, h, r), V);
+  }
+  const auto sd = [](const std::vector<double>& x) {
+    const double m = std::accumulate(x.begin(), x.end(), 0.0) / double(x.size());
+    double s = 0;
+    for (double v : x) s += (v - m) * (v - m);
+    return std::sqrt(s / double(x.size() - 1));
+  };
+  std::vector<double> diff(trials);
+  for (int k = 0; k < trials; ++k) diff[size_t(k)] = ra[size_t(k)] - rb[size_t(k)];
+  ASSERT_EQ(predicted.rowSigma.size(), 2u);
+  EXPECT_NEAR(predicted.rowSigma[0] / sd(ra), 1, 0.08) << predicted.rowSigma[0] << " " << sd(ra);
+  EXPECT_NEAR(predicted.rowSigma[1] / sd(rb), 1, 0.08) << predicted.rowSigma[1] << " " << sd(rb);
+  EXPECT_NEAR(predicted.pairSigma[0][1] / sd(diff), 1, 0.08)
+      << predicted.pairSigma[0][1] << " " << sd(diff);
+  EXPECT_EQ(predicted.pairSigma[0][1], predicted.pairSigma[1][0]);
+  // The difference is measured more finely than either error: the noise it shares cancels.
+  EXPECT_LT(predicted.pairSigma[0][1], std::min(predicted.rowSigma[0], predicted.rowSigma[1]));
+  double sumVar = 0, sumT = 0;
+  for (size_t i = 0; i < n; ++i) {
+    sumVar += var[i];
+    sumT += double(t[i]) * t[i];
+  }
+  const double own = std::sqrt(sumVar / sumT);
+  EXPECT_NEAR(predicted.ownRelRmse / own, 1, 0.02);
+  double meanSq = 0;
+  for (double x : ra) meanSq += x * x / trials;
+  EXPECT_NEAR((meanSq - std::pow(rel(a, t), 2)) / (own * own), 1, 0.05);
+}
+
+// The flat image: a reference of two values 1 and 3 in equal parts has mean 2, so the flat
+// image's rel_rmse is sqrt(1 + 1) / sqrt(1 + 9) per pair of pixels.
+TEST(ReportNoise, TheFlatImagesError) {
+  std::vector<float> px;
+  for (int p = 0; p < 8; ++p)
+    for (int c = 0; c < 3; ++c) px.push_back(p % 2 ? 3.0f : 1.0f);
+  const bake::ErrorNoise e = bake::errorNoise({}, image(4, 2, px), render::FloatImage{});
+  EXPECT_NEAR(e.flatRelRmse, std::sqrt(2.0 / 10.0), 1e-12);
+  EXPECT_TRUE(e.rowSigma.empty());
+}
+
+// Gouraud at an error of 1.0, over a flat image's 0.9, is on no front and chosen by no
+// budget though it is the fastest; mdf and mobius, 0.01 apart with a 2σ of 0.03, are equal
+// within the noise, and the plain verdict says both, first.
+TEST(ReportVerdict, FlatRowsLeaveTheFrontAndNoiseTiesAreNamed) {
+  VerdictInput in;
+  in.budgets = {1, 2};
+  //          id            technique  spp  seconds  rel   shading
+  in.rows = {{"gouraud_1spp", "gouraud", 1, 0.5e-3, 1.00, 1.00},
+             {"nmap_1spp", "nmap", 1, 1.0e-3, 0.50, 0.50},
+             {"mdf_1spp", "mdf", 1, 1.5e-3, 0.20, 0.20},
+             {"mobius_1spp", "mobius", 1, 1.8e-3, 0.21, 0.21},
+             {"frame_1spp", "frame", 1, 3.0e-3, 0.10, 0.10}};
+  const size_t n = in.rows.size();
+  in.fullNoise.flatRelRmse = 0.9;
+  in.fullNoise.ownRelRmse = 0.05;
+  in.fullNoise.rowSigma.assign(n, 0.02);
+  in.fullNoise.pairSigma.assign(n, std::vector<double>(n, 0.015));
+  const bake::Verdict v = computeVerdict(in);
+  EXPECT_EQ(v.flat, (std::vector<bool>{true, false, false, false, false}));
+  EXPECT_EQ(v.pareto, (std::vector<bool>{false, true, true, false, true}));
+  ASSERT_EQ(v.budgets.size(), 2u);
+  EXPECT_EQ(v.budgets[0].row, 1);  // nmap: gouraud is faster but flat
+  EXPECT_EQ(v.budgets[1].row, 2);  // mdf, with mobius as good
+  EXPECT_EQ(v.withinNoise, (std::vector<std::pair<size_t, size_t>>{{2, 3}}));
+  ASSERT_GE(v.plainSentences.size(), 4u);
+  EXPECT_NE(v.plainSentences[0].find("ship nmap_1spp"), std::string::npos) << v.plainSentences[0];
+  // mdf is the most accurate within 2 ms, and the faster of it and mobius (equal within the
+  // noise): shipped, and said to be.
+  EXPECT_NE(v.plainSentences[1].find("ship mdf_1spp: its error (rel. RMSE) 0.200 is the lowest"),
+            std::string::npos)
+      << v.plainSentences[1];
+  EXPECT_NE(v.plainSentences[1].find("the fastest of those as good within the reference's noise"),
+            std::string::npos)
+      << v.plainSentences[1];
+  EXPECT_NE(v.plainSentences[2].find("rel. RMSE of 0.050"), std::string::npos)
+      << v.plainSentences[2];
+  EXPECT_NE(v.plainSentences[3].find("mdf_1spp and mobius_1spp (differ by 0.01, 2σ 0.03)"),
+            std::string::npos)
+      << v.plainSentences[3];
+  EXPECT_NE(v.plainSentences.back().find("gouraud_1spp (1.000)"), std::string::npos)
+      << v.plainSentences.back();
+  // mobius made faster than mdf: within 2 ms it is shipped, mdf named as the most accurate.
+  {
+    VerdictInput faster = in;
+    faster.rows[3].frameSeconds = 1.2e-3;
+    const bake::Verdict f = computeVerdict(faster);
+    EXPECT_NE(f.plainSentences[1].find("ship mobius_1spp (rel. RMSE 0.210, 1.20× nmap): the most "
+                                       "accurate row that fast is mdf_1spp (0.200)"),
+              std::string::npos)
+        << f.plainSentences[1];
+  }
+  // With a smaller difference's noise no tie; without a flat error gouraud is back on.
+  in.fullNoise.pairSigma.assign(n, std::vector<double>(n, 0.001));
+  in.fullNoise.flatRelRmse = 0;
+  const bake::Verdict w = computeVerdict(in);
+  EXPECT_TRUE(w.withinNoise.empty());
+  EXPECT_TRUE(w.pareto[0]);
 }
 
 }  // namespace

@@ -127,7 +127,7 @@ struct ReportData {
   // covers other pixels than its footprint; masking; shadows), which no per-pixel
   // normal-map technique models. Empty / 0 without pits.
   fs::path referenceShadingOnly;
-  render::FloatImage referenceShadingOnlyRadiance;
+  render::FloatImage referenceShadingOnlyRadiance, referenceShadingOnlyVarianceImage;
   double geometryRelRmse = 0;
   std::vector<ReportRow> rows;
   std::vector<ConvergenceRow> convergence;

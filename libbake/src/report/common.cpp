@@ -81,6 +81,12 @@ Verdict reportVerdict(const ReportData& d) {
   in.budgets = reportBudgets(d.params);
   in.gpuTimer = d.gpuTimer;
   in.gl = d.gl;
+  std::vector<const render::FloatImage*> images;
+  for (const ReportRow& r : d.rows) images.push_back(&r.pixels);
+  in.fullNoise = errorNoise(images, d.referenceRadiance, d.referenceVarianceImage);
+  if (in.hasShadingReference)
+    in.shadingNoise =
+        errorNoise(images, d.referenceShadingOnlyRadiance, d.referenceShadingOnlyVarianceImage);
   return computeVerdict(in);
 }
 

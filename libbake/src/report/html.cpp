@@ -90,7 +90,9 @@ void writeReportHtml(const ReportData& d, render::OutputSet& set, const fs::path
       "child{text-align:left}tr.pareto td{background:#fde8e4}img{max-width:100%;display:block;"
       "margin:1em 0}li{margin:.3em 0}</style>\n</head><body>\n";
   h += "<h1>mdfbake report: " + e(d.sceneName) + "</h1>\n<p>" + e(d.sceneTitle) + "</p>\n";
-  h += "<h2>Verdict</h2>\n<ul>\n<li>" + e(v.rankingSentence) + "</li>\n";
+  h += "<h2>Verdict</h2>\n<ul>\n";
+  for (const std::string& s : v.plainSentences) h += "<li>" + e(s) + "</li>\n";
+  h += "</ul>\n<h3>How the verdict was reached</h3>\n<ul>\n<li>" + e(v.rankingSentence) + "</li>\n";
   h += "<li>" + e(v.frontSentence) + "</li>\n";
   for (const std::string& b : v.budgetSentences) h += "<li>" + e(b) + "</li>\n";
   h += "<li>" + e(v.timerSentence) + "</li>\n</ul>\n";

@@ -33,7 +33,20 @@ void writeReportJson(const ReportData& d, render::OutputSet& set, const fs::path
         {{"budget", b.budget},
          {"limitMs", finite(1e3 * b.limitSeconds)},
          {"best", b.row >= 0 ? Json(d.rows[size_t(b.row)].id) : Json(nullptr)}});
-  verdict["sentences"] = {{"ranking", v.rankingSentence},
+  verdict["flat"] = Json::array();
+  for (size_t k = 0; k < d.rows.size(); ++k)
+    if (v.flat[k]) verdict["flat"].push_back(d.rows[k].id);
+  // The ranked error's noise (MATH.md section 15): the reference's own, each row's σ.
+  verdict["noise"] = {{"referenceRelRmse", v.noise.ownRelRmse},
+                      {"flatRelRmse", v.noise.flatRelRmse},
+                      {"sigma", Json::object()}};
+  for (size_t k = 0; k < v.noise.rowSigma.size() && k < d.rows.size(); ++k)
+    verdict["noise"]["sigma"][d.rows[k].id] = v.noise.rowSigma[k];
+  verdict["withinNoise"] = Json::array();
+  for (const auto& [a, b] : v.withinNoise)
+    verdict["withinNoise"].push_back({d.rows[a].id, d.rows[b].id});
+  verdict["sentences"] = {{"plain", v.plainSentences},
+                          {"ranking", v.rankingSentence},
                           {"front", v.frontSentence},
                           {"budgets", v.budgetSentences},
                           {"timer", v.timerSentence}};

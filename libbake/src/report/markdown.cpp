@@ -9,9 +9,11 @@ namespace bake {
 
 namespace {
 
-// The verdict as markdown bullets (report.md's top).
+// The verdict as markdown bullets (report.md's top): in plain words, then the detail.
 std::string verdictMarkdown(const Verdict& v) {
   std::string md = "## Verdict\n\n";
+  for (const std::string& s : v.plainSentences) md += "- " + s + "\n";
+  md += "\n### How the verdict was reached\n\n";
   md += "- " + v.rankingSentence + "\n";
   md += "- " + v.frontSentence + "\n";
   for (const std::string& b : v.budgetSentences) md += "- " + b + "\n";

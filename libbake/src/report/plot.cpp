@@ -208,6 +208,24 @@ bool freeBox(double x, double y, double w, double h, const Box& frame,
   return false;
 }
 
+// The free w × h box inside `frame` nearest the point (x, y), on a 4-pixel grid over the
+// whole frame: where no ring around the point has room.
+bool nearestFreeBox(double x, double y, double w, double h, const Box& frame,
+                    const std::vector<Box>& taken, Box* out) {
+  double best = INFINITY;
+  for (double by = frame.y0 + 2; by + h <= frame.y1 - 2; by += 4)
+    for (double bx = frame.x0 + 2; bx + w <= frame.x1 - 2; bx += 4) {
+      const double d = std::hypot(bx + w / 2 - x, by + h / 2 - y);
+      if (d >= best) continue;
+      const Box b{bx, by, bx + w, by + h};
+      if (std::any_of(taken.begin(), taken.end(), [&](const Box& t) { return t.overlaps(b); }))
+        continue;
+      best = d;
+      *out = b;
+    }
+  return std::isfinite(best);
+}
+
 PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
   PlotLayout l;
   l.right = right;
@@ -238,15 +256,13 @@ PlotLayout layoutWithMargin(const std::vector<PlotPoint>& points, int right) {
     }
     const std::string num = std::to_string(++number);
     if (!tryPlace(num, &label)) {
-      // Nowhere free even for the number: right of the point, over whatever is there.
-      label = {k,
-               num,
-               x + kRing,
-               y - kLabelSize / 2,
-               kCharWidth * double(num.size()) + 2,
-               kLabelSize + 2,
-               true,
-               false};
+      // No room near the point even for the number: the nearest free place in the frame,
+      // joined by a leader; in a frame full to the last pixel, none (the list names it).
+      const double w = kCharWidth * double(num.size()) + 2, h = kLabelSize + 2;
+      Box b{};
+      if (!nearestFreeBox(x, y, w, h, frame, taken, &b)) continue;
+      taken.push_back(b);
+      label = {k, num, b.x0, b.y0, w, h, true, true};
     }
     label.numbered = true;
     l.labels.push_back(label);
