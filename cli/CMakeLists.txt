@@ -19,7 +19,7 @@ if(MDF_WITH_EMBREE)
   target_link_libraries(mdfbake PRIVATE mdf::render_embree mdf::scratch)
 endif()
 # mdfbake bake: a shell over libbake's engine (bake/engine.h).
-target_sources(mdfbake PRIVATE cmd_bake.cpp)
+target_sources(mdfbake PRIVATE cmd_bake.cpp bake_progress.cpp)
 target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # mdfbake export: a shell over libbake's export stage (bake/export.h).
 target_sources(mdfbake PRIVATE cmd_export.cpp)

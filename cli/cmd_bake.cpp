@@ -1,6 +1,6 @@
 // mdfbake bake: the main job, a thin shell over the bake engine (bake/engine.h): options,
-// a progress line per stage, the result as text or JSON. Several scenes bake in child
-// processes (--jobs at a time), so that one scene's failure or crash leaves the others
+// a progress line per stage (bake_progress.h), the result as text or JSON. Several scenes bake in
+// child processes (--jobs at a time), so that one scene's failure or crash leaves the others
 // running; the children die and are interrupted with their parent.
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -18,9 +18,11 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "bake/engine.h"
+#include "bake_progress.h"
 #include "commands.h"
 #include "common.h"
 
@@ -113,12 +115,19 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
 
     const auto start = std::chrono::steady_clock::now();
     bake::DirectoryLock lock(engine.job().dir);
-    std::unique_ptr<Progress> bar;
+    // A bar on a terminal; records for a --jobs parent that draws them; else nothing.
+    const BakeProgress::Mode mode = std::getenv(kProgressRecordsEnv) && std::getenv(kParentEnv)
+                                        ? BakeProgress::Mode::Records
+                                    : lines && ::isatty(STDERR_FILENO) ? BakeProgress::Mode::Bar
+                                                                       : BakeProgress::Mode::Silent;
+    std::unique_ptr<BakeProgress> bar;
     bake::FunctionRunner runner;
     const auto reports = engine.run(
         runner,
         [&](const bake::Stage& s) -> bake::Progress& {
-          bar = std::make_unique<Progress>(fmt::format("bake: {}: {}", name, s.id), !lines);
+          bar.reset();
+          bar =
+              std::make_unique<BakeProgress>(fmt::format("bake: {}: {}", name, s.id), mode, !lines);
           return *bar;
         },
         [&](const bake::StageReport& r) {
@@ -220,20 +229,36 @@ int bakeMany(const BakeOptions& o) {
   if (o.allowOutside) base.push_back("--allow-outside");
   if (o.common.threads) base.push_back("--threads=" + std::to_string(o.common.threads));
   ::setenv(kParentEnv, std::to_string(::getpid()).c_str(), 1);
+  // On a terminal the children's standard error comes here: their progress records make
+  // one combined line, their other lines are printed above it.
+  std::optional<JobsStatus> status;
+  if (!o.common.quiet && !o.common.json && ::isatty(STDERR_FILENO)) {
+    status.emplace(o.scenes.size());
+    ::setenv(kProgressRecordsEnv, "1", 1);
+    if (!o.progress) base.push_back("--progress");
+  }
+  const auto say = [&](const std::string& line) {
+    if (status)
+      status->print(line);
+    else
+      std::fprintf(stderr, "%s\n", line.c_str());
+  };
 
   struct Child {
     size_t scene;
-    int out;  // read end of its standard output; -1 once closed
+    int out;       // read end of its standard output; -1 once closed
+    int err = -1;  // read end of its standard error when drawn here; -1 once closed
   };
   std::map<pid_t, Child> children;
   std::vector<std::string> outputs(o.scenes.size());
-  std::vector<int> status(o.scenes.size(), -1);
+  std::vector<int> exitStatus(o.scenes.size(), -1);
   size_t next = 0;
   bool forwarded = false;
   while (next < o.scenes.size() || !children.empty()) {
     if (next < o.scenes.size() && int(children.size()) < o.jobs && !interrupted()) {
-      int fds[2];
-      if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot create a pipe");
+      int fds[2], errFds[2] = {-1, -1};
+      if (::pipe2(fds, O_CLOEXEC) != 0 || (status && ::pipe2(errFds, O_CLOEXEC) != 0))
+        throw std::runtime_error("cannot create a pipe");
       std::vector<std::string> args = {"/proc/self/exe"};
       args.insert(args.end(), base.begin(), base.end());
       args.push_back("--");
@@ -244,6 +269,7 @@ int bakeMany(const BakeOptions& o) {
       posix_spawn_file_actions_t actions;
       posix_spawn_file_actions_init(&actions);
       posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+      if (status) posix_spawn_file_actions_adddup2(&actions, errFds[1], STDERR_FILENO);
       posix_spawnattr_t attributes;
       posix_spawnattr_init(&attributes);
       posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK);
@@ -259,11 +285,14 @@ int bakeMany(const BakeOptions& o) {
       posix_spawnattr_destroy(&attributes);
       posix_spawn_file_actions_destroy(&actions);
       ::close(fds[1]);
+      if (status) ::close(errFds[1]);
       if (err != 0) {
         ::close(fds[0]);
+        if (status) ::close(errFds[0]);
         throw std::runtime_error("cannot start a process for " + o.scenes[next]);
       }
-      children[pid] = {next, fds[0]};
+      children[pid] = {next, fds[0], errFds[0]};
+      if (status) status->feed(next, o.scenes[next], "");
       ++next;
       continue;
     }
@@ -275,38 +304,46 @@ int bakeMany(const BakeOptions& o) {
     // Drain the children's output, then reap the ones that ended.
     std::vector<pollfd> fds;
     for (const auto& [pid, c] : children)
-      if (c.out >= 0) fds.push_back({c.out, POLLIN, 0});
+      for (int fd : {c.out, c.err})
+        if (fd >= 0) fds.push_back({fd, POLLIN, 0});
     if (!fds.empty())
       ::poll(fds.data(), fds.size(), 50);
     else
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    for (auto& [pid, c] : children) {
-      if (c.out < 0) continue;
-      for (const pollfd& f : fds)
-        if (f.fd == c.out && (f.revents & (POLLIN | POLLHUP))) {
-          char buf[4096];
-          const ssize_t n = ::read(c.out, buf, sizeof buf);
-          if (n > 0) outputs[c.scene].append(buf, size_t(n));
-          if (n == 0 || (n < 0 && errno != EINTR)) {
-            ::close(c.out);
-            c.out = -1;
+    for (auto& [pid, c] : children)
+      for (int* fd : {&c.out, &c.err}) {
+        if (*fd < 0) continue;
+        for (const pollfd& f : fds)
+          if (f.fd == *fd && (f.revents & (POLLIN | POLLHUP))) {
+            char buf[4096];
+            const ssize_t n = ::read(*fd, buf, sizeof buf);
+            if (n > 0 && fd == &c.out) outputs[c.scene].append(buf, size_t(n));
+            if (n > 0 && fd == &c.err)
+              status->feed(c.scene, o.scenes[c.scene], std::string_view(buf, size_t(n)));
+            if (n == 0 || (n < 0 && errno != EINTR)) {
+              ::close(*fd);
+              *fd = -1;
+            }
+            break;
           }
-        }
-    }
+      }
     for (auto it = children.begin(); it != children.end();) {
       int st = 0;
-      if (it->second.out >= 0 || ::waitpid(it->first, &st, WNOHANG) != it->first) {
+      if (it->second.out >= 0 || it->second.err >= 0 ||
+          ::waitpid(it->first, &st, WNOHANG) != it->first) {
         ++it;
         continue;
       }
       const size_t k = it->second.scene;
-      status[k] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      exitStatus[k] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      if (status) status->done(k);
       if (!WIFEXITED(st))
-        std::fprintf(stderr, "mdfbake bake: %s: the bake was killed by signal %d\n",
-                     o.scenes[k].c_str(), WTERMSIG(st));
+        say(fmt::format("mdfbake bake: {}: the bake was killed by signal {}", o.scenes[k],
+                        WTERMSIG(st)));
       it = children.erase(it);
     }
   }
+  status.reset();  // the combined line cleared
   int failed = 0, worst = kExitOk;
   for (size_t k = 0; k < o.scenes.size(); ++k) {
     std::string out = outputs[k];
@@ -314,14 +351,14 @@ int bakeMany(const BakeOptions& o) {
       // The child printed nothing (killed, or never started): say so in its line.
       nlohmann::json j = sceneJson(o.scenes[k]);
       j["ok"] = false;
-      j["error"] = status[k] < 0 ? "not started: interrupted"
-                                 : fmt::format("the bake ended with status {}", status[k]);
+      j["error"] = exitStatus[k] < 0 ? "not started: interrupted"
+                                     : fmt::format("the bake ended with status {}", exitStatus[k]);
       out = dump(j) + "\n";
     }
     std::cout << out;
-    if (status[k] != kExitOk) {
+    if (exitStatus[k] != kExitOk) {
       ++failed;
-      worst = std::max(worst, status[k] < 0 ? kExitInterrupted : status[k]);
+      worst = std::max(worst, exitStatus[k] < 0 ? kExitInterrupted : exitStatus[k]);
     }
   }
   if (failed)
@@ -379,7 +416,9 @@ Command registerBake(CLI::App& root) {
   cmd->add_flag("--allow-outside", o->allowOutside,
                 "let [outputs] paths leave the output directory (the directory itself, -o or "
                 "[outputs] dir, may be anywhere without it)");
-  cmd->add_option("-j,--jobs", o->jobs, "scenes baked in parallel (one process each)")
+  cmd->add_option("-j,--jobs", o->jobs,
+                  "scenes baked in parallel (one process each; on a terminal one combined "
+                  "[done/total] progress line)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   cmd->add_option("-o,--out-dir", o->outDir,

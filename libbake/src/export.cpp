@@ -649,9 +649,15 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     result.read.insert(result.read.end(), meshFile->buffers.begin(), meshFile->buffers.end());
   }
   nlohmann::json files = nlohmann::json::array();
+  // The "writing" steps' progress: one file of all those asked for at a time.
+  const bool withGltf = !r.gltf.empty();
+  const int toWrite = int(!r.roughnessMap.empty() || withGltf) +
+                      int(!r.anisotropyMap.empty() || withGltf) + int(!r.exponents.empty()) +
+                      2 * int(withGltf) + int(!r.normalKtx2.empty()) + int(!r.normalMips.empty());
   const auto wrote = [&](const char* output, const fs::path& path) {
     result.wrote.push_back(path);
     files.push_back({{"output", output}, {"path", path.string()}});
+    advance(progress, double(files.size()) / double(std::max(toWrite, 1)));
   };
 
   // The lobes, and the files made of them.
@@ -762,7 +768,6 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
       if (job.encoding == render::NormalEncoding::Bc5) computed.push_back("bc5");
       render::ktx2::write(set.create(r.normalKtx2), tex);
       wrote("normal_ktx2", r.normalKtx2);
-      advance(progress, 0.5);
     }
     if (!r.normalMips.empty()) {
       std::vector<std::vector<float>> encoded;

@@ -80,6 +80,7 @@ StageResult runReference(const ReferenceRequest& rq, Progress& progress) {
   validate(rq);
   const Scene scene = tracedScene(rq);
   const ReferenceParams& p = rq.params;
+  progress.step("geometry");  // named while the micro-geometry is built (no fraction)
   const SceneAssets assets = loadSceneAssets(scene);
   const TracedScene traced = referenceScene(scene, assets, {p.cells});
   const int cells = referenceCells(traced.scene);
@@ -106,9 +107,12 @@ StageResult runReference(const ReferenceRequest& rq, Progress& progress) {
   image.variance.attributes["mdfbake:content"] = "variance of the pixel mean";
   const fs::path variance = variancePath(rq);
   // The pair goes into place together, after both are written.
+  progress.step("writing");
   render::OutputSet set;
   render::writeImage(set, variance, image.variance);
+  advance(progress, 0.5);
   render::writeImage(set, rq.output, image.radiance);
+  advance(progress, 1);
   commitOutputs(set);
 
   StageResult result;

@@ -6,7 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <regex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -169,6 +171,86 @@ TEST(CliSummary, OnATerminalTheBarRedrawsCleanlyAndEveryLineIsPrefixed) {
   const auto quiet = runOnTerminal({"bake", "--quiet", "--force", "s.toml"}, dir);
   EXPECT_EQ(quiet.status, 0);
   EXPECT_EQ(quiet.err, "");
+}
+
+// Under --jobs on a terminal the children draw no bars of their own: the parent draws one
+// combined line "[done/total] scene: stage: step N% | ...", every redraw cleared to the
+// end of the line, with the children's lines (stage ran, notes, summaries) whole above it.
+TEST(CliProgress, JobsOnATerminalShareOneCombinedLine) {
+  const auto dir = testing_cli::scratchDir("progress-jobs-pty");
+  for (const char* d : {"a", "b"}) {
+    fs::create_directories(dir / d);
+    write(dir / d / "s.toml", kScene);
+  }
+  const auto r = runOnTerminal({"bake", "-j", "2", "a/s.toml", "b/s.toml"}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  expectPrefixed(r.err, "mdfbake bake: ");
+  EXPECT_EQ(r.err.find('\x1f'), std::string::npos) << "a progress record leaked";
+  EXPECT_EQ(r.err.find(" s left"), std::string::npos) << "a child drew its own bar:\n" << r.err;
+  const std::regex status("\rmdfbake bake: \\[([0-2])/2\\][^\r\n\x1b]*");
+  std::set<std::string> counts;
+  for (auto it = std::sregex_iterator(r.err.begin(), r.err.end(), status);
+       it != std::sregex_iterator(); ++it) {
+    counts.insert((*it)[1]);
+    const size_t end = size_t(it->position() + it->length());
+    EXPECT_EQ(r.err.compare(end, 3, "\x1b[K"), 0) << "a redraw without \\033[K: " << it->str();
+    EXPECT_LT(it->length(), 81) << "wider than the terminal: " << it->str();
+  }
+  EXPECT_TRUE(counts.count("0") && counts.count("2")) << r.err;
+  const auto l = lines(r.err);
+  for (const char* scene : {"a/s.toml", "b/s.toml"}) {
+    const std::string summary = std::string("mdfbake bake: ") + scene + ": 2 stages ran, 0 up to";
+    EXPECT_EQ(std::count_if(l.begin(), l.end(),
+                            [&](const std::string& x) { return x.rfind(summary, 0) == 0; }),
+              1)
+        << scene << "\n"
+        << r.err;
+    EXPECT_EQ(std::count_if(l.begin(), l.end(),
+                            [&](const std::string& x) {
+                              return x.rfind(std::string("mdfbake bake: ") + scene + ": lut ran",
+                                             0) == 0;
+                            }),
+              1)
+        << scene << "\n"
+        << r.err;
+  }
+}
+
+// Off a terminal the children write straight to standard error: whole lines, no records,
+// no redraws, at most one line per stage (with --progress) and the summary.
+TEST(CliProgress, JobsOffATerminalPrintWholeLines) {
+  const auto dir = testing_cli::scratchDir("progress-jobs-pipe");
+  for (const char* d : {"a", "b"}) {
+    fs::create_directories(dir / d);
+    write(dir / d / "s.toml", kScene);
+  }
+  const std::string a = (dir / "a" / "s.toml").string(), b = (dir / "b" / "s.toml").string();
+  const auto r = run("bake --progress -j 2 " + a + " " + b);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find('\x1f'), std::string::npos) << r.err;
+  expectPrefixed(r.err, "mdfbake bake: ");
+  for (const std::string& scene : {a, b})
+    for (const char* stage : {"lut", "preview"}) {
+      const std::string ran = "mdfbake bake: " + scene + ": " + stage + " ran";
+      EXPECT_EQ(r.err.find(ran), r.err.rfind(ran)) << r.err;
+      EXPECT_NE(r.err.find(ran), std::string::npos) << r.err;
+    }
+}
+
+// The export's writes show progress: a bar under "export: writing" on a terminal.
+TEST(CliProgress, TheExportsWritesShowABar) {
+  const auto dir = testing_cli::scratchDir("progress-export");
+  write(dir / "s.toml",
+        "[material]\nex = 100\ney = 10\n[normal_map.pits]\ncount = 20\nsize = 128\n"
+        "[outputs]\nroughness_map = \"r.png\"\nexponents = \"e.exr\"\nnormal_ktx2 = "
+        "\"n.ktx2\"\n");
+  const auto r = runOnTerminal({"bake", "s.toml"}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  expectPrefixed(r.err, "mdfbake bake: s.toml: ");
+  EXPECT_TRUE(std::regex_search(
+      r.err, std::regex("\rmdfbake bake: s\\.toml: export: writing \\[[# ]+\\] +[0-9]+%")))
+      << r.err;
 }
 
 TEST(CliCommands, VersionOnEverySubcommand) {
