@@ -314,10 +314,8 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
   struct Case {
     std::string outputs, expect;
   };
+  // ([outputs] dir itself may be anywhere: tests/cli/test_out_dir.cpp.)
   const std::vector<Case> cases = {
-      {"dir = \"/tmp/mdfbake-abs-out\"\nlut = \"l.exr\"\n",
-       "outputs.dir = \"/tmp/mdfbake-abs-out\" is outside"},
-      {"dir = \"../up\"\nlut = \"l.exr\"\n", "outputs.dir = \"../up\" is outside"},
       {"lut = \"../l.exr\"\n", "outputs.lut = \"../l.exr\" is outside"},
       {"lut = \"link/l.exr\"\n", "through a symbolic link"},
       {"lut = \"a.exr\"\nlut_warp = \"a.exr\"\n", "is written by both 'lut' and 'lut-warp'"},

@@ -75,8 +75,8 @@ TEST(MeshCli, PreviewRendersAnObjAndAGltfFramedOnTheirBounds) {
 
 // The default scene on an OBJ of the built-in sphere's vertices (render::makeSphere(1,
 // 96), its zero-area pole triangles left out) with no tangents: MikkTSpace's tangents
-// and the framing (the unit sphere at the default camera's distance) give the built-in
-// sphere's image but for the tessellation's pixels at the silhouette and the u seam.
+// under the built-in sphere's camera give the built-in sphere's image but for the tessellation's
+// pixels at the silhouette and the u seam.
 TEST(MeshCli, ObjSphereWithMikkTangentsLooksLikeTheBuiltInSphere) {
   const fs::path d = testing_cli::scratchDir("mesh-sphere");
   {
@@ -105,6 +105,8 @@ TEST(MeshCli, ObjSphereWithMikkTangentsLooksLikeTheBuiltInSphere) {
   ASSERT_EQ(text.find("[camera]"), std::string::npos)
       << "the default scene frames by its default camera";
   text.replace(at, std::string("shape = \"sphere\"").size(), "mesh = \"sphere.obj\"");
+  // The built-in sphere's camera, given: a mesh without [camera] is seen at three-quarters.
+  text += "\n[camera]\nposition = [0, 0, 3.6]\ntarget = [0, 0, 0]\n";
   std::ofstream(d / "mesh.toml") << text;
   const std::string common = " --size 128 --frames 0 --quiet --techniques mdf -o ";
   ASSERT_EQ(
@@ -244,7 +246,7 @@ TEST(MeshCli, MeshUvsAreMadeWhereMissingAndTheirStretchIsStated) {
   const std::string a = r.out + r.err;
   EXPECT_NE(a.find("nouv.obj: UVs made in 1 LSCM chart(s)"), std::string::npos) << a;
   EXPECT_EQ(a.find("warning:"), std::string::npos) << a;
-  EXPECT_GT(litShare(d / "a_mdf.png"), 0.3);
+  EXPECT_GT(litShare(d / "a_mdf.png"), 0.15);  // the plane seen at three-quarters
 
   writeScene(d / "b.toml", "squeezed.obj");
   std::ofstream(d / "b.toml", std::ios::app)
