@@ -12,12 +12,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string_view>
 #include <thread>
 
 #include "bake/engine.h"
@@ -44,7 +47,24 @@ struct BakeOptions {
   bool allowOutside = false;
   int jobs = 1;
   std::string outDir;  // overrides [outputs] dir
+  bool listInputs = false, listOutputs = false;
+  bool hermetic = false;
+  // The limits otherwise read from MDFBAKE_MAX_* (common.h, applyEnvironmentLimits).
+  std::string maxImagePixels, maxImageChannels, maxMeshBytes;
 };
+
+// "max-mesh-bytes" for MDFBAKE_MAX_MESH_BYTES: the flag of a knob.
+std::string flagOf(std::string_view var) {
+  std::string f(var.substr(8));
+  for (char& c : f) c = c == '_' ? '-' : char(std::tolower(static_cast<unsigned char>(c)));
+  return f;
+}
+
+// The environment knobs the flags give, each by the variable its one reader parses.
+const std::pair<const char*, std::string BakeOptions::*> kKnobs[] = {
+    {"MDFBAKE_MAX_IMAGE_PIXELS", &BakeOptions::maxImagePixels},
+    {"MDFBAKE_MAX_IMAGE_CHANNELS", &BakeOptions::maxImageChannels},
+    {"MDFBAKE_MAX_MESH_BYTES", &BakeOptions::maxMeshBytes}};
 
 std::string dump(const nlohmann::json& j) {
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
@@ -77,13 +97,48 @@ std::string summaryLine(const std::string& name, const std::vector<bake::StageRe
                      ran, ran == 1 ? "" : "s", upToDate, failed, seconds);
 }
 
+// --list-inputs, --list-outputs: what the bake of one scene reads and writes, from its
+// plan (bake::Bake::inputs, outputs), running nothing. Paths relative to the working
+// directory, as the depfile's; --json adds each output's name in the output directory.
+int listOne(const BakeOptions& o, const std::string& source) {
+  bake::BakeJob job = bake::loadJob(source, o.outDir);
+  const bake::Bake engine(std::move(job),
+                          {false, o.allowOutside, o.depfile, o.depfileTarget, o.hermetic});
+  const fs::path cwd = fs::current_path();
+  const auto rel = [&](const fs::path& p) {
+    return p.lexically_normal().lexically_relative(cwd).generic_string();
+  };
+  nlohmann::json inputs = nlohmann::json::array(), outputs = nlohmann::json::array();
+  for (const fs::path& p : engine.inputs()) inputs.push_back(rel(p));
+  for (const bake::PlannedOutput& p : engine.outputs()) {
+    if (p.directory) continue;
+    outputs.push_back({{"path", rel(engine.job().dir / p.path)},
+                       {"name", p.path.lexically_normal().generic_string()},
+                       {"stage", p.stage},
+                       {"deterministic", p.deterministic}});
+  }
+  if (o.common.json) {
+    nlohmann::json j = sceneJson(source);
+    j["dir"] = rel(engine.job().dir);
+    if (o.listInputs) j["inputs"] = inputs;
+    if (o.listOutputs) j["outputs"] = outputs;
+    std::cout << dump(j) << "\n";
+  } else if (o.listInputs) {
+    for (const auto& p : inputs) std::cout << p.get<std::string>() << "\n";
+  } else {
+    for (const auto& p : outputs) std::cout << p["path"].get<std::string>() << "\n";
+  }
+  return kExitOk;
+}
+
 int bakeOne(const BakeOptions& o, const std::string& source) {
   const bool lines = !o.common.quiet && !o.common.json && (o.progress || ::isatty(STDERR_FILENO));
   nlohmann::json result = sceneJson(source);
   try {
     bake::BakeJob job = bake::loadJob(source, o.outDir);
     const std::string name = job.source;
-    bake::Bake engine(std::move(job), {o.force, o.allowOutside, o.depfile, o.depfileTarget});
+    bake::Bake engine(std::move(job),
+                      {o.force, o.allowOutside, o.depfile, o.depfileTarget, o.hermetic});
     for (const std::string& note : engine.plan().notes())
       if (!o.common.quiet)
         std::fprintf(stderr, "mdfbake bake: %s: %s\n", name.c_str(), note.c_str());
@@ -112,7 +167,9 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     }
 
     const auto start = std::chrono::steady_clock::now();
-    bake::DirectoryLock lock(engine.job().dir);
+    // A hermetic bake is one build-system action in a directory of its own: no lock file.
+    std::optional<bake::DirectoryLock> lock;
+    if (!o.hermetic) lock.emplace(engine.job().dir);
     std::unique_ptr<Progress> bar;
     bake::FunctionRunner runner;
     const auto reports = engine.run(
@@ -218,6 +275,9 @@ int bakeMany(const BakeOptions& o) {
   if (o.common.json) base.push_back("--json");
   if (o.progress) base.push_back("--progress");
   if (o.allowOutside) base.push_back("--allow-outside");
+  if (o.hermetic) base.push_back("--hermetic");
+  for (const auto& [var, member] : kKnobs)
+    if (!(o.*member).empty()) base.push_back("--" + flagOf(var) + "=" + o.*member);
   if (o.common.threads) base.push_back("--threads=" + std::to_string(o.common.threads));
   ::setenv(kParentEnv, std::to_string(::getpid()).c_str(), 1);
 
@@ -329,8 +389,53 @@ int bakeMany(const BakeOptions& o) {
   return interrupted() ? kExitInterrupted : worst;
 }
 
+// The limits: from the flags, else (unless hermetic) from the environment. A hermetic bake
+// removes every MDFBAKE_* variable first, so that no reader below sees one.
+void applyLimits(const BakeOptions& o) {
+  if (o.hermetic) {
+    std::vector<std::string> names;
+    for (char** e = environ; *e; ++e)
+      if (std::string_view v(*e); v.rfind("MDFBAKE_", 0) == 0)
+        names.emplace_back(v.substr(0, v.find('=')));
+    for (const std::string& n : names) ::unsetenv(n.c_str());
+  }
+  for (const auto& [var, member] : kKnobs)
+    if (!(o.*member).empty()) ::setenv(var, (o.*member).c_str(), 1);
+  try {
+    applyEnvironmentLimits();
+  } catch (const UsageError& e) {
+    // A value the flag gave is named as the flag: "--max-mesh-bytes 'x': expected ...".
+    const std::string m = e.what();
+    for (const auto& [var, member] : kKnobs) {
+      const std::string head = fmt::format("environment variable {}=\"{}\": ", var, o.*member);
+      if (!(o.*member).empty() && m.rfind(head, 0) == 0)
+        throw UsageError(fmt::format("--{} \"{}\": {}", flagOf(var), o.*member,
+                                     m.substr(head.size(), m.find("; unset") - head.size())));
+    }
+    throw;
+  }
+}
+
 int runBake(const BakeOptions& o) {
   bindToParent();
+  applyLimits(o);
+  if (o.listInputs && o.listOutputs && !o.common.json)
+    throw UsageError("--list-inputs, --list-outputs: give one, or both with --json");
+  if (o.listInputs || o.listOutputs) {
+    if (o.scenes.size() > 1 && !o.outDir.empty())
+      throw UsageError("--out-dir: give one scene per bake to redirect its outputs");
+    // Planning runs nothing: every scene in this process, in order.
+    int worst = kExitOk;
+    for (const std::string& s : o.scenes.empty() ? std::vector<std::string>{""} : o.scenes) {
+      try {
+        worst = std::max(worst, listOne(o, s));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "mdfbake bake: %s\n", oneLocation(e.what(), s).c_str());
+        worst = std::max(worst, int(bake::isInputError(e) ? kExitUsage : kExitFailure));
+      }
+    }
+    return worst;
+  }
   if (o.scenes.size() > 1) {
     if (!o.depfile.empty())
       throw UsageError("--depfile: give one scene per bake to write a depfile");
@@ -383,7 +488,26 @@ Command registerBake(CLI::App& root) {
       ->capture_default_str();
   cmd->add_option("-o,--out-dir", o->outDir,
                   "write into this directory instead of [outputs] dir (one scene only)");
-  return {cmd, [o] { return runBake(*o); }};
+  cmd->add_flag("--list-inputs", o->listInputs,
+                "print the files the bake reads (the scene, maps, tables, meshes), one a line, "
+                "relative to the working directory; run nothing, write nothing");
+  cmd->add_flag("--list-outputs", o->listOutputs,
+                "print every file the bake writes (derived names included), one a line, "
+                "relative to the working directory; run nothing, write nothing (--json: with "
+                "each file's stage, its name in the output directory and whether it is "
+                "deterministic)");
+  cmd->add_flag("--hermetic", o->hermetic,
+                "bake as one build-system action: no lock, state or log file, every stage "
+                "runs, no MDFBAKE_* variable read (the --max-* flags give the limits), a "
+                "manifest with no path outside the output directory");
+  cmd->add_option("--max-image-pixels", o->maxImagePixels,
+                  "the limit on an input image's pixels, N or WxH (as MDFBAKE_MAX_IMAGE_PIXELS)");
+  cmd->add_option("--max-image-channels", o->maxImageChannels,
+                  "the limit on an input image's channels (as MDFBAKE_MAX_IMAGE_CHANNELS)");
+  cmd->add_option("--max-mesh-bytes", o->maxMeshBytes,
+                  "the limit on a mesh file's bytes, its buffers included (as "
+                  "MDFBAKE_MAX_MESH_BYTES)");
+  return {cmd, [o] { return runBake(*o); }, true};
 }
 
 }  // namespace cli

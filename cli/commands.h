@@ -13,6 +13,9 @@ namespace cli {
 struct Command {
   CLI::App* app;
   std::function<int()> run;  // returns the exit status
+  // The command applies the environment's limits itself (applyEnvironmentLimits), after
+  // its own flags; else main does before run.
+  bool ownsLimits = false;
 };
 
 // Every subcommand registered on `app` (main.cpp), and the whole command line run in

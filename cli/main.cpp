@@ -124,7 +124,7 @@ int runCommandLine(const std::vector<std::string>& args) {
     if (!c.app->parsed()) continue;
     try {
       installInterruptHandler();
-      applyEnvironmentLimits();
+      if (!c.ownsLimits) applyEnvironmentLimits();
       const int status = c.run();
       return status == kExitInterrupted && interruptSignal() ? 128 + interruptSignal() : status;
     } catch (const UsageError& e) {

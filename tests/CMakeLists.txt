@@ -25,6 +25,7 @@ add_test(NAME Build.MissingDependencyNamesThePackage
 add_subdirectory(reference)  # the Embree reference renderer
 add_subdirectory(report)  # mdfbake report
 add_subdirectory(bake)  # mdfbake bake
+add_subdirectory(bazel)  # mdfbake bake as a build action: lists, hermetic, Bazel, Ninja
 add_subdirectory(export)  # engine-ready outputs: unit normals, roughness, mips, KTX2, EXR
 add_subdirectory(stages)  # libbake's preview, reference and report stages
 add_subdirectory(io)  # the file layer and inputs: faults at every write point, signals, limits

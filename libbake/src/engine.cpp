@@ -74,7 +74,7 @@ Bake::Bake(BakeJob job, BakeSettings settings)
     : job_(std::move(job)),
       settings_(std::move(settings)),
       files_(job_.dir),
-      plan_(files_, kStateFile) {
+      plan_(files_, settings_.hermetic ? fs::path() : fs::path(kStateFile)) {
   try {
     addStages();
   } catch (const std::invalid_argument& e) {  // the plan's: two stages writing one file
@@ -160,10 +160,10 @@ void Bake::checkAll() {
           "permits it, or --out-dir names the directory)",
           job_.source, job_.outputs.lines.at("dir"), job_.outputs.dir));
   }
+  const size_t own = outputs_.size();
   outputs_.push_back({kManifestFile, "bake", ""});
-  outputs_.push_back({kStateFile, "bake", ""});
-  outputs_.push_back({kLockFile, "bake", ""});
-  outputs_.push_back({kLogFile, "bake", ""});
+  if (!settings_.hermetic)
+    for (const char* f : {kStateFile, kLockFile, kLogFile}) outputs_.push_back({f, "bake", ""});
   if (!settings_.depfile.empty())
     outputs_.push_back(
         {fs::absolute(settings_.depfile).lexically_normal().lexically_relative(job_.dir), "bake",
@@ -175,7 +175,7 @@ void Bake::checkAll() {
         fmt::format("{}: {} is not a directory: the bake keeps its own files there; "
                     "remove it",
                     job_.source, (job_.dir / kOwnDir).lexically_normal().string()));
-  for (auto o = outputs_.end() - (settings_.depfile.empty() ? 4 : 5); o != outputs_.end(); ++o) {
+  for (auto o = outputs_.begin() + std::ptrdiff_t(own); o != outputs_.end(); ++o) {
     struct stat st {};
     const fs::path p = job_.dir / o->path;
     if (::lstat(p.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
@@ -272,26 +272,38 @@ std::vector<StageReport> Bake::run(Runner& runner,
   // now, interrupted or not: the stages that finished with their new outputs, the others
   // with their earlier ones. It and the depfile are written even after an interrupt.
   files_.write(kManifestFile, manifest(reports));
-  files_.write(kLogFile, log(reports));
+  if (!settings_.hermetic) files_.write(kLogFile, log(reports));
   if (!settings_.depfile.empty()) render::writeRecordAtomically(settings_.depfile, depfile());
   return reports;
 }
 
 std::string Bake::manifest(const std::vector<StageReport>& reports) const {
+  std::set<fs::path> timed;
+  for (const PlannedOutput& o : outputs_)
+    if (!o.deterministic) timed.insert(o.path.lexically_normal());
   nlohmann::json outputs = nlohmann::json::array();
-  for (const auto& [path, rec] : plan_.recordedOutputs())
-    outputs.push_back(
-        {{"path", path.generic_string()}, {"stage", rec.first}, {"xxh3_128", rec.second}});
+  for (const auto& [path, rec] : plan_.recordedOutputs()) {
+    nlohmann::json o = {{"path", path.generic_string()}, {"stage", rec.first}};
+    if (settings_.hermetic && timed.count(path.lexically_normal()))
+      o["deterministic"] = false;
+    else
+      o["xxh3_128"] = rec.second;
+    outputs.push_back(o);
+  }
   nlohmann::json stages = nlohmann::json::array();
   for (const StageReport& r : reports) stages.push_back({{"stage", r.id}, {"ok", r.ok}});
-  const std::string scene = job_.sceneFile.empty()
-                                ? job_.source
+  // Hermetic: no path outside the output directory, which is a build system's layout.
+  const std::string scene = job_.sceneFile.empty() ? job_.source
+                            : settings_.hermetic
+                                ? job_.sceneFile.filename().generic_string()
                                 : job_.sceneFile.lexically_relative(job_.dir).generic_string();
   nlohmann::json m = {{"format", "mdfbake-manifest"},
                       {"version", 1},
                       {"scene", scene},
                       {"outputs", outputs},
                       {"stages", stages}};
+  if (settings_.hermetic && !job_.sceneFile.empty())
+    m["scene_xxh3_128"] = files_.hash(job_.sceneFile);
   // The stretch of geometry.mesh's UVs, as the preview stage measured it (MATH.md section 14).
   for (const StageReport& r : reports)
     if (r.result.summary.contains("uv_stretch")) m["uv_stretch"] = r.result.summary["uv_stretch"];
@@ -307,6 +319,13 @@ std::string Bake::log(const std::vector<StageReport>& reports) const {
                       {"why", r.ok ? r.decision.why : (r.error.empty() ? r.decision.why : r.error)},
                       {"seconds", r.seconds}});
   return dumpJson({{"format", "mdfbake-log"}, {"version", 1}, {"stages", stages}});
+}
+
+std::vector<fs::path> Bake::inputs() const {
+  std::vector<fs::path> out;
+  if (!job_.sceneFile.empty()) out.push_back(job_.sceneFile);
+  for (const fs::path& p : plan_.externalInputs()) out.push_back((job_.dir / p).lexically_normal());
+  return out;
 }
 
 std::string Bake::depfile() const {

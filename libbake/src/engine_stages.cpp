@@ -224,7 +224,10 @@ void Bake::addStages() {
     r.scene = s;
     r.params = stageParams(previewTable(), s);
     r.sheet = checkedOutput("preview", o.preview, "preview");
-    if (!o.costTable.empty()) r.costTable = checkedOutput("cost_table", o.costTable, "preview");
+    if (!o.costTable.empty()) {
+      r.costTable = checkedOutput("cost_table", o.costTable, "preview");
+      outputs_.back().deterministic = false;  // frame times
+    }
     const std::vector<std::string> techniques = previewTechniques(r);
     std::vector<fs::path> inputs;
     const bool pitsFromStage = !normalMap.empty();
@@ -318,6 +321,7 @@ void Bake::addStages() {
     r.scene = s;
     r.params = stageParams(reportTable(), s);
     r.dir = checkedOutput("report", o.report, "report");
+    outputs_.back().directory = true;
     std::vector<fs::path> inputs;
     // One reference per scene and parameters: the reference stage's, when it traced what
     // the report needs (bake::reportReference); else the report traces its own.
@@ -332,7 +336,11 @@ void Bake::addStages() {
     addMeshInputs(inputs);
     validateForScene(job, r, {{"report", o.report, r.dir}});
     const std::vector<fs::path> outs = outputsOf(r);
-    for (const fs::path& p : outs) checkedImplicitOutput(p, "report");
+    const std::vector<fs::path> timed = timedOutputsOf(r);
+    for (const fs::path& p : outs) {
+      checkedImplicitOutput(p, "report");
+      outputs_.back().deterministic = std::find(timed.begin(), timed.end(), p) == timed.end();
+    }
     plan_.add({"report",
                "report\n" + reportTable().key(r.params) + sceneText(job, {"preview", "reference"}),
                inputs, relAll(outs), [r](Progress& p) { return runReport(r, p); }});

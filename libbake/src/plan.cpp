@@ -295,6 +295,7 @@ std::vector<fs::path> Plan::externalInputs() const {
 }
 
 void Plan::loadState() {
+  if (stateFile_.empty()) return;
   const std::optional<std::string> text = files_.read(stateFile_);
   if (!text) return;
   try {
@@ -323,6 +324,7 @@ void Plan::loadState() {
 }
 
 void Plan::saveState() {
+  if (stateFile_.empty()) return;
   const auto record = [](const FileRecord& f) {
     return nlohmann::json{
         {"xxh3_128", f.hash}, {"size", f.stat.size}, {"mtime_ns", f.stat.mtimeNs}};

@@ -85,13 +85,29 @@ ReferenceParams reportReference(const ReportParams& p) {
   return r;
 }
 
+ReportFiles reportFiles(const fs::path& dir) {
+  return {dir / "report.md", dir / "report.csv", dir / "report.json",       dir / "report.html",
+          dir / "plot.png",  dir / "plot.svg",   dir / "contact_sheet.png", dir / "stability.md"};
+}
+
+fs::path reportRowImage(const fs::path& dir, const std::string& rowId) {
+  return dir / "images" / (rowId + ".exr");
+}
+
+std::vector<fs::path> timedOutputsOf(const ReportRequest& rq) {
+  const ReportFiles f = reportFiles(rq.dir);
+  return {f.markdown, f.csv, f.json, f.html, f.plotPng, f.plotSvg};
+}
+
 std::vector<fs::path> outputsOf(const ReportRequest& rq) {
-  std::vector<fs::path> out;
-  for (const char* f : {"report.md", "report.csv", "report.json", "report.html", "plot.png",
-                        "plot.svg", "contact_sheet.png"})
-    out.push_back(rq.dir / f);
-  if (!rq.params.noStability) out.push_back(rq.dir / "stability.md");
-  for (const std::string& id : rowIds(rq)) out.push_back(rq.dir / "images" / (id + ".exr"));
+  const ReportFiles f = reportFiles(rq.dir);
+  std::vector<fs::path> out = timedOutputsOf(rq);
+  out.push_back(f.contactSheet);
+  if (!rq.params.noStability) out.push_back(f.stability);
+  for (const std::string& id : rowIds(rq)) out.push_back(reportRowImage(rq.dir, id));
+#ifdef MDF_HAVE_EMBREE
+  for (const fs::path& p : tracedReferencesOf(rq)) out.push_back(p);
+#endif
   return out;
 }
 
@@ -171,11 +187,8 @@ double referenceNoise(const ReferenceFiles& ref) {
 std::vector<ConvergenceRow> convergence(ReferenceCache& cache, const ReferenceFiles& ref,
                                         const ReportParams& p, float exposure) {
   std::vector<ConvergenceRow> rows;
-  uint64_t k = 1;
-  for (int div : {16, 4}) {
-    const int spp = p.spp / div;
-    if (spp < 1) continue;
-    ReferenceFiles f = cache.obtain(spp, p.seed + k++);
+  for (const auto& [spp, seed] : convergenceReferences(p)) {
+    ReferenceFiles f = cache.obtain(spp, seed);
     ConvergenceRow c;
     c.spp = spp;
     c.seconds = f.seconds;
@@ -268,19 +281,22 @@ StageResult runReport(const ReportRequest& rq, Progress& progress) {
   render::OutputSet set;  // the references traced, then the report's files
   const ReportData d = computeReport(rq, progress, &set);
   progress.step("writing");
+  const ReportFiles f = reportFiles(rq.dir);
   writeReportImages(d, set);
-  writeReportCsv(d, set, rq.dir / "report.csv");
-  writeReportJson(d, set, rq.dir / "report.json");
-  const std::string warning = writeReportPlot(d, set, rq.dir / "plot.png", rq.dir / "plot.svg");
+  writeReportCsv(d, set, f.csv);
+  writeReportJson(d, set, f.json);
+  const std::string warning = writeReportPlot(d, set, f.plotPng, f.plotSvg);
   if (!warning.empty()) progress.note(warning);
-  writeReportContactSheet(d, set, rq.dir / "contact_sheet.png");
-  writeReportStability(d, set, rq.dir / "stability.md");
-  writeReportHtml(d, set, rq.dir / "report.html");
-  writeReportMarkdown(d, set, rq.dir / "report.md");
+  writeReportContactSheet(d, set, f.contactSheet);
+  writeReportStability(d, set, f.stability);
+  writeReportHtml(d, set, f.html);
+  writeReportMarkdown(d, set, f.markdown);
   commitOutputs(set);  // an interrupt here is the stage's Interrupted; the old set stays whole
   StageResult result;
   result.wrote = d.wrote;
-  for (const fs::path& f : outputsOf(rq)) result.wrote.push_back(f);
+  for (const fs::path& o : outputsOf(rq))
+    if (std::find(result.wrote.begin(), result.wrote.end(), o) == result.wrote.end())
+      result.wrote.push_back(o);
   result.read = d.read;
   const Verdict v = reportVerdict(d);
   nlohmann::json& s = result.summary;

@@ -41,13 +41,20 @@ struct BakeSettings {
   bool allowOutside = false;  // outputs may leave the output directory
   fs::path depfile;           // empty: none; relative to the working directory
   std::string depfileTarget;  // empty: the manifest's path relative to the working directory
+  // A build system's action: no state, lock or log (every stage runs), and a manifest that
+  // names the scene by its file name and content hash and hashes no output that differs
+  // from run to run (PlannedOutput::deterministic), so that two bakes of one scene into any
+  // two directories give the same bytes.
+  bool hermetic = false;
 };
 
 // One file the bake will write: a stage's output, the manifest, the state or the depfile.
 struct PlannedOutput {
-  fs::path path;      // relative to the output directory (may start with ".." if allowed)
-  std::string stage;  // "pits", ..., or "bake" for the manifest, state and depfile
-  std::string key;    // the [outputs] key that names it ("" for implicit ones)
+  fs::path path;              // relative to the output directory (may start with ".." if allowed)
+  std::string stage;          // "pits", ..., or "bake" for the manifest, state and depfile
+  std::string key;            // the [outputs] key that names it ("" for implicit ones)
+  bool directory = false;     // a directory the stage fills (outputs.report), not a file
+  bool deterministic = true;  // false: holds timings (the cost table, the report's verdict)
 };
 
 // A job with its plan, checked: every input exists and every output path is allowed.
@@ -59,7 +66,12 @@ class Bake {
 
   const BakeJob& job() const { return job_; }
   Plan& plan() { return plan_; }
+  // Every output, known before any stage runs: the same list the stages write by
+  // (outputsOf of each request) and the bake's own files.
   const std::vector<PlannedOutput>& outputs() const { return outputs_; }
+  // Every file the bake reads, absolute: the scene file, then the stages' inputs that no
+  // stage writes (maps, tables, meshes with their buffers, environments).
+  std::vector<fs::path> inputs() const;
   fs::path manifestPath() const { return job_.dir / "manifest.json"; }
 
   // Runs the plan through `runner` (a FunctionRunner runs the real stages), then writes
@@ -69,7 +81,8 @@ class Bake {
                                const std::function<void(const StageReport&)>& onStage = {});
 
   // The manifest's text: the plan's recorded outputs and whether each stage's are whole;
-  // no time, so identical inputs give identical bytes.
+  // no time, so identical inputs give identical bytes (hermetic: the scene by file name and
+  // hash, the outputs that hold timings without their hash).
   std::string manifest(const std::vector<StageReport>& reports) const;
   // The run's log (.mdfbake/log.json): each stage, whether it ran, why, its seconds.
   std::string log(const std::vector<StageReport>& reports) const;

@@ -106,6 +106,7 @@ class Plan {
  public:
   // stateFile: where the keys of the last bake are kept, relative to the root. A state
   // file that cannot be read costs a full rebake and a note (notes()), never a failure.
+  // Empty: no state is read or written, every stage runs (a hermetic bake).
   Plan(FileSystem& files, fs::path stateFile);
 
   // Throws std::invalid_argument for a duplicate id or an output written twice.

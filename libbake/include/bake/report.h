@@ -152,11 +152,21 @@ struct ImageError {
 ImageError compareToReference(const render::FloatImage& image, const render::FloatImage& reference,
                               float exposure);
 
+// The files of a report in its directory, as runReport writes them.
+struct ReportFiles {
+  fs::path markdown, csv, json, html, plotPng, plotSvg, contactSheet, stability;
+};
+ReportFiles reportFiles(const fs::path& dir);
+// A row's image: images/<row>.exr in the report's directory.
+fs::path reportRowImage(const fs::path& dir, const std::string& rowId);
+
 // report.md, report.csv, report.json, report.html, plot.png, plot.svg, contact_sheet.png,
-// images/<row>.exr, and stability.md unless no_stability. The reference cache files (named
-// by their key, written only when traced) are not listed; runReport's StageResult::wrote
-// holds those it wrote.
+// images/<row>.exr, stability.md unless no_stability, and the reference cache files a
+// report with an empty cache traces (named by their key; built without Embree, none).
 std::vector<fs::path> outputsOf(const ReportRequest& request);
+// The outputs that hold frame times (the verdict ranks by them): report.md, .csv, .json,
+// .html and the plots; they differ from run to run, the others are byte-identical.
+std::vector<fs::path> timedOutputsOf(const ReportRequest& request);
 
 // The parameters, the scene (traceable: checkTraceable; lut-warp's variant), the directory.
 // Throws InputError.

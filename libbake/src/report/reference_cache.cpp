@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <tuple>
 #include <utility>
 
 #include "render/image_io.h"
@@ -73,11 +74,51 @@ ReferenceCache::ReferenceCache(const Scene& scene, const TracedScene& traced,
                                render::OutputSet& set, Progress& progress)
     : scene_(scene), traced_(traced), params_(params), dir_(dir), set_(set), progress_(progress) {}
 
+namespace {
+
+std::string cacheKey(const Scene& scene, const ReportParams& params, int spp, uint64_t seed,
+                     bool shadingOnly) {
+  return referenceCacheKey(scene, params.size, spp, seed, params.cells) +
+         (shadingOnly ? "shading-only;" : "");
+}
+
+}  // namespace
+
+std::pair<fs::path, fs::path> referenceCachePaths(const Scene& scene, const ReportParams& params,
+                                                  const fs::path& dir, int spp, uint64_t seed,
+                                                  bool shadingOnly) {
+  const std::string stem = (shadingOnly ? "reference-shading-" : "reference-") +
+                           hashHex(cacheKey(scene, params, spp, seed, shadingOnly));
+  return {dir / (stem + ".exr"), dir / (stem + ".variance.exr")};
+}
+
+std::vector<std::pair<int, uint64_t>> convergenceReferences(const ReportParams& p) {
+  std::vector<std::pair<int, uint64_t>> out;
+  uint64_t k = 1;
+  for (int div : {16, 4})
+    if (const int spp = p.spp / div; spp >= 1) out.emplace_back(spp, p.seed + k++);
+  return out;
+}
+
+std::vector<fs::path> tracedReferencesOf(const ReportRequest& rq) {
+  const ReportParams& p = rq.params;
+  std::vector<std::tuple<int, uint64_t, bool>> wanted;
+  if (rq.referenceExr.empty()) wanted.emplace_back(p.spp, p.seed, false);
+  if (rq.scene.pits) wanted.emplace_back(p.spp, p.seed, true);
+  if (!p.noConvergence)
+    for (const auto& [spp, seed] : convergenceReferences(p)) wanted.emplace_back(spp, seed, false);
+  std::vector<fs::path> out;
+  for (const auto& [spp, seed, shadingOnly] : wanted) {
+    const auto [path, variance] = referenceCachePaths(rq.scene, p, rq.dir, spp, seed, shadingOnly);
+    out.push_back(variance);
+    out.push_back(path);
+  }
+  return out;
+}
+
 ReferenceFiles ReferenceCache::obtain(int spp, uint64_t seed, bool shadingOnly) {
-  const std::string key = referenceCacheKey(scene_, params_.size, spp, seed, params_.cells) +
-                          (shadingOnly ? "shading-only;" : "");
-  const std::string stem = (shadingOnly ? "reference-shading-" : "reference-") + hashHex(key);
-  const fs::path path = dir_ / (stem + ".exr"), variance = dir_ / (stem + ".variance.exr");
+  const std::string key = cacheKey(scene_, params_, spp, seed, shadingOnly);
+  const auto [path, variance] = referenceCachePaths(scene_, params_, dir_, spp, seed, shadingOnly);
   if (auto cached = readReference(path, variance, hashHex(key), params_.size)) return *cached;
   ReferenceFiles f;
   f.path = path;

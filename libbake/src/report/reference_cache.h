@@ -39,6 +39,21 @@ std::optional<ReferenceFiles> readReference(const std::filesystem::path& path,
 // on `progress` says why. Throws InputError for files that cannot be read.
 std::optional<ReferenceFiles> readGivenReference(const ReportRequest& request, Progress& progress);
 
+// The pair a reference of `spp` samples and `seed` is cached as in `dir`:
+// reference[-shading]-<hash of its key>.exr and its .variance.exr.
+std::pair<std::filesystem::path, std::filesystem::path> referenceCachePaths(
+    const Scene& scene, const ReportParams& params, const std::filesystem::path& dir, int spp,
+    uint64_t seed, bool shadingOnly);
+
+// The convergence's references, (spp, seed) each: at spp/16 and spp/4 where at least 1,
+// seeds after the full one's (report.cpp, convergence).
+std::vector<std::pair<int, uint64_t>> convergenceReferences(const ReportParams& params);
+
+// The reference files a report traces into its directory when none is cached: the full
+// one unless the request gives one, the shading-only one of a scene with pits, the
+// convergence's unless no_convergence; each pair variance first.
+std::vector<std::filesystem::path> tracedReferencesOf(const ReportRequest& request);
+
 class ReferenceCache {
  public:
   // The scene as traced (`traced`, from `scene`) at params.size and params.cells; the

@@ -128,7 +128,7 @@ class RowDrawer {
                       {"mdfbake:gl", d_.gl},
                       {"mdfbake:version", MDFBAKE_VERSION}};
     if (!lut.empty()) img.attributes["mdfbake:lut"] = lut;
-    row.image = rq_.dir / "images" / (row.id + ".exr");
+    row.image = reportRowImage(rq_.dir, row.id);
     const ImageError e = compareToReference(img, refs_.full, d_.exposure);
     row.relRmse = e.relRmse;
     row.maxError = e.maxError;
