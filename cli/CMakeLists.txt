@@ -20,6 +20,8 @@ if(MDF_WITH_EMBREE)
 endif()
 # mdfbake bake: a shell over libbake's engine (bake/engine.h).
 target_sources(mdfbake PRIVATE cmd_bake.cpp)
+# mdfbake emit: a Ninja or Bazel file of hermetic bakes, from the same plans.
+target_sources(mdfbake PRIVATE cmd_emit.cpp)
 target_include_directories(mdfbake PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # mdfbake export: a shell over libbake's export stage (bake/export.h).
 target_sources(mdfbake PRIVATE cmd_export.cpp)

@@ -24,6 +24,7 @@ std::vector<Command> registerAll(CLI::App& app);
 int runCommandLine(const std::vector<std::string>& args);
 
 Command registerBake(CLI::App& root);
+Command registerEmit(CLI::App& root);
 Command registerEval(CLI::App& root);
 Command registerExport(CLI::App& root);
 Command registerLut(CLI::App& root);

@@ -24,7 +24,7 @@ namespace cli {
 std::vector<Command> registerAll(CLI::App& app) {
   return {cli::registerEval(app),    cli::registerLut(app),       cli::registerPits(app),
           cli::registerPreview(app), cli::registerReference(app), cli::registerReport(app),
-          cli::registerExport(app),  cli::registerBake(app)};
+          cli::registerExport(app),  cli::registerBake(app),      cli::registerEmit(app)};
 }
 
 namespace {

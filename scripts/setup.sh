@@ -44,6 +44,9 @@ done
 # installed when apt-get can, quietly; without it the engine test says it skipped.
 optional=()
 installed chromium || optional+=(chromium)
+# Bazel (Debian's bazel-bootstrap) and nginx (a WebDAV remote cache) for tests/bazel: the
+# rules of bazel/mdfbake.bzl in Bazel's sandbox, its disk and remote caches. Optional too.
+for p in bazel-bootstrap nginx; do installed "$p" || optional+=("$p"); done
 [ ${#missing[@]} -eq 0 ] && [ ${#optional[@]} -eq 0 ] && exit 0
 
 sudo=""
