@@ -404,7 +404,7 @@ void applyLimits(const BakeOptions& o) {
   try {
     applyEnvironmentLimits();
   } catch (const UsageError& e) {
-    // A value the flag gave is named as the flag: "--max-mesh-bytes 'x': expected ...".
+    // A value the flag gave is named as the flag: --max-mesh-bytes "x": expected ....
     const std::string m = e.what();
     for (const auto& [var, member] : kKnobs) {
       const std::string head = fmt::format("environment variable {}=\"{}\": ", var, o.*member);

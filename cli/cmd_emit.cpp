@@ -102,8 +102,9 @@ std::vector<Action> actionsOf(const EmitOptions& o, const fs::path& base) {
     Action a;
     a.name = targetName(source);
     if (const auto [it, fresh] = names.emplace(a.name, source); !fresh)
-      throw UsageError(fmt::format("{} and {}: two scenes named {} (a target a scene)", it->second,
-                                   source, a.name));
+      throw UsageError(
+          fmt::format("{} and {}: two scenes named {} (each is a target named by its file stem)",
+                      it->second, source, a.name));
     a.scene = inPackage(rel(engine.job().sceneFile), "the scene");
     const std::vector<fs::path> inputs = engine.inputs();
     for (size_t k = 1; k < inputs.size(); ++k)

@@ -128,6 +128,18 @@ fs::path beside(const fs::path& gltf, const std::string& suffix) {
   return gltf.parent_path() / (gltf.stem().string() + suffix);
 }
 
+// The glTF's three textures: its normals beside it, the roughness and anisotropy maps the
+// request names or else beside it too. The one naming of the writer (makeJob), the key
+// (exportKey) and the lists (implicitOutputsOf, gltfMapsOf). A glTF only.
+struct GltfTextures {
+  fs::path normal, roughness, anisotropy;
+};
+GltfTextures gltfTextures(const ExportRequest& r) {
+  return {beside(r.gltf, "_normal.png"),
+          r.roughnessMap.empty() ? beside(r.gltf, "_metallic_roughness.png") : r.roughnessMap,
+          r.anisotropyMap.empty() ? beside(r.gltf, "_anisotropy.png") : r.anisotropyMap};
+}
+
 std::string relativeUri(const fs::path& file, const fs::path& gltf) {
   const fs::path dir = fs::absolute(gltf).lexically_normal().parent_path();
   return uriOf(fs::absolute(file).lexically_normal().lexically_relative(dir));
@@ -173,11 +185,10 @@ Job makeJob(const ExportRequest& r) {
         "nothing to write: give --roughness-map, --anisotropy-map, --exponents, --normal-ktx2, "
         "--normal-mips and/or --gltf");
   if (!r.gltf.empty()) {
-    job.gltfNormal = beside(r.gltf, "_normal.png");
-    job.gltfRoughness =
-        r.roughnessMap.empty() ? beside(r.gltf, "_metallic_roughness.png") : r.roughnessMap;
-    job.gltfAnisotropy =
-        r.anisotropyMap.empty() ? beside(r.gltf, "_anisotropy.png") : r.anisotropyMap;
+    const GltfTextures t = gltfTextures(r);
+    job.gltfNormal = t.normal;
+    job.gltfRoughness = t.roughness;
+    job.gltfAnisotropy = t.anisotropy;
     job.normalUri = relativeUri(job.gltfNormal, r.gltf);
     job.roughnessUri = relativeUri(job.gltfRoughness, r.gltf);
     job.anisotropyUri = relativeUri(job.gltfAnisotropy, r.gltf);
@@ -509,20 +520,17 @@ std::string exportPathProblem(const std::string& key, const fs::path& path) {
 
 std::vector<fs::path> implicitOutputsOf(const ExportRequest& r) {
   if (r.gltf.empty()) return {};
-  std::vector<fs::path> out = {beside(r.gltf, "_normal.png")};
-  if (r.roughnessMap.empty()) out.push_back(beside(r.gltf, "_metallic_roughness.png"));
-  if (r.anisotropyMap.empty()) out.push_back(beside(r.gltf, "_anisotropy.png"));
+  const GltfTextures t = gltfTextures(r);
+  std::vector<fs::path> out = {t.normal};
+  if (r.roughnessMap.empty()) out.push_back(t.roughness);
+  if (r.anisotropyMap.empty()) out.push_back(t.anisotropy);
   return out;
 }
 
 GltfMapPaths gltfMapsOf(const ExportRequest& r) {
-  GltfMapPaths m;
-  if (!r.roughnessMap.empty() || !r.gltf.empty())
-    m.roughness =
-        r.roughnessMap.empty() ? beside(r.gltf, "_metallic_roughness.png") : r.roughnessMap;
-  if (!r.anisotropyMap.empty() || !r.gltf.empty())
-    m.anisotropy = r.anisotropyMap.empty() ? beside(r.gltf, "_anisotropy.png") : r.anisotropyMap;
-  return m;
+  if (r.gltf.empty()) return {r.roughnessMap, r.anisotropyMap};
+  const GltfTextures t = gltfTextures(r);
+  return {t.roughness, t.anisotropy};
 }
 
 std::vector<fs::path> outputsOf(const ExportRequest& r) {
@@ -562,15 +570,9 @@ std::string exportKey(const ExportRequest& r) {
                      num(s.cameraPosition.y), num(s.cameraPosition.z), num(s.cameraTarget.x),
                      num(s.cameraTarget.y), num(s.cameraTarget.z), num(s.cameraUp.x),
                      num(s.cameraUp.y), num(s.cameraUp.z), num(s.fovDeg));
-    const fs::path normal = beside(r.gltf, "_normal.png");
-    k += "textures=" + relativeUri(normal, r.gltf) + ",";
-    k += relativeUri(
-             r.roughnessMap.empty() ? beside(r.gltf, "_metallic_roughness.png") : r.roughnessMap,
-             r.gltf) +
-         ",";
-    k += relativeUri(r.anisotropyMap.empty() ? beside(r.gltf, "_anisotropy.png") : r.anisotropyMap,
-                     r.gltf) +
-         "\n";
+    const GltfTextures t = gltfTextures(r);
+    k += "textures=" + relativeUri(t.normal, r.gltf) + "," + relativeUri(t.roughness, r.gltf) +
+         "," + relativeUri(t.anisotropy, r.gltf) + "\n";
   }
   return k;
 }

@@ -222,6 +222,14 @@ dir = "baked"
 preview = "preview.png"
 )");
   const std::string scene = shellQuote(dir / "map.toml");
+  // The map is an input of the preview; listed after the scene, relative to the working
+  // directory as the depfile's paths are.
+  const auto inputs = run("bake --list-inputs " + scene);
+  ASSERT_EQ(inputs.status, 0) << inputs.err;
+  const fs::path cwd = fs::current_path();
+  EXPECT_EQ(inputs.out, (dir / "map.toml").lexically_relative(cwd).generic_string() + "\n" +
+                            (dir / "out/normal.png").lexically_relative(cwd).generic_string() +
+                            "\n");
   const std::string exe = MDFBAKE_EXE;
   const auto status = [](const std::string& cmd) {
     const int raw = std::system((cmd + " >/dev/null 2>&1").c_str());
