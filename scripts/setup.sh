@@ -59,7 +59,8 @@ if [ ${#missing[@]} -gt 0 ]; then
 else
   timeout 120 $sudo apt-get update -qq >/dev/null 2>&1 || true
 fi
-if [ ${#optional[@]} -gt 0 ]; then
-  timeout 600 $sudo apt-get install -y -qq --no-install-recommends "${optional[@]}" \
-    >/dev/null 2>&1 || true
-fi
+# One package at a time: one that fails or runs out of time (Bazel brings a JRE) costs
+# only its own tests.
+for p in "${optional[@]}"; do
+  timeout 600 $sudo apt-get install -y -qq --no-install-recommends "$p" >/dev/null 2>&1 || true
+done
