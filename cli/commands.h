@@ -13,6 +13,9 @@ namespace cli {
 struct Command {
   CLI::App* app;
   std::function<int()> run;  // returns the exit status
+  // The command applies the environment's limits itself (applyEnvironmentLimits), after
+  // its own flags; else main does before run.
+  bool ownsLimits = false;
 };
 
 // Every subcommand registered on `app` (main.cpp), and the whole command line run in
@@ -21,6 +24,7 @@ std::vector<Command> registerAll(CLI::App& app);
 int runCommandLine(const std::vector<std::string>& args);
 
 Command registerBake(CLI::App& root);
+Command registerEmit(CLI::App& root);
 Command registerEval(CLI::App& root);
 Command registerExport(CLI::App& root);
 Command registerLut(CLI::App& root);

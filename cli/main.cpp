@@ -24,7 +24,7 @@ namespace cli {
 std::vector<Command> registerAll(CLI::App& app) {
   return {cli::registerEval(app),    cli::registerLut(app),       cli::registerPits(app),
           cli::registerPreview(app), cli::registerReference(app), cli::registerReport(app),
-          cli::registerExport(app),  cli::registerBake(app)};
+          cli::registerExport(app),  cli::registerBake(app),      cli::registerEmit(app)};
 }
 
 namespace {
@@ -124,7 +124,7 @@ int runCommandLine(const std::vector<std::string>& args) {
     if (!c.app->parsed()) continue;
     try {
       installInterruptHandler();
-      applyEnvironmentLimits();
+      if (!c.ownsLimits) applyEnvironmentLimits();
       const int status = c.run();
       return status == kExitInterrupted && interruptSignal() ? 128 + interruptSignal() : status;
     } catch (const UsageError& e) {

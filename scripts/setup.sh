@@ -44,6 +44,9 @@ done
 # installed when apt-get can, quietly; without it the engine test says it skipped.
 optional=()
 installed chromium || optional+=(chromium)
+# Bazel (Debian's bazel-bootstrap) and nginx (a WebDAV remote cache) for tests/bazel: the
+# rules of bazel/mdfbake.bzl in Bazel's sandbox, its disk and remote caches. Optional too.
+for p in bazel-bootstrap nginx; do installed "$p" || optional+=("$p"); done
 [ ${#missing[@]} -eq 0 ] && [ ${#optional[@]} -eq 0 ] && exit 0
 
 sudo=""
@@ -56,7 +59,8 @@ if [ ${#missing[@]} -gt 0 ]; then
 else
   timeout 120 $sudo apt-get update -qq >/dev/null 2>&1 || true
 fi
-if [ ${#optional[@]} -gt 0 ]; then
-  timeout 600 $sudo apt-get install -y -qq --no-install-recommends "${optional[@]}" \
-    >/dev/null 2>&1 || true
-fi
+# One package at a time: one that fails or runs out of time (Bazel brings a JRE) costs
+# only its own tests.
+for p in "${optional[@]}"; do
+  timeout 600 $sudo apt-get install -y -qq --no-install-recommends "$p" >/dev/null 2>&1 || true
+done
