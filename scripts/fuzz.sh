@@ -6,7 +6,7 @@
 # crashed (or leaked, or ran out of its memory or time limit). scripts/test.sh, and so
 # CI, runs it with FUZZ_SECONDS=15; only the fuzz targets and what they link are built.
 #
-#   scripts/fuzz.sh                 every target, 30 s each
+#   scripts/fuzz.sh                 every target, 30 s each, one a core (FUZZ_JOBS sets how many at once)
 #   FUZZ_SECONDS=300 scripts/fuzz.sh eval_csv image_png
 #   FUZZ_BUILD_DIR=build/other scripts/fuzz.sh
 set -euo pipefail
@@ -23,9 +23,9 @@ cmake --preset fuzz -B "$build" >/dev/null
 cmake --build "$build" --target "${targets[@]/#/fuzz_}"
 echo "fuzz: the build took $(( $(date +%s) - build_start )) s" >&2
 
-status=0
-for t in "${targets[@]}"; do
-  corpus="$build/corpus/$t" crashes="$build/crashes/$t"
+# One target a core (FUZZ_JOBS, default the core count): each runs its full time.
+fuzz_one() {
+  local t=$1 corpus="$build/corpus/$1" crashes="$build/crashes/$1" status=0
   mkdir -p "$corpus" "$crashes"
   cp -n "tests/fuzz/$t"/* "$corpus"/
   echo "fuzz: $t for ${seconds} s" >&2
@@ -44,5 +44,10 @@ for t in "${targets[@]}"; do
   peak=$(sed -n 's/^stat::peak_rss_mb: *//p' "$build/fuzz_$t.log" | tail -1)
   found=$(find "$crashes" -type f | wc -l)
   echo "fuzz: $t: ${seconds} s, ${runs:-?} runs, peak ${peak:-?} MB, $found artifact(s) in $crashes" >&2
-done
+  return $status
+}
+export -f fuzz_one
+export build seconds
+status=0
+printf '%s\n' "${targets[@]}" | xargs -P "${FUZZ_JOBS:-$(nproc)}" -I{} bash -c 'fuzz_one "$1"' _ {} || status=1
 exit $status

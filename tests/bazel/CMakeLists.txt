@@ -5,6 +5,11 @@
 # is missing).
 mdf_add_test(test_bake_lists SOURCES test_lists.cpp
              LIBS tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+# Bazel and Ninja only drive mdfbake, which the Release run covers: not registered under
+# the sanitizers, where a second run would double their share of the time of CI.
+if(MDF_SANITIZE)
+  return()
+endif()
 foreach(check "disk-cache;Bazel.DiskCacheHitsEveryActionAfterClean"
               "remote-cache;Bazel.SecondWorkspaceTakesEveryActionFromTheRemoteCache"
               "ninja;Ninja.RebakesExactlyTheSceneWhoseInputWasTouched")
