@@ -18,5 +18,7 @@ add_library(scene src/scene.cpp src/params.cpp src/pits_params.cpp src/lut_param
 add_library(mdf::scene ALIAS scene)
 target_include_directories(scene PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# A model only: no CGAL, mesh loaders, GL or rasterising (libbake makes the assets,
+# bake/assets.h); librender for its file layer (InputError, the scene file's read).
 target_link_libraries(scene PUBLIC mdf::mdf mdf::render mdf::scratch
-                            PRIVATE mdf::render_cgal mdf::render_mesh tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)
+                            PRIVATE tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "bake/assets.h"
 #include "render/atomic_file.h"
 
 namespace bake {
@@ -250,7 +251,7 @@ std::vector<StageReport> Bake::run(Runner& runner,
     if (decision.run)
       for (const fs::path& p : stage->inputs) read.insert((job_.dir / p).lexically_normal());
   for (const scene::SceneInput& in : job_.scene.inputs)
-    if (read.count(in.path.lexically_normal())) scene::checkSceneInput(job_.scene, in);
+    if (read.count(in.path.lexically_normal())) checkSceneInput(job_.scene, in);
   // The stages name their files as the requests do (absolute); the plan, relative.
   class Relative final : public Runner {
    public:

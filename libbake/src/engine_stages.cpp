@@ -19,6 +19,7 @@
 #include "bake/reference.h"
 #include "bake/report.h"
 #include "bake/shader.h"
+#include "bake/surface.h"
 #include "render/mesh_file.h"
 
 namespace bake {
@@ -124,6 +125,16 @@ void Bake::addStages() {
     for (const fs::path& p : *meshInputs) inputs.push_back(rel(p));
   };
 
+  // The one surface of [normal_map.pits], drawn by the first stage that needs it
+  // (bake/surface.h); a scene whose pits do not resolve leaves it to the stages to say so.
+  std::shared_ptr<SurfaceSource> surface;
+  int drawers = 0;  // stages that draw it: held whole when more than one
+  if (s.pits) try {
+      surface =
+          std::make_shared<SurfaceSource>(scene::resolveScenePits(*s.pits), SurfaceChannels{});
+    } catch (const std::exception&) {
+    }
+
   // pits: the normal map (and height, ids, moments) from [normal_map.pits].
   fs::path normalMap;
   if (!o.normalMap.empty() || !o.heightMap.empty() || !o.ids.empty() || !o.moments.empty()) {
@@ -138,7 +149,7 @@ void Bake::addStages() {
     if (o.normalMap.empty())
       throw InputError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well", job.source,
                                    line(key), key));
-    PitsRequest r{s.pits->params, s.pits->given, {}, {}, {}, {}, {}};
+    PitsRequest r{s.pits->params, s.pits->given, {}, {}, {}, {}, {}, surface};
     r.normalMap = normalMap = checkedOutput("normal_map", o.normalMap, "pits");
     if (!o.heightMap.empty()) r.height = checkedOutput("height_map", o.heightMap, "pits");
     if (!o.ids.empty()) r.ids = checkedOutput("ids", o.ids, "pits");
@@ -148,6 +159,8 @@ void Bake::addStages() {
                       {"height_map", o.heightMap, r.height},
                       {"ids", o.ids, r.ids},
                       {"moments", o.moments, r.moments}});
+    if (surface) surface->need(channelsOf(r));
+    ++drawers;
     plan_.add({"pits",
                scene::pitsTable().key(r.params) + "given=" + join(r.given) + "\n",
                {},
@@ -191,6 +204,9 @@ void Bake::addStages() {
       }
       for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
       validate(r);
+      r.surface = surface;
+      if (surface) surface->need(exportChannels());
+      ++drawers;
       gltfMaps = gltfMapsOf(r);
       std::vector<fs::path> inputs;
       if (!r.gltf.empty()) addMeshInputs(inputs);  // the glTF carries geometry.mesh
@@ -233,6 +249,9 @@ void Bake::addStages() {
       inputs.push_back(rel(normalMap));
     } else if (!s.normalMapFile.empty()) {
       inputs.push_back(rel(s.normalMapFile));
+    } else if (s.pits) {
+      r.surface = surface;
+      ++drawers;
     }
     const bool lutMdfUsed = uses(techniques, "lut-mdf"), lutWarpUsed = uses(techniques, "lut-warp");
     if (lutMdfUsed && !lutMdf.empty()) {
@@ -281,7 +300,8 @@ void Bake::addStages() {
     ReferenceRequest r{s,
                        stageParams(referenceTable(), s),
                        checkedOutput("reference", o.reference, "reference"),
-                       {}};
+                       {},
+                       surface};
     r.variance = variancePath(r);
     checkedImplicitOutput(r.variance, "reference");
     validateForScene(
@@ -318,6 +338,8 @@ void Bake::addStages() {
     r.scene = s;
     r.params = stageParams(reportTable(), s);
     r.dir = checkedOutput("report", o.report, "report");
+    r.surface = surface;
+    if (s.pits) ++drawers;
     std::vector<fs::path> inputs;
     // One reference per scene and parameters: the reference stage's, when it traced what
     // the report needs (bake::reportReference); else the report traces its own.
@@ -337,6 +359,7 @@ void Bake::addStages() {
                "report\n" + reportTable().key(r.params) + sceneText(job, {"preview", "reference"}),
                inputs, relAll(outs), [r](Progress& p) { return runReport(r, p); }});
   }
+  if (surface) surface->keepWhole(drawers > 1);
 }
 
 }  // namespace bake

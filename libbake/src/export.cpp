@@ -11,7 +11,6 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -32,7 +31,6 @@
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
 
-#include "pits_place.h"
 #include "preview_setup.h"
 #include "stage_util.h"
 
@@ -321,12 +319,12 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
 
   // What the preview draws, from the camera it draws it with (the mesh framed on its
   // bounds where the scene has no [camera]): preview_setup.h.
-  scene::SceneAssets assets;
+  SceneAssets assets;
   if (file) {
     assets.mesh = file->mesh;
-    assets.uvStretch = render::uvStretch(file->mesh, scene::kUvAnisotropyWarning);
+    assets.uvStretch = render::uvStretch(file->mesh, kUvAnisotropyWarning);
   }
-  scene::resolveTiling(s, assets);  // the map's repeat: tiling or the physical size
+  resolveTiling(s, assets);  // the map's repeat: tiling or the physical size
   const render::PreviewSetup setup = makePreviewSetup(s, assets);
   assets.mesh.reset();
 
@@ -478,6 +476,12 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
 
 }  // namespace
 
+SurfaceChannels exportChannels() {
+  SurfaceChannels c;
+  c.moments = true;
+  return c;
+}
+
 const scene::ParamTable<ExportParams>& exportTable() {
   static const auto table = [] {
     scene::ParamTable<ExportParams> t("export");
@@ -592,36 +596,15 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   std::optional<render::LoadedMesh> meshFile;
   if (!r.gltf.empty() && !r.scene.meshFile.empty()) meshFile = sceneMeshFile(r.scene);
 
-  // The surface: the pits stage's pits, drawn in bands with their moments.
-  const scratch::PitField field(placeStagePits(rp, progress, nullptr));
+  // The surface: the pits stage's pits, drawn with their moments (or the bake's).
+  std::shared_ptr<SurfaceSource> source = r.surface;
+  if (!source) source = std::make_shared<SurfaceSource>(rp, SurfaceChannels{});
+  source->need(exportChannels());
+  const std::shared_ptr<const PlacedPits> placed = source->placed(progress);
+  const scratch::PitField& field = *placed->field;
   const double placeSeconds = since(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  progress.step("drawing");
-  std::atomic<bool> stop{false};
-  scratch::RasterOptions ro = rp.raster;
-  ro.wantHeight = ro.wantIds = ro.wantCoverage = false;
-  ro.wantMoments = true;
-  ro.progress = [&](double f) {
-    if (!progress.update(f)) stop = true;
-    return !stop.load();
-  };
-  scratch::SurfaceMap surface;
-  surface.width = w;
-  surface.height = h;
-  surface.normal.reserve(size_t(w) * size_t(h) * 3);
-  surface.moments.reserve(size_t(w) * size_t(h) * 5);
-  {
-    scratch::BandRasterizer raster(field, ro);
-    const int band =
-        raster.bandRows() * std::max(1, (256 + raster.bandRows() - 1) / raster.bandRows());
-    for (int y = 0; y < h; y += band) {
-      const scratch::RasterMaps maps = raster.rows(y, std::min(h, y + band));
-      if (maps.cancelled || stop) throw Interrupted();
-      const scratch::SurfaceMap rows = scratch::surfaceFromRaster(maps);
-      surface.normal.insert(surface.normal.end(), rows.normal.begin(), rows.normal.end());
-      surface.moments.insert(surface.moments.end(), rows.moments.begin(), rows.moments.end());
-    }
-  }
+  scratch::SurfaceMap surface = scratch::surfaceFromRaster(source->drawn(progress)->maps);
   const double drawSeconds = since(t1);
 
   const std::map<std::string, std::string> attributes = attributesOf(r, job);

@@ -4,7 +4,6 @@
 
 #include <fmt/format.h>
 
-#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <map>
@@ -15,8 +14,6 @@
 #include "render/image_stream.h"
 #include "scratch/raster.h"
 #include "stage_util.h"
-
-#include "pits_place.h"
 
 namespace bake {
 
@@ -246,6 +243,10 @@ std::vector<float> bandPixels(const Output& out, const scratch::RasterMaps& maps
 
 }  // namespace
 
+SurfaceChannels channelsOf(const PitsRequest& r) {
+  return {!r.height.empty(), !r.ids.empty(), !r.mask.empty(), !r.moments.empty()};
+}
+
 std::vector<fs::path> outputsOf(const PitsRequest& r) {
   std::vector<fs::path> out;
   for (const fs::path* p : {&r.normalMap, &r.height, &r.ids, &r.mask, &r.moments})
@@ -262,31 +263,18 @@ StageResult runPits(const PitsRequest& request, Progress& progress) {
   const scene::ResolvedPits& rp = job.pits;
   const scene::PitsParams& p = rp.params;
   const auto t0 = std::chrono::steady_clock::now();
-  std::atomic<bool> stop{false};
-  const auto report = [&](double f) {
-    if (!progress.update(f)) stop = true;
-    return !stop.load();
-  };
-
-  scratch::GenerateReport generated;
-  std::vector<scratch::Pit> pits = placeStagePits(rp, progress, &generated);
+  std::shared_ptr<SurfaceSource> source = request.surface;
+  if (!source) source = std::make_shared<SurfaceSource>(rp, channelsOf(request), false);
+  source->need(channelsOf(request));
+  const std::shared_ptr<const PlacedPits> placed = source->placed(progress);
+  const scratch::GenerateReport& generated = placed->generated;
+  const scratch::PitField& field = *placed->field;
   for (const Output& out : job.outputs)
-    if (out.map == "ids" && pits.size() > idCapacity(out))
+    if (out.map == "ids" && field.size() > idCapacity(out))
       throw InputError(
           fmt::format("--ids {}: the {} pits do not fit: this format holds ids up to {}",
-                      out.path.string(), pits.size(), idCapacity(out)));
-  const scratch::PitField field(std::move(pits));
+                      out.path.string(), field.size(), idCapacity(out)));
   const auto t1 = std::chrono::steady_clock::now();
-
-  scratch::RasterOptions ro = rp.raster;
-  for (const Output& out : job.outputs) {
-    ro.wantHeight |= out.map == "height";
-    ro.wantIds |= out.map == "ids";
-    ro.wantCoverage |= out.map == "mask";
-    ro.wantMoments |= out.map == "moments";
-  }
-  progress.step("drawing");
-  ro.progress = report;
 
   // Every generation parameter, in every file (TIFF keeps only ImageDescription: the
   // recipe there rebuilds the file). Nothing that depends on the time or the directory.
@@ -317,27 +305,22 @@ StageResult runPits(const PitsRequest& request, Progress& progress) {
        "tile units (the tile is the unit square of u, v); angles in degrees from +u"},
   };
 
-  // Bands of rows: each computed while the writers' threads encode the previous one. A
+  // Bands of rows: each drawn while the writers' threads encode the previous one. A
   // band of at least 128 rows keeps several EXR chunks (16 rows) per write, which
   // OpenEXR compresses in parallel.
-  scratch::BandRasterizer raster(field, ro);
   std::vector<std::unique_ptr<render::ImageRowWriter>> writers;
   for (const Output& out : job.outputs)
     writers.push_back(std::make_unique<render::ImageRowWriter>(
         out.path, headerFor(out, job, field.maxDepth(), attributes),
         render::WriteOptions{out.type, "zip"}));
-  const int band =
-      raster.bandRows() * std::max(1, (128 + raster.bandRows() - 1) / raster.bandRows());
   double rasterSeconds = 0;
-  for (int y = 0; y < rp.height; y += band) {
-    const int y1 = std::min(rp.height, y + band);
-    const auto b0 = std::chrono::steady_clock::now();
-    const scratch::RasterMaps maps = raster.rows(y, y1);
+  auto b0 = std::chrono::steady_clock::now();
+  source->forEachBand(progress, 128, [&](int y, int y1, const scratch::RasterMaps& maps) {
     rasterSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
-    if (maps.cancelled || stop) throw Interrupted();  // the writers remove their temporaries
     for (size_t k = 0; k < job.outputs.size(); ++k)
       writers[k]->write(y, y1 - y, bandPixels(job.outputs[k], maps, job, field.maxDepth()));
-  }
+    b0 = std::chrono::steady_clock::now();
+  });
   // Every map of the run goes into place together, after all are written: a failure or
   // an interrupt leaves the previous set whole.
   render::OutputSet set;

@@ -1,5 +1,5 @@
-// The pits stages' placement (pits_place.h).
-#include "pits_place.h"
+// The placement of the surface's pits (bake/surface.h placePits).
+#include "bake/surface.h"
 
 #include <atomic>
 
@@ -7,8 +7,8 @@
 
 namespace bake {
 
-std::vector<scratch::Pit> placeStagePits(const scene::ResolvedPits& rp, Progress& progress,
-                                         scratch::GenerateReport* report) {
+std::vector<scratch::Pit> placePits(const scene::ResolvedPits& rp, Progress& progress,
+                                    scratch::GenerateReport* report) {
   std::atomic<bool> stop{false};
   const auto update = [&](double f) {
     if (!progress.update(f)) stop = true;
@@ -27,11 +27,12 @@ std::vector<scratch::Pit> placeStagePits(const scene::ResolvedPits& rp, Progress
   };
   std::vector<scratch::Pit> pits;
   try {
-    pits = scene::placePits(placing, report);
+    pits = scratch::generatePits(placing.distribution, placing.generate, report);
+  } catch (const std::invalid_argument& e) {  // more than 10000000 pits for the coverage
+    throw InputError(scene::pitsTable().flagMessage(
+        rp.params, scene::ParamConflict(rp.generate.coverage ? "coverage" : "", e.what())));
   } catch (const scratch::Cancelled&) {
     throw Interrupted();
-  } catch (const scene::ParamConflict& e) {
-    throw InputError(scene::pitsTable().flagMessage(rp.params, e));
   }
   if (stop || !progress.update(1)) throw Interrupted();
   return pits;

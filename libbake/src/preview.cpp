@@ -207,7 +207,7 @@ void validate(const PreviewRequest& rq) {
       (!variant || (*variant != mdf::Variant::Mdf && *variant != mdf::Variant::MdfJacobian)))
     throw InputError(
         "lut-warp shades mdf or mdf-jacobian: set lut.variant (or --lut-variant) to one of them");
-  // A table file holds one material (its header, checked by scene::sceneLut when read):
+  // A table file holds one material (its header, checked by bake::sceneLut when read):
   // variations of other lobes cannot share it.
   const std::vector<SceneVariation> variations = variationsOf(s);
   if (std::count(names.begin(), names.end(), "lut-mdf") > 0 && !s.lutMdfFile.empty())
@@ -239,7 +239,7 @@ void validate(const PreviewRequest& rq) {
 }
 
 // The stretch of geometry.mesh's UVs (MATH.md section 14): a line for the user, a warning
-// where pits would be distorted by more than scene::kUvAnisotropyWarning, and the figures
+// where pits would be distorted by more than kUvAnisotropyWarning, and the figures
 // in the summary (--json, the bake's manifest).
 static void noteUvStretch(const Scene& scene, const SceneAssets& assets, Progress& progress,
                           nlohmann::json& summary) {
@@ -293,7 +293,7 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
 
   progress.step("drawing");
   const auto t0 = std::chrono::steady_clock::now();
-  const SceneAssets assets = loadSceneAssets(scene);
+  const SceneAssets assets = loadSceneAssets(scene, {}, rq.surface.get());
   if (assets.uvStretch) noteUvStretch(scene, assets, progress, result.summary);
   render::PreviewSetup setup = makePreviewSetup(scene, assets);
   const std::vector<SceneVariation> variations = variationsOf(scene);

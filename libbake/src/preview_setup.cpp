@@ -9,7 +9,7 @@
 
 namespace bake {
 
-render::PreviewSetup makePreviewSetup(const scene::Scene& s, const scene::SceneAssets& assets) {
+render::PreviewSetup makePreviewSetup(const scene::Scene& s, const SceneAssets& assets) {
   render::PreviewSetup p;
   p.width = p.height = s.size;
   const int seg = s.segments;

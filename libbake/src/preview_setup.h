@@ -4,6 +4,7 @@
 #pragma once
 
 #include "render/preview_renderer.h"
+#include "bake/assets.h"
 #include "scene/scene.h"
 
 namespace bake {
@@ -14,6 +15,6 @@ namespace bake {
 // geometry.mesh without [camera]: framed on the turned mesh's bounds), the lights (colour ×
 // intensity), the material, and the assets' normal map and environment. The setup points
 // into `assets` (normal map, environment), which must outlive it.
-render::PreviewSetup makePreviewSetup(const scene::Scene& scene, const scene::SceneAssets& assets);
+render::PreviewSetup makePreviewSetup(const scene::Scene& scene, const SceneAssets& assets);
 
 }  // namespace bake

@@ -80,7 +80,7 @@ StageResult runReference(const ReferenceRequest& rq, Progress& progress) {
   validate(rq);
   const Scene scene = tracedScene(rq);
   const ReferenceParams& p = rq.params;
-  const SceneAssets assets = loadSceneAssets(scene);
+  const SceneAssets assets = loadSceneAssets(scene, {false, true}, rq.surface.get());
   const TracedScene traced = referenceScene(scene, assets, {p.cells});
   const int cells = referenceCells(traced.scene);
   const double vertices = referenceVertices(traced.scene);

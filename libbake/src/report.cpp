@@ -202,7 +202,7 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress,
   validate(rq);
   const Scene& scene = rq.scene;
   const ReportParams& p = rq.params;
-  const SceneAssets assets = loadSceneAssets(scene);
+  const SceneAssets assets = loadSceneAssets(scene, {true, true}, rq.surface.get());
   const TracedScene traced = referenceScene(scene, assets, {p.cells});
   checkMemory(fmt::format("the reference's grid ({} cells a tile)", referenceCells(traced.scene)),
               referenceVertices(traced.scene) * 40.0 +

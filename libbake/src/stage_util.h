@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "bake/assets.h"
 #include "bake/stage.h"
 #include "scene/scene.h"
 
@@ -19,14 +20,10 @@ class OutputSet;
 
 namespace bake {
 
-using scene::loadSceneAssets;
 using scene::Scene;
-using scene::SceneAssets;
 using scene::sceneF0;
 using scene::SceneLight;
-using scene::sceneLut;
 using scene::ScenePits;
-using scene::scenePits;
 using scene::SceneVariation;
 
 // Shortest text that reads back to the same double.

@@ -10,8 +10,6 @@
 #include <sstream>
 #include <tuple>
 
-#include "render/periodic_lloyd.h"
-
 namespace scene {
 
 namespace {
@@ -337,13 +335,6 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
       p.placement == "blue-noise" ? scratch::Placement::BlueNoise : scratch::Placement::Random;
   g.coverageGrid = std::min(std::max(out.width, out.height), 4096);
   g.maxCount = uint64_t(kMaxCount);
-  const int iterations = int(p.relaxIterations);
-  g.relax = [iterations](std::vector<scratch::Vec2>& centres) {
-    std::vector<render::TorusPoint> points(centres.size());
-    for (size_t i = 0; i < centres.size(); ++i) points[i] = {centres[i].x, centres[i].y};
-    render::relaxPeriodicLloyd(points, iterations);
-    for (size_t i = 0; i < centres.size(); ++i) centres[i] = {points[i][0], points[i][1]};
-  };
 
   auto& r = out.raster;
   r.width = out.width;
@@ -355,14 +346,6 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
       p.normalLength == "mean" ? scratch::NormalLength::Mean : scratch::NormalLength::Unit;
   r.wantHeight = r.wantIds = r.wantCoverage = r.wantMoments = false;
   return out;
-}
-
-std::vector<scratch::Pit> placePits(const ResolvedPits& pits, scratch::GenerateReport* report) {
-  try {
-    return scratch::generatePits(pits.distribution, pits.generate, report);
-  } catch (const std::invalid_argument& e) {
-    throw ParamConflict(pits.generate.coverage ? "coverage" : "", e.what());
-  }
 }
 
 }  // namespace scene

@@ -364,7 +364,7 @@ TEST(Stages, MomentsReadByChannelNameAreWhatTheNamesSay) {
   scratch::RasterOptions ro = resolved.raster;
   ro.wantMoments = true;
   const scratch::RasterMaps maps =
-      scratch::rasterize(scratch::PitField(scene::placePits(resolved)), ro);
+      scratch::rasterize(scratch::PitField(bake::placePits(resolved, bake::Progress::none())), ro);
 
   const render::FloatImage m = render::readImage(dir / "m.exr");
   ASSERT_EQ(m.channels, 5);

@@ -29,7 +29,9 @@
 
 #include "../cli/cli_harness.h"
 #include "../mesh/mesh_writers.h"
+#include "bake/engine.h"
 #include "bake/export.h"
+#include "bake/surface.h"
 #include "render/image_io.h"
 #include "render/mesh_file.h"
 #include "scene/pits_params.h"
@@ -233,8 +235,8 @@ TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
   const scene::ResolvedPits rp = scene::resolvePits(r.scene.pits->params, r.scene.pits->given);
   scratch::RasterOptions ro = rp.raster;
   ro.wantMoments = true;
-  const scratch::SurfaceMap surface =
-      scratch::surfaceFromRaster(scratch::rasterize(scratch::PitField(scene::placePits(rp)), ro));
+  const scratch::SurfaceMap surface = scratch::surfaceFromRaster(
+      scratch::rasterize(scratch::PitField(bake::placePits(rp, bake::Progress::none())), ro));
   const scratch::AsLobe base{120, 12, 20 * std::numbers::pi / 180};
   const scratch::MaterialMaps lobes = scratch::materialMaps(surface, base);
   const double rotation = scratch::gltfLobe(base).direction;
@@ -836,3 +838,51 @@ TEST(Export, GltfOfAMeshWithoutUvsCarriesTheMadeUvsAtThePhysicalSize) {
 }
 
 }  // namespace
+
+namespace {
+
+// Runs the bake of `text` in process; every stage must succeed.
+void bakeNow(const fs::path& dir, const std::string& text) {
+  { std::ofstream(dir / "s.toml") << text; }
+  bake::Bake engine(bake::loadJob((dir / "s.toml").string()), {});
+  bake::FunctionRunner runner;
+  for (const auto& r : engine.run(
+           runner, [](const bake::Stage&) -> bake::Progress& { return bake::Progress::none(); }))
+    ASSERT_TRUE(r.ok) << r.id << ": " << r.error;
+}
+
+}  // namespace
+
+// The pits stage's maps and the export share one surface (bake/surface.h): the bake draws
+// it once, and its files are those of the stages run alone, byte for byte.
+TEST(Export, ABakeWithANormalMapAndAnExportDrawsTheSurfaceOnce) {
+  const fs::path dir = scratchDir("export-draw-once");
+  const size_t before = bake::surfaceDrawCount();
+  bakeNow(dir,
+          sceneText(8,
+                    "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
+                    "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
+                    "gltf = \"m.gltf\"\n"));
+  EXPECT_EQ(bake::surfaceDrawCount() - before, 1u);
+
+  // The export alone draws its own surface, to the same bytes.
+  bake::ExportRequest r = requestFor(sceneText(8), dir);
+  r.roughnessMap = dir / "alone_r.png";
+  r.normalKtx2 = dir / "alone.ktx2";
+  const size_t alone = bake::surfaceDrawCount();
+  exportNow(r);
+  EXPECT_EQ(bake::surfaceDrawCount() - alone, 1u);
+  EXPECT_EQ(bytesOf(dir / "alone.ktx2"), bytesOf(dir / "out" / "n.ktx2"));
+  const render::FloatImage a = render::readImage(dir / "alone_r.png"),
+                           b = render::readImage(dir / "out" / "r.png");
+  EXPECT_EQ(a.pixels, b.pixels);
+
+  // A second bake with nothing changed draws nothing.
+  const size_t again = bake::surfaceDrawCount();
+  bakeNow(dir,
+          sceneText(8,
+                    "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
+                    "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
+                    "gltf = \"m.gltf\"\n"));
+  EXPECT_EQ(bake::surfaceDrawCount(), again);
+}

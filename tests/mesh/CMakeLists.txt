@@ -6,4 +6,4 @@ mdf_add_test(mesh_test SOURCES test_tangents.cpp test_mesh_file.cpp LIBS mdf::re
 mdf_add_test(mesh_cli_test SOURCES test_mesh_cli.cpp LIBS mdf::render TinyGLTF::TinyGLTF fmt::fmt
   nlohmann_json::nlohmann_json)
 mdf_add_test(mesh_uv_test SOURCES test_mesh_uv.cpp test_mesh_physical.cpp
-  LIBS mdf::render_mesh mdf::render_cgal mdf::scratch mdf::scene TinyGLTF::TinyGLTF)
+  LIBS mdf::bake mdf::render_mesh mdf::render_cgal mdf::scratch mdf::scene TinyGLTF::TinyGLTF)

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "bake/assets.h"
 #include "mesh_writers.h"
 #include "scene/scene.h"
 
@@ -48,7 +49,7 @@ TEST(MeshPhysicalSize, TexelDensityAndTileSizeGiveOneTileSizeWhateverTheUvScale)
     // 128 texels per scene unit, 256 texels per tile: a tile is 2 scene units, a pit of
     // radius 0.02 tile is 0.04 scene units.
     scene::Scene s = scene::parseScene(sceneText(mesh, "texel_density = 128"), "s.toml", dir.d);
-    scene::SceneAssets a = scene::loadSceneAssets(s);
+    bake::SceneAssets a = bake::loadSceneAssets(s);
     const double perUv = sceneUnitsPerUv(*a.mesh);
     const double tile = perUv / a.tilingU;  // scene units per tile
     std::printf(
@@ -59,7 +60,7 @@ TEST(MeshPhysicalSize, TexelDensityAndTileSizeGiveOneTileSizeWhateverTheUvScale)
     EXPECT_EQ(a.tilingU, a.tilingV);
     // tile_size: scene units per tile directly.
     s = scene::parseScene(sceneText(mesh, "tile_size = 0.5"), "s.toml", dir.d);
-    a = scene::loadSceneAssets(s);
+    a = bake::loadSceneAssets(s);
     EXPECT_NEAR(perUv / a.tilingU, 0.5, 1e-6) << mesh;
   }
 }
@@ -73,11 +74,11 @@ TEST(MeshPhysicalSize, BuiltInPlaneUsesItsSide) {
   scene::Scene s = scene::parseScene(
       "[geometry]\nshape = \"plane\"\nsize = 3\n[normal_map]\ntexel_density = 128" + pits, "s.toml",
       dir.d);
-  EXPECT_NEAR(scene::loadSceneAssets(s).tilingU, 1.5, 1e-12);
+  EXPECT_NEAR(bake::loadSceneAssets(s).tilingU, 1.5, 1e-12);
   s = scene::parseScene(
       "[geometry]\nshape = \"plane\"\nsize = 3\n[normal_map]\ntile_size = 0.5" + pits, "s.toml",
       dir.d);
-  EXPECT_NEAR(scene::loadSceneAssets(s).tilingV, 6, 1e-12);
+  EXPECT_NEAR(bake::loadSceneAssets(s).tilingV, 6, 1e-12);
 }
 
 TEST(MeshPhysicalSize, BothKeysOrAValueNotAboveZeroAreSceneErrorsWithTheLine) {

@@ -13,10 +13,12 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bake/stage.h"
+#include "bake/surface.h"
 #include "scene/params.h"
 #include "scene/scene.h"
 
@@ -48,7 +50,12 @@ struct ExportRequest {
   //                  built-in shape, or geometry.mesh with its UVs and its own or
   //                  MikkTSpace tangents); the texture files beside it (implicitOutputsOf)
   fs::path roughnessMap, anisotropyMap, exponents, normalKtx2, normalMips, gltf;
+  // The bake's surface of [normal_map.pits] (bake/surface.h); null: drawn here.
+  std::shared_ptr<SurfaceSource> surface;
 };
+
+// The maps beside the normals the export draws (the slope moments).
+SurfaceChannels exportChannels();
 
 // The texture files the glTF references that no explicit output provides:
 // <stem>_normal.png always, <stem>_metallic_roughness.png without roughnessMap,

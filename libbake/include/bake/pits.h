@@ -4,11 +4,13 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "bake/stage.h"
+#include "bake/surface.h"
 #include "scene/pits_params.h"
 
 namespace bake {
@@ -19,7 +21,12 @@ struct PitsRequest {
   // The maps to write; empty: not written. The format follows the extension: .png and .tif
   // (params.bits), .exr (params.exrType; ids always float); moments only .exr.
   fs::path normalMap, height, ids, mask, moments;
+  // The bake's surface of these parameters (bake/surface.h); null: drawn here, in bands.
+  std::shared_ptr<SurfaceSource> surface;
 };
+
+// The maps beside the normals the request writes.
+SurfaceChannels channelsOf(const PitsRequest& request);
 
 // The files the request writes, normal map first, as named.
 std::vector<fs::path> outputsOf(const PitsRequest& request);
@@ -31,7 +38,8 @@ std::vector<fs::path> outputsOf(const PitsRequest& request);
 void validate(const PitsRequest& request);
 
 // Places the pits (progress step "placing") and draws the maps in bands of rows while
-// each band of the previous is encoded (step "drawing"), every file written atomically.
+// each band of the previous is encoded (step "drawing"), or takes them from the shared
+// surface, every file written atomically.
 // The files' bytes depend on the request only (not on the thread count, the directory or
 // the time). Throws InputError (validate's, or an id map the measured count overflows),
 // Interrupted (Progress::update returned false: nothing written), std::runtime_error (a

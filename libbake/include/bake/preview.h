@@ -8,10 +8,12 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bake/stage.h"
+#include "bake/surface.h"
 #include "scene/params.h"
 #include "scene/scene.h"
 
@@ -44,6 +46,8 @@ struct PreviewRequest {
   // KHR_materials_anisotropy PNGs, both or neither), which gltf-aniso then reads per texel
   // as an engine loading the glTF does; empty: gltf-aniso shades the material's exponents.
   fs::path roughnessMap, anisotropyMap;
+  // The bake's surface of [normal_map.pits] (bake/surface.h); null: drawn here.
+  std::shared_ptr<SurfaceSource> surface;
 };
 
 // The techniques a request draws, in order (the scene's list, the parameter's, or all).

@@ -8,10 +8,12 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bake/stage.h"
+#include "bake/surface.h"
 #include "scene/params.h"
 #include "scene/scene.h"
 
@@ -33,6 +35,8 @@ struct ReferenceRequest {
   ReferenceParams params;
   fs::path output;    // radiance, .exr
   fs::path variance;  // .exr; empty: output with .variance.exr
+  // The bake's surface of [normal_map.pits] (bake/surface.h), for its pits; null: placed here.
+  std::shared_ptr<SurfaceSource> surface;
 };
 
 // The scene of reference and report: the file when given, else the built-in `name`

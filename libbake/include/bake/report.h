@@ -31,12 +31,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "bake/reference.h"
 #include "bake/stage.h"
+#include "bake/surface.h"
 #include "mdf/lut.h"
 #include "render/atomic_file.h"
 #include "render/image_io.h"
@@ -83,6 +85,8 @@ struct ReportRequest {
   // (referenceKey of the scene with size, spp, cells, seed, shadows on). Else traced, and
   // a note says why.
   fs::path referenceExr, referenceVariance;
+  // The bake's surface of [normal_map.pits] (bake/surface.h); null: made here.
+  std::shared_ptr<SurfaceSource> surface;
 };
 
 struct ReportRow {

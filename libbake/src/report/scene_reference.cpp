@@ -72,7 +72,7 @@ TracedScene referenceScene(const Scene& s, const SceneAssets& assets,
   r.surface.tilesX = r.surface.tilesY = assets.tilingU;
   r.surface.cellsPerTile = options.cellsPerTile;
   if (s.pits) {
-    out.pits = std::make_shared<const scratch::PitField>(scenePits(*s.pits));
+    out.pits = assets.pits;  // placed by loadSceneAssets (AssetNeeds::pits)
     r.surface.field = render::pitSurface(out.pits);
   }
   if (s.shape != "plane") {

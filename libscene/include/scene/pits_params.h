@@ -57,7 +57,7 @@ struct ResolvedPits {
   int width = 0, height = 0, samples = 4;
   bool directx = false;
   scratch::PitDistribution distribution;  // radians
-  // Count or coverage, placement (blue noise relaxed by render/periodic_lloyd.h), seed.
+  // Count or coverage, placement (blue noise: relax set by libbake, bake/surface.h), seed.
   scratch::GenerateOptions generate;
   // Size, samples, seed; no map but the normals wanted.
   scratch::RasterOptions raster;
@@ -75,11 +75,5 @@ PitsParams applyPreset(const PitsParams& params, const std::set<std::string>& gi
 // alone selects brushed unless orientation is given), count or coverage, bits 8 or 16.
 // Throws ParamConflict naming the key.
 ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& given);
-
-// The pits of the resolved parameters, as libscratch places them (the very pits the maps
-// are drawn from). Throws ParamConflict (key "coverage": more than 10000000 pits needed)
-// or scratch::Cancelled (generate.progress returned false).
-std::vector<scratch::Pit> placePits(const ResolvedPits& pits,
-                                    scratch::GenerateReport* report = nullptr);
 
 }  // namespace scene

@@ -1,7 +1,7 @@
 // The scene model of every stage and of mdfbake bake: a TOML file or a built-in scene
-// (the files of docs/scenes, embedded at build time), and the assets it needs (normal
-// map, environment map, LUTs) made ready in memory. Every setting of a scene file is
-// documented in man/mdfbake.1 (SCENE FILES).
+// (the files of docs/scenes, embedded at build time), as typed values; the files it names
+// are read and its maps made by libbake (bake/assets.h, bake/surface.h). Every setting of a scene
+// file is documented in man/mdfbake.1 (SCENE FILES).
 //
 // Scene files are strict: an unknown key, a value of the wrong type or out of range is a
 // SceneError "file:line: key: what is allowed" (the CLI exits with status 2).
@@ -19,14 +19,10 @@
 
 #include "mdf/lut.h"
 #include "mdf/vec.h"
-#include "render/image_io.h"
 #include "render/input_file.h"
-#include "render/mesh.h"
-#include "render/mesh_uv.h"
 #include "scene/lut_params.h"
 #include "scene/params.h"
 #include "scene/pits_params.h"
-#include "scratch/pits.h"
 
 namespace scene {
 
@@ -167,56 +163,14 @@ const std::vector<std::string>& builtinSceneNames();
 std::string_view builtinSceneText(std::string_view name);  // throws SceneError
 Scene builtinScene(std::string_view name);
 
-// The in-memory inputs of a scene.
-struct SceneAssets {
-  std::optional<render::FloatImage> normalMap;    // RGB = (n + 1)/2
-  std::optional<render::FloatImage> environment;  // lat-long RGB
-  std::optional<render::Mesh> mesh;               // geometry.mesh, read and completed
-  // The normal map's repeat over the geometry's UVs that the preview and the export use:
-  // normal_map.tiling, or what texel_density / tile_size give (MATH.md section 14).
-  double tilingU = 1, tilingV = 1;
-  // geometry.mesh's UVs: their stretch (warning above kUvAnisotropyWarning), and the
-  // charts made where the file had none (0: the file's UVs).
-  std::optional<render::UvStretch> uvStretch;
-  size_t generatedUvCharts = 0;
-};
-
-// The anisotropic UV stretch σmax/σmin above which round pits visibly turn into ellipses
-// on the surface (a 25 % longer axis): the bake warns where a mesh's UVs exceed it.
-constexpr double kUvAnisotropyWarning = 1.25;
-
-// Reads or generates the normal map and the environment, and reads geometry.mesh (making
-// UVs where it has none, render/mesh_uv.h). Throws SceneError for a file that cannot be
-// read or has the wrong shape, naming the scene key.
-SceneAssets loadSceneAssets(const Scene& scene);
-
-// Reads the file of one of scene.inputs as the stages will and checks its contents (a map's
-// pixels and shape, a mesh, a table's header against the material), discarding what was
-// read: how a bake checks every input before its first write. Throws SceneError
-// "scene:line: key file: what is wrong".
-void checkSceneInput(const Scene& scene, const SceneInput& in);
-
-// Sets a.tilingU, a.tilingV from normal_map.tiling or the physical size (MATH.md section
-// 14), which needs a.uvStretch for a mesh and a.normalMap for texel_density over a map
-// file. Throws SceneError for a repeat outside [1e-4, 1e4]. loadSceneAssets calls it.
-void resolveTiling(const Scene& scene, SceneAssets& a);
-
 // [normal_map.pits] resolved (scene/pits_params.h resolvePits). Throws SceneError.
 ResolvedPits resolveScenePits(const ScenePits& pits);
-
-// The pits of [normal_map.pits] as libscratch generates them (the very pits the normal
-// map is rasterised from; the reference traces them). Throws SceneError.
-std::vector<scratch::Pit> scenePits(const ScenePits& pits);
 
 // The parameters of the lut stage for one of the scene's tables: [lut] with the
 // material's ex, ey for content mdf; for content warp, which depends on neither the
 // variant nor the lobe, those are left at the table's defaults (so that the file and its
 // content key do not change with the material).
 LutParams lutParamsOf(const Scene& scene, mdf::LutContent content);
-
-// The lut techniques' tables for the exponents (ex, ey): read from the scene's files when
-// given (checked against layout v1 and the content), else baked with mdf::tabulate.
-mdf::LutImage sceneLut(const Scene& scene, mdf::LutContent content, double ex, double ey);
 
 // F0 of the scene's material: f0 when given, else the metal preset.
 mdf::Vec3<double> sceneF0(const Scene& scene);

@@ -1,0 +1,100 @@
+// The surface of a scene: the pits of [normal_map.pits] placed (libscratch generate.h,
+// relaxed by render/periodic_lloyd.h) and drawn (libscratch raster.h: unit normals and,
+// as asked, height, pit ids, coverage and LEAN slope moments; MATH.md section 7). A bake
+// makes it once, in a SurfaceSource that every stage needing it shares (the pits stage's
+// maps, the export, the preview's in-place map, the reference's pits); a subcommand
+// makes its own.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <mutex>
+
+#include "bake/stage.h"
+#include "scene/pits_params.h"
+#include "scratch/generate.h"
+#include "scratch/pits.h"
+#include "scratch/raster.h"
+
+namespace bake {
+
+// The pits as placed (progress step "placing"; blue noise relaxed by
+// render/periodic_lloyd.h), `report` (may be null) what generation measured. Throws
+// Interrupted (Progress::update returned false), InputError (the coverage asks for too
+// many pits; the message names the flag, as the pits stage's).
+std::vector<scratch::Pit> placePits(const scene::ResolvedPits& pits, Progress& progress,
+                                    scratch::GenerateReport* report = nullptr);
+
+// The maps drawn beside the normals.
+struct SurfaceChannels {
+  bool height = false, ids = false, coverage = false, moments = false;
+  SurfaceChannels& operator|=(const SurfaceChannels& o) {
+    height |= o.height;
+    ids |= o.ids;
+    coverage |= o.coverage;
+    moments |= o.moments;
+    return *this;
+  }
+  bool covers(const SurfaceChannels& o) const {
+    return (height || !o.height) && (ids || !o.ids) && (coverage || !o.coverage) &&
+           (moments || !o.moments);
+  }
+};
+
+// The pits as placed, and what placing measured.
+struct PlacedPits {
+  std::shared_ptr<const scratch::PitField> field;
+  scratch::GenerateReport generated;
+  double seconds = 0;
+};
+
+// The whole surface: maps.rows is the height, every texel's normal, the channels asked.
+struct Surface {
+  PlacedPits pits;
+  SurfaceChannels channels;
+  scratch::RasterMaps maps;
+  int tileRows = 1;  // the rasterizer's band unit (scratch::BandRasterizer::bandRows)
+  double drawSeconds = 0;
+};
+
+// One band of rows [row0, row1) of the surface, as scratch::BandRasterizer gives it.
+using SurfaceBand = std::function<void(int row0, int row1, const scratch::RasterMaps& band)>;
+
+// The surface of one resolved [normal_map.pits], made at most once: the first caller
+// places (progress step "placing") and draws ("drawing"), later callers get the same.
+// `keep` false (one stage's own) streams forEachBand without holding the whole map.
+// Thread-safe. Throws what placeStagePits and the rasterizer throw: InputError,
+// Interrupted (nothing kept: the next caller starts again).
+class SurfaceSource {
+ public:
+  SurfaceSource(scene::ResolvedPits pits, SurfaceChannels channels, bool keep = true);
+
+  const scene::ResolvedPits& pits() const { return pits_; }
+  // Adds channels the stages will ask for (before the first draw, else a redraw).
+  void need(const SurfaceChannels& channels);
+  // Whether forEachBand keeps the whole surface for later callers.
+  void keepWhole(bool keep);
+
+  std::shared_ptr<const PlacedPits> placed(Progress& progress);
+  std::shared_ptr<const Surface> drawn(Progress& progress);
+  // The placed pits and the surface's bands in order, `minRows` rows at least a band
+  // (the last may be shorter): from the kept surface, or drawn as they are handed on.
+  std::shared_ptr<const PlacedPits> forEachBand(Progress& progress, int minRows,
+                                                const SurfaceBand& band);
+
+ private:
+  std::shared_ptr<const PlacedPits> placedLocked(Progress& progress);
+  std::mutex mutex_;
+  scene::ResolvedPits pits_;
+  SurfaceChannels channels_;
+  bool keep_;
+  std::shared_ptr<const PlacedPits> placed_;
+  std::shared_ptr<const Surface> surface_;
+};
+
+// How many times this process has drawn a surface (every SurfaceSource together): what
+// the tests count to see that a bake draws its surface once.
+size_t surfaceDrawCount();
+
+}  // namespace bake
