@@ -107,7 +107,9 @@ Command registerExport(CLI::App& root) {
       "Write engine-ready files from the surface of a scene's [normal_map.pits] (or of the pits "
       "flags): glTF roughness and KHR_materials_anisotropy maps, the widened lobe's exponents, "
       "unit normals with every mip level (KTX2, tiled mip-mapped EXR) and a glTF 2.0 material "
-      "on the scene's geometry. The same outputs are [outputs] keys of mdfbake bake.");
+      "on the scene's geometry; with --target, the file sets of engines (gltf, unreal, "
+      "unity-urp, unity-hdrp, godot) packed from the one surface. The same outputs are "
+      "[outputs] keys of mdfbake bake, the targets [export] target.");
   addCommonOptions(*cmd, o->common, kThreads | kQuiet | kJson, "");
   addSceneOptions(*cmd, o->scene,
                   "a scene file (TOML): its [normal_map.pits], [material], [geometry] and "
@@ -115,6 +117,8 @@ Command registerExport(CLI::App& root) {
                   "");
   addParams(*cmd, scene::pitsTable(), o->pits, &o->pitsGiven);
   addParams(*cmd, bake::exportTable(), o->flags, &o->given);
+  // --target is repeatable: its values joined, one target a line (or a comma list).
+  cmd->get_option("--target")->multi_option_policy(CLI::MultiOptionPolicy::Join);
   addOverrides(*cmd, exportOverrides(), o->overrides);
   bake::ExportRequest& r = o->request;
   cmd->add_option("--roughness-map", r.roughnessMap,
@@ -131,6 +135,8 @@ Command registerExport(CLI::App& root) {
                   "write a glTF 2.0 material on the scene's geometry, its shape or "
                   "geometry.mesh with the mesh's UVs and tangents (.gltf or .glb; its textures "
                   "beside it)");
+  cmd->add_option("--target-dir", r.targetDir,
+                  "the directory of the --target file sets (default: the working directory)");
   return {cmd, [o] {
             ThreadLimit limit(o->common.threads);
             return runExportCommand(*o);

@@ -134,6 +134,8 @@ void Bake::addStages() {
           std::make_shared<SurfaceSource>(scene::resolveScenePits(*s.pits), SurfaceChannels{});
     } catch (const std::exception&) {
     }
+  else if (!s.normalMapFile.empty())
+    surface = std::make_shared<SurfaceSource>(s.normalMapFile, s.normalMapDirectX);
 
   // pits: the normal map (and height, ids, moments) from [normal_map.pits].
   fs::path normalMap;
@@ -185,15 +187,19 @@ void Bake::addStages() {
     const char* first = nullptr;
     for (const Key& k : keys)
       if (!k.value->empty() && !first) first = k.key;
+    // [export] target: the engines' file sets, into the output directory.
+    const ExportParams exportParams = stageParams(exportTable(), s);
+    if (!first && !exportParams.target.empty()) first = "dir";
     if (first) {
-      if (!s.pits)
+      if (!s.pits && s.normalMapFile.empty())
         throw InputError(fmt::format(
-            "{}:{}: outputs.{}: the scene has no [normal_map.pits] table to draw the surface "
-            "from (its unit normals and slope moments)",
+            "{}:{}: outputs.{}: the scene has no surface to export: give [normal_map.pits] or "
+            "a [normal_map] file",
             job.source, line(first), first));
       ExportRequest r;
       r.scene = s;
-      r.params = stageParams(exportTable(), s);
+      r.params = exportParams;
+      r.targetDir = job.dir;
       for (const Key& k : keys) {
         if (k.value->empty()) continue;
         const std::string problem = exportPathProblem(k.key, *k.value);
@@ -203,13 +209,16 @@ void Bake::addStages() {
         r.*k.member = checkedOutput(k.key, *k.value, "export");
       }
       for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
+      for (const TargetOutput& t : targetFilesOf(r)) checkedImplicitOutput(t.path, "export");
       validate(r);
       r.surface = surface;
       if (surface) surface->need(exportChannels());
       ++drawers;
       gltfMaps = gltfMapsOf(r);
       std::vector<fs::path> inputs;
-      if (!r.gltf.empty()) addMeshInputs(inputs);  // the glTF carries geometry.mesh
+      if (!s.pits) inputs.push_back(rel(s.normalMapFile));  // the surface's texels
+      if (!r.gltf.empty() || r.params.target.find("gltf") != std::string::npos)
+        addMeshInputs(inputs);  // the glTF carries geometry.mesh
       plan_.add({"export", exportKey(r), inputs, relAll(outputsOf(r)),
                  [r](Progress& p) { return runExport(r, p); }});
     }

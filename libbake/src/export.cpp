@@ -33,6 +33,7 @@
 
 #include "preview_setup.h"
 #include "stage_util.h"
+#include "targets.h"
 
 namespace bake {
 
@@ -112,6 +113,8 @@ struct Job {
   // The textures the glTF references, and their URIs relative to it.
   fs::path gltfNormal, gltfRoughness, gltfAnisotropy;
   std::string normalUri, roughnessUri, anisotropyUri;
+  bool occlusion = false;  // the metallicRoughness texture's R is the occlusion (ORM)
+  std::vector<TargetFile> targets;
 };
 
 // The name of the glTF's mesh, material, node and scene: the scene's title, else the
@@ -131,22 +134,41 @@ std::string relativeUri(const fs::path& file, const fs::path& gltf) {
   return uriOf(fs::absolute(file).lexically_normal().lexically_relative(dir));
 }
 
+// The tent filter's power-of-two sides and the memory, for a surface of w x h texels.
+void checkSize(const Job& job, int w, int h) {
+  if (job.wantMips && job.filter == scratch::MipFilter::Tent)
+    for (const int side : {w, h})
+      if ((side & (side - 1)) != 0)
+        throw InputError(fmt::format(
+            "--mip-filter tent: the size {}x{} halves to an odd side above 1 (tent needs a "
+            "power of two a side; box takes any size)",
+            w, h));
+  // The surface (3 + 5 floats a texel), the lobes (3 + 4), the encoded copies and the
+  // mip chain (a third more of the normals, twice: levels and their encoding).
+  const double texels = double(w) * double(h);
+  checkMemory(fmt::format("--size {}x{}", w, h),
+              texels * 4 * (8 + 4 + (job.wantLobes ? 7 + 4 : 0) + (job.wantMips ? 8 : 0)));
+}
+
 Job makeJob(const ExportRequest& r) {
   Job job;
   const scene::Scene& s = r.scene;
-  if (!s.pits)
+  if (!s.pits && s.normalMapFile.empty())
     throw InputError(fmt::format(
-        "{}: the export draws its surface from [normal_map.pits] (its unit normals and slope "
-        "moments), and the scene has {}",
-        s.name, s.normalMapFile.empty() ? "no normal map" : "a normal_map.file instead"));
+        "{}: the export needs a surface: [normal_map.pits] or a [normal_map] file, and the "
+        "scene has no normal map",
+        s.name));
   const auto& table = scene::pitsTable();
-  try {
-    job.pits = scene::resolvePits(s.pits->params, s.pits->given);
-  } catch (const scene::ParamConflict& e) {
-    throw InputError(table.flagMessage(scene::applyPreset(s.pits->params, s.pits->given), e));
-  } catch (const scene::ParamError& e) {
-    throw InputError(e.what());
-  }
+  if (!s.pits)
+    job.pits.directx = s.normalMapDirectX;  // its size is known once read
+  else
+    try {
+      job.pits = scene::resolvePits(s.pits->params, s.pits->given);
+    } catch (const scene::ParamConflict& e) {
+      throw InputError(table.flagMessage(scene::applyPreset(s.pits->params, s.pits->given), e));
+    } catch (const scene::ParamError& e) {
+      throw InputError(e.what());
+    }
   const ExportParams& p = r.params;
   job.encoding = p.normalFormat == "rg8"       ? render::NormalEncoding::Rg8
                  : p.normalFormat == "rg16"    ? render::NormalEncoding::Rg16
@@ -166,10 +188,19 @@ Job makeJob(const ExportRequest& r) {
       throw InputError(fmt::format("{} {}: {}", o.flag, path.string(), problem));
     named.emplace_back(o.flag, path);
   }
+  if (!p.target.empty()) {
+    const std::string problem = targetPatternProblem(p.targetNames);
+    if (!problem.empty())
+      throw InputError(exportTable().flagMessage(p, scene::ParamConflict("target_names", problem)));
+    for (const TargetOutput& t : targetFilesOf(r)) {
+      job.targets.push_back({t.target, t.map, t.path});
+      named.emplace_back("--target", t.path);
+    }
+  }
   if (named.empty())
     throw InputError(
         "nothing to write: give --roughness-map, --anisotropy-map, --exponents, --normal-ktx2, "
-        "--normal-mips and/or --gltf");
+        "--normal-mips, --gltf and/or --target");
   if (!r.gltf.empty()) {
     job.gltfNormal = beside(r.gltf, "_normal.png");
     job.gltfRoughness =
@@ -189,21 +220,9 @@ Job makeJob(const ExportRequest& r) {
                                      named[i].first, named[i].second.string()));
 
   job.wantLobes = !r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.exponents.empty() ||
-                  !r.gltf.empty();
+                  !r.gltf.empty() || !job.targets.empty();
   job.wantMips = !r.normalKtx2.empty() || !r.normalMips.empty();
-  const int w = job.pits.width, h = job.pits.height;
-  if (job.wantMips && job.filter == scratch::MipFilter::Tent)
-    for (const int side : {w, h})
-      if ((side & (side - 1)) != 0)
-        throw InputError(fmt::format(
-            "--mip-filter tent: the size {}x{} halves to an odd side above 1 (tent needs a "
-            "power of two a side; box takes any size)",
-            w, h));
-  // The surface (3 + 5 floats a texel), the lobes (3 + 4), the encoded copies and the
-  // mip chain (a third more of the normals, twice: levels and their encoding).
-  const double texels = double(w) * double(h);
-  checkMemory(fmt::format("--size {}x{}", w, h),
-              texels * 4 * (8 + 4 + (job.wantLobes ? 7 + 4 : 0) + (job.wantMips ? 8 : 0)));
+  if (s.pits) checkSize(job, job.pits.width, job.pits.height);
 
   job.base = {s.ex, s.ey, s.brushingDeg * kPi / 180};
   job.anisotropyRotation = scratch::gltfLobe(job.base).direction;
@@ -216,10 +235,14 @@ std::map<std::string, std::string> attributesOf(const ExportRequest& r, const Jo
   std::string pits = scene::pitsTable().key(job.pits.params);
   std::replace(pits.begin(), pits.end(), '\n', ' ');
   while (!pits.empty() && pits.back() == ' ') pits.pop_back();
+  const bool file = !r.scene.pits;
   return {
       {"mdfbake:command", "export"},
       {"mdfbake:version", MDFBAKE_VERSION},
-      {"mdfbake:pits", pits},
+      {file ? "mdfbake:normalMap" : "mdfbake:pits",
+       file ? fmt::format("{} ({})", r.scene.normalMapFile.filename().string(),
+                          job.pits.directx ? "directx" : "opengl")
+            : pits},
       {"mdfbake:lobe", fmt::format("ex={} ey={} brushing={}", num(r.scene.ex), num(r.scene.ey),
                                    num(r.scene.brushingDeg))},
       {"mdfbake:units", "tangent space, x along +u, y along +v; angles in radians from +u"},
@@ -387,6 +410,7 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
   m.samplers.push_back(sampler);
   const std::string* uris[] = {&job.normalUri, &job.roughnessUri, &job.anisotropyUri};
+  const bool occlusion = job.occlusion;
   for (size_t k = 0; k < 3; ++k) {
     tinygltf::Image img;
     img.mimeType = "image/png";
@@ -416,6 +440,7 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   mat.pbrMetallicRoughness.roughnessFactor = 1;
   mat.pbrMetallicRoughness.metallicRoughnessTexture.index = 1;
   mat.normalTexture.index = 0;
+  if (occlusion) mat.occlusionTexture.index = 1;  // ORM: R occlusion (glTF 2.0 section 3.9.3)
   tinygltf::Value::Object texture;
   texture["index"] = tinygltf::Value(2);
   tinygltf::Value::Object aniso;
@@ -491,6 +516,21 @@ const scene::ParamTable<ExportParams>& exportTable() {
     t.choice("mip_filter", &ExportParams::mipFilter, {"box", "tent"},
              "the mip filter of normal_ktx2 and normal_mips: box (exact footprint, any size) or "
              "tent (1 3 3 1, power-of-two sides)");
+    t.text("target", &ExportParams::target, "a list of gltf, unreal, unity-urp, unity-hdrp, godot",
+           parseTargets,
+           "the engines whose file sets to write (man/mdfbake.1, EXPORT TARGETS); repeatable "
+           "on the command line");
+    t.text(
+        "target_names", &ExportParams::targetNames,
+        "a relative path with {map}, and {target}, {scene} as wanted",
+        [](std::string_view v) {
+          const std::string s(v);
+          const std::string problem = targetPatternProblem(s);
+          if (!problem.empty()) throw scene::ParamError(problem);
+          return s;
+        },
+        "the targets' file names: {target} the engine, {scene} the scene's name, {map} the "
+        "file's map (normal, orm, ...); .png or .gltf appended");
     t.integer("gltf_bits", &ExportParams::gltfBits, 8, 16,
               "bits a channel of the glTF's PNG textures (normal, metallicRoughness, "
               "anisotropy; roughness_map and anisotropy_map too): 8 (what engines read; a "
@@ -534,12 +574,24 @@ std::vector<fs::path> outputsOf(const ExportRequest& r) {
   for (const OutputSpec& o : outputSpecs())
     if (!(r.*o.member).empty()) out.push_back(r.*o.member);
   for (const fs::path& p : implicitOutputsOf(r)) out.push_back(p);
+  for (const TargetOutput& t : targetFilesOf(r)) out.push_back(t.path);
+  return out;
+}
+
+std::vector<TargetOutput> targetFilesOf(const ExportRequest& r) {
+  std::vector<TargetOutput> out;
+  if (r.params.target.empty()) return out;
+  const fs::path dir = r.targetDir.empty() ? fs::path(".") : r.targetDir;
+  for (const TargetFile& f : targetFiles(r.params.target, r.params.targetNames, dir,
+                                         fs::path(sceneLabel(r.scene)).stem().string()))
+    out.push_back({f.target, f.map, f.path.lexically_normal()});
   return out;
 }
 
 std::string exportKey(const ExportRequest& r) {
   const scene::Scene& s = r.scene;
   std::string k = "export\n" + exportTable().key(r.params);
+  if (!s.pits) k += fmt::format("normal_map_file_directx={}\n", s.normalMapDirectX);
   if (s.pits) {
     k += scene::pitsTable().key(s.pits->params) + "given=";
     for (const std::string& g : s.pits->given) k += g + ",";
@@ -549,7 +601,8 @@ std::string exportKey(const ExportRequest& r) {
   k += fmt::format("ex={}\ney={}\nbrushing={}\n", num(s.ex), num(s.ey), num(s.brushingDeg));
   for (const OutputSpec& o : outputSpecs())
     k += fmt::format("{}={}\n", o.key, (r.*o.member).empty() ? "no" : "yes");
-  if (!r.gltf.empty()) {
+  if (!r.params.target.empty()) k += "scene=" + fs::path(sceneLabel(s)).stem().string() + "\n";
+  if (!r.gltf.empty() || r.params.target.find("gltf") != std::string::npos) {
     k += fmt::format("f0={},{},{}\nmetal={}\nname={}\n", num(f0.x), num(f0.y), num(f0.z), s.metal,
                      gltfName(s));
     // A mesh file's contents are the bake's inputs (engine_stages.cpp); its node is here.
@@ -586,7 +639,6 @@ void validate(const ExportRequest& request) {
 StageResult runExport(const ExportRequest& r, Progress& progress) {
   const Job job = makeJob(r);
   const scene::ResolvedPits& rp = job.pits;
-  const int w = rp.width, h = rp.height;
   const auto t0 = std::chrono::steady_clock::now();
   const auto since = [](auto a) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
@@ -594,17 +646,23 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   std::vector<std::string> computed = {"surface"};
   // The glTF's mesh first: a bad mesh fails before any drawing.
   std::optional<render::LoadedMesh> meshFile;
-  if (!r.gltf.empty() && !r.scene.meshFile.empty()) meshFile = sceneMeshFile(r.scene);
+  const bool gltfTarget = std::any_of(job.targets.begin(), job.targets.end(),
+                                      [](const TargetFile& f) { return f.map == "gltf"; });
+  if ((!r.gltf.empty() || gltfTarget) && !r.scene.meshFile.empty())
+    meshFile = sceneMeshFile(r.scene);
 
   // The surface: the pits stage's pits, drawn with their moments (or the bake's).
   std::shared_ptr<SurfaceSource> source = r.surface;
-  if (!source) source = std::make_shared<SurfaceSource>(rp, SurfaceChannels{});
+  if (!source && r.scene.pits) source = std::make_shared<SurfaceSource>(rp, SurfaceChannels{});
+  if (!source) source = std::make_shared<SurfaceSource>(r.scene.normalMapFile, rp.directx);
   source->need(exportChannels());
   const std::shared_ptr<const PlacedPits> placed = source->placed(progress);
-  const scratch::PitField& field = *placed->field;
+  const size_t pitCount = placed->field ? placed->field->size() : 0;
   const double placeSeconds = since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   scratch::SurfaceMap surface = scratch::surfaceFromRaster(source->drawn(progress)->maps);
+  const int w = surface.width, h = surface.height;
+  if (!r.scene.pits) checkSize(job, w, h);
   const double drawSeconds = since(t1);
 
   const std::map<std::string, std::string> attributes = attributesOf(r, job);
@@ -700,6 +758,32 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
       render::writeImage(set, r.exponents, img, {render::PixelType::Float, "zip"});
       wrote("exponents", r.exponents);
     }
+    if (!job.targets.empty()) {
+      // Every target from the one surface: the convention and the packing applied here.
+      const EngineTexels engine = engineTexels(w, h, surface.normal, lobes.gltf);
+      for (const TargetFile& f : job.targets) {
+        if (f.map == "gltf") continue;
+        render::writeImage(set, f.path, targetImage(f, engine, job.anisotropyRotation, attributes),
+                           {pngType, "zip"});
+        wrote("target", f.path);
+      }
+      for (const TargetFile& f : job.targets) {
+        if (f.map != "gltf") continue;
+        Job g = job;
+        g.occlusion = true;
+        const auto uri = [&](const char* map) {
+          for (const TargetFile& t : job.targets)
+            if (t.target == f.target && t.map == map) return relativeUri(t.path, f.path);
+          return std::string();
+        };
+        g.normalUri = uri("normal");
+        g.roughnessUri = uri("orm");
+        g.anisotropyUri = uri("anisotropy");
+        set.addText(f.path, gltfBytes(r, g, false, meshFile, {}));
+        wrote("target", f.path);
+      }
+      computed.push_back("targets");
+    }
     writeSeconds += since(tw);
   }
 
@@ -784,7 +868,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   result.summary = {{"command", "export"},
                     {"width", w},
                     {"height", h},
-                    {"pits", field.size()},
+                    {"pits", pitCount},
                     {"mipLevels", mipLevels},
                     {"normalFormat", r.params.normalFormat},
                     {"computed", computed},

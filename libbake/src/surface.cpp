@@ -4,6 +4,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "render/image_io.h"
 
 namespace bake {
 
@@ -66,12 +71,62 @@ scratch::RasterMaps rowsOf(const scratch::RasterMaps& m, int row0, int row1) {
 
 }  // namespace
 
+scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx) {
+  const render::FloatImage img = render::readImage(file);
+  if (img.channels < 3)
+    throw InputError(
+        fmt::format("normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2",
+                    file.string(), img.channels));
+  scratch::RasterMaps m;
+  m.width = img.width;
+  m.rows = img.height;
+  const size_t texels = size_t(img.width) * size_t(img.height);
+  m.normal.resize(3 * texels);
+  m.moments.resize(5 * texels);
+  const double maxSlope = scratch::kDefaultMaxSlope;
+  for (size_t t = 0; t < texels; ++t) {
+    const float* c = &img.pixels[t * size_t(img.channels)];
+    const double x = 2.0 * c[0] - 1, y = (directx ? -1 : 1) * (2.0 * c[1] - 1), z = 2.0 * c[2] - 1;
+    const double len = std::sqrt(x * x + y * y + z * z);
+    if (!(len >= 0.5) || !(z > 0))
+      throw InputError(fmt::format(
+          "normal_map.file {}: texel ({}, {}) = ({:g}, {:g}, {:g}) is no normal facing out (|n| = "
+          "{:.3g}, n.z = "
+          "{:.3g}); a normal map holds RGB = (n + 1)/2 of normals with |n| >= 0.5 and n.z > 0, "
+          "renormalised as read",
+          file.string(), t % size_t(img.width), t / size_t(img.width), c[0], c[1], c[2], len, z));
+    float* n = &m.normal[3 * t];
+    n[0] = float(x / len);
+    n[1] = float(y / len);
+    n[2] = float(z / len);
+    // The texel's own slope s = (n.x, n.y) / n.z, limited as the rasterizer limits it.
+    double sx = x / z, sy = y / z;
+    const double s = std::hypot(sx, sy);
+    if (s > maxSlope) {
+      sx *= maxSlope / s;
+      sy *= maxSlope / s;
+    }
+    float* q = &m.moments[5 * t];
+    q[0] = float(sx);
+    q[1] = float(sy);
+    q[2] = float(sx * sx);
+    q[3] = float(sy * sy);
+    q[4] = float(sx * sy);
+  }
+  return m;
+}
+
 size_t surfaceDrawCount() {
   return drawCount.load();
 }
 
 SurfaceSource::SurfaceSource(scene::ResolvedPits pits, SurfaceChannels channels, bool keep)
     : pits_(std::move(pits)), channels_(channels), keep_(keep) {}
+
+SurfaceSource::SurfaceSource(fs::path normalMap, bool directx)
+    : file_(std::move(normalMap)), directx_(directx), keep_(true) {
+  channels_.moments = true;
+}
 
 void SurfaceSource::need(const SurfaceChannels& channels) {
   const std::lock_guard<std::mutex> lock(mutex_);
@@ -84,7 +139,9 @@ void SurfaceSource::keepWhole(bool keep) {
 }
 
 std::shared_ptr<const PlacedPits> SurfaceSource::placedLocked(Progress& progress) {
-  if (!placed_) {
+  if (!placed_ && fromFile()) {
+    placed_ = std::make_shared<const PlacedPits>();  // a file's surface has no pits
+  } else if (!placed_) {
     const auto t0 = std::chrono::steady_clock::now();
     auto p = std::make_shared<PlacedPits>();
     p->field = std::make_shared<const scratch::PitField>(placePits(pits_, progress, &p->generated));
@@ -104,6 +161,16 @@ std::shared_ptr<const Surface> SurfaceSource::drawn(Progress& progress) {
   if (surface_ && surface_->channels.covers(channels_)) return surface_;
   auto s = std::make_shared<Surface>();
   s->pits = *placedLocked(progress);
+  if (fromFile()) {
+    ++drawCount;
+    progress.step("reading");
+    const auto t0 = std::chrono::steady_clock::now();
+    s->maps = readNormalTexels(file_, directx_);
+    s->channels = channels_;
+    s->drawSeconds = since(t0);
+    surface_ = std::move(s);
+    return surface_;
+  }
   s->channels = channels_;
   const auto t0 = std::chrono::steady_clock::now();
   scratch::RasterMaps& m = s->maps;

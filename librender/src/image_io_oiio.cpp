@@ -94,6 +94,9 @@ std::unique_ptr<OIIO::ImageOutput> openOutput(const fs::path& path, AtomicFilePr
   // has one; an empty one keeps outputs byte-identical from run to run.
   spec.attribute("DateTime", "");
   for (const auto& [key, value] : attributes) spec.attribute(key, value);
+  // A fourth channel that is data, not coverage (a packed mask map's smoothness): the
+  // writer keeps it as given instead of un-premultiplying the colour by it.
+  if (attributes.count("oiio:UnassociatedAlpha")) spec.attribute("oiio:UnassociatedAlpha", 1);
   if (!out->set_ioproxy(&proxy) || !out->open(proxy.filename(), spec))
     throwOutputError(path, proxy, *out);
   return out;

@@ -21,6 +21,6 @@ mdf_add_export_test(export_files_test
 # scene's mesh in its glTF read back by the mesh loader (render_mesh; the source mesh
 # written by tinygltf); the Khronos glTF-Validator runs on its glTF where node and
 # build/npm's gltf-validator are.
-mdf_add_test(test_export_stage SOURCES test_export_stage.cpp
+mdf_add_test(test_export_stage SOURCES test_export_stage.cpp test_targets.cpp
   LIBS mdf::bake mdf::scene mdf::scratch mdf::render mdf::render_mesh TinyGLTF::TinyGLTF
        OpenImageIO::OpenImageIO Imath::Imath TBB::tbb nlohmann_json::nlohmann_json)

@@ -32,6 +32,7 @@
 #include "bake/engine.h"
 #include "bake/export.h"
 #include "bake/surface.h"
+#include "bake_in_process.h"
 #include "render/image_io.h"
 #include "render/mesh_file.h"
 #include "scene/pits_params.h"
@@ -839,30 +840,16 @@ TEST(Export, GltfOfAMeshWithoutUvsCarriesTheMadeUvsAtThePhysicalSize) {
 
 }  // namespace
 
-namespace {
-
-// Runs the bake of `text` in process; every stage must succeed.
-void bakeNow(const fs::path& dir, const std::string& text) {
-  { std::ofstream(dir / "s.toml") << text; }
-  bake::Bake engine(bake::loadJob((dir / "s.toml").string()), {});
-  bake::FunctionRunner runner;
-  for (const auto& r : engine.run(
-           runner, [](const bake::Stage&) -> bake::Progress& { return bake::Progress::none(); }))
-    ASSERT_TRUE(r.ok) << r.id << ": " << r.error;
-}
-
-}  // namespace
-
 // The pits stage's maps and the export share one surface (bake/surface.h): the bake draws
 // it once, and its files are those of the stages run alone, byte for byte.
 TEST(Export, ABakeWithANormalMapAndAnExportDrawsTheSurfaceOnce) {
   const fs::path dir = scratchDir("export-draw-once");
   const size_t before = bake::surfaceDrawCount();
-  bakeNow(dir,
-          sceneText(8,
-                    "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
-                    "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
-                    "gltf = \"m.gltf\"\n"));
+  export_test::bakeInProcess(
+      dir, sceneText(8,
+                     "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
+                     "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
+                     "gltf = \"m.gltf\"\n"));
   EXPECT_EQ(bake::surfaceDrawCount() - before, 1u);
 
   // The export alone draws its own surface, to the same bytes.
@@ -879,10 +866,10 @@ TEST(Export, ABakeWithANormalMapAndAnExportDrawsTheSurfaceOnce) {
 
   // A second bake with nothing changed draws nothing.
   const size_t again = bake::surfaceDrawCount();
-  bakeNow(dir,
-          sceneText(8,
-                    "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
-                    "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
-                    "gltf = \"m.gltf\"\n"));
+  export_test::bakeInProcess(
+      dir, sceneText(8,
+                     "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
+                     "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
+                     "gltf = \"m.gltf\"\n"));
   EXPECT_EQ(bake::surfaceDrawCount(), again);
 }

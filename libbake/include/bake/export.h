@@ -30,6 +30,10 @@ struct ExportParams {
   std::string normalFormat = "bc5";  // normal_ktx2: bc5 | rg8 | rg16 | rgba16f
   std::string mipFilter = "box";     // box | tent (scratch/mips.h)
   int64_t gltfBits = 8;              // the glTF's PNG textures: 8 or 16 bits a channel
+  // Engine targets (canonical "a,b": gltf, unreal, unity-urp, unity-hdrp, godot) and the
+  // names of their files ({target}, {scene}, {map}; the extension appended).
+  std::string target;
+  std::string targetNames = "{target}/{scene}_{map}";
 };
 const scene::ParamTable<ExportParams>& exportTable();
 
@@ -50,6 +54,8 @@ struct ExportRequest {
   //                  built-in shape, or geometry.mesh with its UVs and its own or
   //                  MikkTSpace tangents); the texture files beside it (implicitOutputsOf)
   fs::path roughnessMap, anisotropyMap, exponents, normalKtx2, normalMips, gltf;
+  // Where params.target's file sets go (targetFilesOf); empty: the working directory.
+  fs::path targetDir;
   // The bake's surface of [normal_map.pits] (bake/surface.h); null: drawn here.
   std::shared_ptr<SurfaceSource> surface;
 };
@@ -75,8 +81,16 @@ GltfMapPaths gltfMapsOf(const ExportRequest& request);
 // key with it, validate() the flag.
 std::string exportPathProblem(const std::string& key, const fs::path& path);
 
+// The files of params.target, each target's set in its order (man/mdfbake.1, EXPORT
+// TARGETS): under targetDir, named by params.targetNames with the scene's label for {scene}.
+struct TargetOutput {
+  std::string target, map;
+  fs::path path;
+};
+std::vector<TargetOutput> targetFilesOf(const ExportRequest& request);
+
 // Every file the request writes: the explicit ones as named, in the order above, then the
-// implicit ones.
+// implicit ones, then the targets' files.
 std::vector<fs::path> outputsOf(const ExportRequest& request);
 
 // The canonical text of everything the files' bytes depend on (the parameters, the pits

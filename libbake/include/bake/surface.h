@@ -1,6 +1,7 @@
 // The surface of a scene: the pits of [normal_map.pits] placed (libscratch generate.h,
 // relaxed by render/periodic_lloyd.h) and drawn (libscratch raster.h: unit normals and,
-// as asked, height, pit ids, coverage and LEAN slope moments; MATH.md section 7). A bake
+// as asked, height, pit ids, coverage and LEAN slope moments; MATH.md section 7), or the
+// texels of a [normal_map] file and their slope moments (MATH.md section 10.8). A bake
 // makes it once, in a SurfaceSource that every stage needing it shares (the pits stage's
 // maps, the export, the preview's in-place map, the reference's pits); a subcommand
 // makes its own.
@@ -69,6 +70,10 @@ using SurfaceBand = std::function<void(int row0, int row1, const scratch::Raster
 class SurfaceSource {
  public:
   SurfaceSource(scene::ResolvedPits pits, SurfaceChannels channels, bool keep = true);
+  // A normal map file (RGB = (n + 1)/2, `directx`: green down): its texels, read once,
+  // as unit OpenGL normals (readNormalTexels) with the moments of their slopes.
+  SurfaceSource(fs::path normalMap, bool directx);
+  bool fromFile() const { return !file_.empty(); }
 
   const scene::ResolvedPits& pits() const { return pits_; }
   // Adds channels the stages will ask for (before the first draw, else a redraw).
@@ -87,11 +92,20 @@ class SurfaceSource {
   std::shared_ptr<const PlacedPits> placedLocked(Progress& progress);
   std::mutex mutex_;
   scene::ResolvedPits pits_;
+  fs::path file_;
+  bool directx_ = false;
   SurfaceChannels channels_;
   bool keep_;
   std::shared_ptr<const PlacedPits> placed_;
   std::shared_ptr<const Surface> surface_;
 };
+
+// A normal map's texels as unit normals in the OpenGL convention: n = 2 c - 1 (y negated
+// where `directx`), each renormalised; refused (InputError naming the file and the texel)
+// where it has fewer than 3 channels, or a texel's n is shorter than 0.5 or has n.z <= 0
+// (no normal facing out; readImage refuses NaN and infinite texels). maps.rows is the
+// height; maps.moments the slope moments of each texel's own normal (MATH.md 10.8).
+scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx);
 
 // How many times this process has drawn a surface (every SurfaceSource together): what
 // the tests count to see that a bake draws its surface once.

@@ -1,0 +1,60 @@
+// The export's engine targets ([export] target, bake/export.h): each engine's file set,
+// its names from [export] target_names, and its textures packed from the one surface and
+// its lobes (MATH.md section 10.7). Channel layouts as each engine documents them (cited
+// in man/mdfbake.1, EXPORT TARGETS).
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "render/image_io.h"
+
+namespace bake {
+
+namespace fs = std::filesystem;
+
+// gltf, unreal, unity-urp, unity-hdrp, godot.
+const std::vector<std::string>& targetNames();
+
+// A list of targets as written (comma or newline separated): canonical "a,b", each once,
+// in the order given. Throws scene::ParamError naming the unknown one.
+std::string parseTargets(std::string_view text);
+std::vector<std::string> targetList(const std::string& canonical);
+
+// One file of a target: the map it holds (normal, orm, ...) and its path.
+struct TargetFile {
+  std::string target, map;
+  fs::path path;
+};
+
+// The files of every target, in order: `pattern` ({target}, {scene}, {map}; the extension
+// appended) under `dir`. "" for a pattern without {map}, else what is wrong with it.
+std::string targetPatternProblem(const std::string& pattern);
+std::vector<TargetFile> targetFiles(const std::string& targets, const std::string& pattern,
+                                    const fs::path& dir, const std::string& scene);
+
+// Per texel, what the targets pack (MATH.md section 10.7): the unit normal (OpenGL), the
+// GGX α across and along the rough axis, the rough axis's direction in tangent space
+// (radians from +u), the occlusion.
+struct EngineTexels {
+  int width = 0, height = 0;
+  std::vector<float> normal;  // 3 a texel
+  std::vector<float> alphaLo, alphaHi, direction, occlusion;
+};
+
+// The glTF KHR_materials_anisotropy texels (roughness, strength, cos, sin: libscratch
+// MaterialMaps::gltf) as EngineTexels; occlusion 1.
+EngineTexels engineTexels(int width, int height, const std::vector<float>& unitNormals,
+                          const std::vector<float>& gltf);
+
+// The image of one target file (not the glTF's .gltf): channels packed as the engine
+// reads them, green in its convention, `attributes` with mdfbake:map and
+// mdfbake:encoding. `rotation`: the glTF material's anisotropyRotation (the gltf target's
+// anisotropy texture is relative to it).
+render::FloatImage targetImage(const TargetFile& file, const EngineTexels& t, double rotation,
+                               std::map<std::string, std::string> attributes);
+
+}  // namespace bake
