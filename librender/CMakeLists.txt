@@ -83,7 +83,7 @@ target_link_libraries(render_cgal PRIVATE CGAL::CGAL CGAL::Eigen3_support mdf_wa
 # Embree: the reference renderer (reference.h) on a ray-traced height field
 # (ray_scene.h). Every Embree call is in src/ray_scene_embree.cpp.
 if(MDF_WITH_EMBREE)
-  add_library(render_embree src/ray_scene_embree.cpp src/reference.cpp src/reference_curved.cpp
+  add_library(render_embree src/ray_scene_embree.cpp src/occlusion_embree.cpp src/reference.cpp src/reference_curved.cpp
               src/reference_pits.cpp)
   add_library(mdf::render_embree ALIAS render_embree)
   target_include_directories(render_embree PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -212,7 +212,7 @@ void Bake::addStages() {
       for (const TargetOutput& t : targetFilesOf(r)) checkedImplicitOutput(t.path, "export");
       validate(r);
       r.surface = surface;
-      if (surface) surface->need(exportChannels());
+      if (surface) surface->need(exportChannels(r.params));
       ++drawers;
       gltfMaps = gltfMapsOf(r);
       std::vector<fs::path> inputs;

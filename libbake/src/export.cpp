@@ -26,6 +26,9 @@
 #include "render/mesh.h"
 #include "render/mesh_file.h"
 #include "render/mesh_uv.h"
+#ifdef MDF_HAVE_EMBREE
+#include "render/occlusion.h"
+#endif
 #include "render/texture_export.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
@@ -188,6 +191,15 @@ Job makeJob(const ExportRequest& r) {
       throw InputError(fmt::format("{} {}: {}", o.flag, path.string(), problem));
     named.emplace_back(o.flag, path);
   }
+  if (p.occlusionRays > 0 && !s.pits)
+    throw InputError(exportTable().flagMessage(
+        p, scene::ParamConflict("occlusion_rays",
+                                "traces the height field of [normal_map.pits]; a normal map "
+                                "file has none")));
+#ifndef MDF_HAVE_EMBREE
+  if (p.occlusionRays > 0)
+    throw InputError("--occlusion-rays: built without Embree (-DMDF_WITH_EMBREE=ON)");
+#endif
   if (!p.target.empty()) {
     const std::string problem = targetPatternProblem(p.targetNames);
     if (!problem.empty())
@@ -501,9 +513,10 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
 
 }  // namespace
 
-SurfaceChannels exportChannels() {
+SurfaceChannels exportChannels(const ExportParams& p) {
   SurfaceChannels c;
   c.moments = true;
+  c.height = p.occlusionRays > 0 && !p.target.empty();
   return c;
 }
 
@@ -531,6 +544,9 @@ const scene::ParamTable<ExportParams>& exportTable() {
         },
         "the targets' file names: {target} the engine, {scene} the scene's name, {map} the "
         "file's map (normal, orm, ...); .png or .gltf appended");
+    t.integer("occlusion_rays", &ExportParams::occlusionRays, 0, 4096,
+              "rays a texel of the targets' ambient occlusion, traced with Embree on the "
+              "periodic height field (MATH.md section 10.9); 0: no occlusion (1)");
     t.integer("gltf_bits", &ExportParams::gltfBits, 8, 16,
               "bits a channel of the glTF's PNG textures (normal, metallicRoughness, "
               "anisotropy; roughness_map and anisotropy_map too): 8 (what engines read; a "
@@ -655,12 +671,13 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   std::shared_ptr<SurfaceSource> source = r.surface;
   if (!source && r.scene.pits) source = std::make_shared<SurfaceSource>(rp, SurfaceChannels{});
   if (!source) source = std::make_shared<SurfaceSource>(r.scene.normalMapFile, rp.directx);
-  source->need(exportChannels());
+  source->need(exportChannels(r.params));
   const std::shared_ptr<const PlacedPits> placed = source->placed(progress);
   const size_t pitCount = placed->field ? placed->field->size() : 0;
   const double placeSeconds = since(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  scratch::SurfaceMap surface = scratch::surfaceFromRaster(source->drawn(progress)->maps);
+  const std::shared_ptr<const Surface> drawn = source->drawn(progress);
+  scratch::SurfaceMap surface = scratch::surfaceFromRaster(drawn->maps);
   const int w = surface.width, h = surface.height;
   if (!r.scene.pits) checkSize(job, w, h);
   const double drawSeconds = since(t1);
@@ -760,7 +777,23 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     }
     if (!job.targets.empty()) {
       // Every target from the one surface: the convention and the packing applied here.
-      const EngineTexels engine = engineTexels(w, h, surface.normal, lobes.gltf);
+      EngineTexels engine = engineTexels(w, h, surface.normal, lobes.gltf);
+#ifdef MDF_HAVE_EMBREE
+      if (r.params.occlusionRays > 0) {
+        progress.step("occlusion");
+        render::OcclusionInput oi;
+        oi.width = w;
+        oi.height = h;
+        oi.heights = drawn->maps.height.data();
+        oi.normals = surface.normal.data();
+        oi.rays = int(r.params.occlusionRays);
+        oi.seed = r.scene.pits->params.seed;
+        oi.progress = [&](double f) { return progress.update(f); };
+        engine.occlusion = render::ambientOcclusion(oi);
+        if (engine.occlusion.empty()) throw Interrupted();
+        computed.push_back("occlusion");
+      }
+#endif
       for (const TargetFile& f : job.targets) {
         if (f.map == "gltf") continue;
         render::writeImage(set, f.path, targetImage(f, engine, job.anisotropyRotation, attributes),

@@ -24,3 +24,9 @@ mdf_add_export_test(export_files_test
 mdf_add_test(test_export_stage SOURCES test_export_stage.cpp test_targets.cpp
   LIBS mdf::bake mdf::scene mdf::scratch mdf::render mdf::render_mesh TinyGLTF::TinyGLTF
        OpenImageIO::OpenImageIO Imath::Imath TBB::tbb nlohmann_json::nlohmann_json)
+
+# The ambient occlusion of a periodic height field (render/occlusion.h) on Embree.
+if(MDF_WITH_EMBREE)
+  mdf_add_export_test(export_occlusion_test SOURCES test_occlusion.cpp
+    LIBS mdf::render_embree TBB::tbb)
+endif()

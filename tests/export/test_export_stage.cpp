@@ -514,12 +514,11 @@ TEST(Export, OutputKeyErrorsExitTwoNamingTheKey) {
   for (const char* key :
        {"roughness_map", "anisotropy_map", "exponents", "normal_ktx2", "normal_mips", "gltf"})
     EXPECT_NE(unknown.err.find(key), std::string::npos) << key << ": " << unknown.err;
-  // A scene whose normal map is a file has no surface to export.
-  std::ofstream(dir / "n.png") << "";
-  std::ofstream(dir / "f.toml") << "[normal_map]\nfile = \"n.png\"\n[outputs]\ngltf = \"m.gltf\"\n";
+  // A scene without a normal map has no surface to export.
+  std::ofstream(dir / "f.toml") << "[material]\nex = 100\n[outputs]\ngltf = \"m.gltf\"\n";
   const auto file = run("bake --dry-run " + (dir / "f.toml").string());
   EXPECT_EQ(file.status, 2);
-  EXPECT_NE(file.err.find("f.toml:4: outputs.gltf: the scene has no [normal_map.pits]"),
+  EXPECT_NE(file.err.find("f.toml:4: outputs.gltf: the scene has no surface to export"),
             std::string::npos)
       << file.err;
   fs::remove_all(dir);

@@ -266,3 +266,29 @@ TEST(ExportTargets, ANormalMapFilesTexelsAreRenormalisedOrRefused) {
   EXPECT_NEAR(m.moments[0], x / z, 1e-6);                      // E[sx] of the texel's own slope
   EXPECT_NEAR(m.moments[2], (x / z) * (x / z), 1e-6);
 }
+
+// [export] occlusion_rays: the traced occlusion (render/occlusion.h) in every target's
+// occlusion channel, the same in each; below 1 in the pits, 1 on the flat.
+TEST(ExportTargets, TheOcclusionGoesIntoEachTargetsOcclusionChannel) {
+  const fs::path dir = scratchDir("export-targets-occlusion");
+  bake::ExportRequest r =
+      requestOf(pitsScene("[export]\ntarget = [\"unreal\", \"unity-hdrp\", \"unity-urp\"]\n"
+                          "occlusion_rays = 32\n"),
+                dir);
+  const bake::StageResult result = bake::runExport(r, bake::Progress::none());
+  const auto computed = result.summary["computed"].get<std::vector<std::string>>();
+  EXPECT_NE(std::find(computed.begin(), computed.end(), "occlusion"), computed.end());
+  const render::FloatImage orm = readRaw(dir / "unreal" / "s_orm.png"),
+                           mask = readRaw(dir / "unity-hdrp" / "s_mask.png"),
+                           ms = readRaw(dir / "unity-urp" / "s_metallic_smoothness.png");
+  const size_t texels = size_t(orm.width) * size_t(orm.height);
+  size_t occluded = 0, open = 0;
+  for (size_t t = 0; t < texels; ++t) {
+    EXPECT_EQ(orm.pixels[3 * t], mask.pixels[4 * t + 1]);
+    EXPECT_EQ(orm.pixels[3 * t], ms.pixels[4 * t + 1]);
+    occluded += orm.pixels[3 * t] < 0.9f;
+    open += orm.pixels[3 * t] == 1.0f;
+  }
+  EXPECT_GT(occluded, texels / 50);
+  EXPECT_GT(open, texels / 10);
+}

@@ -34,6 +34,8 @@ struct ExportParams {
   // names of their files ({target}, {scene}, {map}; the extension appended).
   std::string target;
   std::string targetNames = "{target}/{scene}_{map}";
+  // Rays a texel of the targets' ambient occlusion (MATH.md section 10.9); 0: occlusion 1.
+  int64_t occlusionRays = 0;
 };
 const scene::ParamTable<ExportParams>& exportTable();
 
@@ -60,8 +62,9 @@ struct ExportRequest {
   std::shared_ptr<SurfaceSource> surface;
 };
 
-// The maps beside the normals the export draws (the slope moments).
-SurfaceChannels exportChannels();
+// The maps beside the normals the export draws: the slope moments, and the height for
+// the occlusion.
+SurfaceChannels exportChannels(const ExportParams& params);
 
 // The texture files the glTF references that no explicit output provides:
 // <stem>_normal.png always, <stem>_metallic_roughness.png without roughnessMap,
