@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The engine targets' benchmarks of docs/benchmarks.md ("engine targets"), each the best
-# of 3 runs of mdfbake export, timed by the shell:
+# of REPS (default 3) runs of mdfbake export, timed by the shell:
 #   1. all five targets from one 2048² surface against the gltf target alone;
 #   2. the occlusion of that surface, 64 rays a texel (the unreal target with and without
 #      [export] occlusion_rays = 64: the difference is the tracing);
@@ -17,7 +17,7 @@ dir="$(mktemp -d)"
 trap 'rm -rf "$dir"' EXIT
 best() {  # best of 3 wall-clock seconds of "$@"
   local b=""
-  for _ in 1 2 3; do
+  for _ in $(seq "${REPS:-3}"); do
     local t0 t1
     t0=$(date +%s.%N)
     "$@" >/dev/null 2>&1

@@ -104,8 +104,9 @@ Command registerExport(CLI::App& root) {
   auto o = std::make_shared<ExportOptions>();
   CLI::App* cmd = root.add_subcommand(
       "export",
-      "Write engine-ready files from the surface of a scene's [normal_map.pits] (or of the pits "
-      "flags): glTF roughness and KHR_materials_anisotropy maps, the widened lobe's exponents, "
+      "Write engine-ready files from the surface of a scene's [normal_map.pits] or [normal_map] "
+      "file (or of the pits flags): glTF roughness and KHR_materials_anisotropy maps, the widened "
+      "lobe's exponents, "
       "unit normals with every mip level (KTX2, tiled mip-mapped EXR) and a glTF 2.0 material "
       "on the scene's geometry; with --target, the file sets of engines (gltf, unreal, "
       "unity-urp, unity-hdrp, godot) packed from the one surface. The same outputs are "
