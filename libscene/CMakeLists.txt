@@ -18,5 +18,7 @@ add_library(scene src/scene.cpp src/params.cpp src/pits_params.cpp src/lut_param
 add_library(mdf::scene ALIAS scene)
 target_include_directories(scene PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                  PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(scene PUBLIC mdf::mdf mdf::oiio mdf::geom mdf::scratch
-                            PRIVATE mdf::cgal mdf::meshio tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)
+# A model only: no CGAL, mesh loaders, GL or rasterising (libbake makes the assets,
+# bake/assets.h); libfiles for InputError and the scene file's read.
+target_link_libraries(scene PUBLIC mdf::mdf mdf::files mdf::oiio mdf::geom mdf::scratch
+                            PRIVATE tomlplusplus::tomlplusplus fmt::fmt mdf_warnings)

@@ -3,6 +3,7 @@
 // the same camera. One function, so that the two cannot drift apart.
 #pragma once
 
+#include "bake/assets.h"
 #include "gl/preview_renderer.h"
 #include "scene/scene.h"
 
@@ -14,6 +15,6 @@ namespace bake {
 // geometry.mesh without [camera]: a three-quarter view framed on the turned mesh's bounds), the
 // lights (colour × intensity), the material, and the assets' normal map and environment. The setup
 // points into `assets` (normal map, environment), which must outlive it.
-render::PreviewSetup makePreviewSetup(const scene::Scene& scene, const scene::SceneAssets& assets);
+render::PreviewSetup makePreviewSetup(const scene::Scene& scene, const SceneAssets& assets);
 
 }  // namespace bake

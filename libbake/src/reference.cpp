@@ -81,7 +81,7 @@ StageResult runReference(const ReferenceRequest& rq, Progress& progress) {
   const Scene scene = tracedScene(rq);
   const ReferenceParams& p = rq.params;
   progress.step("geometry");  // named while the micro-geometry is built (no fraction)
-  const SceneAssets assets = loadSceneAssets(scene);
+  const SceneAssets assets = loadSceneAssets(scene, {false, true}, rq.surface.get());
   const TracedScene traced = referenceScene(scene, assets, {p.cells});
   const int cells = referenceCells(traced.scene);
   const double vertices = referenceVertices(traced.scene);

@@ -29,7 +29,10 @@
 
 #include "../cli/cli_harness.h"
 #include "../mesh/mesh_writers.h"
+#include "bake/engine.h"
 #include "bake/export.h"
+#include "bake/surface.h"
+#include "bake_in_process.h"
 #include "meshio/mesh_file.h"
 #include "oiio/image_io.h"
 #include "scene/pits_params.h"
@@ -233,8 +236,8 @@ TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
   const scene::ResolvedPits rp = scene::resolvePits(r.scene.pits->params, r.scene.pits->given);
   scratch::RasterOptions ro = rp.raster;
   ro.wantMoments = true;
-  const scratch::SurfaceMap surface =
-      scratch::surfaceFromRaster(scratch::rasterize(scratch::PitField(scene::placePits(rp)), ro));
+  const scratch::SurfaceMap surface = scratch::surfaceFromRaster(
+      scratch::rasterize(scratch::PitField(bake::placePits(rp, bake::Progress::none())), ro));
   const scratch::AsLobe base{120, 12, 20 * std::numbers::pi / 180};
   const scratch::MaterialMaps lobes = scratch::materialMaps(surface, base);
   const double rotation = scratch::gltfLobe(base).direction;
@@ -511,12 +514,11 @@ TEST(Export, OutputKeyErrorsExitTwoNamingTheKey) {
   for (const char* key :
        {"roughness_map", "anisotropy_map", "exponents", "normal_ktx2", "normal_mips", "gltf"})
     EXPECT_NE(unknown.err.find(key), std::string::npos) << key << ": " << unknown.err;
-  // A scene whose normal map is a file has no surface to export.
-  std::ofstream(dir / "n.png") << "";
-  std::ofstream(dir / "f.toml") << "[normal_map]\nfile = \"n.png\"\n[outputs]\ngltf = \"m.gltf\"\n";
+  // A scene without a normal map has no surface to export.
+  std::ofstream(dir / "f.toml") << "[material]\nex = 100\n[outputs]\ngltf = \"m.gltf\"\n";
   const auto file = run("bake --dry-run " + (dir / "f.toml").string());
   EXPECT_EQ(file.status, 2);
-  EXPECT_NE(file.err.find("f.toml:4: outputs.gltf: the scene has no [normal_map.pits]"),
+  EXPECT_NE(file.err.find("f.toml:4: outputs.gltf: the scene has no surface to export"),
             std::string::npos)
       << file.err;
   fs::remove_all(dir);
@@ -836,3 +838,37 @@ TEST(Export, GltfOfAMeshWithoutUvsCarriesTheMadeUvsAtThePhysicalSize) {
 }
 
 }  // namespace
+
+// The pits stage's maps and the export share one surface (bake/surface.h): the bake draws
+// it once, and its files are those of the stages run alone, byte for byte.
+TEST(Export, ABakeWithANormalMapAndAnExportDrawsTheSurfaceOnce) {
+  const fs::path dir = scratchDir("export-draw-once");
+  const size_t before = bake::surfaceDrawCount();
+  export_test::bakeInProcess(
+      dir, sceneText(8,
+                     "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
+                     "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
+                     "gltf = \"m.gltf\"\n"));
+  EXPECT_EQ(bake::surfaceDrawCount() - before, 1u);
+
+  // The export alone draws its own surface, to the same bytes.
+  bake::ExportRequest r = requestFor(sceneText(8), dir);
+  r.roughnessMap = dir / "alone_r.png";
+  r.normalKtx2 = dir / "alone.ktx2";
+  const size_t alone = bake::surfaceDrawCount();
+  exportNow(r);
+  EXPECT_EQ(bake::surfaceDrawCount() - alone, 1u);
+  EXPECT_EQ(bytesOf(dir / "alone.ktx2"), bytesOf(dir / "out" / "n.ktx2"));
+  const render::FloatImage a = render::readImage(dir / "alone_r.png"),
+                           b = render::readImage(dir / "out" / "r.png");
+  EXPECT_EQ(a.pixels, b.pixels);
+
+  // A second bake with nothing changed draws nothing.
+  const size_t again = bake::surfaceDrawCount();
+  export_test::bakeInProcess(
+      dir, sceneText(8,
+                     "[outputs]\ndir = \"out\"\nnormal_map = \"n.png\"\nheight_map = \"h.exr\"\n"
+                     "moments = \"m.exr\"\nroughness_map = \"r.png\"\nnormal_ktx2 = \"n.ktx2\"\n"
+                     "gltf = \"m.gltf\"\n"));
+  EXPECT_EQ(bake::surfaceDrawCount(), again);
+}

@@ -6,4 +6,4 @@ mdf_add_test(mesh_test SOURCES test_tangents.cpp test_mesh_file.cpp LIBS mdf::me
 mdf_add_test(mesh_cli_test SOURCES test_mesh_cli.cpp LIBS mdf::oiio TinyGLTF::TinyGLTF fmt::fmt
   nlohmann_json::nlohmann_json)
 mdf_add_test(mesh_uv_test SOURCES test_mesh_uv.cpp test_mesh_physical.cpp
-  LIBS mdf::meshio mdf::cgal mdf::scratch mdf::scene TinyGLTF::TinyGLTF)
+  LIBS mdf::bake mdf::meshio mdf::cgal mdf::scratch mdf::scene TinyGLTF::TinyGLTF)
