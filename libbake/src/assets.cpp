@@ -8,6 +8,7 @@
 #include <functional>
 #include <numbers>
 
+#include "cgal/uv_charts.h"
 #include "meshio/mesh_file.h"
 
 namespace bake {
