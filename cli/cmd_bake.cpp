@@ -56,6 +56,19 @@ nlohmann::json sceneJson(const std::string& source) {
   return {{"scene", source.empty() ? "built-in default" : source}};
 }
 
+// A scene file's errors or warnings for --json: {file, line, key, message}, the file as
+// the user named it.
+nlohmann::json diagnosticsJson(const std::vector<scene::Diagnostic>& all,
+                               const std::string& given) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const scene::Diagnostic& d : all)
+    out.push_back({{"file", asGiven(d.loc.file, given)},
+                   {"line", d.loc.line},
+                   {"key", d.loc.key},
+                   {"message", d.message}});
+  return out;
+}
+
 // The line that ends every bake on standard error, as ninja's: "mdfbake bake: s.toml: 3
 // stages ran, 1 up to date, 0 failed, 4.2 s", or "... no work to do" when every stage was
 // up to date.
@@ -83,6 +96,11 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
   try {
     bake::BakeJob job = bake::loadJob(source, o.outDir);
     const std::string name = job.source;
+    const std::vector<scene::Diagnostic> warnings = scene::sceneWarnings(job.scene);
+    result["warnings"] = diagnosticsJson(warnings, source);
+    if (!o.common.quiet && !o.common.json)
+      for (const scene::Diagnostic& w : warnings)
+        printLines("bake", scene::Diagnostic{w.loc, "warning: " + w.message}.str(), source);
     bake::Bake engine(std::move(job), {o.force, o.allowOutside, o.depfile, o.depfileTarget});
     for (const std::string& note : engine.plan().notes())
       if (!o.common.quiet)
@@ -179,9 +197,14 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     if (o.common.json) {
       result["ok"] = false;
       result["error"] = message;
+      if (const auto* se = dynamic_cast<const scene::SceneError*>(&e);
+          se && !se->diagnostics.empty()) {
+        result["errors"] = diagnosticsJson(se->diagnostics, source);
+        result["errorCount"] = se->total;
+      }
       std::cout << dump(result) << "\n";
     }
-    std::fprintf(stderr, "mdfbake bake: %s\n", message.c_str());
+    printLines("bake", message, source);
     return usage ? kExitUsage : kExitFailure;
   }
 }
@@ -344,7 +367,7 @@ int runBake(const BakeOptions& o) {
       try {
         status = bakeOne(o, s);
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "mdfbake bake: %s\n", oneLocation(e.what(), s).c_str());
+        printLines("bake", e.what(), s);
         status = bake::isInputError(e) ? kExitUsage : kExitFailure;
       }
       worst = std::max(worst, status);

@@ -58,13 +58,17 @@ int runExportCommand(ExportOptions& o) {
   const bool flagsAlone =
       !o.pitsGiven.empty() && (!sceneGiven || o.pitsGiven.count("preset") || !rq.scene.pits);
   if (flagsAlone) {
-    rq.scene.pits = scene::ScenePits{o.pits, o.pitsGiven};
+    rq.scene.pits.emplace();
+    rq.scene.pits->params = o.pits;
+    rq.scene.pits->given = o.pitsGiven;
     rq.scene.normalMapFile.clear();
   } else if (rq.scene.pits) {
     for (const auto& p : scene::pitsTable().params())
       if (o.pitsGiven.count(p.info.name)) p.set(rq.scene.pits->params, p.get(o.pits));
     rq.scene.pits->given.insert(o.pitsGiven.begin(), o.pitsGiven.end());
   }
+  if (rq.scene.pits && !o.pitsGiven.empty())
+    rq.scene.pits->resolved = resolvePitsFlags(rq.scene.pits->params, rq.scene.pits->given);
   rq.params = bake::stageParams(bake::exportTable(), rq.scene, o.flags, o.given);
 
   Progress progress("export", o.common.quiet || o.common.json);

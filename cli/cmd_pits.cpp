@@ -20,10 +20,13 @@ namespace {
 
 struct PitsOptions {
   CommonOptions common;
+  scene::PitsParams params;
+  std::set<std::string> given;  // the flags of the table given (a preset fills the others)
   bake::PitsRequest request;
 };
 
 int runPits(PitsOptions& o) {
+  o.request.pits = resolvePitsFlags(o.params, o.given);
   o.request.normalMap = o.common.output;
   Progress progress("pits", o.common.quiet);
   bake::StageResult result;
@@ -66,7 +69,7 @@ Command registerPits(CLI::App& root) {
       "parameter is also a key of a scene's [normal_map.pits].");
   addCommonOptions(*cmd, o->common, kOutput | kThreads | kQuiet | kJson,
                    "the normal map to write (.png, .tif or .exr)");
-  addParams(*cmd, scene::pitsTable(), o->request.params, &o->request.given);
+  addParams(*cmd, scene::pitsTable(), o->params, &o->given);
   bake::PitsRequest& r = o->request;
   cmd->add_option("--height", r.height, "also write the height map (.png, .tif or .exr)");
   cmd->add_option("--ids", r.ids, "also write the pit-id map (0: no pit)");

@@ -263,6 +263,9 @@ void Progress::finish() {
 }
 
 std::string oneLocation(std::string message, const std::string& given) {
+  if (const size_t newline = message.find('\n'); newline != std::string::npos)
+    return oneLocation(message.substr(0, newline), given) + "\n" +
+           oneLocation(message.substr(newline + 1), given);
   if (!given.empty()) {
     std::error_code ec;
     const std::string absolute = std::filesystem::absolute(given, ec).lexically_normal().string();
@@ -290,6 +293,20 @@ std::string oneLocation(std::string message, const std::string& given) {
     }
   }
   return message;
+}
+
+void printLines(const std::string& command, const std::string& message, const std::string& given) {
+  std::istringstream lines(oneLocation(message, given));
+  std::string line;
+  while (std::getline(lines, line))
+    std::fprintf(stderr, "mdfbake %s: %s\n", command.c_str(), line.c_str());
+}
+
+std::string asGiven(const std::string& file, const std::string& given) {
+  if (given.empty()) return file;
+  std::error_code ec;
+  const std::string absolute = std::filesystem::absolute(given, ec).lexically_normal().string();
+  return !ec && file == absolute ? given : file;
 }
 
 std::string formatNumber(double v) {

@@ -126,6 +126,14 @@ class Progress final : public ::bake::Progress {
 // are "s.toml:4: ...").
 std::string oneLocation(std::string message, const std::string& given = "");
 
+// Prints a message of one or more lines (a scene file's errors) on standard error, each
+// line through oneLocation and after "mdfbake <command>: ".
+void printLines(const std::string& command, const std::string& message,
+                const std::string& given = "");
+
+// A file as the user named it: `given` where `file` is its absolute form, else `file`.
+std::string asGiven(const std::string& file, const std::string& given);
+
 // Shortest text that reads back to the same float / double.
 std::string formatNumber(double v);
 std::string formatNumber(float v);

@@ -128,23 +128,19 @@ int runCommandLine(const std::vector<std::string>& args) {
       const int status = c.run();
       return status == kExitInterrupted && interruptSignal() ? 128 + interruptSignal() : status;
     } catch (const UsageError& e) {
-      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(),
-                   oneLocation(e.what()).c_str());
+      printLines(c.app->get_name(), e.what());
       return kExitUsage;
     } catch (const scene::ParamError& e) {
-      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(),
-                   oneLocation(e.what()).c_str());
+      printLines(c.app->get_name(), e.what());
       return kExitUsage;
     } catch (const render::InputError& e) {  // scene, file and stage input errors alike
-      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(),
-                   oneLocation(e.what()).c_str());
+      printLines(c.app->get_name(), e.what());
       return kExitUsage;
     } catch (const bake::Interrupted&) {
       std::fprintf(stderr, "mdfbake %s: interrupted; nothing written\n", c.app->get_name().c_str());
       return interruptSignal() ? 128 + interruptSignal() : kExitInterrupted;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "mdfbake %s: %s\n", c.app->get_name().c_str(),
-                   oneLocation(e.what()).c_str());
+      printLines(c.app->get_name(), e.what());
       return interruptSignal() ? 128 + interruptSignal() : kExitFailure;
     }
   }

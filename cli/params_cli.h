@@ -9,6 +9,7 @@
 #include <string>
 
 #include "scene/params.h"
+#include "scene/pits_params.h"
 
 namespace cli {
 
@@ -20,8 +21,9 @@ void addParams(CLI::App& cmd, const scene::ParamTable<R>& table, R& request,
                std::set<std::string>* given = nullptr) {
   for (const auto& p : table.params()) {
     const std::string flag = p.info.flag();
-    const std::string help = p.info.help + " (" + p.info.allowed + "; scene: [" + table.table() +
-                             "] " + p.info.name + ")";
+    const std::string help = p.info.help + " (" + p.info.allowed +
+                             (p.info.unit.empty() ? "" : "; " + p.info.unit) + "; scene: [" +
+                             table.table() + "] " + p.info.name + ")";
     auto apply = [&table, &p, &request, given, flag](const std::string& text) {
       try {
         table.setText(request, p, text);
@@ -36,6 +38,18 @@ void addParams(CLI::App& cmd, const scene::ParamTable<R>& table, R& request,
     else
       cmd.add_option_function<std::string>(flag, apply, help)
           ->default_str(scene::detail::toText(p.get(request)));
+  }
+}
+
+// The pits parameters of a command's flags resolved (scene::resolvePits), once, where they
+// enter; a rule between keys is a ParamError naming the flag ("--radius 0.3: a pit must
+// fit in half a tile ...", exit status 2).
+inline scene::ResolvedPits resolvePitsFlags(const scene::PitsParams& params,
+                                            const std::set<std::string>& given) {
+  try {
+    return scene::resolvePits(params, given);
+  } catch (const scene::ParamConflict& e) {
+    throw scene::ParamError(scene::pitsTable().flagMessage(scene::applyPreset(params, given), e));
   }
 }
 

@@ -14,6 +14,7 @@ endfunction()
 
 add_subdirectory(mdf)  # libmdf
 add_subdirectory(cli)  # the mdfbake program, end to end
+add_subdirectory(scene)  # libscene: scene errors and warnings, parameter tables
 add_subdirectory(scratch)  # libscratch, the Lloyd adapter and mdfbake pits
 add_subdirectory(render)  # the GL preview: contexts, GLSL against libmdf, goldens
 

@@ -138,7 +138,8 @@ void Bake::addStages() {
     if (o.normalMap.empty())
       throw InputError(fmt::format("{}:{}: outputs.{} needs outputs.normal_map as well", job.source,
                                    line(key), key));
-    PitsRequest r{s.pits->params, s.pits->given, {}, {}, {}, {}, {}};
+    PitsRequest r;
+    r.pits = s.pits->resolved;
     r.normalMap = normalMap = checkedOutput("normal_map", o.normalMap, "pits");
     if (!o.heightMap.empty()) r.height = checkedOutput("height_map", o.heightMap, "pits");
     if (!o.ids.empty()) r.ids = checkedOutput("ids", o.ids, "pits");
@@ -149,7 +150,7 @@ void Bake::addStages() {
                       {"ids", o.ids, r.ids},
                       {"moments", o.moments, r.moments}});
     plan_.add({"pits",
-               scene::pitsTable().key(r.params) + "given=" + join(r.given) + "\n",
+               scene::pitsTable().key(s.pits->params) + "given=" + join(s.pits->given) + "\n",
                {},
                relAll(outputsOf(r)),
                [r](Progress& p) { return runPits(r, p); }});

@@ -141,14 +141,7 @@ Job makeJob(const ExportRequest& r) {
         "{}: the export draws its surface from [normal_map.pits] (its unit normals and slope "
         "moments), and the scene has {}",
         s.name, s.normalMapFile.empty() ? "no normal map" : "a normal_map.file instead"));
-  const auto& table = scene::pitsTable();
-  try {
-    job.pits = scene::resolvePits(s.pits->params, s.pits->given);
-  } catch (const scene::ParamConflict& e) {
-    throw InputError(table.flagMessage(scene::applyPreset(s.pits->params, s.pits->given), e));
-  } catch (const scene::ParamError& e) {
-    throw InputError(e.what());
-  }
+  job.pits = s.pits->resolved;
   const ExportParams& p = r.params;
   job.encoding = p.normalFormat == "rg8"       ? render::NormalEncoding::Rg8
                  : p.normalFormat == "rg16"    ? render::NormalEncoding::Rg16

@@ -206,9 +206,11 @@ using scene::ScenePits;
 
 SceneOverride real(std::string name, std::string key, double lo, double hi, std::string help,
                    std::function<void(Scene&, double)> set) {
-  return {{std::move(name), ParamKind::Real,
+  return {{std::move(name),
+           ParamKind::Real,
            "a number in [" + scene::detail::toText(lo) + ", " + scene::detail::toText(hi) + "]",
-           std::move(help)},
+           std::move(help),
+           {}},
           std::move(key),
           lo,
           hi,
@@ -218,21 +220,23 @@ SceneOverride real(std::string name, std::string key, double lo, double hi, std:
 
 SceneOverride integer(std::string name, std::string key, int64_t lo, int64_t hi, std::string help,
                       std::function<void(Scene&, int64_t)> set) {
-  return {
-      {std::move(name), ParamKind::Integer,
-       "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", std::move(help)},
-      std::move(key),
-      double(lo),
-      double(hi),
-      {},
-      [set](Scene& s, const Scalar& v) { set(s, std::get<int64_t>(v)); }};
+  return {{std::move(name),
+           ParamKind::Integer,
+           "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
+           std::move(help),
+           {}},
+          std::move(key),
+          double(lo),
+          double(hi),
+          {},
+          [set](Scene& s, const Scalar& v) { set(s, std::get<int64_t>(v)); }};
 }
 
 SceneOverride choice(std::string name, std::string key, std::vector<std::string> choices,
                      std::string help, std::function<void(Scene&, const std::string&)> set) {
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-  return {{std::move(name), ParamKind::Choice, "one of " + list, std::move(help)},
+  return {{std::move(name), ParamKind::Choice, "one of " + list, std::move(help), {}},
           std::move(key),
           0,
           0,
@@ -242,7 +246,7 @@ SceneOverride choice(std::string name, std::string key, std::vector<std::string>
 
 SceneOverride text(std::string name, std::string key, std::string allowed, std::string help,
                    std::function<void(Scene&, const std::string&)> set) {
-  return {{std::move(name), ParamKind::Text, std::move(allowed), std::move(help)},
+  return {{std::move(name), ParamKind::Text, std::move(allowed), std::move(help), {}},
           std::move(key),
           0,
           0,
@@ -325,14 +329,33 @@ ScenePits& pitsOf(Scene& s) {
   }
   return *s.pits;
 }
-// Marks `key` given and checks the whole table (a pit that no longer fits, ...).
-void checkPits(ScenePits& p, const char* key) {
-  p.given.insert(key);
-  try {
-    scene::resolvePits(p.params, p.given);
-  } catch (const scene::ParamConflict& e) {
-    throw ParamError(e.what());
-  }
+// A flag that sets a key of [normal_map.pits]: the pits table's own declaration of the key
+// (its name, what it allows, its help), the scene's pits resolved again with it (a pit
+// that no longer fits, ...). count 0 is a flat plane: no pits.
+SceneOverride pitsOverride(const std::string& name, const std::string& more = "") {
+  const auto* p = scene::pitsTable().find(name);
+  if (!p) throw std::logic_error("no pits parameter " + name);
+  scene::ParamInfo info = p->info;
+  info.help += more;
+  return {info,
+          "normal_map.pits." + name,
+          p->lo,
+          p->hi,
+          p->choices,
+          [p, name](Scene& s, const Scalar& v) {
+            if (name == "count" && v == Scalar(int64_t(0))) {
+              s.pits.reset();
+              return;
+            }
+            ScenePits& pits = pitsOf(s);
+            scene::pitsTable().set(pits.params, *p, v);
+            pits.given.insert(name);
+            try {
+              pits.resolve();
+            } catch (const scene::ParamConflict& e) {
+              throw ParamError(e.what());
+            }
+          }};
 }
 
 }  // namespace
@@ -406,36 +429,13 @@ const OverrideTable& previewOverrides() {
 
 const OverrideTable& referenceOverrides() {
   static const OverrideTable table = [] {
-    OverrideTable t = {exOverride(), eyOverride(), metalOverride(), f0Override()};
-    SceneOverride pits{{"count", ParamKind::Integer, "an integer in [0, 5000000]",
-                        "number of pits (0: a flat plane)"},
-                       "normal_map.pits.count",
-                       0,
-                       5e6,
-                       {},
-                       [](Scene& s, const Scalar& v) {
-                         const int64_t n = std::get<int64_t>(v);
-                         if (n == 0) {
-                           s.pits.reset();
-                           return;
-                         }
-                         ScenePits& p = pitsOf(s);
-                         p.params.count = n;
-                         checkPits(p, "count");
-                       }};
-    t.push_back(std::move(pits));
-    t.push_back(real("radius", "normal_map.pits.radius", 1e-5, 0.49, "pit radius, tile units",
-                     [](Scene& s, double v) {
-                       ScenePits& p = pitsOf(s);
-                       p.params.radius = scene::detail::toText(v);
-                       checkPits(p, "radius");
-                     }));
-    t.push_back(real("depth", "normal_map.pits.depth", 1e-6, 1,
-                     "depth ratio in (0, 1]; 1 is a hemisphere", [](Scene& s, double v) {
-                       ScenePits& p = pitsOf(s);
-                       p.params.depth = scene::detail::toText(v);
-                       checkPits(p, "depth");
-                     }));
+    OverrideTable t = {exOverride(),
+                       eyOverride(),
+                       metalOverride(),
+                       f0Override(),
+                       pitsOverride("count", " (0: a flat plane)"),
+                       pitsOverride("radius"),
+                       pitsOverride("depth")};
     t.push_back(text("environment", "environment.file", "a file, studio or none",
                      "a lat-long EXR/HDR sampled through the BRDF, studio (procedural) or none",
                      [](Scene& s, const std::string& v) { setEnvironment(s, v, true); }));

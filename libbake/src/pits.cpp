@@ -64,14 +64,7 @@ struct Job {
 
 Job makeJob(const PitsRequest& r) {
   Job job;
-  const auto& table = scene::pitsTable();
-  try {
-    job.pits = scene::resolvePits(r.params, r.given);
-  } catch (const scene::ParamConflict& e) {
-    throw InputError(table.flagMessage(scene::applyPreset(r.params, r.given), e));
-  } catch (const scene::ParamError& e) {
-    throw InputError(e.what());
-  }
+  job.pits = r.pits;
   const scene::PitsParams& p = job.pits.params;
   const auto add = [&](const std::string& map, const std::string& option, const fs::path& path) {
     if (path.empty()) return;

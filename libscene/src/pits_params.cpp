@@ -35,39 +35,39 @@ struct Preset {
   const char* what;
   const char* size;
   int64_t count;
-  const char* radius;
+  ParamRange radius;
   const char* radiusDist;
-  const char* depth;
-  const char* stretch;
+  ParamRange depth;
+  ParamRange stretch;
   const char* orientation;
-  const char* angle;
-  const char* jitter;
+  ParamRange angle;
+  ParamRange jitter;
 };
+
+constexpr ParamRange one(double v) {
+  return {v, v, true};
+}
+constexpr ParamRange span(double lo, double hi) {
+  return {lo, hi, false};
+}
 
 constexpr Preset kPresets[] = {
     {"fig4-pits", "figure 4 (a), round pits: hemispherical pits of varied size and depth", "1024",
-     120, "0.012:0.05", "log-uniform", "0.4:1", "1", "random", "0", "0"},
+     120, span(0.012, 0.05), "log-uniform", span(0.4, 1), one(1), "random", one(0), one(0)},
     {"fig4-scratches", "figure 4 (a), random scratches: thin pits stretched in random directions",
-     "1024", 300, "0.0025:0.005", "uniform", "0.5:1", "15:50", "random", "0", "0"},
+     "1024", 300, span(0.0025, 0.005), "uniform", span(0.5, 1), span(15, 50), "random", one(0),
+     one(0)},
     {"fig4-brushed", "figure 4 (a), brushed: thin pits stretched along the tangent", "1024", 500,
-     "0.002:0.004", "uniform", "0.5:1", "25:60", "brushed", "0", "2"},
-    {"fig9c", "figure 9 (c): hemispheres stretched in random directions", "512", 24, "0.025:0.04",
-     "uniform", "1", "3:6", "random", "0", "0"},
+     span(0.002, 0.004), "uniform", span(0.5, 1), span(25, 60), "brushed", one(0), one(2)},
+    {"fig9c", "figure 9 (c): hemispheres stretched in random directions", "512", 24,
+     span(0.025, 0.04), "uniform", one(1), span(3, 6), "random", one(0), one(0)},
     {"fig9d", "figure 9 (d): hemispheres stretched in one direction (brushed)", "512", 24,
-     "0.025:0.04", "uniform", "1", "3:6", "brushed", "0", "4"},
+     span(0.025, 0.04), "uniform", one(1), span(3, 6), "brushed", one(0), one(4)},
 };
 
 std::string num(double v) {
   return detail::toText(v == 0 ? 0.0 : v);
 }  // no "-0"
-
-double parseNumber(const std::string& part) {
-  char* end = nullptr;
-  const double v = std::strtod(part.c_str(), &end);
-  if (part.empty() || *end != '\0' || !std::isfinite(v))
-    throw ParamError(fmt::format("'{}' is not a finite number", part));
-  return v;
-}
 
 // A number computed from the values given (a product), to 12 significant digits: what
 // was written as 0.3 and 3 gives 0.9, not its binary neighbour 0.8999999999999999.
@@ -75,57 +75,31 @@ std::string computed(double v) {
   return fmt::format("{:.12g}", v == 0 ? 0.0 : v);
 }
 
-// "V" (fixed) or "A:B" ("A,B": a scene's array [A, B]).
-scratch::Range parseRange(std::string_view text) {
-  const std::string s(text);
-  const auto sep = s.find_first_of(":,");
-  if (sep == std::string::npos) return scratch::Range::fixed(parseNumber(s));
-  if (s.find_first_of(":,", sep + 1) != std::string::npos)
-    throw ParamError("give one value, or two for a range (lo:hi; in a scene, [lo, hi])");
-  const double lo = parseNumber(s.substr(0, sep)), hi = parseNumber(s.substr(sep + 1));
-  if (lo > hi) throw ParamError("the range is reversed (give lo:hi)");
-  return {lo, hi, false};
-}
-
 std::string rangeText(const scratch::Range& r, bool single) {
   return single ? num(r.lo) : num(r.lo) + ":" + num(r.hi);
 }
 
-// What each range allows, checked on its own (throws ParamError).
-void checkRadius(const scratch::Range& r) {
+// What each range allows, checked on its own by the table (throws ParamError).
+void checkRadius(const ParamRange& r) {
   if (!(r.lo > 0)) throw ParamError("a radius must be > 0 (tile units: 0.01 is 1% of the tile)");
 }
-void checkDepth(const scratch::Range& r) {
+void checkDepth(const ParamRange& r) {
   if (!(r.lo > 0 && r.hi <= 1))
     throw ParamError("the depth ratio must be in (0, 1] (1 is a hemisphere)");
 }
-void checkStretch(const scratch::Range& r) {
+void checkStretch(const ParamRange& r) {
   if (!(r.lo >= 1)) throw ParamError("must be >= 1 (1 is a round pit)");
 }
 // Degrees, within ten turns either way: any direction, and finite once in radians.
 constexpr double kMaxDegrees = 3600;
-void checkAngle(const scratch::Range& r) {
+void checkAngle(const ParamRange& r) {
   if (!(r.lo >= -kMaxDegrees && r.hi <= kMaxDegrees))
     throw ParamError(
         fmt::format("an angle must be in [{}, {}] degrees", -kMaxDegrees, kMaxDegrees));
 }
-void checkJitter(const scratch::Range& r, bool single) {
-  if (single && r.lo < 0) throw ParamError("a single jitter is a half-width, >= 0");
+void checkJitter(const ParamRange& r) {
+  if (r.single && r.lo < 0) throw ParamError("a single jitter is a half-width, >= 0");
   checkAngle(r);
-}
-
-template <void (*check)(const scratch::Range&)>
-std::string canonicalRange(std::string_view text) {
-  const scratch::Range r = parseRange(text);
-  check(r);
-  return rangeText(r, text.find_first_of(":,") == std::string_view::npos);
-}
-
-std::string canonicalJitter(std::string_view text) {
-  const scratch::Range r = parseRange(text);
-  const bool single = text.find_first_of(":,") == std::string_view::npos;
-  checkJitter(r, single);
-  return rangeText(r, single);
 }
 
 // "N" or "AxB": returns {A, B}, 0 when malformed.
@@ -163,20 +137,6 @@ std::string canonicalSamples(std::string_view text) {
   return std::to_string(parseSamples(text));
 }
 
-// A parameter's range as the resolution reads it: a ParamConflict naming the key.
-scratch::Range rangeOf(const std::string& key, const std::string& text,
-                       void (*check)(const scratch::Range&)) {
-  try {
-    const scratch::Range r = parseRange(text);
-    check(r);
-    return r;
-  } catch (const ParamConflict&) {
-    throw;
-  } catch (const ParamError& e) {
-    throw ParamConflict(key, e.what());
-  }
-}
-
 }  // namespace
 
 std::vector<std::string> pitsPresetNames() {
@@ -198,24 +158,28 @@ const ParamTable<PitsParams>& pitsTable() {
     t.choice("preset", &P::preset, presets,
              "a map of the paper; the keys given override it:" + presetHelp)
         .text("size", &P::size, "N (square) or WxH, 1 to 32768 a side", canonicalSize, "pixels")
+        .unit("pixels")
         .integer("count", &P::count, 0, kMaxCount, "number of pits")
         .real("coverage", &P::coverage, 0, 1,
               "instead of count: add pits until this fraction of the tile is carved, in (0, 1]")
-        .text("radius", &P::radius, "R or a range A:B, > 0", canonicalRange<checkRadius>,
-              "pit radius across, tile units (0.01 = 1% of the tile)")
+        .range("radius", &P::radius, "R or a range A:B, > 0", checkRadius,
+               "pit radius across (0.01 = 1% of the tile)")
+        .unit("tile units")
         .choice("radius_dist", &P::radiusDist, {"uniform", "log-uniform"},
                 "how a radius range is drawn")
-        .text("depth", &P::depth, "D or a range A:B in (0, 1]", canonicalRange<checkDepth>,
-              "depth ratio, 1 = hemisphere")
-        .text("stretch", &P::stretch, "S or a range A:B, >= 1", canonicalRange<checkStretch>,
-              "length / width of the footprint (large: a scratch)")
+        .range("depth", &P::depth, "D or a range A:B in (0, 1]", checkDepth,
+               "depth ratio, 1 = hemisphere")
+        .range("stretch", &P::stretch, "S or a range A:B, >= 1", checkStretch,
+               "length / width of the footprint (large: a scratch)")
         .choice("orientation", &P::orientation, {"random", "brushed"},
                 "random (angle uniform) or brushed (angle plus jitter)")
-        .text("angle", &P::angle, "A or a range A:B (degrees)", canonicalRange<checkAngle>,
-              "brushed: direction of the long axis, degrees from +u (the tangent); write "
-              "--angle=-10:10 for a negative start")
-        .text("jitter", &P::jitter, "J >= 0 or a range A:B (degrees)", canonicalJitter,
-              "brushed: added to the angle, degrees: J (uniform in [-J, J]) or A:B")
+        .range("angle", &P::angle, "A or a range A:B (degrees)", checkAngle,
+               "brushed: direction of the long axis, degrees from +u (the tangent); write "
+               "--angle=-10:10 for a negative start")
+        .unit("degrees")
+        .range("jitter", &P::jitter, "J >= 0 or a range A:B (degrees)", checkJitter,
+               "brushed: added to the angle, degrees: J (uniform in [-J, J]) or A:B")
+        .unit("degrees")
         .choice("placement", &P::placement, {"random", "blue-noise"},
                 "random (uniform centres) or blue-noise (Lloyd-relaxed on the torus: evenly "
                 "spread)")
@@ -279,12 +243,14 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
   out.directx = p.convention == "directx";
   if (p.bits != 8 && p.bits != 16) throw ParamConflict("bits", "must be 8 or 16");
 
-  // The pits (libscratch checks again).
+  // The pits: each range as the table checked it (libscratch checks its preconditions
+  // again); here the rules between keys.
+  const auto asRange = [](const ParamRange& r) { return scratch::Range{r.lo, r.hi, false}; };
   auto& d = out.distribution;
-  d.radius = rangeOf("radius", p.radius, checkRadius);
+  d.radius = asRange(p.radius);
   d.radius.logUniform = p.radiusDist == "log-uniform";
-  d.depth = rangeOf("depth", p.depth, checkDepth);
-  d.stretch = rangeOf("stretch", p.stretch, checkStretch);
+  d.depth = asRange(p.depth);
+  d.stretch = asRange(p.stretch);
   if (!(d.radius.hi * d.stretch.hi < scratch::kMaxFootprint))
     throw ParamConflict(
         "radius",
@@ -301,14 +267,9 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
   if (angled && !has("orientation")) p.orientation = "brushed";
   const bool brushed = p.orientation == "brushed";
   d.orientation = brushed ? scratch::Orientation::Brushed : scratch::Orientation::Random;
-  const scratch::Range angleDeg = rangeOf("angle", p.angle, checkAngle);
-  scratch::Range jitterDeg = rangeOf("jitter", p.jitter, checkAngle);
-  const bool singleJitter = p.jitter.find_first_of(":,") == std::string::npos;
-  keyed("jitter", [&] {
-    checkJitter(jitterDeg, singleJitter);
-    return 0;
-  });
-  if (singleJitter) jitterDeg = {-jitterDeg.lo, jitterDeg.lo, false};
+  const scratch::Range angleDeg = asRange(p.angle);
+  const scratch::Range jitterDeg =
+      p.jitter.single ? scratch::Range{-p.jitter.lo, p.jitter.lo, false} : asRange(p.jitter);
   d.angle = {angleDeg.lo * kPi / 180, angleDeg.hi * kPi / 180, false};
   d.jitter = {jitterDeg.lo * kPi / 180, jitterDeg.hi * kPi / 180, false};
   try {

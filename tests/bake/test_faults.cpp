@@ -117,13 +117,14 @@ TEST(StageFaults, AFullDiskInThePitsStageKeepsItsEarlierMaps) {
   expectEveryFaultKeepsTheSet(
       "pits",
       [](const fs::path& dir, int version) {
+        scene::PitsParams p;
+        p.size = "64";
+        p.count = 30;
+        p.radius = scene::ParamRange::fixed(0.08);
+        p.samples = "1";
+        p.seed = uint64_t(3 + version);
         bake::PitsRequest r;
-        r.params.size = "64";
-        r.params.count = 30;
-        r.params.radius = "0.08";
-        r.params.samples = "1";
-        r.params.seed = uint64_t(3 + version);
-        r.given = {"size", "count", "radius", "samples", "seed"};
+        r.pits = scene::resolvePits(p, {"size", "count", "radius", "samples", "seed"});
         r.normalMap = dir / "n.png";
         r.height = dir / "h.exr";
         r.ids = dir / "ids.png";
@@ -194,16 +195,18 @@ bool stopNow() {
 
 TEST(StageFaults, AnInterruptAtTheCommitIsInterruptedAndKeepsTheSet) {
   const fs::path dir = testing_cli::scratchDir("faults-commit-interrupt");
+  scene::PitsParams p;
+  p.size = "32";
+  p.count = 10;
+  p.samples = "1";
   bake::PitsRequest r;
-  r.params.size = "32";
-  r.params.count = 10;
-  r.params.samples = "1";
-  r.given = {"size", "count", "samples", "seed"};
+  r.pits = scene::resolvePits(p, {"size", "count", "samples", "seed"});
   r.normalMap = dir / "n.png";
   r.height = dir / "h.exr";
   bake::runPits(r, bake::Progress::none());
   const Files before = filesUnder(dir);
-  r.params.seed = 99;
+  p.seed = 99;
+  r.pits = scene::resolvePits(p, {"size", "count", "samples", "seed"});
   // The stage's own progress never says stop: only the file layer's check does.
   render::setInterruptCheck(&stopNow);
   gStop = true;

@@ -120,8 +120,7 @@ bits = 8
                                            "s.toml", dir);
   ASSERT_TRUE(s.pits);
   bake::PitsRequest request;
-  request.params = s.pits->params;
-  request.given = s.pits->given;
+  request.pits = s.pits->resolved;
   request.normalMap = dir / "scene.png";
   request.height = dir / "scene_h.exr";
   bake::runPits(request, bake::Progress::none());
@@ -146,7 +145,12 @@ bits = 8
   }
   EXPECT_EQ(given, s.pits->given);
   EXPECT_EQ(table.key(scene::resolvePits(fromFlags, given).params),
-            table.key(scene::resolvePits(s.pits->params, s.pits->given).params));
+            table.key(s.pits->resolved.params));
+  // The scene holds the ranges typed, as written.
+  EXPECT_EQ(s.pits->params.radius, (scene::ParamRange{0.01, 0.04, false}));
+  EXPECT_EQ(s.pits->params.jitter, scene::ParamRange::fixed(5));
+  EXPECT_EQ(s.pits->where.at("radius").line, 4);
+  EXPECT_EQ(s.pits->where.at("radius").key, "normal_map.pits.radius");
   // A change of one parameter changes the key.
   fromFlags.seed = 10;
   EXPECT_NE(table.key(fromFlags), table.key(s.pits->params));
@@ -162,14 +166,13 @@ TEST(Stages, APresetInASceneIsThePresetOfTheFlags) {
   const scene::Scene s = scene::parseScene(
       "[normal_map.pits]\npreset = \"fig9d\"\nsize = 64\ncount = 12\n", "s.toml", dir);
   bake::PitsRequest request;
-  request.params = s.pits->params;
-  request.given = s.pits->given;
+  request.pits = s.pits->resolved;
   request.normalMap = dir / "scene.png";
   bake::runPits(request, bake::Progress::none());
   EXPECT_EQ(readFile(dir / "scene.png"), readFile(dir / "flags.png"));
-  const scene::ResolvedPits r = scene::resolvePits(request.params, request.given);
+  const scene::ResolvedPits& r = request.pits;
   EXPECT_EQ(r.params.orientation, "brushed");  // the preset's
-  EXPECT_EQ(r.params.stretch, "3:6");
+  EXPECT_EQ(scene::detail::toText(r.params.stretch), "3:6");
   EXPECT_EQ(r.width, 64);  // the scene's
   EXPECT_EQ(r.generate.count, 12u);
 }
@@ -313,13 +316,15 @@ TEST(Stages, ByteIdenticalAcrossThreadCountsAndDirectories) {
 TEST(Stages, NormalsAreUnitLengthUnlessTheMeanIsAsked) {
   const fs::path dir = testing_cli::scratchDir("stages-unit");
   const auto bakeMap = [&](const fs::path& path, const std::string& length, int64_t bits) {
+    scene::PitsParams params;
+    params.preset = "fig4-brushed";
+    params.size = "256";
+    params.normalLength = length;
+    params.bits = bits;
+    params.exrType = "float";
     bake::PitsRequest request;
-    request.params.preset = "fig4-brushed";
-    request.params.size = "256";
-    request.params.normalLength = length;
-    request.params.bits = bits;
-    request.params.exrType = "float";
-    request.given = {"preset", "size", "normal_length", "bits", "exr_type"};
+    request.pits =
+        scene::resolvePits(params, {"preset", "size", "normal_length", "bits", "exr_type"});
     request.normalMap = path;
     bake::runPits(request, bake::Progress::none());
     const render::FloatImage img = render::readImage(path);
@@ -350,17 +355,19 @@ TEST(Stages, NormalsAreUnitLengthUnlessTheMeanIsAsked) {
 
 TEST(Stages, MomentsReadByChannelNameAreWhatTheNamesSay) {
   const fs::path dir = testing_cli::scratchDir("stages-moments");
+  scene::PitsParams params;
+  params.size = "40";
+  params.count = 30;
+  params.radius = {0.03, 0.08, false};
+  params.stretch = {1, 2, false};
+  params.exrType = "float";
+  std::set<std::string> given = {"size", "count", "radius", "stretch", "exr_type"};
   bake::PitsRequest request;
-  request.params.size = "40";
-  request.params.count = 30;
-  request.params.radius = "0.03:0.08";
-  request.params.stretch = "1:2";
-  request.params.exrType = "float";
-  request.given = {"size", "count", "radius", "stretch", "exr_type"};
+  request.pits = scene::resolvePits(params, given);
   request.moments = dir / "m.exr";
   bake::runPits(request, bake::Progress::none());
 
-  const scene::ResolvedPits resolved = scene::resolvePits(request.params, request.given);
+  const scene::ResolvedPits& resolved = request.pits;
   scratch::RasterOptions ro = resolved.raster;
   ro.wantMoments = true;
   const scratch::RasterMaps maps =
@@ -395,8 +402,9 @@ TEST(Stages, MomentsReadByChannelNameAreWhatTheNamesSay) {
             std::string::npos);
 
   // DirectX: y down flips slope.y and slope.xy, nothing else.
-  request.params.convention = "directx";
-  request.given.insert("convention");
+  params.convention = "directx";
+  given.insert("convention");
+  request.pits = scene::resolvePits(params, given);
   request.moments = dir / "dx.exr";
   bake::runPits(request, bake::Progress::none());
   const render::FloatImage dx = render::readImage(dir / "dx.exr");
@@ -429,18 +437,22 @@ TEST(Stages, ValidateRefusesAndInterruptedWritesNothing) {
   r.moments = dir / "m.png";
   EXPECT_THROW(bake::validate(r), bake::InputError);
   r.moments.clear();
-  r.params.radius = "0.3";
-  r.params.stretch = "2";
+  // The rules between keys are the resolution's, where the parameters enter: the flag
+  // named as the command line gives it (cli/params_cli.h resolvePitsFlags).
+  scene::PitsParams params;
+  params.radius = scene::ParamRange::fixed(0.3);
+  params.stretch = scene::ParamRange::fixed(2);
   try {
-    bake::validate(r);
+    scene::resolvePits(params, {"radius", "stretch"});
     ADD_FAILURE() << "no error";
-  } catch (const bake::InputError& e) {
-    EXPECT_EQ(std::string(e.what()),
+  } catch (const scene::ParamConflict& e) {
+    EXPECT_EQ(scene::pitsTable().flagMessage(params, e),
               "--radius 0.3: a pit must fit in half a tile (radius * stretch = 0.3 * 2 = 0.6; "
               "must be < 0.5)");
   }
-  r.params.radius = "0.02";
-  r.params.size = "96";
+  params.radius = scene::ParamRange::fixed(0.02);
+  params.size = "96";
+  r.pits = scene::resolvePits(params, {"radius", "stretch", "size"});
   EXPECT_EQ(bake::outputsOf(r), std::vector<fs::path>{dir / "n.png"});
   EXPECT_NO_THROW(bake::validate(r));
 

@@ -25,6 +25,8 @@ void write(const fs::path& p, const std::string& text) {
 const char* kScene = R"([material]
 ex = 100
 ey = 10
+[[light]]
+intensity = 2
 [lut]
 delta_res = 4
 h_res = 8
@@ -283,9 +285,13 @@ TEST(CliRenamed, OldRadiusKeysAreRefusedBothNamed) {
         "[outputs]\nnormal_map = \"n.png\"\n");
   const auto r = run("bake " + (dir / "s.toml").string());
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("s.toml:3,4: normal_map.pits.radius_min = 0.01 and "
-                       "normal_map.pits.radius_max = 0.03: replaced by one key, radius = [A, B] "
-                       "(here: radius = [0.01, 0.03])"),
+  // One error a key, at its line, both naming the key to write instead.
+  EXPECT_NE(r.err.find("s.toml:3: normal_map.pits.radius_min = 0.01: replaced by one key, "
+                       "radius = [A, B] (here: radius = [0.01, 0.03])\n"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("s.toml:4: normal_map.pits.radius_max = 0.03: replaced by one key, "
+                       "radius = [A, B] (here: radius = [0.01, 0.03])\n"),
             std::string::npos)
       << r.err;
   write(dir / "t.toml",
@@ -329,8 +335,9 @@ TEST(CliMessages, ValuesAsWrittenNamesAllowedAndOneLocation) {
     EXPECT_NE(r.err.find("mdfbake bake: " + path.substr(0, path.size() - c.file.size()) + c.says),
               std::string::npos)
         << r.err;
-    // The scene's path once, however it was named.
-    EXPECT_EQ(r.err.find(c.file), r.err.rfind(c.file)) << r.err;
+    // The scene's path once a line, however it was named.
+    for (const std::string& line : lines(r.err))
+      EXPECT_EQ(line.find(c.file), line.rfind(c.file)) << line;
   }
   const auto pits = run("pits --radius 0.3 --stretch 3 -o " + (dir / "x.png").string());
   EXPECT_EQ(pits.status, 2);

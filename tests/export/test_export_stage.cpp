@@ -230,7 +230,7 @@ TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
   r.exponents = dir / "lobe.exr";
   const bake::StageResult result = exportNow(r);
 
-  const scene::ResolvedPits rp = scene::resolvePits(r.scene.pits->params, r.scene.pits->given);
+  const scene::ResolvedPits& rp = r.scene.pits->resolved;
   scratch::RasterOptions ro = rp.raster;
   ro.wantMoments = true;
   const scratch::SurfaceMap surface =

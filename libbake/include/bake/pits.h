@@ -14,8 +14,9 @@
 namespace bake {
 
 struct PitsRequest {
-  scene::PitsParams params;
-  std::set<std::string> given;  // the keys of params that were given (presets fill the others)
+  // The parameters as resolved where they entered (a scene's ScenePits::resolved, or
+  // scene::resolvePits of a command's flags): the stage reads them as they are.
+  scene::ResolvedPits pits;
   // The maps to write; empty: not written. The format follows the extension: .png and .tif
   // (params.bits), .exr (params.exrType; ids always float); moments only .exr.
   fs::path normalMap, height, ids, mask, moments;
@@ -24,10 +25,10 @@ struct PitsRequest {
 // The files the request writes, normal map first, as named.
 std::vector<fs::path> outputsOf(const PitsRequest& request);
 
-// Every check that needs no computing: the parameters (scene::resolvePits), an output at
-// least, the extensions, no two outputs naming one file, writable places, an id map that
-// holds the count. Throws InputError with the flag's name in the message ("--radius 0.3:
-// a pit must fit in half a tile ...", "--ids x.png: 300 pits do not fit ...").
+// Every check of the outputs that needs no computing (the parameters were checked where
+// they were resolved): an output at least, the extensions, no two outputs naming one
+// file, writable places, an id map that holds the count. Throws InputError with the
+// flag's name in the message ("--ids x.png: 300 pits do not fit ...").
 void validate(const PitsRequest& request);
 
 // Places the pits (progress step "placing") and draws the maps in bands of rows while

@@ -1,11 +1,14 @@
 // One declaration per parameter of a stage (oiiotool's `ap.arg` is the model): its name
-// (the scene key, and the flag with '-' for '_'), its type and range, its help line. The
-// command-line parser (cli/params_cli.h), the scene reader (apply), --help, the man
-// page's key list and the content key of the bake (key) all come from the one table.
+// (the scene key, and the flag with '-' for '_'), its type and range, its help line and
+// unit. The command-line parser (cli/params_cli.h), the scene reader (apply), --help, the
+// man page's key list (a test holds them together) and the content key of the bake (key)
+// all come from the one table. Values are typed once they pass it (a range is a
+// ParamRange, not text), and each key read from a file keeps its SourceLoc.
 #pragma once
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -15,11 +18,33 @@
 
 namespace scene {
 
-// A value as it came from a scene file or a flag, before a table checks it. Arrays of
-// numbers arrive as text ("a:b" for two, "a,b,c" for more), as on the command line.
-using Scalar = std::variant<bool, int64_t, double, std::string>;
+// Where a value was written: the file as named, its line (0: not from a file, or the
+// file as a whole) and the key ("normal_map.pits.radius"). str() is the message prefix
+// "file:line: key" (pbrt's FileLoc and ErrorExit(&loc, ...)).
+struct SourceLoc {
+  std::string file;
+  int line = 0;
+  std::string key;
+  std::string str() const;
+};
 
-// A key of a scene table with its line (0: not from a file).
+// A number or a range [lo, hi], as written: `single` when one value was given (the
+// canonical text is then "lo", else "lo:hi"; a single jitter J means [-J, J]).
+struct ParamRange {
+  double lo = 0, hi = 0;
+  bool single = true;
+  static ParamRange fixed(double v) { return {v, v, true}; }
+  bool operator==(const ParamRange&) const = default;
+};
+
+// One item of an array of a scene file.
+using ArrayItem = std::variant<int64_t, double, std::string>;
+
+// A value as it came from a scene file or a flag (text), then as a table holds it once
+// checked: a Range parameter's value is a ParamRange.
+using Scalar = std::variant<bool, int64_t, double, std::string, std::vector<ArrayItem>, ParamRange>;
+
+// A key of a scene table and where it was written.
 struct RawEntry {
   std::string key;
   Scalar value;
@@ -33,6 +58,17 @@ struct RawTable {
   std::string path;  // "normal_map.pits"
   int line = 0;      // of the table's header
   std::vector<RawEntry> entries;
+};
+
+// The keys a table read, each with where it was written.
+using GivenKeys = std::map<std::string, SourceLoc>;
+
+// One error of a scene file: where, and the message after "file:line: ", which begins
+// with the key ("normal_map.pits.radius = 0.3: a pit must fit ...").
+struct Diagnostic {
+  SourceLoc loc;
+  std::string message;
+  std::string str() const;  // "file:line: message"
 };
 
 // A value a parameter does not allow: the message says what is allowed.
@@ -50,25 +86,30 @@ struct ParamConflict : ParamError {
   std::string key;
 };
 
-enum class ParamKind { Flag, Integer, Real, Choice, Text };
+enum class ParamKind { Flag, Integer, Real, Choice, Text, Range };
 
 struct ParamInfo {
   std::string name;  // scene key: snake_case
   ParamKind kind;
   std::string allowed;  // "an integer in [1, 5000000]", "one of opengl, directx", ...
   std::string help;
+  std::string unit;          // "tile units", "degrees", "pixels"; empty: none
   std::string flag() const;  // "--" + name with '-' for '_'
 };
 
 namespace detail {
 // Checks and converts `v` for the parameter `info` (numbers in range, a member of the
-// choices, integers integral); throws ParamError saying what is allowed.
+// choices, integers integral; a Range's value as a ParamRange, lo <= hi); throws
+// ParamError saying what is allowed.
 Scalar check(const ParamInfo& info, const Scalar& v, double lo, double hi,
              const std::vector<std::string>& choices);
 // Parses command-line text for the parameter's kind (then check()).
 Scalar fromText(const ParamInfo& info, std::string_view text);
-// The canonical text of a value: shortest round-trip numbers, no quotes.
+// The canonical text of a value: shortest round-trip numbers, no quotes, no "-0"; a range
+// "lo" or "lo:hi", an array its items joined by ','.
 std::string toText(const Scalar& v);
+// A value as a scene file writes it: strings quoted, arrays in brackets.
+std::string writtenText(const Scalar& v);
 }  // namespace detail
 
 template <class R>
@@ -80,14 +121,15 @@ class ParamTable {
     std::vector<std::string> choices;
     std::function<void(R&, const Scalar&)> set;
     std::function<Scalar(const R&)> get;
-    // Text parameters: checks and normalises the text (throws ParamError).
-    std::function<std::string(std::string_view)> parseText;
+    // Text and Range parameters: checks what the kind's check cannot (a range's own rule)
+    // and returns the canonical value (throws ParamError).
+    std::function<Scalar(const Scalar&)> refine;
   };
 
   explicit ParamTable(std::string table) : table_(std::move(table)) {}
 
   ParamTable& flag(std::string name, bool R::*m, std::string help) {
-    return add({{std::move(name), ParamKind::Flag, "true or false", std::move(help)},
+    return add({{std::move(name), ParamKind::Flag, "true or false", std::move(help), {}},
                 0,
                 0,
                 {},
@@ -97,9 +139,11 @@ class ParamTable {
   }
   template <class Int>
   ParamTable& integer(std::string name, Int R::*m, int64_t lo, int64_t hi, std::string help) {
-    return add({{std::move(name), ParamKind::Integer,
+    return add({{std::move(name),
+                 ParamKind::Integer,
                  "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]",
-                 std::move(help)},
+                 std::move(help),
+                 {}},
                 double(lo),
                 double(hi),
                 {},
@@ -108,21 +152,23 @@ class ParamTable {
                 {}});
   }
   ParamTable& real(std::string name, double R::*m, double lo, double hi, std::string help) {
-    return add(
-        {{std::move(name), ParamKind::Real,
-          "a number in [" + detail::toText(lo) + ", " + detail::toText(hi) + "]", std::move(help)},
-         lo,
-         hi,
-         {},
-         [m](R& r, const Scalar& v) { r.*m = std::get<double>(v); },
-         [m](const R& r) { return Scalar(r.*m); },
-         {}});
+    return add({{std::move(name),
+                 ParamKind::Real,
+                 "a number in [" + detail::toText(lo) + ", " + detail::toText(hi) + "]",
+                 std::move(help),
+                 {}},
+                lo,
+                hi,
+                {},
+                [m](R& r, const Scalar& v) { r.*m = std::get<double>(v); },
+                [m](const R& r) { return Scalar(r.*m); },
+                {}});
   }
   ParamTable& choice(std::string name, std::string R::*m, std::vector<std::string> choices,
                      std::string help) {
     std::string list;
     for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-    return add({{std::move(name), ParamKind::Choice, "one of " + list, std::move(help)},
+    return add({{std::move(name), ParamKind::Choice, "one of " + list, std::move(help), {}},
                 0,
                 0,
                 std::move(choices),
@@ -134,13 +180,33 @@ class ParamTable {
   // "WxH", lists) or throws ParamError; `allowed` says what it takes.
   ParamTable& text(std::string name, std::string R::*m, std::string allowed,
                    std::function<std::string(std::string_view)> parse, std::string help) {
-    return add({{std::move(name), ParamKind::Text, std::move(allowed), std::move(help)},
+    return add({{std::move(name), ParamKind::Text, std::move(allowed), std::move(help), {}},
                 0,
                 0,
                 {},
                 [m](R& r, const Scalar& v) { r.*m = std::get<std::string>(v); },
                 [m](const R& r) { return Scalar(r.*m); },
-                std::move(parse)});
+                [parse](const Scalar& v) { return Scalar(parse(std::get<std::string>(v))); }});
+  }
+  // A number or a range [lo, hi] (a scene's array of two, "A:B" on the command line),
+  // checked by `rule` (throws ParamError); `allowed` says what it takes.
+  ParamTable& range(std::string name, ParamRange R::*m, std::string allowed,
+                    std::function<void(const ParamRange&)> rule, std::string help) {
+    return add({{std::move(name), ParamKind::Range, std::move(allowed), std::move(help), {}},
+                0,
+                0,
+                {},
+                [m](R& r, const Scalar& v) { r.*m = std::get<ParamRange>(v); },
+                [m](const R& r) { return Scalar(r.*m); },
+                [rule](const Scalar& v) {
+                  rule(std::get<ParamRange>(v));
+                  return v;
+                }});
+  }
+  // The unit of the parameter declared last ("tile units"): shown in --help.
+  ParamTable& unit(std::string u) {
+    params_.back().info.unit = std::move(u);
+    return *this;
   }
 
   const std::string& table() const { return table_; }
@@ -154,31 +220,39 @@ class ParamTable {
   // Sets one parameter from a checked value; throws ParamError ("key = v: allowed").
   void set(R& r, const Param& p, const Scalar& v) const {
     Scalar checked = detail::check(p.info, v, p.lo, p.hi, p.choices);
-    if (p.parseText) checked = p.parseText(std::get<std::string>(checked));
+    if (p.refine) checked = p.refine(checked);
     p.set(r, checked);
   }
   void setText(R& r, const Param& p, std::string_view text) const {
     set(r, p, detail::fromText(p.info, text));
   }
 
-  // Reads a scene table into r. Returns the keys it set. Throws ParamError with the
-  // message "source:line: table.key ...: what is allowed", or naming the unknown key and
-  // listing the known keys of the table.
-  std::set<std::string> apply(R& r, const RawTable& raw, const std::string& source) const {
-    std::set<std::string> given;
+  // Reads a scene table into r. Returns the keys it set, each with where it was written.
+  // A bad key or value is a Diagnostic "source:line: table.key = value: what is allowed"
+  // (or naming the unknown key and listing the known keys of the table): added to
+  // `errors`, the other keys read on; without `errors`, thrown as a ParamError.
+  GivenKeys apply(R& r, const RawTable& raw, const std::string& source,
+                  std::vector<Diagnostic>* errors = nullptr) const {
+    GivenKeys given;
     for (const RawEntry& e : raw.entries) {
-      const Param* p = find(e.key);
-      if (!p)
-        throw ParamError(source + ":" + std::to_string(e.line) + ": unknown key '" + raw.path +
-                         "." + e.key + "' (known keys of [" + raw.path + "]: " + knownKeys() + ")");
-      try {
-        set(r, *p, e.value);
-      } catch (const ParamError& err) {
-        throw ParamError(source + ":" + std::to_string(e.line) + ": " + raw.path + "." + e.key +
-                         " = " + (e.written.empty() ? detail::toText(e.value) : e.written) + ": " +
-                         err.what());
+      const SourceLoc loc{source, e.line, raw.path + "." + e.key};
+      std::string message;
+      if (const Param* p = find(e.key)) {
+        try {
+          set(r, *p, e.value);
+          given[e.key] = loc;
+          continue;
+        } catch (const ParamError& err) {
+          message = loc.key + " = " + (e.written.empty() ? detail::toText(e.value) : e.written) +
+                    ": " + err.what();
+        }
+      } else {
+        message =
+            "unknown key '" + loc.key + "' (known keys of [" + raw.path + "]: " + knownKeys() + ")";
       }
-      given.insert(e.key);
+      Diagnostic d{loc, std::move(message)};
+      if (!errors) throw ParamError(d.str());
+      errors->push_back(std::move(d));
     }
     return given;
   }
@@ -197,17 +271,16 @@ class ParamTable {
     if (!p) return e.what();
     return p->info.flag() + " " + detail::toText(p->get(r)) + ": " + e.what();
   }
-  // "source:line: table.key = value: <reason>", the line of the key in raw (of the
-  // table's header when the key is not in the file).
-  std::string sceneMessage(const R& r, const ParamConflict& e, const RawTable& raw,
-                           const std::string& source) const {
-    int line = raw.line;
-    for (const RawEntry& entry : raw.entries)
-      if (entry.key == e.key) line = entry.line;
+  // "source:line: table.key = value: <reason>" at the key's place in `given` (the
+  // table's, `table`, when the key was not given).
+  Diagnostic sceneMessage(const R& r, const ParamConflict& e, const GivenKeys& given,
+                          const SourceLoc& table) const {
+    const auto it = given.find(e.key);
+    SourceLoc loc = it != given.end() ? it->second : table;
     const Param* p = find(e.key);
-    const std::string what =
-        p ? raw.path + "." + e.key + " = " + detail::toText(p->get(r)) : raw.path;
-    return source + ":" + std::to_string(line) + ": " + what + ": " + e.what();
+    if (p) loc.key = table.key + "." + e.key;
+    const std::string what = p ? loc.key + " = " + detail::toText(p->get(r)) : table.key;
+    return {loc, what + ": " + e.what()};
   }
 
   std::string knownKeys() const {

@@ -16,22 +16,22 @@
 
 namespace scene {
 
-// As given: ranges are text "V" or "A:B", sizes "N" or "WxH" (the table keeps each in
-// its canonical form). Lengths in tile units (the tile is the unit square of u, v),
-// angles in degrees counter-clockwise from +u.
+// As given, checked key by key by pitsTable(): ranges typed (ParamRange), sizes the text
+// "N" or "WxH" in canonical form. Lengths in tile units (the tile is the unit square of
+// u, v), angles in degrees counter-clockwise from +u.
 struct PitsParams {
   std::string preset = "none";  // a map of the paper: fills the keys not given
   std::string size = "1024";    // pixels: N or WxH
   int64_t count = 500;
   double coverage = 0;  // given: pits are added until this share of the tile is carved
-  std::string radius = "0.02";
-  std::string radiusDist = "uniform";  // uniform | log-uniform
-  std::string depth = "1";             // depth ratio, (0, 1]; 1: hemispheres
-  std::string stretch = "1";           // >= 1; long: scratches
-  std::string orientation = "random";  // random | brushed
-  std::string angle = "0";             // brushed: the long axis
-  std::string jitter = "0";            // brushed: J is uniform in [-J, J]
-  std::string placement = "random";    // random | blue-noise
+  ParamRange radius = ParamRange::fixed(0.02);
+  std::string radiusDist = "uniform";         // uniform | log-uniform
+  ParamRange depth = ParamRange::fixed(1);    // depth ratio, (0, 1]; 1: hemispheres
+  ParamRange stretch = ParamRange::fixed(1);  // >= 1; long: scratches
+  std::string orientation = "random";         // random | brushed
+  ParamRange angle = ParamRange::fixed(0);    // brushed: the long axis
+  ParamRange jitter = ParamRange::fixed(0);   // brushed: single J is uniform in [-J, J]
+  std::string placement = "random";           // random | blue-noise
   int64_t relaxIterations = 8;
   std::string samples = "4";  // N: N×N sub-samples a texel
   bool centredSamples = false;
@@ -51,7 +51,8 @@ const ParamTable<PitsParams>& pitsTable();
 // The presets' names (fig4-pits, fig4-scratches, fig4-brushed, fig9c, fig9d).
 std::vector<std::string> pitsPresetNames();
 
-// The parameters made ready for libscratch.
+// The parameters made ready for libscratch, resolved once where they enter (the scene's
+// [normal_map.pits], the flags of a command) and handed on to the stages as they are.
 struct ResolvedPits {
   PitsParams params;  // the preset's values filled in, orientation as drawn
   int width = 0, height = 0, samples = 4;

@@ -4,7 +4,8 @@
 // documented in man/mdfbake.1 (SCENE FILES).
 //
 // Scene files are strict: an unknown key, a value of the wrong type or out of range is a
-// SceneError "file:line: key: what is allowed" (the CLI exits with status 2).
+// SceneError "file:line: key: what is allowed" (the CLI exits with status 2); a file's
+// errors are reported together, up to kMaxSceneErrors of them.
 #pragma once
 
 #include <cstdint>
@@ -30,10 +31,19 @@
 
 namespace scene {
 
-// Bad scene input: a key, a value, a file the scene names.
+// Bad scene input: a key, a value, a file the scene names. A scene file's errors are
+// in `diagnostics` (the first kMaxSceneErrors, by line; `total` counts them all), and
+// what() is their lines, "file:line: key ...: what is allowed", one a line, then
+// "N more errors" past the limit. An error not of the file's text has no diagnostics.
 struct SceneError : render::InputError {
   using render::InputError::InputError;
+  SceneError(std::vector<Diagnostic> all);
+  std::vector<Diagnostic> diagnostics;
+  size_t total = 0;
 };
+
+// The errors of one scene file shown at most (the rest are counted).
+inline constexpr size_t kMaxSceneErrors = 20;
 
 // A scene file is text of a few kilobytes; past this it is refused unread.
 inline constexpr uint64_t kMaxSceneBytes = uint64_t(1) << 20;
@@ -47,11 +57,19 @@ struct SceneLight {
 };
 
 // [normal_map.pits]: the parameters of the pits stage (scene/pits_params.h, read by
-// pitsTable()) and the keys the file gave (a preset fills the others). The table's
-// convention is [normal_map] convention when only that one is given.
+// pitsTable()), the keys the file gave (a preset fills the others) with where, and the
+// parameters resolved once for the stages (resolvePits). The table's convention is
+// [normal_map] convention when only that one is given.
 struct ScenePits {
   PitsParams params;
   std::set<std::string> given;
+  GivenKeys where;  // the keys of the file, each with its place
+  SourceLoc table;  // the table's header: key "normal_map.pits"
+  ResolvedPits resolved;
+  // Resolves params and given into resolved: where the scene is read, and again where a
+  // command's flags change params (cli/cmd_reference.cpp, cmd_export.cpp). Throws
+  // ParamConflict.
+  void resolve();
 };
 
 struct SceneVariation {
@@ -84,6 +102,8 @@ struct SceneInput {
 struct Scene {
   std::string name;   // built-in name or the file's path
   std::string title;  // above the contact sheet
+  // Where each key of the file was written ("camera.position"; of [[light]], the last).
+  GivenKeys where;
 
   // [render]
   int size = 512;
@@ -167,6 +187,14 @@ const std::vector<std::string>& builtinSceneNames();
 std::string_view builtinSceneText(std::string_view name);  // throws SceneError
 Scene builtinScene(std::string_view name);
 
+// What a scene file allows but likely does not mean, each at the key to change, for a
+// scene that renders (no [outputs], or one of preview, cost_table, reference, report): one
+// that lights nothing (no [[light]] and no environment, or all of zero intensity), a camera
+// that sees none of the geometry (the shape's bounding sphere outside the view cone; a
+// mesh, whose bounds the model does not know, and a scene without [camera] are framed
+// and not checked). The bake prints them on standard error and goes on (exit 0).
+std::vector<Diagnostic> sceneWarnings(const Scene& scene);
+
 // The in-memory inputs of a scene.
 struct SceneAssets {
   std::optional<render::FloatImage> normalMap;    // RGB = (n + 1)/2
@@ -201,8 +229,8 @@ void checkSceneInput(const Scene& scene, const SceneInput& in);
 // file. Throws SceneError for a repeat outside [1e-4, 1e4]. loadSceneAssets calls it.
 void resolveTiling(const Scene& scene, SceneAssets& a);
 
-// [normal_map.pits] resolved (scene/pits_params.h resolvePits). Throws SceneError.
-ResolvedPits resolveScenePits(const ScenePits& pits);
+// [normal_map.pits] as resolved when it was read or last changed (ScenePits::resolve).
+const ResolvedPits& resolveScenePits(const ScenePits& pits);
 
 // The pits of [normal_map.pits] as libscratch generates them (the very pits the normal
 // map is rasterised from; the reference traces them). Throws SceneError.
