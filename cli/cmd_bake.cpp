@@ -98,7 +98,7 @@ int bakeOne(const BakeOptions& o, const std::string& source) {
     const std::string name = job.source;
     const std::vector<scene::Diagnostic> warnings = scene::sceneWarnings(job.scene);
     result["warnings"] = diagnosticsJson(warnings, source);
-    if (!o.common.quiet && !o.common.json)
+    if (!o.common.json)  // --quiet too: a warning is not a note
       for (const scene::Diagnostic& w : warnings)
         printLines("bake", scene::Diagnostic{w.loc, "warning: " + w.message}.str(), source);
     bake::Bake engine(std::move(job), {o.force, o.allowOutside, o.depfile, o.depfileTarget});

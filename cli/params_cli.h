@@ -13,6 +13,13 @@
 
 namespace cli {
 
+// A parameter's --help line: its help, what it allows, its unit and its scene key
+// ("[normal_map.pits] radius", "normal_map.pits.radius").
+inline std::string paramHelp(const scene::ParamInfo& info, const std::string& sceneKey) {
+  return info.help + " (" + info.allowed + (info.unit.empty() ? "" : "; " + info.unit) +
+         "; scene: " + sceneKey + ")";
+}
+
 // Adds every parameter of `table` to `cmd`, writing into `request` when given on the
 // command line; `given` (may be null) collects the names of those given. A bad value is
 // a CLI11 validation error naming the flag and what it allows (exit status 2).
@@ -21,9 +28,7 @@ void addParams(CLI::App& cmd, const scene::ParamTable<R>& table, R& request,
                std::set<std::string>* given = nullptr) {
   for (const auto& p : table.params()) {
     const std::string flag = p.info.flag();
-    const std::string help = p.info.help + " (" + p.info.allowed +
-                             (p.info.unit.empty() ? "" : "; " + p.info.unit) + "; scene: [" +
-                             table.table() + "] " + p.info.name + ")";
+    const std::string help = paramHelp(p.info, "[" + table.table() + "] " + p.info.name);
     auto apply = [&table, &p, &request, given, flag](const std::string& text) {
       try {
         table.setText(request, p, text);

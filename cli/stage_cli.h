@@ -9,6 +9,7 @@
 #include <string>
 
 #include "bake/overrides.h"
+#include "params_cli.h"
 #include "scene/scene.h"
 
 namespace cli {
@@ -29,7 +30,7 @@ inline void addOverrides(CLI::App& cmd, const bake::OverrideTable& table,
             throw CLI::ValidationError(flag, flag + " " + text + ": " + e.what());
           }
         },
-        o.info.help + " (" + o.info.allowed + "; scene: " + o.key + ")");
+        paramHelp(o.info, o.key));
   }
 }
 

@@ -60,7 +60,7 @@ class TableReader {
     if (!n) return;
     const auto v = n->value<double>();
     if (!v || !(n->is_integer() || n->is_floating_point()))
-      return fail(n, fmt::format("{}: expected a number", where(key)));
+      return fail(n, fmt::format("{} = {}: expected a number", where(key), written(*n)));
     if (!std::isfinite(*v) || *v < lo || *v > hi)
       return fail(n, fmt::format("{} = {}: must be in [{}, {}]", where(key), written(*n), lo, hi));
     out = *v;
@@ -79,7 +79,8 @@ class TableReader {
   void boolean(std::string_view key, bool& out) {
     const toml::node* n = node(key);
     if (!n) return;
-    if (!n->is_boolean()) return fail(n, fmt::format("{}: expected true or false", where(key)));
+    if (!n->is_boolean())
+      return fail(n, fmt::format("{} = {}: expected true or false", where(key), written(*n)));
     out = *n->value<bool>();
   }
   // A string, one of `allowed` when given; false when absent or bad.

@@ -127,9 +127,9 @@ TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
   };
   const std::vector<Case> cases = {
       {"[outputs]\nlut = \"a.exr\"\nlutt = \"b.exr\"\n", "s.toml:3: unknown key 'outputs.lutt'"},
-      {"[outputs]\nlut = 3\n", "s.toml:2: outputs.lut: expected a string"},
+      {"[outputs]\nlut = 3\n", "s.toml:2: outputs.lut = 3: expected a string"},
       {"[material]\nex = \"high\"\n[outputs]\nlut = \"a.exr\"\n",
-       "s.toml:2: material.ex: expected a number"},
+       "s.toml:2: material.ex = \"high\": expected a number"},
       {"[outputs]\nlut = \"../escape.exr\"\n",
        "s.toml:2: outputs.lut = \"../escape.exr\" is outside the output directory"},
       {"[outputs]\nnormal_map = \"n.png\"\n",
@@ -330,7 +330,8 @@ TEST(Bake, SeveralScenesInParallelOneFailing) {
   const auto r = run("bake --quiet --jobs 2 " + (dir / "a.toml").string() + " " +
                      (dir / "bad.toml").string() + " " + (dir / "b.toml").string());
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find("bad.toml:2: outputs.lut: expected a string"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.toml:2: outputs.lut = 1: expected a string"), std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("1 of 3 scenes failed"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir / "out/lut.exr"));
   EXPECT_TRUE(fs::exists(dir / "out-b/lut.exr"));

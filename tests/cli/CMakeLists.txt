@@ -1,4 +1,5 @@
-mdf_add_test(test_cli SOURCES test_eval.cpp test_lut.cpp test_man.cpp test_command_line.cpp LIBS mdf::mdf mdf::render)
+mdf_add_test(test_cli SOURCES test_eval.cpp test_lut.cpp test_man.cpp test_command_line.cpp
+             test_scene_messages.cpp LIBS mdf::mdf mdf::render nlohmann_json::nlohmann_json)
 target_link_libraries(test_cli PRIVATE util)  # forkpty
 
 # cmake --install puts the program and the man page where `man mdfbake` finds them.

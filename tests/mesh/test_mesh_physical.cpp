@@ -88,7 +88,7 @@ TEST(MeshPhysicalSize, BothKeysOrAValueNotAboveZeroAreSceneErrorsWithTheLine) {
       {"tiling = 2\ntile_size = 0.5", "s.toml:5: normal_map.tile_size and normal_map.tiling"},
       {"texel_density = 0", "s.toml:4: normal_map.texel_density = 0: must be a finite number > 0"},
       {"tile_size = -1", "s.toml:4: normal_map.tile_size = -1: must be a finite number > 0"},
-      {"tile_size = \"big\"", "s.toml:4: normal_map.tile_size: expected a number"}};
+      {"tile_size = \"big\"", "s.toml:4: normal_map.tile_size = \"big\": expected a number"}};
   for (const auto& [keys, what] : cases) {
     try {
       scene::parseScene(sceneText("m.obj", keys), "s.toml", dir.d);
