@@ -176,17 +176,10 @@ Job makeJob(const ExportRequest& r) {
         "{}: the export needs a surface: [normal_map.pits] or a [normal_map] file, and the "
         "scene has no normal map",
         s.name));
-  const auto& table = scene::pitsTable();
   if (!s.pits)
     job.pits.directx = s.normalMapDirectX;  // its size is known once read
   else
-    try {
-      job.pits = scene::resolvePits(s.pits->params, s.pits->given);
-    } catch (const scene::ParamConflict& e) {
-      throw InputError(table.flagMessage(scene::applyPreset(s.pits->params, s.pits->given), e));
-    } catch (const scene::ParamError& e) {
-      throw InputError(e.what());
-    }
+    job.pits = s.pits->resolved;
   const ExportParams& p = r.params;
   job.encoding = p.normalFormat == "rg8"       ? render::NormalEncoding::Rg8
                  : p.normalFormat == "rg16"    ? render::NormalEncoding::Rg16
