@@ -196,8 +196,7 @@ TEST(ExportTargets, AnArtistsMapRoundTrips) {
     generated.roughnessMap = dir / "gen_rough.png";
     bake::runExport(generated, bake::Progress::none());
     bake::PitsRequest p;
-    p.params = generated.scene.pits->params;
-    p.given = generated.scene.pits->given;
+    p.pits = generated.scene.pits->resolved;
     p.normalMap = dir / "artist.png";
     bake::runPits(p, bake::Progress::none());
 
