@@ -20,17 +20,16 @@
 #include <optional>
 #include <sstream>
 
+#include "cgal/uv_charts.h"
 #include "files/atomic_file.h"
+#include "geom/mesh.h"
+#include "geom/mesh_uv.h"
+#include "meshio/mesh_file.h"
 #include "oiio/image_io.h"
 #include "texture/ktx2.h"
-#include "geom/mesh.h"
-#include "meshio/mesh_file.h"
-#include "cgal/uv_charts.h"
-#include "geom/mesh_uv.h"
 #ifdef MDF_HAVE_EMBREE
 #include "reference/occlusion.h"
 #endif
-#include "texture/texture_export.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"

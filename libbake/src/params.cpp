@@ -331,7 +331,7 @@ ScenePits& pitsOf(Scene& s) {
 }
 // A flag that sets a key of [normal_map.pits]: the pits table's own declaration of the key
 // (its name, what it allows, its help), the scene's pits resolved again with it (a pit
-// that no longer fits, ...). count 0 is a flat plane: no pits.
+// that does not fit with the new value, ...). count 0 is a flat plane: no pits.
 SceneOverride pitsOverride(const std::string& name, const std::string& more = "") {
   const auto* p = scene::pitsTable().find(name);
   if (!p) throw std::logic_error("no pits parameter " + name);

@@ -10,20 +10,14 @@
 #include <stdexcept>
 
 #include "embree/ray_scene.h"
+#include "scratch/hash.h"
 
 namespace render {
 
 namespace {
 
-// SplitMix64: the texel's own stream, so that the result does not depend on the threads.
-uint64_t mix(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
 double uniform(uint64_t& state) {
-  state = mix(state);
+  state = scratch::splitMix64(state);
   return double(state >> 11) * 0x1.0p-53;
 }
 
@@ -67,7 +61,7 @@ std::vector<float> ambientOcclusion(const OcclusionInput& in) {
       const double a = -1 / (sign + n[2]), b = n[0] * n[1] * a;
       const double tx[3] = {1 + sign * n[0] * n[0] * a, sign * b, -sign * n[0]};
       const double ty[3] = {b, sign + n[1] * n[1] * a, -double(n[1])};
-      uint64_t state = mix(in.seed ^ mix(t));
+      uint64_t state = scratch::splitMix64(in.seed ^ scratch::splitMix64(t));
       int open = 0;
       for (int k = 0; k < in.rays; ++k) {
         // Cosine-weighted, stratified in the ray index's share of the unit square.

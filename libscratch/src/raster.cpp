@@ -18,17 +18,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "scratch/hash.h"
+
 namespace scratch {
 
 namespace {
 
-// SplitMix64's finaliser: the per-texel jitter seed.
-uint64_t mix64(uint64_t z) {
-  z += 0x9e3779b97f4a7c15ull;
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
 
 // mask ? a : b with mask all ones or all zeros, bitwise: GCC 12 turns several `?:` on
 // one condition into a branch, which stops it vectorising the loop; this it vectorises.
@@ -272,7 +267,7 @@ class Rasterizer {
     ys_.resize(xs_.size());
     for (int j = 0; j < tt; ++j)
       for (int i = 0; i < tt; ++i) {
-        uint64_t state = mix64(o_.seed ^ mix64((uint64_t(uint32_t(j)) << 32) | uint32_t(i)));
+        uint64_t state = splitMix64(o_.seed ^ splitMix64((uint64_t(uint32_t(j)) << 32) | uint32_t(i)));
         for (int bb = 0; bb < n; ++bb)
           for (int a = 0; a < n; ++a) {
             const size_t k = size_t((j * n + bb) * stride_ + i * n + a);

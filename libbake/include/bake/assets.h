@@ -10,10 +10,10 @@
 #include <optional>
 
 #include "bake/surface.h"
-#include "mdf/lut.h"
-#include "oiio/image_io.h"
 #include "geom/mesh.h"
 #include "geom/mesh_uv.h"
+#include "mdf/lut.h"
+#include "oiio/image_io.h"
 #include "scene/scene.h"
 #include "scratch/pits.h"
 
