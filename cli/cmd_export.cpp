@@ -8,6 +8,7 @@
 #include <set>
 
 #include "bake/export.h"
+#include "bake/overrides.h"
 #include "commands.h"
 #include "common.h"
 #include "params_cli.h"
@@ -49,7 +50,7 @@ int runExportCommand(ExportOptions& o) {
   bake::ExportRequest& rq = o.request;
   rq.scene = o.scene.file.empty()
                  ? scene::builtinScene(o.scene.name.empty() ? "default" : o.scene.name)
-                 : scene::loadScene(o.scene.file);
+                 : scene::loadScene(o.scene.file, &bake::stageTableChecks());
   bake::applyOverrides(exportOverrides(), o.overrides, rq.scene);
   // The pits: the flags' alone when no scene is named, when --preset is given (a preset
   // replaces the scene's table) or when the scene has none; else the scene's

@@ -6,6 +6,7 @@
 #include <memory>
 #include <set>
 
+#include "bake/overrides.h"
 #include "bake/preview.h"
 #include "commands.h"
 #include "common.h"
@@ -58,7 +59,7 @@ int runPreviewCommand(const PreviewOptions& o) {
   bake::PreviewRequest rq;
   rq.scene = o.scene.file.empty()
                  ? scene::builtinScene(o.scene.name.empty() ? "default" : o.scene.name)
-                 : scene::loadScene(o.scene.file);
+                 : scene::loadScene(o.scene.file, &bake::stageTableChecks());
   bake::applyOverrides(bake::previewOverrides(), o.overrides, rq.scene);
   rq.params = bake::stageParams(bake::previewTable(), rq.scene, o.flags, o.given);
   rq.sheet = o.common.output.empty() ? "preview.png" : o.common.output;

@@ -17,6 +17,7 @@
 #include <set>
 
 #include "bake/assets.h"
+#include "bake/overrides.h"
 #include "files/atomic_file.h"
 
 namespace bake {
@@ -58,7 +59,7 @@ BakeJob loadJob(const std::string& source, const fs::path& outDir) {
   } else {
     job.source = source;
     job.sceneFile = fs::absolute(source).lexically_normal();
-    job.scene = scene::loadScene(job.sceneFile);
+    job.scene = scene::loadScene(job.sceneFile, &stageTableChecks());
   }
   if (!job.scene.outputs)
     throw InputError(source +

@@ -5,10 +5,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "bake/export.h"
 #include "bake/overrides.h"
 #include "bake/preview.h"
 #include "bake/reference.h"
 #include "bake/report.h"
+#include "bake/shader.h"
 #include "gl/gl_context.h"
 #include "gl/preview_renderer.h"
 #include "mdf/metals.h"
@@ -464,6 +466,32 @@ void applyOverrides(const OverrideTable& table, const OverrideValues& given, Sce
       throw ParamError(o.info.flag() + " " + scene::detail::toText(it->second) + ": " + e.what());
     }
   }
+}
+
+namespace {
+
+template <class R>
+void addCheck(scene::StageTableChecks& checks, const scene::ParamTable<R>& table) {
+  checks[table.table()] = [&table](const scene::RawTable& raw, const std::string& source,
+                                   std::vector<scene::Diagnostic>& errors) {
+    R r{};
+    table.apply(r, raw, source, &errors);
+  };
+}
+
+}  // namespace
+
+const scene::StageTableChecks& stageTableChecks() {
+  static const scene::StageTableChecks checks = [] {
+    scene::StageTableChecks c;
+    addCheck(c, previewTable());
+    addCheck(c, referenceTable());
+    addCheck(c, reportTable());
+    addCheck(c, exportTable());
+    addCheck(c, shaderTable());
+    return c;
+  }();
+  return checks;
 }
 
 }  // namespace bake

@@ -1,6 +1,8 @@
 // The reference stage (bake/reference.h).
 #include "bake/reference.h"
 
+#include "bake/overrides.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -67,7 +69,7 @@ std::string referenceKey(const Scene& scene, const ReferenceParams& p) {
 #ifndef MDF_HAVE_EMBREE
 Scene loadReferenceScene(const std::string& file, const std::string& name) {
   return file.empty() ? scene::builtinScene(name.empty() ? "default" : name)
-                      : scene::loadScene(file);
+                      : scene::loadScene(file, &stageTableChecks());
 }
 StageResult runReference(const ReferenceRequest&, Progress&) {
   throw std::runtime_error(

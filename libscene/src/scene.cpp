@@ -341,7 +341,7 @@ SceneError::SceneError(std::vector<Diagnostic> all)
 }
 
 Scene parseScene(std::string_view text, const std::string& sourceName,
-                 const std::filesystem::path& baseDir) {
+                 const std::filesystem::path& baseDir, const StageTableChecks* checks) {
   toml::table root;
   try {
     root = toml::parse(text, sourceName);
@@ -603,6 +603,10 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
   for (const char* stage : {"preview", "reference", "report", "export", "shader"})
     if (const toml::table* t = top.subtable(stage))
       s.stageTables[stage] = rawTable(*t, stage, sourceName, errors);
+  if (checks)
+    for (const auto& [name, raw] : s.stageTables)
+      if (const auto it = checks->find(name); it != checks->end())
+        it->second(raw, sourceName, errors);
   top.finish();
   for (const std::string& t : s.techniques) {
     static const std::vector<std::string> known = {
@@ -620,14 +624,14 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
   return s;
 }
 
-Scene loadScene(const std::filesystem::path& path) {
+Scene loadScene(const std::filesystem::path& path, const StageTableChecks* checks) {
   std::string text;
   try {
     text = render::readRegularFile(path, kMaxSceneBytes);
   } catch (const render::InputError& e) {
     throw SceneError(fmt::format("cannot read the scene file {}", e.what()));
   }
-  return parseScene(text, path.string(), path.parent_path());
+  return parseScene(text, path.string(), path.parent_path(), checks);
 }
 
 std::vector<Diagnostic> sceneWarnings(const Scene& s) {

@@ -51,6 +51,33 @@ TEST(CliSceneErrors, EveryErrorOfTheFileOnItsOwnPrefixedLine) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// The stages' own tables ([preview], [export], ...) are read by their stages' tables, and
+// their errors come out with the rest of the file's, in line order.
+TEST(CliSceneErrors, TheStagesTablesErrorsComeWithTheRest) {
+  const fs::path dir = testing_cli::scratchDir("scene-errors-stages");
+  writeFile(dir / "s.toml",
+            "[normal_map.pits]\n"
+            "count = -1\n"
+            "[preview]\n"
+            "gl = \"vulkan\"\n"
+            "size = 9000\n"
+            "[export]\n"
+            "normal_format = \"bc7\"\n"
+            "[outputs]\n"
+            "preview = \"p.png\"\n");
+  const std::string scene = (dir / "s.toml").string();
+  const auto r = run("bake " + shellQuote(scene));
+  EXPECT_EQ(r.status, 2) << r.err;
+  const std::vector<std::string> lines = linesOf(r.err);
+  ASSERT_EQ(lines.size(), 4u) << r.err;
+  const char* expected[] = {":2: normal_map.pits.count = -1", ":4: preview.gl = \"vulkan\"",
+                            ":5: preview.size = 9000", ":7: export.normal_format = \"bc7\""};
+  for (size_t k = 0; k < 4; ++k)
+    EXPECT_EQ(lines[k].rfind("mdfbake bake: " + scene + expected[k], 0), 0u) << lines[k];
+  EXPECT_NE(lines[1].find("auto, osmesa, egl"), std::string::npos) << lines[1];
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 TEST(CliSceneErrors, JsonGivesEachErrorAsAnObject) {
   const fs::path dir = testing_cli::scratchDir("scene-errors-json");
   writeFile(dir / "s.toml", kThreeErrors);

@@ -171,8 +171,8 @@ void checkVerdictColumns(const std::vector<std::map<std::string, std::string>>& 
     EXPECT_EQ(j["rows"][k]["pareto"].get<bool>(), rows[k].at("pareto") == "true");
     EXPECT_EQ(j["rows"][k]["rank"].get<int>(), std::stoi(rows[k].at("rank")));
   }
-  // Each budget's choice: within budget × nmap_1spp's frame, and no row within it ranked
-  // better.
+  // Each budget's choice: within budget × nmap_1spp's frame, no better than flat left out,
+  // and no row within it ranked better.
   double nmap = 0;
   for (const auto& r : rows)
     if (r.at("id") == "nmap_1spp") nmap = std::stod(r.at("frame_ms"));
@@ -182,7 +182,8 @@ void checkVerdictColumns(const std::vector<std::map<std::string, std::string>>& 
     int bestRank = 1 << 30;
     std::string best;
     for (const auto& r : rows)
-      if (std::stod(r.at("frame_ms")) <= limit * (1 + 1e-5) && std::stoi(r.at("rank")) < bestRank)
+      if (!isFlat(r) && std::stod(r.at("frame_ms")) <= limit * (1 + 1e-5) &&
+          std::stoi(r.at("rank")) < bestRank)
         bestRank = std::stoi(r.at("rank")), best = r.at("id");
     EXPECT_EQ(b.at("best").is_null() ? "" : b.at("best").get<std::string>(), best) << b;
   }

@@ -45,6 +45,11 @@ void applyOverrides(const OverrideTable& table, const OverrideValues& given, sce
 // A stage's parameters: R's defaults, then the scene's table [table.table()] when the scene
 // has one (ParamError "file:line: ..." for a bad key), then those of `flags` named in
 // `given` (the command line wins).
+// The readers of [preview], [reference], [report], [export] and [shader] (each stage's
+// ParamTable), for scene::loadScene: a scene file's errors in those tables come out with
+// the rest of its errors.
+const scene::StageTableChecks& stageTableChecks();
+
 template <class R>
 R stageParams(const scene::ParamTable<R>& table, const scene::Scene& s, const R& flags = R{},
               const std::set<std::string>& given = {}) {

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <numbers>
 
+#include "bake/overrides.h"
 #include "bake/reference.h"
 #include "reference/reference_pits.h"
 #include "stage_util.h"
@@ -126,7 +127,7 @@ Scene loadReferenceScene(const std::string& file, const std::string& name) {
   if (!file.empty() && !name.empty())
     throw InputError(fmt::format("give a scene file ({}) or --scene {}, not both", file, name));
   return file.empty() ? referenceBuiltinScene(name.empty() ? "default" : name)
-                      : scene::loadScene(file);
+                      : scene::loadScene(file, &stageTableChecks());
 }
 
 ReferenceRun runReferenceRender(const TracedScene& traced,

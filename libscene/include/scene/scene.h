@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -171,11 +172,19 @@ struct Scene {
   bool hasEnvironment() const { return !environmentFile.empty() || !environmentProcedural.empty(); }
 };
 
+// The readers of the stage tables kept raw above, which live with their stages (libbake's
+// ParamTables): given to the parser, each appends its table's errors to the file's, so
+// that a scene's errors come out together (bake/overrides.h stageTableChecks).
+using StageTableCheck = std::function<void(const RawTable& table, const std::string& source,
+                                           std::vector<Diagnostic>& errors)>;
+using StageTableChecks = std::map<std::string, StageTableCheck>;
+
 // Parses a scene. `sourceName` prefixes errors ("scene.toml:12: ..."); relative paths are
-// resolved against baseDir. Throws SceneError.
+// resolved against baseDir; `checks` reads the stage tables it names. Throws SceneError
+// with every error of the file.
 Scene parseScene(std::string_view text, const std::string& sourceName,
-                 const std::filesystem::path& baseDir);
-Scene loadScene(const std::filesystem::path& path);
+                 const std::filesystem::path& baseDir, const StageTableChecks* checks = nullptr);
+Scene loadScene(const std::filesystem::path& path, const StageTableChecks* checks = nullptr);
 
 // The built-in scenes: default (a brushed metal sphere with pits), fig3, fig5, fig10,
 // fig11, fig12, fig13 (Kang 2010's figures). Their TOML text doubles as an example.
