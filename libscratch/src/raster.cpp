@@ -24,7 +24,6 @@ namespace scratch {
 
 namespace {
 
-
 // mask ? a : b with mask all ones or all zeros, bitwise: GCC 12 turns several `?:` on
 // one condition into a branch, which stops it vectorising the loop; this it vectorises.
 inline float select(uint32_t mask, float a, float b) {
@@ -267,7 +266,8 @@ class Rasterizer {
     ys_.resize(xs_.size());
     for (int j = 0; j < tt; ++j)
       for (int i = 0; i < tt; ++i) {
-        uint64_t state = splitMix64(o_.seed ^ splitMix64((uint64_t(uint32_t(j)) << 32) | uint32_t(i)));
+        uint64_t state =
+            splitMix64(o_.seed ^ splitMix64((uint64_t(uint32_t(j)) << 32) | uint32_t(i)));
         for (int bb = 0; bb < n; ++bb)
           for (int a = 0; a < n; ++a) {
             const size_t k = size_t((j * n + bb) * stride_ + i * n + a);
