@@ -242,6 +242,9 @@ TEST(Engine, SameBytesAcrossThreadCountsAndDirectories) {
 }
 
 TEST(Engine, MakeAndNinjaRebuildWhenADepfileInputChanges) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "make's and ninja's use of the depfile: the Release run covers it";
+#endif
   for (const std::string tool : {"make", "ninja"}) {
     if (std::system(("command -v " + tool + " >/dev/null").c_str()) != 0) {
       ADD_FAILURE() << tool << " is not installed (scripts/setup.sh installs it)";

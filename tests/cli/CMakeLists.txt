@@ -9,9 +9,12 @@ add_test(NAME Cli.InstallPutsTheProgramAndTheManPageWhereManFindsThem
                  ${CMAKE_CURRENT_SOURCE_DIR}/install.cmake)
 
 # An out-of-source CMake build that bakes through the depfile, rebuilt after touching one
-# input (out_of_source.cmake).
-add_test(NAME Cli.OutOfSourceCMakeBuildRebakesThroughTheDepfile
-         COMMAND ${CMAKE_COMMAND} -DMDFBAKE=$<TARGET_FILE:mdfbake>
-                 -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}
-                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/out-of-source-test -P
-                 ${CMAKE_CURRENT_SOURCE_DIR}/out_of_source.cmake)
+# input (out_of_source.cmake). It tests CMake's use of the depfile, which the Release run
+# covers: not registered under the sanitizers.
+if(NOT MDF_SANITIZE)
+  add_test(NAME Cli.OutOfSourceCMakeBuildRebakesThroughTheDepfile
+           COMMAND ${CMAKE_COMMAND} -DMDFBAKE=$<TARGET_FILE:mdfbake>
+                   -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/out-of-source-test -P
+                   ${CMAKE_CURRENT_SOURCE_DIR}/out_of_source.cmake)
+endif()

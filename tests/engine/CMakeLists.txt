@@ -13,6 +13,7 @@ target_link_libraries(test_three_engine PRIVATE GTest::gtest_main mdf::oiio
                       OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json mdf_warnings)
 target_compile_definitions(test_three_engine PRIVATE MDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                      MDFBAKE_EXE="$<TARGET_FILE:mdfbake>")
+target_compile_options(test_three_engine PRIVATE ${MDF_TEST_OPTIMIZATION})
 add_dependencies(test_three_engine mdfbake)
 add_test(NAME Engine.ThreeJsAgainstGltfAniso COMMAND test_three_engine)
 set_tests_properties(Engine.ThreeJsAgainstGltfAniso PROPERTIES

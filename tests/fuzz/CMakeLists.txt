@@ -3,6 +3,12 @@
 # build each becomes replay_<name>, a CTest test that feeds its seed corpus
 # (tests/fuzz/<name>/) through the same LLVMFuzzerTestOneInput.
 option(MDF_FUZZ "Build the libFuzzer targets (clang; see the fuzz preset)" OFF)
+# The replays are off in the asan preset: scripts/fuzz.sh runs every seed corpus under
+# ASan and UBSan already, as each libFuzzer run starts with its corpus.
+option(MDF_FUZZ_REPLAY "Replay the seed corpora as CTest tests (builds without MDF_FUZZ)" ON)
+if(NOT MDF_FUZZ AND NOT MDF_FUZZ_REPLAY)
+  return()
+endif()
 
 # mdf_fuzz_target(NAME SOURCES a.cpp ... CORPUS dir LIBS ... DEFINITIONS ...)
 function(mdf_fuzz_target name)

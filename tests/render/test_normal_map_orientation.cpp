@@ -45,6 +45,6 @@ TEST_P(NormalMapOrientation, TopRowsOfTheImageAreAtPlusV) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, NormalMapOrientation, ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
-                         [](const auto& info) { return std::string(render::glBackendName(info.param)); });
+                         [](const auto& param_info) { return std::string(render::glBackendName(param_info.param)); });
 
 }  // namespace
