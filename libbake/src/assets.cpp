@@ -84,10 +84,10 @@ render::Mesh readMeshFile(const Scene& scene, const std::function<void(render::M
     return render::loadMeshFile(scene.meshFile, scene.meshNode, render::meshFileLimits(), onNoUvs)
         .mesh;
   } catch (const render::MeshFileError& e) {
-    throw SceneError(fmt::format("{}: {}", scene.meshSource, e.what()));
+    throw SceneError(fmt::format("{}: {}", scene.at("geometry.mesh").stated(), e.what()));
   } catch (const std::invalid_argument& e) {
     throw SceneError(
-        fmt::format("{}: {}: {}", scene.meshSource, scene.meshFile.string(), e.what()));
+        fmt::format("{}: {}: {}", scene.at("geometry.mesh").stated(), scene.meshFile.string(), e.what()));
   }
 }
 
@@ -190,7 +190,7 @@ void resolveTiling(const Scene& scene, SceneAssets& a) {
       throw SceneError(
           fmt::format("{}: gives the map a repeat of {:g} x {:g} over the UVs (the surface spans "
                       "{:g} scene units per UV unit); the repeat must be in [1e-4, 1e4]",
-                      scene.physicalSource, a.tilingU, a.tilingV, length));
+                      scene.at(scene.texelDensity > 0 ? "normal_map.texel_density" : "normal_map.tile_size").stated(), a.tilingU, a.tilingV, length));
   }
 }
 

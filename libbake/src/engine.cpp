@@ -125,7 +125,7 @@ void Bake::removeStaleTemporaries() const {
 
 fs::path Bake::checkedOutput(const std::string& key, const std::string& rel,
                              const std::string& stage) {
-  const int line = job_.outputs.lines.count(key) ? job_.outputs.lines.at(key) : 0;
+  const int line = job_.scene.at("outputs." + key).line;
   const fs::path p = (job_.dir / rel).lexically_normal();
   if (!settings_.allowOutside && !inside(resolved(p), resolved(job_.dir)))
     throw InputError(fmt::format(
@@ -149,7 +149,7 @@ void Bake::checkedImplicitOutput(const fs::path& path, const std::string& stage)
 
 void Bake::checkAll() {
   const auto where = [&](const PlannedOutput& o) {
-    const int line = job_.outputs.lines.count(o.key) ? job_.outputs.lines.at(o.key) : 0;
+    const int line = job_.scene.at("outputs." + o.key).line;
     return o.key.empty() ? fmt::format("{} (written by {})", o.path.string(), o.stage)
                          : fmt::format("{}:{}: outputs.{}", job_.source, line, o.key);
   };

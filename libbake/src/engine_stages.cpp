@@ -86,9 +86,8 @@ void validateForScene(const BakeJob& job, const Request& r, const std::vector<Na
       const std::string p = n.path.string();
       const size_t at = p.empty() ? std::string::npos : m.find(p);
       if (at == std::string::npos) continue;
-      const auto line = job.outputs.lines.find(n.key);
       throw InputError(fmt::format("{}:{}: outputs.{} = \"{}\"{}", job.source,
-                                   line == job.outputs.lines.end() ? 0 : line->second, n.key,
+                                   job.scene.at(std::string("outputs.") + n.key).line, n.key,
                                    n.value, m.substr(at + p.size())));
     }
     throw InputError(job.source + ": " + m);
@@ -97,48 +96,56 @@ void validateForScene(const BakeJob& job, const Request& r, const std::vector<Na
 
 }  // namespace
 
-void Bake::addStages() {
+// What one stage hands the stages after it: the one surface and how many stages draw
+// it, the mesh's input files, and the paths a later stage reads.
+struct StageLinks {
+  std::shared_ptr<SurfaceSource> surface;  // bake/surface.h
+  int drawers = 0;                         // stages that draw it: held whole when more than one
+  // geometry.mesh and the buffers its glTF names by URI, listed (and the URIs checked)
+  // when the first stage that reads the mesh asks.
+  std::optional<std::vector<fs::path>> meshInputs;
+  fs::path normalMap;     // the pits stage's, which the preview reads
+  GltfMapPaths gltfMaps;  // the export's, which gltf-aniso reads
+  fs::path lutMdf, lutWarp;
+  fs::path referenceExr, referenceVariance;  // the reference stage's, which the report may use
+  ReferenceParams referenceParams;
+};
+
+fs::path Bake::rel(const fs::path& p) const {
+  return p.lexically_relative(job_.dir);
+}
+
+std::vector<fs::path> Bake::relAll(const std::vector<fs::path>& ps) const {
+  std::vector<fs::path> out;
+  for (const auto& p : ps) out.push_back(rel(p));
+  return out;
+}
+
+int Bake::line(const std::string& key) const {
+  return job_.scene.at("outputs." + key).line;
+}
+
+// geometry.mesh and its buffers, inputs of every stage that reads the mesh, so that a
+// changed .bin reruns them.
+void Bake::addMeshInputs(StageLinks& links, std::vector<fs::path>& inputs) const {
+  const scene::Scene& s = job_.scene;
+  if (s.meshFile.empty()) return;
+  if (!links.meshInputs) {
+    links.meshInputs.emplace(1, s.meshFile);
+    try {
+      for (const fs::path& b : render::meshFileBuffers(s.meshFile)) links.meshInputs->push_back(b);
+    } catch (const render::MeshFileError& e) {
+      throw InputError(fmt::format("{}: {}", s.at("geometry.mesh").stated(), e.what()));
+    }
+  }
+  for (const fs::path& p : *links.meshInputs) inputs.push_back(rel(p));
+}
+
+// pits: the normal map (and height, ids, moments) from [normal_map.pits].
+void Bake::addPitsStage(StageLinks& links) {
   const BakeJob& job = job_;
   const scene::SceneOutputs& o = job.outputs;
   const scene::Scene& s = job.scene;
-  const auto line = [&](const char* key) { return o.lines.count(key) ? o.lines.at(key) : 0; };
-  const auto rel = [&](const fs::path& p) { return p.lexically_relative(job.dir); };
-  const auto relAll = [&](const std::vector<fs::path>& ps) {
-    std::vector<fs::path> out;
-    for (const auto& p : ps) out.push_back(rel(p));
-    return out;
-  };
-  // geometry.mesh and the buffers its glTF names by URI: inputs of every stage that reads
-  // the mesh, so that a changed .bin reruns them. Listed (and the URIs checked) only when
-  // a stage reads it.
-  std::optional<std::vector<fs::path>> meshInputs;
-  const auto addMeshInputs = [&](std::vector<fs::path>& inputs) {
-    if (s.meshFile.empty()) return;
-    if (!meshInputs) {
-      meshInputs.emplace(1, s.meshFile);
-      try {
-        for (const fs::path& b : render::meshFileBuffers(s.meshFile)) meshInputs->push_back(b);
-      } catch (const render::MeshFileError& e) {
-        throw InputError(fmt::format("{}: {}", s.meshSource, e.what()));
-      }
-    }
-    for (const fs::path& p : *meshInputs) inputs.push_back(rel(p));
-  };
-
-  // The one surface of [normal_map.pits], drawn by the first stage that needs it
-  // (bake/surface.h); a scene whose pits do not resolve leaves it to the stages to say so.
-  std::shared_ptr<SurfaceSource> surface;
-  int drawers = 0;  // stages that draw it: held whole when more than one
-  if (s.pits) try {
-      surface =
-          std::make_shared<SurfaceSource>(scene::resolveScenePits(*s.pits), SurfaceChannels{});
-    } catch (const std::exception&) {
-    }
-  else if (!s.normalMapFile.empty())
-    surface = std::make_shared<SurfaceSource>(s.normalMapFile, s.normalMapDirectX);
-
-  // pits: the normal map (and height, ids, moments) from [normal_map.pits].
-  fs::path normalMap;
   if (!o.normalMap.empty() || !o.heightMap.empty() || !o.ids.empty() || !o.moments.empty()) {
     const char* key = !o.normalMap.empty()   ? "normal_map"
                       : !o.heightMap.empty() ? "height_map"
@@ -153,8 +160,8 @@ void Bake::addStages() {
                                    line(key), key));
     PitsRequest r;
     r.pits = s.pits->resolved;
-    r.surface = surface;
-    r.normalMap = normalMap = checkedOutput("normal_map", o.normalMap, "pits");
+    r.surface = links.surface;
+    r.normalMap = links.normalMap = checkedOutput("normal_map", o.normalMap, "pits");
     if (!o.heightMap.empty()) r.height = checkedOutput("height_map", o.heightMap, "pits");
     if (!o.ids.empty()) r.ids = checkedOutput("ids", o.ids, "pits");
     if (!o.moments.empty()) r.moments = checkedOutput("moments", o.moments, "pits");
@@ -163,71 +170,77 @@ void Bake::addStages() {
                       {"height_map", o.heightMap, r.height},
                       {"ids", o.ids, r.ids},
                       {"moments", o.moments, r.moments}});
-    if (surface) surface->need(channelsOf(r));
-    ++drawers;
+    if (links.surface) links.surface->need(channelsOf(r));
+    ++links.drawers;
     plan_.add({"pits",
                scene::pitsTable().key(s.pits->params) + "given=" + join(s.pits->given) + "\n",
                {},
                relAll(outputsOf(r)),
                [r](Progress& p) { return runPits(r, p); }});
   }
+}
 
-  // export: engine-ready files from the surface of [normal_map.pits] (bake/export.h).
-  GltfMapPaths gltfMaps;
-  {
-    struct Key {
-      const char* key;
-      const std::string* value;
-      fs::path ExportRequest::*member;
-    };
-    const Key keys[] = {{"roughness_map", &o.roughnessMap, &ExportRequest::roughnessMap},
-                        {"anisotropy_map", &o.anisotropyMap, &ExportRequest::anisotropyMap},
-                        {"exponents", &o.exponents, &ExportRequest::exponents},
-                        {"normal_ktx2", &o.normalKtx2, &ExportRequest::normalKtx2},
-                        {"normal_mips", &o.normalMips, &ExportRequest::normalMips},
-                        {"gltf", &o.gltf, &ExportRequest::gltf}};
-    const char* first = nullptr;
-    for (const Key& k : keys)
-      if (!k.value->empty() && !first) first = k.key;
-    // [export] target: the engines' file sets, into the output directory.
-    const ExportParams exportParams = stageParams(exportTable(), s);
-    if (!first && !exportParams.target.empty()) first = "dir";
-    if (first) {
-      if (!s.pits && s.normalMapFile.empty())
-        throw InputError(fmt::format(
-            "{}:{}: outputs.{}: the scene has no surface to export: give [normal_map.pits] or "
-            "a [normal_map] file",
-            job.source, line(first), first));
-      ExportRequest r;
-      r.scene = s;
-      r.params = exportParams;
-      r.targetDir = job.dir;
-      for (const Key& k : keys) {
-        if (k.value->empty()) continue;
-        const std::string problem = exportPathProblem(k.key, *k.value);
-        if (!problem.empty())
-          throw InputError(fmt::format("{}:{}: outputs.{} = \"{}\": {}", job.source, line(k.key),
-                                       k.key, *k.value, problem));
-        r.*k.member = checkedOutput(k.key, *k.value, "export");
-      }
-      for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
-      for (const TargetOutput& t : targetFilesOf(r)) checkedImplicitOutput(t.path, "export");
-      validate(r);
-      r.surface = surface;
-      if (surface) surface->need(exportChannels(r.params));
-      ++drawers;
-      gltfMaps = gltfMapsOf(r);
-      std::vector<fs::path> inputs;
-      if (!s.pits) inputs.push_back(rel(s.normalMapFile));  // the surface's texels
-      if (!r.gltf.empty() || r.params.target.find("gltf") != std::string::npos)
-        addMeshInputs(inputs);  // the glTF carries geometry.mesh
-      plan_.add({"export", exportKey(r), inputs, relAll(outputsOf(r)),
-                 [r](Progress& p) { return runExport(r, p); }});
+// export: engine-ready files from the surface of [normal_map.pits] (bake/export.h).
+void Bake::addExportStage(StageLinks& links) {
+  const BakeJob& job = job_;
+  const scene::SceneOutputs& o = job.outputs;
+  const scene::Scene& s = job.scene;
+  struct Key {
+    const char* key;
+    const std::string* value;
+    fs::path ExportRequest::*member;
+  };
+  const Key keys[] = {{"roughness_map", &o.roughnessMap, &ExportRequest::roughnessMap},
+                      {"anisotropy_map", &o.anisotropyMap, &ExportRequest::anisotropyMap},
+                      {"exponents", &o.exponents, &ExportRequest::exponents},
+                      {"normal_ktx2", &o.normalKtx2, &ExportRequest::normalKtx2},
+                      {"normal_mips", &o.normalMips, &ExportRequest::normalMips},
+                      {"gltf", &o.gltf, &ExportRequest::gltf}};
+  const char* first = nullptr;
+  for (const Key& k : keys)
+    if (!k.value->empty() && !first) first = k.key;
+  // [export] target: the engines' file sets, into the output directory.
+  const ExportParams exportParams = stageParams(exportTable(), s);
+  if (!first && !exportParams.target.empty()) first = "dir";
+  if (first) {
+    if (!s.pits && s.normalMapFile.empty())
+      throw InputError(
+          fmt::format("{}:{}: outputs.{}: the scene has no surface to export: give "
+                      "[normal_map.pits] or a [normal_map] file",
+                      job.source, line(first), first));
+    ExportRequest r;
+    r.scene = s;
+    r.params = exportParams;
+    r.targetDir = job.dir;
+    for (const Key& k : keys) {
+      if (k.value->empty()) continue;
+      const std::string problem = exportPathProblem(k.key, *k.value);
+      if (!problem.empty())
+        throw InputError(fmt::format("{}:{}: outputs.{} = \"{}\": {}", job.source, line(k.key),
+                                     k.key, *k.value, problem));
+      r.*k.member = checkedOutput(k.key, *k.value, "export");
     }
+    for (const fs::path& p : implicitOutputsOf(r)) checkedImplicitOutput(p, "export");
+    for (const TargetOutput& t : targetFilesOf(r)) checkedImplicitOutput(t.path, "export");
+    validate(r);
+    r.surface = links.surface;
+    if (links.surface) links.surface->need(exportChannels(r.params));
+    ++links.drawers;
+    links.gltfMaps = gltfMapsOf(r);
+    std::vector<fs::path> inputs;
+    if (!s.pits) inputs.push_back(rel(s.normalMapFile));  // the surface's texels
+    if (!r.gltf.empty() || r.params.target.find("gltf") != std::string::npos)
+      addMeshInputs(links, inputs);  // the glTF carries geometry.mesh
+    plan_.add({"export", exportKey(r), inputs, relAll(outputsOf(r)),
+               [r](Progress& p) { return runExport(r, p); }});
   }
+}
 
-  // lut and lut-warp: the tables of the material (mdf) and of the warp.
-  fs::path lutMdf, lutWarp;
+// lut and lut-warp: the tables of the material (mdf) and of the warp.
+void Bake::addLutStages(StageLinks& links) {
+  const BakeJob& job = job_;
+  const scene::SceneOutputs& o = job.outputs;
+  const scene::Scene& s = job.scene;
   const auto addLut = [&](const char* id, const char* key, const std::string& path,
                           mdf::LutContent content) {
     LutRequest r{scene::lutParamsOf(s, content), checkedOutput(key, path, id)};
@@ -237,11 +250,16 @@ void Bake::addStages() {
                }});
     return r.output;
   };
-  if (!o.lut.empty()) lutMdf = addLut("lut", "lut", o.lut, mdf::LutContent::Mdf);
+  if (!o.lut.empty()) links.lutMdf = addLut("lut", "lut", o.lut, mdf::LutContent::Mdf);
   if (!o.lutWarp.empty())
-    lutWarp = addLut("lut-warp", "lut_warp", o.lutWarp, mdf::LutContent::Warp);
+    links.lutWarp = addLut("lut-warp", "lut_warp", o.lutWarp, mdf::LutContent::Warp);
+}
 
-  // preview: the contact sheet, the per-technique images beside it, the cost table.
+// preview: the contact sheet, the per-technique images beside it, the cost table.
+void Bake::addPreviewStage(StageLinks& links) {
+  const BakeJob& job = job_;
+  const scene::SceneOutputs& o = job.outputs;
+  const scene::Scene& s = job.scene;
   if (!o.preview.empty() || !o.costTable.empty()) {
     if (o.preview.empty())
       throw InputError(
@@ -257,39 +275,39 @@ void Bake::addStages() {
     }
     const std::vector<std::string> techniques = previewTechniques(r);
     std::vector<fs::path> inputs;
-    const bool pitsFromStage = !normalMap.empty();
+    const bool pitsFromStage = !links.normalMap.empty();
     if (pitsFromStage) {
-      r.normalMap = normalMap;
-      inputs.push_back(rel(normalMap));
+      r.normalMap = links.normalMap;
+      inputs.push_back(rel(links.normalMap));
     } else if (!s.normalMapFile.empty()) {
       inputs.push_back(rel(s.normalMapFile));
     } else if (s.pits) {
-      r.surface = surface;
-      ++drawers;
+      r.surface = links.surface;
+      ++links.drawers;
     }
     const bool lutMdfUsed = uses(techniques, "lut-mdf"), lutWarpUsed = uses(techniques, "lut-warp");
-    if (lutMdfUsed && !lutMdf.empty()) {
-      r.lutMdf = lutMdf;
-      inputs.push_back(rel(lutMdf));
+    if (lutMdfUsed && !links.lutMdf.empty()) {
+      r.lutMdf = links.lutMdf;
+      inputs.push_back(rel(links.lutMdf));
     } else if (lutMdfUsed && !s.lutMdfFile.empty()) {
       inputs.push_back(rel(s.lutMdfFile));
     }
-    if (lutWarpUsed && !lutWarp.empty()) {
-      r.lutWarp = lutWarp;
-      inputs.push_back(rel(lutWarp));
+    if (lutWarpUsed && !links.lutWarp.empty()) {
+      r.lutWarp = links.lutWarp;
+      inputs.push_back(rel(links.lutWarp));
     } else if (lutWarpUsed && !s.lutWarpFile.empty()) {
       inputs.push_back(rel(s.lutWarpFile));
     }
     // gltf-aniso shades what an engine loading the glTF shows: the export's maps.
-    if (uses(techniques, "gltf-aniso") && !gltfMaps.roughness.empty() &&
-        !gltfMaps.anisotropy.empty()) {
-      r.roughnessMap = gltfMaps.roughness;
-      r.anisotropyMap = gltfMaps.anisotropy;
+    if (uses(techniques, "gltf-aniso") && !links.gltfMaps.roughness.empty() &&
+        !links.gltfMaps.anisotropy.empty()) {
+      r.roughnessMap = links.gltfMaps.roughness;
+      r.anisotropyMap = links.gltfMaps.anisotropy;
       inputs.push_back(rel(r.roughnessMap));
       inputs.push_back(rel(r.anisotropyMap));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
-    addMeshInputs(inputs);
+    addMeshInputs(links, inputs);
     // [lut] reaches the preview only when it bakes a table in place from it.
     const bool lutInPlace = (lutMdfUsed && r.lutMdf.empty() && s.lutMdfFile.empty()) ||
                             (lutWarpUsed && r.lutWarp.empty() && s.lutWarpFile.empty());
@@ -306,16 +324,19 @@ void Bake::addStages() {
     plan_.add({"preview", params, inputs, relAll(outputsOf(r)),
                [r](Progress& p) { return runPreview(r, p); }});
   }
+}
 
-  // reference: the ray-traced ground truth of the scene's real micro-geometry.
-  fs::path referenceExr, referenceVariance;
-  ReferenceParams referenceParams;
+// reference: the ray-traced ground truth of the scene's real micro-geometry.
+void Bake::addReferenceStage(StageLinks& links) {
+  const BakeJob& job = job_;
+  const scene::SceneOutputs& o = job.outputs;
+  const scene::Scene& s = job.scene;
   if (!o.reference.empty()) {
     ReferenceRequest r{s,
                        stageParams(referenceTable(), s),
                        checkedOutput("reference", o.reference, "reference"),
                        {},
-                       surface};
+                       links.surface};
     r.variance = variancePath(r);
     checkedImplicitOutput(r.variance, "reference");
     validateForScene(
@@ -326,12 +347,17 @@ void Bake::addStages() {
                "reference\n" + referenceTable().key(r.params) +
                    sceneText(job, {"preview", "report", "lut"}),
                inputs, relAll(outputsOf(r)), [r](Progress& p) { return runReference(r, p); }});
-    referenceExr = r.output;
-    referenceVariance = r.variance;
-    referenceParams = r.params;
+    links.referenceExr = r.output;
+    links.referenceVariance = r.variance;
+    links.referenceParams = r.params;
   }
+}
 
-  // shader: the GLSL include of one technique, with the material as constants.
+// shader: the GLSL include of one technique, with the material as constants.
+void Bake::addShaderStage() {
+  const BakeJob& job = job_;
+  const scene::SceneOutputs& o = job.outputs;
+  const scene::Scene& s = job.scene;
   if (!o.shader.empty()) {
     ShaderRequest r{s, stageParams(shaderTable(), s), checkedOutput("shader", o.shader, "shader")};
     validate(r);
@@ -344,8 +370,13 @@ void Bake::addStages() {
                    sceneText(job, {"preview", "reference", "report", "normal_map", "environment"}),
                inputs, relAll(outputsOf(r)), [r](Progress& p) { return runShader(r, p); }});
   }
+}
 
-  // report: every technique against the reference, into its own directory; the
+// report: every technique against the reference, into its own directory; the
+void Bake::addReportStage(StageLinks& links) {
+  const BakeJob& job = job_;
+  const scene::SceneOutputs& o = job.outputs;
+  const scene::Scene& s = job.scene;
   // reference stage's output is used when its key is the report's (bake/report.h).
   if (!o.report.empty()) {
     ReportRequest r;
@@ -353,20 +384,20 @@ void Bake::addStages() {
     r.params = stageParams(reportTable(), s);
     r.dir = checkedOutput("report", o.report, "report");
     outputs_.back().directory = true;
-    r.surface = surface;
-    if (s.pits) ++drawers;
+    r.surface = links.surface;
+    if (s.pits) ++links.drawers;
     std::vector<fs::path> inputs;
     // One reference per scene and parameters: the reference stage's, when it traced what
     // the report needs (bake::reportReference); else the report traces its own.
-    if (!referenceExr.empty() &&
-        referenceTable().key(reportReference(r.params)) == referenceTable().key(referenceParams)) {
-      r.referenceExr = referenceExr;
-      r.referenceVariance = referenceVariance;
-      inputs.push_back(rel(referenceExr));
-      inputs.push_back(rel(referenceVariance));
+    if (!links.referenceExr.empty() && referenceTable().key(reportReference(r.params)) ==
+                                           referenceTable().key(links.referenceParams)) {
+      r.referenceExr = links.referenceExr;
+      r.referenceVariance = links.referenceVariance;
+      inputs.push_back(rel(links.referenceExr));
+      inputs.push_back(rel(links.referenceVariance));
     }
     if (!s.environmentFile.empty()) inputs.push_back(rel(s.environmentFile));
-    addMeshInputs(inputs);
+    addMeshInputs(links, inputs);
     validateForScene(job, r, {{"report", o.report, r.dir}});
     const std::vector<fs::path> outs = outputsOf(r);
     const std::vector<fs::path> timed = timedOutputsOf(r);
@@ -378,7 +409,31 @@ void Bake::addStages() {
                "report\n" + reportTable().key(r.params) + sceneText(job, {"preview", "reference"}),
                inputs, relAll(outs), [r](Progress& p) { return runReport(r, p); }});
   }
-  if (surface) surface->keepWhole(drawers > 1);
+}
+
+void Bake::addStages() {
+  const scene::Scene& s = job_.scene;
+  StageLinks links;
+  // The one surface of [normal_map.pits] or the [normal_map] file, drawn by the first
+  // stage that needs it (bake/surface.h); a scene whose pits do not resolve leaves it to
+  // the stages to say so.
+  if (s.pits) try {
+      links.surface =
+          std::make_shared<SurfaceSource>(scene::resolveScenePits(*s.pits), SurfaceChannels{});
+    } catch (const std::exception&) {
+    }
+  else if (!s.normalMapFile.empty())
+    links.surface = std::make_shared<SurfaceSource>(s.normalMapFile, s.normalMapDirectX);
+  // In the order their outputs feed each other: pits before the preview, the export
+  // before gltf-aniso, the reference before the report.
+  addPitsStage(links);
+  addExportStage(links);
+  addLutStages(links);
+  addPreviewStage(links);
+  addReferenceStage(links);
+  addShaderStage();
+  addReportStage(links);
+  if (links.surface) links.surface->keepWhole(links.drawers > 1);
 }
 
 }  // namespace bake

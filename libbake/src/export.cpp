@@ -340,9 +340,9 @@ render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
     return render::loadMeshFile(s.meshFile, s.meshNode, render::meshFileLimits(),
                                 [](render::Mesh& m) { render::generateUvs(m); });
   } catch (const render::MeshFileError& e) {
-    throw InputError(fmt::format("{}: {}", s.meshSource, e.what()));
+    throw InputError(fmt::format("{}: {}", s.at("geometry.mesh").stated(), e.what()));
   } catch (const std::invalid_argument& e) {  // UVs that cannot be made (generateUvs)
-    throw InputError(fmt::format("{}: {}: {}", s.meshSource, s.meshFile.string(), e.what()));
+    throw InputError(fmt::format("{}: {}: {}", s.at("geometry.mesh").stated(), s.meshFile.string(), e.what()));
   }
 }
 

@@ -16,7 +16,7 @@ void checkTraceable(const Scene& s) {
     throw InputError(fmt::format(
         "{}: the reference traces planes, spheres and tori, not a mesh (set geometry.shape = "
         "\"plane\", \"sphere\" or \"torus\" in place of geometry.mesh)",
-        s.meshSource));
+        s.at("geometry.mesh").stated()));
   if (!s.normalMapFile.empty())
     throw InputError(fmt::format(
         "{}: normal_map.file: the reference traces the analytic field of [normal_map.pits], not "

@@ -22,6 +22,10 @@ std::string SourceLoc::str() const {
   return s;
 }
 
+std::string SourceLoc::stated() const {
+  return value.empty() ? str() : str() + " = " + value;
+}
+
 std::string Diagnostic::str() const {
   std::string s = loc.file;
   if (loc.line > 0) s += ":" + std::to_string(loc.line);

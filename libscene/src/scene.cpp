@@ -48,7 +48,7 @@ class TableReader {
   const toml::node* node(std::string_view key) {
     used_.insert(std::string(key));
     const toml::node* n = table_.get(key);
-    if (n) given_[where(key)] = {source_, int(n->source().begin.line), where(key)};
+    if (n) given_[where(key)] = {source_, int(n->source().begin.line), where(key), written(*n)};
     return n;
   }
 
@@ -316,6 +316,249 @@ void readLut(const toml::table& t, Scene& s, const std::string& source,
   }
 }
 
+// [render]: the image and the techniques it draws.
+void readRender(const toml::table& t, Scene& s, const std::string& source,
+                std::vector<Diagnostic>& errors) {
+  TableReader r(t, "render", source, errors, s.where);
+  r.integer("size", s.size, 8, 8192);
+  r.number("exposure", s.exposure, 0, 1e6);
+  r.vec3("background", s.background, 0, 1e6);
+  bool given = false;
+  s.techniques = r.strings("techniques", given);
+  r.finish();
+  static const std::vector<std::string> known = {"gouraud", "aniso",        "nmap",   "frame",
+                                                 "mdf",     "mdf-jacobian", "mobius", "gltf-aniso",
+                                                 "lut-mdf", "lut-warp"};
+  for (const std::string& name : s.techniques) {
+    if (std::find(known.begin(), known.end(), name) != known.end()) continue;
+    std::string names;
+    for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
+    r.fail(t.get("techniques"),
+           fmt::format("render.techniques: unknown technique \"{}\" (known: {})", name, names));
+  }
+}
+
+// [geometry]: a built-in shape, or a mesh file and its node.
+void readGeometry(const toml::table& t, Scene& s, const std::string& source,
+                  const std::filesystem::path& baseDir, std::vector<Diagnostic>& errors) {
+  TableReader r(t, "geometry", source, errors, s.where);
+  r.string("shape", s.shape, {"plane", "sphere", "torus"});
+  r.number("radius", s.radius, 1e-3, 1e3);
+  r.number("minor_radius", s.minorRadius, 1e-3, 1e3);
+  r.number("size", s.planeSize, 1e-3, 1e3);
+  r.integer("segments", s.segments, 3, 2048);
+  r.vec3("rotation", s.rotationDeg, -360, 360);
+  r.path("mesh", s.meshFile, baseDir, s.inputs);
+  r.string("node", s.meshNode);
+  r.finish();
+  if (const toml::node* m = t.get("mesh")) {
+    if (s.meshFile.empty()) r.fail(m, "geometry.mesh: expected a file name (.obj, .gltf or .glb)");
+    if (t.get("shape")) r.fail(t.get("shape"), "geometry: give shape or mesh, not both");
+  } else if (const toml::node* n = t.get("node")) {
+    r.fail(n, "geometry.node: names a node of geometry.mesh, which is not given");
+  }
+}
+
+// [camera]: a look-at frame with a view direction and an up not along it.
+void readCamera(const toml::table& t, Scene& s, const std::string& source,
+                std::vector<Diagnostic>& errors) {
+  s.cameraSet = true;
+  TableReader r(t, "camera", source, errors, s.where);
+  r.vec3("position", s.cameraPosition, -1e4, 1e4);
+  r.vec3("target", s.cameraTarget, -1e4, 1e4);
+  r.vec3("up", s.cameraUp, -1, 1);
+  r.number("fov", s.fovDeg, 1, 170);
+  r.finish();
+  // The look-at frame needs a view direction and an up that is not along it.
+  const auto vec = [](const mdf::Vec3<double>& v) {
+    return fmt::format("[{}, {}, {}]", v.x, v.y, v.z);
+  };
+  const mdf::Vec3<double> view = s.cameraTarget - s.cameraPosition;
+  if (glm::length(view) == 0)
+    r.fail(&t, fmt::format("camera.position = camera.target = {}: the camera needs a view "
+                           "direction; move one of them",
+                           vec(s.cameraPosition)));
+  else if (glm::length(s.cameraUp) == 0)
+    r.fail(&t, fmt::format("camera.up = {}: must not be zero", vec(s.cameraUp)));
+  else if (glm::length(glm::cross(glm::normalize(view), glm::normalize(s.cameraUp))) < 1e-6)
+    r.fail(&t, fmt::format("camera.up = {} is parallel to the view direction camera.target - "
+                           "camera.position = {}: give an up that is not along it",
+                           vec(s.cameraUp), vec(view)));
+}
+
+// [environment]: a lat-long file or the procedural studio.
+void readEnvironment(const toml::table& t, Scene& s, const std::string& source,
+                     const std::filesystem::path& baseDir, std::vector<Diagnostic>& errors) {
+  TableReader r(t, "environment", source, errors, s.where);
+  r.path("file", s.environmentFile, baseDir, s.inputs);
+  r.string("procedural", s.environmentProcedural, {"studio"});
+  r.number("intensity", s.environmentIntensity, 0, 1e6);
+  r.integer("samples", s.environmentSamples, 1, 256);
+  r.finish();
+  if (!s.environmentFile.empty() && !s.environmentProcedural.empty())
+    r.fail(&t, "environment: give file or procedural, not both");
+  if (s.environmentFile.empty() && s.environmentProcedural.empty())
+    r.fail(&t, "environment: give file (a lat-long EXR/HDR) or procedural = \"studio\"");
+}
+
+// [material]: the exponents, the metal and the brushing.
+void readMaterial(const toml::table& t, Scene& s, const std::string& source,
+                  std::vector<Diagnostic>& errors) {
+  TableReader r(t, "material", source, errors, s.where);
+  r.number("ex", s.ex, 0, 1e8);
+  r.number("ey", s.ey, 0, 1e8);
+  r.string("metal", s.metal, metalNames());
+  if (t.get("f0")) {
+    mdf::Vec3<double> f0;
+    r.vec3("f0", f0, 0, 1);
+    s.f0 = f0;
+  }
+  r.number("brushing", s.brushingDeg, -360, 360);
+  r.finish();
+}
+
+// normal_map: the physical size, one of tiling, texel_density, tile_size (MATH.md
+// section 14).
+void readPhysicalSize(const toml::table& t, TableReader& r, Scene& s) {
+  const char* keys[] = {"tiling", "texel_density", "tile_size"};
+  const toml::node* first = nullptr;
+  const char* firstKey = nullptr;
+  for (const char* k : keys)
+    if (const toml::node* n = t.get(k)) {
+      if (first)
+        r.fail(n, fmt::format("normal_map.{} and normal_map.{} (line {}): give one of tiling, "
+                              "texel_density, tile_size",
+                              k, firstKey, first->source().begin.line));
+      first = n;
+      firstKey = k;
+    }
+  for (const char* k : {"texel_density", "tile_size"}) {
+    const toml::node* n = r.node(k);
+    if (!n) continue;
+    const bool density = std::string_view(k) == "texel_density";
+    const auto v = n->value<double>();
+    if (!v || !(n->is_integer() || n->is_floating_point())) {
+      r.fail(n, fmt::format("normal_map.{} = {}: expected a number", k, TableReader::written(*n)));
+      continue;
+    }
+    if (!std::isfinite(*v) || !(*v > 0)) {
+      r.fail(n, fmt::format("normal_map.{} = {}: must be a finite number > 0 ({})", k,
+                            TableReader::written(*n),
+                            density ? "texels of the map per scene unit"
+                                    : "scene units per tile of the map"));
+      continue;
+    }
+    (density ? s.texelDensity : s.tileSize) = *v;
+  }
+  double tiling = -1;
+  if (const toml::node* n = t.get("tiling"); n && n->is_array()) {
+    mdf::Vec3<double> tmp{1, 1, 0};
+    const toml::array& a = *n->as_array();
+    r.node("tiling");
+    if (a.size() != 2 || !a[0].value<double>() || !a[1].value<double>()) {
+      r.fail(n, fmt::format("normal_map.tiling = {}: expected a number or an array of 2 numbers",
+                            TableReader::written(*n)));
+    } else {
+      tmp.x = *a[0].value<double>();
+      tmp.y = *a[1].value<double>();
+      if (!(tmp.x > 0 && tmp.y > 0 && tmp.x <= 1e4 && tmp.y <= 1e4))
+        r.fail(n, fmt::format("normal_map.tiling = {}: must be in (0, 1e4]",
+                              TableReader::written(*n)));
+      s.tilingU = tmp.x;
+      s.tilingV = tmp.y;
+    }
+  } else {
+    r.number("tiling", tiling, 1e-4, 1e4);
+    if (tiling > 0) s.tilingU = s.tilingV = tiling;
+  }
+}
+
+// [normal_map.pits]: the generator's table (pitsTable()), its convention one with
+// normal_map.convention, resolved once every key passed its own check.
+void readPits(const toml::table& p, const toml::table& t, const std::string& convention,
+              TableReader& r, Scene& s, const std::string& source,
+              std::vector<Diagnostic>& errors) {
+  RawTable raw = rawTable(p, "normal_map.pits", source, errors);
+  refuseOldRadiusKeys(raw, source, errors);
+  ScenePits pits;
+  pits.table = {source, raw.line, raw.path};
+  const size_t before = errors.size();
+  pits.where = pitsTable().apply(pits.params, raw, source, &errors);
+  for (const auto& [key, loc] : pits.where) pits.given.insert(key);
+  if (const toml::node* c = t.get("convention")) {
+    if (!pits.given.count("convention")) {
+      pits.params.convention = convention;
+      pits.given.insert("convention");
+      pits.where["convention"] = {source, int(c->source().begin.line), "normal_map.convention"};
+    } else if (pits.params.convention != convention) {
+      r.fail(c, fmt::format("normal_map.convention = \"{}\" and normal_map.pits.convention = "
+                            "\"{}\": give one convention",
+                            convention, pits.params.convention));
+    }
+  }
+  s.normalMapDirectX = pits.params.convention == "directx";
+  // The rules between keys, once every key passed its own.
+  if (errors.size() == before) {
+    try {
+      pits.resolve();
+    } catch (const ParamConflict& e) {
+      errors.push_back(pitsTable().sceneMessage(applyPreset(pits.params, pits.given), e, pits.where,
+                                                pits.table));
+    }
+  }
+  s.pits = pits;
+}
+
+// [normal_map]: a file or [normal_map.pits], its green convention and size.
+void readNormalMap(const toml::table& t, Scene& s, const std::string& source,
+                   const std::filesystem::path& baseDir, std::vector<Diagnostic>& errors) {
+  TableReader r(t, "normal_map", source, errors, s.where);
+  r.path("file", s.normalMapFile, baseDir, s.inputs);
+  std::string convention = "opengl";
+  r.string("convention", convention, {"opengl", "directx"});
+  s.normalMapDirectX = convention == "directx";
+  readPhysicalSize(t, r, s);
+  if (const toml::table* p = r.subtable("pits")) readPits(*p, t, convention, r, s, source, errors);
+  r.finish();
+  if (!s.normalMapFile.empty() && s.pits)
+    r.fail(&t, "normal_map: give file or [normal_map.pits], not both");
+  else if (s.normalMapFile.empty() && !s.pits && !t.get("file"))
+    r.fail(&t, "normal_map: give file or a [normal_map.pits] table");
+}
+
+// [outputs]: the paths `mdfbake bake` writes.
+void readOutputs(const toml::table& t, Scene& s, const std::string& source,
+                 std::vector<Diagnostic>& errors) {
+  TableReader r(t, "outputs", source, errors, s.where);
+  SceneOutputs o;
+  const std::pair<const char*, std::string*> keys[] = {{"dir", &o.dir},
+                                                       {"normal_map", &o.normalMap},
+                                                       {"height_map", &o.heightMap},
+                                                       {"ids", &o.ids},
+                                                       {"moments", &o.moments},
+                                                       {"lut", &o.lut},
+                                                       {"lut_warp", &o.lutWarp},
+                                                       {"preview", &o.preview},
+                                                       {"cost_table", &o.costTable},
+                                                       {"reference", &o.reference},
+                                                       {"report", &o.report},
+                                                       {"roughness_map", &o.roughnessMap},
+                                                       {"anisotropy_map", &o.anisotropyMap},
+                                                       {"exponents", &o.exponents},
+                                                       {"normal_ktx2", &o.normalKtx2},
+                                                       {"normal_mips", &o.normalMips},
+                                                       {"gltf", &o.gltf},
+                                                       {"shader", &o.shader}};
+  for (const auto& [key, target] : keys) {
+    if (const toml::node* n = r.node(key)) {
+      if (r.string(key, *target) && target->empty())
+        r.fail(n, fmt::format("outputs.{}: an empty path", key));
+    }
+  }
+  r.finish();
+  s.outputs = o;
+}
+
 }  // namespace
 
 SceneError::SceneError(std::vector<Diagnostic> all)
@@ -355,60 +598,10 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
   TableReader top(root, "", sourceName, errors, s.where);
   top.string("title", s.title);
 
-  if (const toml::table* t = top.subtable("render")) {
-    TableReader r(*t, "render", sourceName, errors, s.where);
-    r.integer("size", s.size, 8, 8192);
-    r.number("exposure", s.exposure, 0, 1e6);
-    r.vec3("background", s.background, 0, 1e6);
-    bool given = false;
-    s.techniques = r.strings("techniques", given);
-    r.finish();
-  }
-  if (const toml::table* t = top.subtable("geometry")) {
-    TableReader r(*t, "geometry", sourceName, errors, s.where);
-    r.string("shape", s.shape, {"plane", "sphere", "torus"});
-    r.number("radius", s.radius, 1e-3, 1e3);
-    r.number("minor_radius", s.minorRadius, 1e-3, 1e3);
-    r.number("size", s.planeSize, 1e-3, 1e3);
-    r.integer("segments", s.segments, 3, 2048);
-    r.vec3("rotation", s.rotationDeg, -360, 360);
-    r.path("mesh", s.meshFile, baseDir, s.inputs);
-    r.string("node", s.meshNode);
-    r.finish();
-    if (const toml::node* m = t->get("mesh")) {
-      if (s.meshFile.empty())
-        r.fail(m, "geometry.mesh: expected a file name (.obj, .gltf or .glb)");
-      if (t->get("shape")) r.fail(t->get("shape"), "geometry: give shape or mesh, not both");
-      s.meshSource = fmt::format("{}:{}: geometry.mesh = \"{}\"", sourceName,
-                                 m->source().begin.line, m->value_or(std::string()));
-    } else if (const toml::node* n = t->get("node")) {
-      r.fail(n, "geometry.node: names a node of geometry.mesh, which is not given");
-    }
-  }
-  if (const toml::table* t = top.subtable("camera")) {
-    s.cameraSet = true;
-    TableReader r(*t, "camera", sourceName, errors, s.where);
-    r.vec3("position", s.cameraPosition, -1e4, 1e4);
-    r.vec3("target", s.cameraTarget, -1e4, 1e4);
-    r.vec3("up", s.cameraUp, -1, 1);
-    r.number("fov", s.fovDeg, 1, 170);
-    r.finish();
-    // The look-at frame needs a view direction and an up that is not along it.
-    const auto vec = [](const mdf::Vec3<double>& v) {
-      return fmt::format("[{}, {}, {}]", v.x, v.y, v.z);
-    };
-    const mdf::Vec3<double> view = s.cameraTarget - s.cameraPosition;
-    if (glm::length(view) == 0)
-      r.fail(t, fmt::format("camera.position = camera.target = {}: the camera needs a view "
-                            "direction; move one of them",
-                            vec(s.cameraPosition)));
-    else if (glm::length(s.cameraUp) == 0)
-      r.fail(t, fmt::format("camera.up = {}: must not be zero", vec(s.cameraUp)));
-    else if (glm::length(glm::cross(glm::normalize(view), glm::normalize(s.cameraUp))) < 1e-6)
-      r.fail(t, fmt::format("camera.up = {} is parallel to the view direction camera.target - "
-                            "camera.position = {}: give an up that is not along it",
-                            vec(s.cameraUp), vec(view)));
-  }
+  if (const toml::table* t = top.subtable("render")) readRender(*t, s, sourceName, errors);
+  if (const toml::table* t = top.subtable("geometry"))
+    readGeometry(*t, s, sourceName, baseDir, errors);
+  if (const toml::table* t = top.subtable("camera")) readCamera(*t, s, sourceName, errors);
   if (const toml::array* lights = top.tableArray("light")) {
     for (const toml::node& n : *lights) {
       TableReader r(*n.as_table(), "light", sourceName, errors, s.where);
@@ -428,31 +621,9 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     if (s.lights.size() > 8)
       top.fail(lights, fmt::format("light: {} [[light]] tables: at most 8", s.lights.size()));
   }
-  if (const toml::table* t = top.subtable("environment")) {
-    TableReader r(*t, "environment", sourceName, errors, s.where);
-    r.path("file", s.environmentFile, baseDir, s.inputs);
-    r.string("procedural", s.environmentProcedural, {"studio"});
-    r.number("intensity", s.environmentIntensity, 0, 1e6);
-    r.integer("samples", s.environmentSamples, 1, 256);
-    r.finish();
-    if (!s.environmentFile.empty() && !s.environmentProcedural.empty())
-      r.fail(t, "environment: give file or procedural, not both");
-    if (s.environmentFile.empty() && s.environmentProcedural.empty())
-      r.fail(t, "environment: give file (a lat-long EXR/HDR) or procedural = \"studio\"");
-  }
-  if (const toml::table* t = top.subtable("material")) {
-    TableReader r(*t, "material", sourceName, errors, s.where);
-    r.number("ex", s.ex, 0, 1e8);
-    r.number("ey", s.ey, 0, 1e8);
-    r.string("metal", s.metal, metalNames());
-    if (t->get("f0")) {
-      mdf::Vec3<double> f0;
-      r.vec3("f0", f0, 0, 1);
-      s.f0 = f0;
-    }
-    r.number("brushing", s.brushingDeg, -360, 360);
-    r.finish();
-  }
+  if (const toml::table* t = top.subtable("environment"))
+    readEnvironment(*t, s, sourceName, baseDir, errors);
+  if (const toml::table* t = top.subtable("material")) readMaterial(*t, s, sourceName, errors);
   if (const toml::array* vars = top.tableArray("variation")) {
     for (const toml::node& n : *vars) {
       TableReader r(*n.as_table(), "variation", sourceName, errors, s.where);
@@ -465,141 +636,12 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
       s.variations.push_back(v);
     }
   }
-  if (const toml::table* t = top.subtable("normal_map")) {
-    TableReader r(*t, "normal_map", sourceName, errors, s.where);
-    r.path("file", s.normalMapFile, baseDir, s.inputs);
-    std::string convention = "opengl";
-    r.string("convention", convention, {"opengl", "directx"});
-    s.normalMapDirectX = convention == "directx";
-    // Physical size: one of tiling, texel_density, tile_size (MATH.md section 14).
-    {
-      const char* keys[] = {"tiling", "texel_density", "tile_size"};
-      const toml::node* first = nullptr;
-      const char* firstKey = nullptr;
-      for (const char* k : keys)
-        if (const toml::node* n = t->get(k)) {
-          if (first)
-            r.fail(n, fmt::format("normal_map.{} and normal_map.{} (line {}): give one of tiling, "
-                                  "texel_density, tile_size",
-                                  k, firstKey, first->source().begin.line));
-          first = n;
-          firstKey = k;
-        }
-      for (const char* k : {"texel_density", "tile_size"}) {
-        const toml::node* n = r.node(k);
-        if (!n) continue;
-        const bool density = std::string_view(k) == "texel_density";
-        const auto v = n->value<double>();
-        if (!v || !(n->is_integer() || n->is_floating_point())) {
-          r.fail(n,
-                 fmt::format("normal_map.{} = {}: expected a number", k, TableReader::written(*n)));
-          continue;
-        }
-        if (!std::isfinite(*v) || !(*v > 0)) {
-          r.fail(n, fmt::format("normal_map.{} = {}: must be a finite number > 0 ({})", k,
-                                TableReader::written(*n),
-                                density ? "texels of the map per scene unit"
-                                        : "scene units per tile of the map"));
-          continue;
-        }
-        (density ? s.texelDensity : s.tileSize) = *v;
-        s.physicalSource =
-            fmt::format("{}:{}: normal_map.{} = {}", sourceName, n->source().begin.line, k, *v);
-      }
-    }
-    double tiling = -1;
-    if (const toml::node* n = t->get("tiling"); n && n->is_array()) {
-      mdf::Vec3<double> tmp{1, 1, 0};
-      const toml::array& a = *n->as_array();
-      r.node("tiling");
-      if (a.size() != 2 || !a[0].value<double>() || !a[1].value<double>()) {
-        r.fail(n, fmt::format("normal_map.tiling = {}: expected a number or an array of 2 numbers",
-                              TableReader::written(*n)));
-      } else {
-        tmp.x = *a[0].value<double>();
-        tmp.y = *a[1].value<double>();
-        if (!(tmp.x > 0 && tmp.y > 0 && tmp.x <= 1e4 && tmp.y <= 1e4))
-          r.fail(n, fmt::format("normal_map.tiling = {}: must be in (0, 1e4]",
-                                TableReader::written(*n)));
-        s.tilingU = tmp.x;
-        s.tilingV = tmp.y;
-      }
-    } else {
-      r.number("tiling", tiling, 1e-4, 1e4);
-      if (tiling > 0) s.tilingU = s.tilingV = tiling;
-    }
-    if (const toml::table* p = r.subtable("pits")) {
-      RawTable raw = rawTable(*p, "normal_map.pits", sourceName, errors);
-      refuseOldRadiusKeys(raw, sourceName, errors);
-      ScenePits pits;
-      pits.table = {sourceName, raw.line, raw.path};
-      const size_t before = errors.size();
-      pits.where = pitsTable().apply(pits.params, raw, sourceName, &errors);
-      for (const auto& [key, loc] : pits.where) pits.given.insert(key);
-      if (const toml::node* c = t->get("convention")) {
-        if (!pits.given.count("convention")) {
-          pits.params.convention = convention;
-          pits.given.insert("convention");
-          pits.where["convention"] = {sourceName, int(c->source().begin.line),
-                                      "normal_map.convention"};
-        } else if (pits.params.convention != convention) {
-          r.fail(c, fmt::format("normal_map.convention = \"{}\" and normal_map.pits.convention = "
-                                "\"{}\": give one convention",
-                                convention, pits.params.convention));
-        }
-      }
-      s.normalMapDirectX = pits.params.convention == "directx";
-      // The rules between keys, once every key passed its own.
-      if (errors.size() == before) {
-        try {
-          pits.resolve();
-        } catch (const ParamConflict& e) {
-          errors.push_back(pitsTable().sceneMessage(applyPreset(pits.params, pits.given), e,
-                                                    pits.where, pits.table));
-        }
-      }
-      s.pits = pits;
-    }
-    r.finish();
-    if (!s.normalMapFile.empty() && s.pits)
-      r.fail(t, "normal_map: give file or [normal_map.pits], not both");
-    else if (s.normalMapFile.empty() && !s.pits && !t->get("file"))
-      r.fail(t, "normal_map: give file or a [normal_map.pits] table");
-  }
+  if (const toml::table* t = top.subtable("normal_map"))
+    readNormalMap(*t, s, sourceName, baseDir, errors);
   s.lut.ex = s.ex;
   s.lut.ey = s.ey;
   if (const toml::table* t = top.subtable("lut")) readLut(*t, s, sourceName, baseDir, errors);
-  if (const toml::table* t = top.subtable("outputs")) {
-    TableReader r(*t, "outputs", sourceName, errors, s.where);
-    SceneOutputs o;
-    const std::pair<const char*, std::string*> keys[] = {{"dir", &o.dir},
-                                                         {"normal_map", &o.normalMap},
-                                                         {"height_map", &o.heightMap},
-                                                         {"ids", &o.ids},
-                                                         {"moments", &o.moments},
-                                                         {"lut", &o.lut},
-                                                         {"lut_warp", &o.lutWarp},
-                                                         {"preview", &o.preview},
-                                                         {"cost_table", &o.costTable},
-                                                         {"reference", &o.reference},
-                                                         {"report", &o.report},
-                                                         {"roughness_map", &o.roughnessMap},
-                                                         {"anisotropy_map", &o.anisotropyMap},
-                                                         {"exponents", &o.exponents},
-                                                         {"normal_ktx2", &o.normalKtx2},
-                                                         {"normal_mips", &o.normalMips},
-                                                         {"gltf", &o.gltf},
-                                                         {"shader", &o.shader}};
-    for (const auto& [key, target] : keys) {
-      if (const toml::node* n = r.node(key)) {
-        if (r.string(key, *target) && target->empty())
-          r.fail(n, fmt::format("outputs.{}: an empty path", key));
-        o.lines[key] = int(n->source().begin.line);
-      }
-    }
-    r.finish();
-    s.outputs = o;
-  }
+  if (const toml::table* t = top.subtable("outputs")) readOutputs(*t, s, sourceName, errors);
   for (const char* stage : {"preview", "reference", "report", "export", "shader"})
     if (const toml::table* t = top.subtable(stage))
       s.stageTables[stage] = rawTable(*t, stage, sourceName, errors);
@@ -608,18 +650,6 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
       if (const auto it = checks->find(name); it != checks->end())
         it->second(raw, sourceName, errors);
   top.finish();
-  for (const std::string& t : s.techniques) {
-    static const std::vector<std::string> known = {
-        "gouraud",      "aniso",  "nmap",       "frame",   "mdf",
-        "mdf-jacobian", "mobius", "gltf-aniso", "lut-mdf", "lut-warp"};
-    if (std::find(known.begin(), known.end(), t) == known.end()) {
-      std::string names;
-      for (const std::string& k : known) names += (names.empty() ? "" : ", ") + k;
-      const toml::node* at = root.at_path("render.techniques").node();
-      top.fail(at ? at : root.get("render"),
-               fmt::format("render.techniques: unknown technique \"{}\" (known: {})", t, names));
-    }
-  }
   if (!errors.empty()) throw SceneError(std::move(errors));
   return s;
 }
@@ -694,6 +724,11 @@ std::vector<Diagnostic> sceneWarnings(const Scene& s) {
 // --- built-in scenes -------------------------------------------------------------------
 
 namespace {}  // namespace
+
+SourceLoc Scene::at(const std::string& key) const {
+  const auto it = where.find(key);
+  return it != where.end() ? it->second : SourceLoc{name, 0, key};
+}
 
 const std::vector<std::string>& builtinSceneNames() {
   static const std::vector<std::string> names = [] {

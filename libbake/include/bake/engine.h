@@ -58,6 +58,8 @@ struct PlannedOutput {
   bool deterministic = true;  // false: holds timings (the cost table, the report's verdict)
 };
 
+struct StageLinks;  // what one stage hands the stages after it (engine_stages.cpp)
+
 // A job with its plan, checked: every input exists and every output path is allowed.
 class Bake {
  public:
@@ -91,7 +93,19 @@ class Bake {
   std::string depfile() const;
 
  private:
+  // The stages the scene asks for, each with its outputs checked (engine_stages.cpp).
   void addStages();
+  void addPitsStage(StageLinks& links);
+  void addExportStage(StageLinks& links);
+  void addLutStages(StageLinks& links);
+  void addPreviewStage(StageLinks& links);
+  void addReferenceStage(StageLinks& links);
+  void addShaderStage();
+  void addReportStage(StageLinks& links);
+  void addMeshInputs(StageLinks& links, std::vector<fs::path>& inputs) const;
+  fs::path rel(const fs::path& p) const;  // relative to the output directory
+  std::vector<fs::path> relAll(const std::vector<fs::path>& ps) const;
+  int line(const std::string& outputKey) const;  // of outputs.<key> in the scene file
   // An [outputs] path resolved against the output directory and checked (inside it
   // unless allowed); recorded among outputs(). Throws InputError naming the key.
   fs::path checkedOutput(const std::string& key, const std::string& rel, const std::string& stage);

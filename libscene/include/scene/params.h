@@ -19,13 +19,16 @@
 namespace scene {
 
 // Where a value was written: the file as named, its line (0: not from a file, or the
-// file as a whole) and the key ("normal_map.pits.radius"). str() is the message prefix
-// "file:line: key" (pbrt's FileLoc and ErrorExit(&loc, ...)).
+// file as a whole), the key ("normal_map.pits.radius") and the value as the file writes
+// it (may be empty). str() is the message prefix "file:line: key" (pbrt's FileLoc and
+// ErrorExit(&loc, ...)); stated() adds " = value".
 struct SourceLoc {
   std::string file;
   int line = 0;
   std::string key;
+  std::string value = {};
   std::string str() const;
+  std::string stated() const;
 };
 
 // A number or a range [lo, hi], as written: `single` when one value was given (the

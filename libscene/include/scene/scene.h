@@ -75,7 +75,7 @@ struct SceneVariation {
 };
 
 // [outputs]: what `mdfbake bake` writes (the other subcommands ignore it). Paths are
-// as written in the file (relative to `dir`); `lines` holds each key's line for errors.
+// as written in the file (relative to `dir`); Scene::at("outputs.<key>") says where.
 struct SceneOutputs {
   std::string dir = "out";                         // relative to the scene file
   std::string normalMap, heightMap, ids, moments;  // mdfbake pits
@@ -86,7 +86,6 @@ struct SceneOutputs {
   std::string exponents, normalKtx2, normalMips;   // EXR, KTX2, tiled mip-mapped EXR
   std::string gltf;                                // glTF 2.0, its textures beside it
   std::string shader;                              // the GLSL include (bake/shader.h)
-  std::map<std::string, int> lines;                // key -> line in the scene file
 };
 
 // A file the scene names as an input, with the key and line that name it.
@@ -101,6 +100,8 @@ struct Scene {
   std::string title;  // above the contact sheet
   // Where each key of the file was written ("camera.position"; of [[light]], the last).
   GivenKeys where;
+  // where[key], or {name, 0, key} for a key the file does not give.
+  SourceLoc at(const std::string& key) const;
 
   // [render]
   int size = 512;
@@ -110,10 +111,10 @@ struct Scene {
 
   // [geometry]
   std::string shape = "sphere";  // plane | sphere | torus; ignored where meshFile is given
-  // mesh: a .obj, .gltf or .glb file (render/mesh_file.h), its node (or mesh, or OBJ
-  // object) named by meshNode; meshSource is "scene.toml:line: geometry.mesh = ..." for errors.
+  // mesh: a .obj, .gltf or .glb file (meshio/mesh_file.h), its node (or mesh, or OBJ
+  // object) named by meshNode; at("geometry.mesh") says where, for messages.
   std::filesystem::path meshFile;
-  std::string meshNode, meshSource;
+  std::string meshNode;
   double radius = 1, minorRadius = 0.4, planeSize = 2;
   int segments = 96;
   mdf::Vec3<double> rotationDeg{0, 0, 0};  // applied x, then y, then z
@@ -146,10 +147,8 @@ struct Scene {
   bool normalMapDirectX = false;
   double tilingU = 1, tilingV = 1;
   // Physical size (MATH.md section 14), instead of tiling: texels of the map per scene
-  // unit, or scene units per tile of the map; 0 where not given. physicalSource is
-  // "scene.toml:line: normal_map.texel_density = ..." for errors.
+  // unit, or scene units per tile of the map; 0 where not given.
   double texelDensity = 0, tileSize = 0;
-  std::string physicalSource;
   std::optional<ScenePits> pits;
 
   // [lut]: the tables of the lut-mdf and lut-warp techniques, baked in place or read.
