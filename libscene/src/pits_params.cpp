@@ -31,7 +31,7 @@ constexpr int kMaxSide = 32768;
 struct Preset {
   const char* name;
   const char* what;
-  const char* size;
+  PixelSize size;
   int64_t count;
   ParamRange radius;
   const char* radiusDist;
@@ -50,17 +50,61 @@ constexpr ParamRange span(double lo, double hi) {
 }
 
 constexpr Preset kPresets[] = {
-    {"fig4-pits", "figure 4 (a), round pits: hemispherical pits of varied size and depth", "1024",
-     120, span(0.012, 0.05), "log-uniform", span(0.4, 1), one(1), "random", one(0), one(0)},
-    {"fig4-scratches", "figure 4 (a), random scratches: thin pits stretched in random directions",
-     "1024", 300, span(0.0025, 0.005), "uniform", span(0.5, 1), span(15, 50), "random", one(0),
+    {"fig4-pits",
+     "figure 4 (a), round pits: hemispherical pits of varied size and depth",
+     {1024, 1024},
+     120,
+     span(0.012, 0.05),
+     "log-uniform",
+     span(0.4, 1),
+     one(1),
+     "random",
+     one(0),
      one(0)},
-    {"fig4-brushed", "figure 4 (a), brushed: thin pits stretched along the tangent", "1024", 500,
-     span(0.002, 0.004), "uniform", span(0.5, 1), span(25, 60), "brushed", one(0), one(2)},
-    {"fig9c", "figure 9 (c): hemispheres stretched in random directions", "512", 24,
-     span(0.025, 0.04), "uniform", one(1), span(3, 6), "random", one(0), one(0)},
-    {"fig9d", "figure 9 (d): hemispheres stretched in one direction (brushed)", "512", 24,
-     span(0.025, 0.04), "uniform", one(1), span(3, 6), "brushed", one(0), one(4)},
+    {"fig4-scratches",
+     "figure 4 (a), random scratches: thin pits stretched in random directions",
+     {1024, 1024},
+     300,
+     span(0.0025, 0.005),
+     "uniform",
+     span(0.5, 1),
+     span(15, 50),
+     "random",
+     one(0),
+     one(0)},
+    {"fig4-brushed",
+     "figure 4 (a), brushed: thin pits stretched along the tangent",
+     {1024, 1024},
+     500,
+     span(0.002, 0.004),
+     "uniform",
+     span(0.5, 1),
+     span(25, 60),
+     "brushed",
+     one(0),
+     one(2)},
+    {"fig9c",
+     "figure 9 (c): hemispheres stretched in random directions",
+     {512, 512},
+     24,
+     span(0.025, 0.04),
+     "uniform",
+     one(1),
+     span(3, 6),
+     "random",
+     one(0),
+     one(0)},
+    {"fig9d",
+     "figure 9 (d): hemispheres stretched in one direction (brushed)",
+     {512, 512},
+     24,
+     span(0.025, 0.04),
+     "uniform",
+     one(1),
+     span(3, 6),
+     "brushed",
+     one(0),
+     one(4)},
 };
 
 std::string num(double v) {
@@ -114,15 +158,14 @@ std::pair<int, int> parsePair(std::string_view text) {
   return {a, b};
 }
 
-std::pair<int, int> parseSize(std::string_view text) {
+PixelSize parseSize(std::string_view text) {
   const auto [w, h] = parsePair(text);
   if (w < 1 || h < 1 || w > kMaxSide || h > kMaxSide)
     throw ParamError(fmt::format("give N or WxH, 1 to {} pixels a side", kMaxSide));
   return {w, h};
 }
-std::string canonicalSize(std::string_view text) {
-  const auto [w, h] = parseSize(text);
-  return w == h ? std::to_string(w) : fmt::format("{}x{}", w, h);
+std::string sizeText(const PixelSize& s) {
+  return s.width == s.height ? std::to_string(s.width) : fmt::format("{}x{}", s.width, s.height);
 }
 
 int parseSamples(std::string_view text) {
@@ -131,8 +174,8 @@ int parseSamples(std::string_view text) {
     throw ParamError("give N or NxN (N×N sub-samples a texel), N in [1, 16]");
   return a;
 }
-std::string canonicalSamples(std::string_view text) {
-  return std::to_string(parseSamples(text));
+std::string samplesText(const int& n) {
+  return std::to_string(n);
 }
 
 }  // namespace
@@ -155,7 +198,8 @@ const ParamTable<PitsParams>& pitsTable() {
     using P = PitsParams;
     t.choice("preset", &P::preset, presets,
              "a map of the paper; the keys given override it:" + presetHelp)
-        .text("size", &P::size, "N (square) or WxH, 1 to 32768 a side", canonicalSize, "pixels")
+        .parsed<PixelSize>("size", &P::size, "N (square) or WxH, 1 to 32768 a side", parseSize,
+                           sizeText, "pixels")
         .unit("pixels")
         .integer("count", &P::count, 0, kMaxCount, "number of pits")
         .real("coverage", &P::coverage, 0, 1,
@@ -182,8 +226,8 @@ const ParamTable<PitsParams>& pitsTable() {
                 "random (uniform centres) or blue-noise (Lloyd-relaxed on the torus: evenly "
                 "spread)")
         .integer("relax_iterations", &P::relaxIterations, 1, 1000, "blue-noise: Lloyd iterations")
-        .text("samples", &P::samples, "N or NxN, N in [1, 16]", canonicalSamples,
-              "N×N stratified sub-samples a texel")
+        .parsed<int>("samples", &P::samples, "N or NxN, N in [1, 16]", parseSamples, samplesText,
+                     "N×N stratified sub-samples a texel")
         .flag("centred_samples", &P::centredSamples,
               "sub-samples at the centres of their strata (no jitter)")
         .choice("convention", &P::convention, {"opengl", "directx"},
@@ -236,8 +280,9 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
       throw ParamConflict(key, e.what());
     }
   };
-  std::tie(out.width, out.height) = keyed("size", [&] { return parseSize(p.size); });
-  out.samples = keyed("samples", [&] { return parseSamples(p.samples); });
+  out.width = p.size.width;
+  out.height = p.size.height;
+  out.samples = p.samples;
   out.directx = p.convention == "directx";
   if (p.bits != 8 && p.bits != 16) throw ParamConflict("bits", "must be 8 or 16");
 

@@ -118,10 +118,10 @@ TEST(StageFaults, AFullDiskInThePitsStageKeepsItsEarlierMaps) {
       "pits",
       [](const fs::path& dir, int version) {
         scene::PitsParams p;
-        p.size = "64";
+        p.size = {64, 64};
         p.count = 30;
         p.radius = scene::ParamRange::fixed(0.08);
-        p.samples = "1";
+        p.samples = 1;
         p.seed = uint64_t(3 + version);
         bake::PitsRequest r;
         r.pits = scene::resolvePits(p, {"size", "count", "radius", "samples", "seed"});
@@ -196,9 +196,9 @@ bool stopNow() {
 TEST(StageFaults, AnInterruptAtTheCommitIsInterruptedAndKeepsTheSet) {
   const fs::path dir = testing_cli::scratchDir("faults-commit-interrupt");
   scene::PitsParams p;
-  p.size = "32";
+  p.size = {32, 32};
   p.count = 10;
-  p.samples = "1";
+  p.samples = 1;
   bake::PitsRequest r;
   r.pits = scene::resolvePits(p, {"size", "count", "samples", "seed"});
   r.normalMap = dir / "n.png";

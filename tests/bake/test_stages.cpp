@@ -318,7 +318,7 @@ TEST(Stages, NormalsAreUnitLengthUnlessTheMeanIsAsked) {
   const auto bakeMap = [&](const fs::path& path, const std::string& length, int64_t bits) {
     scene::PitsParams params;
     params.preset = "fig4-brushed";
-    params.size = "256";
+    params.size = {256, 256};
     params.normalLength = length;
     params.bits = bits;
     params.exrType = "float";
@@ -356,7 +356,7 @@ TEST(Stages, NormalsAreUnitLengthUnlessTheMeanIsAsked) {
 TEST(Stages, MomentsReadByChannelNameAreWhatTheNamesSay) {
   const fs::path dir = testing_cli::scratchDir("stages-moments");
   scene::PitsParams params;
-  params.size = "40";
+  params.size = {40, 40};
   params.count = 30;
   params.radius = {0.03, 0.08, false};
   params.stretch = {1, 2, false};
@@ -451,7 +451,7 @@ TEST(Stages, ValidateRefusesAndInterruptedWritesNothing) {
               "must be < 0.5)");
   }
   params.radius = scene::ParamRange::fixed(0.02);
-  params.size = "96";
+  params.size = {96, 96};
   r.pits = scene::resolvePits(params, {"radius", "stretch", "size"});
   EXPECT_EQ(bake::outputsOf(r), std::vector<fs::path>{dir / "n.png"});
   EXPECT_NO_THROW(bake::validate(r));

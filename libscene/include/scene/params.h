@@ -191,6 +191,23 @@ class ParamTable {
                 [m](const R& r) { return Scalar(r.*m); },
                 [parse](const Scalar& v) { return Scalar(parse(std::get<std::string>(v))); }});
   }
+  // A value written as text ("2048x1024") and held typed: `parse` checks the text and
+  // returns the value (throws ParamError), `format` gives its canonical text, which the
+  // content key and --help show; `allowed` says what it takes.
+  template <class T>
+  ParamTable& parsed(std::string name, T R::*m, std::string allowed,
+                     std::function<T(std::string_view)> parse,
+                     std::function<std::string(const T&)> format, std::string help) {
+    return add({{std::move(name), ParamKind::Text, std::move(allowed), std::move(help), {}},
+                0,
+                0,
+                {},
+                [m, parse](R& r, const Scalar& v) { r.*m = parse(std::get<std::string>(v)); },
+                [m, format](const R& r) { return Scalar(format(r.*m)); },
+                [parse, format](const Scalar& v) {
+                  return Scalar(format(parse(std::get<std::string>(v))));
+                }});
+  }
   // A number or a range [lo, hi] (a scene's array of two, "A:B" on the command line),
   // checked by `rule` (throws ParamError); `allowed` says what it takes.
   ParamTable& range(std::string name, ParamRange R::*m, std::string allowed,

@@ -16,12 +16,18 @@
 
 namespace scene {
 
-// As given, checked key by key by pitsTable(): ranges typed (ParamRange), sizes the text
-// "N" or "WxH" in canonical form. Lengths in tile units (the tile is the unit square of
+// A map's size in pixels, written "N" (square) or "WxH".
+struct PixelSize {
+  int width = 1024, height = 1024;
+  bool operator==(const PixelSize&) const = default;
+};
+
+// As given, checked key by key by pitsTable(): ranges typed (ParamRange), the size a
+// PixelSize, the samples a count. Lengths in tile units (the tile is the unit square of
 // u, v), angles in degrees counter-clockwise from +u.
 struct PitsParams {
   std::string preset = "none";  // a map of the paper: fills the keys not given
-  std::string size = "1024";    // pixels: N or WxH
+  PixelSize size;
   int64_t count = 500;
   double coverage = 0;  // given: pits are added until this share of the tile is carved
   ParamRange radius = ParamRange::fixed(0.02);
@@ -33,7 +39,7 @@ struct PitsParams {
   ParamRange jitter = ParamRange::fixed(0);   // brushed: single J is uniform in [-J, J]
   std::string placement = "random";           // random | blue-noise
   int64_t relaxIterations = 8;
-  std::string samples = "4";  // N: N×N sub-samples a texel
+  int samples = 4;  // N: N×N sub-samples a texel (written N or NxN)
   bool centredSamples = false;
   std::string convention = "opengl";  // opengl | directx (normal-map green)
   int64_t bits = 16;                  // .png and .tif: 8 or 16
