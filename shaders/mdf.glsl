@@ -326,7 +326,14 @@ float gltfAlphaT(GltfAnisotropy g) { return g.alphaRoughness + (1.0 - g.alphaRou
 // t = (d, 0) in the geometric tangent plane, b = n_geometric × t, n = ñ (not orthonormal).
 ShadingFrame ggxFrameFromTilt(Tilt tilt, vec2 d) {
   vec2 u = dot(d, d) > 0.0 ? normalize(d) : vec2(1.0, 0.0);
+#ifdef MDF_GLTF_CORE
+  // Core glTF (the extension left out, MATH.md section 17.4): t made orthogonal to ñ.
+  vec3 n = tiltNormal(tilt);
+  vec3 t = normalize(vec3(u, 0.0) - dot(vec3(u, 0.0), n) * n);
+  return ShadingFrame(t, cross(n, t), n);
+#else
   return ShadingFrame(vec3(u, 0.0), vec3(-u.y, u.x, 0.0), tiltNormal(tilt));
+#endif
 }
 
 // mdf::ggxAnisoD (gltf_aniso.h): the extension's D_GGX_anisotropic.

@@ -74,7 +74,12 @@ vec3 sampleGgxHalfVector(Tilt tilt, vec2 u) {
   float phi = 2.0 * kPi * u.x;
   float r = sqrt(u.y / (1.0 - u.y));
   vec2 slope = r * vec2(gltfAlphaT(g) * cos(phi), g.alphaRoughness * sin(phi));
+#ifdef MDF_GLTF_CORE
+  // An orthonormal frame is its own dual basis; t × b = ñ.
+  return normalize(slope.x * fr.t + slope.y * fr.b + fr.n);
+#else
   return normalize(slope.x * cross(fr.b, fr.n) + slope.y * cross(fr.n, fr.t) + vec3(0.0, 0.0, 1.0));
+#endif
 }
 
 // mdf::sampleMdf (sampling.h) for kSamplerVariant.
@@ -95,7 +100,12 @@ vec3 sampleHalfVector(Tilt tilt, vec2 u) {
 
 // The pdf of sampleHalfVector over solid angle.
 float samplerPdf(Tilt tilt, vec3 h) {
+#ifdef MDF_GLTF_CORE
+  // a |det A| = ñ·(t × b) = 1 in an orthonormal frame.
+  if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return gltfAnisoVariantMdf(tilt, h) * dot(h, tiltNormal(tilt));
+#else
   if (kSamplerVariant == MDF_VARIANT_GLTF_ANISO) return gltfAnisoVariantMdf(tilt, h) * dot(h, tiltNormal(tilt)) * tilt.nz;
+#endif
   return deformedMdf(kSamplerVariant, tilt, h);
 }
 

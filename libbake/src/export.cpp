@@ -30,6 +30,7 @@
 #ifdef MDF_HAVE_EMBREE
 #include "reference/occlusion.h"
 #endif
+#include "scratch/fit.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
@@ -119,6 +120,9 @@ struct Job {
   fs::path gltfNormal, gltfRoughness, gltfAnisotropy;
   std::string normalUri, roughnessUri, anisotropyUri;
   bool occlusion = false;  // the metallicRoughness texture's R is the occlusion (ORM)
+  // The material carries KHR_materials_anisotropy (false: the engine fit chose the
+  // isotropic model, MATH.md section 17.4).
+  bool anisotropyExtension = true;
   std::vector<TargetFile> targets;
 };
 
@@ -429,7 +433,7 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   m.samplers.push_back(sampler);
   const std::string* uris[] = {&job.normalUri, &job.roughnessUri, &job.anisotropyUri};
   const bool occlusion = job.occlusion;
-  for (size_t k = 0; k < 3; ++k) {
+  for (size_t k = 0; k < (job.anisotropyExtension ? 3u : 2u); ++k) {
     tinygltf::Image img;
     img.mimeType = "image/png";
     if (embedded.empty()) {
@@ -459,15 +463,17 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   mat.pbrMetallicRoughness.metallicRoughnessTexture.index = 1;
   mat.normalTexture.index = 0;
   if (occlusion) mat.occlusionTexture.index = 1;  // ORM: R occlusion (glTF 2.0 section 3.9.3)
-  tinygltf::Value::Object texture;
-  texture["index"] = tinygltf::Value(2);
-  tinygltf::Value::Object aniso;
-  aniso["anisotropyStrength"] = tinygltf::Value(1.0);
-  aniso["anisotropyRotation"] = tinygltf::Value(job.anisotropyRotation);
-  aniso["anisotropyTexture"] = tinygltf::Value(texture);
-  mat.extensions["KHR_materials_anisotropy"] = tinygltf::Value(aniso);
+  if (job.anisotropyExtension) {
+    tinygltf::Value::Object texture;
+    texture["index"] = tinygltf::Value(2);
+    tinygltf::Value::Object aniso;
+    aniso["anisotropyStrength"] = tinygltf::Value(1.0);
+    aniso["anisotropyRotation"] = tinygltf::Value(job.anisotropyRotation);
+    aniso["anisotropyTexture"] = tinygltf::Value(texture);
+    mat.extensions["KHR_materials_anisotropy"] = tinygltf::Value(aniso);
+  }
   m.materials.push_back(mat);
-  m.extensionsUsed.push_back("KHR_materials_anisotropy");
+  if (job.anisotropyExtension) m.extensionsUsed.push_back("KHR_materials_anisotropy");
 
   // The shape, turned Rz · Ry · Rx as the preview turns it, and the preview's camera.
   tinygltf::Node shape;
@@ -553,6 +559,12 @@ const scene::ParamTable<ExportParams>& exportTable() {
     t.integer("occlusion_rays", &ExportParams::occlusionRays, 0, 4096,
               "rays a texel of the targets' ambient occlusion, traced with Embree on the "
               "periodic height field (MATH.md section 10.9); 0: no occlusion (1)");
+    t.choice("fit", &ExportParams::fit, {"engine", "plain"},
+             "the glTF's metallicRoughness and anisotropy textures (roughness_map, "
+             "anisotropy_map too): engine (fitted per texel so that a stock engine's glTF model "
+             "comes closest to the widened lobe; the anisotropy extension left out where the "
+             "isotropic model with the normal map fits better; MATH.md section 17) or plain "
+             "(the widened lobe as glTF's pair, section 10.2)");
     t.integer("gltf_bits", &ExportParams::gltfBits, 8, 16,
               "bits a channel of the glTF's PNG textures (normal, metallicRoughness, "
               "anisotropy; roughness_map and anisotropy_map too): 8 (what engines read; a "
@@ -650,7 +662,7 @@ void validate(const ExportRequest& request) {
 }
 
 StageResult runExport(const ExportRequest& r, Progress& progress) {
-  const Job job = makeJob(r);
+  Job job = makeJob(r);
   const scene::ResolvedPits& rp = job.pits;
   const auto t0 = std::chrono::steady_clock::now();
   const auto since = [](auto a) {
@@ -724,6 +736,14 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     advance(progress, 0);
     scratch::MaterialMaps lobes = scratch::materialMaps(surface, job.base);
     computed.push_back("lobes");
+    // The glTF's two textures: the lobes as they are, or fitted for a stock engine.
+    std::optional<scratch::FittedMaps> fitted;
+    if (r.params.fit == "engine") {
+      fitted = scratch::fitForStockEngine(surface, job.base);
+      job.anisotropyExtension = fitted->model == scratch::StockModel::Extension;
+      computed.push_back("fit");
+    }
+    const std::vector<float>& gltfTexels = fitted ? fitted->gltf : lobes.gltf;
     lobeSeconds = since(t2);
     advance(progress, 1);
     const auto tw = std::chrono::steady_clock::now();
@@ -732,7 +752,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
       std::vector<float> px(texels * 3);
       for (size_t t = 0; t < texels; ++t) {
         px[3 * t] = 1;
-        px[3 * t + 1] = lobes.gltf[4 * t];
+        px[3 * t + 1] = gltfTexels[4 * t];
         px[3 * t + 2] = 1;
       }
       const fs::path path = r.roughnessMap.empty() ? job.gltfRoughness : r.roughnessMap;
@@ -746,7 +766,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     if (!r.anisotropyMap.empty() || !r.gltf.empty()) {
       std::vector<float> px(texels * 3);
       for (size_t t = 0; t < texels; ++t) {
-        const float* g = &lobes.gltf[4 * t];
+        const float* g = &gltfTexels[4 * t];
         float x, y;
         relativeDirection(g[2], g[3], job.anisotropyRotation, x, y);
         px[3 * t] = 0.5f * (x + 1);
@@ -756,6 +776,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
       std::map<std::string, std::string> a = attributes;
       a["mdfbake:anisotropyRotation"] = num(job.anisotropyRotation);
       a["mdfbake:anisotropyStrength"] = "1";
+      if (fitted) a["mdfbake:fit"] = job.anisotropyExtension ? "extension" : "isotropic";
       const fs::path path = r.anisotropyMap.empty() ? job.gltfAnisotropy : r.anisotropyMap;
       writeTexture(path,
                    imageOf(w, h, 3, std::move(px), std::move(a), "anisotropy",

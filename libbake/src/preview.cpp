@@ -49,7 +49,7 @@ std::vector<SceneVariation> variationsOf(const Scene& s) {
 // them (KHR_materials_anisotropy): roughness = G of metallicRoughness, strength = B of the
 // anisotropy texture times anisotropyStrength, direction = RG * 2 - 1 turned by
 // anisotropyRotation, the two factors from the file's mdfbake: attributes (glTF's
-// defaults, 1 and 0, without them).
+// defaults, 1 and 0, without them); its attribute mdfbake:fit (the export's fit) kept.
 render::FloatImage gltfMapOf(const fs::path& roughnessPng, const fs::path& anisotropyPng) {
   const render::FloatImage rough = render::readImage(roughnessPng);
   const render::FloatImage aniso = render::readImage(anisotropyPng);
@@ -86,6 +86,9 @@ render::FloatImage gltfMapOf(const fs::path& roughnessPng, const fs::path& aniso
     m.pixels[4 * t + 2] = float(std::cos(angle));
     m.pixels[4 * t + 3] = float(std::sin(angle));
   }
+  // The engine fit's choice (MATH.md section 17.4): a file without the extension.
+  const auto fit = aniso.attributes.find("mdfbake:fit");
+  if (fit != aniso.attributes.end()) m.attributes["mdfbake:fit"] = fit->second;
   return m;
 }
 
@@ -316,6 +319,8 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
     if (ownLobe) {
       gltfMap = gltfMapOf(rq.roughnessMap, rq.anisotropyMap);
       setup.gltfMap = &gltfMap;
+      setup.gltfCore = gltfMap.attributes.count("mdfbake:fit") &&
+                       gltfMap.attributes.at("mdfbake:fit") == "isotropic";
       result.read.push_back(rq.roughnessMap);
       result.read.push_back(rq.anisotropyMap);
     } else {

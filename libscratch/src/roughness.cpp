@@ -64,7 +64,7 @@ AsLobe lobeFromCovariance(const SlopeCovariance& c) {
   return {asExponentFromVariance(e.lo), asExponentFromVariance(e.hi), angleLo};
 }
 
-SlopeCovariance covarianceInNormalFrame(const SlopeCovariance& c, const Vec3& n) {
+NormalFrameJacobian normalFrameJacobian(const Vec3& n) {
   // t' = normalize(t - n n.x) with t = (1, 0, 0); at the pole of t (n = ±t, not a
   // normal a height field has) the frame is taken as (b, n × b).
   const double k = 1 - n.x * n.x;
@@ -77,7 +77,12 @@ SlopeCovariance covarianceInNormalFrame(const SlopeCovariance& c, const Vec3& n)
     bx = n.y * tz - n.z * ty;  // b' = n × t'
     by = n.z * tx - n.x * tz;
   }
-  const double j11 = n.z * tx, j12 = n.z * ty, j21 = n.z * bx, j22 = n.z * by;
+  return {n.z * tx, n.z * ty, n.z * bx, n.z * by};
+}
+
+SlopeCovariance covarianceInNormalFrame(const SlopeCovariance& c, const Vec3& n) {
+  const NormalFrameJacobian j = normalFrameJacobian(n);
+  const double j11 = j.j11, j12 = j.j12, j21 = j.j21, j22 = j.j22;
   // J C Jᵀ.
   const double a11 = j11 * c.xx + j12 * c.xy, a12 = j11 * c.xy + j12 * c.yy;
   const double a21 = j21 * c.xx + j22 * c.xy, a22 = j21 * c.xy + j22 * c.yy;

@@ -163,6 +163,7 @@ struct PreviewRenderer::Impl {
     if (t == Technique::Gouraud) return d;
     if (hasNormalMap) d.push_back("#define MDF_HAS_NORMAL_MAP");
     if (hasGltfMap && t == Technique::GltfAniso) d.push_back("#define MDF_HAS_GLTF_MAP");
+    if (setup.gltfCore && t == Technique::GltfAniso) d.push_back("#define MDF_GLTF_CORE");
     if (hasEnvironment) {
       d.push_back("#define MDF_HAS_ENVIRONMENT");
       d.push_back(fmt::format("#define MDF_ENV_SAMPLES {}", std::max(1, setup.environmentSamples)));

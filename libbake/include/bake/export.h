@@ -30,6 +30,9 @@ struct ExportParams {
   std::string normalFormat = "bc5";  // normal_ktx2: bc5 | rg8 | rg16 | rgba16f
   std::string mipFilter = "box";     // box | tent (scratch/mips.h)
   int64_t gltfBits = 8;              // the glTF's PNG textures: 8 or 16 bits a channel
+  // The glTF's roughness and anisotropy: engine (fitted for a stock engine, MATH.md
+  // section 17) or plain (the widened lobe as it is, section 10.3).
+  std::string fit = "engine";
   // Engine targets (canonical "a,b": gltf, unreal, unity-urp, unity-hdrp, godot) and the
   // names of their files ({target}, {scene}, {map}; the extension appended).
   std::string target;

@@ -134,6 +134,10 @@ struct ReportData {
   render::FloatImage referenceShadingOnlyRadiance, referenceShadingOnlyVarianceImage;
   double geometryRelRmse = 0;
   std::vector<ReportRow> rows;
+  // The gltf-fitted rows' maps (MATH.md section 17): the stock model the fit chose
+  // ("extension" or "isotropic"; empty: no such row) and the mean estimated error of each.
+  std::string fittedModel;
+  double fitExtensionError = 0, fitIsotropicError = 0;
   std::vector<ConvergenceRow> convergence;
   std::string gl;         // the GL context's description
   bool gpuTimer = false;  // frames timed by GL timer queries (else by the CPU clock)

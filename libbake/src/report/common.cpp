@@ -54,6 +54,12 @@ std::string rowId(const std::string& technique, const std::string& lut, int n) {
   return technique + (lut.empty() ? "" : "_" + lut) + (n == 1 ? "_1spp" : fmt::format("_ss{}", n));
 }
 
+bool hasFittedRow(const ReportRequest& rq) {
+  const std::vector<Technique> t = reportTechniques(rq.params);
+  return (rq.scene.pits || !rq.scene.normalMapFile.empty()) &&
+         std::find(t.begin(), t.end(), Technique::GltfAniso) != t.end();
+}
+
 std::vector<std::string> rowIds(const ReportRequest& rq) {
   const std::vector<Technique> techniques = reportTechniques(rq.params);
   std::vector<int> samples = {1};
@@ -62,6 +68,8 @@ std::vector<std::string> rowIds(const ReportRequest& rq) {
   for (int n : samples)
     for (Technique t : techniques)
       if (!isLut(t)) ids.push_back(rowId(std::string(render::techniqueName(t)), "", n));
+  if (hasFittedRow(rq))
+    for (int n : samples) ids.push_back(rowId(kFittedRow, "", n));
   for (const mdf::LutLayout& l : lutLayoutsOf(rq))
     for (Technique t : {Technique::LutMdf, Technique::LutWarp}) {
       if (std::find(techniques.begin(), techniques.end(), t) == techniques.end()) continue;

@@ -34,6 +34,10 @@ bool isLut(render::Technique t);
 std::string rowId(const std::string& technique, const std::string& lut, int n);
 // The row ids in the order computeReport makes them.
 std::vector<std::string> rowIds(const ReportRequest& rq);
+// The technique name of the rows of gltf-aniso with the maps fitted for the stock engine
+// (MATH.md section 17), drawn where gltf-aniso is and the scene has a normal map surface.
+inline constexpr const char* kFittedRow = "gltf-fitted";
+bool hasFittedRow(const ReportRequest& rq);
 
 // The verdict of the data (report/verdict.h): recomputed by each writer, the same inputs
 // giving the same verdict.

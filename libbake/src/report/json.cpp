@@ -63,6 +63,10 @@ void writeReportJson(const ReportData& d, render::OutputSet& set, const fs::path
                                             : Json(d.referenceShadingOnly.filename().string())},
                     {"geometryRelRmse",
                      d.referenceShadingOnly.empty() ? Json(nullptr) : Json(d.geometryRelRmse)}};
+  if (!d.fittedModel.empty())
+    j["fitted"] = {{"model", d.fittedModel},
+                   {"extensionError", d.fitExtensionError},
+                   {"isotropicError", d.fitIsotropicError}};
   j["rows"] = Json::array();
   for (size_t k = 0; k < d.rows.size(); ++k) {
     const ReportRow& r = d.rows[k];

@@ -104,6 +104,16 @@ void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::
         "wall seen at an angle covers other pixels than its footprint, the near wall hides), "
         "masking and shadows, which no per-pixel normal-map technique models.\n\n",
         d.referenceShadingOnly.filename().string(), d.geometryRelRmse);
+  if (!d.fittedModel.empty())
+    md += fmt::format(
+        "**gltf-fitted**: gltf-aniso with the maps of `[export] fit = \"engine\"` (MATH.md "
+        "section 17), {}; estimated error (the mean relative L2 distance in slope space) of "
+        "the extension's fit {:.4f}, of the isotropic one {:.4f}. The gltf-aniso row keeps the "
+        "material's lobe.\n\n",
+        d.fittedModel == "isotropic"
+            ? "isotropic GGX about the normal map, KHR_materials_anisotropy left out"
+            : "KHR_materials_anisotropy in the geometric frame",
+        d.fitExtensionError, d.fitIsotropicError);
   md += costTable(d, v);
   if (!d.convergence.empty()) {
     md +=

@@ -7,9 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "fit.h"
 #include "gl/preview_renderer.h"
 #include "preview_setup.h"
 #include "report/common.h"
+#include "scratch/fit.h"
 
 namespace bake {
 
@@ -83,7 +85,7 @@ class RowDrawer {
 
   // The rows of `list` drawn from `base`, at 1 sample per pixel and supersampled.
   void draw(const render::PreviewSetup& base, const std::vector<Technique>& list,
-            const std::string& lut, double bakeSeconds) {
+            const std::string& lut, double bakeSeconds, const std::string& name = "") {
     const ReportParams& p = rq_.params;
     for (int n : {1, p.supersample}) {
       render::PreviewSetup setup = base;
@@ -102,7 +104,7 @@ class RowDrawer {
       }
       const std::vector<double> frame = medianFrameSeconds(renderer, list, timer, p.frames);
       for (size_t k = 0; k < list.size(); ++k) {
-        d_.rows.push_back(measure(list[k], lut, n, frame[k], bakeSeconds, drawn[k]));
+        d_.rows.push_back(measure(list[k], lut, n, frame[k], bakeSeconds, drawn[k], name));
         advance(progress_, double(d_.rows.size()) / double(rowCount_));
       }
       if (p.supersample == 1) break;
@@ -113,9 +115,9 @@ class RowDrawer {
   // The row of technique t drawn at n×n samples a pixel (`full`), box-filtered to the
   // output size and measured against the references.
   ReportRow measure(Technique t, const std::string& lut, int n, double frameSeconds,
-                    double bakeSeconds, const FloatImage& full) const {
+                    double bakeSeconds, const FloatImage& full, const std::string& name) const {
     ReportRow row;
-    row.technique = std::string(render::techniqueName(t));
+    row.technique = name.empty() ? std::string(render::techniqueName(t)) : name;
     row.lut = lut;
     row.samples = n * n;
     row.id = rowId(row.technique, lut, n);
@@ -163,6 +165,22 @@ void drawReportRows(const ReportRequest& rq, const SceneAssets& assets, render::
     for (Technique t : techniques)
       if (!isLut(t)) plain.push_back(t);
     drawer.draw(previewSetup(scene, assets, p.size), plain, "", 0);
+  }
+  if (hasFittedRow(rq)) {
+    // gltf-aniso with the export's maps of [export] fit = "engine" (MATH.md section 17).
+    const scratch::FittedMaps fit = engineFit(scene);
+    FloatImage map;
+    map.width = fit.width;
+    map.height = fit.height;
+    map.channels = 4;
+    map.pixels = fit.gltf;
+    render::PreviewSetup setup = previewSetup(scene, assets, p.size);
+    setup.gltfMap = &map;
+    setup.gltfCore = fit.model == scratch::StockModel::Isotropic;
+    d.fittedModel = fit.model == scratch::StockModel::Isotropic ? "isotropic" : "extension";
+    d.fitExtensionError = fit.extensionError;
+    d.fitIsotropicError = fit.isotropicError;
+    drawer.draw(setup, {Technique::GltfAniso}, "", 0, kFittedRow);
   }
   for (const mdf::LutLayout& layout : lutLayouts) {
     for (Technique t : {Technique::LutMdf, Technique::LutWarp}) {

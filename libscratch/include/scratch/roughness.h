@@ -55,6 +55,13 @@ double asExponentFromGgxAlpha(double alpha);
 SlopeCovariance lobeCovariance(const AsLobe& lobe);
 AsLobe lobeFromCovariance(const SlopeCovariance& c);
 
+// J = n.z [t'ₓ t'ᵧ; b'ₓ b'ᵧ]: macro slope offsets (tangent space) to slopes in the frame
+// (t', b', n) about the unit normal n, to first order (section 10.3).
+struct NormalFrameJacobian {
+  double j11 = 1, j12 = 0, j21 = 0, j22 = 1;
+};
+NormalFrameJacobian normalFrameJacobian(const Vec3& n);
+
 // A covariance of macro slopes (tangent space) as slopes in the frame (t', b', n) of the
 // lobe about the unit normal n (t' = t made orthogonal to n, b' = n × t', the `frame`
 // variant's): J C Jᵀ, J = n.z [t'ₓ t'ᵧ; b'ₓ b'ᵧ] (section 10.3). A tilted texel's spread

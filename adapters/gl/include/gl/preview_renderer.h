@@ -82,6 +82,10 @@ struct PreviewSetup {
   // anisotropy strength, direction cos and sin in tangent space), with the normal map's
   // tiling; null: the material's exponents (MATH.md section 11).
   const FloatImage* gltfMap = nullptr;
+  // gltf-aniso as core glTF draws a file without KHR_materials_anisotropy: the frame
+  // (t', b', ñ) orthonormal about ñ, GGX about ñ (MATH.md section 17.4; isotropic with
+  // the fitted maps' strength 0).
+  bool gltfCore = false;
   const FloatImage* environment = nullptr;  // lat-long RGB, row 0 = straight up
   // What errors call the two maps (a scene key and its file), e.g. one over the GL's
   // largest texture.
