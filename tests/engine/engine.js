@@ -79,10 +79,12 @@ window.renderCase = async (url, models, size, lights) => {
   scene.traverse((o) => { if (o.isMesh) materials.push(o.material); });
   if (materials.length === 0) throw new Error(`${url}: no mesh`);
   for (const m of materials) {
-    // What the test compares: the exported maps and the extension, as three.js reads them.
-    if (!m.isMeshPhysicalMaterial || !(m.anisotropy > 0) || !m.anisotropyMap || !m.normalMap ||
-        !m.roughnessMap || !m.metalnessMap)
-      throw new Error(`${url}: the material lacks the extension or one of its maps`);
+    // What the test compares: the exported maps and the extension, as three.js reads them;
+    // a file whose engine fit left the extension out (MATH.md section 17.4) is core glTF's
+    // isotropic GGX (a MeshStandardMaterial), with its other maps.
+    const extension = m.isMeshPhysicalMaterial && m.anisotropy > 0;
+    if ((extension && !m.anisotropyMap) || !m.normalMap || !m.roughnessMap || !m.metalnessMap)
+      throw new Error(`${url}: the material lacks one of its maps`);
   }
   for (const l of lights) {
     const color = new THREE.Color(l.color[0], l.color[1], l.color[2]);
