@@ -37,6 +37,7 @@
 #include "oiio/image_io.h"
 #include "scene/pits_params.h"
 #include "scene/scene.h"
+#include "scratch/fit.h"
 #include "scratch/generate.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
@@ -227,7 +228,8 @@ TEST(Export, EveryWrittenNormalIsUnitWithinItsQuantisation) {
 // The glTF maps hold libscratch's lobes of the same surface (placed and drawn here).
 TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
   const fs::path dir = scratchDir("export-lobes");
-  bake::ExportRequest r = requestFor(sceneText(8, "[export]\ngltf_bits = 16\n"), dir);
+  bake::ExportRequest r =
+      requestFor(sceneText(8, "[export]\ngltf_bits = 16\nfit = \"plain\"\n"), dir);
   r.roughnessMap = dir / "rough.png";
   r.anisotropyMap = dir / "aniso.png";
   r.exponents = dir / "lobe.exr";
@@ -267,9 +269,67 @@ TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
   fs::remove_all(dir);
 }
 
+// [export] fit = "engine" (the default): the two textures hold libscratch's fit of the
+// surface channel by channel (MATH.md section 17), the anisotropy texture names the model
+// chosen, and the glTF carries KHR_materials_anisotropy exactly where it is the extension's.
+// A strongly brushed lobe keeps the extension; a narrow isotropic lobe over the same pits
+// is the isotropic model with the normal map, the extension and its texture left out.
+TEST(Export, EngineFitMapsReadBackChannelByChannel) {
+  for (const auto& [lobe, expected] :
+       {std::pair{std::string("ex = 900\ney = 3"), scratch::StockModel::Extension},
+        std::pair{std::string("ex = 400\ney = 400"), scratch::StockModel::Isotropic}}) {
+    const fs::path dir = scratchDir("export-fit");
+    std::string text = sceneText(8, "[export]\ngltf_bits = 16\n");
+    const std::string own = "ex = 120\ney = 12";
+    text.replace(text.find(own), own.size(), lobe);
+    bake::ExportRequest r = requestFor(text, dir);
+    r.gltf = dir / "m.gltf";
+    const bake::StageResult result = exportNow(r);
+
+    const scene::ResolvedPits& rp = r.scene.pits->resolved;
+    scratch::RasterOptions ro = rp.raster;
+    ro.wantMoments = true;
+    const scratch::SurfaceMap surface = scratch::surfaceFromRaster(
+        scratch::rasterize(scratch::PitField(bake::placePits(rp, bake::Progress::none())), ro));
+    const scratch::AsLobe base{r.scene.ex, r.scene.ey, 20 * std::numbers::pi / 180};
+    const scratch::FittedMaps fit = scratch::fitForStockEngine(surface, base);
+    ASSERT_EQ(fit.model, expected)
+        << lobe << ": extension " << fit.extensionError << ", isotropic " << fit.isotropicError;
+    const bool extension = expected == scratch::StockModel::Extension;
+    const double rotation = scratch::gltfLobe(base).direction;
+
+    const render::FloatImage rough = render::readImage(dir / "m_metallic_roughness.png");
+    const render::FloatImage aniso = render::readImage(dir / "m_anisotropy.png");
+    ASSERT_EQ(rough.pixels.size(), fit.gltf.size() / 4 * 3);
+    EXPECT_EQ(aniso.attributes.at("mdfbake:fit"), extension ? "extension" : "isotropic");
+    const double step = 0.5 / 65535 + 1e-7;
+    const scratch::MaterialMaps plain = scratch::materialMaps(surface, base);
+    double changed = 0;
+    for (size_t t = 0; t < fit.gltf.size() / 4; ++t) {
+      const float* g = &fit.gltf[4 * t];
+      EXPECT_EQ(rough.pixels[3 * t], 1.0f) << t;
+      EXPECT_NEAR(rough.pixels[3 * t + 1], g[0], step) << t;
+      EXPECT_EQ(rough.pixels[3 * t + 2], 1.0f) << t;  // metallic
+      EXPECT_NEAR(aniso.pixels[3 * t + 2], g[1], step) << t;
+      const double x = 2.0 * aniso.pixels[3 * t] - 1, y = 2.0 * aniso.pixels[3 * t + 1] - 1;
+      const double a = std::atan2(y, x) + rotation, b = std::atan2(g[3], g[2]);
+      EXPECT_NEAR(std::abs(std::sin(a - b)), 0, 1e-4) << t;
+      changed = std::max(changed, std::abs(double(g[0]) - plain.gltf[4 * t]));
+    }
+    EXPECT_GT(changed, 0.02) << "the fit equals the plain maps: the check proves nothing";
+    const nlohmann::json g = nlohmann::json::parse(readFile(r.gltf));
+    EXPECT_EQ(g["materials"][0].contains("extensions"), extension);
+    EXPECT_EQ(g.contains("extensionsUsed"), extension);
+    EXPECT_EQ(g["images"].size(), extension ? 3u : 2u);
+    EXPECT_EQ(result.summary["computed"],
+              nlohmann::json::array({"surface", "lobes", "fit", "gltf"}));
+    fs::remove_all(dir);
+  }
+}
+
 TEST(Export, GltfHoldsTheSceneGeometryAndItsMaterial) {
   const fs::path dir = scratchDir("export-gltf");
-  bake::ExportRequest r = requestFor(sceneText(8), dir);
+  bake::ExportRequest r = requestFor(sceneText(8, "[export]\nfit = \"plain\"\n"), dir);
   r.gltf = dir / "sub dir/mat.gltf";
   r.roughnessMap = dir / "rough.png";
   const bake::StageResult result = exportNow(r);
@@ -364,9 +424,12 @@ TEST(Export, GlbCarriesItsTexturesInItsBinaryChunk) {
   const size_t jsonEnd = 20 + u32(b, 12);
   ASSERT_EQ(u32(b, jsonEnd + 4), 0x004E4942u);  // "BIN\0"
   const size_t bin = jsonEnd + 8;
-  ASSERT_EQ(g["images"].size(), 3u);
+  // The anisotropy texture too where the engine fit keeps the extension (this scene's
+  // leaves it out: MATH.md section 17.4).
+  const size_t images = g.contains("extensionsUsed") ? 3 : 2;
+  ASSERT_EQ(g["images"].size(), images);
   const std::vector<std::string> beside = {"m_normal.png", "rough.png", "m_anisotropy.png"};
-  for (size_t k = 0; k < 3; ++k) {
+  for (size_t k = 0; k < images; ++k) {
     const nlohmann::json& img = g["images"][k];
     EXPECT_FALSE(img.contains("uri")) << img.dump();
     EXPECT_EQ(img["mimeType"], "image/png");
@@ -447,7 +510,7 @@ TEST(Export, OnlyWhatIsAskedIsComputed) {
     bake::ExportRequest r = requestFor(sceneText(8), dir);
     r.roughnessMap = dir / "r.png";
     const bake::StageResult s = exportNow(r);
-    EXPECT_EQ(s.summary["computed"], nlohmann::json::array({"surface", "lobes"}));
+    EXPECT_EQ(s.summary["computed"], nlohmann::json::array({"surface", "lobes", "fit"}));
     EXPECT_EQ(s.summary["mipLevels"], 0);
   }
   {
@@ -630,12 +693,14 @@ nlohmann::json validatorReport(const fs::path& file, const fs::path& dir) {
 TEST(Export, GltfPassesTheKhronosValidator) {
   if (const std::string why = validatorMissing(); !why.empty()) GTEST_SKIP() << why;
   const fs::path dir = scratchDir("export-validator");
-  // Each shape, .gltf and .glb, the glTF's own textures and an explicit roughness map.
+  // Each shape, .gltf and .glb, the glTF's own textures and an explicit roughness map;
+  // the plane's maps plain (with KHR_materials_anisotropy), the others the engine fit's
+  // (this scene's is the isotropic model: no extension, MATH.md section 17.4).
   for (const std::string shape : {"sphere", "plane", "torus"}) {
     for (const std::string ext : {".gltf", ".glb"}) {
-      const std::string text =
-          std::regex_replace(sceneText(8), std::regex("shape = \"sphere\""),
-                             "shape = \"" + shape + "\"\nrotation = [10, 20, 30]");
+      const std::string text = std::regex_replace(
+          sceneText(8, shape == "plane" ? "[export]\nfit = \"plain\"\n" : ""),
+          std::regex("shape = \"sphere\""), "shape = \"" + shape + "\"\nrotation = [10, 20, 30]");
       bake::ExportRequest r = requestFor(text, dir);
       r.gltf = dir / shape / ("m" + ext);
       if (shape == "plane") r.roughnessMap = dir / "rough.png";
@@ -650,14 +715,17 @@ TEST(Export, GltfPassesTheKhronosValidator) {
       if (ext == ".glb") {
         EXPECT_EQ(issues["numInfos"], 0) << shape << ext << ": " << issues.dump(1);
       }
-      // The three images read and recognised.
+      // The three images read and recognised (two without the extension).
+      const nlohmann::json used = report["info"].value("extensionsUsed", nlohmann::json::array());
+      const bool extension = !used.empty();
+      EXPECT_EQ(extension, shape == "plane") << shape << ext << ": " << used.dump();
       int images = 0;
       for (const auto& res : report["info"]["resources"])
         if (res["pointer"].get<std::string>().rfind("/images/", 0) == 0) {
           ++images;
           EXPECT_EQ(res["mimeType"], "image/png") << res.dump();
         }
-      EXPECT_EQ(images, 3) << report["info"].dump(1);
+      EXPECT_EQ(images, extension ? 3 : 2) << report["info"].dump(1);
     }
   }
   fs::remove_all(dir);

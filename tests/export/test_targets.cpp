@@ -72,8 +72,9 @@ constexpr double kQ16 = 1.0 / 65535;  // a 16-bit channel's step
 TEST(ExportTargets, EachTargetsFilesHoldWhatWasPacked) {
   const fs::path dir = scratchDir("export-targets");
   bake::ExportRequest r = requestOf(
-      pitsScene("[export]\ngltf_bits = 16\ntarget = [\"gltf\", \"unreal\", \"unity-urp\", "
-                "\"unity-hdrp\", \"godot\"]\n"),
+      // fit plain: the targets pack the plain lobes, which the two maps then hold too.
+      pitsScene("[export]\ngltf_bits = 16\nfit = \"plain\"\ntarget = [\"gltf\", \"unreal\", "
+                "\"unity-urp\", \"unity-hdrp\", \"godot\"]\n"),
       dir);
   r.roughnessMap = dir / "gltf_rough.png";
   r.anisotropyMap = dir / "gltf_aniso.png";
