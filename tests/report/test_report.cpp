@@ -368,6 +368,47 @@ Accuracy reportAccuracy(const std::string& name, const std::string& sceneText) {
 
 const char* kPitTechniques[] = {"frame", "mdf", "mdf-jacobian", "mobius"};
 
+// The stock model with the maps fitted for it (gltf-fitted, MATH.md section 17) against
+// the same model with the material's lobe (gltf-aniso), on deep pits (the geometry moves
+// the reference 0.70) and on a brushed lobe (ex 200, ey 10) where the file keeps the
+// extension, and on a narrow isotropic lobe (e 400) where it leaves it out: no worse
+// against either reference, at 1 spp and supersampled. The map's texels are about the
+// 1 spp pixels: under strong minification an engine's own mips of the fitted roughness
+// (a linear mean) blur the flat texels beside the walls (section 17.5).
+TEST(CliReport, FittedMapsAreNoWorseThanThePlainOnesForTheStockModel) {
+  for (const auto& [lobe, model] : {std::pair{"ex = 200\ney = 10", "extension"},
+                                    std::pair{"ex = 400\ney = 400", "isotropic"}}) {
+    const auto dir = testing_cli::scratchDir("report-fitted");
+    std::string text = accuracyScene(std::string(kPits) + "0.2\n");
+    text.replace(text.find("ex = 200\ney = 10"), std::string("ex = 200\ney = 10").size(), lobe);
+    std::ofstream(dir / "scene.toml") << text;
+    const auto r = testing_cli::run("report " + (dir / "scene.toml").string() + " -o " +
+                                    (dir / "out").string() +
+                                    " --size 48 --spp 16 --techniques frame,gltf-aniso "
+                                    "--supersample 2 --frames 1 --no-convergence --no-stability "
+                                    "--quiet");
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::map<std::string, double> rel, shading;
+    for (const auto& row : readCsv(dir / "out" / "report.csv")) {
+      rel[row.at("id")] = std::stod(row.at("rel_rmse"));
+      shading[row.at("id")] = std::stod(row.at("shading_rel_rmse"));
+    }
+    const nlohmann::json j =
+        nlohmann::json::parse(testing_cli::readFile(dir / "out" / "report.json"));
+    EXPECT_EQ(j.at("fitted").at("model"), model) << lobe;
+    for (const char* n : {"_1spp", "_ss2"}) {
+      const std::string fitted = std::string("gltf-fitted") + n,
+                        plain = std::string("gltf-aniso") + n;
+      ASSERT_TRUE(shading.count(fitted)) << "no " << fitted << " row";
+      EXPECT_LE(shading.at(fitted), shading.at(plain)) << lobe << n;
+      EXPECT_LE(rel.at(fitted), rel.at(plain)) << lobe << n;
+      RecordProperty(std::string(model) + fitted, std::to_string(shading.at(fitted)));
+      RecordProperty(std::string(model) + plain, std::to_string(shading.at(plain)));
+    }
+    std::filesystem::remove_all(dir);
+  }
+}
+
 // The conventions shared by the reference (height field) and the preview (normal map):
 // orientation, v direction, tangent, tiling, camera, lights, exposure. Each bound below
 // fails by far when one of them differs: with the field flipped in v against the map (the
