@@ -47,3 +47,8 @@ target_link_libraries(export_exr PRIVATE mdf::texture mdf::scratch OpenImageIO::
 add_executable(bench_mesh bench_mesh.cpp)
 target_link_libraries(bench_mesh PRIVATE mdf::meshio mdf::cgal TinyGLTF::TinyGLTF benchmark::benchmark
                                          mdf_warnings)
+
+# The maps fitted for a stock engine: a 2048² map with its mips (MATH.md section 17).
+# Results: docs/benchmarks.md, section "fit".
+add_executable(bench_fit bench_fit.cpp)
+target_link_libraries(bench_fit PRIVATE mdf::scratch benchmark::benchmark TBB::tbb mdf_warnings)
