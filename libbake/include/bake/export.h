@@ -121,7 +121,8 @@ void validate(const ExportRequest& request);
 // the scene's geometry.mesh line; nothing written), Interrupted (nothing written),
 // std::runtime_error (a file could not be written). summary: command, width, height,
 // pits, mipLevels (0: no mips made), normalFormat, computed (the steps run, of surface,
-// lobes, mips, bc5, gltf), anisotropyRotation (radians: the material's), outputs
+// lobes, fit, mips, bc5, gltf; fit: [export] fit = "engine", its time in lobeSeconds),
+// anisotropyRotation (radians: the material's), outputs
 // [{output, path}], placeSeconds, drawSeconds, lobeSeconds, mipSeconds, writeSeconds,
 // totalSeconds.
 StageResult runExport(const ExportRequest& request, Progress& progress);
