@@ -738,7 +738,8 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     computed.push_back("lobes");
     // The glTF's two textures: the lobes as they are, or fitted for a stock engine.
     std::optional<scratch::FittedMaps> fitted;
-    if (r.params.fit == "engine") {
+    if (r.params.fit == "engine" &&
+        (!r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.gltf.empty())) {
       fitted = scratch::fitForStockEngine(surface, job.base);
       job.anisotropyExtension = fitted->model == scratch::StockModel::Extension;
       computed.push_back("fit");
