@@ -47,3 +47,10 @@ target_link_libraries(export_exr PRIVATE mdf::texture mdf::scratch OpenImageIO::
 add_executable(bench_mesh bench_mesh.cpp)
 target_link_libraries(bench_mesh PRIVATE mdf::meshio mdf::cgal TinyGLTF::TinyGLTF benchmark::benchmark
                                          mdf_warnings)
+
+# The occlusion of a 2048² pit map, 64 rays a texel, against its target of 4 s on 2 cores.
+# Results: docs/benchmarks.md, section "engine targets".
+if(MDF_WITH_EMBREE)
+  add_executable(bench_occlusion bench_occlusion.cpp)
+  target_link_libraries(bench_occlusion PRIVATE mdf::reference mdf::scratch TBB::tbb mdf_warnings)
+endif()

@@ -14,7 +14,8 @@
 namespace {
 
 // A hemispherical pit of radius r (tile units) centred at (cx, cy) on an n x n tile,
-// wrapped; its unit normals (pointing into the cavity's open side).
+// wrapped, row 0 at the top; its unit normals (towards the sphere's centre), OpenGL (+v up,
+// along the rows' -y).
 struct Field {
   int n = 0;
   std::vector<float> height, normal;
@@ -37,15 +38,19 @@ Field hemisphere(int n, double r, double cx, double cy) {
         const double z = std::sqrt(r * r - d2);
         f.height[t] = float(-z);
         nn[0] = float(-dx / r);
-        nn[1] = float(-dy / r);
+        nn[1] = float(dy / r);
         nn[2] = float(z / r);
       }
     }
   return f;
 }
 
-std::vector<float> occlusionOf(const Field& f, int rays) {
+std::vector<float> occlusionOf(const Field& f, int rays,
+                               render::OcclusionTracer tracer = render::OcclusionTracer::March,
+                               double reach = 0.25) {
   render::OcclusionInput in;
+  in.tracer = tracer;
+  in.reach = reach;
   in.width = in.height = f.n;
   in.heights = f.height.data();
   in.normals = f.normal.data();
@@ -72,6 +77,53 @@ TEST(Occlusion, AHemisphericalPitsCentreMatchesItsClosedForm) {
   // radius) add some.
   EXPECT_NEAR(centre, 0.5, 0.03);
   EXPECT_EQ(ao[0], 1.0f);  // outside the pit, on the flat: nothing above
+}
+
+// From any point of a sphere's inner surface the form factor to a part of the sphere is
+// that part's share of its area; the rays through the pit's opening would meet the upper
+// half: every point of the hemisphere's wall sees A = 1/2 (MATH.md section 10.9), which
+// rays cast along the mirrored normal (+v taken for the rows' +y) fall far short of.
+TEST(Occlusion, EveryPointOfAHemisphericalPitsWallSeesHalf) {
+  // r 0.15 (19 texels), the reach past the widest chord (2 r).
+  const int n = 128;
+  const double r = 0.15;
+  const Field f = hemisphere(n, r, 0.5, 0.5);
+  const std::vector<float> ao = occlusionOf(f, 256, render::OcclusionTracer::March, 0.5);
+  double sum = 0;
+  int count = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const double rho = std::hypot((x + 0.5) / n - 0.5, (y + 0.5) / n - 0.5);
+      if (rho < 0.3 * r || rho > 0.7 * r) continue;
+      sum += ao[size_t(y) * n + x];
+      ++count;
+    }
+  ASSERT_GT(count, 400);
+  // 256 rays on each of > 400 texels: sampling error about 0.002; the facets add some.
+  EXPECT_NEAR(sum / count, 0.5, 0.02);
+}
+
+// The march and Embree meet the same triangles: ray by ray the same answers, so the same
+// maps but for rays that graze an edge (at most one ray in a texel here).
+TEST(Occlusion, TheMarchMatchesEmbreeTexelByTexel) {
+  const int n = 64;
+  Field f = hemisphere(n, 0.2, 0.3, 0.6);
+  const Field g = hemisphere(n, 0.12, 0.8, 0.1);
+  for (size_t t = 0; t < f.height.size(); ++t)
+    if (g.height[t] < f.height[t]) {
+      f.height[t] = g.height[t];
+      for (int c = 0; c < 3; ++c) f.normal[3 * t + c] = g.normal[3 * t + c];
+    }
+  const std::vector<float> a = occlusionOf(f, 64),
+                           b = occlusionOf(f, 64, render::OcclusionTracer::Embree);
+  int differ = 0, inside = 0;
+  for (size_t t = 0; t < a.size(); ++t) {
+    EXPECT_LE(std::abs(a[t] - b[t]), 1.0f / 64 + 1e-6f) << t;
+    differ += a[t] != b[t];
+    inside += a[t] < 0.9f;
+  }
+  EXPECT_LE(differ, 4);
+  EXPECT_GT(inside, 500);  // the pits occlude: a test that can fail
 }
 
 TEST(Occlusion, APitAcrossTheTilesCornerIsOccludedAsOneInTheMiddle) {
