@@ -7,7 +7,7 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 add_library(bake src/stage.cpp src/stage_util.cpp src/params.cpp src/plan.cpp src/engine.cpp
                  src/engine_stages.cpp src/pits.cpp src/lut.cpp src/framing.cpp src/preview_setup.cpp
                  src/preview.cpp src/reference.cpp src/pits_place.cpp src/surface.cpp src/assets.cpp
-                 src/targets.cpp src/shader.cpp)
+                 src/targets.cpp src/target_images.cpp src/shader.cpp)
 # The report: report.cpp computes; report/ holds its parts and its writers, one a file.
 target_sources(bake PRIVATE src/report.cpp src/report/common.cpp src/report/plot.cpp
                             src/report/verdict.cpp src/report/markdown.cpp src/report/csv.cpp

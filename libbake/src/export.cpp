@@ -797,12 +797,9 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
         computed.push_back("occlusion");
       }
 #endif
-      for (const TargetFile& f : job.targets) {
-        if (f.map == "gltf") continue;
-        render::writeImage(set, f.path, targetImage(f, engine, job.anisotropyRotation, attributes),
-                           {pngType, "zip"});
-        wrote("target", f.path);
-      }
+      writeTargetImages(set, job.targets, engine, job.anisotropyRotation, attributes,
+                        {pngType, "zip", kTargetPngLevel},
+                        [&](const TargetFile& f) { wrote("target", f.path); });
       for (const TargetFile& f : job.targets) {
         if (f.map != "gltf") continue;
         Job g = job;

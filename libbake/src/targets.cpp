@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -133,6 +134,18 @@ std::vector<TargetFile> targetFiles(const std::string& targets, const std::strin
   return out;
 }
 
+std::string targetContent(const TargetFile& f) {
+  // The OpenGL normal of gltf, unity-urp, unity-hdrp and godot; unreal's and unity-hdrp's
+  // anisotropy (both Kulla and Conty's, MATH.md 10.7).
+  if (f.map == "normal") return f.target == "unreal" ? "normal:directx" : "normal:opengl";
+  if (f.map == "anisotropy" && (f.target == "unreal" || f.target == "unity-hdrp"))
+    return "anisotropy:kulla-conty";
+  std::string label = f.target;  // appended: GCC 12 -Wrestrict false positive on +
+  label += ':';
+  label += f.map;
+  return label;
+}
+
 EngineTexels engineTexels(int width, int height, const std::vector<float>& unitNormals,
                           const std::vector<float>& gltf) {
   EngineTexels t;
@@ -157,68 +170,107 @@ EngineTexels engineTexels(int width, int height, const std::vector<float>& unitN
 
 render::FloatImage targetImage(const TargetFile& f, const EngineTexels& t, double rotation,
                                std::map<std::string, std::string> attributes) {
+  render::FloatImage img;
+  packTargetImage(f, t, rotation, std::move(attributes), img);
+  return img;
+}
+
+void packTargetImage(const TargetFile& f, const EngineTexels& t, double rotation,
+                     std::map<std::string, std::string> attributes, render::FloatImage& img) {
   const size_t texels = size_t(t.width) * size_t(t.height);
   const bool directx = f.target == "unreal";
   const std::string& map = f.map;
-  render::FloatImage img;
   img.width = t.width;
   img.height = t.height;
   img.channels = (map == "metallic_smoothness" || map == "mask" || map == "flowmap") ? 4 : 3;
   img.pixels.resize(texels * size_t(img.channels));
   std::string encoding;
-  // The roughness the target's roughness channel holds, and its anisotropy (MATH.md 10.7).
+  // The roughness the target's roughness channel holds, and its anisotropy (MATH.md 10.7);
+  // what the file packs. Both decided once, the texels packed a row at a time in parallel.
+  enum class Lobe { Gltf, Burley, Isotropic, KullaConty };
+  const Lobe model = f.target == "gltf"        ? Lobe::Gltf
+                     : f.target == "godot"     ? Lobe::Burley
+                     : f.target == "unity-urp" ? Lobe::Isotropic
+                                               : Lobe::KullaConty;
   const auto lobe = [&](size_t k, double& alpha, double& a) {
     const double lo = t.alphaLo[k], hi = t.alphaHi[k];
-    if (f.target == "gltf") {
-      alpha = lo;
-      a = lo < 1 ? std::sqrt(std::max(0.0, (hi - lo) / (1 - lo))) : 0;  // the strength
-    } else if (f.target == "godot") {
-      burley(lo, hi, alpha, a);
-    } else if (f.target == "unity-urp") {
-      alpha = std::sqrt(0.5 * (lo * lo + hi * hi));  // equal total slope variance
-      a = 0;
-    } else {
-      kullaConty(lo, hi, alpha, a);
+    switch (model) {
+      case Lobe::Gltf:
+        alpha = lo;
+        a = lo < 1 ? std::sqrt(std::max(0.0, (hi - lo) / (1 - lo))) : 0;  // the strength
+        break;
+      case Lobe::Burley:
+        burley(lo, hi, alpha, a);
+        break;
+      case Lobe::Isotropic:
+        alpha = std::sqrt(0.5 * (lo * lo + hi * hi));  // equal total slope variance
+        a = 0;
+        break;
+      case Lobe::KullaConty:
+        kullaConty(lo, hi, alpha, a);
+        break;
     }
   };
-  for (size_t k = 0; k < texels; ++k) {
-    float* p = &img.pixels[k * size_t(img.channels)];
-    double alpha, a;
-    lobe(k, alpha, a);
-    const float rough = float(std::sqrt(alpha)), occ = t.occlusion[k];
-    if (map == "normal") {
-      p[0] = encode(t.normal[3 * k]);
-      p[1] = encode((directx ? -1 : 1) * t.normal[3 * k + 1]);
-      p[2] = encode(t.normal[3 * k + 2]);
-    } else if (map == "orm") {
-      p[0] = occ;
-      p[1] = rough;
-      p[2] = 1;
-    } else if (map == "metallic_smoothness" || map == "mask") {
-      p[0] = 1;
-      p[1] = occ;
-      p[2] = 0;
-      p[3] = 1 - rough;
-    } else if (map == "anisotropy" && f.target == "gltf") {
-      float x, y;
-      axis(t.direction[k] - rotation, x, y);
-      p[0] = encode(x);
-      p[1] = encode(y);
-      p[2] = float(a);
-    } else if (map == "anisotropy") {
-      p[0] = p[1] = p[2] = float(a);
-    } else {  // tangent, flowmap: the rough axis
-      float x, y;
-      axis(t.direction[k], x, y);
-      p[0] = encode(x);
-      p[1] = encode((directx ? -1 : 1) * y);
-      p[2] = 0.5f;
-      if (map == "flowmap") {
-        p[2] = 0;
-        p[3] = float(a);
+  enum class Pack { Normal, Orm, Mask, GltfAnisotropy, Anisotropy, Tangent, Flowmap };
+  const Pack pack = map == "normal"                                 ? Pack::Normal
+                    : map == "orm"                                  ? Pack::Orm
+                    : map == "metallic_smoothness" || map == "mask" ? Pack::Mask
+                    : map == "anisotropy" && f.target == "gltf"     ? Pack::GltfAnisotropy
+                    : map == "anisotropy"                           ? Pack::Anisotropy
+                    : map == "flowmap"                              ? Pack::Flowmap
+                                                                    : Pack::Tangent;
+  const float sy = directx ? -1.0f : 1.0f;
+  tbb::parallel_for(0, t.height, [&](int row) {
+    const size_t k0 = size_t(row) * size_t(t.width), k1 = k0 + size_t(t.width);
+    for (size_t k = k0; k < k1; ++k) {
+      float* p = &img.pixels[k * size_t(img.channels)];
+      double alpha = 0, a = 0;
+      if (pack != Pack::Normal) lobe(k, alpha, a);
+      const float rough = float(std::sqrt(alpha)), occ = t.occlusion[k];
+      // The rough axis, from one call for every map that holds it (so that two maps agree
+      // to the bit).
+      float x = 0, y = 0;
+      if (pack == Pack::GltfAnisotropy || pack == Pack::Tangent || pack == Pack::Flowmap)
+        axis(t.direction[k] - (pack == Pack::GltfAnisotropy ? rotation : 0), x, y);
+      switch (pack) {
+        case Pack::Normal:
+          p[0] = encode(t.normal[3 * k]);
+          p[1] = encode(sy * t.normal[3 * k + 1]);
+          p[2] = encode(t.normal[3 * k + 2]);
+          break;
+        case Pack::Orm:
+          p[0] = occ;
+          p[1] = rough;
+          p[2] = 1;
+          break;
+        case Pack::Mask:
+          p[0] = 1;
+          p[1] = occ;
+          p[2] = 0;
+          p[3] = 1 - rough;
+          break;
+        case Pack::GltfAnisotropy:
+          p[0] = encode(x);
+          p[1] = encode(y);
+          p[2] = float(a);
+          break;
+        case Pack::Anisotropy:
+          p[0] = p[1] = p[2] = float(a);
+          break;
+        case Pack::Tangent:
+          p[0] = encode(x);
+          p[1] = encode(sy * y);
+          p[2] = 0.5f;
+          break;
+        case Pack::Flowmap:
+          p[0] = encode(x);
+          p[1] = encode(y);
+          p[2] = 0;
+          p[3] = float(a);
+          break;
       }
     }
-  }
+  });
   const char* green = directx ? "DirectX (green down)" : "OpenGL (green up)";
   if (map == "normal")
     encoding = fmt::format("RGB = (n + 1) / 2, n the unit normal, tangent space, {}", green);
@@ -251,14 +303,10 @@ render::FloatImage targetImage(const TargetFile& f, const EngineTexels& t, doubl
     encoding =
         "RG = (d + 1) / 2, d the rougher axis in tangent space (no material rotation), OpenGL "
         "(green up); B = 0; A = anisotropy in [0, 1] (MATH.md 10.7)";
-  std::string label = f.target;  // appended: GCC 12 -Wrestrict false positive on +
-  label += ':';
-  label += map;
-  attributes["mdfbake:map"] = label;
+  attributes["mdfbake:map"] = targetContent(f);
   attributes["mdfbake:encoding"] = encoding;
   if (img.channels == 4) attributes.insert_or_assign("oiio:UnassociatedAlpha", std::string("1"));
   img.attributes = std::move(attributes);
-  return img;
 }
 
 }  // namespace bake

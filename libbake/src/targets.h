@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <string_view>
@@ -50,11 +51,33 @@ struct EngineTexels {
 EngineTexels engineTexels(int width, int height, const std::vector<float>& unitNormals,
                           const std::vector<float>& gltf);
 
+// What a target file holds, as its mdfbake:map names it: "target:map", or for a file two
+// targets share pixel for pixel the same name in both ("normal:opengl", "normal:directx",
+// "anisotropy:kulla-conty"), so that their bytes are the same and encoded once.
+std::string targetContent(const TargetFile& file);
+
 // The image of one target file (not the glTF's .gltf): channels packed as the engine
 // reads them, green in its convention, `attributes` with mdfbake:map and
 // mdfbake:encoding. `rotation`: the glTF material's anisotropyRotation (the gltf target's
 // anisotropy texture is relative to it).
 render::FloatImage targetImage(const TargetFile& file, const EngineTexels& t, double rotation,
                                std::map<std::string, std::string> attributes);
+// The same into `image`, whose pixel buffer is reused (no fresh pages to fault in).
+void packTargetImage(const TargetFile& file, const EngineTexels& t, double rotation,
+                     std::map<std::string, std::string> attributes, render::FloatImage& image);
+
+// zlib's level for the targets' PNGs: 3 encodes in about a third of the time of
+// OpenImageIO's default 6, the files some 15% larger (docs/benchmarks.md, "engine targets").
+inline constexpr int kTargetPngLevel = 3;
+
+// Writes every target file but the glTF's .gltf into `set`, in the order of `files`,
+// calling wrote(file) after each: each distinct content (targetContent) packed and
+// encoded (PNG, `options`) once, the encodings in parallel (TBB); the same bytes for any
+// thread count.
+void writeTargetImages(render::OutputSet& set, const std::vector<TargetFile>& files,
+                       const EngineTexels& t, double rotation,
+                       const std::map<std::string, std::string>& attributes,
+                       const render::WriteOptions& options,
+                       const std::function<void(const TargetFile&)>& wrote);
 
 }  // namespace bake

@@ -90,6 +90,7 @@ std::unique_ptr<OIIO::ImageOutput> openOutput(const fs::path& path, AtomicFilePr
   OIIO::ImageSpec spec(width, height, channels, toTypeDesc(options.type));
   if (!channelNames.empty()) spec.channelnames = channelNames;
   spec.attribute("compression", options.compression);
+  if (options.pngLevel > 0) spec.attribute("png:compressionLevel", options.pngLevel);
   // OpenImageIO stamps the current time (EXR capDate, TIFF DateTime) unless the spec
   // has one; an empty one keeps outputs byte-identical from run to run.
   spec.attribute("DateTime", "");
@@ -440,6 +441,11 @@ std::vector<uint8_t> encodeImageToMemory(const FloatImage& image, const std::str
   if (image.pixels.size() != size_t(image.width) * image.height * image.channels)
     throw std::logic_error("encodeImageToMemory: pixel count does not match the size");
   std::vector<uint8_t> bytes;
+  // Room for the raw pixels: the encoding grows in place (no copies, no fresh pages).
+  bytes.reserve(size_t(image.width) * size_t(image.height) * size_t(image.channels) *
+                (options.type == PixelType::Float   ? 4
+                 : options.type == PixelType::UInt8 ? 1
+                                                    : 2));
   OIIO::Filesystem::IOVecOutput vec(bytes);
   const std::string name = "image." + format;
   auto out = OIIO::ImageOutput::create(name);
@@ -448,8 +454,11 @@ std::vector<uint8_t> encodeImageToMemory(const FloatImage& image, const std::str
   OIIO::ImageSpec spec(image.width, image.height, image.channels, detail::toTypeDesc(options.type));
   if (!image.channelNames.empty()) spec.channelnames = image.channelNames;
   spec.attribute("compression", options.compression);
+  if (options.pngLevel > 0) spec.attribute("png:compressionLevel", options.pngLevel);
   spec.attribute("DateTime", "");  // byte-identical from run to run (openOutput)
   for (const auto& [key, value] : image.attributes) spec.attribute(key, value);
+  // As openOutput: a fourth channel that is data stays as given.
+  if (image.attributes.count("oiio:UnassociatedAlpha")) spec.attribute("oiio:UnassociatedAlpha", 1);
   if (!out->set_ioproxy(&vec) || !out->open(name, spec) ||
       !out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()) || !out->close())
     throw std::runtime_error("encoding " + format + " in memory: " + out->geterror());

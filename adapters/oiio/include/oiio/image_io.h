@@ -26,6 +26,8 @@ struct FloatImage {
 struct WriteOptions {
   PixelType type = PixelType::Float;
   std::string compression = "zip";  // EXR: "zip" or "piz" (lossless); ignored elsewhere
+  // PNG: zlib's level, 1 (fastest) to 9 (smallest); 0 leaves OpenImageIO's (6).
+  int pngLevel = 0;
 };
 
 // Writes through the file layer (atomic_file.h: temporary, checked writes, fsync,
