@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "oiio/image_io.h"
 
@@ -84,34 +86,52 @@ scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx) {
   m.normal.resize(3 * texels);
   m.moments.resize(5 * texels);
   const double maxSlope = scratch::kDefaultMaxSlope;
-  for (size_t t = 0; t < texels; ++t) {
+  const auto refused = [&](size_t t, double x, double y, double z, double len) {
+    const float* c = &img.pixels[t * size_t(img.channels)];
+    return InputError(fmt::format(
+        "normal_map.file {}: texel ({}, {}) = ({:g}, {:g}, {:g}) is no normal facing out (|n| = "
+        "{:.3g}, n.z = "
+        "{:.3g}); a normal map holds RGB = (n + 1)/2 of normals with |n| >= 0.5 and n.z > 0, "
+        "renormalised as read",
+        file.string(), t % size_t(img.width), t / size_t(img.width), c[0], c[1], c[2], len, z));
+  };
+  // Rows in parallel; the first texel refused (in row order) is the one named.
+  std::atomic<size_t> firstBad{texels};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, texels, 16384), [&](const auto& range) {
+    for (size_t t = range.begin(); t != range.end(); ++t) {
+      const float* c = &img.pixels[t * size_t(img.channels)];
+      const double x = 2.0 * c[0] - 1, y = (directx ? -1 : 1) * (2.0 * c[1] - 1),
+                   z = 2.0 * c[2] - 1;
+      const double len = std::sqrt(x * x + y * y + z * z);
+      if (!(len >= 0.5) || !(z > 0)) {
+        size_t seen = firstBad.load();
+        while (t < seen && !firstBad.compare_exchange_weak(seen, t)) {
+        }
+        return;
+      }
+      float* n = &m.normal[3 * t];
+      n[0] = float(x / len);
+      n[1] = float(y / len);
+      n[2] = float(z / len);
+      // The texel's own slope s = (n.x, n.y) / n.z, limited as the rasterizer limits it.
+      double sx = x / z, sy = y / z;
+      const double sl = std::hypot(sx, sy);
+      if (sl > maxSlope) {
+        sx *= maxSlope / sl;
+        sy *= maxSlope / sl;
+      }
+      float* q = &m.moments[5 * t];
+      q[0] = float(sx);
+      q[1] = float(sy);
+      q[2] = float(sx * sx);
+      q[3] = float(sy * sy);
+      q[4] = float(sx * sy);
+    }
+  });
+  if (const size_t t = firstBad.load(); t < texels) {
     const float* c = &img.pixels[t * size_t(img.channels)];
     const double x = 2.0 * c[0] - 1, y = (directx ? -1 : 1) * (2.0 * c[1] - 1), z = 2.0 * c[2] - 1;
-    const double len = std::sqrt(x * x + y * y + z * z);
-    if (!(len >= 0.5) || !(z > 0))
-      throw InputError(fmt::format(
-          "normal_map.file {}: texel ({}, {}) = ({:g}, {:g}, {:g}) is no normal facing out (|n| = "
-          "{:.3g}, n.z = "
-          "{:.3g}); a normal map holds RGB = (n + 1)/2 of normals with |n| >= 0.5 and n.z > 0, "
-          "renormalised as read",
-          file.string(), t % size_t(img.width), t / size_t(img.width), c[0], c[1], c[2], len, z));
-    float* n = &m.normal[3 * t];
-    n[0] = float(x / len);
-    n[1] = float(y / len);
-    n[2] = float(z / len);
-    // The texel's own slope s = (n.x, n.y) / n.z, limited as the rasterizer limits it.
-    double sx = x / z, sy = y / z;
-    const double s = std::hypot(sx, sy);
-    if (s > maxSlope) {
-      sx *= maxSlope / s;
-      sy *= maxSlope / s;
-    }
-    float* q = &m.moments[5 * t];
-    q[0] = float(sx);
-    q[1] = float(sy);
-    q[2] = float(sx * sx);
-    q[3] = float(sy * sy);
-    q[4] = float(sx * sy);
+    throw refused(t, x, y, z, std::sqrt(x * x + y * y + z * z));
   }
   return m;
 }
