@@ -1,8 +1,10 @@
 # OpenImageIO and OpenEXR: image files (oiio/image_io.h, oiio/image_stream.h), contact
 # sheets (oiio/contact_sheet.h, oiio/canvas.h) and tiled mip-mapped OpenEXR
-# (oiio/mipmapped_exr.h). The front (mdf_oiio) checks and writes through libfiles; every
-# call into OpenImageIO is in the *_oiio.cpp sources behind src/oiio_backend.h.
-add_library(mdf_oiio src/image_io.cpp src/image_stream.cpp src/contact_sheet.cpp src/mipmapped_exr.cpp)
+# (oiio/mipmapped_exr.h); a normal map's integrated height (oiio/fourier.h). The front
+# (mdf_oiio) checks and writes through libfiles; every call into OpenImageIO is in the
+# *_oiio.cpp sources behind src/oiio_backend.h.
+add_library(mdf_oiio src/image_io.cpp src/image_stream.cpp src/contact_sheet.cpp src/mipmapped_exr.cpp
+                     src/fourier.cpp)
 add_library(mdf::oiio ALIAS mdf_oiio)
 target_include_directories(mdf_oiio PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(mdf_oiio PUBLIC mdf::files mdf::mdf PRIVATE mdf_warnings)
@@ -12,7 +14,7 @@ set_target_properties(mdf_oiio PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # at run time from the module mdfbake-oiio.so, built beside the program; every other
 # target links them in. Why: see src/oiio_backend.h.
 add_library(mdf_oiio_codecs OBJECT src/image_io_oiio.cpp src/image_stream_oiio.cpp src/contact_sheet_oiio.cpp
-                                   src/mipmapped_exr_oiio.cpp src/oiio_backend.cpp)
+                                   src/mipmapped_exr_oiio.cpp src/fourier_oiio.cpp src/oiio_backend.cpp)
 target_include_directories(mdf_oiio_codecs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
                                                    $<TARGET_PROPERTY:mdf::files,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(mdf_oiio_codecs PRIVATE mdf::mdf OpenImageIO::OpenImageIO OpenEXR::OpenEXR mdf_warnings)

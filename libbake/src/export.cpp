@@ -28,6 +28,7 @@
 #include "oiio/image_io.h"
 #include "texture/ktx2.h"
 #ifdef MDF_HAVE_EMBREE
+#include "oiio/fourier.h"
 #include "reference/occlusion.h"
 #endif
 #include "scratch/mips.h"
@@ -198,11 +199,6 @@ Job makeJob(const ExportRequest& r) {
       throw InputError(fmt::format("{} {}: {}", o.flag, path.string(), problem));
     named.emplace_back(o.flag, path);
   }
-  if (p.occlusionRays > 0 && !s.pits)
-    throw InputError(exportTable().flagMessage(
-        p, scene::ParamConflict("occlusion_rays",
-                                "traces the height field of [normal_map.pits]; a normal map "
-                                "file has none")));
 #ifndef MDF_HAVE_EMBREE
   if (p.occlusionRays > 0)
     throw InputError("--occlusion-rays: built without Embree (-DMDF_WITH_EMBREE=ON)");
@@ -787,10 +783,15 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
         render::OcclusionInput oi;
         oi.width = w;
         oi.height = h;
-        oi.heights = drawn->maps.height.data();
+        // A normal map file's height: its normals integrated (MATH.md 10.8).
+        const std::vector<float> integrated =
+            r.scene.pits
+                ? std::vector<float>()
+                : render::integrateNormals(w, h, surface.normal, scratch::kDefaultMaxSlope);
+        oi.heights = r.scene.pits ? drawn->maps.height.data() : integrated.data();
         oi.normals = surface.normal.data();
         oi.rays = int(r.params.occlusionRays);
-        oi.seed = r.scene.pits->params.seed;
+        oi.seed = r.scene.pits ? r.scene.pits->params.seed : 1;
         oi.progress = [&](double f) { return progress.update(f); };
         engine.occlusion = render::ambientOcclusion(oi);
         if (engine.occlusion.empty()) throw Interrupted();

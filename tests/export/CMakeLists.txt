@@ -28,5 +28,5 @@ mdf_add_test(test_export_stage SOURCES test_export_stage.cpp test_targets.cpp
 # The ambient occlusion of a periodic height field (reference/occlusion.h) on Embree.
 if(MDF_WITH_EMBREE)
   mdf_add_export_test(export_occlusion_test SOURCES test_occlusion.cpp
-    LIBS mdf::reference TBB::tbb)
+    LIBS mdf::reference mdf::oiio TBB::tbb)
 endif()

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <vector>
 
+#include "oiio/fourier.h"
 #include "reference/occlusion.h"
 
 namespace {
@@ -153,4 +154,36 @@ TEST(Occlusion, EachMipIsTheMeanOfItsFootprint) {
   mean /= double(ao.size());
   EXPECT_NEAR(chain.back()[0], mean, 1e-5);
   EXPECT_NEAR(chain[1][0], (ao[0] + ao[1] + ao[16] + ao[17]) / 4, 1e-6);
+}
+
+// Frankot and Chellappa's integration (render/fourier.h, MATH.md 10.8) of the normals of
+// H = a sin(2π x) cos(4π y) + b cos(2π 3y) gives H back (less its maximum) to within the
+// float's error, with y the rows and the normals in OpenGL (+v = -y).
+TEST(Occlusion, ANormalMapsIntegratedHeightIsTheFieldsOwn) {
+  const int w = 48, h = 40;
+  const double a = 0.01, b = 0.004, pi = 3.14159265358979323846;
+  std::vector<float> normals(3 * size_t(w) * h), field(size_t(w) * h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double u = double(x) / w, v = double(y) / h;
+      const double hz = a * std::sin(2 * pi * u) * std::cos(4 * pi * v) + b * std::cos(6 * pi * v);
+      const double hu = a * 2 * pi * std::cos(2 * pi * u) * std::cos(4 * pi * v);
+      const double hrow = -a * 4 * pi * std::sin(2 * pi * u) * std::sin(4 * pi * v) -
+                          b * 6 * pi * std::sin(6 * pi * v);
+      // n = (-dH/du, -dH/dv, 1), dH/dv = -dH/drow.
+      const double nx = -hu, ny = hrow, len = std::sqrt(nx * nx + ny * ny + 1);
+      const size_t t = size_t(y) * w + x;
+      normals[3 * t] = float(nx / len);
+      normals[3 * t + 1] = float(ny / len);
+      normals[3 * t + 2] = float(1 / len);
+      field[t] = float(hz);
+    }
+  const std::vector<float> z = render::integrateNormals(w, h, normals, 100);
+  ASSERT_EQ(z.size(), field.size());
+  const float top = *std::max_element(field.begin(), field.end());
+  double worst = 0;
+  for (size_t t = 0; t < z.size(); ++t)
+    worst = std::max(worst, std::abs(double(z[t]) - (field[t] - top)));
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_EQ(*std::max_element(z.begin(), z.end()), 0.0f);
 }

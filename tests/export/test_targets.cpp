@@ -291,3 +291,49 @@ TEST(ExportTargets, TheOcclusionGoesIntoEachTargetsOcclusionChannel) {
   EXPECT_GT(occluded, texels / 50);
   EXPECT_GT(open, texels / 10);
 }
+
+// A normal map file's occlusion (MATH.md 10.8, 10.9): traced on the height integrated
+// from its normals. The pits' map written as a 16-bit file and read back gives nearly the
+// pits' own occlusion: the integration's ripples near the rims add some (the mean within
+// 0.06 at 128², pits 4 to 8 texels across: measured 0.040), and the two maps go together
+// (a correlation above 0.4, measured 0.56; a height unrelated to the pits gives about 0).
+TEST(ExportTargets, ANormalMapFilesOcclusionIsThatOfItsIntegratedHeight) {
+  const fs::path dir = scratchDir("export-file-occlusion");
+  std::string scene = pitsScene("[export]\ntarget = \"unreal\"\nocclusion_rays = 64\n", 1);
+  scene.replace(scene.find("size = 48"), 9, "size = 128");
+  bake::ExportRequest pits = requestOf(scene, dir / "a");
+  bake::runExport(pits, bake::Progress::none());
+  bake::PitsRequest p;
+  p.pits = pits.scene.pits->resolved;
+  p.normalMap = dir / "artist.png";
+  bake::runPits(p, bake::Progress::none());
+  bake::ExportRequest file = requestOf(
+      "[geometry]\nshape = \"plane\"\nsegments = 8\n[material]\nex = 300\ney = 8\n"
+      "[normal_map]\nfile = \"artist.png\"\n[export]\ntarget = \"unreal\"\nocclusion_rays = 64\n",
+      dir);
+  file.targetDir = dir / "b";
+  bake::runExport(file, bake::Progress::none());
+  const render::FloatImage a = readRaw(dir / "a" / "unreal" / "s_orm.png"),
+                           b = readRaw(dir / "b" / "unreal" / "s_orm.png");
+  ASSERT_EQ(a.pixels.size(), b.pixels.size());
+  const size_t texels = size_t(a.width) * size_t(a.height);
+  double ma = 0, mb = 0;
+  size_t occluded = 0;
+  for (size_t t = 0; t < texels; ++t) {
+    ma += a.pixels[3 * t];
+    mb += b.pixels[3 * t];
+    occluded += a.pixels[3 * t] < 0.9f;
+  }
+  ma /= double(texels);
+  mb /= double(texels);
+  double sab = 0, saa = 0, sbb = 0;
+  for (size_t t = 0; t < texels; ++t) {
+    const double da = a.pixels[3 * t] - ma, db = b.pixels[3 * t] - mb;
+    sab += da * db;
+    saa += da * da;
+    sbb += db * db;
+  }
+  EXPECT_GT(occluded, texels / 50);  // the pits occlude: a test that can fail
+  EXPECT_NEAR(mb, ma, 0.06);
+  EXPECT_GT(sab / std::sqrt(saa * sbb), 0.4) << "means " << ma << " " << mb;
+}

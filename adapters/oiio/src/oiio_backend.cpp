@@ -14,6 +14,8 @@ extern "C" const render::oiio::Backend* mdfbake_oiio_backend() {
                                 o::openRowWriter,
                                 o::makeContactSheet,
                                 o::rasterize,
-                                o::writeMipmappedExr};
+                                o::writeMipmappedExr,
+                                o::fft,
+                                o::ifft};
   return &table;
 }

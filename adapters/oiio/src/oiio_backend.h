@@ -4,7 +4,8 @@
 // nothing to do touches no pixel. So the mdfbake program builds the *_oiio.cpp files as
 // a module (mdfbake-oiio.so) and loads it on first use (oiio_backend_loader.cpp), while
 // tests and benchmarks link them in (oiio_backend_direct.cpp). The public functions of
-// image_io.h, image_stream.h, contact_sheet.h, canvas.h and texture_export.h forward here.
+// image_io.h, image_stream.h, contact_sheet.h, canvas.h, texture_export.h and fourier.h
+// forward here.
 #pragma once
 
 #include <filesystem>
@@ -47,10 +48,12 @@ struct Backend {
                                  const std::filesystem::path&, std::string*);
   FloatImage (*rasterize)(const Canvas&, const std::filesystem::path&, bool*);
   void (*writeMipmappedExr)(AtomicFile&, const MipChainView&, const ExrOptions&);
+  std::vector<float> (*fft)(const std::vector<float>&, int, int);
+  std::vector<float> (*ifft)(const std::vector<float>&, int, int);
 };
 
 // Changes whenever Backend or a type it passes changes: a stale module is refused.
-inline constexpr int kAbi = 1;
+inline constexpr int kAbi = 2;
 
 // The table: linked in, or loaded from the module on the first call (throws
 // std::runtime_error saying which file could not be loaded and why).
@@ -71,6 +74,10 @@ FloatImage makeContactSheet(const std::vector<ContactSheetCell>&, int, const std
                             const std::filesystem::path&, std::string*);
 FloatImage rasterize(const Canvas&, const std::filesystem::path&, bool*);
 void writeMipmappedExr(AtomicFile&, const MipChainView&, const ExrOptions&);
+// The 2D DFT of a real image (width x height, row-major) as interleaved (re, im), and the
+// inverse of such a spectrum, real part (fourier_oiio.cpp).
+std::vector<float> fft(const std::vector<float>&, int, int);
+std::vector<float> ifft(const std::vector<float>&, int, int);
 
 }  // namespace render::oiio
 
