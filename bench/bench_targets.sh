@@ -1,43 +1,34 @@
 #!/usr/bin/env bash
-# The engine targets' benchmarks of docs/benchmarks.md ("engine targets"), each the best
-# of REPS (default 3) runs of mdfbake export, timed by the shell:
-#   1. all five targets from one 2048² surface against the gltf target alone;
-#   2. the occlusion of that surface, 64 rays a texel (the unreal target with and without
-#      [export] occlusion_rays = 64: the difference is the tracing);
+# The engine targets' benchmarks of docs/benchmarks.md ("engine targets"):
+#   1. all five targets from one 2048² surface against the gltf target alone, side by side
+#      (farm-bench --vs: runs in turn, the ratio pair by pair);
+#   2. the occlusion of a 2048² pit map, 64 rays a texel, in process (bench_occlusion: the
+#      tracing alone, the map drawn before the timing);
 #   3. a 4096² 16-bit PNG normal map in, BC5 KTX2 with every mip out, against maketx making
-#      its mipped .tx of the same file, side by side.
+#      its mipped .tx of the same file, side by side (farm-bench --vs).
+# farm-bench prints min, median and max of each figure: quote the medians.
 #
-#   bench/bench_targets.sh [BUILD_DIR] [THREADS]     (defaults: build/release, 2)
+#   bench/bench_targets.sh [BUILD_DIR] [THREADS]     (defaults: build/release, 2; RUNS=3)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 build="${1:-$here/../build/release}"
 threads="${2:-2}"
+runs="${RUNS:-3}"
 mdfbake="$build/cli/mdfbake"
 dir="$(mktemp -d)"
 trap 'rm -rf "$dir"' EXIT
-best() {  # best of 3 wall-clock seconds of "$@"
-  local b=""
-  for _ in $(seq "${REPS:-3}"); do
-    local t0 t1
-    t0=$(date +%s.%N)
-    "$@" >/dev/null 2>&1
-    t1=$(date +%s.%N)
-    b=$(python3 -c "t=$t1-$t0; b='$b'; print(t if not b else min(t, float(b)))")
-  done
-  printf '%.2f' "$b"
-}
 pits="--size 2048 --count 4000 --radius 0.004:0.012 --stretch 1:8 --orientation brushed --samples 2"
-one=$(best "$mdfbake" export $pits --threads "$threads" --target gltf --target-dir "$dir/a")
-all=$(best "$mdfbake" export $pits --threads "$threads" --target gltf --target unreal \
-  --target unity-urp --target unity-hdrp --target godot --target-dir "$dir/b")
-echo "five targets: $all s, gltf alone: $one s, ratio $(python3 -c "print(round($all/$one, 2))")"
-plain=$(best "$mdfbake" export $pits --threads "$threads" --target unreal --target-dir "$dir/c")
-occ=$(best "$mdfbake" export $pits --threads "$threads" --target unreal --occlusion-rays 64 \
-  --target-dir "$dir/d")
-echo "occlusion 2048², 64 rays: $(python3 -c "print(round($occ-$plain, 2))") s (unreal $plain s, with occlusion $occ s)"
+echo "== 1. five targets (A) against the gltf target alone (B), 2048²"
+# shellcheck disable=SC2086
+farm-bench -n "$runs" --timeout 900 \
+  --vs "$mdfbake export $pits --threads $threads --target gltf --target-dir $dir/a -q" -- \
+  "$mdfbake" export $pits --threads "$threads" --target gltf --target unreal --target unity-urp \
+  --target unity-hdrp --target godot --target-dir "$dir/b" -q
+echo "== 2. occlusion of a 2048² pit map, 64 rays a texel"
+"$build/bench/bench_occlusion" 2048 64 "$threads" 1
+echo "== 3. 4096² 16-bit PNG in, BC5 KTX2 with every mip (A), against maketx (B)"
 "$mdfbake" pits --size 4096 --count 20000 --radius 0.002:0.006 --bits 16 --threads "$threads" \
   -o "$dir/in.png" -q
 printf '[normal_map]\nfile = "in.png"\n' >"$dir/in.toml"
-ours=$(best "$mdfbake" export "$dir/in.toml" --threads "$threads" --normal-ktx2 "$dir/in.ktx2")
-theirs=$(best maketx --threads "$threads" "$dir/in.png" -o "$dir/in.tx")
-echo "4096² 16-bit PNG in: BC5 KTX2 $ours s, maketx .tx $theirs s, ratio $(python3 -c "print(round($ours/$theirs, 2))")"
+farm-bench -n "$runs" --timeout 900 --vs "maketx --threads $threads $dir/in.png -o $dir/in.tx" -- \
+  "$mdfbake" export "$dir/in.toml" --threads "$threads" --normal-ktx2 "$dir/in.ktx2" -q
