@@ -547,8 +547,9 @@ const scene::ParamTable<ExportParams>& exportTable() {
         "the targets' file names: {target} the engine, {scene} the scene's name, {map} the "
         "file's map (normal, orm, ...); .png or .gltf appended");
     t.integer("occlusion_rays", &ExportParams::occlusionRays, 0, 4096,
-              "rays a texel of the targets' ambient occlusion, traced with Embree on the "
-              "periodic height field (MATH.md section 10.9); 0: no occlusion (1)");
+              "rays a texel of the targets' ambient occlusion, traced on the periodic height "
+              "field (a [normal_map] file's integrated from its normals; MATH.md sections "
+              "10.8, 10.9); 0: no occlusion (1)");
     t.integer("gltf_bits", &ExportParams::gltfBits, 8, 16,
               "bits a channel of the glTF's PNG textures (normal, metallicRoughness, "
               "anisotropy; roughness_map and anisotropy_map too): 8 (what engines read; a "
