@@ -20,11 +20,18 @@ std::vector<float> integrateNormals(int width, int height, const std::vector<flo
   std::vector<float> p(texels), q(texels);
   for (size_t t = 0; t < texels; ++t) {
     const float* n = &normals[3 * t];
-    double sx = -double(n[0]) / n[2], sy = double(n[1]) / n[2];
+    // A normal in the plane (n.z = 0) has the limit's slope along its direction; a zero
+    // normal, none.
+    const double z = std::max(double(n[2]), 0.0);
+    double sx = -double(n[0]), sy = double(n[1]);
     const double s = std::hypot(sx, sy);
-    if (!(s <= maxSlope)) {
-      sx *= maxSlope / s;
-      sy *= maxSlope / s;
+    if (s > maxSlope * z) {
+      const double k = s > 0 ? maxSlope / s : 0;
+      sx *= k;
+      sy *= k;
+    } else if (z > 0) {
+      sx /= z;
+      sy /= z;
     }
     p[t] = float(sx);
     q[t] = float(sy);
