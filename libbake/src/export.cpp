@@ -28,6 +28,7 @@
 #include "oiio/image_io.h"
 #include "texture/ktx2.h"
 #ifdef MDF_HAVE_EMBREE
+#include "oiio/fourier.h"
 #include "reference/occlusion.h"
 #endif
 #include "scratch/fit.h"
@@ -202,11 +203,6 @@ Job makeJob(const ExportRequest& r) {
       throw InputError(fmt::format("{} {}: {}", o.flag, path.string(), problem));
     named.emplace_back(o.flag, path);
   }
-  if (p.occlusionRays > 0 && !s.pits)
-    throw InputError(exportTable().flagMessage(
-        p, scene::ParamConflict("occlusion_rays",
-                                "traces the height field of [normal_map.pits]; a normal map "
-                                "file has none")));
 #ifndef MDF_HAVE_EMBREE
   if (p.occlusionRays > 0)
     throw InputError("--occlusion-rays: built without Embree (-DMDF_WITH_EMBREE=ON)");
@@ -557,8 +553,9 @@ const scene::ParamTable<ExportParams>& exportTable() {
         "the targets' file names: {target} the engine, {scene} the scene's name, {map} the "
         "file's map (normal, orm, ...); .png or .gltf appended");
     t.integer("occlusion_rays", &ExportParams::occlusionRays, 0, 4096,
-              "rays a texel of the targets' ambient occlusion, traced with Embree on the "
-              "periodic height field (MATH.md section 10.9); 0: no occlusion (1)");
+              "rays a texel of the targets' ambient occlusion, traced on the periodic height "
+              "field (a [normal_map] file's integrated from its normals; MATH.md sections "
+              "10.8, 10.9); 0: no occlusion (1)");
     t.choice("fit", &ExportParams::fit, {"engine", "plain"},
              "the glTF's metallicRoughness and anisotropy textures (roughness_map, "
              "anisotropy_map too): engine (fitted per texel so that a stock engine's glTF model "
@@ -809,22 +806,24 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
         render::OcclusionInput oi;
         oi.width = w;
         oi.height = h;
-        oi.heights = drawn->maps.height.data();
+        // A normal map file's height: its normals integrated (MATH.md 10.8).
+        const std::vector<float> integrated =
+            r.scene.pits
+                ? std::vector<float>()
+                : render::integrateNormals(w, h, surface.normal, scratch::kDefaultMaxSlope);
+        oi.heights = r.scene.pits ? drawn->maps.height.data() : integrated.data();
         oi.normals = surface.normal.data();
         oi.rays = int(r.params.occlusionRays);
-        oi.seed = r.scene.pits->params.seed;
+        oi.seed = r.scene.pits ? r.scene.pits->params.seed : 1;
         oi.progress = [&](double f) { return progress.update(f); };
         engine.occlusion = render::ambientOcclusion(oi);
         if (engine.occlusion.empty()) throw Interrupted();
         computed.push_back("occlusion");
       }
 #endif
-      for (const TargetFile& f : job.targets) {
-        if (f.map == "gltf") continue;
-        render::writeImage(set, f.path, targetImage(f, engine, job.anisotropyRotation, attributes),
-                           {pngType, "zip"});
-        wrote("target", f.path);
-      }
+      writeTargetImages(set, job.targets, engine, job.anisotropyRotation, attributes,
+                        {pngType, "zip", kTargetPngLevel},
+                        [&](const TargetFile& f) { wrote("target", f.path); });
       for (const TargetFile& f : job.targets) {
         if (f.map != "gltf") continue;
         Job g = job;
