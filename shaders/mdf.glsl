@@ -4,7 +4,9 @@
 //
 // Needs, from the assembler (render/shader_include.cpp, techniqueDefines): MDF_VARIANT (an
 // index in the order of mdf::Variant) and the uniforms uLobe = (e_x, e_y) and uLogNorm;
-// optionally MDF_HAS_GLTF_MAP (gltf-aniso's material per texel, set by preview.frag).
+// optionally MDF_HAS_GLTF_MAP (gltf-aniso's material per texel, set by preview.frag) and
+// MDF_FILTERED (the filtered form, MATH.md section 16: uLobe and uLogNorm are then the
+// pixel's widened lobe, which preview.frag sets from uBaseLobe and the footprint).
 
 const float kPi = 3.14159265358979323846;
 
@@ -16,8 +18,15 @@ const float kPi = 3.14159265358979323846;
 #define MDF_VARIANT_MOBIUS 5
 #define MDF_VARIANT_GLTF_ANISO 6
 
+#ifdef MDF_FILTERED
+uniform vec2 uBaseLobe;      // (e_x, e_y): mdf::Lobe, before the widening
+uniform float uBaseLogNorm;  // its mdf::logNormalization
+vec2 uLobe;                  // the lobe widened by the pixel's footprint (filteredLobe)
+float uLogNorm;
+#else
 uniform vec2 uLobe;       // (e_x, e_y): mdf::Lobe
 uniform float uLogNorm;   // mdf::logNormalization(lobe), in float on the CPU (log1p)
+#endif
 
 // mdf::Tilt (warp.h): Δ = (ñ.x, ñ.y), c = ñ.z² = 1 - |Δ|², kept apart because
 // 1 - dot(Δ, Δ) loses every digit as |Δ| -> 1, and nz = ñ.z.
@@ -313,7 +322,7 @@ GltfAnisotropy gltfAnisotropyFromLobe() {
 }
 // The material gltf-aniso shades with: from uLobe, or per pixel from the glTF map of
 // the export (MDF_HAS_GLTF_MAP: preview.frag sets gGltfTexel before shading).
-#ifdef MDF_HAS_GLTF_MAP
+#if defined(MDF_HAS_GLTF_MAP) || defined(MDF_FILTERED)
 GltfAnisotropy gGltfTexel;
 GltfAnisotropy gltfMaterial() { return gGltfTexel; }
 #else
@@ -446,3 +455,72 @@ vec3 sampleAnisoMdf(vec2 u) {
   float sinTheta = sqrt(max(0.0, (1.0 - cosTheta) * (1.0 + cosTheta)));
   return vec3(sinTheta * cp, sinTheta * sp, cosTheta);
 }
+
+#ifdef MDF_FILTERED
+// The filtered form (mdf/filtered.h, MATH.md section 16). A covariance is a vec3 (xx, yy, xy).
+
+// mdf::congruence: G C Gᵀ for G = [g.x g.y; g.z g.w].
+vec3 congruence(vec4 g, vec3 c) {
+  vec2 a = vec2(g.x * c.x + g.y * c.z, g.x * c.z + g.y * c.y);
+  vec2 b = vec2(g.z * c.x + g.w * c.z, g.z * c.z + g.w * c.y);
+  return vec3(a.x * g.x + a.y * g.y, b.x * g.z + b.y * g.w, a.x * g.z + a.y * g.w);
+}
+
+// mdf::covarianceInLobeDomain for MDF_VARIANT.
+vec3 covarianceInLobeDomain(Tilt tilt, vec3 c) {
+  vec2 d = tilt.delta;
+  if (MDF_VARIANT == MDF_VARIANT_NMAP || MDF_VARIANT == MDF_VARIANT_FRAME) {
+    ShadingFrame f = shadingFrameFromTilt(tilt);
+    return congruence(tilt.nz * vec4(f.t.xy, f.b.xy), c);
+  }
+  if (MDF_VARIANT == MDF_VARIANT_MDF || MDF_VARIANT == MDF_VARIANT_MDF_JACOBIAN ||
+      MDF_VARIANT == MDF_VARIANT_MOBIUS) {
+    float k = MDF_VARIANT == MDF_VARIANT_MOBIUS ? 1.0 / tilt.nz : tilt.nz;
+    return congruence(k * vec4(1.0 - d.x * d.x, -d.x * d.y, -d.x * d.y, 1.0 - d.y * d.y), c);
+  }
+  return c;
+}
+
+// mdf::principalAxes: (along, across, rotation), rotation in [-π/4, π/4].
+vec3 principalAxes(vec3 m) {
+  float mean = 0.5 * (m.x + m.y), halfDiff = 0.5 * (m.x - m.y);
+  float hi = mean + length(vec2(halfDiff, m.z));
+  float lo = hi > 0.0 ? max((m.x * m.y - m.z * m.z) / hi, 0.0) : 0.0;
+  float theta = m.z == 0.0 && m.x == m.y ? 0.0 : 0.5 * atan(2.0 * m.z, m.x - m.y);
+  if (abs(theta) <= 0.25 * kPi) return vec3(hi, lo, theta);
+  return vec3(lo, hi, theta > 0.0 ? theta - 0.5 * kPi : theta + 0.5 * kPi);
+}
+
+// mdf::lobeSlopeVariance, mdf::lobeExponentFromVariance (MATH.md 10.1).
+float lobeSlopeVariance(float e) { return 1.0 / (max(e, 1.0001) - 1.0); }
+float lobeExponentFromVariance(float v) { return 1.0 + 1.0 / min(v, 1.0 / (1.0001 - 1.0)); }
+
+// mdf::widenedLobe with mdf::covarianceInLobeDomain: sets uLobe and uLogNorm, returns ψ.
+// c is the footprint's covariance of macro slopes in the material frame.
+float filteredLobe(Tilt tilt, vec3 c) {
+  uLobe = uBaseLobe;
+  uLogNorm = uBaseLogNorm;
+  if (c == vec3(0.0)) return 0.0;
+  vec3 d = covarianceInLobeDomain(tilt, c);
+  float vx = lobeSlopeVariance(uBaseLobe.x), vy = lobeSlopeVariance(uBaseLobe.y);
+  vec3 a = principalAxes(vec3(vx + d.x, vy + d.y, d.z));
+  float least = min(vx, vy);
+  uLobe = vec2(lobeExponentFromVariance(max(a.x, least)), lobeExponentFromVariance(max(a.y, least)));
+  uLogNorm = 0.5 * (log(uLobe.x + 1.0) + log(uLobe.y + 1.0)) - log(2.0 * kPi);
+  return a.z;
+}
+
+// mdf::widenedGltf: α² + 2 C in the geometric plane.
+GltfAnisotropy widenedGltf(GltfAnisotropy g, vec3 c) {
+  if (c == vec3(0.0)) return g;
+  float at2 = gltfAlphaT(g) * gltfAlphaT(g), ab2 = g.alphaRoughness * g.alphaRoughness;
+  vec2 d = dot(g.direction, g.direction) > 0.0 ? normalize(g.direction) : vec2(1.0, 0.0);
+  vec3 p = principalAxes(vec3(at2 * d.x * d.x + ab2 * d.y * d.y + 2.0 * c.x,
+                              at2 * d.y * d.y + ab2 * d.x * d.x + 2.0 * c.y,
+                              (at2 - ab2) * d.x * d.y + 2.0 * c.z));
+  float hiA = min(sqrt(max(p.x, p.y)), 1.0), loA = min(sqrt(min(p.x, p.y)), 1.0);
+  float psi = p.x >= p.y ? p.z : p.z + 0.5 * kPi;
+  float s = loA < 1.0 ? sqrt(clamp((hiA - loA) / (1.0 - loA), 0.0, 1.0)) : 0.0;
+  return GltfAnisotropy(loA, s, vec2(cos(psi), sin(psi)));
+}
+#endif

@@ -5,7 +5,9 @@
 // From the assembler: MDF_VARIANT, MDF_NUM_LIGHTS, and optionally MDF_HAS_NORMAL_MAP,
 // MDF_HAS_ENVIRONMENT (with MDF_ENV_SAMPLES), MDF_HAS_GLTF_MAP (gltf-aniso's material per
 // texel), MDF_HAS_LUT (lut.glsl is then included,
-// MDF_LUT_WARP for content warp), MDF_DEBUG_OUTPUTS (the tests' extra attachments).
+// MDF_LUT_WARP for content warp), MDF_FILTERED (the filtered form: the footprint's
+// moments widen the lobe, MATH.md section 16), MDF_DEBUG_OUTPUTS (the tests' extra
+// attachments).
 
 in vec3 vPosition;
 in vec3 vNormal;
@@ -35,6 +37,13 @@ uniform float uGreenSign;      // +1: OpenGL convention (y to +v); -1: DirectX
 
 #if defined(MDF_HAS_NORMAL_MAP) || defined(MDF_HAS_GLTF_MAP)
 uniform vec2 uTiling;
+#endif
+
+#ifdef MDF_FILTERED
+// The mips of the map's LEAN moments (MATH.md sections 10.5, 16), the OpenGL convention,
+// with the normal map's tiling: (E[sx], E[sy], E[sx²], E[sy²]) and E[sx sy].
+uniform sampler2D uMoments;
+uniform sampler2D uMomentsXy;
 #endif
 
 #ifdef MDF_HAS_GLTF_MAP
@@ -166,6 +175,41 @@ void main() {
   m = normalize(m);
   nt = vec3(uBrushing.x * m.x + uBrushing.y * m.y, -uBrushing.y * m.x + uBrushing.x * m.y, m.z);
 #endif
+#ifdef MDF_FILTERED
+  // The footprint (mdf::footprintFromMoments): the GL's filtering averages the moments over
+  // it; its mean slope gives ñ, E[s sᵀ] - E[s] E[s]ᵀ the covariance, both turned by the
+  // brushing into the material frame (s_m = R s, C_m = R C Rᵀ).
+  vec4 mo = texture(uMoments, vec2(st.x, -st.y));
+  float mxy = texture(uMomentsXy, vec2(st.x, -st.y)).r;
+  vec3 mt = normalize(vec3(mo.xy, 1.0));
+  vec3 cf = vec3(max(mo.z - mo.x * mo.x, 0.0), max(mo.w - mo.y * mo.y, 0.0), 0.0);
+  cf.z = clamp(mxy - mo.x * mo.y, -sqrt(cf.x * cf.y), sqrt(cf.x * cf.y));
+  // Magnified (λ < 0): the GL's bilinear mix of level 0 adds the spread between the texels
+  // it mixes, which a footprint smaller than a texel does not cover: scaled by the
+  // footprint's area against a texel's, 4^λ (MATH.md section 16).
+  // λ is the GL's isotropic level (the longer axis), not textureQueryLod's, which an
+  // anisotropic filter lowers.
+  vec2 texels = vec2(textureSize(uMoments, 0));
+  vec2 fx = dFdx(st) * texels, fy = dFdy(st) * texels;
+  float footprint2 = max(dot(fx, fx), dot(fy, fy));  // 4^λ
+  if (footprint2 < 1.0) cf *= footprint2;
+  nt = vec3(uBrushing.x * mt.x + uBrushing.y * mt.y, -uBrushing.y * mt.x + uBrushing.x * mt.y, mt.z);
+  vec3 cov = congruence(vec4(uBrushing.x, uBrushing.y, -uBrushing.y, uBrushing.x), cf);
+  vec3 ntMaterial = nt;
+  vec3 tmMaterial = tm, bmMaterial = bm;
+#if MDF_VARIANT != MDF_VARIANT_GLTF_ANISO
+  // The widened lobe in the material frame turned by ψ about z (mdf::filteredSpecularBrdf).
+  float psi = filteredLobe(tiltFromNormal(nt), cov);
+  float cp = cos(psi), sp = sin(psi);
+  nt = vec3(cp * nt.x + sp * nt.y, -sp * nt.x + cp * nt.y, nt.z);
+  vec3 tmTurned = cp * tm + sp * bm;
+  bm = -sp * tm + cp * bm;
+  tm = tmTurned;
+#else
+  uLobe = uBaseLobe;
+  uLogNorm = uBaseLogNorm;
+#endif
+#endif
   Tilt tilt = tiltFromNormal(nt);
 #ifdef MDF_HAS_GLTF_MAP
   // The texel's material (MATH.md section 11): α = roughness², the direction turned from
@@ -176,15 +220,27 @@ void main() {
   gGltfTexel = GltfAnisotropy(gm.x * gm.x, clamp(gm.y, 0.0, 1.0),
                               vec2(uBrushing.x * gd.x + uBrushing.y * gd.y, -uBrushing.y * gd.x + uBrushing.x * gd.y));
 #endif
+#if defined(MDF_FILTERED) && MDF_VARIANT == MDF_VARIANT_GLTF_ANISO
+#ifndef MDF_HAS_GLTF_MAP
+  gGltfTexel = gltfAnisotropyFromLobe();
+#endif
+  gGltfTexel = widenedGltf(gGltfTexel, cov);
+#endif
 
   vec3 V = normalize(uCameraPosition - vPosition);
   vec3 v = vec3(dot(V, tm), dot(V, bm), dot(V, n));
   vec3 color = vec3(0.0);
 #ifdef MDF_DEBUG_OUTPUTS
   outColor = vec4(0.0, 0.0, 0.0, 1.0);
+#ifdef MDF_FILTERED
+  // In the material frame before the turn, as mdf::filteredSpecularBrdf takes them.
+  outNormal = vec4(ntMaterial, 0.0);
+  outView = vec4(dot(V, tmMaterial), dot(V, bmMaterial), dot(V, n), 0.0);
+#else
   outNormal = vec4(nt, 0.0);
-  outLight = vec4(0.0);
   outView = vec4(v, 0.0);
+#endif
+  outLight = vec4(0.0);
 #endif
 #if MDF_NUM_LIGHTS > 0
   for (int k = 0; k < MDF_NUM_LIGHTS; ++k) {
@@ -202,7 +258,11 @@ void main() {
 #ifdef MDF_DEBUG_OUTPUTS
     if (k == 0) {
       outNormal.w = d;
+#ifdef MDF_FILTERED
+      outLight = vec4(dot(L, tmMaterial), dot(L, bmMaterial), dot(L, n), 1.0);
+#else
       outLight = vec4(l, 1.0);
+#endif
       outColor = vec4(f, 1.0);
     }
 #endif

@@ -20,7 +20,7 @@ add_library(mdf_gl src/gl_context.cpp src/gl_program.cpp src/glsl_points.cpp src
 add_library(mdf::gl ALIAS mdf_gl)
 target_include_directories(mdf_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                          ${MDF_GLCOREARB_INCLUDE_DIR})
-target_link_libraries(mdf_gl PUBLIC mdf::oiio mdf::geom mdf::mdf PRIVATE mdf::files fmt::fmt mdf_warnings)
+target_link_libraries(mdf_gl PUBLIC mdf::oiio mdf::geom mdf::mdf PRIVATE mdf::scratch mdf::files fmt::fmt mdf_warnings)
 if(MDF_WITH_OSMESA)
   target_sources(mdf_gl PRIVATE src/gl_osmesa.cpp)
   target_compile_definitions(mdf_gl PRIVATE MDF_HAVE_OSMESA)

@@ -8,9 +8,10 @@ mdf_add_test(render_gl_test
           test_contact_sheet.cpp
           lsan_options.cpp
   LIBS mdf::gl mdf::oiio mdf::mdf fmt::fmt)
+mdf_add_test(render_filtered_test SOURCES test_filtered.cpp lsan_options.cpp LIBS mdf::gl mdf::oiio mdf::mdf fmt::fmt)
 mdf_add_test(render_preview_cli_test
   SOURCES test_preview_cli.cpp lsan_options.cpp
   LIBS mdf::oiio fmt::fmt nlohmann_json::nlohmann_json)
-foreach(t render_gl_test render_preview_cli_test)
+foreach(t render_gl_test render_filtered_test render_preview_cli_test)
   target_compile_definitions(${t} PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
 endforeach()

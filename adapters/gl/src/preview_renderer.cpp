@@ -15,6 +15,8 @@
 #include "gl/shader_include.h"
 #include "gl/shader_sources.h"
 #include "mdf/aniso.h"
+#include "scratch/mips.h"
+#include "scratch/pits.h"
 
 namespace render {
 
@@ -75,9 +77,59 @@ std::optional<mdf::Variant> techniqueVariant(Technique t, mdf::Variant lutVarian
   return std::nullopt;
 }
 
+bool techniqueHasFilteredForm(Technique t) {
+  switch (t) {
+    case Technique::Nmap:
+    case Technique::Frame:
+    case Technique::Mdf:
+    case Technique::MdfJacobian:
+    case Technique::Mobius:
+    case Technique::GltfAniso:
+      return true;
+    default:
+      return false;
+  }
+}
+
 namespace {
 
 constexpr int kMaxLights = 8;
+constexpr GLenum kTextureMaxAnisotropy = 0x84FE;     // GL 4.6, EXT_texture_filter_anisotropic
+constexpr GLenum kMaxTextureMaxAnisotropy = 0x84FF;  // the same
+
+// The normal map as a scratch::SurfaceMap: unit OpenGL normals (n = 2c - 1, green negated
+// for DirectX, n.z kept >= 1e-3 as the shader keeps it) and the moments given, or each
+// texel's own slope's (MATH.md 10.8), limited to the rasteriser's slope limit.
+scratch::SurfaceMap surfaceOf(const FloatImage& map, bool directx, const FloatImage* moments) {
+  scratch::SurfaceMap s;
+  s.width = map.width;
+  s.height = map.height;
+  const size_t texels = size_t(map.width) * map.height;
+  s.normal.resize(3 * texels);
+  s.moments.resize(5 * texels);
+  for (size_t p = 0; p < texels; ++p) {
+    const float* c = &map.pixels[p * size_t(map.channels)];
+    glm::dvec3 n(2.0 * c[0] - 1, (2.0 * c[1] - 1) * (directx ? -1 : 1), 2.0 * c[2] - 1);
+    n.z = std::max(n.z, 1e-3);
+    n = glm::normalize(n);
+    for (int k = 0; k < 3; ++k) s.normal[3 * p + size_t(k)] = float(n[k]);
+    float* m = &s.moments[5 * p];
+    if (moments) {
+      for (int k = 0; k < 5; ++k) m[k] = moments->pixels[p * size_t(moments->channels) + size_t(k)];
+      continue;
+    }
+    glm::dvec2 sl(n.x / n.z, n.y / n.z);
+    const double len = glm::length(sl);
+    if (len > scratch::kDefaultMaxSlope) sl *= scratch::kDefaultMaxSlope / len;
+    const float sx = float(sl.x), sy = float(sl.y);
+    m[0] = sx, m[1] = sy, m[2] = sx * sx, m[3] = sy * sy, m[4] = sx * sy;
+  }
+  return s;
+}
+
+}  // namespace
+
+namespace {
 
 void checkGl(const GlApi& gl, const char* where) {
   const GLenum e = gl.GetError();
@@ -100,10 +152,12 @@ struct PreviewRenderer::Impl {
   GLuint vao = 0, vbo = 0, ibo = 0, fbo = 0, depth = 0;
   GLuint colorTextures[4] = {0, 0, 0, 0};
   GLuint normalMap = 0, environment = 0, lutMdf = 0, lutWarp = 0, gltfMap = 0;
+  GLuint moments = 0, momentsXy = 0;  // RGBA: E[sx], E[sy], E[sx²], E[sy²]; R: E[sx sy]
+  float anisotropy = 1;
   mdf::LutLayout lutMdfLayout, lutWarpLayout;
   float envTexelSolidAngle = 0;
   GLsizei indexCount = 0;
-  std::map<Technique, Program> programs;
+  std::map<std::pair<Technique, mdf::Filter>, Program> programs;
 
   explicit Impl(const GlApi& api) : gl(api) {}
 
@@ -145,6 +199,50 @@ struct PreviewRenderer::Impl {
     return tex;
   }
 
+  // The moments' mip chain (MATH.md 10.5) as two textures, every level given, filtered
+  // trilinearly and, where the GL has it, anisotropically.
+  void uploadMoments(const FloatImage& map, const FloatImage* given) {
+    if (given && (given->width != map.width || given->height != map.height || given->channels < 5))
+      throw std::invalid_argument("the slope moments need 5 channels and the normal map's size");
+    const std::vector<scratch::SurfaceMap> levels =
+        scratch::surfaceMips(surfaceOf(map, setup.normalMapDirectX, given));
+    while (gl.GetError() != GL_NO_ERROR) {
+    }
+    GLint maxAniso = 0;
+    gl.GetIntegerv(kMaxTextureMaxAnisotropy, &maxAniso);
+    const bool hasAniso =
+        gl.GetError() == GL_NO_ERROR && maxAniso > 1 && setup.momentAnisotropy > 1;
+    anisotropy = hasAniso ? std::min(setup.momentAnisotropy, float(maxAniso)) : 1.0f;
+    GLuint tex[2] = {0, 0};
+    gl.GenTextures(2, tex);
+    for (int t = 0; t < 2; ++t) {
+      gl.BindTexture(GL_TEXTURE_2D, tex[t]);
+      gl.PixelStorei(GL_UNPACK_ALIGNMENT, 4);
+      for (size_t l = 0; l < levels.size(); ++l) {
+        const scratch::SurfaceMap& lv = levels[l];
+        const size_t texels = size_t(lv.width) * lv.height;
+        std::vector<float> data(texels * (t == 0 ? 4 : 1));
+        for (size_t p = 0; p < texels; ++p) {
+          if (t == 0)
+            for (int k = 0; k < 4; ++k) data[4 * p + size_t(k)] = lv.moments[5 * p + size_t(k)];
+          else
+            data[p] = lv.moments[5 * p + 4];
+        }
+        gl.TexImage2D(GL_TEXTURE_2D, GLint(l), GLint(t == 0 ? GL_RGBA32F : GL_R32F), lv.width,
+                      lv.height, 0, t == 0 ? GL_RGBA : GL_RED, GL_FLOAT, data.data());
+      }
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, GLint(levels.size() - 1));
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+      gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+      if (hasAniso) gl.TexParameteri(GL_TEXTURE_2D, kTextureMaxAnisotropy, GLint(anisotropy));
+    }
+    checkGl(gl, "moments upload");
+    moments = tex[0];
+    momentsXy = tex[1];
+  }
+
   GLuint uploadLut(const mdf::LutImage& lut) {
     FloatImage image;
     image.width = image.height = int(lut.layout.side());
@@ -154,7 +252,7 @@ struct PreviewRenderer::Impl {
                          GL_CLAMP_TO_EDGE, true, "the LUT");
   }
 
-  std::vector<std::string> defines(Technique t) const {
+  std::vector<std::string> defines(Technique t, mdf::Filter f) const {
     const bool warp = t == Technique::LutWarp;
     const bool lut = t == Technique::LutMdf || warp;
     std::vector<std::string> d = techniqueDefines(
@@ -163,6 +261,7 @@ struct PreviewRenderer::Impl {
     if (t == Technique::Gouraud) return d;
     if (hasNormalMap) d.push_back("#define MDF_HAS_NORMAL_MAP");
     if (hasGltfMap && t == Technique::GltfAniso) d.push_back("#define MDF_HAS_GLTF_MAP");
+    if (f == mdf::Filter::Moments) d.push_back("#define MDF_FILTERED");
     if (hasEnvironment) {
       d.push_back("#define MDF_HAS_ENVIRONMENT");
       d.push_back(fmt::format("#define MDF_ENV_SAMPLES {}", std::max(1, setup.environmentSamples)));
@@ -171,16 +270,24 @@ struct PreviewRenderer::Impl {
     return d;
   }
 
-  Program& program(Technique t) {
-    auto it = programs.find(t);
+  Program& program(Technique t, mdf::Filter f) {
+    auto it = programs.find({t, f});
     if (it != programs.end()) return it->second;
+    if (f == mdf::Filter::Moments && !techniqueHasFilteredForm(t))
+      throw std::invalid_argument(
+          fmt::format("technique {} has no filtered form (filter moments)", techniqueName(t)));
+    if (f == mdf::Filter::Moments && !moments)
+      throw std::invalid_argument(fmt::format(
+          "technique {} with filter moments needs a normal map and the setup's `filtered`",
+          techniqueName(t)));
     if (t == Technique::LutMdf && !lutMdf)
       throw std::invalid_argument("technique lut-mdf needs a LUT of content mdf");
     if (t == Technique::LutWarp && !lutWarp)
       throw std::invalid_argument("technique lut-warp needs a LUT of content warp");
     std::string defs;
-    for (const std::string& line : defines(t)) defs += line + "\n";
-    const std::string label = fmt::format("technique {}", techniqueName(t));
+    for (const std::string& line : defines(t, f)) defs += line + "\n";
+    const std::string label = fmt::format("technique {}{}", techniqueName(t),
+                                          f == mdf::Filter::Moments ? " (filter moments)" : "");
     std::vector<ShaderPiece> vertex, fragment;
     if (t == Technique::Gouraud) {
       vertex = {{"<defines>", defs}, {"gouraud.vert", std::string(shaderSource("gouraud.vert"))}};
@@ -193,7 +300,7 @@ struct PreviewRenderer::Impl {
     Program p;
     p.id = buildProgram(gl, label, vertex, fragment);
     p.fragmentSource = assembleShader(fragment);
-    return programs.emplace(t, std::move(p)).first->second;
+    return programs.emplace(std::pair(t, f), std::move(p)).first->second;
   }
 
   GLint uniform(Program& p, const char* name) {
@@ -204,7 +311,7 @@ struct PreviewRenderer::Impl {
     return loc;
   }
 
-  void setUniforms(Technique t, Program& p) {
+  void setUniforms(Technique t, mdf::Filter f, Program& p) {
     const PreviewSetup& s = setup;
     const glm::mat4 view = glm::lookAt(s.cameraPosition, s.cameraTarget, s.cameraUp);
     const glm::mat4 proj = glm::perspective(glm::radians(s.fovYDegrees),
@@ -216,9 +323,10 @@ struct PreviewRenderer::Impl {
     gl.UniformMatrix4fv(uniform(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(viewProj));
     gl.Uniform3fv(uniform(p, "uCameraPosition"), 1, glm::value_ptr(s.cameraPosition));
     gl.Uniform3fv(uniform(p, "uF0"), 1, glm::value_ptr(s.f0));
-    gl.Uniform2f(uniform(p, "uLobe"), s.ex, s.ey);
+    gl.Uniform2f(uniform(p, f == mdf::Filter::Moments ? "uBaseLobe" : "uLobe"), s.ex, s.ey);
     // In float with log1p on the CPU: the shader has no log1p (mirrors logNormalization).
-    gl.Uniform1f(uniform(p, "uLogNorm"), mdf::logNormalization(mdf::Lobe<float>{s.ex, s.ey}));
+    gl.Uniform1f(uniform(p, f == mdf::Filter::Moments ? "uBaseLogNorm" : "uLogNorm"),
+                 mdf::logNormalization(mdf::Lobe<float>{s.ex, s.ey}));
     gl.Uniform2f(uniform(p, "uBrushing"), std::cos(s.brushing), std::sin(s.brushing));
     std::vector<float> positions, radiances;
     for (const PreviewLight& l : s.lights) {
@@ -238,6 +346,14 @@ struct PreviewRenderer::Impl {
       gl.Uniform1i(uniform(p, "uNormalMap"), unit++);
       gl.Uniform2f(uniform(p, "uTiling"), s.tiling.x, s.tiling.y);
       gl.Uniform1f(uniform(p, "uGreenSign"), s.normalMapDirectX ? -1.0f : 1.0f);
+    }
+    if (f == mdf::Filter::Moments) {
+      gl.ActiveTexture(GL_TEXTURE0 + unit);
+      gl.BindTexture(GL_TEXTURE_2D, moments);
+      gl.Uniform1i(uniform(p, "uMoments"), unit++);
+      gl.ActiveTexture(GL_TEXTURE0 + unit);
+      gl.BindTexture(GL_TEXTURE_2D, momentsXy);
+      gl.Uniform1i(uniform(p, "uMomentsXy"), unit++);
     }
     if (hasGltfMap && t == Technique::GltfAniso) {
       gl.ActiveTexture(GL_TEXTURE0 + unit);
@@ -260,8 +376,8 @@ struct PreviewRenderer::Impl {
     gl.ActiveTexture(GL_TEXTURE0);
   }
 
-  void draw(Technique t) {
-    Program& p = program(t);
+  void draw(Technique t, mdf::Filter f) {
+    Program& p = program(t, f);
     gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
     gl.Viewport(0, 0, setup.width, setup.height);
     const float bg[4] = {setup.background.x, setup.background.y, setup.background.z, 1.0f};
@@ -271,7 +387,7 @@ struct PreviewRenderer::Impl {
       for (int k = 1; k < 4; ++k) gl.ClearBufferfv(GL_COLOR, k, zero);
     gl.Clear(GL_DEPTH_BUFFER_BIT);
     gl.UseProgram(p.id);
-    setUniforms(t, p);
+    setUniforms(t, f, p);
     gl.BindVertexArray(vao);
     gl.DrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
     gl.BindVertexArray(0);
@@ -313,6 +429,7 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
         fmt::format("{} lights: at most {}", setup.lights.size(), kMaxLights));
   if (setup.mesh.indices.empty()) throw std::invalid_argument("preview: empty mesh");
   m.setup.normalMap = m.setup.environment = m.setup.gltfMap = nullptr;
+  m.setup.slopeMoments = nullptr;
   m.setup.lutMdf = m.setup.lutWarp = nullptr;
 
   // Geometry.
@@ -376,6 +493,7 @@ PreviewRenderer::PreviewRenderer(GlContext& context, const PreviewSetup& setup)
     m.normalMap = m.uploadTexture(*setup.normalMap, 3, true, GL_REPEAT, GL_REPEAT, false,
                                   setup.normalMapName);
     m.hasNormalMap = true;
+    if (setup.filtered) m.uploadMoments(*setup.normalMap, setup.slopeMoments);
   }
   if (setup.gltfMap) {
     if (setup.gltfMap->channels != 4)
@@ -409,7 +527,8 @@ PreviewRenderer::~PreviewRenderer() {
   for (auto& [t, p] : m.programs) gl.DeleteProgram(p.id);
   GLuint textures[] = {m.colorTextures[0], m.colorTextures[1], m.colorTextures[2],
                        m.colorTextures[3], m.normalMap,        m.environment,
-                       m.lutMdf,           m.lutWarp,          m.gltfMap};
+                       m.lutMdf,           m.lutWarp,          m.gltfMap,
+                       m.moments,          m.momentsXy};
   gl.DeleteTextures(GLsizei(std::size(textures)), textures);
   gl.DeleteRenderbuffers(1, &m.depth);
   gl.DeleteFramebuffers(1, &m.fbo);
@@ -418,12 +537,16 @@ PreviewRenderer::~PreviewRenderer() {
   gl.DeleteVertexArrays(1, &m.vao);
 }
 
-void PreviewRenderer::prepare(Technique t) {
-  impl_->program(t);
+void PreviewRenderer::prepare(Technique t, mdf::Filter filter) {
+  impl_->program(t, filter);
 }
 
-std::string PreviewRenderer::fragmentSource(Technique t) const {
-  return impl_->program(t).fragmentSource;
+std::string PreviewRenderer::fragmentSource(Technique t, mdf::Filter filter) const {
+  return impl_->program(t, filter).fragmentSource;
+}
+
+float PreviewRenderer::momentAnisotropy() const {
+  return impl_->anisotropy;
 }
 
 void PreviewRenderer::setLobe(float ex, float ey) {
@@ -443,15 +566,15 @@ void PreviewRenderer::setLutMdf(const mdf::LutImage* lut) {
   if (m.lutMdf) m.gl.DeleteTextures(1, &m.lutMdf);
   m.lutMdf = m.uploadLut(*lut);
   m.lutMdfLayout = lut->layout;
-  auto it = m.programs.find(Technique::LutMdf);  // the layout is compiled in: rebuild
+  auto it = m.programs.find({Technique::LutMdf, mdf::Filter::None});  // the layout is compiled in
   if (it != m.programs.end()) {
     m.gl.DeleteProgram(it->second.id);
     m.programs.erase(it);
   }
 }
 
-void PreviewRenderer::render(Technique t) {
-  impl_->draw(t);
+void PreviewRenderer::render(Technique t, mdf::Filter filter) {
+  impl_->draw(t, filter);
 }
 
 FloatImage PreviewRenderer::readColor() {
@@ -472,7 +595,8 @@ PreviewRenderer::FrameTimer PreviewRenderer::defaultFrameTimer() const {
   return FrameTimer::GlTimerQuery;
 }
 
-double PreviewRenderer::secondsPerFrame(Technique t, int frames, FrameTimer timer) {
+double PreviewRenderer::secondsPerFrame(Technique t, int frames, FrameTimer timer,
+                                        mdf::Filter filter) {
   const GlApi& gl = impl_->gl;
   frames = std::max(frames, 1);
   gl.Finish();
@@ -480,7 +604,7 @@ double PreviewRenderer::secondsPerFrame(Technique t, int frames, FrameTimer time
     GLuint query = 0;
     gl.GenQueries(1, &query);
     gl.BeginQuery(GL_TIME_ELAPSED, query);
-    for (int k = 0; k < frames; ++k) impl_->draw(t);
+    for (int k = 0; k < frames; ++k) impl_->draw(t, filter);
     gl.EndQuery(GL_TIME_ELAPSED);
     GLuint64 ns = 0;
     gl.GetQueryObjectui64v(query, GL_QUERY_RESULT, &ns);  // waits for the result
@@ -488,7 +612,7 @@ double PreviewRenderer::secondsPerFrame(Technique t, int frames, FrameTimer time
     return double(ns) * 1e-9 / frames;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < frames; ++k) impl_->draw(t);
+  for (int k = 0; k < frames; ++k) impl_->draw(t, filter);
   gl.Finish();
   const auto t1 = std::chrono::steady_clock::now();
   return std::chrono::duration<double>(t1 - t0).count() / frames;

@@ -20,6 +20,7 @@
 
 #include "geom/mesh.h"
 #include "gl/gl_context.h"
+#include "mdf/filtered.h"
 #include "mdf/lut.h"
 #include "mdf/variants.h"
 #include "oiio/image_io.h"
@@ -51,6 +52,10 @@ std::optional<Technique> parseTechnique(std::string_view name);
 // The MDF variant a per-pixel technique evaluates (lut-*: the setup's lutVariant);
 // nullopt for gouraud.
 std::optional<mdf::Variant> techniqueVariant(Technique t, mdf::Variant lutVariant);
+// Whether technique t has a filtered form (MATH.md section 16): the per-pixel techniques
+// that read the normal map, not aniso (it ignores the map), gouraud or the LUTs (a table
+// is baked for one lobe; a widened lobe would need a table per exponent pair).
+bool techniqueHasFilteredForm(Technique t);
 
 struct PreviewLight {
   bool point = false;
@@ -78,6 +83,18 @@ struct PreviewSetup {
   const FloatImage* normalMap = nullptr;  // RGB = (n + 1)/2, tangent space, row 0 on top
   glm::vec2 tiling{1, 1};
   bool normalMapDirectX = false;  // green = -v (DirectX convention)
+  // The filtered techniques (mdf::Filter::Moments, MATH.md section 16) read the mips of
+  // the map's LEAN moments, made by scratch::surfaceMips (Box) when `filtered` is set:
+  // from `slopeMoments` (5 channels a texel, E[sx], E[sy], E[sx²], E[sy²], E[sx sy], the
+  // OpenGL convention, the normal map's size and rows) or, when it is null, from each
+  // texel's own slope (MATH.md 10.8). They are sampled trilinearly, and anisotropically
+  // where the GL has it (GL 4.6 or GL_EXT_texture_filter_anisotropic) up to
+  // `momentAnisotropy` (1: trilinear only; llvmpipe's anisotropic filter is wider than
+  // one texel even where a pixel covers one, so only trilinear gives the unfiltered
+  // technique back there).
+  bool filtered = false;
+  float momentAnisotropy = 16;
+  const FloatImage* slopeMoments = nullptr;
   // gltf-aniso's material per texel, 4 channels as scratch::MaterialMaps::gltf (roughness,
   // anisotropy strength, direction cos and sin in tangent space), with the normal map's
   // tiling; null: the material's exponents (MATH.md section 11).
@@ -107,10 +124,12 @@ class PreviewRenderer {
   PreviewRenderer& operator=(const PreviewRenderer&) = delete;
 
   // Compiles (once) and returns nothing; throws GlShaderError with the annotated log, or
-  // std::invalid_argument when the technique needs an input the setup lacks (a LUT).
-  void prepare(Technique t);
+  // std::invalid_argument when the technique needs an input the setup lacks (a LUT; for
+  // `filter` Moments a normal map and `filtered`) or has no filtered form
+  // (techniqueHasFilteredForm).
+  void prepare(Technique t, mdf::Filter filter = mdf::Filter::None);
   // The GLSL of technique t's fragment stage, as compiled (for tests and --dump).
-  std::string fragmentSource(Technique t) const;
+  std::string fragmentSource(Technique t, mdf::Filter filter = mdf::Filter::None) const;
 
   // New exponents (figure 3 compares materials); a LUT of content mdf must be replaced
   // with one for the new lobe (setLutMdf), or lut-mdf renders the old one.
@@ -118,7 +137,7 @@ class PreviewRenderer {
   void setLutMdf(const mdf::LutImage* lut);
 
   // Draws one frame of technique t into the framebuffer (no glFinish).
-  void render(Technique t);
+  void render(Technique t, mdf::Filter filter = mdf::Filter::None);
   // glFinish, then the colour attachment as linear RGB, row 0 on top.
   FloatImage readColor();
   // The debug attachments (debugOutputs): 4 channels each, row 0 on top.
@@ -134,7 +153,10 @@ class PreviewRenderer {
   FrameTimer defaultFrameTimer() const;
   // Seconds per frame of technique t over `frames` frames, by `timer`. Warm up first
   // (render + readColor).
-  double secondsPerFrame(Technique t, int frames, FrameTimer timer = FrameTimer::CpuClock);
+  double secondsPerFrame(Technique t, int frames, FrameTimer timer = FrameTimer::CpuClock,
+                         mdf::Filter filter = mdf::Filter::None);
+  // The largest anisotropy the moments' textures are sampled with (1: none).
+  float momentAnisotropy() const;
 
   const GlContext& context() const { return context_; }
 
