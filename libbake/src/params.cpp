@@ -62,6 +62,17 @@ std::string parseTechniqueList(std::string_view text) {
   return canonical;
 }
 
+// A comma list of none and moments.
+std::string parseFilterList(std::string_view text) {
+  std::string canonical;
+  for (const std::string& n : splitList(text)) {
+    if (!mdf::parseFilter(n))
+      throw ParamError(fmt::format("unknown filter '{}' (known: none, moments)", n));
+    canonical += (canonical.empty() ? "" : ",") + n;
+  }
+  return canonical;
+}
+
 // MxN with 1 <= M <= 512 and 2 <= N <= 1024 (lut.delta_res x lut.h_res).
 std::pair<int, int> parseLutLayout(std::string_view text) {
   int m = 0, n = 0;
@@ -140,6 +151,10 @@ const scene::ParamTable<PreviewParams>& previewTable() {
               "image side in pixels (0: the scene's render.size)");
     t.text("techniques", &PreviewParams::techniques, kTechniquesAllowed, parseTechniqueList,
            "the techniques drawn (empty: the scene's render.techniques, else all)");
+    t.text("filter", &PreviewParams::filter,
+           "none, moments, or a comma list of them parallel to the techniques", parseFilterList,
+           "the techniques' filter: moments widens each lobe by the slope covariance under "
+           "the pixel (MATH.md section 16); empty: the scene's render.filter, else none");
     t.integer("frames", &PreviewParams::frames, 0, 100000,
               "frames timed per technique for the cost table (0: no timing)");
     t.integer("warmup", &PreviewParams::warmup, 0, 10000,
@@ -190,6 +205,9 @@ const scene::ParamTable<ReportParams>& reportTable() {
     t.text("budgets", &ReportParams::budgets, "a comma list of numbers in (0, 1000]", parseBudgets,
            "frame budgets of the verdict, multiples of nmap's frame at 1 spp: the most accurate "
            "row within each");
+    t.choice("filter", &ReportParams::filter, {"none", "moments", "both"},
+             "the rows' filter: none, moments (the filtered forms of the techniques that have "
+             "one, MATH.md section 16, in place of the unfiltered), or both");
     t.flag("no_convergence", &ReportParams::noConvergence,
            "skip the reference's convergence (renders at spp/16, spp/4)");
     t.flag("no_stability", &ReportParams::noStability,

@@ -95,12 +95,18 @@ std::vector<Technique> techniquesOf(const PreviewRequest& rq) {
   return out;
 }
 
+std::string shadingName(Technique t, mdf::Filter f) {
+  return std::string(render::techniqueName(t)) +
+         (f == mdf::Filter::None ? std::string() : fmt::format(" ({})", mdf::filterName(f)));
+}
+
 fs::path besideSheet(const fs::path& sheet, const std::string& suffix, const std::string& ext) {
   return sheet.parent_path() / (sheet.stem().string() + "_" + suffix + ext);
 }
 
-std::string imageSuffix(Technique t, size_t variation, size_t variations) {
+std::string imageSuffix(Technique t, mdf::Filter f, size_t variation, size_t variations) {
   return std::string(render::techniqueName(t)) +
+         (f == mdf::Filter::None ? "" : "_" + std::string(mdf::filterName(f))) +
          (variations > 1 ? fmt::format("_{}", char('a' + variation)) : "");
 }
 
@@ -110,6 +116,7 @@ bool timed(const PreviewRequest& rq) {
 
 struct TimingRow {
   Technique technique;
+  mdf::Filter filter;
   double seconds;              // per frame, median of the rounds
   double cost = 0;             // median over the rounds of the time relative to Gouraud's
   std::vector<double> rounds;  // seconds per frame in each round, in round order
@@ -121,17 +128,21 @@ struct TimingRow {
 // to the baseline (the first technique) within each round, which a slow phase changes far
 // less than either time.
 std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Technique>& techniques,
-                               int frames, int warmup, Progress& progress) {
+                               const std::vector<mdf::Filter>& filters, int frames, int warmup,
+                               Progress& progress) {
   const int rounds = std::clamp(frames / 2, 1, 64);
   const int perRound = std::max(1, frames / rounds);
   // The warm-up frames go through the timer, so that its first use is warm too; the
   // image pass has already compiled and drawn every technique once.
-  for (Technique t : techniques)
-    for (int k = 0; k < warmup; ++k) (void)r.secondsPerFrame(t, 1);
+  for (size_t k = 0; k < techniques.size(); ++k)
+    for (int w = 0; w < warmup; ++w)
+      (void)r.secondsPerFrame(techniques[k], 1, render::PreviewRenderer::FrameTimer::CpuClock,
+                              filters[k]);
   std::vector<std::vector<double>> samples(techniques.size());
   for (int round = 0; round < rounds; ++round)
     for (size_t k = 0; k < techniques.size(); ++k) {
-      samples[k].push_back(r.secondsPerFrame(techniques[k], perRound));
+      samples[k].push_back(r.secondsPerFrame(
+          techniques[k], perRound, render::PreviewRenderer::FrameTimer::CpuClock, filters[k]));
       advance(progress,
               double(round * techniques.size() + k + 1) / double(rounds * techniques.size()));
     }
@@ -145,7 +156,7 @@ std::vector<TimingRow> measure(render::PreviewRenderer& r, const std::vector<Tec
     std::vector<double> ratio;
     for (int round = 0; round < rounds; ++round)
       ratio.push_back(samples[k][size_t(round)] / samples[0][size_t(round)]);
-    out.push_back({techniques[k], median(samples[k]), median(ratio), samples[k]});
+    out.push_back({techniques[k], filters[k], median(samples[k]), median(ratio), samples[k]});
   }
   return out;
 }
@@ -168,14 +179,44 @@ std::vector<std::string> previewTechniques(const PreviewRequest& rq) {
   return out;
 }
 
+std::vector<mdf::Filter> previewFilters(const PreviewRequest& rq) {
+  const std::vector<std::string> techniques = previewTechniques(rq);
+  const std::vector<std::string> names =
+      rq.params.filter.empty() ? rq.scene.filters : techniqueList(rq.params.filter);
+  if (names.size() > 1 && names.size() != techniques.size())
+    throw InputError(
+        fmt::format("filter: {} filters for {} techniques: give one for all, or one per technique",
+                    names.size(), techniques.size()));
+  std::vector<mdf::Filter> out;
+  for (size_t k = 0; k < techniques.size(); ++k) {
+    const std::string& n = names.empty() ? std::string("none") : names[names.size() > 1 ? k : 0];
+    const auto f = mdf::parseFilter(n);
+    if (!f) throw InputError(fmt::format("filter: unknown filter '{}' (known: none, moments)", n));
+    const Technique t = *render::parseTechnique(techniques[k]);
+    // One filter for all applies moments where there is a filtered form.
+    if (*f == mdf::Filter::Moments && !render::techniqueHasFilteredForm(t)) {
+      if (names.size() > 1)
+        throw InputError(fmt::format(
+            "filter: technique {} has no filtered form (nmap, frame, mdf, mdf-jacobian, mobius "
+            "and gltf-aniso have one, MATH.md section 16)",
+            techniques[k]));
+      out.push_back(mdf::Filter::None);
+      continue;
+    }
+    out.push_back(*f);
+  }
+  return out;
+}
+
 std::vector<fs::path> outputsOf(const PreviewRequest& rq) {
   const Scene s = drawnScene(rq);
   const std::vector<Technique> techniques = techniquesOf(rq);
+  const std::vector<mdf::Filter> filters = previewFilters(rq);
   const size_t variations = variationsOf(s).size();
   std::vector<fs::path> out = {rq.sheet};
   for (size_t vi = 0; vi < variations; ++vi)
-    for (Technique t : techniques) {
-      const std::string suffix = imageSuffix(t, vi, variations);
+    for (size_t k = 0; k < techniques.size(); ++k) {
+      const std::string suffix = imageSuffix(techniques[k], filters[k], vi, variations);
       out.push_back(besideSheet(rq.sheet, suffix, ".exr"));
       out.push_back(besideSheet(rq.sheet, suffix, ".png"));
     }
@@ -286,6 +327,7 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
   validate(rq);
   const Scene scene = drawnScene(rq);
   const std::vector<Technique> techniques = techniquesOf(rq);
+  const std::vector<mdf::Filter> filters = previewFilters(rq);
   const auto backend = render::parseGlBackend(rq.params.gl);
   StageResult result;
   if (!scene.normalMapFile.empty()) result.read.push_back(scene.normalMapFile);
@@ -296,6 +338,7 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
   const SceneAssets assets = loadSceneAssets(scene, {}, rq.surface.get());
   if (assets.uvStretch) noteUvStretch(scene, assets, progress, result.summary);
   render::PreviewSetup setup = makePreviewSetup(scene, assets);
+  setup.filtered = std::count(filters.begin(), filters.end(), mdf::Filter::Moments) > 0;
   const std::vector<SceneVariation> variations = variationsOf(scene);
   const bool wantLutMdf = std::count(techniques.begin(), techniques.end(), Technique::LutMdf) > 0;
   const bool wantLutWarp = std::count(techniques.begin(), techniques.end(), Technique::LutWarp) > 0;
@@ -338,7 +381,7 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
     throw std::runtime_error(e.what());
   }
   render::PreviewRenderer renderer(*context, setup);
-  for (Technique t : techniques) renderer.prepare(t);
+  for (size_t k = 0; k < techniques.size(); ++k) renderer.prepare(techniques[k], filters[k]);
   progress.note(context->description());
 
   // Every file of the preview (images, sheet, cost table) goes into place together at the
@@ -355,11 +398,14 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
       lutMdf = sceneLut(scene, mdf::LutContent::Mdf, v.ex, v.ey);
       renderer.setLutMdf(&lutMdf);
     }
-    for (Technique t : techniques) {
-      renderer.render(t);
+    for (size_t k = 0; k < techniques.size(); ++k) {
+      const Technique t = techniques[k];
+      const mdf::Filter f = filters[k];
+      renderer.render(t, f);
       render::FloatImage linear = renderer.readColor();
-      const std::string suffix = imageSuffix(t, vi, variations.size());
+      const std::string suffix = imageSuffix(t, f, vi, variations.size());
       linear.attributes = {{"mdfbake:technique", std::string(render::techniqueName(t))},
+                           {"mdfbake:filter", std::string(mdf::filterName(f))},
                            {"mdfbake:scene", sceneLabel(scene)},
                            {"mdfbake:ex", num(v.ex)},
                            {"mdfbake:ey", num(v.ey)},
@@ -371,9 +417,10 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
       render::FloatImage srgb = render::toneMapToSrgb(linear, float(scene.exposure));
       render::writeImage(set, png, srgb, {render::PixelType::UInt8, "zip"});
       display.push_back(std::move(srgb));
-      labels.push_back(v.label.empty() ? std::string(render::techniqueName(t))
-                                       : fmt::format("{} {}", render::techniqueName(t), v.label));
+      labels.push_back(v.label.empty() ? shadingName(t, f)
+                                       : fmt::format("{} {}", shadingName(t, f), v.label));
       images.push_back({{"technique", render::techniqueName(t)},
+                        {"filter", mdf::filterName(f)},
                         {"variation", v.label},
                         {"exr", exr.string()},
                         {"png", png.string()}});
@@ -408,14 +455,18 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
     progress.step("timing");
     renderer.setLobe(float(variations[0].ex), float(variations[0].ey));
     std::vector<Technique> list = techniques;
-    if (std::find(list.begin(), list.end(), Technique::Gouraud) == list.end())
+    std::vector<mdf::Filter> listFilters = filters;
+    if (std::find(list.begin(), list.end(), Technique::Gouraud) == list.end()) {
       list.insert(list.begin(), Technique::Gouraud);
-    for (Technique t : list) renderer.prepare(t);
+      listFilters.insert(listFilters.begin(), mdf::Filter::None);
+    }
+    for (size_t k = 0; k < list.size(); ++k) renderer.prepare(list[k], listFilters[k]);
     for (const TimingRow& r :
-         measure(renderer, list, rq.params.frames, rq.params.warmup, progress)) {
+         measure(renderer, list, listFilters, rq.params.frames, rq.params.warmup, progress)) {
       nlohmann::json rounds = nlohmann::json::array();
       for (double s : r.rounds) rounds.push_back(1e3 * s);
       timing.push_back({{"technique", render::techniqueName(r.technique)},
+                        {"filter", mdf::filterName(r.filter)},
                         {"msPerFrame", 1e3 * r.seconds},
                         {"fps", 1 / r.seconds},
                         {"cost", r.cost},

@@ -126,11 +126,12 @@ class TableReader {
     }
     out = v3;
   }
-  std::vector<std::string> strings(std::string_view key, bool& given) {
+  std::vector<std::string> strings(std::string_view key, bool& given, bool orOne = false) {
     std::vector<std::string> out;
     const toml::node* n = node(key);
     given = n != nullptr;
     if (!n) return out;
+    if (orOne && n->is_string()) return {*n->value<std::string>()};
     const toml::array* a = n->as_array();
     if (!a) {
       fail(n, fmt::format("{}: expected an array of strings", where(key)));
@@ -362,6 +363,7 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
     r.vec3("background", s.background, 0, 1e6);
     bool given = false;
     s.techniques = r.strings("techniques", given);
+    s.filters = r.strings("filter", given, true);
     r.finish();
   }
   if (const toml::table* t = top.subtable("geometry")) {
@@ -619,6 +621,19 @@ Scene parseScene(std::string_view text, const std::string& sourceName,
       top.fail(at ? at : root.get("render"),
                fmt::format("render.techniques: unknown technique \"{}\" (known: {})", t, names));
     }
+  }
+  for (const std::string& f : s.filters)
+    if (f != "none" && f != "moments") {
+      const toml::node* at = root.at_path("render.filter").node();
+      top.fail(at ? at : root.get("render"),
+               fmt::format("render.filter: unknown filter \"{}\" (known: none, moments)", f));
+    }
+  if (s.filters.size() > 1 && s.filters.size() != s.techniques.size()) {
+    const toml::node* at = root.at_path("render.filter").node();
+    top.fail(at ? at : root.get("render"),
+             fmt::format("render.filter: {} filters for {} techniques: give one for all, or one "
+                         "per render.techniques entry",
+                         s.filters.size(), s.techniques.size()));
   }
   if (!errors.empty()) throw SceneError(std::move(errors));
   return s;

@@ -233,3 +233,25 @@ TEST(SceneParams, TheManPageListsTheKeysOfTheTables) {
 }
 
 }  // namespace
+
+namespace {
+
+// render.filter: one string for all, or an array parallel to render.techniques.
+TEST(SceneParams, RenderFilterIsOneOrOnePerTechnique) {
+  const scene::Scene one = scene::parseScene("[render]\nfilter = \"moments\"\n", "s.toml", ".");
+  EXPECT_EQ(one.filters, std::vector<std::string>{"moments"});
+  const scene::Scene list = scene::parseScene(
+      "[render]\ntechniques = [\"nmap\", \"frame\"]\nfilter = [\"none\", \"moments\"]\n", "s.toml",
+      ".");
+  EXPECT_EQ(list.filters, (std::vector<std::string>{"none", "moments"}));
+  const std::string unknown = errorOf("[render]\nfilter = \"lean\"\n").what();
+  EXPECT_NE(unknown.find("s.toml:2: render.filter: unknown filter \"lean\" (known: none, moments)"),
+            std::string::npos)
+      << unknown;
+  const std::string count =
+      errorOf("[render]\ntechniques = [\"nmap\"]\nfilter = [\"none\", \"moments\"]\n").what();
+  EXPECT_NE(count.find("s.toml:3: render.filter: 2 filters for 1 techniques"), std::string::npos)
+      << count;
+}
+
+}  // namespace

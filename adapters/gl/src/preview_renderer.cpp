@@ -271,6 +271,8 @@ struct PreviewRenderer::Impl {
   }
 
   Program& program(Technique t, mdf::Filter f) {
+    // Without a normal map the filtered form is the technique (a flat map, MATH.md 16).
+    if (!hasNormalMap && techniqueHasFilteredForm(t)) f = mdf::Filter::None;
     auto it = programs.find({t, f});
     if (it != programs.end()) return it->second;
     if (f == mdf::Filter::Moments && !techniqueHasFilteredForm(t))

@@ -14,6 +14,7 @@
 
 #include "bake/stage.h"
 #include "bake/surface.h"
+#include "mdf/filtered.h"
 #include "scene/params.h"
 #include "scene/scene.h"
 
@@ -23,6 +24,8 @@ struct PreviewParams {
   std::string gl = "auto";  // osmesa | egl | auto (EGL first, then OSMesa)
   int size = 0;             // image side, pixels; 0: the scene's render.size
   std::string techniques;   // comma list or "all"; empty: the scene's render.techniques
+  std::string filter;       // none, moments, or a list parallel to the techniques; empty:
+                            // the scene's render.filter
   int frames = 60;          // frames timed per technique (0: no timing)
   int warmup = 5;           // untimed frames per technique before timing
 };
@@ -53,6 +56,10 @@ struct PreviewRequest {
 // The techniques a request draws, in order (the scene's list, the parameter's, or all).
 // Throws InputError naming an unknown technique.
 std::vector<std::string> previewTechniques(const PreviewRequest& request);
+// The filter of each of previewTechniques (params.filter, else the scene's render.filter:
+// one for all, or one per technique; MATH.md section 16). Throws InputError for a list of
+// another length, or moments on a technique without a filtered form.
+std::vector<mdf::Filter> previewFilters(const PreviewRequest& request);
 
 // Every file runPreview writes: the sheet, then per variation and technique
 // <stem>_<technique>[_<a, b, ...>].exr and .png beside it, then the cost table.

@@ -59,6 +59,7 @@ struct ReportParams {
   std::string gl = "auto";
   std::string timer = "auto";       // auto, cpu, gl (reportTable)
   std::string budgets = "1,1.5,3";  // the verdict's frame budgets, multiples of nmap's
+  std::string filter = "none";      // none, moments (the filtered forms), both (reportTable)
   bool noConvergence = false;       // skip the reference at spp/16 and spp/4
   bool noStability = false;         // skip the sweeps of MATH.md section 8
 };
@@ -90,12 +91,14 @@ struct ReportRequest {
 };
 
 struct ReportRow {
-  std::string id;           // file stem in images/: "mdf_1spp", "lut-warp_16x64_ss4"
-  std::string technique;    // "mdf", "lut-warp", ...
-  std::string lut;          // "16x64" for the lut rows, else empty
-  int samples = 1;          // per pixel: 1 or supersample²
-  double frameSeconds = 0;  // per frame at the size actually drawn
-  double bakeSeconds = 0;   // tabulating the LUT (lut rows), else 0
+  std::string id;               // file stem in images/: "mdf_1spp", "lut-warp_16x64_ss4",
+                                // "frame_moments_1spp"
+  std::string technique;        // "mdf", "lut-warp", ...
+  std::string lut;              // "16x64" for the lut rows, else empty
+  std::string filter = "none";  // "moments": the technique's filtered form (MATH.md 16)
+  int samples = 1;              // per pixel: 1 or supersample²
+  double frameSeconds = 0;      // per frame at the size actually drawn
+  double bakeSeconds = 0;       // tabulating the LUT (lut rows), else 0
   double relRmse = 0, maxError = 0, highlightRelRmse = 0, psnrDb = 0;
   // rel_rmse against the shading-only reference (ReportData): the error of the shading
   // model and its filtering alone. Equal to relRmse for a scene without pits.

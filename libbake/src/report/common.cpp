@@ -50,8 +50,23 @@ bool isLut(Technique t) {
   return t == Technique::LutMdf || t == Technique::LutWarp;
 }
 
-std::string rowId(const std::string& technique, const std::string& lut, int n) {
-  return technique + (lut.empty() ? "" : "_" + lut) + (n == 1 ? "_1spp" : fmt::format("_ss{}", n));
+std::string rowId(const std::string& technique, const std::string& lut, int n, mdf::Filter filter) {
+  return technique + (lut.empty() ? "" : "_" + lut) +
+         (filter == mdf::Filter::None ? "" : "_" + std::string(mdf::filterName(filter))) +
+         (n == 1 ? "_1spp" : fmt::format("_ss{}", n));
+}
+
+std::vector<std::pair<Technique, mdf::Filter>> reportShadings(const ReportParams& p) {
+  std::vector<std::pair<Technique, mdf::Filter>> out;
+  const std::vector<Technique> techniques = reportTechniques(p);
+  // gouraud and nmap stay unfiltered: the cost table's and the verdict's baselines.
+  for (Technique t : techniques)
+    if (!isLut(t) && (p.filter != "moments" || t == Technique::Gouraud || t == Technique::Nmap))
+      out.emplace_back(t, mdf::Filter::None);
+  if (p.filter != "none")
+    for (Technique t : techniques)
+      if (render::techniqueHasFilteredForm(t)) out.emplace_back(t, mdf::Filter::Moments);
+  return out;
 }
 
 std::vector<std::string> rowIds(const ReportRequest& rq) {
@@ -60,8 +75,8 @@ std::vector<std::string> rowIds(const ReportRequest& rq) {
   if (rq.params.supersample > 1) samples.push_back(rq.params.supersample);
   std::vector<std::string> ids;
   for (int n : samples)
-    for (Technique t : techniques)
-      if (!isLut(t)) ids.push_back(rowId(std::string(render::techniqueName(t)), "", n));
+    for (const auto& [t, f] : reportShadings(rq.params))
+      ids.push_back(rowId(std::string(render::techniqueName(t)), "", n, f));
   for (const mdf::LutLayout& l : lutLayoutsOf(rq))
     for (Technique t : {Technique::LutMdf, Technique::LutWarp}) {
       if (std::find(techniques.begin(), techniques.end(), t) == techniques.end()) continue;
@@ -75,7 +90,9 @@ std::vector<std::string> rowIds(const ReportRequest& rq) {
 Verdict reportVerdict(const ReportData& d) {
   VerdictInput in;
   for (const ReportRow& r : d.rows)
-    in.rows.push_back({r.id, r.technique, r.samples, r.frameSeconds, r.relRmse, r.shadingRelRmse});
+    in.rows.push_back(
+        {r.id, r.filter == "none" ? r.technique : fmt::format("{} ({})", r.technique, r.filter),
+         r.samples, r.frameSeconds, r.relRmse, r.shadingRelRmse});
   in.hasShadingReference = !d.referenceShadingOnly.empty();
   in.geometryRelRmse = d.geometryRelRmse;
   in.budgets = reportBudgets(d.params);

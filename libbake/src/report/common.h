@@ -30,8 +30,14 @@ std::vector<render::Technique> reportTechniques(const ReportParams& p);
 // The LUT layouts of params.lutResolutions, or the scene's.
 std::vector<mdf::LutLayout> lutLayoutsOf(const ReportRequest& rq);
 bool isLut(render::Technique t);
-// "mdf_1spp", "lut-warp_16x64_ss4": technique, LUT layout (may be empty), n×n samples.
-std::string rowId(const std::string& technique, const std::string& lut, int n);
+// "mdf_1spp", "lut-warp_16x64_ss4", "frame_moments_1spp": technique, LUT layout (may be
+// empty), n×n samples, the filter (none: not named).
+std::string rowId(const std::string& technique, const std::string& lut, int n,
+                  mdf::Filter filter = mdf::Filter::None);
+// The (technique, filter) pairs of the rows without a LUT, in order: params.filter none
+// or both gives each technique unfiltered, moments or both each one with a filtered form
+// filtered (after the unfiltered ones).
+std::vector<std::pair<render::Technique, mdf::Filter>> reportShadings(const ReportParams& p);
 // The row ids in the order computeReport makes them.
 std::vector<std::string> rowIds(const ReportRequest& rq);
 

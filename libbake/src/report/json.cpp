@@ -69,6 +69,7 @@ void writeReportJson(const ReportData& d, render::OutputSet& set, const fs::path
     j["rows"].push_back({{"id", r.id},
                          {"technique", r.technique},
                          {"lut", r.lut},
+                         {"filter", r.filter},
                          {"samples", r.samples},
                          {"frameMs", 1e3 * r.frameSeconds},
                          {"bakeMs", 1e3 * r.bakeSeconds},

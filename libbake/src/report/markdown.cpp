@@ -33,15 +33,18 @@ std::string stabilityLine(const ReportData& d) {
 std::string errorTable(const ReportData& d, const Verdict& v) {
   std::string md =
       "## Error against the reference\n\n"
-      "| row | technique | LUT | spp | frame ms | vs nmap | bake ms | rel. RMSE | max error | "
+      "| row | technique | LUT | filter | spp | frame ms | vs nmap | bake ms | rel. RMSE | max "
+      "error | "
       "highlight rel. RMSE | PSNR dB | rel. RMSE, shading only | Pareto | rank |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (size_t k = 0; k < d.rows.size(); ++k) {
     const ReportRow& r = d.rows[k];
     md += fmt::format(
-        "| {} | {} | {} | {} | {} | {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} | {} | {} "
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {:.4f} | {:.4f} | {:.4f} | {:.2f} | {:.4f} | {} "
+        "| {} "
         "|\n",
-        r.id, r.technique, r.lut, r.samples, fmtMs(r.frameSeconds), fmtRatio(v.vsBaseline[k]),
+        r.id, r.technique, r.lut, r.filter, r.samples, fmtMs(r.frameSeconds),
+        fmtRatio(v.vsBaseline[k]),
         r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "", r.relRmse, r.maxError,
         r.highlightRelRmse, r.psnrDb, r.shadingRelRmse, v.pareto[k] ? "yes" : "", v.rank[k]);
   }
@@ -64,10 +67,11 @@ std::string costTable(const ReportData& d, const Verdict& v) {
   for (size_t k = 0; k < d.rows.size(); ++k) {
     const ReportRow& r = d.rows[k];
     if (r.samples == 1)
-      md += fmt::format("| {}{} | {} | {:.3f} | {} | {:.1f} |\n", r.technique,
-                        r.lut.empty() ? "" : " " + r.lut, fmtMs(r.frameSeconds),
-                        gouraud > 0 ? r.frameSeconds / gouraud : NAN, fmtRatio(v.vsBaseline[k]),
-                        1 / r.frameSeconds);
+      md += fmt::format("| {}{}{} | {} | {:.3f} | {} | {:.1f} |\n", r.technique,
+                        r.lut.empty() ? "" : " " + r.lut,
+                        r.filter == "none" ? std::string() : fmt::format(" ({})", r.filter),
+                        fmtMs(r.frameSeconds), gouraud > 0 ? r.frameSeconds / gouraud : NAN,
+                        fmtRatio(v.vsBaseline[k]), 1 / r.frameSeconds);
   }
   return md;
 }

@@ -53,14 +53,16 @@ FloatImage boxDown(const FloatImage& in, int n) {
 // As the preview's cost table: rounds of frames, the techniques interleaved within each,
 // the median round per technique, so that a burst of load on a shared machine moves one
 // round rather than one technique.
+using Shading = std::pair<Technique, mdf::Filter>;
+
 std::vector<double> medianFrameSeconds(render::PreviewRenderer& renderer,
-                                       const std::vector<Technique>& list, Timer timer,
-                                       int frames) {
+                                       const std::vector<Shading>& list, Timer timer, int frames) {
   const TimingRounds rounds = timingRounds(frames);
   std::vector<std::vector<double>> samples(list.size());
   for (int round = 0; round < rounds.rounds; ++round)
     for (size_t k = 0; k < list.size(); ++k)
-      samples[k].push_back(renderer.secondsPerFrame(list[k], rounds.perRound, timer));
+      samples[k].push_back(
+          renderer.secondsPerFrame(list[k].first, rounds.perRound, timer, list[k].second));
   std::vector<double> medians;
   for (std::vector<double>& v : samples) {
     std::sort(v.begin(), v.end());
@@ -82,23 +84,27 @@ class RowDrawer {
         rowCount_(rowIds(rq).size()) {}
 
   // The rows of `list` drawn from `base`, at 1 sample per pixel and supersampled.
-  void draw(const render::PreviewSetup& base, const std::vector<Technique>& list,
+  void draw(const render::PreviewSetup& base, const std::vector<Shading>& list,
             const std::string& lut, double bakeSeconds) {
     const ReportParams& p = rq_.params;
     for (int n : {1, p.supersample}) {
       render::PreviewSetup setup = base;
       setup.width = setup.height = p.size * n;
+      setup.filtered =
+          setup.normalMap && std::any_of(list.begin(), list.end(), [](const Shading& s) {
+            return s.second == mdf::Filter::Moments;
+          });
       render::PreviewRenderer renderer(context_, setup);
       const Timer timer = p.timer == "gl"    ? Timer::GlTimerQuery
                           : p.timer == "cpu" ? Timer::CpuClock
                                              : renderer.defaultFrameTimer();
       d_.gpuTimer = timer == Timer::GlTimerQuery;
       std::vector<FloatImage> drawn;
-      for (Technique t : list) {
-        renderer.prepare(t);
-        renderer.render(t);
+      for (const auto& [t, f] : list) {
+        renderer.prepare(t, f);
+        renderer.render(t, f);
         drawn.push_back(renderer.readColor());
-        (void)renderer.secondsPerFrame(t, 1, timer);  // warm-up
+        (void)renderer.secondsPerFrame(t, 1, timer, f);  // warm-up
       }
       const std::vector<double> frame = medianFrameSeconds(renderer, list, timer, p.frames);
       for (size_t k = 0; k < list.size(); ++k) {
@@ -112,13 +118,15 @@ class RowDrawer {
  private:
   // The row of technique t drawn at n×n samples a pixel (`full`), box-filtered to the
   // output size and measured against the references.
-  ReportRow measure(Technique t, const std::string& lut, int n, double frameSeconds,
+  ReportRow measure(const Shading& shading, const std::string& lut, int n, double frameSeconds,
                     double bakeSeconds, const FloatImage& full) const {
+    const auto [t, f] = shading;
     ReportRow row;
     row.technique = std::string(render::techniqueName(t));
     row.lut = lut;
+    row.filter = std::string(mdf::filterName(f));
     row.samples = n * n;
-    row.id = rowId(row.technique, lut, n);
+    row.id = rowId(row.technique, lut, n, f);
     row.frameSeconds = frameSeconds;
     row.bakeSeconds = bakeSeconds;
     FloatImage img = boxDown(full, n);
@@ -128,6 +136,7 @@ class RowDrawer {
                       {"mdfbake:gl", d_.gl},
                       {"mdfbake:version", MDFBAKE_VERSION}};
     if (!lut.empty()) img.attributes["mdfbake:lut"] = lut;
+    if (f != mdf::Filter::None) img.attributes["mdfbake:filter"] = row.filter;
     row.image = reportRowImage(rq_.dir, row.id);
     const ImageError e = compareToReference(img, refs_.full, d_.exposure);
     row.relRmse = e.relRmse;
@@ -158,12 +167,7 @@ void drawReportRows(const ReportRequest& rq, const SceneAssets& assets, render::
   const std::vector<Technique> techniques = reportTechniques(p);
   const std::vector<mdf::LutLayout> lutLayouts = lutLayoutsOf(rq);
   RowDrawer drawer(rq, context, refs, d, progress);
-  {
-    std::vector<Technique> plain;
-    for (Technique t : techniques)
-      if (!isLut(t)) plain.push_back(t);
-    drawer.draw(previewSetup(scene, assets, p.size), plain, "", 0);
-  }
+  drawer.draw(previewSetup(scene, assets, p.size), reportShadings(p), "", 0);
   for (const mdf::LutLayout& layout : lutLayouts) {
     for (Technique t : {Technique::LutMdf, Technique::LutWarp}) {
       if (std::find(techniques.begin(), techniques.end(), t) == techniques.end()) continue;
@@ -177,7 +181,8 @@ void drawReportRows(const ReportRequest& rq, const SceneAssets& assets, render::
       const double bake = seconds(t0);
       render::PreviewSetup setup = previewSetup(s, assets, p.size);
       (t == Technique::LutMdf ? setup.lutMdf : setup.lutWarp) = &lut;
-      drawer.draw(setup, {t}, fmt::format("{}x{}", lut.layout.deltaRes, lut.layout.hRes), bake);
+      drawer.draw(setup, {{t, mdf::Filter::None}},
+                  fmt::format("{}x{}", lut.layout.deltaRes, lut.layout.hRes), bake);
     }
   }
 }

@@ -107,6 +107,9 @@ struct Scene {
   double exposure = 1;
   mdf::Vec3<double> background{0.02, 0.02, 0.025};
   std::vector<std::string> techniques;  // empty: all
+  // render.filter, "none" or "moments" (MATH.md section 16): one for every technique, or
+  // one per render.techniques entry; empty: none.
+  std::vector<std::string> filters;
 
   // [geometry]
   std::string shape = "sphere";  // plane | sphere | torus; ignored where meshFile is given

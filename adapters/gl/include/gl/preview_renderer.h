@@ -89,11 +89,11 @@ struct PreviewSetup {
   // OpenGL convention, the normal map's size and rows) or, when it is null, from each
   // texel's own slope (MATH.md 10.8). They are sampled trilinearly, and anisotropically
   // where the GL has it (GL 4.6 or GL_EXT_texture_filter_anisotropic) up to
-  // `momentAnisotropy` (1: trilinear only; llvmpipe's anisotropic filter is wider than
-  // one texel even where a pixel covers one, so only trilinear gives the unfiltered
-  // technique back there).
+  // `momentAnisotropy` (1: trilinear only, the default: llvmpipe's anisotropic filter is
+  // wider than one texel even where a pixel covers one, and measured less accurate and
+  // slower there, docs/benchmarks.md).
   bool filtered = false;
-  float momentAnisotropy = 16;
+  float momentAnisotropy = 1;
   const FloatImage* slopeMoments = nullptr;
   // gltf-aniso's material per texel, 4 channels as scratch::MaterialMaps::gltf (roughness,
   // anisotropy strength, direction cos and sin in tangent space), with the normal map's
@@ -126,7 +126,8 @@ class PreviewRenderer {
   // Compiles (once) and returns nothing; throws GlShaderError with the annotated log, or
   // std::invalid_argument when the technique needs an input the setup lacks (a LUT; for
   // `filter` Moments a normal map and `filtered`) or has no filtered form
-  // (techniqueHasFilteredForm).
+  // (techniqueHasFilteredForm). Without a normal map a filtered form is the technique's
+  // own program (a flat map's footprint has no covariance).
   void prepare(Technique t, mdf::Filter filter = mdf::Filter::None);
   // The GLSL of technique t's fragment stage, as compiled (for tests and --dump).
   std::string fragmentSource(Technique t, mdf::Filter filter = mdf::Filter::None) const;
