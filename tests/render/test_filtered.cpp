@@ -186,8 +186,8 @@ double relRmse(const render::FloatImage& a, const render::FloatImage& ref) {
 // A tilted plane of bumps at 48² px, the map at 1/2, 2 and 8 texels a pixel (tiling): the
 // unfiltered technique at 1 spp aliases more as the texels shrink; the filtered one's
 // error against the 64-spp render of the same technique falls relative to it. frame and
-// mobius: at every step (measured ratios 1.87, 0.64, 0.30 and 1.81, 0.45, 0.27, llvmpipe
-// with 16× anisotropy); mdf only at 8 texels a pixel (1.27, 1.34, 0.66: its radial warp's
+// mobius: at every step (measured ratios 0.87, 0.60, 0.32 and 1.10, 0.42, 0.28, llvmpipe,
+// trilinear moments); mdf only at 8 texels a pixel (0.99, 1.34, 0.69: its radial warp's
 // J_T is taken as I).
 TEST(Filtered, ErrorFallsAsTheMapsResolutionRises) {
   MDF_GL_CONTEXT_OR_SKIP(ctx, GlBackend::OSMesa);
