@@ -602,3 +602,36 @@ TEST(CliReport, BadInputIsExitTwo) {
 }
 
 }  // namespace
+
+namespace {
+
+// --filter both: the filtered forms' rows beside the unfiltered ones, named by the filter
+// column; on a plane without a normal map the filtered form is the technique itself
+// (MATH.md section 16), so each filtered row's error is its unfiltered row's.
+TEST(CliReport, FilterBothAddsTheFilteredRowsWithTheirColumn) {
+  const auto dir = testing_cli::scratchDir("report-filter");
+  std::ofstream(dir / "scene.toml") << accuracyScene("");
+  const auto r =
+      testing_cli::run("report " + (dir / "scene.toml").string() + " -o " + (dir / "out").string() +
+                       " --size 24 --spp 2 --techniques frame,mdf,lut-mdf "
+                       "--lut-resolutions 4x16 --supersample 2 --frames 1 --filter both "
+                       "--no-convergence --no-stability --quiet --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::map<std::string, std::map<std::string, std::string>> rows;
+  for (const auto& row : readCsv(dir / "out" / "report.csv")) rows[row.at("id")] = row;
+  for (const char* t : {"nmap", "frame", "mdf"})
+    for (const char* n : {"_1spp", "_ss2"}) {
+      const std::string plain = std::string(t) + n;
+      const std::string filtered = std::string(t) + "_moments" + n;
+      ASSERT_TRUE(rows.count(plain) && rows.count(filtered)) << filtered;
+      EXPECT_EQ(rows[plain].at("filter"), "none");
+      EXPECT_EQ(rows[filtered].at("filter"), "moments");
+      EXPECT_EQ(rows[filtered].at("rel_rmse"), rows[plain].at("rel_rmse")) << filtered;
+    }
+  // gouraud and the LUTs have no filtered form.
+  EXPECT_FALSE(rows.count("gouraud_moments_1spp"));
+  EXPECT_FALSE(rows.count("lut-mdf_4x16_moments_1spp"));
+  EXPECT_TRUE(rows.count("lut-mdf_4x16_1spp"));
+}
+
+}  // namespace
