@@ -126,11 +126,12 @@ class TableReader {
     }
     out = v3;
   }
-  std::vector<std::string> strings(std::string_view key, bool& given) {
+  std::vector<std::string> strings(std::string_view key, bool& given, bool orOne = false) {
     std::vector<std::string> out;
     const toml::node* n = node(key);
     given = n != nullptr;
     if (!n) return out;
+    if (orOne && n->is_string()) return {*n->value<std::string>()};
     const toml::array* a = n->as_array();
     if (!a) {
       fail(n, fmt::format("{}: expected an array of strings", where(key)));
@@ -325,6 +326,7 @@ void readRender(const toml::table& t, Scene& s, const std::string& source,
   r.vec3("background", s.background, 0, 1e6);
   bool given = false;
   s.techniques = r.strings("techniques", given);
+  s.filters = r.strings("filter", given, true);
   r.finish();
   static const std::vector<std::string> known = {"gouraud", "aniso",        "nmap",   "frame",
                                                  "mdf",     "mdf-jacobian", "mobius", "gltf-aniso",
@@ -336,6 +338,15 @@ void readRender(const toml::table& t, Scene& s, const std::string& source,
     r.fail(t.get("techniques"),
            fmt::format("render.techniques: unknown technique \"{}\" (known: {})", name, names));
   }
+  for (const std::string& f : s.filters)
+    if (f != "none" && f != "moments")
+      r.fail(t.get("filter"),
+             fmt::format("render.filter: unknown filter \"{}\" (known: none, moments)", f));
+  if (s.filters.size() > 1 && s.filters.size() != s.techniques.size())
+    r.fail(t.get("filter"),
+           fmt::format("render.filter: {} filters for {} techniques: give one for all, or one "
+                       "per render.techniques entry",
+                       s.filters.size(), s.techniques.size()));
 }
 
 // [geometry]: a built-in shape, or a mesh file and its node.
