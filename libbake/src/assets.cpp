@@ -86,8 +86,8 @@ render::Mesh readMeshFile(const Scene& scene, const std::function<void(render::M
   } catch (const render::MeshFileError& e) {
     throw SceneError(fmt::format("{}: {}", scene.at("geometry.mesh").stated(), e.what()));
   } catch (const std::invalid_argument& e) {
-    throw SceneError(
-        fmt::format("{}: {}: {}", scene.at("geometry.mesh").stated(), scene.meshFile.string(), e.what()));
+    throw SceneError(fmt::format("{}: {}: {}", scene.at("geometry.mesh").stated(),
+                                 scene.meshFile.string(), e.what()));
   }
 }
 
@@ -187,10 +187,12 @@ void resolveTiling(const Scene& scene, SceneAssets& a) {
       a.tilingV = length * scene.texelDensity / nv;
     }
     if (!(a.tilingU >= 1e-4 && a.tilingU <= 1e4 && a.tilingV >= 1e-4 && a.tilingV <= 1e4))
-      throw SceneError(
-          fmt::format("{}: gives the map a repeat of {:g} x {:g} over the UVs (the surface spans "
-                      "{:g} scene units per UV unit); the repeat must be in [1e-4, 1e4]",
-                      scene.at(scene.texelDensity > 0 ? "normal_map.texel_density" : "normal_map.tile_size").stated(), a.tilingU, a.tilingV, length));
+      throw SceneError(fmt::format(
+          "{}: gives the map a repeat of {:g} x {:g} over the UVs (the surface spans "
+          "{:g} scene units per UV unit); the repeat must be in [1e-4, 1e4]",
+          scene.at(scene.texelDensity > 0 ? "normal_map.texel_density" : "normal_map.tile_size")
+              .stated(),
+          a.tilingU, a.tilingV, length));
   }
 }
 

@@ -342,7 +342,8 @@ render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
   } catch (const render::MeshFileError& e) {
     throw InputError(fmt::format("{}: {}", s.at("geometry.mesh").stated(), e.what()));
   } catch (const std::invalid_argument& e) {  // UVs that cannot be made (generateUvs)
-    throw InputError(fmt::format("{}: {}: {}", s.at("geometry.mesh").stated(), s.meshFile.string(), e.what()));
+    throw InputError(
+        fmt::format("{}: {}: {}", s.at("geometry.mesh").stated(), s.meshFile.string(), e.what()));
   }
 }
 

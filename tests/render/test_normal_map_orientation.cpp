@@ -44,7 +44,10 @@ TEST_P(NormalMapOrientation, TopRowsOfTheImageAreAtPlusV) {
   EXPECT_NEAR(ny(50), 0.0f, 1e-3);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, NormalMapOrientation, ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
-                         [](const auto& param_info) { return std::string(render::glBackendName(param_info.param)); });
+INSTANTIATE_TEST_SUITE_P(Backends, NormalMapOrientation,
+                         ::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
+                         [](const auto& param_info) {
+                           return std::string(render::glBackendName(param_info.param));
+                         });
 
 }  // namespace
