@@ -32,6 +32,7 @@ if(MDF_WITH_EMBREE)
   target_link_libraries(bake PRIVATE mdf::reference)
 endif()
 # The export stage (bake/export.h): libscratch's lobes and mips through the adapters'
-# encoders (KTX2, BC5, tiled mip-mapped EXR) and tinygltf (glTF 2.0).
+# encoders (KTX2, BC5, tiled mip-mapped EXR) and meshio's glTF writer; tinygltf for the
+# base64 of report.html's images (report/html.cpp).
 target_sources(bake PRIVATE src/export.cpp)
 target_link_libraries(bake PRIVATE mdf::texture TinyGLTF::TinyGLTF)

@@ -1,11 +1,10 @@
 // The export stage (bake/export.h): libscratch's surface, widened lobes and normal-aware
 // mip chains (roughness.h, mips.h; MATH.md section 10) through the adapters' encoders
 // (texture_export.h: KTX2, BC5 by libsquish, tiled mip-mapped OpenEXR; image_io.h: PNG
-// and EXR) and tinygltf (glTF 2.0 with KHR_materials_anisotropy).
+// and EXR) and meshio's glTF writer (gltf_writer.h: glTF 2.0 with KHR_materials_anisotropy).
 #include "bake/export.h"
 
 #include <fmt/format.h>
-#include <tiny_gltf.h>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -24,6 +23,7 @@
 #include "files/atomic_file.h"
 #include "geom/mesh.h"
 #include "geom/mesh_uv.h"
+#include "meshio/gltf_writer.h"
 #include "meshio/mesh_file.h"
 #include "oiio/image_io.h"
 #include "texture/ktx2.h"
@@ -305,33 +305,6 @@ void relativeDirection(float c, float s, double rotation, float& x, float& y) {
 
 // --- glTF ----------------------------------------------------------------------------
 
-template <class T>
-int addView(tinygltf::Model& m, const std::vector<T>& data, int target) {
-  tinygltf::Buffer& b = m.buffers[0];
-  tinygltf::BufferView v;
-  v.buffer = 0;
-  v.byteOffset = b.data.size();
-  v.byteLength = data.size() * sizeof(T);
-  v.target = target;
-  const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
-  b.data.insert(b.data.end(), bytes, bytes + v.byteLength);
-  m.bufferViews.push_back(v);
-  return int(m.bufferViews.size() - 1);
-}
-
-int addAccessor(tinygltf::Model& m, int view, int componentType, int type, size_t count,
-                std::vector<double> min = {}, std::vector<double> max = {}) {
-  tinygltf::Accessor a;
-  a.bufferView = view;
-  a.componentType = componentType;
-  a.type = type;
-  a.count = count;
-  a.minValues = std::move(min);
-  a.maxValues = std::move(max);
-  m.accessors.push_back(a);
-  return int(m.accessors.size() - 1);
-}
-
 // geometry.mesh read as the preview reads it, its errors named by the scene's line.
 render::LoadedMesh sceneMeshFile(const scene::Scene& s) {
   try {
@@ -354,11 +327,6 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
                       const std::optional<render::LoadedMesh>& file,
                       const std::vector<std::vector<uint8_t>>& embedded) {
   const scene::Scene& s = r.scene;
-  tinygltf::Model m;
-  m.asset.version = "2.0";
-  m.asset.generator = "mdfbake " MDFBAKE_VERSION;
-  m.buffers.emplace_back();
-
   // What the preview draws, from the camera it draws it with (the mesh framed on its
   // bounds where the scene has no [camera]): preview_setup.h.
   SceneAssets assets;
@@ -368,156 +336,51 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   }
   resolveTiling(s, assets);  // the map's repeat: tiling or the physical size
   const render::PreviewSetup setup = makePreviewSetup(s, assets);
-  assets.mesh.reset();
+  assets.mesh.reset();  // the setup holds its own
 
-  // Geometry: positions, normals, tangents with the bitangent sign in w (MATH.md section
-  // 12: +1 where n × t is +v; a mesh file's own, or MikkTSpace's where it had none),
-  // texture coordinates (glTF's t runs down the image: t = 1 - v, the normal map's tiling
-  // applied). A mesh file's node transform is already in its positions, normals and
-  // tangents (mesh_file.h bakes the picked node's world transform in): the node written
-  // below carries the preview's [geometry] rotation only, as for the built-in shapes.
-  const render::Mesh& mesh = setup.mesh;
-  const size_t n = mesh.vertexCount();
-  std::vector<float> pos(3 * n), nrm(3 * n), tan(4 * n), uv(2 * n);
-  std::vector<double> lo(3, 1e300), hi(3, -1e300);
-  for (size_t i = 0; i < n; ++i) {
-    const float* v = &mesh.vertices[i * render::Mesh::kFloatsPerVertex];
-    for (int c = 0; c < 3; ++c) {
-      pos[3 * i + size_t(c)] = v[c];
-      nrm[3 * i + size_t(c)] = v[3 + c];
-      tan[4 * i + size_t(c)] = v[6 + c];
-      lo[size_t(c)] = std::min(lo[size_t(c)], double(v[c]));
-      hi[size_t(c)] = std::max(hi[size_t(c)], double(v[c]));
-    }
-    // glTF's TANGENT is unit; a node's scale leaves a file's own tangents longer or
-    // shorter in the mesh. Unit ones are written as they are, bit for bit.
-    const double len = std::sqrt(double(v[6]) * v[6] + double(v[7]) * v[7] + double(v[8]) * v[8]);
-    if (std::abs(len - 1) > 1e-6 && len > 0)
-      for (int c = 0; c < 3; ++c) tan[4 * i + size_t(c)] = float(v[6 + c] / len);
-    tan[4 * i + 3] = v[render::Mesh::kSign];
-    uv[2 * i] = float(double(v[render::Mesh::kUv]) * assets.tilingU);
-    uv[2 * i + 1] = float(1 - double(v[render::Mesh::kUv + 1]) * assets.tilingV);
-  }
-  constexpr int kArray = TINYGLTF_TARGET_ARRAY_BUFFER, kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  tinygltf::Primitive prim;
-  prim.mode = TINYGLTF_MODE_TRIANGLES;
-  prim.attributes["POSITION"] =
-      addAccessor(m, addView(m, pos, kArray), kFloat, TINYGLTF_TYPE_VEC3, n, lo, hi);
-  prim.attributes["NORMAL"] =
-      addAccessor(m, addView(m, nrm, kArray), kFloat, TINYGLTF_TYPE_VEC3, n);
-  prim.attributes["TANGENT"] =
-      addAccessor(m, addView(m, tan, kArray), kFloat, TINYGLTF_TYPE_VEC4, n);
-  prim.attributes["TEXCOORD_0"] =
-      addAccessor(m, addView(m, uv, kArray), kFloat, TINYGLTF_TYPE_VEC2, n);
-  prim.indices =
-      addAccessor(m, addView(m, mesh.indices, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER),
-                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, mesh.indices.size());
-  prim.material = 0;
-  tinygltf::Mesh gmesh;
+  render::GltfDocument doc;
+  doc.generator = "mdfbake " MDFBAKE_VERSION;
   // A mesh file's node (or mesh, or OBJ object) keeps its name: geometry.node picks it
-  // again from the glTF.
+  // again from the glTF. Its node transform is already in its positions, normals and
+  // tangents (mesh_file.h): the node carries the preview's [geometry] rotation only, as
+  // for the built-in shapes.
   const std::string label = gltfName(s);
-  const std::string name = file && !file->name.empty() ? file->name : label;
-  gmesh.name = name;
-  gmesh.primitives.push_back(prim);
-  m.meshes.push_back(gmesh);
-
-  // Textures: repeat (the tile is periodic), trilinear.
-  tinygltf::Sampler sampler;
-  sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-  sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-  sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_REPEAT;
-  m.samplers.push_back(sampler);
-  const std::string* uris[] = {&job.normalUri, &job.roughnessUri, &job.anisotropyUri};
-  const bool occlusion = job.occlusion;
-  for (size_t k = 0; k < (job.anisotropyExtension ? 3u : 2u); ++k) {
-    tinygltf::Image img;
-    img.mimeType = "image/png";
-    if (embedded.empty()) {
-      img.uri = *uris[k];
-    } else {
-      // A view of the binary chunk without a target; the buffer is padded back to 4
-      // bytes for whatever follows (glTF 2.0 section 3.6.2.4, data alignment).
-      img.bufferView = addView(m, embedded[k], 0);
-      tinygltf::Buffer& b = m.buffers[0];
-      b.data.resize((b.data.size() + 3) & ~size_t(3), 0);
-    }
-    m.images.push_back(img);
-    tinygltf::Texture t;
-    t.source = int(m.images.size() - 1);
-    t.sampler = 0;
-    m.textures.push_back(t);
-  }
-
-  // The material: a metal (metallic 1) of base colour F0, the roughness and the
-  // anisotropy per texel from the widened lobe (MATH.md section 10.2).
-  const mdf::Vec3<double> f0 = scene::sceneF0(s);
-  tinygltf::Material mat;
-  mat.name = label;
-  mat.pbrMetallicRoughness.baseColorFactor = {f0.x, f0.y, f0.z, 1.0};
-  mat.pbrMetallicRoughness.metallicFactor = 1;
-  mat.pbrMetallicRoughness.roughnessFactor = 1;
-  mat.pbrMetallicRoughness.metallicRoughnessTexture.index = 1;
-  mat.normalTexture.index = 0;
-  if (occlusion) mat.occlusionTexture.index = 1;  // ORM: R occlusion (glTF 2.0 section 3.9.3)
-  if (job.anisotropyExtension) {
-    tinygltf::Value::Object texture;
-    texture["index"] = tinygltf::Value(2);
-    tinygltf::Value::Object aniso;
-    aniso["anisotropyStrength"] = tinygltf::Value(1.0);
-    aniso["anisotropyRotation"] = tinygltf::Value(job.anisotropyRotation);
-    aniso["anisotropyTexture"] = tinygltf::Value(texture);
-    mat.extensions["KHR_materials_anisotropy"] = tinygltf::Value(aniso);
-  }
-  m.materials.push_back(mat);
-  if (job.anisotropyExtension) m.extensionsUsed.push_back("KHR_materials_anisotropy");
-
-  // The shape, turned Rz · Ry · Rx as the preview turns it, and the preview's camera.
-  tinygltf::Node shape;
-  shape.name = name;
-  shape.mesh = 0;
+  doc.sceneName = doc.materialName = label;
+  doc.meshName = file && !file->name.empty() ? file->name : label;
+  doc.mesh = &setup.mesh;
+  doc.tilingU = assets.tilingU;
+  doc.tilingV = assets.tilingV;
   const auto rad = [](double deg) { return float(deg * kPi / 180); };
   const glm::quat q = glm::angleAxis(rad(s.rotationDeg.z), glm::vec3(0, 0, 1)) *
                       glm::angleAxis(rad(s.rotationDeg.y), glm::vec3(0, 1, 0)) *
                       glm::angleAxis(rad(s.rotationDeg.x), glm::vec3(1, 0, 0));
   if (s.rotationDeg.x != 0 || s.rotationDeg.y != 0 || s.rotationDeg.z != 0)
-    shape.rotation = {q.x, q.y, q.z, q.w};
-  m.nodes.push_back(shape);
+    doc.rotation = std::array<float, 4>{q.x, q.y, q.z, q.w};  // Rz · Ry · Rx, as the preview
 
-  tinygltf::Camera cam;
-  cam.type = "perspective";
-  cam.perspective.yfov = s.fovDeg * kPi / 180;
-  cam.perspective.aspectRatio = 1;
-  cam.perspective.znear = 0.01;
-  cam.perspective.zfar = 1000;
-  m.cameras.push_back(cam);
-  tinygltf::Node camera;
-  camera.name = "camera";
-  camera.camera = 0;
+  doc.textureUris = {job.normalUri, job.roughnessUri, job.anisotropyUri};
+  doc.embeddedTextures = embedded;
+  // A metal (metallic 1) of base colour F0, the roughness and the anisotropy per texel
+  // from the widened lobe (MATH.md section 10.2), or fitted (section 17).
+  const mdf::Vec3<double> f0 = scene::sceneF0(s);
+  doc.baseColor = {f0.x, f0.y, f0.z};
+  doc.occlusion = job.occlusion;
+  doc.anisotropy = job.anisotropyExtension;
+  doc.anisotropyRotation = job.anisotropyRotation;
+
+  doc.yfov = s.fovDeg * kPi / 180;
   const glm::mat4 view = glm::lookAt(setup.cameraPosition, setup.cameraTarget, setup.cameraUp);
   const glm::quat cq = glm::normalize(glm::quat_cast(glm::mat3(glm::inverse(view))));
   if (file && !s.cameraSet)
-    camera.translation = {setup.cameraPosition.x, setup.cameraPosition.y, setup.cameraPosition.z};
+    doc.cameraTranslation = {setup.cameraPosition.x, setup.cameraPosition.y,
+                             setup.cameraPosition.z};
   else
-    camera.translation = {s.cameraPosition.x, s.cameraPosition.y, s.cameraPosition.z};
-  camera.rotation = {cq.x, cq.y, cq.z, cq.w};
-  m.nodes.push_back(camera);
-
-  tinygltf::Scene sc;
-  sc.name = label;
-  sc.nodes = {0, 1};
-  m.scenes.push_back(sc);
-  m.defaultScene = 0;
-
-  tinygltf::TinyGLTF writer;
-  // The images are written by the stage: tinygltf only names them.
-  writer.SetImageWriter([](const std::string*, const std::string*, const tinygltf::Image*, bool,
-                           std::string*, void*) { return false; },
-                        nullptr);
-  std::ostringstream out;
-  if (!writer.WriteGltfSceneToStream(&m, out, !binary, binary))
+    doc.cameraTranslation = {s.cameraPosition.x, s.cameraPosition.y, s.cameraPosition.z};
+  doc.cameraRotation = {cq.x, cq.y, cq.z, cq.w};
+  try {
+    return render::gltfBytes(doc, binary);
+  } catch (const std::runtime_error&) {
     throw std::runtime_error(fmt::format("cannot serialise the glTF of {}", r.gltf.string()));
-  return out.str();
+  }
 }
 
 }  // namespace

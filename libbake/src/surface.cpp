@@ -86,7 +86,7 @@ scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx) {
   m.normal.resize(3 * texels);
   m.moments.resize(5 * texels);
   const double maxSlope = scratch::kDefaultMaxSlope;
-  const auto refused = [&](size_t t, double x, double y, double z, double len) {
+  const auto refused = [&](size_t t, double z, double len) {
     const float* c = &img.pixels[t * size_t(img.channels)];
     return InputError(fmt::format(
         "normal_map.file {}: texel ({}, {}) = ({:g}, {:g}, {:g}) is no normal facing out (|n| = "
@@ -131,7 +131,7 @@ scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx) {
   if (const size_t t = firstBad.load(); t < texels) {
     const float* c = &img.pixels[t * size_t(img.channels)];
     const double x = 2.0 * c[0] - 1, y = (directx ? -1 : 1) * (2.0 * c[1] - 1), z = 2.0 * c[2] - 1;
-    throw refused(t, x, y, z, std::sqrt(x * x + y * y + z * z));
+    throw refused(t, z, std::sqrt(x * x + y * y + z * z));
   }
   return m;
 }

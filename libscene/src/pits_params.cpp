@@ -271,15 +271,6 @@ ResolvedPits resolvePits(const PitsParams& params, const std::set<std::string>& 
   PitsParams& p = out.params;
   const auto has = [&](const char* key) { return given.count(key) > 0; };
   p = applyPreset(params, given);
-  const auto keyed = [](const char* key, auto&& f) {
-    try {
-      return f();
-    } catch (const ParamConflict&) {
-      throw;
-    } catch (const ParamError& e) {
-      throw ParamConflict(key, e.what());
-    }
-  };
   out.width = p.size.width;
   out.height = p.size.height;
   out.samples = p.samples;
