@@ -383,6 +383,214 @@ std::string gltfBytes(const ExportRequest& r, const Job& job, bool binary,
   }
 }
 
+// One export's files: the output set they are committed in, the glTF's textures (a .glb
+// carries their bytes), and the list of what was written for the summary and progress.
+class ExportWriter {
+ public:
+  ExportWriter(const ExportRequest& r, Job& job, Progress& progress, int width, int height)
+      : r_(r),
+        job_(job),
+        progress_(progress),
+        w_(width),
+        h_(height),
+        attributes_(attributesOf(r, job)),
+        // The glTF's textures at [export] gltf_bits (MATH.md section 10.6).
+        pngType_(r.params.gltfBits == 16 ? render::PixelType::UInt16 : render::PixelType::UInt8),
+        glb_(!r.gltf.empty() && lowerExtension(r.gltf) == ".glb"),
+        embedded_(glb_ ? 3 : 0) {
+    const bool withGltf = !r.gltf.empty();
+    toWrite_ = int(!r.roughnessMap.empty() || withGltf) +
+               int(!r.anisotropyMap.empty() || withGltf) + int(!r.exponents.empty()) +
+               2 * int(withGltf) + int(!r.normalKtx2.empty()) + int(!r.normalMips.empty());
+  }
+
+  // The roughness and anisotropy maps (the glTF's, or fitted for a stock engine) and the
+  // exponents of the widened lobes.
+  void writeLobes(const std::vector<float>& gltfTexels, scratch::MaterialMaps& lobes, bool fitted);
+  // Every target from the one surface: the convention and the packing applied here.
+  void writeTargets(const EngineTexels& engine, const std::optional<render::LoadedMesh>& mesh);
+  // The glTF's normal texture.
+  void writeGltfNormal(const scratch::SurfaceMap& surface);
+  // The KTX2 and the mipped EXR of the normals' chain.
+  void writeMips(const std::vector<scratch::SurfaceMap>& chain);
+  void writeGltf(const std::optional<render::LoadedMesh>& mesh);
+  void commit() { set_.commit(); }
+  const nlohmann::json& files() const { return files_; }
+  std::vector<fs::path> written;
+
+ private:
+  void writeTexture(const fs::path& path, const render::FloatImage& img, size_t slot);
+  void wrote(const char* output, const fs::path& path);
+
+  const ExportRequest& r_;
+  Job& job_;
+  Progress& progress_;
+  const int w_, h_;
+  const std::map<std::string, std::string> attributes_;
+  const render::PixelType pngType_;
+  const bool glb_;
+  std::vector<std::vector<uint8_t>> embedded_;  // in the order of gltfBytes' images
+  render::OutputSet set_;
+  nlohmann::json files_ = nlohmann::json::array();
+  int toWrite_ = 0;
+};
+
+void ExportWriter::writeTexture(const fs::path& path, const render::FloatImage& img, size_t slot) {
+  if (!glb_) {
+    render::writeImage(set_, path, img, {pngType_, "zip"});
+    return;
+  }
+  embedded_[slot] = render::encodeImageToMemory(img, "png", {pngType_, "zip"});
+  set_.addText(path, std::string_view(reinterpret_cast<const char*>(embedded_[slot].data()),
+                                      embedded_[slot].size()));
+}
+
+// The "writing" steps' progress: one file of all those asked for at a time.
+void ExportWriter::wrote(const char* output, const fs::path& path) {
+  written.push_back(path);
+  files_.push_back({{"output", output}, {"path", path.string()}});
+  advance(progress_, double(files_.size()) / double(std::max(toWrite_, 1)));
+}
+
+void ExportWriter::writeLobes(const std::vector<float>& gltfTexels, scratch::MaterialMaps& lobes,
+                              bool fitted) {
+  const ExportRequest& r = r_;
+  const Job& job = job_;
+  const int w = w_, h = h_;
+  const size_t texels = size_t(w) * size_t(h);
+  const auto& attributes = attributes_;
+  if (!r.roughnessMap.empty() || !r.gltf.empty()) {
+    std::vector<float> px(texels * 3);
+    for (size_t t = 0; t < texels; ++t) {
+      px[3 * t] = 1;
+      px[3 * t + 1] = gltfTexels[4 * t];
+      px[3 * t + 2] = 1;
+    }
+    const fs::path path = r.roughnessMap.empty() ? job.gltfRoughness : r.roughnessMap;
+    writeTexture(path,
+                 imageOf(w, h, 3, std::move(px), attributes, "roughness",
+                         "glTF metallicRoughness: G = roughness (sqrt of GGX alpha across the "
+                         "anisotropy direction, MATH.md section 10.2), B = metallic = 1, R = 1"),
+                 1);
+    wrote(r.roughnessMap.empty() ? "gltf" : "roughness_map", path);
+  }
+  if (!r.anisotropyMap.empty() || !r.gltf.empty()) {
+    std::vector<float> px(texels * 3);
+    for (size_t t = 0; t < texels; ++t) {
+      const float* g = &gltfTexels[4 * t];
+      float x, y;
+      relativeDirection(g[2], g[3], job.anisotropyRotation, x, y);
+      px[3 * t] = 0.5f * (x + 1);
+      px[3 * t + 1] = 0.5f * (y + 1);
+      px[3 * t + 2] = g[1];
+    }
+    std::map<std::string, std::string> a = attributes;
+    a["mdfbake:anisotropyRotation"] = num(job.anisotropyRotation);
+    a["mdfbake:anisotropyStrength"] = "1";
+    if (fitted) a["mdfbake:fit"] = job.anisotropyExtension ? "extension" : "isotropic";
+    const fs::path path = r.anisotropyMap.empty() ? job.gltfAnisotropy : r.anisotropyMap;
+    writeTexture(path,
+                 imageOf(w, h, 3, std::move(px), std::move(a), "anisotropy",
+                         fmt::format("KHR_materials_anisotropy texture: RG = (d + 1) / 2, d the "
+                                     "unit direction of the rougher axis in tangent space "
+                                     "turned by {} radians (minus anisotropyRotation), B = "
+                                     "strength (anisotropyStrength 1); OpenGL convention (+v up)",
+                                     num(-job.anisotropyRotation))),
+                 2);
+    wrote(r.anisotropyMap.empty() ? "gltf" : "anisotropy_map", path);
+  }
+  if (!r.exponents.empty()) {
+    render::FloatImage img =
+        imageOf(w, h, 3, std::move(lobes.lobe), attributes, "exponents",
+                "ex, ey: Ashikhmin-Shirley exponents of the texel's lobe widened by its slope "
+                "covariance (MATH.md section 10.3), ex along the direction turned by "
+                "rotation (radians, from the tangent t' about the texel's unit normal, "
+                "towards +v; OpenGL convention)");
+    img.channelNames = {"ex", "ey", "rotation"};
+    render::writeImage(set_, r.exponents, img, {render::PixelType::Float, "zip"});
+    wrote("exponents", r.exponents);
+  }
+}
+
+void ExportWriter::writeTargets(const EngineTexels& engine,
+                                const std::optional<render::LoadedMesh>& meshFile) {
+  const ExportRequest& r = r_;
+  const Job& job = job_;
+  writeTargetImages(set_, job.targets, engine, job.anisotropyRotation, attributes_,
+                    {pngType_, "zip", kTargetPngLevel},
+                    [&](const TargetFile& f) { wrote("target", f.path); });
+  for (const TargetFile& f : job.targets) {
+    if (f.map != "gltf") continue;
+    Job g = job;
+    g.occlusion = true;
+    const auto uri = [&](const char* map) {
+      for (const TargetFile& t : job.targets)
+        if (t.target == f.target && t.map == map) return relativeUri(t.path, f.path);
+      return std::string();
+    };
+    g.normalUri = uri("normal");
+    g.roughnessUri = uri("orm");
+    g.anisotropyUri = uri("anisotropy");
+    set_.addText(f.path, gltfBytes(r, g, false, meshFile, {}));
+    wrote("target", f.path);
+  }
+}
+
+void ExportWriter::writeGltfNormal(const scratch::SurfaceMap& surface) {
+  writeTexture(job_.gltfNormal,
+               imageOf(w_, h_, 3, encodedNormals(surface, false), attributes_, "normal",
+                       "RGB = (n + 1) / 2, n the unit normal, tangent space, OpenGL "
+                       "(glTF: green up)"),
+               0);
+  wrote("gltf", job_.gltfNormal);
+}
+
+void ExportWriter::writeMips(const std::vector<scratch::SurfaceMap>& chain) {
+  const ExportRequest& r = r_;
+  const Job& job = job_;
+  const bool directx = job.pits.directx;
+  const auto& attributes = attributes_;
+  const scene::ResolvedPits& rp = job.pits;
+  if (!r.normalKtx2.empty()) {
+    render::MipChainView views;
+    for (const auto& l : chain) views.push_back({l.width, l.height, 3, l.normal.data()});
+    render::ktx2::KeyValues kv(attributes.begin(), attributes.end());
+    kv.emplace_back("mdfbake:map", "normal");
+    kv.emplace_back(
+        "mdfbake:encoding",
+        fmt::format("unit tangent-space normals, {}; every level filtered from "
+                    "the one above (MATH.md section 10.5, {} filter)",
+                    directx ? "DirectX (y negated)" : "OpenGL (green up)", r.params.mipFilter));
+    const render::ktx2::Texture tex = render::normalTexture(views, job.encoding, kv, directx);
+    render::ktx2::write(set_.create(r.normalKtx2), tex);
+    wrote("normal_ktx2", r.normalKtx2);
+  }
+  if (!r.normalMips.empty()) {
+    std::vector<std::vector<float>> encoded;
+    render::MipChainView views;
+    for (const auto& l : chain) encoded.push_back(encodedNormals(l, directx));
+    for (size_t k = 0; k < chain.size(); ++k)
+      views.push_back({chain[k].width, chain[k].height, 3, encoded[k].data()});
+    render::ExrOptions eo;
+    eo.half = rp.params.exrType != "float";
+    eo.attributes.assign(attributes.begin(), attributes.end());
+    eo.attributes.emplace_back("mdfbake:map", "normal");
+    eo.attributes.emplace_back(
+        "mdfbake:encoding",
+        fmt::format("RGB = (n + 1) / 2, n the unit normal, tangent space, {}; every level "
+                    "filtered from the one above (MATH.md section 10.5, {} filter)",
+                    directx ? "DirectX (green down: G = (1 - n.y) / 2)" : "OpenGL (green up)",
+                    r.params.mipFilter));
+    render::writeMipmappedExr(set_.create(r.normalMips), views, eo);
+    wrote("normal_mips", r.normalMips);
+  }
+}
+
+void ExportWriter::writeGltf(const std::optional<render::LoadedMesh>& meshFile) {
+  set_.addText(r_.gltf, gltfBytes(r_, job_, glb_, meshFile, embedded_));
+  wrote("gltf", r_.gltf);
+}
+
 }  // namespace
 
 SurfaceChannels exportChannels(const ExportParams& p) {
@@ -552,47 +760,17 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   if (!r.scene.pits) checkSize(job, w, h);
   const double drawSeconds = since(t1);
 
-  const std::map<std::string, std::string> attributes = attributesOf(r, job);
-  const bool directx = rp.directx;
-  // The glTF's textures at [export] gltf_bits (MATH.md section 10.6); a .glb also carries
-  // their bytes in its binary chunk, in the order of gltfBytes' images.
-  const render::PixelType pngType =
-      r.params.gltfBits == 16 ? render::PixelType::UInt16 : render::PixelType::UInt8;
-  const size_t texels = size_t(w) * size_t(h);
-  render::OutputSet set;
-  const bool glb = !r.gltf.empty() && lowerExtension(r.gltf) == ".glb";
-  std::vector<std::vector<uint8_t>> embedded(glb ? 3 : 0);
-  const auto writeTexture = [&](const fs::path& path, const render::FloatImage& img, size_t slot) {
-    if (!glb) {
-      render::writeImage(set, path, img, {pngType, "zip"});
-      return;
-    }
-    embedded[slot] = render::encodeImageToMemory(img, "png", {pngType, "zip"});
-    set.addText(path, std::string_view(reinterpret_cast<const char*>(embedded[slot].data()),
-                                       embedded[slot].size()));
-  };
+  ExportWriter out(r, job, progress, w, h);
   StageResult result;
   if (meshFile) {
     result.read.push_back(r.scene.meshFile);
     result.read.insert(result.read.end(), meshFile->buffers.begin(), meshFile->buffers.end());
   }
-  nlohmann::json files = nlohmann::json::array();
-  // The "writing" steps' progress: one file of all those asked for at a time.
-  const bool withGltf = !r.gltf.empty();
-  const int toWrite = int(!r.roughnessMap.empty() || withGltf) +
-                      int(!r.anisotropyMap.empty() || withGltf) + int(!r.exponents.empty()) +
-                      2 * int(withGltf) + int(!r.normalKtx2.empty()) + int(!r.normalMips.empty());
-  const auto wrote = [&](const char* output, const fs::path& path) {
-    result.wrote.push_back(path);
-    files.push_back({{"output", output}, {"path", path.string()}});
-    advance(progress, double(files.size()) / double(std::max(toWrite, 1)));
-  };
 
   // The lobes, and the files made of them.
-  double lobeSeconds = 0;
-  const auto t2 = std::chrono::steady_clock::now();
-  double writeSeconds = 0;
+  double lobeSeconds = 0, writeSeconds = 0;
   if (job.wantLobes) {
+    const auto t2 = std::chrono::steady_clock::now();
     progress.step("lobes");
     advance(progress, 0);
     scratch::MaterialMaps lobes = scratch::materialMaps(surface, job.base);
@@ -605,64 +783,12 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
       job.anisotropyExtension = fitted->model == scratch::StockModel::Extension;
       computed.push_back("fit");
     }
-    const std::vector<float>& gltfTexels = fitted ? fitted->gltf : lobes.gltf;
     lobeSeconds = since(t2);
     advance(progress, 1);
     const auto tw = std::chrono::steady_clock::now();
     progress.step("writing");
-    if (!r.roughnessMap.empty() || !r.gltf.empty()) {
-      std::vector<float> px(texels * 3);
-      for (size_t t = 0; t < texels; ++t) {
-        px[3 * t] = 1;
-        px[3 * t + 1] = gltfTexels[4 * t];
-        px[3 * t + 2] = 1;
-      }
-      const fs::path path = r.roughnessMap.empty() ? job.gltfRoughness : r.roughnessMap;
-      writeTexture(path,
-                   imageOf(w, h, 3, std::move(px), attributes, "roughness",
-                           "glTF metallicRoughness: G = roughness (sqrt of GGX alpha across the "
-                           "anisotropy direction, MATH.md section 10.2), B = metallic = 1, R = 1"),
-                   1);
-      wrote(r.roughnessMap.empty() ? "gltf" : "roughness_map", path);
-    }
-    if (!r.anisotropyMap.empty() || !r.gltf.empty()) {
-      std::vector<float> px(texels * 3);
-      for (size_t t = 0; t < texels; ++t) {
-        const float* g = &gltfTexels[4 * t];
-        float x, y;
-        relativeDirection(g[2], g[3], job.anisotropyRotation, x, y);
-        px[3 * t] = 0.5f * (x + 1);
-        px[3 * t + 1] = 0.5f * (y + 1);
-        px[3 * t + 2] = g[1];
-      }
-      std::map<std::string, std::string> a = attributes;
-      a["mdfbake:anisotropyRotation"] = num(job.anisotropyRotation);
-      a["mdfbake:anisotropyStrength"] = "1";
-      if (fitted) a["mdfbake:fit"] = job.anisotropyExtension ? "extension" : "isotropic";
-      const fs::path path = r.anisotropyMap.empty() ? job.gltfAnisotropy : r.anisotropyMap;
-      writeTexture(path,
-                   imageOf(w, h, 3, std::move(px), std::move(a), "anisotropy",
-                           fmt::format("KHR_materials_anisotropy texture: RG = (d + 1) / 2, d the "
-                                       "unit direction of the rougher axis in tangent space "
-                                       "turned by {} radians (minus anisotropyRotation), B = "
-                                       "strength (anisotropyStrength 1); OpenGL convention (+v up)",
-                                       num(-job.anisotropyRotation))),
-                   2);
-      wrote(r.anisotropyMap.empty() ? "gltf" : "anisotropy_map", path);
-    }
-    if (!r.exponents.empty()) {
-      render::FloatImage img =
-          imageOf(w, h, 3, std::move(lobes.lobe), attributes, "exponents",
-                  "ex, ey: Ashikhmin-Shirley exponents of the texel's lobe widened by its slope "
-                  "covariance (MATH.md section 10.3), ex along the direction turned by "
-                  "rotation (radians, from the tangent t' about the texel's unit normal, "
-                  "towards +v; OpenGL convention)");
-      img.channelNames = {"ex", "ey", "rotation"};
-      render::writeImage(set, r.exponents, img, {render::PixelType::Float, "zip"});
-      wrote("exponents", r.exponents);
-    }
+    out.writeLobes(fitted ? fitted->gltf : lobes.gltf, lobes, fitted.has_value());
     if (!job.targets.empty()) {
-      // Every target from the one surface: the convention and the packing applied here.
       EngineTexels engine = engineTexels(w, h, surface.normal, lobes.gltf);
 #ifdef MDF_HAVE_EMBREE
       if (r.params.occlusionRays > 0) {
@@ -685,39 +811,16 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
         computed.push_back("occlusion");
       }
 #endif
-      writeTargetImages(set, job.targets, engine, job.anisotropyRotation, attributes,
-                        {pngType, "zip", kTargetPngLevel},
-                        [&](const TargetFile& f) { wrote("target", f.path); });
-      for (const TargetFile& f : job.targets) {
-        if (f.map != "gltf") continue;
-        Job g = job;
-        g.occlusion = true;
-        const auto uri = [&](const char* map) {
-          for (const TargetFile& t : job.targets)
-            if (t.target == f.target && t.map == map) return relativeUri(t.path, f.path);
-          return std::string();
-        };
-        g.normalUri = uri("normal");
-        g.roughnessUri = uri("orm");
-        g.anisotropyUri = uri("anisotropy");
-        set.addText(f.path, gltfBytes(r, g, false, meshFile, {}));
-        wrote("target", f.path);
-      }
+      out.writeTargets(engine, meshFile);
       computed.push_back("targets");
     }
     writeSeconds += since(tw);
   }
-
-  const auto tn = std::chrono::steady_clock::now();
   if (!r.gltf.empty()) {
-    writeTexture(job.gltfNormal,
-                 imageOf(w, h, 3, encodedNormals(surface, false), attributes, "normal",
-                         "RGB = (n + 1) / 2, n the unit normal, tangent space, OpenGL "
-                         "(glTF: green up)"),
-                 0);
-    wrote("gltf", job.gltfNormal);
+    const auto tn = std::chrono::steady_clock::now();
+    out.writeGltfNormal(surface);
+    writeSeconds += since(tn);
   }
-  writeSeconds += since(tn);
 
   // The mip chain, and the files made of it.
   double mipSeconds = 0;
@@ -736,55 +839,24 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     advance(progress, 1);
     progress.step("writing");
     const auto tw = std::chrono::steady_clock::now();
-    if (!r.normalKtx2.empty()) {
-      render::MipChainView views;
-      for (const auto& l : chain) views.push_back({l.width, l.height, 3, l.normal.data()});
-      render::ktx2::KeyValues kv(attributes.begin(), attributes.end());
-      kv.emplace_back("mdfbake:map", "normal");
-      kv.emplace_back(
-          "mdfbake:encoding",
-          fmt::format("unit tangent-space normals, {}; every level filtered from "
-                      "the one above (MATH.md section 10.5, {} filter)",
-                      directx ? "DirectX (y negated)" : "OpenGL (green up)", r.params.mipFilter));
-      const render::ktx2::Texture tex = render::normalTexture(views, job.encoding, kv, directx);
-      if (job.encoding == render::NormalEncoding::Bc5) computed.push_back("bc5");
-      render::ktx2::write(set.create(r.normalKtx2), tex);
-      wrote("normal_ktx2", r.normalKtx2);
-    }
-    if (!r.normalMips.empty()) {
-      std::vector<std::vector<float>> encoded;
-      render::MipChainView views;
-      for (const auto& l : chain) encoded.push_back(encodedNormals(l, directx));
-      for (size_t k = 0; k < chain.size(); ++k)
-        views.push_back({chain[k].width, chain[k].height, 3, encoded[k].data()});
-      render::ExrOptions eo;
-      eo.half = rp.params.exrType != "float";
-      eo.attributes.assign(attributes.begin(), attributes.end());
-      eo.attributes.emplace_back("mdfbake:map", "normal");
-      eo.attributes.emplace_back(
-          "mdfbake:encoding",
-          fmt::format("RGB = (n + 1) / 2, n the unit normal, tangent space, {}; every level "
-                      "filtered from the one above (MATH.md section 10.5, {} filter)",
-                      directx ? "DirectX (green down: G = (1 - n.y) / 2)" : "OpenGL (green up)",
-                      r.params.mipFilter));
-      render::writeMipmappedExr(set.create(r.normalMips), views, eo);
-      wrote("normal_mips", r.normalMips);
-    }
+    out.writeMips(chain);
+    if (!r.normalKtx2.empty() && job.encoding == render::NormalEncoding::Bc5)
+      computed.push_back("bc5");
     writeSeconds += since(tw);
   }
 
   if (!r.gltf.empty()) {
     const auto tg = std::chrono::steady_clock::now();
-    set.addText(r.gltf, gltfBytes(r, job, glb, meshFile, embedded));
+    out.writeGltf(meshFile);
     computed.push_back("gltf");
-    wrote("gltf", r.gltf);
     writeSeconds += since(tg);
   }
   if (!progress.update(1)) throw Interrupted();
   const auto tc = std::chrono::steady_clock::now();
-  set.commit();
+  out.commit();
   writeSeconds += since(tc);
 
+  result.wrote = out.written;
   result.summary = {{"command", "export"},
                     {"width", w},
                     {"height", h},
@@ -793,7 +865,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
                     {"normalFormat", r.params.normalFormat},
                     {"computed", computed},
                     {"anisotropyRotation", job.anisotropyRotation},
-                    {"outputs", files},
+                    {"outputs", out.files()},
                     {"placeSeconds", placeSeconds},
                     {"drawSeconds", drawSeconds},
                     {"lobeSeconds", lobeSeconds},
