@@ -301,7 +301,7 @@ StageResult runReport(const ReportRequest& rq, Progress& progress) {
     if (std::find(result.wrote.begin(), result.wrote.end(), o) == result.wrote.end())
       result.wrote.push_back(o);
   result.read = d.read;
-  const Verdict v = reportVerdict(d);
+  const Verdict& v = reportVerdict(d);
   nlohmann::json& s = result.summary;
   s["scene"] = d.sceneName;
   s["referenceCached"] = d.referenceCached;

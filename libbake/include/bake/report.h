@@ -114,7 +114,12 @@ struct ConvergenceRow {
   bool cached = false;
 };
 
+struct Verdict;  // report/verdict.h
+
 struct ReportData {
+  // The verdict, made once from the final rows by the first writer that asks
+  // (report/common.h reportVerdict): every writer states the same one.
+  mutable std::shared_ptr<const Verdict> verdict;
   std::string sceneName, sceneTitle;
   ReportParams params;
   fs::path dir;

@@ -95,7 +95,8 @@ std::vector<std::string> rowIds(const ReportRequest& rq) {
   return ids;
 }
 
-Verdict reportVerdict(const ReportData& d) {
+const Verdict& reportVerdict(const ReportData& d) {
+  if (d.verdict) return *d.verdict;
   VerdictInput in;
   for (const ReportRow& r : d.rows)
     in.rows.push_back(
@@ -112,7 +113,8 @@ Verdict reportVerdict(const ReportData& d) {
   if (in.hasShadingReference)
     in.shadingNoise =
         errorNoise(images, d.referenceShadingOnlyRadiance, d.referenceShadingOnlyVarianceImage);
-  return computeVerdict(in);
+  d.verdict = std::make_shared<const Verdict>(computeVerdict(in));
+  return *d.verdict;
 }
 
 double gouraudSeconds(const ReportData& d) {

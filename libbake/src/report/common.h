@@ -45,9 +45,9 @@ std::vector<std::string> rowIds(const ReportRequest& rq);
 inline constexpr const char* kFittedRow = "gltf-fitted";
 bool hasFittedRow(const ReportRequest& rq);
 
-// The verdict of the data (report/verdict.h): recomputed by each writer, the same inputs
-// giving the same verdict.
-Verdict reportVerdict(const ReportData& d);
+// The verdict of the data (report/verdict.h), its noise estimates included (MATH.md
+// section 15): computed on the first call, once the rows are final, and kept in d.
+const Verdict& reportVerdict(const ReportData& d);
 // Gouraud's 1-spp frame time (0 without that row).
 double gouraudSeconds(const ReportData& d);
 

@@ -6,7 +6,7 @@
 namespace bake {
 
 void writeReportCsv(const ReportData& d, render::OutputSet& set, const fs::path& path) {
-  const Verdict v = reportVerdict(d);
+  const Verdict& v = reportVerdict(d);
   std::string csv =
       "id,technique,lut,filter,samples,frame_ms,bake_ms,rel_rmse,max_error,highlight_rel_rmse,psnr_"
       "db,"

@@ -77,7 +77,7 @@ std::string colourBarSvg(double scale) {
 }  // namespace
 
 void writeReportHtml(const ReportData& d, render::OutputSet& set, const fs::path& path) {
-  const Verdict v = reportVerdict(d);
+  const Verdict& v = reportVerdict(d);
   const double gouraud = gouraudSeconds(d);
   auto e = [](const std::string& t) { return xmlEscape(t); };
   std::string h =

@@ -8,7 +8,7 @@ namespace bake {
 void writeReportJson(const ReportData& d, render::OutputSet& set, const fs::path& path) {
   using Json = nlohmann::ordered_json;
   const double gouraud = gouraudSeconds(d);
-  const Verdict v = reportVerdict(d);
+  const Verdict& v = reportVerdict(d);
   auto finite = [](double x) { return std::isfinite(x) ? Json(x) : Json(nullptr); };
   Json j;
   j["command"] = "report";

@@ -80,7 +80,7 @@ std::string costTable(const ReportData& d, const Verdict& v) {
 
 void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::path& path) {
   const ReportParams& p = d.params;
-  const Verdict v = reportVerdict(d);
+  const Verdict& v = reportVerdict(d);
   const std::string how = d.referenceReused ? "reused"
                           : d.referenceCached
                               ? "cached"

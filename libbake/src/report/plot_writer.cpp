@@ -31,7 +31,7 @@ PlotText plotText(const ReportData& d, const Verdict& v) {
 
 std::string writeReportPlot(const ReportData& d, render::OutputSet& set, const fs::path& png,
                             const fs::path& svg) {
-  const Verdict v = reportVerdict(d);
+  const Verdict& v = reportVerdict(d);
   const std::vector<PlotPoint> points = plotPoints(d, v);
   std::string warning;
   const render::FloatImage img =
