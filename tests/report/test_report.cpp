@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -673,6 +674,12 @@ TEST(CliReport, FilterBothAddsTheFilteredRowsWithTheirColumn) {
   EXPECT_FALSE(rows.count("gouraud_moments_1spp"));
   EXPECT_FALSE(rows.count("lut-mdf_4x16_moments_1spp"));
   EXPECT_TRUE(rows.count("lut-mdf_4x16_1spp"));
+  // report.html carries the filter as a column too.
+  std::ifstream in(dir / "out" / "report.html");
+  const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(html.find("<th>row</th><th>filter</th>"), std::string::npos);
+  EXPECT_NE(html.find("<td>frame_moments_1spp</td><td>moments</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>frame_1spp</td><td>none</td>"), std::string::npos);
 }
 
 }  // namespace

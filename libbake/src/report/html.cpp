@@ -106,7 +106,7 @@ void writeReportHtml(const ReportData& d, render::OutputSet& set, const fs::path
        svgDataUri(errorTimePlotSvg(plotPoints(d, v), plotText(d, v))) + "\">\n";
   h += fmt::format(
       "<h2>Rows</h2>\n<p>Image {0}x{0}; reference {1} spp; preview {2}. Pareto and rank by "
-      "{3}; Pareto rows shaded.</p>\n<table><tr><th>row</th><th>frame ms</th><th>vs "
+      "{3}; Pareto rows shaded.</p>\n<table><tr><th>row</th><th>filter</th><th>frame ms</th><th>vs "
       "nmap</th><th>vs Gouraud</th><th>bake ms</th><th>rel. RMSE</th><th>shading "
       "rel. RMSE</th><th>max error</th><th>highlight rel. RMSE</th><th>PSNR "
       "dB</th><th>Pareto</th><th>rank</th></tr>\n",
@@ -114,9 +114,9 @@ void writeReportHtml(const ReportData& d, render::OutputSet& set, const fs::path
   for (size_t k = 0; k < d.rows.size(); ++k) {
     const ReportRow& r = d.rows[k];
     h += fmt::format(
-        "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4f}</td><td>{:.4f}"
-        "</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.2f}</td><td>{}</td><td>{}</td></tr>\n",
-        v.pareto[k] ? " class=\"pareto\"" : "", e(r.id), fmtMs(r.frameSeconds),
+        "<tr{}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4f}</td>"
+        "<td>{:.4f}</td><td>{:.4f}</td><td>{:.4f}</td><td>{:.2f}</td><td>{}</td><td>{}</td></tr>\n",
+        v.pareto[k] ? " class=\"pareto\"" : "", e(r.id), e(r.filter), fmtMs(r.frameSeconds),
         fmtRatio(v.vsBaseline[k]), fmtRatio(gouraud > 0 ? r.frameSeconds / gouraud : NAN),
         r.bakeSeconds > 0 ? fmt::format("{:.1f}", 1e3 * r.bakeSeconds) : "", r.relRmse,
         r.shadingRelRmse, r.maxError, r.highlightRelRmse, r.psnrDb, v.pareto[k] ? "yes" : "",
