@@ -1,6 +1,8 @@
 # Engine-ready outputs: unit normals with the widened lobe, mip chains filtered for
 # normals (libscratch), and their encoders (adapters/texture: KTX2, BC4/BC5,
 # tiled mip-mapped EXR). These programs test libraries only and do not need mdfbake.
+# Their own code compares maps texel by texel: -O1 under the sanitizers too.
+set(MDF_TEST_OPTIMIZATION -O1)
 function(mdf_add_export_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
