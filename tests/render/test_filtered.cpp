@@ -62,6 +62,23 @@ std::string name(Technique t) {
   return n;
 }
 
+// Each filtered technique against its unfiltered form drawn from the same setup: the
+// largest difference relative to the peak, printed, at most `tolerance`.
+void expectFilteredNearPlain(render::GlContext& ctx, const render::PreviewSetup& s,
+                             const char* label, double tolerance) {
+  render::PreviewRenderer r(ctx, s);
+  for (Technique t : kFiltered) {
+    r.render(t);
+    const render::FloatImage plain = r.readColor();
+    r.render(t, mdf::Filter::Moments);
+    const render::FloatImage filtered = r.readColor();
+    const double d = maxRelDiff(filtered, plain);
+    std::printf("[filtered] %s, %s: max |filtered - unfiltered| / peak = %.3g\n", label,
+                name(t).c_str(), d);
+    EXPECT_LE(d, tolerance) << label << ", " << name(t);
+  }
+}
+
 TEST(Filtered, AFlatMapGivesTheUnfilteredImage) {
   MDF_GL_CONTEXT_OR_SKIP(ctx, GlBackend::OSMesa);
   const render::FloatImage flat = constantImage(32, {0.5f, 0.5f, 1.0f});
@@ -69,17 +86,7 @@ TEST(Filtered, AFlatMapGivesTheUnfilteredImage) {
   s.normalMap = &flat;
   s.tiling = {3, 2};
   s.filtered = true;
-  render::PreviewRenderer r(*ctx, s);
-  for (Technique t : kFiltered) {
-    r.render(t);
-    const render::FloatImage plain = r.readColor();
-    r.render(t, mdf::Filter::Moments);
-    const render::FloatImage filtered = r.readColor();
-    const double d = maxRelDiff(filtered, plain);
-    std::printf("[filtered] flat map, %s: max |filtered - unfiltered| / peak = %.3g\n",
-                name(t).c_str(), d);
-    EXPECT_LE(d, 1e-6) << name(t);
-  }
+  expectFilteredNearPlain(*ctx, s, "flat map", 1e-6);
 }
 
 TEST(Filtered, OneTexelAPixelIsTheUnfilteredTechnique) {
@@ -90,17 +97,7 @@ TEST(Filtered, OneTexelAPixelIsTheUnfilteredTechnique) {
   s.normalMap = &bumps;
   s.filtered = true;
   s.momentAnisotropy = 1;  // trilinear: llvmpipe's anisotropic footprint is wider than a texel
-  render::PreviewRenderer r(*ctx, s);
-  for (Technique t : kFiltered) {
-    r.render(t);
-    const render::FloatImage plain = r.readColor();
-    r.render(t, mdf::Filter::Moments);
-    const render::FloatImage filtered = r.readColor();
-    const double d = maxRelDiff(filtered, plain);
-    std::printf("[filtered] one texel a pixel, %s: max |filtered - unfiltered| / peak = %.3g\n",
-                name(t).c_str(), d);
-    EXPECT_LE(d, 1e-3) << name(t);
-  }
+  expectFilteredNearPlain(*ctx, s, "one texel a pixel", 1e-3);
 }
 
 // Constant moments with a covariance: every footprint, at every level, has the same mean
@@ -218,10 +215,14 @@ TEST(Filtered, ErrorFallsAsTheMapsResolutionRises) {
           "filtered %.4f (ratio %.3f)\n",
           name(t).c_str(), texelsPerPixel, e1, ef, ef / e1);
       if (t != Technique::Mdf) {
-        if (texelsPerPixel > 1) EXPECT_LT(ef, e1) << name(t) << " at " << texelsPerPixel;
+        if (texelsPerPixel > 1) {
+          EXPECT_LT(ef, e1) << name(t) << " at " << texelsPerPixel;
+        }
         EXPECT_LT(ef / e1, lastRatio) << name(t) << " at " << texelsPerPixel;
       }
-      if (texelsPerPixel > 4) EXPECT_LT(ef, 0.75 * e1) << name(t) << " at " << texelsPerPixel;
+      if (texelsPerPixel > 4) {
+        EXPECT_LT(ef, 0.75 * e1) << name(t) << " at " << texelsPerPixel;
+      }
       lastRatio = ef / e1;
     }
   }
