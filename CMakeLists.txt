@@ -16,6 +16,25 @@ option(MDF_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # optimisation: compiled at -O1 (-O0 under the sanitizers) it builds a third faster.
 set(MDF_TEST_OPTIMIZATION "-O1" CACHE STRING "Optimisation of the test programs' own sources")
 
+# Each library's sources compiled a few to one unit: they share their headers' inline
+# code (fmt, nlohmann-json, toml++, the scene's tables), which the optimiser would
+# otherwise compile once per source (docs/benchmarks.md, "Build").
+option(MDF_UNITY_BUILD "Compile each target's sources in batches (CMake unity builds)" ON)
+if(MDF_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
+# The linker: lld or gold where the toolchain has them; either links a test program in
+# half the time of BFD's ld (docs/benchmarks.md, "Build").
+include(CheckLinkerFlag)
+foreach(ld lld gold)
+  check_linker_flag(CXX -fuse-ld=${ld} MDF_HAVE_LD_${ld})
+  if(MDF_HAVE_LD_${ld})
+    add_link_options(-fuse-ld=${ld})
+    break()
+  endif()
+endforeach()
+
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(MdfDependencies)

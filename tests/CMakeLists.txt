@@ -12,7 +12,9 @@ function(mdf_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS} mdf::oiio mdf_warnings)
   target_compile_options(${name} PRIVATE ${MDF_TEST_OPTIMIZATION})
-  set_target_properties(${name} PROPERTIES MDF_OIIO_MODULE ON ENABLE_EXPORTS ON)
+  # Each source its own unit: test files keep their helpers in anonymous namespaces
+  # under the same short names.
+  set_target_properties(${name} PROPERTIES MDF_OIIO_MODULE ON ENABLE_EXPORTS ON UNITY_BUILD OFF)
   target_sources(${name} PRIVATE $<TARGET_OBJECTS:mdf_files> $<TARGET_OBJECTS:mdf_oiio>)
   add_dependencies(${name} mdfbake-oiio)
   add_custom_command(TARGET ${name} POST_BUILD

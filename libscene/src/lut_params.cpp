@@ -5,7 +5,7 @@
 namespace scene {
 
 namespace {
-constexpr int64_t kMaxSide = 1 << 15;
+constexpr int64_t kMaxLutSide = 1 << 15;
 }  // namespace
 
 const ParamTable<LutParams>& lutTable() {
@@ -18,9 +18,9 @@ const ParamTable<LutParams>& lutTable() {
         .real("ex", &P::ex, 0, 1e8,
               "Ashikhmin-Shirley exponent along the tangent (brushing) direction")
         .real("ey", &P::ey, 0, 1e8, "Ashikhmin-Shirley exponent along the bitangent")
-        .integer("delta_res", &P::deltaRes, 1, kMaxSide,
+        .integer("delta_res", &P::deltaRes, 1, kMaxLutSide,
                  "M: tilts per side of the table (aniso: always 1)")
-        .integer("h_res", &P::hRes, 2, kMaxSide, "N: half-vector texels per side of each tile")
+        .integer("h_res", &P::hRes, 2, kMaxLutSide, "N: half-vector texels per side of each tile")
         .choice("content", &P::content, {"mdf", "warp"},
                 "mdf: the variant's MDF (1 channel); warp: T^-1(q) and the Jacobian factor (3 "
                 "channels)")
@@ -47,10 +47,10 @@ ResolvedLut resolveLut(const LutParams& p) {
   // D alone does not depend on Δ: its table is the single N×N base tile.
   const bool base = r.content == mdf::LutContent::Mdf && r.variant == mdf::Variant::Aniso;
   r.layout = {base ? 1 : int(p.deltaRes), int(p.hRes)};
-  if (r.layout.side() > kMaxSide)
+  if (r.layout.side() > kMaxLutSide)
     throw ParamConflict("delta_res",
                         fmt::format("M x N = {} x {} = {} pixels a side; at most {}",
-                                    r.layout.deltaRes, r.layout.hRes, r.layout.side(), kMaxSide));
+                                    r.layout.deltaRes, r.layout.hRes, r.layout.side(), kMaxLutSide));
   // The table as floats and the N² disk points and unit vectors (16 + 24 bytes) that
   // mdf::tabulate shares across the tiles; the encoder writes from the table in place.
   // Measured peaks above the program's own 190 MB (2026-12-16): 16384² mdf 1053 MB

@@ -16,7 +16,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr int64_t kMaxCount = 10'000'000;
-constexpr int kMaxSide = 32768;
+constexpr int kMaxMapSide = 32768;
 
 // The paper's maps. The stored text of the paper has the captions but not the images, so
 // these follow its words (section 2.4): the scratch maps of figure 4 (a) are built from
@@ -160,8 +160,8 @@ std::pair<int, int> parsePair(std::string_view text) {
 
 PixelSize parseSize(std::string_view text) {
   const auto [w, h] = parsePair(text);
-  if (w < 1 || h < 1 || w > kMaxSide || h > kMaxSide)
-    throw ParamError(fmt::format("give N or WxH, 1 to {} pixels a side", kMaxSide));
+  if (w < 1 || h < 1 || w > kMaxMapSide || h > kMaxMapSide)
+    throw ParamError(fmt::format("give N or WxH, 1 to {} pixels a side", kMaxMapSide));
   return {w, h};
 }
 std::string sizeText(const PixelSize& s) {

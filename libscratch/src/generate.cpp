@@ -1,6 +1,7 @@
 // Random pit sets (Kang 2010, section 2.4; MATH.md section 7): parameter ranges,
 // orientation, counts by number or coverage, uniform or blue-noise placement.
 #include "scratch/generate.h"
+#include "message_number.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,11 +14,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+using detail::num;
 
 // SplitMix64's finaliser (Steele, Lea, Flood 2014): a bijective 64-bit mix.
 uint64_t mix64(uint64_t z) {

@@ -1,5 +1,6 @@
 // Kang 2010, section 2.4; MATH.md section 7: the pit field and its analytic normal.
 #include "scratch/pits.h"
+#include "message_number.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,15 +9,7 @@
 
 namespace scratch {
 
-namespace {
-
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-}  // namespace
+using detail::num;
 
 void validatePit(const Pit& p, size_t index) {
   const std::string who = "pit " + std::to_string(index) + ": ";

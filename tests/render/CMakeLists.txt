@@ -3,6 +3,9 @@
 # Mesa's llvmpipe keeps some allocations for the life of the process: lsan.supp names
 # them for the AddressSanitizer build: lsan_options.cpp points the leak checker of these
 # programs at it, and test_preview_cli.cpp passes it to the mdfbake it runs.
+# The GLSL-against-CPU and filtered tests integrate libmdf's BRDF on fine grids in their own code:
+# -O1 under the sanitizers too (MDF_TEST_OPTIMIZATION; at -O0 the white furnace took 32 s).
+set(MDF_TEST_OPTIMIZATION -O1)
 mdf_add_test(render_gl_test
   SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp test_shader_include.cpp test_normal_map_orientation.cpp test_glsl_stiff.cpp
           test_contact_sheet.cpp
