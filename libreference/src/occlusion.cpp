@@ -1,4 +1,5 @@
-// Ambient occlusion of a periodic height field (occlusion.h): a cell march, or Embree.
+// Ambient occlusion of a periodic height field (occlusion.h): horizons (occlusion_horizon.cpp),
+// a cell march, or Embree.
 #include "reference/occlusion.h"
 
 #include <tbb/parallel_for.h>
@@ -11,6 +12,7 @@
 #include <stdexcept>
 
 #include "embree/ray_scene.h"
+#include "occlusion_horizon.h"
 #include "scratch/hash.h"
 
 namespace render {
@@ -114,6 +116,7 @@ class Field {
 std::vector<float> ambientOcclusion(const OcclusionInput& in) {
   if (in.width < 1 || in.height < 1 || in.rays < 1)
     throw std::invalid_argument("ambientOcclusion: a size and a ray count of at least 1");
+  if (in.tracer == OcclusionTracer::Horizon) return horizonOcclusion(in);
   const int w = in.width, h = in.height;
   const size_t texels = size_t(w) * size_t(h);
   const Field field(in);

@@ -1,7 +1,9 @@
 // Ambient occlusion of a periodic height field (MATH.md section 10.9): per texel, the
 // cosine-weighted share of the hemisphere about its normal from which light reaches it,
-// the field wrapped so that the map tiles seamlessly. Rays are marched over the field's
-// cells, or cast with Embree through RayScene (ray_scene.h) against the same triangles.
+// the field wrapped so that the map tiles seamlessly. Estimated from each texel's horizon
+// in a set of azimuths (line sweeps, the default), or by rays marched over the field's
+// cells or cast with Embree through RayScene (ray_scene.h) against the same triangles,
+// the references the horizons are tested against.
 #pragma once
 
 #include <cstdint>
@@ -10,9 +12,11 @@
 
 namespace render {
 
-// How rays are cast: marched over the field's cells (the default), or through Embree
-// (RayScene) against the same triangles, the reference the march is tested against.
-enum class OcclusionTracer { March, Embree };
+// How the sky is found: each texel's horizon in `rays` azimuths, the arc above it integrated
+// in closed form (the default); `rays` cosine-weighted rays marched over the field's cells;
+// or the same rays through Embree (RayScene) against the same triangles, the reference the
+// march is tested against.
+enum class OcclusionTracer { Horizon, March, Embree };
 
 struct OcclusionInput {
   int width = 0, height = 0;
@@ -20,11 +24,12 @@ struct OcclusionInput {
   // tile is 1 x 1), z up.
   const float* heights = nullptr;
   const float* normals = nullptr;  // 3 a texel, unit, tangent space, z up, OpenGL (+v up)
-  int rays = 64;                   // per texel
-  uint64_t seed = 1;
-  // How far a ray looks, tile units: occluders farther away are ignored.
+  int rays = 64;                   // per texel: azimuths (Horizon) or rays
+  uint64_t seed = 1;               // the rays' streams, or the azimuths' common rotation
+  // How far a ray looks, tile units: occluders farther away are ignored. A horizon looks at
+  // least this far, and at most this plus the line's crossing of the tile (MATH.md 10.9).
   double reach = 0.25;
-  OcclusionTracer tracer = OcclusionTracer::March;
+  OcclusionTracer tracer = OcclusionTracer::Horizon;
   std::function<bool(double)> progress;  // share done; false stops (then empty result)
 };
 

@@ -1,0 +1,15 @@
+// The horizon estimator of ambientOcclusion (occlusion.h, MATH.md section 10.9): line
+// sweeps over the periodic height field, one a direction.
+#pragma once
+
+#include <vector>
+
+#include "reference/occlusion.h"
+
+namespace render {
+
+// Occlusion per texel from the horizons of input.rays azimuths (occlusion.h's contract:
+// row-major, the same bytes for any thread count, empty when progress stopped it).
+std::vector<float> horizonOcclusion(const OcclusionInput& input);
+
+}  // namespace render
