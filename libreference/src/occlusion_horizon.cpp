@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 
@@ -93,10 +94,31 @@ void halfSlices(const float* a, const float* nz, const float* rise, float* share
 // along x, its transpose for the lines down the rows, so that each line reads its texels
 // in order along a row (the hardware's prefetch follows them).
 struct Layout {
-  const float* heights;
-  const float* normals;
-  float* sum;        // the half-slices' shares, added up
-  size_t rowLength;  // texels a row: the minor axis's stride
+  // A texel packed in 8 bytes (the sweeps read every texel once an azimuth): its height and
+  // its normal's u and v in units of 1/32767 (nz = sqrt(1 - nu² - nv²), z up).
+  struct Texel {
+    float z;
+    int16_t nu, nv;
+  };
+  std::vector<Texel> texels;
+  std::vector<float> sum;  // the half-slices' shares, added up
+  size_t rowLength;        // texels a row: the minor axis's stride
+
+  // The map (transpose false) or its transpose.
+  Layout(const OcclusionInput& in, bool transpose)
+      : texels(size_t(in.width) * size_t(in.height)),
+        sum(texels.size(), 0.0f),
+        rowLength(size_t(transpose ? in.height : in.width)) {
+    const size_t w = size_t(in.width), h = size_t(in.height);
+    tbb::parallel_for(size_t(0), h, [&](size_t y) {
+      for (size_t x = 0; x < w; ++x) {
+        const size_t t = y * w + x;
+        const float* n = &in.normals[3 * t];
+        texels[transpose ? x * h + y : t] = {in.heights[t], int16_t(std::lround(n[0] * 32767.0f)),
+                                             int16_t(std::lround(n[1] * 32767.0f))};
+      }
+    });
+  }
 };
 
 // A vertex of a line's hull: its step along the line and its height.
@@ -106,7 +128,7 @@ struct Vertex {
 
 // Sweeps lines [j0, j1) of one azimuth, adding each texel's half-slice share into in.sum;
 // hulls: room for kLockstep lines of sw.warm + sw.majorN vertices.
-void sweepLines(const Layout& in, const Sweep& sw, int j0, int j1, Vertex* hulls) {
+void sweepLines(Layout& in, const Sweep& sw, int j0, int j1, Vertex* hulls) {
   const int cap = sw.warm + sw.majorN, lines = j1 - j0;
   int size[kLockstep] = {};
   size_t at[kLockstep];
@@ -120,7 +142,7 @@ void sweepLines(const Layout& in, const Sweep& sw, int j0, int j1, Vertex* hulls
     }
     const float here = float(i);  // exact: |i| < 2^24
     for (int l = 0; l < lines; ++l) {
-      const float z = in.heights[at[l]];
+      const float z = in.texels[at[l]].z;
       Vertex* hull = hulls + size_t(l) * size_t(cap);
       int n = size[l];
       // Pop the newest vertex while the one before it rises higher as seen from here: it
@@ -135,9 +157,10 @@ void sweepLines(const Layout& in, const Sweep& sw, int j0, int j1, Vertex* hulls
     if (i < 0) continue;
     float a[kLockstep] = {}, nz[kLockstep] = {}, share[kLockstep];
     for (int l = 0; l < lines; ++l) {
-      const float* nn = &in.normals[3 * at[l]];
-      a[l] = nn[0] * sw.ex + nn[1] * sw.ey;
-      nz[l] = nn[2];
+      const Layout::Texel& tx = in.texels[at[l]];
+      const float nu = float(tx.nu) * (1 / 32767.0f), nv = float(tx.nv) * (1 / 32767.0f);
+      a[l] = nu * sw.ex + nv * sw.ey;
+      nz[l] = std::sqrt(std::max(0.0f, 1 - nu * nu - nv * nv));
       rise[l] *= sw.invStep;
     }
     halfSlices(a, nz, rise, share);
@@ -149,25 +172,13 @@ void sweepLines(const Layout& in, const Sweep& sw, int j0, int j1, Vertex* hulls
 
 std::vector<float> horizonOcclusion(const OcclusionInput& in) {
   const int w = in.width, h = in.height, azimuths = in.rays;
-  const size_t texels = size_t(w) * size_t(h);
-  std::vector<float> sum(texels, 0.0f), sumT(texels, 0.0f);
-  // The transpose (h texels a row) of the heights and normals, for the lines down the rows.
-  std::vector<float> heightsT(texels), normalsT(3 * texels);
-  tbb::parallel_for(0, w, [&](int x) {
-    for (int y = 0; y < h; ++y) {
-      const size_t t = size_t(y) * size_t(w) + size_t(x), u = size_t(x) * size_t(h) + size_t(y);
-      heightsT[u] = in.heights[t];
-      for (int c = 0; c < 3; ++c) normalsT[3 * u + size_t(c)] = in.normals[3 * t + size_t(c)];
-    }
-  });
-  const Layout across{in.heights, in.normals, sum.data(), size_t(w)};
-  const Layout down{heightsT.data(), normalsT.data(), sumT.data(), size_t(h)};
+  Layout across(in, false), down(in, true);
   tbb::enumerable_thread_specific<std::vector<Vertex>> scratchHulls;
   // The azimuths' common rotation, drawn from the seed.
   const double offset = double(scratch::splitMix64(in.seed) >> 11) * 0x1.0p-53;
   for (int k = 0; k < azimuths; ++k) {
     const Sweep sw(2 * std::numbers::pi * (k + offset) / azimuths, w, h, in.reach);
-    const Layout& layout = sw.alongX ? across : down;
+    Layout& layout = sw.alongX ? across : down;
     const int blocks = (sw.minorN + kLockstep - 1) / kLockstep;
     // Each texel lies on one line of the azimuth: the tasks write disjoint texels, and
     // every texel's sums run over the azimuths in order, for any thread count.
@@ -182,13 +193,14 @@ std::vector<float> horizonOcclusion(const OcclusionInput& in) {
   }
   // A = (1/π) ∫ over the half-slices' azimuths (2π) of their shares (MATH.md 10.9).
   const float scale = float(2.0 / azimuths);
+  std::vector<float>& sum = across.sum;
   tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       const size_t t = size_t(y) * size_t(w) + size_t(x), u = size_t(x) * size_t(h) + size_t(y);
-      sum[t] = std::clamp((sum[t] + sumT[u]) * scale, 0.0f, 1.0f);
+      sum[t] = std::clamp((sum[t] + down.sum[u]) * scale, 0.0f, 1.0f);
     }
   });
-  return sum;
+  return std::move(sum);
 }
 
 }  // namespace render
