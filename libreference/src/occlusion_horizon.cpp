@@ -9,6 +9,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 
 #include <algorithm>
 #include <cmath>
@@ -182,13 +183,18 @@ std::vector<float> horizonOcclusion(const OcclusionInput& in) {
     const int blocks = (sw.minorN + kLockstep - 1) / kLockstep;
     // Each texel lies on one line of the azimuth: the tasks write disjoint texels, and
     // every texel's sums run over the azimuths in order, for any thread count.
-    tbb::parallel_for(tbb::blocked_range<int>(0, blocks), [&](const tbb::blocked_range<int>& r) {
-      std::vector<Vertex>& hulls = scratchHulls.local();
-      hulls.resize(size_t(kLockstep) * size_t(sw.warm + sw.majorN));
-      for (int b = r.begin(); b < r.end(); ++b)
-        sweepLines(layout, sw, b * kLockstep, std::min(sw.minorN, (b + 1) * kLockstep),
-                   hulls.data());
-    });
+    // One block a task: a worker the machine has paused holds up the azimuth's end by one
+    // block at most.
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, blocks, 1),
+        [&](const tbb::blocked_range<int>& r) {
+          std::vector<Vertex>& hulls = scratchHulls.local();
+          hulls.resize(size_t(kLockstep) * size_t(sw.warm + sw.majorN));
+          for (int b = r.begin(); b < r.end(); ++b)
+            sweepLines(layout, sw, b * kLockstep, std::min(sw.minorN, (b + 1) * kLockstep),
+                       hulls.data());
+        },
+        tbb::simple_partitioner());
     if (in.progress && !in.progress(double(k + 1) / azimuths)) return {};
   }
   // A = (1/π) ∫ over the half-slices' azimuths (2π) of their shares (MATH.md 10.9).
