@@ -625,9 +625,9 @@ const scene::ParamTable<ExportParams>& exportTable() {
         "the targets' file names: {target} the engine, {scene} the scene's name, {map} the "
         "file's map (normal, orm, ...); .png or .gltf appended");
     t.integer("occlusion_rays", &ExportParams::occlusionRays, 0, 4096,
-              "rays a texel of the targets' ambient occlusion, traced on the periodic height "
-              "field (a [normal_map] file's integrated from its normals; MATH.md sections "
-              "10.8, 10.9); 0: no occlusion (1)");
+              "azimuths a texel of the targets' ambient occlusion, the sky above each "
+              "texel's horizon in each on the periodic height field (a [normal_map] file's "
+              "integrated from its normals; MATH.md sections 10.8, 10.9); 0: no occlusion (1)");
     t.choice("fit", &ExportParams::fit, {"engine", "plain"},
              "the glTF's metallicRoughness and anisotropy textures (roughness_map, "
              "anisotropy_map too): engine (fitted per texel so that a stock engine's glTF model "

@@ -296,8 +296,8 @@ TEST(ExportTargets, TheOcclusionGoesIntoEachTargetsOcclusionChannel) {
 // A normal map file's occlusion (MATH.md 10.8, 10.9): traced on the height integrated
 // from its normals. The pits' map written as a 16-bit file and read back gives nearly the
 // pits' own occlusion: the integration's ripples near the rims add some (the mean within
-// 0.06 at 128², pits 4 to 8 texels across: measured 0.040), and the two maps go together
-// (a correlation above 0.4, measured 0.56; a height unrelated to the pits gives about 0).
+// 0.06 at 128², pits 4 to 8 texels across: measured 0.043), and the two maps go together
+// (a correlation above 0.4, measured 0.65; a height unrelated to the pits gives about 0).
 TEST(ExportTargets, ANormalMapFilesOcclusionIsThatOfItsIntegratedHeight) {
   const fs::path dir = scratchDir("export-file-occlusion");
   std::string scene = pitsScene("[export]\ntarget = \"unreal\"\nocclusion_rays = 64\n", 1);

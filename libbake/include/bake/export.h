@@ -37,7 +37,7 @@ struct ExportParams {
   // names of their files ({target}, {scene}, {map}; the extension appended).
   std::string target;
   std::string targetNames = "{target}/{scene}_{map}";
-  // Rays a texel of the targets' ambient occlusion (MATH.md section 10.9); 0: occlusion 1.
+  // Azimuths a texel of the targets' ambient occlusion (MATH.md 10.9); 0: occlusion 1.
   int64_t occlusionRays = 0;
 };
 const scene::ParamTable<ExportParams>& exportTable();
