@@ -52,7 +52,8 @@ target_link_libraries(bench_mesh PRIVATE mdf::meshio mdf::cgal TinyGLTF::TinyGLT
 # Results: docs/benchmarks.md, section "fit".
 add_executable(bench_fit bench_fit.cpp)
 target_link_libraries(bench_fit PRIVATE mdf::scratch benchmark::benchmark TBB::tbb mdf_warnings)
-# The occlusion of a 2048² pit map, 64 rays a texel, against its target of 4 s on 2 cores.
+# The occlusion of a 2048² pit map, 64 rays a texel (the horizons, then the march in the same
+# run), against its target of 4 s on 2 cores.
 # Results: docs/benchmarks.md, section "engine targets".
 if(MDF_WITH_EMBREE)
   add_executable(bench_occlusion bench_occlusion.cpp)
