@@ -12,4 +12,4 @@ target_compile_features(scratch PUBLIC cxx_std_20)
 set_source_files_properties(src/raster.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # Engine-ready maps (MATH.md section 10): unit normals with the widened lobe as
 # exponents and as glTF roughness / anisotropy, and mip chains filtered for normals.
-target_sources(scratch PRIVATE src/roughness.cpp src/mips.cpp src/fit.cpp)
+target_sources(scratch PRIVATE src/roughness.cpp src/mips.cpp src/fit.cpp src/fit_mips.cpp)

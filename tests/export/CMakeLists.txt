@@ -13,7 +13,7 @@ function(mdf_add_export_test name)
 endfunction()
 
 mdf_add_export_test(export_maps_test
-  SOURCES test_roughness.cpp test_mips.cpp test_fit.cpp
+  SOURCES test_roughness.cpp test_mips.cpp test_fit.cpp test_fit_mips.cpp
   LIBS mdf::scratch TBB::tbb)
 
 mdf_add_export_test(export_files_test
