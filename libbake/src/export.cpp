@@ -38,6 +38,7 @@
 #include "texture/ktx2.h"
 #include "texture/texture_export.h"
 
+#include "export_fit.h"
 #include "preview_setup.h"
 #include "stage_util.h"
 #include "targets.h"
@@ -776,10 +777,13 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     scratch::MaterialMaps lobes = scratch::materialMaps(surface, job.base);
     computed.push_back("lobes");
     // The glTF's two textures: the lobes as they are, or fitted for a stock engine.
+    // Fitted on every level an engine's box mips reach (MATH.md 17.6), the targets too.
     std::optional<scratch::FittedMaps> fitted;
-    if (r.params.fit == "engine" &&
-        (!r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.gltf.empty())) {
-      fitted = scratch::fitForStockEngine(surface, job.base);
+    std::vector<scratch::SurfaceMap> fitChain;
+    if (r.params.fit == "engine" && (!r.roughnessMap.empty() || !r.anisotropyMap.empty() ||
+                                     !r.gltf.empty() || !job.targets.empty())) {
+      fitChain = boxMipChain(surface);
+      fitted = gltfFit(fitChain, job.base);
       job.anisotropyExtension = fitted->model == scratch::StockModel::Extension;
       computed.push_back("fit");
     }
@@ -790,6 +794,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     out.writeLobes(fitted ? fitted->gltf : lobes.gltf, lobes, fitted.has_value());
     if (!job.targets.empty()) {
       EngineTexels engine = engineTexels(w, h, surface.normal, lobes.gltf);
+      if (fitted) fitTargets(engine, job.targets, fitChain, job.base, *fitted);
 #ifdef MDF_HAVE_EMBREE
       if (r.params.occlusionRays > 0) {
         progress.step("occlusion");

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "bake/surface.h"
+#include "export_fit.h"
 
 namespace bake {
 
@@ -16,7 +17,7 @@ scratch::FittedMaps engineFit(const scene::Scene& s) {
   source->need(moments);
   const scratch::SurfaceMap map = scratch::surfaceFromRaster(source->drawn(Progress::none())->maps);
   const scratch::AsLobe base{s.ex, s.ey, s.brushingDeg * std::numbers::pi / 180};
-  return scratch::fitForStockEngine(map, base);
+  return gltfFit(boxMipChain(map), base);
 }
 
 }  // namespace bake

@@ -8,7 +8,8 @@
 namespace bake {
 
 // The scene's surface ([normal_map.pits] or a [normal_map] file) drawn with its slope
-// moments and fitted at level 0 with the scene's lobe ([material] ex, ey, brushing).
+// moments and fitted with the scene's lobe ([material] ex, ey, brushing) as the export
+// fits it: level 0 consistent with the box mips an engine makes of it (section 17.6).
 // Throws as the surface does (InputError, Interrupted).
 scratch::FittedMaps engineFit(const scene::Scene& scene);
 

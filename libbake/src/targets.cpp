@@ -146,6 +146,32 @@ std::string targetContent(const TargetFile& f) {
   return label;
 }
 
+TargetLobe targetLobe(const std::string& target) {
+  return target == "gltf"        ? TargetLobe::Gltf
+         : target == "godot"     ? TargetLobe::Burley
+         : target == "unity-urp" ? TargetLobe::Isotropic
+                                 : TargetLobe::KullaConty;
+}
+
+void targetLobeOf(TargetLobe model, double lo, double hi, double& alpha, double& a) {
+  switch (model) {
+    case TargetLobe::Gltf:
+      alpha = lo;
+      a = lo < 1 ? std::sqrt(std::max(0.0, (hi - lo) / (1 - lo))) : 0;  // the strength
+      break;
+    case TargetLobe::Burley:
+      burley(lo, hi, alpha, a);
+      break;
+    case TargetLobe::Isotropic:
+      alpha = std::sqrt(0.5 * (lo * lo + hi * hi));  // equal total slope variance
+      a = 0;
+      break;
+    case TargetLobe::KullaConty:
+      kullaConty(lo, hi, alpha, a);
+      break;
+  }
+}
+
 EngineTexels engineTexels(int width, int height, const std::vector<float>& unitNormals,
                           const std::vector<float>& gltf) {
   EngineTexels t;
@@ -185,32 +211,18 @@ void packTargetImage(const TargetFile& f, const EngineTexels& t, double rotation
   img.channels = (map == "metallic_smoothness" || map == "mask" || map == "flowmap") ? 4 : 3;
   img.pixels.resize(texels * size_t(img.channels));
   std::string encoding;
-  // The roughness the target's roughness channel holds, and its anisotropy (MATH.md 10.7);
-  // what the file packs. Both decided once, the texels packed a row at a time in parallel.
-  enum class Lobe { Gltf, Burley, Isotropic, KullaConty };
-  const Lobe model = f.target == "gltf"        ? Lobe::Gltf
-                     : f.target == "godot"     ? Lobe::Burley
-                     : f.target == "unity-urp" ? Lobe::Isotropic
-                                               : Lobe::KullaConty;
+  // The roughness the target's roughness channel holds, and its anisotropy (MATH.md 10.7),
+  // or their fit (section 17.6); what the file packs. Both decided once, the texels packed
+  // a row at a time in parallel.
+  const TargetLobe model = targetLobe(f.target);
+  const std::vector<float>& fitted = t.fitted[size_t(model)];
   const auto lobe = [&](size_t k, double& alpha, double& a) {
-    const double lo = t.alphaLo[k], hi = t.alphaHi[k];
-    switch (model) {
-      case Lobe::Gltf:
-        alpha = lo;
-        a = lo < 1 ? std::sqrt(std::max(0.0, (hi - lo) / (1 - lo))) : 0;  // the strength
-        break;
-      case Lobe::Burley:
-        burley(lo, hi, alpha, a);
-        break;
-      case Lobe::Isotropic:
-        alpha = std::sqrt(0.5 * (lo * lo + hi * hi));  // equal total slope variance
-        a = 0;
-        break;
-      case Lobe::KullaConty:
-        kullaConty(lo, hi, alpha, a);
-        break;
-    }
+    if (fitted.empty()) return targetLobeOf(model, t.alphaLo[k], t.alphaHi[k], alpha, a);
+    alpha = double(fitted[2 * k]) * fitted[2 * k];
+    a = fitted[2 * k + 1];
   };
+  const std::vector<float>& direction =
+      model == TargetLobe::Gltf && !t.gltfDirection.empty() ? t.gltfDirection : t.direction;
   enum class Pack { Normal, Orm, Mask, GltfAnisotropy, Anisotropy, Tangent, Flowmap };
   const Pack pack = map == "normal"                                 ? Pack::Normal
                     : map == "orm"                                  ? Pack::Orm
@@ -231,7 +243,7 @@ void packTargetImage(const TargetFile& f, const EngineTexels& t, double rotation
       // to the bit).
       float x = 0, y = 0;
       if (pack == Pack::GltfAnisotropy || pack == Pack::Tangent || pack == Pack::Flowmap)
-        axis(t.direction[k] - (pack == Pack::GltfAnisotropy ? rotation : 0), x, y);
+        axis(direction[k] - (pack == Pack::GltfAnisotropy ? rotation : 0), x, y);
       switch (pack) {
         case Pack::Normal:
           p[0] = encode(t.normal[3 * k]);

@@ -4,6 +4,7 @@
 // in man/mdfbake.1, EXPORT TARGETS).
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -44,7 +45,21 @@ struct EngineTexels {
   int width = 0, height = 0;
   std::vector<float> normal;  // 3 a texel
   std::vector<float> alphaLo, alphaHi, direction, occlusion;
+  // [export] fit = "engine" (MATH.md section 17.6): per TargetLobe, 2 floats a texel, the
+  // roughness sqrt(α) and the anisotropy the target's channels hold, made consistent with
+  // the engine's box mips; empty: both from alphaLo and alphaHi. gltfDirection: the gltf
+  // target's rough axis (radians, as direction); empty: direction.
+  std::array<std::vector<float>, 4> fitted;
+  std::vector<float> gltfDirection;
 };
+
+// How a target spreads one texel's lobe over its roughness and anisotropy channels
+// (MATH.md section 10.7): glTF's pair, Godot's Burley aspect, the isotropic equivalent
+// (Unity URP), Kulla and Conty's (Unreal, Unity HDRP).
+enum class TargetLobe { Gltf, Burley, Isotropic, KullaConty };
+TargetLobe targetLobe(const std::string& target);
+// The target's α and anisotropy (glTF: the strength) of the lobe α_lo, α_hi.
+void targetLobeOf(TargetLobe model, double alphaLo, double alphaHi, double& alpha, double& a);
 
 // The glTF KHR_materials_anisotropy texels (roughness, strength, cos, sin: libscratch
 // MaterialMaps::gltf) as EngineTexels; occlusion 1.

@@ -38,7 +38,9 @@
 #include "scene/pits_params.h"
 #include "scene/scene.h"
 #include "scratch/fit.h"
+#include "scratch/fit_mips.h"
 #include "scratch/generate.h"
+#include "scratch/mips.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
 
@@ -270,7 +272,8 @@ TEST(Export, GltfMapsHoldTheWidenedLobesOfTheSurface) {
 }
 
 // [export] fit = "engine" (the default): the two textures hold libscratch's fit of the
-// surface channel by channel (MATH.md section 17), the anisotropy texture names the model
+// surface channel by channel, level 0 consistent with the engine's box mips (MATH.md
+// sections 17 and 17.6), the anisotropy texture names the model
 // chosen, and the glTF carries KHR_materials_anisotropy exactly where it is the extension's.
 // A strongly brushed lobe keeps the extension; a narrow isotropic lobe over the same pits
 // is the isotropic model with the normal map, the extension and its texture left out.
@@ -292,7 +295,7 @@ TEST(Export, EngineFitMapsReadBackChannelByChannel) {
     const scratch::SurfaceMap surface = scratch::surfaceFromRaster(
         scratch::rasterize(scratch::PitField(bake::placePits(rp, bake::Progress::none())), ro));
     const scratch::AsLobe base{r.scene.ex, r.scene.ey, 20 * std::numbers::pi / 180};
-    const scratch::FittedMaps fit = scratch::fitForStockEngine(surface, base);
+    const scratch::FittedMaps fit = scratch::fitMipConsistent(scratch::surfaceMips(surface), base);
     ASSERT_EQ(fit.model, expected)
         << lobe << ": extension " << fit.extensionError << ", isotropic " << fit.isotropicError;
     const bool extension = expected == scratch::StockModel::Extension;

@@ -8,9 +8,11 @@
 
 #include <OpenImageIO/imageio.h>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <set>
 #include <string>
 #include <vector>
@@ -23,6 +25,10 @@
 #include "bake_in_process.h"
 #include "oiio/image_io.h"
 #include "scene/scene.h"
+#include "scratch/fit_mips.h"
+#include "scratch/mips.h"
+#include "scratch/raster.h"
+#include "scratch/roughness.h"
 
 namespace {
 
@@ -337,4 +343,130 @@ TEST(ExportTargets, ANormalMapFilesOcclusionIsThatOfItsIntegratedHeight) {
   EXPECT_GT(occluded, texels / 50);  // the pits occlude: a test that can fail
   EXPECT_NEAR(mb, ma, 0.06);
   EXPECT_GT(sab / std::sqrt(saa * sbb), 0.4) << "means " << ma << " " << mb;
+}
+
+// [export] fit = "engine" (the default) with every target: each target's roughness and
+// anisotropy channels hold the fit of MATH.md section 17.6, recomputed here: the gltf
+// target the glTF's own textures (scratch::fitMipConsistent), Unreal, Unity and Godot the
+// widened lobe of every box mip level in the target's terms (section 10.7) made
+// consistent with the engine's mips (scratch::mipConsistentBase). Its box mips then come
+// closer to each level's lobe than those of the plain level 0 do.
+TEST(ExportTargets, EachTargetsFittedChannelsReadBack) {
+  const fs::path dir = scratchDir("export-targets-fit");
+  bake::ExportRequest r = requestOf(
+      pitsScene("[export]\ngltf_bits = 16\ntarget = [\"gltf\", \"unreal\", \"unity-urp\", "
+                "\"unity-hdrp\", \"godot\"]\n"),
+      dir);
+  r.roughnessMap = dir / "gltf_rough.png";
+  r.anisotropyMap = dir / "gltf_aniso.png";
+  bake::runExport(r, bake::Progress::none());
+
+  // The surface as the export draws it, its box mips and each level's widened lobe.
+  const scene::ResolvedPits& rp = r.scene.pits->resolved;
+  scratch::RasterOptions ro = rp.raster;
+  ro.wantMoments = true;
+  const scratch::SurfaceMap surface = scratch::surfaceFromRaster(
+      scratch::rasterize(scratch::PitField(bake::placePits(rp, bake::Progress::none())), ro));
+  const scratch::AsLobe base{r.scene.ex, r.scene.ey, 30 * std::numbers::pi / 180};
+  std::vector<scratch::SurfaceMap> chain = scratch::surfaceMips(surface);
+  chain.resize(size_t(scratch::boxMipLevels(surface.width, surface.height)));
+  ASSERT_EQ(chain.size(), 5u);  // 48² halves to 3²
+  const scratch::FittedMaps gltf = scratch::fitMipConsistent(chain, base);
+  // Per model, each level's (sqrt α, a) (MATH.md 10.7) and the consistent level 0.
+  enum { KullaConty, Burley, Isotropic };
+  std::array<std::vector<std::vector<float>>, 3> levels;
+  for (const scratch::SurfaceMap& level : chain) {
+    const std::vector<float> g = scratch::materialMaps(level, base).gltf;
+    for (auto& l : levels) l.emplace_back(g.size() / 2);
+    for (size_t k = 0; k < g.size() / 4; ++k) {
+      const double lo = double(g[4 * k]) * g[4 * k], s = g[4 * k + 1];
+      const double hi = lo + (1 - lo) * s * s;
+      const double values[3][2] = {
+          {std::sqrt(0.5 * (lo + hi)), (hi - lo) / (hi + lo)},
+          {std::sqrt(std::sqrt(lo * hi)), std::min(1.0, (1 - lo / hi) / 0.9)},
+          {std::sqrt(std::sqrt(0.5 * (lo * lo + hi * hi))), 0}};
+      for (int m = 0; m < 3; ++m)
+        for (int c = 0; c < 2; ++c)
+          levels[size_t(m)].back()[2 * k + size_t(c)] = float(values[m][c]);
+    }
+  }
+  std::array<std::vector<float>, 3> fit;
+  for (int m = 0; m < 3; ++m)
+    fit[size_t(m)] = scratch::mipConsistentBase(levels[size_t(m)], surface.width, surface.height, 2,
+                                                {0, 1}, 0, 1);
+
+  const auto img = [&](const std::string& target, const std::string& map) {
+    return readRaw(dir / target / ("s_" + map + ".png"));
+  };
+  const render::FloatImage gltfOrm = img("gltf", "orm"), gltfA = img("gltf", "anisotropy"),
+                           unrealOrm = img("unreal", "orm"), unrealA = img("unreal", "anisotropy"),
+                           hdrpMask = img("unity-hdrp", "mask"),
+                           hdrpA = img("unity-hdrp", "anisotropy"),
+                           urpMs = img("unity-urp", "metallic_smoothness"),
+                           godotOrm = img("godot", "orm"), godotF = img("godot", "flowmap");
+  const render::FloatImage rough = readRaw(r.roughnessMap), aniso = readRaw(r.anisotropyMap);
+  const size_t texels = size_t(surface.width) * size_t(surface.height);
+  ASSERT_EQ(size_t(gltfOrm.width) * size_t(gltfOrm.height), texels);
+  const double q = 0.5 * kQ16 + 1e-6;
+  double moved = 0;
+  for (size_t t = 0; t < texels; ++t) {
+    // The gltf target: the glTF's own textures, roughness, strength and direction.
+    EXPECT_NEAR(gltfOrm.pixels[3 * t + 1], gltf.gltf[4 * t], q) << t;
+    EXPECT_NEAR(rough.pixels[3 * t + 1], gltf.gltf[4 * t], q) << t;
+    EXPECT_NEAR(gltfA.pixels[3 * t + 2], gltf.gltf[4 * t + 1], q) << t;
+    EXPECT_NEAR(aniso.pixels[3 * t + 2], gltf.gltf[4 * t + 1], q) << t;
+    for (int c = 0; c < 2; ++c)
+      EXPECT_NEAR(gltfA.pixels[3 * t + size_t(c)], aniso.pixels[3 * t + size_t(c)], 2 * kQ16);
+    // Kulla and Conty's: Unreal's and HDRP's roughness (smoothness) and anisotropy.
+    const float* kc = &fit[KullaConty][2 * t];
+    EXPECT_NEAR(unrealOrm.pixels[3 * t + 1], kc[0], q) << t;
+    EXPECT_NEAR(hdrpMask.pixels[4 * t + 3], 1 - kc[0], q) << t;
+    EXPECT_NEAR(unrealA.pixels[3 * t], kc[1], q) << t;
+    EXPECT_NEAR(hdrpA.pixels[3 * t], kc[1], q) << t;
+    // Burley's (Godot) and the isotropic equivalent (URP smoothness).
+    EXPECT_NEAR(godotOrm.pixels[3 * t + 1], fit[Burley][2 * t], q) << t;
+    EXPECT_NEAR(godotF.pixels[4 * t + 3], fit[Burley][2 * t + 1], q) << t;
+    EXPECT_NEAR(urpMs.pixels[4 * t + 3], 1 - fit[Isotropic][2 * t], q) << t;
+    moved = std::max(moved, std::abs(double(kc[0]) - levels[KullaConty][0][2 * t]));
+  }
+  EXPECT_GT(moved, 0.02) << "the fit equals level 0's lobe: the check proves nothing";
+  // What an engine's box mips of Unreal's roughness show against each level's lobe: the
+  // fitted level 0 closer in total than the plain one.
+  const auto error = [&](std::vector<float> level0) {
+    double e = 0;
+    int w = surface.width, h = surface.height;
+    for (size_t l = 0; l < chain.size(); ++l) {
+      double s = 0;
+      for (size_t k = 0; k < level0.size() / 2; ++k) {
+        const double d = double(level0[2 * k]) - levels[KullaConty][l][2 * k];
+        s += d * d;
+      }
+      e += s / double(level0.size() / 2);
+      if (l + 1 == chain.size()) break;
+      std::vector<float> next(size_t(w / 2) * size_t(h / 2) * 2);
+      for (int j = 0; j < h / 2; ++j)
+        for (int i = 0; i < w / 2; ++i)
+          for (int c = 0; c < 2; ++c) {
+            const auto at = [&](int x, int y) {
+              return double(level0[2 * (size_t(y) * size_t(w) + size_t(x)) + size_t(c)]);
+            };
+            next[2 * (size_t(j) * size_t(w / 2) + size_t(i)) + size_t(c)] =
+                float(0.25 * (at(2 * i, 2 * j) + at(2 * i + 1, 2 * j) + at(2 * i, 2 * j + 1) +
+                              at(2 * i + 1, 2 * j + 1)));
+          }
+      level0 = std::move(next);
+      w /= 2;
+      h /= 2;
+    }
+    return e;
+  };
+  std::vector<float> read(2 * texels);
+  for (size_t t = 0; t < texels; ++t) {
+    read[2 * t] = unrealOrm.pixels[3 * t + 1];
+    read[2 * t + 1] = unrealA.pixels[3 * t];
+  }
+  const double fitted = error(read), plain = error(levels[KullaConty][0]);
+  RecordProperty("unreal_roughness_pyramid_error",
+                 std::to_string(fitted) + " against plain " + std::to_string(plain));
+  EXPECT_LT(fitted, 0.9 * plain);
 }
