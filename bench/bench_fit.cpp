@@ -10,6 +10,9 @@
 //                     fitted for it: what the export of a mipped fit takes
 //   chain/2048        the mip chain with its moments alone (scratch::surfaceMips)
 //   level0/2048       one fit of level 0 (one model)
+//   consistent/2048   what the export's fit = "engine" takes (MATH.md 17.6): the box mips
+//                     of the normals above level 0, the file's choice at level 0, every
+//                     level's L2 fit of its mixture, the pull-push of the four channels
 #include <benchmark/benchmark.h>
 
 #include <sys/resource.h>
@@ -17,6 +20,7 @@
 #include <vector>
 
 #include "scratch/fit.h"
+#include "scratch/fit_mips.h"
 #include "scratch/generate.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
@@ -99,8 +103,25 @@ void level0(benchmark::State& state) {
   finish(state, cpu);
 }
 
+void consistent(benchmark::State& state) {
+  const scratch::SurfaceMap& m = baseMap();
+  double cpu = 0;
+  for (auto _ : state) {
+    const double c0 = cpuSeconds();
+    // As bake::boxMipChain: above level 0 the normals alone.
+    std::vector<scratch::SurfaceMap> levels = {m};
+    levels.push_back(scratch::downsample({m.width, m.height, m.normal, {}}));
+    while (levels.back().width > 1) levels.push_back(scratch::downsample(levels.back()));
+    const scratch::FittedMaps f = scratch::fitMipConsistent(levels, kBase);
+    benchmark::DoNotOptimize(f.gltf.data());
+    cpu += cpuSeconds() - c0;
+  }
+  finish(state, cpu);
+}
+
 }  // namespace
 
+BENCHMARK(consistent)->Name("consistent/2048")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(fitMips)->Name("fit-mips/2048")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(mipChain)->Name("chain/2048")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(level0)->Name("level0/2048")->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -480,7 +480,10 @@ void ExportWriter::writeLobes(const std::vector<float>& gltfTexels, scratch::Mat
     for (size_t t = 0; t < texels; ++t) {
       const float* g = &gltfTexels[4 * t];
       float x, y;
-      relativeDirection(g[2], g[3], job.anisotropyRotation, x, y);
+      if (fitted)
+        fittedDirection(g[2], g[3], job.anisotropyRotation, x, y);
+      else
+        relativeDirection(g[2], g[3], job.anisotropyRotation, x, y);
       px[3 * t] = 0.5f * (x + 1);
       px[3 * t + 1] = 0.5f * (y + 1);
       px[3 * t + 2] = g[1];
@@ -631,10 +634,12 @@ const scene::ParamTable<ExportParams>& exportTable() {
               "10.8, 10.9); 0: no occlusion (1)");
     t.choice("fit", &ExportParams::fit, {"engine", "plain"},
              "the glTF's metallicRoughness and anisotropy textures (roughness_map, "
-             "anisotropy_map too): engine (fitted per texel so that a stock engine's glTF model "
-             "comes closest to the widened lobe; the anisotropy extension left out where the "
-             "isotropic model with the normal map fits better; MATH.md section 17) or plain "
-             "(the widened lobe as glTF's pair, section 10.2)");
+             "anisotropy_map too) and the targets' roughness and anisotropy: engine (fitted per "
+             "texel so that a stock engine's glTF model comes closest to the widened lobe, and "
+             "so that the mips an engine makes of level 0 come closest to each level's fit; the "
+             "anisotropy extension left out where the isotropic model with the normal map fits "
+             "better; MATH.md section 17) or plain (the widened lobe as glTF's pair, section "
+             "10.2)");
     t.integer("gltf_bits", &ExportParams::gltfBits, 8, 16,
               "bits a channel of the glTF's PNG textures (normal, metallicRoughness, "
               "anisotropy; roughness_map and anisotropy_map too): 8 (what engines read; a "
@@ -794,7 +799,8 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     out.writeLobes(fitted ? fitted->gltf : lobes.gltf, lobes, fitted.has_value());
     if (!job.targets.empty()) {
       EngineTexels engine = engineTexels(w, h, surface.normal, lobes.gltf);
-      if (fitted) fitTargets(engine, job.targets, fitChain, job.base, *fitted);
+      if (fitted)
+        fitTargets(engine, job.targets, fitChain, job.base, *fitted, job.anisotropyRotation);
 #ifdef MDF_HAVE_EMBREE
       if (r.params.occlusionRays > 0) {
         progress.step("occlusion");

@@ -14,7 +14,10 @@ namespace bake {
 std::vector<scratch::SurfaceMap> boxMipChain(const scratch::SurfaceMap& surface) {
   const int levels = scratch::boxMipLevels(surface.width, surface.height);
   std::vector<scratch::SurfaceMap> chain = {surface};
-  for (int l = 1; l < levels; ++l) chain.push_back(scratch::downsample(chain.back()));
+  // Above level 0 the fit reads the normals alone (scratch::levelFits).
+  if (levels > 1)
+    chain.push_back(scratch::downsample({surface.width, surface.height, surface.normal, {}}));
+  for (int l = 2; l < levels; ++l) chain.push_back(scratch::downsample(chain.back()));
   return chain;
 }
 
@@ -23,30 +26,39 @@ scratch::FittedMaps gltfFit(const std::vector<scratch::SurfaceMap>& chain,
   return scratch::fitMipConsistent(chain, base);
 }
 
+void fittedDirection(float c, float s, double rotation, float& x, float& y) {
+  const double a = std::atan2(double(s), double(c)) - rotation, l = std::hypot(c, s);
+  x = float(std::clamp(l * std::cos(a), -1.0, 1.0));
+  y = float(std::clamp(l * std::sin(a), -1.0, 1.0));
+}
+
 void fitTargets(EngineTexels& t, const std::vector<TargetFile>& files,
                 const std::vector<scratch::SurfaceMap>& chain, const scratch::AsLobe& base,
-                const scratch::FittedMaps& gltf) {
+                const scratch::FittedMaps& gltf, double rotation) {
   std::array<bool, 4> wanted{};
   for (const TargetFile& f : files) wanted[size_t(targetLobe(f.target))] = true;
   const size_t texels = size_t(t.width) * size_t(t.height);
   if (wanted[size_t(TargetLobe::Gltf)]) {
     std::vector<float>& g = t.fitted[size_t(TargetLobe::Gltf)];
     g.resize(2 * texels);
-    t.gltfDirection.resize(texels);
+    t.gltfDirection.resize(2 * texels);
     for (size_t k = 0; k < texels; ++k) {
       g[2 * k] = gltf.gltf[4 * k];
       g[2 * k + 1] = gltf.gltf[4 * k + 1];
-      t.gltfDirection[k] = float(std::atan2(double(gltf.gltf[4 * k + 3]), gltf.gltf[4 * k + 2]));
+      fittedDirection(gltf.gltf[4 * k + 2], gltf.gltf[4 * k + 3], rotation, t.gltfDirection[2 * k],
+                      t.gltfDirection[2 * k + 1]);
     }
   }
   const TargetLobe about[] = {TargetLobe::Burley, TargetLobe::Isotropic, TargetLobe::KullaConty};
   if (std::none_of(std::begin(about), std::end(about),
                    [&](TargetLobe m) { return wanted[size_t(m)]; }))
     return;
-  // Every level's widened lobe (section 10.3) as α_lo, α_hi (section 10.2).
-  std::vector<std::vector<float>> lo(chain.size()), hi(chain.size());
-  for (size_t l = 0; l < chain.size(); ++l) {
-    const std::vector<float> g = scratch::materialMaps(chain[l], base).gltf;
+  // Every level's lobe about its normal (section 17.6) as α_lo, α_hi (section 10.2).
+  const std::vector<std::vector<float>> fits =
+      scratch::levelFits(chain, base, scratch::LevelLobe::AboutNormal);
+  std::vector<std::vector<float>> lo(fits.size()), hi(fits.size());
+  for (size_t l = 0; l < fits.size(); ++l) {
+    const std::vector<float>& g = fits[l];
     const size_t n = g.size() / 4;
     lo[l].resize(n);
     hi[l].resize(n);
@@ -59,8 +71,8 @@ void fitTargets(EngineTexels& t, const std::vector<TargetFile>& files,
   for (TargetLobe m : about) {
     if (!wanted[size_t(m)]) continue;
     // Each level in the target's channels: roughness sqrt(α) and the anisotropy.
-    std::vector<std::vector<float>> targets(chain.size());
-    for (size_t l = 0; l < chain.size(); ++l) {
+    std::vector<std::vector<float>> targets(fits.size());
+    for (size_t l = 0; l < fits.size(); ++l) {
       targets[l].resize(2 * lo[l].size());
       tbb::parallel_for(size_t(0), lo[l].size(), [&](size_t k) {
         double alpha = 0, a = 0;

@@ -13,20 +13,26 @@
 namespace bake {
 
 // The levels of `surface` (with its moments) that 2×2 box halving reaches
-// (scratch::boxMipLevels), as scratch::surfaceMips' Box levels, the base first.
+// (scratch::boxMipLevels), as scratch::surfaceMips' Box levels, the base first; the
+// levels above it without moments (the fit reads their normals alone).
 std::vector<scratch::SurfaceMap> boxMipChain(const scratch::SurfaceMap& surface);
 
 // The glTF's textures: scratch::fitMipConsistent on `chain` (boxMipChain).
+// Its direction (cos, sin) turned by -rotation as the anisotropy texture holds it, with its
+// length (the mean an engine's mips take, section 17.6), each component within [-1, 1].
+void fittedDirection(float c, float s, double rotation, float& x, float& y);
 scratch::FittedMaps gltfFit(const std::vector<scratch::SurfaceMap>& chain,
                             const scratch::AsLobe& base);
 
 // Fills t.fitted for the lobe model of each target in `files` and t.gltfDirection: the gltf
-// target the glTF's own fit `gltf` (its roughness and strength, its direction); Unreal,
-// Unity and Godot, which shade about the normal map's normal, the widened lobe of every
-// level of `chain` (section 10.3) in the target's terms (section 10.7), roughness and
-// anisotropy made consistent with their box mips (section 17.6).
+// target the glTF's own fit `gltf` (its roughness and strength, its direction as
+// fittedDirection writes it); Unreal,
+// Unity and Godot, which shade about the normal map's normal, the lobe of every level of
+// `chain` about its normal (scratch::levelFits) in the target's terms (section 10.7),
+// roughness and anisotropy made consistent with their box mips (section 17.6). `chain`:
+// boxMipChain.
 void fitTargets(EngineTexels& t, const std::vector<TargetFile>& files,
                 const std::vector<scratch::SurfaceMap>& chain, const scratch::AsLobe& base,
-                const scratch::FittedMaps& gltf);
+                const scratch::FittedMaps& gltf, double rotation);
 
 }  // namespace bake

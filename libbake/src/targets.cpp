@@ -221,8 +221,7 @@ void packTargetImage(const TargetFile& f, const EngineTexels& t, double rotation
     alpha = double(fitted[2 * k]) * fitted[2 * k];
     a = fitted[2 * k + 1];
   };
-  const std::vector<float>& direction =
-      model == TargetLobe::Gltf && !t.gltfDirection.empty() ? t.gltfDirection : t.direction;
+  const bool fittedAxis = model == TargetLobe::Gltf && !t.gltfDirection.empty();
   enum class Pack { Normal, Orm, Mask, GltfAnisotropy, Anisotropy, Tangent, Flowmap };
   const Pack pack = map == "normal"                                 ? Pack::Normal
                     : map == "orm"                                  ? Pack::Orm
@@ -243,7 +242,11 @@ void packTargetImage(const TargetFile& f, const EngineTexels& t, double rotation
       // to the bit).
       float x = 0, y = 0;
       if (pack == Pack::GltfAnisotropy || pack == Pack::Tangent || pack == Pack::Flowmap)
-        axis(direction[k] - (pack == Pack::GltfAnisotropy ? rotation : 0), x, y);
+        axis(t.direction[k] - (pack == Pack::GltfAnisotropy ? rotation : 0), x, y);
+      if (pack == Pack::GltfAnisotropy && fittedAxis) {
+        x = t.gltfDirection[2 * k];
+        y = t.gltfDirection[2 * k + 1];
+      }
       switch (pack) {
         case Pack::Normal:
           p[0] = encode(t.normal[3 * k]);

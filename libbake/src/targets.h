@@ -48,7 +48,8 @@ struct EngineTexels {
   // [export] fit = "engine" (MATH.md section 17.6): per TargetLobe, 2 floats a texel, the
   // roughness sqrt(α) and the anisotropy the target's channels hold, made consistent with
   // the engine's box mips; empty: both from alphaLo and alphaHi. gltfDirection: the gltf
-  // target's rough axis (radians, as direction); empty: direction.
+  // target's rough axis, 2 floats a texel as its anisotropy texture holds it (turned by
+  // the material's rotation, its length kept); empty: direction.
   std::array<std::vector<float>, 4> fitted;
   std::vector<float> gltfDirection;
 };

@@ -20,17 +20,6 @@ double det(const SlopeCovariance& c) {
   return c.xx * c.yy - c.xy * c.xy;
 }
 
-// c with its eigenvalues limited to glTF's range (α <= 1), as the written lobe holds it.
-SlopeCovariance clampedToGltf(const SlopeCovariance& c) {
-  const double m = 0.5 * (c.xx + c.yy), d = 0.5 * (c.xx - c.yy);
-  const double r = std::hypot(d, c.xy);
-  const double hi = std::min(m + r, kMaxGltfVariance), lo = std::min(m - r, kMaxGltfVariance);
-  if (r <= 0) return {hi, hi, 0};
-  // The projector on λ+'s axis is (I + (c - m I) / r) / 2.
-  const double px = 0.5 * (1 + d / r), py = 0.5 * (1 - d / r), pxy = 0.5 * c.xy / r;
-  return {lo + (hi - lo) * px, lo + (hi - lo) * py, (hi - lo) * pxy};
-}
-
 // ∫ (p - q)² / ∫ p² for the 2D Gaussians p = N(μ, s) and q = N(0, k) (section 17.3):
 // ∫ p² = 1 / (4π sqrt|s|), ∫ p q = N(μ; 0, s + k).
 double relativeL2(double mx, double my, const SlopeCovariance& s, const SlopeCovariance& k) {
@@ -50,6 +39,35 @@ void writeLobe(const GltfLobe& g, float* q) {
 }
 
 }  // namespace
+
+SlopeCovariance clampedToGltf(const SlopeCovariance& c) {
+  const double m = 0.5 * (c.xx + c.yy), d = 0.5 * (c.xx - c.yy);
+  const double r = std::hypot(d, c.xy);
+  const double hi = std::min(m + r, kMaxGltfVariance), lo = std::min(m - r, kMaxGltfVariance);
+  if (r <= 0) return {hi, hi, 0};
+  // The projector on λ+'s axis is (I + (c - m I) / r) / 2.
+  const double px = 0.5 * (1 + d / r), py = 0.5 * (1 - d / r), pxy = 0.5 * c.xy / r;
+  return {lo + (hi - lo) * px, lo + (hi - lo) * py, (hi - lo) * pxy};
+}
+
+TexelTarget texelTarget(const float* n, const float* moments, const SlopeCovariance& b) {
+  const Vec3 nv{n[0], n[1], n[2]};
+  TexelTarget t;
+  // The widened lobe about n̄ in its frame, S' = Σ + J C Jᵀ (section 10.3).
+  const SlopeCovariance c = covarianceInNormalFrame(momentCovariance(moments), nv);
+  const SlopeCovariance sn = {b.xx + c.xx, b.yy + c.yy, b.xy + c.xy};
+  t.inNormalFrame = sn;
+  // The same lobe in macro slopes: mean s̄, covariance J⁻¹ S' J⁻ᵀ (section 17.2).
+  const NormalFrameJacobian j = normalFrameJacobian(nv);
+  const double dj = j.j11 * j.j22 - j.j12 * j.j21;
+  const double i11 = j.j22 / dj, i12 = -j.j12 / dj, i21 = -j.j21 / dj, i22 = j.j11 / dj;
+  const double a11 = i11 * sn.xx + i12 * sn.xy, a12 = i11 * sn.xy + i12 * sn.yy;
+  const double a21 = i21 * sn.xx + i22 * sn.xy, a22 = i21 * sn.xy + i22 * sn.yy;
+  t.macro = {a11 * i11 + a12 * i12, a21 * i21 + a22 * i22, a11 * i21 + a12 * i22};
+  t.mx = nv.x / nv.z;
+  t.my = nv.y / nv.z;
+  return t;
+}
 
 FittedMaps fitStockMaps(const SurfaceMap& map, const AsLobe& base, StockModel model) {
   const size_t texels = size_t(map.width) * size_t(map.height);
@@ -73,20 +91,9 @@ FittedMaps fitStockMaps(const SurfaceMap& map, const AsLobe& base, StockModel mo
   tbb::parallel_for(size_t(0), blocks, [&](size_t blk) {
     double se = 0, si = 0;
     for (size_t t = blk * kBlock, end = std::min(texels, t + kBlock); t < end; ++t) {
-      const float* n = &map.normal[3 * t];
-      const Vec3 nv{n[0], n[1], n[2]};
-      // The target: the widened lobe about n̄ in its frame, S' = Σ + J C Jᵀ (section 10.3).
-      const SlopeCovariance c = covarianceInNormalFrame(momentCovariance(&map.moments[5 * t]), nv);
-      const SlopeCovariance sn = {b.xx + c.xx, b.yy + c.yy, b.xy + c.xy};
-      // The same lobe in macro slopes: mean s̄, covariance J⁻¹ S' J⁻ᵀ (section 17.2).
-      const NormalFrameJacobian j = normalFrameJacobian(nv);
-      const double dj = j.j11 * j.j22 - j.j12 * j.j21;
-      const double i11 = j.j22 / dj, i12 = -j.j12 / dj, i21 = -j.j21 / dj, i22 = j.j11 / dj;
-      const double a11 = i11 * sn.xx + i12 * sn.xy, a12 = i11 * sn.xy + i12 * sn.yy;
-      const double a21 = i21 * sn.xx + i22 * sn.xy, a22 = i21 * sn.xy + i22 * sn.yy;
-      const SlopeCovariance sg = {a11 * i11 + a12 * i12, a21 * i21 + a22 * i22,
-                                  a11 * i21 + a12 * i22};
-      const double mx = nv.x / nv.z, my = nv.y / nv.z;
+      const TexelTarget target = texelTarget(&map.normal[3 * t], &map.moments[5 * t], b);
+      const SlopeCovariance &sn = target.inNormalFrame, &sg = target.macro;
+      const double mx = target.mx, my = target.my;
       // Extension: one lobe about z of the target's second moment about z.
       const SlopeCovariance k = {sg.xx + mx * mx, sg.yy + my * my, sg.xy + mx * my};
       se += relativeL2(mx, my, sg, clampedToGltf(k));

@@ -163,6 +163,49 @@ TEST(FitMips, AFlatMapFitsThePlainMapsBitForBit) {
   }
 }
 
+// A 2×2 map of three flat texels and one steep wall (no spread in any), an isotropic base
+// of slope variance v: level 1's mixture is the flat peak N(0, v I) of weight 3/4 and the
+// wall far off it, whose overlap with any narrow lobe is nil. The L2-best lobe about z is
+// then k I with k = v / (2 sqrt(3/4) - 1) (section 17.6), not the second moment's.
+TEST(FitMips, ALevelsFitIsTheL2BestLobeOfItsMixture) {
+  const double e = 400, v = 1 / (e - 1), th = 1.2;
+  scratch::SurfaceMap m;
+  m.width = m.height = 2;
+  for (int t = 0; t < 4; ++t) {
+    const double sx = t == 3 ? std::tan(th) : 0;
+    const float nx = t == 3 ? float(std::sin(th)) : 0.0f, nz = t == 3 ? float(std::cos(th)) : 1.0f;
+    m.normal.insert(m.normal.end(), {nx, 0.0f, nz});
+    m.moments.insert(m.moments.end(), {float(sx), 0.0f, float(sx * sx), 0.0f, 0.0f});
+  }
+  const Levels fits =
+      scratch::levelFits(scratch::surfaceMips(m), {e, e, 0}, scratch::LevelLobe::Extension);
+  ASSERT_EQ(fits.size(), 2u);
+  const double k = v / (2 * std::sqrt(0.75) - 1);
+  EXPECT_NEAR(fits[1][0], std::sqrt(std::sqrt(2 * k)), 1e-4);
+  EXPECT_NEAR(fits[1][1], 0, 1e-3);  // isotropic
+  // The second moment about z would be rough (α = 1 on the wall's axis): far from it.
+  EXPECT_LT(fits[1][0], 0.4);
+}
+
+// One lobe everywhere: every level's mixture is that lobe, and about the normal its fit is
+// the lobe itself.
+TEST(FitMips, AUniformMapsLevelsFitTheirOwnLobeAboutTheNormal) {
+  scratch::SurfaceMap m;
+  m.width = m.height = 8;
+  const double th = 0.3, sx = std::tan(th);
+  for (int t = 0; t < 64; ++t) {
+    m.normal.insert(m.normal.end(), {float(std::sin(th)), 0.0f, float(std::cos(th))});
+    m.moments.insert(m.moments.end(), {float(sx), 0.0f, float(sx * sx + 0.002), 0.001f, 0.0002f});
+  }
+  const scratch::AsLobe base{300, 20, 0.4};
+  const Levels fits =
+      scratch::levelFits(scratch::surfaceMips(m), base, scratch::LevelLobe::AboutNormal);
+  ASSERT_EQ(fits.size(), 4u);
+  for (size_t l = 1; l < fits.size(); ++l)
+    for (size_t t = 0; t < fits[l].size(); ++t)
+      EXPECT_NEAR(fits[l][t], fits[0][t % 4], 2e-4) << "level " << l << " channel " << t % 4;
+}
+
 TEST(FitMips, OnPitsTheEnginesMipsComeCloserToEveryLevelsFitOnAnyThreadCount) {
   const scratch::SurfaceMap m = pittedMap(128);
   const scratch::AsLobe base{200, 10, 0};
@@ -177,10 +220,13 @@ TEST(FitMips, OnPitsTheEnginesMipsComeCloserToEveryLevelsFitOnAnyThreadCount) {
   // The per-level targets, and the engine's mips of each level 0.
   const scratch::FittedMaps level0 = scratch::fitForStockEngine(m, base);
   ASSERT_EQ(all.model, level0.model);
-  Levels targets;
-  for (const auto& level : chain)
-    targets.push_back(scratch::fitStockMaps(level, base, all.model).gltf);
+  const Levels targets = scratch::levelFits(chain, base,
+                                            all.model == scratch::StockModel::Extension
+                                                ? scratch::LevelLobe::Extension
+                                                : scratch::LevelLobe::Isotropic);
+  ASSERT_EQ(targets.size(), chain.size());
   for (int c : {0, 1}) {
+    // (The direction's channels are fitted in the material's frame: not compared here.)
     const double fitted = objective(all.gltf, targets, 128, 128, 4, c);
     const double own = objective(level0.gltf, targets, 128, 128, 4, c);
     RecordProperty(c == 0 ? "roughness" : "strength",

@@ -348,9 +348,9 @@ TEST(ExportTargets, ANormalMapFilesOcclusionIsThatOfItsIntegratedHeight) {
 // [export] fit = "engine" (the default) with every target: each target's roughness and
 // anisotropy channels hold the fit of MATH.md section 17.6, recomputed here: the gltf
 // target the glTF's own textures (scratch::fitMipConsistent), Unreal, Unity and Godot the
-// widened lobe of every box mip level in the target's terms (section 10.7) made
-// consistent with the engine's mips (scratch::mipConsistentBase). Its box mips then come
-// closer to each level's lobe than those of the plain level 0 do.
+// lobe of every box mip level about its normal (scratch::levelFits) in the target's terms
+// (section 10.7) made consistent with the engine's mips (scratch::mipConsistentBase). Its
+// box mips then come closer to each level's lobe than those of the plain level 0 do.
 TEST(ExportTargets, EachTargetsFittedChannelsReadBack) {
   const fs::path dir = scratchDir("export-targets-fit");
   bake::ExportRequest r = requestOf(
@@ -359,9 +359,10 @@ TEST(ExportTargets, EachTargetsFittedChannelsReadBack) {
       dir);
   r.roughnessMap = dir / "gltf_rough.png";
   r.anisotropyMap = dir / "gltf_aniso.png";
-  bake::runExport(r, bake::Progress::none());
+  const bake::StageResult result = bake::runExport(r, bake::Progress::none());
+  const double rotation = result.summary["anisotropyRotation"].get<double>();
 
-  // The surface as the export draws it, its box mips and each level's widened lobe.
+  // The surface as the export draws it, its box mips and each level's lobe.
   const scene::ResolvedPits& rp = r.scene.pits->resolved;
   scratch::RasterOptions ro = rp.raster;
   ro.wantMoments = true;
@@ -375,8 +376,8 @@ TEST(ExportTargets, EachTargetsFittedChannelsReadBack) {
   // Per model, each level's (sqrt α, a) (MATH.md 10.7) and the consistent level 0.
   enum { KullaConty, Burley, Isotropic };
   std::array<std::vector<std::vector<float>>, 3> levels;
-  for (const scratch::SurfaceMap& level : chain) {
-    const std::vector<float> g = scratch::materialMaps(level, base).gltf;
+  for (const std::vector<float>& g :
+       scratch::levelFits(chain, base, scratch::LevelLobe::AboutNormal)) {
     for (auto& l : levels) l.emplace_back(g.size() / 2);
     for (size_t k = 0; k < g.size() / 4; ++k) {
       const double lo = double(g[4 * k]) * g[4 * k], s = g[4 * k + 1];
@@ -409,14 +410,22 @@ TEST(ExportTargets, EachTargetsFittedChannelsReadBack) {
   ASSERT_EQ(size_t(gltfOrm.width) * size_t(gltfOrm.height), texels);
   const double q = 0.5 * kQ16 + 1e-6;
   double moved = 0;
+  size_t shorter = 0;  // directions the fit shortened (their weight in the engine's mean)
   for (size_t t = 0; t < texels; ++t) {
     // The gltf target: the glTF's own textures, roughness, strength and direction.
     EXPECT_NEAR(gltfOrm.pixels[3 * t + 1], gltf.gltf[4 * t], q) << t;
     EXPECT_NEAR(rough.pixels[3 * t + 1], gltf.gltf[4 * t], q) << t;
     EXPECT_NEAR(gltfA.pixels[3 * t + 2], gltf.gltf[4 * t + 1], q) << t;
     EXPECT_NEAR(aniso.pixels[3 * t + 2], gltf.gltf[4 * t + 1], q) << t;
+    // The direction with its length (section 17.6), the same in both.
     for (int c = 0; c < 2; ++c)
       EXPECT_NEAR(gltfA.pixels[3 * t + size_t(c)], aniso.pixels[3 * t + size_t(c)], 2 * kQ16);
+    const double a = std::atan2(double(gltf.gltf[4 * t + 3]), double(gltf.gltf[4 * t + 2])) -
+                     rotation,
+                 len = std::hypot(double(gltf.gltf[4 * t + 2]), double(gltf.gltf[4 * t + 3]));
+    EXPECT_NEAR(2.0 * gltfA.pixels[3 * t] - 1, std::clamp(len * std::cos(a), -1.0, 1.0), 2 * q);
+    EXPECT_NEAR(2.0 * gltfA.pixels[3 * t + 1] - 1, std::clamp(len * std::sin(a), -1.0, 1.0), 2 * q);
+    shorter += len < 0.9;
     // Kulla and Conty's: Unreal's and HDRP's roughness (smoothness) and anisotropy.
     const float* kc = &fit[KullaConty][2 * t];
     EXPECT_NEAR(unrealOrm.pixels[3 * t + 1], kc[0], q) << t;
@@ -430,6 +439,7 @@ TEST(ExportTargets, EachTargetsFittedChannelsReadBack) {
     moved = std::max(moved, std::abs(double(kc[0]) - levels[KullaConty][0][2 * t]));
   }
   EXPECT_GT(moved, 0.02) << "the fit equals level 0's lobe: the check proves nothing";
+  EXPECT_GT(shorter, 0u) << "no direction fitted: the length check proves nothing";
   // What an engine's box mips of Unreal's roughness show against each level's lobe: the
   // fitted level 0 closer in total than the plain one.
   const auto error = [&](std::vector<float> level0) {

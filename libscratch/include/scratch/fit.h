@@ -33,6 +33,19 @@ struct FittedMaps {
   double extensionError = 0, isotropicError = 0;  // the mean over the texels
 };
 
+// A texel's target (section 17.1): the lobe widened by its slope moments about its unit
+// normal n̄, S' = Σ + J C Jᵀ in n̄'s frame, and the same in macro slopes, centred at
+// s̄ = (n̄.x, n̄.y) / n̄.z with covariance J⁻¹ S' J⁻ᵀ (section 17.2). `base`: Σ.
+struct TexelTarget {
+  SlopeCovariance inNormalFrame, macro;
+  double mx = 0, my = 0;
+};
+TexelTarget texelTarget(const float* normal, const float* moments, const SlopeCovariance& base);
+
+// c with its eigenvalues limited to glTF's range (α <= 1, slope variance 1/2 an axis), as
+// the written lobe holds it.
+SlopeCovariance clampedToGltf(const SlopeCovariance& c);
+
 // The fit of one level (a base or a mip level with its moments, mips.h) for `model`.
 // Throws std::invalid_argument as materialMaps. Parallel (TBB); the result does not
 // depend on the thread count (the error sums are reduced in a fixed order).

@@ -30,10 +30,24 @@ std::vector<float> mipConsistentBase(const std::vector<std::vector<float>>& targ
                                      int height, int channels, const std::vector<int>& fitted,
                                      float lo, float hi);
 
+// The lobe each level's fit is for: the extension's about z; core glTF's isotropic one
+// about the level's normal; an anisotropic one about the level's normal, as Unreal,
+// Unity and Godot shade (their frames orthonormal about the normal, MATH.md 10.7).
+enum class LevelLobe { Extension, Isotropic, AboutNormal };
+
+// What every level of `chain` that boxMipLevels reaches (box mips with the moments of
+// level 0; the other levels' normals alone are read) should show, 4 floats a texel as
+// MaterialMaps::gltf. Level 0: fitStockMaps for Extension and Isotropic, materialMaps' widened lobe
+// for AboutNormal. Level l >= 1: the stock lobe (centred at z, or at the level's normal) closest in
+// L2 to the mixture of its four texels' targets on level l - 1 (level 0's: texelTarget; above,
+// their fits), by a fixed point of its normal equations (MATH.md 17.6). Throws as
+// fitStockMaps. Parallel (TBB); the result does not depend on the thread count.
+std::vector<std::vector<float>> levelFits(const std::vector<SurfaceMap>& chain, const AsLobe& base,
+                                          LevelLobe lobe);
+
 // fitForStockEngine on chain[0] (the model chosen at level 0, both models' errors there),
-// its roughness and strength made mip-consistent with the fit of every level of `chain`
-// (surfaceMips with moments, MipFilter::Box) that boxMipLevels reaches; the direction is
-// level 0's fit. Throws as fitStockMaps.
+// its roughness and strength made mip-consistent (mipConsistentBase) with levelFits for
+// that model on every level that boxMipLevels reaches; the direction is level 0's fit.
 FittedMaps fitMipConsistent(const std::vector<SurfaceMap>& chain, const AsLobe& base);
 
 }  // namespace scratch
