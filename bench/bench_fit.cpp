@@ -104,12 +104,14 @@ void level0(benchmark::State& state) {
 }
 
 void consistent(benchmark::State& state) {
-  const scratch::SurfaceMap& m = baseMap();
+  // Level 0 as the export hands it over (moved into the chain, not copied).
+  std::vector<scratch::SurfaceMap> levels = {baseMap()};
   double cpu = 0;
   for (auto _ : state) {
     const double c0 = cpuSeconds();
     // As bake::boxMipChain: above level 0 the normals alone.
-    std::vector<scratch::SurfaceMap> levels = {m};
+    levels.resize(1);
+    const scratch::SurfaceMap& m = levels[0];
     levels.push_back(scratch::downsample({m.width, m.height, m.normal, {}}));
     while (levels.back().width > 1) levels.push_back(scratch::downsample(levels.back()));
     const scratch::FittedMaps f = scratch::fitMipConsistent(levels, kBase);

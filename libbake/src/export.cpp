@@ -787,20 +787,24 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     std::vector<scratch::SurfaceMap> fitChain;
     if (r.params.fit == "engine" && (!r.roughnessMap.empty() || !r.anisotropyMap.empty() ||
                                      !r.gltf.empty() || !job.targets.empty())) {
-      fitChain = boxMipChain(surface);
+      fitChain = boxMipChain(std::move(surface));
       fitted = gltfFit(fitChain, job.base);
       job.anisotropyExtension = fitted->model == scratch::StockModel::Extension;
       computed.push_back("fit");
     }
+    if (fitted && job.targets.empty()) surface = std::move(fitChain[0]);  // held for the fit
     lobeSeconds = since(t2);
     advance(progress, 1);
     const auto tw = std::chrono::steady_clock::now();
     progress.step("writing");
     out.writeLobes(fitted ? fitted->gltf : lobes.gltf, lobes, fitted.has_value());
     if (!job.targets.empty()) {
-      EngineTexels engine = engineTexels(w, h, surface.normal, lobes.gltf);
-      if (fitted)
+      EngineTexels engine =
+          engineTexels(w, h, fitChain.empty() ? surface.normal : fitChain[0].normal, lobes.gltf);
+      if (fitted) {
         fitTargets(engine, job.targets, fitChain, job.base, *fitted, job.anisotropyRotation);
+        surface = std::move(fitChain[0]);  // the chain held it for the fit
+      }
 #ifdef MDF_HAVE_EMBREE
       if (r.params.occlusionRays > 0) {
         progress.step("occlusion");

@@ -11,12 +11,14 @@
 
 namespace bake {
 
-std::vector<scratch::SurfaceMap> boxMipChain(const scratch::SurfaceMap& surface) {
+std::vector<scratch::SurfaceMap> boxMipChain(scratch::SurfaceMap surface) {
   const int levels = scratch::boxMipLevels(surface.width, surface.height);
-  std::vector<scratch::SurfaceMap> chain = {surface};
+  std::vector<scratch::SurfaceMap> chain;
+  chain.reserve(size_t(levels));
+  chain.push_back(std::move(surface));
+  const scratch::SurfaceMap& top = chain[0];
   // Above level 0 the fit reads the normals alone (scratch::levelFits).
-  if (levels > 1)
-    chain.push_back(scratch::downsample({surface.width, surface.height, surface.normal, {}}));
+  if (levels > 1) chain.push_back(scratch::downsample({top.width, top.height, top.normal, {}}));
   for (int l = 2; l < levels; ++l) chain.push_back(scratch::downsample(chain.back()));
   return chain;
 }

@@ -14,8 +14,9 @@ namespace bake {
 
 // The levels of `surface` (with its moments) that 2×2 box halving reaches
 // (scratch::boxMipLevels), as scratch::surfaceMips' Box levels, the base first; the
-// levels above it without moments (the fit reads their normals alone).
-std::vector<scratch::SurfaceMap> boxMipChain(const scratch::SurfaceMap& surface);
+// levels above it without moments (the fit reads their normals alone). Pass the surface
+// by std::move to spare a copy (and take chain[0] back after).
+std::vector<scratch::SurfaceMap> boxMipChain(scratch::SurfaceMap surface);
 
 // The glTF's textures: scratch::fitMipConsistent on `chain` (boxMipChain).
 // Its direction (cos, sin) turned by -rotation as the anisotropy texture holds it, with its

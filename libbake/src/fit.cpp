@@ -15,9 +15,9 @@ scratch::FittedMaps engineFit(const scene::Scene& s) {
       s.pits ? std::make_unique<SurfaceSource>(scene::resolveScenePits(*s.pits), moments)
              : std::make_unique<SurfaceSource>(s.normalMapFile, s.normalMapDirectX);
   source->need(moments);
-  const scratch::SurfaceMap map = scratch::surfaceFromRaster(source->drawn(Progress::none())->maps);
+  scratch::SurfaceMap map = scratch::surfaceFromRaster(source->drawn(Progress::none())->maps);
   const scratch::AsLobe base{s.ex, s.ey, s.brushingDeg * std::numbers::pi / 180};
-  return gltfFit(boxMipChain(map), base);
+  return gltfFit(boxMipChain(std::move(map)), base);
 }
 
 }  // namespace bake

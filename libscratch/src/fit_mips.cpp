@@ -25,63 +25,72 @@ void forRows(int h, F&& row) {
   });
 }
 
-// The channel's solution (section 17.6): b = Σ_l rep_l(y_l), β_l its box means, then
-// x_{L-1} = β_{L-1} / L and x_k = up(x_{k+1}) + (β_k - up(β_{k+1})) / (k + 1).
-std::vector<double> solveChannel(const std::vector<std::vector<float>>& targets, int width,
-                                 int height, int channels, int c) {
+// The channel's solution (section 17.6) on levels 1 and up, x_1 .. x_{L-1}: with S_0 = y_0 and
+// S_{k+1} = box(S_k) + y_{k+1} (the box means of b = Σ_l rep_l(y_l) on level k are S_k plus
+// the finer levels' constants), x_{L-1} = S_{L-1} / L and x_k = up(x_{k+1}) +
+// (S_k - up(box S_k)) / (k + 1). Level 0's x_0 = y_0 + up(x_1 - box y_0) is left to the
+// caller, which writes it in place.
+struct ChannelSolution {
+  Pyramid x;        // x[k] for k >= 1 (x[0] empty)
+  Pyramid boxOfY0;  // box(y_0) on level 1 (boxOfY0[1])
+};
+
+ChannelSolution solveChannel(const std::vector<std::vector<float>>& targets, int width, int height,
+                             int channels, int c) {
   const int levels = int(targets.size());
   const auto w = [&](int l) { return width >> l; };
   const auto h = [&](int l) { return height >> l; };
-  // b, pushed down from the coarsest level: acc_l = y_l + up(acc_{l+1}).
-  std::vector<double> acc(size_t(w(levels - 1)) * size_t(h(levels - 1)));
-  for (size_t p = 0; p < acc.size(); ++p)
-    acc[p] = double(targets[size_t(levels - 1)][p * size_t(channels) + size_t(c)]);
-  for (int l = levels - 2; l >= 0; --l) {
-    std::vector<double> next(size_t(w(l)) * size_t(h(l)));
-    const std::vector<float>& y = targets[size_t(l)];
-    forRows(h(l), [&](int j) {
-      for (int i = 0; i < w(l); ++i) {
-        const size_t p = size_t(j) * size_t(w(l)) + size_t(i);
-        next[p] = double(y[p * size_t(channels) + size_t(c)]) +
-                  acc[size_t(j / 2) * size_t(w(l + 1)) + size_t(i / 2)];
-      }
-    });
-    acc = std::move(next);
-  }
-  // β_0 = b, β_{l+1} = box(β_l).
-  Pyramid beta(static_cast<size_t>(levels));
-  beta[0] = std::move(acc);
-  for (int l = 1; l < levels; ++l) {
-    std::vector<double>& out = beta[size_t(l)];
-    const std::vector<double>& in = beta[size_t(l - 1)];
-    out.resize(size_t(w(l)) * size_t(h(l)));
-    forRows(h(l), [&](int j) {
-      const size_t r0 = size_t(2 * j) * size_t(w(l - 1)), r1 = r0 + size_t(w(l - 1));
-      for (int i = 0; i < w(l); ++i) {
-        const size_t a = size_t(2 * i);
-        out[size_t(j) * size_t(w(l)) + size_t(i)] =
-            0.25 * ((in[r0 + a] + in[r0 + a + 1]) + (in[r1 + a] + in[r1 + a + 1]));
-      }
-    });
-  }
-  // The pull-push down: each Haar detail of b divided by the number of levels that see it.
-  std::vector<double> x = beta[size_t(levels - 1)];
-  for (double& v : x) v /= double(levels);
-  for (int k = levels - 2; k >= 0; --k) {
-    std::vector<double> next(size_t(w(k)) * size_t(h(k)));
-    const std::vector<double>& bk = beta[size_t(k)];
-    const std::vector<double>& bp = beta[size_t(k + 1)];
-    const double n = double(k + 1);
+  const auto y = [&](int l, size_t p) {
+    return double(targets[size_t(l)][p * size_t(channels) + size_t(c)]);
+  };
+  // S_k for k >= 1, and box(y_0).
+  Pyramid sum(static_cast<size_t>(levels));
+  ChannelSolution out;
+  out.boxOfY0.resize(2);
+  out.boxOfY0[1].resize(size_t(w(1)) * size_t(h(1)));
+  for (int k = 1; k < levels; ++k) {
+    std::vector<double>& sk = sum[size_t(k)];
+    sk.resize(size_t(w(k)) * size_t(h(k)));
+    const int wa = w(k - 1);
     forRows(h(k), [&](int j) {
+      const size_t r0 = size_t(2 * j) * size_t(wa), r1 = r0 + size_t(wa);
       for (int i = 0; i < w(k); ++i) {
-        const size_t p = size_t(j) * size_t(w(k)) + size_t(i);
-        const size_t q = size_t(j / 2) * size_t(w(k + 1)) + size_t(i / 2);
-        next[p] = x[q] + (bk[p] - bp[q]) / n;
+        const size_t a = size_t(2 * i), p = size_t(j) * size_t(w(k)) + size_t(i);
+        double b;
+        if (k == 1) {
+          b = 0.25 * ((y(0, r0 + a) + y(0, r0 + a + 1)) + (y(0, r1 + a) + y(0, r1 + a + 1)));
+          out.boxOfY0[1][p] = b;
+        } else {
+          const std::vector<double>& s = sum[size_t(k - 1)];
+          b = 0.25 * ((s[r0 + a] + s[r0 + a + 1]) + (s[r1 + a] + s[r1 + a + 1]));
+        }
+        sk[p] = b + y(k, p);
       }
     });
-    x = std::move(next);
   }
-  return x;
+  // The pull-push down to level 1: each Haar detail of b divided by the number of levels
+  // that see it.
+  out.x.resize(static_cast<size_t>(levels));
+  std::vector<double>& top = out.x[size_t(levels - 1)];
+  top = sum[size_t(levels - 1)];
+  for (double& v : top) v /= double(levels);
+  for (int k = levels - 2; k >= 1; --k) {
+    std::vector<double>& xk = out.x[size_t(k)];
+    xk.resize(size_t(w(k)) * size_t(h(k)));
+    const std::vector<double>& sk = sum[size_t(k)];
+    const std::vector<double>& xp = out.x[size_t(k + 1)];
+    const double n = double(k + 1);
+    const int wk = w(k), wp = w(k + 1);
+    forRows(h(k) / 2, [&](int jp) {
+      for (int ip = 0; ip < wp; ++ip) {
+        const size_t q = size_t(jp) * size_t(wp) + size_t(ip);
+        const size_t r0 = size_t(2 * jp) * size_t(wk) + size_t(2 * ip), r1 = r0 + size_t(wk);
+        const double mean = 0.25 * ((sk[r0] + sk[r0 + 1]) + (sk[r1] + sk[r1 + 1]));
+        for (size_t p : {r0, r0 + 1, r1, r1 + 1}) xk[p] = xp[q] + (sk[p] - mean) / n;
+      }
+    });
+  }
+  return out;
 }
 
 }  // namespace
@@ -110,10 +119,25 @@ std::vector<float> mipConsistentBase(const std::vector<std::vector<float>>& targ
     if (c < 0 || c >= channels)
       throw std::invalid_argument("mipConsistentBase: no channel " + std::to_string(c));
   std::vector<float> out = targets[0];
+  if (levels == 1) {
+    for (int c : fitted)
+      for (size_t p = size_t(c); p < out.size(); p += size_t(channels))
+        out[p] = std::clamp(out[p], lo, hi);
+    return out;
+  }
   for (int c : fitted) {
-    const std::vector<double> x = solveChannel(targets, width, height, channels, c);
-    for (size_t p = 0; p < x.size(); ++p)
-      out[p * size_t(channels) + size_t(c)] = std::clamp(float(x[p]), lo, hi);
+    const ChannelSolution x = solveChannel(targets, width, height, channels, c);
+    const std::vector<double>& x1 = x.x[1];
+    const std::vector<double>& b1 = x.boxOfY0[1];
+    const int w1 = width >> 1;
+    // x_0 = y_0 + up(x_1 - box y_0).
+    forRows(height, [&](int j) {
+      for (int i = 0; i < width; ++i) {
+        const size_t p = (size_t(j) * size_t(width) + size_t(i)) * size_t(channels) + size_t(c);
+        const size_t q = size_t(j / 2) * size_t(w1) + size_t(i / 2);
+        out[p] = std::clamp(float(double(targets[0][p]) + (x1[q] - b1[q])), lo, hi);
+      }
+    });
   }
   return out;
 }
@@ -181,12 +205,12 @@ SlopeCovariance l2Steps(const Component* c, int count, double mx, double my, Slo
 }
 
 // The N(m, K) closest in L2 to the equal-weight mixture of `c` (section 17.6): the fixed
-// point from two starts, the mixture's second moment about m (near the optimum where
+// point from one of two starts, the mixture's second moment about m (near the optimum where
 // offsets dominate) and the mean of the components' covariances weighted by how near m
-// each lies in its own spread, exp(-½ dᵀ (2 S)⁻¹ d) (near it where a narrow peak does),
-// the one of lower objective kept.
+// each lies in its own spread, exp(-½ dᵀ (2 S)⁻¹ d) (near it where a narrow peak does):
+// from the one of lower objective.
 SlopeCovariance l2Fit(const Component* c, int count, double mx, double my) {
-  constexpr int kSteps = 6;
+  constexpr int kSteps = 4;
   const double w = 1.0 / count;
   SlopeCovariance moment, spread;
   double near = 0;
@@ -206,9 +230,10 @@ SlopeCovariance l2Fit(const Component* c, int count, double mx, double my) {
   }
   spread =
       near > 0 ? SlopeCovariance{spread.xx / near, spread.yy / near, spread.xy / near} : moment;
-  const SlopeCovariance a = l2Steps(c, count, mx, my, clampedToGltf(moment), kSteps);
-  const SlopeCovariance b = l2Steps(c, count, mx, my, clampedToGltf(spread), kSteps);
-  return l2Objective(c, count, mx, my, b) < l2Objective(c, count, mx, my, a) ? b : a;
+  const SlopeCovariance a = clampedToGltf(moment), b = clampedToGltf(spread);
+  return l2Steps(c, count, mx, my,
+                 l2Objective(c, count, mx, my, b) < l2Objective(c, count, mx, my, a) ? b : a,
+                 kSteps);
 }
 
 void writeGltf(const GltfLobe& g, float* q) {
@@ -221,16 +246,19 @@ void writeGltf(const GltfLobe& g, float* q) {
 }  // namespace
 
 std::vector<std::vector<float>> levelFits(const std::vector<SurfaceMap>& chain, const AsLobe& base,
-                                          LevelLobe lobe) {
+                                          LevelLobe lobe, const std::vector<float>* level0) {
   if (chain.empty()) throw std::invalid_argument("levelFits: no levels");
   const SurfaceMap& top = chain[0];
   std::vector<std::vector<float>> out;
-  out.push_back(lobe == LevelLobe::AboutNormal
-                    ? materialMaps(top, base).gltf
-                    : fitStockMaps(top, base,
-                                   lobe == LevelLobe::Extension ? StockModel::Extension
-                                                                : StockModel::Isotropic)
-                          .gltf);
+  if (level0)
+    out.push_back(*level0);
+  else if (lobe == LevelLobe::AboutNormal)
+    out.push_back(materialMaps(top, base).gltf);
+  else
+    out.push_back(
+        fitStockMaps(top, base,
+                     lobe == LevelLobe::Extension ? StockModel::Extension : StockModel::Isotropic)
+            .gltf);
   const bool aboutNormal = lobe != LevelLobe::Extension;
   // Level 0's targets as components, in macro slopes.
   const SlopeCovariance b = lobeCovariance(base);
@@ -287,18 +315,19 @@ FittedMaps fitMipConsistent(const std::vector<SurfaceMap>& chain, const AsLobe& 
   FittedMaps f = fitForStockEngine(chain[0], base);
   if (chain.size() < 2 || boxMipLevels(chain[0].width, chain[0].height) < 2) return f;
   std::vector<std::vector<float>> targets = levelFits(
-      chain, base, f.model == StockModel::Extension ? LevelLobe::Extension : LevelLobe::Isotropic);
+      chain, base, f.model == StockModel::Extension ? LevelLobe::Extension : LevelLobe::Isotropic,
+      &f.gltf);
   // The direction as the file holds it: relative to the material's rotation (the base
   // lobe's rougher axis), an axis folded onto the half circle about it (section 17.6).
   const double rotation = gltfLobe(base).direction;
   const std::vector<float> own = targets[0];
   for (std::vector<float>& level : targets)
-    for (size_t t = 0; t < level.size() / 4; ++t) {
+    tbb::parallel_for(size_t(0), level.size() / 4, [&](size_t t) {
       double a = std::atan2(double(level[4 * t + 3]), double(level[4 * t + 2])) - rotation;
       a -= kPi * std::round(a / kPi);
       level[4 * t + 2] = float(std::cos(a));
       level[4 * t + 3] = float(std::sin(a));
-    }
+    });
   // Roughness and strength in [0, 1], the direction's two components in [-1, 1], as the
   // engine averages them (it normalises the mean of its RG); the direction turned back.
   std::vector<float> x = mipConsistentBase(targets, f.width, f.height, 4, {0, 1}, 0.0f, 1.0f);

@@ -41,13 +41,17 @@ enum class LevelLobe { Extension, Isotropic, AboutNormal };
 // for AboutNormal. Level l >= 1: the stock lobe (centred at z, or at the level's normal) closest in
 // L2 to the mixture of its four texels' targets on level l - 1 (level 0's: texelTarget; above,
 // their fits), by a fixed point of its normal equations (MATH.md 17.6). Throws as
-// fitStockMaps. Parallel (TBB); the result does not depend on the thread count.
+// fitStockMaps. `level0`, when given, is level 0's fit already made. Parallel (TBB); the
+// result does not depend on the thread count.
 std::vector<std::vector<float>> levelFits(const std::vector<SurfaceMap>& chain, const AsLobe& base,
-                                          LevelLobe lobe);
+                                          LevelLobe lobe,
+                                          const std::vector<float>* level0 = nullptr);
 
 // fitForStockEngine on chain[0] (the model chosen at level 0, both models' errors there),
-// its roughness and strength made mip-consistent (mipConsistentBase) with levelFits for
-// that model on every level that boxMipLevels reaches; the direction is level 0's fit.
+// its four channels made mip-consistent (mipConsistentBase) with levelFits for that model
+// on every level that boxMipLevels reaches: roughness and strength in [0, 1], and the
+// direction (cos, sin) relative to the material's rotation (gltfLobe(base).direction),
+// folded about it, in [-1, 1] and turned back, its length kept (section 17.6).
 FittedMaps fitMipConsistent(const std::vector<SurfaceMap>& chain, const AsLobe& base);
 
 }  // namespace scratch
