@@ -111,7 +111,8 @@ void writeReportMarkdown(const ReportData& d, render::OutputSet& set, const fs::
   if (!d.fittedModel.empty())
     md += fmt::format(
         "**gltf-fitted**: gltf-aniso with the maps of `[export] fit = \"engine\"` (MATH.md "
-        "section 17), {}; estimated error (the mean relative L2 distance in slope space) of "
+        "sections 17 and 17.6: level 0 made for the box mips an engine makes of it, drawn "
+        "with them), {}; estimated error (the mean relative L2 distance in slope space) of "
         "the extension's fit {:.4f}, of the isotropic one {:.4f}. The gltf-aniso row keeps the "
         "material's lobe.\n\n",
         d.fittedModel == "isotropic"
