@@ -16,8 +16,8 @@ namespace {
 // One channel's pyramid, level l of (w >> l) × (h >> l) doubles.
 using Pyramid = std::vector<std::vector<double>>;
 
-// Per row of level l (width w), in parallel; rows are independent, so the result does not
-// depend on the thread count.
+// row(j) for the rows 0 .. h - 1, in parallel; rows are independent, so the result does
+// not depend on the thread count.
 template <class F>
 void forRows(int h, F&& row) {
   tbb::parallel_for(tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& r) {
@@ -27,9 +27,9 @@ void forRows(int h, F&& row) {
 
 // The channel's solution (section 17.6) on levels 1 and up, x_1 .. x_{L-1}: with S_0 = y_0 and
 // S_{k+1} = box(S_k) + y_{k+1} (the box means of b = Σ_l rep_l(y_l) on level k are S_k plus
-// the finer levels' constants), x_{L-1} = S_{L-1} / L and x_k = up(x_{k+1}) +
-// (S_k - up(box S_k)) / (k + 1). Level 0's x_0 = y_0 + up(x_1 - box y_0) is left to the
-// caller, which writes it in place.
+// the coarser levels' targets, constant on each level-(k+1) block), x_{L-1} = S_{L-1} / L and x_k =
+// up(x_{k+1}) + (S_k - up(box S_k)) / (k + 1). Level 0's x_0 = y_0 + up(x_1 - box y_0) is left to
+// the caller, which writes it in place.
 struct ChannelSolution {
   Pyramid x;        // x[k] for k >= 1 (x[0] empty)
   Pyramid boxOfY0;  // box(y_0) on level 1 (boxOfY0[1])
