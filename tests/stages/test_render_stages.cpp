@@ -323,6 +323,8 @@ TEST(ReportStage, ReusesAMatchingReferenceAndTracesOtherwise) {
 // widen the lobe where they are, so the two images part there and agree on the flat
 // metal between them, where the maps hold the material's own lobe (to the rounding of
 // 16-bit PNGs, gltf_bits = 16; 8 bits round α by up to 1.2% at this lobe, MATH.md 10.6).
+// fit = "plain": the engine fit moves the flat texels too, for the engine's mips (MATH.md
+// 17.6); what is tested here is the reading of the maps.
 TEST(PreviewStage, GltfAnisoInABakeReadsTheExportedMaps) {
   const fs::path dir = testing_cli::scratchDir("stages-preview-gltf-maps");
   const std::string scene = R"(title = "gltf maps"
@@ -352,6 +354,7 @@ seed = 5
 frames = 0
 [export]
 gltf_bits = 16
+fit = "plain"
 [outputs]
 normal_map = "n.png"
 preview = "p.png"
