@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <stdexcept>
 
 #include "cgal/uv_charts.h"
 #include "meshio/mesh_file.h"
@@ -110,16 +111,34 @@ render::FloatImage surfaceNormalImage(const Surface& surface) {
   return img;
 }
 
+render::FloatImage surfaceMomentsImage(const Surface& surface) {
+  const scratch::RasterMaps& maps = surface.maps;
+  if (maps.moments.size() != size_t(maps.width) * maps.rows * 5)
+    throw std::invalid_argument("the surface was drawn without its slope moments");
+  render::FloatImage img;
+  img.width = maps.width;
+  img.height = maps.rows;
+  img.channels = 5;
+  img.pixels = maps.moments;
+  return img;
+}
+
 SceneAssets loadSceneAssets(const Scene& scene, const AssetNeeds& needs, SurfaceSource* surface) {
   SceneAssets a;
   std::optional<SurfaceSource> own;
-  if (scene.pits && !surface && (needs.normalMap || needs.pits))
-    surface = &own.emplace(scene::resolveScenePits(*scene.pits), SurfaceChannels{});
+  SurfaceChannels channels;
+  channels.moments = needs.moments;
+  if (scene.pits && !surface && (needs.normalMap || needs.pits || needs.moments))
+    surface = &own.emplace(scene::resolveScenePits(*scene.pits), channels);
+  // Asked before the first draw, so that the normals and the moments are drawn together.
+  const bool moments = needs.moments && surface && !surface->fromFile();
+  if (moments) surface->need(channels);
   if (needs.normalMap && !scene.normalMapFile.empty())
     a.normalMap = readNormalMapFile(scene);
   else if (needs.normalMap && scene.pits)
     a.normalMap = surfaceNormalImage(*surface->drawn(Progress::none()));
   if (needs.pits && scene.pits) a.pits = surface->placed(Progress::none())->field;
+  if (moments) a.slopeMoments = surfaceMomentsImage(*surface->drawn(Progress::none()));
   if (!scene.environmentFile.empty())
     a.environment = readEnvironmentFile(scene);
   else if (scene.environmentProcedural == "studio")

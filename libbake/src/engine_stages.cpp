@@ -321,6 +321,19 @@ void Bake::addPreviewStage(StageLinks& links) {
                                sceneText(job, drop);
     validateForScene(job, r,
                      {{"preview", o.preview, r.sheet}, {"cost_table", o.costTable, r.costTable}});
+    // The filtered techniques read the surface's sub-texel moments (MATH.md 16), drawn with
+    // its normals; beside the pits stage's file too.
+    const std::vector<mdf::Filter> filters = previewFilters(r);
+    if (links.surface && s.pits &&
+        std::count(filters.begin(), filters.end(), mdf::Filter::Moments) > 0) {
+      SurfaceChannels moments;
+      moments.moments = true;
+      links.surface->need(moments);
+      if (pitsFromStage) {
+        r.surface = links.surface;
+        ++links.drawers;
+      }
+    }
     plan_.add({"preview", params, inputs, relAll(outputsOf(r)),
                [r](Progress& p) { return runPreview(r, p); }});
   }
@@ -386,6 +399,11 @@ void Bake::addReportStage(StageLinks& links) {
     outputs_.back().directory = true;
     r.surface = links.surface;
     if (s.pits) ++links.drawers;
+    if (s.pits && links.surface && r.params.filter != "none") {
+      SurfaceChannels moments;  // the filtered rows' (MATH.md 16)
+      moments.moments = true;
+      links.surface->need(moments);
+    }
     std::vector<fs::path> inputs;
     // One reference per scene and parameters: the reference stage's, when it traced what
     // the report needs (bake::reportReference); else the report traces its own.

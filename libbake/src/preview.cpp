@@ -338,10 +338,12 @@ StageResult runPreview(const PreviewRequest& rq, Progress& progress) {
 
   progress.step("drawing");
   const auto t0 = std::chrono::steady_clock::now();
-  const SceneAssets assets = loadSceneAssets(scene, {}, rq.surface.get());
+  const bool filtered = std::count(filters.begin(), filters.end(), mdf::Filter::Moments) > 0;
+  // The filtered forms read the surface's sub-texel moments (MATH.md 16).
+  const SceneAssets assets = loadSceneAssets(scene, {true, false, filtered}, rq.surface.get());
   if (assets.uvStretch) noteUvStretch(scene, assets, progress, result.summary);
   render::PreviewSetup setup = makePreviewSetup(scene, assets);
-  setup.filtered = std::count(filters.begin(), filters.end(), mdf::Filter::Moments) > 0;
+  setup.filtered = filtered;
   const std::vector<SceneVariation> variations = variationsOf(scene);
   const bool wantLutMdf = std::count(techniques.begin(), techniques.end(), Technique::LutMdf) > 0;
   const bool wantLutWarp = std::count(techniques.begin(), techniques.end(), Technique::LutWarp) > 0;

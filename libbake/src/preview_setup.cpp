@@ -55,6 +55,7 @@ render::PreviewSetup makePreviewSetup(const scene::Scene& s, const SceneAssets& 
   p.f0 = glm::vec3(scene::sceneF0(s));
   p.brushing = float(s.brushingDeg * std::numbers::pi / 180);
   if (assets.normalMap) p.normalMap = &*assets.normalMap;
+  if (assets.normalMap && assets.slopeMoments) p.slopeMoments = &*assets.slopeMoments;
   p.tiling = {float(assets.tilingU), float(assets.tilingV)};
   p.normalMapDirectX = s.normalMapDirectX;
   if (assets.environment) p.environment = &*assets.environment;

@@ -13,8 +13,9 @@ namespace bake {
 // (geometry.mesh) or the mesh of geometry.shape (plane: geometry.segments / 8 quads a
 // side), the model rotation Rz · Ry · Rx of geometry.rotation (degrees), the camera (for
 // geometry.mesh without [camera]: a three-quarter view framed on the turned mesh's bounds), the
-// lights (colour × intensity), the material, and the assets' normal map and environment. The setup
-// points into `assets` (normal map, environment), which must outlive it.
+// lights (colour × intensity), the material, and the assets' normal map (with its slope moments)
+// and environment. The setup points into `assets` (normal map, moments, environment), which must
+// outlive it.
 render::PreviewSetup makePreviewSetup(const scene::Scene& scene, const SceneAssets& assets);
 
 }  // namespace bake

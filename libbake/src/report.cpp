@@ -215,7 +215,9 @@ ReportData computeReport(const ReportRequest& rq, Progress& progress,
   validate(rq);
   const Scene& scene = rq.scene;
   const ReportParams& p = rq.params;
-  const SceneAssets assets = loadSceneAssets(scene, {true, true}, rq.surface.get());
+  // The filtered rows read the surface's sub-texel moments (MATH.md 16).
+  const SceneAssets assets =
+      loadSceneAssets(scene, {true, true, p.filter != "none"}, rq.surface.get());
   const TracedScene traced = referenceScene(scene, assets, {p.cells});
   checkMemory(fmt::format("the reference's grid ({} cells a tile)", referenceCells(traced.scene)),
               referenceVertices(traced.scene) * 40.0 +

@@ -3,13 +3,15 @@
 // way round; a scene table and the same flags give the same request; the reference's
 // files are byte-identical across runs, thread counts and directories; the preview times
 // nothing unless a cost table is asked for; the report reuses a matching reference and
-// traces when it does not match.
+// traces when it does not match; the filtered techniques read the surface's sub-texel
+// moments, beside the pits stage's file too.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "../cli/cli_harness.h"
+#include "bake/assets.h"
 #include "bake/overrides.h"
 #include "bake/preview.h"
 #include "bake/reference.h"
@@ -392,4 +395,68 @@ preview = "p.png"
   // Measured: median 2.7e-5 (16-bit PNGs round the flat texels' own lobe), 90th 0.30.
   EXPECT_LE(at(0.5), 1e-3);
   EXPECT_GE(at(0.9), 0.05);
+}
+
+// The filtered techniques' moments (MATH.md 16) are the surface's sub-texel ones: drawn
+// beside the normals, in their convention (the mean slope along the texel's normal), with
+// a spread inside the pits' texels and none on the flat ground.
+TEST(SceneAssets, TheMomentsAreTheSurfacesSubTexelMoments) {
+  const scene::Scene s = scene::parseScene(kPlane + kPits, "pits.toml", ".");
+  EXPECT_FALSE(bake::loadSceneAssets(s).slopeMoments);
+  const bake::SceneAssets a = bake::loadSceneAssets(s, {true, false, true});
+  ASSERT_TRUE(a.normalMap && a.slopeMoments);
+  const render::FloatImage& n = *a.normalMap;
+  const render::FloatImage& m = *a.slopeMoments;
+  ASSERT_EQ(m.channels, 5);
+  ASSERT_EQ(m.width, n.width);
+  ASSERT_EQ(m.height, n.height);
+  size_t flat = 0, tilted = 0, along = 0, spread = 0;
+  for (size_t p = 0; p < size_t(n.width) * n.height; ++p) {
+    const float* c = &n.pixels[3 * p];
+    const float* e = &m.pixels[5 * p];
+    const double nx = 2.0 * c[0] - 1, ny = 2.0 * c[1] - 1, nz = 2.0 * c[2] - 1;
+    if (c[0] == 0.5f && c[1] == 0.5f && c[2] == 1.0f) {
+      ++flat;
+      for (int k = 0; k < 5; ++k) EXPECT_EQ(e[k], 0.0f) << "texel " << p << " moment " << k;
+      continue;
+    }
+    const double sx = nx / nz, sy = ny / nz;
+    if (std::hypot(sx, sy) < 0.05) continue;
+    ++tilted;
+    along += (sx * e[0] + sy * e[1]) / (std::hypot(sx, sy) * std::hypot(e[0], e[1])) > 0.9;
+    spread += e[2] - e[0] * e[0] + e[3] - e[1] * e[1] > 1e-3;
+  }
+  EXPECT_GT(flat, 0u);
+  ASSERT_GT(tilted, 100u);
+  EXPECT_GE(double(along), 0.99 * double(tilted));
+  EXPECT_GE(double(spread), 0.5 * double(tilted));
+}
+
+// A bake whose preview reads the pits stage's file shades its filtered techniques with
+// the surface's moments, as the preview drawing the surface itself does: the same image.
+TEST(PreviewStage, FilteredBesideThePitsStagesFileReadsTheSurfacesMoments) {
+  const fs::path dir = testing_cli::scratchDir("stages-preview-moments");
+  const std::string scene = kPlane + kPits +
+                            "[render]\nsize = 48\ntechniques = [\"frame\"]\n"
+                            "filter = \"moments\"\n[preview]\nframes = 0\n";
+  std::ofstream(dir / "bake.toml") << scene
+                                   << "[outputs]\ndir = \"bake\"\nnormal_map = \"n.png\"\n"
+                                      "preview = \"p.png\"\n";
+  const auto r = testing_cli::run("bake --quiet " + (dir / "bake.toml").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  bake::PreviewRequest rq;
+  rq.scene = scene::parseScene(scene, "own.toml", dir.string());
+  rq.sheet = dir / "own" / "p.png";
+  RecordingProgress progress;
+  bake::runPreview(rq, progress);
+  const render::FloatImage own = render::readImage(dir / "own" / "p_frame_moments.exr");
+  const render::FloatImage baked = render::readImage(dir / "bake" / "p_frame_moments.exr");
+  ASSERT_EQ(own.pixels.size(), baked.pixels.size());
+  float peak = 0, worst = 0;
+  for (size_t k = 0; k < own.pixels.size(); ++k) {
+    peak = std::max(peak, own.pixels[k]);
+    worst = std::max(worst, std::abs(own.pixels[k] - baked.pixels[k]));
+  }
+  EXPECT_GT(peak, 0.0f);
+  EXPECT_LE(worst, 1e-6f * peak);
 }

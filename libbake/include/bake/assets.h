@@ -20,7 +20,11 @@
 namespace bake {
 
 struct SceneAssets {
-  std::optional<render::FloatImage> normalMap;    // RGB = (n + 1)/2
+  std::optional<render::FloatImage> normalMap;  // RGB = (n + 1)/2
+  // The surface's sub-texel LEAN slope moments (AssetNeeds::moments): 5 channels a texel
+  // as scratch::RasterMaps::moments, the normal map's size. Empty for a map file, whose
+  // moments are its texels' own slopes (MATH.md 10.8), what the preview makes by itself.
+  std::optional<render::FloatImage> slopeMoments;
   std::optional<render::FloatImage> environment;  // lat-long RGB
   std::optional<render::Mesh> mesh;               // geometry.mesh, read and completed
   // [normal_map.pits]' pits as placed (AssetNeeds::pits), shared with the surface.
@@ -42,18 +46,25 @@ constexpr double kUvAnisotropyWarning = 1.25;
 struct AssetNeeds {
   bool normalMap = true;  // the file read, or the pits' map drawn
   bool pits = false;      // the placed pits of [normal_map.pits]
+  bool moments = false;   // the surface's slope moments (the filtered techniques, MATH.md 16)
 };
 
 // Reads or makes the normal map and the environment, and reads geometry.mesh (making
 // UVs where it has none, render/mesh_uv.h). The pits come from `surface` (the bake's
-// one surface of the scene) or, when null, from a surface made here. Throws SceneError
-// for a file that cannot be read or has the wrong shape, naming the scene key.
+// one surface of the scene) or, when null, from a surface made here; so do the moments,
+// from `surface` even where the normal map is a file (the pits stage's, drawn from it). Throws
+// SceneError for a file that cannot be read or has the wrong shape, naming the scene key.
 SceneAssets loadSceneAssets(const scene::Scene& scene, const AssetNeeds& needs = {},
                             SurfaceSource* surface = nullptr);
 
 // The pits' normal map as the preview samples it: the surface's normals renormalised,
 // RGB = (n + 1)/2, OpenGL convention (in memory, not a file).
 render::FloatImage surfaceNormalImage(const Surface& surface);
+
+// The surface's slope moments as the preview samples them (render::PreviewSetup::
+// slopeMoments): 5 channels, row 0 on top. Throws std::invalid_argument where the surface
+// was drawn without them.
+render::FloatImage surfaceMomentsImage(const Surface& surface);
 
 // Reads the file of one of scene.inputs as the stages will and checks its contents (a map's
 // pixels and shape, a mesh, a table's header against the material), discarding what was

@@ -49,7 +49,8 @@ struct PreviewRequest {
   // KHR_materials_anisotropy PNGs, both or neither), which gltf-aniso then reads per texel
   // as an engine loading the glTF does; empty: gltf-aniso shades the material's exponents.
   fs::path roughnessMap, anisotropyMap;
-  // The bake's surface of [normal_map.pits] (bake/surface.h); null: drawn here.
+  // The bake's surface of [normal_map.pits] (bake/surface.h); null: drawn here. With
+  // `normalMap` given, the filtered techniques read its slope moments (MATH.md 16).
   std::shared_ptr<SurfaceSource> surface;
 };
 
