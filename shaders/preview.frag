@@ -39,13 +39,6 @@ uniform float uGreenSign;      // +1: OpenGL convention (y to +v); -1: DirectX
 uniform vec2 uTiling;
 #endif
 
-#ifdef MDF_FILTERED
-// The mips of the map's LEAN moments (MATH.md sections 10.5, 16), the OpenGL convention,
-// with the normal map's tiling: (E[sx], E[sy], E[sx²], E[sy²]) and E[sx sy].
-uniform sampler2D uMoments;
-uniform sampler2D uMomentsXy;
-#endif
-
 #ifdef MDF_HAS_GLTF_MAP
 // scratch::MaterialMaps::gltf: roughness, anisotropy strength, the unit anisotropy
 // direction (cos, sin) in tangent space; with the normal map's tiling.
@@ -186,25 +179,8 @@ void main() {
   nt = vec3(uBrushing.x * m.x + uBrushing.y * m.y, -uBrushing.y * m.x + uBrushing.x * m.y, m.z);
 #endif
 #ifdef MDF_FILTERED
-  // The footprint (mdf::footprintFromMoments): the GL's filtering averages the moments over
-  // it; its mean slope gives ñ, E[s sᵀ] - E[s] E[s]ᵀ the covariance, both turned by the
-  // brushing into the material frame (s_m = R s, C_m = R C Rᵀ).
-  vec4 mo = texture(uMoments, vec2(st.x, -st.y));
-  float mxy = texture(uMomentsXy, vec2(st.x, -st.y)).r;
-  vec3 mt = normalize(vec3(mo.xy, 1.0));
-  vec3 cf = vec3(max(mo.z - mo.x * mo.x, 0.0), max(mo.w - mo.y * mo.y, 0.0), 0.0);
-  cf.z = clamp(mxy - mo.x * mo.y, -sqrt(cf.x * cf.y), sqrt(cf.x * cf.y));
-  // Magnified (λ < 0): the GL's bilinear mix of level 0 adds the spread between the texels
-  // it mixes, which a footprint smaller than a texel does not cover: scaled by the
-  // footprint's area against a texel's, 4^λ (MATH.md section 16).
-  // λ is the GL's isotropic level (the longer axis), not textureQueryLod's, which an
-  // anisotropic filter lowers.
-  vec2 texels = vec2(textureSize(uMoments, 0));
-  vec2 fx = dFdx(st) * texels, fy = dFdy(st) * texels;
-  float footprint2 = max(dot(fx, fx), dot(fy, fy));  // 4^λ
-  if (footprint2 < 1.0) cf *= footprint2;
-  nt = vec3(uBrushing.x * mt.x + uBrushing.y * mt.y, -uBrushing.y * mt.x + uBrushing.x * mt.y, mt.z);
-  vec3 cov = congruence(vec4(uBrushing.x, uBrushing.y, -uBrushing.y, uBrushing.x), cf);
+  vec3 cov;
+  filteredFootprint(st, uBrushing, nt, cov);
   vec3 ntMaterial = nt;
   vec3 tmMaterial = tm, bmMaterial = bm;
 #if MDF_VARIANT != MDF_VARIANT_GLTF_ANISO

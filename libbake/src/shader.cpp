@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -63,6 +64,9 @@ const scene::ParamTable<ShaderParams>& shaderTable() {
         "the technique of the include (empty: the scene's render.techniques, when it names one)");
     t.integer("lut_binding", &ShaderParams::lutBinding, 0, 31,
               "lut-mdf, lut-warp: the texture unit the include binds the LUT's sampler to");
+    t.integer("moments_binding", &ShaderParams::momentsBinding, 0, 30,
+              "the filtered form (render.filter = moments): the texture unit of the moments' "
+              "RGBA texture, their sxy texture on the next");
     return t;
   }();
   return table;
@@ -85,6 +89,20 @@ std::string shaderTechnique(const ShaderRequest& r) {
           ? std::string("is empty (all techniques)")
           : fmt::format("names {} per-pixel techniques, not one", perPixel.size()),
       perPixelTechniques()));
+}
+
+bool shaderFiltered(const ShaderRequest& r) {
+  const std::vector<std::string>& filters = r.scene.filters;
+  const std::string technique = shaderTechnique(r);
+  std::string filter = filters.size() == 1 ? filters[0] : "none";
+  if (filters.size() > 1) {
+    const auto& list = r.scene.techniques;
+    const auto it = std::find(list.begin(), list.end(), technique);
+    if (it != list.end() && size_t(it - list.begin()) < filters.size())
+      filter = filters[size_t(it - list.begin())];
+  }
+  const auto t = render::parseTechnique(technique);
+  return filter == "moments" && t && render::techniqueHasFilteredForm(*t);
 }
 
 void validate(const ShaderRequest& r) {
@@ -117,6 +135,8 @@ StageResult runShader(const ShaderRequest& r, Progress& progress) {
   if (spec.technique == render::Technique::LutMdf || spec.technique == render::Technique::LutWarp)
     spec.lutLayout = lutLayoutOf(s, spec.technique);
   spec.lutBinding = r.params.lutBinding;
+  spec.filtered = shaderFiltered(r);
+  spec.momentsBinding = r.params.momentsBinding;
   const std::string text = render::shaderInclude(spec);
   render::writeTextAtomically(r.output, text);
   progress.update(1);
@@ -125,6 +145,7 @@ StageResult runShader(const ShaderRequest& r, Progress& progress) {
   result.summary = {{"command", "shader"},
                     {"output", r.output.string()},
                     {"technique", std::string(render::techniqueName(spec.technique))},
+                    {"filter", spec.filtered ? "moments" : "none"},
                     {"bytes", text.size()}};
   return result;
 }

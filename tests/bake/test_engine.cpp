@@ -446,3 +446,40 @@ TEST(Engine, EveryTableKeyIsInTheManPage) {
 }
 
 }  // namespace
+
+namespace {
+
+// [outputs] shader is the filtered form where the scene's render.filter asks for it for
+// the include's technique (one filter for all, or the technique's entry of a list), with
+// the moments' samplers at [shader] moments_binding and the next unit.
+TEST(ShaderStage, TheIncludeIsFilteredWhereTheScenesFilterAsksForIt) {
+  const fs::path dir = testing_cli::scratchDir("shader-filtered");
+  auto request = [&](const std::string& render, const std::string& technique) {
+    bake::ShaderRequest r;
+    r.scene = scene::parseScene("[render]\n" + render, "s.toml", dir);
+    r.params.technique = technique;
+    r.params.momentsBinding = 4;
+    r.output = dir / "m.glsl";
+    return r;
+  };
+  const bake::ShaderRequest one = request("techniques = [\"mobius\"]\nfilter = \"moments\"\n", "");
+  EXPECT_TRUE(bake::shaderFiltered(one));
+  const char* list = "techniques = [\"mdf\", \"frame\"]\nfilter = [\"none\", \"moments\"]\n";
+  EXPECT_TRUE(bake::shaderFiltered(request(list, "frame")));
+  EXPECT_FALSE(bake::shaderFiltered(request(list, "mdf")));
+  EXPECT_FALSE(bake::shaderFiltered(request("filter = \"moments\"\n", "aniso")));
+  EXPECT_FALSE(bake::shaderFiltered(request("techniques = [\"mobius\"]\n", "")));
+
+  bake::runShader(one, bake::Progress::none());
+  const std::string text = readFile(one.output);
+  EXPECT_NE(text.find("mdfbakeSpecularFiltered(vec2 st, vec3 l, vec3 v, out vec3 n)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("layout(binding = 4) uniform sampler2D uMoments;"), std::string::npos);
+  EXPECT_NE(text.find("layout(binding = 5) uniform sampler2D uMomentsXy;"), std::string::npos);
+  EXPECT_EQ(text.find("vec3 mdfbakeSpecular(vec3"), std::string::npos);
+  bake::runShader(request("techniques = [\"mobius\"]\n", ""), bake::Progress::none());
+  EXPECT_EQ(readFile(one.output).find("uMoments"), std::string::npos);
+}
+
+}  // namespace

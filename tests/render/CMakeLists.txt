@@ -7,7 +7,7 @@ mdf_add_test(render_gl_test
   SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp test_shader_include.cpp test_normal_map_orientation.cpp test_glsl_stiff.cpp
           test_contact_sheet.cpp
           lsan_options.cpp
-  LIBS mdf::gl mdf::oiio mdf::mdf fmt::fmt)
+  LIBS mdf::gl mdf::oiio mdf::mdf mdf::scratch fmt::fmt)
 mdf_add_test(render_filtered_test SOURCES test_filtered.cpp lsan_options.cpp LIBS mdf::gl mdf::oiio mdf::mdf fmt::fmt)
 mdf_add_test(render_preview_cli_test
   SOURCES test_preview_cli.cpp lsan_options.cpp

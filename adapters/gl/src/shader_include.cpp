@@ -362,9 +362,14 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
     throw std::invalid_argument("gouraud shades per vertex: it has no shader include");
   const bool lut = t == Technique::LutMdf || t == Technique::LutWarp;
   const bool warp = t == Technique::LutWarp;
+  if (spec.filtered && !techniqueHasFilteredForm(t))
+    throw std::invalid_argument(
+        fmt::format("technique {} has no filtered form (MATH.md section 16)", techniqueName(t)));
   std::string defs;
   for (const std::string& line : techniqueDefines(t, spec.lutVariant, &spec.lutLayout))
     defs += line + "\n";
+  if (spec.filtered) defs += "#define MDF_FILTERED\n#define MDF_SHADER_INCLUDE\n";
+  const std::string root = spec.filtered ? "mdfbakeSpecularFiltered" : "mdfbakeSpecular";
   // Piece by piece (the macros carry over), each piece's header comment dropped.
   std::map<std::string, std::string> macros;
   std::vector<Decl> decls;
@@ -374,12 +379,12 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
     decls.insert(decls.end(), own.begin(), own.end());
   }
 
-  // The declarations mdfbakeSpecular() reaches.
+  // The declarations the root reaches.
   std::map<std::string, std::vector<size_t>> byName;
   for (size_t k = 0; k < decls.size(); ++k)
     if (!decls[k].name.empty()) byName[decls[k].name].push_back(k);
   std::set<size_t> keep;
-  std::vector<std::string> todo = {"mdfbakeSpecular"};
+  std::vector<std::string> todo = {root};
   std::set<std::string> seen(todo.begin(), todo.end());
   while (!todo.empty()) {
     const std::string name = todo.back();
@@ -403,6 +408,15 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
                    glslFloat(mdf::logNormalization(lobe)))},
       {"uF0", fmt::format("const vec3 uF0 = vec3({}, {}, {});  // linear RGB F0\n",
                           glslFloat(spec.f0.x), glslFloat(spec.f0.y), glslFloat(spec.f0.z))},
+      {"uBaseLobe", fmt::format("const vec2 uBaseLobe = vec2({}, {});  // (e_x, e_y)\n",
+                                glslFloat(spec.ex), glslFloat(spec.ey))},
+      {"uBaseLogNorm",
+       fmt::format("const float uBaseLogNorm = {};  // log sqrt((e_x + 1)(e_y + 1)) / (2 pi)\n",
+                   glslFloat(mdf::logNormalization(lobe)))},
+      {"uMoments",
+       fmt::format("layout(binding = {}) uniform sampler2D uMoments;\n", spec.momentsBinding)},
+      {"uMomentsXy", fmt::format("layout(binding = {}) uniform sampler2D uMomentsXy;\n",
+                                 spec.momentsBinding + 1)},
       {"uLut", fmt::format("layout(binding = {}) uniform sampler2D uLut;\n", spec.lutBinding)}};
 
   const std::string name(techniqueName(t));
@@ -421,6 +435,25 @@ std::string shaderInclude(const ShaderIncludeSpec& spec) {
       "// Material: e_x = {}, e_y = {}, F0 = ({}, {}, {}).\n",
       name, glslFloat(spec.ex), glslFloat(spec.ey), glslFloat(spec.f0.x), glslFloat(spec.f0.y),
       glslFloat(spec.f0.z));
+  if (spec.filtered)
+    out += fmt::format(
+        "//\n"
+        "// The filtered form (MATH.md section 16), in place of mdfbakeSpecular:\n"
+        "//\n"
+        "//   vec3 n;\n"
+        "//   vec3 f = mdfbakeSpecularFiltered(st, l, v, n);\n"
+        "//\n"
+        "// st: the normal map's texture coordinates (uv times the map's tiling), read at\n"
+        "// (st.x, -st.y): image row 0 at texel row 0, REPEAT. n receives the footprint's\n"
+        "// normal; a light adds f * radiance * max(dot(n, l), 0). It samples the slope\n"
+        "// moments of the map (slopes s = (n.x, n.y) / n.z in tangent space, y towards +v)\n"
+        "// with every mip level, as `mdfbake export --moments-mips` writes them (MATH.md\n"
+        "// 10.5's filter), LINEAR_MIPMAP_LINEAR:\n"
+        "//   uMoments, texture unit {}: RGBA float (RGBA16F or RGBA32F) = E[sx], E[sy],\n"
+        "//     E[sx^2], E[sy^2] (the EXR's channels R, G, B, A)\n"
+        "//   uMomentsXy, texture unit {}: R float (R16F or R32F) = E[sx sy] (the EXR's\n"
+        "//     channel sxy)\n",
+        spec.momentsBinding, spec.momentsBinding + 1);
   if (lut)
     out += fmt::format(
         "// The table: the {} LUT of `mdfbake lut` (docs/lut-format.md, layout v1: {} x {} tiles "

@@ -18,6 +18,9 @@ struct ShaderParams {
   // exactly one per-pixel technique.
   std::string technique;
   int lutBinding = 0;  // lut-*: the texture unit of the LUT's sampler
+  // The filtered form: the texture unit of the moments' first texture (uMoments; uMomentsXy
+  // the next).
+  int momentsBinding = 1;
 };
 
 // The parameters of [shader].
@@ -35,12 +38,17 @@ std::vector<fs::path> outputsOf(const ShaderRequest& request);
 // InputError naming shader.technique when neither gives exactly one per-pixel technique.
 std::string shaderTechnique(const ShaderRequest& request);
 
+// Whether the include is the technique's filtered form (MATH.md section 16): the scene's
+// render.filter for it (one filter for all, or the entry of the technique in
+// render.techniques) is moments and the technique has a filtered form.
+bool shaderFiltered(const ShaderRequest& request);
+
 // The output (.glsl, writable) and the technique. Throws InputError.
 void validate(const ShaderRequest& request);
 
 // Assembles and writes the include atomically. For lut-* its layout is the scene's LUT
 // file's (mdfbake:deltaRes, hRes of its header) or the one [lut] bakes. summary: command,
-// output, technique, bytes.
+// output, technique, filter, bytes.
 StageResult runShader(const ShaderRequest& request, Progress& progress);
 
 }  // namespace bake

@@ -38,12 +38,18 @@ struct ShaderIncludeSpec {
   mdf::Variant lutVariant = mdf::Variant::Mdf;  // lut-*: the variant the table holds
   mdf::LutLayout lutLayout;                     // lut-*: the table's layout
   int lutBinding = 0;                           // lut-*: the sampler's texture unit
+  // The filtered form (MATH.md section 16; techniqueHasFilteredForm): the include then
+  // holds mdfbakeSpecularFiltered, which samples the moments' two textures, bound to
+  // units momentsBinding (uMoments) and momentsBinding + 1 (uMomentsXy).
+  bool filtered = false;
+  int momentsBinding = 1;
 };
 
 // The include's text: a comment header on how to call it, the constants, then the
 // declarations of techniqueShadingPieces() that mdfbakeSpecular() reaches, in their
-// order, with the preprocessor conditionals resolved for the technique. Throws
-// std::invalid_argument for gouraud.
+// order, with the preprocessor conditionals resolved for the technique (filtered:
+// mdfbakeSpecularFiltered() and what it reaches). Throws std::invalid_argument for
+// gouraud, or `filtered` with a technique that has no filtered form.
 std::string shaderInclude(const ShaderIncludeSpec& spec);
 
 }  // namespace render
