@@ -137,6 +137,10 @@ Command registerExport(CLI::App& root) {
                   "write the unit normals with every mip level (.ktx2, --normal-format)");
   cmd->add_option("--normal-mips", r.normalMips,
                   "write the unit normals as a tiled, mip-mapped OpenEXR (.exr, as maketx does)");
+  cmd->add_option("--moments-mips", r.momentsMips,
+                  "write the slope moments with every mip level, the textures of the filtered "
+                  "shader include (.exr: float R, G, B, A = E[sx], E[sy], E[sx^2], E[sy^2], "
+                  "sxy = E[sx sy])");
   cmd->add_option("--gltf", r.gltf,
                   "write a glTF 2.0 material on the scene's geometry, its shape or "
                   "geometry.mesh with the mesh's UVs and tangents (.gltf or .glb; its textures "

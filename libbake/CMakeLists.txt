@@ -34,5 +34,5 @@ endif()
 # The export stage (bake/export.h): libscratch's lobes and mips through the adapters'
 # encoders (KTX2, BC5, tiled mip-mapped EXR) and meshio's glTF writer; tinygltf for the
 # base64 of report.html's images (report/html.cpp).
-target_sources(bake PRIVATE src/export.cpp)
+target_sources(bake PRIVATE src/export.cpp src/moments_mips.cpp)
 target_link_libraries(bake PRIVATE mdf::texture TinyGLTF::TinyGLTF)

@@ -195,6 +195,7 @@ void Bake::addExportStage(StageLinks& links) {
                       {"exponents", &o.exponents, &ExportRequest::exponents},
                       {"normal_ktx2", &o.normalKtx2, &ExportRequest::normalKtx2},
                       {"normal_mips", &o.normalMips, &ExportRequest::normalMips},
+                      {"moments_mips", &o.momentsMips, &ExportRequest::momentsMips},
                       {"gltf", &o.gltf, &ExportRequest::gltf}};
   const char* first = nullptr;
   for (const Key& k : keys)

@@ -38,6 +38,7 @@
 #include "texture/ktx2.h"
 #include "texture/texture_export.h"
 
+#include "moments_mips.h"
 #include "preview_setup.h"
 #include "stage_util.h"
 #include "targets.h"
@@ -83,6 +84,11 @@ const std::vector<OutputSpec>& outputSpecs() {
        &ExportRequest::normalMips,
        {".exr"},
        "write .exr: the mip chain is a tiled, mip-mapped OpenEXR (as maketx writes)"},
+      {"moments_mips",
+       "--moments-mips",
+       &ExportRequest::momentsMips,
+       {".exr"},
+       "write .exr: the moments' mip chain is a tiled, mip-mapped OpenEXR"},
       {"gltf",
        "--gltf",
        &ExportRequest::gltf,
@@ -219,7 +225,7 @@ Job makeJob(const ExportRequest& r) {
   if (named.empty())
     throw InputError(
         "nothing to write: give --roughness-map, --anisotropy-map, --exponents, --normal-ktx2, "
-        "--normal-mips, --gltf and/or --target");
+        "--normal-mips, --moments-mips, --gltf and/or --target");
   if (!r.gltf.empty()) {
     const GltfTextures t = gltfTextures(r);
     job.gltfNormal = t.normal;
@@ -239,7 +245,7 @@ Job makeJob(const ExportRequest& r) {
 
   job.wantLobes = !r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.exponents.empty() ||
                   !r.gltf.empty() || !job.targets.empty();
-  job.wantMips = !r.normalKtx2.empty() || !r.normalMips.empty();
+  job.wantMips = !r.normalKtx2.empty() || !r.normalMips.empty() || !r.momentsMips.empty();
   if (s.pits) checkSize(job, job.pits.width, job.pits.height);
 
   job.base = {s.ex, s.ey, s.brushingDeg * kPi / 180};
@@ -401,7 +407,8 @@ class ExportWriter {
     const bool withGltf = !r.gltf.empty();
     toWrite_ = int(!r.roughnessMap.empty() || withGltf) +
                int(!r.anisotropyMap.empty() || withGltf) + int(!r.exponents.empty()) +
-               2 * int(withGltf) + int(!r.normalKtx2.empty()) + int(!r.normalMips.empty());
+               2 * int(withGltf) + int(!r.normalKtx2.empty()) + int(!r.normalMips.empty()) +
+               int(!r.momentsMips.empty());
   }
 
   // The roughness and anisotropy maps (the glTF's, or fitted for a stock engine) and the
@@ -583,6 +590,10 @@ void ExportWriter::writeMips(const std::vector<scratch::SurfaceMap>& chain) {
                     r.params.mipFilter));
     render::writeMipmappedExr(set_.create(r.normalMips), views, eo);
     wrote("normal_mips", r.normalMips);
+  }
+  if (!r.momentsMips.empty()) {
+    writeMomentsMips(set_.create(r.momentsMips), chain, {attributes.begin(), attributes.end()});
+    wrote("moments_mips", r.momentsMips);
   }
 }
 
@@ -829,8 +840,10 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
     progress.step("mips");
     advance(progress, 0);
     const auto tm = std::chrono::steady_clock::now();
-    surface.moments.clear();  // the normals alone are written: their mean is what filters
-    surface.moments.shrink_to_fit();
+    if (r.momentsMips.empty()) {  // the normals alone are written: their mean is what filters
+      surface.moments.clear();
+      surface.moments.shrink_to_fit();
+    }
     const std::vector<scratch::SurfaceMap> chain =
         scratch::surfaceMips(std::move(surface), {job.filter});
     computed.push_back("mips");

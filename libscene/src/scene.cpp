@@ -558,6 +558,7 @@ void readOutputs(const toml::table& t, Scene& s, const std::string& source,
                                                        {"exponents", &o.exponents},
                                                        {"normal_ktx2", &o.normalKtx2},
                                                        {"normal_mips", &o.normalMips},
+                                                       {"moments_mips", &o.momentsMips},
                                                        {"gltf", &o.gltf},
                                                        {"shader", &o.shader}};
   for (const auto& [key, target] : keys) {

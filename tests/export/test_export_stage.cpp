@@ -39,6 +39,7 @@
 #include "scene/scene.h"
 #include "scratch/fit.h"
 #include "scratch/generate.h"
+#include "scratch/mips.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
 
@@ -136,6 +137,55 @@ UnitCheck unitCheck(const std::vector<float>& rgb) {
   }
   c.tilted = double(tilted) / double(rgb.size() / 3);
   return c;
+}
+
+// moments_mips: every level of the slope moments' chain (MATH.md 10.5, the export's Box
+// filter) read back channel by channel, by name in the include's layout, equal to the
+// surface's moments filtered by scratch::surfaceMips; the same bytes on one thread.
+TEST(Export, TheMomentsMipsAreTheSurfacesMomentsAtEveryLevel) {
+  const fs::path dir = scratchDir("export-moments");
+  bake::ExportRequest r = requestFor(sceneText(), dir);
+  r.momentsMips = dir / "moments.exr";
+  ASSERT_NO_THROW(exportNow(r));
+  bake::SurfaceChannels channels;
+  channels.moments = true;
+  bake::SurfaceSource source(scene::resolveScenePits(*r.scene.pits), channels);
+  const std::vector<scratch::SurfaceMap> chain =
+      scratch::surfaceMips(scratch::surfaceFromRaster(source.drawn(bake::Progress::none())->maps));
+  auto in = OIIO::ImageInput::open(r.momentsMips.string());
+  ASSERT_TRUE(in);
+  const std::vector<std::string> names = {"R", "G", "B", "A", "sxy"};
+  std::vector<int> index;
+  for (const std::string& n : names) index.push_back(in->spec().channelindex(n));
+  ASSERT_EQ(in->spec().nchannels, 5);
+  ASSERT_EQ(in->spec().format, OIIO::TypeDesc::FLOAT);
+  EXPECT_EQ(in->spec().get_string_attribute("mdfbake:map"), "moments");
+  const std::vector<render::FloatImage> levels = exrLevels(r.momentsMips);
+  ASSERT_EQ(levels.size(), chain.size());
+  double spread = 0;
+  for (size_t l = 0; l < chain.size(); ++l) {
+    ASSERT_EQ(levels[l].width, chain[l].width) << l;
+    ASSERT_EQ(levels[l].height, chain[l].height) << l;
+    size_t differ = 0;
+    const size_t texels = size_t(chain[l].width) * size_t(chain[l].height);
+    for (size_t t = 0; t < texels; ++t)
+      for (size_t c = 0; c < names.size(); ++c) {
+        ASSERT_GE(index[c], 0) << names[c];
+        differ += levels[l].pixels[5 * t + size_t(index[c])] != chain[l].moments[5 * t + c];
+      }
+    EXPECT_EQ(differ, 0u) << "level " << l;
+  }
+  for (size_t t = 0; t < size_t(chain[0].width) * size_t(chain[0].height); ++t) {
+    const float* m = &chain[0].moments[5 * t];
+    spread = std::max(spread, double(m[2] - m[0] * m[0] + m[3] - m[1] * m[1]));
+  }
+  EXPECT_GT(spread, 1e-3) << "no texel has a covariance: the check proves nothing";
+  const std::vector<uint8_t> bytes = bytesOf(r.momentsMips);
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    ASSERT_NO_THROW(exportNow(r));
+  }
+  EXPECT_TRUE(bytes == bytesOf(r.momentsMips)) << "the file depends on the thread count";
 }
 
 TEST(Export, EveryWrittenNormalIsUnitWithinItsQuantisation) {

@@ -4,8 +4,9 @@
 // as exponents, normals with mip chains filtered for normals (KTX2, tiled mip-mapped
 // OpenEXR) and a glTF 2.0 material on the scene's geometry. `mdfbake export` and the bake
 // engine ([outputs] roughness_map, anisotropy_map, exponents, normal_ktx2, normal_mips,
-// gltf) call it. Only what is asked is computed: no mips without normal_ktx2 or
-// normal_mips, no BC5 compression without normal_ktx2 in bc5, no glTF writer without gltf.
+// moments_mips, gltf) call it. Only what is asked is computed: no mips without normal_ktx2 or
+// normal_mips or moments_mips, no BC5 compression without normal_ktx2 in bc5, no glTF writer
+// without gltf.
 //
 // Conventions: tangent space, x along +u (the tangent), y along +v, angles in radians
 // counter-clockwise from +u. The normal maps follow [normal_map.pits] convention (DirectX
@@ -55,10 +56,12 @@ struct ExportRequest {
   //   exponents      .exr: float ex, ey, rotation of the widened lobe
   //   normalKtx2     .ktx2: unit normals, every mip level, in params.normalFormat
   //   normalMips     .exr: unit normals as RGB = (n + 1) / 2, tiled, every mip level
+  //   momentsMips    .exr: the slope moments, float, tiled, every mip level: the textures
+  //                  of the filtered shader include (moments_mips.h, MATH.md section 16)
   //   gltf           .gltf (buffer embedded) or .glb: the material on the geometry (the
   //                  built-in shape, or geometry.mesh with its UVs and its own or
   //                  MikkTSpace tangents); the texture files beside it (implicitOutputsOf)
-  fs::path roughnessMap, anisotropyMap, exponents, normalKtx2, normalMips, gltf;
+  fs::path roughnessMap, anisotropyMap, exponents, normalKtx2, normalMips, momentsMips, gltf;
   // Where params.target's file sets go (targetFilesOf); empty: the working directory.
   fs::path targetDir;
   // The bake's surface of [normal_map.pits] (bake/surface.h); null: drawn here.
@@ -82,9 +85,9 @@ struct GltfMapPaths {
 GltfMapPaths gltfMapsOf(const ExportRequest& request);
 
 // What is wrong with `path` as the output `key` (roughness_map, anisotropy_map,
-// exponents, normal_ktx2, normal_mips, gltf): "" when its extension fits, else what to
-// write ("write .png: glTF reads its textures as PNG"). The bake engine names the scene
-// key with it, validate() the flag.
+// exponents, normal_ktx2, normal_mips, moments_mips, gltf): "" when its extension fits, else what
+// to write ("write .png: glTF reads its textures as PNG"). The bake engine names the scene key with
+// it, validate() the flag.
 std::string exportPathProblem(const std::string& key, const fs::path& path);
 
 // The files of params.target, each target's set in its order (man/mdfbake.1, EXPORT

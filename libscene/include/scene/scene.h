@@ -84,6 +84,7 @@ struct SceneOutputs {
   std::string reference, report;                   // mdfbake reference, report
   std::string roughnessMap, anisotropyMap;         // mdfbake export (bake/export.h): PNG
   std::string exponents, normalKtx2, normalMips;   // EXR, KTX2, tiled mip-mapped EXR
+  std::string momentsMips;                         // the slope moments' mipped EXR
   std::string gltf;                                // glTF 2.0, its textures beside it
   std::string shader;                              // the GLSL include (bake/shader.h)
 };
