@@ -101,8 +101,8 @@ vec3 mdfbakeSpecularFiltered(vec2 st, vec3 l, vec3 v, out vec3 n) {
   return specularBrdf(tiltFromNormal(n), l, v, d);
 #else
   // The widened lobe's frame: the material frame turned by ψ about z.
-  float psi = filteredLobe(tiltFromNormal(n), cov);
-  mat2 turn = mat2(cos(psi), -sin(psi), sin(psi), cos(psi));
+  vec2 cs = filteredLobe(tiltFromNormal(n), cov);
+  mat2 turn = mat2(cs.x, -cs.y, cs.y, cs.x);
   return specularBrdf(tiltFromNormal(vec3(turn * n.xy, n.z)), vec3(turn * l.xy, l.z),
                       vec3(turn * v.xy, v.z), d);
 #endif

@@ -488,33 +488,43 @@ vec3 covarianceInLobeDomain(Tilt tilt, vec3 c) {
   return c;
 }
 
-// mdf::principalAxes: (along, across, rotation), rotation in [-π/4, π/4].
-vec3 principalAxes(vec3 m) {
+// mdf::principalAxes: (along, across, cos ψ, sin ψ), the rotation ψ in [-π/4, π/4] by the
+// half angle of 2θ = atan2(2 m.xy, m.xx - m.yy) (no atan, cos or sin: the filtered
+// forms' cost, docs/benchmarks.md), each of cos θ, sin θ from the larger of 1 ± cos 2θ.
+vec4 principalAxes(vec3 m) {
   float mean = 0.5 * (m.x + m.y), halfDiff = 0.5 * (m.x - m.y);
-  float hi = mean + length(vec2(halfDiff, m.z));
+  float r = length(vec2(halfDiff, m.z));
+  float hi = mean + r;
   float lo = hi > 0.0 ? max((m.x * m.y - m.z * m.z) / hi, 0.0) : 0.0;
-  float theta = m.z == 0.0 && m.x == m.y ? 0.0 : 0.5 * atan(2.0 * m.z, m.x - m.y);
-  if (abs(theta) <= 0.25 * kPi) return vec3(hi, lo, theta);
-  return vec3(lo, hi, theta > 0.0 ? theta - 0.5 * kPi : theta + 0.5 * kPi);
+  if (!(r > 0.0)) return vec4(hi, lo, 1.0, 0.0);
+  float c2 = halfDiff / r, s2 = m.z / r;
+  if (c2 >= 0.0) {  // |θ| <= π/4: ψ = θ
+    float c = sqrt(0.5 * (1.0 + c2));
+    return vec4(hi, lo, c, s2 / (2.0 * c));
+  }
+  float s = (s2 < 0.0 ? -1.0 : 1.0) * sqrt(0.5 * (1.0 - c2));  // cos θ >= 0
+  float c = s2 / (2.0 * s);
+  // ψ = θ - π/2 (θ > 0) or θ + π/2: the other axis.
+  return s > 0.0 ? vec4(lo, hi, s, -c) : vec4(lo, hi, -s, c);
 }
 
 // mdf::lobeSlopeVariance, mdf::lobeExponentFromVariance (MATH.md 10.1).
 float lobeSlopeVariance(float e) { return 1.0 / (max(e, 1.0001) - 1.0); }
 float lobeExponentFromVariance(float v) { return 1.0 + 1.0 / min(v, 1.0 / (1.0001 - 1.0)); }
 
-// mdf::widenedLobe with mdf::covarianceInLobeDomain: sets uLobe and uLogNorm, returns ψ.
-// c is the footprint's covariance of macro slopes in the material frame.
-float filteredLobe(Tilt tilt, vec3 c) {
+// mdf::widenedLobe with mdf::covarianceInLobeDomain: sets uLobe and uLogNorm, returns
+// (cos ψ, sin ψ). c is the footprint's covariance of macro slopes in the material frame.
+vec2 filteredLobe(Tilt tilt, vec3 c) {
   uLobe = uBaseLobe;
   uLogNorm = uBaseLogNorm;
-  if (c == vec3(0.0)) return 0.0;
+  if (c == vec3(0.0)) return vec2(1.0, 0.0);
   vec3 d = covarianceInLobeDomain(tilt, c);
   float vx = lobeSlopeVariance(uBaseLobe.x), vy = lobeSlopeVariance(uBaseLobe.y);
-  vec3 a = principalAxes(vec3(vx + d.x, vy + d.y, d.z));
+  vec4 a = principalAxes(vec3(vx + d.x, vy + d.y, d.z));
   float least = min(vx, vy);
   uLobe = vec2(lobeExponentFromVariance(max(a.x, least)), lobeExponentFromVariance(max(a.y, least)));
-  uLogNorm = 0.5 * (log(uLobe.x + 1.0) + log(uLobe.y + 1.0)) - log(2.0 * kPi);
-  return a.z;
+  uLogNorm = 0.5 * log((uLobe.x + 1.0) * (uLobe.y + 1.0)) - log(2.0 * kPi);
+  return a.zw;
 }
 
 // mdf::widenedGltf: α² + 2 C in the geometric plane.
@@ -522,12 +532,12 @@ GltfAnisotropy widenedGltf(GltfAnisotropy g, vec3 c) {
   if (c == vec3(0.0)) return g;
   float at2 = gltfAlphaT(g) * gltfAlphaT(g), ab2 = g.alphaRoughness * g.alphaRoughness;
   vec2 d = dot(g.direction, g.direction) > 0.0 ? normalize(g.direction) : vec2(1.0, 0.0);
-  vec3 p = principalAxes(vec3(at2 * d.x * d.x + ab2 * d.y * d.y + 2.0 * c.x,
+  vec4 p = principalAxes(vec3(at2 * d.x * d.x + ab2 * d.y * d.y + 2.0 * c.x,
                               at2 * d.y * d.y + ab2 * d.x * d.x + 2.0 * c.y,
                               (at2 - ab2) * d.x * d.y + 2.0 * c.z));
   float hiA = min(sqrt(max(p.x, p.y)), 1.0), loA = min(sqrt(min(p.x, p.y)), 1.0);
-  float psi = p.x >= p.y ? p.z : p.z + 0.5 * kPi;
+  vec2 direction = p.x >= p.y ? p.zw : vec2(-p.w, p.z);  // ψ, or ψ + π/2
   float s = loA < 1.0 ? sqrt(clamp((hiA - loA) / (1.0 - loA), 0.0, 1.0)) : 0.0;
-  return GltfAnisotropy(loA, s, vec2(cos(psi), sin(psi)));
+  return GltfAnisotropy(loA, s, direction);
 }
 #endif

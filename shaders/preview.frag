@@ -185,8 +185,8 @@ void main() {
   vec3 tmMaterial = tm, bmMaterial = bm;
 #if MDF_VARIANT != MDF_VARIANT_GLTF_ANISO
   // The widened lobe in the material frame turned by ψ about z (mdf::filteredSpecularBrdf).
-  float psi = filteredLobe(tiltFromNormal(nt), cov);
-  float cp = cos(psi), sp = sin(psi);
+  vec2 turn = filteredLobe(tiltFromNormal(nt), cov);
+  float cp = turn.x, sp = turn.y;
   nt = vec3(cp * nt.x + sp * nt.y, -sp * nt.x + cp * nt.y, nt.z);
   vec3 tmTurned = cp * tm + sp * bm;
   bm = -sp * tm + cp * bm;
