@@ -5,7 +5,7 @@
 # bounded time, failing on a crash (scripts/fuzz.sh; docs/robustness.md). CI (.ci/run)
 # runs exactly this; how long it takes is in README.md.
 # MDF_ASAN=0 skips the sanitizer pass, MDF_FUZZ=0 the fuzzing; MDF_FUZZ_SECONDS sets the
-# seconds a target (default 20).
+# seconds a target (default 15).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh

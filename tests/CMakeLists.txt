@@ -12,9 +12,10 @@ function(mdf_add_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS} mdf::oiio mdf_warnings)
   target_compile_options(${name} PRIVATE ${MDF_TEST_OPTIMIZATION})
-  # Each source its own unit: test files keep their helpers in anonymous namespaces
-  # under the same short names.
-  set_target_properties(${name} PROPERTIES MDF_OIIO_MODULE ON ENABLE_EXPORTS ON UNITY_BUILD OFF)
+  # All of a program's sources compiled as one unit: they share gtest's, fmt's and the
+  # libraries' headers, whose inline code would otherwise be compiled once a source.
+  set_target_properties(${name} PROPERTIES MDF_OIIO_MODULE ON ENABLE_EXPORTS ON UNITY_BUILD ON
+                                           UNITY_BUILD_BATCH_SIZE 0)
   target_sources(${name} PRIVATE $<TARGET_OBJECTS:mdf_files> $<TARGET_OBJECTS:mdf_oiio>)
   add_dependencies(${name} mdfbake-oiio)
   add_custom_command(TARGET ${name} POST_BUILD

@@ -24,10 +24,6 @@ double uniform(uint64_t& state) {
   return double(state >> 11) * 0x1.0p-53;
 }
 
-int wrap(int i, int n) {
-  return ((i % n) + n) % n;
-}
-
 // The periodic field as Embree's grid sees it (MATH.md section 10.9): vertex (i, j) at the
 // centre of texel (i, j), cell (i, j) between vertices i..i+1 and j..j+1, its two triangles
 // (v00, v10, v01) and (v11, v01, v10), and each cell's highest vertex.

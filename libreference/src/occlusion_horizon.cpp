@@ -30,10 +30,6 @@ namespace {
 // (or columns) of one column (or row), so that they share cache lines.
 constexpr int kLockstep = 16;
 
-int wrap(int i, int n) {
-  return ((i % n) + n) % n;
-}
-
 // SLEEF's arctangent of four floats (3.5 ulp), its SSE2 build: the same bits on every
 // x86-64 machine, whatever the dispatcher would pick.
 void atan4(const float* x, float* y) {

@@ -8,6 +8,11 @@
 
 namespace render {
 
+// Index i wrapped onto 0..n-1: the height field is periodic.
+inline int wrap(int i, int n) {
+  return ((i % n) + n) % n;
+}
+
 // Occlusion per texel from the horizons of input.rays azimuths (occlusion.h's contract:
 // row-major, the same bytes for any thread count, empty when progress stopped it).
 std::vector<float> horizonOcclusion(const OcclusionInput& input);

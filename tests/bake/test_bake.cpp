@@ -15,12 +15,9 @@
 namespace fs = std::filesystem;
 using testing_cli::readFile;
 using testing_cli::run;
+using testing_cli::writeFile;
 
 namespace {
-
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream(p) << text;
-}
 
 int count(const std::string& text, const std::string& what) {
   int n = 0;
@@ -43,7 +40,7 @@ lut = "lut.exr"
 
 TEST(Bake, OneOutputRunsOneStageThenNothing) {
   const auto dir = testing_cli::scratchDir("bake-one");
-  write(dir / "s.toml", kLutScene);
+  writeFile(dir / "s.toml", kLutScene);
   const auto plan = run("bake --dry-run " + (dir / "s.toml").string());
   ASSERT_EQ(plan.status, 0) << plan.err;
   EXPECT_EQ(count(plan.out, "would run"), 1) << plan.out;
@@ -88,12 +85,12 @@ height_map = "height.exr"
 lut = "lut.exr"
 lut_warp = "warp.exr"
 )";
-  write(dir / "s.toml", scene);
+  writeFile(dir / "s.toml", scene);
   ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
   const std::string lutBefore = readFile(dir / "out/lut.exr");
   const std::string warpBefore = readFile(dir / "out/warp.exr");
   // The pits change: pits reruns, both LUTs are skipped.
-  write(dir / "s.toml", std::regex_replace(scene, std::regex("count = 40"), "count = 41"));
+  writeFile(dir / "s.toml", std::regex_replace(scene, std::regex("count = 40"), "count = 41"));
   auto r = run("bake --dry-run " + (dir / "s.toml").string());
   EXPECT_NE(r.out.find("pits would run (its parameters changed)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("lut would skip"), std::string::npos) << r.out;
@@ -102,9 +99,9 @@ lut_warp = "warp.exr"
   EXPECT_EQ(readFile(dir / "out/lut.exr"), lutBefore);
   // The material changes: the mdf table reruns; the warp table, which does not depend
   // on the material, and the pits do not.
-  write(dir / "s.toml",
-        std::regex_replace(std::regex_replace(scene, std::regex("count = 40"), "count = 41"),
-                           std::regex("ex = 50"), "ex = 60"));
+  writeFile(dir / "s.toml",
+            std::regex_replace(std::regex_replace(scene, std::regex("count = 40"), "count = 41"),
+                               std::regex("ex = 50"), "ex = 60"));
   r = run("bake --progress " + (dir / "s.toml").string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("lut ran"), std::string::npos) << r.err;
@@ -113,7 +110,7 @@ lut_warp = "warp.exr"
   EXPECT_NE(readFile(dir / "out/lut.exr"), lutBefore);
   EXPECT_EQ(readFile(dir / "out/warp.exr"), warpBefore);
   // An output edited by hand is rebuilt.
-  write(dir / "out/warp.exr", "not an exr");
+  writeFile(dir / "out/warp.exr", "not an exr");
   r = run("bake --progress " + (dir / "s.toml").string());
   EXPECT_NE(r.err.find("lut-warp ran (warp.exr was changed since the last bake"), std::string::npos)
       << r.err;
@@ -144,7 +141,7 @@ TEST(Bake, MalformedScenesExitTwoWithTheLineAndWriteNothing) {
       {"[outputs\nlut = \"a.exr\"\n", "s.toml:1:"},
   };
   for (const Case& c : cases) {
-    write(dir / "s.toml", c.text);
+    writeFile(dir / "s.toml", c.text);
     const auto r = run("bake " + (dir / "s.toml").string());
     EXPECT_EQ(r.status, 2) << c.text << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.text << "\n" << r.err;
@@ -189,9 +186,9 @@ TEST(Bake, MeshRefusalsExitTwoAsInPreview) {
        "not a readable glTF file"},
   };
   for (const Case& c : cases) {
-    write(dir / c.file, c.bytes);
-    write(dir / "s.toml", "[render]\nsize = 32\ntechniques = [\"mdf\"]\n[geometry]\nmesh = \"" +
-                              c.file + "\"\n[outputs]\ndir = \"out\"\npreview = \"p.png\"\n");
+    writeFile(dir / c.file, c.bytes);
+    writeFile(dir / "s.toml", "[render]\nsize = 32\ntechniques = [\"mdf\"]\n[geometry]\nmesh = \"" +
+                                  c.file + "\"\n[outputs]\ndir = \"out\"\npreview = \"p.png\"\n");
     for (const std::string& command : {std::string("bake "), "preview --frames 0 --quiet -o " +
                                                                  (dir / "p.png").string() + " "}) {
       const auto r = run(command + (dir / "s.toml").string());
@@ -234,15 +231,15 @@ int interruptDuringWrite(const fs::path& scene, const fs::path& out, int sig) {
 TEST(Bake, InterruptedBakeLeavesTheEarlierOutputsByteIdentical) {
   for (int sig : {SIGKILL, SIGINT}) {
     const auto dir = testing_cli::scratchDir(std::string("bake-interrupt-") + std::to_string(sig));
-    write(dir / "s.toml", kLutScene);
+    writeFile(dir / "s.toml", kLutScene);
     ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
     const std::string before = readFile(dir / "out/lut.exr");
     const std::string manifest = readFile(dir / "out/manifest.json");
     // A large table: 48 x 128 = 6144² floats, 144 MiB, written for a while.
-    write(dir / "s.toml",
-          std::regex_replace(
-              std::regex_replace(kLutScene, std::regex("delta_res = 4"), "delta_res = 48"),
-              std::regex("h_res = 8"), "h_res = 128"));
+    writeFile(dir / "s.toml",
+              std::regex_replace(
+                  std::regex_replace(kLutScene, std::regex("delta_res = 4"), "delta_res = 48"),
+                  std::regex("h_res = 8"), "h_res = 128"));
     const int status = interruptDuringWrite(dir / "s.toml", dir / "out", sig);
     ASSERT_NE(status, -1) << "the bake finished before it could be interrupted";
     EXPECT_NE(status, 0);
@@ -257,7 +254,7 @@ TEST(Bake, InterruptedBakeLeavesTheEarlierOutputsByteIdentical) {
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
     }
     // The next bake clears a killed bake's temporaries of its own outputs and bakes again.
-    write(dir / "s.toml", kLutScene);
+    writeFile(dir / "s.toml", kLutScene);
     ASSERT_EQ(run("bake --quiet " + (dir / "s.toml").string()).status, 0);
     for (const auto& e : fs::directory_iterator(dir / "out"))
       EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
@@ -279,7 +276,7 @@ TEST(Bake, DepfileAndManifestForASceneWithANormalMapFile) {
                 (dir / "my nm.png").string() + "'")
                 .status,
             0);
-  write(dir / "s.toml", R"(
+  writeFile(dir / "s.toml", R"(
 [render]
 size = 32
 techniques = ["mdf"]
@@ -324,9 +321,9 @@ preview = "sheet.png"
 
 TEST(Bake, SeveralScenesInParallelOneFailing) {
   const auto dir = testing_cli::scratchDir("bake-jobs");
-  write(dir / "a.toml", kLutScene);
-  write(dir / "b.toml", std::regex_replace(kLutScene, std::regex("\"out\""), "\"out-b\""));
-  write(dir / "bad.toml", "[outputs]\nlut = 1\n");
+  writeFile(dir / "a.toml", kLutScene);
+  writeFile(dir / "b.toml", std::regex_replace(kLutScene, std::regex("\"out\""), "\"out-b\""));
+  writeFile(dir / "bad.toml", "[outputs]\nlut = 1\n");
   const auto r = run("bake --quiet --jobs 2 " + (dir / "a.toml").string() + " " +
                      (dir / "bad.toml").string() + " " + (dir / "b.toml").string());
   EXPECT_EQ(r.status, 2) << r.err;
@@ -359,7 +356,7 @@ namespace {
 
 TEST(Bake, ReferenceStageWritesRadianceAndVarianceOnce) {
   const auto dir = testing_cli::scratchDir("bake-reference");
-  write(dir / "s.toml", R"(
+  writeFile(dir / "s.toml", R"(
 [render]
 size = 16
 [geometry]

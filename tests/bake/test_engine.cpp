@@ -19,21 +19,13 @@
 #include "scene/pits_params.h"
 
 namespace fs = std::filesystem;
+using testing_cli::filesUnder;
 using testing_cli::readFile;
 using testing_cli::run;
+using testing_cli::shellQuote;
+using testing_cli::writeFile;
 
 namespace {
-
-void write(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
-
-std::string quote(const fs::path& p) {
-  std::string s = "'";
-  for (char c : p.string()) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return s + "'";
-}
 
 // A plane scene with every stage: pits, both tables, preview, reference, report.
 const char* kEveryStage = R"(title = "every stage"
@@ -83,7 +75,7 @@ class FakeRunner final : public bake::Runner {
  public:
   explicit FakeRunner(fs::path dir) : dir_(std::move(dir)) {}
   bake::StageResult run(const bake::Stage& s, bake::Progress&) override {
-    for (const auto& o : s.outputs) write(dir_ / o, s.id + " " + s.params);
+    for (const auto& o : s.outputs) writeFile(dir_ / o, s.id + " " + s.params);
     return {};
   }
 
@@ -101,7 +93,7 @@ std::set<std::string> wouldRun(const fs::path& sceneFile) {
 
 TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
   const fs::path dir = testing_cli::scratchDir("engine-keys");
-  write(dir / "s.toml", kEveryStage);
+  writeFile(dir / "s.toml", kEveryStage);
   {
     bake::Bake engine(bake::loadJob((dir / "s.toml").string()), {});
     FakeRunner runner(engine.job().dir);
@@ -149,7 +141,7 @@ TEST(Engine, EverySceneKeyRerunsTheStagesItReaches) {
     const auto at = text.find(c.from);
     ASSERT_NE(at, std::string::npos) << c.from;
     text.replace(at, c.from.size(), c.to);
-    write(dir / "s.toml", text);
+    writeFile(dir / "s.toml", text);
     EXPECT_EQ(wouldRun(dir / "s.toml"), c.rerun) << c.from << " -> " << c.to;
   }
 }
@@ -177,28 +169,21 @@ lut = "lut.exr"
 lut_warp = "warp.exr"
 )";
 
-std::map<std::string, std::string> filesUnder(const fs::path& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) out[e.path().lexically_relative(dir).string()] = readFile(e.path());
-  return out;
-}
-
 TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
   const fs::path a = testing_cli::scratchDir("engine-reloc-a"),
                  b = testing_cli::scratchDir("engine-reloc-b");
-  write(a / "scenes/s.toml", kFast);
-  ASSERT_EQ(run("bake --quiet " + quote(a / "scenes/s.toml")).status, 0);
+  writeFile(a / "scenes/s.toml", kFast);
+  ASSERT_EQ(run("bake --quiet " + shellQuote(a / "scenes/s.toml")).status, 0);
   // Copied without keeping times: every file is hashed again, and matches.
   fs::remove_all(b);
   fs::copy(a, b, fs::copy_options::recursive);
-  const auto plan = run("bake --dry-run " + quote(b / "scenes/s.toml"));
+  const auto plan = run("bake --dry-run " + shellQuote(b / "scenes/s.toml"));
   ASSERT_EQ(plan.status, 0) << plan.err;
   EXPECT_EQ(plan.out.find("would run"), std::string::npos) << plan.out;
   const std::string manifest = readFile(b / "scenes/out/manifest.json");
   EXPECT_EQ(manifest.find(a.string()), std::string::npos) << "an absolute path in the manifest";
   EXPECT_EQ(readFile(b / "scenes/out/.mdfbake/state.json").find(a.string()), std::string::npos);
-  const auto rebake = run("bake --progress " + quote(b / "scenes/s.toml"));
+  const auto rebake = run("bake --progress " + shellQuote(b / "scenes/s.toml"));
   ASSERT_EQ(rebake.status, 0) << rebake.err;
   EXPECT_EQ(rebake.err.find(" ran "), std::string::npos) << rebake.err;
 }
@@ -207,10 +192,10 @@ TEST(Engine, ACopiedSceneWithItsOutputsRebakesNothing) {
 // dynamic loader's log shows the image module in the first bake and not in the second.
 TEST(Engine, ARebakeWithNothingToDoDoesNotLoadTheImageModule) {
   const fs::path dir = testing_cli::scratchDir("engine-lazy-oiio");
-  write(dir / "s.toml", kFast);
+  writeFile(dir / "s.toml", kFast);
   ::setenv("LD_DEBUG", "files", 1);
-  const auto first = run("bake --quiet " + quote(dir / "s.toml"));
-  const auto second = run("bake --quiet " + quote(dir / "s.toml"));
+  const auto first = run("bake --quiet " + shellQuote(dir / "s.toml"));
+  const auto second = run("bake --quiet " + shellQuote(dir / "s.toml"));
   ::unsetenv("LD_DEBUG");
   ASSERT_EQ(first.status, 0) << first.err;
   ASSERT_EQ(second.status, 0) << second.err;
@@ -222,10 +207,10 @@ TEST(Engine, ARebakeWithNothingToDoDoesNotLoadTheImageModule) {
 TEST(Engine, SameBytesAcrossThreadCountsAndDirectories) {
   const fs::path a = testing_cli::scratchDir("engine-bytes-a"),
                  b = testing_cli::scratchDir("engine-bytes-b");
-  write(a / "s.toml", kFast);
-  write(b / "deeper/s.toml", kFast);
-  ASSERT_EQ(run("bake --quiet --threads 1 " + quote(a / "s.toml")).status, 0);
-  ASSERT_EQ(run("bake --quiet --threads 2 " + quote(b / "deeper/s.toml")).status, 0);
+  writeFile(a / "s.toml", kFast);
+  writeFile(b / "deeper/s.toml", kFast);
+  ASSERT_EQ(run("bake --quiet --threads 1 " + shellQuote(a / "s.toml")).status, 0);
+  ASSERT_EQ(run("bake --quiet --threads 2 " + shellQuote(b / "deeper/s.toml")).status, 0);
   auto fa = filesUnder(a / "out"), fb = filesUnder(b / "deeper/out");
   for (auto* f : {&fa, &fb}) {
     // The bake's own folder holds modification times, the lock's pid and the stages'
@@ -253,9 +238,10 @@ TEST(Engine, MakeAndNinjaRebuildWhenADepfileInputChanges) {
     const fs::path dir = testing_cli::scratchDir("engine-" + tool);
     // A scene reading a map from a file: the depfile must name it.
     ASSERT_EQ(
-        run("pits --quiet --size 32 --count 5 --radius 0.1 -o " + quote(dir / "maps/n.png")).status,
+        run("pits --quiet --size 32 --count 5 --radius 0.1 -o " + shellQuote(dir / "maps/n.png"))
+            .status,
         0);
-    write(dir / "preview.toml", R"(title = "reads a file"
+    writeFile(dir / "preview.toml", R"(title = "reads a file"
 [render]
 size = 16
 techniques = ["nmap"]
@@ -270,12 +256,12 @@ preview = "p.png"
     const std::string bake =
         std::string(MDFBAKE_EXE) + " bake --quiet preview.toml --depfile out/p.d";
     if (tool == "make")
-      write(dir / "Makefile", "out/manifest.json:\n\t" + bake + "\n-include out/p.d\n");
+      writeFile(dir / "Makefile", "out/manifest.json:\n\t" + bake + "\n-include out/p.d\n");
     else
-      write(dir / "build.ninja", "rule bake\n  command = " + bake +
-                                     "\n  depfile = out/p.d\nbuild out/manifest.json: "
-                                     "bake preview.toml\n");
-    const std::string cmd = "cd " + quote(dir) + " && " + tool + " 2>&1";
+      writeFile(dir / "build.ninja", "rule bake\n  command = " + bake +
+                                         "\n  depfile = out/p.d\nbuild out/manifest.json: "
+                                         "bake preview.toml\n");
+    const std::string cmd = "cd " + shellQuote(dir) + " && " + tool + " 2>&1";
     ASSERT_EQ(std::system((cmd + " >/dev/null").c_str()), 0) << tool;
     const std::string dep = readFile(dir / "out/p.d");
     EXPECT_EQ(dep.rfind("out/manifest.json:", 0), 0u) << dep;
@@ -287,7 +273,8 @@ preview = "p.png"
     EXPECT_EQ(fs::last_write_time(dir / "out/manifest.json"), manifestTime) << tool << " reran";
     // The map changes: the tool reruns the bake, and the preview stage runs.
     ASSERT_EQ(
-        run("pits --quiet --size 32 --count 6 --radius 0.1 -o " + quote(dir / "maps/n.png")).status,
+        run("pits --quiet --size 32 --count 6 --radius 0.1 -o " + shellQuote(dir / "maps/n.png"))
+            .status,
         0);
     fs::last_write_time(dir / "maps/n.png", manifestTime + std::chrono::seconds(5));
     ASSERT_EQ(std::system((cmd + " >/dev/null").c_str()), 0);
@@ -298,8 +285,9 @@ preview = "p.png"
 
 TEST(Engine, HostilePathsGiveValidJsonEverywhere) {
   const fs::path dir = testing_cli::scratchDir("engine-json") / "we\"ird \\ dir \xc3\xbc";
-  write(dir / "s.toml", kFast);
-  const auto r = run("bake --json " + quote(dir / "s.toml") + " --depfile " + quote(dir / "d d.d"));
+  writeFile(dir / "s.toml", kFast);
+  const auto r =
+      run("bake --json " + shellQuote(dir / "s.toml") + " --depfile " + shellQuote(dir / "d d.d"));
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("scene").get<std::string>(), (dir / "s.toml").string());
@@ -307,7 +295,7 @@ TEST(Engine, HostilePathsGiveValidJsonEverywhere) {
   const auto manifest = nlohmann::json::parse(readFile(dir / "out/manifest.json"));
   EXPECT_EQ(manifest.at("outputs").size(), 5u);
   EXPECT_NO_THROW(nlohmann::json::parse(readFile(dir / "out/.mdfbake/state.json")));
-  const auto plan = run("bake --dry-run --json " + quote(dir / "s.toml"));
+  const auto plan = run("bake --dry-run --json " + shellQuote(dir / "s.toml"));
   EXPECT_NO_THROW(nlohmann::json::parse(plan.out)) << plan.out;
 }
 
@@ -328,10 +316,10 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
     fs::remove_all(dir / "out");
     fs::create_directories(dir / "out");
     fs::create_directory_symlink(dir / "elsewhere", dir / "out/link");
-    write(dir / "s.toml", std::string("[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\n") +
-                              (c.outputs.rfind("dir", 0) == 0 ? "" : "dir = \"out\"\n") +
-                              c.outputs);
-    const auto r = run("bake " + quote(dir / "s.toml"));
+    writeFile(dir / "s.toml", std::string("[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\n") +
+                                  (c.outputs.rfind("dir", 0) == 0 ? "" : "dir = \"out\"\n") +
+                                  c.outputs);
+    const auto r = run("bake " + shellQuote(dir / "s.toml"));
     EXPECT_EQ(r.status, 2) << c.outputs << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.outputs << r.err;
     EXPECT_EQ(filesUnder(dir / "out").size(), 0u) << c.outputs;
@@ -339,14 +327,16 @@ TEST(Engine, BadOutputPathsExitTwoBeforeAnythingIsWritten) {
   }
   // An implicit output (the depfile) may not take an output's name, nor the scene's.
   {
-    write(dir / "s.toml", "[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\nlut = \"l.exr\"\n");
-    const auto r = run("bake " + quote(dir / "s.toml") + " --depfile " + quote(dir / "out/l.exr"));
+    writeFile(dir / "s.toml", "[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\nlut = \"l.exr\"\n");
+    const auto r =
+        run("bake " + shellQuote(dir / "s.toml") + " --depfile " + shellQuote(dir / "out/l.exr"));
     EXPECT_EQ(r.status, 2) << r.err;
     EXPECT_NE(r.err.find("name the same file"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out/l.exr"));
   }
-  write(dir / "s.toml", "[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\nlut = \"l.exr\"\n");
-  const auto r = run("bake " + quote(dir / "s.toml") + " --depfile " + quote(dir / "s.toml"));
+  writeFile(dir / "s.toml", "[lut]\ndelta_res = 2\nh_res = 8\n[outputs]\nlut = \"l.exr\"\n");
+  const auto r =
+      run("bake " + shellQuote(dir / "s.toml") + " --depfile " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("s.toml"), std::string::npos) << r.err;
   EXPECT_EQ(readFile(dir / "s.toml").rfind("[lut]", 0), 0u);
@@ -368,10 +358,11 @@ TEST(Engine, AStageRefusingAnOutputNamesTheSceneKeyAndLine) {
   };
   for (const Case& c : cases) {
     fs::remove_all(dir / "out");
-    write(dir / "s.toml",
-          "[lut]\ndelta_res = 2\nh_res = 8\n[normal_map.pits]\ncount = 4\nsize = 32\n[outputs]\n" +
-              c.outputs);
-    const auto r = run("bake " + quote(dir / "s.toml"));
+    writeFile(
+        dir / "s.toml",
+        "[lut]\ndelta_res = 2\nh_res = 8\n[normal_map.pits]\ncount = 4\nsize = 32\n[outputs]\n" +
+            c.outputs);
+    const auto r = run("bake " + shellQuote(dir / "s.toml"));
     EXPECT_EQ(r.status, 2) << c.outputs << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.outputs << r.err;
     EXPECT_EQ(r.err.find(" -o "), std::string::npos) << r.err;
@@ -381,9 +372,9 @@ TEST(Engine, AStageRefusingAnOutputNamesTheSceneKeyAndLine) {
 
 TEST(Engine, ASecondBakeIntoTheSameDirectoryIsRefused) {
   const fs::path dir = testing_cli::scratchDir("engine-lock");
-  write(dir / "s.toml", kFast);
+  writeFile(dir / "s.toml", kFast);
   bake::DirectoryLock held(dir / "out");
-  const auto r = run("bake " + quote(dir / "s.toml"));
+  const auto r = run("bake " + shellQuote(dir / "s.toml"));
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("another bake is writing into"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(std::to_string(::getpid())), std::string::npos) << r.err;
@@ -392,10 +383,10 @@ TEST(Engine, ASecondBakeIntoTheSameDirectoryIsRefused) {
 
 TEST(Engine, SeveralScenesReportEveryOneInJson) {
   const fs::path dir = testing_cli::scratchDir("engine-many");
-  write(dir / "good.toml", kFast);
-  write(dir / "bad.toml", "[lut]\nh_res = 1\n[outputs]\nlut = \"l.exr\"\n");
-  const auto r =
-      run("bake --jobs 2 --json " + quote(dir / "good.toml") + " " + quote(dir / "bad.toml"));
+  writeFile(dir / "good.toml", kFast);
+  writeFile(dir / "bad.toml", "[lut]\nh_res = 1\n[outputs]\nlut = \"l.exr\"\n");
+  const auto r = run("bake --jobs 2 --json " + shellQuote(dir / "good.toml") + " " +
+                     shellQuote(dir / "bad.toml"));
   EXPECT_EQ(r.status, 2) << r.err;
   std::istringstream lines(r.out);
   std::string line;

@@ -35,21 +35,16 @@
 #include "scene/scene.h"
 
 namespace fs = std::filesystem;
+using testing_cli::filesUnder;
 using testing_cli::readFile;
+using testing_cli::shellQuote;
+using testing_cli::writeFile;
 using testing_signals::catchesSigterm;
 using testing_signals::spawn;
 
 namespace {
 
 using Files = std::map<std::string, std::string>;  // relative path -> bytes
-
-// Every file under `dir` (hidden ones included: a temporary is one).
-Files filesUnder(const fs::path& dir) {
-  Files out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) out[e.path().lexically_relative(dir).string()] = readFile(e.path());
-  return out;
-}
 
 std::vector<std::string> namesOf(const Files& f) {
   std::vector<std::string> n;
@@ -218,11 +213,6 @@ TEST(StageFaults, AnInterruptAtTheCommitIsInterruptedAndKeepsTheSet) {
 
 // --- mdfbake bake as a process ---------------------------------------------------------
 
-void writeText(const fs::path& p, const std::string& text) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << text;
-}
-
 // A small scene whose stages write sets of several files: pits (3 maps), two tables and
 // a reference (radiance and variance). `version` changes the pits' seed and the lobe, so
 // that every stage but the warp table bakes other bytes. No preview: its GL context is
@@ -254,12 +244,6 @@ int waitExit(pid_t pid, double seconds = 60) {
   return -1;
 }
 
-std::string quote(const fs::path& p) {
-  std::string s = "'";
-  for (char c : p.string()) s += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return s + "'";
-}
-
 // The files of each stage, as a finished bake's manifest lists them.
 std::map<std::string, std::vector<std::string>> stageFiles(const fs::path& dir) {
   std::map<std::string, std::vector<std::string>> out;
@@ -281,10 +265,10 @@ Versions bakeBoth(const std::string& name) {
   v.root = testing_cli::scratchDir(name);
   for (int k = 0; k < 2; ++k) {
     v.scene[k] = v.root / ("v" + std::to_string(k) + ".toml");
-    writeText(v.scene[k], smallScene(k));
+    writeFile(v.scene[k], smallScene(k));
     v.done[k] = v.root / ("done" + std::to_string(k));
-    const auto r =
-        testing_cli::run("bake --quiet " + quote(v.scene[k]) + " --out-dir " + quote(v.done[k]));
+    const auto r = testing_cli::run("bake --quiet " + shellQuote(v.scene[k]) + " --out-dir " +
+                                    shellQuote(v.done[k]));
     EXPECT_EQ(r.status, 0) << r.err;
     v.files[k] = filesUnder(v.done[k]);
   }
@@ -319,8 +303,8 @@ void expectWholeSets(const Versions& v, const fs::path& dir, int next, const std
                 bake::hashBytes(now.at(path)) == o["xxh3_128"].get<std::string>())
         << what << ": the manifest's hash of " << path << " is not the file's";
   }
-  const auto plan = testing_cli::run("bake --dry-run --json " + quote(v.scene[next]) +
-                                     " --out-dir " + quote(dir));
+  const auto plan = testing_cli::run("bake --dry-run --json " + shellQuote(v.scene[next]) +
+                                     " --out-dir " + shellQuote(dir));
   ASSERT_EQ(plan.status, 0) << plan.err;
   const nlohmann::json planned = nlohmann::json::parse(plan.out);
   for (const auto& s : planned["plan"]) {
@@ -429,7 +413,7 @@ std::vector<std::string> slowScenes(const fs::path& root) {
   std::vector<std::string> out;
   for (int k = 0; k < 2; ++k) {
     const fs::path s = root / ("slow" + std::to_string(k) + ".toml");
-    writeText(s, "[material]\nex = " + std::to_string(100 + k) +
+    writeFile(s, "[material]\nex = " + std::to_string(100 + k) +
                      "\ney = 10\n[lut]\ndelta_res = 24\nh_res = 256\n[outputs]\ndir = \"out" +
                      std::to_string(k) + "\"\nlut = \"lut.exr\"\n");
     out.push_back(s.string());
@@ -515,7 +499,7 @@ TEST(BakeFaults, JobsChildrenAreInterruptedWithTheirParent) {
 // is gone; a user's file with such words in its name stays.
 TEST(BakeFaults, AKilledBakesLeftoversAreRemovedByTheirNames) {
   const fs::path root = testing_cli::scratchDir("faults-leftovers");
-  writeText(root / "s.toml",
+  writeFile(root / "s.toml",
             "[normal_map.pits]\ncount = 10\nsize = 32\nsamples = 1\n[outputs]\nnormal_map = "
             "\"n.png\"\n");
   const std::string dead = "999999999";  // above pid_max: no such process
@@ -523,8 +507,8 @@ TEST(BakeFaults, AKilledBakesLeftoversAreRemovedByTheirNames) {
   const std::vector<std::string> left = {".n.tmp" + dead + "-0.png", ".n.old" + dead + "-3.png",
                                          ".n.tmp" + live + "-0.png", "n.old notes.png",
                                          ".n.tmp.png"};
-  for (const std::string& name : left) writeText(root / "out" / name, "left");
-  const auto r = testing_cli::run("bake --quiet " + quote(root / "s.toml"));
+  for (const std::string& name : left) writeFile(root / "out" / name, "left");
+  const auto r = testing_cli::run("bake --quiet " + shellQuote(root / "s.toml"));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> names = namesOf(filesUnder(root / "out"));
   EXPECT_EQ(std::set<std::string>(names.begin(), names.end()),

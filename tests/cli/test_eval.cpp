@@ -13,7 +13,7 @@ using testing_cli::run;
 
 namespace {
 
-std::vector<double> lines(const std::string& text) {
+std::vector<double> numbersOf(const std::string& text) {
   std::vector<double> v;
   std::istringstream in(text);
   for (std::string l; std::getline(in, l);) v.push_back(std::stod(l));
@@ -26,7 +26,7 @@ TEST(Eval, DiskPointsMatchLibmdfInDouble) {
     const auto r = run(
         std::string("eval --ex 200 --ey 10 --variant ") + std::string(mdf::variantName(v)), input);
     ASSERT_EQ(r.status, 0) << r.err;
-    const auto got = lines(r.out);
+    const auto got = numbersOf(r.out);
     ASSERT_EQ(got.size(), 4u);
     const double pts[4][4] = {
         {0, 0, 0, 0}, {0.1, 0.05, 0.2, 0.1}, {-0.7, 0.3, 0.5, -0.4}, {0.999, 0, 0.9, 0}};
@@ -51,7 +51,7 @@ TEST(Eval, FloatPathDiffersFromDoubleOnlyByRounding) {
   const auto f = run("eval --variant mdf-jacobian --precision float", input);
   ASSERT_EQ(d.status, 0);
   ASSERT_EQ(f.status, 0);
-  const auto vd = lines(d.out), vf = lines(f.out);
+  const auto vd = numbersOf(d.out), vf = numbersOf(f.out);
   ASSERT_EQ(vd.size(), vf.size());
   for (size_t k = 0; k < vd.size(); ++k) {
     EXPECT_NEAR(vf[k], vd[k], 1e-4 * vd[k]);
@@ -113,7 +113,7 @@ TEST(Eval, OutputFileIsWrittenAndJsonSummarises) {
   const auto out = dir / "values.txt";
   const auto r = run("eval --json -o " + out.string(), "0,0,0,0\n0.1,0,0,0\n");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(lines(testing_cli::readFile(out)).size(), 2u);
+  EXPECT_EQ(numbersOf(testing_cli::readFile(out)).size(), 2u);
   EXPECT_NE(r.out.find("\"count\":2"), std::string::npos) << r.out;
 }
 

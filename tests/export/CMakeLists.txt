@@ -8,17 +8,21 @@ function(mdf_add_export_test name)
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS} mdf_warnings)
   target_compile_options(${name} PRIVATE ${MDF_TEST_OPTIMIZATION})
+  set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_compile_definitions(${name} PRIVATE MDF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endfunction()
 
-mdf_add_export_test(export_maps_test
-  SOURCES test_roughness.cpp test_mips.cpp test_fit.cpp test_fit_mips.cpp
-  LIBS mdf::scratch TBB::tbb)
-
-mdf_add_export_test(export_files_test
-  SOURCES test_ktx2.cpp test_texture_export.cpp
-  LIBS mdf::texture mdf::scratch mdf_squish Imath::Imath OpenImageIO::OpenImageIO TBB::tbb)
+# The lobes, mips and fits (libscratch), the encoders (adapters/texture) and, with Embree,
+# the ambient occlusion of a periodic height field (reference/occlusion.h).
+set(export_sources test_roughness.cpp test_mips.cpp test_fit.cpp test_fit_mips.cpp test_ktx2.cpp
+                   test_texture_export.cpp)
+set(export_libs mdf::texture mdf::scratch mdf_squish Imath::Imath OpenImageIO::OpenImageIO TBB::tbb)
+if(MDF_WITH_EMBREE)
+  list(APPEND export_sources test_occlusion.cpp)
+  list(APPEND export_libs mdf::reference mdf::oiio)
+endif()
+mdf_add_export_test(export_test SOURCES ${export_sources} LIBS ${export_libs})
 
 # The export stage (bake/export.h) in process and through mdfbake export and bake, a
 # scene's mesh in its glTF read back by the mesh loader (adapters/meshio; the source mesh
@@ -27,9 +31,3 @@ mdf_add_export_test(export_files_test
 mdf_add_test(test_export_stage SOURCES test_export_stage.cpp test_targets.cpp
   LIBS mdf::bake mdf::scene mdf::scratch mdf::oiio mdf::meshio TinyGLTF::TinyGLTF
        OpenImageIO::OpenImageIO Imath::Imath TBB::tbb nlohmann_json::nlohmann_json)
-
-# The ambient occlusion of a periodic height field (reference/occlusion.h) on Embree.
-if(MDF_WITH_EMBREE)
-  mdf_add_export_test(export_occlusion_test SOURCES test_occlusion.cpp
-    LIBS mdf::reference mdf::oiio TBB::tbb)
-endif()

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <vector>
 
+#include "pitted_map.h"
 #include "scratch/fit.h"
 #include "scratch/mips.h"
 #include "scratch/raster.h"
@@ -34,23 +35,7 @@ SurfaceMap uniformMap(int side, scratch::Vec3 n, scratch::SlopeCovariance c = {}
 }
 
 // A pitted map drawn with its moments (round and stretched pits, strong walls).
-SurfaceMap pittedMap(int side) {
-  std::vector<scratch::Pit> pits;
-  for (int k = 0; k < 12; ++k) {
-    scratch::Pit p;
-    p.centre = {(k % 4 + 0.5) / 4, (k / 4 + 0.5) / 3};
-    p.radius = 0.08;
-    p.depth = 0.8;
-    p.angle = 0.3 * k;
-    p.stretch = 1 + 0.1 * k;
-    pits.push_back(p);
-  }
-  scratch::RasterOptions o;
-  o.width = o.height = side;
-  o.samples = 2;
-  o.wantMoments = true;
-  return scratch::surfaceFromRaster(scratch::rasterize(scratch::PitField(pits), o));
-}
+using testing_export::pittedMap;
 
 TEST(Fit, AFlatMapFitsThePlainMapsExactlyAtEveryLevel) {
   // At zero slope variance and no tilt the target is the base lobe about z, which the

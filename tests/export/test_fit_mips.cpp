@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "pitted_map.h"
 #include "scratch/fit.h"
 #include "scratch/fit_mips.h"
 #include "scratch/mips.h"
@@ -73,24 +74,7 @@ Levels randomTargets(int w, int h, int channels, int levels, unsigned seed) {
   return t;
 }
 
-// Pits with strong walls, drawn with their moments (as test_fit.cpp's).
-scratch::SurfaceMap pittedMap(int side) {
-  std::vector<scratch::Pit> pits;
-  for (int k = 0; k < 12; ++k) {
-    scratch::Pit p;
-    p.centre = {(k % 4 + 0.5) / 4, (k / 4 + 0.5) / 3};
-    p.radius = 0.08;
-    p.depth = 0.8;
-    p.angle = 0.3 * k;
-    p.stretch = 1 + 0.1 * k;
-    pits.push_back(p);
-  }
-  scratch::RasterOptions o;
-  o.width = o.height = side;
-  o.samples = 2;
-  o.wantMoments = true;
-  return scratch::surfaceFromRaster(scratch::rasterize(scratch::PitField(pits), o));
-}
+using testing_export::pittedMap;
 
 TEST(FitMips, BoxMipLevelsCountsTheExactHalvings) {
   EXPECT_EQ(scratch::boxMipLevels(1024, 1024), 11);

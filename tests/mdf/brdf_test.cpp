@@ -31,12 +31,9 @@ using mdf::Variant;
 using mdf::Vec2;
 using mdf::Vec3;
 
-constexpr double kPi = mdf::kPi<double>;
+using mdftest::kPi;
 
-Tilt<double> tiltAt(double r, double degrees) {
-  const double a = degrees * kPi / 180;
-  return Tilt<double>::fromDelta(Vec2<double>(r * std::cos(a), r * std::sin(a)));
-}
+using mdftest::tiltAt;
 
 // A direction at polar angle θ (degrees) from ñ, azimuth φ in a basis about ñ.
 Vec3<double> aboutNormal(const Tilt<double>& tilt, double thetaDeg, double phiDeg) {

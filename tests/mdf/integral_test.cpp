@@ -32,7 +32,7 @@ using mdf::Variant;
 using mdf::Vec2;
 using mdf::Vec3;
 
-constexpr double kPi = mdf::kPi<double>;
+using mdftest::kPi;
 
 mdftest::DiskQuadOptions standardOptions() {
   mdftest::DiskQuadOptions o;
@@ -43,10 +43,7 @@ mdftest::DiskQuadOptions standardOptions() {
   return o;
 }
 
-Tilt<double> tiltAt(double r, double degrees) {
-  const double a = degrees * kPi / 180;
-  return Tilt<double>::fromDelta(Vec2<double>(r * std::cos(a), r * std::sin(a)));
-}
+using mdftest::tiltAt;
 
 // ∫ f dω over ñ's hemisphere in polar coordinates about the geometric normal z, where
 // gltf-aniso's lobe in the extension's frame peaks (MATH.md section 11).

@@ -26,7 +26,7 @@ using mdf::Variant;
 using mdf::Vec2;
 using mdf::Vec3;
 
-constexpr double kPi = mdf::kPi<double>;
+using mdftest::kPi;
 
 // --- concentric / inverseConcentric ---------------------------------------------------------
 

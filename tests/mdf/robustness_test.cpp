@@ -49,7 +49,7 @@ using mdf::Variant;
 using mdf::Vec2;
 using mdf::Vec3;
 
-constexpr double kPi = mdf::kPi<double>;
+using mdftest::kPi;
 constexpr double kEpsFloat = std::numeric_limits<float>::epsilon();
 
 // Exponents 0 to 1e6, ratios e_x/e_y up to 1e6.

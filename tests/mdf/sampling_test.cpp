@@ -30,7 +30,7 @@ using mdf::Variant;
 using mdf::Vec2;
 using mdf::Vec3;
 
-constexpr double kPi = mdf::kPi<double>;
+using mdftest::kPi;
 constexpr int kSamples = 1000000;
 constexpr double kAlpha = 0.01;
 constexpr int kThetaBins = 40, kPhiBins = 80;

@@ -34,7 +34,14 @@ namespace mdftest {
 using mdf::Vec2;
 using mdf::Vec3;
 
+inline constexpr double kPi = mdf::kPi<double>;
 inline constexpr double kTwoPi = 2 * mdf::kPi<double>;
+
+// The tilt of slope length r at azimuth `degrees`.
+inline mdf::Tilt<double> tiltAt(double r, double degrees) {
+  const double a = degrees * kPi / 180;
+  return mdf::Tilt<double>::fromDelta(mdf::Vec2<double>(r * std::cos(a), r * std::sin(a)));
+}
 
 // ---------------------------------------------------------------------------------------
 // One-dimensional global adaptive Gauss–Kronrod quadrature.

@@ -39,7 +39,7 @@ using mdf::Tilt;
 using mdf::Vec2;
 using mdftest::Rng;
 
-constexpr double kPi = mdf::kPi<double>;
+using mdftest::kPi;
 
 template <class T>
 struct Precision;

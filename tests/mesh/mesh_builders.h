@@ -9,6 +9,9 @@
 
 namespace testing_mesh {
 
+// Floats a vertex takes in a Mesh (geom/mesh.h).
+inline constexpr int F = render::Mesh::kFloatsPerVertex;
+
 struct Frame {
   double p[3], n[3], t[3], uv[2];
   double sign;  // +1: n × t is +v

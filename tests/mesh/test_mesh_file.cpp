@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <tuple>
 
+#include "mesh_builders.h"
 #include "mesh_writers.h"
 #include "meshio/mesh_file.h"
 
@@ -17,8 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using render::Mesh;
+using testing_mesh::F;
 using testing_mesh::Soup;
-constexpr int F = Mesh::kFloatsPerVertex;
 
 fs::path tempDir(const std::string& name) {
   const fs::path d =

@@ -16,6 +16,7 @@
 #include "cgal/uv_charts.h"
 #include "geom/mesh_tangents.h"
 #include "geom/mesh_uv.h"
+#include "mesh_builders.h"
 #include "mesh_writers.h"
 #include "meshio/mesh_file.h"
 #include "scratch/pits.h"
@@ -23,7 +24,7 @@
 namespace {
 
 using render::Mesh;
-constexpr int F = Mesh::kFloatsPerVertex;
+using testing_mesh::F;
 
 void addVertex(Mesh& m, double x, double y, double z, double nx, double ny, double nz) {
   m.vertices.insert(m.vertices.end(), {float(x), float(y), float(z), float(nx), float(ny),

@@ -12,8 +12,8 @@
 namespace {
 
 using render::Mesh;
+using testing_mesh::F;
 using testing_mesh::Frame;
-constexpr int F = Mesh::kFloatsPerVertex;
 
 // Clears the tangents, generates them, and compares with the built ones (the copies of
 // split vertices against the original's expected frame, with the sign of their faces).

@@ -6,15 +6,9 @@
 # The GLSL-against-CPU and filtered tests integrate libmdf's BRDF on fine grids in their own code:
 # -O1 under the sanitizers too (MDF_TEST_OPTIMIZATION; at -O0 the white furnace took 32 s).
 set(MDF_TEST_OPTIMIZATION -O1)
-mdf_add_test(render_gl_test
-  SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp test_shader_include.cpp test_normal_map_orientation.cpp test_glsl_stiff.cpp
-          test_contact_sheet.cpp
-          lsan_options.cpp
-  LIBS mdf::gl mdf::oiio mdf::mdf mdf::scratch fmt::fmt)
-mdf_add_test(render_filtered_test SOURCES test_filtered.cpp lsan_options.cpp LIBS mdf::gl mdf::oiio mdf::mdf fmt::fmt)
-mdf_add_test(render_preview_cli_test
-  SOURCES test_preview_cli.cpp lsan_options.cpp
-  LIBS mdf::oiio fmt::fmt nlohmann_json::nlohmann_json)
-foreach(t render_gl_test render_filtered_test render_preview_cli_test)
-  target_compile_definitions(${t} PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")
-endforeach()
+mdf_add_test(render_test
+  SOURCES test_gl_context.cpp test_glsl_vs_cpu.cpp test_shader_assembly.cpp test_shader_include.cpp
+          test_normal_map_orientation.cpp test_glsl_stiff.cpp test_contact_sheet.cpp
+          test_filtered.cpp test_preview_cli.cpp lsan_options.cpp
+  LIBS mdf::gl mdf::oiio mdf::mdf mdf::scratch fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(render_test PRIVATE MDF_LSAN_SUPPRESSIONS="${PROJECT_SOURCE_DIR}/tests/lsan.supp")

@@ -280,7 +280,7 @@ TEST_P(GlslStiff, FiniteAndCloseToDoubleOnStiffInputs) {
   }
 }
 
-std::string paramName(const ::testing::TestParamInfo<std::tuple<GlBackend, Variant>>& info) {
+std::string stiffName(const ::testing::TestParamInfo<std::tuple<GlBackend, Variant>>& info) {
   std::string name = fmt::format("{}_{}", render::glBackendName(std::get<0>(info.param)),
                                  mdf::variantName(std::get<1>(info.param)));
   for (char& c : name)
@@ -291,6 +291,6 @@ std::string paramName(const ::testing::TestParamInfo<std::tuple<GlBackend, Varia
 INSTANTIATE_TEST_SUITE_P(AllVariants, GlslStiff,
                          ::testing::Combine(::testing::Values(GlBackend::OSMesa, GlBackend::Egl),
                                             ::testing::ValuesIn(mdf::kAllVariants)),
-                         paramName);
+                         stiffName);
 
 }  // namespace

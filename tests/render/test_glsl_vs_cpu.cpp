@@ -145,7 +145,7 @@ TEST_P(GlslVsCpu, MaxRelativeErrorAwayFromSilhouettes) {
   }
 }
 
-std::string paramName(const ::testing::TestParamInfo<std::tuple<GlBackend, Technique>>& info) {
+std::string techniqueName(const ::testing::TestParamInfo<std::tuple<GlBackend, Technique>>& info) {
   std::string name = fmt::format("{}_{}", render::glBackendName(std::get<0>(info.param)),
                                  render::techniqueName(std::get<1>(info.param)));
   for (char& c : name)
@@ -160,7 +160,7 @@ INSTANTIATE_TEST_SUITE_P(
                                          Technique::Mdf, Technique::MdfJacobian, Technique::Mobius,
                                          Technique::GltfAniso, Technique::LutMdf,
                                          Technique::LutWarp)),
-    paramName);
+    techniqueName);
 
 // Without a normal map Δ = 0 and every variant is eq. 1: the six renders agree (to float
 // rounding: the variants reach D by different arithmetic).

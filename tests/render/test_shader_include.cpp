@@ -24,7 +24,7 @@ namespace {
 
 using render::Technique;
 
-constexpr int kSize = 64;
+constexpr int kIncludeSide = 64;
 constexpr int kLutUnit = 3;
 constexpr int kMomentsUnit = 5;
 
@@ -252,7 +252,7 @@ class ShaderInclude : public ::testing::TestWithParam<Technique> {};
 TEST_P(ShaderInclude, BareProgramRendersThePreviewsImage) {
   const Technique t = GetParam();
   auto ctx = render::createGlContext(render::GlBackend::Auto);
-  render::PreviewSetup s = testgl::sphereSetup(kSize);
+  render::PreviewSetup s = testgl::sphereSetup(kIncludeSide);
   s.lutVariant = t == Technique::LutWarp ? mdf::Variant::MdfJacobian : mdf::Variant::Mdf;
   mdf::LutImage lut;
   if (t == Technique::LutMdf) {
@@ -292,7 +292,7 @@ TEST_P(ShaderInclude, BareProgramRendersThePreviewsImage) {
   EXPECT_LE(worst, 1e-5);
 }
 
-std::string paramName(const ::testing::TestParamInfo<Technique>& info) {
+std::string includeName(const ::testing::TestParamInfo<Technique>& info) {
   std::string name(render::techniqueName(info.param));
   for (char& c : name)
     if (c == '-') c = '_';
@@ -304,7 +304,7 @@ INSTANTIATE_TEST_SUITE_P(PerPixelTechniques, ShaderInclude,
                                            Technique::Mdf, Technique::MdfJacobian,
                                            Technique::Mobius, Technique::GltfAniso,
                                            Technique::LutMdf, Technique::LutWarp),
-                         paramName);
+                         includeName);
 
 // The slope moments of a map of bumps with a spread inside each texel (level 0 has a
 // covariance, as a surface's sub-texel moments), and their mips (MATH.md 10.5).
@@ -336,7 +336,7 @@ TEST_P(FilteredShaderInclude, BareProgramRendersThePreviewsFilteredImage) {
   const Technique t = GetParam();
   auto ctx = render::createGlContext(render::GlBackend::Auto);
   render::PreviewSetup s;
-  s.width = s.height = kSize;
+  s.width = s.height = kIncludeSide;
   s.mesh = render::makePlane(2.0f, 4);
   s.cameraPosition = {0, -1.9f, 1.6f};
   s.fovYDegrees = 50;
@@ -386,7 +386,7 @@ INSTANTIATE_TEST_SUITE_P(FilteredForms, FilteredShaderInclude,
                          ::testing::Values(Technique::Nmap, Technique::Frame, Technique::Mdf,
                                            Technique::MdfJacobian, Technique::Mobius,
                                            Technique::GltfAniso),
-                         paramName);
+                         includeName);
 
 // Only the technique's functions: each include lacks the other variants' (and a non-LUT
 // one the table's), and has the constants, not the preview's uniforms.

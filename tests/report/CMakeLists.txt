@@ -1,16 +1,14 @@
 # mdfbake report end to end (libbake): numbers recomputed from the EXRs it wrote, the
 # reference cache, bad input.
 # The verdict (libbake/src/report/verdict.cpp, pure) and the plot's layout compiled into
-# their own test.
-mdf_add_test(test_verdict SOURCES test_verdict.cpp test_plot.cpp
-             ${PROJECT_SOURCE_DIR}/libbake/src/report/verdict.cpp
-             ${PROJECT_SOURCE_DIR}/libbake/src/report/plot.cpp
-             LIBS fmt::fmt mdf::oiio OpenImageIO::OpenImageIO)
-target_include_directories(test_verdict PRIVATE ${PROJECT_SOURCE_DIR}/libbake/src)
+# the test program.
+set(report_sources test_verdict.cpp test_plot.cpp ${PROJECT_SOURCE_DIR}/libbake/src/report/verdict.cpp
+                   ${PROJECT_SOURCE_DIR}/libbake/src/report/plot.cpp)
 if(MDF_WITH_EMBREE)
-  mdf_add_test(test_report SOURCES test_report.cpp LIBS mdf::oiio nlohmann_json::nlohmann_json)
-  # The stability sweep (libbake/src/report/stability.cpp, pure libmdf) compiled into its own test.
-  mdf_add_test(test_stability SOURCES test_stability.cpp ${PROJECT_SOURCE_DIR}/libbake/src/report/stability.cpp
-               LIBS mdf::mdf fmt::fmt)
-  target_include_directories(test_stability PRIVATE ${PROJECT_SOURCE_DIR}/libbake/src)
+  # mdfbake report end to end, and the stability sweep (stability.cpp, pure libmdf).
+  list(APPEND report_sources test_report.cpp test_stability.cpp
+       ${PROJECT_SOURCE_DIR}/libbake/src/report/stability.cpp)
 endif()
+mdf_add_test(report_test SOURCES ${report_sources}
+             LIBS mdf::mdf mdf::oiio fmt::fmt OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+target_include_directories(report_test PRIVATE ${PROJECT_SOURCE_DIR}/libbake/src)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "pit_helper.h"
 #include "scratch/pits.h"
 
 namespace {
@@ -14,17 +15,11 @@ using scratch::Pit;
 using scratch::PitField;
 using scratch::Vec2;
 
-Pit pit(double x, double y, double r, double d = 1, double angle = 0, double s = 1) {
-  Pit p;
-  p.centre = {x, y};
-  p.radius = r;
-  p.depth = d;
-  p.angle = angle;
-  p.stretch = s;
-  return p;
-}
+using testing_scratch::pit;
 
-double length(const scratch::Vec3& v) { return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
+double length(const scratch::Vec3& v) {
+  return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+}
 
 // Pits large enough that most of them cross an edge of the tile (footprints up to 0.49).
 PitField largePits(unsigned seed, int n) {
@@ -48,7 +43,8 @@ TEST(Pits, FieldIsPeriodicAtRandomPoints) {
     const Vec2 x{u(rng), u(rng)};
     const FieldSample a = field.at(x);
     carved += a.id >= 0;
-    for (const Vec2 shift : {Vec2{1, 0}, Vec2{0, 1}, Vec2{-1, 0}, Vec2{0, -1}, Vec2{1, 1}, Vec2{-2, 3}}) {
+    for (const Vec2 shift :
+         {Vec2{1, 0}, Vec2{0, 1}, Vec2{-1, 0}, Vec2{0, -1}, Vec2{1, 1}, Vec2{-2, 3}}) {
       const FieldSample b = field.at({x.x + shift.x, x.y + shift.y});
       // The same pit (ties between two pits within rounding are astronomically rare).
       ASSERT_EQ(a.id, b.id) << x.x << "," << x.y;
@@ -120,17 +116,19 @@ TEST(Pits, HemisphereRimGivesAFiniteUnitNearlyHorizontalNormal) {
       for (int k = 1; k <= 15; ++k) {
         // |q| = 1 - 10^-k along the long axis, mapped back to w.
         const double t = 1 - std::pow(10.0, -k);
-        const FieldSample f = field.at({0.5 + shape.cosA * t * s * r, 0.5 + shape.sinA * t * s * r});
+        const FieldSample f =
+            field.at({0.5 + shape.cosA * t * s * r, 0.5 + shape.sinA * t * s * r});
         ASSERT_EQ(f.id, 0) << k;
-        ASSERT_TRUE(std::isfinite(f.normal.x) && std::isfinite(f.normal.y) && std::isfinite(f.normal.z));
+        ASSERT_TRUE(std::isfinite(f.normal.x) && std::isfinite(f.normal.y) &&
+                    std::isfinite(f.normal.z));
         EXPECT_NEAR(length(f.normal), 1, 1e-14);
         EXPECT_GE(f.normal.z, 0);
         EXPECT_TRUE(std::isfinite(f.slope.x) && std::isfinite(f.slope.y));
         EXPECT_LE(std::hypot(f.slope.x, f.slope.y), scratch::kDefaultMaxSlope * (1 + 1e-12));
         // |G| = d·|(q.x / s, q.y)| and z = sqrt(1 - |q|²), so |Δ| = |G| / sqrt(|G|² + z²),
         // which tends to 1 at the rim for every depth ratio (q of the rounded point).
-        const Vec2 q = shape.q(scratch::wrapDelta({0.5 + shape.cosA * t * s * r, 0.5 + shape.sinA * t * s * r},
-                                                  shape.centre));
+        const Vec2 q = shape.q(scratch::wrapDelta(
+            {0.5 + shape.cosA * t * s * r, 0.5 + shape.sinA * t * s * r}, shape.centre));
         const double len = std::hypot(q.x, q.y);
         const double g = depth * std::hypot(q.x / s, q.y), z = std::sqrt((1 - len) * (1 + len));
         const double delta = std::hypot(f.normal.x, f.normal.y);
@@ -163,7 +161,8 @@ TEST(Pits, NormalIsTheNormalisedGradientOfHeight) {
     const double h = 1e-6 * p.radius;
     const FieldSample xp = field.at({x.x + h, x.y}), xm = field.at({x.x - h, x.y});
     const FieldSample yp = field.at({x.x, x.y + h}), ym = field.at({x.x, x.y - h});
-    if (xp.id != s.id || xm.id != s.id || yp.id != s.id || ym.id != s.id) continue;  // a carving edge
+    if (xp.id != s.id || xm.id != s.id || yp.id != s.id || ym.id != s.id)
+      continue;  // a carving edge
     const double gx = (xp.height - xm.height) / (2 * h), gy = (yp.height - ym.height) / (2 * h);
     const double n = std::sqrt(gx * gx + gy * gy + 1);
     // Central differences: error O(h²) plus rounding (1e-16 / 1e-6 relative).

@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "pit_helper.h"
 #include "scratch/generate.h"
 #include "scratch/raster.h"
 
@@ -20,15 +21,7 @@ using scratch::PitField;
 using scratch::RasterMaps;
 using scratch::RasterOptions;
 
-Pit pit(double x, double y, double r, double d = 1, double angle = 0, double s = 1) {
-  Pit p;
-  p.centre = {x, y};
-  p.radius = r;
-  p.depth = d;
-  p.angle = angle;
-  p.stretch = s;
-  return p;
-}
+using testing_scratch::pit;
 
 std::string sci(double v) {
   char b[32];
