@@ -224,7 +224,7 @@ void Bake::addExportStage(StageLinks& links) {
     for (const TargetOutput& t : targetFilesOf(r)) checkedImplicitOutput(t.path, "export");
     validate(r);
     r.surface = links.surface;
-    if (links.surface) links.surface->need(exportChannels(r.params));
+    if (links.surface) links.surface->need(exportChannels(r));
     ++links.drawers;
     links.gltfMaps = gltfMapsOf(r);
     std::vector<fs::path> inputs;

@@ -593,9 +593,11 @@ void ExportWriter::writeGltf(const std::optional<render::LoadedMesh>& meshFile) 
 
 }  // namespace
 
-SurfaceChannels exportChannels(const ExportParams& p) {
+SurfaceChannels exportChannels(const ExportRequest& r) {
+  const ExportParams& p = r.params;
   SurfaceChannels c;
-  c.moments = true;
+  c.moments = !r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.exponents.empty() ||
+              !r.gltf.empty() || !p.target.empty();
   c.height = p.occlusionRays > 0 && !p.target.empty();
   return c;
 }
@@ -749,7 +751,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   std::shared_ptr<SurfaceSource> source = r.surface;
   if (!source && r.scene.pits) source = std::make_shared<SurfaceSource>(rp, SurfaceChannels{});
   if (!source) source = std::make_shared<SurfaceSource>(r.scene.normalMapFile, rp.directx);
-  source->need(exportChannels(r.params));
+  source->need(exportChannels(r));
   const std::shared_ptr<const PlacedPits> placed = source->placed(progress);
   const size_t pitCount = placed->field ? placed->field->size() : 0;
   const double placeSeconds = since(t0);

@@ -73,66 +73,78 @@ scratch::RasterMaps rowsOf(const scratch::RasterMaps& m, int row0, int row1) {
 
 }  // namespace
 
-scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx) {
-  const render::FloatImage img = render::readImage(file);
-  if (img.channels < 3)
-    throw InputError(
-        fmt::format("normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2",
-                    file.string(), img.channels));
+scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx, bool moments) {
   scratch::RasterMaps m;
-  m.width = img.width;
-  m.rows = img.height;
-  const size_t texels = size_t(img.width) * size_t(img.height);
-  m.normal.resize(3 * texels);
-  m.moments.resize(5 * texels);
+  int channels = 0;
   const double maxSlope = scratch::kDefaultMaxSlope;
-  const auto refused = [&](size_t t, double z, double len) {
-    const float* c = &img.pixels[t * size_t(img.channels)];
-    return InputError(fmt::format(
-        "normal_map.file {}: texel ({}, {}) = ({:g}, {:g}, {:g}) is no normal facing out (|n| = "
-        "{:.3g}, n.z = "
-        "{:.3g}); a normal map holds RGB = (n + 1)/2 of normals with |n| >= 0.5 and n.z > 0, "
-        "renormalised as read",
-        file.string(), t % size_t(img.width), t / size_t(img.width), c[0], c[1], c[2], len, z));
+  render::ImageBands bands;
+  bands.start = [&](int width, int height, int c) {
+    if (c < 3)
+      throw InputError(fmt::format(
+          "normal_map.file {}: {} channel(s); a normal map has RGB = (n + 1)/2", file.string(), c));
+    channels = c;
+    m.width = width;
+    m.rows = height;
+    const size_t texels = size_t(width) * size_t(height);
+    m.normal.resize(3 * texels);
+    if (moments) m.moments.resize(5 * texels);
   };
-  // Rows in parallel; the first texel refused (in row order) is the one named.
-  std::atomic<size_t> firstBad{texels};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, texels, 16384), [&](const auto& range) {
-    for (size_t t = range.begin(); t != range.end(); ++t) {
-      const float* c = &img.pixels[t * size_t(img.channels)];
-      const double x = 2.0 * c[0] - 1, y = (directx ? -1 : 1) * (2.0 * c[1] - 1),
-                   z = 2.0 * c[2] - 1;
-      const double len = std::sqrt(x * x + y * y + z * z);
-      if (!(len >= 0.5) || !(z > 0)) {
-        size_t seen = firstBad.load();
-        while (t < seen && !firstBad.compare_exchange_weak(seen, t)) {
+  // Each band's texels in parallel, straight into the normals (no float image of the
+  // whole map); the first texel refused (in row order) is the one named.
+  bands.band = [&](int row0, int rows, const float* pixels) {
+    const size_t t0 = size_t(row0) * size_t(m.width), count = size_t(rows) * size_t(m.width);
+    const auto normalOf = [&](size_t k, double& x, double& y, double& z) {
+      const float* c = &pixels[k * size_t(channels)];
+      x = 2.0 * c[0] - 1;
+      y = (directx ? -1 : 1) * (2.0 * c[1] - 1);
+      z = 2.0 * c[2] - 1;
+      return std::sqrt(x * x + y * y + z * z);
+    };
+    std::atomic<size_t> firstBad{count};
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, count, 16384), [&](const auto& range) {
+      for (size_t k = range.begin(); k != range.end(); ++k) {
+        double x, y, z;
+        const double len = normalOf(k, x, y, z);
+        if (!(len >= 0.5) || !(z > 0)) {
+          size_t seen = firstBad.load();
+          while (k < seen && !firstBad.compare_exchange_weak(seen, k)) {
+          }
+          return;
         }
-        return;
+        const size_t t = t0 + k;
+        float* n = &m.normal[3 * t];
+        n[0] = float(x / len);
+        n[1] = float(y / len);
+        n[2] = float(z / len);
+        if (!moments) continue;
+        // The texel's own slope s = (n.x, n.y) / n.z, limited as the rasterizer limits it.
+        double sx = x / z, sy = y / z;
+        const double sl = std::hypot(sx, sy);
+        if (sl > maxSlope) {
+          sx *= maxSlope / sl;
+          sy *= maxSlope / sl;
+        }
+        float* q = &m.moments[5 * t];
+        q[0] = float(sx);
+        q[1] = float(sy);
+        q[2] = float(sx * sx);
+        q[3] = float(sy * sy);
+        q[4] = float(sx * sy);
       }
-      float* n = &m.normal[3 * t];
-      n[0] = float(x / len);
-      n[1] = float(y / len);
-      n[2] = float(z / len);
-      // The texel's own slope s = (n.x, n.y) / n.z, limited as the rasterizer limits it.
-      double sx = x / z, sy = y / z;
-      const double sl = std::hypot(sx, sy);
-      if (sl > maxSlope) {
-        sx *= maxSlope / sl;
-        sy *= maxSlope / sl;
-      }
-      float* q = &m.moments[5 * t];
-      q[0] = float(sx);
-      q[1] = float(sy);
-      q[2] = float(sx * sx);
-      q[3] = float(sy * sy);
-      q[4] = float(sx * sy);
+    });
+    if (const size_t k = firstBad.load(); k < count) {
+      double x, y, z;
+      const double len = normalOf(k, x, y, z);
+      const float* c = &pixels[k * size_t(channels)];
+      const size_t t = t0 + k;
+      throw InputError(fmt::format(
+          "normal_map.file {}: texel ({}, {}) = ({:g}, {:g}, {:g}) is no normal facing out (|n| = "
+          "{:.3g}, n.z = {:.3g}); a normal map holds RGB = (n + 1)/2 of normals with |n| >= 0.5 "
+          "and n.z > 0, renormalised as read",
+          file.string(), t % size_t(m.width), t / size_t(m.width), c[0], c[1], c[2], len, z));
     }
-  });
-  if (const size_t t = firstBad.load(); t < texels) {
-    const float* c = &img.pixels[t * size_t(img.channels)];
-    const double x = 2.0 * c[0] - 1, y = (directx ? -1 : 1) * (2.0 * c[1] - 1), z = 2.0 * c[2] - 1;
-    throw refused(t, z, std::sqrt(x * x + y * y + z * z));
-  }
+  };
+  render::readImageBands(file, bands);
   return m;
 }
 
@@ -144,9 +156,7 @@ SurfaceSource::SurfaceSource(scene::ResolvedPits pits, SurfaceChannels channels,
     : pits_(std::move(pits)), channels_(channels), keep_(keep) {}
 
 SurfaceSource::SurfaceSource(fs::path normalMap, bool directx)
-    : file_(std::move(normalMap)), directx_(directx), keep_(true) {
-  channels_.moments = true;
-}
+    : file_(std::move(normalMap)), directx_(directx), keep_(true) {}
 
 void SurfaceSource::need(const SurfaceChannels& channels) {
   const std::lock_guard<std::mutex> lock(mutex_);
@@ -185,7 +195,7 @@ std::shared_ptr<const Surface> SurfaceSource::drawn(Progress& progress) {
     ++drawCount;
     progress.step("reading");
     const auto t0 = std::chrono::steady_clock::now();
-    s->maps = readNormalTexels(file_, directx_);
+    s->maps = readNormalTexels(file_, directx_, channels_.moments);
     s->channels = channels_;
     s->drawSeconds = since(t0);
     surface_ = std::move(s);

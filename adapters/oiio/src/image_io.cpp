@@ -30,6 +30,11 @@ FloatImage readImage(const std::filesystem::path& path, const ReadOptions& optio
   return oiio::backend().readImage(path, options);
 }
 
+void readImageBands(const std::filesystem::path& path, const ImageBands& bands,
+                    const ReadOptions& options) {
+  oiio::backend().readImageBands(path, bands, options);
+}
+
 FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,
                                const ReadOptions& options) {
   return oiio::backend().readImageFromMemory(data, size, name, options);

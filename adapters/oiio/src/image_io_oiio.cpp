@@ -395,6 +395,19 @@ class MemoryReader final : public OIIO::Filesystem::IOProxy {
   refuse(name, "not a PNG, OpenEXR, TIFF, JPEG or Radiance HDR file");
 }
 
+// Refuses the first NaN or infinite value of `count` values of rows from `y0` on.
+void checkFinite(const std::string& name, const float* v, size_t count, int width, int channels,
+                 int y0) {
+  for (size_t k = 0; k < count; ++k) {
+    if (std::isfinite(v[k])) continue;
+    const size_t pixel = k / size_t(channels);
+    refuse(name, std::string(std::isnan(v[k]) ? "NaN" : "an infinite value") + " at pixel (" +
+                     std::to_string(pixel % size_t(width)) + ", " +
+                     std::to_string(size_t(y0) + pixel / size_t(width)) + ") channel " +
+                     std::to_string(k % size_t(channels)) + "; mdfbake needs finite pixels");
+  }
+}
+
 FloatImage decode(const std::string& name, std::unique_ptr<OIIO::ImageInput> in,
                   const ReadOptions& options) {
   const ReadLimits limits = limitsInForce();
@@ -414,18 +427,34 @@ FloatImage decode(const std::string& name, std::unique_ptr<OIIO::ImageInput> in,
   for (const OIIO::ParamValue& p : spec.extra_attribs)
     if (p.type() == OIIO::TypeDesc::STRING) image.attributes[p.name().string()] = p.get_string();
   in->close();
-  if (!options.allowNonFinite) {
-    for (size_t k = 0; k < image.pixels.size(); ++k) {
-      if (std::isfinite(image.pixels[k])) continue;
-      const size_t pixel = k / size_t(image.channels);
-      refuse(name, std::string(std::isnan(image.pixels[k]) ? "NaN" : "an infinite value") +
-                       " at pixel (" + std::to_string(pixel % size_t(image.width)) + ", " +
-                       std::to_string(pixel / size_t(image.width)) + ") channel " +
-                       std::to_string(k % size_t(image.channels)) +
-                       "; mdfbake needs finite pixels");
-    }
-  }
+  if (!options.allowNonFinite)
+    checkFinite(name, image.pixels.data(), image.pixels.size(), image.width, image.channels, 0);
   return image;
+}
+
+// decode's checks, its pixels handed on band by band (image_io.h: ImageBands) from one
+// band's buffer: scanline reads, or the whole image at once where the file is tiled.
+void decodeBands(const std::string& name, std::unique_ptr<OIIO::ImageInput> in,
+                 const ImageBands& bands, const ReadOptions& options) {
+  const OIIO::ImageSpec& spec = in->spec();
+  checkSpec(name, spec, limitsInForce());
+  const int w = spec.width, h = spec.height, c = spec.nchannels;
+  const bool tiled = spec.tile_width > 0;
+  const int step = tiled ? h : std::max(1, std::min(bands.rows, h));
+  bands.start(w, h, c);
+  std::vector<float> buf(size_t(w) * size_t(step) * size_t(c));
+  for (int y = 0; y < h; y += step) {
+    const int y1 = std::min(h, y + step);
+    const bool ok = tiled ? in->read_image(0, 0, 0, c, OIIO::TypeDesc::FLOAT, buf.data())
+                          : in->read_scanlines(0, 0, spec.y + y, spec.y + y1, 0, 0, c,
+                                               OIIO::TypeDesc::FLOAT, buf.data());
+    if (!ok) refuse(name, in->geterror());
+    if (in->has_error()) refuse(name, "truncated or corrupt image data: " + in->geterror());
+    const size_t values = size_t(w) * size_t(y1 - y) * size_t(c);
+    if (!options.allowNonFinite) checkFinite(name, buf.data(), values, w, c, y);
+    bands.band(y, y1 - y, buf.data());
+  }
+  in->close();
 }
 
 }  // namespace
@@ -476,7 +505,12 @@ void setReadLimits(const ReadLimits& limits) {
   gLimitsSet = true;
 }
 
-FloatImage readImage(const fs::path& path, const ReadOptions& options) {
+namespace {
+
+// The file's reader (its format told by its first bytes), handed to `decodeWith` while
+// the file is open.
+template <class Decode>
+auto withFileInput(const fs::path& path, const Decode& decodeWith) {
   const int fd = render::openRegularFile(path);  // a FIFO or device refused without blocking
   FILE* f = ::fdopen(fd, "rb");
   if (!f) {
@@ -492,8 +526,21 @@ FloatImage readImage(const fs::path& path, const ReadOptions& options) {
   const char* format = sniffFormat(proxy);
   if (!format) refuseFormat(path.string());
   const bool byProxy = readsThroughProxy(format);
-  return decode(path.string(), openInput(path.string(), format, byProxy ? &proxy : nullptr),
-                options);
+  return decodeWith(openInput(path.string(), format, byProxy ? &proxy : nullptr));
+}
+
+}  // namespace
+
+FloatImage readImage(const fs::path& path, const ReadOptions& options) {
+  return withFileInput(path, [&](std::unique_ptr<OIIO::ImageInput> in) {
+    return decode(path.string(), std::move(in), options);
+  });
+}
+
+void readImageBands(const fs::path& path, const ImageBands& bands, const ReadOptions& options) {
+  withFileInput(path, [&](std::unique_ptr<OIIO::ImageInput> in) {
+    decodeBands(path.string(), std::move(in), bands, options);
+  });
 }
 
 FloatImage readImageFromMemory(const void* data, size_t size, const std::string& name,

@@ -16,6 +16,7 @@ extern "C" const render::oiio::Backend* mdfbake_oiio_backend() {
                                 o::rasterize,
                                 o::writeMipmappedExr,
                                 o::fft,
-                                o::ifft};
+                                o::ifft,
+                                o::readImageBands};
   return &table;
 }

@@ -50,10 +50,11 @@ struct Backend {
   void (*writeMipmappedExr)(AtomicFile&, const MipChainView&, const ExrOptions&);
   std::vector<float> (*fft)(const std::vector<float>&, int, int);
   std::vector<float> (*ifft)(const std::vector<float>&, int, int);
+  void (*readImageBands)(const std::filesystem::path&, const ImageBands&, const ReadOptions&);
 };
 
 // Changes whenever Backend or a type it passes changes: a stale module is refused.
-inline constexpr int kAbi = 2;
+inline constexpr int kAbi = 3;
 
 // The table: linked in, or loaded from the module on the first call (throws
 // std::runtime_error saying which file could not be loaded and why).
@@ -61,6 +62,7 @@ const Backend& backend();
 
 // The implementations (the *_oiio.cpp files).
 FloatImage readImage(const std::filesystem::path&, const ReadOptions&);
+void readImageBands(const std::filesystem::path&, const ImageBands&, const ReadOptions&);
 FloatImage readImageFromMemory(const void*, size_t, const std::string&, const ReadOptions&);
 void encodeImage(AtomicFile&, const FloatImage&, const WriteOptions&);
 std::vector<uint8_t> encodeImageToMemory(const FloatImage&, const std::string&,

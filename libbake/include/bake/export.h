@@ -65,9 +65,10 @@ struct ExportRequest {
   std::shared_ptr<SurfaceSource> surface;
 };
 
-// The maps beside the normals the export draws: the slope moments, and the height for
-// the occlusion.
-SurfaceChannels exportChannels(const ExportParams& params);
+// The maps beside the normals the export draws: the slope moments where a lobe output
+// (roughness, anisotropy, exponents, glTF, targets) needs them, the height for the
+// occlusion. The mips of normal_ktx2 and normal_mips filter the normals alone.
+SurfaceChannels exportChannels(const ExportRequest& request);
 
 // The texture files the glTF references that no explicit output provides:
 // <stem>_normal.png always, <stem>_metallic_roughness.png without roughnessMap,

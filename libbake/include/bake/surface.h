@@ -71,7 +71,8 @@ class SurfaceSource {
  public:
   SurfaceSource(scene::ResolvedPits pits, SurfaceChannels channels, bool keep = true);
   // A normal map file (RGB = (n + 1)/2, `directx`: green down): its texels, read once,
-  // as unit OpenGL normals (readNormalTexels) with the moments of their slopes.
+  // as unit OpenGL normals (readNormalTexels), with the moments of their slopes where a
+  // stage needs them (need()).
   SurfaceSource(fs::path normalMap, bool directx);
   bool fromFile() const { return !file_.empty(); }
 
@@ -104,8 +105,9 @@ class SurfaceSource {
 // where `directx`), each renormalised; refused (InputError naming the file and the texel)
 // where it has fewer than 3 channels, or a texel's n is shorter than 0.5 or has n.z <= 0
 // (no normal facing out; readImage refuses NaN and infinite texels). maps.rows is the
-// height; maps.moments the slope moments of each texel's own normal (MATH.md 10.8).
-scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx);
+// height; maps.moments, where `moments`, the slope moments of each texel's own normal
+// (MATH.md 10.8). The file is decoded in bands of rows (render::readImageBands).
+scratch::RasterMaps readNormalTexels(const fs::path& file, bool directx, bool moments = true);
 
 // How many times this process has drawn a surface (every SurfaceSource together): what
 // the tests count to see that a bake draws its surface once.

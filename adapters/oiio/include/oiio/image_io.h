@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -69,6 +70,19 @@ struct ReadOptions {
 // options allow them. Throws InputError (render/input_file.h; a std::runtime_error)
 // naming `path` and what is wrong.
 FloatImage readImage(const std::filesystem::path& path, const ReadOptions& options = {});
+
+// readImage's pixels handed on in bands of rows, in order, without the whole image as
+// float in memory: for a reader that turns each band into something else as it comes.
+struct ImageBands {
+  std::function<void(int width, int height, int channels)> start;  // once, before any band
+  // Rows [y, y + rows): rows·width·channels floats, valid during the call.
+  std::function<void(int y, int rows, const float* pixels)> band;
+  int rows = 64;  // rows a band, the last shorter (a tiled file: the whole image, one band)
+};
+// readImage's checks and refusals; a decoder's error or a non-finite pixel in a band is
+// thrown after the bands above it have been handed on.
+void readImageBands(const std::filesystem::path& path, const ImageBands& bands,
+                    const ReadOptions& options = {});
 
 // readImage's decoder on bytes in memory (the fuzz targets): PNG, OpenEXR or TIFF;
 // `name` names the data in errors.
