@@ -756,8 +756,13 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   const size_t pitCount = placed->field ? placed->field->size() : 0;
   const double placeSeconds = since(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  const std::shared_ptr<const Surface> drawn = source->drawn(progress);
-  scratch::SurfaceMap surface = scratch::surfaceFromRaster(drawn->maps);
+  std::shared_ptr<const Surface> drawn = source->drawn(progress);
+  // The subcommand's own surface (no other stage shares it) is moved, not copied.
+  scratch::RasterMaps own;
+  if (!r.surface) own = source->take(std::move(drawn));
+  const std::vector<float>& heights = r.surface ? drawn->maps.height : own.height;
+  scratch::SurfaceMap surface = r.surface ? scratch::surfaceFromRaster(drawn->maps)
+                                          : scratch::surfaceFromRaster(std::move(own));
   const int w = surface.width, h = surface.height;
   if (!r.scene.pits) checkSize(job, w, h);
   const double drawSeconds = since(t1);
@@ -803,7 +808,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
             r.scene.pits
                 ? std::vector<float>()
                 : render::integrateNormals(w, h, surface.normal, scratch::kDefaultMaxSlope);
-        oi.heights = r.scene.pits ? drawn->maps.height.data() : integrated.data();
+        oi.heights = r.scene.pits ? heights.data() : integrated.data();
         oi.normals = surface.normal.data();
         oi.rays = int(r.params.occlusionRays);
         oi.seed = r.scene.pits ? r.scene.pits->params.seed : 1;

@@ -221,6 +221,17 @@ std::shared_ptr<const Surface> SurfaceSource::drawn(Progress& progress) {
   return surface_;
 }
 
+scratch::RasterMaps SurfaceSource::take(std::shared_ptr<const Surface> drawn) {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (surface_ == drawn) surface_.reset();
+  }
+  // The only holder: the Surface was made non-const (make_shared<Surface>), so moving out
+  // of it is defined.
+  if (drawn.use_count() == 1) return std::move(const_cast<Surface&>(*drawn).maps);
+  return drawn->maps;
+}
+
 std::shared_ptr<const PlacedPits> SurfaceSource::forEachBand(Progress& progress, int minRows,
                                                              const SurfaceBand& band) {
   if (keep_) {

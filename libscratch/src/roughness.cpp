@@ -112,22 +112,25 @@ SlopeCovariance momentCovariance(const float* m) {
           double(m[4]) - mx * my};
 }
 
-SurfaceMap surfaceFromRaster(const RasterMaps& maps) {
+namespace {
+
+void checkRasterSizes(const RasterMaps& maps) {
   const size_t texels = size_t(maps.width) * size_t(maps.rows);
   if (maps.width < 1 || maps.rows < 1 || maps.normal.size() != 3 * texels ||
       (!maps.moments.empty() && maps.moments.size() != 5 * texels))
     throw std::invalid_argument("surfaceFromRaster: the maps' sizes disagree");
-  SurfaceMap s;
-  s.width = maps.width;
-  s.height = maps.rows;
-  s.normal.resize(3 * texels);
+}
+
+// `from`'s normals renormalised into `to` (the same array or one of the same size).
+void renormalised(const std::vector<float>& from, std::vector<float>& to) {
+  const size_t texels = from.size() / 3;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, texels, 4096), [&](const auto& r) {
     for (size_t t = r.begin(); t != r.end(); ++t) {
-      const float* n = &maps.normal[3 * t];
+      const float n[3] = {from[3 * t], from[3 * t + 1], from[3 * t + 2]};
       // A mean of unit normals of a hemisphere is never 0 (its z is > 0 wherever a
       // sub-sample is not on a rim); the guard keeps a degenerate texel flat, not NaN.
       const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-      float* o = &s.normal[3 * t];
+      float* o = &to[3 * t];
       if (!(l > 1e-30f)) {
         o[0] = o[1] = 0;
         o[2] = 1;
@@ -136,7 +139,31 @@ SurfaceMap surfaceFromRaster(const RasterMaps& maps) {
       for (int k = 0; k < 3; ++k) o[k] = n[k] / l;
     }
   });
+}
+
+}  // namespace
+
+SurfaceMap surfaceFromRaster(const RasterMaps& maps) {
+  checkRasterSizes(maps);
+  SurfaceMap s;
+  s.width = maps.width;
+  s.height = maps.rows;
+  s.normal.resize(maps.normal.size());
+  renormalised(maps.normal, s.normal);
   s.moments = maps.moments;
+  return s;
+}
+
+SurfaceMap surfaceFromRaster(RasterMaps&& maps) {
+  checkRasterSizes(maps);
+  SurfaceMap s;
+  s.width = maps.width;
+  s.height = maps.rows;
+  s.normal = std::move(maps.normal);
+  renormalised(s.normal, s.normal);
+  s.moments = std::move(maps.moments);
+  maps.normal.clear();
+  maps.moments.clear();
   return s;
 }
 

@@ -84,6 +84,10 @@ class SurfaceSource {
 
   std::shared_ptr<const PlacedPits> placed(Progress& progress);
   std::shared_ptr<const Surface> drawn(Progress& progress);
+  // The maps of `drawn` (drawn()'s) for its last user: the source lets go of the
+  // surface (a later drawn() draws again), and the maps are moved out where no one else
+  // holds them, else copied.
+  scratch::RasterMaps take(std::shared_ptr<const Surface> drawn);
   // The placed pits and the surface's bands in order, `minRows` rows at least a band
   // (the last may be shorter): from the kept surface, or drawn as they are handed on.
   std::shared_ptr<const PlacedPits> forEachBand(Progress& progress, int minRows,

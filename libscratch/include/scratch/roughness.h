@@ -92,6 +92,9 @@ struct SurfaceMap {
 // kept (empty when the rasteriser was not asked for them). Throws std::invalid_argument
 // when the maps' sizes disagree.
 SurfaceMap surfaceFromRaster(const RasterMaps& maps);
+// The same, the normals renormalised in place and moved out with the moments (no copy);
+// the maps' other channels (height, ids, coverage) stay in `maps`.
+SurfaceMap surfaceFromRaster(RasterMaps&& maps);
 
 // Per texel: the lobe widened by the texel's covariance, as exponents and as glTF. Both
 // live in the frame about the texel's unit normal (rotation and direction from t').
