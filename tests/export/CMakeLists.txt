@@ -24,7 +24,7 @@ mdf_add_export_test(export_files_test
 # scene's mesh in its glTF read back by the mesh loader (adapters/meshio; the source mesh
 # written by tinygltf); the Khronos glTF-Validator runs on its glTF where node and
 # build/npm's gltf-validator are.
-mdf_add_test(test_export_stage SOURCES test_export_stage.cpp test_targets.cpp
+mdf_add_test(test_export_stage SOURCES test_export_stage.cpp test_targets.cpp test_file_surface.cpp
   LIBS mdf::bake mdf::scene mdf::scratch mdf::oiio mdf::meshio TinyGLTF::TinyGLTF
        OpenImageIO::OpenImageIO Imath::Imath TBB::tbb nlohmann_json::nlohmann_json)
 
