@@ -608,9 +608,11 @@ void ExportWriter::writeGltf(const std::optional<render::LoadedMesh>& meshFile) 
 
 }  // namespace
 
-SurfaceChannels exportChannels(const ExportParams& p) {
+SurfaceChannels exportChannels(const ExportRequest& r) {
+  const ExportParams& p = r.params;
   SurfaceChannels c;
-  c.moments = true;
+  c.moments = !r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.exponents.empty() ||
+              !r.gltf.empty() || !p.target.empty();
   c.height = p.occlusionRays > 0 && !p.target.empty();
   return c;
 }
@@ -766,13 +768,18 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
   std::shared_ptr<SurfaceSource> source = r.surface;
   if (!source && r.scene.pits) source = std::make_shared<SurfaceSource>(rp, SurfaceChannels{});
   if (!source) source = std::make_shared<SurfaceSource>(r.scene.normalMapFile, rp.directx);
-  source->need(exportChannels(r.params));
+  source->need(exportChannels(r));
   const std::shared_ptr<const PlacedPits> placed = source->placed(progress);
   const size_t pitCount = placed->field ? placed->field->size() : 0;
   const double placeSeconds = since(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  const std::shared_ptr<const Surface> drawn = source->drawn(progress);
-  scratch::SurfaceMap surface = scratch::surfaceFromRaster(drawn->maps);
+  std::shared_ptr<const Surface> drawn = source->drawn(progress);
+  // The subcommand's own surface (no other stage shares it) is moved, not copied.
+  scratch::RasterMaps own;
+  if (!r.surface) own = source->take(std::move(drawn));
+  const std::vector<float>& heights = r.surface ? drawn->maps.height : own.height;
+  scratch::SurfaceMap surface = r.surface ? scratch::surfaceFromRaster(drawn->maps)
+                                          : scratch::surfaceFromRaster(std::move(own));
   const int w = surface.width, h = surface.height;
   if (!r.scene.pits) checkSize(job, w, h);
   const double drawSeconds = since(t1);
@@ -827,7 +834,7 @@ StageResult runExport(const ExportRequest& r, Progress& progress) {
             r.scene.pits
                 ? std::vector<float>()
                 : render::integrateNormals(w, h, surface.normal, scratch::kDefaultMaxSlope);
-        oi.heights = r.scene.pits ? drawn->maps.height.data() : integrated.data();
+        oi.heights = r.scene.pits ? heights.data() : integrated.data();
         oi.normals = surface.normal.data();
         oi.rays = int(r.params.occlusionRays);
         oi.seed = r.scene.pits ? r.scene.pits->params.seed : 1;
