@@ -22,12 +22,8 @@
 namespace {
 
 namespace fs = std::filesystem;
+using testing_cli::readFile;
 using testing_cli::scratchDir;
-
-std::vector<char> bytesOf(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 bake::ExportRequest fileRequest(const fs::path& dir) {
   bake::ExportRequest r;
@@ -74,7 +70,7 @@ TEST(FileSurface, AKtx2OnlyExportDrawsNoMomentsAndWritesTheSameBytes) {
 
   bake::runExport(alone, bake::Progress::none());
   bake::runExport(withLobes, bake::Progress::none());
-  const std::vector<char> a = bytesOf(alone.normalKtx2), b = bytesOf(withLobes.normalKtx2);
+  const std::string a = readFile(alone.normalKtx2), b = readFile(withLobes.normalKtx2);
   ASSERT_GT(a.size(), size_t(40 * 150));  // BC5: a byte a texel, and the mips
   EXPECT_TRUE(a == b);
 }
