@@ -612,7 +612,7 @@ SurfaceChannels exportChannels(const ExportRequest& r) {
   const ExportParams& p = r.params;
   SurfaceChannels c;
   c.moments = !r.roughnessMap.empty() || !r.anisotropyMap.empty() || !r.exponents.empty() ||
-              !r.gltf.empty() || !p.target.empty();
+              !r.momentsMips.empty() || !r.gltf.empty() || !p.target.empty();
   c.height = p.occlusionRays > 0 && !p.target.empty();
   return c;
 }
