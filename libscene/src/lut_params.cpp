@@ -48,9 +48,9 @@ ResolvedLut resolveLut(const LutParams& p) {
   const bool base = r.content == mdf::LutContent::Mdf && r.variant == mdf::Variant::Aniso;
   r.layout = {base ? 1 : int(p.deltaRes), int(p.hRes)};
   if (r.layout.side() > kMaxLutSide)
-    throw ParamConflict("delta_res",
-                        fmt::format("M x N = {} x {} = {} pixels a side; at most {}",
-                                    r.layout.deltaRes, r.layout.hRes, r.layout.side(), kMaxLutSide));
+    throw ParamConflict(
+        "delta_res", fmt::format("M x N = {} x {} = {} pixels a side; at most {}",
+                                 r.layout.deltaRes, r.layout.hRes, r.layout.side(), kMaxLutSide));
   // The table as floats and the N² disk points and unit vectors (16 + 24 bytes) that
   // mdf::tabulate shares across the tiles; the encoder writes from the table in place.
   // Measured peaks above the program's own 190 MB (2026-12-16): 16384² mdf 1053 MB
