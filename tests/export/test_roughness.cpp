@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "../scratch/pit_helper.h"
 #include "scratch/raster.h"
 #include "scratch/roughness.h"
 
@@ -21,15 +22,7 @@ using scratch::RasterOptions;
 
 constexpr double kPi = std::numbers::pi;
 
-Pit pit(double x, double y, double r, double d = 1, double angle = 0, double s = 1) {
-  Pit p;
-  p.centre = {x, y};
-  p.radius = r;
-  p.depth = d;
-  p.angle = angle;
-  p.stretch = s;
-  return p;
-}
+using testing_scratch::pit;
 
 std::string sci(double v) {
   char b[32];

@@ -118,6 +118,17 @@ std::array<GLuint, 2> bindMoments(const render::GlApi& gl,
   return tex;
 }
 
+// The include's material and technique as the preview setup `s` has them.
+render::ShaderIncludeSpec specOf(const render::PreviewSetup& s, Technique t) {
+  render::ShaderIncludeSpec spec;
+  spec.technique = t;
+  spec.ex = s.ex;
+  spec.ey = s.ey;
+  spec.f0 = s.f0;
+  spec.brushing = s.brushing;
+  return spec;
+}
+
 // The image of the bare program (row 0 on top, RGB), drawn with the include `include`.
 // With `moments`, the filtered form's program (kFilteredFragment) and their textures.
 render::FloatImage renderBare(const render::GlApi& gl, const render::PreviewSetup& s,
@@ -270,12 +281,7 @@ TEST_P(ShaderInclude, BareProgramRendersThePreviewsImage) {
     r.render(t);
     ref = r.readColor();
   }
-  render::ShaderIncludeSpec spec;
-  spec.technique = t;
-  spec.ex = s.ex;
-  spec.ey = s.ey;
-  spec.f0 = s.f0;
-  spec.brushing = s.brushing;
+  render::ShaderIncludeSpec spec = specOf(s, t);
   spec.lutVariant = s.lutVariant;
   spec.lutLayout = lut.layout;
   spec.lutBinding = kLutUnit;
@@ -360,12 +366,7 @@ TEST_P(FilteredShaderInclude, BareProgramRendersThePreviewsFilteredImage) {
     r.render(t, mdf::Filter::Moments);
     ref = r.readColor();
   }
-  render::ShaderIncludeSpec spec;
-  spec.technique = t;
-  spec.ex = s.ex;
-  spec.ey = s.ey;
-  spec.f0 = s.f0;
-  spec.brushing = s.brushing;
+  render::ShaderIncludeSpec spec = specOf(s, t);
   spec.filtered = true;
   spec.momentsBinding = kMomentsUnit;
   const std::string include = render::shaderInclude(spec);
